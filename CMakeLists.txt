@@ -5,6 +5,7 @@ project(hanim VERSION 0.1.0 LANGUAGES CXX)
 option(HANIM_WERROR "Treat compiler warnings as errors" OFF)
 option(HANIM_BUILD_TESTS "Build the test suite" ON)
 option(HANIM_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
+option(HANIM_BUILD_RENDERER "Build the OpenGL renderer and hanim-view (needs OSMesa, GLFW)" ON)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -24,6 +25,10 @@ find_package(ZLIB REQUIRED)
 
 add_subdirectory(vrml)
 add_subdirectory(hanim)
+add_subdirectory(codec)
+if(HANIM_BUILD_RENDERER AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/render/CMakeLists.txt)
+  add_subdirectory(render)
+endif()
 add_subdirectory(viewer)
 
 if(HANIM_BUILD_TESTS)
@@ -43,4 +48,4 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/hanimConfig.cmake ${CMAKE_CURRENT_BINA
 
 message(STATUS "hanim ${PROJECT_VERSION}: build type ${CMAKE_BUILD_TYPE}, "
   "HANIM_WERROR=${HANIM_WERROR} HANIM_BUILD_TESTS=${HANIM_BUILD_TESTS} "
-  "HANIM_BUILD_BENCHMARKS=${HANIM_BUILD_BENCHMARKS}")
+  "HANIM_BUILD_BENCHMARKS=${HANIM_BUILD_BENCHMARKS} HANIM_BUILD_RENDERER=${HANIM_BUILD_RENDERER}")

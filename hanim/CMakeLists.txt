@@ -1,5 +1,6 @@
 # hanim::hanim — H-Anim humanoids on top of parsed VRML97 scenes.
-add_library(hanim_hanim src/recognize.cpp)
+file(GLOB hanim_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(hanim_hanim ${hanim_sources})
 add_library(hanim::hanim ALIAS hanim_hanim)
 set_target_properties(hanim_hanim PROPERTIES EXPORT_NAME hanim OUTPUT_NAME hanim_hanim)
 target_include_directories(hanim_hanim PUBLIC

@@ -13,11 +13,11 @@ JOINTS = [
     ("l_ankle", "l_knee", (0.09, 0.08, 0)),
     ("r_hip", "sacroiliac", (-0.09, 0.92, 0)), ("r_knee", "r_hip", (-0.09, 0.50, 0.01)),
     ("r_ankle", "r_knee", (-0.09, 0.08, 0)),
-    ("vl5", "HumanoidRoot", (0, 1.05, -0.01)), ("vc7", "vl5", (0, 1.45, -0.02)),
-    ("skullbase", "vc7", (0, 1.55, 0)),
-    ("l_shoulder", "vc7", (0.19, 1.42, -0.02)), ("l_elbow", "l_shoulder", (0.20, 1.13, -0.03)),
+    ("vl5", "HumanoidRoot", (0, 1.05, -0.01)), ("vc4", "vl5", (0, 1.45, -0.02)),
+    ("skullbase", "vc4", (0, 1.55, 0)),
+    ("l_shoulder", "vc4", (0.19, 1.42, -0.02)), ("l_elbow", "l_shoulder", (0.20, 1.13, -0.03)),
     ("l_wrist", "l_elbow", (0.21, 0.87, 0)),
-    ("r_shoulder", "vc7", (-0.19, 1.42, -0.02)), ("r_elbow", "r_shoulder", (-0.20, 1.13, -0.03)),
+    ("r_shoulder", "vc4", (-0.19, 1.42, -0.02)), ("r_elbow", "r_shoulder", (-0.20, 1.13, -0.03)),
     ("r_wrist", "r_elbow", (-0.21, 0.87, 0)),
 ]
 SKIN, SHIRT, TROUSERS, SHOES = "0.87 0.69 0.55", "0.20 0.45 0.75", "0.25 0.25 0.32", "0.15 0.1 0.08"
@@ -49,7 +49,7 @@ def segments():
     seg = {
         "sacroiliac": ("pelvis", box((0, 0.93, 0), (0.30, 0.16, 0.18), TROUSERS)),
         "vl5": ("l5", box((0, 1.17, -0.01), (0.30, 0.26, 0.17), SHIRT)),
-        "vc7": ("c7", box((0, 1.37, -0.02), (0.36, 0.18, 0.19), SHIRT)),
+        "vc4": ("c7", box((0, 1.37, -0.02), (0.36, 0.18, 0.19), SHIRT)),
         "skullbase": ("skull", sphere((0, 1.66, 0.01), 0.11, SKIN)),
     }
     for s in "lr":

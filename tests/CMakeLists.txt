@@ -41,6 +41,28 @@ endif()
 
 # hanim::hanim: humanoid recognition (reads the corpus too).
 file(GLOB hanim_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/hanim/*_test.cpp)
+list(FILTER hanim_test_sources EXCLUDE REGEX "bvh")
 add_executable(hanim_hanim_tests ${hanim_test_sources})
 target_link_libraries(hanim_hanim_tests PRIVATE hanim::hanim hanim_test_support)
 gtest_discover_tests(hanim_hanim_tests PROPERTIES LABELS "unit;corpus" DISCOVERY_MODE PRE_TEST)
+
+# hanim::codec: packets, modes, the paper's Table 1.
+file(GLOB codec_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/codec/*_test.cpp)
+if(codec_test_sources)
+  add_executable(hanim_codec_tests ${codec_test_sources})
+  target_link_libraries(hanim_codec_tests PRIVATE hanim::codec hanim_test_support)
+  gtest_discover_tests(hanim_codec_tests PROPERTIES LABELS unit DISCOVERY_MODE PRE_TEST)
+endif()
+
+# hanim::render: headless GL tests (OSMesa), golden images.
+if(HANIM_BUILD_RENDERER AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/render/CMakeLists.txt)
+  add_subdirectory(render)
+endif()
+
+# hanim::hanim BVH reading, writing and clip conversion (unit tests and the BVH corpus).
+file(GLOB bvh_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/hanim/*bvh*_test.cpp)
+if(bvh_test_sources)
+  add_executable(hanim_bvh_tests ${bvh_test_sources})
+  target_link_libraries(hanim_bvh_tests PRIVATE hanim::hanim hanim_test_support)
+  gtest_discover_tests(hanim_bvh_tests PROPERTIES LABELS "unit;corpus" DISCOVERY_MODE PRE_TEST)
+endif()

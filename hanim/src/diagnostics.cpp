@@ -1,0 +1,85 @@
+#include "hanim/hanim/diagnostics.hpp"
+
+namespace hanim {
+
+namespace {
+struct CodeText {
+  ErrorCode code;
+  std::string_view name;
+  std::string_view text;
+};
+// One row per code: the stable identifier and the fixed message text.
+constexpr CodeText kCodes[] = {
+    {ErrorCode::NoHumanoid, "no-humanoid", "the scene has no humanoid"},
+    {ErrorCode::MissingHumanoidRoot, "missing-humanoid-root",
+     "no joint named HumanoidRoot; the first root joint is used"},
+    {ErrorCode::DuplicateJointName, "duplicate-joint-name", "joint name used twice"},
+    {ErrorCode::JointCycle, "joint-cycle", "joint contains itself"},
+    {ErrorCode::MultipleRootJoints, "multiple-root-joints", "more than one root joint"},
+    {ErrorCode::BadRotation, "bad-rotation", "bad rotation; identity is used"},
+    {ErrorCode::BadJointValue, "bad-joint-value", "bad joint value; a neutral value is used"},
+    {ErrorCode::SharedJoint, "shared-joint", "joint used in two places of the hierarchy"},
+    {ErrorCode::SkinIndexOutOfRange, "skin-index-out-of-range",
+     "skinCoordIndex beyond the skin coordinates"},
+    {ErrorCode::SkinWeightCountMismatch, "skin-weight-count-mismatch",
+     "skinCoordWeight and skinCoordIndex counts differ"},
+    {ErrorCode::SkinWeightSum, "skin-weight-sum", "skin weights do not sum to one"},
+    {ErrorCode::SkinBadWeight, "skin-bad-weight", "negative or non-finite skin weight"},
+    {ErrorCode::SkinUnweightedVertex, "skin-unweighted-vertex", "skin vertex without a joint"},
+    {ErrorCode::SkinTooManyInfluences, "skin-too-many-influences",
+     "too many joint influences on a vertex"},
+    {ErrorCode::SkinNoCoordinates, "skin-no-coordinates",
+     "joints have skin weights but the humanoid has no skinCoord"},
+    {ErrorCode::BvhSyntax, "bvh-syntax", "invalid BVH"},
+    {ErrorCode::BvhUnknownChannel, "bvh-unknown-channel", "unknown BVH channel"},
+    {ErrorCode::BvhFrameCountMismatch, "bvh-frame-count-mismatch",
+     "Frames: disagrees with the data rows"},
+    {ErrorCode::BvhValueCountMismatch, "bvh-value-count-mismatch",
+     "data row with the wrong number of values"},
+    {ErrorCode::BvhBadNumber, "bvh-bad-number", "malformed number"},
+    {ErrorCode::BvhNoFrames, "bvh-no-frames", "no usable frame"},
+    {ErrorCode::BvhBadFrameTime, "bvh-bad-frame-time", "missing or invalid Frame Time"},
+    {ErrorCode::MappingUnknownRig, "mapping-unknown-rig", "no joint name table fits the skeleton"},
+    {ErrorCode::MappingUnmappedJoint, "mapping-unmapped-joint", "joint without a counterpart"},
+    {ErrorCode::InterpolatorBadKeys, "interpolator-bad-keys", "bad interpolator keys"},
+    {ErrorCode::NoAnimation, "no-animation", "no animation routed to the joints"},
+    {ErrorCode::ClipMismatch, "clip-mismatch", "clip does not match the skeleton"},
+};
+
+const CodeText* lookup(ErrorCode code) {
+  for (const auto& c : kCodes)
+    if (c.code == code) return &c;
+  return nullptr;
+}
+}  // namespace
+
+std::string_view message_text(ErrorCode code) {
+  const CodeText* c = lookup(code);
+  return c ? c->text : "unknown diagnostic";
+}
+
+std::string_view code_name(ErrorCode code) {
+  const CodeText* c = lookup(code);
+  return c ? c->name : "unknown";
+}
+
+std::string format(const Diagnostic& d) {
+  std::string out = d.file;
+  if (d.line) {
+    if (!out.empty()) out += ':';
+    out += std::to_string(d.line);
+    if (d.column) out += ':' + std::to_string(d.column);
+  }
+  if (!out.empty()) out += ": ";
+  out += d.severity == Severity::Error ? "error: " : "warning: ";
+  out += d.message;
+  return out;
+}
+
+bool has_errors(const std::vector<Diagnostic>& diagnostics) {
+  for (const auto& d : diagnostics)
+    if (d.severity == Severity::Error) return true;
+  return false;
+}
+
+}  // namespace hanim
