@@ -3,11 +3,14 @@
 // the skeleton; files that name joints only by DEF count all n).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdlib>
 #include <fstream>
 #include <regex>
 
 #include "corpus.hpp"
 #include "hanim/hanim/recognize.hpp"
+#include "hanim/hanim/skeleton.hpp"
 #include "hanim/vrml/parser.hpp"
 
 namespace hanim {
@@ -85,6 +88,63 @@ TEST(Humanoids, AGroupNamedHumanoidIsNotOne) {
       "Humanoid {}\n",
       "h.wrl");
   EXPECT_TRUE(find_humanoids(*r.scene).empty());
+}
+
+}  // namespace
+}  // namespace hanim
+
+// The checked-in table of every corpus humanoid: name, version, LOA and the joint names in
+// order. Regenerate on purpose with HANIM_UPDATE_EXPECTED=1 and review the diff by hand.
+namespace hanim {
+namespace {
+
+std::string humanoid_row(const std::string& rel, const Skeleton& s,
+                         const std::vector<Diagnostic>& ds) {
+  std::string codes;
+  for (const Diagnostic& d : ds)
+    codes += (codes.empty() ? "" : ",") + std::string(code_name(d.code));
+  std::string row = rel + "\t" + s.name + "\t" + s.version + "\t" +
+                    std::to_string(s.joint_count()) + "\t" +
+                    std::to_string(s.level_of_articulation) + "\t" +
+                    std::to_string(s.segments.size()) + "\t" + (codes.empty() ? "-" : codes) + "\t";
+  for (std::size_t j = 0; j < s.joint_count(); ++j)
+    row += (j ? " " : "") + s.joint_names[j] + ":" +
+           (s.parents[j] < 0 ? std::string("-") : std::to_string(s.parents[j]));
+  return row;
+}
+
+TEST(CorpusHumanoids, EveryHumanoidMatchesTheCheckedInTable) {
+  HANIM_REQUIRE_CORPUS_OR_SKIP();
+  const std::string table = std::string(HANIM_TEST_DATA) + "/hanim/corpus_humanoids.tsv";
+  std::vector<std::string> rows;
+  std::vector<std::filesystem::path> files;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(test::corpus_dir()))
+    if (e.is_regular_file() && (e.path().extension() == ".wrl" || e.path().extension() == ".WRL"))
+      files.push_back(e.path());
+  std::sort(files.begin(), files.end());
+  for (const auto& f : files) {
+    auto parsed = vrml::parse_file(f.string());
+    const std::string rel = std::filesystem::relative(f, test::corpus_dir()).generic_string();
+    for (const SkeletonResult& r : build_skeletons(*parsed.scene))
+      rows.push_back(humanoid_row(rel, r.skeleton, r.diagnostics));
+  }
+  const char* header =
+      "# file\tname\tversion\tjoints\tloa\tsegments\tdiagnostics\tjoint:parent ... "
+      "(HANIM_UPDATE_EXPECTED=1 regenerates; reviewed by hand)";
+  if (const char* u = std::getenv("HANIM_UPDATE_EXPECTED"); u && std::string(u) == "1") {
+    std::ofstream out(table);
+    out << header << "\n";
+    for (const std::string& r : rows) out << r << "\n";
+    GTEST_SKIP() << "wrote " << table;
+  }
+  std::ifstream in(table);
+  ASSERT_TRUE(in) << table;
+  std::vector<std::string> expected;
+  for (std::string line; std::getline(in, line);)
+    if (!line.empty() && line[0] != '#') expected.push_back(line);
+  ASSERT_EQ(rows.size(), expected.size());
+  for (std::size_t i = 0; i < rows.size(); ++i) EXPECT_EQ(rows[i], expected[i]);
+  EXPECT_GE(rows.size(), 11u) << "every humanoid world of the corpus";
 }
 
 }  // namespace

@@ -1,0 +1,54 @@
+// Motion of a BVH skeleton onto an H-Anim skeleton.
+//
+// Joints are paired through name tables of the common motion-capture rigs (data, in
+// retarget.cpp): the CMU / Mixamo "Hips, Spine, LeftUpLeg" family, Bandai Namco
+// ("UpperLeg_L"), Perfume ("LeftCollar, LeftShoulder, LeftElbow"), and BVH files that already
+// use H-Anim names. The rest poses usually differ (a T-pose against H-Anim's arms-down pose), so
+// each paired joint carries a fixed rest correction: the rotation that turns the H-Anim bone onto
+// the BVH bone in the BVH's rest pose (for the root, the whole up/left frame, so a rig facing -Z
+// turns round). Each frame, a paired joint takes its BVH joint's world rotation times that
+// correction; an unpaired H-Anim joint rigidly follows its parent. The root's position is the
+// BVH root joint's, scaled by the ratio of leg lengths.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "hanim/hanim/bvh.hpp"
+#include "hanim/hanim/clip.hpp"
+#include "hanim/hanim/diagnostics.hpp"
+#include "hanim/hanim/skeleton.hpp"
+
+namespace hanim {
+
+struct RigMapping {
+  std::string rig;                    // "cmu", "bandai", "perfume", "hanim", "same" ("" if none)
+  std::vector<int> source_of;         // per target joint: the BVH joint driving it, or -1
+  std::vector<std::string> unused;    // BVH joints no target joint takes (their motion still
+                                      // reaches the children through world rotations)
+  std::vector<std::string> undriven;  // target joints that follow their parent
+  float scale = 1;                    // target units per BVH unit
+};
+
+// Pairs the joints. The rig is the name table that matches most BVH joints; a BVH whose joint
+// names equal the target's pairs by name ("same"). Fails (rig "") when no table pairs at least
+// the root and four limbs.
+RigMapping map_rig(const BvhSkeleton& source, const Skeleton& target);
+
+struct RetargetResult {
+  Clip clip;  // on the target skeleton: its joints, the source's frame rate and frame count
+  RigMapping mapping;
+  std::vector<Diagnostic> diagnostics;  // unknown rig (error), unpaired joints (warnings)
+  bool ok = false;
+};
+
+// `clip` is the BVH document's motion (bvh_to_clip). The result's root_translation is the
+// target root Joint's translation field (its center already subtracted).
+RetargetResult retarget(const BvhSkeleton& source, const Clip& clip, const Skeleton& target);
+
+// A Skeleton with the BVH's own joints (for drawing a BVH on its own figure, and for timing FK):
+// centers at the rest positions, rest rotations identity; End Sites become Sites. A BVH clip
+// plays on it through retarget() (rig "same"), which subtracts the centers from translations.
+Skeleton skeleton_from_bvh(const BvhSkeleton& source, const std::string& name = {});
+
+}  // namespace hanim

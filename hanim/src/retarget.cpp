@@ -1,0 +1,513 @@
+#include "hanim/hanim/retarget.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <string_view>
+
+#include "hanim/hanim/fk.hpp"
+#include "hanim/hanim/joint_names.hpp"
+
+namespace hanim {
+
+namespace {
+
+// A role is the body part a BVH joint stands for; it names the H-Anim joints that may take it,
+// in order of preference (the first present in the target and still free wins). Several BVH
+// joints may share a role (a spine of four joints), each taking the next free candidate.
+struct Role {
+  std::string_view name;
+  std::vector<std::string_view> candidates;
+};
+
+const std::vector<Role>& roles() {
+  static const std::vector<Role> r = [] {
+    std::vector<Role> v = {
+        {"root", {"HumanoidRoot"}},
+        {"spine",
+         {"vl5", "vl4", "vl3", "vl2", "vl1", "vt12", "vt11", "vt10", "vt9", "vt8", "vt7", "vt6",
+          "vt5", "vt4", "vt3", "vt2", "vt1"}},
+        {"neck", {"vc7", "vc6", "vc5", "vc4", "vc3", "vc2", "vc1"}},
+        {"head", {"skullbase"}},
+    };
+    for (std::string_view s : {"l", "r"}) {
+      auto add = [&](const char* role, std::vector<const char*> names) {
+        Role x{};
+        static std::vector<std::string> storage;  // stable names for the string_views
+        storage.reserve(512);
+        storage.push_back(std::string(s) + "_" + role);
+        x.name = storage.back();
+        for (const char* n : names) {
+          storage.push_back(std::string(s) + "_" + n);
+          x.candidates.push_back(storage.back());
+        }
+        v.push_back(x);
+      };
+      add("hip", {"hip"});
+      add("knee", {"knee"});
+      add("ankle", {"ankle"});
+      add("toe", {"midtarsal", "metatarsal"});
+      add("clavicle", {"sternoclavicular"});
+      add("shoulder", {"shoulder"});
+      add("elbow", {"elbow"});
+      add("wrist", {"wrist"});
+      for (const char* f : {"thumb", "index", "middle", "ring", "pinky"})
+        for (int k = 1; k <= 3; ++k) {
+          std::string n = std::string(f) + std::to_string(k);
+          add(n.c_str(), {n.c_str()});
+        }
+    }
+    return v;
+  }();
+  return r;
+}
+
+// BVH joint name (after any "namespace:" prefix) -> role, per rig. "%" stands for the side,
+// written the rig's way.
+struct Rig {
+  std::string_view name;
+  std::vector<std::pair<std::string_view, std::string_view>> joints;
+};
+
+const std::vector<Rig>& rigs() {
+  static const std::vector<Rig> r = {
+      // CMU (cgspeed conversion), Mixamo, and the many rigs that copy their names.
+      {"cmu",
+       {{"Hips", "root"},
+        {"LowerBack", "spine"},
+        {"Spine", "spine"},
+        {"Spine1", "spine"},
+        {"Spine2", "spine"},
+        {"Spine3", "spine"},
+        {"Chest", "spine"},
+        {"Neck", "neck"},
+        {"Neck1", "neck"},
+        {"Head", "head"},
+        {"%UpLeg", "%hip"},
+        {"%Leg", "%knee"},
+        {"%Foot", "%ankle"},
+        {"%ToeBase", "%toe"},
+        {"%Shoulder", "%clavicle"},
+        {"%Arm", "%shoulder"},
+        {"%ForeArm", "%elbow"},
+        {"%Hand", "%wrist"},
+        {"%HandThumb1", "%thumb1"},
+        {"%HandThumb2", "%thumb2"},
+        {"%HandThumb3", "%thumb3"},
+        {"%HandIndex1", "%index1"},
+        {"%HandIndex2", "%index2"},
+        {"%HandIndex3", "%index3"},
+        {"%HandMiddle1", "%middle1"},
+        {"%HandMiddle2", "%middle2"},
+        {"%HandMiddle3", "%middle3"},
+        {"%HandRing1", "%ring1"},
+        {"%HandRing2", "%ring2"},
+        {"%HandRing3", "%ring3"},
+        {"%HandPinky1", "%pinky1"},
+        {"%HandPinky2", "%pinky2"},
+        {"%HandPinky3", "%pinky3"}}},
+      // Bandai Namco Research Motiondataset.
+      {"bandai",
+       {{"Hips", "root"},
+        {"Spine", "spine"},
+        {"Chest", "spine"},
+        {"Neck", "neck"},
+        {"Head", "head"},
+        {"Shoulder_%", "%clavicle"},
+        {"UpperArm_%", "%shoulder"},
+        {"LowerArm_%", "%elbow"},
+        {"Hand_%", "%wrist"},
+        {"UpperLeg_%", "%hip"},
+        {"LowerLeg_%", "%knee"},
+        {"Foot_%", "%ankle"},
+        {"Toes_%", "%toe"}}},
+      // Perfume (and the older Biovision names: Collar / Shoulder / Elbow / Wrist, Hip / Knee).
+      {"perfume",
+       {{"Hips", "root"},
+        {"Chest", "spine"},
+        {"Chest2", "spine"},
+        {"Chest3", "spine"},
+        {"Chest4", "spine"},
+        {"Neck", "neck"},
+        {"Head", "head"},
+        {"%Collar", "%clavicle"},
+        {"%Shoulder", "%shoulder"},
+        {"%Elbow", "%elbow"},
+        {"%Wrist", "%wrist"},
+        {"%Hip", "%hip"},
+        {"%Knee", "%knee"},
+        {"%Ankle", "%ankle"},
+        {"%Toe", "%toe"}}},
+  };
+  return r;
+}
+
+std::string_view strip_namespace(std::string_view n) {
+  auto colon = n.rfind(':');
+  return colon == std::string_view::npos ? n : n.substr(colon + 1);
+}
+
+// The role of a BVH joint name under a rig, or "" (the side prefix is "Left"/"Right" or the
+// suffix "L"/"R", as the pattern says).
+std::string role_of(const Rig& rig, std::string_view bvh_name) {
+  std::string_view n = strip_namespace(bvh_name);
+  for (const auto& [pattern, role] : rig.joints) {
+    auto pct = pattern.find('%');
+    if (pct == std::string_view::npos) {
+      if (n == pattern) return std::string(role);
+      continue;
+    }
+    const bool prefix = pct == 0;
+    for (auto [side, tag] :
+         {std::pair{"l_", prefix ? "Left" : "L"}, {"r_", prefix ? "Right" : "R"}}) {
+      std::string full(pattern);
+      full.replace(pct, 1, tag);
+      if (n == full) {
+        std::string r(role);
+        r.replace(r.find('%'), 1, side);
+        return r;
+      }
+    }
+  }
+  return {};
+}
+
+Quat from_to(Vec3 a, Vec3 b) {
+  a = normalize(a);
+  b = normalize(b);
+  float d = dot(a, b);
+  if (d < -0.999999f) {
+    // Opposite: half a turn about any axis perpendicular to a.
+    Vec3 axis = cross(a, {1, 0, 0});
+    if (length(axis) < 1e-3f) axis = cross(a, {0, 1, 0});
+    return quat_from_axis_angle(axis, float(M_PI));
+  }
+  Vec3 c = cross(a, b);
+  return normalize(Quat{c.x, c.y, c.z, 1 + d});
+}
+
+// Rotation taking the orthonormal frame of (up, left) in one skeleton onto another's.
+Quat frame_to_frame(Vec3 up_a, Vec3 left_a, Vec3 up_b, Vec3 left_b) {
+  Quat q1 = from_to(up_a, up_b);
+  Vec3 l = rotate(q1, left_a);
+  // Remove the up component and turn about up so the left vectors agree.
+  Vec3 u = normalize(up_b);
+  Vec3 la = normalize(l - u * dot(l, u)), lb = normalize(left_b - u * dot(left_b, u));
+  if (length(la) < 1e-6f || length(lb) < 1e-6f) return q1;
+  float angle = std::atan2(dot(cross(la, lb), u), dot(la, lb));
+  return quat_from_axis_angle(u, angle) * q1;
+}
+
+std::vector<Vec3> bvh_rest_positions(const BvhSkeleton& s) {
+  std::vector<Vec3> p(s.joints.size());
+  for (std::size_t j = 0; j < s.joints.size(); ++j) {
+    const int parent = s.joints[j].parent;
+    p[j] = s.joints[j].offset + (parent >= 0 ? p[parent] : Vec3{});
+  }
+  return p;
+}
+
+bool is_descendant(const std::vector<int>& parents, int j, int ancestor) {
+  for (; j >= 0; j = parents[j])
+    if (j == ancestor) return true;
+  return false;
+}
+
+}  // namespace
+
+RigMapping map_rig(const BvhSkeleton& source, const Skeleton& target) {
+  RigMapping m;
+  const std::size_t nt = target.joint_count(), ns = source.joints.size();
+  m.source_of.assign(nt, -1);
+
+  // The same skeleton (skeleton_from_bvh, or a BVH written from our own figure).
+  bool same = nt == ns && ns > 0;
+  for (std::size_t j = 0; same && j < ns; ++j)
+    same = source.joints[j].name == target.joint_names[j] &&
+           source.joints[j].parent == target.parents[j];
+  if (same) {
+    m.rig = "same";
+    for (std::size_t j = 0; j < nt; ++j) m.source_of[j] = static_cast<int>(j);
+    return m;
+  }
+
+  // Roles of each BVH joint under the best rig; BVH files with H-Anim names map to themselves.
+  std::vector<std::string> role(ns);
+  int best = 0;
+  for (std::size_t j = 0; j < ns; ++j)
+    if (const StandardJoint* sj = find_standard_joint(strip_namespace(source.joints[j].name))) {
+      role[j] = "=" + std::string(sj->name);
+      ++best;
+    }
+  if (best > 0) m.rig = "hanim";
+  for (const Rig& rig : rigs()) {
+    std::vector<std::string> r(ns);
+    int score = 0;
+    for (std::size_t j = 0; j < ns; ++j)
+      score += !(r[j] = role_of(rig, source.joints[j].name)).empty();
+    if (score > best) {
+      best = score;
+      role = std::move(r);
+      m.rig = std::string(rig.name);
+    }
+  }
+
+  std::vector<bool> taken(nt, false);
+  for (std::size_t j = 0; j < ns; ++j) {
+    if (role[j].empty()) continue;
+    std::vector<std::string_view> cands;
+    if (role[j][0] == '=') {
+      cands.push_back(std::string_view(role[j]).substr(1));
+    } else {
+      for (const Role& r : roles())
+        if (r.name == role[j]) cands = r.candidates;
+    }
+    for (std::string_view c : cands) {
+      int t = -1;
+      for (std::size_t k = 0; k < nt && t < 0; ++k) {
+        const StandardJoint* sj = find_standard_joint(target.joint_names[k]);
+        if (target.joint_names[k] == c || (sj && sj->name == c)) t = static_cast<int>(k);
+      }
+      if (t >= 0 && !taken[t]) {
+        taken[t] = true;
+        m.source_of[t] = static_cast<int>(j);
+        break;
+      }
+    }
+  }
+  // Useful only with the root and the four limbs.
+  int limbs = 0;
+  for (const char* n :
+       {"l_hip", "r_hip", "l_shoulder", "r_shoulder", "l_elbow", "r_elbow", "l_knee", "r_knee"}) {
+    int t = target.find_joint(n);
+    if (t < 0)
+      for (std::size_t k = 0; k < nt && t < 0; ++k)
+        if (const StandardJoint* sj = find_standard_joint(target.joint_names[k]);
+            sj && sj->name == n)
+          t = static_cast<int>(k);
+    limbs += t >= 0 && m.source_of[t] >= 0;
+  }
+  if (nt == 0 || m.source_of[0] < 0 || limbs < 4) {
+    m.rig.clear();
+    std::fill(m.source_of.begin(), m.source_of.end(), -1);
+  }
+  return m;
+}
+
+Skeleton skeleton_from_bvh(const BvhSkeleton& source, const std::string& name) {
+  Skeleton s;
+  s.name = name;
+  s.version = "2.0";
+  const std::vector<Vec3> rest = bvh_rest_positions(source);
+  for (std::size_t j = 0; j < source.joints.size(); ++j) {
+    s.joint_names.push_back(source.joints[j].name);
+    s.parents.push_back(source.joints[j].parent);
+    JointRest r;
+    r.center = rest[j];
+    s.rest.push_back(r);
+    s.limits.emplace_back();
+    s.standard_name.push_back(find_standard_joint(source.joints[j].name) != nullptr);
+    s.joint_nodes.push_back(nullptr);
+  }
+  s.segment_begin.assign(source.joints.size() + 1, 0);
+  s.site_begin.assign(1, 0);
+  for (std::size_t j = 0; j < source.joints.size(); ++j) {
+    std::uint32_t sites = s.site_begin.back();
+    for (const BvhEndSite& e : source.end_sites) sites += e.parent == static_cast<int>(j);
+    s.site_begin.push_back(sites);
+  }
+  s.sites.assign(s.site_begin.back(), nullptr);
+  for (std::size_t j = 0; j < source.joints.size(); ++j)
+    for (const BvhEndSite& e : source.end_sites)
+      if (e.parent == static_cast<int>(j)) s.site_names.push_back(source.joints[j].name + "_end");
+  s.level_of_articulation = level_of_articulation(s.joint_names);
+  return s;
+}
+
+RetargetResult retarget(const BvhSkeleton& source, const Clip& clip, const Skeleton& target) {
+  RetargetResult out;
+  out.mapping = map_rig(source, target);
+  RigMapping& m = out.mapping;
+  const std::size_t ns = source.joints.size(), nt = target.joint_count();
+  if (m.rig.empty() || clip.joint_count() != ns) {
+    out.diagnostics.push_back(
+        {Severity::Error,
+         clip.joint_count() != ns ? ErrorCode::ClipMismatch : ErrorCode::MappingUnknownRig, "", 0,
+         0,
+         std::string(message_text(clip.joint_count() != ns ? ErrorCode::ClipMismatch
+                                                           : ErrorCode::MappingUnknownRig)) +
+             ": the BVH skeleton's joints (" + (ns ? source.joints[0].name : std::string("none")) +
+             ", ...) match no rig table"});
+    return out;
+  }
+  std::vector<int> sparents(ns);
+  for (std::size_t j = 0; j < ns; ++j) sparents[j] = source.joints[j].parent;
+  const std::vector<Vec3> srest = bvh_rest_positions(source);
+
+  // Target rest: positions and world rotations.
+  FkSetup setup = make_fk_setup(target);
+  std::vector<Mat4> tmodel(nt);
+  compute_model_matrices(setup, Pose::rest(target), tmodel);
+  std::vector<Vec3> trest(nt);
+  joint_positions(setup, tmodel, trest);
+  std::vector<Quat> trest_world(nt);
+  for (std::size_t j = 0; j < nt; ++j)
+    trest_world[j] = target.parents[j] >= 0
+                         ? trest_world[target.parents[j]] * target.rest[j].rotation
+                         : target.rest[j].rotation;
+
+  auto target_index = [&](const char* n) {
+    for (std::size_t k = 0; k < nt; ++k) {
+      const StandardJoint* sj = find_standard_joint(target.joint_names[k]);
+      if (target.joint_names[k] == n || (sj && sj->name == n)) return static_cast<int>(k);
+    }
+    return -1;
+  };
+
+  // Scale: the ratio of leg lengths (hip to ankle), else of rest heights.
+  auto height = [](const std::vector<Vec3>& p) {
+    float lo = 1e30f, hi = -1e30f;
+    for (const Vec3& v : p) lo = std::min(lo, v.y), hi = std::max(hi, v.y);
+    return p.empty() ? 0.0f : hi - lo;
+  };
+  m.scale = 1;
+  if (m.rig != "same") {
+    float ratio = 0;
+    for (const char* side : {"l", "r"}) {
+      int th = target_index((std::string(side) + "_hip").c_str());
+      int ta = target_index((std::string(side) + "_ankle").c_str());
+      if (th >= 0 && ta >= 0 && m.source_of[th] >= 0 && m.source_of[ta] >= 0) {
+        float lt = length(trest[ta] - trest[th]);
+        float ls = length(srest[m.source_of[ta]] - srest[m.source_of[th]]);
+        if (ls > 0 && lt > 0) ratio = lt / ls;
+      }
+    }
+    if (ratio == 0 && height(srest) > 0) ratio = height(trest) / height(srest);
+    if (ratio > 0) m.scale = ratio;
+  }
+
+  // Rest corrections per paired joint: H-Anim bone onto BVH bone, in the BVH's rest pose.
+  std::vector<Quat> correction(nt);
+  for (std::size_t h = 0; h < nt; ++h) {
+    const int b = m.source_of[h];
+    // Corrections compose down the chain so a limb inherits the twist of the body above it (a
+    // rig facing -Z turns its feet round too): unpaired joints pass their parent's on.
+    const Quat inherited = target.parents[h] >= 0 ? correction[target.parents[h]] : Quat{};
+    if (m.rig == "same") continue;
+    if (b < 0) {
+      correction[h] = inherited;
+      continue;
+    }
+    if (h == 0) {
+      // The root: up (towards the first paired spine joint) and left (right hip -> left hip).
+      int spine = -1;
+      for (std::size_t k = 1; k < nt && spine < 0; ++k)
+        if (m.source_of[k] >= 0 && is_descendant(sparents, m.source_of[k], b)) {
+          const StandardJoint* sj = find_standard_joint(target.joint_names[k]);
+          if (sj && (sj->name[0] == 'v' || sj->name == "skullbase")) spine = static_cast<int>(k);
+        }
+      int lh = target_index("l_hip"), rh = target_index("r_hip");
+      Vec3 up_t{0, 1, 0}, up_s{0, 1, 0}, left_t{1, 0, 0}, left_s{1, 0, 0};
+      if (spine >= 0) {
+        up_t = trest[spine] - trest[h];
+        up_s = srest[m.source_of[spine]] - srest[b];
+      }
+      if (lh >= 0 && rh >= 0 && m.source_of[lh] >= 0 && m.source_of[rh] >= 0) {
+        left_t = trest[lh] - trest[rh];
+        left_s = srest[m.source_of[lh]] - srest[m.source_of[rh]];
+      }
+      correction[h] = frame_to_frame(up_t, left_t, up_s, left_s);
+      continue;
+    }
+    // The bone towards the first paired descendant whose source descends from b.
+    int child = -1;
+    for (std::size_t k = h + 1; k < nt && child < 0; ++k) {
+      bool below = false;
+      for (int p = target.parents[k]; p >= 0 && !below; p = target.parents[p])
+        below = p == static_cast<int>(h);
+      if (below && m.source_of[k] >= 0 && m.source_of[k] != b &&
+          is_descendant(sparents, m.source_of[k], b))
+        child = static_cast<int>(k);
+    }
+    if (child < 0) {
+      correction[h] = inherited;  // a leaf: it lines up with its limb
+      continue;
+    }
+    correction[h] =
+        from_to(rotate(inherited, trest[child] - trest[h]), srest[m.source_of[child]] - srest[b]) *
+        inherited;
+  }
+
+  // Unpaired joints and unused BVH joints, reported once each list.
+  std::vector<bool> used(ns, false);
+  for (int b : m.source_of)
+    if (b >= 0) used[b] = true;
+  for (std::size_t j = 0; j < ns; ++j)
+    if (!used[j]) m.unused.push_back(source.joints[j].name);
+  for (std::size_t h = 0; h < nt; ++h)
+    if (m.source_of[h] < 0) m.undriven.push_back(target.joint_names[h]);
+  auto list = [](const std::vector<std::string>& v) {
+    std::string s;
+    for (const std::string& x : v) s += (s.empty() ? "" : ", ") + x;
+    return s;
+  };
+  if (!m.unused.empty())
+    out.diagnostics.push_back(
+        {Severity::Warning, ErrorCode::MappingUnmappedJoint, "", 0, 0,
+         std::string(message_text(ErrorCode::MappingUnmappedJoint)) + ": BVH joints " +
+             list(m.unused) + " have no H-Anim counterpart (their motion reaches the children)"});
+  if (!m.undriven.empty())
+    out.diagnostics.push_back({Severity::Warning, ErrorCode::MappingUnmappedJoint, "", 0, 0,
+                               std::string(message_text(ErrorCode::MappingUnmappedJoint)) +
+                                   ": H-Anim joints " + list(m.undriven) + " follow their parent"});
+
+  Clip& c = out.clip;
+  c.name = clip.name;
+  c.joint_names = target.joint_names;
+  c.joint_parents = target.parents;
+  c.frame_rate = clip.frame_rate;
+  c.frame_count = clip.frame_count;
+  c.root_translation.resize(c.frame_count);
+  c.rotations.resize(c.frame_count * nt);
+  const bool keep_translations = m.rig == "same" && !clip.translations.empty();
+  if (keep_translations) c.translations.resize(c.frame_count * nt);
+
+  std::vector<Quat> sworld(ns), tworld(nt);
+  std::vector<Vec3> spos(ns);
+  for (std::size_t f = 0; f < c.frame_count; ++f) {
+    const Quat* q = clip.frame_rotations(f);
+    for (std::size_t j = 0; j < ns; ++j) {
+      const int p = sparents[j];
+      Vec3 t = j == 0 ? clip.root_translation[f]
+                      : (clip.translations.empty() ? source.joints[j].offset
+                                                   : clip.translations[f * ns + j]);
+      sworld[j] = p >= 0 ? sworld[p] * q[j] : q[j];
+      spos[j] = p >= 0 ? spos[p] + rotate(sworld[p], t) : t;
+    }
+    Quat* out_q = c.frame_rotations(f);
+    for (std::size_t h = 0; h < nt; ++h) {
+      const int p = target.parents[h];
+      const int b = m.source_of[h];
+      if (m.rig == "same") {
+        tworld[h] = sworld[h];
+      } else if (b >= 0) {
+        tworld[h] = normalize(sworld[b] * correction[h] * trest_world[h]);
+      } else {
+        const Quat parent_now = p >= 0 ? tworld[p] : Quat{};
+        const Quat parent_rest = p >= 0 ? trest_world[p] : Quat{};
+        tworld[h] = parent_now * conjugate(parent_rest) * trest_world[h];
+      }
+      out_q[h] = normalize(p >= 0 ? conjugate(tworld[p]) * tworld[h] : tworld[h]);
+    }
+    // The root's translation field: where the paired BVH joint is, scaled, less the center.
+    const int b0 = m.source_of[0];
+    c.root_translation[f] = spos[b0] * m.scale - target.rest[0].center;
+    if (keep_translations)
+      for (std::size_t j = 0; j < nt; ++j)
+        c.translations[f * nt + j] = clip.translations[f * ns + j] - source.joints[j].offset;
+  }
+  out.ok = true;
+  return out;
+}
+
+}  // namespace hanim
