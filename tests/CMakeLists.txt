@@ -41,7 +41,7 @@ endif()
 
 # hanim::hanim: humanoid recognition (reads the corpus too).
 file(GLOB hanim_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/hanim/*_test.cpp)
-list(FILTER hanim_test_sources EXCLUDE REGEX "bvh")
+list(FILTER hanim_test_sources EXCLUDE REGEX "bvh[^/]*$")
 add_executable(hanim_hanim_tests ${hanim_test_sources})
 target_link_libraries(hanim_hanim_tests PRIVATE hanim::hanim hanim_test_support)
 gtest_discover_tests(hanim_hanim_tests PROPERTIES LABELS "unit;corpus" DISCOVERY_MODE PRE_TEST)

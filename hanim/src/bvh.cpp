@@ -12,6 +12,7 @@
 #include <numbers>
 #include <system_error>
 #include <type_traits>
+#include <utility>
 
 namespace hanim {
 
@@ -27,16 +28,30 @@ constexpr std::string_view kChannelNames[6] = {"Xposition", "Yposition", "Zposit
                                                "Xrotation", "Yrotation", "Zrotation"};
 constexpr double kDefaultFrameTime = 1.0 / 30;
 
-bool is_position(BvhChannel c) { return c <= BvhChannel::Zposition; }
-int axis_of(BvhChannel c) { return static_cast<int>(c) % 3; }
+bool is_position(BvhChannel c) {
+  return c <= BvhChannel::Zposition;
+}
+int axis_of(BvhChannel c) {
+  return static_cast<int>(c) % 3;
+}
 
 // Whitespace inside a line; line breaks are handled apart because they count lines.
-bool is_blank(char c) { return c == ' ' || c == '\t' || c == '\f' || c == '\v'; }
-bool is_break(char c) { return c == '\n' || c == '\r'; }
-bool is_space(char c) { return is_blank(c) || is_break(c); }
-bool is_brace(char c) { return c == '{' || c == '}'; }
+bool is_blank(char c) {
+  return c == ' ' || c == '\t' || c == '\f' || c == '\v';
+}
+bool is_break(char c) {
+  return c == '\n' || c == '\r';
+}
+bool is_space(char c) {
+  return is_blank(c) || is_break(c);
+}
+bool is_brace(char c) {
+  return c == '{' || c == '}';
+}
 
-char lower(char c) { return c >= 'A' && c <= 'Z' ? static_cast<char>(c - 'A' + 'a') : c; }
+char lower(char c) {
+  return c >= 'A' && c <= 'Z' ? static_cast<char>(c - 'A' + 'a') : c;
+}
 bool iequals(std::string_view a, std::string_view b) {
   if (a.size() != b.size()) return false;
   for (std::size_t i = 0; i < a.size(); ++i)
@@ -181,9 +196,10 @@ class Reader {
   bool expect_open(const Token& after) {
     Token t = next_token();
     if (t.text != "{")
-      return error(ErrorCode::BvhSyntax, t.text.empty() ? after : t,
-                   "expected '{' after " + shown(after.text) +
-                       (t.text.empty() ? ", found the end of the file" : ", found " + shown(t.text)));
+      return error(
+          ErrorCode::BvhSyntax, t.text.empty() ? after : t,
+          "expected '{' after " + shown(after.text) +
+              (t.text.empty() ? ", found the end of the file" : ", found " + shown(t.text)));
     return true;
   }
 
@@ -302,8 +318,8 @@ class Reader {
         doc_.skeleton.end_sites.push_back({b.joint, {}});
         const int parent = b.joint;
         if (!expect_open(t)) return false;
-        stack.push_back({parent, static_cast<int>(doc_.skeleton.end_sites.size() - 1), false,
-                         false, t});
+        stack.push_back(
+            {parent, static_cast<int>(doc_.skeleton.end_sites.size() - 1), false, false, t});
       } else if (t.text == "}") {
         close_block(b);
         stack.pop_back();
@@ -325,7 +341,8 @@ class Reader {
     return text_.substr(pos_, e - pos_);
   }
 
-  // "Frames: N" and "Frame Time: T" (either order), then the data rows.
+  // "Frames: N" and "Frame Time: T" (either order), then the data rows, which start at the first
+  // line that starts like a number.
   void parse_motion() {
     bool have_frames = false, have_time = false;
     std::size_t header_frames = 0;
@@ -359,7 +376,7 @@ class Reader {
             doc_.frame_time = kDefaultFrameTime;
           }
           skip_line();
-          break;
+          continue;
         }
       }
       const char c = s.front();
@@ -419,10 +436,18 @@ class Reader {
         if (ec != std::errc() || (ptr < end && !is_space(*ptr)) || !std::isfinite(v)) {
           const char* e = p;
           while (e < end && !is_space(*e)) ++e;
-          report(Severity::Error, ErrorCode::BvhBadNumber, line,
-                 static_cast<std::uint32_t>(p - row_start + 1),
-                 shown(std::string_view(p, static_cast<std::size_t>(e - p))) + "; the " +
-                     std::to_string(before / nch) + " frames before this line are kept");
+          const auto col = static_cast<std::uint32_t>(p - row_start + 1);
+          const std::string bad = shown(std::string_view(p, static_cast<std::size_t>(e - p)));
+          if (e == end) {  // the input stops inside a number: a truncated file
+            report(Severity::Warning, ErrorCode::BvhBadNumber, line, col,
+                   bad + " at the end of the input; its row is dropped");
+            values.resize(before);
+            p = end;
+            break;
+          }
+          report(
+              Severity::Error, ErrorCode::BvhBadNumber, line, col,
+              bad + "; the " + std::to_string(before / nch) + " frames before this line are kept");
           values.resize(before / nch * nch);
           doc_.frame_count = before / nch;
           return;
@@ -452,7 +477,7 @@ class Reader {
     std::size_t available = rows;
     const Token odd{{}, odd_line, 0};
     if (!unset(odd_row)) {
-      const std::string what = "line has " + std::to_string(odd_count) + " values, the skeleton " +
+      const std::string what = std::to_string(odd_count) + " values on the line for " +
                                std::to_string(nch) + " channels";
       if (values.size() % nch == 0) {
         available = values.size() / nch;
@@ -489,9 +514,7 @@ class Reader {
     doc_.frame_count = frames;
     if (frames == 0) error(ErrorCode::BvhNoFrames, frames_at, "");
   }
-  static bool unset(std::size_t row) {
-    return row == std::numeric_limits<std::size_t>::max();
-  }
+  static bool unset(std::size_t row) { return row == std::numeric_limits<std::size_t>::max(); }
 
   std::string_view text_;
   std::string file_;
@@ -512,17 +535,6 @@ void append_number(std::string& out, T v) {
   if (ec == std::errc()) out.append(buf, ptr);
 }
 
-void append_offset(std::string& out, int depth, Vec3 v) {
-  out.append(static_cast<std::size_t>(depth), '\t');
-  out += "OFFSET ";
-  append_number(out, v.x);
-  out += ' ';
-  append_number(out, v.y);
-  out += ' ';
-  append_number(out, v.z);
-  out += '\n';
-}
-
 class Writer {
  public:
   Writer(const BvhSkeleton& s, std::string& out) : s_(s), out_(out) {
@@ -532,11 +544,13 @@ class Writer {
     first_end_.assign(n, kNone);
     for (std::size_t j = 0; j < n; ++j) {
       const int p = s.joints[j].parent;
-      if (p >= 0 && static_cast<std::size_t>(p) < j) children_[static_cast<std::size_t>(p)].push_back(j);
+      if (p >= 0 && static_cast<std::size_t>(p) < j)
+        children_[static_cast<std::size_t>(p)].push_back(j);
     }
     for (std::size_t e = 0; e < s.end_sites.size(); ++e) {
       const int p = s.end_sites[e].parent;
-      if (p >= 0 && static_cast<std::size_t>(p) < n) ends_[static_cast<std::size_t>(p)].push_back(e);
+      if (p >= 0 && static_cast<std::size_t>(p) < n)
+        ends_[static_cast<std::size_t>(p)].push_back(e);
     }
     // Lowest End Site index in each subtree (children have higher indices than parents).
     for (std::size_t j = n; j-- > 0;) {
@@ -552,55 +566,85 @@ class Writer {
     out_ += "HIERARCHY\n";
     for (std::size_t j = 0; j < s_.joints.size(); ++j) {
       const int p = s_.joints[j].parent;
-      if (p < 0 || static_cast<std::size_t>(p) >= j) joint(j, 0);
+      if (p < 0 || static_cast<std::size_t>(p) >= j) tree(j);
     }
   }
 
  private:
   static constexpr std::size_t kNone = std::numeric_limits<std::size_t>::max();
+  // Indentation stops growing here: only a hostile file nests deeper, and its text would
+  // otherwise grow with the square of the depth.
+  static constexpr std::size_t kMaxIndent = 64;
 
-  void joint(std::size_t j, int depth) {
+  void indent(std::size_t depth) { out_.append(std::min(depth, kMaxIndent), '\t'); }
+
+  // One ROOT and everything below it, with an explicit stack (no recursion on deep input).
+  // A joint's children and End Sites are interleaved so that reading back gives the same End
+  // Site order.
+  void tree(std::size_t root) {
+    struct Open {
+      std::size_t joint, kid = 0, end = 0;
+    };
+    std::vector<Open> stack;
+    open_joint(root, 0);
+    stack.push_back({root});
+    while (!stack.empty()) {
+      Open& o = stack.back();
+      const std::size_t depth = stack.size();
+      const auto& kids = children_[o.joint];
+      const auto& ends = ends_[o.joint];
+      if (o.end < ends.size() && (o.kid == kids.size() || ends[o.end] < first_end_[kids[o.kid]])) {
+        end_site(ends[o.end++], depth);
+      } else if (o.kid < kids.size()) {
+        const std::size_t child = kids[o.kid++];
+        open_joint(child, depth);
+        stack.push_back({child});
+      } else {
+        indent(depth - 1);
+        out_ += "}\n";
+        stack.pop_back();
+      }
+    }
+  }
+
+  void open_joint(std::size_t j, std::size_t depth) {
     const BvhJoint& b = s_.joints[j];
-    const std::string tabs(static_cast<std::size_t>(depth), '\t');
-    out_ += tabs;
+    indent(depth);
     out_ += depth == 0 ? "ROOT " : "JOINT ";
     out_ += b.name;
     out_ += '\n';
-    out_ += tabs;
+    indent(depth);
     out_ += "{\n";
-    append_offset(out_, depth + 1, b.offset);
-    out_ += tabs;
-    out_ += "\tCHANNELS ";
+    append_offset(depth + 1, b.offset);
+    indent(depth + 1);
+    out_ += "CHANNELS ";
     append_number(out_, b.channels.size());
     for (BvhChannel c : b.channels) {
       out_ += ' ';
       out_ += kChannelNames[static_cast<int>(c)];
     }
     out_ += '\n';
-    // Children and End Sites interleaved so that reading back gives the same End Site order.
-    const auto& kids = children_[j];
-    const auto& ends = ends_[j];
-    std::size_t k = 0, e = 0;
-    while (k < kids.size() || e < ends.size()) {
-      if (e < ends.size() && (k == kids.size() || ends[e] < first_end_[kids[k]])) {
-        end_site(ends[e++], depth + 1);
-      } else {
-        joint(kids[k++], depth + 1);
-      }
-    }
-    out_ += tabs;
+  }
+
+  void end_site(std::size_t e, std::size_t depth) {
+    indent(depth);
+    out_ += "End Site\n";
+    indent(depth);
+    out_ += "{\n";
+    append_offset(depth + 1, s_.end_sites[e].offset);
+    indent(depth);
     out_ += "}\n";
   }
 
-  void end_site(std::size_t e, int depth) {
-    const std::string tabs(static_cast<std::size_t>(depth), '\t');
-    out_ += tabs;
-    out_ += "End Site\n";
-    out_ += tabs;
-    out_ += "{\n";
-    append_offset(out_, depth + 1, s_.end_sites[e].offset);
-    out_ += tabs;
-    out_ += "}\n";
+  void append_offset(std::size_t depth, Vec3 v) {
+    indent(depth);
+    out_ += "OFFSET ";
+    append_number(out_, v.x);
+    out_ += ' ';
+    append_number(out_, v.y);
+    out_ += ' ';
+    append_number(out_, v.z);
+    out_ += '\n';
   }
 
   const BvhSkeleton& s_;
@@ -616,10 +660,9 @@ struct DQuat {
 };
 
 DQuat mul(const DQuat& a, const DQuat& b) {
-  return {a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y,
-          a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x,
-          a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w,
-          a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z};
+  return {
+      a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y, a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x,
+      a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w, a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z};
 }
 
 constexpr double kRadPerDeg = std::numbers::pi / 180;
@@ -648,7 +691,9 @@ void to_matrix(const DQuat& q, double m[3][3]) {
 }
 
 // +1 when (a, b, c) is a cyclic order of the axes (x y z, y z x, z x y), else -1.
-double parity(int a, int b) { return (a + 1) % 3 == b ? 1.0 : -1.0; }
+double parity(int a, int b) {
+  return (a + 1) % 3 == b ? 1.0 : -1.0;
+}
 
 // Angles t with R = R_a(t0) R_b(t1) R_c(t2) (a != b, b != c; c == a is a proper Euler order).
 // The axes are permuted to x y z (x y x); an odd permutation reverses every angle. The first
@@ -673,12 +718,37 @@ void euler_angles(const double r[3][3], int a, int b, int c, double t[3]) {
     t[2] = std::atan2(-(c0 * m[1][2] + s0 * m[2][2]), c0 * m[1][1] + s0 * m[2][1]);
   }
   for (int i = 0; i < 3; ++i) t[i] *= s;
+  // Keep a proper Euler order's middle angle in [0, pi] whatever the parity:
+  // R_a(t0 + pi) R_b(-t1) R_a(t2 + pi) is the same rotation.
+  if (proper && t[1] < 0) {
+    t[1] = -t[1];
+    t[0] += t[0] > 0 ? -std::numbers::pi : std::numbers::pi;
+    t[2] += t[2] > 0 ? -std::numbers::pi : std::numbers::pi;
+  }
+}
+
+// Angles t with R ~ R_a(t0) R_b(t1) (a != b), exact when R has that form, with t1 over the full
+// circle. R_b keeps e_b fixed, so R e_b = R_a(t0) e_b gives t0; R_a(-t0) R e_c = R_b(t1) e_c,
+// for c the axis after b, gives t1. For other rotations this is an approximation.
+void two_axis_angles(const double r[3][3], int a, int b, double t[2]) {
+  const int d = 3 - a - b;
+  const double s = parity(a, b);  // e_a x e_b = s e_d
+  t[0] = std::atan2(s * r[d][b], r[b][b]);
+  const double c0 = std::cos(t[0]), s0 = std::sin(t[0]);
+  // u = R e_c, then rotated by -t0 about a; (a, a1, a2) cyclic.
+  const int c = (b + 1) % 3, c2 = (b + 2) % 3;
+  double u[3] = {r[0][c], r[1][c], r[2][c]};
+  const int a1 = (a + 1) % 3, a2 = (a + 2) % 3;
+  const double u1 = c0 * u[a1] + s0 * u[a2], u2 = -s0 * u[a1] + c0 * u[a2];
+  u[a1] = u1;
+  u[a2] = u2;
+  t[1] = std::atan2(u[c2], u[c]);
 }
 
 // Channel values (degrees) for the rotation channels of one joint, written into `row` at the
 // joint's columns. Repeated adjacent axes act as one (the first carries the angle); with three
-// or more distinct runs the first three carry the rotation, with fewer the rotation is projected
-// onto what the channels can express.
+// or more runs the first three carry the rotation, with fewer the rotation is exact when the
+// channels can express it and approximated otherwise.
 void rotation_to_channels(Quat qf, const std::vector<BvhChannel>& channels, double* row) {
   int axes[6], cols[6], runs = 0;
   for (std::size_t i = 0; i < channels.size() && i < 6; ++i) {
@@ -704,11 +774,18 @@ void rotation_to_channels(Quat qf, const std::vector<BvhChannel>& channels, doub
     row[cols[0]] = angle * kDegPerRad;
     return;
   }
-  double m[3][3], t[3];
+  double m[3][3];
   to_matrix(q, m);
-  const int third = runs >= 3 ? axes[2] : 3 - axes[0] - axes[1];
-  euler_angles(m, axes[0], axes[1], third, t);
-  for (int i = 0; i < std::min(runs, 3); ++i) row[cols[i]] = t[i] * kDegPerRad;
+  if (runs == 2) {
+    double t[2];
+    two_axis_angles(m, axes[0], axes[1], t);
+    row[cols[0]] = t[0] * kDegPerRad;
+    row[cols[1]] = t[1] * kDegPerRad;
+    return;
+  }
+  double t[3];
+  euler_angles(m, axes[0], axes[1], axes[2], t);
+  for (int i = 0; i < 3; ++i) row[cols[i]] = t[i] * kDegPerRad;
 }
 
 Diagnostic mismatch(const std::string& detail) {
@@ -748,9 +825,9 @@ BvhReadResult read_bvh_file(const std::string& path) {
   if (!read) {
     BvhReadResult r;
     Diagnostic d;
-    d.code = ErrorCode::BvhSyntax;
+    d.code = ErrorCode::FileNotFound;
     d.file = path;
-    d.message = std::string(message_text(d.code)) + ": cannot read the file";
+    d.message = std::string(message_text(d.code));
     r.diagnostics.push_back(std::move(d));
     return r;
   }
@@ -786,8 +863,8 @@ Clip bvh_to_clip(const BvhDocument& doc) {
   const std::size_t nj = joints.size();
   const std::size_t nch = doc.skeleton.channel_count();
   const std::size_t frames = nch ? std::min(doc.frame_count, doc.values.size() / nch) : 0;
-  clip.frame_rate =
-      doc.frame_time > 0 && std::isfinite(doc.frame_time) ? 1.0 / doc.frame_time : 1.0 / kDefaultFrameTime;
+  clip.frame_rate = doc.frame_time > 0 && std::isfinite(doc.frame_time) ? 1.0 / doc.frame_time
+                                                                        : 1.0 / kDefaultFrameTime;
   clip.frame_count = nj ? frames : 0;
   if (!nj) return clip;
   bool translates = false;
@@ -838,29 +915,29 @@ bool clip_to_bvh(const Clip& clip, const BvhSkeleton& skeleton, BvhDocument& out
     if (clip.joint_names[j] != b.name ||
         (j < clip.joint_parents.size() && clip.joint_parents[j] != b.parent)) {
       diagnostics.push_back(mismatch("joint " + std::to_string(j) + " is " +
-                                     shown(clip.joint_names[j]) + " in the clip, " +
-                                     shown(b.name) + " in the skeleton"));
+                                     shown(clip.joint_names[j]) + " in the clip, " + shown(b.name) +
+                                     " in the skeleton"));
       return false;
     }
   }
   const std::size_t frames = clip.frame_count;
   if (clip.rotations.size() < frames * nj || clip.root_translation.size() < frames ||
       (!clip.translations.empty() && clip.translations.size() < frames * nj)) {
-    diagnostics.push_back(mismatch("the clip's arrays hold fewer than " +
-                                   std::to_string(frames) + " frames"));
+    diagnostics.push_back(
+        mismatch("the clip's arrays hold fewer than " + std::to_string(frames) + " frames"));
     return false;
   }
   const std::size_t nch = skeleton.channel_count();
   out.skeleton = skeleton;
   out.frame_time = clip.frame_rate > 0 && std::isfinite(clip.frame_rate) ? 1.0 / clip.frame_rate
-                                                                           : kDefaultFrameTime;
+                                                                         : kDefaultFrameTime;
   out.frame_count = frames;
   out.values.assign(frames * nch, 0.0);
   for (std::size_t f = 0; f < frames; ++f) {
     double* row = out.values.data() + f * nch;
     for (std::size_t j = 0; j < nj; ++j) {
       const BvhJoint& b = skeleton.joints[j];
-      const Vec3 t = j == 0                       ? clip.root_translation[f]
+      const Vec3 t = j == 0                      ? clip.root_translation[f]
                      : clip.translations.empty() ? b.offset
                                                  : clip.translations[f * nj + j];
       for (std::size_t c = 0; c < b.channels.size(); ++c)

@@ -44,6 +44,7 @@ constexpr CodeText kCodes[] = {
     {ErrorCode::InterpolatorBadKeys, "interpolator-bad-keys", "bad interpolator keys"},
     {ErrorCode::NoAnimation, "no-animation", "no animation routed to the joints"},
     {ErrorCode::ClipMismatch, "clip-mismatch", "clip does not match the skeleton"},
+    {ErrorCode::FileNotFound, "file-not-found", "cannot read file"},
 };
 
 const CodeText* lookup(ErrorCode code) {

@@ -257,7 +257,16 @@ RigMapping map_rig(const BvhSkeleton& source, const Skeleton& target) {
     if (role[j].empty()) continue;
     std::vector<std::string_view> cands;
     if (role[j][0] == '=') {
-      cands.push_back(std::string_view(role[j]).substr(1));
+      // An H-Anim name: itself first; a spine joint may also take another vertebra the target
+      // has (Nancy's vl1 drives a figure's vl5).
+      const std::string_view own = std::string_view(role[j]).substr(1);
+      cands.push_back(own);
+      const char* family = own.starts_with("vl") || own.starts_with("vt") ? "spine"
+                           : own.starts_with("vc")                        ? "neck"
+                                                                          : nullptr;
+      for (const Role& r : roles())
+        if (family && r.name == family)
+          cands.insert(cands.end(), r.candidates.begin(), r.candidates.end());
     } else {
       for (const Role& r : roles())
         if (r.name == role[j]) cands = r.candidates;
@@ -508,6 +517,52 @@ RetargetResult retarget(const BvhSkeleton& source, const Clip& clip, const Skele
   }
   out.ok = true;
   return out;
+}
+
+}  // namespace hanim
+
+namespace hanim {
+
+BvhSkeleton bvh_skeleton_of(const Skeleton& s) {
+  BvhSkeleton b;
+  for (std::size_t j = 0; j < s.joint_count(); ++j) {
+    BvhJoint bj;
+    bj.name = s.joint_names[j];
+    bj.parent = s.parents[j];
+    const Vec3 here = s.rest[j].center + s.rest[j].translation;
+    bj.offset = bj.parent >= 0 ? here - s.rest[bj.parent].center : here;
+    if (bj.parent < 0)
+      bj.channels = {BvhChannel::Xposition, BvhChannel::Yposition, BvhChannel::Zposition};
+    for (BvhChannel c : {BvhChannel::Zrotation, BvhChannel::Xrotation, BvhChannel::Yrotation})
+      bj.channels.push_back(c);
+    b.joints.push_back(std::move(bj));
+  }
+  // An End Site at each leaf joint's first Site, or a short stub along its bone, so evaluators
+  // that measure end effectors have them.
+  for (std::size_t j = 0; j < s.joint_count(); ++j) {
+    bool leaf = true;
+    for (std::size_t k = j + 1; k < s.joint_count() && leaf; ++k) leaf = s.parents[k] != int(j);
+    if (!leaf) continue;
+    const int p = s.parents[j];
+    Vec3 bone = p >= 0 ? s.rest[j].center - s.rest[p].center : Vec3{0, 0.1f, 0};
+    b.end_sites.push_back({static_cast<int>(j), bone * 0.25f});
+  }
+  return b;
+}
+
+Clip clip_in_bvh_terms(const Clip& clip, const Skeleton& s) {
+  Clip c = clip;
+  const std::size_t n = s.joint_count();
+  if (n == 0) return c;
+  for (Vec3& t : c.root_translation) t = t + s.rest[0].center;
+  if (!c.translations.empty())
+    for (std::size_t f = 0; f < c.frame_count; ++f)
+      for (std::size_t j = 1; j < n; ++j) {
+        const int p = s.parents[j];
+        c.translations[f * n + j] =
+            c.translations[f * n + j] + s.rest[j].center - (p >= 0 ? s.rest[p].center : Vec3{});
+      }
+  return c;
 }
 
 }  // namespace hanim

@@ -62,5 +62,29 @@ check write 0 "$HANIM" parse "$SAMPLES/figure.wrl" --write "$tmp/copy.wrl"
 a=$("$HANIM" parse "$SAMPLES/figure.wrl" | tail -n +2); b=$("$HANIM" parse "$tmp/copy.wrl" | tail -n +2)
 if [[ "$a" == "$b" ]]; then passes=$((passes+1)); else echo "FAIL write round trip"; fails=$((fails+1)); fi
 
+# hanim motion: BVH and VRML motion, retargeting, BVH out.
+check motion-help 0 "$HANIM" motion --help
+check motion-no-file 2 "$HANIM" motion
+check motion-bad-fps 2 "$HANIM" motion "$SAMPLES/walk.bvh" --fps zero
+check motion-missing 1 "$HANIM" motion "$tmp/none.bvh"
+expect_output motion-walk '240 frames at 30.000 fps' "$HANIM" motion "$SAMPLES/walk.bvh"
+expect_output motion-onto 'rig same, scale 1.00000, 0 BVH joints unused' \
+  "$HANIM" motion "$SAMPLES/walk.bvh" --on "$SAMPLES/figure.wrl"
+check motion-no-animation 1 "$HANIM" motion "$SAMPLES/figure.wrl"
+expect_output motion-no-animation-message 'no animation' "$HANIM" motion "$SAMPLES/figure.wrl"
+check motion-write 0 "$HANIM" motion "$SAMPLES/walk.bvh" --write "$tmp/walk2.bvh"
+expect_output motion-rewritten '17 joints, 240 frames' "$HANIM" motion "$tmp/walk2.bvh"
+printf 'HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\nCHANNELS 3 Xrotation Yrotation Qrotation\n}\n' >"$tmp/bad.bvh"
+check motion-bad-bvh 1 "$HANIM" motion "$tmp/bad.bvh"
+expect_output motion-bad-bvh-line 'bad.bvh:5:' "$HANIM" motion "$tmp/bad.bvh"
+"$HANIM" motion --json "$SAMPLES/walk.bvh" --on "$SAMPLES/figure.wrl" >"$tmp/m.json"
+if python3 - "$tmp/m.json" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+assert d["ok"] is True and d["kind"] == "bvh" and d["joints"] == 17 and d["frames"] == 240, d
+assert d["mapping"]["rig"] == "same" and d["mapping"]["unused"] == [], d
+PY
+then passes=$((passes+1)); else echo "FAIL motion json"; cat "$tmp/m.json"; fails=$((fails+1)); fi
+
 echo "hanim cli: $passes passed, $fails failed"
 [[ $fails -eq 0 ]]

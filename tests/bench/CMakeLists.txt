@@ -16,3 +16,19 @@ target_compile_definitions(hanim_parse_bench PRIVATE HANIM_BENCH_SOURCE_DIR="${h
 
 add_executable(hanim_parse_rss parse_rss.cpp)
 target_link_libraries(hanim_parse_rss PRIVATE hanim::vrml hanim_warnings)
+
+# hanim_bvh_bench: read_bvh throughput in MB/s on the corpus's two largest BVH files, from memory.
+add_executable(hanim_bvh_bench bvh_bench.cpp)
+target_link_libraries(hanim_bvh_bench PRIVATE hanim::hanim benchmark::benchmark hanim_warnings)
+target_compile_definitions(hanim_bvh_bench PRIVATE HANIM_BENCH_SOURCE_DIR="${hanim_bench_top}")
+
+# hanim_fk_bench: forward kinematics per pose for a 22-joint and a 77-joint humanoid (corpus).
+add_executable(hanim_fk_bench fk_bench.cpp)
+target_link_libraries(hanim_fk_bench PRIVATE hanim::hanim benchmark::benchmark hanim_warnings)
+target_compile_definitions(hanim_fk_bench PRIVATE HANIM_BENCH_SOURCE_DIR="${hanim_bench_top}")
+
+# hanim_codec_bench: hanim::codec decode time per pose amortised over a paper30 block, and
+# encode speed, on a synthetic 22-joint humanoid (tests/codec/synthetic.hpp).
+add_executable(hanim_codec_bench codec_bench.cpp)
+target_link_libraries(hanim_codec_bench PRIVATE hanim::codec benchmark::benchmark
+  benchmark::benchmark_main hanim_warnings)

@@ -26,8 +26,8 @@ std::vector<hanim::Pose> poses(const hanim::Skeleton& s, std::size_t n) {
   for (std::size_t k = 0; k < n; ++k) {
     hanim::Pose p = hanim::Pose::rest(s);
     for (std::size_t j = 0; j < s.joint_count(); ++j)
-      p.rotations[j] = hanim::quat_from_axis_angle({1, float(j % 3), float(k % 5)},
-                                                   0.01f * float(k * 7 + j));
+      p.rotations[j] =
+          hanim::quat_from_axis_angle({1, float(j % 3), float(k % 5)}, 0.01f * float(k * 7 + j));
     p.root_translation = {0.01f * k, 1, 0};
     out.push_back(std::move(p));
   }

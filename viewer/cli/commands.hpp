@@ -4,6 +4,7 @@
 
 namespace hanim::cli {
 
-int parse_command(int argc, char** argv);  // argv[0] is "parse"
+int parse_command(int argc, char** argv);   // argv[0] is "parse"
+int motion_command(int argc, char** argv);  // argv[0] is "motion"
 
 }  // namespace hanim::cli

@@ -13,6 +13,8 @@ constexpr const char* kUsage =
     "\n"
     "commands:\n"
     "  parse WORLD.wrl [--json]   load a VRML97 world; print diagnostics and a scene summary\n"
+    "  motion IN.bvh|IN.wrl       load motion (BVH or a world's interpolators), map it onto a\n"
+    "                             humanoid (--on FIGURE.wrl), write it as BVH (--write)\n"
     "\n"
     "Run 'hanim <command> --help' for a command's options.\n";
 
@@ -20,7 +22,8 @@ struct Command {
   const char* name;
   int (*run)(int, char**);
 };
-constexpr Command kCommands[] = {{"parse", hanim::cli::parse_command}};
+constexpr Command kCommands[] = {{"parse", hanim::cli::parse_command},
+                                 {"motion", hanim::cli::motion_command}};
 }  // namespace
 
 int main(int argc, char** argv) {

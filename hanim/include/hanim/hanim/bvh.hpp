@@ -68,16 +68,19 @@ struct BvhReadResult {
 //
 // Policy: use whatever can still be used, and refuse (Error, ok=false) only where the meaning of
 // the data would be a guess.
-//   Errors: no ROOT, unbalanced braces, unknown keyword, OFFSET without three numbers, CHANNELS
-//     count outside 0..6 or an unknown channel name (the column layout would be unknown), no
-//     MOTION, a skeleton without channels, a value that is not a finite number, a data row of the
-//     wrong size that is neither the last row nor part of a wrapped layout (below), no frame left.
+//   Errors: no ROOT, unbalanced braces, unknown keyword, JOINT or CHANNELS inside an End Site,
+//     OFFSET without three numbers, CHANNELS count outside 0..6 or an unknown channel name (the
+//     column layout would be unknown), no MOTION, a skeleton without channels, a value that is
+//     not a finite number, a data row of the wrong size that is neither the last row nor part of
+//     a wrapped layout (below; a long row in the middle could be a merged or a corrupt frame, and
+//     every later frame would be shifted by a guess), no frame left.
 //     After a data error the document still holds the skeleton and the complete frames before
 //     the offending line, for a caller that wants to salvage them.
 //   Warnings (the document is used):
 //     - Frames: disagrees with the complete frames of data: min(rows, Frames:) frames are used
 //       (as motion_error.py does); a missing or malformed Frames: line counts the rows.
-//     - the last row has fewer values than channels (a truncated file): that frame is dropped.
+//     - the last row has fewer values than channels, or the input ends inside a number (a
+//       truncated file): that row is dropped.
 //     - rows of other sizes whose values total a multiple of the channel count (writers that wrap
 //       long lines): the values are read as one stream, channel count per frame.
 //     - Frame Time missing, zero, negative or not finite: 1/30 s is used.
@@ -100,10 +103,11 @@ std::string write_bvh(const BvhDocument& doc);
 Clip bvh_to_clip(const BvhDocument& doc);
 // The inverse: channel values for `skeleton` from a clip with the same joints (Euler angles in
 // each joint's own channel order, exact also near gimbal lock; the recomposed rotation equals the
-// clip's to float precision when the joint has three rotation channels, and is the nearest the
-// channels can express otherwise). Position channels take the clip's translations (the root's,
-// or `translations`, or the OFFSET when the clip has none). Returns false and a ClipMismatch
-// diagnostic when the joint names, parents or count differ, or the clip's arrays are short.
+// clip's to float precision when the joint has three rotation channels; with one or two it is
+// exact when the channels can express the rotation, and an approximation otherwise). Position
+// channels take the clip's translations (the root's, or `translations`, or the OFFSET when the clip
+// has none). Returns false and a ClipMismatch diagnostic when the joint names, parents or count
+// differ, or the clip's arrays are short.
 bool clip_to_bvh(const Clip& clip, const BvhSkeleton& skeleton, BvhDocument& out,
                  std::vector<Diagnostic>& diagnostics);
 

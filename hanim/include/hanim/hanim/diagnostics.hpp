@@ -44,6 +44,8 @@ enum class ErrorCode : std::uint16_t {
   InterpolatorBadKeys,     // key/keyValue counts disagree or keys are not ascending
   NoAnimation,             // the world has no TimeSensor -> interpolator -> Joint routes
   ClipMismatch,            // a clip whose joint list does not match the skeleton
+  // Input
+  FileNotFound = 80,  // the file could not be read
 };
 
 std::string_view message_text(ErrorCode code);

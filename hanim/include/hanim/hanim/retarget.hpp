@@ -52,3 +52,14 @@ RetargetResult retarget(const BvhSkeleton& source, const Clip& clip, const Skele
 Skeleton skeleton_from_bvh(const BvhSkeleton& source, const std::string& name = {});
 
 }  // namespace hanim
+
+namespace hanim {
+
+// The other way, so any BVH tool can read our output: the BVH skeleton of an H-Anim skeleton
+// (OFFSETs from joint centers and translations; the root has 6 channels, the others 3 in
+// Z X Y order) and a clip on that skeleton restated in BVH terms (the root's position instead of
+// its translation field; per-joint translations become positions relative to the parent).
+BvhSkeleton bvh_skeleton_of(const Skeleton& skeleton);
+Clip clip_in_bvh_terms(const Clip& clip, const Skeleton& skeleton);
+
+}  // namespace hanim

@@ -1,0 +1,130 @@
+// hanim-view --headless: OSMesa context, offscreen frames, PNG files and a contact sheet.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "hanim/render/osmesa_context.hpp"
+#include "view.hpp"
+
+namespace hanim::view {
+
+namespace {
+
+bool make_parent_dir(const std::string& path) {
+  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
+  if (parent.empty()) return true;
+  std::error_code ec;
+  std::filesystem::create_directories(parent, ec);
+  return !ec;
+}
+
+}  // namespace
+
+int run_headless(const Options& opt, Loaded& loaded) {
+  const double t0 = now_seconds();
+  render::Status status;
+  std::unique_ptr<render::OsMesaContext> context = render::OsMesaContext::create(status);
+  if (!context) {
+    std::fprintf(stderr, "hanim-view: %s\n", render::format(status).c_str());
+    return 1;
+  }
+  std::unique_ptr<render::Renderer> renderer =
+      render::Renderer::create(context->resolver(), status);
+  if (!renderer) {
+    std::fprintf(stderr, "hanim-view: %s\n", render::format(status).c_str());
+    return 1;
+  }
+  const double t1 = now_seconds();
+  if (render::Status s = renderer->upload(loaded.world); !s) {
+    std::fprintf(stderr, "hanim-view: %s\n", render::format(s).c_str());
+    return 1;
+  }
+  loaded.world.meshes.clear();  // on the GPU now
+  loaded.world.meshes.shrink_to_fit();
+  const double t2 = now_seconds();
+
+  const float aspect = float(opt.width) / float(opt.height);
+  const std::vector<Vec3> joints = opt.skeleton ? skeleton_positions(loaded) : std::vector<Vec3>{};
+  render::SkeletonOverlay overlay;
+  overlay.positions = joints;
+  overlay.parents = loaded.joint_parents;
+  if (opt.skeleton && joints.empty() && !opt.quiet)
+    std::fprintf(stderr, "hanim-view: warning: no humanoid in '%s'; no skeleton to draw\n",
+                 opt.world.c_str());
+
+  const int first = opt.frames_given ? opt.first_frame : 0;
+  const int last = opt.frames_given ? opt.last_frame : 0;
+  const int count = last - first + 1;
+
+  // Contact sheet cells are kept already shrunk, so long runs do not hold every full frame.
+  int columns = opt.columns > 0 ? opt.columns : static_cast<int>(std::ceil(std::sqrt(count)));
+  columns = std::min(columns, count);
+  const int max_sheet_width = 2048;
+  int factor = 1;
+  while (factor < opt.width && (opt.width / factor + 2) * columns + 2 > max_sheet_width) ++factor;
+  std::vector<render::Image> cells;
+  std::vector<std::string> labels;
+
+  double draw_time = 0, write_time = 0, last_report = now_seconds();
+  render::Image image;
+  for (int frame = first; frame <= last; ++frame) {
+    const double time = frame / opt.fps;  // the clip time of this frame (motion comes later)
+    (void)time;
+    render::DrawParams params;
+    params.width = opt.width;
+    params.height = opt.height;
+    params.camera = choose_camera(opt, *renderer, aspect);
+    params.skeleton = joints.empty() ? nullptr : &overlay;
+    const double a = now_seconds();
+    if (render::Status s = renderer->render_image(params, image, opt.samples); !s) {
+      std::fprintf(stderr, "hanim-view: frame %d: %s\n", frame, render::format(s).c_str());
+      return 1;
+    }
+    const double b = now_seconds();
+    draw_time += b - a;
+    if (!opt.out.empty()) {
+      std::string path;
+      format_frame_path(opt.out, frame, path);
+      if (!make_parent_dir(path)) {
+        std::fprintf(stderr, "hanim-view: cannot make the directory for '%s'\n", path.c_str());
+        return 1;
+      }
+      if (render::Status s = render::write_png(image, path); !s) {
+        std::fprintf(stderr, "hanim-view: %s\n", render::format(s).c_str());
+        return 1;
+      }
+    }
+    if (!opt.contact_sheet.empty()) {
+      cells.push_back(render::downscale(image, factor));
+      char label[64];
+      std::snprintf(label, sizeof label, "%d T=%.2f", frame, frame / opt.fps);
+      labels.emplace_back(label);
+    }
+    write_time += now_seconds() - b;
+    if (!opt.quiet && count > 1 && (now_seconds() - last_report > 0.5 || frame == last)) {
+      std::fprintf(stderr, "hanim-view: frame %d/%d\n", frame - first + 1, count);
+      last_report = now_seconds();
+    }
+  }
+  if (!opt.contact_sheet.empty()) {
+    render::Image sheet;
+    render::Status s = render::make_contact_sheet(cells, labels, columns, 0, sheet);
+    if (s && !make_parent_dir(opt.contact_sheet))
+      s = render::error(render::ErrorCode::FileWrite, "cannot make the directory for '" +
+                                                          opt.contact_sheet + "'");
+    if (s) s = render::write_png(sheet, opt.contact_sheet);
+    if (!s) {
+      std::fprintf(stderr, "hanim-view: %s\n", render::format(s).c_str());
+      return 1;
+    }
+  }
+  if (opt.timing)
+    std::fprintf(stderr,
+                 "timing: context %.1f ms (%s), upload %.1f ms, draw %.1f ms, write %.1f ms for "
+                 "%d frame(s); total %.1f ms since start\n",
+                 (t1 - t0) * 1e3, renderer->info().version.c_str(), (t2 - t1) * 1e3,
+                 draw_time * 1e3, write_time * 1e3, count, now_seconds() * 1e3);
+  return 0;
+}
+
+}  // namespace hanim::view

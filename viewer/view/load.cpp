@@ -1,0 +1,138 @@
+// Loading the world for hanim-view: parse, flatten, find the humanoid; frame path patterns.
+#include <cstdio>
+#include <filesystem>
+
+#include "hanim/hanim/recognize.hpp"
+#include "hanim/render/camera.hpp"
+#include "view.hpp"
+
+namespace hanim::view {
+
+namespace {
+
+// One %d / %Nd / %0Nd conversion at pattern[i] ('%'); sets its end and width. False otherwise.
+bool conversion_at(const std::string& p, std::size_t i, std::size_t& end, int& width, bool& zero) {
+  std::size_t j = i + 1;
+  zero = j < p.size() && p[j] == '0';
+  if (zero) ++j;
+  width = 0;
+  while (j < p.size() && p[j] >= '0' && p[j] <= '9' && width < 100) width = width * 10 + (p[j++] - '0');
+  if (j >= p.size() || p[j] != 'd' || width > 32) return false;
+  end = j + 1;
+  return true;
+}
+
+// Walks `pattern`; counts conversions and, with frame >= 0, writes the expansion.
+int expand(const std::string& pattern, int frame, std::string* out) {
+  int conversions = 0;
+  for (std::size_t i = 0; i < pattern.size(); ++i) {
+    if (pattern[i] != '%') {
+      if (out) *out += pattern[i];
+      continue;
+    }
+    if (i + 1 < pattern.size() && pattern[i + 1] == '%') {
+      if (out) *out += '%';
+      ++i;
+      continue;
+    }
+    std::size_t end;
+    int width;
+    bool zero;
+    if (!conversion_at(pattern, i, end, width, zero)) return -1;
+    ++conversions;
+    if (out) {
+      char buf[64];
+      std::snprintf(buf, sizeof buf, zero ? "%0*d" : "%*d", width, frame);
+      *out += buf;
+    }
+    i = end - 1;
+  }
+  return conversions;
+}
+
+}  // namespace
+
+bool has_frame_field(const std::string& pattern) { return expand(pattern, 0, nullptr) == 1; }
+
+bool format_frame_path(const std::string& pattern, int frame, std::string& out) {
+  out.clear();
+  const int n = expand(pattern, frame, &out);
+  if (n == 0) {
+    out = pattern;  // one frame: the name as given
+    return true;
+  }
+  return n == 1;
+}
+
+int load_world(const Options& opt, Loaded& loaded) {
+  const double t0 = now_seconds();
+  vrml::ParseOptions po;
+  if (!opt.allow.empty()) {
+    std::vector<std::string> roots = opt.allow;
+    std::error_code ec;
+    const auto dir = std::filesystem::absolute(opt.world, ec).parent_path();
+    roots.push_back(dir.empty() ? "." : dir.string());
+    po.resolver = vrml::FileResolver(roots);
+  }
+  loaded.parsed = vrml::parse_file(opt.world, po);
+  const double t1 = now_seconds();
+  const bool errors = !loaded.parsed.ok();
+  for (const vrml::Diagnostic& d : loaded.parsed.diagnostics)
+    if (!opt.quiet || d.severity == vrml::Severity::Error)
+      std::fprintf(stderr, "%s\n", vrml::format(d).c_str());
+  if (errors && loaded.parsed.bytes_read == 0) {
+    std::fprintf(stderr, "hanim-view: cannot load '%s'\n", opt.world.c_str());
+    return 1;
+  }
+  if (errors && opt.strict) {
+    std::fprintf(stderr, "hanim-view: '%s' has errors (--strict)\n", opt.world.c_str());
+    return 1;
+  }
+  if (errors && !opt.quiet)
+    std::fprintf(stderr, "hanim-view: drawing what was read of '%s' despite the errors\n",
+                 opt.world.c_str());
+
+  render::WorldOptions wo;
+  if (po.resolver) wo.resolver = po.resolver;
+  render::Status s = render::build_world(*loaded.parsed.scene, wo, loaded.world);
+  const double t2 = now_seconds();
+  if (!opt.quiet)
+    for (const render::WorldWarning& w : loaded.world.warnings)
+      std::fprintf(stderr, "%s: warning: %s\n", opt.world.c_str(), w.message.c_str());
+  if (!s) {
+    std::fprintf(stderr, "hanim-view: %s\n", render::format(s).c_str());
+    return 1;
+  }
+  const std::vector<HumanoidFound> humanoids = find_humanoids(*loaded.parsed.scene);
+  if (!humanoids.empty()) {
+    loaded.joints = humanoids[0].joints;
+    loaded.joint_parents = humanoids[0].joint_parents;
+    loaded.humanoid_name = humanoids[0].name;
+  }
+  if (opt.timing) {
+    std::size_t triangles = 0;
+    for (const auto& m : loaded.world.meshes) triangles += m.triangle_count();
+    std::fprintf(stderr,
+                 "timing: parse %.1f ms (%llu bytes), world %.1f ms (%zu transforms, %zu shapes, "
+                 "%zu meshes, %zu triangles)\n",
+                 (t1 - t0) * 1e3, static_cast<unsigned long long>(loaded.parsed.bytes_read),
+                 (t2 - t1) * 1e3, loaded.world.nodes.size(), loaded.world.shapes.size(),
+                 loaded.world.meshes.size(), triangles);
+  }
+  return 0;
+}
+
+std::vector<Vec3> skeleton_positions(const Loaded& loaded) {
+  if (loaded.joints.empty()) return {};
+  std::vector<Mat4> transforms;
+  render::compute_transforms(loaded.world, nullptr, transforms);
+  return render::joint_centers(loaded.world, transforms, loaded.joints);
+}
+
+render::Camera choose_camera(const Options& opt, const render::Renderer& renderer, float aspect) {
+  render::Camera c = renderer.default_camera(aspect);
+  if (opt.camera == CameraChoice::Frame) c = render::frame_bounds(renderer.bounds(), aspect);
+  return c;
+}
+
+}  // namespace hanim::view

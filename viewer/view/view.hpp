@@ -1,0 +1,67 @@
+// hanim-view internals: options, the loaded world, and the two ways to show it.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "hanim/render/renderer.hpp"
+#include "hanim/render/world.hpp"
+#include "hanim/vrml/parser.hpp"
+
+namespace hanim::view {
+
+enum class CameraChoice { Viewpoint, Frame };
+
+struct Options {
+  std::string world;
+  bool headless = false;
+  int width = 640, height = 480;
+  std::string out;  // headless: file, or a %d pattern with frames
+  bool frames_given = false;
+  int first_frame = 0, last_frame = 0;  // inclusive
+  double fps = 30;
+  std::string contact_sheet;
+  int columns = 0;
+  CameraChoice camera = CameraChoice::Viewpoint;
+  bool skeleton = false;
+  int samples = 4;
+  std::string screenshot;  // window mode
+  bool strict = false, quiet = false, timing = false;
+  std::vector<std::string> allow;
+};
+
+// Parses argv into `opt`. Returns -1 to go on, or the exit status to stop with (0 after --help,
+// 2 after a usage error; both already printed).
+int parse_options(int argc, char** argv, Options& opt);
+
+// The world as parsed and flattened, plus the humanoid skeleton if there is one.
+struct Loaded {
+  vrml::ParseResult parsed;
+  render::World world;
+  std::vector<const vrml::Node*> joints;  // of the first humanoid
+  std::vector<int> joint_parents;
+  std::string humanoid_name;
+};
+
+// Parses and flattens opt.world, printing diagnostics and warnings (unless quiet). Returns 0,
+// or 1 when the world cannot be used.
+int load_world(const Options& opt, Loaded& loaded);
+
+// The skeleton overlay's joint positions for the rest pose (empty without a humanoid).
+std::vector<Vec3> skeleton_positions(const Loaded& loaded);
+
+// The frame's camera for the chosen mode.
+render::Camera choose_camera(const Options& opt, const render::Renderer& renderer, float aspect);
+
+// "frame_%04d.png" with 12 -> "frame_0012.png". False when `pattern` has no single %d / %0Nd.
+bool format_frame_path(const std::string& pattern, int frame, std::string& out);
+bool has_frame_field(const std::string& pattern);
+
+int run_headless(const Options& opt, Loaded& loaded);
+int run_window(const Options& opt, Loaded& loaded);
+
+// Seconds since an arbitrary start, for --timing and progress.
+double now_seconds();
+
+}  // namespace hanim::view

@@ -1,0 +1,173 @@
+// hanim-view in a GLFW window (OpenGL 3.3 core): orbit, zoom, frame, screenshot.
+#include <GLFW/glfw3.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "hanim/render/camera.hpp"
+#include "view.hpp"
+
+namespace hanim::view {
+
+namespace {
+
+struct WindowState {
+  const Options* opt = nullptr;
+  render::Renderer* renderer = nullptr;
+  render::Camera camera;
+  Vec3 target;  // orbit centre
+  bool skeleton = false;
+  bool dragging = false, zooming = false;
+  double last_x = 0, last_y = 0;
+  float aspect = 1;
+};
+
+// The point the camera orbits: the centre of the geometry, moved onto the view axis at its
+// distance, so orbiting from a Viewpoint does not jump.
+Vec3 orbit_target(const render::Camera& c, const render::Bounds& b) {
+  if (b.empty()) return c.position + rotate(c.orientation, Vec3{0, 0, -10});
+  const Vec3 forward = rotate(c.orientation, Vec3{0, 0, -1});
+  const float d = std::max(dot(b.center() - c.position, forward), 1e-3f);
+  return c.position + forward * d;
+}
+
+void reset_camera(WindowState& s, bool frame_all) {
+  s.camera = frame_all ? render::frame_bounds(s.renderer->bounds(), s.aspect)
+                       : choose_camera(*s.opt, *s.renderer, s.aspect);
+  s.target = orbit_target(s.camera, s.renderer->bounds());
+}
+
+void on_key(GLFWwindow* w, int key, int, int action, int) {
+  if (action != GLFW_PRESS) return;
+  auto& s = *static_cast<WindowState*>(glfwGetWindowUserPointer(w));
+  if (key == GLFW_KEY_ESCAPE || key == GLFW_KEY_Q) glfwSetWindowShouldClose(w, GLFW_TRUE);
+  if (key == GLFW_KEY_F) reset_camera(s, true);
+  if (key == GLFW_KEY_R) reset_camera(s, false);
+  if (key == GLFW_KEY_S) s.skeleton = !s.skeleton;
+}
+
+void on_button(GLFWwindow* w, int button, int action, int) {
+  auto& s = *static_cast<WindowState*>(glfwGetWindowUserPointer(w));
+  glfwGetCursorPos(w, &s.last_x, &s.last_y);
+  if (button == GLFW_MOUSE_BUTTON_LEFT) s.dragging = action == GLFW_PRESS;
+  if (button == GLFW_MOUSE_BUTTON_RIGHT) s.zooming = action == GLFW_PRESS;
+}
+
+void on_cursor(GLFWwindow* w, double x, double y) {
+  auto& s = *static_cast<WindowState*>(glfwGetWindowUserPointer(w));
+  const double dx = x - s.last_x, dy = y - s.last_y;
+  s.last_x = x;
+  s.last_y = y;
+  if (s.dragging)
+    s.camera = render::orbit(s.camera, s.target, float(-dx * 0.01), float(-dy * 0.01));
+  else if (s.zooming)
+    s.camera = render::dolly(s.camera, s.target, float(std::exp(dy * 0.01)));
+}
+
+void on_scroll(GLFWwindow* w, double, double dy) {
+  auto& s = *static_cast<WindowState*>(glfwGetWindowUserPointer(w));
+  s.camera = render::dolly(s.camera, s.target, float(std::pow(0.9, dy)));
+}
+
+void on_error(int code, const char* text) {
+  std::fprintf(stderr, "hanim-view: GLFW error %d: %s\n", code, text);
+}
+
+}  // namespace
+
+int run_window(const Options& opt, Loaded& loaded) {
+  glfwSetErrorCallback(on_error);
+  if (!glfwInit()) {
+    std::fprintf(stderr, "hanim-view: cannot open a window (no display?); use --headless\n");
+    return 1;
+  }
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
+  glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
+  glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
+  glfwWindowHint(GLFW_SAMPLES, opt.samples > 1 ? opt.samples : 0);
+  const std::string title = "hanim-view: " + opt.world;
+  GLFWwindow* window = glfwCreateWindow(opt.width, opt.height, title.c_str(), nullptr, nullptr);
+  if (!window) {
+    std::fprintf(stderr, "hanim-view: cannot make an OpenGL 3.3 core window\n");
+    glfwTerminate();
+    return 1;
+  }
+  glfwMakeContextCurrent(window);
+  // Frame-limited runs (tests, screenshots) should not wait for vertical sync.
+  glfwSwapInterval(opt.frames_given ? 0 : 1);
+  int status = 0;
+  {
+    render::Status s;
+    std::unique_ptr<render::Renderer> renderer = render::Renderer::create(
+        [](const char* name) { return reinterpret_cast<render::GlFunction>(glfwGetProcAddress(name)); },
+        s);
+    if (renderer) s = renderer->upload(loaded.world);
+    if (!renderer || !s) {
+      std::fprintf(stderr, "hanim-view: %s\n", render::format(s).c_str());
+      status = 1;
+    } else {
+      loaded.world.meshes.clear();
+      WindowState state;
+      state.opt = &opt;
+      state.renderer = renderer.get();
+      state.skeleton = opt.skeleton;
+      int fw = 0, fh = 0;
+      glfwGetFramebufferSize(window, &fw, &fh);
+      state.aspect = fh > 0 ? float(fw) / float(fh) : 1.0f;
+      reset_camera(state, false);
+      glfwSetWindowUserPointer(window, &state);
+      glfwSetKeyCallback(window, on_key);
+      glfwSetMouseButtonCallback(window, on_button);
+      glfwSetCursorPosCallback(window, on_cursor);
+      glfwSetScrollCallback(window, on_scroll);
+      const std::vector<Vec3> joints = skeleton_positions(loaded);
+      render::SkeletonOverlay overlay;
+      overlay.positions = joints;
+      overlay.parents = loaded.joint_parents;
+      std::string screenshot = opt.screenshot;  // cleared once written
+      const int limit = opt.frames_given ? opt.last_frame - opt.first_frame + 1 : -1;
+      for (int frame = 0; !glfwWindowShouldClose(window) && (limit < 0 || frame < limit); ++frame) {
+        glfwPollEvents();
+        glfwGetFramebufferSize(window, &fw, &fh);
+        if (fw < 1 || fh < 1) {
+          glfwWaitEvents();
+          continue;
+        }
+        state.aspect = float(fw) / float(fh);
+        render::DrawParams params;
+        params.width = fw;
+        params.height = fh;
+        params.camera = state.camera;
+        params.skeleton = state.skeleton && !joints.empty() ? &overlay : nullptr;
+        if (render::Status d = renderer->draw(params); !d) {
+          std::fprintf(stderr, "hanim-view: %s\n", render::format(d).c_str());
+          status = 1;
+          break;
+        }
+        const bool last = limit > 0 && frame == limit - 1;
+        if (!screenshot.empty() && (last || limit < 0)) {
+          // Without a frame limit the screenshot is the first frame, taken once.
+          render::Image image;
+          render::Status r = renderer->read_pixels(fw, fh, image);
+          if (r) r = render::write_png(image, screenshot);
+          if (!r) {
+            std::fprintf(stderr, "hanim-view: %s\n", render::format(r).c_str());
+            status = 1;
+            break;
+          }
+          if (limit < 0 && !opt.quiet)
+            std::fprintf(stderr, "hanim-view: wrote %s\n", screenshot.c_str());
+          screenshot.clear();
+        }
+        glfwSwapBuffers(window);
+      }
+    }
+  }  // the renderer frees its GL objects while the context is still current
+  glfwDestroyWindow(window);
+  glfwTerminate();
+  return status;
+}
+
+}  // namespace hanim::view
