@@ -39,12 +39,14 @@ if(HANIM_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
 
-# hanim::hanim: humanoid recognition (reads the corpus too).
+# hanim::hanim: skeleton, FK, skin, interpolators, retargeting (reads the corpus too).
 file(GLOB hanim_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/hanim/*_test.cpp)
 list(FILTER hanim_test_sources EXCLUDE REGEX "bvh[^/]*$")
 add_executable(hanim_hanim_tests ${hanim_test_sources})
 target_link_libraries(hanim_hanim_tests PRIVATE hanim::hanim hanim_test_support)
-gtest_discover_tests(hanim_hanim_tests PROPERTIES LABELS "unit;corpus" DISCOVERY_MODE PRE_TEST)
+# One label per target (CMake 3.25 flattens a label list given through gtest_discover_tests);
+# the tests that read the corpus are named Corpus* (ctest -R Corpus).
+gtest_discover_tests(hanim_hanim_tests PROPERTIES LABELS unit DISCOVERY_MODE PRE_TEST)
 
 # hanim::codec: packets, modes, the paper's Table 1.
 file(GLOB codec_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/codec/*_test.cpp)
@@ -64,5 +66,5 @@ file(GLOB bvh_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/hanim/*
 if(bvh_test_sources)
   add_executable(hanim_bvh_tests ${bvh_test_sources})
   target_link_libraries(hanim_bvh_tests PRIVATE hanim::hanim hanim_test_support)
-  gtest_discover_tests(hanim_bvh_tests PROPERTIES LABELS "unit;corpus" DISCOVERY_MODE PRE_TEST)
+  gtest_discover_tests(hanim_bvh_tests PROPERTIES LABELS unit DISCOVERY_MODE PRE_TEST)
 endif()
