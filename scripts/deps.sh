@@ -4,7 +4,9 @@
 # Usage: scripts/deps.sh [--bench]   (--bench adds what the peer benchmark needs)
 set -euo pipefail
 
-packages=(cmake g++ make pkg-config libgtest-dev libgmock-dev libbenchmark-dev zlib1g-dev python3)
+# python3-numpy: the reference motion evaluator (../shared/tools/motion_error.py) the tests run.
+packages=(cmake g++ make pkg-config libgtest-dev libgmock-dev libbenchmark-dev zlib1g-dev python3
+  python3-numpy)
 if [[ "${1:-}" == "--bench" ]]; then
   packages+=(libcoin-dev xvfb xauth time)
 fi

@@ -29,6 +29,12 @@ add_test(NAME app.hanim_cli
           SAMPLES=${PROJECT_SOURCE_DIR}/samples bash ${CMAKE_CURRENT_SOURCE_DIR}/app/hanim_cli_test.sh)
 set_tests_properties(app.hanim_cli PROPERTIES LABELS app)
 
+# `hanim eval` against the reference evaluator ../shared/tools/motion_error.py (needs the corpus).
+add_test(NAME app.eval_agreement
+  COMMAND ${CMAKE_COMMAND} -E env HANIM=$<TARGET_FILE:hanim>
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/app/eval_agreement_test.sh)
+set_tests_properties(app.eval_agreement PROPERTIES LABELS app)
+
 # cmake --install, then a separate project that uses find_package(hanim).
 add_test(NAME install.find_package
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/run.sh ${PROJECT_BINARY_DIR}

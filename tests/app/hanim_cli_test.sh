@@ -86,5 +86,14 @@ assert d["mapping"]["rig"] == "same" and d["mapping"]["unused"] == [], d
 PY
 then passes=$((passes+1)); else echo "FAIL motion json"; cat "$tmp/m.json"; fails=$((fails+1)); fi
 
+# hanim eval: same file -> zero error; usage errors.
+check eval-help 0 "$HANIM" eval --help
+check eval-one-file 2 "$HANIM" eval "$SAMPLES/walk.bvh"
+check eval-bad-up 2 "$HANIM" eval "$SAMPLES/walk.bvh" "$SAMPLES/walk.bvh" --up w
+expect_output eval-zero 'position \(mm\) +0\.0000 +0\.0000 +0\.0000' "$HANIM" eval "$SAMPLES/walk.bvh" "$SAMPLES/walk.bvh"
+# Through a float clip and back: within float precision (9.6 m of travel: ~1 um).
+expect_output eval-rewritten 'position \(mm\) +0\.000[0-9]' "$HANIM" eval "$SAMPLES/walk.bvh" "$tmp/walk2.bvh"
+check eval-topology 1 "$HANIM" eval "$SAMPLES/walk.bvh" "$DATA/bvh/bvh-frame-count-mismatch.bvh"
+
 echo "hanim cli: $passes passed, $fails failed"
 [[ $fails -eq 0 ]]

@@ -6,5 +6,6 @@ namespace hanim::cli {
 
 int parse_command(int argc, char** argv);   // argv[0] is "parse"
 int motion_command(int argc, char** argv);  // argv[0] is "motion"
+int eval_command(int argc, char** argv);    // argv[0] is "eval"
 
 }  // namespace hanim::cli

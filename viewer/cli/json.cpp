@@ -1,5 +1,6 @@
 #include "json.hpp"
 
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 
@@ -93,9 +94,9 @@ JsonWriter& JsonWriter::value(double d) {
     out_ += "null";
     return *this;
   }
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.9g", d);
-  out_ += buf;
+  char buf[32];  // shortest text that reads back as the same double
+  auto r = std::to_chars(buf, buf + sizeof buf, d);
+  out_.append(buf, r.ptr);
   return *this;
 }
 JsonWriter& JsonWriter::value(bool b) {

@@ -15,6 +15,7 @@ constexpr const char* kUsage =
     "  parse WORLD.wrl [--json]   load a VRML97 world; print diagnostics and a scene summary\n"
     "  motion IN.bvh|IN.wrl       load motion (BVH or a world's interpolators), map it onto a\n"
     "                             humanoid (--on FIGURE.wrl), write it as BVH (--write)\n"
+    "  eval REF.bvh DECODED.bvh   rotation and position error of a decoded motion\n"
     "\n"
     "Run 'hanim <command> --help' for a command's options.\n";
 
@@ -23,7 +24,8 @@ struct Command {
   int (*run)(int, char**);
 };
 constexpr Command kCommands[] = {{"parse", hanim::cli::parse_command},
-                                 {"motion", hanim::cli::motion_command}};
+                                 {"motion", hanim::cli::motion_command},
+                                 {"eval", hanim::cli::eval_command}};
 }  // namespace
 
 int main(int argc, char** argv) {
