@@ -1,9 +1,5 @@
 # hanim::codec — pure motion stream codec: bytes in, frames out; no files, sockets or clocks.
 file(GLOB codec_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-if(NOT codec_sources)
-  set(codec_sources ${CMAKE_CURRENT_SOURCE_DIR}/src/codec_placeholder.cpp)
-  file(WRITE ${CMAKE_CURRENT_SOURCE_DIR}/src/codec_placeholder.cpp "namespace hanim::codec {}\n")
-endif()
 add_library(hanim_codec ${codec_sources})
 add_library(hanim::codec ALIAS hanim_codec)
 set_target_properties(hanim_codec PROPERTIES EXPORT_NAME codec OUTPUT_NAME hanim_codec)

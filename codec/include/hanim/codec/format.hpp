@@ -1,0 +1,198 @@
+// The stream format's vocabulary: packet framing constants, the channel table (what each
+// channel is and how it is compressed), its validation, the byte sizes the paper's Table 1
+// counts, the node patterns and the named modes (raw, paper30, paper15, ...). docs/FORMAT.md
+// describes the same bytes for someone writing a decoder from scratch.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "hanim/codec/errors.hpp"
+
+namespace hanim::codec {
+
+// ---- Framing (FORMAT.md "Packet header"). All integers little-endian.
+inline constexpr std::array<std::uint8_t, 4> kMagic = {0x89, 'H', 'M', 'S'};
+inline constexpr std::uint8_t kFormatVersion = 1;  // frozen: this library writes and reads v1
+inline constexpr std::size_t kPacketHeaderBytes = 20;
+inline constexpr std::size_t kBlockHeaderBytes = 12;  // timestamp, definition id, frame count
+// A payload length over this is never accepted, whatever Limits says (16 MiB).
+inline constexpr std::uint32_t kMaxPayloadBytes = 1u << 24;
+
+enum class PacketType : std::uint8_t { ChannelDefinition = 1, Data = 2 };
+
+// ---- Channel table.
+inline constexpr std::size_t kMaxChannels = 1024;
+inline constexpr std::size_t kMaxFramesPerBlock = 4096;
+inline constexpr std::size_t kMaxNameBytes = 255;
+
+// Frames per second as a ratio (30/1, 30000/1001, ...). Both parts non-zero.
+struct FrameRate {
+  std::uint32_t numerator = 30;
+  std::uint32_t denominator = 1;
+  double fps() const { return denominator ? double(numerator) / denominator : 0.0; }
+  bool operator==(const FrameRate&) const = default;
+};
+
+enum class ChannelType : std::uint8_t {
+  SFVec3f = 1,     // 3 floats: x, y, z (metres, as the source gives them)
+  SFRotation = 2,  // 4 floats: axis x, y, z, angle in radians (VRML order)
+};
+
+enum class ChannelClass : std::uint8_t {
+  RootPosition = 1,     // HumanoidRoot translation (SFVec3f)
+  RootOrientation = 2,  // HumanoidRoot rotation (SFRotation)
+  JointRotation = 3,    // any other joint's rotation (SFRotation)
+};
+
+// How one channel's samples are coded in a data block (FORMAT.md "Compression identifiers").
+// "Nodes" codings carry samples at the definition's node frames only and rebuild the other
+// frames by the named interpolation. Values not listed are reserved: 0x20-0x2F error-bounded
+// node selection, 0x30-0x3F rate-controlled, 0x40-0x4F quaternion + entropy coded, 0x80-0xFF
+// private use. A definition using an unlisted value is UnsupportedCompression.
+enum class Compression : std::uint8_t {
+  Raw = 0x00,                    // float32 components, every frame
+  Float32NodesCubic = 0x01,      // float32 components at node frames, clamped cubic per component
+  Float32NodesLinear = 0x02,     // float32 components at node frames, linear per component
+  Polar8 = 0x10,                 // 3-byte polar rotation, every frame
+  Polar8NodesCubic = 0x11,       // polar at node frames, clamped cubic on axis x,y,z and angle
+  Polar8NodesLinear = 0x12,      // polar at node frames, linear on axis x,y,z and angle
+  Polar8NodesQuatCubic = 0x13,   // polar at node frames, clamped cubic on quaternions
+  Polar8NodesQuatLinear = 0x14,  // polar at node frames, linear on quaternions (normalised)
+};
+
+// True for the identifiers listed above: the ones this library encodes and decodes.
+bool is_known(Compression c);
+// True for the codings that carry samples at node frames only (0x01, 0x02, 0x11..0x14).
+bool uses_nodes(Compression c);
+// True for the 3-byte polar codings (0x10..0x14), which only SFRotation channels may use.
+bool is_polar(Compression c);
+// Stable lower-case name, e.g. "polar8-nodes-cubic"; "reserved" for unknown values.
+std::string_view compression_name(Compression c);
+
+// Floats one frame of a channel holds: 3 for SFVec3f, 4 for SFRotation.
+std::size_t value_count(ChannelType type);
+
+struct Channel {
+  std::uint16_t id = 0;  // unique within the definition; the caller's key for the channel
+  std::string name;      // H-Anim joint name or "HumanoidRoot": 1..255 bytes 0x21..0x7E
+  ChannelType type = ChannelType::SFRotation;
+  ChannelClass channel_class = ChannelClass::JointRotation;
+  Compression compression = Compression::Raw;
+  bool operator==(const Channel&) const = default;
+};
+
+// Everything a decoder needs to read data blocks. Frames are frame-major: frame f holds the
+// channels' values in this order, values_per_frame() floats in all.
+struct StreamDefinition {
+  std::uint16_t id = 1;  // repeated in every data packet; a changed definition gets a new id
+  FrameRate rate;
+  std::uint16_t frames_per_block = 30;  // F: 1..kMaxFramesPerBlock
+  // Node frames of a block (paper's "nodes"): strictly increasing, first 0, last F - 1.
+  std::vector<std::uint16_t> nodes;
+  std::vector<Channel> channels;  // 1..kMaxChannels
+  bool operator==(const StreamDefinition&) const = default;
+};
+
+// Resource caps a decoder applies to what a stream asks for (the encoder checks the same ones,
+// so what it writes a default decoder accepts).
+struct Limits {
+  std::uint32_t max_payload_bytes = 1u << 20;  // per packet; capped at kMaxPayloadBytes
+  std::uint32_t max_block_values = 1u << 20;   // decoded floats per block (F x values per frame)
+};
+
+// Ok, or why `def` cannot be written or read: BadDefinition (ids, names, type/class/coding
+// mismatch, node pattern, rate), UnsupportedCompression, or LimitExceeded.
+ErrorCode validate_definition(const StreamDefinition& def, const Limits& limits = {});
+
+std::size_t values_per_frame(const StreamDefinition& def);
+// Offset of channel `index`'s first float within a frame (values_per_frame for an index past
+// the last channel).
+std::size_t value_offset(const StreamDefinition& def, std::size_t index);
+
+// Bytes channel `c` occupies in every data block of `def` (the "data size" of the definition
+// packet): samples (F, or nodes.size() for node codings) times 12 or 16 (float32) or 3 (polar).
+std::size_t channel_data_size(const StreamDefinition& def, const Channel& c);
+
+// Sizes of one packet, with the header bytes kept apart from what Table 1 counts.
+struct PacketSizes {
+  std::size_t packet_bytes = 0;   // everything written: header_bytes + payload_bytes
+  std::size_t header_bytes = 0;   // packet header, plus the block header for a data packet
+  std::size_t payload_bytes = 0;  // data: channel data only (Table 1); definition: its body
+  PacketSizes& operator+=(const PacketSizes& o);
+};
+PacketSizes data_packet_sizes(const StreamDefinition& def);
+PacketSizes definition_packet_sizes(const StreamDefinition& def);
+
+// The node pattern used for F frames per block: the paper's for 30 and 15, {0,2,3,5} for 6, and
+// for other F the rule in FORMAT.md (nodes 0, 2, about every third frame, F-1). Empty for F = 0.
+std::vector<std::uint16_t> default_node_pattern(std::uint16_t frames_per_block);
+
+// ---- Named modes.
+enum class Method : std::uint8_t {
+  Raw,              // every channel Raw
+  Paper,            // the paper: root position float32 nodes, root orientation polar every
+                    // frame, joints polar nodes spline on axis/angle
+  PaperQuaternion,  // same bytes; the joints' spline runs on quaternions (one hemisphere)
+};
+enum class Interpolation : std::uint8_t { Cubic, Linear };
+
+struct Mode {
+  Method method = Method::Paper;
+  std::uint16_t frames_per_block = 30;
+  Interpolation interpolation = Interpolation::Cubic;
+  bool operator==(const Mode&) const = default;
+};
+
+// "raw" (30 frames per block), "paper30", "paper15", "paper6", "paper30q", "paper15q",
+// "paper6q"; nullopt for anything else.
+std::optional<Mode> mode_from_name(std::string_view name);
+
+// The compression a mode gives a channel class.
+Compression compression_for(const Mode& mode, ChannelClass channel_class);
+
+// A definition for `channels` (id, name, type, class; their compression is overwritten) coded
+// by `mode`, with default_node_pattern. Fails with validate_definition's codes.
+Result<StreamDefinition> make_definition(const Mode& mode, FrameRate rate,
+                                         std::vector<Channel> channels, std::uint16_t id = 1);
+
+// ---- Packet (de)serialisation, used by Encoder and Decoder; public for tests and tools.
+
+// The fixed 20-byte header (FORMAT.md). Offsets: 0 magic, 4 version, 5 type, 6 reserved (u16),
+// 8 payload length (u32), 12 header CRC (u32, over bytes 0..11), 16 packet CRC (u32, over bytes
+// 0..15 then the payload).
+struct PacketHeader {
+  std::uint8_t version = kFormatVersion;
+  std::uint8_t type = 0;
+  std::uint16_t reserved = 0;
+  std::uint32_t payload_length = 0;
+  std::uint32_t header_crc = 0;
+  std::uint32_t packet_crc = 0;
+};
+
+// Appends a complete packet (header with both CRCs, then `payload`) to `out`. InvalidArgument
+// when the payload is over kMaxPayloadBytes (nothing is appended then).
+ErrorCode append_packet(PacketType type, std::span<const std::uint8_t> payload,
+                        std::vector<std::uint8_t>& out, std::uint8_t version = kFormatVersion);
+
+// Reads the header at the start of `bytes` (needs kPacketHeaderBytes of them; InvalidArgument
+// otherwise). Only checks the magic (SkippedBytes) and the header CRC (HeaderCrcMismatch).
+Result<PacketHeader> parse_packet_header(std::span<const std::uint8_t> bytes);
+
+// The channel-definition payload of `def` (appended to `out`). Does not validate; the encoder
+// validates first.
+void append_definition_payload(const StreamDefinition& def, std::vector<std::uint8_t>& out);
+
+// Parses and validates a channel-definition payload: BadDefinition (malformed, trailing bytes,
+// data size fields that disagree), UnsupportedCompression or LimitExceeded. Reads only
+// `payload`; every count is checked against the bytes left before anything is allocated.
+Result<StreamDefinition> parse_definition_payload(std::span<const std::uint8_t> payload,
+                                                  const Limits& limits = {});
+
+}  // namespace hanim::codec

@@ -1,0 +1,371 @@
+#include "hanim/codec/decoder.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+#include "byte_io.hpp"
+#include "hanim/codec/crc32c.hpp"
+#include "hanim/codec/rotation.hpp"
+#include "interp.hpp"
+
+namespace hanim::codec {
+
+namespace detail {
+
+void DefinitionPlan::build(const StreamDefinition& def) {
+  channels.clear();
+  std::size_t data_offset = 0;
+  std::size_t value_offset = 0;
+  for (const Channel& c : def.channels) {
+    ChannelPlan p;
+    p.compression = c.compression;
+    p.rotation = c.type == ChannelType::SFRotation;
+    p.value_count = value_count(c.type);
+    p.value_offset = value_offset;
+    p.data_offset = data_offset;
+    channels.push_back(p);
+    value_offset += p.value_count;
+    data_offset += channel_data_size(def, c);
+  }
+  payload_bytes = data_offset;
+  values_per_frame = value_offset;
+  frames_per_block = def.frames_per_block;
+  cubic.build(def.nodes, frames_per_block, true);
+  linear.build(def.nodes, frames_per_block, false);
+  y.assign(def.nodes.size(), 0.0);
+  m.assign(def.nodes.size(), 0.0);
+  samples.assign(def.nodes.size() * 4, 0.0f);
+  qnodes.assign(def.nodes.size() * 4, 0.0);
+  quat.assign(frames_per_block * 4, 0.0f);
+}
+
+}  // namespace detail
+
+namespace {
+
+bool is_cubic(Compression c) {
+  return c == Compression::Float32NodesCubic || c == Compression::Polar8NodesCubic ||
+         c == Compression::Polar8NodesQuatCubic;
+}
+
+bool is_quaternion(Compression c) {
+  return c == Compression::Polar8NodesQuatCubic || c == Compression::Polar8NodesQuatLinear;
+}
+
+Polar8 polar_at(const std::uint8_t* p) {
+  return {p[0], p[1], p[2]};
+}
+
+void put_rotation(float* out, const AxisAngle& r) {
+  out[0] = r.x;
+  out[1] = r.y;
+  out[2] = r.z;
+  out[3] = r.angle;
+}
+
+// Interpolated axis/angle components: make the axis unit again. An axis that interpolated to
+// (nearly) nothing, e.g. between opposite node axes, takes the previous node's axis.
+void renormalise_axis(float* v, const float* fallback) {
+  const double n = std::sqrt(double(v[0]) * v[0] + double(v[1]) * v[1] + double(v[2]) * v[2]);
+  if (n > 1e-6) {
+    for (int k = 0; k < 3; ++k) v[k] = static_cast<float>(v[k] / n);
+  } else {
+    for (int k = 0; k < 3; ++k) v[k] = fallback[k];
+  }
+}
+
+}  // namespace
+
+Decoder::Decoder(const Limits& limits)
+    : limits_(limits), plan_(std::make_unique<detail::DefinitionPlan>()) {}
+Decoder::~Decoder() = default;
+Decoder::Decoder(Decoder&&) noexcept = default;
+Decoder& Decoder::operator=(Decoder&&) noexcept = default;
+
+void Decoder::push(std::span<const std::uint8_t> bytes) {
+  // Drop consumed bytes once they are at least half the buffer, so the copying is amortised.
+  if (pos_ > 0 && pos_ * 2 >= buffer_.size()) {
+    buffer_.erase(buffer_.begin(), buffer_.begin() + static_cast<std::ptrdiff_t>(pos_));
+    base_ += pos_;
+    pos_ = 0;
+  }
+  buffer_.insert(buffer_.end(), bytes.begin(), bytes.end());
+  finished_ = false;
+}
+
+void Decoder::finish() {
+  finished_ = true;
+}
+
+void Decoder::reset() {
+  const Limits limits = limits_;
+  *this = Decoder(limits);
+}
+
+DecodeEvent Decoder::fail(ErrorCode code, std::uint64_t offset, std::uint64_t length,
+                          std::uint64_t detail) {
+  error_ = {code, offset, length, detail};
+  return DecodeEvent::Error;
+}
+
+void Decoder::start_dropping(ErrorCode code) {
+  dropping_ = true;
+  drop_code_ = code;
+  drop_start_ = base_ + pos_;
+}
+
+DecodeEvent Decoder::end_dropping() {
+  dropping_ = false;
+  return fail(drop_code_, drop_start_, base_ + pos_ - drop_start_);
+}
+
+// Moves pos_ to the next full magic tag, or to a proper prefix of one at the very end (more
+// bytes may complete it), or to the end. Skipped bytes start a SkippedBytes run unless they
+// already belong to a damaged packet being dropped.
+void Decoder::scan() {
+  const std::size_t size = buffer_.size();
+  std::size_t i = pos_;
+  while (i < size) {
+    const void* hit = std::memchr(buffer_.data() + i, kMagic[0], size - i);
+    if (hit == nullptr) {
+      i = size;
+      break;
+    }
+    i = static_cast<std::size_t>(static_cast<const std::uint8_t*>(hit) - buffer_.data());
+    const std::size_t n = std::min(kMagic.size(), size - i);
+    // A proper prefix at the very end may still become a magic, unless the input has ended;
+    // then it is kept only to be reported as a truncated packet, not inside a dropped run.
+    if (std::memcmp(buffer_.data() + i, kMagic.data(), n) == 0 &&
+        (n == kMagic.size() || !finished_ || !dropping_))
+      break;
+    ++i;
+  }
+  if (i != pos_ && !dropping_) start_dropping(ErrorCode::SkippedBytes);
+  pos_ = i;
+}
+
+DecodeEvent Decoder::next() {
+  if (pending_block_) {
+    pending_block_ = false;
+    return DecodeEvent::Block;
+  }
+  const std::size_t max_payload = std::min(limits_.max_payload_bytes, kMaxPayloadBytes);
+  for (;;) {
+    scan();
+    const std::size_t avail = buffer_.size() - pos_;
+    if (avail < kPacketHeaderBytes) {
+      if (!finished_) return DecodeEvent::NeedInput;
+      if (dropping_) return end_dropping();
+      if (avail == 0) return DecodeEvent::NeedInput;
+      const std::uint64_t offset = base_ + pos_;
+      pos_ = buffer_.size();
+      return fail(ErrorCode::Truncated, offset, avail);
+    }
+    const std::uint8_t* p = buffer_.data() + pos_;
+    const Result<PacketHeader> header = parse_packet_header({p, avail});
+    if (!header) {
+      // A damaged header, or a magic that is just data inside a damaged packet: either way not
+      // a packet start; keep scanning one byte further.
+      if (!dropping_) start_dropping(ErrorCode::HeaderCrcMismatch);
+      ++pos_;
+      continue;
+    }
+    // A trustworthy header ends any run of dropped bytes; report the run first.
+    if (dropping_) return end_dropping();
+
+    // Not trusted even with a valid header CRC: never buffer more than the limit.
+    if (header->payload_length > max_payload) {
+      start_dropping(ErrorCode::PacketTooLarge);
+      ++pos_;
+      continue;
+    }
+    const std::size_t size = kPacketHeaderBytes + header->payload_length;
+    if (avail < size) {
+      if (!finished_) return DecodeEvent::NeedInput;
+      start_dropping(ErrorCode::Truncated);
+      ++pos_;
+      continue;
+    }
+    const std::span<const std::uint8_t> payload(p + kPacketHeaderBytes, header->payload_length);
+    if (crc32c(payload, crc32c({p, 16})) != header->packet_crc) {
+      // The length was right (the header checked out) but the packet may have been cut short and
+      // followed by the next one, so rescan its bytes instead of skipping `size` of them.
+      start_dropping(ErrorCode::PayloadCrcMismatch);
+      ++pos_;
+      continue;
+    }
+
+    // An intact packet: from here on it is consumed whole whatever it holds.
+    const std::uint64_t offset = base_ + pos_;
+    pos_ += size;
+    if (header->version != kFormatVersion) return fail(ErrorCode::UnsupportedVersion, offset, size);
+    if (header->reserved != 0) return fail(ErrorCode::BadHeader, offset, size);
+    switch (static_cast<PacketType>(header->type)) {
+      case PacketType::ChannelDefinition:
+        if (auto ev = on_definition(payload, offset, size)) return *ev;
+        continue;  // the definition in force, sent again
+      case PacketType::Data:
+        return on_data(payload, offset, size);
+    }
+    return fail(ErrorCode::UnknownPacketType, offset, size);
+  }
+}
+
+std::size_t Decoder::drain(DecoderSink& sink) {
+  std::size_t blocks = 0;
+  for (;;) {
+    switch (next()) {
+      case DecodeEvent::NeedInput:
+        return blocks;
+      case DecodeEvent::Definition:
+        sink.on_definition(*def_);
+        break;
+      case DecodeEvent::Block:
+        sink.on_block(*def_, block_);
+        ++blocks;
+        break;
+      case DecodeEvent::Error:
+        sink.on_error(error_);
+        break;
+    }
+  }
+}
+
+std::optional<DecodeEvent> Decoder::on_definition(std::span<const std::uint8_t> payload,
+                                                  std::uint64_t offset, std::size_t size) {
+  Result<StreamDefinition> parsed = parse_definition_payload(payload, limits_);
+  if (!parsed) return fail(parsed.error(), offset, size);
+  if (def_ && *def_ == parsed.value()) return std::nullopt;
+  // Timestamps count frames at the definition's rate; a new rate starts a new timeline.
+  if (!def_ || def_->rate != parsed->rate) have_last_ = false;
+  def_ = std::move(parsed).value();
+  plan_->build(*def_);
+  return DecodeEvent::Definition;
+}
+
+DecodeEvent Decoder::on_data(std::span<const std::uint8_t> payload, std::uint64_t offset,
+                             std::size_t size) {
+  if (!def_) return fail(ErrorCode::NoDefinition, offset, size);
+  if (payload.size() < kBlockHeaderBytes) return fail(ErrorCode::LengthMismatch, offset, size);
+  const std::uint8_t* p = payload.data();
+  const std::uint64_t first = detail::load_u64(p);
+  const std::uint16_t id = detail::load_u16(p + 8);
+  const std::uint16_t frames = detail::load_u16(p + 10);
+  if (id != def_->id) return fail(ErrorCode::DefinitionMismatch, offset, size);
+  if (payload.size() != kBlockHeaderBytes + plan_->payload_bytes)
+    return fail(ErrorCode::LengthMismatch, offset, size);
+  if (frames == 0 || frames > def_->frames_per_block ||
+      first > std::numeric_limits<std::uint64_t>::max() - frames)
+    return fail(ErrorCode::BadBlock, offset, size);
+  if (have_last_ && first < next_frame_)
+    return fail(ErrorCode::OutOfOrder, offset, size, next_frame_);
+  if (!decode_channels(p + kBlockHeaderBytes, frames))
+    return fail(ErrorCode::BadBlock, offset, size);
+
+  block_.definition_id = id;
+  block_.first_frame = first;
+  block_.frame_count = frames;
+  block_.values_per_frame = plan_->values_per_frame;
+  block_.packet_bytes = size;
+  block_.payload_bytes = plan_->payload_bytes;
+  const std::uint64_t gap = have_last_ ? first - next_frame_ : 0;
+  have_last_ = true;
+  next_frame_ = first + frames;
+  if (gap > 0) {
+    pending_block_ = true;  // the warning first, then the block it is about
+    return fail(ErrorCode::BlocksMissing, offset, 0, gap);
+  }
+  return DecodeEvent::Block;
+}
+
+// Channel data of one block into block_.values (frames x values_per_frame). False for a
+// non-finite float32 sample; nothing else in the bytes can be invalid.
+bool Decoder::decode_channels(const std::uint8_t* data, std::size_t frames) {
+  detail::DefinitionPlan& plan = *plan_;
+  const std::size_t vpf = plan.values_per_frame;
+  const std::size_t node_count = def_->nodes.size();
+  block_.values.resize(frames * vpf);
+  float* values = block_.values.data();
+
+  for (const auto& ch : plan.channels) {
+    const std::uint8_t* src = data + ch.data_offset;
+    float* out = values + ch.value_offset;
+    const std::size_t n = ch.value_count;
+    switch (ch.compression) {
+      case Compression::Raw:
+        for (std::size_t f = 0; f < frames; ++f)
+          for (std::size_t k = 0; k < n; ++k) {
+            const float v = detail::load_f32(src + (f * n + k) * 4);
+            if (!std::isfinite(v)) return false;
+            out[f * vpf + k] = v;
+          }
+        continue;
+      case Compression::Polar8:
+        for (std::size_t f = 0; f < frames; ++f)
+          put_rotation(out + f * vpf, dequantize_polar(polar_at(src + 3 * f)));
+        continue;
+      default:
+        break;
+    }
+
+    // Node codings: samples at the node frames, then interpolation of each component.
+    float* s = plan.samples.data();
+    if (is_polar(ch.compression)) {
+      for (std::size_t k = 0; k < node_count; ++k)
+        put_rotation(s + 4 * k, dequantize_polar(polar_at(src + 3 * k)));
+    } else {
+      for (std::size_t k = 0; k < node_count; ++k)
+        for (std::size_t j = 0; j < n; ++j) {
+          const float v = detail::load_f32(src + (k * n + j) * 4);
+          if (!std::isfinite(v)) return false;
+          s[4 * k + j] = v;
+        }
+    }
+    const detail::FramePlan& fp = is_cubic(ch.compression) ? plan.cubic : plan.linear;
+
+    if (is_quaternion(ch.compression)) {
+      // Node quaternions with continuous sign, so the spline never crosses the hemisphere
+      // boundary (axis/angle flips near 180 degrees become small steps).
+      double* qn = plan.qnodes.data();
+      for (std::size_t k = 0; k < node_count; ++k) {
+        Quaternion q = to_quaternion({s[4 * k], s[4 * k + 1], s[4 * k + 2], s[4 * k + 3]});
+        if (k > 0 &&
+            q.x * qn[4 * k - 4] + q.y * qn[4 * k - 3] + q.z * qn[4 * k - 2] + q.w * qn[4 * k - 1] <
+                0.0)
+          q = {-q.x, -q.y, -q.z, -q.w};
+        qn[4 * k] = q.x;
+        qn[4 * k + 1] = q.y;
+        qn[4 * k + 2] = q.z;
+        qn[4 * k + 3] = q.w;
+      }
+      float* q = plan.quat.data();
+      for (std::size_t j = 0; j < 4; ++j) {
+        for (std::size_t k = 0; k < node_count; ++k) plan.y[k] = qn[4 * k + j];
+        fp.evaluate(plan.y.data(), plan.m.data(), q + j, 4, frames);
+      }
+      for (std::size_t f = 0; f < frames; ++f) {
+        const int node = fp.node_at(f);
+        if (node >= 0) {  // exactly the decoded node, not its round trip through a quaternion
+          std::copy(s + 4 * node, s + 4 * node + 4, out + f * vpf);
+          continue;
+        }
+        const float* qf = q + 4 * f;
+        put_rotation(out + f * vpf, from_quaternion({qf[0], qf[1], qf[2], qf[3]}));
+      }
+      continue;
+    }
+
+    for (std::size_t j = 0; j < n; ++j) {
+      for (std::size_t k = 0; k < node_count; ++k) plan.y[k] = s[4 * k + j];
+      fp.evaluate(plan.y.data(), plan.m.data(), out + j, vpf, frames);
+    }
+    if (ch.rotation)
+      for (std::size_t f = 0; f < frames; ++f)
+        if (fp.node_at(f) < 0) renormalise_axis(out + f * vpf, s + 4 * fp.node_before(f));
+  }
+  return true;
+}
+
+}  // namespace hanim::codec

@@ -1,0 +1,116 @@
+#include "hanim/codec/encoder.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "byte_io.hpp"
+#include "hanim/codec/rotation.hpp"
+
+namespace hanim::codec {
+
+namespace {
+bool all_finite(std::span<const float> values) {
+  return std::all_of(values.begin(), values.end(), [](float v) { return std::isfinite(v); });
+}
+}  // namespace
+
+Result<Encoder> Encoder::create(StreamDefinition definition, std::uint64_t first_frame,
+                                const Limits& limits) {
+  if (const ErrorCode e = validate_definition(definition, limits); e != ErrorCode::Ok) return e;
+  Encoder enc;
+  enc.def_ = std::move(definition);
+  enc.limits_ = limits;
+  enc.next_frame_ = first_frame;
+  enc.prepare();
+  return enc;
+}
+
+void Encoder::prepare() {
+  values_per_frame_ = codec::values_per_frame(def_);
+  offsets_.clear();
+  for (std::size_t i = 0; i < def_.channels.size(); ++i) offsets_.push_back(value_offset(def_, i));
+  block_.assign(std::size_t(def_.frames_per_block) * values_per_frame_, 0.0f);
+  pending_ = 0;
+}
+
+PacketSizes Encoder::write_definition(std::vector<std::uint8_t>& out) const {
+  std::vector<std::uint8_t> payload;
+  append_definition_payload(def_, payload);
+  // validate_definition bounded the payload, so append_packet cannot refuse it.
+  (void)append_packet(PacketType::ChannelDefinition, payload, out);
+  return definition_packet_sizes(def_);
+}
+
+Result<PacketSizes> Encoder::add_frame(std::span<const float> frame,
+                                       std::vector<std::uint8_t>& out) {
+  if (frame.size() != values_per_frame_ || !all_finite(frame)) return ErrorCode::InvalidFrame;
+  std::copy(frame.begin(), frame.end(), block_.begin() + pending_ * values_per_frame_);
+  if (++pending_ < def_.frames_per_block) return PacketSizes{};
+  const std::size_t count = pending_;
+  pending_ = 0;
+  return write_block(block_.data(), count, out);
+}
+
+Result<PacketSizes> Encoder::flush(std::vector<std::uint8_t>& out) {
+  if (pending_ == 0) return PacketSizes{};
+  const std::size_t count = pending_;
+  pending_ = 0;
+  return write_block(block_.data(), count, out);
+}
+
+Result<PacketSizes> Encoder::encode_block(std::span<const float> frames,
+                                          std::vector<std::uint8_t>& out) {
+  if (pending_ != 0 || values_per_frame_ == 0 || frames.size() % values_per_frame_ != 0)
+    return ErrorCode::InvalidArgument;
+  const std::size_t count = frames.size() / values_per_frame_;
+  if (count == 0 || count > def_.frames_per_block) return ErrorCode::InvalidArgument;
+  if (!all_finite(frames)) return ErrorCode::InvalidFrame;
+  return write_block(frames.data(), count, out);
+}
+
+Result<PacketSizes> Encoder::redefine(StreamDefinition definition, std::vector<std::uint8_t>& out) {
+  definition.id = static_cast<std::uint16_t>(def_.id + 1);
+  if (const ErrorCode e = validate_definition(definition, limits_); e != ErrorCode::Ok) return e;
+  PacketSizes sizes = flush(out).value();  // flush cannot fail: pending frames were checked
+  def_ = std::move(definition);
+  prepare();
+  sizes += write_definition(out);
+  return sizes;
+}
+
+// One data packet from `count` frames (1..F) at `frames`; frames count..F-1 repeat the last one.
+PacketSizes Encoder::write_block(const float* frames, std::size_t count,
+                                 std::vector<std::uint8_t>& out) {
+  using detail::put_f32;
+  const std::size_t vpf = values_per_frame_;
+  const std::size_t last = count - 1;
+  auto frame_at = [&](std::size_t f) { return frames + std::min(f, last) * vpf; };
+
+  payload_.clear();
+  detail::put_u64(payload_, next_frame_);
+  detail::put_u16(payload_, def_.id);
+  detail::put_u16(payload_, static_cast<std::uint16_t>(count));
+  for (std::size_t ci = 0; ci < def_.channels.size(); ++ci) {
+    const Channel& c = def_.channels[ci];
+    const std::size_t off = offsets_[ci];
+    const std::size_t n = value_count(c.type);
+    const bool nodes = uses_nodes(c.compression);
+    const std::size_t samples = nodes ? def_.nodes.size() : def_.frames_per_block;
+    for (std::size_t s = 0; s < samples; ++s) {
+      const float* v = frame_at(nodes ? def_.nodes[s] : s) + off;
+      if (is_polar(c.compression)) {
+        const Polar8 q = quantize_polar({v[0], v[1], v[2], v[3]});
+        payload_.push_back(q.theta);
+        payload_.push_back(q.gamma);
+        payload_.push_back(q.angle);
+      } else {
+        for (std::size_t k = 0; k < n; ++k) put_f32(payload_, v[k]);
+      }
+    }
+  }
+  (void)append_packet(PacketType::Data, payload_, out);  // bounded by validate_definition
+  next_frame_ += count;
+  return data_packet_sizes(def_);
+}
+
+}  // namespace hanim::codec

@@ -1,0 +1,61 @@
+#include "hanim/codec/errors.hpp"
+
+namespace hanim::codec {
+
+namespace {
+struct CodeText {
+  ErrorCode code;
+  std::string_view name;
+  std::string_view text;
+};
+// One row per code: the stable identifier and the fixed message text.
+constexpr CodeText kCodes[] = {
+    {ErrorCode::Ok, "ok", "no error"},
+    {ErrorCode::SkippedBytes, "skipped-bytes", "bytes skipped looking for a packet"},
+    {ErrorCode::Truncated, "truncated", "stream ended inside a packet"},
+    {ErrorCode::HeaderCrcMismatch, "header-crc-mismatch", "packet header check failed"},
+    {ErrorCode::PayloadCrcMismatch, "payload-crc-mismatch", "payload check failed"},
+    {ErrorCode::PacketTooLarge, "packet-too-large", "packet length over the limit"},
+    {ErrorCode::UnsupportedVersion, "unsupported-version", "unsupported stream format version"},
+    {ErrorCode::BadHeader, "bad-header", "reserved header bytes are not zero"},
+    {ErrorCode::UnknownPacketType, "unknown-packet-type", "unknown packet type skipped"},
+    {ErrorCode::BadDefinition, "bad-definition", "malformed channel definition"},
+    {ErrorCode::UnsupportedCompression, "unsupported-compression",
+     "unsupported compression identifier"},
+    {ErrorCode::LimitExceeded, "limit-exceeded", "channel definition over the limits"},
+    {ErrorCode::NoDefinition, "no-definition", "data packet before any channel definition"},
+    {ErrorCode::DefinitionMismatch, "definition-mismatch",
+     "data packet for another channel definition"},
+    {ErrorCode::LengthMismatch, "length-mismatch",
+     "data packet length does not match the channel definition"},
+    {ErrorCode::BadBlock, "bad-block", "malformed data block"},
+    {ErrorCode::OutOfOrder, "out-of-order", "block older than one already decoded"},
+    {ErrorCode::BlocksMissing, "blocks-missing", "frames missing before this block"},
+    {ErrorCode::InvalidFrame, "invalid-frame", "frame has the wrong size or a non-finite value"},
+    {ErrorCode::InvalidArgument, "invalid-argument", "invalid argument"},
+};
+
+const CodeText* lookup(ErrorCode code) {
+  for (const auto& c : kCodes)
+    if (c.code == code) return &c;
+  return nullptr;
+}
+}  // namespace
+
+std::string_view message_text(ErrorCode code) {
+  const CodeText* c = lookup(code);
+  return c ? c->text : "unknown error";
+}
+
+std::string_view code_name(ErrorCode code) {
+  const CodeText* c = lookup(code);
+  return c ? c->name : "unknown";
+}
+
+Severity severity(ErrorCode code) {
+  return code == ErrorCode::UnknownPacketType || code == ErrorCode::BlocksMissing
+             ? Severity::Warning
+             : Severity::Error;
+}
+
+}  // namespace hanim::codec

@@ -1,0 +1,108 @@
+// hanim_codec_bench: speed of hanim::codec on a synthetic 22-joint humanoid (23 channels).
+//
+//   decode/MODE  decoding one 1-second block (30 frames at 30 fps) of MODE from bytes already in
+//                memory, amortised: pose_time is the time per decoded pose (frame), poses/s its
+//                inverse. The packets are pushed one at a time as a network reader would.
+//   encode/MODE  encoding 30 frames into one data packet: poses/s and output bytes/s.
+//   crc32c       checksum throughput over 64 KiB.
+// The decoded blocks are the paper's Table 1 blocks (paper30: 915 payload bytes per block).
+#include <benchmark/benchmark.h>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "../codec/synthetic.hpp"
+
+namespace {
+
+namespace codec = hanim::codec;
+namespace t = hanim::codec::test;
+
+constexpr std::size_t kFrames = 30;   // one block of paper30 / raw at 30 fps
+constexpr std::size_t kBlocks = 600;  // distinct blocks, so timestamps keep increasing
+
+codec::StreamDefinition definition(const std::string& mode) {
+  return codec::make_definition(*codec::mode_from_name(mode), {30, 1}, t::humanoid_channels())
+      .value();
+}
+
+void decode(benchmark::State& state, const std::string& mode) {
+  const codec::StreamDefinition def = definition(mode);
+  const auto clip = t::synthetic_clip(def.channels, kFrames * kBlocks, 30.0);
+  const std::vector<std::uint8_t> stream = t::encode_clip(def, clip);
+  const auto spans = t::packet_spans(stream);
+  const std::span<const std::uint8_t> bytes(stream);
+
+  codec::Decoder decoder;
+  auto restart = [&] {
+    decoder.reset();
+    decoder.push(bytes.subspan(spans[0].offset, spans[0].size));
+    if (decoder.next() != codec::DecodeEvent::Definition) state.SkipWithError("no definition");
+  };
+  restart();
+  std::size_t next = 1;
+  for (auto _ : state) {
+    if (next == spans.size()) {
+      state.PauseTiming();
+      restart();
+      next = 1;
+      state.ResumeTiming();
+    }
+    decoder.push(bytes.subspan(spans[next].offset, spans[next].size));
+    ++next;
+    if (decoder.next() != codec::DecodeEvent::Block) {
+      state.SkipWithError("block not decoded");
+      break;
+    }
+    benchmark::DoNotOptimize(decoder.block().values.data());
+  }
+  const double poses = double(state.iterations()) * kFrames;
+  state.counters["poses/s"] = benchmark::Counter(poses, benchmark::Counter::kIsRate);
+  state.counters["pose_time"] =
+      benchmark::Counter(poses, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["payload_B"] = double(codec::data_packet_sizes(def).payload_bytes);
+}
+
+void encode(benchmark::State& state, const std::string& mode) {
+  const codec::StreamDefinition def = definition(mode);
+  const auto clip = t::synthetic_clip(def.channels, kFrames, 30.0);
+  auto encoder = codec::Encoder::create(def).value();
+  std::vector<std::uint8_t> out;
+  std::size_t bytes = 0;
+  for (auto _ : state) {
+    out.clear();
+    const auto sizes = encoder.encode_block(clip, out);
+    if (!sizes.ok()) {
+      state.SkipWithError("encode failed");
+      break;
+    }
+    bytes += out.size();
+    benchmark::DoNotOptimize(out.data());
+  }
+  const double poses = double(state.iterations()) * kFrames;
+  state.counters["poses/s"] = benchmark::Counter(poses, benchmark::Counter::kIsRate);
+  state.counters["pose_time"] =
+      benchmark::Counter(poses, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.SetBytesProcessed(static_cast<std::int64_t>(bytes));
+}
+
+void crc(benchmark::State& state) {
+  std::vector<std::uint8_t> data(64 * 1024);
+  for (std::size_t i = 0; i < data.size(); ++i) data[i] = static_cast<std::uint8_t>(i * 131);
+  for (auto _ : state) benchmark::DoNotOptimize(codec::crc32c(data));
+  state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations() * data.size()));
+}
+
+const bool registered = [] {
+  for (const char* mode : {"paper30", "paper30q", "raw"}) {
+    benchmark::RegisterBenchmark((std::string("decode/") + mode).c_str(),
+                                 [mode](benchmark::State& s) { decode(s, mode); });
+    benchmark::RegisterBenchmark((std::string("encode/") + mode).c_str(),
+                                 [mode](benchmark::State& s) { encode(s, mode); });
+  }
+  benchmark::RegisterBenchmark("crc32c", crc);
+  return true;
+}();
+
+}  // namespace
