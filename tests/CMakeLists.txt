@@ -35,6 +35,12 @@ add_test(NAME app.eval_agreement
           bash ${CMAKE_CURRENT_SOURCE_DIR}/app/eval_agreement_test.sh)
 set_tests_properties(app.eval_agreement PROPERTIES LABELS app)
 
+# The paper's method end to end (hanim encode / decode / eval) against ../shared/anchors/paper.json.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME net.paper_anchors
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/net/paper_anchor_test.py $<TARGET_FILE:hanim>)
+set_tests_properties(net.paper_anchors PROPERTIES LABELS corpus)
+
 # cmake --install, then a separate project that uses find_package(hanim).
 add_test(NAME install.find_package
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/run.sh ${PROJECT_BINARY_DIR}

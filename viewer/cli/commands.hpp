@@ -7,5 +7,8 @@ namespace hanim::cli {
 int parse_command(int argc, char** argv);   // argv[0] is "parse"
 int motion_command(int argc, char** argv);  // argv[0] is "motion"
 int eval_command(int argc, char** argv);    // argv[0] is "eval"
+int encode_command(int argc, char** argv);  // argv[0] is "encode"
+int decode_command(int argc, char** argv);  // argv[0] is "decode"
+int inspect_command(int argc, char** argv);  // argv[0] is "inspect"
 
 }  // namespace hanim::cli

@@ -15,6 +15,9 @@ constexpr const char* kUsage =
     "  parse WORLD.wrl [--json]   load a VRML97 world; print diagnostics and a scene summary\n"
     "  motion IN.bvh|IN.wrl       load motion (BVH or a world's interpolators), map it onto a\n"
     "                             humanoid (--on FIGURE.wrl), write it as BVH (--write)\n"
+    "  encode IN -o OUT.hms       encode motion as a stream (--mode raw|paper30|paper15|...)\n"
+    "  decode IN.hms -o OUT.bvh   decode a stream back to BVH (--skeleton SOURCE)\n"
+    "  inspect IN.hms [--json]    list a stream's packets, flag damaged ones\n"
     "  eval REF.bvh DECODED.bvh   rotation and position error of a decoded motion\n"
     "\n"
     "Run 'hanim <command> --help' for a command's options.\n";
@@ -23,9 +26,10 @@ struct Command {
   const char* name;
   int (*run)(int, char**);
 };
-constexpr Command kCommands[] = {{"parse", hanim::cli::parse_command},
-                                 {"motion", hanim::cli::motion_command},
-                                 {"eval", hanim::cli::eval_command}};
+constexpr Command kCommands[] = {
+    {"parse", hanim::cli::parse_command},   {"motion", hanim::cli::motion_command},
+    {"eval", hanim::cli::eval_command},     {"encode", hanim::cli::encode_command},
+    {"decode", hanim::cli::decode_command}, {"inspect", hanim::cli::inspect_command}};
 }  // namespace
 
 int main(int argc, char** argv) {

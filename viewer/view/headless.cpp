@@ -2,6 +2,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <thread>
 
 #include "hanim/render/osmesa_context.hpp"
 #include "view.hpp"
@@ -20,17 +21,29 @@ bool make_parent_dir(const std::string& path) {
 
 }  // namespace
 
-int run_headless(const Options& opt, Loaded& loaded) {
+int run_headless(const Options& opt) {
+  // The GL context is made, and its shaders compiled, on a thread while this one parses: the
+  // two take comparable time for small worlds, and llvmpipe compiles at the first draw.
   const double t0 = now_seconds();
   render::Status status;
-  std::unique_ptr<render::OsMesaContext> context = render::OsMesaContext::create(status);
-  if (!context) {
-    std::fprintf(stderr, "hanim-view: %s\n", render::format(status).c_str());
-    return 1;
-  }
-  std::unique_ptr<render::Renderer> renderer =
-      render::Renderer::create(context->resolver(), status);
-  if (!renderer) {
+  std::unique_ptr<render::OsMesaContext> context;
+  std::unique_ptr<render::Renderer> renderer;
+  double gl_ready = 0;
+  std::thread gl_thread([&] {
+    context = render::OsMesaContext::create(status);
+    if (!context) return;
+    renderer = render::Renderer::create(context->resolver(), status);
+    if (renderer) status = renderer->prepare(opt.samples, opt.width, opt.height);
+    if (status) status = context->release();
+    gl_ready = now_seconds();
+  });
+  Loaded loaded;
+  const int load_status = load_world(opt, loaded);
+  const double loaded_at = now_seconds();
+  gl_thread.join();
+  if (load_status != 0) return load_status;
+  if (status && context) status = context->make_current();
+  if (!status || !renderer) {
     std::fprintf(stderr, "hanim-view: %s\n", render::format(status).c_str());
     return 1;
   }
@@ -120,9 +133,11 @@ int run_headless(const Options& opt, Loaded& loaded) {
   }
   if (opt.timing)
     std::fprintf(stderr,
-                 "timing: context %.1f ms (%s), upload %.1f ms, draw %.1f ms, write %.1f ms for "
-                 "%d frame(s); total %.1f ms since start\n",
-                 (t1 - t0) * 1e3, renderer->info().version.c_str(), (t2 - t1) * 1e3,
+                 "timing: context and shaders %.1f ms on a thread (%s; waited %.1f ms for it), "
+                 "upload %.1f ms, draw %.1f ms, write %.1f ms for %d frame(s); total %.1f ms "
+                 "since start\n",
+                 (gl_ready - t0) * 1e3, renderer->info().version.c_str(),
+                 std::max(0.0, gl_ready - loaded_at) * 1e3, (t2 - t1) * 1e3,
                  draw_time * 1e3, write_time * 1e3, count, now_seconds() * 1e3);
   return 0;
 }

@@ -30,7 +30,7 @@ constexpr const char* kUsage =
     "                         the world's first Viewpoint (default when it has one), or\n"
     "                         a camera looking down -Z that frames all geometry\n"
     "  --skeleton             draw the humanoid's skeleton over it\n"
-    "  --samples N            multisampling (default 4; 1 = off)\n"
+    "  --samples N            multisampling (1 = off; default 1 headless, 4 in a window)\n"
     "  --screenshot FILE.png  window: save the last frame drawn\n"
     "  --allow DIR            also read files under DIR (default: the world's directory)\n"
     "  --strict               parse errors are fatal (default: draw what was read)\n"
@@ -147,6 +147,7 @@ int parse_options(int argc, char** argv, Options& opt) {
     }
   }
   if (opt.world.empty()) return usage_error("%sno world given", "");
+  if (opt.samples == 0) opt.samples = opt.headless ? 1 : 4;
   if (opt.headless) {
     if (opt.out.empty() && opt.contact_sheet.empty())
       return usage_error("%s--headless needs --out or --contact-sheet", "");
@@ -175,7 +176,5 @@ int main(int argc, char** argv) {
   now_seconds();
   Options opt;
   if (int status = parse_options(argc, argv, opt); status >= 0) return status;
-  Loaded loaded;
-  if (int status = load_world(opt, loaded); status != 0) return status;
-  return opt.headless ? run_headless(opt, loaded) : run_window(opt, loaded);
+  return opt.headless ? run_headless(opt) : run_window(opt);
 }

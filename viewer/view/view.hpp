@@ -25,7 +25,7 @@ struct Options {
   int columns = 0;
   CameraChoice camera = CameraChoice::Viewpoint;
   bool skeleton = false;
-  int samples = 4;
+  int samples = 0;  // 0: 1 headless (fast, exact goldens), 4 in a window
   std::string screenshot;  // window mode
   bool strict = false, quiet = false, timing = false;
   std::vector<std::string> allow;
@@ -58,8 +58,10 @@ render::Camera choose_camera(const Options& opt, const render::Renderer& rendere
 bool format_frame_path(const std::string& pattern, int frame, std::string& out);
 bool has_frame_field(const std::string& pattern);
 
-int run_headless(const Options& opt, Loaded& loaded);
-int run_window(const Options& opt, Loaded& loaded);
+// Each loads opt.world itself (headless makes its GL context on a thread meanwhile) and returns
+// the exit status.
+int run_headless(const Options& opt);
+int run_window(const Options& opt);
 
 // Seconds since an arbitrary start, for --timing and progress.
 double now_seconds();

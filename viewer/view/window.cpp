@@ -76,7 +76,9 @@ void on_error(int code, const char* text) {
 
 }  // namespace
 
-int run_window(const Options& opt, Loaded& loaded) {
+int run_window(const Options& opt) {
+  Loaded loaded;
+  if (int status = load_world(opt, loaded); status != 0) return status;
   glfwSetErrorCallback(on_error);
   if (!glfwInit()) {
     std::fprintf(stderr, "hanim-view: cannot open a window (no display?); use --headless\n");

@@ -35,4 +35,10 @@ struct Clip {
   int find_joint(const std::string& joint_name) const;
 };
 
+// The clip sampled at `frame_rate` frames per second over the same span (frames at k /
+// frame_rate for k = 0 .. floor(duration * frame_rate + 1e-6)): slerp between the two nearest
+// source frames for rotations, lerp for translations (as the error metric resamples). The clip
+// itself when the rate is already that; an empty clip stays empty.
+Clip resample(const Clip& clip, double frame_rate);
+
 }  // namespace hanim

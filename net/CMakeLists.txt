@@ -1,0 +1,14 @@
+# hanim::net — motion over the wire: clips to codec streams and back (the HTTP server and the
+# libcurl client come with the streaming issue). Depends on hanim::hanim and hanim::codec, which
+# know nothing of each other.
+file(GLOB net_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(hanim_net ${net_sources})
+add_library(hanim::net ALIAS hanim_net)
+set_target_properties(hanim_net PROPERTIES EXPORT_NAME net OUTPUT_NAME hanim_net)
+target_include_directories(hanim_net PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(hanim_net PUBLIC hanim::hanim hanim::codec PRIVATE $<BUILD_INTERFACE:hanim_warnings>)
+install(TARGETS hanim_net EXPORT hanimTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/hanim DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
