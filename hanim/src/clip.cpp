@@ -12,12 +12,18 @@ int Clip::find_joint(const std::string& joint_name) const {
 }
 
 Clip resample(const Clip& clip, double frame_rate) {
-  if (!(frame_rate > 0) || clip.frame_count == 0 || std::fabs(frame_rate - clip.frame_rate) < 1e-9)
-    return clip;
+  if (!(frame_rate > 0) || clip.frame_count == 0) return clip;
+  // BVH writes Frame Time with 6-7 digits (0.0333333 s is 30.00003 fps): a rate that close is
+  // the same rate, relabelled exactly rather than resampled.
+  if (std::fabs(frame_rate - clip.frame_rate) <= 1e-4 * frame_rate) {
+    Clip same = clip;
+    same.frame_rate = frame_rate;
+    return same;
+  }
   Clip out = clip;
   const std::size_t nj = clip.joint_count();
   const std::size_t n =
-      static_cast<std::size_t>(std::floor(clip.duration() * frame_rate + 1e-6)) + 1;
+      static_cast<std::size_t>(std::floor(clip.duration() * frame_rate + 0.01)) + 1;
   out.frame_rate = frame_rate;
   out.frame_count = n;
   out.root_translation.assign(n, {});

@@ -36,9 +36,9 @@ struct Clip {
 };
 
 // The clip sampled at `frame_rate` frames per second over the same span (frames at k /
-// frame_rate for k = 0 .. floor(duration * frame_rate + 1e-6)): slerp between the two nearest
-// source frames for rotations, lerp for translations (as the error metric resamples). The clip
-// itself when the rate is already that; an empty clip stays empty.
+// frame_rate for k = 0 .. floor(duration * frame_rate + 0.01)): slerp between the two nearest
+// source frames for rotations, lerp for translations (as the error metric resamples). A clip
+// within 1e-4 of that rate (BVH's rounded Frame Time) is only relabelled; an empty one stays.
 Clip resample(const Clip& clip, double frame_rate);
 
 }  // namespace hanim
