@@ -5,8 +5,11 @@
 set -euo pipefail
 
 # python3-numpy: the reference motion evaluator (../shared/tools/motion_error.py) the tests run.
+# The renderer: OSMesa (headless GL), GL headers, libpng, stb (texture decoding), glslang (shader
+# validation at build time), GLFW (the window), xvfb + xauth (the window test).
 packages=(cmake g++ make pkg-config libgtest-dev libgmock-dev libbenchmark-dev zlib1g-dev python3
-  python3-numpy)
+  python3-numpy libosmesa6-dev libgl-dev libpng-dev libstb-dev glslang-tools libglfw3-dev xvfb
+  xauth)
 if [[ "${1:-}" == "--bench" ]]; then
   packages+=(libcoin-dev xvfb xauth time)
 fi

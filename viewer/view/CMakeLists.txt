@@ -1,6 +1,13 @@
-# hanim-view: a world in a GLFW window, or offscreen to PNG with --headless (OSMesa).
-find_package(glfw3 3.3 REQUIRED)
-add_executable(hanim-view main.cpp load.cpp headless.cpp window.cpp)
+# hanim-view: a world in a GLFW window, or offscreen to PNG with --headless (OSMesa). Without
+# GLFW 3.3 it is built headless-only (the window mode says so and exits 1).
+find_package(glfw3 3.3 QUIET)
+if(glfw3_FOUND)
+  set(view_window window.cpp)
+else()
+  message(STATUS "hanim-view: GLFW 3.3 not found, building without window mode")
+  set(view_window window_stub.cpp)
+endif()
+add_executable(hanim-view main.cpp load.cpp headless.cpp ${view_window})
 target_link_libraries(hanim-view PRIVATE hanim::render hanim::render_osmesa hanim::hanim
-  hanim::vrml glfw hanim_warnings)
+  hanim::vrml hanim_warnings $<$<BOOL:${glfw3_FOUND}>:glfw>)
 install(TARGETS hanim-view RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,7 +1,9 @@
 // hanim-view --headless: OSMesa context, offscreen frames, PNG files and a contact sheet.
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
+#include <system_error>
 #include <thread>
 
 #include "hanim/render/osmesa_context.hpp"
@@ -29,18 +31,24 @@ int run_headless(const Options& opt) {
   std::unique_ptr<render::OsMesaContext> context;
   std::unique_ptr<render::Renderer> renderer;
   double gl_ready = 0;
-  std::thread gl_thread([&] {
+  auto make_gl = [&](bool on_thread) {
     context = render::OsMesaContext::create(status);
     if (!context) return;
     renderer = render::Renderer::create(context->resolver(), status);
     if (renderer) status = renderer->prepare(opt.samples, opt.width, opt.height);
-    if (status) status = context->release();
+    if (status && on_thread) status = context->release();
     gl_ready = now_seconds();
-  });
+  };
+  std::thread gl_thread;
+  try {
+    gl_thread = std::thread(make_gl, true);
+  } catch (const std::system_error&) {
+    make_gl(false);  // no thread to be had: one after the other
+  }
   Loaded loaded;
   const int load_status = load_world(opt, loaded);
   const double loaded_at = now_seconds();
-  gl_thread.join();
+  if (gl_thread.joinable()) gl_thread.join();
   if (load_status != 0) return load_status;
   if (status && context) status = context->make_current();
   if (!status || !renderer) {
@@ -86,7 +94,7 @@ int run_headless(const Options& opt) {
     render::DrawParams params;
     params.width = opt.width;
     params.height = opt.height;
-    params.camera = choose_camera(opt, *renderer, aspect);
+    params.camera = choose_camera(opt, *renderer, aspect, loaded.humanoid);
     params.skeleton = joints.empty() ? nullptr : &overlay;
     const double a = now_seconds();
     if (render::Status s = renderer->render_image(params, image, opt.samples); !s) {
@@ -95,6 +103,8 @@ int run_headless(const Options& opt) {
     }
     const double b = now_seconds();
     draw_time += b - a;
+    if (opt.timing && count > 1)
+      std::fprintf(stderr, "timing: frame %d drawn in %.1f ms\n", frame, (b - a) * 1e3);
     if (!opt.out.empty()) {
       std::string path;
       format_frame_path(opt.out, frame, path);
@@ -123,8 +133,8 @@ int run_headless(const Options& opt) {
     render::Image sheet;
     render::Status s = render::make_contact_sheet(cells, labels, columns, 0, sheet);
     if (s && !make_parent_dir(opt.contact_sheet))
-      s = render::error(render::ErrorCode::FileWrite, "cannot make the directory for '" +
-                                                          opt.contact_sheet + "'");
+      s = render::error(render::ErrorCode::FileWrite,
+                        "cannot make the directory for '" + opt.contact_sheet + "'");
     if (s) s = render::write_png(sheet, opt.contact_sheet);
     if (!s) {
       std::fprintf(stderr, "hanim-view: %s\n", render::format(s).c_str());
@@ -137,9 +147,13 @@ int run_headless(const Options& opt) {
                  "upload %.1f ms, draw %.1f ms, write %.1f ms for %d frame(s); total %.1f ms "
                  "since start\n",
                  (gl_ready - t0) * 1e3, renderer->info().version.c_str(),
-                 std::max(0.0, gl_ready - loaded_at) * 1e3, (t2 - t1) * 1e3,
-                 draw_time * 1e3, write_time * 1e3, count, now_seconds() * 1e3);
-  return 0;
+                 std::max(0.0, gl_ready - loaded_at) * 1e3, (t2 - t1) * 1e3, draw_time * 1e3,
+                 write_time * 1e3, count, now_seconds() * 1e3);
+  // Done: everything is written. Leaving without destructors saves tens of ms on big worlds
+  // (freeing the parsed scene, the GPU copies and the context); the OS reclaims it all at once.
+  std::fflush(stdout);
+  std::fflush(stderr);
+  std::_Exit(0);
 }
 
 }  // namespace hanim::view

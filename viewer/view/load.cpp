@@ -16,7 +16,8 @@ bool conversion_at(const std::string& p, std::size_t i, std::size_t& end, int& w
   zero = j < p.size() && p[j] == '0';
   if (zero) ++j;
   width = 0;
-  while (j < p.size() && p[j] >= '0' && p[j] <= '9' && width < 100) width = width * 10 + (p[j++] - '0');
+  while (j < p.size() && p[j] >= '0' && p[j] <= '9' && width < 100)
+    width = width * 10 + (p[j++] - '0');
   if (j >= p.size() || p[j] != 'd' || width > 32) return false;
   end = j + 1;
   return true;
@@ -52,7 +53,9 @@ int expand(const std::string& pattern, int frame, std::string* out) {
 
 }  // namespace
 
-bool has_frame_field(const std::string& pattern) { return expand(pattern, 0, nullptr) == 1; }
+bool has_frame_field(const std::string& pattern) {
+  return expand(pattern, 0, nullptr) == 1;
+}
 
 bool format_frame_path(const std::string& pattern, int frame, std::string& out) {
   out.clear();
@@ -105,6 +108,7 @@ int load_world(const Options& opt, Loaded& loaded) {
   }
   const std::vector<HumanoidFound> humanoids = find_humanoids(*loaded.parsed.scene);
   if (!humanoids.empty()) {
+    loaded.humanoid = humanoids[0].node;
     loaded.joints = humanoids[0].joints;
     loaded.joint_parents = humanoids[0].joint_parents;
     loaded.humanoid_name = humanoids[0].name;
@@ -129,10 +133,14 @@ std::vector<Vec3> skeleton_positions(const Loaded& loaded) {
   return render::joint_centers(loaded.world, transforms, loaded.joints);
 }
 
-render::Camera choose_camera(const Options& opt, const render::Renderer& renderer, float aspect) {
-  render::Camera c = renderer.default_camera(aspect);
-  if (opt.camera == CameraChoice::Frame) c = render::frame_bounds(renderer.bounds(), aspect);
-  return c;
+render::Camera choose_camera(const Options& opt, const render::Renderer& renderer, float aspect,
+                             const vrml::Node* humanoid) {
+  if (opt.camera == CameraChoice::Frame) return render::frame_bounds(renderer.bounds(), aspect);
+  if (opt.camera == CameraChoice::Humanoid) {
+    const render::Bounds b = humanoid ? renderer.subtree_bounds(humanoid) : render::Bounds{};
+    return render::frame_bounds(b.empty() ? renderer.bounds() : b, aspect);
+  }
+  return renderer.default_camera(aspect);
 }
 
 }  // namespace hanim::view

@@ -26,9 +26,10 @@ constexpr const char* kUsage =
     "  --fps F                frames per second for --frames (default 30)\n"
     "  --contact-sheet FILE   headless: also write the frames as one labelled grid\n"
     "  --columns N            contact sheet columns (default: about square)\n"
-    "  --camera viewpoint|frame\n"
+    "  --camera viewpoint|frame|humanoid\n"
     "                         the world's first Viewpoint (default when it has one), or\n"
-    "                         a camera looking down -Z that frames all geometry\n"
+    "                         a camera looking down -Z that frames all geometry, or the\n"
+    "                         first humanoid only\n"
     "  --skeleton             draw the humanoid's skeleton over it\n"
     "  --samples N            multisampling (1 = off; default 1 headless, 4 in a window)\n"
     "  --screenshot FILE.png  window: save the last frame drawn\n"
@@ -38,8 +39,8 @@ constexpr const char* kUsage =
     "  --quiet                no warnings or progress on stderr\n"
     "  -h, --help             this text\n"
     "\n"
-    "window: drag to orbit, wheel or right-drag to zoom, f frame all, r back to the\n"
-    "Viewpoint, s skeleton on/off, q or Esc quit.\n"
+    "window: drag to orbit, wheel or right-drag to zoom, f frame all, h frame the\n"
+    "humanoid, r back to the Viewpoint, s skeleton on/off, q or Esc quit.\n"
     "\n"
     "exit status: 0 done, 1 failure (world unreadable, no GL context, output not\n"
     "written), 2 bad usage\n";
@@ -113,8 +114,7 @@ int parse_options(int argc, char** argv, Options& opt) {
       if (!value(v)) return usage_error("%s needs a number", argv[i]);
       char* end = nullptr;
       opt.fps = std::strtod(v, &end);
-      if (!end || *end || !(opt.fps > 0) || opt.fps > 1e6)
-        return usage_error("bad --fps '%s'", v);
+      if (!end || *end || !(opt.fps > 0) || opt.fps > 1e6) return usage_error("bad --fps '%s'", v);
     } else if (a == "--contact-sheet") {
       if (!value(v)) return usage_error("%s needs a file", argv[i]);
       opt.contact_sheet = v;
@@ -127,8 +127,10 @@ int parse_options(int argc, char** argv, Options& opt) {
         opt.camera = CameraChoice::Viewpoint;
       else if (std::string_view(v) == "frame")
         opt.camera = CameraChoice::Frame;
+      else if (std::string_view(v) == "humanoid")
+        opt.camera = CameraChoice::Humanoid;
       else
-        return usage_error("bad --camera '%s' (viewpoint or frame)", v);
+        return usage_error("bad --camera '%s' (viewpoint, frame or humanoid)", v);
     } else if (a == "--samples") {
       if (!value(v) || !parse_int(v, opt.samples) || opt.samples < 1 || opt.samples > 64)
         return usage_error("bad --samples '%s' (1..64)", v ? v : "");

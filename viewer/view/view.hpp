@@ -11,7 +11,7 @@
 
 namespace hanim::view {
 
-enum class CameraChoice { Viewpoint, Frame };
+enum class CameraChoice { Viewpoint, Frame, Humanoid };
 
 struct Options {
   std::string world;
@@ -25,7 +25,7 @@ struct Options {
   int columns = 0;
   CameraChoice camera = CameraChoice::Viewpoint;
   bool skeleton = false;
-  int samples = 0;  // 0: 1 headless (fast, exact goldens), 4 in a window
+  int samples = 0;         // 0: 1 headless (fast, exact goldens), 4 in a window
   std::string screenshot;  // window mode
   bool strict = false, quiet = false, timing = false;
   std::vector<std::string> allow;
@@ -39,6 +39,7 @@ int parse_options(int argc, char** argv, Options& opt);
 struct Loaded {
   vrml::ParseResult parsed;
   render::World world;
+  const vrml::Node* humanoid = nullptr;   // the first humanoid, if any
   std::vector<const vrml::Node*> joints;  // of the first humanoid
   std::vector<int> joint_parents;
   std::string humanoid_name;
@@ -51,8 +52,9 @@ int load_world(const Options& opt, Loaded& loaded);
 // The skeleton overlay's joint positions for the rest pose (empty without a humanoid).
 std::vector<Vec3> skeleton_positions(const Loaded& loaded);
 
-// The frame's camera for the chosen mode.
-render::Camera choose_camera(const Options& opt, const render::Renderer& renderer, float aspect);
+// The frame's camera for the chosen mode (`humanoid` frames that node's shapes).
+render::Camera choose_camera(const Options& opt, const render::Renderer& renderer, float aspect,
+                             const vrml::Node* humanoid);
 
 // "frame_%04d.png" with 12 -> "frame_0012.png". False when `pattern` has no single %d / %0Nd.
 bool format_frame_path(const std::string& pattern, int frame, std::string& out);

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 
 #include "hanim/render/camera.hpp"
 #include "view.hpp"
@@ -15,6 +16,7 @@ namespace {
 struct WindowState {
   const Options* opt = nullptr;
   render::Renderer* renderer = nullptr;
+  const vrml::Node* humanoid = nullptr;
   render::Camera camera;
   Vec3 target;  // orbit centre
   bool skeleton = false;
@@ -32,9 +34,11 @@ Vec3 orbit_target(const render::Camera& c, const render::Bounds& b) {
   return c.position + forward * d;
 }
 
-void reset_camera(WindowState& s, bool frame_all) {
-  s.camera = frame_all ? render::frame_bounds(s.renderer->bounds(), s.aspect)
-                       : choose_camera(*s.opt, *s.renderer, s.aspect);
+// The camera of --camera, or of the key pressed: f frames everything, h the humanoid.
+void reset_camera(WindowState& s, std::optional<CameraChoice> choice = std::nullopt) {
+  Options o = *s.opt;
+  if (choice) o.camera = *choice;
+  s.camera = choose_camera(o, *s.renderer, s.aspect, s.humanoid);
   s.target = orbit_target(s.camera, s.renderer->bounds());
 }
 
@@ -42,8 +46,9 @@ void on_key(GLFWwindow* w, int key, int, int action, int) {
   if (action != GLFW_PRESS) return;
   auto& s = *static_cast<WindowState*>(glfwGetWindowUserPointer(w));
   if (key == GLFW_KEY_ESCAPE || key == GLFW_KEY_Q) glfwSetWindowShouldClose(w, GLFW_TRUE);
-  if (key == GLFW_KEY_F) reset_camera(s, true);
-  if (key == GLFW_KEY_R) reset_camera(s, false);
+  if (key == GLFW_KEY_F) reset_camera(s, CameraChoice::Frame);
+  if (key == GLFW_KEY_H) reset_camera(s, CameraChoice::Humanoid);
+  if (key == GLFW_KEY_R) reset_camera(s, CameraChoice::Viewpoint);
   if (key == GLFW_KEY_S) s.skeleton = !s.skeleton;
 }
 
@@ -103,7 +108,9 @@ int run_window(const Options& opt) {
   {
     render::Status s;
     std::unique_ptr<render::Renderer> renderer = render::Renderer::create(
-        [](const char* name) { return reinterpret_cast<render::GlFunction>(glfwGetProcAddress(name)); },
+        [](const char* name) {
+          return reinterpret_cast<render::GlFunction>(glfwGetProcAddress(name));
+        },
         s);
     if (renderer) s = renderer->upload(loaded.world);
     if (!renderer || !s) {
@@ -115,10 +122,11 @@ int run_window(const Options& opt) {
       state.opt = &opt;
       state.renderer = renderer.get();
       state.skeleton = opt.skeleton;
+      state.humanoid = loaded.humanoid;
       int fw = 0, fh = 0;
       glfwGetFramebufferSize(window, &fw, &fh);
       state.aspect = fh > 0 ? float(fw) / float(fh) : 1.0f;
-      reset_camera(state, false);
+      reset_camera(state);
       glfwSetWindowUserPointer(window, &state);
       glfwSetKeyCallback(window, on_key);
       glfwSetMouseButtonCallback(window, on_button);

@@ -1,0 +1,46 @@
+// Cameras: a VRML97 Viewpoint, or one framing a box; view and projection matrices (OpenGL
+// conventions: right-handed eye space looking down -Z, clip depth -1..1).
+#pragma once
+
+#include <vector>
+
+#include "hanim/hanim/math.hpp"
+#include "hanim/render/bounds.hpp"
+
+namespace hanim::render {
+
+struct World;
+
+struct Camera {
+  Vec3 position{0, 0, 10};          // model space
+  Quat orientation;                 // rotates the default view (looking down -Z, +Y up) into place
+  float field_of_view = 0.785398f;  // radians, of the smaller viewport side (as VRML97)
+  float near_plane = 0;             // > 0 fixes the planes; 0: fitted to the world each frame
+  float far_plane = 0;
+};
+
+// Column-major 4x4 product a * b (general, not only affine: projections too).
+Mat4 mul_general(const Mat4& a, const Mat4& b);
+// World-to-eye matrix of `camera`.
+Mat4 view_matrix(const Camera& camera);
+// Perspective projection; `aspect` is width / height; the field of view applies to the smaller
+// side.
+Mat4 projection_matrix(const Camera& camera, float aspect, float near_plane, float far_plane);
+// Near and far planes enclosing `bounds` seen from `camera` (the camera's own planes when set).
+void fit_depth_range(const Camera& camera, const Bounds& bounds, float& near_plane,
+                     float& far_plane);
+
+// A camera looking along `direction` (default -Z, +Y up) at the centre of `bounds`, far enough
+// that the whole box fits the viewport of `aspect` with `margin` (fraction) to spare. An empty
+// box gives the default camera.
+Camera frame_bounds(const Bounds& bounds, float aspect, float field_of_view = 0.785398f,
+                    Vec3 direction = {0, 0, -1}, float margin = 0.05f);
+// The world's first Viewpoint (with its transform), or frame_bounds of all its geometry.
+Camera default_camera(const World& world, const std::vector<Mat4>& transforms, float aspect);
+
+// Orbit helpers for interactive views: turns `camera` about `target` by yaw (about +Y) and
+// pitch (about the camera's right axis), radians; dolly moves it toward the target by a factor.
+Camera orbit(const Camera& camera, Vec3 target, float yaw, float pitch);
+Camera dolly(const Camera& camera, Vec3 target, float factor);
+
+}  // namespace hanim::render

@@ -1,0 +1,102 @@
+// Draws a World with OpenGL 3.3 core through function pointers resolved for the caller's current
+// context (OSMesaGetProcAddress, glfwGetProcAddress, ...): the library never calls a linked gl*
+// symbol and never makes a context or a window.
+//
+// Threading and lifetime: a Renderer belongs to the context that was current when it was made;
+// every call, including the destructor (which frees its GL objects), needs that context current
+// on the calling thread.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "hanim/render/camera.hpp"
+#include "hanim/render/image.hpp"
+#include "hanim/render/status.hpp"
+#include "hanim/render/world.hpp"
+
+namespace hanim::render {
+
+using GlFunction = void (*)();
+// Returns the entry point called `name` ("glDrawElements") for the current context, or null.
+using ProcResolver = std::function<GlFunction(const char* name)>;
+
+// Lines from each joint to its parent and a point at each joint, drawn over the scene.
+// Spans point into the caller's arrays for the draw call.
+struct SkeletonOverlay {
+  std::span<const Vec3> positions;  // model space
+  std::span<const int> parents;     // same length; -1 for a root
+  Vec3 line_color{1.0f, 0.85f, 0.1f};
+  Vec3 point_color{1.0f, 0.2f, 0.1f};
+  float point_size = 6;  // pixels
+  bool on_top = true;    // ignore depth (visible through the body)
+};
+
+struct DrawParams {
+  int width = 0, height = 0;  // viewport, pixels
+  Camera camera;
+  const TransformOverrides* overrides = nullptr;  // optional, see world.hpp
+  const SkeletonOverlay* skeleton = nullptr;      // optional
+  bool draw_scene = true;                         // false: background and overlay only
+};
+
+struct RendererInfo {
+  std::string version;   // GL_VERSION
+  std::string renderer;  // GL_RENDERER
+  int major = 0, minor = 0;
+};
+
+class Renderer {
+ public:
+  // Loads the GL functions through `resolver` and compiles the shaders. Null with `status` set
+  // (GlFunctionMissing, GlVersionTooOld, ShaderCompile, ShaderLink) on failure.
+  static std::unique_ptr<Renderer> create(const ProcResolver& resolver, Status& status);
+  ~Renderer();
+  Renderer(const Renderer&) = delete;
+  Renderer& operator=(const Renderer&) = delete;
+
+  const RendererInfo& info() const;
+
+  // Draws a one-triangle scene with render_image at width x height and `samples`, so that
+  // drivers which compile shaders lazily at the first draw (Mesa's llvmpipe does, for tens to
+  // hundreds of ms) do it now, and the offscreen framebuffer exists: e.g. on a thread while the
+  // world is still being parsed. Leaves an uploaded world as it was.
+  Status prepare(int samples, int width, int height);
+
+  // Copies what drawing needs from `world` and uploads its meshes and textures once (replacing a
+  // previous upload). The world may be destroyed afterwards; its scene must stay alive while
+  // TransformOverrides keyed by its nodes are used. GlError (e.g. out of memory) on failure.
+  Status upload(const World& world);
+
+  // Draws into the framebuffer bound now (0: the window's), viewport 0,0,width,height, clearing
+  // it to the world's background. Fails with NotUploaded before upload, BadSize outside
+  // 1..16384, GlError when the driver reported one.
+  Status draw(const DrawParams& params);
+  // Draws into an internal offscreen framebuffer of params.width x params.height (multisampled
+  // when `samples` > 1, clamped to what the driver offers; kept for the next call of the same
+  // size) and reads it back into `out` (rows top to bottom, alpha 255). As draw, plus
+  // FramebufferIncomplete.
+  Status render_image(const DrawParams& params, Image& out, int samples = 4);
+  // Reads the bound read framebuffer (e.g. the window's back buffer) into `out`, rows top to
+  // bottom. BadSize, GlError.
+  Status read_pixels(int width, int height, Image& out);
+
+  // The camera for the uploaded world: its Viewpoint, or framing all its geometry.
+  Camera default_camera(float aspect) const;
+  // Model-space bounds of the uploaded world's geometry with `overrides` applied (or none).
+  Bounds bounds(const TransformOverrides* overrides = nullptr) const;
+  // The same for the shapes below `source` only (see subtree_bounds in world.hpp), e.g. one
+  // humanoid to frame.
+  Bounds subtree_bounds(const vrml::Node* source,
+                        const TransformOverrides* overrides = nullptr) const;
+
+ private:
+  struct Impl;
+  explicit Renderer(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace hanim::render

@@ -1,0 +1,153 @@
+// A parsed VRML97 scene flattened for drawing: a transform tree, the shapes hanging off it (each
+// referring to a shared mesh), lights, the bound Viewpoint, NavigationInfo and Background.
+// Built once on the CPU (no GL); a Renderer uploads it; per frame only transforms change.
+//
+// Nodes covered: Transform, Group, Switch (whichChoice), LOD (first level), Billboard, Collision
+// and Anchor (as groups), Inline (the parsed inline_scene), PROTO instances (the body's first node
+// with IS resolved; an EXTERNPROTO that was not loaded is drawn as a Transform of its children /
+// humanoidBody, which keeps H-Anim skeletons visible), Shape with Appearance / Material /
+// ImageTexture / PixelTexture, IndexedFaceSet, IndexedLineSet, PointSet, Box, Sphere, Cylinder,
+// Cone, DirectionalLight (scoped to its group), PointLight, SpotLight, the first Viewpoint,
+// NavigationInfo and Background. Others are skipped with one warning per node type.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "hanim/hanim/math.hpp"
+#include "hanim/render/bounds.hpp"
+#include "hanim/render/image.hpp"
+#include "hanim/render/mesh.hpp"
+#include "hanim/render/status.hpp"
+#include "hanim/vrml/resolver.hpp"
+#include "hanim/vrml/scene.hpp"
+
+namespace hanim::render {
+
+// One transform in the flattened tree. A node shared by DEF/USE appears once per path.
+struct WorldNode {
+  int parent = -1;  // index into World::nodes, always smaller than this node's; -1: root
+  Mat4 local;       // relative to the parent
+  // The VRML node this transform stands for, for per-node overrides: for a PROTO instance (e.g.
+  // an H-Anim Joint) the instance node, else the Transform itself. Owned by the Scene.
+  const vrml::Node* source = nullptr;
+};
+
+// VRML97 Material (clause 6.27); `lit` is false when the Appearance has no Material (then the
+// spec draws unlit white, or the texture / vertex colours).
+struct MaterialData {
+  Vec3 diffuse{0.8f, 0.8f, 0.8f};
+  float ambient_intensity = 0.2f;
+  Vec3 specular{0, 0, 0};
+  Vec3 emissive{0, 0, 0};
+  float shininess = 0.2f;  // 0..1, times 128 for the exponent
+  float transparency = 0;  // 0 opaque .. 1 clear
+  bool lit = true;
+};
+
+struct TextureData {
+  Image image;         // RGBA, rows top to bottom
+  int components = 4;  // as stored: 1-2 modulate the material colour, 3-4 replace it
+  bool repeat_s = true, repeat_t = true;
+  bool has_alpha = false;  // some pixel not opaque (the shape is drawn as transparent)
+};
+
+struct ShapeData {
+  int node = -1;     // index into World::nodes: the shape's transform
+  int mesh = -1;     // index into World::meshes
+  int texture = -1;  // index into World::textures, -1 none
+  MaterialData material;
+  std::uint32_t light_mask = 0;  // bit i: World::lights[i] (a scoped DirectionalLight) applies
+};
+
+struct LightData {
+  enum class Type : std::uint8_t { Directional, Point, Spot } type = Type::Directional;
+  int node = -1;  // the transform the light is in (-1: world root)
+  Vec3 color{1, 1, 1};
+  float intensity = 1, ambient_intensity = 0;
+  Vec3 location{0, 0, 0};           // point, spot (local)
+  Vec3 direction{0, 0, -1};         // directional, spot (local): where the light travels
+  Vec3 attenuation{1, 0, 0};        // point, spot: 1 / (a0 + a1 d + a2 d^2)
+  float radius = 100;               // point, spot (local units)
+  float beam_width = 1.570796f;     // spot, radians
+  float cut_off_angle = 0.785398f;  // spot, radians
+  bool scoped = false;              // DirectionalLight: only shapes with its bit in light_mask
+};
+
+struct ViewpointData {
+  bool present = false;
+  int node = -1;  // its transform (-1: world root)
+  Vec3 position{0, 0, 10};
+  Quat orientation;
+  float field_of_view = 0.785398f;  // radians, of the smaller viewport side
+  std::string description;
+};
+
+struct WorldWarning {
+  std::string message;  // e.g. "ImageTexture: cannot read 'skin.png'"
+  const vrml::Node* node = nullptr;
+};
+
+struct World {
+  std::vector<WorldNode> nodes;
+  std::vector<MeshData> meshes;  // shared: one per geometry node (and IS context)
+  std::vector<TextureData> textures;
+  std::vector<ShapeData> shapes;
+  std::vector<LightData> lights;  // at most kMaxLights - 1 (the headlight takes one slot)
+  ViewpointData viewpoint;
+  bool headlight = true;       // NavigationInfo.headlight of the first NavigationInfo
+  float avatar_size = 0.25f;   // NavigationInfo.avatarSize[0]: near plane hint
+  float visibility_limit = 0;  // 0: none
+  Vec3 background{0, 0, 0};    // Background.skyColor[0]
+  std::vector<WorldWarning> warnings;
+};
+
+inline constexpr int kMaxLights = 8;
+
+struct WorldOptions {
+  // Reads ImageTexture files; empty: a vrml::FileResolver rooted at each scene's directory.
+  vrml::Resolver resolver;
+  bool load_textures = true;
+  std::size_t max_nodes = 4'000'000;  // transforms + shapes after DEF/USE expansion
+  int sphere_segments = 48;           // tessellation of Sphere, Cylinder, Cone
+  int threads = 0;  // for building face sets: 0 = one per core, 1 = the calling thread only
+};
+
+// Flattens `scene` (and its Inline worlds) into `out`, which is replaced. The World keeps
+// pointers to the scene's nodes (WorldNode::source), so the scene must outlive their use.
+// Problems that lose part of the picture (unreadable textures, bad indices, unsupported nodes)
+// are warnings in out.warnings; TooManyNodes is the only failure (out then holds what was built).
+// Big worlds build their meshes on options.threads threads; the result does not depend on it.
+Status build_world(const vrml::Scene& scene, const WorldOptions& options, World& out);
+
+// Per-node transforms that replace the model-space transform computed from the file: the value
+// for a WorldNode::source replaces the product of all transforms down to and including that node
+// (its subtree follows it). Model space is the world's root coordinate system (for a humanoid
+// at the top level of its file, the humanoid's parent space). Pointers are the caller's nodes.
+using TransformOverrides = std::unordered_map<const vrml::Node*, Mat4>;
+
+// Model-space transform of every WorldNode (out is resized to world.nodes.size()).
+void compute_transforms(const World& world, const TransformOverrides* overrides,
+                        std::vector<Mat4>& out);
+// The model-space box around every shape (empty for a world without geometry).
+Bounds world_bounds(const World& world, const std::vector<Mat4>& transforms);
+// The model-space box around the shapes below `source` (every place a WorldNode stands for it,
+// e.g. one Humanoid instance of several), for framing one figure. Empty when it draws nothing.
+Bounds subtree_bounds(const World& world, const std::vector<Mat4>& transforms,
+                      const vrml::Node* source);
+// The model-space transform of `node` when it is a WorldNode::source (the first one, when a
+// USE puts it in several places); false if it is not.
+bool find_node_transform(const World& world, const std::vector<Mat4>& transforms,
+                         const vrml::Node* node, Mat4& out);
+
+// Model-space centres of H-Anim joints (instance nodes, e.g. HumanoidFound::joints): the joint's
+// transform applied to its `center` field. One result per joint; a joint that is not a
+// WorldNode::source (not drawn) gets the origin and false in `found` (when given).
+std::vector<Vec3> joint_centers(const World& world, const std::vector<Mat4>& transforms,
+                                std::span<const vrml::Node* const> joints,
+                                std::vector<bool>* found = nullptr);
+
+}  // namespace hanim::render

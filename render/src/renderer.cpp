@@ -1,0 +1,694 @@
+// OpenGL 3.3 core drawing of an uploaded World: one VAO per shared mesh, one program for lit
+// surfaces (mesh.vert/frag) and one for unlit lines and points (lines.vert/frag).
+#include "hanim/render/renderer.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "gl_loader.hpp"
+#include "shaders.hpp"
+
+namespace hanim::render {
+
+namespace {
+
+struct GpuMesh {
+  GLuint vao = 0, vbo = 0, ibo = 0;
+  GLsizei count = 0;
+  GLenum index_type = GL_UNSIGNED_INT;
+  Primitive primitive = Primitive::Triangles;
+  bool solid = true, has_colors = false, has_texcoords = false;
+};
+
+struct GpuTexture {
+  GLuint id = 0;
+  int components = 4;
+  bool has_alpha = false;
+};
+
+struct MeshUniforms {
+  GLint model_view, projection, normal_matrix, light_count, light_mask, light_type, light_color,
+      light_intensity, light_ambient, light_position, light_direction, light_attenuation,
+      light_radius, light_beam_width, light_cut_off, lit, diffuse, specular, emissive,
+      ambient_intensity, shininess, alpha, vertex_colors, texture_mode, texture;
+};
+
+struct LineUniforms {
+  GLint mvp, point_size, vertex_colors, color, alpha;
+};
+
+std::string gl_string(const detail::Gl& gl, GLenum name) {
+  const GLubyte* s = gl.GetString(name);
+  return s ? reinterpret_cast<const char*>(s) : "";
+}
+
+// Normal matrix: the inverse transpose of the upper 3x3, column-major.
+void normal_matrix(const Mat4& model_view, float out[9]) {
+  const Mat4 inv = inverse_affine(model_view);
+  for (int col = 0; col < 3; ++col)
+    for (int row = 0; row < 3; ++row) out[col * 3 + row] = inv.m[row * 4 + col];
+}
+
+Vec3 transform_direction(const Mat4& m, Vec3 d) {
+  return {m.m[0] * d.x + m.m[4] * d.y + m.m[8] * d.z, m.m[1] * d.x + m.m[5] * d.y + m.m[9] * d.z,
+          m.m[2] * d.x + m.m[6] * d.y + m.m[10] * d.z};
+}
+
+}  // namespace
+
+struct Renderer::Impl {
+  detail::Gl gl;
+  RendererInfo info;
+  GLuint mesh_program = 0, line_program = 0;
+  MeshUniforms mu{};
+  LineUniforms lu{};
+  GLint max_samples = 1;
+
+  bool uploaded = false;
+  World meta;  // the uploaded world without vertex data (meshes keep bounds and kind)
+  std::vector<GpuMesh> meshes;
+  std::vector<GpuTexture> textures;
+  std::vector<Mat4> transforms;  // scratch, per frame
+
+  GLuint overlay_vao = 0, overlay_vbo = 0;
+  std::vector<float> overlay_vertices;
+
+  GLuint fbo = 0, color_rb = 0, depth_rb = 0, resolve_fbo = 0, resolve_rb = 0;
+  int fb_width = 0, fb_height = 0, fb_samples = -1;
+
+  ~Impl() {
+    free_world();
+    free_framebuffer();
+    if (overlay_vbo) gl.DeleteBuffers(1, &overlay_vbo);
+    if (overlay_vao) gl.DeleteVertexArrays(1, &overlay_vao);
+    if (mesh_program) gl.DeleteProgram(mesh_program);
+    if (line_program) gl.DeleteProgram(line_program);
+  }
+
+  void free_world() {
+    for (GpuMesh& m : meshes) {
+      gl.DeleteVertexArrays(1, &m.vao);
+      gl.DeleteBuffers(1, &m.vbo);
+      gl.DeleteBuffers(1, &m.ibo);
+    }
+    for (GpuTexture& t : textures) gl.DeleteTextures(1, &t.id);
+    meshes.clear();
+    textures.clear();
+    uploaded = false;
+  }
+
+  void free_framebuffer() {
+    if (fbo) gl.DeleteFramebuffers(1, &fbo);
+    if (resolve_fbo) gl.DeleteFramebuffers(1, &resolve_fbo);
+    if (color_rb) gl.DeleteRenderbuffers(1, &color_rb);
+    if (depth_rb) gl.DeleteRenderbuffers(1, &depth_rb);
+    if (resolve_rb) gl.DeleteRenderbuffers(1, &resolve_rb);
+    fbo = resolve_fbo = color_rb = depth_rb = resolve_rb = 0;
+    fb_width = fb_height = 0;
+    fb_samples = -1;
+  }
+
+  Status compile(GLenum stage, std::string_view name, GLuint& out) {
+    const std::string_view src = detail::shader_source(name);
+    if (src.empty()) return error(ErrorCode::ShaderCompile, std::string(name) + " is not embedded");
+    const GLuint s = gl.CreateShader(stage);
+    const GLchar* text = src.data();
+    const GLint length = static_cast<GLint>(src.size());
+    gl.ShaderSource(s, 1, &text, &length);
+    gl.CompileShader(s);
+    GLint ok = 0;
+    gl.GetShaderiv(s, GL_COMPILE_STATUS, &ok);
+    if (!ok) {
+      char log[2048] = {};
+      gl.GetShaderInfoLog(s, sizeof log, nullptr, log);
+      gl.DeleteShader(s);
+      return error(ErrorCode::ShaderCompile, std::string(name) + ": " + log);
+    }
+    out = s;
+    return {};
+  }
+
+  Status program(std::string_view vert, std::string_view frag, GLuint& out) {
+    GLuint vs = 0, fs = 0;
+    if (Status s = compile(GL_VERTEX_SHADER, vert, vs); !s) return s;
+    if (Status s = compile(GL_FRAGMENT_SHADER, frag, fs); !s) {
+      gl.DeleteShader(vs);
+      return s;
+    }
+    const GLuint p = gl.CreateProgram();
+    gl.AttachShader(p, vs);
+    gl.AttachShader(p, fs);
+    gl.LinkProgram(p);
+    gl.DeleteShader(vs);  // flagged; freed with the program
+    gl.DeleteShader(fs);
+    GLint ok = 0;
+    gl.GetProgramiv(p, GL_LINK_STATUS, &ok);
+    if (!ok) {
+      char log[2048] = {};
+      gl.GetProgramInfoLog(p, sizeof log, nullptr, log);
+      gl.DeleteProgram(p);
+      return error(ErrorCode::ShaderLink,
+                   std::string(vert) + " + " + std::string(frag) + ": " + log);
+    }
+    out = p;
+    return {};
+  }
+
+  Status init() {
+    info.version = gl_string(gl, GL_VERSION);
+    info.renderer = gl_string(gl, GL_RENDERER);
+    gl.GetIntegerv(GL_MAJOR_VERSION, &info.major);
+    gl.GetIntegerv(GL_MINOR_VERSION, &info.minor);
+    gl.GetError();  // GL_MAJOR_VERSION is unknown before 3.0: that context fails the check below
+    if (info.major * 10 + info.minor < 33)
+      return error(ErrorCode::GlVersionTooOld,
+                   "OpenGL 3.3 needed, the context has '" + info.version + "'");
+    if (Status s = program("mesh.vert", "mesh.frag", mesh_program); !s) return s;
+    if (Status s = program("lines.vert", "lines.frag", line_program); !s) return s;
+    auto u = [&](GLuint p, const char* name) { return gl.GetUniformLocation(p, name); };
+    const GLuint m = mesh_program;
+    mu = {u(m, "u_model_view"),      u(m, "u_projection"),
+          u(m, "u_normal_matrix"),   u(m, "u_light_count"),
+          u(m, "u_light_mask"),      u(m, "u_light_type"),
+          u(m, "u_light_color"),     u(m, "u_light_intensity"),
+          u(m, "u_light_ambient"),   u(m, "u_light_position"),
+          u(m, "u_light_direction"), u(m, "u_light_attenuation"),
+          u(m, "u_light_radius"),    u(m, "u_light_beam_width"),
+          u(m, "u_light_cut_off"),   u(m, "u_lit"),
+          u(m, "u_diffuse"),         u(m, "u_specular"),
+          u(m, "u_emissive"),        u(m, "u_ambient_intensity"),
+          u(m, "u_shininess"),       u(m, "u_alpha"),
+          u(m, "u_vertex_colors"),   u(m, "u_texture_mode"),
+          u(m, "u_texture")};
+    const GLuint l = line_program;
+    lu = {u(l, "u_mvp"), u(l, "u_point_size"), u(l, "u_vertex_colors"), u(l, "u_color"),
+          u(l, "u_alpha")};
+    gl.GetIntegerv(GL_MAX_SAMPLES, &max_samples);
+    gl.GenVertexArrays(1, &overlay_vao);
+    gl.GenBuffers(1, &overlay_vbo);
+    gl.BindVertexArray(overlay_vao);
+    gl.BindBuffer(GL_ARRAY_BUFFER, overlay_vbo);
+    gl.EnableVertexAttribArray(0);
+    gl.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), nullptr);
+    gl.EnableVertexAttribArray(2);
+    gl.VertexAttribPointer(2, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float),
+                           reinterpret_cast<const void*>(3 * sizeof(float)));
+    gl.BindVertexArray(0);
+    if (GLenum e = gl.GetError(); e != GL_NO_ERROR)
+      return error(ErrorCode::GlError, "GL error " + std::to_string(e) + " while setting up");
+    return {};
+  }
+
+  GpuMesh upload_mesh(const MeshData& m) {
+    GpuMesh g;
+    g.primitive = m.primitive;
+    g.solid = m.solid;
+    g.count = static_cast<GLsizei>(m.indices.size());
+    const std::size_t n = m.positions.size();
+    g.has_colors = m.colors.size() == n && n > 0;
+    g.has_texcoords = m.texcoords.size() == n && n > 0;
+    const bool has_normals = m.normals.size() == n && n > 0;
+    // One buffer, attribute arrays one after another.
+    const std::size_t pos_bytes = n * sizeof(Vec3);
+    const std::size_t nrm_bytes = has_normals ? n * sizeof(Vec3) : 0;
+    const std::size_t col_bytes = g.has_colors ? n * sizeof(vrml::Color) : 0;
+    const std::size_t tex_bytes = g.has_texcoords ? n * sizeof(vrml::Vec2f) : 0;
+    gl.GenVertexArrays(1, &g.vao);
+    gl.BindVertexArray(g.vao);
+    gl.GenBuffers(1, &g.vbo);
+    gl.BindBuffer(GL_ARRAY_BUFFER, g.vbo);
+    gl.BufferData(GL_ARRAY_BUFFER,
+                  static_cast<GLsizeiptr>(pos_bytes + nrm_bytes + col_bytes + tex_bytes), nullptr,
+                  GL_STATIC_DRAW);
+    std::size_t offset = 0;
+    auto attribute = [&](GLuint location, int size, const void* data, std::size_t bytes) {
+      if (!bytes) {
+        gl.DisableVertexAttribArray(location);
+        return;
+      }
+      gl.BufferSubData(GL_ARRAY_BUFFER, static_cast<GLintptr>(offset),
+                       static_cast<GLsizeiptr>(bytes), data);
+      gl.EnableVertexAttribArray(location);
+      gl.VertexAttribPointer(location, size, GL_FLOAT, GL_FALSE, 0,
+                             reinterpret_cast<const void*>(offset));
+      offset += bytes;
+    };
+    attribute(0, 3, m.positions.data(), pos_bytes);
+    attribute(1, 3, m.normals.data(), nrm_bytes);
+    attribute(2, 3, m.colors.data(), col_bytes);
+    attribute(3, 2, m.texcoords.data(), tex_bytes);
+    gl.GenBuffers(1, &g.ibo);
+    gl.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, g.ibo);
+    if (n <= 65536) {
+      // Half the index bytes to copy and fetch, for the common small mesh.
+      std::vector<std::uint16_t> small(m.indices.begin(), m.indices.end());
+      g.index_type = GL_UNSIGNED_SHORT;
+      gl.BufferData(GL_ELEMENT_ARRAY_BUFFER,
+                    static_cast<GLsizeiptr>(small.size() * sizeof(std::uint16_t)), small.data(),
+                    GL_STATIC_DRAW);
+    } else {
+      gl.BufferData(GL_ELEMENT_ARRAY_BUFFER,
+                    static_cast<GLsizeiptr>(m.indices.size() * sizeof(std::uint32_t)),
+                    m.indices.data(), GL_STATIC_DRAW);
+    }
+    gl.BindVertexArray(0);
+    return g;
+  }
+
+  GpuTexture upload_texture(const TextureData& t) {
+    GpuTexture g;
+    g.components = t.components;
+    g.has_alpha = t.has_alpha;
+    gl.GenTextures(1, &g.id);
+    gl.BindTexture(GL_TEXTURE_2D, g.id);
+    // GL's first row is t = 0, the bottom of the picture; Image rows run top to bottom.
+    const int w = t.image.width, h = t.image.height;
+    std::vector<std::uint8_t> flipped(t.image.rgba.size());
+    for (int y = 0; y < h; ++y)
+      std::memcpy(flipped.data() + static_cast<std::size_t>(y) * w * 4, t.image.pixel(0, h - 1 - y),
+                  static_cast<std::size_t>(w) * 4);
+    gl.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    gl.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, w, h, 0, GL_RGBA, GL_UNSIGNED_BYTE, flipped.data());
+    gl.GenerateMipmap(GL_TEXTURE_2D);
+    gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+    gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, t.repeat_s ? GL_REPEAT : GL_CLAMP_TO_EDGE);
+    gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, t.repeat_t ? GL_REPEAT : GL_CLAMP_TO_EDGE);
+    gl.BindTexture(GL_TEXTURE_2D, 0);
+    return g;
+  }
+
+  Status upload(const World& world) {
+    free_world();
+    meta = World();
+    meta.nodes = world.nodes;
+    meta.shapes = world.shapes;
+    meta.lights = world.lights;
+    meta.viewpoint = world.viewpoint;
+    meta.headlight = world.headlight;
+    meta.avatar_size = world.avatar_size;
+    meta.visibility_limit = world.visibility_limit;
+    meta.background = world.background;
+    meta.meshes.resize(world.meshes.size());
+    meshes.reserve(world.meshes.size());
+    for (std::size_t i = 0; i < world.meshes.size(); ++i) {
+      meta.meshes[i].primitive = world.meshes[i].primitive;
+      meta.meshes[i].bounds = world.meshes[i].bounds;
+      meshes.push_back(upload_mesh(world.meshes[i]));
+    }
+    for (const TextureData& t : world.textures) textures.push_back(upload_texture(t));
+    uploaded = true;
+    if (GLenum e = gl.GetError(); e != GL_NO_ERROR)
+      return error(ErrorCode::GlError, "GL error " + std::to_string(e) + " while uploading");
+    return {};
+  }
+
+  bool transparent(const ShapeData& s) const {
+    return s.material.transparency > 0 || (s.texture >= 0 && textures[s.texture].has_alpha);
+  }
+
+  void set_lights(const Mat4& view, std::uint32_t& global_mask, std::uint32_t& headlight_bit) {
+    int type[kMaxLights] = {};
+    float color[kMaxLights * 3] = {}, intensity[kMaxLights] = {}, ambient[kMaxLights] = {};
+    float position[kMaxLights * 3] = {}, direction[kMaxLights * 3] = {};
+    float attenuation[kMaxLights * 3] = {}, radius[kMaxLights] = {};
+    float beam[kMaxLights] = {}, cut[kMaxLights] = {};
+    int count = 0;
+    global_mask = 0;
+    headlight_bit = 0;
+    auto put3 = [](float* a, int i, Vec3 v) {
+      a[i * 3] = v.x;
+      a[i * 3 + 1] = v.y;
+      a[i * 3 + 2] = v.z;
+    };
+    for (const LightData& l : meta.lights) {
+      if (count >= kMaxLights - 1) break;
+      const Mat4 model = l.node >= 0 ? transforms[l.node] : Mat4{};
+      const Mat4 mv = mul_general(view, model);
+      type[count] = static_cast<int>(l.type);
+      put3(color, count, l.color);
+      intensity[count] = l.intensity;
+      ambient[count] = l.ambient_intensity;
+      put3(position, count, mv.transform_point(l.location));
+      put3(direction, count, normalize(transform_direction(mv, l.direction)));
+      put3(attenuation, count, l.attenuation);
+      // Radius is in the light's own units: scale it like the transform does (on average).
+      const float scale = (length(transform_direction(model, {1, 0, 0})) +
+                           length(transform_direction(model, {0, 1, 0})) +
+                           length(transform_direction(model, {0, 0, 1}))) /
+                          3;
+      radius[count] = l.radius * scale;
+      beam[count] = l.beam_width;
+      cut[count] = l.cut_off_angle;
+      if (!l.scoped) global_mask |= 1u << count;
+      ++count;
+    }
+    if (meta.headlight) {
+      // The headlight: white, intensity 1, along the view direction (clause 6.29).
+      type[count] = 0;
+      put3(color, count, {1, 1, 1});
+      intensity[count] = 1;
+      put3(direction, count, {0, 0, -1});
+      put3(attenuation, count, {1, 0, 0});
+      headlight_bit = 1u << count;
+      ++count;
+    }
+    gl.Uniform1i(mu.light_count, count);
+    gl.Uniform1iv(mu.light_type, kMaxLights, type);
+    gl.Uniform3fv(mu.light_color, kMaxLights, color);
+    gl.Uniform1fv(mu.light_intensity, kMaxLights, intensity);
+    gl.Uniform1fv(mu.light_ambient, kMaxLights, ambient);
+    gl.Uniform3fv(mu.light_position, kMaxLights, position);
+    gl.Uniform3fv(mu.light_direction, kMaxLights, direction);
+    gl.Uniform3fv(mu.light_attenuation, kMaxLights, attenuation);
+    gl.Uniform1fv(mu.light_radius, kMaxLights, radius);
+    gl.Uniform1fv(mu.light_beam_width, kMaxLights, beam);
+    gl.Uniform1fv(mu.light_cut_off, kMaxLights, cut);
+  }
+
+  void draw_surface(const ShapeData& s, const Mat4& view, std::uint32_t mask) {
+    const GpuMesh& g = meshes[s.mesh];
+    const Mat4 mv = mul_general(view, s.node >= 0 ? transforms[s.node] : Mat4{});
+    float nm[9];
+    normal_matrix(mv, nm);
+    gl.UniformMatrix4fv(mu.model_view, 1, GL_FALSE, mv.m);
+    gl.UniformMatrix3fv(mu.normal_matrix, 1, GL_FALSE, nm);
+    gl.Uniform1i(mu.light_mask, static_cast<GLint>(s.light_mask | mask));
+    const MaterialData& m = s.material;
+    gl.Uniform1i(mu.lit, m.lit ? 1 : 0);
+    gl.Uniform3f(mu.diffuse, m.diffuse.x, m.diffuse.y, m.diffuse.z);
+    gl.Uniform3f(mu.specular, m.specular.x, m.specular.y, m.specular.z);
+    gl.Uniform3f(mu.emissive, m.emissive.x, m.emissive.y, m.emissive.z);
+    gl.Uniform1f(mu.ambient_intensity, m.ambient_intensity);
+    gl.Uniform1f(mu.shininess, m.shininess);
+    gl.Uniform1f(mu.alpha, 1 - m.transparency);
+    gl.Uniform1i(mu.vertex_colors, g.has_colors ? 1 : 0);
+    int mode = 0;
+    if (s.texture >= 0 && g.has_texcoords) {
+      const GpuTexture& t = textures[s.texture];
+      mode = t.components <= 2 ? 1 : 2;
+      gl.BindTexture(GL_TEXTURE_2D, t.id);
+    }
+    gl.Uniform1i(mu.texture_mode, mode);
+    if (g.solid)
+      gl.Enable(GL_CULL_FACE);
+    else
+      gl.Disable(GL_CULL_FACE);
+    gl.BindVertexArray(g.vao);
+    gl.DrawElements(GL_TRIANGLES, g.count, g.index_type, nullptr);
+  }
+
+  void draw_unlit(const ShapeData& s, const Mat4& view_projection) {
+    const GpuMesh& g = meshes[s.mesh];
+    const Mat4 mvp = mul_general(view_projection, s.node >= 0 ? transforms[s.node] : Mat4{});
+    gl.UniformMatrix4fv(lu.mvp, 1, GL_FALSE, mvp.m);
+    // Lines and points are not lit: their colour is emissiveColor (white without a Material).
+    const Vec3 c = s.material.lit ? s.material.emissive : Vec3{1, 1, 1};
+    gl.Uniform3f(lu.color, c.x, c.y, c.z);
+    gl.Uniform1f(lu.alpha, 1 - s.material.transparency);
+    gl.Uniform1i(lu.vertex_colors, g.has_colors ? 1 : 0);
+    gl.Uniform1f(lu.point_size, 2);
+    gl.BindVertexArray(g.vao);
+    gl.DrawElements(g.primitive == Primitive::Lines ? GL_LINES : GL_POINTS, g.count, g.index_type,
+                    nullptr);
+  }
+
+  void draw_overlay(const SkeletonOverlay& sk, const Mat4& view_projection) {
+    const std::size_t n = std::min(sk.positions.size(), sk.parents.size());
+    if (n == 0) return;
+    overlay_vertices.clear();
+    auto put = [&](Vec3 p, Vec3 c) {
+      overlay_vertices.insert(overlay_vertices.end(), {p.x, p.y, p.z, c.x, c.y, c.z});
+    };
+    for (std::size_t i = 0; i < n; ++i) {
+      const int parent = sk.parents[i];
+      if (parent < 0 || static_cast<std::size_t>(parent) >= n) continue;
+      put(sk.positions[parent], sk.line_color);
+      put(sk.positions[i], sk.line_color);
+    }
+    const GLsizei line_vertices = static_cast<GLsizei>(overlay_vertices.size() / 6);
+    for (std::size_t i = 0; i < n; ++i) put(sk.positions[i], sk.point_color);
+    gl.BindVertexArray(overlay_vao);
+    gl.BindBuffer(GL_ARRAY_BUFFER, overlay_vbo);
+    gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(overlay_vertices.size() * sizeof(float)),
+                  overlay_vertices.data(), GL_STREAM_DRAW);
+    gl.UseProgram(line_program);
+    gl.UniformMatrix4fv(lu.mvp, 1, GL_FALSE, view_projection.m);
+    gl.Uniform1i(lu.vertex_colors, 1);
+    gl.Uniform1f(lu.alpha, 1);
+    gl.Uniform1f(lu.point_size, sk.point_size);
+    if (sk.on_top) gl.Disable(GL_DEPTH_TEST);
+    gl.Disable(GL_CULL_FACE);
+    if (line_vertices) gl.DrawArrays(GL_LINES, 0, line_vertices);
+    gl.DrawArrays(GL_POINTS, line_vertices, static_cast<GLsizei>(n));
+    gl.Enable(GL_DEPTH_TEST);
+  }
+
+  Status draw(const DrawParams& p) {
+    if (!uploaded) return error(ErrorCode::NotUploaded, "draw before upload");
+    if (p.width < 1 || p.height < 1 || p.width > 16384 || p.height > 16384)
+      return error(ErrorCode::BadSize, std::to_string(p.width) + "x" + std::to_string(p.height));
+    compute_transforms(meta, p.overrides, transforms);
+    Bounds bounds = world_bounds(meta, transforms);
+    if (p.skeleton)
+      for (const Vec3& v : p.skeleton->positions) bounds.add(v);
+    float n = 0, f = 0;
+    fit_depth_range(p.camera, bounds, n, f);
+    const float aspect = float(p.width) / float(p.height);
+    const Mat4 view = view_matrix(p.camera);
+    const Mat4 proj = projection_matrix(p.camera, aspect, n, f);
+    const Mat4 view_projection = mul_general(proj, view);
+
+    gl.Viewport(0, 0, p.width, p.height);
+    gl.ClearColor(meta.background.x, meta.background.y, meta.background.z, 1);
+    gl.DepthMask(GL_TRUE);
+    gl.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    gl.Enable(GL_DEPTH_TEST);
+    gl.DepthFunc(GL_LESS);
+    gl.Disable(GL_BLEND);
+    gl.FrontFace(GL_CCW);
+    gl.CullFace(GL_BACK);
+    gl.Enable(GL_PROGRAM_POINT_SIZE);
+
+    if (p.draw_scene) {
+      gl.UseProgram(mesh_program);
+      gl.UniformMatrix4fv(mu.projection, 1, GL_FALSE, proj.m);
+      gl.Uniform1i(mu.texture, 0);
+      gl.ActiveTexture(GL_TEXTURE0);
+      std::uint32_t global_mask = 0, headlight_bit = 0;
+      set_lights(view, global_mask, headlight_bit);
+      const std::uint32_t mask = global_mask | headlight_bit;
+      std::vector<std::pair<float, const ShapeData*>> later;
+      for (const ShapeData& s : meta.shapes) {
+        if (meshes[s.mesh].primitive != Primitive::Triangles) continue;
+        if (transparent(s)) {
+          const Vec3 c = meta.meshes[s.mesh].bounds.center();
+          const Vec3 e =
+              mul_general(view, s.node >= 0 ? transforms[s.node] : Mat4{}).transform_point(c);
+          later.emplace_back(e.z, &s);
+          continue;
+        }
+        draw_surface(s, view, mask);
+      }
+      // Transparent surfaces last, far to near, without writing depth.
+      if (!later.empty()) {
+        std::sort(later.begin(), later.end(),
+                  [](const auto& a, const auto& b) { return a.first < b.first; });
+        gl.Enable(GL_BLEND);
+        gl.BlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+        gl.DepthMask(GL_FALSE);
+        for (const auto& [depth, s] : later) draw_surface(*s, view, mask);
+        gl.DepthMask(GL_TRUE);
+        gl.Disable(GL_BLEND);
+      }
+      gl.BindTexture(GL_TEXTURE_2D, 0);
+      gl.UseProgram(line_program);
+      gl.Disable(GL_CULL_FACE);
+      for (const ShapeData& s : meta.shapes)
+        if (meshes[s.mesh].primitive != Primitive::Triangles) draw_unlit(s, view_projection);
+    }
+    if (p.skeleton) draw_overlay(*p.skeleton, view_projection);
+    gl.BindVertexArray(0);
+    gl.UseProgram(0);
+    if (GLenum e = gl.GetError(); e != GL_NO_ERROR)
+      return error(ErrorCode::GlError, "GL error " + std::to_string(e) + " while drawing");
+    return {};
+  }
+
+  Status ensure_framebuffer(int w, int h, int samples) {
+    samples = samples > 1 ? std::min(samples, static_cast<int>(max_samples)) : 0;
+    if (fbo && w == fb_width && h == fb_height && samples == fb_samples) return {};
+    free_framebuffer();
+    gl.GenFramebuffers(1, &fbo);
+    gl.BindFramebuffer(GL_FRAMEBUFFER, fbo);
+    gl.GenRenderbuffers(1, &color_rb);
+    gl.BindRenderbuffer(GL_RENDERBUFFER, color_rb);
+    if (samples)
+      gl.RenderbufferStorageMultisample(GL_RENDERBUFFER, samples, GL_RGBA8, w, h);
+    else
+      gl.RenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, w, h);
+    gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color_rb);
+    gl.GenRenderbuffers(1, &depth_rb);
+    gl.BindRenderbuffer(GL_RENDERBUFFER, depth_rb);
+    if (samples)
+      gl.RenderbufferStorageMultisample(GL_RENDERBUFFER, samples, GL_DEPTH_COMPONENT24, w, h);
+    else
+      gl.RenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, w, h);
+    gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth_rb);
+    GLenum status = gl.CheckFramebufferStatus(GL_FRAMEBUFFER);
+    if (status == GL_FRAMEBUFFER_COMPLETE && samples) {
+      // Multisampled pixels cannot be read directly: they are resolved into this one.
+      gl.GenFramebuffers(1, &resolve_fbo);
+      gl.BindFramebuffer(GL_FRAMEBUFFER, resolve_fbo);
+      gl.GenRenderbuffers(1, &resolve_rb);
+      gl.BindRenderbuffer(GL_RENDERBUFFER, resolve_rb);
+      gl.RenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, w, h);
+      gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, resolve_rb);
+      status = gl.CheckFramebufferStatus(GL_FRAMEBUFFER);
+    }
+    gl.BindRenderbuffer(GL_RENDERBUFFER, 0);
+    gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
+    if (status != GL_FRAMEBUFFER_COMPLETE) {
+      free_framebuffer();
+      gl.GetError();
+      return error(ErrorCode::FramebufferIncomplete,
+                   std::to_string(w) + "x" + std::to_string(h) + " with " +
+                       std::to_string(samples) + " samples: status " + std::to_string(status));
+    }
+    fb_width = w;
+    fb_height = h;
+    fb_samples = samples;
+    return {};
+  }
+
+  Status read_pixels(int w, int h, Image& out) {
+    if (w < 1 || h < 1 || w > 16384 || h > 16384)
+      return error(ErrorCode::BadSize, std::to_string(w) + "x" + std::to_string(h));
+    out = Image(w, h);
+    std::vector<std::uint8_t> rows(out.rgba.size());
+    gl.PixelStorei(GL_PACK_ALIGNMENT, 1);
+    gl.ReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, rows.data());
+    // GL rows run bottom to top; the picture is opaque whatever blending left in alpha.
+    const std::size_t stride = static_cast<std::size_t>(w) * 4;
+    for (int y = 0; y < h; ++y) {
+      std::uint8_t* dst = out.rgba.data() + static_cast<std::size_t>(y) * stride;
+      std::memcpy(dst, rows.data() + static_cast<std::size_t>(h - 1 - y) * stride, stride);
+      for (int x = 0; x < w; ++x) dst[x * 4 + 3] = 255;
+    }
+    if (GLenum e = gl.GetError(); e != GL_NO_ERROR)
+      return error(ErrorCode::GlError, "GL error " + std::to_string(e) + " while reading pixels");
+    return {};
+  }
+
+  Status render_image(const DrawParams& p, Image& out, int samples) {
+    if (p.width < 1 || p.height < 1 || p.width > 16384 || p.height > 16384)
+      return error(ErrorCode::BadSize, std::to_string(p.width) + "x" + std::to_string(p.height));
+    if (Status s = ensure_framebuffer(p.width, p.height, samples); !s) return s;
+    gl.BindFramebuffer(GL_FRAMEBUFFER, fbo);
+    Status s = draw(p);
+    if (s) {
+      if (fb_samples) {
+        gl.BindFramebuffer(GL_READ_FRAMEBUFFER, fbo);
+        gl.BindFramebuffer(GL_DRAW_FRAMEBUFFER, resolve_fbo);
+        gl.BlitFramebuffer(0, 0, p.width, p.height, 0, 0, p.width, p.height, GL_COLOR_BUFFER_BIT,
+                           GL_NEAREST);
+        gl.BindFramebuffer(GL_READ_FRAMEBUFFER, resolve_fbo);
+      } else {
+        gl.BindFramebuffer(GL_READ_FRAMEBUFFER, fbo);
+      }
+      gl.ReadBuffer(GL_COLOR_ATTACHMENT0);
+      s = read_pixels(p.width, p.height, out);
+    }
+    gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
+    return s;
+  }
+};
+
+Status Renderer::prepare(int samples, int width, int height) {
+  Impl& r = *impl_;
+  // A lit triangle in front of a default camera: the program and state of most frames. (Lines
+  // and points compile variants of their own, which most humanoid worlds never need.)
+  World tiny;
+  MeshData tri;
+  tri.positions = {{-1, -1, 0}, {1, -1, 0}, {0, 1, 0}};
+  tri.normals = {{0, 0, 1}, {0, 0, 1}, {0, 0, 1}};
+  tri.indices = {0, 1, 2};
+  for (const Vec3& p : tri.positions) tri.bounds.add(p);
+  tiny.meshes = {tri};
+  ShapeData s;
+  s.mesh = 0;
+  tiny.shapes.push_back(s);
+  World saved_meta;
+  std::vector<GpuMesh> saved_meshes;
+  std::vector<GpuTexture> saved_textures;
+  const bool saved_uploaded = r.uploaded;
+  std::swap(saved_meta, r.meta);
+  std::swap(saved_meshes, r.meshes);
+  std::swap(saved_textures, r.textures);
+  Status st = r.upload(tiny);
+  if (st) {
+    DrawParams p;
+    p.width = width;
+    p.height = height;
+    p.camera.position = {0, 0, 5};
+    Image ignored;
+    st = r.render_image(p, ignored, samples);
+  }
+  r.free_world();
+  std::swap(saved_meta, r.meta);
+  std::swap(saved_meshes, r.meshes);
+  std::swap(saved_textures, r.textures);
+  r.uploaded = saved_uploaded;
+  return st;
+}
+
+Renderer::Renderer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Renderer::~Renderer() = default;
+
+std::unique_ptr<Renderer> Renderer::create(const ProcResolver& resolver, Status& status) {
+  auto impl = std::make_unique<Impl>();
+  std::string missing;
+  if (!detail::load_gl(impl->gl, resolver, missing)) {
+    // Nothing was made, so ~Impl makes no GL call through the incomplete table.
+    status = error(ErrorCode::GlFunctionMissing, missing + " could not be resolved");
+    return nullptr;
+  }
+  status = impl->init();
+  if (!status) return nullptr;
+  return std::unique_ptr<Renderer>(new Renderer(std::move(impl)));
+}
+
+const RendererInfo& Renderer::info() const {
+  return impl_->info;
+}
+Status Renderer::upload(const World& world) {
+  return impl_->upload(world);
+}
+Status Renderer::draw(const DrawParams& params) {
+  return impl_->draw(params);
+}
+Status Renderer::render_image(const DrawParams& params, Image& out, int samples) {
+  return impl_->render_image(params, out, samples);
+}
+Status Renderer::read_pixels(int width, int height, Image& out) {
+  return impl_->read_pixels(width, height, out);
+}
+
+Camera Renderer::default_camera(float aspect) const {
+  compute_transforms(impl_->meta, nullptr, impl_->transforms);
+  return render::default_camera(impl_->meta, impl_->transforms, aspect);
+}
+
+Bounds Renderer::bounds(const TransformOverrides* overrides) const {
+  compute_transforms(impl_->meta, overrides, impl_->transforms);
+  return world_bounds(impl_->meta, impl_->transforms);
+}
+
+Bounds Renderer::subtree_bounds(const vrml::Node* source,
+                                const TransformOverrides* overrides) const {
+  compute_transforms(impl_->meta, overrides, impl_->transforms);
+  return render::subtree_bounds(impl_->meta, impl_->transforms, source);
+}
+
+}  // namespace hanim::render

@@ -1,0 +1,873 @@
+// Scene graph -> World: one depth-first walk that resolves IS bindings on the way (a Frame per
+// PROTO instance), builds each geometry's mesh once, and records transforms, shapes and lights.
+#include "hanim/render/world.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <deque>
+#include <filesystem>
+#include <map>
+#include <set>
+#include <system_error>
+#include <thread>
+#include <tuple>
+
+#include "hanim/vrml/node_table.hpp"
+
+namespace hanim::render {
+
+namespace {
+
+using vrml::Node;
+using vrml::Value;
+
+enum class Kind : std::uint8_t {
+  Other,
+  Transform,
+  Group,
+  Switch,
+  LOD,
+  Inline,
+  Shape,
+  IndexedFaceSet,
+  IndexedLineSet,
+  PointSet,
+  Box,
+  Sphere,
+  Cylinder,
+  Cone,
+  Viewpoint,
+  NavigationInfo,
+  Background,
+  DirectionalLight,
+  PointLight,
+  SpotLight,
+  ImageTexture,
+  PixelTexture,
+  Unsupported,  // nodes that draw something we do not draw yet (warned)
+};
+
+Kind kind_of(const vrml::NodeType* type) {
+  static const std::map<const vrml::NodeType*, Kind> kinds = [] {
+    const std::pair<const char*, Kind> names[] = {
+        {"Transform", Kind::Transform},
+        {"Group", Kind::Group},
+        {"Billboard", Kind::Group},  // drawn unrotated for now
+        {"Collision", Kind::Group},
+        {"Anchor", Kind::Group},
+        {"Switch", Kind::Switch},
+        {"LOD", Kind::LOD},
+        {"Inline", Kind::Inline},
+        {"Shape", Kind::Shape},
+        {"IndexedFaceSet", Kind::IndexedFaceSet},
+        {"IndexedLineSet", Kind::IndexedLineSet},
+        {"PointSet", Kind::PointSet},
+        {"Box", Kind::Box},
+        {"Sphere", Kind::Sphere},
+        {"Cylinder", Kind::Cylinder},
+        {"Cone", Kind::Cone},
+        {"Viewpoint", Kind::Viewpoint},
+        {"NavigationInfo", Kind::NavigationInfo},
+        {"Background", Kind::Background},
+        {"DirectionalLight", Kind::DirectionalLight},
+        {"PointLight", Kind::PointLight},
+        {"SpotLight", Kind::SpotLight},
+        {"ImageTexture", Kind::ImageTexture},
+        {"PixelTexture", Kind::PixelTexture},
+        {"ElevationGrid", Kind::Unsupported},
+        {"Extrusion", Kind::Unsupported},
+        {"Text", Kind::Unsupported},
+        {"MovieTexture", Kind::Unsupported},
+    };
+    std::map<const vrml::NodeType*, Kind> m;
+    for (const auto& [name, kind] : names)
+      if (const vrml::NodeType* t = vrml::builtin_node_type(name)) m[t] = kind;
+    return m;
+  }();
+  auto it = kinds.find(type);
+  return it == kinds.end() ? Kind::Other : it->second;
+}
+
+bool is_proto_instance(const Node* n) {
+  return n->type &&
+         (n->type->kind == vrml::NodeKind::Proto || n->type->kind == vrml::NodeKind::ExternProto);
+}
+
+// The PROTO whose body an instance uses: its own, or an EXTERNPROTO's loaded implementation.
+const vrml::ProtoDecl* implementation(const Node* n) {
+  const vrml::ProtoDecl* d = n->type->proto;
+  if (d && d->is_extern()) d = d->implementation;
+  return d;
+}
+
+// One PROTO instance being expanded: IS bindings inside `decl`'s body read `instance`'s fields.
+struct Frame {
+  const Node* instance = nullptr;
+  const vrml::ProtoDecl* decl = nullptr;
+  const Frame* parent = nullptr;  // the frame the instance itself lives in
+};
+
+// A value and the frame its nodes live in (a value reached through IS belongs to the outer one).
+struct Ref {
+  const Value* value = nullptr;
+  const Frame* frame = nullptr;
+};
+
+Ref resolve(const Node* n, int index, const Frame* f);
+
+Ref resolve_proto_field(const Frame* f, int proto_field) {
+  const vrml::FieldDecl& decl_field = f->decl->type.fields[proto_field];
+  const Node* inst = f->instance;
+  // An EXTERNPROTO's interface may list fields in another order: match by name.
+  const int idx =
+      inst->type->proto == f->decl ? proto_field : inst->type->find_exact(decl_field.name);
+  if (idx >= 0) {
+    if (const vrml::FieldEntry* e = inst->explicit_field(idx)) return {&e->value, f->parent};
+    if (f->parent)
+      for (const auto& b : inst->is)
+        if (b.field == idx) return resolve_proto_field(f->parent, b.proto_field);
+  }
+  return {&decl_field.default_value, f->parent};
+}
+
+Ref resolve(const Node* n, int index, const Frame* f) {
+  if (index < 0) return {};
+  if (f)
+    for (const auto& b : n->is)
+      if (b.field == index) return resolve_proto_field(f, b.proto_field);
+  return {n->get(index), f};
+}
+
+Ref field(const Node* n, std::string_view name, const Frame* f) {
+  return resolve(n, n->type->find_exact(name), f);
+}
+
+template <class T>
+T get(const Node* n, std::string_view name, const Frame* f, T fallback) {
+  Ref r = field(n, name, f);
+  if (r.value)
+    if (const T* v = std::get_if<T>(r.value)) return *v;
+  return fallback;
+}
+
+template <class T>
+std::span<const T> get_array(const Node* n, std::string_view name, const Frame* f) {
+  Ref r = field(n, name, f);
+  if (r.value)
+    if (const auto* v = std::get_if<std::vector<T>>(r.value)) return *v;
+  return {};
+}
+
+struct NodeRef {
+  const Node* node = nullptr;
+  const Frame* frame = nullptr;
+};
+
+NodeRef get_node(const Node* n, std::string_view name, const Frame* f) {
+  Ref r = field(n, name, f);
+  if (r.value)
+    if (const auto* v = std::get_if<Node*>(r.value)) return {*v, r.frame};
+  return {};
+}
+
+struct NodesRef {
+  std::span<Node* const> nodes;
+  const Frame* frame = nullptr;
+};
+
+NodesRef get_nodes(const Node* n, std::string_view name, const Frame* f) {
+  Ref r = field(n, name, f);
+  if (r.value)
+    if (const auto* v = std::get_if<std::vector<Node*>>(r.value)) return {*v, r.frame};
+  return {};
+}
+
+Vec3 vec(vrml::Vec3f v) {
+  return {v.x, v.y, v.z};
+}
+Vec3 vec(vrml::Color c) {
+  return {c.r, c.g, c.b};
+}
+Quat quat(vrml::Rotation r) {
+  return quat_from_axis_angle({r.x, r.y, r.z}, r.angle);
+}
+
+// T * C * R * SR * S * -SR * -C (clause 6.52).
+Mat4 transform_matrix(Vec3 t, Quat r, Vec3 s, Quat so, Vec3 c) {
+  Mat4 scale;
+  scale.m[0] = s.x;
+  scale.m[5] = s.y;
+  scale.m[10] = s.z;
+  Mat4 a = mul_affine(rigid(r, {}),
+                      mul_affine(rigid(so, {}), mul_affine(scale, rigid(conjugate(so), {}))));
+  const Vec3 ac = a.transform_point(c);
+  a.m[12] = t.x + c.x - ac.x;
+  a.m[13] = t.y + c.y - ac.y;
+  a.m[14] = t.z + c.z - ac.z;
+  return a;
+}
+
+bool depends_on_frame(const Node* geometry, const Frame* f) {
+  if (!f) return false;
+  if (!geometry->is.empty()) return true;
+  for (const auto& e : geometry->fields)
+    if (const auto* sub = std::get_if<Node*>(&e.value))
+      if (*sub && !(*sub)->is.empty()) return true;
+  return false;
+}
+
+std::string where(const Node* n) {
+  std::string s = n->type ? n->type->name : "node";
+  if (!n->def_name.empty()) s += " '" + n->def_name + "'";
+  if (n->line) s += " (line " + std::to_string(n->line) + ")";
+  return s;
+}
+
+struct Ctx {
+  int parent = -1;
+  std::uint32_t light_mask = 0;
+  const vrml::Scene* scene = nullptr;
+  const Node* source = nullptr;  // PROTO instance waiting for the transform that stands for it
+  bool in_inline = false;
+};
+
+class Builder {
+ public:
+  Builder(const WorldOptions& options, World& world) : opt_(options), w_(world) {}
+
+  Status run(const vrml::Scene& scene) {
+    Ctx ctx;
+    ctx.scene = &scene;
+    std::vector<Node*> roots = scene.roots();
+    visit_children(roots, nullptr, ctx);
+    run_mesh_jobs();
+    if (overflow_)
+      return error(ErrorCode::TooManyNodes, "the world expands to more than " +
+                                                std::to_string(opt_.max_nodes) +
+                                                " transforms and shapes");
+    return {};
+  }
+
+ private:
+  const WorldOptions& opt_;
+  World& w_;
+  std::deque<Frame> frames_;
+  // One Frame per (instance, PROTO, outer frame): a USEd instance expands in the same frame, so
+  // its IS-dependent geometry is still built once.
+  std::map<std::tuple<const Node*, const vrml::ProtoDecl*, const Frame*>, const Frame*> frame_of_;
+  std::vector<std::pair<const Node*, const Frame*>> stack_;  // a PROTO body recurs per frame
+  std::map<std::tuple<const Node*, const Frame*, bool>, int> mesh_cache_;
+  std::map<std::string, int> primitive_cache_;  // "Sphere 0.02": equal primitives share a mesh
+  std::map<std::string, int> texture_cache_;
+  std::map<std::string, vrml::FileResolver> resolvers_;
+  std::set<std::string> warned_;
+  // Face and line sets are built after the walk, in parallel: they are most of the work.
+  struct MeshJob {
+    int index = -1;
+    const Node* node = nullptr;
+    bool lines = false;
+    FaceSetInput faces;
+    LineSetInput line_set;
+    MeshIssues issues;
+  };
+  std::vector<MeshJob> jobs_;
+  bool overflow_ = false;
+  bool have_navigation_ = false, have_background_ = false;
+
+  void warn(const Node* n, std::string message, std::string once_key = {}) {
+    if (!once_key.empty() && !warned_.insert(once_key).second) return;
+    w_.warnings.push_back({std::move(message), n});
+  }
+
+  const Frame* frame(const Node* instance, const vrml::ProtoDecl* decl, const Frame* outer) {
+    const Frame*& f = frame_of_[std::make_tuple(instance, decl, outer)];
+    if (!f) {
+      frames_.push_back({instance, decl, outer});
+      f = &frames_.back();
+    }
+    return f;
+  }
+
+  bool budget() {
+    if (w_.nodes.size() + w_.shapes.size() >= opt_.max_nodes) overflow_ = true;
+    return !overflow_;
+  }
+
+  int add_node(int parent, const Mat4& local, const Node* source) {
+    w_.nodes.push_back({parent, local, source});
+    return static_cast<int>(w_.nodes.size() - 1);
+  }
+
+  void visit_children(std::span<Node* const> kids, const Frame* f, Ctx ctx) {
+    // A DirectionalLight lights its siblings and their descendants only (clause 6.16).
+    for (const Node* k : kids)
+      if (k && kind_of(k->type) == Kind::DirectionalLight) add_light(k, f, ctx, true, &ctx);
+    for (const Node* k : kids) visit(k, f, ctx);
+  }
+
+  void visit(const Node* n, const Frame* f, Ctx ctx) {
+    if (!n || !n->type || overflow_) return;
+    for (const auto& [node, frame] : stack_)
+      if (node == n && frame == f) {
+        warn(n, where(n) + " contains itself; the repeat is not drawn");
+        return;
+      }
+    if (!budget()) return;
+    stack_.emplace_back(n, f);
+    visit_node(n, f, ctx);
+    stack_.pop_back();
+  }
+
+  void visit_node(const Node* n, const Frame* f, Ctx ctx) {
+    if (is_proto_instance(n)) return visit_instance(n, f, ctx);
+    if (n->type->kind == vrml::NodeKind::Script) return;
+    switch (kind_of(n->type)) {
+      case Kind::Transform: {
+        const Mat4 local = transform_matrix(vec(get(n, "translation", f, vrml::Vec3f{})),
+                                            quat(get(n, "rotation", f, vrml::Rotation{})),
+                                            vec(get(n, "scale", f, vrml::Vec3f{1, 1, 1})),
+                                            quat(get(n, "scaleOrientation", f, vrml::Rotation{})),
+                                            vec(get(n, "center", f, vrml::Vec3f{})));
+        Ctx c = ctx;
+        c.parent = add_node(ctx.parent, local, ctx.source ? ctx.source : n);
+        c.source = nullptr;
+        NodesRef kids = get_nodes(n, "children", f);
+        return visit_children(kids.nodes, kids.frame, c);
+      }
+      case Kind::Group: {
+        NodesRef kids = get_nodes(n, "children", f);
+        return visit_children(kids.nodes, kids.frame, ctx);
+      }
+      case Kind::Switch: {
+        const std::int32_t which = get(n, "whichChoice", f, std::int32_t{-1});
+        NodesRef choice = get_nodes(n, "choice", f);
+        if (which >= 0 && static_cast<std::size_t>(which) < choice.nodes.size())
+          visit(choice.nodes[which], choice.frame, ctx);
+        return;
+      }
+      case Kind::LOD: {
+        // The most detailed level: what a viewer close to the object sees.
+        NodesRef levels = get_nodes(n, "level", f);
+        if (!levels.nodes.empty()) visit(levels.nodes[0], levels.frame, ctx);
+        return;
+      }
+      case Kind::Inline: {
+        if (!n->inline_scene) return;  // the parser reported why
+        Ctx c = ctx;
+        c.scene = n->inline_scene;
+        c.in_inline = true;
+        std::vector<Node*> roots = n->inline_scene->roots();
+        return visit_children(roots, nullptr, c);
+      }
+      case Kind::Shape:
+        return add_shape(n, f, ctx);
+      case Kind::DirectionalLight:
+        return;  // added by visit_children with its scope
+      case Kind::PointLight:
+      case Kind::SpotLight:
+        return add_light(n, f, ctx, false, nullptr);
+      case Kind::Viewpoint: {
+        if (w_.viewpoint.present || ctx.in_inline) return;
+        w_.viewpoint.present = true;
+        w_.viewpoint.node = ctx.parent;
+        w_.viewpoint.position = vec(get(n, "position", f, vrml::Vec3f{0, 0, 10}));
+        w_.viewpoint.orientation = quat(get(n, "orientation", f, vrml::Rotation{}));
+        const float fov = get(n, "fieldOfView", f, 0.785398f);
+        w_.viewpoint.field_of_view = fov > 0 && fov < 3.14159f ? fov : 0.785398f;
+        w_.viewpoint.description = get(n, "description", f, std::string());
+        return;
+      }
+      case Kind::NavigationInfo: {
+        if (have_navigation_ || ctx.in_inline) return;
+        have_navigation_ = true;
+        w_.headlight = get(n, "headlight", f, true);
+        auto avatar = get_array<float>(n, "avatarSize", f);
+        if (!avatar.empty() && avatar[0] > 0) w_.avatar_size = avatar[0];
+        w_.visibility_limit = std::max(0.0f, get(n, "visibilityLimit", f, 0.0f));
+        return;
+      }
+      case Kind::Background: {
+        if (have_background_ || ctx.in_inline) return;
+        have_background_ = true;
+        auto sky = get_array<vrml::Color>(n, "skyColor", f);
+        if (!sky.empty()) w_.background = vec(sky[0]);
+        return;
+      }
+      case Kind::Unsupported:
+        return warn(n, n->type->name + " is not drawn yet", "unsupported " + n->type->name);
+      default:
+        return;
+    }
+  }
+
+  void visit_instance(const Node* n, const Frame* f, Ctx ctx) {
+    const vrml::ProtoDecl* impl = implementation(n);
+    const Node* body = impl ? impl->first_node() : nullptr;
+    if (!body) return visit_unresolved(n, f, ctx);
+    Ctx c = ctx;
+    if (!c.source) c.source = n;  // the outermost instance is the one callers know
+    const Frame* inner = frame(n, impl, f);
+    // Overrides replace a transform; when the body is not one, give the instance an identity
+    // transform of its own so its subtree can still be moved.
+    if (!is_proto_instance(body) && kind_of(body->type) != Kind::Transform) {
+      c.parent = add_node(c.parent, Mat4{}, c.source);
+      c.source = nullptr;
+    }
+    visit(body, inner, c);
+  }
+
+  // An EXTERNPROTO whose file was not loaded: its body is unknown, but H-Anim nodes are
+  // Transforms (Joint, Humanoid) and Groups (Segment, Site) of their node fields, so draw it as
+  // a Transform of whichever of its fields hold children.
+  void visit_unresolved(const Node* n, const Frame* f, Ctx ctx) {
+    warn(n,
+         "EXTERNPROTO " + n->type->name + " was not loaded; drawn as a Transform of its children",
+         "unresolved " + n->type->name);
+    // An EXTERNPROTO interface declares no defaults: only values given (or IS-bound) count.
+    auto given = [&]<class T>(std::string_view name, T fallback) {
+      const int idx = n->type->find_exact(name);
+      if (idx < 0) return fallback;
+      const bool bound = f && std::any_of(n->is.begin(), n->is.end(),
+                                          [&](const vrml::IsBinding& b) { return b.field == idx; });
+      if (!bound && !n->explicit_field(idx)) return fallback;
+      Ref r = resolve(n, idx, f);
+      const T* v = r.value ? std::get_if<T>(r.value) : nullptr;
+      return v ? *v : fallback;
+    };
+    const Mat4 local = transform_matrix(
+        vec(given("translation", vrml::Vec3f{})), quat(given("rotation", vrml::Rotation{})),
+        vec(given("scale", vrml::Vec3f{1, 1, 1})),
+        quat(given("scaleOrientation", vrml::Rotation{})), vec(given("center", vrml::Vec3f{})));
+    Ctx c = ctx;
+    c.parent = add_node(ctx.parent, local, ctx.source ? ctx.source : n);
+    c.source = nullptr;
+    for (std::string_view name : {"children", "humanoidBody", "viewpoints"}) {
+      NodesRef kids = get_nodes(n, name, f);
+      visit_children(kids.nodes, kids.frame, c);
+    }
+  }
+
+  // A PROTO instance used where a node of a given kind is expected stands for its body's first
+  // node (geometry, appearance, material, texture).
+  NodeRef expand(NodeRef r) {
+    for (int guard = 0; r.node && is_proto_instance(r.node) && guard < 64; ++guard) {
+      const vrml::ProtoDecl* impl = implementation(r.node);
+      const Node* body = impl ? impl->first_node() : nullptr;
+      if (!body) return {};
+      r = {body, frame(r.node, impl, r.frame)};
+    }
+    return r;
+  }
+
+  void add_light(const Node* n, const Frame* f, const Ctx& ctx, bool scoped, Ctx* scope) {
+    if (!get(n, "on", f, true)) return;
+    if (static_cast<int>(w_.lights.size()) >= kMaxLights - 1)
+      return warn(n, "more than " + std::to_string(kMaxLights - 1) + " lights; the rest are off",
+                  "too many lights");
+    LightData l;
+    const Kind k = kind_of(n->type);
+    l.type = k == Kind::DirectionalLight ? LightData::Type::Directional
+             : k == Kind::PointLight     ? LightData::Type::Point
+                                         : LightData::Type::Spot;
+    l.node = ctx.parent;
+    l.color = vec(get(n, "color", f, vrml::Color{1, 1, 1}));
+    l.intensity = std::clamp(get(n, "intensity", f, 1.0f), 0.0f, 1.0f);
+    l.ambient_intensity = std::clamp(get(n, "ambientIntensity", f, 0.0f), 0.0f, 1.0f);
+    l.direction = vec(get(n, "direction", f, vrml::Vec3f{0, 0, -1}));
+    l.location = vec(get(n, "location", f, vrml::Vec3f{}));
+    l.attenuation = vec(get(n, "attenuation", f, vrml::Vec3f{1, 0, 0}));
+    l.radius = get(n, "radius", f, 100.0f);
+    l.beam_width = get(n, "beamWidth", f, 1.570796f);
+    l.cut_off_angle = get(n, "cutOffAngle", f, 0.785398f);
+    l.scoped = scoped;
+    if (scope) scope->light_mask |= 1u << w_.lights.size();
+    w_.lights.push_back(l);
+  }
+
+  MaterialData material(NodeRef appearance) {
+    MaterialData m;
+    if (!appearance.node) {
+      m.lit = false;
+      return m;
+    }
+    NodeRef mat = expand(get_node(appearance.node, "material", appearance.frame));
+    if (!mat.node) {
+      m.lit = false;
+      return m;
+    }
+    const Node* n = mat.node;
+    const Frame* f = mat.frame;
+    m.diffuse = vec(get(n, "diffuseColor", f, vrml::Color{0.8f, 0.8f, 0.8f}));
+    m.ambient_intensity = std::clamp(get(n, "ambientIntensity", f, 0.2f), 0.0f, 1.0f);
+    m.specular = vec(get(n, "specularColor", f, vrml::Color{}));
+    m.emissive = vec(get(n, "emissiveColor", f, vrml::Color{}));
+    m.shininess = std::clamp(get(n, "shininess", f, 0.2f), 0.0f, 1.0f);
+    m.transparency = std::clamp(get(n, "transparency", f, 0.0f), 0.0f, 1.0f);
+    return m;
+  }
+
+  bool read_url(const std::string& url, const vrml::Scene* scene, std::vector<std::uint8_t>& bytes,
+                std::string& resolved, std::string& why) {
+    const std::string base = scene ? scene->url : std::string();
+    vrml::ResolveResult r;
+    if (opt_.resolver) {
+      r = opt_.resolver(url, base);
+    } else {
+      const std::string dir = std::filesystem::path(base).parent_path().string();
+      auto it = resolvers_.find(dir);
+      if (it == resolvers_.end())
+        it =
+            resolvers_
+                .emplace(dir, vrml::FileResolver(std::vector<std::string>{dir.empty() ? "." : dir}))
+                .first;
+      r = it->second(url, base);
+    }
+    if (!r.stream) {
+      why = r.detail.empty() ? std::string(vrml::message_text(r.error)) : r.detail;
+      return false;
+    }
+    resolved = r.url;
+    bytes.clear();
+    char buffer[65536];
+    while (std::size_t got = r.stream->read(buffer, sizeof buffer))
+      bytes.insert(bytes.end(), buffer, buffer + got);
+    if (r.stream->failed()) {
+      why = "read error";
+      return false;
+    }
+    return true;
+  }
+
+  int texture(NodeRef appearance, const Ctx& ctx) {
+    if (!appearance.node || !opt_.load_textures) return -1;
+    NodeRef tex = expand(get_node(appearance.node, "texture", appearance.frame));
+    if (!tex.node) return -1;
+    const Node* n = tex.node;
+    const Frame* f = tex.frame;
+    TextureData t;
+    t.repeat_s = get(n, "repeatS", f, true);
+    t.repeat_t = get(n, "repeatT", f, true);
+    std::string key;
+    const Kind k = kind_of(n->type);
+    if (k == Kind::ImageTexture) {
+      auto urls = get_array<std::string>(n, "url", f);
+      if (urls.empty()) return -1;
+      std::string why;
+      for (const std::string& url : urls) {
+        std::vector<std::uint8_t> bytes;
+        std::string resolved;
+        if (!read_url(url, ctx.scene, bytes, resolved, why)) continue;
+        key = resolved + (t.repeat_s ? "|S" : "|s") + (t.repeat_t ? "T" : "t");
+        if (auto it = texture_cache_.find(key); it != texture_cache_.end()) return it->second;
+        Status s = decode_image(bytes, t.image, &t.components);
+        if (!s) {
+          why = s.message;
+          continue;
+        }
+        break;
+      }
+      if (t.image.empty()) {
+        warn(n, "ImageTexture: cannot use '" + urls[0] + "': " + why, "texture " + urls[0]);
+        return -1;
+      }
+    } else if (k == Kind::PixelTexture) {
+      const vrml::Image img = get(n, "image", f, vrml::Image{});
+      if (img.width <= 0 || img.height <= 0 || img.components < 1 || img.components > 4 ||
+          img.pixels.size() < static_cast<std::size_t>(img.width) * img.height)
+        return -1;
+      t.components = img.components;
+      t.image = Image(img.width, img.height);
+      for (int y = 0; y < img.height; ++y)
+        for (int x = 0; x < img.width; ++x) {
+          // SFImage rows run bottom to top; Image rows top to bottom.
+          const std::uint32_t v = img.pixels[static_cast<std::size_t>(y) * img.width + x];
+          std::uint8_t* p = t.image.pixel(x, img.height - 1 - y);
+          switch (img.components) {
+            case 1:
+              p[0] = p[1] = p[2] = v & 0xff, p[3] = 255;
+              break;
+            case 2:
+              p[0] = p[1] = p[2] = (v >> 8) & 0xff, p[3] = v & 0xff;
+              break;
+            case 3:
+              p[0] = (v >> 16) & 0xff, p[1] = (v >> 8) & 0xff, p[2] = v & 0xff, p[3] = 255;
+              break;
+            default:
+              p[0] = (v >> 24) & 0xff, p[1] = (v >> 16) & 0xff, p[2] = (v >> 8) & 0xff,
+              p[3] = v & 0xff;
+          }
+        }
+    } else {
+      warn(n, n->type->name + " is not drawn yet", "unsupported " + n->type->name);
+      return -1;
+    }
+    for (std::size_t i = 3; i < t.image.rgba.size(); i += 4)
+      if (t.image.rgba[i] != 255) {
+        t.has_alpha = true;
+        break;
+      }
+    w_.textures.push_back(std::move(t));
+    const int index = static_cast<int>(w_.textures.size() - 1);
+    if (!key.empty()) texture_cache_[key] = index;
+    return index;
+  }
+
+  void add_shape(const Node* n, const Frame* f, const Ctx& ctx) {
+    NodeRef app = expand(get_node(n, "appearance", f));
+    NodeRef geo = expand(get_node(n, "geometry", f));
+    if (!geo.node) return;
+    ShapeData s;
+    s.node = ctx.parent;
+    s.material = material(app);
+    s.texture = texture(app, ctx);
+    s.light_mask = ctx.light_mask;
+    s.mesh = mesh(geo, s.texture >= 0);
+    if (s.mesh < 0) return;
+    w_.shapes.push_back(s);
+  }
+
+  int mesh(NodeRef geo, bool textured) {
+    const Node* n = geo.node;
+    const Frame* f = geo.frame;
+    const Kind k = kind_of(n->type);
+    const bool uses_tex = textured && k == Kind::IndexedFaceSet;
+    const auto key = std::make_tuple(n, depends_on_frame(n, f) ? f : nullptr, uses_tex);
+    if (auto it = mesh_cache_.find(key); it != mesh_cache_.end()) return it->second;
+    // Primitives are shared by their parameters, not only by node: many files repeat
+    // `Sphere { radius 0.02 }` per joint.
+    std::string primitive_key;
+    auto param = [&](const char* name, float fallback) {
+      return std::to_string(get(n, name, f, fallback)) + " ";
+    };
+    auto flag = [&](const char* name) { return get(n, name, f, true) ? "1" : "0"; };
+    if (k == Kind::Box) {
+      const vrml::Vec3f size = get(n, "size", f, vrml::Vec3f{2, 2, 2});
+      primitive_key = "Box " + std::to_string(size.x) + " " + std::to_string(size.y) + " " +
+                      std::to_string(size.z);
+    } else if (k == Kind::Sphere) {
+      primitive_key = "Sphere " + param("radius", 1);
+    } else if (k == Kind::Cylinder) {
+      primitive_key = "Cylinder " + param("radius", 1) + param("height", 2) + flag("side") +
+                      flag("top") + flag("bottom");
+    } else if (k == Kind::Cone) {
+      primitive_key =
+          "Cone " + param("bottomRadius", 1) + param("height", 2) + flag("side") + flag("bottom");
+    }
+    if (!primitive_key.empty())
+      if (auto it = primitive_cache_.find(primitive_key); it != primitive_cache_.end()) {
+        mesh_cache_[key] = it->second;
+        return it->second;
+      }
+    MeshData m;  // primitives and point sets, built now; face and line sets are deferred
+    auto points = [&](std::string_view field_name, std::string_view array_name) {
+      NodeRef c = expand(get_node(n, field_name, f));
+      return c.node ? get_array<vrml::Vec3f>(c.node, array_name, c.frame)
+                    : std::span<const vrml::Vec3f>{};
+    };
+    auto colors = [&]() {
+      NodeRef c = expand(get_node(n, "color", f));
+      return c.node ? get_array<vrml::Color>(c.node, "color", c.frame)
+                    : std::span<const vrml::Color>{};
+    };
+    switch (k) {
+      case Kind::IndexedFaceSet: {
+        FaceSetInput in;
+        in.coords = points("coord", "point");
+        in.coord_index = get_array<std::int32_t>(n, "coordIndex", f);
+        in.colors = colors();
+        in.color_index = get_array<std::int32_t>(n, "colorIndex", f);
+        in.color_per_vertex = get(n, "colorPerVertex", f, true);
+        in.normals = points("normal", "vector");
+        in.normal_index = get_array<std::int32_t>(n, "normalIndex", f);
+        in.normal_per_vertex = get(n, "normalPerVertex", f, true);
+        NodeRef tc = expand(get_node(n, "texCoord", f));
+        if (tc.node) in.texcoords = get_array<vrml::Vec2f>(tc.node, "point", tc.frame);
+        in.texcoord_index = get_array<std::int32_t>(n, "texCoordIndex", f);
+        in.ccw = get(n, "ccw", f, true);
+        in.convex = get(n, "convex", f, true);
+        in.solid = get(n, "solid", f, true);
+        in.crease_angle = get(n, "creaseAngle", f, 0.0f);
+        in.generate_texcoords = uses_tex;
+        return defer(key, n, &in, nullptr);
+      }
+      case Kind::IndexedLineSet: {
+        LineSetInput in;
+        in.coords = points("coord", "point");
+        in.coord_index = get_array<std::int32_t>(n, "coordIndex", f);
+        in.colors = colors();
+        in.color_index = get_array<std::int32_t>(n, "colorIndex", f);
+        in.color_per_vertex = get(n, "colorPerVertex", f, true);
+        return defer(key, n, nullptr, &in);
+      }
+      case Kind::PointSet:
+        m = build_point_set(points("coord", "point"), colors());
+        break;
+      case Kind::Box: {
+        const vrml::Vec3f size = get(n, "size", f, vrml::Vec3f{2, 2, 2});
+        m = box_mesh({std::fabs(size.x), std::fabs(size.y), std::fabs(size.z)});
+        break;
+      }
+      case Kind::Sphere:
+        m = sphere_mesh(std::fabs(get(n, "radius", f, 1.0f)), opt_.sphere_segments,
+                        std::max(2, opt_.sphere_segments / 2));
+        break;
+      case Kind::Cylinder:
+        m = cylinder_mesh(std::fabs(get(n, "radius", f, 1.0f)),
+                          std::fabs(get(n, "height", f, 2.0f)), get(n, "side", f, true),
+                          get(n, "top", f, true), get(n, "bottom", f, true), opt_.sphere_segments);
+        break;
+      case Kind::Cone:
+        m = cone_mesh(std::fabs(get(n, "bottomRadius", f, 1.0f)),
+                      std::fabs(get(n, "height", f, 2.0f)), get(n, "side", f, true),
+                      get(n, "bottom", f, true), opt_.sphere_segments);
+        break;
+      default:
+        warn(n, n->type->name + " is not drawn yet", "unsupported " + n->type->name);
+        mesh_cache_[key] = -1;
+        return -1;
+    }
+    int index = -1;
+    if (!m.indices.empty()) {
+      w_.meshes.push_back(std::move(m));
+      index = static_cast<int>(w_.meshes.size() - 1);
+    }
+    mesh_cache_[key] = index;
+    if (!primitive_key.empty()) primitive_cache_[primitive_key] = index;
+    return index;
+  }
+
+  template <class Key>
+  int defer(const Key& key, const Node* n, const FaceSetInput* faces, const LineSetInput* lines) {
+    MeshJob job;
+    job.index = static_cast<int>(w_.meshes.size());
+    job.node = n;
+    job.lines = lines != nullptr;
+    if (faces) job.faces = *faces;
+    if (lines) job.line_set = *lines;
+    w_.meshes.emplace_back();  // filled by run_mesh_jobs
+    jobs_.push_back(std::move(job));
+    mesh_cache_[key] = jobs_.back().index;
+    return jobs_.back().index;
+  }
+
+  void run_mesh_jobs() {
+    std::size_t work = 0;
+    for (const MeshJob& j : jobs_)
+      work += j.lines ? j.line_set.coord_index.size() : j.faces.coord_index.size();
+    unsigned threads = opt_.threads > 0 ? static_cast<unsigned>(opt_.threads)
+                                        : std::max(1u, std::thread::hardware_concurrency());
+    // Threads pay off only for big worlds; small ones are done before a thread starts.
+    if (work < 200'000) threads = 1;
+    threads = std::min<unsigned>({threads, 16u, static_cast<unsigned>(jobs_.size())});
+    std::atomic<std::size_t> next{0};
+    auto worker = [&] {
+      for (std::size_t i; (i = next.fetch_add(1)) < jobs_.size();) {
+        MeshJob& j = jobs_[i];
+        w_.meshes[j.index] =
+            j.lines ? build_line_set(j.line_set, &j.issues) : build_face_set(j.faces, &j.issues);
+      }
+    };
+    std::vector<std::thread> pool;
+    try {
+      for (unsigned t = 1; t < threads; ++t) pool.emplace_back(worker);
+    } catch (const std::system_error&) {
+      // No more threads to be had: the ones started and this one share the work.
+    }
+    worker();
+    for (std::thread& t : pool) t.join();
+    for (const MeshJob& j : jobs_) {
+      if (j.issues.bad_faces)
+        warn(j.node, where(j.node) + ": " + std::to_string(j.issues.bad_faces) +
+                         " face(s) with bad coordinate indices or under 3 vertices skipped");
+      if (j.issues.bad_indices)
+        warn(j.node,
+             where(j.node) + ": " + std::to_string(j.issues.bad_indices) +
+                 " index(es) out of range (colour, normal, texCoord, or a line's coordinate)");
+    }
+    // Shapes whose geometry came out empty draw nothing.
+    std::erase_if(w_.shapes, [&](const ShapeData& s) { return w_.meshes[s.mesh].indices.empty(); });
+    jobs_.clear();
+  }
+};
+
+}  // namespace
+
+Status build_world(const vrml::Scene& scene, const WorldOptions& options, World& out) {
+  out = World();
+  Builder b(options, out);
+  return b.run(scene);
+}
+
+void compute_transforms(const World& world, const TransformOverrides* overrides,
+                        std::vector<Mat4>& out) {
+  out.resize(world.nodes.size());
+  const bool any = overrides && !overrides->empty();
+  for (std::size_t i = 0; i < world.nodes.size(); ++i) {
+    const WorldNode& n = world.nodes[i];
+    if (any && n.source) {
+      auto it = overrides->find(n.source);
+      if (it != overrides->end()) {
+        out[i] = it->second;
+        continue;
+      }
+    }
+    out[i] = n.parent < 0 ? n.local : mul_affine(out[n.parent], n.local);
+  }
+}
+
+Bounds world_bounds(const World& world, const std::vector<Mat4>& transforms) {
+  Bounds b;
+  for (const ShapeData& s : world.shapes) {
+    const Bounds& mb = world.meshes[s.mesh].bounds;
+    b.merge(s.node >= 0 ? transform_bounds(mb, transforms[s.node]) : mb);
+  }
+  return b;
+}
+
+Bounds subtree_bounds(const World& world, const std::vector<Mat4>& transforms,
+                      const vrml::Node* source) {
+  // Parents come before children, so one pass marks every subtree of a node for `source`.
+  std::vector<char> inside(world.nodes.size(), 0);
+  for (std::size_t i = 0; i < world.nodes.size(); ++i) {
+    const WorldNode& n = world.nodes[i];
+    inside[i] = n.source == source || (n.parent >= 0 && inside[n.parent]);
+  }
+  Bounds b;
+  for (const ShapeData& s : world.shapes)
+    if (s.node >= 0 && inside[s.node])
+      b.merge(transform_bounds(world.meshes[s.mesh].bounds, transforms[s.node]));
+  return b;
+}
+
+bool find_node_transform(const World& world, const std::vector<Mat4>& transforms,
+                         const vrml::Node* node, Mat4& out) {
+  for (std::size_t i = 0; i < world.nodes.size() && i < transforms.size(); ++i)
+    if (world.nodes[i].source == node) {
+      out = transforms[i];
+      return true;
+    }
+  return false;
+}
+
+std::vector<Vec3> joint_centers(const World& world, const std::vector<Mat4>& transforms,
+                                std::span<const vrml::Node* const> joints,
+                                std::vector<bool>* found) {
+  std::map<const vrml::Node*, std::size_t> first;
+  for (std::size_t i = 0; i < world.nodes.size() && i < transforms.size(); ++i)
+    if (world.nodes[i].source) first.emplace(world.nodes[i].source, i);
+  std::vector<Vec3> out(joints.size());
+  if (found) found->assign(joints.size(), false);
+  for (std::size_t j = 0; j < joints.size(); ++j) {
+    auto it = first.find(joints[j]);
+    if (it == first.end()) continue;
+    vrml::Vec3f c{};
+    if (const vrml::Value* v = joints[j]->get("center"))
+      if (const auto* p = std::get_if<vrml::Vec3f>(v)) c = *p;
+    out[j] = transforms[it->second].transform_point(vec(c));
+    if (found) (*found)[j] = true;
+  }
+  return out;
+}
+
+}  // namespace hanim::render

@@ -1,0 +1,16 @@
+#version 330 core
+// Unlit lines and points: IndexedLineSet, PointSet, the skeleton overlay.
+
+layout(location = 0) in vec3 a_position;
+layout(location = 2) in vec3 a_color;
+
+uniform mat4 u_mvp;
+uniform float u_point_size;
+
+out vec3 v_color;
+
+void main() {
+  v_color = a_color;
+  gl_PointSize = u_point_size;
+  gl_Position = u_mvp * vec4(a_position, 1.0);
+}

@@ -1,0 +1,35 @@
+# hanim::render: CPU geometry and world tests, headless GL tests through OSMesa with golden
+# images in tests/golden/ (HANIM_UPDATE_GOLDEN=1 rewrites them; see render_test_util.hpp), the
+# corpus humanoids, and hanim-view as a user runs it (headless, and in a window under xvfb-run).
+set(render_test_defs
+  HANIM_GOLDEN_DIR="${PROJECT_SOURCE_DIR}/tests/golden"
+  HANIM_RENDER_TEST_OUTPUT="${CMAKE_CURRENT_BINARY_DIR}/output")
+
+file(GLOB render_unit_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+list(FILTER render_unit_sources EXCLUDE REGEX "corpus_")
+add_executable(hanim_render_tests ${render_unit_sources})
+target_link_libraries(hanim_render_tests PRIVATE hanim::render hanim::render_osmesa hanim::hanim
+  hanim_test_support)
+target_compile_definitions(hanim_render_tests PRIVATE ${render_test_defs})
+gtest_discover_tests(hanim_render_tests PROPERTIES LABELS unit DISCOVERY_MODE PRE_TEST)
+
+file(GLOB render_corpus_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/corpus_*_test.cpp)
+add_executable(hanim_render_corpus_tests ${render_corpus_sources})
+target_link_libraries(hanim_render_corpus_tests PRIVATE hanim::render hanim::render_osmesa
+  hanim::hanim hanim_test_support)
+target_compile_definitions(hanim_render_corpus_tests PRIVATE ${render_test_defs})
+gtest_discover_tests(hanim_render_corpus_tests PROPERTIES LABELS corpus
+  DISCOVERY_MODE PRE_TEST)
+
+add_executable(hanim_render_compare compare_images_tool.cpp)
+target_link_libraries(hanim_render_compare PRIVATE hanim::render hanim_warnings)
+
+set(view_test_env VIEW=$<TARGET_FILE:hanim-view> COMPARE=$<TARGET_FILE:hanim_render_compare>
+  SAMPLES=${PROJECT_SOURCE_DIR}/samples)
+add_test(NAME app.hanim_view
+  COMMAND ${CMAKE_COMMAND} -E env ${view_test_env} bash ${CMAKE_CURRENT_SOURCE_DIR}/hanim_view_test.sh)
+set_tests_properties(app.hanim_view PROPERTIES LABELS app)
+add_test(NAME app.hanim_view_window
+  COMMAND ${CMAKE_COMMAND} -E env ${view_test_env}
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/hanim_view_window_test.sh)
+set_tests_properties(app.hanim_view_window PROPERTIES LABELS app SKIP_RETURN_CODE 77)

@@ -1,0 +1,64 @@
+#!/usr/bin/env bash
+# hanim-view as a user meets it: help, exit codes, headless PNGs, frames, contact sheet.
+# Environment: VIEW (the hanim-view binary), COMPARE (hanim_render_compare), SAMPLES (samples/).
+set -u
+fails=0; passes=0
+check() {  # check NAME EXPECTED_STATUS COMMAND...
+  local name=$1 want=$2; shift 2
+  "$@" >"$tmp/out" 2>&1; local got=$?
+  if [[ $got -eq $want ]]; then passes=$((passes+1)); else
+    echo "FAIL $name: exit $got, wanted $want"; sed 's/^/  | /' "$tmp/out" | head -20; fails=$((fails+1)); fi
+}
+expect() {  # expect NAME CONDITION...
+  local name=$1; shift
+  if "$@"; then passes=$((passes+1)); else echo "FAIL $name"; fails=$((fails+1)); fi
+}
+# Width and height of a PNG, from its IHDR chunk.
+png_size() { python3 -c 'import struct,sys; d=open(sys.argv[1],"rb").read(24); assert d[:8]==b"\x89PNG\r\n\x1a\n"; print("%dx%d" % struct.unpack(">II", d[16:24]))' "$1"; }
+tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+fig="$SAMPLES/figure.wrl"
+
+check help 0 "$VIEW" --help
+expect help-text grep -q -- '--headless' "$tmp/out"
+check no-args 2 "$VIEW"
+check unknown-option 2 "$VIEW" --bogus "$fig"
+check two-worlds 2 "$VIEW" "$fig" "$fig"
+check headless-needs-out 2 "$VIEW" --headless "$fig"
+check bad-size 2 "$VIEW" --headless "$fig" --size 400 --out "$tmp/a.png"
+check bad-frames 2 "$VIEW" --headless "$fig" --frames 5:2 --out "$tmp/a_%d.png"
+check frames-need-pattern 2 "$VIEW" --headless "$fig" --frames 0:3 --out "$tmp/a.png"
+check out-needs-headless 2 "$VIEW" "$fig" --out "$tmp/a.png"
+check missing-world 1 "$VIEW" --headless "$tmp/none.wrl" --out "$tmp/a.png"
+expect missing-world-message grep -q 'none.wrl' "$tmp/out"
+check unwritable-output 1 "$VIEW" --headless "$fig" --out /proc/hanim-view-test.png
+
+check headless-png 0 "$VIEW" --headless "$fig" --size 400x300 --out "$tmp/fig.png"
+expect headless-png-size test "$(png_size "$tmp/fig.png")" = 400x300
+
+check frames 0 "$VIEW" --headless "$fig" --size 160x120 --frames 2:5 --out "$tmp/seq/frame_%04d.png" \
+  --contact-sheet "$tmp/sheet.png"
+expect frames-files test -f "$tmp/seq/frame_0002.png" -a -f "$tmp/seq/frame_0005.png" \
+  -a ! -f "$tmp/seq/frame_0001.png" -a ! -f "$tmp/seq/frame_0006.png"
+expect progress grep -q 'frame 4/4' "$tmp/out"
+expect sheet-size test "$(png_size "$tmp/sheet.png")" = "$(( (160+2)*2+2 ))x$(( (120+2)*2+2 ))"
+# Each frame of a static world is the same picture (motion comes with the player).
+check frames-equal 0 "$COMPARE" "$tmp/seq/frame_0002.png" "$tmp/seq/frame_0005.png" 0 0 0
+check sheet-only 0 "$VIEW" --headless "$fig" --size 80x60 --frames 3 --contact-sheet "$tmp/only.png" --quiet
+expect sheet-only-size test "$(png_size "$tmp/only.png")" = "$(( (80+2)*2+2 ))x$(( (60+2)*2+2 ))"
+
+# The camera options and the skeleton overlay change the picture.
+check frame-camera 0 "$VIEW" --headless "$fig" --size 200x150 --camera frame --out "$tmp/framed.png"
+check humanoid-camera 0 "$VIEW" --headless "$fig" --size 200x150 --camera humanoid --out "$tmp/h.png"
+check bad-camera 2 "$VIEW" --headless "$fig" --camera sideways --out "$tmp/h.png"
+check skeleton 0 "$VIEW" --headless "$fig" --size 200x150 --skeleton --out "$tmp/skel.png"
+check plain 0 "$VIEW" --headless "$fig" --size 200x150 --out "$tmp/plain.png"
+check skeleton-differs 1 "$COMPARE" "$tmp/plain.png" "$tmp/skel.png" 0 0 0
+
+# A world with errors is drawn anyway (with the diagnostics), unless --strict.
+printf '#VRML V2.0 utf8\nShape { geometry Box { } }\nBogus { }\n' >"$tmp/bad.wrl"
+check bad-world-drawn 0 "$VIEW" --headless "$tmp/bad.wrl" --out "$tmp/bad.png"
+expect bad-world-diagnostic grep -q 'unknown node type' "$tmp/out"
+check bad-world-strict 1 "$VIEW" --headless --strict "$tmp/bad.wrl" --out "$tmp/bad.png"
+
+echo "hanim-view: $passes passed, $fails failed"
+[[ $fails -eq 0 ]]

@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# hanim-view in a GLFW window under xvfb-run: one frame, a screenshot, the same picture as the
+# headless path draws. Exits 77 (skipped) when xvfb-run is not installed or hanim-view was
+# built without GLFW.
+# Environment: VIEW, COMPARE, SAMPLES as for hanim_view_test.sh.
+set -u
+command -v xvfb-run >/dev/null || { echo "xvfb-run not found: skipped"; exit 77; }
+tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+fig="$SAMPLES/figure.wrl"
+xvfb-run -a -s '-screen 0 800x600x24' "$VIEW" "$fig" --size 320x240 --samples 1 \
+  --screenshot "$tmp/window.png" --frames 2 2>"$tmp/err"; status=$?
+if grep -q 'window mode was not built' "$tmp/err"; then echo "built without GLFW: skipped"; exit 77; fi
+[[ $status -eq 0 ]] || { echo "FAIL: window run exited $status"; cat "$tmp/err"; exit 1; }
+[[ -f "$tmp/window.png" ]] || { echo "FAIL: no screenshot"; exit 1; }
+"$VIEW" --headless "$fig" --size 320x240 --samples 1 --out "$tmp/headless.png" --quiet ||
+  { echo "FAIL: headless run"; exit 1; }
+# The same driver (llvmpipe) behind GLX and OSMesa: nearly the same pixels.
+"$COMPARE" "$tmp/window.png" "$tmp/headless.png" 1.0 0.002 48 || { echo "FAIL: pictures differ"; exit 1; }
+echo "window mode: ok"
