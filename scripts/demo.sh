@@ -1,14 +1,17 @@
 #!/usr/bin/env bash
 # The main job: builds hanim-stream and runs it on the project's own sample humanoid and motion
-# (samples/figure.wrl, samples/walk.bvh; nothing from ../shared is needed).
-# Usage: scripts/demo.sh
+# (samples/figure.wrl, samples/walk.bvh; nothing from ../shared is needed): the walk is encoded
+# as a stream the 1998 way, decoded, measured, and shown on the humanoid: in a window when there
+# is a display, else rendered headless to PNG frames and a contact sheet.
+# Usage: scripts/demo.sh [--headless]
 set -euo pipefail
 top="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 "$top/scripts/deps.sh"
 build="$top/build"
 out="$build/demo"
 cmake -S "$top" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
-cmake --build "$build" -j "$(nproc)" --target hanim
+cmake --build "$build" -j "$(nproc)" --target hanim hanim-view
+view="$build/viewer/view/hanim-view"
 hanim="$build/viewer/hanim"
 mkdir -p "$out"
 
@@ -23,4 +26,15 @@ echo "== streamed the 1998 way (paper30: 1 s blocks, spline nodes, 8-bit polar r
 "$hanim" decode "$out/walk.hms" -o "$out/walk_decoded.bvh" --skeleton "$top/samples/walk.bvh"
 "$hanim" eval "$top/samples/walk.bvh" "$out/walk_decoded.bvh"
 echo
+if [[ -n "${DISPLAY:-}" && "${1:-}" != "--headless" ]]; then
+  echo "== the stream on the humanoid, in a window (space pauses, arrows step, s skeleton, q quits)"
+  "$view" "$top/samples/figure.wrl" "$out/walk.hms" --follow
+else
+  echo "== no display: the stream on the humanoid, rendered headless (OSMesa)"
+  "$view" --headless "$top/samples/figure.wrl" "$out/walk.hms" --follow --fps 15 --frames 0:47 \
+    --size 240x240 --columns 12 --out "$out/frames/frame_%04d.png" \
+    --contact-sheet "$out/walk_sheet.png" --quiet
+  echo "frames:        $out/frames/frame_0000.png ... frame_0047.png (15 fps, 3.2 s)"
+  echo "contact sheet: $out/walk_sheet.png"
+fi
 echo "demo output in $out"

@@ -162,7 +162,9 @@ def main():
         f.write("# H-Anim 1.0 humanoid, LOA-1: 17 joints, 16 segments of primitive geometry.\n\n")
         f.write(PROTOS)
         f.write('\nNavigationInfo { type [ "EXAMINE" "ANY" ] headlight TRUE }\n')
-        f.write('Viewpoint { position 0 1.0 4.0 description "front" }\n')
+        # Three-quarter view from the front left, so a walk along +Z shows its stride.
+        f.write('Viewpoint { position 2.4 1.1 3.6 orientation 0 1 0 0.55 fieldOfView 0.8 '
+                'description "three-quarter" }\n')
         f.write('Background { skyColor 0.78 0.84 0.9 }\n\n')
         f.write('DEF hanim_Figure Humanoid {\n  name "figure"\n  version "1.0"\n')
         f.write('  info [ "authorName=hanim-stream" "copyright=CC0, written for hanim-stream" ]\n')

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <tuple>
 
 namespace hanim {
 
@@ -182,6 +183,16 @@ AnimationResult extract_animations(const vrml::Scene& scene, const Skeleton& ske
     out.diagnostics.push_back({Severity::Warning, ErrorCode::NoAnimation, scene.url, 0, 0,
                                std::string(message_text(ErrorCode::NoAnimation))});
   return out;
+}
+
+const WorldAnimation* pick_animation(const AnimationResult& result, const std::string& name) {
+  const WorldAnimation* pick = nullptr;
+  auto rank = [](const WorldAnimation& x) {
+    return std::tuple(x.driven_joints, x.loop, x.cycle_interval);
+  };
+  for (const WorldAnimation& w : result.animations)
+    if (name.empty() ? (!pick || rank(w) > rank(*pick)) : w.name == name) pick = &w;
+  return pick;
 }
 
 }  // namespace hanim

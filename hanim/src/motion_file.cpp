@@ -58,15 +58,8 @@ MotionFile load_motion(const std::string& path, const MotionOptions& options) {
                          skeletons[0].diagnostics.end());
   AnimationResult a = extract_animations(*parsed.scene, s, options.frame_rate);
   out.diagnostics.insert(out.diagnostics.end(), a.diagnostics.begin(), a.diagnostics.end());
-  const WorldAnimation* pick = nullptr;
-  for (const WorldAnimation& w : a.animations) {
-    out.clip_names.push_back(w.name);
-    // By default the richest clip: most joints driven, then looping, then longest.
-    auto rank = [](const WorldAnimation& x) {
-      return std::tuple(x.driven_joints, x.loop, x.cycle_interval);
-    };
-    if (options.clip.empty() ? (!pick || rank(w) > rank(*pick)) : w.name == options.clip) pick = &w;
-  }
+  for (const WorldAnimation& w : a.animations) out.clip_names.push_back(w.name);
+  const WorldAnimation* pick = pick_animation(a, options.clip);
   if (!pick) {
     std::string names;
     for (const std::string& n : out.clip_names) names += (names.empty() ? "" : ", ") + n;

@@ -25,6 +25,7 @@ add_executable(hanim_render_compare compare_images_tool.cpp)
 target_link_libraries(hanim_render_compare PRIVATE hanim::render hanim_warnings)
 
 set(view_test_env VIEW=$<TARGET_FILE:hanim-view> COMPARE=$<TARGET_FILE:hanim_render_compare>
+  HANIM=$<TARGET_FILE:hanim>
   SAMPLES=${PROJECT_SOURCE_DIR}/samples)
 add_test(NAME app.hanim_view
   COMMAND ${CMAKE_COMMAND} -E env ${view_test_env} bash ${CMAKE_CURRENT_SOURCE_DIR}/hanim_view_test.sh)

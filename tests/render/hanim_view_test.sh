@@ -22,7 +22,8 @@ check help 0 "$VIEW" --help
 expect help-text grep -q -- '--headless' "$tmp/out"
 check no-args 2 "$VIEW"
 check unknown-option 2 "$VIEW" --bogus "$fig"
-check two-worlds 2 "$VIEW" "$fig" "$fig"
+check three-files 2 "$VIEW" "$fig" "$fig" "$fig"
+check still-world-as-motion 1 "$VIEW" --headless "$fig" "$fig" --out "$tmp/a.png"
 check headless-needs-out 2 "$VIEW" --headless "$fig"
 check bad-size 2 "$VIEW" --headless "$fig" --size 400 --out "$tmp/a.png"
 check bad-frames 2 "$VIEW" --headless "$fig" --frames 5:2 --out "$tmp/a_%d.png"
@@ -53,6 +54,23 @@ check bad-camera 2 "$VIEW" --headless "$fig" --camera sideways --out "$tmp/h.png
 check skeleton 0 "$VIEW" --headless "$fig" --size 200x150 --skeleton --out "$tmp/skel.png"
 check plain 0 "$VIEW" --headless "$fig" --size 200x150 --out "$tmp/plain.png"
 check skeleton-differs 1 "$COMPARE" "$tmp/plain.png" "$tmp/skel.png" 0 0 0
+
+# Motion: frame N shows time N/fps, deterministically; a stream's first frame looks like the
+# same pose set directly from the BVH it was encoded from.
+walk="$SAMPLES/walk.bvh"
+check walk-frames 0 "$VIEW" --headless "$fig" "$walk" --size 200x150 --frames 0:15 --out "$tmp/w_%02d.png"
+check walk-moves 1 "$COMPARE" "$tmp/w_00.png" "$tmp/w_15.png" 0 0 0
+check walk-again 0 "$VIEW" --headless "$fig" "$walk" --size 200x150 --frames 15:15 --out "$tmp/again.png"
+check walk-deterministic 0 "$COMPARE" "$tmp/w_15.png" "$tmp/again.png" 0 0 0
+check motion-missing 1 "$VIEW" --headless "$fig" "$tmp/none.bvh" --out "$tmp/a.png"
+check encode-raw 0 "$HANIM" encode "$walk" -o "$tmp/walk_raw.hms" --mode raw
+check stream-frame 0 "$VIEW" --headless "$fig" "$tmp/walk_raw.hms" --size 200x150 --frames 0:0 --out "$tmp/s_00.png"
+check stream-equals-direct 0 "$COMPARE" "$tmp/w_00.png" "$tmp/s_00.png" 0.5 0.001 40
+check encode-paper 0 "$HANIM" encode "$walk" -o "$tmp/walk.hms"
+check stream-paper 0 "$VIEW" --headless "$fig" "$tmp/walk.hms" --size 200x150 --frames 0:15 --out "$tmp/p_%02d.png"
+check paper-close 0 "$COMPARE" "$tmp/w_15.png" "$tmp/p_15.png" 3 0.03 48
+check follow-sheet 0 "$VIEW" --headless "$fig" "$walk" --follow --size 120x120 --frames 0:7 --contact-sheet "$tmp/sheet.png"
+expect follow-sheet-size test "$(png_size "$tmp/sheet.png")" != ""
 
 # A world with errors is drawn anyway (with the diagnostics), unless --strict.
 printf '#VRML V2.0 utf8\nShape { geometry Box { } }\nBogus { }\n' >"$tmp/bad.wrl"

@@ -64,6 +64,11 @@ int run_headless(const Options& opt) {
   loaded.world.meshes.shrink_to_fit();
   const double t2 = now_seconds();
 
+  Animator animator;
+  if (const int m = prepare_motion(opt, loaded, animator); m != 0) return m;
+  render::TransformOverrides overrides;
+  std::vector<Vec3> moving_joints;
+
   const float aspect = float(opt.width) / float(opt.height);
   const std::vector<Vec3> joints = opt.skeleton ? skeleton_positions(loaded) : std::vector<Vec3>{};
   render::SkeletonOverlay overlay;
@@ -89,12 +94,18 @@ int run_headless(const Options& opt) {
   double draw_time = 0, write_time = 0, last_report = now_seconds();
   render::Image image;
   for (int frame = first; frame <= last; ++frame) {
-    const double time = frame / opt.fps;  // the clip time of this frame (motion comes later)
-    (void)time;
+    const double time = frame / opt.fps;  // presentation time, never the wall clock
     render::DrawParams params;
     params.width = opt.width;
     params.height = opt.height;
+    if (animator.active) {
+      animator.pose_at(time, overrides, moving_joints);
+      params.overrides = &overrides;
+      overlay.positions = moving_joints;
+    }
     params.camera = choose_camera(opt, *renderer, aspect, loaded.humanoid);
+    if (opt.follow && animator.active)
+      params.camera.position = params.camera.position + animator.travel_at(time);
     params.skeleton = joints.empty() ? nullptr : &overlay;
     const double a = now_seconds();
     if (render::Status s = renderer->render_image(params, image, opt.samples); !s) {

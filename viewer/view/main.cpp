@@ -13,10 +13,15 @@ namespace hanim::view {
 namespace {
 
 constexpr const char* kUsage =
-    "usage: hanim-view [options] WORLD.wrl\n"
+    "usage: hanim-view [options] WORLD.wrl [MOTION]\n"
     "\n"
     "Shows a VRML97 world (an H-Anim humanoid) in a window, or renders it offscreen to PNG.\n"
+    "MOTION moves its first humanoid: a BVH file (mapped onto the humanoid's joints), a .hms\n"
+    "stream file (hanim encode), or another VRML world's animation. Without MOTION the world's\n"
+    "own interpolator animation plays, if it has one. The motion loops.\n"
     "\n"
+    "  --clip NAME            the VRML animation (TimeSensor DEF name) to play\n"
+    "  --follow               the camera keeps pace with the humanoid across the floor\n"
     "  --headless             render offscreen with OSMesa (no display needed)\n"
     "  --size WxH             picture or window size in pixels (default 640x480)\n"
     "  --out FILE.png         headless: the picture; with --frames a pattern with one %d,\n"
@@ -40,7 +45,8 @@ constexpr const char* kUsage =
     "  -h, --help             this text\n"
     "\n"
     "window: drag to orbit, wheel or right-drag to zoom, f frame all, h frame the\n"
-    "humanoid, r back to the Viewpoint, s skeleton on/off, q or Esc quit.\n"
+    "humanoid, r back to the Viewpoint, s skeleton on/off, space play/pause, left/right\n"
+    "arrows step a frame, q or Esc quit. The title shows the frame rate and the motion.\n"
     "\n"
     "exit status: 0 done, 1 failure (world unreadable, no GL context, output not\n"
     "written), 2 bad usage\n";
@@ -137,6 +143,11 @@ int parse_options(int argc, char** argv, Options& opt) {
     } else if (a == "--screenshot") {
       if (!value(v)) return usage_error("%s needs a file", argv[i]);
       opt.screenshot = v;
+    } else if (a == "--follow") {
+      opt.follow = true;
+    } else if (a == "--clip") {
+      if (!value(v)) return usage_error("%s needs a TimeSensor name", argv[i]);
+      opt.clip = v;
     } else if (a == "--allow") {
       if (!value(v)) return usage_error("%s needs a directory", argv[i]);
       opt.allow.emplace_back(v);
@@ -144,8 +155,10 @@ int parse_options(int argc, char** argv, Options& opt) {
       return usage_error("unknown option '%s'", argv[i]);
     } else if (opt.world.empty()) {
       opt.world = a;
+    } else if (opt.motion.empty()) {
+      opt.motion = a;
     } else {
-      return usage_error("more than one world given ('%s')", argv[i]);
+      return usage_error("one world and one motion only ('%s')", argv[i]);
     }
   }
   if (opt.world.empty()) return usage_error("%sno world given", "");

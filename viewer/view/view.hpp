@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "hanim/hanim/fk.hpp"
+#include "hanim/hanim/skeleton.hpp"
 #include "hanim/render/renderer.hpp"
 #include "hanim/render/world.hpp"
 #include "hanim/vrml/parser.hpp"
@@ -15,6 +17,8 @@ enum class CameraChoice { Viewpoint, Frame, Humanoid };
 
 struct Options {
   std::string world;
+  std::string motion;  // BVH, VRML world or .hms stream file; "" plays the world's own animation
+  std::string clip;    // VRML animation (TimeSensor) to play
   bool headless = false;
   int width = 640, height = 480;
   std::string out;  // headless: file, or a %d pattern with frames
@@ -25,6 +29,7 @@ struct Options {
   int columns = 0;
   CameraChoice camera = CameraChoice::Viewpoint;
   bool skeleton = false;
+  bool follow = false;     // the camera keeps pace with the humanoid's root across the floor
   int samples = 0;         // 0: 1 headless (fast, exact goldens), 4 in a window
   std::string screenshot;  // window mode
   bool strict = false, quiet = false, timing = false;
@@ -51,6 +56,30 @@ int load_world(const Options& opt, Loaded& loaded);
 
 // The skeleton overlay's joint positions for the rest pose (empty without a humanoid).
 std::vector<Vec3> skeleton_positions(const Loaded& loaded);
+
+// The humanoid's motion: a clip on its skeleton, and the job that turns a time into the joint
+// transforms the renderer takes. Inactive (a still figure) without motion.
+struct Animator {
+  Skeleton skeleton;
+  FkSetup setup;
+  Clip clip;
+  Pose pose;
+  std::vector<Mat4> model;
+  Mat4 above;  // the world's transform above the Humanoid node
+  bool active = false;
+  std::string description;
+  // The clip frame shown at `seconds` (the clip loops).
+  std::size_t frame_at(double seconds) const;
+  // How far the root has moved across the floor (x, z) since the clip's first frame.
+  Vec3 travel_at(double seconds) const;
+  // Joint transforms (model space) and joint centres at `seconds`.
+  void pose_at(double seconds, render::TransformOverrides& overrides,
+               std::vector<Vec3>& joint_centers);
+};
+
+// Loads opt.motion (or the world's own animation) onto the first humanoid. 0, or 1 when a
+// motion was asked for and cannot be played (printed).
+int prepare_motion(const Options& opt, const Loaded& loaded, Animator& animator);
 
 // The frame's camera for the chosen mode (`humanoid` frames that node's shapes).
 render::Camera choose_camera(const Options& opt, const render::Renderer& renderer, float aspect,

@@ -20,6 +20,9 @@ struct WindowState {
   render::Camera camera;
   Vec3 target;  // orbit centre
   bool skeleton = false;
+  bool playing = true;
+  double clip_time = 0;   // presentation time of the motion, seconds
+  double step_frame = 0;  // one frame of the motion, seconds (arrow keys)
   bool dragging = false, zooming = false;
   double last_x = 0, last_y = 0;
   float aspect = 1;
@@ -50,6 +53,11 @@ void on_key(GLFWwindow* w, int key, int, int action, int) {
   if (key == GLFW_KEY_H) reset_camera(s, CameraChoice::Humanoid);
   if (key == GLFW_KEY_R) reset_camera(s, CameraChoice::Viewpoint);
   if (key == GLFW_KEY_S) s.skeleton = !s.skeleton;
+  if (key == GLFW_KEY_SPACE) s.playing = !s.playing;
+  if (key == GLFW_KEY_RIGHT || key == GLFW_KEY_LEFT) {
+    s.playing = false;  // stepping pauses
+    s.clip_time += key == GLFW_KEY_RIGHT ? s.step_frame : -s.step_frame;
+  }
 }
 
 void on_button(GLFWwindow* w, int button, int action, int) {
@@ -132,14 +140,37 @@ int run_window(const Options& opt) {
       glfwSetMouseButtonCallback(window, on_button);
       glfwSetCursorPosCallback(window, on_cursor);
       glfwSetScrollCallback(window, on_scroll);
+      Animator animator;
+      if (prepare_motion(opt, loaded, animator) != 0) status = 1;
+      state.step_frame = animator.active ? 1.0 / animator.clip.frame_rate : 0;
+      render::TransformOverrides overrides;
+      std::vector<Vec3> moving_joints;
       const std::vector<Vec3> joints = skeleton_positions(loaded);
       render::SkeletonOverlay overlay;
       overlay.positions = joints;
       overlay.parents = loaded.joint_parents;
       std::string screenshot = opt.screenshot;  // cleared once written
       const int limit = opt.frames_given ? opt.last_frame - opt.first_frame + 1 : -1;
-      for (int frame = 0; !glfwWindowShouldClose(window) && (limit < 0 || frame < limit); ++frame) {
+      double last_time = glfwGetTime(), fps_since = last_time;
+      int fps_frames = 0;
+      for (int frame = 0;
+           status == 0 && !glfwWindowShouldClose(window) && (limit < 0 || frame < limit); ++frame) {
         glfwPollEvents();
+        const double now = glfwGetTime();
+        // Frame-limited runs (tests) advance by exactly one motion frame per drawn frame, so
+        // what they capture does not depend on the machine's speed.
+        if (state.playing) state.clip_time += limit > 0 ? 1.0 / opt.fps : now - last_time;
+        last_time = now;
+        if (++fps_frames >= 30) {
+          char t[256];
+          std::snprintf(t, sizeof t, "hanim-view: %s  %.0f fps%s%s", opt.world.c_str(),
+                        fps_frames / std::max(now - fps_since, 1e-6),
+                        animator.active ? (state.playing ? "  playing " : "  paused ") : "",
+                        animator.active ? animator.description.c_str() : "");
+          glfwSetWindowTitle(window, t);
+          fps_frames = 0;
+          fps_since = now;
+        }
         glfwGetFramebufferSize(window, &fw, &fh);
         if (fw < 1 || fh < 1) {
           glfwWaitEvents();
@@ -150,6 +181,13 @@ int run_window(const Options& opt) {
         params.width = fw;
         params.height = fh;
         params.camera = state.camera;
+        if (animator.active) {
+          animator.pose_at(state.clip_time, overrides, moving_joints);
+          params.overrides = &overrides;
+          overlay.positions = moving_joints;
+          if (opt.follow)
+            params.camera.position = params.camera.position + animator.travel_at(state.clip_time);
+        }
         params.skeleton = state.skeleton && !joints.empty() ? &overlay : nullptr;
         if (render::Status d = renderer->draw(params); !d) {
           std::fprintf(stderr, "hanim-view: %s\n", render::format(d).c_str());

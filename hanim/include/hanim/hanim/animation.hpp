@@ -33,4 +33,8 @@ struct AnimationResult {
 AnimationResult extract_animations(const vrml::Scene& scene, const Skeleton& skeleton,
                                    double frame_rate);
 
+// The animation named `name` (a TimeSensor DEF name), or with an empty name the richest one:
+// most joints driven, then looping, then longest. nullptr when there is none.
+const WorldAnimation* pick_animation(const AnimationResult& result, const std::string& name = {});
+
 }  // namespace hanim
