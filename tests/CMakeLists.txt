@@ -80,3 +80,8 @@ if(bvh_test_sources)
   target_link_libraries(hanim_bvh_tests PRIVATE hanim::hanim hanim_test_support)
   gtest_discover_tests(hanim_bvh_tests PROPERTIES LABELS unit DISCOVERY_MODE PRE_TEST)
 endif()
+
+# The keyed modes (error-bounded, rate-controlled) keep their stated bounds on every corpus clip.
+add_test(NAME net.keyed_modes
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/net/modes_anchor_test.py $<TARGET_FILE:hanim>)
+set_tests_properties(net.keyed_modes PROPERTIES LABELS corpus)

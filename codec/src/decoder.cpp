@@ -16,6 +16,7 @@ namespace detail {
 
 void DefinitionPlan::build(const StreamDefinition& def) {
   channels.clear();
+  keyed.clear();
   std::size_t data_offset = 0;
   std::size_t value_offset = 0;
   for (const Channel& c : def.channels) {
@@ -27,8 +28,12 @@ void DefinitionPlan::build(const StreamDefinition& def) {
     p.data_offset = data_offset;
     channels.push_back(p);
     value_offset += p.value_count;
-    data_offset += channel_data_size(def, c);
+    if (is_variable(c.compression))
+      keyed.push_back({p.rotation, p.value_offset});
+    else
+      data_offset += channel_data_size(def, c);
   }
+  keyed_scratch.reserve(keyed.empty() ? 0 : def.frames_per_block);
   payload_bytes = data_offset;
   values_per_frame = value_offset;
   frames_per_block = def.frames_per_block;
@@ -101,7 +106,9 @@ void Decoder::finish() {
 
 void Decoder::reset() {
   const Limits limits = limits_;
+  const RotationOutput output = rotation_output_;
   *this = Decoder(limits);
+  rotation_output_ = output;
 }
 
 DecodeEvent Decoder::fail(ErrorCode code, std::uint64_t offset, std::uint64_t length,
@@ -254,14 +261,16 @@ DecodeEvent Decoder::on_data(std::span<const std::uint8_t> payload, std::uint64_
   const std::uint16_t id = detail::load_u16(p + 8);
   const std::uint16_t frames = detail::load_u16(p + 10);
   if (id != def_->id) return fail(ErrorCode::DefinitionMismatch, offset, size);
-  if (payload.size() != kBlockHeaderBytes + plan_->payload_bytes)
+  const std::size_t fixed = kBlockHeaderBytes + plan_->payload_bytes;
+  // Keyed channels share a segment after the fixed-size data: whatever length is left.
+  if (plan_->keyed.empty() ? payload.size() != fixed : payload.size() < fixed)
     return fail(ErrorCode::LengthMismatch, offset, size);
   if (frames == 0 || frames > def_->frames_per_block ||
       first > std::numeric_limits<std::uint64_t>::max() - frames)
     return fail(ErrorCode::BadBlock, offset, size);
   if (have_last_ && first < next_frame_)
     return fail(ErrorCode::OutOfOrder, offset, size, next_frame_);
-  if (!decode_channels(p + kBlockHeaderBytes, frames))
+  if (!decode_channels(p + kBlockHeaderBytes, frames, payload.subspan(fixed)))
     return fail(ErrorCode::BadBlock, offset, size);
 
   block_.definition_id = id;
@@ -269,7 +278,7 @@ DecodeEvent Decoder::on_data(std::span<const std::uint8_t> payload, std::uint64_
   block_.frame_count = frames;
   block_.values_per_frame = plan_->values_per_frame;
   block_.packet_bytes = size;
-  block_.payload_bytes = plan_->payload_bytes;
+  block_.payload_bytes = payload.size() - kBlockHeaderBytes;
   const std::uint64_t gap = have_last_ ? first - next_frame_ : 0;
   have_last_ = true;
   next_frame_ = first + frames;
@@ -281,15 +290,45 @@ DecodeEvent Decoder::on_data(std::span<const std::uint8_t> payload, std::uint64_
 }
 
 // Channel data of one block into block_.values (frames x values_per_frame). False for a
-// non-finite float32 sample; nothing else in the bytes can be invalid.
-bool Decoder::decode_channels(const std::uint8_t* data, std::size_t frames) {
+// non-finite float32 sample or a keyed segment that does not decode (values out of range).
+bool Decoder::decode_channels(const std::uint8_t* data, std::size_t frames,
+                              std::span<const std::uint8_t> segment) {
+  detail::DefinitionPlan& plan = *plan_;
+  const std::size_t vpf = plan.values_per_frame;
+  block_.values.resize(frames * vpf);
+  float* values = block_.values.data();
+  const bool quaternions = rotation_output_ == RotationOutput::Quaternion;
+  if (!plan.keyed.empty() &&
+      !detail::decode_keyed_segment(plan.keyed, segment, plan.frames_per_block, frames, values, vpf,
+                                    quaternions, plan.keyed_scratch))
+    return false;
+
+  for (const auto& ch : plan.channels) {
+    if (is_variable(ch.compression)) continue;
+    if (quaternions && ch.rotation) {
+      // Decoded as axis/angle below, then converted (the paper's codings are axis/angle).
+      if (!decode_fixed(ch, data, frames)) return false;
+      for (std::size_t f = 0; f < frames; ++f) {
+        float* v = values + f * vpf + ch.value_offset;
+        const Quaternion q = to_quaternion({v[0], v[1], v[2], v[3]});
+        v[0] = static_cast<float>(q.x), v[1] = static_cast<float>(q.y);
+        v[2] = static_cast<float>(q.z), v[3] = static_cast<float>(q.w);
+      }
+      continue;
+    }
+    if (!decode_fixed(ch, data, frames)) return false;
+  }
+  return true;
+}
+
+// One fixed-size channel's data into block_.values. False for a non-finite float32 sample.
+bool Decoder::decode_fixed(const detail::ChannelPlanRef& ch, const std::uint8_t* data,
+                           std::size_t frames) {
   detail::DefinitionPlan& plan = *plan_;
   const std::size_t vpf = plan.values_per_frame;
   const std::size_t node_count = def_->nodes.size();
-  block_.values.resize(frames * vpf);
   float* values = block_.values.data();
-
-  for (const auto& ch : plan.channels) {
+  {
     const std::uint8_t* src = data + ch.data_offset;
     float* out = values + ch.value_offset;
     const std::size_t n = ch.value_count;
@@ -301,11 +340,11 @@ bool Decoder::decode_channels(const std::uint8_t* data, std::size_t frames) {
             if (!std::isfinite(v)) return false;
             out[f * vpf + k] = v;
           }
-        continue;
+        return true;
       case Compression::Polar8:
         for (std::size_t f = 0; f < frames; ++f)
           put_rotation(out + f * vpf, dequantize_polar(polar_at(src + 3 * f)));
-        continue;
+        return true;
       default:
         break;
     }
@@ -354,7 +393,7 @@ bool Decoder::decode_channels(const std::uint8_t* data, std::size_t frames) {
         const float* qf = q + 4 * f;
         put_rotation(out + f * vpf, from_quaternion({qf[0], qf[1], qf[2], qf[3]}));
       }
-      continue;
+      return true;
     }
 
     for (std::size_t j = 0; j < n; ++j) {

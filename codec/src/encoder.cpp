@@ -5,6 +5,7 @@
 
 #include "byte_io.hpp"
 #include "hanim/codec/rotation.hpp"
+#include "keyed.hpp"
 
 namespace hanim::codec {
 
@@ -31,6 +32,41 @@ void Encoder::prepare() {
   for (std::size_t i = 0; i < def_.channels.size(); ++i) offsets_.push_back(value_offset(def_, i));
   block_.assign(std::size_t(def_.frames_per_block) * values_per_frame_, 0.0f);
   pending_ = 0;
+  tolerances_.assign(def_.channels.size(), 1e-4);
+}
+
+ErrorCode Encoder::set_tolerances(std::span<const double> tolerances) {
+  if (tolerances.size() != def_.channels.size()) return ErrorCode::InvalidArgument;
+  for (const double t : tolerances)
+    if (!std::isfinite(t) || !(t > 0)) return ErrorCode::InvalidArgument;
+  tolerances_.assign(tolerances.begin(), tolerances.end());
+  return ErrorCode::Ok;
+}
+
+Result<BlockTrial> Encoder::trial_block(std::span<const float> frames,
+                                        RotationOutput output) const {
+  if (values_per_frame_ == 0 || frames.size() % values_per_frame_ != 0)
+    return ErrorCode::InvalidArgument;
+  const std::size_t count = frames.size() / values_per_frame_;
+  if (count == 0 || count > def_.frames_per_block) return ErrorCode::InvalidArgument;
+  if (!all_finite(frames)) return ErrorCode::InvalidFrame;
+  std::vector<std::uint8_t> bytes, payload;
+  write_definition(bytes);  // for a private decoder
+  Result<PacketSizes> sizes = write_block(frames.data(), count, bytes, 0, payload);
+  if (!sizes) return sizes.error();
+  // Decoding the packet is the only way to be sure the trial shows what a reader rebuilds.
+  Decoder dec(limits_);
+  dec.set_rotation_output(output);
+  dec.push(bytes);
+  dec.finish();
+  BlockTrial trial;
+  trial.sizes = *sizes;
+  for (DecodeEvent e; (e = dec.next()) != DecodeEvent::NeedInput;) {
+    if (e == DecodeEvent::Block) trial.decoded = dec.block();
+    if (e == DecodeEvent::Error) return dec.error().code;
+  }
+  if (trial.decoded.frame_count != count) return ErrorCode::InvalidArgument;
+  return trial;
 }
 
 PacketSizes Encoder::write_definition(std::vector<std::uint8_t>& out) const {
@@ -48,14 +84,21 @@ Result<PacketSizes> Encoder::add_frame(std::span<const float> frame,
   if (++pending_ < def_.frames_per_block) return PacketSizes{};
   const std::size_t count = pending_;
   pending_ = 0;
-  return write_block(block_.data(), count, out);
+  return write_and_advance(block_.data(), count, out);
 }
 
 Result<PacketSizes> Encoder::flush(std::vector<std::uint8_t>& out) {
   if (pending_ == 0) return PacketSizes{};
   const std::size_t count = pending_;
   pending_ = 0;
-  return write_block(block_.data(), count, out);
+  return write_and_advance(block_.data(), count, out);
+}
+
+Result<PacketSizes> Encoder::write_and_advance(const float* frames, std::size_t count,
+                                               std::vector<std::uint8_t>& out) {
+  Result<PacketSizes> sizes = write_block(frames, count, out, next_frame_, payload_);
+  if (sizes) next_frame_ += count;
+  return sizes;
 }
 
 Result<PacketSizes> Encoder::encode_block(std::span<const float> frames,
@@ -65,13 +108,15 @@ Result<PacketSizes> Encoder::encode_block(std::span<const float> frames,
   const std::size_t count = frames.size() / values_per_frame_;
   if (count == 0 || count > def_.frames_per_block) return ErrorCode::InvalidArgument;
   if (!all_finite(frames)) return ErrorCode::InvalidFrame;
-  return write_block(frames.data(), count, out);
+  return write_and_advance(frames.data(), count, out);
 }
 
 Result<PacketSizes> Encoder::redefine(StreamDefinition definition, std::vector<std::uint8_t>& out) {
   definition.id = static_cast<std::uint16_t>(def_.id + 1);
   if (const ErrorCode e = validate_definition(definition, limits_); e != ErrorCode::Ok) return e;
-  PacketSizes sizes = flush(out).value();  // flush cannot fail: pending frames were checked
+  Result<PacketSizes> flushed = flush(out);  // a keyed block may be over the payload limit
+  if (!flushed) return flushed.error();
+  PacketSizes sizes = *flushed;
   def_ = std::move(definition);
   prepare();
   sizes += write_definition(out);
@@ -79,20 +124,29 @@ Result<PacketSizes> Encoder::redefine(StreamDefinition definition, std::vector<s
 }
 
 // One data packet from `count` frames (1..F) at `frames`; frames count..F-1 repeat the last one.
-PacketSizes Encoder::write_block(const float* frames, std::size_t count,
-                                 std::vector<std::uint8_t>& out) {
+// Fixed-size channels first, in definition order, then the keyed channels' shared segment.
+Result<PacketSizes> Encoder::write_block(const float* frames, std::size_t count,
+                                         std::vector<std::uint8_t>& out, std::uint64_t first_frame,
+                                         std::vector<std::uint8_t>& payload) const {
   using detail::put_f32;
   const std::size_t vpf = values_per_frame_;
   const std::size_t last = count - 1;
   auto frame_at = [&](std::size_t f) { return frames + std::min(f, last) * vpf; };
 
-  payload_.clear();
-  detail::put_u64(payload_, next_frame_);
-  detail::put_u16(payload_, def_.id);
-  detail::put_u16(payload_, static_cast<std::uint16_t>(count));
+  payload.clear();
+  detail::put_u64(payload, first_frame);
+  detail::put_u16(payload, def_.id);
+  detail::put_u16(payload, static_cast<std::uint16_t>(count));
+  std::vector<detail::KeyedChannel> keyed;
+  std::vector<double> keyed_tolerance;
   for (std::size_t ci = 0; ci < def_.channels.size(); ++ci) {
     const Channel& c = def_.channels[ci];
     const std::size_t off = offsets_[ci];
+    if (is_variable(c.compression)) {
+      keyed.push_back({c.type == ChannelType::SFRotation, off});
+      keyed_tolerance.push_back(tolerances_[ci]);
+      continue;
+    }
     const std::size_t n = value_count(c.type);
     const bool nodes = uses_nodes(c.compression);
     const std::size_t samples = nodes ? def_.nodes.size() : def_.frames_per_block;
@@ -100,17 +154,30 @@ PacketSizes Encoder::write_block(const float* frames, std::size_t count,
       const float* v = frame_at(nodes ? def_.nodes[s] : s) + off;
       if (is_polar(c.compression)) {
         const Polar8 q = quantize_polar({v[0], v[1], v[2], v[3]});
-        payload_.push_back(q.theta);
-        payload_.push_back(q.gamma);
-        payload_.push_back(q.angle);
+        payload.push_back(q.theta);
+        payload.push_back(q.gamma);
+        payload.push_back(q.angle);
       } else {
-        for (std::size_t k = 0; k < n; ++k) put_f32(payload_, v[k]);
+        for (std::size_t k = 0; k < n; ++k) put_f32(payload, v[k]);
       }
     }
   }
-  (void)append_packet(PacketType::Data, payload_, out);  // bounded by validate_definition
-  next_frame_ += count;
-  return data_packet_sizes(def_);
+  PacketSizes sizes = data_packet_sizes(def_);
+  if (!keyed.empty()) {
+    const std::size_t F = def_.frames_per_block;
+    std::vector<float> padded(F * vpf);
+    for (std::size_t f = 0; f < F; ++f) std::copy(frame_at(f), frame_at(f) + vpf, &padded[f * vpf]);
+    const std::size_t before = payload.size();
+    if (!detail::encode_keyed_segment(keyed, keyed_tolerance, padded.data(), vpf, F, count,
+                                      payload))
+      return ErrorCode::InvalidFrame;
+    sizes.payload_bytes += payload.size() - before;
+    sizes.packet_bytes += payload.size() - before;
+    if (payload.size() > std::min<std::size_t>(limits_.max_payload_bytes, kMaxPayloadBytes))
+      return ErrorCode::LimitExceeded;
+  }
+  (void)append_packet(PacketType::Data, payload, out);  // bounded above or by validate
+  return sizes;
 }
 
 }  // namespace hanim::codec

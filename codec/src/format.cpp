@@ -22,13 +22,19 @@ bool is_known(Compression c) {
     case Compression::Polar8NodesLinear:
     case Compression::Polar8NodesQuatCubic:
     case Compression::Polar8NodesQuatLinear:
+    case Compression::KeyedQuat:
+    case Compression::KeyedVec:
       return true;
   }
   return false;
 }
 
+bool is_variable(Compression c) {
+  return c == Compression::KeyedQuat || c == Compression::KeyedVec;
+}
+
 bool uses_nodes(Compression c) {
-  return is_known(c) && c != Compression::Raw && c != Compression::Polar8;
+  return is_known(c) && c != Compression::Raw && c != Compression::Polar8 && !is_variable(c);
 }
 
 bool is_polar(Compression c) {
@@ -54,6 +60,10 @@ std::string_view compression_name(Compression c) {
       return "polar8-nodes-quat-cubic";
     case Compression::Polar8NodesQuatLinear:
       return "polar8-nodes-quat-linear";
+    case Compression::KeyedQuat:
+      return "keyed-quat";
+    case Compression::KeyedVec:
+      return "keyed-vec";
   }
   return "reserved";
 }
@@ -70,7 +80,7 @@ bool valid_type(ChannelType t) {
 
 bool valid_class(ChannelClass c) {
   return c == ChannelClass::RootPosition || c == ChannelClass::RootOrientation ||
-         c == ChannelClass::JointRotation;
+         c == ChannelClass::JointRotation || c == ChannelClass::JointTranslation;
 }
 
 bool valid_name(const std::string& name) {
@@ -106,6 +116,7 @@ std::size_t value_offset(const StreamDefinition& def, std::size_t index) {
 }
 
 std::size_t channel_data_size(const StreamDefinition& def, const Channel& c) {
+  if (is_variable(c.compression)) return kVariableDataSize;
   const std::size_t samples = uses_nodes(c.compression) ? def.nodes.size() : def.frames_per_block;
   const std::size_t per_sample = is_polar(c.compression) ? 3 : 4 * value_count(c.type);
   return samples * per_sample;
@@ -118,9 +129,15 @@ PacketSizes& PacketSizes::operator+=(const PacketSizes& o) {
   return *this;
 }
 
+bool has_variable_channels(const StreamDefinition& def) {
+  return std::any_of(def.channels.begin(), def.channels.end(),
+                     [](const Channel& c) { return is_variable(c.compression); });
+}
+
 PacketSizes data_packet_sizes(const StreamDefinition& def) {
   PacketSizes s;
-  for (const Channel& c : def.channels) s.payload_bytes += channel_data_size(def, c);
+  for (const Channel& c : def.channels)
+    if (!is_variable(c.compression)) s.payload_bytes += channel_data_size(def, c);
   s.header_bytes = kPacketHeaderBytes + kBlockHeaderBytes;
   s.packet_bytes = s.header_bytes + s.payload_bytes;
   return s;
@@ -151,9 +168,16 @@ ErrorCode validate_definition(const StreamDefinition& def, const Limits& limits)
     if (!valid_name(c.name) || !valid_type(c.type) || !valid_class(c.channel_class))
       return ErrorCode::BadDefinition;
     const bool is_vec = c.type == ChannelType::SFVec3f;
-    if (is_vec != (c.channel_class == ChannelClass::RootPosition)) return ErrorCode::BadDefinition;
+    const bool vec_class = c.channel_class == ChannelClass::RootPosition ||
+                           c.channel_class == ChannelClass::JointTranslation;
+    if (is_vec != vec_class) return ErrorCode::BadDefinition;
     if (!is_known(c.compression)) return ErrorCode::UnsupportedCompression;
     if (is_vec && is_polar(c.compression)) return ErrorCode::BadDefinition;
+    if (c.compression == Compression::KeyedQuat && is_vec) return ErrorCode::BadDefinition;
+    if (c.compression == Compression::KeyedVec && !is_vec) return ErrorCode::BadDefinition;
+    // Joint translations came with the keyed codings; the v1 paper modes never carry them.
+    if (c.channel_class == ChannelClass::JointTranslation && c.compression != Compression::KeyedVec)
+      return ErrorCode::BadDefinition;
   }
   std::vector<std::uint16_t> ids;
   ids.reserve(def.channels.size());
@@ -206,6 +230,7 @@ std::optional<Mode> mode_from_name(std::string_view name) {
       {"paper30q", {Method::PaperQuaternion, 30, Interpolation::Cubic}},
       {"paper15q", {Method::PaperQuaternion, 15, Interpolation::Cubic}},
       {"paper6q", {Method::PaperQuaternion, 6, Interpolation::Cubic}},
+      {"keyed", {Method::Keyed, 30, Interpolation::Cubic}},
   };
   for (const Named& m : kModes)
     if (m.name == name) return m.mode;
@@ -215,8 +240,14 @@ std::optional<Mode> mode_from_name(std::string_view name) {
 Compression compression_for(const Mode& mode, ChannelClass channel_class) {
   const bool linear = mode.interpolation == Interpolation::Linear;
   if (mode.method == Method::Raw) return Compression::Raw;
+  if (mode.method == Method::Keyed)
+    return channel_class == ChannelClass::RootPosition ||
+                   channel_class == ChannelClass::JointTranslation
+               ? Compression::KeyedVec
+               : Compression::KeyedQuat;
   switch (channel_class) {
     case ChannelClass::RootPosition:
+    case ChannelClass::JointTranslation:  // (rejected by validate_definition outside Keyed)
       return linear ? Compression::Float32NodesLinear : Compression::Float32NodesCubic;
     case ChannelClass::RootOrientation:
       return Compression::Polar8;

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "hanim/codec/format.hpp"
+#include "keyed.hpp"
 
 namespace hanim::codec::detail {
 
@@ -64,16 +65,20 @@ namespace hanim::codec::detail {
 
 // Where each channel's bytes and floats are, and the two interpolation plans, for the
 // definition in force; plus scratch space so decoding a block allocates nothing.
+struct ChannelPlanRef {
+  Compression compression;
+  bool rotation = false;
+  std::size_t value_count = 0;   // floats per frame
+  std::size_t value_offset = 0;  // within a decoded frame
+  std::size_t data_offset = 0;   // within the block's channel data (fixed-size channels)
+};
+
 struct DefinitionPlan {
-  struct ChannelPlan {
-    Compression compression;
-    bool rotation = false;
-    std::size_t value_count = 0;   // floats per frame
-    std::size_t value_offset = 0;  // within a decoded frame
-    std::size_t data_offset = 0;   // within the block's channel data
-  };
+  using ChannelPlan = ChannelPlanRef;
   std::vector<ChannelPlan> channels;
-  std::size_t payload_bytes = 0;  // channel data bytes per block
+  std::vector<KeyedChannel> keyed;  // the keyed channels, in definition order
+  KeyedScratch keyed_scratch;
+  std::size_t payload_bytes = 0;  // channel data bytes per block (fixed-size channels)
   std::size_t values_per_frame = 0;
   std::size_t frames_per_block = 0;
   FramePlan cubic, linear;

@@ -5,10 +5,19 @@
 //                inverse. The packets are pushed one at a time as a network reader would.
 //   encode/MODE  encoding 30 frames into one data packet: poses/s and output bytes/s.
 //   crc32c       checksum throughput over 64 KiB.
+//   decode/keyed_*  the keyed coding (0x40/0x41) of the same clip within 1e-3 rad / 1e-3 units,
+//                axis/angle output (_aa) or quaternions (_quat, what forward kinematics reads).
+//   decode_file/NAME[_quat]  every data block of each stream file named in $HANIM_BENCH_STREAMS
+//                (colon-separated .hms paths, e.g. written by `hanim encode --tolerance-mm`):
+//                real motion at a real operating point; scripts/rd_table.sh sets it.
 // The decoded blocks are the paper's Table 1 blocks (paper30: 915 payload bytes per block).
 #include <benchmark/benchmark.h>
 
 #include <cstdint>
+#include <cstdlib>
+#include <fstream>
+#include <iterator>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -25,6 +34,65 @@ constexpr std::size_t kBlocks = 600;  // distinct blocks, so timestamps keep inc
 codec::StreamDefinition definition(const std::string& mode) {
   return codec::make_definition(*codec::mode_from_name(mode), {30, 1}, t::humanoid_channels())
       .value();
+}
+
+// A keyed stream of the synthetic clip: every channel within 1e-3 (radians or units).
+std::vector<std::uint8_t> keyed_stream(const codec::StreamDefinition& def,
+                                       std::span<const float> clip) {
+  std::vector<std::uint8_t> out;
+  auto enc = codec::Encoder::create(def).value();
+  (void)enc.set_tolerances(std::vector<double>(def.channels.size(), 1e-3));
+  enc.write_definition(out);
+  const std::size_t vpf = enc.values_per_frame();
+  for (std::size_t i = 0; i + vpf <= clip.size(); i += vpf)
+    (void)enc.add_frame(clip.subspan(i, vpf), out);
+  (void)enc.flush(out);
+  return out;
+}
+
+// Decodes the data packets of `stream` one by one (its first packet is the definition); reports
+// time per decoded pose and the mean packet size.
+void decode_stream(benchmark::State& state, const std::vector<std::uint8_t>& stream,
+                   codec::RotationOutput output) {
+  const auto spans = t::packet_spans(stream);
+  const std::span<const std::uint8_t> bytes(stream);
+  if (spans.size() < 2) {
+    state.SkipWithError("no data packets");
+    return;
+  }
+  codec::Decoder decoder;
+  decoder.set_rotation_output(output);
+  auto restart = [&] {
+    decoder.reset();
+    decoder.push(bytes.subspan(spans[0].offset, spans[0].size));
+    if (decoder.next() != codec::DecodeEvent::Definition) state.SkipWithError("no definition");
+  };
+  restart();
+  std::size_t next = 1, poses = 0, packet_bytes = 0;
+  for (auto _ : state) {
+    if (next == spans.size()) {
+      state.PauseTiming();
+      restart();
+      next = 1;
+      state.ResumeTiming();
+    }
+    decoder.push(bytes.subspan(spans[next].offset, spans[next].size));
+    packet_bytes += spans[next].size;
+    ++next;
+    if (decoder.next() != codec::DecodeEvent::Block) {
+      state.SkipWithError("block not decoded");
+      break;
+    }
+    poses += decoder.block().frame_count;
+    benchmark::DoNotOptimize(decoder.block().values.data());
+  }
+  state.counters["poses/s"] = benchmark::Counter(double(poses), benchmark::Counter::kIsRate);
+  state.counters["pose_time"] =
+      benchmark::Counter(double(poses), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["packet_B"] =
+      double(packet_bytes) / double(std::max<std::size_t>(1, state.iterations()));
+  state.counters["channels"] =
+      decoder.definition() ? double(decoder.definition()->channels.size()) : 0.0;
 }
 
 void decode(benchmark::State& state, const std::string& mode) {
@@ -95,6 +163,37 @@ void crc(benchmark::State& state) {
 }
 
 const bool registered = [] {
+  for (const bool quat : {false, true}) {
+    benchmark::RegisterBenchmark(
+        quat ? "decode/keyed_quat" : "decode/keyed_aa", [quat](benchmark::State& s) {
+          const codec::StreamDefinition def = definition("keyed");
+          const auto clip = t::synthetic_clip(def.channels, kFrames * kBlocks, 30.0);
+          decode_stream(
+              s, keyed_stream(def, clip),
+              quat ? codec::RotationOutput::Quaternion : codec::RotationOutput::AxisAngle);
+        });
+  }
+  if (const char* env = std::getenv("HANIM_BENCH_STREAMS"); env && *env) {
+    std::string list = env;
+    for (std::size_t start = 0; start <= list.size();) {
+      std::size_t end = list.find(':', start);
+      if (end == std::string::npos) end = list.size();
+      const std::string path = list.substr(start, end - start);
+      start = end + 1;
+      if (path.empty()) continue;
+      std::ifstream in(path, std::ios::binary);
+      auto bytes = std::make_shared<std::vector<std::uint8_t>>(std::istreambuf_iterator<char>(in),
+                                                               std::istreambuf_iterator<char>());
+      const std::string name = path.substr(path.find_last_of('/') + 1);
+      for (const bool quat : {false, true})
+        benchmark::RegisterBenchmark(("decode_file/" + name + (quat ? "_quat" : "")).c_str(),
+                                     [bytes, quat](benchmark::State& s) {
+                                       decode_stream(s, *bytes,
+                                                     quat ? codec::RotationOutput::Quaternion
+                                                          : codec::RotationOutput::AxisAngle);
+                                     });
+    }
+  }
   for (const char* mode : {"paper30", "paper30q", "raw"}) {
     benchmark::RegisterBenchmark((std::string("decode/") + mode).c_str(),
                                  [mode](benchmark::State& s) { decode(s, mode); });

@@ -194,7 +194,7 @@ TEST(codec_Modes, NamesAndCompressions) {
   const Mode q{Method::PaperQuaternion, 15, Interpolation::Cubic};
   EXPECT_EQ(compression_for(q, ChannelClass::JointRotation), Compression::Polar8NodesQuatCubic);
   EXPECT_EQ(compression_name(Compression::Polar8NodesCubic), "polar8-nodes-cubic");
-  EXPECT_EQ(compression_name(static_cast<Compression>(0x40)), "reserved");
+  EXPECT_EQ(compression_name(static_cast<Compression>(0x42)), "reserved");
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 // bytes it cost; only the damaged packet is dropped; the next valid packet decodes.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 #include <vector>
 
@@ -380,3 +381,102 @@ TEST(codec_Robustness, RandomDamageFuzz) {
 }
 
 }  // namespace
+
+// ---- The keyed codings (0x40, 0x41): the same framing guarantees, and a segment whose bytes
+// were damaged before the checksums were computed (a buggy or hostile encoder) decodes to finite
+// values or a bad-block error, never a crash or an out-of-bounds read.
+
+Bytes keyed_stream() {
+  Mode m = *mode_from_name("keyed");
+  m.frames_per_block = 6;
+  const StreamDefinition def = make_definition(m, {6, 1}, t::humanoid_channels(3)).value();
+  auto enc = Encoder::create(def).value();
+  (void)enc.set_tolerances(std::vector<double>(def.channels.size(), 1e-3));
+  const auto clip = t::synthetic_clip(def.channels, 16, 6.0);
+  const std::size_t vpf = enc.values_per_frame();
+  Bytes out;
+  enc.write_definition(out);
+  for (std::size_t f = 0; f < 16; ++f)
+    (void)enc.add_frame(std::span(clip).subspan(f * vpf, vpf), out);
+  (void)enc.flush(out);
+  return out;
+}
+
+TEST(codec_Robustness, KeyedTruncationAndBitFlipsCostOnlyThePacket) {
+  const Bytes s = keyed_stream();
+  const auto spans = t::packet_spans(s);
+  ASSERT_EQ(spans.size(), 4u);  // definition and 3 blocks (6 + 6 + 4 frames)
+  const t::Decoded clean = t::decode_all(s);
+  ASSERT_TRUE(clean.errors.empty());
+  for (std::size_t n = 0; n <= s.size(); ++n) {
+    const t::Decoded d = t::decode_all(std::span(s).first(n));
+    std::size_t whole = 0;
+    while (whole < spans.size() && spans[whole].offset + spans[whole].size <= n) ++whole;
+    ASSERT_EQ(d.blocks.size(), whole == 0 ? 0 : whole - 1) << n;
+    for (std::size_t b = 0; b < d.blocks.size(); ++b)
+      EXPECT_EQ(d.blocks[b].values, clean.blocks[b].values);
+    const bool cut = whole < spans.size() && n > spans[whole].offset;
+    ASSERT_EQ(d.errors.size(), cut ? 1u : 0u) << n;
+    if (cut) {
+      EXPECT_EQ(d.errors[0].code, ErrorCode::Truncated);
+    }
+  }
+  for (std::size_t bit = 0; bit < s.size() * 8; ++bit) {
+    Bytes bad = s;
+    bad[bit / 8] ^= static_cast<std::uint8_t>(1u << (bit % 8));
+    const t::Decoded d = t::decode_all(bad);
+    ASSERT_FALSE(d.errors.empty()) << bit;
+    std::size_t p = 0;
+    while (spans[p].offset + spans[p].size <= bit / 8) ++p;
+    EXPECT_EQ(d.errors[0].offset, spans[p].offset) << bit;
+    EXPECT_EQ(d.errors[0].length, spans[p].size) << bit;
+    // Blocks that survive are the clean ones.
+    for (const DecodedBlock& b : d.blocks) {
+      const std::size_t i = b.first_frame / 6;
+      ASSERT_LT(i, clean.blocks.size());
+      EXPECT_EQ(b.values, clean.blocks[i].values) << bit;
+    }
+  }
+}
+
+// Every decoded value finite, or the block refused as bad-block / length-mismatch.
+void expect_safe(const Bytes& definition_packet, const Bytes& payload) {
+  const t::Decoded d =
+      t::decode_all(concat({definition_packet, packet(PacketType::Data, payload)}));
+  ASSERT_EQ(d.blocks.size() + d.errors.size(), 1u);
+  if (!d.errors.empty()) {
+    const ErrorCode c = d.errors[0].code;
+    EXPECT_TRUE(c == ErrorCode::BadBlock || c == ErrorCode::LengthMismatch) << code_name(c);
+    return;
+  }
+  for (const float v : d.blocks[0].values) ASSERT_TRUE(std::isfinite(v));
+}
+
+TEST(codec_Robustness, KeyedSegmentsDamagedUnderValidChecksums) {
+  const Bytes s = keyed_stream();
+  const auto spans = t::packet_spans(s);
+  const Bytes def(s.begin(), s.begin() + spans[0].size);
+  for (std::size_t p = 1; p < spans.size(); ++p) {
+    const Bytes payload = payload_of(s, p);
+    for (std::size_t n = 0; n <= payload.size(); ++n)
+      expect_safe(def, Bytes(payload.begin(), payload.begin() + std::ptrdiff_t(n)));
+    for (std::size_t bit = kBlockHeaderBytes * 8; bit < payload.size() * 8; ++bit) {
+      Bytes bad = payload;
+      bad[bit / 8] ^= static_cast<std::uint8_t>(1u << (bit % 8));
+      expect_safe(def, bad);
+    }
+  }
+  // Random segments of every length up to 64 bytes, and all-ones (the longest integers).
+  std::mt19937 rng(7);
+  const Bytes first = payload_of(s, 1);
+  const Bytes header(first.begin(), first.begin() + kBlockHeaderBytes);
+  for (int i = 0; i < 2000; ++i) {
+    Bytes bad = header;
+    const std::size_t n = rng() % 65;
+    for (std::size_t k = 0; k < n; ++k) bad.push_back(static_cast<std::uint8_t>(rng()));
+    expect_safe(def, bad);
+  }
+  Bytes ones = header;
+  ones.insert(ones.end(), 256, 0xFF);
+  expect_safe(def, ones);
+}

@@ -21,20 +21,34 @@ namespace hanim::cli {
 namespace {
 constexpr const char* kEncodeUsage =
     "usage: hanim encode IN.bvh|IN.wrl -o OUT.hms [--mode MODE] [--fps F] [--block-seconds S]\n"
+    "                    [--tolerance-mm X] [--tolerance-deg X] [--rate B] "
+    "[--no-joint-translations]\n"
     "                    [--clip NAME] [--json]\n"
     "\n"
     "Encodes motion (a BVH file, or a VRML world's interpolator animation) as a stream of\n"
     "packets: one channel definition, then one data packet per block.\n"
     "\n"
-    "  --mode MODE        raw | paper30 | paper15 | paper6 | paper30q | paper15q | paper6q\n"
+    "  --mode MODE        raw | paper30 | paper15 | paper6 | paper30q | paper15q | paper6q | "
+    "keyed\n"
     "                     (default paper30): the 1998 method with 30, 15 or 6 frames per block;\n"
-    "                     'q' splines quaternions instead of axis/angle at the same bytes\n"
+    "                     'q' splines quaternions instead of axis/angle at the same bytes; keyed:\n"
+    "                     per-channel keys and steps, range coded (the default with the options\n"
+    "                     below)\n"
+    "  --tolerance-mm X   keyed, error-bounded: no joint or End Site more than X mm off in any\n"
+    "                     frame (the figure scaled to 1.75 m, after forward kinematics)\n"
+    "  --tolerance-deg X  keyed: no joint rotation more than X degrees off (alone: the bound;\n"
+    "                     with --tolerance-mm or --rate: a cap)\n"
+    "  --rate B           keyed, rate-controlled: at most B data bytes per second on the wire\n"
+    "                     (packet headers included; the definition packet is reported apart),\n"
+    "                     the lowest position error that fits, block by block\n"
+    "  --no-joint-translations  keyed: do not stream moving non-root joint translations\n"
     "  --fps F            frame rate of the stream; the motion is resampled to it (default: the\n"
     "                     mode's frames per block over --block-seconds, i.e. 30 for paper30)\n"
     "  --block-seconds S  block duration (default 1)\n"
     "  --clip NAME        VRML: the TimeSensor to take\n"
     "  --json             print the summary as JSON (frames, blocks, payload_bytes,\n"
-    "                     packet_bytes, payload_bytes_per_s, bytes_per_s)\n"
+    "                     packet_bytes, payload_bytes_per_s, data_bytes_per_s, bytes_per_s;\n"
+    "                     keyed: max_error_mm, missed_blocks)\n"
     "\n"
     "exit status: 0 written, 1 the input did not load or encode, 2 bad usage\n";
 
@@ -81,7 +95,9 @@ int encode_command(int argc, char** argv) {
   std::string in, out, mode_name = "paper30";
   MotionOptions options;
   double fps = 0, block_seconds = 1;
-  bool json = false;
+  bool json = false, mode_given = false;
+  net::KeyedTargets targets;
+  bool keyed_options = false;
   for (int i = 1; i < argc; ++i) {
     std::string_view a = argv[i];
     if (a == "--help" || a == "-h") {
@@ -92,6 +108,27 @@ int encode_command(int argc, char** argv) {
       json = true;
       continue;
     }
+    if (a == "--no-joint-translations") {
+      targets.joint_translations = false;
+      continue;
+    }
+    if (a == "--tolerance-mm" || a == "--tolerance-deg" || a == "--rate") {
+      if (i + 1 >= argc) {
+        std::fprintf(stderr, "hanim encode: %s needs a value\n", argv[i]);
+        return 2;
+      }
+      char* end = nullptr;
+      const double d = std::strtod(argv[++i], &end);
+      if (*end || !(d > 0) || !std::isfinite(d)) {
+        std::fprintf(stderr, "hanim encode: %s needs a positive number\n", argv[i - 1]);
+        return 2;
+      }
+      (a == "--tolerance-mm" ? targets.tolerance_mm
+       : a == "--rate"       ? targets.rate_bytes_per_s
+                             : targets.tolerance_deg) = d;
+      keyed_options = true;
+      continue;
+    }
     if (a == "-o" || a == "--mode" || a == "--fps" || a == "--block-seconds" || a == "--clip") {
       if (i + 1 >= argc) {
         std::fprintf(stderr, "hanim encode: %s needs a value\n", argv[i]);
@@ -99,7 +136,7 @@ int encode_command(int argc, char** argv) {
       }
       const char* v = argv[++i];
       if (a == "-o") out = v;
-      if (a == "--mode") mode_name = v;
+      if (a == "--mode") mode_name = v, mode_given = true;
       if (a == "--clip") options.clip = v;
       if (a == "--fps" || a == "--block-seconds") {
         char* end = nullptr;
@@ -122,7 +159,13 @@ int encode_command(int argc, char** argv) {
     }
     in = argv[i];
   }
+  if (keyed_options && !mode_given) mode_name = "keyed";
   auto mode = codec::mode_from_name(mode_name);
+  if (mode && keyed_options && mode->method != codec::Method::Keyed) {
+    std::fprintf(stderr,
+                 "hanim encode: --tolerance-mm, --tolerance-deg and --rate need --mode keyed\n");
+    return 2;
+  }
   if (in.empty() || out.empty() || !mode) {
     if (!mode) std::fprintf(stderr, "hanim encode: unknown mode '%s'\n", mode_name.c_str());
     std::fputs(kEncodeUsage, stderr);
@@ -144,7 +187,9 @@ int encode_command(int argc, char** argv) {
   Clip clip = resample(m.clip, fps);
   const bool progress = !json && isatty(2) && clip.frame_count > 20000;
   if (progress) std::fprintf(stderr, "encoding %zu frames...\n", clip.frame_count);
-  auto enc = net::encode_clip(clip, *mode);
+  const bool keyed = mode->method == codec::Method::Keyed;
+  auto enc = keyed ? net::encode_clip_keyed(clip, m.skeleton, *mode, targets)
+                   : net::encode_clip(clip, *mode);
   if (!enc) {
     std::fprintf(stderr, "hanim encode: %s\n",
                  std::string(codec::message_text(enc.error())).c_str());
@@ -159,6 +204,7 @@ int encode_command(int argc, char** argv) {
   const double seconds = double(enc->blocks) * block_seconds;
   const double payload_rate = seconds > 0 ? enc->data_sizes.payload_bytes / seconds : 0;
   const double wire_rate = seconds > 0 ? (enc->bytes.size()) / seconds : 0;
+  const double data_rate = seconds > 0 ? enc->data_sizes.packet_bytes / seconds : 0;
   if (json) {
     JsonWriter w;
     w.begin_object().key("input").value(in).key("output").value(out).key("mode").value(mode_name);
@@ -169,6 +215,11 @@ int encode_command(int argc, char** argv) {
     w.key("packet_bytes").value(std::uint64_t(enc->bytes.size()));
     w.key("definition_bytes").value(std::uint64_t(enc->definition_sizes.packet_bytes));
     w.key("payload_bytes_per_s").value(payload_rate).key("bytes_per_s").value(wire_rate);
+    w.key("data_bytes_per_s").value(data_rate);
+    if (keyed) {
+      w.key("max_error_mm").value(enc->max_error_mm);
+      w.key("missed_blocks").value(std::uint64_t(enc->missed_blocks));
+    }
     w.end_object();
     std::printf("%s\n", w.str().c_str());
   } else {
@@ -179,6 +230,13 @@ int encode_command(int argc, char** argv) {
         "  payload %.1f B/s (Table 1 count); on the wire %.1f B/s with headers "
         "(%zu B data headers, %zu B definition)\n",
         payload_rate, wire_rate, enc->data_sizes.header_bytes, enc->definition_sizes.packet_bytes);
+    if (keyed)
+      std::printf(
+          "  data packets %.1f B/s; largest position error %.3f mm%s\n", data_rate,
+          enc->max_error_mm,
+          enc->missed_blocks
+              ? (", " + std::to_string(enc->missed_blocks) + " blocks missed the target").c_str()
+              : "");
   }
   return 0;
 }
@@ -250,7 +308,7 @@ int decode_command(int argc, char** argv) {
     return 1;
   }
   Clip on;
-  if (!net::clip_on_skeleton(c, src.skeleton, on, d.position_joint)) {
+  if (!net::clip_on_skeleton(c, src.skeleton, on, d.position_joint, d.translated_joints)) {
     std::fprintf(stderr, "hanim decode: the stream's joints do not match %s\n",
                  skeleton_path.c_str());
     return 1;

@@ -17,7 +17,13 @@ namespace hanim::codec {
 
 namespace detail {
 struct DefinitionPlan;  // per-definition offsets and interpolation weights (private)
-}
+struct ChannelPlanRef;  // one channel of it
+}  // namespace detail
+
+// How the decoder writes SFRotation values: VRML axis/angle (the format's own, and the default),
+// or the unit quaternion x, y, z, w with w >= 0 for the paper's codings and the keyed decoder's
+// own sign for 0x40 (what forward kinematics consumes; saves the conversion).
+enum class RotationOutput : std::uint8_t { AxisAngle, Quaternion };
 
 // One decoded block. values holds frame_count frames of values_per_frame floats each, frame-
 // major, channels in definition order (SFVec3f x,y,z; SFRotation axis x,y,z, angle in radians
@@ -91,8 +97,12 @@ class Decoder {
   const StreamError& error() const { return error_; }
 
   std::uint64_t bytes_pushed() const { return base_ + buffer_.size(); }
-  // Forgets everything: input, definition, timestamps.
+  // Forgets everything: input, definition, timestamps (keeps the limits and rotation output).
   void reset();
+
+  // Rotation values of the blocks decoded from now on (default AxisAngle).
+  void set_rotation_output(RotationOutput output) { rotation_output_ = output; }
+  RotationOutput rotation_output() const { return rotation_output_; }
 
  private:
   DecodeEvent fail(ErrorCode code, std::uint64_t offset, std::uint64_t length,
@@ -104,9 +114,12 @@ class Decoder {
                                            std::uint64_t offset, std::size_t size);
   DecodeEvent on_data(std::span<const std::uint8_t> payload, std::uint64_t offset,
                       std::size_t size);
-  bool decode_channels(const std::uint8_t* data, std::size_t frames);
+  bool decode_channels(const std::uint8_t* data, std::size_t frames,
+                       std::span<const std::uint8_t> segment);
+  bool decode_fixed(const detail::ChannelPlanRef& ch, const std::uint8_t* data, std::size_t frames);
 
   Limits limits_;
+  RotationOutput rotation_output_ = RotationOutput::AxisAngle;
   std::vector<std::uint8_t> buffer_;
   std::size_t pos_ = 0;     // next unread byte in buffer_
   std::uint64_t base_ = 0;  // stream offset of buffer_[0]

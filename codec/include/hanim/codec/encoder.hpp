@@ -6,10 +6,18 @@
 #include <span>
 #include <vector>
 
+#include "hanim/codec/decoder.hpp"
 #include "hanim/codec/errors.hpp"
 #include "hanim/codec/format.hpp"
 
 namespace hanim::codec {
+
+// A block coded on trial (Encoder::trial_block): what it would cost and what a decoder would
+// rebuild from it, without writing anything.
+struct BlockTrial {
+  PacketSizes sizes;     // the data packet it would write
+  DecodedBlock decoded;  // exactly what Decoder returns for that packet (its real frames)
+};
 
 class Encoder {
  public:
@@ -31,7 +39,9 @@ class Encoder {
 
   // Adds one frame (values_per_frame() finite floats). When it completes a block, appends that
   // block's data packet to `out` and returns its sizes; otherwise returns all-zero sizes.
-  // InvalidFrame (nothing is kept) on a wrong size or a non-finite value.
+  // InvalidFrame (nothing is kept) on a wrong size or a non-finite value, or for a keyed vector
+  // channel a component over 1e15 in magnitude (then found when the block is written);
+  // LimitExceeded when a keyed block would be larger than the payload limit.
   Result<PacketSizes> add_frame(std::span<const float> frame, std::vector<std::uint8_t>& out);
 
   // Writes the pending partial block, if any: it is padded to F frames with its last frame and
@@ -44,6 +54,22 @@ class Encoder {
   // bad frame count; InvalidFrame for a non-finite value.
   Result<PacketSizes> encode_block(std::span<const float> frames, std::vector<std::uint8_t>& out);
 
+  // Error bounds of the keyed channels (0x40, 0x41) for the blocks written from now on, one per
+  // channel of the definition (entries of other channels are ignored): the largest geodesic
+  // angle in radians a rotation may be off at any real frame, or the largest distance (in the
+  // channel's units) of a vector. The encoder picks keys and steps per block and channel to stay
+  // within them, as cheaply as it can. Default: 1e-4 for every channel. InvalidArgument (nothing
+  // changed) for a wrong count or a value that is not finite and > 0.
+  ErrorCode set_tolerances(std::span<const double> tolerances);
+  std::span<const double> tolerances() const { return tolerances_; }
+
+  // Codes 1..F frames like encode_block with the current tolerances, but appends nothing and
+  // keeps the timestamp: the sizes and the decoded frames (rotations as `output` asks) a reader
+  // would get. For the caller's searches (error-bounded, rate-controlled); deterministic, so
+  // encode_block afterwards writes exactly this block. Fails like encode_block.
+  Result<BlockTrial> trial_block(std::span<const float> frames,
+                                 RotationOutput output = RotationOutput::AxisAngle) const;
+
   // Switches to a new definition mid-stream: flushes pending frames, gives `definition` the id
   // after the current one, appends its definition packet; timestamps continue. Returns the sizes
   // of everything appended. Fails (encoder unchanged, nothing appended) like create().
@@ -52,7 +78,11 @@ class Encoder {
  private:
   Encoder() = default;
   void prepare();
-  PacketSizes write_block(const float* frames, std::size_t count, std::vector<std::uint8_t>& out);
+  Result<PacketSizes> write_and_advance(const float* frames, std::size_t count,
+                                        std::vector<std::uint8_t>& out);
+  Result<PacketSizes> write_block(const float* frames, std::size_t count,
+                                  std::vector<std::uint8_t>& out, std::uint64_t first_frame,
+                                  std::vector<std::uint8_t>& payload) const;
 
   StreamDefinition def_;
   Limits limits_;
@@ -61,7 +91,8 @@ class Encoder {
   std::vector<float> block_;          // F frames being filled by add_frame
   std::size_t pending_ = 0;
   std::uint64_t next_frame_ = 0;
-  std::vector<std::uint8_t> payload_;  // reused per packet
+  mutable std::vector<std::uint8_t> payload_;  // reused per packet
+  std::vector<double> tolerances_;             // per channel, for the keyed codings
 };
 
 }  // namespace hanim::codec

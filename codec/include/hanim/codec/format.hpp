@@ -49,6 +49,10 @@ enum class ChannelClass : std::uint8_t {
   RootPosition = 1,     // HumanoidRoot translation (SFVec3f)
   RootOrientation = 2,  // HumanoidRoot rotation (SFRotation)
   JointRotation = 3,    // any other joint's rotation (SFRotation)
+  // A non-root joint's local translation (SFVec3f), for rigs that animate it (Bandai Namco's
+  // Hips under joint_Root). Allowed only with the keyed codings (0x41), so definitions of the
+  // paper's modes never contain it.
+  JointTranslation = 4,
 };
 
 // How one channel's samples are coded in a data block (FORMAT.md "Compression identifiers").
@@ -65,7 +69,15 @@ enum class Compression : std::uint8_t {
   Polar8NodesLinear = 0x12,      // polar at node frames, linear on axis x,y,z and angle
   Polar8NodesQuatCubic = 0x13,   // polar at node frames, clamped cubic on quaternions
   Polar8NodesQuatLinear = 0x14,  // polar at node frames, linear on quaternions (normalised)
+  // Keyed, range coded (FORMAT.md section 6.2): per block and channel the encoder picks its own
+  // key frames and quantisation step; all such channels of a block share one arithmetic-coded
+  // segment whose size varies per block (data size field kVariableDataSize).
+  KeyedQuat = 0x40,  // SFRotation: smallest-three first key, then rotations relative to it
+  KeyedVec = 0x41,   // SFVec3f: first key absolute, then predicted deltas
 };
+
+// The definition's "data size" of a channel whose bytes vary per block (the keyed codings).
+inline constexpr std::uint32_t kVariableDataSize = 0xFFFFFFFF;
 
 // True for the identifiers listed above: the ones this library encodes and decodes.
 bool is_known(Compression c);
@@ -73,6 +85,8 @@ bool is_known(Compression c);
 bool uses_nodes(Compression c);
 // True for the 3-byte polar codings (0x10..0x14), which only SFRotation channels may use.
 bool is_polar(Compression c);
+// True for the keyed codings (0x40, 0x41), whose bytes share the block's variable segment.
+bool is_variable(Compression c);
 // Stable lower-case name, e.g. "polar8-nodes-cubic"; "reserved" for unknown values.
 std::string_view compression_name(Compression c);
 
@@ -117,8 +131,11 @@ std::size_t values_per_frame(const StreamDefinition& def);
 std::size_t value_offset(const StreamDefinition& def, std::size_t index);
 
 // Bytes channel `c` occupies in every data block of `def` (the "data size" of the definition
-// packet): samples (F, or nodes.size() for node codings) times 12 or 16 (float32) or 3 (polar).
+// packet): samples (F, or nodes.size() for node codings) times 12 or 16 (float32) or 3 (polar);
+// kVariableDataSize for the keyed codings.
 std::size_t channel_data_size(const StreamDefinition& def, const Channel& c);
+// True when some channel of `def` uses a keyed coding: its data packets vary in size.
+bool has_variable_channels(const StreamDefinition& def);
 
 // Sizes of one packet, with the header bytes kept apart from what Table 1 counts.
 struct PacketSizes {
@@ -127,6 +144,8 @@ struct PacketSizes {
   std::size_t payload_bytes = 0;  // data: channel data only (Table 1); definition: its body
   PacketSizes& operator+=(const PacketSizes& o);
 };
+// For a definition with keyed channels: the fixed-size part only (the keyed segment's bytes
+// are known per block, from Encoder's results or DecodedBlock).
 PacketSizes data_packet_sizes(const StreamDefinition& def);
 PacketSizes definition_packet_sizes(const StreamDefinition& def);
 
@@ -140,6 +159,8 @@ enum class Method : std::uint8_t {
   Paper,            // the paper: root position float32 nodes, root orientation polar every
                     // frame, joints polar nodes spline on axis/angle
   PaperQuaternion,  // same bytes; the joints' spline runs on quaternions (one hemisphere)
+  Keyed,            // every channel keyed and range coded (0x40 rotations, 0x41 vectors); the
+                    // error bound or byte budget per block is the encoder's (Encoder tolerances)
 };
 enum class Interpolation : std::uint8_t { Cubic, Linear };
 
@@ -151,7 +172,7 @@ struct Mode {
 };
 
 // "raw" (30 frames per block), "paper30", "paper15", "paper6", "paper30q", "paper15q",
-// "paper6q"; nullopt for anything else.
+// "paper6q", "keyed" (30 frames per block); nullopt for anything else.
 std::optional<Mode> mode_from_name(std::string_view name);
 
 // The compression a mode gives a channel class.

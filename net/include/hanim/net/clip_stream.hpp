@@ -43,16 +43,52 @@ struct EncodedStream {
   codec::PacketSizes definition_sizes;  // the definition packet
   codec::PacketSizes data_sizes;        // every data packet, summed
   std::size_t blocks = 0;
+  // Keyed mode with a skeleton: the largest model-space position error over all blocks as the
+  // encoder measured it (mm on the scaled figure, decoded frames through forward kinematics),
+  // and the blocks that missed the tolerance or the byte budget (the closest attempt is sent).
+  double max_error_mm = 0;
+  std::size_t missed_blocks = 0;
 };
 
 // Encodes the whole clip in `mode` (frames per block and the node pattern come from the mode;
-// the clip's own frame rate is the stream's). Errors are the codec's.
+// the clip's own frame rate is the stream's). Errors are the codec's. A Keyed mode here codes
+// every rotation within 0.01 degree and translations within 1e-4 units (no skeleton needed).
 codec::Result<EncodedStream> encode_clip(const Clip& clip, const codec::Mode& mode);
+
+// What the keyed encoder aims for. Position figures are millimetres on the figure scaled so its
+// rest pose (OFFSETs, End Sites) is height_m tall, measured after forward kinematics on all
+// joints and End Sites, exactly as `hanim eval` measures them.
+struct KeyedTargets {
+  // Error-bounded: the largest position error any joint or End Site may have in any frame
+  // (0: none). Per block, the encoder searches one scale that sets every channel's bound (a
+  // joint's rotation bound is inversely proportional to the reach of its subtree) for the
+  // cheapest block whose measured error is within it.
+  double tolerance_mm = 0;
+  // The largest rotation error of any joint, degrees (0: none; 0.01 when nothing is given).
+  double tolerance_deg = 0;
+  // Rate-controlled: data bytes per second on the wire, packet and block headers included
+  // (0: none). Each block gets rate x block duration bytes and the lowest error that fits.
+  double rate_bytes_per_s = 0;
+  double height_m = 1.75;
+  // Stream non-root joint translations that differ from their OFFSET (class 4 channels).
+  bool joint_translations = true;
+};
+
+// Encodes `clip` (joints in the order of `skeleton`, as bvh_to_clip or load_motion give them) in
+// a Keyed mode (mode.method must be Keyed; frames per block from mode) towards `targets`.
+// InvalidArgument when the clip does not match the skeleton, the skeleton has no height, or
+// the targets are negative or not finite; otherwise the codec's errors.
+codec::Result<EncodedStream> encode_clip_keyed(const Clip& clip, const BvhSkeleton& skeleton,
+                                               const codec::Mode& mode,
+                                               const KeyedTargets& targets);
 
 struct DecodedStream {
   Clip clip;  // joints named after the channels; frames as decoded, contiguous from frame 0;
               // root_translation holds the root-position channel, whichever joint it names
   std::string position_joint;  // the joint the root-position channel belongs to
+  // Joints (channel names) whose translations the stream carried (class 4): their entries of
+  // clip.translations are decoded values; the other joints' entries there are zero.
+  std::vector<std::string> translated_joints;
   std::vector<codec::StreamError> errors;
   std::size_t blocks = 0, definitions = 0;
   std::size_t packet_bytes = 0, payload_bytes = 0;  // data packets decoded
@@ -65,8 +101,10 @@ DecodedStream decode_stream(std::span<const std::uint8_t> bytes, const codec::Li
 // Puts a decoded clip's joints in the order of `skeleton` by name (channel_name of each BVH
 // joint), for writing BVH on the source's skeleton. Joints the stream lacks keep identity;
 // joints with position channels get their OFFSET (the stream carries no joint translations).
-// position_joint_name: DecodedStream::position_joint. False when the root is missing.
+// position_joint_name: DecodedStream::position_joint; translated_joints: DecodedStream's, whose
+// decoded translations replace the OFFSET. False when the root is missing.
 bool clip_on_skeleton(const Clip& decoded, const BvhSkeleton& skeleton, Clip& out,
-                      const std::string& position_joint_name = {});
+                      const std::string& position_joint_name = {},
+                      const std::vector<std::string>& translated_joints = {});
 
 }  // namespace hanim::net

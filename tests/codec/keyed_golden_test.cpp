@@ -1,0 +1,103 @@
+// The golden stream of the keyed codings: tests/data/codec/golden_v1_keyed.hms, 2.5 s of the
+// 22-joint humanoid plus a moving joint translation (class 4), keyed-quat / keyed-vec, every
+// channel within 1e-3 (radians, metres). Decoded from the file and checked against the bound;
+// today's encoder must write the same bytes. To regenerate after an intended change:
+//   HANIM_UPDATE_GOLDEN=1 ./hanim_codec_tests --gtest_filter='codec_KeyedGolden*'
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <vector>
+
+#include "synthetic.hpp"
+
+namespace {
+
+using namespace hanim::codec;
+namespace t = hanim::codec::test;
+using Bytes = std::vector<std::uint8_t>;
+
+constexpr std::size_t kFrames = 75;
+constexpr double kTolerance = 1e-3;
+
+StreamDefinition golden_definition() {
+  std::vector<Channel> ch = t::humanoid_channels();
+  ch.push_back({23, "sacroiliac", ChannelType::SFVec3f, ChannelClass::JointTranslation, {}});
+  return make_definition(*mode_from_name("keyed"), {30, 1}, ch).value();
+}
+
+// The humanoid's frames, then the translation: a 3 cm bob.
+std::vector<float> golden_clip(const StreamDefinition& def) {
+  std::vector<Channel> humanoid(def.channels.begin(), def.channels.end() - 1);
+  const std::vector<float> body = t::synthetic_clip(humanoid, kFrames, 30.0);
+  const std::size_t n = body.size() / kFrames;
+  std::vector<float> clip;
+  for (std::size_t f = 0; f < kFrames; ++f) {
+    clip.insert(clip.end(), body.begin() + f * n, body.begin() + (f + 1) * n);
+    const double s = double(f) / 30.0;
+    clip.insert(clip.end(), {0.0f, static_cast<float>(0.1 + 0.03 * std::sin(5.0 * s)), 0.02f});
+  }
+  return clip;
+}
+
+Bytes encode(const StreamDefinition& def, const std::vector<float>& clip) {
+  auto enc = Encoder::create(def).value();
+  EXPECT_EQ(enc.set_tolerances(std::vector<double>(def.channels.size(), kTolerance)),
+            ErrorCode::Ok);
+  Bytes out;
+  enc.write_definition(out);
+  const std::size_t vpf = enc.values_per_frame();
+  for (std::size_t f = 0; f < kFrames; ++f)
+    EXPECT_TRUE(enc.add_frame(std::span(clip).subspan(f * vpf, vpf), out).ok());
+  EXPECT_TRUE(enc.flush(out).ok());
+  return out;
+}
+
+TEST(codec_KeyedGolden, DecodesWithinTheBoundAndEncoderWritesTheSameBytes) {
+  const StreamDefinition def = golden_definition();
+  const std::vector<float> clip = golden_clip(def);
+  const Bytes encoded = encode(def, clip);
+  const auto path = std::filesystem::path(HANIM_TEST_DATA) / "codec" / "golden_v1_keyed.hms";
+  const char* env = std::getenv("HANIM_UPDATE_GOLDEN");
+  if (env && std::string(env) == "1") {
+    std::ofstream out(path, std::ios::binary | std::ios::trunc);
+    out.write(reinterpret_cast<const char*>(encoded.data()), std::streamsize(encoded.size()));
+    ASSERT_TRUE(out.good());
+  }
+  std::ifstream in(path, std::ios::binary);
+  const Bytes golden{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  ASSERT_FALSE(golden.empty()) << path << " is missing; run with HANIM_UPDATE_GOLDEN=1";
+
+  const t::Decoded d = t::decode_all(golden);
+  ASSERT_TRUE(d.errors.empty());
+  ASSERT_EQ(d.definitions.size(), 1u);
+  EXPECT_EQ(d.definitions[0], def);
+  ASSERT_EQ(d.blocks.size(), 3u);
+  EXPECT_EQ(d.blocks[2].frame_count, 15u);
+  const std::size_t vpf = values_per_frame(def);
+  for (const DecodedBlock& b : d.blocks)
+    for (std::size_t f = 0; f < b.frame_count; ++f) {
+      const float* want = clip.data() + (b.first_frame + f) * vpf;
+      const float* got = b.values.data() + f * vpf;
+      for (std::size_t c = 0; c < def.channels.size(); ++c) {
+        const std::size_t o = value_offset(def, c);
+        double e;
+        if (def.channels[c].type == ChannelType::SFRotation) {
+          e = t::rotation_distance(t::rotation_at({want + o, 4}), t::rotation_at({got + o, 4}));
+        } else {
+          const double dx = want[o] - got[o], dy = want[o + 1] - got[o + 1],
+                       dz = want[o + 2] - got[o + 2];
+          e = std::sqrt(dx * dx + dy * dy + dz * dz);
+        }
+        EXPECT_LE(e, kTolerance * 1.001 + 2e-6)
+            << "block " << b.first_frame << " f " << f << " ch " << c;
+      }
+    }
+  EXPECT_EQ(encoded, golden) << "the keyed encoder no longer writes golden_v1_keyed.hms";
+}
+
+}  // namespace

@@ -1,0 +1,207 @@
+// The keyed codings (0x40 keyed-quat, 0x41 keyed-vec): every frame within the channel's stated
+// tolerance, constant channels almost free, blocks independent (any block decodes alone), short
+// blocks padded, quaternion output, and the definition rules for joint translations.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <vector>
+
+#include "synthetic.hpp"
+
+namespace {
+
+using namespace hanim::codec;
+namespace t = hanim::codec::test;
+using Bytes = std::vector<std::uint8_t>;
+
+StreamDefinition keyed_definition(std::uint16_t frames = 30) {
+  Mode m = *mode_from_name("keyed");
+  m.frames_per_block = frames;
+  return make_definition(m, {30, 1}, t::humanoid_channels()).value();
+}
+
+double geodesic(const float* a, const float* b) {
+  const Quaternion p = to_quaternion({a[0], a[1], a[2], a[3]});
+  const Quaternion q = to_quaternion({b[0], b[1], b[2], b[3]});
+  const double d = std::fabs(p.x * q.x + p.y * q.y + p.z * q.z + p.w * q.w);
+  return 2.0 * std::acos(std::min(1.0, d));
+}
+
+// Largest error per channel kind over a decoded stream against the source frames.
+struct MaxError {
+  double rotation = 0, position = 0;
+};
+MaxError max_error(const StreamDefinition& def, const std::vector<float>& clip,
+                   const t::Decoded& d) {
+  MaxError e;
+  const std::size_t vpf = values_per_frame(def);
+  for (const DecodedBlock& b : d.blocks)
+    for (std::size_t f = 0; f < b.frame_count; ++f) {
+      const float* ref = clip.data() + (b.first_frame + f) * vpf;
+      const float* got = b.values.data() + f * vpf;
+      for (std::size_t c = 0; c < def.channels.size(); ++c) {
+        const std::size_t o = value_offset(def, c);
+        if (def.channels[c].type == ChannelType::SFRotation) {
+          e.rotation = std::max(e.rotation, geodesic(ref + o, got + o));
+        } else {
+          const double dx = ref[o] - got[o], dy = ref[o + 1] - got[o + 1],
+                       dz = ref[o + 2] - got[o + 2];
+          e.position = std::max(e.position, std::sqrt(dx * dx + dy * dy + dz * dz));
+        }
+      }
+    }
+  return e;
+}
+
+Bytes encode(const StreamDefinition& def, const std::vector<float>& clip, double rot_tol,
+             double pos_tol, std::size_t* data_bytes = nullptr) {
+  auto enc = Encoder::create(def).value();
+  std::vector<double> tol;
+  for (const Channel& c : def.channels)
+    tol.push_back(c.type == ChannelType::SFRotation ? rot_tol : pos_tol);
+  EXPECT_EQ(enc.set_tolerances(tol), ErrorCode::Ok);
+  Bytes out;
+  enc.write_definition(out);
+  std::size_t data = 0;
+  const std::size_t vpf = enc.values_per_frame();
+  for (std::size_t f = 0; f * vpf < clip.size(); ++f) {
+    auto s = enc.add_frame(std::span(clip).subspan(f * vpf, vpf), out);
+    EXPECT_TRUE(s.ok());
+    data += s->packet_bytes;
+  }
+  data += enc.flush(out)->packet_bytes;
+  if (data_bytes) *data_bytes = data;
+  return out;
+}
+
+class codec_KeyedTolerance : public ::testing::TestWithParam<double> {};
+
+TEST_P(codec_KeyedTolerance, EveryFrameWithinTheBound) {
+  const double tol = GetParam();
+  const StreamDefinition def = keyed_definition();
+  const auto clip = t::synthetic_clip(def.channels, 95, 30.0);  // 3 blocks and a short one
+  std::size_t bytes = 0;
+  const Bytes stream = encode(def, clip, tol, tol, &bytes);
+  const t::Decoded d = t::decode_all(stream);
+  ASSERT_TRUE(d.errors.empty());
+  ASSERT_EQ(d.blocks.size(), 4u);
+  EXPECT_EQ(d.blocks.back().frame_count, 5u);
+  const MaxError e = max_error(def, clip, d);
+  // float32 output rounding aside, the bound holds.
+  EXPECT_LE(e.rotation, tol * 1.001 + 2e-6);
+  EXPECT_LE(e.position, tol * 1.001 + 2e-6);
+  EXPECT_GT(bytes, 0u);
+}
+
+INSTANTIATE_TEST_SUITE_P(Bounds, codec_KeyedTolerance,
+                         ::testing::Values(1e-5, 1e-4, 1e-3, 1e-2, 0.05, 0.3));
+
+TEST(codec_Keyed, CoarserToleranceCostsFewerBytes) {
+  const StreamDefinition def = keyed_definition();
+  const auto clip = t::synthetic_clip(def.channels, 300, 30.0);
+  std::size_t previous = SIZE_MAX;
+  for (double tol : {1e-5, 1e-4, 1e-3, 1e-2, 1e-1}) {
+    std::size_t bytes = 0;
+    encode(def, clip, tol, tol, &bytes);
+    EXPECT_LT(bytes, previous) << tol;
+    previous = bytes;
+  }
+}
+
+TEST(codec_Keyed, ConstantChannelsCostAlmostNothing) {
+  const StreamDefinition def = keyed_definition();
+  std::vector<float> clip = t::synthetic_clip(def.channels, 30, 30.0);
+  const std::size_t vpf = values_per_frame(def);
+  for (std::size_t f = 1; f < 30; ++f)
+    std::copy(clip.begin(), clip.begin() + vpf, clip.begin() + f * vpf);  // a still pose
+  std::size_t still = 0;
+  encode(def, clip, 1e-3, 1e-3, &still);
+  // 23 channels: a step change, a constant flag and the first key each, plus 32 header bytes.
+  EXPECT_LT(still, 32u + 23u * 6u);
+}
+
+TEST(codec_Keyed, EveryBlockDecodesAlone) {
+  const StreamDefinition def = keyed_definition();
+  const auto clip = t::synthetic_clip(def.channels, 90, 30.0);
+  const Bytes stream = encode(def, clip, 1e-3, 1e-3);
+  const auto spans = t::packet_spans(stream);
+  ASSERT_EQ(spans.size(), 4u);
+  const t::Decoded all = t::decode_all(stream);
+  for (std::size_t b = 1; b < spans.size(); ++b) {
+    Bytes one(stream.begin() + spans[0].offset, stream.begin() + spans[0].offset + spans[0].size);
+    one.insert(one.end(), stream.begin() + spans[b].offset,
+               stream.begin() + spans[b].offset + spans[b].size);
+    const t::Decoded d = t::decode_all(one);
+    ASSERT_EQ(d.blocks.size(), 1u);
+    EXPECT_EQ(d.blocks[0].values, all.blocks[b - 1].values);
+  }
+}
+
+TEST(codec_Keyed, QuaternionOutputMatchesAxisAngle) {
+  const StreamDefinition def = keyed_definition();
+  const auto clip = t::synthetic_clip(def.channels, 30, 30.0);
+  const Bytes stream = encode(def, clip, 1e-3, 1e-3);
+  const t::Decoded aa = t::decode_all(stream);
+  Decoder dq;
+  dq.set_rotation_output(RotationOutput::Quaternion);
+  dq.push(stream);
+  dq.finish();
+  t::Decoded q;
+  t::collect(dq, q);
+  ASSERT_EQ(q.blocks.size(), 1u);
+  const std::size_t vpf = values_per_frame(def);
+  for (std::size_t f = 0; f < 30; ++f)
+    for (std::size_t c = 1; c < def.channels.size(); ++c) {
+      const std::size_t o = value_offset(def, c) + f * vpf;
+      const float* v = q.blocks[0].values.data() + o;
+      const AxisAngle r = from_quaternion({v[0], v[1], v[2], v[3]});
+      const float back[4] = {r.x, r.y, r.z, r.angle};
+      EXPECT_LT(geodesic(back, aa.blocks[0].values.data() + o), 1e-5);
+    }
+}
+
+TEST(codec_Keyed, TrialBlockIsWhatEncodeBlockWrites) {
+  const StreamDefinition def = keyed_definition();
+  const auto clip = t::synthetic_clip(def.channels, 30, 30.0);
+  auto enc = Encoder::create(def).value();
+  auto trial = enc.trial_block(clip);
+  ASSERT_TRUE(trial.ok());
+  EXPECT_EQ(enc.next_frame(), 0u);
+  Bytes out;
+  enc.write_definition(out);
+  const auto sizes = enc.encode_block(clip, out);
+  ASSERT_TRUE(sizes.ok());
+  EXPECT_EQ(sizes->packet_bytes, trial->sizes.packet_bytes);
+  const t::Decoded d = t::decode_all(out);
+  ASSERT_EQ(d.blocks.size(), 1u);
+  EXPECT_EQ(d.blocks[0].values, trial->decoded.values);
+}
+
+TEST(codec_Keyed, JointTranslationOnlyWithKeyedVectors) {
+  StreamDefinition def = keyed_definition();
+  def.channels.push_back({99, "sacroiliac", ChannelType::SFVec3f, ChannelClass::JointTranslation,
+                          Compression::KeyedVec});
+  EXPECT_EQ(validate_definition(def), ErrorCode::Ok);
+  def.channels.back().compression = Compression::Float32NodesCubic;
+  EXPECT_EQ(validate_definition(def), ErrorCode::BadDefinition);
+  def.channels.back().compression = Compression::KeyedQuat;
+  EXPECT_EQ(validate_definition(def), ErrorCode::BadDefinition);
+  def.channels.pop_back();
+  def.channels[1].compression = Compression::KeyedVec;  // a rotation as a vector
+  EXPECT_EQ(validate_definition(def), ErrorCode::BadDefinition);
+}
+
+TEST(codec_Keyed, SetTolerancesChecksItsInput) {
+  auto enc = Encoder::create(keyed_definition()).value();
+  std::vector<double> tol(enc.definition().channels.size(), 1e-3);
+  EXPECT_EQ(enc.set_tolerances(tol), ErrorCode::Ok);
+  tol[3] = 0;
+  EXPECT_EQ(enc.set_tolerances(tol), ErrorCode::InvalidArgument);
+  tol[3] = std::nan("");
+  EXPECT_EQ(enc.set_tolerances(tol), ErrorCode::InvalidArgument);
+  tol.pop_back();
+  EXPECT_EQ(enc.set_tolerances(tol), ErrorCode::InvalidArgument);
+}
+
+}  // namespace
