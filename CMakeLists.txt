@@ -6,6 +6,7 @@ option(HANIM_WERROR "Treat compiler warnings as errors" OFF)
 option(HANIM_BUILD_TESTS "Build the test suite" ON)
 option(HANIM_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
 option(HANIM_BUILD_RENDERER "Build the OpenGL renderer and hanim-view (needs OSMesa, GLFW)" ON)
+option(HANIM_BUILD_FUZZERS "Build the libFuzzer targets (clang; see scripts/fuzz.sh)" OFF)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -36,6 +37,9 @@ if(HANIM_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+if(HANIM_BUILD_FUZZERS)
+  add_subdirectory(tests/fuzz)
+endif()
 
 # Installed CMake package: find_package(hanim) gives the hanim:: targets.
 include(CMakePackageConfigHelpers)
@@ -49,4 +53,5 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/hanimConfig.cmake ${CMAKE_CURRENT_BINA
 
 message(STATUS "hanim ${PROJECT_VERSION}: build type ${CMAKE_BUILD_TYPE}, "
   "HANIM_WERROR=${HANIM_WERROR} HANIM_BUILD_TESTS=${HANIM_BUILD_TESTS} "
-  "HANIM_BUILD_BENCHMARKS=${HANIM_BUILD_BENCHMARKS} HANIM_BUILD_RENDERER=${HANIM_BUILD_RENDERER}")
+  "HANIM_BUILD_BENCHMARKS=${HANIM_BUILD_BENCHMARKS} HANIM_BUILD_RENDERER=${HANIM_BUILD_RENDERER} "
+  "HANIM_BUILD_FUZZERS=${HANIM_BUILD_FUZZERS}")
