@@ -85,3 +85,8 @@ endif()
 add_test(NAME net.keyed_modes
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/net/modes_anchor_test.py $<TARGET_FILE:hanim>)
 set_tests_properties(net.keyed_modes PROPERTIES LABELS corpus)
+
+# docs/ERRORS.md against the code and the bad-input files (all libraries).
+add_executable(hanim_docs_tests ${CMAKE_CURRENT_SOURCE_DIR}/docs/errors_doc_test.cpp)
+target_link_libraries(hanim_docs_tests PRIVATE hanim::hanim hanim::codec hanim_test_support)
+gtest_discover_tests(hanim_docs_tests PROPERTIES LABELS unit DISCOVERY_MODE PRE_TEST)

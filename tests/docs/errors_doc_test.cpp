@@ -1,0 +1,223 @@
+// docs/ERRORS.md is generated from the code and the bad-input files, and checked: every
+// diagnostic code of every library is listed with its stable name and exact text, and every file
+// of the bad-input catalogue gets the diagnostic the document says. HANIM_UPDATE_DOCS=1 rewrites
+// the generated part of the document (between its markers); otherwise a difference fails.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "hanim/codec/decoder.hpp"
+#include "hanim/codec/format.hpp"
+#include "hanim/hanim/animation.hpp"
+#include "hanim/hanim/bvh.hpp"
+#include "hanim/hanim/skin.hpp"
+#include "hanim/vrml/parser.hpp"
+#include "hanim/vrml/resolver.hpp"
+
+namespace hanim {
+namespace {
+
+namespace fs = std::filesystem;
+const fs::path kData = HANIM_TEST_DATA;
+const fs::path kDoc = fs::path(HANIM_SOURCE_DIR) / "docs" / "ERRORS.md";
+
+// The message as a user sees it, with the checkout's path taken out so the document is stable.
+std::string shown(std::string s) {
+  const std::string top = kData.string() + "/";
+  for (std::size_t at; (at = s.find(top)) != std::string::npos;)
+    s.replace(at, top.size(), "tests/data/");
+  for (char& c : s)
+    if (c == '|') c = '/';
+  return s;
+}
+
+// Diagnostics of a hanim bad-input world: skeleton, then skin, then animation.
+std::vector<Diagnostic> hanim_diagnostics(const fs::path& file) {
+  std::vector<Diagnostic> out;
+  vrml::ParseResult p = vrml::parse_file(file.string());
+  for (const SkeletonResult& s : build_skeletons(*p.scene)) {
+    out.insert(out.end(), s.diagnostics.begin(), s.diagnostics.end());
+    if (!s.ok) continue;
+    SkinResult skin = build_skin(s.skeleton, file.string());
+    out.insert(out.end(), skin.diagnostics.begin(), skin.diagnostics.end());
+    AnimationResult a = extract_animations(*p.scene, s.skeleton, 30);
+    out.insert(out.end(), a.diagnostics.begin(), a.diagnostics.end());
+  }
+  return out;
+}
+
+// Damaged streams made from the golden v1 stream, one per decoder error the catalogue shows.
+std::vector<std::uint8_t> golden() {
+  std::ifstream in(kData / "codec" / "golden_v1_paper30.hms", std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+std::vector<std::vector<std::uint8_t>> packets(const std::vector<std::uint8_t>& s) {
+  std::vector<std::vector<std::uint8_t>> out;
+  for (std::size_t at = 0; at + codec::kPacketHeaderBytes <= s.size();) {
+    auto h = codec::parse_packet_header(std::span(s).subspan(at));
+    if (!h) break;
+    const std::size_t n = codec::kPacketHeaderBytes + h->payload_length;
+    out.emplace_back(s.begin() + at, s.begin() + at + n);
+    at += n;
+  }
+  return out;
+}
+std::vector<std::uint8_t> join(const std::vector<std::vector<std::uint8_t>>& ps) {
+  std::vector<std::uint8_t> out;
+  for (const auto& p : ps) out.insert(out.end(), p.begin(), p.end());
+  return out;
+}
+
+struct StreamCase {
+  std::string what;
+  std::vector<std::uint8_t> bytes;
+  codec::Limits limits;
+};
+std::vector<StreamCase> stream_cases() {
+  const auto g = golden();
+  const auto ps = packets(g);
+  std::vector<StreamCase> c;
+  c.push_back({"the stream cut in the middle of a packet", {g.begin(), g.end() - 7}, {}});
+  auto flip_payload = g;
+  flip_payload[ps[0].size() + codec::kPacketHeaderBytes + 5] ^= 0x10;
+  c.push_back({"one bit flipped in a data packet's payload", flip_payload, {}});
+  auto flip_header = g;
+  flip_header[ps[0].size() + 9] ^= 0x01;
+  c.push_back({"one bit flipped in a packet header's length", flip_header, {}});
+  auto garbage = g;
+  garbage.insert(garbage.begin() + ps[0].size(), {'j', 'u', 'n', 'k'});
+  c.push_back({"bytes that are not a packet between two packets", garbage, {}});
+  std::vector<std::uint8_t> v2;
+  codec::append_packet(codec::PacketType::Data, std::span(ps[1]).subspan(codec::kPacketHeaderBytes),
+                       v2, 2);
+  c.push_back({"a packet of format version 2", join({ps[0], v2}), {}});
+  std::vector<std::uint8_t> unknown;
+  const std::uint8_t body[4] = {1, 2, 3, 4};
+  codec::append_packet(static_cast<codec::PacketType>(9), body, unknown);
+  c.push_back({"a packet of a type version 1 does not define", join({ps[0], unknown, ps[1]}), {}});
+  c.push_back({"data before any channel definition", join({ps[1], ps[0], ps[2]}), {}});
+  c.push_back({"two data packets swapped", join({ps[0], ps[2], ps[1]}), {}});
+  c.push_back({"a data packet lost", join({ps[0], ps[1], ps[3]}), {}});
+  codec::Limits small;
+  small.max_payload_bytes = 64;
+  c.push_back({"a packet longer than the reader's limit (64 bytes here)", g, small});
+  return c;
+}
+
+std::string generate() {
+  std::ostringstream o;
+  o << "<!-- generated: tests/docs/errors_doc_test.cpp (HANIM_UPDATE_DOCS=1 rewrites) -->\n\n";
+
+  o << "### VRML97 parser (`hanim::vrml::ErrorCode`)\n\n";
+  o << "| code | name | text | example input | what it reports |\n|---|---|---|---|---|\n";
+  for (int i = 0; i < 256; ++i) {
+    const auto code = static_cast<vrml::ErrorCode>(i);
+    if (vrml::code_name(code) == "unknown") continue;
+    const std::string name(vrml::code_name(code));
+    const fs::path file = kData / "vrml" / "bad" / (name + ".wrl");
+    std::string example = "-", got = "(not from a file: see the unit tests)";
+    if (fs::exists(file)) {
+      example = "`tests/data/vrml/bad/" + name + ".wrl`";
+      // As tests/vrml/data_files_test.cpp reads them: the data folder is the allowed root.
+      vrml::ParseOptions options;
+      options.resolver = vrml::FileResolver({kData.string()});
+      vrml::ParseResult r = vrml::parse_file(file.string(), options);
+      got = "**missing**";
+      for (const vrml::Diagnostic& d : r.diagnostics)
+        if (d.code == code) {
+          got = "`" + shown(vrml::format(d)) + "`";
+          break;
+        }
+    }
+    o << "| " << i << " | `" << name << "` | " << vrml::message_text(code) << " | " << example
+      << " | " << got << " |\n";
+  }
+
+  o << "\n### H-Anim model and motion (`hanim::ErrorCode`)\n\n";
+  o << "| code | name | text | example input | what it reports |\n|---|---|---|---|---|\n";
+  for (int i = 0; i < 256; ++i) {
+    const auto code = static_cast<ErrorCode>(i);
+    if (code_name(code) == "unknown") continue;
+    const std::string name(code_name(code));
+    std::string example = "-", got = "(not from a file: see the unit tests)";
+    std::vector<Diagnostic> ds;
+    if (fs::exists(kData / "hanim" / "bad" / (name + ".wrl"))) {
+      example = "`tests/data/hanim/bad/" + name + ".wrl`";
+      ds = hanim_diagnostics(kData / "hanim" / "bad" / (name + ".wrl"));
+    } else if (fs::exists(kData / "bvh" / (name + ".bvh"))) {
+      example = "`tests/data/bvh/" + name + ".bvh`";
+      ds = read_bvh_file((kData / "bvh" / (name + ".bvh")).string()).diagnostics;
+    }
+    if (example != "-") {
+      got = "**missing**";
+      for (const Diagnostic& d : ds)
+        if (d.code == code) {
+          got = "`" + shown(format(d)) + "`";
+          break;
+        }
+    }
+    o << "| " << i << " | `" << name << "` | " << message_text(code) << " | " << example << " | "
+      << got << " |\n";
+  }
+
+  o << "\n### Stream decoder (`hanim::codec::ErrorCode`)\n\n";
+  o << "| code | name | severity | text |\n|---|---|---|---|\n";
+  for (int i = 1; i < 256; ++i) {
+    const auto code = static_cast<codec::ErrorCode>(i);
+    if (codec::code_name(code) == "unknown") continue;
+    o << "| " << i << " | `" << codec::code_name(code) << "` | "
+      << (codec::severity(code) == codec::Severity::Error ? "error" : "warning") << " | "
+      << codec::message_text(code) << " |\n";
+  }
+  o << "\nDamaged streams (made from `tests/data/codec/golden_v1_paper30.hms`, 1 definition and "
+       "3 data packets) and what the decoder reports, in order; every intact packet still "
+       "decodes:\n\n| damage | reported | blocks decoded |\n|---|---|---|\n";
+  for (const StreamCase& c : stream_cases()) {
+    codec::Decoder d(c.limits);
+    d.push(c.bytes);
+    d.finish();
+    std::string errors;
+    int blocks = 0;
+    for (codec::DecodeEvent e; (e = d.next()) != codec::DecodeEvent::NeedInput;) {
+      if (e == codec::DecodeEvent::Block) ++blocks;
+      if (e == codec::DecodeEvent::Error)
+        errors += (errors.empty() ? "" : ", ") + std::string("`") +
+                  std::string(codec::code_name(d.error().code)) + "` at byte " +
+                  std::to_string(d.error().offset);
+    }
+    o << "| " << c.what << " | " << (errors.empty() ? "nothing" : errors) << " | " << blocks
+      << " |\n";
+  }
+  return o.str();
+}
+
+TEST(ErrorsDoc, GeneratedSectionIsCurrent) {
+  std::ifstream in(kDoc);
+  ASSERT_TRUE(in) << kDoc;
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string doc = ss.str();
+  const std::string begin = "<!-- errors:begin -->\n", end = "<!-- errors:end -->";
+  const auto b = doc.find(begin), e = doc.find(end);
+  ASSERT_NE(b, std::string::npos);
+  ASSERT_NE(e, std::string::npos);
+  const std::string now = generate();
+  EXPECT_EQ(now.find("**missing**"), std::string::npos)
+      << "an example file no longer gets its diagnostic:\n"
+      << now;
+  const std::string current = doc.substr(b + begin.size(), e - b - begin.size());
+  if (const char* u = std::getenv("HANIM_UPDATE_DOCS"); u && std::string(u) == "1") {
+    doc.replace(b + begin.size(), e - b - begin.size(), now);
+    std::ofstream(kDoc) << doc;
+    GTEST_SKIP() << "rewrote " << kDoc;
+  }
+  EXPECT_EQ(current, now) << "docs/ERRORS.md is out of date: run with HANIM_UPDATE_DOCS=1";
+}
+
+}  // namespace
+}  // namespace hanim
