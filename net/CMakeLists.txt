@@ -9,6 +9,16 @@ target_include_directories(hanim_net PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(hanim_net PUBLIC hanim::hanim hanim::codec PRIVATE $<BUILD_INTERFACE:hanim_warnings>)
+# The server is cpp-httplib (Debian's libcpp-httplib-dev: a compiled library whose header must be
+# used with its pkg-config flags), the client libcurl; both stay private to hanim::net.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
+find_package(CURL REQUIRED)
+find_package(Threads REQUIRED)
+# Installed consumers get plain library names (the config file need not find them again).
+target_link_libraries(hanim_net PRIVATE $<BUILD_INTERFACE:PkgConfig::HTTPLIB>
+  $<BUILD_INTERFACE:CURL::libcurl> $<BUILD_INTERFACE:Threads::Threads>
+  $<INSTALL_INTERFACE:cpp-httplib> $<INSTALL_INTERFACE:curl> $<INSTALL_INTERFACE:pthread>)
 install(TARGETS hanim_net EXPORT hanimTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/hanim DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -9,6 +9,7 @@ set -euo pipefail
 # validation at build time), GLFW (the window), xvfb + xauth (the window test). clang and its
 # runtime: the libFuzzer targets (scripts/fuzz.sh).
 packages=(cmake g++ make pkg-config libgtest-dev libgmock-dev libbenchmark-dev zlib1g-dev python3
+  libcurl4-openssl-dev libcpp-httplib-dev nginx-light
   python3-numpy libosmesa6-dev libgl-dev libpng-dev libstb-dev glslang-tools libglfw3-dev xvfb
   xauth clang libclang-rt-14-dev)
 if [[ "${1:-}" == "--bench" ]]; then

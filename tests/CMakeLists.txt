@@ -90,3 +90,14 @@ set_tests_properties(net.keyed_modes PROPERTIES LABELS corpus)
 add_executable(hanim_docs_tests ${CMAKE_CURRENT_SOURCE_DIR}/docs/errors_doc_test.cpp)
 target_link_libraries(hanim_docs_tests PRIVATE hanim::hanim hanim::codec hanim_test_support)
 gtest_discover_tests(hanim_docs_tests PROPERTIES LABELS unit DISCOVERY_MODE PRE_TEST)
+
+# hanim::net streaming: server, client, adaptive choice, damage, restarts, and packed files
+# served by nginx; all on loopback.
+file(GLOB net_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/net/*_test.cpp)
+add_executable(hanim_net_tests ${net_test_sources})
+target_link_libraries(hanim_net_tests PRIVATE hanim::net hanim_test_support PkgConfig::HTTPLIB)
+gtest_discover_tests(hanim_net_tests PROPERTIES LABELS net DISCOVERY_MODE PRE_TEST)
+add_test(NAME net.pack_nginx
+  COMMAND ${CMAKE_COMMAND} -E env HANIM=$<TARGET_FILE:hanim> SAMPLES=${PROJECT_SOURCE_DIR}/samples
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/net/pack_nginx_test.sh)
+set_tests_properties(net.pack_nginx PROPERTIES LABELS net)

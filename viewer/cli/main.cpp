@@ -19,6 +19,9 @@ constexpr const char* kUsage =
     "  decode IN.hms -o OUT.bvh   decode a stream back to BVH (--skeleton SOURCE)\n"
     "  inspect IN.hms [--json]    list a stream's packets, flag damaged ones\n"
     "  eval REF.bvh DECODED.bvh   rotation and position error of a decoded motion\n"
+    "  serve INPUT... [--port N]  serve streams over HTTP, paced to real time (--live)\n"
+    "  play URL [--out OUT.bvh]   receive and play a stream (adaptive from a manifest)\n"
+    "  pack INPUT -o DIR          write a stream's representations as static files\n"
     "\n"
     "Run 'hanim <command> --help' for a command's options.\n";
 
@@ -29,7 +32,9 @@ struct Command {
 constexpr Command kCommands[] = {
     {"parse", hanim::cli::parse_command},   {"motion", hanim::cli::motion_command},
     {"eval", hanim::cli::eval_command},     {"encode", hanim::cli::encode_command},
-    {"decode", hanim::cli::decode_command}, {"inspect", hanim::cli::inspect_command}};
+    {"decode", hanim::cli::decode_command}, {"inspect", hanim::cli::inspect_command},
+    {"serve", hanim::cli::serve_command},   {"play", hanim::cli::play_command},
+    {"pack", hanim::cli::pack_command}};
 }  // namespace
 
 int main(int argc, char** argv) {

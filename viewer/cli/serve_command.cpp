@@ -1,0 +1,193 @@
+// `hanim serve`: stored and live motion streams over HTTP (hanim::net::StreamServer).
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <iostream>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <string_view>
+#include <thread>
+#include <vector>
+
+#include "commands.hpp"
+#include "hanim/hanim/motion_file.hpp"
+#include "hanim/net/server.hpp"
+
+namespace hanim::cli {
+
+namespace {
+constexpr const char* kServeUsage =
+    "usage: hanim serve [--bind ADDR] [--port N] [--live] [--max-clients N] [--duration S]\n"
+    "                   [--stdin NAME --skeleton SKEL.bvh] INPUT...\n"
+    "\n"
+    "Serves motion streams over HTTP/1.1. Each INPUT (a BVH or VRML motion, a .hms stream, or a\n"
+    "folder written by 'hanim pack') is a stream named after its file stem. Motion files are\n"
+    "encoded on load as raw, paper30, paper15, keyed-10mm (error-bounded) and keyed-600 (600\n"
+    "B/s). Endpoints: GET /streams, /streams/NAME/manifest.json, /streams/NAME/skeleton.bvh,\n"
+    "/streams/NAME/REP[?t=SECONDS&lead=SECONDS] (a chunked response paced to real time).\n"
+    "\n"
+    "  --bind ADDR        address to listen on (default 127.0.0.1)\n"
+    "  --port N           port (default 8080; 0 picks a free one)\n"
+    "  --live             replay motion inputs in real time, looping, as live captures\n"
+    "                     (representations raw, paper30, paper15, paper6)\n"
+    "  --stdin NAME       also a live stream NAME fed from standard input: one frame per line,\n"
+    "                     whitespace-separated floats: root position x y z, then axis x y z and\n"
+    "                     angle (radians) per joint of --skeleton in file order; frames are\n"
+    "                     encoded as they arrive (at the skeleton file's frame rate)\n"
+    "  --max-clients N    concurrent connections served (default 256; more get 503)\n"
+    "  --duration S       cut stored motion to S seconds\n"
+    "\n"
+    "Prints 'serving http://ADDR:PORT/streams' once listening; runs until SIGINT or SIGTERM.\n"
+    "exit status: 0 stopped by a signal, 1 an input did not load or the port is taken, 2 bad "
+    "usage\n";
+
+volatile std::sig_atomic_t g_stop = 0;
+void on_signal(int) {
+  g_stop = 1;
+}
+}  // namespace
+
+int serve_command(int argc, char** argv) {
+  net::ServerOptions options;
+  options.port = 8080;
+  bool live = false;
+  double duration = 0;
+  std::string stdin_name, skeleton_path;
+  std::vector<std::string> inputs;
+  for (int i = 1; i < argc; ++i) {
+    std::string_view a = argv[i];
+    if (a == "--help" || a == "-h") {
+      std::fputs(kServeUsage, stdout);
+      return 0;
+    }
+    if (a == "--live") {
+      live = true;
+      continue;
+    }
+    if (a == "--bind" || a == "--port" || a == "--max-clients" || a == "--duration" ||
+        a == "--stdin" || a == "--skeleton") {
+      if (i + 1 >= argc) {
+        std::fprintf(stderr, "hanim serve: %s needs a value\n", argv[i]);
+        return 2;
+      }
+      const char* v = argv[++i];
+      if (a == "--bind") options.bind = v;
+      if (a == "--stdin") stdin_name = v;
+      if (a == "--skeleton") skeleton_path = v;
+      if (a == "--port" || a == "--max-clients" || a == "--duration") {
+        char* end = nullptr;
+        const double d = std::strtod(v, &end);
+        if (*end || !(d >= 0) || d > 1e6) {
+          std::fprintf(stderr, "hanim serve: %s needs a non-negative number\n", argv[i - 1]);
+          return 2;
+        }
+        if (a == "--port") options.port = int(d);
+        if (a == "--max-clients")
+          options.max_connections = std::max<std::size_t>(1, std::size_t(d));
+        if (a == "--duration") duration = d;
+      }
+      continue;
+    }
+    if (!a.empty() && a[0] == '-') {
+      std::fprintf(stderr, "hanim serve: unknown option '%s'\n\n%s", argv[i], kServeUsage);
+      return 2;
+    }
+    inputs.emplace_back(a);
+  }
+  if ((inputs.empty() && stdin_name.empty()) || options.port > 65535 ||
+      (!stdin_name.empty() && (skeleton_path.empty() || !net::safe_name(stdin_name)))) {
+    std::fputs(kServeUsage, stderr);
+    return 2;
+  }
+  net::StreamServer server(options);
+  std::vector<std::shared_ptr<net::LiveStream>> lives;
+  for (const std::string& in : inputs) {
+    const std::string name = net::stream_name_from_path(in);
+    if (live) {
+      MotionFile m = load_motion(in);
+      if (!m.ok) {
+        std::fprintf(stderr, "%s: error: cannot load motion\n", in.c_str());
+        return 1;
+      }
+      Clip clip = resample(m.clip, 30);
+      auto s =
+          std::make_shared<net::LiveStream>(name, clip, m.skeleton, net::live_representations());
+      if (!server.add(s)) {
+        std::fprintf(stderr, "hanim serve: stream name '%s' is taken or unusable\n", name.c_str());
+        return 1;
+      }
+      s->start_replay(clip);
+      lives.push_back(s);
+      std::fprintf(stderr, "%s: live stream '%s'\n", in.c_str(), name.c_str());
+      continue;
+    }
+    net::StoredStream s;
+    std::string error;
+    if (!net::load_stored_stream(in, net::default_representations(), duration, s, error)) {
+      std::fprintf(stderr, "%s: error: %s\n", in.c_str(), error.c_str());
+      return 1;
+    }
+    std::fprintf(stderr, "%s: stream '%s', %zu representations, %.1f s\n", in.c_str(),
+                 s.name.c_str(), s.reps.size(), s.duration_s);
+    if (!server.add(std::move(s))) {
+      std::fprintf(stderr, "hanim serve: stream name '%s' is taken\n", name.c_str());
+      return 1;
+    }
+  }
+  std::shared_ptr<net::LiveStream> pushed;
+  if (!stdin_name.empty()) {
+    MotionFile m = load_motion(skeleton_path);
+    if (!m.ok) {
+      std::fprintf(stderr, "%s: error: cannot load the skeleton\n", skeleton_path.c_str());
+      return 1;
+    }
+    pushed = std::make_shared<net::LiveStream>(stdin_name, m.clip, m.skeleton,
+                                               net::live_representations());
+    if (!server.add(pushed)) {
+      std::fprintf(stderr, "hanim serve: stream name '%s' is taken\n", stdin_name.c_str());
+      return 1;
+    }
+  }
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  std::signal(SIGPIPE, SIG_IGN);
+  std::string error;
+  const int port = server.start(error);
+  if (port < 0) {
+    std::fprintf(stderr, "hanim serve: %s\n", error.c_str());
+    return 1;
+  }
+  std::printf("serving http://%s:%d/streams\n", options.bind.c_str(), port);
+  std::fflush(stdout);
+  if (pushed) {
+    // The reader thread is detached: a blocking read of stdin cannot be interrupted portably,
+    // and the process ends on the signal anyway.
+    std::thread([pushed] {
+      std::string line;
+      std::vector<float> v;
+      std::size_t bad = 0;
+      while (std::getline(std::cin, line)) {
+        if (line.empty() || line[0] == '#') continue;
+        std::istringstream in(line);
+        v.clear();
+        for (float x; in >> x;) v.push_back(x);
+        if (!pushed->push_frame(v) && ++bad <= 5)
+          std::fprintf(stderr, "hanim serve: stdin: frame skipped (%zu values, need %zu)\n",
+                       v.size(), pushed->values_per_frame());
+      }
+      pushed->finish();
+    }).detach();
+  }
+  while (!g_stop) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  server.stop();
+  const net::ServerStats st = server.stats();
+  std::fprintf(stderr, "hanim serve: %llu requests, %llu streams, %llu refused, %llu bytes sent\n",
+               static_cast<unsigned long long>(st.requests),
+               static_cast<unsigned long long>(st.streams_started),
+               static_cast<unsigned long long>(st.rejected),
+               static_cast<unsigned long long>(st.bytes_sent));
+  return 0;
+}
+
+}  // namespace hanim::cli
