@@ -13,7 +13,7 @@ packages=(cmake g++ make pkg-config libgtest-dev libgmock-dev libbenchmark-dev z
   python3-numpy libosmesa6-dev libgl-dev libpng-dev libstb-dev glslang-tools libglfw3-dev xvfb
   xauth clang libclang-rt-14-dev)
 if [[ "${1:-}" == "--bench" ]]; then
-  packages+=(libcoin-dev xvfb xauth time)
+  packages+=(libcoin-dev view3dscene xvfb xauth time)
 fi
 
 missing=()

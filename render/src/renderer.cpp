@@ -270,7 +270,32 @@ struct Renderer::Impl {
                   static_cast<std::size_t>(w) * 4);
     gl.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
     gl.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, w, h, 0, GL_RGBA, GL_UNSIGNED_BYTE, flipped.data());
-    gl.GenerateMipmap(GL_TEXTURE_2D);
+    // The mipmap chain is made here rather than by glGenerateMipmap: llvmpipe implements that
+    // with a blit shader it compiles on first use, about 100 ms of a small world's first frame.
+    int lw = w, lh = h;
+    std::vector<std::uint8_t> level = std::move(flipped), next;
+    for (int l = 1; lw > 1 || lh > 1; ++l) {
+      const int nw = std::max(1, lw / 2), nh = std::max(1, lh / 2);
+      next.assign(static_cast<std::size_t>(nw) * nh * 4, 0);
+      // Box filter over the 2x2 (or 2x1, 1x2) texels each new one covers; an odd last row or
+      // column folds into its neighbour's (GL's floor sizes leave it without a texel of its own).
+      for (int y = 0; y < nh; ++y)
+        for (int x = 0; x < nw; ++x) {
+          const int x0 = std::min(2 * x, lw - 1), x1 = std::min(2 * x + 1, lw - 1);
+          const int y0 = std::min(2 * y, lh - 1), y1 = std::min(2 * y + 1, lh - 1);
+          for (int c = 0; c < 4; ++c) {
+            auto at = [&](int xx, int yy) {
+              return int(level[(static_cast<std::size_t>(yy) * lw + xx) * 4 + c]);
+            };
+            next[(static_cast<std::size_t>(y) * nw + x) * 4 + c] = static_cast<std::uint8_t>(
+                (at(x0, y0) + at(x1, y0) + at(x0, y1) + at(x1, y1) + 2) / 4);
+          }
+        }
+      gl.TexImage2D(GL_TEXTURE_2D, l, GL_RGBA8, nw, nh, 0, GL_RGBA, GL_UNSIGNED_BYTE, next.data());
+      std::swap(level, next);
+      lw = nw;
+      lh = nh;
+    }
     gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
     gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
     gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, t.repeat_s ? GL_REPEAT : GL_CLAMP_TO_EDGE);

@@ -26,7 +26,8 @@ target_link_libraries(hanim_render_compare PRIVATE hanim::render hanim_warnings)
 
 set(view_test_env VIEW=$<TARGET_FILE:hanim-view> COMPARE=$<TARGET_FILE:hanim_render_compare>
   HANIM=$<TARGET_FILE:hanim>
-  SAMPLES=${PROJECT_SOURCE_DIR}/samples)
+  SAMPLES=${PROJECT_SOURCE_DIR}/samples GOLDEN=${PROJECT_SOURCE_DIR}/tests/golden
+  DATA=${CMAKE_CURRENT_SOURCE_DIR}/data)
 add_test(NAME app.hanim_view
   COMMAND ${CMAKE_COMMAND} -E env ${view_test_env} bash ${CMAKE_CURRENT_SOURCE_DIR}/hanim_view_test.sh)
 set_tests_properties(app.hanim_view PROPERTIES LABELS app)

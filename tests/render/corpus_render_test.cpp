@@ -2,10 +2,12 @@
 // with their golden images; skipped without the corpus unless HANIM_REQUIRE_CORPUS=1.
 #include <gtest/gtest.h>
 
-#include "corpus.hpp"
 #include <cstdlib>
+#include "corpus.hpp"
 
+#include "hanim/hanim/animation.hpp"
 #include "hanim/hanim/recognize.hpp"
+#include "motion_test_util.hpp"
 #include "render_test_util.hpp"
 
 namespace hanim::render {
@@ -99,6 +101,108 @@ TEST(CorpusRender, InlinedBodyPartsAreDrawn) {
   auto t = test::world_from_file(corpus_file("yt/yt_005.wrl"));
   EXPECT_GE(t->world.shapes.size(), 10u);
   test::expect_golden(test::render(t->world, 400, 300), "corpus_yt_400x300");
+}
+
+// Nancy walking, her own Walk_Time animation (the interpolators of the file, sampled at 30 fps
+// as hanim-view plays it): silhouettes only, as above, at frames 0, 10 and 20 of the cycle.
+TEST(CorpusRender, NancyWalkingSilhouettesMatchTheirGoldens) {
+  HANIM_REQUIRE_CORPUS_OR_SKIP();
+  HANIM_REQUIRE_GL();
+  auto t = test::world_from_file(corpus_file("nancy_h-anim.wrl"));
+  const test::Rig rig = test::rig_of(*t);
+  ASSERT_EQ(rig.skeleton.joint_count(), 17u);
+  const AnimationResult anim = extract_animations(*t->parsed.scene, rig.skeleton, 30);
+  const WorldAnimation* walk = pick_animation(anim, "Walk_Time");
+  ASSERT_NE(walk, nullptr);
+  ASSERT_GT(walk->clip.frame_count, 20u);
+  Renderer& r = *test::gl().renderer;
+  ASSERT_TRUE(r.upload(t->world).ok());
+  const Camera camera = r.default_camera(400.0f / 300.0f);
+  Pose pose = Pose::rest(rig.skeleton);
+  std::vector<Image> masks;
+  for (int frame : {0, 10, 20}) {
+    SCOPED_TRACE("frame " + std::to_string(frame));
+    sample_clip_frame(walk->clip, frame, pose);
+    const TransformOverrides o = test::overrides_for(rig, pose);
+    std::size_t inside = 0;
+    masks.push_back(test::humanoid_silhouette(t->world, rig, camera, 400, 300, &o, &inside));
+    EXPECT_GT(inside, 5000u);
+    char name[64];
+    std::snprintf(name, sizeof name, "corpus_nancy_walk_f%02d_silhouette_400x300", frame);
+    test::expect_golden(masks.back(), name);
+  }
+  // The frames are different poses: a walk that does not move would pass the goldens above
+  // only if they were made from a still figure.
+  EXPECT_GT(compare_images(masks[0], masks[1], 128).pixels_over, 300u);
+  EXPECT_GT(compare_images(masks[1], masks[2], 128).pixels_over, 300u);
+}
+
+// SphereMan (LIG/EPFL, no explicit licence): a silhouette only, like Nancy's. 77 joints of
+// Sphere primitives under heavy DEF/USE, at its first Viewpoint.
+TEST(CorpusRender, SphereManSilhouetteMatchesItsGolden) {
+  HANIM_REQUIRE_CORPUS_OR_SKIP();
+  HANIM_REQUIRE_GL();
+  auto t = test::world_from_file(corpus_file("SphereMan_1.1.wrl"));
+  const test::Rig rig = test::rig_of(*t);
+  ASSERT_GE(rig.skeleton.joint_count(), 70u);
+  Renderer& r = *test::gl().renderer;
+  ASSERT_TRUE(r.upload(t->world).ok());
+  const Camera camera = r.default_camera(400.0f / 300.0f);
+  std::size_t inside = 0;
+  const Image mask = test::humanoid_silhouette(t->world, rig, camera, 400, 300, nullptr, &inside);
+  // His spheres have a radius of 2 cm: a few pixels each, 77 of them.
+  EXPECT_GT(inside, 400u);
+  // So the tolerance is tight enough that moving one limb fails (checked below).
+  const test::GoldenTolerance tol{0.1, 40, 0.0001};
+  test::expect_golden(mask, "corpus_sphereman_silhouette_400x300", tol);
+  Pose bent = Pose::rest(rig.skeleton);
+  ASSERT_TRUE(bent.set_rotation(rig.skeleton, "l_elbow", quat_from_axis_angle({1, 0, 0}, 0.5f)));
+  const TransformOverrides o = test::overrides_for(rig, bent);
+  const Image moved = test::humanoid_silhouette(t->world, rig, camera, 400, 300, &o);
+  EXPECT_GT(compare_images(mask, moved, tol.threshold).fraction_over, tol.max_fraction)
+      << "a forearm bent by 0.5 rad would pass the golden comparison";
+}
+
+// Joe (LIG/EPFL): his 47 Inline body parts are missing upstream, so his skeleton is all there is
+// to draw (hanim-view switches the overlay on by itself for such a humanoid). The golden is the
+// overlay's mask at Joe's first Viewpoint.
+TEST(CorpusRender, JoeSkeletonOnlyMatchesItsGolden) {
+  HANIM_REQUIRE_CORPUS_OR_SKIP();
+  HANIM_REQUIRE_GL();
+  auto t = test::world_from_file(corpus_file("joe_1.1.wrl"));
+  const auto humanoids = find_humanoids(*t->parsed.scene);
+  ASSERT_EQ(humanoids.size(), 1u);
+  ASSERT_EQ(humanoids[0].joints.size(), 77u);
+  std::vector<Mat4> m;
+  compute_transforms(t->world, nullptr, m);
+  EXPECT_TRUE(subtree_bounds(t->world, m, humanoids[0].node).empty()) << "Joe has no geometry";
+  std::vector<bool> found;
+  const std::vector<Vec3> centres = joint_centers(t->world, m, humanoids[0].joints, &found);
+  for (bool f : found) EXPECT_TRUE(f);
+  SkeletonOverlay sk;
+  sk.positions = centres;
+  sk.parents = humanoids[0].joint_parents;
+  const Image bare = test::render(t->world, 400, 300);
+  const Image drawn = test::render(t->world, 400, 300, nullptr, nullptr, &sk);
+  std::size_t inside = 0;
+  const Image mask = test::difference_mask(drawn, bare, 24, &inside);
+  EXPECT_GT(inside, 300u) << "the skeleton is on screen";
+  // Bones are one pixel wide: a tolerance that a forearm bent by 0.5 rad fails (checked below).
+  const test::GoldenTolerance tol{0.3, 40, 0.0004};
+  test::expect_golden(mask, "corpus_joe_skeleton_silhouette_400x300", tol);
+  const test::Rig rig = test::rig_of(*t);
+  Pose bent = Pose::rest(rig.skeleton);
+  ASSERT_TRUE(bent.set_rotation(rig.skeleton, "l_elbow", quat_from_axis_angle({1, 0, 0}, 0.5f)));
+  const std::vector<Mat4> model = test::model_matrices(rig, bent);
+  std::vector<Vec3> bent_centres(model.size());
+  joint_positions(rig.setup, model, bent_centres);
+  sk.positions = bent_centres;  // the rig's joints are in the same order as find_humanoids'
+  ASSERT_EQ(rig.skeleton.joint_nodes, humanoids[0].joints);
+  const Image bent_drawn = test::render(t->world, 400, 300, nullptr, nullptr, &sk);
+  EXPECT_GT(compare_images(test::difference_mask(bent_drawn, bare, 24), mask, tol.threshold)
+                .fraction_over,
+            tol.max_fraction)
+      << "a forearm bent by 0.5 rad would pass the golden comparison";
 }
 
 }  // namespace

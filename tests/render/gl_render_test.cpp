@@ -239,6 +239,30 @@ TEST(GlRender, PixelTextureReplacesTheDiffuseColour) {
   EXPECT_TRUE(near(at(img, x, y), kGreen, 4)) << str(at(img, x, y));
 }
 
+TEST(GlRender, MinifiedTexturesUseTheirMipmaps) {
+  HANIM_REQUIRE_GL();
+  // A 16x16 red/green checkerboard of single texels (odd-sized levels on the way down are
+  // covered by the 6x6 case), on a box far away: each pixel covers many texels, so the renderer
+  // samples the small mipmap levels it builds itself. They average to dark yellow; without
+  // them the texture would be incomplete (black) or alias to pure red or green.
+  for (int n : {16, 6}) {
+    std::string image =
+        "PixelTexture { image " + std::to_string(n) + " " + std::to_string(n) + " 3";
+    for (int y = 0; y < n; ++y)
+      for (int x = 0; x < n; ++x) image += (x + y) % 2 ? " 0xff0000" : " 0x00ff00";
+    image += " }";
+    auto t = world_from_text(R"(
+      Background { skyColor 0 0 1 }
+      Viewpoint { position 0 0 5 }
+      Transform { scale 0.02 0.02 0.02 children
+        Shape { appearance Appearance { texture )" +
+                             image + R"( } geometry Box { } } })");
+    const Image img = render(t->world, kW, kH);
+    const Rgb c = at(img, kW / 2, kH / 2);
+    EXPECT_TRUE(near(c, Rgb{128, 128, 0}, 24)) << n << "x" << n << ": " << str(c);
+  }
+}
+
 TEST(GlRender, VertexColoursInterpolate) {
   HANIM_REQUIRE_GL();
   auto t = world_from_text(R"(

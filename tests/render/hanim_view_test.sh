@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # hanim-view as a user meets it: help, exit codes, headless PNGs, frames, contact sheet.
-# Environment: VIEW (the hanim-view binary), COMPARE (hanim_render_compare), SAMPLES (samples/).
+# Environment: VIEW (the hanim-view binary), COMPARE (hanim_render_compare), SAMPLES (samples/),
+# GOLDEN (tests/golden/), DATA (tests/render/data/). HANIM_UPDATE_GOLDEN=1 rewrites the goldens
+# this script compares with (tests/render/README.md).
 set -u
 fails=0; passes=0
 check() {  # check NAME EXPECTED_STATUS COMMAND...
@@ -71,6 +73,33 @@ check stream-paper 0 "$VIEW" --headless "$fig" "$tmp/walk.hms" --size 200x150 --
 check paper-close 0 "$COMPARE" "$tmp/w_15.png" "$tmp/p_15.png" 3 0.03 48
 check follow-sheet 0 "$VIEW" --headless "$fig" "$walk" --follow --size 120x120 --frames 0:7 --contact-sheet "$tmp/sheet.png"
 expect follow-sheet-size test "$(png_size "$tmp/sheet.png")" != ""
+
+# Goldens of what hanim-view itself draws. golden NAME PICTURE: compare with GOLDEN/NAME.png at
+# the C++ goldens' tolerances, or make PICTURE the golden with HANIM_UPDATE_GOLDEN=1.
+golden() {
+  if [[ "${HANIM_UPDATE_GOLDEN:-}" == 1 ]]; then cp "$2" "$GOLDEN/$1.png"; echo "rewrote $GOLDEN/$1.png"; return; fi
+  check "golden-$1" 0 "$COMPARE" "$2" "$GOLDEN/$1.png" 1.0 0.002 40
+}
+# Frame 8 of the walk is the picture the renderer test makes from the same pose set directly.
+check walk-frame-8 0 "$VIEW" --headless "$fig" "$walk" --size 400x300 --frames 8:8 --out "$tmp/w8.png"
+check walk-frame-8-golden 0 "$COMPARE" "$tmp/w8.png" "$GOLDEN/figure_walk_f08_400x300.png" 1.0 0.002 40
+
+# A humanoid whose geometry is missing: its skeleton is drawn without --skeleton, framed by the
+# camera since the world has no Viewpoint and nothing else to frame.
+bones="$DATA/skeleton_only.wrl"
+check skeleton-only 0 "$VIEW" --headless "$bones" --size 400x300 --out "$tmp/bones.png"
+expect skeleton-only-note grep -q "humanoid 'bones' draws no geometry; drawing its skeleton" "$tmp/out"
+golden skeleton_only_400x300 "$tmp/bones.png"
+check skeleton-only-explicit 0 "$VIEW" --headless "$bones" --size 400x300 --skeleton --quiet --out "$tmp/bones2.png"
+check skeleton-only-same 0 "$COMPARE" "$tmp/bones.png" "$tmp/bones2.png" 0 0 0
+# Not for a humanoid with geometry: there the overlay stays off unless asked for (skeleton-differs
+# above compares the two pictures).
+check figure-plain-again 0 "$VIEW" --headless "$fig" --size 200x150 --out "$tmp/plain2.png"
+expect figure-no-note bash -c "! grep -q 'drawing its skeleton' '$tmp/out'"
+
+# --timing alone: frames drawn and discarded, a measurement.
+check timing-only 0 "$VIEW" --headless "$fig" "$walk" --size 160x120 --frames 4 --timing
+expect timing-fps grep -q 'frames/s posed and drawn' "$tmp/out"
 
 # A world with errors is drawn anyway (with the diagnostics), unless --strict.
 printf '#VRML V2.0 utf8\nShape { geometry Box { } }\nBogus { }\n' >"$tmp/bad.wrl"

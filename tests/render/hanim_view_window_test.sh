@@ -2,7 +2,7 @@
 # hanim-view in a GLFW window under xvfb-run: one frame, a screenshot, the same picture as the
 # headless path draws. Exits 77 (skipped) when xvfb-run is not installed or hanim-view was
 # built without GLFW.
-# Environment: VIEW, COMPARE, SAMPLES as for hanim_view_test.sh.
+# Environment: VIEW, COMPARE, SAMPLES, DATA as for hanim_view_test.sh.
 set -u
 command -v xvfb-run >/dev/null || { echo "xvfb-run not found: skipped"; exit 77; }
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
@@ -16,4 +16,13 @@ if grep -q 'window mode was not built' "$tmp/err"; then echo "built without GLFW
   { echo "FAIL: headless run"; exit 1; }
 # The same driver (llvmpipe) behind GLX and OSMesa: nearly the same pixels.
 "$COMPARE" "$tmp/window.png" "$tmp/headless.png" 1.0 0.002 48 || { echo "FAIL: pictures differ"; exit 1; }
+# A humanoid without geometry: the window draws its skeleton by itself, as headless does.
+bones="$DATA/skeleton_only.wrl"
+xvfb-run -a -s '-screen 0 800x600x24' "$VIEW" "$bones" --size 320x240 --samples 1 --quiet \
+  --screenshot "$tmp/bones_window.png" --frames 2 2>"$tmp/err" ||
+  { echo "FAIL: window run of $bones"; cat "$tmp/err"; exit 1; }
+"$VIEW" --headless "$bones" --size 320x240 --samples 1 --out "$tmp/bones_headless.png" --quiet ||
+  { echo "FAIL: headless run of $bones"; exit 1; }
+"$COMPARE" "$tmp/bones_window.png" "$tmp/bones_headless.png" 1.0 0.002 48 ||
+  { echo "FAIL: skeleton-only pictures differ"; exit 1; }
 echo "window mode: ok"

@@ -70,7 +70,12 @@ int run_headless(const Options& opt) {
   std::vector<Vec3> moving_joints;
 
   const float aspect = float(opt.width) / float(opt.height);
-  const std::vector<Vec3> joints = opt.skeleton ? skeleton_positions(loaded) : std::vector<Vec3>{};
+  const bool bare = humanoid_without_geometry(loaded, *renderer);
+  if (bare && !opt.skeleton && !opt.quiet)
+    std::fprintf(stderr, "hanim-view: humanoid '%s' draws no geometry; drawing its skeleton\n",
+                 loaded.humanoid_name.c_str());
+  const std::vector<Vec3> rest_joints = skeleton_positions(loaded);
+  const std::vector<Vec3> joints = opt.skeleton || bare ? rest_joints : std::vector<Vec3>{};
   render::SkeletonOverlay overlay;
   overlay.positions = joints;
   overlay.parents = loaded.joint_parents;
@@ -91,23 +96,27 @@ int run_headless(const Options& opt) {
   std::vector<render::Image> cells;
   std::vector<std::string> labels;
 
-  double draw_time = 0, write_time = 0, last_report = now_seconds();
+  // The camera does not depend on the pose (--follow moves it along with the root below).
+  const render::Camera camera = choose_camera(opt, loaded, *renderer, aspect, rest_joints);
+  double pose_time = 0, draw_time = 0, write_time = 0, last_report = now_seconds();
   render::Image image;
   for (int frame = first; frame <= last; ++frame) {
     const double time = frame / opt.fps;  // presentation time, never the wall clock
     render::DrawParams params;
     params.width = opt.width;
     params.height = opt.height;
+    const double p0 = now_seconds();
     if (animator.active) {
       animator.pose_at(time, overrides, moving_joints);
       params.overrides = &overrides;
       overlay.positions = moving_joints;
     }
-    params.camera = choose_camera(opt, *renderer, aspect, loaded.humanoid);
+    params.camera = camera;
     if (opt.follow && animator.active)
       params.camera.position = params.camera.position + animator.travel_at(time);
     params.skeleton = joints.empty() ? nullptr : &overlay;
     const double a = now_seconds();
+    pose_time += a - p0;
     if (render::Status s = renderer->render_image(params, image, opt.samples); !s) {
       std::fprintf(stderr, "hanim-view: frame %d: %s\n", frame, render::format(s).c_str());
       return 1;
@@ -155,11 +164,12 @@ int run_headless(const Options& opt) {
   if (opt.timing)
     std::fprintf(stderr,
                  "timing: context and shaders %.1f ms on a thread (%s; waited %.1f ms for it), "
-                 "upload %.1f ms, draw %.1f ms, write %.1f ms for %d frame(s); total %.1f ms "
-                 "since start\n",
+                 "upload %.1f ms, pose %.1f ms, draw %.1f ms, write %.1f ms for %d frame(s); "
+                 "%.1f frames/s posed and drawn; total %.1f ms since start\n",
                  (gl_ready - t0) * 1e3, renderer->info().version.c_str(),
-                 std::max(0.0, gl_ready - loaded_at) * 1e3, (t2 - t1) * 1e3, draw_time * 1e3,
-                 write_time * 1e3, count, now_seconds() * 1e3);
+                 std::max(0.0, gl_ready - loaded_at) * 1e3, (t2 - t1) * 1e3, pose_time * 1e3,
+                 draw_time * 1e3, write_time * 1e3, count,
+                 count / std::max(pose_time + draw_time, 1e-9), now_seconds() * 1e3);
   // Done: everything is written. Leaving without destructors saves tens of ms on big worlds
   // (freeing the parsed scene, the GPU copies and the context); the OS reclaims it all at once.
   std::fflush(stdout);

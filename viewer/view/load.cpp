@@ -1,4 +1,5 @@
 // Loading the world for hanim-view: parse, flatten, find the humanoid; frame path patterns.
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 
@@ -133,13 +134,32 @@ std::vector<Vec3> skeleton_positions(const Loaded& loaded) {
   return render::joint_centers(loaded.world, transforms, loaded.joints);
 }
 
-render::Camera choose_camera(const Options& opt, const render::Renderer& renderer, float aspect,
-                             const vrml::Node* humanoid) {
-  if (opt.camera == CameraChoice::Frame) return render::frame_bounds(renderer.bounds(), aspect);
-  if (opt.camera == CameraChoice::Humanoid) {
-    const render::Bounds b = humanoid ? renderer.subtree_bounds(humanoid) : render::Bounds{};
-    return render::frame_bounds(b.empty() ? renderer.bounds() : b, aspect);
+bool humanoid_without_geometry(const Loaded& loaded, const render::Renderer& renderer) {
+  return loaded.humanoid && !loaded.joints.empty() &&
+         renderer.subtree_bounds(loaded.humanoid).empty();
+}
+
+render::Camera choose_camera(const Options& opt, const Loaded& loaded,
+                             const render::Renderer& renderer, float aspect,
+                             const std::vector<Vec3>& joints) {
+  render::Bounds skeleton;
+  for (const Vec3& p : joints) skeleton.add(p);
+  if (!skeleton.empty()) {
+    // Room for the joint dots, and a box with some depth when the joints lie in a plane.
+    const float pad = 0.05f * std::max(1.0f, length(skeleton.size()));
+    skeleton.add(skeleton.min - Vec3{pad, pad, pad});
+    skeleton.add(skeleton.max + Vec3{pad, pad, pad});
   }
+  const render::Bounds all = renderer.bounds();
+  if (opt.camera == CameraChoice::Frame)
+    return render::frame_bounds(all.empty() ? skeleton : all, aspect);
+  if (opt.camera == CameraChoice::Humanoid) {
+    const render::Bounds b =
+        loaded.humanoid ? renderer.subtree_bounds(loaded.humanoid) : render::Bounds{};
+    return render::frame_bounds(!b.empty() ? b : !skeleton.empty() ? skeleton : all, aspect);
+  }
+  if (!loaded.world.viewpoint.present && all.empty() && !skeleton.empty())
+    return render::frame_bounds(skeleton, aspect);
   return renderer.default_camera(aspect);
 }
 

@@ -35,12 +35,14 @@ constexpr const char* kUsage =
     "                         the world's first Viewpoint (default when it has one), or\n"
     "                         a camera looking down -Z that frames all geometry, or the\n"
     "                         first humanoid only\n"
-    "  --skeleton             draw the humanoid's skeleton over it\n"
+    "  --skeleton             draw the humanoid's skeleton over it (on by itself when the\n"
+    "                         humanoid draws no geometry, e.g. its body parts are missing)\n"
     "  --samples N            multisampling (1 = off; default 1 headless, 4 in a window)\n"
     "  --screenshot FILE.png  window: save the last frame drawn\n"
     "  --allow DIR            also read files under DIR (default: the world's directory)\n"
     "  --strict               parse errors are fatal (default: draw what was read)\n"
-    "  --timing               print how long each step took to stderr\n"
+    "  --timing               print how long each step took to stderr; headless without\n"
+    "                         --out or --contact-sheet the frames are drawn and discarded\n"
     "  --quiet                no warnings or progress on stderr\n"
     "  -h, --help             this text\n"
     "\n"
@@ -164,8 +166,9 @@ int parse_options(int argc, char** argv, Options& opt) {
   if (opt.world.empty()) return usage_error("%sno world given", "");
   if (opt.samples == 0) opt.samples = opt.headless ? 1 : 4;
   if (opt.headless) {
-    if (opt.out.empty() && opt.contact_sheet.empty())
-      return usage_error("%s--headless needs --out or --contact-sheet", "");
+    // --timing alone renders and discards the frames: a measurement of the renderer.
+    if (opt.out.empty() && opt.contact_sheet.empty() && !opt.timing)
+      return usage_error("%s--headless needs --out or --contact-sheet (or --timing)", "");
     const bool many = opt.frames_given && opt.last_frame > opt.first_frame;
     if (many && !opt.out.empty() && !has_frame_field(opt.out))
       return usage_error("--out '%s' needs one %%d (e.g. frame_%%04d.png) for several frames",

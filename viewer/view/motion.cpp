@@ -80,6 +80,10 @@ int prepare_motion(const Options& opt, const Loaded& loaded, Animator& a) {
     if (!r.ok) return 1;
     a.clip = std::move(r.clip);
     a.description = opt.motion + " (stream)";
+    // What the stream costs on the wire on average (definition packet included), for the title.
+    if (a.clip.frame_count > 0 && a.clip.frame_rate > 0)
+      a.stream_bits_per_second =
+          double(bytes.size()) * 8 / (double(a.clip.frame_count) / a.clip.frame_rate);
   } else {
     MotionOptions mo;
     mo.clip = opt.clip;

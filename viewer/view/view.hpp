@@ -68,6 +68,7 @@ struct Animator {
   Mat4 above;  // the world's transform above the Humanoid node
   bool active = false;
   std::string description;
+  double stream_bits_per_second = 0;  // a .hms stream played: its size over its duration
   // The clip frame shown at `seconds` (the clip loops).
   std::size_t frame_at(double seconds) const;
   // How far the root has moved across the floor (x, z) since the clip's first frame.
@@ -81,9 +82,17 @@ struct Animator {
 // motion was asked for and cannot be played (printed).
 int prepare_motion(const Options& opt, const Loaded& loaded, Animator& animator);
 
-// The frame's camera for the chosen mode (`humanoid` frames that node's shapes).
-render::Camera choose_camera(const Options& opt, const render::Renderer& renderer, float aspect,
-                             const vrml::Node* humanoid);
+// True when the first humanoid has joints but its subtree draws nothing (its body parts are
+// missing, as for several corpus humanoids whose Inline files are gone upstream): then its
+// skeleton is all there is to see, and hanim-view draws it without being asked.
+bool humanoid_without_geometry(const Loaded& loaded, const render::Renderer& renderer);
+
+// The frame's camera for the chosen mode: the world's Viewpoint, all geometry, or the first
+// humanoid's shapes. Where that leaves nothing to frame (no Viewpoint and no geometry) and
+// `joints` is not empty, the camera frames the joints, so a skeleton-only figure is seen.
+render::Camera choose_camera(const Options& opt, const Loaded& loaded,
+                             const render::Renderer& renderer, float aspect,
+                             const std::vector<Vec3>& joints);
 
 // "frame_%04d.png" with 12 -> "frame_0012.png". False when `pattern` has no single %d / %0Nd.
 bool format_frame_path(const std::string& pattern, int frame, std::string& out);

@@ -16,7 +16,8 @@ namespace {
 struct WindowState {
   const Options* opt = nullptr;
   render::Renderer* renderer = nullptr;
-  const vrml::Node* humanoid = nullptr;
+  const Loaded* loaded = nullptr;
+  std::vector<Vec3> rest_joints;  // the skeleton at rest, framed when nothing else can be
   render::Camera camera;
   Vec3 target;  // orbit centre
   bool skeleton = false;
@@ -41,8 +42,11 @@ Vec3 orbit_target(const render::Camera& c, const render::Bounds& b) {
 void reset_camera(WindowState& s, std::optional<CameraChoice> choice = std::nullopt) {
   Options o = *s.opt;
   if (choice) o.camera = *choice;
-  s.camera = choose_camera(o, *s.renderer, s.aspect, s.humanoid);
-  s.target = orbit_target(s.camera, s.renderer->bounds());
+  s.camera = choose_camera(o, *s.loaded, *s.renderer, s.aspect, s.rest_joints);
+  render::Bounds b = s.renderer->bounds();
+  if (b.empty())
+    for (const Vec3& p : s.rest_joints) b.add(p);  // a skeleton-only figure: orbit about it
+  s.target = orbit_target(s.camera, b);
 }
 
 void on_key(GLFWwindow* w, int key, int, int action, int) {
@@ -129,8 +133,9 @@ int run_window(const Options& opt) {
       WindowState state;
       state.opt = &opt;
       state.renderer = renderer.get();
-      state.skeleton = opt.skeleton;
-      state.humanoid = loaded.humanoid;
+      state.loaded = &loaded;
+      state.rest_joints = skeleton_positions(loaded);
+      state.skeleton = opt.skeleton || humanoid_without_geometry(loaded, *renderer);
       int fw = 0, fh = 0;
       glfwGetFramebufferSize(window, &fw, &fh);
       state.aspect = fh > 0 ? float(fw) / float(fh) : 1.0f;
@@ -145,7 +150,7 @@ int run_window(const Options& opt) {
       state.step_frame = animator.active ? 1.0 / animator.clip.frame_rate : 0;
       render::TransformOverrides overrides;
       std::vector<Vec3> moving_joints;
-      const std::vector<Vec3> joints = skeleton_positions(loaded);
+      const std::vector<Vec3>& joints = state.rest_joints;
       render::SkeletonOverlay overlay;
       overlay.positions = joints;
       overlay.parents = loaded.joint_parents;
@@ -162,11 +167,14 @@ int run_window(const Options& opt) {
         if (state.playing) state.clip_time += limit > 0 ? 1.0 / opt.fps : now - last_time;
         last_time = now;
         if (++fps_frames >= 30) {
-          char t[256];
-          std::snprintf(t, sizeof t, "hanim-view: %s  %.0f fps%s%s", opt.world.c_str(),
+          char t[512], rate[64] = "";
+          if (animator.stream_bits_per_second > 0)
+            std::snprintf(rate, sizeof rate, "  %.1f kbit/s",
+                          animator.stream_bits_per_second / 1000);
+          std::snprintf(t, sizeof t, "hanim-view: %s  %.0f fps%s%s%s", opt.world.c_str(),
                         fps_frames / std::max(now - fps_since, 1e-6),
                         animator.active ? (state.playing ? "  playing " : "  paused ") : "",
-                        animator.active ? animator.description.c_str() : "");
+                        animator.active ? animator.description.c_str() : "", rate);
           glfwSetWindowTitle(window, t);
           fps_frames = 0;
           fps_since = now;
