@@ -3,6 +3,9 @@
 # runs the test suite there. Leaks inside Mesa are suppressed (tests/fuzz/lsan.supp); any other
 # report fails the test that triggered it.
 # Usage: scripts/sanitize.sh [ctest arguments...]
+# Left out: install.find_package (its consumer is not built with the sanitizers, so it cannot link
+# the instrumented libraries) and app.hanim_view_window (leaks inside the X11/GLX libraries that
+# LeakSanitizer cannot attribute to a module, so they cannot be suppressed by name).
 set -euo pipefail
 top="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 "$top/scripts/deps.sh"
@@ -17,4 +20,4 @@ export ASAN_OPTIONS="detect_leaks=1:abort_on_error=0:strict_string_checks=1"
 export LSAN_OPTIONS="suppressions=$top/tests/fuzz/lsan.supp:print_suppressions=0"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 cd "$build"
-ctest --output-on-failure -j "$(nproc)" "$@"
+ctest --output-on-failure -j "$(nproc)" -E "^install\.find_package$|^app\.hanim_view_window$" "$@"
