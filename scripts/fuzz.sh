@@ -2,7 +2,7 @@
 # Builds the libFuzzer targets with clang, ASan and UBSan in build-fuzz/ and runs each for a
 # fixed time over its seeds (the project's own small test files) and its dictionary. Inputs that
 # once crashed are kept in tests/fuzz/regressions/<target>/ and replayed first.
-# Usage: scripts/fuzz.sh [--seconds N] [--only vrml|bvh|stream]   (default 60 s each)
+# Usage: scripts/fuzz.sh [--seconds N] [--only vrml|bvh|stream|manifest|http]   (default 60 s each)
 set -euo pipefail
 top="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 seconds=60; only=""
@@ -19,13 +19,15 @@ flags="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fsanitize=f
 CC=clang CXX=clang++ cmake -S "$top" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DHANIM_BUILD_FUZZERS=ON -DHANIM_BUILD_TESTS=OFF -DHANIM_BUILD_BENCHMARKS=OFF \
   -DHANIM_BUILD_RENDERER=OFF "-DCMAKE_CXX_FLAGS=$flags" >/dev/null
-targets=(vrml bvh stream)
+targets=(vrml bvh stream manifest http)
 [[ -n "$only" ]] && targets=("$only")
 cmake --build "$build" -j "$(nproc)" --target $(printf 'hanim_%s_fuzz ' "${targets[@]}")
 
 seeds_vrml=("$top/tests/data/vrml/good" "$top/tests/data/vrml/bad" "$top/samples")
 seeds_bvh=("$top/tests/data/bvh")
 seeds_stream=("$top/tests/data/codec")
+seeds_manifest=("$top/tests/fuzz/seeds/manifest")
+seeds_http=("$top/tests/fuzz/seeds/http")
 status=0
 for t in "${targets[@]}"; do
   bin="$build/tests/fuzz/hanim_${t}_fuzz"

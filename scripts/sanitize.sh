@@ -1,15 +1,36 @@
 #!/usr/bin/env bash
-# Builds everything with AddressSanitizer + UndefinedBehaviorSanitizer (g++) in build-asan/ and
-# runs the test suite there. Leaks inside Mesa are suppressed (tests/fuzz/lsan.supp); any other
-# report fails the test that triggered it.
-# Usage: scripts/sanitize.sh [ctest arguments...]
-# Left out: install.find_package (its consumer is not built with the sanitizers, so it cannot link
-# the instrumented libraries) and app.hanim_view_window (leaks inside the X11/GLX libraries that
-# LeakSanitizer cannot attribute to a module, so they cannot be suppressed by name).
+# Builds with sanitizers (g++) and runs tests there.
+#   scripts/sanitize.sh [ctest arguments...]   AddressSanitizer + UndefinedBehaviorSanitizer in
+#       build-asan/, the whole test suite. Leaks inside Mesa are suppressed (tests/fuzz/lsan.supp);
+#       any other report fails the test that triggered it.
+#   scripts/sanitize.sh --thread [gtest filter]   ThreadSanitizer in build-tsan/, the streaming
+#       tests (the code with threads: server workers, live encoder, client receive thread).
+# Left out of the ASan run: install.find_package (its consumer is not built with the
+# sanitizers, so it cannot link the instrumented libraries) and app.hanim_view_window (leaks
+# inside the X11/GLX libraries that LeakSanitizer cannot attribute to a module, so they cannot be
+# suppressed by name).
 set -euo pipefail
 top="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+if [[ "${1:-}" == "-h" || "${1:-}" == "--help" ]]; then
+  sed -n 2,11p "$0" | sed 's/^# \{0,1\}//'
+  exit 0
+fi
 "$top/scripts/deps.sh"
 export HANIM_CORPUS="${HANIM_CORPUS:-$top/../shared/corpus}"
+
+if [[ "${1:-}" == "--thread" ]]; then
+  shift
+  build="$top/build-tsan"
+  flags="-fsanitize=thread -fno-omit-frame-pointer"
+  # No renderer: the streaming tests do not draw, and Mesa is not instrumented.
+  cmake -S "$top" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHANIM_WERROR=OFF \
+    -DHANIM_BUILD_BENCHMARKS=OFF -DHANIM_BUILD_RENDERER=OFF "-DCMAKE_CXX_FLAGS=$flags" \
+    "-DCMAKE_EXE_LINKER_FLAGS=$flags" >/dev/null
+  cmake --build "$build" -j "$(nproc)" --target hanim_net_tests
+  export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:history_size=4"
+  exec "$build/tests/hanim_net_tests" --gtest_filter="${1:-*}"
+fi
+
 build="$top/build-asan"
 flags="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
 # No -Werror here: g++ 12 warns falsely (maybe-uninitialized in <regex>) under ASan.

@@ -101,3 +101,11 @@ add_test(NAME net.pack_nginx
   COMMAND ${CMAKE_COMMAND} -E env HANIM=$<TARGET_FILE:hanim> SAMPLES=${PROJECT_SOURCE_DIR}/samples
           bash ${CMAKE_CURRENT_SOURCE_DIR}/net/pack_nginx_test.sh)
 set_tests_properties(net.pack_nginx PROPERTIES LABELS net)
+# The soak: `hanim serve` under many clients, random disconnects, a damaged stream and abusive
+# connections for a bounded time (scripts/soak.sh runs it longer and records the figures).
+add_executable(hanim_net_soak ${CMAKE_CURRENT_SOURCE_DIR}/net/soak.cpp)
+target_link_libraries(hanim_net_soak PRIVATE hanim::net hanim_warnings)
+add_test(NAME net.soak
+  COMMAND hanim_net_soak --hanim $<TARGET_FILE:hanim> --walk ${PROJECT_SOURCE_DIR}/samples/walk.bvh
+          --seconds 15 --clients 24)
+set_tests_properties(net.soak PROPERTIES LABELS net TIMEOUT 120)

@@ -159,7 +159,9 @@ class Parser {
     if (lit("null")) return true;
     v.kind = Value::Number;
     auto r = std::from_chars(s_.data() + i_, s_.data() + s_.size(), v.number);
-    if (r.ec != std::errc()) return false;
+    // from_chars also reads "nan" and "inf", which JSON does not have (and which no count can
+    // be converted from).
+    if (r.ec != std::errc() || !std::isfinite(v.number)) return false;
     i_ = std::size_t(r.ptr - s_.data());
     return true;
   }

@@ -1,6 +1,8 @@
 #include "hanim/net/server.hpp"
 
 #include <httplib.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
@@ -80,6 +82,69 @@ class BoundedQueue : public httplib::TaskQueue {
   bool done_ = false;
 };
 
+// A connection without a network: reads `in`, collects what is written up to a cap. httplib
+// asks whether the connection's socket is still alive before every chunk, so it holds one end of
+// a socket pair whose other end stays open and silent.
+class MemoryStream : public httplib::Stream {
+ public:
+  MemoryStream(std::string_view in, std::size_t cap) : in_(in), cap_(cap) {
+    if (::socketpair(AF_UNIX, SOCK_STREAM, 0, pair_) != 0) pair_[0] = pair_[1] = INVALID_SOCKET;
+  }
+  ~MemoryStream() override {
+    for (int fd : pair_)
+      if (fd != INVALID_SOCKET) ::close(fd);
+  }
+  MemoryStream(const MemoryStream&) = delete;
+  MemoryStream& operator=(const MemoryStream&) = delete;
+  bool is_readable() const override { return true; }
+  bool is_writable() const override { return out.size() < cap_; }
+  ssize_t read(char* ptr, std::size_t size) override {
+    const std::size_t n = std::min(size, in_.size());
+    std::copy_n(in_.data(), n, ptr);
+    in_.remove_prefix(n);
+    return ssize_t(n);
+  }
+  ssize_t write(const char* ptr, std::size_t size) override {
+    const std::size_t n = std::min(size, cap_ - std::min(cap_, out.size()));
+    out.append(ptr, n);
+    return n == size ? ssize_t(n) : -1;
+  }
+  void get_remote_ip_and_port(std::string& ip, int& port) const override {
+    ip = "127.0.0.1";
+    port = 0;
+  }
+  void get_local_ip_and_port(std::string& ip, int& port) const override {
+    ip = "127.0.0.1";
+    port = 0;
+  }
+  socket_t socket() const override { return pair_[0]; }
+  socket_t other_end() const { return pair_[1]; }
+  std::string out;
+
+ private:
+  std::string_view in_;
+  std::size_t cap_;
+  int pair_[2];
+};
+
+// httplib::Server with its one-request entry point opened for StreamServer::respond.
+// httplib ends a chunked response as soon as it sees no listening socket (it takes that for a
+// shutdown), and a server that never bound has none: the call lends it `listening` meanwhile.
+class HttpServer : public httplib::Server {
+ public:
+  void respond(httplib::Stream& stream, socket_t listening) {
+    const socket_t own = svr_sock_.exchange(listening);
+    bool closed = false;
+    process_request(stream, true, closed, nullptr);
+    svr_sock_ = own;
+  }
+  // httplib listens with a backlog of 5: a burst of clients connecting at once overflows it and
+  // waits for TCP's one-second SYN retry. Linux lets a second listen() raise the backlog.
+  void widen_backlog(int backlog) {
+    if (svr_sock_ != INVALID_SOCKET) ::listen(svr_sock_, backlog);
+  }
+};
+
 std::string json_string(const std::string& s) {
   std::string o = "\"";
   for (char c : s) o += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
@@ -103,9 +168,11 @@ struct StreamServer::Impl {
   ServerOptions options;
   std::map<std::string, std::shared_ptr<const StoredStream>> stored;
   std::map<std::string, std::shared_ptr<LiveStream>> live;
-  httplib::Server http;
+  HttpServer http;
   std::thread thread;
   std::atomic<bool> stopping{false};
+  bool routed = false;   // routes() ran
+  bool unpaced = false;  // respond(): every block is due at once
   std::atomic<std::uint64_t> requests{0}, streams_started{0}, rejected{0}, bytes_sent{0}, active{0};
 
   void routes();
@@ -192,7 +259,7 @@ void StreamServer::Impl::serve_stored(const httplib::Request& req, httplib::Resp
             st->start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
                             double(p.first_frame - st->t0) / fps - lead));
         const auto now = Clock::now();
-        if (now < due) {
+        if (now < due && !unpaced) {
           // Sleep in short steps so stop() ends the response promptly.
           std::this_thread::sleep_for(
               std::min<Clock::duration>(due - now, std::chrono::milliseconds(100)));
@@ -243,6 +310,9 @@ void StreamServer::Impl::serve_live(const httplib::Request& req, httplib::Respon
 }
 
 void StreamServer::Impl::routes() {
+  if (routed) return;
+  routed = true;
+  http.set_payload_max_length(4096);  // GET only: a body is never needed
   http.set_pre_routing_handler([this](const httplib::Request&, httplib::Response& res) {
     ++requests;
     if (!t_overflow) return httplib::Server::HandlerResponse::Unhandled;
@@ -302,7 +372,6 @@ int StreamServer::start(std::string& error) {
   d.routes();
   d.http.set_read_timeout(d.options.read_timeout_s, 0);
   d.http.set_write_timeout(d.options.write_timeout_s, 0);
-  d.http.set_payload_max_length(4096);  // GET only: a body is never needed
   d.http.set_keep_alive_max_count(20);
   d.http.set_tcp_nodelay(true);  // packets are small and paced: do not wait to coalesce them
   const std::size_t workers = std::max<std::size_t>(1, d.options.max_connections);
@@ -320,6 +389,8 @@ int StreamServer::start(std::string& error) {
     error = "cannot bind " + d.options.bind + ":" + std::to_string(d.options.port);
     return -1;
   }
+  d.http.widen_backlog(
+      int(std::clamp<std::size_t>(d.options.backlog + d.options.max_connections, 16, 4096)));
   d.thread = std::thread([&d] { d.http.listen_after_bind(); });
   return port;
 }
@@ -330,6 +401,16 @@ void StreamServer::stop() {
   for (auto& [n, s] : d.live) s->stop();
   d.http.stop();
   if (d.thread.joinable()) d.thread.join();
+}
+
+std::string StreamServer::respond(std::string_view request, std::size_t max_response_bytes) {
+  Impl& d = *impl_;
+  d.routes();
+  d.unpaced = true;
+  MemoryStream stream(request, max_response_bytes);
+  d.http.respond(stream, stream.other_end());
+  d.unpaced = false;
+  return std::move(stream.out);
 }
 
 ServerStats StreamServer::stats() const {

@@ -17,6 +17,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <string_view>
 
 #include "hanim/net/catalog.hpp"
 
@@ -54,6 +55,12 @@ class StreamServer {
   // Ends every response and joins the threads. Idempotent.
   void stop();
   ServerStats stats() const;
+
+  // Answers one request given as the raw bytes a connection would deliver (request line,
+  // headers, body), without a socket, and returns the response bytes as they would be sent, cut
+  // after `max_response_bytes`. Streams are sent unpaced (every block at once). Runs the same
+  // parsing, routing and handlers as a connection; for fuzzing and tests. Not while started.
+  std::string respond(std::string_view request, std::size_t max_response_bytes);
 
  private:
   struct Impl;

@@ -1,0 +1,118 @@
+// The server's request handling without sockets (StreamServer::respond, what the HTTP fuzzer
+// drives): what is served, what is refused, and the bounds on requests. Also the manifest
+// reader's refusals of what JSON does not allow.
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "hanim/codec/decoder.hpp"
+#include "hanim/net/server.hpp"
+
+namespace hanim::net {
+namespace {
+
+const std::string kStream =
+    std::string(HANIM_SOURCE_DIR) + "/tests/data/codec/golden_v1_paper30.hms";
+
+class ServerRespond : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    StoredStream s;
+    std::string error;
+    ASSERT_TRUE(load_stored_stream(kStream, {}, 0, s, error)) << error;
+    s.name = "walk";
+    ASSERT_TRUE(server.add(std::move(s)));
+  }
+  std::string get(const std::string& target, const std::string& headers = "") {
+    return server.respond("GET " + target + " HTTP/1.1\r\nHost: 127.0.0.1\r\n" + headers + "\r\n",
+                          1u << 20);
+  }
+  static std::string status(const std::string& response) { return response.substr(9, 3); }
+  static std::string body(const std::string& response) {
+    const std::size_t at = response.find("\r\n\r\n");
+    return at == std::string::npos ? "" : response.substr(at + 4);
+  }
+  StreamServer server;
+};
+
+// The chunked transfer coding undone.
+std::string dechunk(const std::string& b) {
+  std::string out;
+  std::size_t at = 0;
+  for (;;) {
+    const std::size_t eol = b.find("\r\n", at);
+    if (eol == std::string::npos) return out;
+    const std::size_t n = std::stoul(b.substr(at, eol - at), nullptr, 16);
+    if (n == 0) return out;
+    out += b.substr(eol + 2, n);
+    at = eol + 2 + n + 2;
+  }
+}
+
+TEST_F(ServerRespond, ListsManifestAndStreamsTheRepresentation) {
+  const std::string list = get("/streams");
+  EXPECT_EQ(status(list), "200");
+  EXPECT_NE(body(list).find("\"name\":\"walk\""), std::string::npos);
+
+  const std::string m = get("/streams/walk/manifest.json");
+  ASSERT_EQ(status(m), "200");
+  const auto manifest = parse_manifest(body(m));
+  ASSERT_TRUE(manifest);
+  ASSERT_EQ(manifest->representations.size(), 1u);
+  EXPECT_EQ(manifest->representations[0].id, "hms");
+
+  // The whole stream at once (respond() does not pace): it decodes to the file's 3 blocks.
+  const std::string s = get("/streams/walk/hms");
+  ASSERT_EQ(status(s), "200");
+  EXPECT_NE(s.find("Transfer-Encoding: chunked"), std::string::npos);
+  const std::string bytes = dechunk(body(s));
+  codec::Decoder d;
+  d.push({reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()});
+  d.finish();
+  int blocks = 0;
+  for (codec::DecodeEvent e; (e = d.next()) != codec::DecodeEvent::NeedInput;) {
+    if (e == codec::DecodeEvent::Block) ++blocks;
+    ASSERT_NE(e, codec::DecodeEvent::Error) << "the served bytes are damaged";
+  }
+  EXPECT_EQ(blocks, 3);
+
+  // ?t=2 starts with the block holding second 2: the definition and one block.
+  const std::string late = dechunk(body(get("/streams/walk/hms?t=2")));
+  EXPECT_LT(late.size(), bytes.size());
+  EXPECT_EQ(late.compare(0, 4, bytes.substr(0, 4)), 0);
+}
+
+TEST_F(ServerRespond, ServesNothingOutsideItsCatalogue) {
+  for (const char* t :
+       {"/streams/%2e%2e/manifest.json", "/streams/../../etc/passwd", "/streams/walk/..",
+        "/streams/walk/%2e%2e%2fwalk", "/etc/passwd", "/streams/nope/manifest.json",
+        "/streams/walk/raw", "/streams/walk/", "/streams/walk/skeleton.bvh"})
+    EXPECT_EQ(status(get(t)), "404") << t;
+  EXPECT_EQ(status(get("/")), "404");
+}
+
+TEST_F(ServerRespond, BoundsRequests) {
+  // A body over 4 KiB is refused before it is read; a header line over httplib's 8 KiB line
+  // limit is a bad request; garbage is a bad request, and so is a request cut off in its headers.
+  const std::string post = server.respond(
+      "POST /streams HTTP/1.1\r\nHost: x\r\nContent-Length: 5000\r\n\r\n" + std::string(5000, 'a'),
+      1u << 16);
+  EXPECT_EQ(status(post), "413");
+  EXPECT_EQ(status(get("/streams", "X-Long: " + std::string(9000, 'a') + "\r\n")), "400");
+  EXPECT_EQ(status(server.respond("\x01\x02 garbage\r\n\r\n", 1u << 16)), "400");
+  EXPECT_EQ(status(server.respond("GET /streams HTTP/1.1\r\nHost:", 1u << 16)), "400");
+  // The answer is cut at the cap the caller gives.
+  EXPECT_LE(server.respond("GET /streams/walk/hms HTTP/1.1\r\n\r\n", 100).size(), 100u);
+}
+
+TEST(ManifestReader, RefusesWhatJsonDoesNotHave) {
+  // from_chars reads these; JSON has no such numbers, and no count can hold them.
+  for (const char* v : {"nan", "-nan", "inf", "-inf", "infinity", "1e400"})
+    EXPECT_FALSE(parse_manifest(std::string("{\"representations\":[{\"url\":\"x\",\"channels\":") +
+                                v + "}]}"))
+        << v;
+  EXPECT_TRUE(parse_manifest("{\"representations\":[{\"url\":\"x\",\"channels\":1e9}]}"));
+}
+
+}  // namespace
+}  // namespace hanim::net
