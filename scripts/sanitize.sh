@@ -4,7 +4,8 @@
 #       build-asan/, the whole test suite. Leaks inside Mesa are suppressed (tests/fuzz/lsan.supp);
 #       any other report fails the test that triggered it.
 #   scripts/sanitize.sh --thread [gtest filter]   ThreadSanitizer in build-tsan/, the streaming
-#       tests (the code with threads: server workers, live encoder, client receive thread).
+#       tests (the code with threads: server workers, live encoder, client receive thread) and a
+#       short soak of an instrumented `hanim serve`.
 # Left out of the ASan run: install.find_package (its consumer is not built with the
 # sanitizers, so it cannot link the instrumented libraries) and app.hanim_view_window (leaks
 # inside the X11/GLX libraries that LeakSanitizer cannot attribute to a module, so they cannot be
@@ -12,7 +13,7 @@
 set -euo pipefail
 top="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 if [[ "${1:-}" == "-h" || "${1:-}" == "--help" ]]; then
-  sed -n 2,11p "$0" | sed 's/^# \{0,1\}//'
+  sed -n 2,12p "$0" | sed 's/^# \{0,1\}//'
   exit 0
 fi
 "$top/scripts/deps.sh"
@@ -26,9 +27,13 @@ if [[ "${1:-}" == "--thread" ]]; then
   cmake -S "$top" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHANIM_WERROR=OFF \
     -DHANIM_BUILD_BENCHMARKS=OFF -DHANIM_BUILD_RENDERER=OFF "-DCMAKE_CXX_FLAGS=$flags" \
     "-DCMAKE_EXE_LINKER_FLAGS=$flags" >/dev/null
-  cmake --build "$build" -j "$(nproc)" --target hanim_net_tests
+  cmake --build "$build" -j "$(nproc)" --target hanim_net_tests hanim hanim_net_soak
   export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:history_size=4"
-  exec "$build/tests/hanim_net_tests" --gtest_filter="${1:-*}"
+  "$build/tests/hanim_net_tests" --gtest_filter="${1:-*}"
+  # The soak with the server (`hanim serve`, a child process) instrumented too: a race reported
+  # there makes it exit non-zero, which the soak reports.
+  exec "$build/tests/hanim_net_soak" --hanim "$build/viewer/hanim" --walk "$top/samples/walk.bvh" \
+    --seconds 10 --clients 16
 fi
 
 build="$top/build-asan"

@@ -109,9 +109,78 @@ std::vector<StreamCase> stream_cases() {
   return c;
 }
 
+// One row of tests/data/bad/catalogue.tsv.
+struct CatalogueRow {
+  std::string what, reader, file;
+  std::vector<std::string> codes;
+};
+std::vector<CatalogueRow> catalogue() {
+  std::ifstream in(kData / "bad" / "catalogue.tsv");
+  std::vector<CatalogueRow> rows;
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    std::vector<std::string> cols;
+    std::stringstream ss(line);
+    for (std::string c; std::getline(ss, c, '\t');) cols.push_back(c);
+    if (cols.size() != 4) {
+      ADD_FAILURE() << "catalogue.tsv: not 4 columns: " << line;
+      continue;
+    }
+    CatalogueRow r{cols[0], cols[1], cols[2], {}};
+    std::stringstream cs(cols[3]);
+    for (std::string c; cs >> c;) r.codes.push_back(c);
+    rows.push_back(std::move(r));
+  }
+  return rows;
+}
+
+// What each expected code of `row` reports (in the row's order), or "**missing**" for a code the
+// file does not get, as (code name, diagnostic as shown) pairs.
+std::vector<std::pair<std::string, std::string>> catalogue_reports(const CatalogueRow& row) {
+  std::vector<std::pair<std::string, std::string>> found;  // every diagnostic: name, shown
+  const fs::path file = kData / row.file;
+  if (row.reader == "vrml") {
+    vrml::ParseOptions options;
+    options.resolver = vrml::FileResolver({kData.string()});
+    for (const vrml::Diagnostic& d : vrml::parse_file(file.string(), options).diagnostics)
+      found.emplace_back(std::string(vrml::code_name(d.code)), shown(vrml::format(d)));
+  } else if (row.reader == "hanim") {
+    for (const Diagnostic& d : hanim_diagnostics(file))
+      found.emplace_back(std::string(code_name(d.code)), shown(format(d)));
+  } else if (row.reader == "bvh") {
+    for (const Diagnostic& d : read_bvh_file(file.string()).diagnostics)
+      found.emplace_back(std::string(code_name(d.code)), shown(format(d)));
+  } else {
+    ADD_FAILURE() << "catalogue.tsv: unknown reader " << row.reader;
+  }
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const std::string& code : row.codes) {
+    std::string got = "**missing**";
+    for (const auto& [name, text] : found)
+      if (name == code) {
+        got = text;
+        break;
+      }
+    out.emplace_back(code, got);
+  }
+  return out;
+}
+
 std::string generate() {
   std::ostringstream o;
   o << "<!-- generated: tests/docs/errors_doc_test.cpp (HANIM_UPDATE_DOCS=1 rewrites) -->\n\n";
+
+  o << "### Classes of bad input (`tests/data/bad/catalogue.tsv`)\n\n";
+  o << "| class | file | reader | what it reports |\n|---|---|---|---|\n";
+  for (const CatalogueRow& row : catalogue()) {
+    std::string reports;
+    for (const auto& [code, text] : catalogue_reports(row))
+      reports += (reports.empty() ? "" : "<br>") +
+                 (text == "**missing**" ? text + " `" + code + "`" : "`" + text + "`");
+    o << "| " << row.what << " | `tests/data/" << row.file << "` | " << row.reader << " | "
+      << reports << " |\n";
+  }
+  o << "\n";
 
   o << "### VRML97 parser (`hanim::vrml::ErrorCode`)\n\n";
   o << "| code | name | text | example input | what it reports |\n|---|---|---|---|---|\n";
@@ -194,6 +263,17 @@ std::string generate() {
       << " |\n";
   }
   return o.str();
+}
+
+// Every row of the catalogue gets every code it names (the table above shows what it reports).
+TEST(BadInputCatalogue, EveryClassGetsItsDiagnostics) {
+  const std::vector<CatalogueRow> rows = catalogue();
+  EXPECT_GE(rows.size(), 20u);
+  for (const CatalogueRow& row : rows) {
+    EXPECT_TRUE(fs::exists(kData / row.file)) << row.file;
+    for (const auto& [code, text] : catalogue_reports(row))
+      EXPECT_NE(text, "**missing**") << row.what << " (" << row.file << ") does not get " << code;
+  }
 }
 
 TEST(ErrorsDoc, GeneratedSectionIsCurrent) {

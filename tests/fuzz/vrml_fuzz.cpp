@@ -17,6 +17,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   options.limits.max_input_bytes = 4u << 20;
   options.limits.max_array_elements = 1u << 20;
   options.limits.max_string_bytes = 1u << 20;
+  options.limits.max_memory_bytes = 256u << 20;
   const std::string_view text(reinterpret_cast<const char*>(data), size);
   ParseResult r = parse_string(text, "fuzz.wrl", options);
   if (r.ok()) {

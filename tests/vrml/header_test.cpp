@@ -203,6 +203,7 @@ TEST(Diagnostics, EveryCodeHasADistinctName) {
       ErrorCode::LimitInlineDepth,
       ErrorCode::LimitInputSize,
       ErrorCode::LimitDiagnostics,
+      ErrorCode::LimitMemory,
       ErrorCode::ScriptInterface,
   };
   std::set<std::string_view> names, texts;

@@ -359,6 +359,46 @@ TEST(LimitInput, ParentBytesCountAgainstItsInlines) {
   EXPECT_EQ(count(r, ErrorCode::LimitInputSize), 1) << dump(r.diagnostics);
 }
 
+// ---- memory ----
+
+TEST(LimitMemory, ManyNodesStopAtTheBudgetOnce) {
+  ParseOptions options;
+  options.limits.max_memory_bytes = 64 << 10;
+  std::string s;
+  for (int i = 0; i < 5000; ++i) s += "Group {}\n";
+  auto r = parse(s, options);
+  EXPECT_EQ(count(r, ErrorCode::LimitMemory), 1) << dump(r.diagnostics);
+  EXPECT_FALSE(r.ok());
+  EXPECT_GT(r.scene->roots().size(), 10u);  // what fitted is kept
+  EXPECT_LT(r.scene->roots().size(), 5000u);
+  EXPECT_EQ(r.diagnostics[0].message, "world over its memory budget: 65536 bytes");
+}
+
+TEST(LimitMemory, ArraysAndStringsAreCharged) {
+  ParseOptions options;
+  options.limits.max_memory_bytes = 1 << 20;
+  std::string floats = "ScalarInterpolator { key [";
+  for (int i = 0; i < 400000; ++i) floats += "1 ";  // 1.6 MB of floats
+  auto a = parse(floats + "] }\nGroup {}\n", options);
+  EXPECT_EQ(count(a, ErrorCode::LimitMemory), 1) << dump(a.diagnostics);
+  auto b = parse("WorldInfo { title \"" + std::string(2 << 20, 'a') + "\" }", options);
+  EXPECT_EQ(count(b, ErrorCode::LimitMemory), 1) << dump(b.diagnostics);
+  // The same inputs under the default budget are fine.
+  EXPECT_TRUE(parse(floats + "] }\n").ok());
+}
+
+TEST(LimitMemory, AnImageHeaderAloneAllocatesNothing) {
+  // 16384 x 16384 pixels announced, none given: a bad value, not a 1 GiB allocation; and an
+  // image over the budget is refused before any pixel is read.
+  auto r = parse("PixelTexture { image 16384 16384 1 }");
+  EXPECT_FALSE(r.ok());
+  EXPECT_EQ(count(r, ErrorCode::BadFieldValue), 1) << dump(r.diagnostics);
+  ParseOptions options;
+  options.limits.max_memory_bytes = 1 << 20;
+  auto big = parse("PixelTexture { image 1024 1024 1 0 0 0 }", options);
+  EXPECT_EQ(count(big, ErrorCode::LimitMemory), 1) << dump(big.diagnostics);
+}
+
 // ---- diagnostics count ----
 
 TEST(LimitDiagnostics, RestAreDroppedWithOneNotice) {

@@ -58,6 +58,7 @@ constexpr CodeText kCodes[] = {
     {ErrorCode::LimitInputSize, "limit-input-size", "input too large"},
     {ErrorCode::LimitDiagnostics, "limit-diagnostics",
      "too many diagnostics; the rest are dropped"},
+    {ErrorCode::LimitMemory, "limit-memory", "world over its memory budget"},
     {ErrorCode::ScriptInterface, "script-interface", "bad Script interface declaration"},
 };
 

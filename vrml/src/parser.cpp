@@ -47,6 +47,14 @@ struct Context {
   NameMap<Scene*> loaded;               // EXTERNPROTO files already parsed
   bool diagnostics_full = false;
   bool node_limit_hit = false;
+  std::uint64_t memory = 0;  // bytes charged (Limits::max_memory_bytes)
+  bool memory_limit_hit = false, memory_reported = false;
+  // Charges `n` bytes; false (and from then on) once the budget is spent.
+  bool charge(std::uint64_t n) {
+    memory += n;
+    if (memory > options.limits.max_memory_bytes) memory_limit_hit = true;
+    return !memory_limit_hit;
+  }
 
   void report(Severity s, ErrorCode code, std::string_view file, std::uint32_t line,
               std::uint32_t column, std::string_view detail) {
@@ -133,6 +141,14 @@ class FileParser {
           std::string_view detail) {
     if (s == Severity::Error) ++errors_;
     ctx_.report(s, code, file_, line, col, detail);
+  }
+
+  // Reported once per parse: the budget is shared by the world and its Inlines.
+  void memory_exceeded(std::uint32_t line, std::uint32_t col) {
+    if (ctx_.memory_reported) return;
+    ctx_.memory_reported = true;
+    at(Severity::Error, ErrorCode::LimitMemory, line, col,
+       std::to_string(ctx_.options.limits.max_memory_bytes) + " bytes");
   }
 
   void finish_input() {
@@ -346,6 +362,12 @@ class FileParser {
         at(Severity::Error, ErrorCode::LimitNodeCount, line, col,
            std::to_string(ctx_.options.limits.max_nodes));
       ctx_.node_limit_hit = true;
+      lex_.skip_balanced();
+      return nullptr;
+    }
+    // A node object with a few explicit fields (the field values are charged as they are read).
+    if (!ctx_.charge(sizeof(Node) + 4 * sizeof(FieldEntry))) {
+      memory_exceeded(line, col);
       lex_.skip_balanced();
       return nullptr;
     }
@@ -1006,6 +1028,10 @@ class FileParser {
       return false;
     }
     if (!valid_utf8(s)) at(Severity::Warning, ErrorCode::InvalidUtf8, line, col, {});
+    if (!ctx_.charge(s.size())) {
+      memory_exceeded(line, col);
+      return false;
+    }
     return true;
   }
 
@@ -1039,10 +1065,18 @@ class FileParser {
       error(ErrorCode::LimitArraySize, std::to_string(n) + " pixels");
       return false;
     }
-    img.pixels.resize(n);
-    for (auto& p : img.pixels) {
+    if (!ctx_.charge(n * sizeof(std::uint32_t))) {
+      memory_exceeded(lex_.line(), lex_.column());
+      return false;
+    }
+    // Grown as pixels are read, never sized from the header alone: "65536 65536 1" followed by
+    // nothing must not allocate 16 GiB.
+    img.pixels.reserve(std::min<std::uint64_t>(n, 1u << 16));
+    for (std::uint64_t i = 0; i < n; ++i) {
       lex_.skip_space();
+      std::uint32_t p = 0;
       if (!lex_.read_uint32(p)) return bad_value(field, std::to_string(n) + " pixel values");
+      img.pixels.push_back(p);
     }
     out = std::move(img);
     return true;
@@ -1091,6 +1125,17 @@ class FileParser {
         skip_to_bracket();
         return false;
       }
+      // The budget is checked every 4096 elements (and at the end), not per element.
+      if ((values.size() & 4095) == 0 &&
+          ctx_.memory + values.size() * sizeof(T) > ctx_.options.limits.max_memory_bytes) {
+        memory_exceeded(line, col);
+        skip_to_bracket();
+        return false;
+      }
+    }
+    if (!ctx_.charge(values.size() * sizeof(T))) {
+      memory_exceeded(line, col);
+      return false;
     }
     out = std::move(values);
     return true;

@@ -63,6 +63,7 @@ enum class ErrorCode : std::uint16_t {
   LimitInlineDepth,
   LimitInputSize,    // total (decompressed) input bytes
   LimitDiagnostics,  // too many diagnostics; the rest are dropped
+  LimitMemory,       // the world's memory budget (Limits::max_memory_bytes)
   // Script
   ScriptInterface = 140,  // a Script interface declaration that is not valid
 };

@@ -26,6 +26,10 @@ struct Limits {
   std::uint32_t max_inline_depth = 16;            // Inline / EXTERNPROTO files within files
   std::uint64_t max_input_bytes = 2ull << 30;     // all (decompressed) bytes read, all files
   std::uint32_t max_diagnostics = 1000;           // more are dropped, with one LimitDiagnostics
+  // The world's memory as the parser charges it: every node (its object and field list), every
+  // array element and string byte, Inlines included. An estimate (allocator overhead is not
+  // seen) that bounds what any input can make the parser hold, whatever its shape.
+  std::uint64_t max_memory_bytes = 4ull << 30;
 };
 
 struct ParseOptions {
