@@ -292,6 +292,7 @@ bool LiveStream::push_frame(std::span<const float> values) {
   const std::int64_t t = now_ns();
   std::lock_guard<std::mutex> lock(mu_);
   if (ended_) return false;
+  bool block_done = false;
   for (Rep& r : reps_) {
     if (r.encoder->definition().frames_per_block &&
         frames_in_ % r.encoder->definition().frames_per_block == 0)
@@ -303,9 +304,12 @@ bool LiveStream::push_frame(std::span<const float> values) {
     const std::uint64_t fpb = r.encoder->definition().frames_per_block;
     r.blocks.push_back({frames_in_ + 1 - fpb, fpb, r.block_start_ns, std::move(bytes)});
     while (r.blocks.size() > history_) r.blocks.pop_front();
+    block_done = true;
   }
   ++frames_in_;
-  cv_.notify_all();
+  // Readers wait for whole blocks: waking every one of them on every frame (30 times a second
+  // each) was most of the server's CPU with hundreds of live clients.
+  if (block_done) cv_.notify_all();
   return true;
 }
 

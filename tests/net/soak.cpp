@@ -7,7 +7,9 @@
 // memory stays flat; LeakSanitizer (in the sanitizer build) checks both processes for leaks.
 //
 // usage: hanim_net_soak --hanim PATH --walk WALK.bvh [--seconds S] [--clients N]
-//                       [--json OUT.json]
+//                       [--json OUT.json] [--capacity REP]
+// --capacity REP: no faults; the walk is served live and every client plays REP for the whole
+// run (how many clients one server keeps on time).
 // Exit status 0 when every check holds, 1 otherwise (the reasons on stderr), 2 bad usage.
 #include <arpa/inet.h>
 #include <netinet/in.h>
@@ -54,6 +56,25 @@ struct Server {
   int port = -1;
   int out_fd = -1;
 };
+
+// User + system CPU seconds of process `pid` so far, or 0.
+double cpu_seconds(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
+  std::string stat((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::size_t paren = stat.rfind(')');
+  if (paren == std::string::npos) return 0;
+  std::istringstream f(stat.substr(paren + 2));
+  std::string field;
+  double utime = 0, stime = 0;
+  for (int i = 3; f >> field; ++i) {  // fields 14 and 15 (1-based) are utime and stime
+    if (i == 14) utime = std::atof(field.c_str());
+    if (i == 15) {
+      stime = std::atof(field.c_str());
+      break;
+    }
+  }
+  return (utime + stime) / double(sysconf(_SC_CLK_TCK));
+}
 
 // Starts `hanim serve --port 0 ARGS...` and reads the port from its first line.
 Server start_server(const std::string& hanim, const std::vector<std::string>& args) {
@@ -230,7 +251,7 @@ void abuse_session(int port, int k, Totals& t) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string hanim, walk, json_out;
+  std::string hanim, walk, json_out, capacity;
   double seconds = 20;
   int clients = 32;
   for (int i = 1; i < argc; ++i) {
@@ -239,10 +260,12 @@ int main(int argc, char** argv) {
     if (a == "--help" || a == "-h") {
       std::printf(
           "usage: hanim_net_soak --hanim PATH --walk WALK.bvh [--seconds S] [--clients N]\n"
-          "                      [--json OUT.json]\n"
+          "                      [--json OUT.json] [--capacity REP]\n"
           "Runs `hanim serve` and N concurrent client loops against it for S seconds (random\n"
           "disconnects, a damaged stream, abusive connections); checks the server stays up,\n"
-          "no client is starved, damaged packets are dropped, memory stays flat.\n");
+          "no client is starved, damaged packets are dropped, memory stays flat.\n"
+          "--capacity REP: no faults; WALK served live and all N clients play its\n"
+          "representation REP (raw, paper30, paper15, paper6) for the whole run.\n");
       return 0;
     }
     if (a == "--hanim")
@@ -255,6 +278,8 @@ int main(int argc, char** argv) {
       clients = std::atoi(value().c_str());
     else if (a == "--json")
       json_out = value();
+    else if (a == "--capacity")
+      capacity = value();
     else {
       std::fprintf(stderr, "hanim_net_soak: unknown argument %s\n", a.c_str());
       return 2;
@@ -296,8 +321,12 @@ int main(int argc, char** argv) {
     std::ofstream(damaged_path, std::ios::binary) << bytes;
   }
 
-  Server server =
-      start_server(hanim, {"--max-clients", std::to_string(clients * 2 + 16), walk, damaged_path});
+  // Capacity mode: WALK replayed live (it loops), every client plays representation `capacity`
+  // of it for the whole run; no faults.
+  const std::string max_clients = std::to_string(clients * 2 + 16);
+  Server server = capacity.empty()
+                      ? start_server(hanim, {"--max-clients", max_clients, walk, damaged_path})
+                      : start_server(hanim, {"--max-clients", max_clients, "--live", walk});
   if (server.port < 0) {
     std::fprintf(stderr, "hanim_net_soak: hanim serve did not start\n");
     return 1;
@@ -305,6 +334,7 @@ int main(int argc, char** argv) {
   const std::string base = "http://127.0.0.1:" + std::to_string(server.port) + "/streams/";
   std::this_thread::sleep_for(500ms);
   const long rss_before = rss_kib(server.pid);
+  const double cpu_before = cpu_seconds(server.pid);
   long rss_peak = rss_before;
 
   Totals t;
@@ -314,6 +344,10 @@ int main(int argc, char** argv) {
   for (int c = 0; c < clients; ++c) {
     threads.emplace_back([&, c] {
       std::mt19937 rng(unsigned(c) * 2654435761u + 1);
+      if (!capacity.empty()) {
+        play_session(base + "walk/" + capacity, seconds, false, t);
+        return;
+      }
       while (seconds_since(begin) < seconds) {
         const int pick = int(rng() % 10);
         if (pick < 7) {
@@ -334,6 +368,7 @@ int main(int argc, char** argv) {
     samples.push_back(r);
     rss_peak = std::max(rss_peak, r);
   }
+  const double cpu_during = cpu_seconds(server.pid) - cpu_before;
   for (std::thread& th : threads) th.join();
   done = true;
   const double ran_s = seconds_since(begin);
@@ -365,12 +400,18 @@ int main(int argc, char** argv) {
   if (rss_after > rss_before * 5 / 4 + 4096)
     problems.push_back("server memory grew from " + std::to_string(rss_before) + " to " +
                        std::to_string(rss_after) + " KiB");
-  if (t.damaged_sessions > 0 && t.damaged_packets == 0)
+  if (capacity.empty() && t.damaged_sessions > 0 && t.damaged_packets == 0)
     problems.push_back("damaged packets were served but none was counted as damaged");
   if (t.started == 0) problems.push_back("no session started");
 
+  // The memory at each quarter of the run: a plateau, or growth with the sessions.
+  auto quarter = [&](std::size_t q) {
+    return samples.empty() ? -1L : samples[std::min(samples.size() - 1, samples.size() * q / 4)];
+  };
   std::ostringstream j;
-  j << "{\"seconds\":" << ran_s << ",\"clients\":" << clients << ",\"sessions\":" << t.sessions
+  j << "{\"mode\":\"" << (capacity.empty() ? "soak" : "capacity " + capacity) << "\""
+    << ",\"server_cpu_percent\":" << 100 * cpu_during / seconds << ",\"seconds\":" << ran_s
+    << ",\"clients\":" << clients << ",\"sessions\":" << t.sessions
     << ",\"sessions_started\":" << t.started << ",\"failed_to_start\":" << t.failed_to_start
     << ",\"starved\":" << t.starved << ",\"sessions_on_damaged_stream\":" << t.damaged_sessions
     << ",\"packets_damaged_in_file\":" << flipped
@@ -381,7 +422,8 @@ int main(int argc, char** argv) {
     << ",\"bytes\":" << t.bytes << ",\"startup_ms\":{\"median\":" << startup_at(0.5)
     << ",\"p99\":" << startup_at(0.99) << ",\"max\":" << startup_at(1) << "}"
     << ",\"server_rss_kib\":{\"before\":" << rss_before << ",\"peak\":" << rss_peak
-    << ",\"after\":" << rss_after << "},\"server_exit\":" << server_exit
+    << ",\"after\":" << rss_after << ",\"at_quarters\":[" << quarter(1) << "," << quarter(2) << ","
+    << quarter(3) << "," << quarter(4) << "]},\"server_exit\":" << server_exit
     << ",\"problems\":" << problems.size() << "}\n";
   std::fputs(j.str().c_str(), stdout);
   if (!json_out.empty()) std::ofstream(json_out) << j.str();
