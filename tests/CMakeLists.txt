@@ -101,6 +101,10 @@ add_test(NAME net.pack_nginx
   COMMAND ${CMAKE_COMMAND} -E env HANIM=$<TARGET_FILE:hanim> SAMPLES=${PROJECT_SOURCE_DIR}/samples
           bash ${CMAKE_CURRENT_SOURCE_DIR}/net/pack_nginx_test.sh)
 set_tests_properties(net.pack_nginx PROPERTIES LABELS net)
+add_test(NAME net.stdin_live
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/net/stdin_live_test.py
+          $<TARGET_FILE:hanim> ${PROJECT_SOURCE_DIR}/samples/walk.bvh)
+set_tests_properties(net.stdin_live PROPERTIES LABELS net)
 # The soak: `hanim serve` under many clients, random disconnects, a damaged stream and abusive
 # connections for a bounded time (scripts/soak.sh runs it longer and records the figures).
 add_executable(hanim_net_soak ${CMAKE_CURRENT_SOURCE_DIR}/net/soak.cpp)

@@ -32,3 +32,8 @@ target_compile_definitions(hanim_fk_bench PRIVATE HANIM_BENCH_SOURCE_DIR="${hani
 add_executable(hanim_codec_bench codec_bench.cpp)
 target_link_libraries(hanim_codec_bench PRIVATE hanim::codec benchmark::benchmark
   benchmark::benchmark_main hanim_warnings)
+
+# hanim_live_latency: a frame entering a live stream to its pose leaving the client's decoder,
+# per live representation, over loopback HTTP (a real-time measurement, not a Google Benchmark).
+add_executable(hanim_live_latency live_latency.cpp)
+target_link_libraries(hanim_live_latency PRIVATE hanim::net hanim_warnings)
