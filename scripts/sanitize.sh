@@ -22,9 +22,9 @@ export HANIM_CORPUS="${HANIM_CORPUS:-$top/../shared/corpus}"
 if [[ "${1:-}" == "--thread" ]]; then
   shift
   build="$top/build-tsan"
-  flags="-fsanitize=thread -fno-omit-frame-pointer"
+  flags="-fsanitize=thread -fno-omit-frame-pointer -O1 -g1"
   # No renderer: the streaming tests do not draw, and Mesa is not instrumented.
-  cmake -S "$top" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHANIM_WERROR=OFF \
+  cmake -S "$top" -B "$build" -DCMAKE_BUILD_TYPE=None -DHANIM_WERROR=OFF \
     -DHANIM_BUILD_BENCHMARKS=OFF -DHANIM_BUILD_RENDERER=OFF "-DCMAKE_CXX_FLAGS=$flags" \
     "-DCMAKE_EXE_LINKER_FLAGS=$flags" >/dev/null
   cmake --build "$build" -j "$(nproc)" --target hanim_net_tests hanim hanim_net_soak
@@ -37,9 +37,12 @@ if [[ "${1:-}" == "--thread" ]]; then
 fi
 
 build="$top/build-asan"
-flags="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
+# -O1 -g1 (line tables for the reports' stacks) is what the sanitizers need and compiles in about
+# half the time of -O2 -g (tests/net/streaming_test.cpp: 43 s against 88 s), which CI's time
+# budget needs.
+flags="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -O1 -g1"
 # No -Werror here: g++ 12 warns falsely (maybe-uninitialized in <regex>) under ASan.
-cmake -S "$top" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHANIM_WERROR=OFF \
+cmake -S "$top" -B "$build" -DCMAKE_BUILD_TYPE=None -DHANIM_WERROR=OFF \
   -DHANIM_BUILD_BENCHMARKS=OFF "-DCMAKE_CXX_FLAGS=$flags" "-DCMAKE_EXE_LINKER_FLAGS=$flags" >/dev/null
 cmake --build "$build" -j "$(nproc)"
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=0:strict_string_checks=1"
