@@ -23,7 +23,7 @@ targets=(vrml bvh stream manifest http)
 [[ -n "$only" ]] && targets=("$only")
 cmake --build "$build" -j "$(nproc)" --target $(printf 'hanim_%s_fuzz ' "${targets[@]}")
 
-seeds_vrml=("$top/tests/data/vrml/good" "$top/tests/data/vrml/bad" "$top/samples")
+seeds_vrml=("$top/tests/data/vrml/good" "$top/tests/data/vrml/bad" "$top/tests/data/bad" "$top/samples")
 seeds_bvh=("$top/tests/data/bvh")
 seeds_stream=("$top/tests/data/codec")
 seeds_manifest=("$top/tests/fuzz/seeds/manifest")
@@ -37,6 +37,9 @@ for t in "${targets[@]}"; do
     echo "fuzz $t: replaying $(ls "$reg" | wc -l) regression input(s)"
     "$bin" -runs=0 "$reg"/* >/dev/null 2>&1 || { echo "fuzz $t: a regression input fails"; status=1; }
   fi
+  # The parser inflates gzip wherever it finds it: a compressed world among the seeds lets the
+  # fuzzer reach the inflating path with valid streams, not only broken ones.
+  [[ "$t" == vrml ]] && gzip -c "$top/samples/figure.wrl" >"$work/figure.wrl.gz"
   declare -n seeds="seeds_$t"
   echo "fuzz $t: ${seconds}s"
   if ! "$bin" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=65536 \
