@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The main job: builds hanim-stream and runs it on the project's own sample humanoid and motion
 # (samples/figure.wrl, samples/walk.bvh; nothing from ../shared is needed): the walk is encoded
-# as a stream the 1998 way, decoded, measured, and shown on the humanoid: in a window when there
-# is a display, else rendered headless to PNG frames and a contact sheet.
+# as a stream the 1998 way, decoded and measured; then `hanim serve` streams it over HTTP on
+# 127.0.0.1 and hanim-view plays the stream URL on the humanoid as it arrives: in a window when
+# there is a display, else rendered headless to PNG frames and a contact sheet.
 # Usage: scripts/demo.sh [--headless]
 set -euo pipefail
 top="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -26,12 +27,22 @@ echo "== streamed the 1998 way (paper30: 1 s blocks, spline nodes, 8-bit polar r
 "$hanim" decode "$out/walk.hms" -o "$out/walk_decoded.bvh" --skeleton "$top/samples/walk.bvh"
 "$hanim" eval "$top/samples/walk.bvh" "$out/walk_decoded.bvh"
 echo
+echo "== served over HTTP (hanim serve: raw, paper30, paper15, keyed-10mm, keyed-600)"
+"$hanim" serve --port 0 "$top/samples/walk.bvh" >"$out/serve.out" 2>"$out/serve.log" &
+serve_pid=$!
+trap 'kill $serve_pid 2>/dev/null || true' EXIT
+for _ in $(seq 1 300); do grep -q serving "$out/serve.out" 2>/dev/null && break; sleep 0.1; done
+base=$(sed -n 's|^serving \(http://[0-9.:]*\)/streams$|\1|p' "$out/serve.out")
+[[ -n "$base" ]] || { cat "$out/serve.log"; echo "demo: hanim serve did not start"; exit 1; }
+url="$base/streams/walk/manifest.json"
+echo "serving $url"
 if [[ -n "${DISPLAY:-}" && "${1:-}" != "--headless" ]]; then
-  echo "== the stream on the humanoid, in a window (space pauses, arrows step, s skeleton, q quits)"
-  "$view" "$top/samples/figure.wrl" "$out/walk.hms" --follow
+  echo "== the stream on the humanoid, in a window (space pauses, arrows step, s skeleton, q quits;"
+  echo "   the title shows the representation chosen, the bit rate and the buffer)"
+  "$view" "$top/samples/figure.wrl" "$url" --follow
 else
   echo "== no display: the stream on the humanoid, rendered headless (OSMesa)"
-  "$view" --headless "$top/samples/figure.wrl" "$out/walk.hms" --follow --fps 15 --frames 0:47 \
+  "$view" --headless "$top/samples/figure.wrl" "$url" --follow --fps 15 --frames 0:47 \
     --size 240x240 --columns 12 --out "$out/frames/frame_%04d.png" \
     --contact-sheet "$out/walk_sheet.png" --quiet
   echo "frames:        $out/frames/frame_0000.png ... frame_0047.png (15 fps, 3.2 s)"

@@ -71,6 +71,21 @@ check stream-equals-direct 0 "$COMPARE" "$tmp/w_00.png" "$tmp/s_00.png" 0.5 0.00
 check encode-paper 0 "$HANIM" encode "$walk" -o "$tmp/walk.hms"
 check stream-paper 0 "$VIEW" --headless "$fig" "$tmp/walk.hms" --size 200x150 --frames 0:15 --out "$tmp/p_%02d.png"
 check paper-close 0 "$COMPARE" "$tmp/w_15.png" "$tmp/p_15.png" 3 0.03 48
+# A stream URL from `hanim serve`: frames wait for the stream, so they are the ones the same
+# stream played from a file gives (paper30 over HTTP == the paper30 .hms encoded here).
+"$HANIM" serve --port 0 --duration 2 "$walk" >"$tmp/serve.out" 2>"$tmp/serve.err" &
+serve_pid=$!
+for _ in $(seq 1 200); do grep -q serving "$tmp/serve.out" 2>/dev/null && break; sleep 0.1; done
+base=$(sed -n 's|^serving \(http://[0-9.:]*\)/streams$|\1|p' "$tmp/serve.out")
+expect serve-started test -n "$base"
+check url-paper 0 "$VIEW" --headless "$fig" "$base/streams/walk/paper30" --size 200x150 --frames 0:15 --out "$tmp/u_%02d.png"
+check url-equals-file 0 "$COMPARE" "$tmp/p_15.png" "$tmp/u_15.png" 0 0 0
+check url-first-frame 0 "$COMPARE" "$tmp/p_00.png" "$tmp/u_00.png" 0 0 0
+check url-manifest 0 "$VIEW" --headless "$fig" "$base/streams/walk/manifest.json" --size 120x90 --frames 0:3 --out "$tmp/m_%d.png"
+expect url-manifest-frames test -f "$tmp/m_3.png"
+check url-unknown-stream 1 "$VIEW" --headless "$fig" "$base/streams/nope/manifest.json" --out "$tmp/a.png"
+kill "$serve_pid"; wait "$serve_pid" 2>/dev/null
+check url-no-server 1 "$VIEW" --headless "$fig" "$base/streams/walk/paper30" --out "$tmp/a.png"
 check follow-sheet 0 "$VIEW" --headless "$fig" "$walk" --follow --size 120x120 --frames 0:7 --contact-sheet "$tmp/sheet.png"
 expect follow-sheet-size test "$(png_size "$tmp/sheet.png")" != ""
 

@@ -1,14 +1,21 @@
 // Motion for hanim-view: the humanoid's skeleton, a clip on it (from a BVH or VRML file, a .hms
 // stream file, or the world's own interpolators), and per-frame joint transforms for the renderer.
+#include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iterator>
+#include <mutex>
+#include <thread>
 
 #include "hanim/hanim/animation.hpp"
 #include "hanim/hanim/motion_file.hpp"
 #include "hanim/hanim/retarget.hpp"
+#include "hanim/net/client.hpp"
 #include "hanim/net/clip_stream.hpp"
+#include "hanim/net/recorder.hpp"
 #include "view.hpp"
 
 namespace hanim::view {
@@ -26,6 +33,103 @@ void report(const Options& opt, const std::vector<Diagnostic>& ds) {
       std::fprintf(stderr, "%s\n", format(d).c_str());
 }
 }  // namespace
+
+// A stream URL received on a thread: every decoded pose goes into a recorder (a clip of the
+// stream's joints); the animator converts it onto the humanoid as it grows.
+struct StreamFeed {
+  explicit StreamFeed(net::ClientOptions o) : client(std::move(o)) {}
+  ~StreamFeed() {
+    stop = true;
+    if (thread.joinable()) thread.join();
+    client.stop();
+  }
+  bool start(std::string& error) {
+    if (!client.start(error)) return false;
+    thread = std::thread([this] {
+      net::Pose pose;
+      while (!stop) {
+        const net::PoseStatus st = client.next_frame(pose);
+        if (st == net::PoseStatus::Ended) break;
+        if (st != net::PoseStatus::Ok) {
+          std::this_thread::sleep_for(std::chrono::milliseconds(2));
+          continue;
+        }
+        std::lock_guard<std::mutex> lock(mu);
+        recorder.add(pose);
+        representation = pose.representation;
+      }
+      std::lock_guard<std::mutex> lock(mu);
+      ended = true;
+    });
+    return true;
+  }
+  std::size_t frames() {
+    std::lock_guard<std::mutex> lock(mu);
+    return recorder.frames();
+  }
+  bool has_ended() {
+    std::lock_guard<std::mutex> lock(mu);
+    return ended;
+  }
+  net::StreamClient client;
+  std::thread thread;
+  std::atomic<bool> stop{false};
+  std::mutex mu;
+  net::PoseRecorder recorder;  // guarded by mu, as are the two below
+  std::string representation;
+  bool ended = false;
+  std::size_t converted = 0;  // frames of the recorder already in the animator's clip
+  bool converted_ended = false;
+};
+
+bool Animator::update_from_stream() {
+  if (!feed) return false;
+  Clip received;
+  std::string position_joint;
+  std::vector<std::string> translated;
+  bool ended = false;
+  {
+    std::lock_guard<std::mutex> lock(feed->mu);
+    ended = feed->ended;
+    if (feed->recorder.frames() == feed->converted && ended == feed->converted_ended) return false;
+    received = feed->recorder.clip();
+    position_joint = feed->recorder.position_joint();
+    translated = feed->recorder.translated_joints();
+  }
+  // The stream's joints onto the humanoid, the way a .hms file is played (the whole received
+  // clip again: retargeting is per frame, and a few seconds of frames convert in microseconds).
+  const BvhSkeleton bs = bvh_skeleton_of(skeleton);
+  Clip on;
+  if (received.frame_count == 0 ||
+      !net::clip_on_skeleton(received, bs, on, position_joint, translated))
+    return false;
+  RetargetResult r = retarget(bs, on, skeleton);
+  if (!r.ok) return false;
+  clip = std::move(r.clip);
+  feed->converted = received.frame_count;
+  feed->converted_ended = ended;
+  streaming = !ended;
+  active = clip.frame_count > 0;
+  return true;
+}
+
+std::string Animator::stream_status(double seconds) const {
+  if (!feed) return "";
+  const net::ClientStats st = feed->client.stats();
+  std::string rep;
+  {
+    std::lock_guard<std::mutex> lock(feed->mu);
+    rep = feed->representation;
+  }
+  char b[160];
+  const double have = clip.frame_rate > 0 ? double(clip.frame_count) / clip.frame_rate : 0;
+  std::snprintf(b, sizeof b, "  %s  %.1f kbit/s  buffer %.1f s%s", rep.c_str(),
+                st.throughput_bytes_per_s * 8 / 1000, std::max(0.0, have - seconds),
+                streaming && seconds >= have ? "  BUFFERING"
+                : streaming                  ? ""
+                                             : "  (ended)");
+  return b;
+}
 
 int prepare_motion(const Options& opt, const Loaded& loaded, Animator& a) {
   a = {};
@@ -55,6 +159,48 @@ int prepare_motion(const Options& opt, const Loaded& loaded, Animator& a) {
     }
     a.clip = w->clip;
     a.description = "the world's " + w->name;
+  } else if (opt.motion.rfind("http://", 0) == 0) {
+    net::ClientOptions o;
+    o.url = opt.motion;
+    o.lead_s = 10;  // as far ahead as the server allows: headless frames come from the buffer
+    a.feed = std::make_shared<StreamFeed>(o);
+    std::string error;
+    if (!a.feed->start(error)) {
+      std::fprintf(stderr, "hanim-view: %s\n", error.c_str());
+      return 1;
+    }
+    // The first block, or the client giving up (it retries a refused connection with back-off).
+    const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(15);
+    while (!a.feed->client.wait_started(50)) {
+      const net::ClientStats st = a.feed->client.stats();
+      if (st.failed || std::chrono::steady_clock::now() > give_up) {
+        std::fprintf(stderr, "hanim-view: no motion from %s %s\n", opt.motion.c_str(),
+                     st.failed ? ("(" + st.error + ")").c_str()
+                               : "within 15 s (no server there, or nothing sent)");
+        return 1;
+      }
+    }
+    if (opt.headless) {
+      // Frame N shows time N / fps whatever the network does: wait until every frame asked
+      // for has arrived (or the stream has ended).
+      const double rate = a.feed->client.frame_rate() > 0 ? a.feed->client.frame_rate() : 30;
+      const std::size_t need =
+          std::size_t(std::ceil((opt.frames_given ? opt.last_frame : 0) / opt.fps * rate)) + 1;
+      const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+      while (a.feed->frames() < need && !a.feed->has_ended() &&
+             std::chrono::steady_clock::now() < deadline)
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    } else {
+      while (a.feed->frames() == 0 && !a.feed->has_ended())
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    a.setup = make_fk_setup(s);  // update_from_stream() below needs the skeleton only
+    if (!a.update_from_stream()) {
+      std::fprintf(stderr, "hanim-view: the stream %s does not fit the humanoid of '%s'\n",
+                   opt.motion.c_str(), opt.world.c_str());
+      return 1;
+    }
+    a.description = opt.motion;
   } else if (ends_with(opt.motion, ".hms")) {
     std::ifstream in(opt.motion, std::ios::binary);
     if (!in) {
@@ -116,9 +262,11 @@ int prepare_motion(const Options& opt, const Loaded& loaded, Animator& a) {
 
 std::size_t Animator::frame_at(double seconds) const {
   if (clip.frame_count == 0) return 0;
-  // Loops: a walk cycle keeps walking, and frame numbers past the end stay meaningful.
+  // Loops: a walk cycle keeps walking, and frame numbers past the end stay meaningful. A
+  // stream still arriving holds its last frame instead (it is buffering).
   const long n = std::lround(seconds * clip.frame_rate);
   const long count = static_cast<long>(clip.frame_count);
+  if (streaming) return static_cast<std::size_t>(std::clamp(n, 0L, count - 1));
   return static_cast<std::size_t>(((n % count) + count) % count);
 }
 

@@ -57,6 +57,8 @@ int load_world(const Options& opt, Loaded& loaded);
 // The skeleton overlay's joint positions for the rest pose (empty without a humanoid).
 std::vector<Vec3> skeleton_positions(const Loaded& loaded);
 
+struct StreamFeed;  // a stream URL being received (motion.cpp)
+
 // The humanoid's motion: a clip on its skeleton, and the job that turns a time into the joint
 // transforms the renderer takes. Inactive (a still figure) without motion.
 struct Animator {
@@ -69,6 +71,15 @@ struct Animator {
   bool active = false;
   std::string description;
   double stream_bits_per_second = 0;  // a .hms stream played: its size over its duration
+  // A stream URL played: its frames arrive while it plays (a net::StreamClient on a thread).
+  // Until the stream ends, time past the frames received holds the last one (buffering)
+  // instead of looping.
+  std::shared_ptr<StreamFeed> feed;
+  bool streaming = false;
+  // Takes the frames received since the last call into `clip`. True when the clip grew.
+  bool update_from_stream();
+  // For the title: representation, received bit rate, seconds buffered ahead of `seconds`.
+  std::string stream_status(double seconds) const;
   // The clip frame shown at `seconds` (the clip loops).
   std::size_t frame_at(double seconds) const;
   // How far the root has moved across the floor (x, z) since the clip's first frame.

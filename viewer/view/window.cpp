@@ -166,9 +166,13 @@ int run_window(const Options& opt) {
         // what they capture does not depend on the machine's speed.
         if (state.playing) state.clip_time += limit > 0 ? 1.0 / opt.fps : now - last_time;
         last_time = now;
+        // A stream URL: frames that arrived since the last drawn frame join the clip.
+        animator.update_from_stream();
         if (++fps_frames >= 30) {
-          char t[512], rate[64] = "";
-          if (animator.stream_bits_per_second > 0)
+          char t[512], rate[192] = "";
+          if (animator.feed)
+            std::snprintf(rate, sizeof rate, "%s", animator.stream_status(state.clip_time).c_str());
+          else if (animator.stream_bits_per_second > 0)
             std::snprintf(rate, sizeof rate, "  %.1f kbit/s",
                           animator.stream_bits_per_second / 1000);
           std::snprintf(t, sizeof t, "hanim-view: %s  %.0f fps%s%s%s", opt.world.c_str(),
