@@ -37,3 +37,8 @@ target_link_libraries(hanim_codec_bench PRIVATE hanim::codec benchmark::benchmar
 # per live representation, over loopback HTTP (a real-time measurement, not a Google Benchmark).
 add_executable(hanim_live_latency live_latency.cpp)
 target_link_libraries(hanim_live_latency PRIVATE hanim::net hanim_warnings)
+
+# hanim_capacity: how many concurrent clients of one live representation `hanim serve` keeps on
+# time (one epoll loop reads and decodes them all, so the measuring side stays light).
+add_executable(hanim_capacity capacity.cpp)
+target_link_libraries(hanim_capacity PRIVATE hanim::codec hanim_warnings)
