@@ -28,12 +28,13 @@ if [[ "${1:-}" == "--thread" ]]; then
     -DHANIM_BUILD_BENCHMARKS=OFF -DHANIM_BUILD_RENDERER=OFF "-DCMAKE_CXX_FLAGS=$flags" \
     "-DCMAKE_EXE_LINKER_FLAGS=$flags" >/dev/null
   cmake --build "$build" -j "$(nproc)" --target hanim_net_tests hanim hanim_net_soak
-  export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:history_size=4"
+  export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:history_size=4:suppressions=$top/tests/fuzz/tsan.supp"
   "$build/tests/hanim_net_tests" --gtest_filter="${1:-*}"
   # The soak with the server (`hanim serve`, a child process) instrumented too: a race reported
-  # there makes it exit non-zero, which the soak reports.
+  # there makes it exit non-zero, which the soak reports. TSan's shadow memory grows with the
+  # server's threads, so its memory is not required flat here (the plain and ASan runs check it).
   exec "$build/tests/hanim_net_soak" --hanim "$build/viewer/hanim" --walk "$top/samples/walk.bvh" \
-    --seconds 10 --clients 16
+    --seconds 10 --clients 16 --no-memory-check
 fi
 
 build="$top/build-asan"

@@ -1,31 +1,78 @@
 #include "hanim/codec/crc32c.hpp"
 
 #include <array>
+#include <cstring>
 
 namespace hanim::codec {
 
 namespace {
 constexpr std::uint32_t kPolynomial = 0x82F63B78u;  // 0x1EDC6F41 bit-reversed
 
-// One entry per byte value: the CRC of that byte shifted through the register, so the loop
-// below does one lookup per input byte instead of eight shift/xor steps.
-constexpr std::array<std::uint32_t, 256> make_table() {
-  std::array<std::uint32_t, 256> table{};
+// Slicing by 8: table[k][b] is the CRC register after byte b followed by k zero bytes, so eight
+// independent lookups consume eight bytes per step (the byte-at-a-time loop is one long chain
+// of dependent loads and was the largest single cost of decoding a keyed block).
+constexpr std::array<std::array<std::uint32_t, 256>, 8> make_tables() {
+  std::array<std::array<std::uint32_t, 256>, 8> t{};
   for (std::uint32_t i = 0; i < 256; ++i) {
     std::uint32_t r = i;
     for (int bit = 0; bit < 8; ++bit) r = (r & 1u) ? (r >> 1) ^ kPolynomial : r >> 1;
-    table[i] = r;
+    t[0][i] = r;
   }
-  return table;
+  for (std::size_t k = 1; k < 8; ++k)
+    for (std::uint32_t i = 0; i < 256; ++i)
+      t[k][i] = (t[k - 1][i] >> 8) ^ t[0][t[k - 1][i] & 0xFFu];
+  return t;
 }
-constexpr auto kTable = make_table();
+constexpr auto kTables = make_tables();
+
+std::uint32_t crc_portable(const std::uint8_t* p, std::size_t n, std::uint32_t r) {
+  for (; n >= 8; n -= 8, p += 8) {
+    const std::uint32_t lo = r ^ (std::uint32_t(p[0]) | std::uint32_t(p[1]) << 8 |
+                                  std::uint32_t(p[2]) << 16 | std::uint32_t(p[3]) << 24);
+    r = kTables[7][lo & 0xFFu] ^ kTables[6][(lo >> 8) & 0xFFu] ^ kTables[5][(lo >> 16) & 0xFFu] ^
+        kTables[4][lo >> 24] ^ kTables[3][p[4]] ^ kTables[2][p[5]] ^ kTables[1][p[6]] ^
+        kTables[0][p[7]];
+  }
+  for (; n > 0; --n, ++p) r = kTables[0][(r ^ *p) & 0xFFu] ^ (r >> 8);
+  return r;
+}
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+// The SSE4.2 crc32 instruction computes exactly this CRC (Castagnoli, reflected), 8 bytes per
+// instruction; used when the processor has it.
+__attribute__((target("sse4.2"))) std::uint32_t crc_sse42(const std::uint8_t* p, std::size_t n,
+                                                          std::uint32_t r) {
+  std::uint64_t r64 = r;
+  for (; n >= 8; n -= 8, p += 8) {
+    std::uint64_t v;
+    std::memcpy(&v, p, 8);  // x86 is little-endian
+    r64 = __builtin_ia32_crc32di(r64, v);
+  }
+  r = static_cast<std::uint32_t>(r64);
+  for (; n > 0; --n, ++p) r = __builtin_ia32_crc32qi(r, *p);
+  return r;
+}
+// Static initialisation may run before the CPU model is filled in: initialise it first.
+const bool kHaveSse42 = [] {
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("sse4.2") != 0;
+}();
+#endif
 }  // namespace
+
+namespace detail {
+std::uint32_t crc32c_portable(std::span<const std::uint8_t> bytes, std::uint32_t crc) {
+  return ~crc_portable(bytes.data(), bytes.size(), ~crc);
+}
+}  // namespace detail
 
 std::uint32_t crc32c(std::span<const std::uint8_t> bytes, std::uint32_t crc) {
   // The inversions at both ends make the running value composable (see the header).
-  std::uint32_t r = ~crc;
-  for (const std::uint8_t b : bytes) r = kTable[(r ^ b) & 0xFFu] ^ (r >> 8);
-  return ~r;
+  const std::uint32_t r = ~crc;
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+  if (kHaveSse42) return ~crc_sse42(bytes.data(), bytes.size(), r);
+#endif
+  return ~crc_portable(bytes.data(), bytes.size(), r);
 }
 
 }  // namespace hanim::codec

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <mutex>
 
 #include "byte_io.hpp"
 #include "hanim/codec/rotation.hpp"
@@ -33,6 +34,7 @@ void Encoder::prepare() {
   block_.assign(std::size_t(def_.frames_per_block) * values_per_frame_, 0.0f);
   pending_ = 0;
   tolerances_.assign(def_.channels.size(), 1e-4);
+  keyed_cache_ = std::make_shared<detail::KeyedEncodeCache>();
 }
 
 ErrorCode Encoder::set_tolerances(std::span<const double> tolerances) {
@@ -168,8 +170,9 @@ Result<PacketSizes> Encoder::write_block(const float* frames, std::size_t count,
     std::vector<float> padded(F * vpf);
     for (std::size_t f = 0; f < F; ++f) std::copy(frame_at(f), frame_at(f) + vpf, &padded[f * vpf]);
     const std::size_t before = payload.size();
-    if (!detail::encode_keyed_segment(keyed, keyed_tolerance, padded.data(), vpf, F, count,
-                                      payload))
+    std::unique_lock lock(keyed_cache_->mutex, std::try_to_lock);
+    if (!detail::encode_keyed_segment(keyed, keyed_tolerance, padded.data(), vpf, F, count, payload,
+                                      lock.owns_lock() ? keyed_cache_.get() : nullptr))
       return ErrorCode::InvalidFrame;
     sizes.payload_bytes += payload.size() - before;
     sizes.packet_bytes += payload.size() - before;

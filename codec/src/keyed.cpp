@@ -2,89 +2,153 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
+#if defined(__SSE2__)
+#include <immintrin.h>
+#endif
+
 #include "hanim/codec/rotation.hpp"
-#include "range_coder.hpp"
 
 namespace hanim::codec::detail {
-
-BitCost::BitCost() {
-  for (std::size_t i = 0; i < table.size(); ++i) {
-    const double p = std::clamp(double(i) * 16.0, 8.0, 4088.0) / 4096.0;
-    table[i] = static_cast<std::uint16_t>(std::lround(-std::log2(p) * 256.0));
-  }
-}
-
-const BitCost& bit_cost() {
-  static const BitCost cost;
-  return cost;
-}
 
 void KeyedScratch::reserve(std::size_t frames) {
   keys.resize(frames);
   values.resize(4 * frames);
-  slopes.resize(4 * frames);
-  ints.resize(3 * frames);
+  ints.resize(4 * frames);
   dropped.resize(frames);
 }
 
 double keyed_step(int q) {
-  static constexpr double kQuarterOctaves[4] = {1.0, 1.189207115002721, 1.4142135623730951,
-                                                1.681792830507429};
-  return std::ldexp(kQuarterOctaves[q & 3], (q >> 2) - 40);
+  static const std::array<double, 256> steps = [] {
+    static constexpr double kQuarterOctaves[4] = {1.0, 1.189207115002721, 1.4142135623730951,
+                                                  1.681792830507429};
+    std::array<double, 256> s{};
+    for (int i = 0; i < 256; ++i)
+      s[std::size_t(i)] = std::ldexp(kQuarterOctaves[i & 3], (i >> 2) - 40);
+    return s;
+  }();
+  return steps[std::size_t(q & 255)];
 }
 
 namespace {
 
-constexpr int kKeyContexts = 8;
-constexpr int kInitialStep = 96;
-constexpr std::int64_t kMaxInt = (std::int64_t(1) << 31) - 1;
-// Step index ranges the encoder uses: rotations need steps of at most 1 and integers below
-// 2^29; vectors any step that keeps |value| / step below 2^29.
-constexpr int kMinRotationStep = 52, kMaxRotationStep = 160;
-constexpr double kMaxQuantised = double(1 << 29);
+// Field widths (FORMAT.md 6.2.2).
+constexpr int kStepBaseBits = 8, kStepWidthBits = 4, kCountWidthBits = 4, kGapWidthBits = 4,
+              kWidthBits = 5;
+// Rotation steps the decoder accepts: key 0's components then need 1..28 bits. The encoder
+// stays within 52..159 (steps of 2^-27 .. 0.84 radian), where key 0 always fits its width.
+constexpr int kMinRotationStep = 52, kMaxRotationStep = 163;
+constexpr int kMinEncoderRotationStep = 52, kMaxEncoderRotationStep = 159;
+constexpr std::int64_t kMaxInt = std::int64_t(1) << 30;  // |key integer| limit
+// Vectors: the encoder keeps |value| / step below this, so residuals fit 31-bit fields.
+constexpr double kMaxQuantised = double(1 << 28);
+constexpr int kMaxWidth = 31;  // residual and vector key 0 fields
 
-// The adaptive models of one coding; a segment has one set for rotations, one for vectors.
-struct Models {
-  IntModel step;
-  BitModel constant;
-  std::array<BitModel, kKeyContexts> key;
-  BitModel order;
-  std::array<BitModel, 3> index;
-  std::array<BitModel, 3> relative_index;
-  IntModel first;
-  std::array<IntModel, 3> residual;
-};
-struct SegmentState {
-  std::array<Models, 2> models;
-  std::array<int, 2> prev_step{kInitialStep, kInitialStep};
-};
-
-int residual_context(std::int64_t r) {
-  const std::int64_t a = r < 0 ? -r : r;
-  return a == 0 ? 0 : a <= 3 ? 1 : 2;
+int first_width(int q) {
+  return 41 - q / 4;  // |component| <= 0.7072 / step < 2^(40 - floor(q/4))
 }
 
-// floor((2a + b) / (2b)) for b > 0: a / b rounded to nearest, halves up.
-std::int64_t div_round(std::int64_t a, std::int64_t b) {
-  const std::int64_t n = 2 * a + b, d = 2 * b;
-  std::int64_t q = n / d;
-  if (n % d != 0 && n < 0) --q;
-  return q;
+std::uint64_t zigzag(std::int64_t v) {
+  return (std::uint64_t(v) << 1) ^ std::uint64_t(v >> 63);
+}
+std::int64_t unzigzag(std::uint64_t u) {
+  return std::int64_t(u >> 1) ^ -std::int64_t(u & 1);
+}
+int width_of(std::uint64_t v) {
+  return int(std::bit_width(v));
+}
+std::uint64_t low_bits(int n) {
+  return (std::uint64_t(1) << n) - 1;  // n <= 56
 }
 
-// Prediction of key k's integers from the earlier keys' (3 per key).
-void predict(const std::int64_t* n, const std::uint16_t* t, std::size_t k, bool order2,
-             std::int64_t* pred) {
-  for (int c = 0; c < 3; ++c) {
-    pred[c] = n[3 * (k - 1) + c];
-    if (order2 && k >= 2)
-      pred[c] += div_round((n[3 * (k - 1) + c] - n[3 * (k - 2) + c]) * (t[k] - t[k - 1]),
-                           t[k - 1] - t[k - 2]);
+// Prediction of key k's integers (n: 3 per key): the previous key (order 1), or the line
+// through the two before it in key order, 2 n[k-1] - n[k-2] (order 2, k >= 2). Key spacing is
+// ignored on purpose: a gap-aware extrapolation needs a multiply and a rounding shift in the
+// loop-carried chain of the decoder, which made it the slowest part of a block.
+inline void predict(const std::int64_t* n, std::size_t k, bool order2, std::int64_t* pred) {
+  const std::int64_t* a = n + 3 * (k - 1);
+  if (order2 && k >= 2) {
+    for (int c = 0; c < 3; ++c) pred[c] = 2 * a[c] - a[c - 3];
+  } else {
+    for (int c = 0; c < 3; ++c) pred[c] = a[c];
   }
 }
+
+// ---- Bits: LSB first within each byte, fields least significant bit first.
+
+class BitWriter {
+ public:
+  explicit BitWriter(std::vector<std::uint8_t>& out) : out_(out) {}
+  void put(std::uint64_t v, int bits) {
+    acc_ |= (v & low_bits(bits)) << fill_;
+    fill_ += bits;
+    while (fill_ >= 8) {
+      out_.push_back(static_cast<std::uint8_t>(acc_));
+      acc_ >>= 8;
+      fill_ -= 8;
+    }
+  }
+  void finish() {
+    if (fill_ > 0) out_.push_back(static_cast<std::uint8_t>(acc_));
+    acc_ = 0, fill_ = 0;
+  }
+
+ private:
+  std::vector<std::uint8_t>& out_;
+  std::uint64_t acc_ = 0;
+  int fill_ = 0;
+};
+
+class BitReader {
+ public:
+  explicit BitReader(std::span<const std::uint8_t> in) : p_(in.data()), size_(in.size()) {}
+  // At least 57 bits from bit `pos`; bits past the end read as 0 (the caller checks the end).
+  std::uint64_t peek(std::size_t pos) const {
+    const std::size_t b = pos >> 3;
+    std::uint64_t v = 0;
+    if (b + 8 <= size_) {
+      if constexpr (std::endian::native == std::endian::little) {
+        std::memcpy(&v, p_ + b, 8);  // one load at any optimisation level
+      } else {
+        for (int i = 0; i < 8; ++i) v |= std::uint64_t(p_[b + std::size_t(i)]) << (8 * i);
+      }
+    } else {
+      for (std::size_t i = b; i < size_; ++i) v |= std::uint64_t(p_[i]) << (8 * (i - b));
+    }
+    return v >> (pos & 7);
+  }
+  // peek() for a `pos` whose 8 bytes lie within the segment: pos <= fast_limit().
+  std::uint64_t peek_inside(std::size_t pos) const {
+    std::uint64_t v = 0;
+    if constexpr (std::endian::native == std::endian::little) {
+      std::memcpy(&v, p_ + (pos >> 3), 8);
+    } else {
+      for (int i = 0; i < 8; ++i) v |= std::uint64_t(p_[(pos >> 3) + std::size_t(i)]) << (8 * i);
+    }
+    return v >> (pos & 7);
+  }
+  // The last bit position peek_inside() accepts, plus 1 (0: none).
+  std::size_t fast_end() const { return size_ >= 8 ? 8 * size_ - 56 : 0; }
+  std::uint64_t get(int bits) {
+    const std::uint64_t v = peek(pos_) & low_bits(bits);
+    pos_ += std::size_t(bits);
+    return v;
+  }
+  std::size_t pos() const { return pos_; }
+  void skip(std::size_t bits) { pos_ += bits; }
+  std::size_t bits() const { return 8 * size_; }
+
+ private:
+  const std::uint8_t* p_;
+  std::size_t size_;
+  std::size_t pos_ = 0;
+};
+
+// ---- Quaternions (x, y, z, w).
 
 struct Q4 {
   double x, y, z, w;
@@ -95,145 +159,180 @@ Q4 mul(const Q4& a, const Q4& b) {
       a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w, a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z};
 }
 
-// Smallest-three key 0: the largest component (index i) is dropped and rebuilt as the positive
-// square root; the others in x, y, z, w order, as integers times the step.
-Q4 first_key(int i, const std::int64_t* a, double s) {
+// Where the three coded components of a smallest-three quaternion go when component i is
+// dropped (x, y, z, w order).
+constexpr int kOthers[4][3] = {{1, 2, 3}, {0, 2, 3}, {0, 1, 3}, {0, 1, 2}};
+
+// Smallest three: component i rebuilt as the positive square root, the others integers times
+// the step; divided by its length (which is 1 unless the three alone exceed it).
+Q4 smallest_three(int i, const std::int64_t* a, double s) {
   double c[4];
   double sum = 0;
-  for (int j = 0, k = 0; j < 4; ++j) {
-    if (j == i) continue;
-    c[j] = double(a[k++]) * s;
-    sum += c[j] * c[j];
+  for (int k = 0; k < 3; ++k) {
+    c[kOthers[i][k]] = double(a[k]) * s;
+    sum += c[kOthers[i][k]] * c[kOthers[i][k]];
   }
   c[i] = std::sqrt(std::max(0.0, 1.0 - sum));
-  const double n = std::sqrt(sum + c[i] * c[i]);
-  return {c[0] / n, c[1] / n, c[2] / n, c[3] / n};
-}
-
-// Key k > 0 of a rotation: the rotation relative to key 0, smallest three again (its largest
-// component i, made positive, rebuilt from the unit norm), so no relative angle is ill
-// conditioned; then key 0 times it.
-Q4 relative_key(const Q4& first, int i, const std::int64_t* n, double s) {
-  return mul(first, first_key(i, n, s));
+  const double inv = sum > 1.0 ? 1.0 / std::sqrt(sum) : 1.0;
+  return {c[0] * inv, c[1] * inv, c[2] * inv, c[3] * inv};
 }
 
 // Consecutive keys in one hemisphere, so the curve between them takes the short way.
-void continuous_keys(double* y, std::size_t K) {
+template <class T>
+void continuous_keys(T* y, std::size_t K) {
   for (std::size_t k = 1; k < K; ++k) {
-    double* q = y + 4 * k;
-    const double* p = q - 4;
+    T* q = y + 4 * k;
+    const T* p = q - 4;
     if (q[0] * p[0] + q[1] * p[1] + q[2] * p[2] + q[3] * p[3] < 0)
       for (int c = 0; c < 4; ++c) q[c] = -q[c];
   }
 }
 
-// Catmull-Rom slopes (per frame) of `dim` components at the K keys (values 4 apart).
-void hermite_slopes(const std::uint16_t* t, const double* y, std::size_t K, int dim, double* m) {
+// Catmull-Rom slopes (per frame) of 4 components at the K keys (values 4 apart).
+template <class T>
+void hermite_slopes(const std::uint16_t* t, const T* y, std::size_t K, T* m) {
   for (std::size_t k = 0; k < K; ++k) {
     const std::size_t a = k == 0 ? 0 : k - 1, b = k + 1 == K ? K - 1 : k + 1;
-    const double dt = double(t[b]) - double(t[a]);
-    for (int c = 0; c < dim; ++c) m[4 * k + c] = dt > 0 ? (y[4 * b + c] - y[4 * a + c]) / dt : 0.0;
+    const T inv = b > a ? T(1) / T(int(t[b]) - int(t[a])) : T(0);
+    for (int c = 0; c < 4; ++c) m[4 * k + c] = (y[4 * b + c] - y[4 * a + c]) * inv;
   }
-}
-
-// Calls emit(f, v) for frames f < count with v the `dim` interpolated components (rotations not
-// yet normalised). Node frames get exactly their key's values.
-template <class Emit>
-void hermite_frames(const std::uint16_t* t, const double* y, const double* m, std::size_t K,
-                    int dim, std::size_t count, Emit emit) {
-  double v[4];
-  if (K == 1) {
-    for (std::size_t f = 0; f < count; ++f) emit(f, y);
-    return;
-  }
-  for (std::size_t k = 0; k + 1 < K; ++k) {
-    const std::size_t f0 = t[k], f1 = t[k + 1];
-    if (f0 >= count) break;
-    const double h = double(f1 - f0), inv = 1.0 / h;
-    double c1[4], c2[4], c3[4];
-    for (int c = 0; c < dim; ++c) {
-      const double y0 = y[4 * k + c], y1 = y[4 * k + 4 + c];
-      const double m0 = h * m[4 * k + c], m1 = h * m[4 * k + 4 + c];
-      c1[c] = m0;
-      c2[c] = 3.0 * (y1 - y0) - 2.0 * m0 - m1;
-      c3[c] = 2.0 * (y0 - y1) + m0 + m1;
-    }
-    emit(f0, y + 4 * k);
-    for (std::size_t f = f0 + 1; f < f1 && f < count; ++f) {
-      const double u = double(f - f0) * inv;
-      for (int c = 0; c < dim; ++c) v[c] = ((c3[c] * u + c2[c]) * u + c1[c]) * u + y[4 * k + c];
-      emit(f, v);
-    }
-  }
-  if (t[K - 1] < count) emit(t[K - 1], y + 4 * (K - 1));
 }
 
 // ---- Encoder side.
 
-// One channel's coded form.
-struct Coded {
-  int step = kInitialStep;
-  bool constant = true;
-  bool order2 = false;
-  int index = 3;  // rotations: the dropped component of key 0
-  std::vector<std::uint16_t> keys;
-  std::int64_t first[3] = {0, 0, 0};  // key 0: the smallest three, or the vector's integers
-  std::vector<std::int64_t> ints;     // 3 per key; key 0 of a rotation: 0 0 0
-  std::vector<std::uint8_t> dropped;  // rotations: per key, the relative key's dropped component
+// How a channel's residuals are packed: a width per component and, when that is cheaper, the
+// largest values moved out as exceptions (the component's all-ones code stands for "the next
+// exception"), so one outlier does not widen every field of the block.
+struct Residuals {
+  int width[3] = {0, 0, 0};
+  bool exceptions = false;
+  int exception_width = 0;
+  std::size_t bits = 0;  // the residual fields and their width fields
+  bool fit = true;
 };
 
-template <class Coder>
-void write_channel(Coder& c, SegmentState& st, bool rotation, const Coded& cd, std::size_t frames) {
-  Models& m = st.models[rotation ? 0 : 1];
-  int& prev = st.prev_step[rotation ? 0 : 1];
-  put_int(c, m.step, cd.step - prev);
-  prev = cd.step;
-  c.bit(m.constant, cd.constant ? 1 : 0);
+std::uint64_t ones(int w) {
+  return low_bits(w);
+}
+// An escaped value: under exceptions, a code of all ones (w >= 1) is the escape.
+bool escaped(std::uint64_t z, int w, bool exceptions) {
+  return exceptions && w > 0 && z >= ones(w);
+}
+
+Residuals plan_residuals(const KeyedCoded& cd, std::vector<std::uint64_t>& z) {
+  Residuals r;
   const std::size_t K = cd.keys.size();
-  if (!cd.constant) {
-    std::size_t last = 0, next = 1;
-    for (std::size_t f = 1; f + 1 < frames; ++f) {
-      const bool key = next + 1 < K && cd.keys[next] == f;
-      c.bit(m.key[std::min<std::size_t>(f - last, kKeyContexts) - 1], key ? 1 : 0);
-      if (key) last = f, ++next;
-    }
-    if (K >= 3) c.bit(m.order, cd.order2 ? 1 : 0);
-  }
-  if (rotation) {
-    c.bit(m.index[0], unsigned(cd.index >> 1));
-    c.bit(m.index[1 + (cd.index >> 1)], unsigned(cd.index & 1));
-  }
-  for (int k = 0; k < 3; ++k) put_int(c, m.first, cd.first[k]);
-  // Key 0's integers in `ints` are the prediction origin: 0 0 0 for a rotation (the other keys
-  // are relative to key 0), the first key itself for a vector.
-  std::int64_t prev_res[3] = {1, 1, 1};
+  if (K < 2) return r;
+  const std::size_t n = K - 1;
+  z.resize(3 * n);
+  // Per component: how many codes have each bit width, and how many of those are all ones (an
+  // all-ones code of width w is escaped when the field is w bits wide), so every candidate
+  // width's exact cost needs no further pass over the values.
+  std::size_t hist[3][kMaxWidth + 2] = {}, all_ones[3][kMaxWidth + 2] = {};
   std::int64_t pred[3];
+  int max_width[3] = {0, 0, 0};
   for (std::size_t k = 1; k < K; ++k) {
-    predict(cd.ints.data(), cd.keys.data(), k, cd.order2, pred);
-    if (rotation) {
-      const unsigned i = cd.dropped[k];
-      c.bit(m.relative_index[0], i >> 1);
-      c.bit(m.relative_index[1 + (i >> 1)], i & 1);
-    }
-    for (int j = 0; j < 3; ++j) {
-      const std::int64_t r = cd.ints[3 * k + j] - pred[j];
-      put_int(c, m.residual[residual_context(prev_res[j])], r);
-      prev_res[j] = r;
+    predict(cd.ints.data(), k, cd.order2, pred);
+    for (int c = 0; c < 3; ++c) {
+      const std::uint64_t v = zigzag(cd.ints[3 * k + c] - pred[c]);
+      z[3 * (k - 1) + std::size_t(c)] = v;
+      const int w = width_of(v);
+      max_width[c] = std::max(max_width[c], w);
+      if (w > kMaxWidth) continue;
+      ++hist[c][w];
+      if (w > 0 && v == ones(w)) ++all_ones[c][w];
     }
   }
+  for (int c = 0; c < 3; ++c) r.fit &= max_width[c] <= kMaxWidth;
+  if (!r.fit) return r;
+  // Plain: every field as wide as its largest value.
+  std::size_t plain = 1 + 3 * kWidthBits;
+  for (int c = 0; c < 3; ++c) plain += n * std::size_t(max_width[c]);
+  for (int c = 0; c < 3; ++c) r.width[c] = max_width[c];
+  r.bits = plain;
+  // With exceptions, exactly: an escaped value of component c is at least as wide as
+  // max_width[c] bits (the widest values are escaped first), so the exception width E is one of
+  // the max_width[c], and a component may use escapes only when its max_width[c] <= E. For each
+  // such E, each component takes the width with the fewest field and exception bits.
+  for (int e = 1; e <= kMaxWidth; ++e) {
+    if (e != max_width[0] && e != max_width[1] && e != max_width[2]) continue;
+    std::size_t with = 1 + kWidthBits + 3 * kWidthBits;
+    int width[3];
+    bool used = false;
+    for (int c = 0; c < 3; ++c) {
+      // No escapes: max_width, or one more when some value is all ones at that width.
+      int w_plain = max_width[c];
+      if (w_plain > 0 && all_ones[c][w_plain] > 0) ++w_plain;
+      constexpr std::size_t kNever = std::numeric_limits<std::size_t>::max() / 4;
+      std::size_t best = w_plain > kMaxWidth ? kNever : n * std::size_t(w_plain);  // too wide
+      width[c] = w_plain;
+      if (max_width[c] <= e) {
+        std::size_t wider = 0;  // values wider than w
+        for (int b = max_width[c]; b >= 1; --b) {
+          // Width w = b: escaped are the values wider than b and the all-ones ones of width b.
+          const std::size_t escapes = wider + all_ones[c][b];
+          const std::size_t bits = n * std::size_t(b) + escapes * std::size_t(e);
+          if (bits < best) best = bits, width[c] = b;
+          wider += hist[c][b];
+        }
+      }
+      if (width[c] < w_plain) used = true;
+      with += best;
+    }
+    if (used && with < r.bits) {  // never a field wider than kMaxWidth: r.bits <= plain
+      r.exceptions = true;
+      r.exception_width = e;
+      for (int c = 0; c < 3; ++c) r.width[c] = width[c];
+      r.bits = with;
+    }
+  }
+  return r;
+}
+
+int gap_width(const KeyedCoded& cd) {
+  int g = 0;
+  for (std::size_t k = 1; k + 1 < cd.keys.size(); ++k)
+    g = std::max(g, width_of(std::uint64_t(cd.keys[k] - cd.keys[k - 1] - 1)));
+  return g;
+}
+
+bool all_w(const KeyedCoded& cd) {
+  for (std::size_t k = 1; k < cd.keys.size(); ++k)
+    if (cd.dropped[k] != 3) return false;
+  return true;
+}
+
+std::size_t channel_bits(const KeyedCoded& cd, bool rotation, int count_bits, int step_bits,
+                         const Residuals& r) {
+  const std::size_t K = cd.keys.size();
+  std::size_t bits = std::size_t(step_bits + count_bits);
+  if (K >= 3) bits += kGapWidthBits + (K - 2) * std::size_t(gap_width(cd)) + 1;
+  if (rotation) {
+    bits += 2 + 3 * std::size_t(first_width(cd.step));
+  } else {
+    bits += 3 * kWidthBits;
+    for (int c = 0; c < 3; ++c) bits += std::size_t(width_of(zigzag(cd.first[c])));
+  }
+  if (K >= 2) {
+    if (rotation) bits += 1 + (all_w(cd) ? 0 : 2 * (K - 1));
+    bits += r.bits;
+  }
+  return bits;
 }
 
 class ChannelEncoder {
  public:
   ChannelEncoder(bool rotation, std::size_t frames, std::size_t real)
-      : rotation_(rotation), dim_(rotation ? 4 : 3), frames_(frames), real_(real) {
+      : rotation_(rotation), frames_(frames), real_(real) {
     orig_.resize(4 * frames);
     dec_.resize(4 * frames);
     ints_.resize(3 * frames);
     dropped_.assign(frames, 3);
-    recon_.resize(4 * frames);
+    err_.resize(frames);
+    trial_err_.resize(frames);
     y_.resize(4 * frames);
     m_.resize(4 * frames);
+    count_bits_ = width_of(frames - 1);
   }
 
   void load(const float* frames, std::size_t vpf, std::size_t offset) {
@@ -256,32 +355,32 @@ class ChannelEncoder {
           o[c] = v[c];
           max_abs_ = std::max(max_abs_, std::fabs(o[c]));
         }
+        o[3] = 0;
       }
     }
   }
 
-  // The cheapest coding within `tol` given the models' state before this channel.
-  Coded best(double tol, const SegmentState& state) {
+  // The cheapest coding within `tol` by the bit count of its record.
+  KeyedCoded best(double tol) {
     static constexpr double kRotationSteps[] = {0.12, 0.2, 0.3, 0.45};
     static constexpr double kVectorSteps[] = {0.25, 0.45, 0.7, 1.0};
     const double* mult = rotation_ ? kRotationSteps : kVectorSteps;
-    Coded best;
-    std::uint64_t best_cost = std::numeric_limits<std::uint64_t>::max();
+    KeyedCoded best;
+    std::size_t best_bits = std::numeric_limits<std::size_t>::max();
     for (int i = 0; i < 4; ++i) {
-      Coded cd;
+      KeyedCoded cd;
       if (!try_step(tol, tol * mult[i], cd)) continue;
       for (int order = 0; order < (cd.keys.size() >= 3 ? 2 : 1); ++order) {
         cd.order2 = order == 1;
-        if (!residuals_fit(cd)) continue;
-        SegmentState s = state;
-        CostCounter counter;
-        write_channel(counter, s, rotation_, cd, frames_);
-        if (counter.cost() < best_cost) best_cost = counter.cost(), best = cd;
+        const Residuals r = plan_residuals(cd, z_);
+        if (!r.fit) continue;
+        const std::size_t bits = channel_bits(cd, rotation_, count_bits_, 4, r);
+        if (bits < best_bits) best_bits = bits, best = cd;
       }
     }
-    if (best_cost == std::numeric_limits<std::uint64_t>::max()) {
+    if (best_bits == std::numeric_limits<std::size_t>::max()) {
       // No step met the bound (a tolerance near float precision): every frame a key at the
-      // finest step tried.
+      // finest step tried, order 1 (whose residuals always fit).
       try_step(0.0, tol * mult[0], best);
       best.order2 = false;
     }
@@ -291,7 +390,7 @@ class ChannelEncoder {
  private:
   int step_index(double target) const {
     int q = target > 0 ? int(std::floor(4.0 * (std::log2(target) + 40.0))) : 0;
-    if (rotation_) return std::clamp(q, kMinRotationStep, kMaxRotationStep);
+    if (rotation_) return std::clamp(q, kMinEncoderRotationStep, kMaxEncoderRotationStep);
     q = std::clamp(q, 0, 255);
     while (q < 255 && max_abs_ / keyed_step(q) > kMaxQuantised) ++q;
     return q;
@@ -310,10 +409,52 @@ class ChannelEncoder {
     return dx * dx + dy * dy + dz * dz;
   }
 
-  // Quantises every frame as a key candidate at step index of `target`, then inserts keys where
-  // the curve is worst until every real frame is within tol. False when some frame cannot be
-  // (its own quantisation is off by more than tol). tol = 0: every frame a key.
-  bool try_step(double tol, double target, Coded& cd) {
+  // Values (in one hemisphere) and slopes of the curve through `keys`.
+  void build_curve(const std::vector<std::uint16_t>& keys) {
+    const std::size_t K = keys.size();
+    for (std::size_t k = 0; k < K; ++k)
+      std::copy(dec_.begin() + 4 * keys[k], dec_.begin() + 4 * keys[k] + 4, y_.begin() + 4 * k);
+    if (rotation_) continuous_keys(y_.data(), K);
+    hermite_slopes(keys.data(), y_.data(), K, m_.data());
+  }
+
+  // Squared errors of the real frames of segments k0..k1 (segment k: frames t_k .. t_{k+1}-1;
+  // segment K-1: the last key alone) into err.
+  void segment_errors(const std::vector<std::uint16_t>& keys, std::size_t k0, std::size_t k1,
+                      double* err) const {
+    const std::size_t K = keys.size();
+    for (std::size_t k = k0; k <= k1 && k < K; ++k) {
+      const std::size_t f0 = keys[k];
+      if (f0 >= real_) break;
+      if (k + 1 == K) {
+        err[f0] = error2(f0, y_.data() + 4 * k);
+        break;
+      }
+      const std::size_t f1 = keys[k + 1];
+      const double h = double(f1 - f0), inv = 1.0 / h;
+      double c1[4], c2[4], c3[4];
+      const double* y0 = y_.data() + 4 * k;
+      for (int c = 0; c < 4; ++c) {
+        const double m0 = h * m_[4 * k + c], m1 = h * m_[4 * k + 4 + c];
+        c1[c] = m0;
+        c2[c] = 3.0 * (y0[4 + c] - y0[c]) - 2.0 * m0 - m1;
+        c3[c] = 2.0 * (y0[c] - y0[4 + c]) + m0 + m1;
+      }
+      for (std::size_t f = f0; f < f1 && f < real_; ++f) {
+        const double u = double(f - f0) * inv;
+        double v[4];
+        for (int c = 0; c < 4; ++c) v[c] = ((c3[c] * u + c2[c]) * u + c1[c]) * u + y0[c];
+        err[f] = error2(f, v);
+      }
+    }
+  }
+
+  // Quantises every frame as a key candidate at the step index of `target`, then inserts keys
+  // where the curve is worst until every real frame is within tol, then drops keys that later
+  // ones made redundant. False when some frame cannot be within tol (its own quantisation is
+  // off by more). tol = 0: every frame a key. Only the segments a key change touches are
+  // re-measured (Catmull-Rom tangents reach one key further), so long blocks stay cheap.
+  bool try_step(double tol, double target, KeyedCoded& cd) {
     cd.step = step_index(target);
     const double s = keyed_step(cd.step);
     if (rotation_) {
@@ -324,9 +465,8 @@ class ChannelEncoder {
       const double sign = o0[i] < 0 ? -1.0 : 1.0;
       cd.index = i;
       std::int64_t a[3];
-      for (int c = 0, k = 0; c < 4; ++c)
-        if (c != i) a[k++] = std::llround(sign * o0[c] / s);
-      const Q4 first = first_key(i, a, s);
+      for (int k = 0; k < 3; ++k) a[k] = std::llround(sign * o0[kOthers[i][k]] / s);
+      const Q4 first = smallest_three(i, a, s);
       const Q4 inv{-first.x, -first.y, -first.z, first.w};
       for (std::size_t f = 0; f < frames_; ++f) {
         const double* o = orig_.data() + 4 * f;
@@ -344,61 +484,67 @@ class ChannelEncoder {
         for (int c = 0; c < 3; ++c)
           if (std::fabs(rc[c]) > std::fabs(rc[ri])) ri = c;
         const double rs = rc[ri] < 0 ? -1.0 : 1.0;
-        for (int c = 0, k = 0; c < 4; ++c)
-          if (c != ri) n[k++] = std::llround(rs * rc[c] / s);
+        for (int k = 0; k < 3; ++k) n[k] = std::llround(rs * rc[kOthers[ri][k]] / s);
         dropped_[f] = static_cast<std::uint8_t>(ri);
-        const Q4 q = relative_key(first, ri, n, s);
+        const Q4 q = mul(first, smallest_three(ri, n, s));
         d[0] = q.x, d[1] = q.y, d[2] = q.z, d[3] = q.w;
       }
     } else {
-      for (std::size_t f = 0; f < frames_; ++f)
+      for (std::size_t f = 0; f < frames_; ++f) {
         for (int c = 0; c < 3; ++c) {
           ints_[3 * f + c] = std::llround(orig_[4 * f + c] / s);
           dec_[4 * f + c] = double(ints_[3 * f + c]) * s;
         }
+        dec_[4 * f + 3] = 0;
+      }
     }
     const double tol2 = tol * tol;
     cd.keys.assign(1, 0);
-    cd.constant = true;
     double worst = 0;
     for (std::size_t f = 0; f < real_; ++f) worst = std::max(worst, error2(f, dec_.data()));
     if (worst > tol2 && frames_ > 1) {
-      cd.constant = false;
-      cd.keys.push_back(static_cast<std::uint16_t>(frames_ - 1));
       if (tol == 0.0) {
         cd.keys.clear();
         for (std::size_t f = 0; f < frames_; ++f) cd.keys.push_back(static_cast<std::uint16_t>(f));
+      } else {
+        cd.keys.push_back(static_cast<std::uint16_t>(frames_ - 1));
+        build_curve(cd.keys);
+        std::fill(err_.begin(), err_.end(), 0.0);
+        segment_errors(cd.keys, 0, 1, err_.data());
+        for (;;) {
+          std::size_t worst_f = 0;
+          worst = 0;
+          for (std::size_t f = 0; f < real_; ++f)
+            if (err_[f] > worst) worst = err_[f], worst_f = f;
+          if (worst <= tol2) break;
+          const auto at = std::lower_bound(cd.keys.begin(), cd.keys.end(), worst_f);
+          if (at != cd.keys.end() && *at == worst_f) return false;  // quantisation alone is off
+          const std::size_t k = std::size_t(at - cd.keys.begin());
+          cd.keys.insert(at, static_cast<std::uint16_t>(worst_f));
+          build_curve(cd.keys);
+          segment_errors(cd.keys, k >= 2 ? k - 2 : 0, k + 1, err_.data());
+        }
+        // Greedy insertion leaves keys that later ones made redundant: drop each interior key
+        // whose removal keeps every frame within the bound.
+        for (std::size_t k = 1; k + 1 < cd.keys.size();) {
+          const std::uint16_t removed = cd.keys[k];
+          const std::size_t lo = cd.keys[k >= 2 ? k - 2 : 0];
+          const std::size_t hi = k + 2 < cd.keys.size() ? cd.keys[k + 2] : frames_;
+          cd.keys.erase(cd.keys.begin() + std::ptrdiff_t(k));
+          build_curve(cd.keys);
+          segment_errors(cd.keys, k >= 2 ? k - 2 : 0, k, trial_err_.data());
+          double w = 0;
+          for (std::size_t f = lo; f < hi && f < real_; ++f) w = std::max(w, trial_err_[f]);
+          if (w <= tol2) {
+            std::copy(trial_err_.begin() + std::ptrdiff_t(lo),
+                      trial_err_.begin() + std::ptrdiff_t(std::min(hi, real_)),
+                      err_.begin() + std::ptrdiff_t(lo));
+            continue;
+          }
+          cd.keys.insert(cd.keys.begin() + std::ptrdiff_t(k), removed);
+          ++k;
+        }
       }
-      for (;;) {
-        const std::size_t K = cd.keys.size();
-        for (std::size_t k = 0; k < K; ++k)
-          std::copy(dec_.begin() + 4 * cd.keys[k], dec_.begin() + 4 * cd.keys[k] + 4,
-                    y_.begin() + 4 * k);
-        if (rotation_) continuous_keys(y_.data(), K);
-        hermite_slopes(cd.keys.data(), y_.data(), K, dim_, m_.data());
-        std::size_t worst_f = 0;
-        worst = 0;
-        hermite_frames(cd.keys.data(), y_.data(), m_.data(), K, dim_, real_,
-                       [&](std::size_t f, const double* v) {
-                         const double e = error2(f, v);
-                         if (e > worst) worst = e, worst_f = f;
-                       });
-        if (worst <= tol2 || tol == 0.0) break;
-        const auto at = std::lower_bound(cd.keys.begin(), cd.keys.end(), worst_f);
-        if (at != cd.keys.end() && *at == worst_f) return false;  // quantisation alone is off
-        cd.keys.insert(at, static_cast<std::uint16_t>(worst_f));
-      }
-      // Greedy insertion leaves keys that later ones made redundant: drop each interior key
-      // whose removal keeps every frame within the bound.
-      for (std::size_t k = 1; tol > 0.0 && k + 1 < cd.keys.size();) {
-        const std::uint16_t removed = cd.keys[k];
-        cd.keys.erase(cd.keys.begin() + std::ptrdiff_t(k));
-        if (max_error2(cd.keys) <= tol2) continue;
-        cd.keys.insert(cd.keys.begin() + std::ptrdiff_t(k), removed);
-        ++k;
-      }
-    } else if (worst > tol2) {
-      return false;
     }
     if (!rotation_) std::copy(ints_.begin(), ints_.begin() + 3, cd.first);
     cd.ints.resize(3 * cd.keys.size());
@@ -411,66 +557,276 @@ class ChannelEncoder {
     return true;
   }
 
-  // The largest squared error over the real frames of the curve through `keys`.
-  double max_error2(const std::vector<std::uint16_t>& keys) {
-    const std::size_t K = keys.size();
-    for (std::size_t k = 0; k < K; ++k)
-      std::copy(dec_.begin() + 4 * keys[k], dec_.begin() + 4 * keys[k] + 4, y_.begin() + 4 * k);
-    if (rotation_) continuous_keys(y_.data(), K);
-    hermite_slopes(keys.data(), y_.data(), K, dim_, m_.data());
-    double worst = 0;
-    hermite_frames(keys.data(), y_.data(), m_.data(), K, dim_, real_,
-                   [&](std::size_t f, const double* v) { worst = std::max(worst, error2(f, v)); });
-    return worst;
-  }
-
-  // Residuals must stay within the integer code's range (order 2 can overshoot).
-  bool residuals_fit(const Coded& cd) const {
-    if (!cd.order2) return true;
-    for (std::size_t k = 2; k < cd.keys.size(); ++k)
-      for (int c = 0; c < 3; ++c) {
-        const std::int64_t* n = cd.ints.data();
-        const std::int64_t d =
-            div_round((n[3 * (k - 1) + c] - n[3 * (k - 2) + c]) * (cd.keys[k] - cd.keys[k - 1]),
-                      cd.keys[k - 1] - cd.keys[k - 2]);
-        const std::int64_t r = n[3 * k + c] - n[3 * (k - 1) + c] - d;
-        if (r > kMaxInt || r < -kMaxInt) return false;
-      }
-    return true;
-  }
-
   bool rotation_;
-  int dim_;
   std::size_t frames_, real_;
+  int count_bits_ = 0;
   double max_abs_ = 0;
-  std::vector<double> orig_, dec_, recon_, y_, m_;
+  std::vector<double> orig_, dec_, err_, trial_err_, y_, m_;
   std::vector<std::int64_t> ints_;
   std::vector<std::uint8_t> dropped_;  // per frame: its relative key's dropped component
+  std::vector<std::uint64_t> z_;       // zigzagged residuals of a candidate
 };
+
+// The segment's bits (FORMAT.md 6.2.2, 6.2.3) for the channels' chosen codings.
+void write_segment(std::span<const KeyedChannel> channels, std::span<const KeyedCoded> coded,
+                   std::vector<std::uint8_t>& out) {
+  int lo[2] = {255, 255}, hi[2] = {0, 0};
+  bool present[2] = {false, false};
+  std::size_t max_count = 0;
+  for (std::size_t i = 0; i < channels.size(); ++i) {
+    const int set = channels[i].rotation ? 0 : 1;
+    present[set] = true;
+    lo[set] = std::min(lo[set], coded[i].step);
+    hi[set] = std::max(hi[set], coded[i].step);
+    max_count = std::max(max_count, coded[i].keys.size() - 1);
+  }
+  BitWriter w(out);
+  std::vector<std::uint64_t> z;
+  int step_width[2] = {0, 0};
+  for (int set = 0; set < 2; ++set) {
+    if (!present[set]) continue;
+    step_width[set] = width_of(std::uint64_t(hi[set] - lo[set]));
+    w.put(std::uint64_t(lo[set]), kStepBaseBits);
+    w.put(std::uint64_t(step_width[set]), kStepWidthBits);
+  }
+  const int count_width = width_of(max_count);
+  w.put(std::uint64_t(count_width), kCountWidthBits);
+  for (std::size_t i = 0; i < channels.size(); ++i) {
+    const bool rotation = channels[i].rotation;
+    const int set = rotation ? 0 : 1;
+    const KeyedCoded& cd = coded[i];
+    const std::size_t K = cd.keys.size();
+    w.put(std::uint64_t(cd.step - lo[set]), step_width[set]);
+    w.put(K - 1, count_width);
+    if (K >= 3) {
+      const int g = gap_width(cd);
+      w.put(std::uint64_t(g), kGapWidthBits);
+      for (std::size_t k = 1; k + 1 < K; ++k)
+        w.put(std::uint64_t(cd.keys[k] - cd.keys[k - 1] - 1), g);
+      w.put(cd.order2 ? 1 : 0, 1);
+    }
+    if (rotation) {
+      w.put(std::uint64_t(cd.index), 2);
+      for (int c = 0; c < 3; ++c) w.put(zigzag(cd.first[c]), first_width(cd.step));
+    } else {
+      int fw[3];
+      for (int c = 0; c < 3; ++c)
+        w.put(std::uint64_t(fw[c] = width_of(zigzag(cd.first[c]))), kWidthBits);
+      for (int c = 0; c < 3; ++c) w.put(zigzag(cd.first[c]), fw[c]);
+    }
+    if (K < 2) continue;
+    if (rotation) {
+      const bool plain = all_w(cd);
+      w.put(plain ? 0 : 1, 1);
+      if (!plain)
+        for (std::size_t k = 1; k < K; ++k) w.put(cd.dropped[k], 2);
+    }
+    const Residuals r = plan_residuals(cd, z);
+    for (int c = 0; c < 3; ++c) w.put(std::uint64_t(r.width[c]), kWidthBits);
+    w.put(r.exceptions ? 1 : 0, 1);
+    if (r.exceptions) w.put(std::uint64_t(r.exception_width), kWidthBits);
+    for (std::size_t k = 0; k + 1 < K; ++k)
+      for (int c = 0; c < 3; ++c) {
+        const std::uint64_t v = z[3 * k + std::size_t(c)];
+        w.put(escaped(v, r.width[c], r.exceptions) ? ones(r.width[c]) : v, r.width[c]);
+      }
+    for (std::size_t k = 0; k + 1 < K; ++k)
+      for (int c = 0; c < 3; ++c) {
+        const std::uint64_t v = z[3 * k + std::size_t(c)];
+        if (escaped(v, r.width[c], r.exceptions)) w.put(v, r.exception_width);
+      }
+  }
+  w.finish();
+}
+
+// ---- Decoder side: single precision, fixed-width fields, no allocation.
+
+// Four floats (GCC and Clang vector extensions: SSE on x86-64, NEON on ARM): one quaternion.
+typedef float F4 __attribute__((vector_size(16)));
+typedef std::int32_t I4 __attribute__((vector_size(16)));
+
+inline F4 sqrt4(F4 x) {
+#if defined(__SSE2__)
+  return reinterpret_cast<F4>(_mm_sqrt_ps(reinterpret_cast<__m128>(x)));
+#else
+  for (int j = 0; j < 4; ++j) x[j] = std::sqrt(x[j]);
+  return x;
+#endif
+}
+inline F4 max4(F4 a, F4 b) {
+#if defined(__SSE2__)
+  return reinterpret_cast<F4>(_mm_max_ps(reinterpret_cast<__m128>(a), reinterpret_cast<__m128>(b)));
+#else
+  for (int j = 0; j < 4; ++j) a[j] = a[j] > b[j] ? a[j] : b[j];
+  return a;
+#endif
+}
+
+inline F4 load4(const float* p) {
+  F4 v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+inline void store4(float* p, F4 v) {
+  std::memcpy(p, &v, sizeof v);
+}
+inline bool any4(I4 mask) {
+#if defined(__SSE2__)
+  return _mm_movemask_ps(reinterpret_cast<__m128>(mask)) != 0;
+#else
+  return (mask[0] | mask[1] | mask[2] | mask[3]) != 0;
+#endif
+}
+inline float dot4(F4 a, F4 b) {
+  const F4 p = a * b;
+  return (p[0] + p[1]) + (p[2] + p[3]);
+}
+
+// 1 / (frames between two keys), so no division per key.
+constexpr std::array<float, 4096> make_inverse_frames() {
+  std::array<float, 4096> r{};
+  for (int i = 1; i < 4096; ++i) r[std::size_t(i)] = 1.0f / float(i);
+  return r;
+}
+constexpr auto kInverseFrames = make_inverse_frames();
+
+// Catmull-Rom slope (per frame) at key k of K.
+inline F4 slope(const std::uint16_t* t, const float* y, std::size_t k, std::size_t K) {
+  const std::size_t a = k == 0 ? 0 : k - 1, b = k + 1 == K ? K - 1 : k + 1;
+  return (load4(y + 4 * b) - load4(y + 4 * a)) * kInverseFrames[t[b] - t[a]];
+}
+
+// The Hermite curve through the K keys (y: 4 floats per key, unit quaternions for rotations) at
+// frames 0..count-1, each frame's 4 components passed to emit(f, v). Key frames are the keys
+// themselves; frames between keys (most blocks at fine tolerances have few: keys are dense) are
+// interpolated and, for rotations (`normalise`), divided by their length; a quaternion that
+// interpolates to (nearly) zero takes its segment's first key. Slopes are computed only for
+// segments that have frames between their keys.
+template <bool normalise, class Emit>
+inline void hermite_frames(const std::uint16_t* t, const float* y, std::size_t K, std::size_t count,
+                           Emit&& emit) {
+  if (K == 1) {
+    const F4 y0 = load4(y);
+    for (std::size_t f = 0; f < count; ++f) emit(f, y0);
+    return;
+  }
+  for (std::size_t k = 0; k + 1 < K; ++k) {
+    const std::size_t f0 = t[k], f1 = t[k + 1];
+    if (f0 >= count) return;
+    const F4 y0 = load4(y + 4 * k);
+    emit(f0, y0);
+    if (f1 - f0 < 2) continue;
+    const float h = float(f1 - f0), inv = kInverseFrames[f1 - f0];
+    const F4 y1 = load4(y + 4 * k + 4);
+    const F4 m0 = slope(t, y, k, K) * h, m1 = slope(t, y, k + 1, K) * h;
+    const F4 c1 = m0, c2 = 3.0f * (y1 - y0) - 2.0f * m0 - m1, c3 = 2.0f * (y0 - y1) + m0 + m1;
+    const std::size_t end = std::min(f1, count);
+    for (std::size_t f = f0 + 1; f < end; ++f) {
+      const float u = float(f - f0) * inv;
+      F4 v = ((c3 * u + c2) * u + c1) * u + y0;
+      if constexpr (normalise) {
+        const float n2 = dot4(v, v);
+        v = n2 > 1e-18f ? v * (1.0f / std::sqrt(n2)) : y0;
+      }
+      emit(f, v);
+    }
+  }
+  if (t[K - 1] < count) emit(std::size_t(t[K - 1]), load4(y + 4 * (K - 1)));
+}
+
+// The residual fields of keys 1..K-1 (FORMAT.md 6.2.3 step 4), starting at bit `pos` (the
+// caller checked that they lie within the segment), into n[0][k], n[1][k], n[2][k] (one array
+// per component, so four keys' components load as one vector; key 0's integers already there).
+// Exceptions are read from `epos` on, which ends after the last one. False when an integer leaves
+// +-2^30. Order 2 as n_k = n_{k-1} + d_k, d_k = d_{k-1} + r_k, d_0 = 0 (the same as 2 n_{k-1} -
+// n_{k-2} + r_k, and as order 1 at k = 1); int64 cannot overflow (K <= 4096, |r| < 2^31), so the
+// range is checked once at the end.
+template <bool kOrder2, bool kExceptions>
+bool decode_residuals(const BitReader& br, std::size_t pos, std::size_t K, const int w[3], int ew,
+                      std::size_t& epos, std::int32_t* const n[3]) {
+  const std::size_t stride = std::size_t(w[0] + w[1] + w[2]);
+  const std::uint64_t m0 = low_bits(w[0]), m1 = low_bits(w[1]), m2 = low_bits(w[2]);
+  const int s1 = w[0], s2 = w[0] + w[1];
+  const std::uint64_t em = low_bits(ew);
+  std::int64_t p0 = n[0][0], p1 = n[1][0], p2 = n[2][0], d0 = 0, d1 = 0, d2 = 0;
+  std::uint64_t worst = 0;  // largest n + 2^30, as unsigned
+  // Inlined by force: three call sites, and a call per key costs more than the work.
+  auto key = [&](std::size_t k, std::uint64_t z0, std::uint64_t z1, std::uint64_t z2)
+      __attribute__((always_inline)) {
+    if constexpr (kExceptions) {  // all ones: the next exception (rare: the block's outliers)
+      if (m0 != 0 && z0 == m0) z0 = br.peek(epos) & em, epos += std::size_t(ew);
+      if (m1 != 0 && z1 == m1) z1 = br.peek(epos) & em, epos += std::size_t(ew);
+      if (m2 != 0 && z2 == m2) z2 = br.peek(epos) & em, epos += std::size_t(ew);
+    }
+    if constexpr (kOrder2) {
+      d0 += unzigzag(z0), d1 += unzigzag(z1), d2 += unzigzag(z2);
+      p0 += d0, p1 += d1, p2 += d2;
+    } else {
+      p0 += unzigzag(z0), p1 += unzigzag(z1), p2 += unzigzag(z2);
+    }
+    worst = std::max({worst, std::uint64_t(p0 + kMaxInt), std::uint64_t(p1 + kMaxInt),
+                      std::uint64_t(p2 + kMaxInt)});
+    n[0][k] = std::int32_t(p0), n[1][k] = std::int32_t(p1), n[2][k] = std::int32_t(p2);
+  };
+  std::size_t k = 1;
+  if (stride <= 57) {  // one load per key: first those whose 8 bytes lie inside the segment
+    for (const std::size_t end = br.fast_end(); k < K && pos < end; ++k, pos += stride) {
+      const std::uint64_t v = br.peek_inside(pos);
+      key(k, v & m0, (v >> s1) & m1, (v >> s2) & m2);
+    }
+    for (; k < K; ++k, pos += stride) {
+      const std::uint64_t v = br.peek(pos);
+      key(k, v & m0, (v >> s1) & m1, (v >> s2) & m2);
+    }
+  } else {
+    for (; k < K; ++k, pos += stride)
+      key(k, br.peek(pos) & m0, br.peek(pos + std::size_t(s1)) & m1,
+          br.peek(pos + std::size_t(s2)) & m2);
+  }
+  return worst <= std::uint64_t(2 * kMaxInt);
+}
 
 }  // namespace
 
 bool encode_keyed_segment(std::span<const KeyedChannel> channels, std::span<const double> tolerance,
                           const float* frames, std::size_t values_per_frame,
                           std::size_t frames_per_block, std::size_t real_frames,
-                          std::vector<std::uint8_t>& out) {
-  SegmentState state;
-  RangeEncoder enc(out);
+                          std::vector<std::uint8_t>& out, KeyedEncodeCache* cache) {
   ChannelEncoder rot(true, frames_per_block, real_frames);
   ChannelEncoder vec(false, frames_per_block, real_frames);
+  std::vector<KeyedCoded> local;
+  local.resize(channels.size());
+  if (cache) cache->memo.resize(channels.size());
+  std::vector<float> input;
   for (std::size_t i = 0; i < channels.size(); ++i) {
     const KeyedChannel& ch = channels[i];
+    const int n = ch.rotation ? 4 : 3;
+    input.resize(frames_per_block * std::size_t(n));
+    for (std::size_t f = 0; f < frames_per_block; ++f)
+      for (int c = 0; c < n; ++c)
+        input[f * std::size_t(n) + std::size_t(c)] =
+            frames[f * values_per_frame + ch.value_offset + std::size_t(c)];
     if (!ch.rotation)
-      for (std::size_t f = 0; f < frames_per_block; ++f)
-        for (int c = 0; c < 3; ++c)
-          if (std::fabs(frames[f * values_per_frame + ch.value_offset + c]) > kMaxKeyedVector)
-            return false;
+      for (const float v : input)
+        if (std::fabs(v) > kMaxKeyedVector) return false;
+    if (cache) {
+      KeyedChannelMemo& memo = cache->memo[i];
+      // Bit for bit (0.0 and -0.0 are different input).
+      if (memo.tolerance == tolerance[i] && memo.real_frames == real_frames &&
+          memo.input.size() == input.size() &&
+          std::memcmp(memo.input.data(), input.data(), input.size() * sizeof(float)) == 0)
+        continue;
+      memo.tolerance = tolerance[i];
+      memo.real_frames = real_frames;
+      memo.input = input;
+    }
     ChannelEncoder& ce = ch.rotation ? rot : vec;
     ce.load(frames, values_per_frame, ch.value_offset);
-    const Coded cd = ce.best(tolerance[i], state);
-    write_channel(enc, state, ch.rotation, cd, frames_per_block);
+    (cache ? cache->memo[i].coded : local[i]) = ce.best(tolerance[i]);
   }
-  enc.finish();
+  if (cache)
+    for (std::size_t i = 0; i < channels.size(); ++i) local[i] = cache->memo[i].coded;
+  write_segment(channels, local, out);
   return true;
 }
 
@@ -478,96 +834,202 @@ bool decode_keyed_segment(std::span<const KeyedChannel> channels,
                           std::span<const std::uint8_t> segment, std::size_t frames_per_block,
                           std::size_t frames_out, float* out, std::size_t vpf, bool quaternions,
                           KeyedScratch& scratch) {
-  SegmentState st;
-  RangeDecoder dec(segment);
   const std::size_t F = frames_per_block;
   if (scratch.keys.size() < F) scratch.reserve(F);
   std::uint16_t* t = scratch.keys.data();
-  double* y = scratch.values.data();
-  double* m = scratch.slopes.data();
-  std::int64_t* n = scratch.ints.data();
+  float* y = scratch.values.data();
+  std::int32_t* const n[3] = {scratch.ints.data(), scratch.ints.data() + F,
+                              scratch.ints.data() + 2 * F};
+  std::uint8_t* dropped = scratch.dropped.data();
+
+  BitReader br(segment);
+  bool present[2] = {false, false};
+  for (const KeyedChannel& ch : channels) present[ch.rotation ? 0 : 1] = true;
+  int step_base[2] = {0, 0}, step_width[2] = {0, 0};
+  for (int set = 0; set < 2; ++set) {
+    if (!present[set]) continue;
+    step_base[set] = int(br.get(kStepBaseBits));
+    step_width[set] = int(br.get(kStepWidthBits));
+  }
+  const int count_width = int(br.get(kCountWidthBits));
 
   for (const KeyedChannel& ch : channels) {
     const bool rotation = ch.rotation;
-    Models& md = st.models[rotation ? 0 : 1];
-    int& prev = st.prev_step[rotation ? 0 : 1];
-    const std::int64_t q = prev + get_int(dec, md.step);
-    if (q < 0 || q > 255) return false;
-    prev = static_cast<int>(q);
-    const double s = keyed_step(prev);
-
-    std::size_t K = 0;
-    t[K++] = 0;
-    if (dec.bit(md.constant) == 0) {
-      if (F < 2) return false;
-      std::size_t last = 0;
-      for (std::size_t f = 1; f + 1 < F; ++f)
-        if (dec.bit(md.key[std::min<std::size_t>(f - last, kKeyContexts) - 1]))
-          t[K++] = static_cast<std::uint16_t>(f), last = f;
-      t[K++] = static_cast<std::uint16_t>(F - 1);
+    const int set = rotation ? 0 : 1;
+    const std::int64_t q = step_base[set] + std::int64_t(br.get(step_width[set]));
+    if (q > 255 || (rotation && (q < kMinRotationStep || q > kMaxRotationStep))) return false;
+    const std::size_t K = std::size_t(br.get(count_width)) + 1;
+    if (K > F) return false;
+    t[0] = 0;
+    bool order2 = false;
+    if (K >= 2) {
+      t[K - 1] = static_cast<std::uint16_t>(F - 1);
+      if (K >= 3) {
+        const int g = int(br.get(kGapWidthBits));
+        const std::uint64_t mg = low_bits(g);
+        std::size_t at = 0, k = 1, pos = br.pos();
+        for (const std::size_t end = br.fast_end(); k + 1 < K && pos < end;
+             ++k, pos += std::size_t(g)) {
+          at += std::size_t(br.peek_inside(pos) & mg) + 1;
+          t[k] = static_cast<std::uint16_t>(at);
+        }
+        for (; k + 1 < K; ++k, pos += std::size_t(g)) {
+          at += std::size_t(br.peek(pos) & mg) + 1;
+          t[k] = static_cast<std::uint16_t>(at);
+        }
+        br.skip(pos - br.pos());
+        if (at >= F - 1) return false;  // gaps of at least 1: increasing while below F - 1
+        order2 = br.get(1) != 0;
+      }
     }
-    const bool order2 = K >= 3 && dec.bit(md.order) != 0;
+    const double s = keyed_step(int(q));
+    std::int64_t first[3];
     int index = 3;
     if (rotation) {
-      const unsigned hi = dec.bit(md.index[0]);
-      index = int(2 * hi + dec.bit(md.index[1 + hi]));
-    }
-    std::int64_t first[3];
-    for (int c = 0; c < 3; ++c) first[c] = get_int(dec, md.first);
-    for (int c = 0; c < 3; ++c) n[c] = rotation ? 0 : first[c];
-    std::int64_t prev_res[3] = {1, 1, 1}, pred[3];
-    std::uint8_t* dropped = scratch.dropped.data();
-    for (std::size_t k = 1; k < K; ++k) {
-      predict(n, t, k, order2, pred);
-      if (rotation) {
-        const unsigned hi = dec.bit(md.relative_index[0]);
-        dropped[k] = static_cast<std::uint8_t>(2 * hi + dec.bit(md.relative_index[1 + hi]));
-      }
-      for (int c = 0; c < 3; ++c) {
-        const std::int64_t r = get_int(dec, md.residual[residual_context(prev_res[c])]);
-        prev_res[c] = r;
-        n[3 * k + c] = pred[c] + r;
-        if (n[3 * k + c] > kMaxInt || n[3 * k + c] < -kMaxInt) return false;
-      }
-    }
-
-    if (rotation) {
-      const Q4 q0 = first_key(index, first, s);
-      y[0] = q0.x, y[1] = q0.y, y[2] = q0.z, y[3] = q0.w;
-      for (std::size_t k = 1; k < K; ++k) {
-        const Q4 qk = relative_key(q0, dropped[k], n + 3 * k, s);
-        y[4 * k] = qk.x, y[4 * k + 1] = qk.y, y[4 * k + 2] = qk.z, y[4 * k + 3] = qk.w;
-      }
-      continuous_keys(y, K);
+      index = int(br.get(2));
+      const int w0 = first_width(int(q));
+      for (int c = 0; c < 3; ++c) first[c] = unzigzag(br.get(w0));
     } else {
-      for (std::size_t k = 0; k < K; ++k)
-        for (int c = 0; c < 3; ++c) y[4 * k + c] = double(n[3 * k + c]) * s;
+      int w0[3];
+      for (int c = 0; c < 3; ++c) w0[c] = int(br.get(kWidthBits));
+      for (int c = 0; c < 3; ++c) first[c] = unzigzag(br.get(w0[c]));
     }
-    const int dim = rotation ? 4 : 3;
-    hermite_slopes(t, y, K, dim, m);
+    // Key 0 of a rotation, early: the keys below depend on it, the residuals do not.
+    const Q4 q0 = rotation ? smallest_three(index, first, s) : Q4{0, 0, 0, 1};
+    // Key integers in 32 bits (all are within +-2^30), one array per component.
+    for (int c = 0; c < 3; ++c) n[c][0] = rotation ? 0 : std::int32_t(first[c]);
+    bool relative_indices = false;
+    if (K >= 2) {
+      const bool indices = rotation && br.get(1) != 0;
+      relative_indices = indices;
+      if (indices)
+        for (std::size_t k = 1; k < K; ++k) dropped[k] = std::uint8_t(br.get(2));
+      int w[3];
+      for (int c = 0; c < 3; ++c) w[c] = int(br.get(kWidthBits));
+      const bool exceptions = br.get(1) != 0;
+      const int ew = exceptions ? int(br.get(kWidthBits)) : 0;
+      const std::size_t stride = std::size_t(w[0] + w[1] + w[2]);
+      // The residuals are (K - 1) x stride bits; refuse a segment too short for them before
+      // decoding, so a truncated or damaged block costs no work.
+      if (br.pos() + (K - 1) * stride > br.bits()) return false;
+      std::size_t epos = br.pos() + (K - 1) * stride;  // exceptions follow the fields
+      const bool in_range =
+          order2 ? (exceptions ? decode_residuals<true, true>(br, br.pos(), K, w, ew, epos, n)
+                               : decode_residuals<true, false>(br, br.pos(), K, w, ew, epos, n))
+                 : (exceptions ? decode_residuals<false, true>(br, br.pos(), K, w, ew, epos, n)
+                               : decode_residuals<false, false>(br, br.pos(), K, w, ew, epos, n));
+      if (!in_range) return false;
+      br.skip(epos - br.pos());
+    }
+    if (br.pos() > br.bits()) return false;
+
+    // Key values.
+    if (rotation) {
+      const float ax = float(q0.x), ay = float(q0.y), az = float(q0.z), aw = float(q0.w);
+      F4 prev = {ax, ay, az, aw};
+      store4(y, prev);
+      // Key 0 (x) b is linear in b: the columns of that matrix, per dropped component ordered as
+      // the relative key's components are coded (the three others, then the rebuilt one).
+      const F4 col[4] = {{aw, az, -ay, -ax}, {-az, aw, ax, -ay}, {ay, -ax, aw, -az}, prev};
+      F4 cols[4][4];
+      for (int i = 0; i < 4; ++i) {
+        for (int c = 0; c < 3; ++c) cols[i][c] = col[kOthers[i][c]];
+        cols[i][3] = col[i];
+      }
+      const float sf = float(s);
+      // The hemisphere rule (key k negated when its dot product with the adjusted key k-1 is
+      // negative) only needs the sign of each raw product with the raw key before it, flipped
+      // along the block: one bit of loop-carried work instead of a chain of dot products.
+      bool flip = false;
+      std::size_t k = 1;
+      if (K >= 5 && !relative_indices) {
+        // Every relative key drops w (the usual case): four keys at a time, one component per
+        // vector, so the square roots and the product with key 0 run on four keys at once.
+        const F4 one = F4{} + 1.0f;
+        for (; k + 4 <= K; k += 4) {
+          I4 v[3];
+          for (int c = 0; c < 3; ++c) std::memcpy(&v[c], n[c] + k, sizeof v[c]);
+          const F4 bx = __builtin_convertvector(v[0], F4) * sf;
+          const F4 by = __builtin_convertvector(v[1], F4) * sf;
+          const F4 bz = __builtin_convertvector(v[2], F4) * sf;
+          const F4 sum = bx * bx + by * by + bz * bz;
+          const F4 bw = sqrt4(max4(one - sum, F4{}));
+          F4 rx = aw * bx - az * by + ay * bz + ax * bw;
+          F4 ry = az * bx + aw * by - ax * bz + ay * bw;
+          F4 rz = -ay * bx + ax * by + aw * bz + az * bw;
+          F4 rw = -ax * bx - ay * by - az * bz + aw * bw;
+          if (any4(sum > one)) {  // rare: the three alone exceed 1; otherwise the divisor is 1
+            const F4 inv = one / sqrt4(max4(sum, one));
+            rx *= inv, ry *= inv, rz *= inv, rw *= inv;
+          }
+          const F4 px = __builtin_shufflevector(prev, rx, 0, 4, 5, 6);
+          const F4 py = __builtin_shufflevector(prev, ry, 1, 4, 5, 6);
+          const F4 pz = __builtin_shufflevector(prev, rz, 2, 4, 5, 6);
+          const F4 pw = __builtin_shufflevector(prev, rw, 3, 4, 5, 6);
+          const F4 d = rx * px + ry * py + rz * pz + rw * pw;
+          // The sign of each key: the running parity of the negative products (a prefix XOR
+          // across the four lanes), as a sign-bit mask.
+          I4 neg = d < 0;  // -1 where negative
+          neg ^= __builtin_shufflevector(neg, I4{}, 4, 0, 1, 2);
+          neg ^= __builtin_shufflevector(neg, I4{}, 4, 5, 0, 1);
+          neg ^= flip ? I4{} - 1 : I4{};
+          const I4 sign = neg & (I4{} + std::numeric_limits<std::int32_t>::min());
+          // Back to one key per vector (a 4 x 4 transpose), signs applied, stored.
+          const F4 t0 = __builtin_shufflevector(rx, ry, 0, 4, 1, 5);
+          const F4 t1 = __builtin_shufflevector(rz, rw, 0, 4, 1, 5);
+          const F4 t2 = __builtin_shufflevector(rx, ry, 2, 6, 3, 7);
+          const F4 t3 = __builtin_shufflevector(rz, rw, 2, 6, 3, 7);
+          const F4 key[4] = {__builtin_shufflevector(t0, t1, 0, 1, 4, 5),
+                             __builtin_shufflevector(t0, t1, 2, 3, 6, 7),
+                             __builtin_shufflevector(t2, t3, 0, 1, 4, 5),
+                             __builtin_shufflevector(t2, t3, 2, 3, 6, 7)};
+          float* o = y + 4 * k;
+          store4(o, reinterpret_cast<F4>(reinterpret_cast<I4>(key[0]) ^
+                                         __builtin_shufflevector(sign, sign, 0, 0, 0, 0)));
+          store4(o + 4, reinterpret_cast<F4>(reinterpret_cast<I4>(key[1]) ^
+                                             __builtin_shufflevector(sign, sign, 1, 1, 1, 1)));
+          store4(o + 8, reinterpret_cast<F4>(reinterpret_cast<I4>(key[2]) ^
+                                             __builtin_shufflevector(sign, sign, 2, 2, 2, 2)));
+          store4(o + 12, reinterpret_cast<F4>(reinterpret_cast<I4>(key[3]) ^
+                                              __builtin_shufflevector(sign, sign, 3, 3, 3, 3)));
+          flip = neg[3] != 0;
+          prev = key[3];
+        }
+      }
+      for (; k < K; ++k) {
+        const I4 ni = {n[0][k], n[1][k], n[2][k], 0};
+        const F4 b = __builtin_convertvector(ni, F4) * sf;
+        const float sum = dot4(b, b);
+        const float bi = std::sqrt(std::max(0.0f, 1.0f - sum));
+        const float inv = sum > 1.0f ? 1.0f / std::sqrt(sum) : 1.0f;
+        const F4* c = cols[relative_indices ? dropped[k] : 3];
+        const F4 r = ((b[0] * c[0] + b[1] * c[1]) + (b[2] * c[2] + bi * c[3])) * inv;
+        flip ^= dot4(r, prev) < 0;
+        prev = r;
+        store4(y + 4 * k, flip ? -r : r);
+      }
+    } else {
+      for (std::size_t k = 0; k < K; ++k) {
+        for (int c = 0; c < 3; ++c) y[4 * k + c] = float(double(n[c][k]) * s);
+        y[4 * k + 3] = 0;
+      }
+    }
     float* base = out + ch.value_offset;
     if (!rotation) {
-      hermite_frames(t, y, m, K, 3, frames_out, [&](std::size_t f, const double* v) {
+      hermite_frames<false>(t, y, K, frames_out, [&](std::size_t f, F4 v) {
         float* o = base + f * vpf;
-        o[0] = static_cast<float>(v[0]), o[1] = static_cast<float>(v[1]);
-        o[2] = static_cast<float>(v[2]);
+        o[0] = v[0], o[1] = v[1], o[2] = v[2];
       });
-      continue;
-    }
-    hermite_frames(t, y, m, K, 4, frames_out, [&](std::size_t f, const double* v) {
-      const double n2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2] + v[3] * v[3];
-      const double inv = n2 > 1e-18 ? 1.0 / std::sqrt(n2) : 0.0;
-      const Quaternion qf = inv > 0 ? Quaternion{v[0] * inv, v[1] * inv, v[2] * inv, v[3] * inv}
-                                    : Quaternion{y[0], y[1], y[2], y[3]};
-      float* o = base + f * vpf;
-      if (quaternions) {
-        o[0] = static_cast<float>(qf.x), o[1] = static_cast<float>(qf.y);
-        o[2] = static_cast<float>(qf.z), o[3] = static_cast<float>(qf.w);
-      } else {
-        const AxisAngle r = from_quaternion(qf);
+    } else if (quaternions) {
+      hermite_frames<true>(t, y, K, frames_out,
+                           [&](std::size_t f, F4 v) { store4(base + f * vpf, v); });
+    } else {
+      hermite_frames<true>(t, y, K, frames_out, [&](std::size_t f, F4 v) {
+        const AxisAngle r = from_quaternion({v[0], v[1], v[2], v[3]});
+        float* o = base + f * vpf;
         o[0] = r.x, o[1] = r.y, o[2] = r.z, o[3] = r.angle;
-      }
-    });
+      });
+    }
   }
   return true;
 }

@@ -1,11 +1,15 @@
 // Private: the keyed codings (0x40 keyed-quat, 0x41 keyed-vec, FORMAT.md section 6.2). Every
-// keyed channel of a block is coded into one range-coded segment, channel by channel in
-// definition order: quantisation step, key frames, first key, predicted key residuals. Between
+// keyed channel of a block is coded into one bit-packed segment, channel by channel in
+// definition order: quantisation step, key frames, first key, predicted key residuals in
+// fixed-width fields (widths per channel and block). Fixed widths put every field of a channel
+// at a computable bit offset, so the decoder parses no variable-length code (an all-ones field
+// is an escape to an exception stored after the fields: rare outliers). Between
 // keys the decoder runs a cubic Hermite curve (Catmull-Rom tangents) per component.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
+#include <mutex>
 #include <span>
 #include <vector>
 
@@ -20,11 +24,38 @@ struct KeyedChannel {
 // Per-definition scratch, so decoding a block allocates nothing after the first.
 struct KeyedScratch {
   std::vector<std::uint16_t> keys;    // key frames of one channel
-  std::vector<double> values;         // 4 doubles per key
-  std::vector<double> slopes;         // 4 doubles per key
-  std::vector<std::int64_t> ints;     // 3 per key
+  std::vector<float> values;          // 4 floats per key
+  std::vector<std::int32_t> ints;     // key integers: one run of F per component (and spare)
   std::vector<std::uint8_t> dropped;  // rotations: per key, the dropped component
   void reserve(std::size_t frames);
+};
+
+// One channel's coded form in a block (the encoder's choice, written by the segment writer).
+struct KeyedCoded {
+  int step = 0;
+  bool order2 = false;
+  int index = 3;                      // rotations: the dropped component of key 0
+  std::vector<std::uint16_t> keys;    // key frames, first 0; last F-1 unless constant
+  std::int64_t first[3] = {0, 0, 0};  // key 0: the smallest three, or the vector's integers
+  std::vector<std::int64_t> ints;     // 3 per key; key 0 of a rotation: 0 0 0
+  std::vector<std::uint8_t> dropped;  // rotations: per key, the relative key's dropped component
+};
+
+// What the encoder remembers of each channel between calls (Encoder::trial_block is called many
+// times per block by the searches of hanim::net, usually changing a few channels' bounds): the
+// input and bound it last coded and the result, so an unchanged channel is not coded again.
+struct KeyedChannelMemo {
+  double tolerance = -1;
+  std::size_t real_frames = 0;
+  std::vector<float> input;  // the channel's floats, frame by frame
+  KeyedCoded coded;
+};
+// Held by the Encoder and shared by its copies; the mutex is taken with try_lock, so concurrent
+// calls (Encoder::trial_block is const) never wait and never share a memo: a call that finds it
+// busy codes without it (the same bytes: the coding is deterministic).
+struct KeyedEncodeCache {
+  std::mutex mutex;
+  std::vector<KeyedChannelMemo> memo;  // per keyed channel, in definition order
 };
 
 // Encodes frames 0..frames_per_block-1 (frame-major, values_per_frame floats each; frames at or
@@ -32,17 +63,19 @@ struct KeyedScratch {
 // `out`. tolerance[i]: the bound on channel i's error at every real frame: the geodesic angle in
 // radians for rotations (input axis/angle floats), the Euclidean distance in the channel's units
 // for vectors. Values are finite (the caller checked); vectors larger than kMaxKeyedVector in
-// magnitude make it return false (nothing useful appended).
+// magnitude make it return false (nothing useful appended). `cache` may be null; the caller
+// holds its mutex.
 inline constexpr double kMaxKeyedVector = 1e15;
 bool encode_keyed_segment(std::span<const KeyedChannel> channels, std::span<const double> tolerance,
                           const float* frames, std::size_t values_per_frame,
                           std::size_t frames_per_block, std::size_t real_frames,
-                          std::vector<std::uint8_t>& out);
+                          std::vector<std::uint8_t>& out, KeyedEncodeCache* cache);
 
 // Decodes a segment into frames 0..frames_out-1 of `out` (stride values_per_frame; only the
 // keyed channels' floats are written). Rotations as axis/angle, or as quaternion x, y, z, w
 // when `quaternions`. False (out partly written) when the bytes are not a valid segment: a step
-// index, key layout or integer out of range. Never reads outside `segment`.
+// index, key layout or integer out of range, or fields running past the segment's end. Never
+// reads outside `segment`.
 bool decode_keyed_segment(std::span<const KeyedChannel> channels,
                           std::span<const std::uint8_t> segment, std::size_t frames_per_block,
                           std::size_t frames_out, float* out, std::size_t values_per_frame,

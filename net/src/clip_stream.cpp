@@ -252,7 +252,7 @@ class KeyedClipEncoder {
     out.definition = *def;
     out.definition_sizes = enc.write_definition(out.bytes);
     const std::size_t F = def->frames_per_block, vpf = enc.values_per_frame();
-    const double budget = targets_.rate_bytes_per_s * double(F) / def->rate.fps();
+    const double fps = def->rate.fps();
     reference_.resize(F * g_.points());
     for (std::size_t first = 0; first < clip_.frame_count; first += F) {
       const std::size_t count = std::min(F, clip_.frame_count - first);
@@ -262,6 +262,11 @@ class KeyedClipEncoder {
         reference_fk(first + f, reference_.data() + f * g_.points());
       }
       relax_.assign(l_.channels.size(), 1.0);
+      // A short last block gets the bytes of the time it covers, but at least a second's (or a
+      // whole block's when blocks are shorter): its fixed costs are a block's, and a 4 s budget
+      // for the last half second of a clip would buy it a precision the rate does not pay for.
+      const double seconds = std::max(double(count), std::min(double(F), fps)) / fps;
+      const double budget = targets_.rate_bytes_per_s * seconds;
       const Choice c = targets_.rate_bytes_per_s > 0 ? fit_rate(enc, count, budget)
                        : targets_.tolerance_mm > 0   ? fit_error(enc, count)
                                                      : evaluate(enc, count, 0.1);
@@ -283,6 +288,7 @@ class KeyedClipEncoder {
     bool ok = false;
     codec::ErrorCode error = codec::ErrorCode::Ok;
     double scale = 0, error_mm = 0;
+    double p99_mm = 0;  // rate control only
     std::size_t bytes = 0;
     bool missed = false;
     std::vector<double> relax;  // per-channel factors on the scale's bounds (empty: all 1)
@@ -349,11 +355,14 @@ class KeyedClipEncoder {
     g_.fk(q_.data(), t_.data(), world_, out);
   }
 
-  // Largest distance between the decoded block's frames and the reference, mm.
-  double measure(const codec::DecodedBlock& b) {
+  // Largest distance between the decoded block's frames and the reference, mm; p99: the 99th
+  // percentile of all those distances (what the rate controller minimises: the metric of
+  // issue 4's target (a); the largest alone would let most points drift to spare one).
+  double measure(const codec::DecodedBlock& b, double* p99 = nullptr) {
     q_.resize(nj_);
     t_.resize(nj_);
     points_.resize(g_.points());
+    distances_.clear();
     double worst = 0;
     for (std::size_t f = 0; f < b.frame_count; ++f) {
       const float* v = b.values.data() + f * b.values_per_frame;
@@ -367,8 +376,18 @@ class KeyedClipEncoder {
       for (const std::size_t j : l_.translated) t_[j] = {tv[0], tv[1], tv[2]}, tv += 3;
       g_.fk(q_.data(), t_.data(), world_, points_.data());
       const D3* ref = reference_.data() + f * g_.points();
-      for (std::size_t i = 0; i < points_.size(); ++i)
-        worst = std::max(worst, dist(points_[i], ref[i]));
+      for (std::size_t i = 0; i < points_.size(); ++i) {
+        const double d = dist(points_[i], ref[i]);
+        worst = std::max(worst, d);
+        if (p99) distances_.push_back(d);
+      }
+    }
+    if (p99 && !distances_.empty()) {
+      const std::size_t at =
+          std::min(distances_.size() - 1, std::size_t(0.99 * double(distances_.size())));
+      std::nth_element(distances_.begin(), distances_.begin() + std::ptrdiff_t(at),
+                       distances_.end());
+      *p99 = distances_[at];
     }
     return worst;
   }
@@ -385,7 +404,8 @@ class KeyedClipEncoder {
     }
     c.ok = true;
     c.bytes = trial->sizes.packet_bytes;
-    c.error_mm = measure(trial->decoded);
+    c.error_mm = measure(trial->decoded, targets_.rate_bytes_per_s > 0 ? &c.p99_mm : nullptr);
+    c.relax = relax_;
     return c;
   }
 
@@ -430,8 +450,9 @@ class KeyedClipEncoder {
       return lowest;
     }
     // The one scale is set by the worst point; most channels could be coarser. Loosen each in
-    // turn while the block stays within the bound and gets cheaper.
-    for (const double factor : {2.0, 1.4}) {
+    // turn while the block stays within the bound and gets cheaper, coarse factors first. Cheap:
+    // the encoder re-codes only the channel whose bound changed.
+    for (const double factor : {2.0, 2.0, 2.0, 1.4, 1.4, 1.2}) {
       for (std::size_t i = 0; i < l_.channels.size(); ++i) {
         const double kept = relax_[i];
         relax_[i] *= factor;
@@ -443,16 +464,44 @@ class KeyedClipEncoder {
           relax_[i] = kept;
       }
     }
-    best.relax = relax_;
     return best;
   }
 
-  // The most accurate block that fits `budget` bytes: the smallest scale that fits.
+  // The most accurate block that fits `budget` bytes: the smallest scale that fits; then each
+  // channel loosened in turn where that costs no accuracy (the worst point is elsewhere) and
+  // saves bytes, and the scale searched again to spend what was saved.
   Choice fit_rate(codec::Encoder& enc, std::size_t count, double budget) {
+    Choice best = smallest_fitting_scale(enc, count, budget);
+    if (!best.ok || best.missed) return best;
+    for (int round = 0; round < 2; ++round) {
+      relax_ = best.relax;
+      bool loosened = false;
+      for (std::size_t i = 0; i < l_.channels.size(); ++i) {
+        const double kept = relax_[i];
+        relax_[i] *= 2.0;
+        const Choice c = evaluate(enc, count, best.scale);
+        if (!c.ok) return c;
+        if (c.p99_mm <= best.p99_mm && c.bytes < best.bytes) {
+          best = c;
+          loosened = true;
+        } else {
+          relax_[i] = kept;
+        }
+      }
+      if (!loosened) break;
+      const Choice again = smallest_fitting_scale(enc, count, budget);
+      if (!again.ok) return again;
+      if (again.missed || again.p99_mm >= best.p99_mm) break;
+      best = again;
+    }
+    return best;
+  }
+
+  Choice smallest_fitting_scale(codec::Encoder& enc, std::size_t count, double budget) {
     Choice best, cheapest;
     auto consider = [&](const Choice& c) {
       const bool fits = double(c.bytes) <= budget;
-      if (fits && (!best.ok || c.error_mm < best.error_mm)) best = c;
+      if (fits && (!best.ok || c.p99_mm < best.p99_mm)) best = c;
       if (!cheapest.ok || c.bytes < cheapest.bytes) cheapest = c;
       return fits;
     };
@@ -495,6 +544,7 @@ class KeyedClipEncoder {
   std::vector<double> relax_;  // per-channel factors of the block being fitted
   std::vector<float> frames_;
   std::vector<D3> reference_, points_, t_;
+  std::vector<double> distances_;
   std::vector<D4> q_, world_;
 };
 

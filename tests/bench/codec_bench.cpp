@@ -5,11 +5,13 @@
 //                inverse. The packets are pushed one at a time as a network reader would.
 //   encode/MODE  encoding 30 frames into one data packet: poses/s and output bytes/s.
 //   crc32c       checksum throughput over 64 KiB.
-//   decode/keyed_*  the keyed coding (0x40/0x41) of the same clip within 1e-3 rad / 1e-3 units,
-//                axis/angle output (_aa) or quaternions (_quat, what forward kinematics reads).
+//   decode/keyed_*  the keyed coding (0x40/0x41, bit-packed) of the same clip within 1e-3 rad /
+//                1e-3 units, axis/angle output (_aa) or quaternions (_quat, what forward
+//                kinematics reads; the decoder writes them straight into the block's floats).
 //   decode_file/NAME[_quat]  every data block of each stream file named in $HANIM_BENCH_STREAMS
 //                (colon-separated .hms paths, e.g. written by `hanim encode --tolerance-mm`):
-//                real motion at a real operating point; scripts/rd_table.sh sets it.
+//                real motion at a real operating point and block length (amortised over the
+//                file's blocks, whatever their length); scripts/rd_table.sh sets it.
 // The decoded blocks are the paper's Table 1 blocks (paper30: 915 payload bytes per block).
 #include <benchmark/benchmark.h>
 

@@ -9,12 +9,13 @@ skeleton, each mode encoded with `hanim encode`, decoded with `hanim decode` and
   (c) `--tolerance-mm` = ACL's pos_max_mm: data bytes per second <= ACL's acl_bytes_per_s_30 / 2
 
 Our byte figures are data packets on the wire (20-byte packet header + 12-byte block header
-included; the one definition packet is listed apart); the paper's are its Table 1 payload
-(headers excluded) and ACL's its compressed size with header, so ours are the stricter count.
+included, a padded last block paid in full; the one definition packet is listed apart) per
+started second of motion, as paper30's 1 s blocks count it, whatever our block length; the paper's are its Table 1 payload (headers excluded) and ACL's its compressed size with header, so ours are the stricter count.
 
 Usage: rd_table.py HANIM [--json OUT.json] [--markdown OUT.md] [--clips a,b] [--jobs N]
 Exit status: 0 ran (targets may be missed: see the table), 1 a step failed."""
 import json
+import math
 import os
 import subprocess
 import sys
@@ -22,6 +23,11 @@ import tempfile
 from concurrent.futures import ThreadPoolExecutor
 
 HERE = os.path.dirname(os.path.abspath(__file__))
+# Block length per target (seconds; blocks decode alone at any length). Longer blocks pay the
+# per-block costs (32 header bytes, every channel's first key and field widths) less often but
+# add that much streaming latency and let one hard second set the whole block's precision;
+# (b)'s coarse tolerance gains most from long blocks. Override: RD_BLOCK_SECONDS=a,b,c.
+BLOCK_SECONDS = dict(zip("abc", (os.environ.get("RD_BLOCK_SECONDS") or "4,4,2").split(",")))
 
 
 def run(args):
@@ -36,8 +42,16 @@ def measure(hanim, src, tmp, tag, enc_args):
     enc = json.loads(run([hanim, "encode", src, "-o", hms, "--fps", "30", "--json"] + enc_args))
     run([hanim, "decode", hms, "-o", out, "--skeleton", src])
     ev = json.loads(run([hanim, "eval", "--json", src, out]))
-    return {"args": " ".join(enc_args), "data_bytes_per_s": enc["data_bytes_per_s"],
+    # Data bytes per second counted as paper30's own figure is (one 1 s block per started second
+    # of motion), whatever our block length: a long padded last block is paid in full.
+    seconds = max(1, math.ceil(enc["frames"] / enc["frame_rate"] - 1e-6))
+    data_bytes = enc["packet_bytes"] - enc["definition_bytes"]
+    return {"args": " ".join(enc_args), "data_bytes_per_s": data_bytes / seconds,
+            "block_data_bytes_per_s": enc["data_bytes_per_s"], "blocks": enc["blocks"],
             "payload_bytes_per_s": enc["payload_bytes_per_s"],
+            # Encode speed: seconds of motion per CPU second of the encoding itself.
+            "motion_s": enc["frames"] / enc["frame_rate"], "encode_cpu_s": enc["encode_cpu_s"],
+            "encode_x_realtime": enc["frames"] / enc["frame_rate"] / max(enc["encode_cpu_s"], 1e-6),
             "definition_bytes": enc["definition_bytes"],
             "missed_blocks": enc.get("missed_blocks", 0),
             "pos_p99_mm": ev["position_mm"]["p99"], "pos_max_mm": ev["position_mm"]["max"],
@@ -53,11 +67,14 @@ def clip_runs(hanim, corpus, clip, acl):
     with tempfile.TemporaryDirectory() as tmp:
         res["paper30"] = measure(hanim, src, tmp, "p30", ["--mode", "paper30"])
         res["paper30q"] = measure(hanim, src, tmp, "p30q", ["--mode", "paper30q"])
-        res["a"] = measure(hanim, src, tmp, "a", ["--rate", str(paper["bytes_per_s"])])
+        res["a"] = measure(hanim, src, tmp, "a", ["--rate", str(paper["bytes_per_s"]),
+                                                  "--block-seconds", str(BLOCK_SECONDS["a"])])
         if paper["pos_p99_mm"] > 0:
-            res["b"] = measure(hanim, src, tmp, "b", ["--tolerance-mm", str(paper["pos_p99_mm"])])
+            res["b"] = measure(hanim, src, tmp, "b", ["--tolerance-mm", str(paper["pos_p99_mm"]),
+                                                      "--block-seconds", str(BLOCK_SECONDS["b"])])
         if acl and acl["pos_max_mm"] > 0:
-            res["c"] = measure(hanim, src, tmp, "c", ["--tolerance-mm", str(acl["pos_max_mm"])])
+            res["c"] = measure(hanim, src, tmp, "c", ["--tolerance-mm", str(acl["pos_max_mm"]),
+                                                      "--block-seconds", str(BLOCK_SECONDS["c"])])
         for tol in (1.0, 10.0):
             res[f"tol{tol:g}"] = measure(hanim, src, tmp, f"t{tol}", ["--tolerance-mm", str(tol)])
     return res
@@ -82,10 +99,12 @@ def targets(r):
 
 
 def markdown(results):
-    lines = ["| clip | paper30 B/s, p99 mm | (a) keyed at paper B/s: p99 mm (limit) | "
-             "(b) keyed at paper p99: B/s (limit) | (c) keyed at ACL max: B/s (limit) | "
-             "1 mm / 10 mm: B/s | met |",
-             "|---|---|---|---|---|---|---|"]
+    bs = BLOCK_SECONDS
+    lines = [f"| clip | paper30 (1 s blocks) B/s, p99 mm | (a) keyed at paper B/s, {bs['a']} s blocks: "
+             f"p99 mm (limit) | (b) keyed at paper p99, {bs['b']} s blocks: B/s (limit) | "
+             f"(c) keyed at ACL max, {bs['c']} s blocks: B/s (limit) | "
+             "1 mm / 10 mm, 1 s blocks: B/s | encode x real time (a / b / c) | met |",
+             "|---|---|---|---|---|---|---|---|"]
     for r in results:
         p = r["paper30"]
         cells = [r["clip"].replace(".bvh", "") + ("" if r["captured"] else " (synthetic)"),
@@ -101,6 +120,7 @@ def markdown(results):
             else:
                 cells.append("-")
         cells.append(f"{r['tol1']['data_bytes_per_s']:.0f} / {r['tol10']['data_bytes_per_s']:.0f}")
+        cells.append(" / ".join(f"{r[k]['encode_x_realtime']:.0f}" if k in r else "-" for k in "abc"))
         met = [n for n, m, _, _ in targets(r) if m] if r["captured"] else []
         cells.append(("".join(met) + "/" + "".join(n for n, *_ in targets(r))) if r["captured"] else "n/a")
         lines.append("| " + " | ".join(cells) + " |")
@@ -130,6 +150,31 @@ def main():
     met = sum(m for r in results if r["captured"] for _, m, _, _ in targets(r))
     total = sum(1 for r in results if r["captured"] for _ in targets(r))
     print(f"targets met: {met} of {total}")
+    print(f"block lengths: paper30 1 s; keyed (a) {BLOCK_SECONDS['a']} s, (b) {BLOCK_SECONDS['b']} s, "
+          f"(c) {BLOCK_SECONDS['c']} s, the 1 mm / 10 mm columns 1 s")
+    for r in results:
+        if not r["captured"]:
+            continue
+        for n, m, o, l in targets(r):
+            if m:
+                continue
+            clip = r["clip"].replace(".bvh", "")
+            if o > l:
+                how = f"{o:.2f} mm vs {l:.2f} mm" if n == "a" else f"{o:.0f} B/s vs {l:.0f} B/s"
+                if n != "a":  # how much of it is the padded last block
+                    x = r[n]
+                    coded = x["blocks"] * float(BLOCK_SECONDS[n])
+                    how += (f" ({x['block_data_bytes_per_s']:.0f} B/s per second of coded blocks: "
+                            f"{x['motion_s']:.1f} s of motion in {coded:g} s of blocks, counted "
+                            f"as {max(1, math.ceil(x['motion_s'] - 1e-6))} s)")
+                print(f"missed: {clip} ({n}) {100 * (o / l - 1):+.1f} %: {how}")
+            else:  # within the byte limit but over the error bound
+                print(f"missed: {clip} ({n}) error {r[n]['pos_max_mm']:.4f} mm over the bound")
+    speeds = {k: sorted(r[k]["encode_x_realtime"] for r in results if r["captured"] and k in r)
+              for k in "abc"}
+    print("encode speed (captured clips, seconds of motion per CPU second of encoding): " +
+          "; ".join(f"({k}) {v[0]:.0f}-{v[-1]:.0f}x real time, median {v[len(v) // 2]:.0f}x"
+                    for k, v in speeds.items() if v))
     return 0
 
 

@@ -52,4 +52,15 @@ TEST(codec_Crc32c, DetectsEverySingleBitFlip) {
   }
 }
 
+TEST(codec_Crc32c, PortablePathAgreesWithTheFastOne) {
+  std::vector<std::uint8_t> data(1000);
+  for (std::size_t i = 0; i < data.size(); ++i) data[i] = static_cast<std::uint8_t>(i * 131 + 7);
+  for (std::size_t n : {0u, 1u, 7u, 8u, 9u, 63u, 1000u}) {
+    const std::span<const std::uint8_t> part(data.data(), n);
+    EXPECT_EQ(hanim::codec::detail::crc32c_portable(part), crc32c(part)) << n;
+    EXPECT_EQ(hanim::codec::detail::crc32c_portable(part, 0x12345678u), crc32c(part, 0x12345678u));
+  }
+  EXPECT_EQ(hanim::codec::detail::crc32c_portable(bytes_of("123456789")), 0xE3069283u);
+}
+
 }  // namespace

@@ -1,7 +1,8 @@
 // The golden stream of the keyed codings: tests/data/codec/golden_v1_keyed.hms, 2.5 s of the
 // 22-joint humanoid plus a moving joint translation (class 4), keyed-quat / keyed-vec, every
 // channel within 1e-3 (radians, metres). Decoded from the file and checked against the bound;
-// today's encoder must write the same bytes. To regenerate after an intended change:
+// today's encoder must write the same bytes (keyed_spec_test.cpp also decodes the file by
+// FORMAT.md 6.2 alone and compares). To regenerate after an intended change:
 //   HANIM_UPDATE_GOLDEN=1 ./hanim_codec_tests --gtest_filter='codec_KeyedGolden*'
 #include <gtest/gtest.h>
 
@@ -79,7 +80,28 @@ TEST(codec_KeyedGolden, DecodesWithinTheBoundAndEncoderWritesTheSameBytes) {
   ASSERT_EQ(d.blocks.size(), 3u);
   EXPECT_EQ(d.blocks[2].frame_count, 15u);
   const std::size_t vpf = values_per_frame(def);
-  for (const DecodedBlock& b : d.blocks)
+  // Not trivially within the bound: every channel moves by far more than the tolerance over the
+  // clip (so no constant or frame-0-repeating output would pass), and every frame of the clip
+  // is compared.
+  for (std::size_t c = 0; c < def.channels.size(); ++c) {
+    const std::size_t o = value_offset(def, c);
+    double moved = 0;
+    for (std::size_t f = 1; f < kFrames; ++f) {
+      const float* a = clip.data() + o;
+      const float* b = clip.data() + f * vpf + o;
+      if (def.channels[c].type == ChannelType::SFRotation) {
+        moved =
+            std::max(moved, t::rotation_distance(t::rotation_at({a, 4}), t::rotation_at({b, 4})));
+      } else {
+        const double dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
+        moved = std::max(moved, std::sqrt(dx * dx + dy * dy + dz * dz));
+      }
+    }
+    EXPECT_GT(moved, 20 * kTolerance) << "channel " << c;
+  }
+  std::size_t compared = 0;
+  for (const DecodedBlock& b : d.blocks) {
+    ASSERT_EQ(b.values.size(), b.frame_count * vpf);
     for (std::size_t f = 0; f < b.frame_count; ++f) {
       const float* want = clip.data() + (b.first_frame + f) * vpf;
       const float* got = b.values.data() + f * vpf;
@@ -95,8 +117,11 @@ TEST(codec_KeyedGolden, DecodesWithinTheBoundAndEncoderWritesTheSameBytes) {
         }
         EXPECT_LE(e, kTolerance * 1.001 + 2e-6)
             << "block " << b.first_frame << " f " << f << " ch " << c;
+        ++compared;
       }
     }
+  }
+  EXPECT_EQ(compared, kFrames * def.channels.size());
   EXPECT_EQ(encoded, golden) << "the keyed encoder no longer writes golden_v1_keyed.hms";
 }
 

@@ -3,8 +3,11 @@
 // blocks padded, quaternion output, and the definition rules for joint translations.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
+#include <functional>
 #include <numbers>
+#include <thread>
 #include <vector>
 
 #include "synthetic.hpp"
@@ -138,6 +141,33 @@ TEST(codec_Keyed, EveryBlockDecodesAlone) {
   }
 }
 
+// Long blocks (4 s) decode alone and within the bound, including a channel with one sudden jump
+// (its residual is coded as an exception instead of widening every field of the block).
+TEST(codec_Keyed, LongBlocksWithOutliersStayWithinTheBound) {
+  const StreamDefinition def = keyed_definition(120);
+  std::vector<float> clip = t::synthetic_clip(def.channels, 300, 30.0);
+  const std::size_t vpf = values_per_frame(def);
+  const std::size_t elbow = value_offset(def, 5);
+  for (std::size_t f = 150; f < 300; ++f) clip[f * vpf + elbow + 3] += 1.0f;  // a 57 degree jump
+  for (const double tol : {1e-4, 1e-3, 1e-2}) {
+    const Bytes stream = encode(def, clip, tol, tol);
+    const t::Decoded d = t::decode_all(stream);
+    ASSERT_TRUE(d.errors.empty());
+    ASSERT_EQ(d.blocks.size(), 3u);
+    EXPECT_EQ(d.blocks.back().frame_count, 60u);
+    const MaxError e = max_error(def, clip, d);
+    EXPECT_LE(e.rotation, tol * 1.001 + 2e-6) << tol;
+    EXPECT_LE(e.position, tol * 1.001 + 2e-6) << tol;
+    const auto spans = t::packet_spans(stream);
+    Bytes second(stream.begin() + spans[0].offset, stream.begin() + spans[0].size);
+    second.insert(second.end(), stream.begin() + spans[2].offset,
+                  stream.begin() + spans[2].offset + spans[2].size);
+    const t::Decoded alone = t::decode_all(second);
+    ASSERT_EQ(alone.blocks.size(), 1u);
+    EXPECT_EQ(alone.blocks[0].values, d.blocks[1].values);
+  }
+}
+
 TEST(codec_Keyed, QuaternionOutputMatchesAxisAngle) {
   const StreamDefinition def = keyed_definition();
   const auto clip = t::synthetic_clip(def.channels, 30, 30.0);
@@ -176,6 +206,39 @@ TEST(codec_Keyed, TrialBlockIsWhatEncodeBlockWrites) {
   const t::Decoded d = t::decode_all(out);
   ASSERT_EQ(d.blocks.size(), 1u);
   EXPECT_EQ(d.blocks[0].values, trial->decoded.values);
+}
+
+// The encoder remembers each channel's coding between calls (a cache shared by copies of the
+// encoder). trial_block is const: concurrent calls, on one encoder or on copies, must give what
+// one call alone gives (a call that finds the cache busy codes without it).
+TEST(codec_Keyed, ConcurrentTrialsGiveWhatOneTrialGives) {
+  const StreamDefinition def = keyed_definition();
+  const auto clip = t::synthetic_clip(def.channels, 60, 30.0);
+  const std::size_t half = clip.size() / 2;
+  const std::span<const float> a(clip.data(), half), b(clip.data() + half, half);
+  std::vector<BlockTrial> want;
+  for (const double tol : {1e-3, 1e-2}) {
+    auto fresh = Encoder::create(def).value();
+    ASSERT_EQ(fresh.set_tolerances(std::vector<double>(def.channels.size(), tol)), ErrorCode::Ok);
+    for (const auto frames : {a, b}) want.push_back(fresh.trial_block(frames).value());
+  }
+  auto enc = Encoder::create(def).value();
+  ASSERT_EQ(enc.set_tolerances(std::vector<double>(def.channels.size(), 1e-3)), ErrorCode::Ok);
+  auto coarse = enc;  // a copy: shares the cache
+  ASSERT_EQ(coarse.set_tolerances(std::vector<double>(def.channels.size(), 1e-2)), ErrorCode::Ok);
+  std::atomic<int> wrong{0};
+  auto run = [&](const Encoder& e, std::size_t first) {
+    for (int i = 0; i < 40; ++i) {
+      const std::size_t w = first + std::size_t(i % 2);
+      const auto got = e.trial_block(w % 2 == 0 ? a : b);
+      if (!got || got->sizes.packet_bytes != want[w].sizes.packet_bytes ||
+          got->decoded.values != want[w].decoded.values)
+        ++wrong;
+    }
+  };
+  std::thread t1(run, std::cref(enc), 0), t2(run, std::cref(enc), 0), t3(run, std::cref(coarse), 2);
+  t1.join(), t2.join(), t3.join();
+  EXPECT_EQ(wrong.load(), 0);
 }
 
 TEST(codec_Keyed, JointTranslationOnlyWithKeyedVectors) {

@@ -386,14 +386,18 @@ TEST(codec_Robustness, RandomDamageFuzz) {
 // were damaged before the checksums were computed (a buggy or hostile encoder) decodes to finite
 // values or a bad-block error, never a crash or an out-of-bounds read.
 
-Bytes keyed_stream() {
+// 16 frames of a 3-joint figure in blocks of `frames` (6: 6 + 6 + 4). jump: one joint turns
+// suddenly in the middle, which the encoder codes with escaped residuals (exceptions).
+Bytes keyed_stream(std::uint16_t frames = 6, bool jump = false) {
   Mode m = *mode_from_name("keyed");
-  m.frames_per_block = 6;
+  m.frames_per_block = frames;
   const StreamDefinition def = make_definition(m, {6, 1}, t::humanoid_channels(3)).value();
   auto enc = Encoder::create(def).value();
   (void)enc.set_tolerances(std::vector<double>(def.channels.size(), 1e-3));
-  const auto clip = t::synthetic_clip(def.channels, 16, 6.0);
+  auto clip = t::synthetic_clip(def.channels, 16, 6.0);
   const std::size_t vpf = enc.values_per_frame();
+  if (jump)
+    for (std::size_t f = 5; f < 16; ++f) clip[f * vpf + value_offset(def, 2) + 3] += 0.8f;
   Bytes out;
   enc.write_definition(out);
   for (std::size_t f = 0; f < 16; ++f)
@@ -402,10 +406,22 @@ Bytes keyed_stream() {
   return out;
 }
 
+void expect_damage_costs_only_the_packet(const Bytes& s, std::size_t frames_per_block);
+
 TEST(codec_Robustness, KeyedTruncationAndBitFlipsCostOnlyThePacket) {
   const Bytes s = keyed_stream();
+  ASSERT_EQ(t::packet_spans(s).size(), 4u);  // definition and 3 blocks (6 + 6 + 4 frames)
+  expect_damage_costs_only_the_packet(s, 6);
+}
+
+TEST(codec_Robustness, KeyedLongBlocksWithExceptions) {
+  const Bytes s = keyed_stream(8, true);
+  ASSERT_EQ(t::packet_spans(s).size(), 3u);
+  expect_damage_costs_only_the_packet(s, 8);
+}
+
+void expect_damage_costs_only_the_packet(const Bytes& s, std::size_t frames_per_block) {
   const auto spans = t::packet_spans(s);
-  ASSERT_EQ(spans.size(), 4u);  // definition and 3 blocks (6 + 6 + 4 frames)
   const t::Decoded clean = t::decode_all(s);
   ASSERT_TRUE(clean.errors.empty());
   for (std::size_t n = 0; n <= s.size(); ++n) {
@@ -432,7 +448,7 @@ TEST(codec_Robustness, KeyedTruncationAndBitFlipsCostOnlyThePacket) {
     EXPECT_EQ(d.errors[0].length, spans[p].size) << bit;
     // Blocks that survive are the clean ones.
     for (const DecodedBlock& b : d.blocks) {
-      const std::size_t i = b.first_frame / 6;
+      const std::size_t i = b.first_frame / frames_per_block;
       ASSERT_LT(i, clean.blocks.size());
       EXPECT_EQ(b.values, clean.blocks[i].values) << bit;
     }
@@ -452,8 +468,14 @@ void expect_safe(const Bytes& definition_packet, const Bytes& payload) {
   for (const float v : d.blocks[0].values) ASSERT_TRUE(std::isfinite(v));
 }
 
+void expect_damaged_segments_safe(const Bytes& s);
+
 TEST(codec_Robustness, KeyedSegmentsDamagedUnderValidChecksums) {
-  const Bytes s = keyed_stream();
+  expect_damaged_segments_safe(keyed_stream());
+  expect_damaged_segments_safe(keyed_stream(8, true));
+}
+
+void expect_damaged_segments_safe(const Bytes& s) {
   const auto spans = t::packet_spans(s);
   const Bytes def(s.begin(), s.begin() + spans[0].size);
   for (std::size_t p = 1; p < spans.size(); ++p) {

@@ -252,6 +252,7 @@ void abuse_session(int port, int k, Totals& t) {
 
 int main(int argc, char** argv) {
   std::string hanim, walk, json_out, capacity;
+  bool memory_check = true;
   double seconds = 20;
   int clients = 32;
   for (int i = 1; i < argc; ++i) {
@@ -260,12 +261,14 @@ int main(int argc, char** argv) {
     if (a == "--help" || a == "-h") {
       std::printf(
           "usage: hanim_net_soak --hanim PATH --walk WALK.bvh [--seconds S] [--clients N]\n"
-          "                      [--json OUT.json] [--capacity REP]\n"
+          "                      [--json OUT.json] [--capacity REP] [--no-memory-check]\n"
           "Runs `hanim serve` and N concurrent client loops against it for S seconds (random\n"
           "disconnects, a damaged stream, abusive connections); checks the server stays up,\n"
           "no client is starved, damaged packets are dropped, memory stays flat.\n"
           "--capacity REP: no faults; WALK served live and all N clients play its\n"
-          "representation REP (raw, paper30, paper15, paper6) for the whole run.\n");
+          "representation REP (raw, paper30, paper15, paper6) for the whole run.\n"
+          "--no-memory-check: report the server's memory but do not require it flat (for a\n"
+          "server under ThreadSanitizer, whose shadow memory grows with its threads).\n");
       return 0;
     }
     if (a == "--hanim")
@@ -280,6 +283,8 @@ int main(int argc, char** argv) {
       json_out = value();
     else if (a == "--capacity")
       capacity = value();
+    else if (a == "--no-memory-check")
+      memory_check = false;
     else {
       std::fprintf(stderr, "hanim_net_soak: unknown argument %s\n", a.c_str());
       return 2;
@@ -397,7 +402,7 @@ int main(int argc, char** argv) {
                        " (a sanitizer report, when built with one)");
   // Flat: after the load within 25% + 4 MiB of the memory before it (allocator caches and
   // thread stacks of the worker pool come and go; a leak per session would grow without bound).
-  if (rss_after > rss_before * 5 / 4 + 4096)
+  if (memory_check && rss_after > rss_before * 5 / 4 + 4096)
     problems.push_back("server memory grew from " + std::to_string(rss_before) + " to " +
                        std::to_string(rss_after) + " KiB");
   if (capacity.empty() && t.damaged_sessions > 0 && t.damaged_packets == 0)

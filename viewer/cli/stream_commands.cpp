@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <fstream>
 #include <iterator>
 #include <string>
@@ -32,7 +33,7 @@ constexpr const char* kEncodeUsage =
     "keyed\n"
     "                     (default paper30): the 1998 method with 30, 15 or 6 frames per block;\n"
     "                     'q' splines quaternions instead of axis/angle at the same bytes; keyed:\n"
-    "                     per-channel keys and steps, range coded (the default with the options\n"
+    "                     per-channel keys and steps, bit-packed (the default with the options\n"
     "                     below)\n"
     "  --tolerance-mm X   keyed, error-bounded: no joint or End Site more than X mm off in any\n"
     "                     frame (the figure scaled to 1.75 m, after forward kinematics)\n"
@@ -47,7 +48,9 @@ constexpr const char* kEncodeUsage =
     "  --block-seconds S  block duration (default 1)\n"
     "  --clip NAME        VRML: the TimeSensor to take\n"
     "  --json             print the summary as JSON (frames, blocks, payload_bytes,\n"
-    "                     packet_bytes, payload_bytes_per_s, data_bytes_per_s, bytes_per_s;\n"
+    "                     packet_bytes, payload_bytes_per_s, data_bytes_per_s, bytes_per_s,\n"
+    "                     clip_data_bytes_per_s: data bytes per second of motion, padding paid;\n"
+    "                     encode_cpu_s: CPU seconds of the encoding alone;\n"
     "                     keyed: max_error_mm, missed_blocks)\n"
     "\n"
     "exit status: 0 written, 1 the input did not load or encode, 2 bad usage\n";
@@ -188,8 +191,11 @@ int encode_command(int argc, char** argv) {
   const bool progress = !json && isatty(2) && clip.frame_count > 20000;
   if (progress) std::fprintf(stderr, "encoding %zu frames...\n", clip.frame_count);
   const bool keyed = mode->method == codec::Method::Keyed;
+  const std::clock_t encode_start = std::clock();
   auto enc = keyed ? net::encode_clip_keyed(clip, m.skeleton, *mode, targets)
                    : net::encode_clip(clip, *mode);
+  // CPU time of the encoding alone (loading and resampling excluded; one thread).
+  const double encode_cpu_s = double(std::clock() - encode_start) / CLOCKS_PER_SEC;
   if (!enc) {
     std::fprintf(stderr, "hanim encode: %s\n",
                  std::string(codec::message_text(enc.error())).c_str());
@@ -205,6 +211,10 @@ int encode_command(int argc, char** argv) {
   const double payload_rate = seconds > 0 ? enc->data_sizes.payload_bytes / seconds : 0;
   const double wire_rate = seconds > 0 ? (enc->bytes.size()) / seconds : 0;
   const double data_rate = seconds > 0 ? enc->data_sizes.packet_bytes / seconds : 0;
+  // Per second of motion: a short clip (or the last block) padded to a long block pays for
+  // frames it does not have, which the per-block figures above hide.
+  const double clip_seconds = fps > 0 ? double(clip.frame_count) / fps : 0;
+  const double clip_data_rate = clip_seconds > 0 ? enc->data_sizes.packet_bytes / clip_seconds : 0;
   if (json) {
     JsonWriter w;
     w.begin_object().key("input").value(in).key("output").value(out).key("mode").value(mode_name);
@@ -216,6 +226,8 @@ int encode_command(int argc, char** argv) {
     w.key("definition_bytes").value(std::uint64_t(enc->definition_sizes.packet_bytes));
     w.key("payload_bytes_per_s").value(payload_rate).key("bytes_per_s").value(wire_rate);
     w.key("data_bytes_per_s").value(data_rate);
+    w.key("clip_data_bytes_per_s").value(clip_data_rate);
+    w.key("encode_cpu_s").value(encode_cpu_s);
     if (keyed) {
       w.key("max_error_mm").value(enc->max_error_mm);
       w.key("missed_blocks").value(std::uint64_t(enc->missed_blocks));

@@ -11,4 +11,10 @@ namespace hanim::codec {
 // crc32c(b, crc32c(a)) == crc32c(a followed by b). Reads only `bytes`; cannot fail.
 std::uint32_t crc32c(std::span<const std::uint8_t> bytes, std::uint32_t crc = 0);
 
+namespace detail {
+// The table-driven path crc32c() takes without the SSE4.2 instruction (for tests: both paths
+// must agree).
+std::uint32_t crc32c_portable(std::span<const std::uint8_t> bytes, std::uint32_t crc = 0);
+}  // namespace detail
+
 }  // namespace hanim::codec

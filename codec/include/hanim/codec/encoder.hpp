@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <vector>
 
@@ -11,6 +12,10 @@
 #include "hanim/codec/format.hpp"
 
 namespace hanim::codec {
+
+namespace detail {
+struct KeyedEncodeCache;  // the keyed encoder's per-channel results (private)
+}  // namespace detail
 
 // A block coded on trial (Encoder::trial_block): what it would cost and what a decoder would
 // rebuild from it, without writing anything.
@@ -93,6 +98,11 @@ class Encoder {
   std::uint64_t next_frame_ = 0;
   mutable std::vector<std::uint8_t> payload_;  // reused per packet
   std::vector<double> tolerances_;             // per channel, for the keyed codings
+  // Keyed channels coded last time, reused while their input and bound stay the same (the
+  // searches of hanim::net re-code a block many times, changing few channels). Shared by
+  // copies of the encoder: an entry is only used for identical input, and a call that finds
+  // the cache in use by another thread codes without it (keyed.hpp).
+  mutable std::shared_ptr<detail::KeyedEncodeCache> keyed_cache_;
 };
 
 }  // namespace hanim::codec

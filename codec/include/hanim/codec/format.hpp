@@ -69,9 +69,9 @@ enum class Compression : std::uint8_t {
   Polar8NodesLinear = 0x12,      // polar at node frames, linear on axis x,y,z and angle
   Polar8NodesQuatCubic = 0x13,   // polar at node frames, clamped cubic on quaternions
   Polar8NodesQuatLinear = 0x14,  // polar at node frames, linear on quaternions (normalised)
-  // Keyed, range coded (FORMAT.md section 6.2): per block and channel the encoder picks its own
-  // key frames and quantisation step; all such channels of a block share one arithmetic-coded
-  // segment whose size varies per block (data size field kVariableDataSize).
+  // Keyed, bit-packed (FORMAT.md section 6.2): per block and channel the encoder picks its own
+  // key frames and quantisation step; all such channels of a block share one bit-packed segment
+  // whose size varies per block (data size field kVariableDataSize).
   KeyedQuat = 0x40,  // SFRotation: smallest-three first key, then rotations relative to it
   KeyedVec = 0x41,   // SFVec3f: first key absolute, then predicted deltas
 };
@@ -159,7 +159,7 @@ enum class Method : std::uint8_t {
   Paper,            // the paper: root position float32 nodes, root orientation polar every
                     // frame, joints polar nodes spline on axis/angle
   PaperQuaternion,  // same bytes; the joints' spline runs on quaternions (one hemisphere)
-  Keyed,            // every channel keyed and range coded (0x40 rotations, 0x41 vectors); the
+  Keyed,            // every channel keyed and bit-packed (0x40 rotations, 0x41 vectors); the
                     // error bound or byte budget per block is the encoder's (Encoder tolerances)
 };
 enum class Interpolation : std::uint8_t { Cubic, Linear };

@@ -67,7 +67,9 @@ struct KeyedTargets {
   // The largest rotation error of any joint, degrees (0: none; 0.01 when nothing is given).
   double tolerance_deg = 0;
   // Rate-controlled: data bytes per second on the wire, packet and block headers included
-  // (0: none). Each block gets rate x block duration bytes and the lowest error that fits.
+  // (0: none). Each block gets rate x its duration in bytes (a padded last block: the duration
+  // of its real frames, but at least 1 s or a whole block if blocks are shorter) and the lowest
+  // error that fits, by the 99th percentile of its position errors.
   double rate_bytes_per_s = 0;
   double height_m = 1.75;
   // Stream non-root joint translations that differ from their OFFSET (class 4 channels).
