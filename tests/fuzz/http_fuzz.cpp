@@ -40,6 +40,8 @@ bool served(std::string_view request) {
     target = line.substr(0, line.find(' '));
     line.remove_prefix(target.size());
   }
+  // httplib splits the target at '?' skipping empty pieces: "?/streams" has the path "/streams".
+  target.remove_prefix(std::min(target.find_first_not_of('?'), target.size()));
   target = target.substr(0, target.find_first_of("?#"));
   std::string path;
   for (std::size_t i = 0; i < target.size(); ++i) {
