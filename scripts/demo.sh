@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The main job: builds hanim-stream and runs it on the project's own sample humanoid and motion
-# (samples/figure.wrl, samples/walk.bvh; nothing from ../shared is needed): the walk is encoded
+# (samples/skinned.wrl: samples/figure.wrl's skeleton under one H-Anim skin that the GPU deforms;
+# samples/walk.bvh; nothing from ../shared is needed): the walk is encoded
 # as a stream the 1998 way, decoded and measured; then `hanim serve` streams it over HTTP on
 # 127.0.0.1 and hanim-view plays the stream URL on the humanoid as it arrives: in a window when
 # there is a display, else rendered headless to PNG frames and a contact sheet.
@@ -15,12 +16,13 @@ cmake --build "$build" -j "$(nproc)" --target hanim hanim-view
 view="$build/viewer/view/hanim-view"
 hanim="$build/viewer/hanim"
 mkdir -p "$out"
+figure="$top/samples/skinned.wrl"
 
 echo "== the humanoid"
-"$hanim" parse "$top/samples/figure.wrl"
+"$hanim" parse "$figure"
 echo
 echo "== its motion, mapped onto it"
-"$hanim" motion "$top/samples/walk.bvh" --on "$top/samples/figure.wrl"
+"$hanim" motion "$top/samples/walk.bvh" --on "$figure"
 echo
 echo "== streamed the 1998 way (paper30: 1 s blocks, spline nodes, 8-bit polar rotations)"
 "$hanim" encode "$top/samples/walk.bvh" -o "$out/walk.hms" --mode paper30
@@ -39,10 +41,10 @@ echo "serving $url"
 if [[ -n "${DISPLAY:-}" && "${1:-}" != "--headless" ]]; then
   echo "== the stream on the humanoid, in a window (space pauses, arrows step, s skeleton, q quits;"
   echo "   the title shows the representation chosen, the bit rate and the buffer)"
-  "$view" "$top/samples/figure.wrl" "$url" --follow
+  "$view" "$figure" "$url" --follow
 else
   echo "== no display: the stream on the humanoid, rendered headless (OSMesa)"
-  "$view" --headless "$top/samples/figure.wrl" "$url" --follow --fps 15 --frames 0:47 \
+  "$view" --headless "$figure" "$url" --follow --fps 15 --frames 0:47 \
     --size 240x240 --columns 12 --out "$out/frames/frame_%04d.png" \
     --contact-sheet "$out/walk_sheet.png" --quiet
   echo "frames:        $out/frames/frame_0000.png ... frame_0047.png (15 fps, 3.2 s)"

@@ -42,6 +42,11 @@ namespace hanim::render::detail {
   X(PFNGLENABLEVERTEXATTRIBARRAYPROC, EnableVertexAttribArray)               \
   X(PFNGLDISABLEVERTEXATTRIBARRAYPROC, DisableVertexAttribArray)             \
   X(PFNGLVERTEXATTRIBPOINTERPROC, VertexAttribPointer)                       \
+  X(PFNGLVERTEXATTRIBIPOINTERPROC, VertexAttribIPointer)                     \
+  X(PFNGLGETUNIFORMBLOCKINDEXPROC, GetUniformBlockIndex)                     \
+  X(PFNGLUNIFORMBLOCKBINDINGPROC, UniformBlockBinding)                       \
+  X(PFNGLGETACTIVEUNIFORMBLOCKIVPROC, GetActiveUniformBlockiv)               \
+  X(PFNGLBINDBUFFERBASEPROC, BindBufferBase)                                 \
   X(PFNGLVERTEXATTRIB3FPROC, VertexAttrib3f)                                 \
   X(PFNGLVERTEXATTRIB2FPROC, VertexAttrib2f)                                 \
   X(PFNGLDRAWELEMENTSPROC, DrawElements)                                     \

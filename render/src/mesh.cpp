@@ -263,6 +263,7 @@ MeshData build_face_set(const FaceSetInput& in, MeshIssues* issues) {
         o = static_cast<std::int32_t>(m.positions.size());
         m.positions.push_back(to_vec(in.coords[v]));
         m.normals.push_back(n);
+        if (in.keep_points) m.points.push_back(static_cast<std::uint32_t>(v));
         chain.push_back(head[v]);
         head[v] = o;
         if (has_colors) {

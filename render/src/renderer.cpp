@@ -19,6 +19,7 @@ struct GpuMesh {
   GLenum index_type = GL_UNSIGNED_INT;
   Primitive primitive = Primitive::Triangles;
   bool solid = true, has_colors = false, has_texcoords = false;
+  bool skinned = false;  // has joint and weight attributes
 };
 
 struct GpuTexture {
@@ -31,7 +32,7 @@ struct MeshUniforms {
   GLint model_view, projection, normal_matrix, light_count, light_mask, light_type, light_color,
       light_intensity, light_ambient, light_position, light_direction, light_attenuation,
       light_radius, light_beam_width, light_cut_off, lit, diffuse, specular, emissive,
-      ambient_intensity, shininess, alpha, vertex_colors, texture_mode, texture;
+      ambient_intensity, shininess, alpha, vertex_colors, texture_mode, texture, skinned;
 };
 
 struct LineUniforms {
@@ -69,7 +70,10 @@ struct Renderer::Impl {
   World meta;  // the uploaded world without vertex data (meshes keep bounds and kind)
   std::vector<GpuMesh> meshes;
   std::vector<GpuTexture> textures;
-  std::vector<Mat4> transforms;  // scratch, per frame
+  std::vector<Mat4> transforms;               // scratch, per frame
+  GLuint joint_ubo = 0;                       // the Joints uniform block of mesh.vert
+  std::vector<std::vector<Mat4>> skin_frame;  // scratch, per frame: skin_matrices of each skin
+  std::vector<Mat4> joint_scratch;
 
   GLuint overlay_vao = 0, overlay_vbo = 0;
   std::vector<float> overlay_vertices;
@@ -82,6 +86,7 @@ struct Renderer::Impl {
     free_framebuffer();
     if (overlay_vbo) gl.DeleteBuffers(1, &overlay_vbo);
     if (overlay_vao) gl.DeleteVertexArrays(1, &overlay_vao);
+    if (joint_ubo) gl.DeleteBuffers(1, &joint_ubo);
     if (mesh_program) gl.DeleteProgram(mesh_program);
     if (line_program) gl.DeleteProgram(line_program);
   }
@@ -180,7 +185,23 @@ struct Renderer::Impl {
           u(m, "u_emissive"),        u(m, "u_ambient_intensity"),
           u(m, "u_shininess"),       u(m, "u_alpha"),
           u(m, "u_vertex_colors"),   u(m, "u_texture_mode"),
-          u(m, "u_texture")};
+          u(m, "u_texture"),         u(m, "u_skinned")};
+    // The joint matrices live in a uniform buffer at binding 0, bound once for good: a buffer
+    // holds far more matrices than plain uniforms are guaranteed to.
+    const GLuint block = gl.GetUniformBlockIndex(m, "Joints");
+    GLint block_size = 0;
+    if (block != GL_INVALID_INDEX)
+      gl.GetActiveUniformBlockiv(m, block, GL_UNIFORM_BLOCK_DATA_SIZE, &block_size);
+    constexpr GLint kBlockBytes = kMaxSkinJoints * 16 * sizeof(float);
+    if (block == GL_INVALID_INDEX || block_size != kBlockBytes)
+      return error(ErrorCode::ShaderLink, "mesh.vert: the Joints block has " +
+                                              std::to_string(block_size) + " bytes, not " +
+                                              std::to_string(kBlockBytes) + " (kMaxSkinJoints)");
+    gl.UniformBlockBinding(m, block, 0);
+    gl.GenBuffers(1, &joint_ubo);
+    gl.BindBuffer(GL_UNIFORM_BUFFER, joint_ubo);
+    gl.BufferData(GL_UNIFORM_BUFFER, kBlockBytes, nullptr, GL_DYNAMIC_DRAW);
+    gl.BindBufferBase(GL_UNIFORM_BUFFER, 0, joint_ubo);
     const GLuint l = line_program;
     lu = {u(l, "u_mvp"), u(l, "u_point_size"), u(l, "u_vertex_colors"), u(l, "u_color"),
           u(l, "u_alpha")};
@@ -200,7 +221,8 @@ struct Renderer::Impl {
     return {};
   }
 
-  GpuMesh upload_mesh(const MeshData& m) {
+  // `skin`: the skin a skinned shape of this mesh follows (null: rigid).
+  GpuMesh upload_mesh(const MeshData& m, const SkinData* skin) {
     GpuMesh g;
     g.primitive = m.primitive;
     g.solid = m.solid;
@@ -214,13 +236,36 @@ struct Renderer::Impl {
     const std::size_t nrm_bytes = has_normals ? n * sizeof(Vec3) : 0;
     const std::size_t col_bytes = g.has_colors ? n * sizeof(vrml::Color) : 0;
     const std::size_t tex_bytes = g.has_texcoords ? n * sizeof(vrml::Vec2f) : 0;
+    // Skinned: each vertex takes the joints and weights of the skin point it was made from.
+    std::vector<std::uint16_t> joints;
+    std::vector<float> weights;
+    g.skinned = skin && m.points.size() == n && n > 0;
+    if (g.skinned) {
+      joints.resize(n * kSkinInfluences);
+      weights.resize(n * kSkinInfluences);
+      const std::size_t points = skin->weights.size() / kSkinInfluences;
+      for (std::size_t v = 0; v < n; ++v) {
+        const std::size_t p = m.points[v];
+        for (int i = 0; i < kSkinInfluences; ++i) {
+          joints[v * kSkinInfluences + i] = p < points ? skin->joints[p * kSkinInfluences + i] : 0;
+          // A point the skin does not have stays where the file put it (weight on no joint
+          // would collapse it): hanim::build_skin covers every skinCoord point, so this is
+          // only a guard.
+          weights[v * kSkinInfluences + i] =
+              p < points ? skin->weights[p * kSkinInfluences + i] : 0;
+        }
+      }
+    }
+    const std::size_t joint_bytes = joints.size() * sizeof(std::uint16_t);
+    const std::size_t weight_bytes = weights.size() * sizeof(float);
     gl.GenVertexArrays(1, &g.vao);
     gl.BindVertexArray(g.vao);
     gl.GenBuffers(1, &g.vbo);
     gl.BindBuffer(GL_ARRAY_BUFFER, g.vbo);
     gl.BufferData(GL_ARRAY_BUFFER,
-                  static_cast<GLsizeiptr>(pos_bytes + nrm_bytes + col_bytes + tex_bytes), nullptr,
-                  GL_STATIC_DRAW);
+                  static_cast<GLsizeiptr>(pos_bytes + nrm_bytes + col_bytes + tex_bytes +
+                                          joint_bytes + weight_bytes),
+                  nullptr, GL_STATIC_DRAW);
     std::size_t offset = 0;
     auto attribute = [&](GLuint location, int size, const void* data, std::size_t bytes) {
       if (!bytes) {
@@ -238,6 +283,16 @@ struct Renderer::Impl {
     attribute(1, 3, m.normals.data(), nrm_bytes);
     attribute(2, 3, m.colors.data(), col_bytes);
     attribute(3, 2, m.texcoords.data(), tex_bytes);
+    attribute(5, 4, weights.data(), weight_bytes);
+    if (joint_bytes) {
+      gl.BufferSubData(GL_ARRAY_BUFFER, static_cast<GLintptr>(offset),
+                       static_cast<GLsizeiptr>(joint_bytes), joints.data());
+      gl.EnableVertexAttribArray(4);
+      gl.VertexAttribIPointer(4, 4, GL_UNSIGNED_SHORT, 0, reinterpret_cast<const void*>(offset));
+      offset += joint_bytes;
+    } else {
+      gl.DisableVertexAttribArray(4);
+    }
     gl.GenBuffers(1, &g.ibo);
     gl.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, g.ibo);
     if (n <= 65536) {
@@ -315,12 +370,17 @@ struct Renderer::Impl {
     meta.avatar_size = world.avatar_size;
     meta.visibility_limit = world.visibility_limit;
     meta.background = world.background;
+    meta.skins = world.skins;
     meta.meshes.resize(world.meshes.size());
     meshes.reserve(world.meshes.size());
+    // The skin each mesh follows (a mesh on a skinCoord belongs to that one skin).
+    std::vector<const SkinData*> mesh_skin(world.meshes.size(), nullptr);
+    for (const ShapeData& s : world.shapes)
+      if (s.skin >= 0) mesh_skin[s.mesh] = &world.skins[s.skin];
     for (std::size_t i = 0; i < world.meshes.size(); ++i) {
       meta.meshes[i].primitive = world.meshes[i].primitive;
       meta.meshes[i].bounds = world.meshes[i].bounds;
-      meshes.push_back(upload_mesh(world.meshes[i]));
+      meshes.push_back(upload_mesh(world.meshes[i], mesh_skin[i]));
     }
     for (const TextureData& t : world.textures) textures.push_back(upload_texture(t));
     uploaded = true;
@@ -394,7 +454,20 @@ struct Renderer::Impl {
 
   void draw_surface(const ShapeData& s, const Mat4& view, std::uint32_t mask) {
     const GpuMesh& g = meshes[s.mesh];
-    const Mat4 mv = mul_general(view, s.node >= 0 ? transforms[s.node] : Mat4{});
+    const bool skinned = g.skinned && s.skin >= 0;
+    if (skinned) {
+      // The skin's matrices of this frame with the shape's rest transform folded in.
+      const std::vector<Mat4>& frame = skin_frame[s.skin];
+      static_assert(sizeof(Mat4) == 16 * sizeof(float), "a Mat4 is a std140 mat4");
+      joint_scratch.resize(std::min<std::size_t>(frame.size(), kMaxSkinJoints));
+      for (std::size_t j = 0; j < frame.size(); ++j)
+        joint_scratch[j] = mul_affine(frame[j], s.rest);
+      gl.BufferSubData(GL_UNIFORM_BUFFER, 0,
+                       static_cast<GLsizeiptr>(joint_scratch.size() * sizeof(Mat4)),
+                       joint_scratch.data());
+    }
+    gl.Uniform1i(mu.skinned, skinned ? 1 : 0);
+    const Mat4 mv = skinned ? view : mul_general(view, s.node >= 0 ? transforms[s.node] : Mat4{});
     float nm[9];
     normal_matrix(mv, nm);
     gl.UniformMatrix4fv(mu.model_view, 1, GL_FALSE, mv.m);
@@ -475,6 +548,9 @@ struct Renderer::Impl {
     if (p.width < 1 || p.height < 1 || p.width > 16384 || p.height > 16384)
       return error(ErrorCode::BadSize, std::to_string(p.width) + "x" + std::to_string(p.height));
     compute_transforms(meta, p.overrides, transforms);
+    skin_frame.resize(meta.skins.size());
+    for (std::size_t k = 0; k < meta.skins.size(); ++k)
+      skin_matrices(meta.skins[k], transforms, skin_frame[k]);
     Bounds bounds = world_bounds(meta, transforms);
     if (p.skeleton)
       for (const Vec3& v : p.skeleton->positions) bounds.add(v);
@@ -498,6 +574,7 @@ struct Renderer::Impl {
 
     if (p.draw_scene) {
       gl.UseProgram(mesh_program);
+      gl.BindBuffer(GL_UNIFORM_BUFFER, joint_ubo);
       gl.UniformMatrix4fv(mu.projection, 1, GL_FALSE, proj.m);
       gl.Uniform1i(mu.texture, 0);
       gl.ActiveTexture(GL_TEXTURE0);

@@ -13,6 +13,8 @@
 #include <thread>
 #include <tuple>
 
+#include "hanim/hanim/skeleton.hpp"
+#include "hanim/hanim/skin.hpp"
 #include "hanim/vrml/node_table.hpp"
 
 namespace hanim::render {
@@ -239,9 +241,11 @@ class Builder {
   Status run(const vrml::Scene& scene) {
     Ctx ctx;
     ctx.scene = &scene;
+    find_skins(scene);
     std::vector<Node*> roots = scene.roots();
     visit_children(roots, nullptr, ctx);
     run_mesh_jobs();
+    finish_skins();
     if (overflow_)
       return error(ErrorCode::TooManyNodes, "the world expands to more than " +
                                                 std::to_string(opt_.max_nodes) +
@@ -272,8 +276,79 @@ class Builder {
     MeshIssues issues;
   };
   std::vector<MeshJob> jobs_;
+  std::map<const Node*, int> skin_of_coord_;                // skinCoord node -> World::skins
+  std::vector<std::vector<const Node*>> skin_joint_nodes_;  // per skin: the Joint instances
+  std::map<int, int> skin_of_mesh_;                         // World::meshes -> World::skins
   bool overflow_ = false;
   bool have_navigation_ = false, have_background_ = false;
+
+  // The skins of the scene's humanoids, before the walk, so that face sets on a skinCoord keep
+  // the coordinate index of each vertex.
+  void find_skins(const vrml::Scene& scene) {
+    for (SkeletonResult& r : build_skeletons(scene)) {
+      if (!r.ok) continue;
+      SkinResult found = build_skin(r.skeleton);
+      const SkinBinding& b = found.skin;
+      if (!found.present || !b.coord || b.vertex_count == 0) continue;
+      const Node* humanoid = r.skeleton.humanoid_node;
+      const std::string who = "skin of humanoid '" + r.skeleton.name + "'";
+      for (const Diagnostic& d : found.diagnostics) warn(humanoid, who + ": " + format(d));
+      if (r.skeleton.joint_count() > static_cast<std::size_t>(kMaxSkinJoints)) {
+        warn(humanoid, who + ": " + std::to_string(r.skeleton.joint_count()) +
+                           " joints, more than the " + std::to_string(kMaxSkinJoints) +
+                           " skinning takes; drawn as the file poses it");
+        continue;
+      }
+      static_assert(SkinBinding::kInfluences == kSkinInfluences);
+      SkinData d;
+      d.humanoid = humanoid;
+      d.coord = b.coord;
+      d.joints = b.joints;
+      d.weights = b.weights;
+      skin_of_coord_[b.coord] = static_cast<int>(w_.skins.size());
+      skin_joint_nodes_.push_back(r.skeleton.joint_nodes);
+      w_.skins.push_back(std::move(d));
+    }
+  }
+
+  // After the walk: where each skin's joints are, their rest transforms, and each skinned
+  // shape's rest transform and per-joint boxes.
+  void finish_skins() {
+    if (w_.skins.empty()) return;
+    std::vector<Mat4> rest;
+    compute_transforms(w_, nullptr, rest);
+    std::map<const Node*, int> first;
+    for (std::size_t i = 0; i < w_.nodes.size(); ++i)
+      if (w_.nodes[i].source) first.emplace(w_.nodes[i].source, static_cast<int>(i));
+    for (std::size_t k = 0; k < w_.skins.size(); ++k) {
+      SkinData& d = w_.skins[k];
+      const std::vector<const Node*>& joints = skin_joint_nodes_[k];
+      d.joint_nodes.assign(joints.size(), -1);
+      d.inverse_rest.assign(joints.size(), Mat4{});
+      for (std::size_t j = 0; j < joints.size(); ++j) {
+        auto it = first.find(joints[j]);
+        if (it == first.end()) continue;
+        d.joint_nodes[j] = it->second;
+        d.inverse_rest[j] = inverse_affine(rest[it->second]);
+      }
+    }
+    for (ShapeData& s : w_.shapes) {
+      if (s.skin < 0) continue;
+      s.rest = s.node >= 0 ? rest[s.node] : Mat4{};
+      const SkinData& d = w_.skins[s.skin];
+      const MeshData& m = w_.meshes[s.mesh];
+      std::map<int, Bounds> boxes;
+      for (std::size_t v = 0; v < m.points.size(); ++v) {
+        const std::size_t p = m.points[v];
+        if ((p + 1) * kSkinInfluences > d.weights.size()) continue;
+        const Vec3 at = s.rest.transform_point(m.positions[v]);
+        for (int i = 0; i < kSkinInfluences; ++i)
+          if (d.weights[p * kSkinInfluences + i] > 0)
+            boxes[d.joints[p * kSkinInfluences + i]].add(at);
+      }
+      s.joint_boxes.assign(boxes.begin(), boxes.end());
+    }
+  }
 
   void warn(const Node* n, std::string message, std::string once_key = {}) {
     if (!once_key.empty() && !warned_.insert(once_key).second) return;
@@ -442,7 +517,7 @@ class Builder {
     Ctx c = ctx;
     c.parent = add_node(ctx.parent, local, ctx.source ? ctx.source : n);
     c.source = nullptr;
-    for (std::string_view name : {"children", "humanoidBody", "viewpoints"}) {
+    for (std::string_view name : {"children", "humanoidBody", "viewpoints", "skin"}) {
       NodesRef kids = get_nodes(n, name, f);
       visit_children(kids.nodes, kids.frame, c);
     }
@@ -624,7 +699,8 @@ class Builder {
     s.light_mask = ctx.light_mask;
     s.mesh = mesh(geo, s.texture >= 0);
     if (s.mesh < 0) return;
-    w_.shapes.push_back(s);
+    if (auto it = skin_of_mesh_.find(s.mesh); it != skin_of_mesh_.end()) s.skin = it->second;
+    w_.shapes.push_back(std::move(s));
   }
 
   int mesh(NodeRef geo, bool textured) {
@@ -689,7 +765,13 @@ class Builder {
         in.solid = get(n, "solid", f, true);
         in.crease_angle = get(n, "creaseAngle", f, 0.0f);
         in.generate_texcoords = uses_tex;
-        return defer(key, n, &in, nullptr);
+        // A face set on a humanoid's skinCoord is skinned: its vertices remember their point.
+        const NodeRef coord = expand(get_node(n, "coord", f));
+        const auto skin = coord.node ? skin_of_coord_.find(coord.node) : skin_of_coord_.end();
+        in.keep_points = skin != skin_of_coord_.end();
+        const int index = defer(key, n, &in, nullptr);
+        if (in.keep_points) skin_of_mesh_[index] = skin->second;
+        return index;
       }
       case Kind::IndexedLineSet: {
         LineSetInput in;
@@ -816,12 +898,37 @@ void compute_transforms(const World& world, const TransformOverrides* overrides,
   }
 }
 
+void skin_matrices(const SkinData& skin, const std::vector<Mat4>& transforms,
+                   std::vector<Mat4>& out) {
+  out.resize(skin.joint_nodes.size());
+  for (std::size_t j = 0; j < out.size(); ++j) {
+    const int n = skin.joint_nodes[j];
+    out[j] = n >= 0 && static_cast<std::size_t>(n) < transforms.size()
+                 ? mul_affine(transforms[n], skin.inverse_rest[j])
+                 : Mat4{};
+  }
+}
+
+namespace {
+
+Bounds shape_bounds(const World& world, const ShapeData& s, const std::vector<Mat4>& transforms) {
+  const Bounds& mb = world.meshes[s.mesh].bounds;
+  if (s.skin < 0) return s.node >= 0 ? transform_bounds(mb, transforms[s.node]) : mb;
+  const SkinData& skin = world.skins[s.skin];
+  Bounds b;
+  for (const auto& [joint, box] : s.joint_boxes) {
+    const int n = skin.joint_nodes[joint];
+    b.merge(n >= 0 ? transform_bounds(box, mul_affine(transforms[n], skin.inverse_rest[joint]))
+                   : box);
+  }
+  return b;
+}
+
+}  // namespace
+
 Bounds world_bounds(const World& world, const std::vector<Mat4>& transforms) {
   Bounds b;
-  for (const ShapeData& s : world.shapes) {
-    const Bounds& mb = world.meshes[s.mesh].bounds;
-    b.merge(s.node >= 0 ? transform_bounds(mb, transforms[s.node]) : mb);
-  }
+  for (const ShapeData& s : world.shapes) b.merge(shape_bounds(world, s, transforms));
   return b;
 }
 
@@ -835,8 +942,7 @@ Bounds subtree_bounds(const World& world, const std::vector<Mat4>& transforms,
   }
   Bounds b;
   for (const ShapeData& s : world.shapes)
-    if (s.node >= 0 && inside[s.node])
-      b.merge(transform_bounds(world.meshes[s.mesh].bounds, transforms[s.node]));
+    if (s.node >= 0 && inside[s.node]) b.merge(shape_bounds(world, s, transforms));
   return b;
 }
 

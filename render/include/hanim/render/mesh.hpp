@@ -23,8 +23,11 @@ struct MeshData {
   std::vector<vrml::Color> colors;     // empty: the material's colour applies
   std::vector<vrml::Vec2f> texcoords;  // empty: no texture coordinates
   std::vector<std::uint32_t> indices;  // 3 per triangle, 2 per line, 1 per point
-  bool solid = true;                   // back faces may be culled
-  Bounds bounds;                       // of positions
+  // Per vertex, the coordinate index it was made from; filled only when asked (a skinned face
+  // set, whose vertices take their joint weights from the skin's points).
+  std::vector<std::uint32_t> points;
+  bool solid = true;  // back faces may be culled
+  Bounds bounds;      // of positions
 
   std::size_t triangle_count() const {
     return primitive == Primitive::Triangles ? indices.size() / 3 : 0;
@@ -48,6 +51,7 @@ struct FaceSetInput {
   bool solid = true;
   float crease_angle = 0;           // radians
   bool generate_texcoords = false;  // no texCoord but a texture: the spec's bounding-box mapping
+  bool keep_points = false;         // fill MeshData::points
 };
 
 // Counts of what was skipped while building, so callers can warn.

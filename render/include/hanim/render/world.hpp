@@ -61,6 +61,30 @@ struct ShapeData {
   int texture = -1;  // index into World::textures, -1 none
   MaterialData material;
   std::uint32_t light_mask = 0;  // bit i: World::lights[i] (a scoped DirectionalLight) applies
+  // Skinned shapes: the index into World::skins whose joints move the mesh's vertices, and the
+  // shape's model-space transform in the file's pose, where skinning starts from.
+  int skin = -1;
+  Mat4 rest;
+  // Per joint that moves some of its vertices: the joint and the model-space box of those
+  // vertices at rest. Each skinned vertex stays inside the union of these boxes moved by their
+  // joints' skinning matrices (it is a weighted mean of such points), which bounds the shape.
+  std::vector<std::pair<int, Bounds>> joint_boxes;
+};
+
+inline constexpr int kSkinInfluences = 4;   // joints per skin point (hanim::SkinBinding's)
+inline constexpr int kMaxSkinJoints = 128;  // per skin: H-Anim LOA 4 has 94 joints
+
+// An H-Anim 1.1 / 200x skin (hanim::build_skin): the face sets whose coord is the humanoid's
+// skinCoord are drawn by linear blend skinning. For joint j the skinning matrix is its model
+// transform now times the inverse of its transform in the file's pose (skin_matrices), so the
+// file's pose draws the skin exactly where the file put it.
+struct SkinData {
+  const vrml::Node* humanoid = nullptr;  // the Humanoid instance (owned by the Scene)
+  const vrml::Node* coord = nullptr;     // its skinCoord node (owned by the Scene)
+  std::vector<int> joint_nodes;          // per skeleton joint: its WorldNode, -1: not drawn
+  std::vector<Mat4> inverse_rest;        // per joint: inverse of its model transform at rest
+  std::vector<std::uint16_t> joints;     // per skinCoord point, kSkinInfluences joint indices
+  std::vector<float> weights;            // same layout; per point they sum to one
 };
 
 struct LightData {
@@ -97,6 +121,7 @@ struct World {
   std::vector<TextureData> textures;
   std::vector<ShapeData> shapes;
   std::vector<LightData> lights;  // at most kMaxLights - 1 (the headlight takes one slot)
+  std::vector<SkinData> skins;
   ViewpointData viewpoint;
   bool headlight = true;       // NavigationInfo.headlight of the first NavigationInfo
   float avatar_size = 0.25f;   // NavigationInfo.avatarSize[0]: near plane hint
@@ -132,7 +157,12 @@ using TransformOverrides = std::unordered_map<const vrml::Node*, Mat4>;
 // Model-space transform of every WorldNode (out is resized to world.nodes.size()).
 void compute_transforms(const World& world, const TransformOverrides* overrides,
                         std::vector<Mat4>& out);
-// The model-space box around every shape (empty for a world without geometry).
+// The skinning matrix of every joint of `skin` (out is resized to its joint count) for
+// `transforms` from compute_transforms: identity for a joint that is not drawn.
+void skin_matrices(const SkinData& skin, const std::vector<Mat4>& transforms,
+                   std::vector<Mat4>& out);
+// The model-space box around every shape (empty for a world without geometry). A skinned
+// shape's box holds its rest box moved by each of its skin's joints, which holds the skin.
 Bounds world_bounds(const World& world, const std::vector<Mat4>& transforms);
 // The model-space box around the shapes below `source` (every place a WorldNode stands for it,
 // e.g. one Humanoid instance of several), for framing one figure. Empty when it draws nothing.
