@@ -5,6 +5,8 @@
 #include <cstring>
 #include <string_view>
 
+#include <unistd.h>
+
 #include "hanim/hanim/recognize.hpp"
 #include "view.hpp"
 
@@ -196,6 +198,12 @@ double now_seconds() {
 int main(int argc, char** argv) {
   using namespace hanim::view;
   now_seconds();
+  // Address space for the world's first touch, advised for huge pages (heap.cpp): a quarter of
+  // the machine's memory at most, 1 GiB at most; only what is used is ever backed.
+  const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGESIZE);
+  const std::size_t quarter =
+      pages > 0 && page > 0 ? static_cast<std::size_t>(pages) * page / 4 : std::size_t{1} << 28;
+  prepare_heap(std::min(quarter, std::size_t{1} << 30));
   Options opt;
   if (int status = parse_options(argc, argv, opt); status >= 0) return status;
   return opt.headless ? run_headless(opt) : run_window(opt);

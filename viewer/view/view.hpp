@@ -114,6 +114,12 @@ bool has_frame_field(const std::string& pattern);
 int run_headless(const Options& opt);
 int run_window(const Options& opt);
 
+// Sets malloc up so that the memory a big world touches first comes in transparent huge pages
+// (heap.cpp says why): call first thing in main, before any thread. `reserve_bytes` of address
+// space are advised. False when it could not (nothing changed then, or only malloc's options);
+// HANIM_VIEW_HUGE_HEAP=0 in the environment turns it off.
+bool prepare_heap(std::size_t reserve_bytes);
+
 // Seconds since an arbitrary start, for --timing and progress.
 double now_seconds();
 
