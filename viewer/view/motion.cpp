@@ -272,10 +272,13 @@ std::size_t Animator::frame_at(double seconds) const {
 
 Vec3 Animator::travel_at(double seconds) const {
   if (clip.frame_count == 0) return {};
-  // Where the figure is now, in the world, relative to its first frame (when the clip loops the
-  // figure goes back to its start, and so does the camera).
-  const Vec3 d = above.transform_point(clip.root_translation[frame_at(seconds)]) -
-                 above.transform_point(clip.root_translation.front());
+  // Where the figure is now, in the world, relative to where the file stands it (the camera was
+  // placed for that): a clip that starts away from it, e.g. a live stream joined mid-walk, is
+  // still centred. When the clip loops the figure goes back, and so does the camera.
+  const Vec3 rest =
+      skeleton.rest.empty() ? clip.root_translation.front() : skeleton.rest.front().translation;
+  const Vec3 d =
+      above.transform_point(clip.root_translation[frame_at(seconds)]) - above.transform_point(rest);
   return {d.x, 0, d.z};
 }
 

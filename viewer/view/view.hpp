@@ -82,7 +82,7 @@ struct Animator {
   std::string stream_status(double seconds) const;
   // The clip frame shown at `seconds` (the clip loops).
   std::size_t frame_at(double seconds) const;
-  // How far the root has moved across the floor (x, z) since the clip's first frame.
+  // How far the root is across the floor (x, z) from where the world's file stands it.
   Vec3 travel_at(double seconds) const;
   // Joint transforms (model space) and joint centres at `seconds`.
   void pose_at(double seconds, render::TransformOverrides& overrides,
