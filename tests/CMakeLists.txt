@@ -9,6 +9,9 @@ target_compile_definitions(hanim_test_support INTERFACE
   HANIM_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
   HANIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(hanim_test_support INTERFACE GTest::gtest GTest::gtest_main hanim_warnings)
+# For the plain programs (soak, capacity) that measure a `hanim serve` child: process_probe.hpp.
+add_library(hanim_test_process INTERFACE)
+target_include_directories(hanim_test_process INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 
 # Unit tests of hanim::vrml: every tests/vrml/*_test.cpp except the corpus ones.
 file(GLOB vrml_unit_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/vrml/*_test.cpp)
@@ -108,7 +111,7 @@ set_tests_properties(net.stdin_live PROPERTIES LABELS net)
 # The soak: `hanim serve` under many clients, random disconnects, a damaged stream and abusive
 # connections for a bounded time (scripts/soak.sh runs it longer and records the figures).
 add_executable(hanim_net_soak ${CMAKE_CURRENT_SOURCE_DIR}/net/soak.cpp)
-target_link_libraries(hanim_net_soak PRIVATE hanim::net hanim_warnings)
+target_link_libraries(hanim_net_soak PRIVATE hanim::net hanim_test_process hanim_warnings)
 add_test(NAME net.soak
   COMMAND hanim_net_soak --hanim $<TARGET_FILE:hanim> --walk ${PROJECT_SOURCE_DIR}/samples/walk.bvh
           --seconds 15 --clients 24)

@@ -155,6 +155,11 @@ struct StreamClient::Impl {
   std::deque<std::pair<Clock::time_point, std::uint64_t>> window;  // (time, total bytes)
   std::uint64_t total_bytes = 0;
 
+  // The representation forced now (index into reps; -1: adaptation). Written by start() and
+  // set_representation(), read by the receive thread at every slice, progress callback and block.
+  std::atomic<int> forced{-1};
+  bool running = false;  // start() succeeded
+
   Clock::time_point started;
   double link_free_s = 0;  // the modelled link is busy until then (seconds since started)
   std::thread thread;
@@ -168,9 +173,25 @@ struct StreamClient::Impl {
     return n;
   }
   static int on_progress(void* user, curl_off_t, curl_off_t, curl_off_t, curl_off_t) {
-    return static_cast<Conn*>(user)->self->stop ? 1 : 0;
+    Conn& c = *static_cast<Conn*>(user);
+    // Also while no bytes come (an idle live stream, a stalled link): a forced switch need not
+    // wait for the next block to arrive.
+    return c.self->stop || c.self->forced_elsewhere(c) ? 1 : 0;
+  }
+  // A forced choice other than this connection's representation: marks the switch (run() then
+  // reconnects from the last block received). Receive thread only.
+  bool forced_elsewhere(Conn& c) {
+    const int f = forced.load();
+    if (f < 0 || std::size_t(f) == c.rep) return false;
+    c.switch_to = f;
+    return true;
   }
   bool accept_block(Conn& c, const codec::DecodedBlock& b, double decode_s);
+  int find(const std::string& id) const {
+    for (std::size_t i = 0; i < reps.size(); ++i)
+      if (reps[i].id == id) return int(i);
+    return -1;
+  }
   void adapt(Conn& c, Clock::time_point now);
   void run();
   std::string rep_url(std::size_t rep, bool resume) const;
@@ -200,6 +221,7 @@ std::size_t StreamClient::Impl::on_write(char* p, std::size_t, std::size_t n, vo
   const double limit = d.options.max_recv_bits_per_s / 8;
   for (std::size_t at = 0; at < n; at += kSlice) {
     const std::size_t len = std::min(kSlice, n - at);
+    if (d.forced_elsewhere(c)) return 0;  // ends this response; the rest is fetched again
     if (limit > 0) {
       const double ready = d.link_free_s;
       for (;;) {
@@ -314,7 +336,7 @@ void StreamClient::Impl::adapt(Conn& c, Clock::time_point now) {
     const double span = seconds(now - t0);
     if (span >= 1) stats.throughput_bytes_per_s = double(total_bytes - b0) / span;
   }
-  if (!adaptive || !options.representation.empty() || reps.size() < 2 || !c.burst_done) return;
+  if (!adaptive || forced_elsewhere(c) || forced >= 0 || reps.size() < 2 || !c.burst_done) return;
   // Candidates: not banned.
   std::vector<Representation> allowed;
   std::vector<double> cost;
@@ -341,17 +363,13 @@ void StreamClient::Impl::adapt(Conn& c, Clock::time_point now) {
 
 void StreamClient::Impl::run() {
   std::size_t rep = 0;
-  if (adaptive) {
-    if (!options.representation.empty()) {
-      for (std::size_t i = 0; i < reps.size(); ++i)
-        if (reps[i].id == options.representation) rep = i;
-    } else {
-      rep = choose_representation(reps, 0, options.throughput_margin, {}, 1);  // the cheapest
-    }
-  }
+  if (adaptive) rep = choose_representation(reps, 0, options.throughput_margin, {}, 1);  // cheapest
   int failures = 0, backoff_ms = options.backoff_initial_ms;
   bool resume = false;
   while (!stop) {
+    // The newest forced choice: over the one that ended the last response (keys pressed twice),
+    // and after a lost connection.
+    if (const int f = forced; f >= 0) rep = std::size_t(f);
     auto c = std::make_unique<Conn>();
     c->self = this;
     c->rep = rep;
@@ -366,6 +384,10 @@ void StreamClient::Impl::run() {
       break;
     }
     const std::string url = rep_url(rep, resume);
+    if (adaptive) {
+      std::lock_guard<std::mutex> lock(mu);
+      stats.requested = reps[rep].id;
+    }
     curl_easy_setopt(h, CURLOPT_URL, url.c_str());
     curl_easy_setopt(h, CURLOPT_NOSIGNAL, 1L);
     curl_easy_setopt(h, CURLOPT_PROTOCOLS_STR, "http");
@@ -460,12 +482,36 @@ bool StreamClient::start(std::string& error) {
     d.reps = m->representations;
     d.adaptive = true;
     d.base = path.substr(0, path.rfind('/') + 1);
+    if (!d.options.representation.empty()) {
+      const int i = d.find(d.options.representation);
+      if (i < 0) {
+        error = url + ": no representation '" + d.options.representation + "' in the manifest";
+        return false;
+      }
+      d.forced = i;
+    }
   }
   const std::size_t n = std::max<std::size_t>(1, d.reps.size());
   d.decode_fraction.assign(n, -1);
   d.banned_until.assign(n, Clock::time_point{});
   d.ban_s.assign(n, 0);
   d.thread = std::thread([&d] { d.run(); });
+  d.running = true;
+  return true;
+}
+
+bool StreamClient::set_representation(const std::string& id, std::string& error) {
+  Impl& d = *impl_;
+  if (!d.running || !d.adaptive) {
+    error = d.running ? "not a manifest: one representation only" : "not started";
+    return false;
+  }
+  const int i = id.empty() ? -1 : d.find(id);
+  if (!id.empty() && i < 0) {
+    error = "no representation '" + id + "' in the manifest";
+    return false;
+  }
+  d.forced = i;
   return true;
 }
 
@@ -532,6 +578,8 @@ PoseStatus StreamClient::next_frame(Pose& out) {
 ClientStats StreamClient::stats() const {
   std::lock_guard<std::mutex> lock(impl_->mu);
   ClientStats s = impl_->stats;
+  const int f = impl_->forced;
+  if (f >= 0) s.forced = impl_->reps[std::size_t(f)].id;
   if (impl_->in_stall) s.stall_ms += seconds(Clock::now() - impl_->stall_start) * 1000;
   return s;
 }

@@ -41,4 +41,4 @@ target_link_libraries(hanim_live_latency PRIVATE hanim::net hanim_warnings)
 # hanim_capacity: how many concurrent clients of one live representation `hanim serve` keeps on
 # time (one epoll loop reads and decodes them all, so the measuring side stays light).
 add_executable(hanim_capacity capacity.cpp)
-target_link_libraries(hanim_capacity PRIVATE hanim::codec hanim_warnings)
+target_link_libraries(hanim_capacity PRIVATE hanim::codec hanim_test_process hanim_warnings)

@@ -13,7 +13,6 @@
 #include <signal.h>
 #include <sys/epoll.h>
 #include <sys/socket.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -21,38 +20,19 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <fstream>
 #include <memory>
-#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "hanim/codec/decoder.hpp"
+#include "process_probe.hpp"
 
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-long rss_kib(pid_t pid) {
-  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
-  for (std::string line; std::getline(in, line);)
-    if (line.rfind("VmRSS:", 0) == 0) return std::stol(line.substr(6));
-  return -1;
-}
-
-double cpu_seconds(pid_t pid) {
-  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
-  std::string stat((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  const std::size_t paren = stat.rfind(')');
-  if (paren == std::string::npos) return 0;
-  std::istringstream f(stat.substr(paren + 2));
-  std::string field;
-  double total = 0;
-  for (int i = 3; f >> field && i <= 15; ++i)
-    if (i == 14 || i == 15) total += std::atof(field.c_str());  // utime, stime
-  return total / double(sysconf(_SC_CLK_TCK));
-}
+using hanim::test::cpu_seconds;
+using hanim::test::rss_kib;
 
 // One connection: HTTP response headers, then the chunked body into a decoder.
 struct Conn {
@@ -170,23 +150,12 @@ int main(int argc, char** argv) {
   signal(SIGPIPE, SIG_IGN);
 
   // The server, with room for every client.
-  int fds[2];
-  if (pipe(fds) != 0) return 1;
-  const pid_t pid = fork();
-  if (pid == 0) {
-    dup2(fds[1], 1);
-    close(fds[0]);
-    const std::string max = std::to_string(clients + 16);
-    execl(hanim.c_str(), hanim.c_str(), "serve", "--port", "0", "--max-clients", max.c_str(),
-          "--live", walk.c_str(), static_cast<char*>(nullptr));
-    _exit(127);
-  }
-  close(fds[1]);
-  std::string line;
-  for (char ch; read(fds[0], &ch, 1) == 1 && ch != '\n';) line += ch;
-  const std::size_t colon = line.rfind(':');
-  const int port = colon == std::string::npos ? -1 : std::atoi(line.c_str() + colon + 1);
-  if (line.rfind("serving", 0) != 0 || port <= 0) {
+  const hanim::test::ServeProcess server = hanim::test::start_serve(
+      hanim, {"--max-clients", std::to_string(clients + 16), "--live", walk});
+  const pid_t pid = server.pid;
+  const int port = server.port;
+  if (port < 0) {
+    hanim::test::stop_process(pid);
     std::fprintf(stderr, "hanim_capacity: hanim serve did not start\n");
     return 1;
   }
@@ -251,9 +220,7 @@ int main(int argc, char** argv) {
   const double cpu = cpu_seconds(pid) - cpu0;
   const long rss_loaded = rss_kib(pid);
   for (auto& c : conns) close(c->fd);
-  kill(pid, SIGTERM);
-  int status = 0;
-  waitpid(pid, &status, 0);
+  hanim::test::stop_process(pid);
 
   int on_time = 0, failed = 0, short_of_blocks = 0;
   std::uint64_t late = 0, blocks = 0;

@@ -33,75 +33,17 @@
 
 #include "hanim/codec/format.hpp"
 #include "hanim/net/client.hpp"
+#include "process_probe.hpp"
 
 namespace {
 
+using hanim::test::cpu_seconds;
+using hanim::test::rss_kib;
 using Clock = std::chrono::steady_clock;
 using namespace std::chrono_literals;
 
 double seconds_since(Clock::time_point t) {
   return std::chrono::duration<double>(Clock::now() - t).count();
-}
-
-// Resident memory of process `pid` in KiB (VmRSS), or -1.
-long rss_kib(pid_t pid) {
-  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
-  for (std::string line; std::getline(in, line);)
-    if (line.rfind("VmRSS:", 0) == 0) return std::stol(line.substr(6));
-  return -1;
-}
-
-struct Server {
-  pid_t pid = -1;
-  int port = -1;
-  int out_fd = -1;
-};
-
-// User + system CPU seconds of process `pid` so far, or 0.
-double cpu_seconds(pid_t pid) {
-  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
-  std::string stat((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  const std::size_t paren = stat.rfind(')');
-  if (paren == std::string::npos) return 0;
-  std::istringstream f(stat.substr(paren + 2));
-  std::string field;
-  double utime = 0, stime = 0;
-  for (int i = 3; f >> field; ++i) {  // fields 14 and 15 (1-based) are utime and stime
-    if (i == 14) utime = std::atof(field.c_str());
-    if (i == 15) {
-      stime = std::atof(field.c_str());
-      break;
-    }
-  }
-  return (utime + stime) / double(sysconf(_SC_CLK_TCK));
-}
-
-// Starts `hanim serve --port 0 ARGS...` and reads the port from its first line.
-Server start_server(const std::string& hanim, const std::vector<std::string>& args) {
-  Server s;
-  int fds[2];
-  if (pipe(fds) != 0) return s;
-  s.pid = fork();
-  if (s.pid == 0) {
-    dup2(fds[1], 1);
-    close(fds[0]);
-    std::vector<std::string> all = {hanim, "serve", "--port", "0"};
-    all.insert(all.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    for (std::string& a : all) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    execv(hanim.c_str(), argv.data());
-    _exit(127);
-  }
-  close(fds[1]);
-  s.out_fd = fds[0];
-  std::string line;
-  char c;
-  while (read(s.out_fd, &c, 1) == 1 && c != '\n') line += c;
-  const std::size_t colon = line.rfind(':');
-  if (line.rfind("serving http://", 0) == 0 && colon != std::string::npos)
-    s.port = std::atoi(line.c_str() + colon + 1);
-  return s;
 }
 
 // Runs a command to its end; its exit status (127 when it cannot run).
@@ -329,10 +271,12 @@ int main(int argc, char** argv) {
   // Capacity mode: WALK replayed live (it loops), every client plays representation `capacity`
   // of it for the whole run; no faults.
   const std::string max_clients = std::to_string(clients * 2 + 16);
-  Server server = capacity.empty()
-                      ? start_server(hanim, {"--max-clients", max_clients, walk, damaged_path})
-                      : start_server(hanim, {"--max-clients", max_clients, "--live", walk});
+  const hanim::test::ServeProcess server =
+      capacity.empty()
+          ? hanim::test::start_serve(hanim, {"--max-clients", max_clients, walk, damaged_path})
+          : hanim::test::start_serve(hanim, {"--max-clients", max_clients, "--live", walk});
   if (server.port < 0) {
+    hanim::test::stop_process(server.pid);
     std::fprintf(stderr, "hanim_net_soak: hanim serve did not start\n");
     return 1;
   }
@@ -383,10 +327,7 @@ int main(int argc, char** argv) {
   std::string list, error;
   const bool answers = hanim::net::http_get(base.substr(0, base.size() - 1), list, error);
 
-  kill(server.pid, SIGTERM);
-  int status = 0;
-  waitpid(server.pid, &status, 0);
-  const int server_exit = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  const int server_exit = hanim::test::stop_process(server.pid);
   std::remove(damaged_path.c_str());
   rmdir(dir.c_str());
 

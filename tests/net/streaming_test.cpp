@@ -3,6 +3,9 @@
 #include <httplib.h>
 
 #include <chrono>
+#include <fstream>
+#include <functional>
+#include <sstream>
 #include <string>
 #include <thread>
 
@@ -235,6 +238,112 @@ TEST_F(Streaming, DamagedPacketsAreCountedAndSkipped) {
   EXPECT_GE(p.stats.damaged, 2u);
   EXPECT_EQ(p.stats.blocks, 2u);        // blocks 0 and 2 survive
   EXPECT_EQ(p.recorder.frames(), 90u);  // frames 0..89: the lost block held the last pose
+}
+
+// The walk three times over (24 s) as a BVH file, so a stream lasts through a forced switch and
+// the adaptation's 2 s hysteresis after it with room to spare.
+std::string long_walk_bvh() {
+  std::ifstream in(kWalk);
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string all = text.str();
+  const std::size_t motion = all.find("MOTION");
+  const std::size_t frames_at = all.find("Frames:", motion);
+  const std::size_t time_at = all.find("Frame Time:", frames_at);
+  const std::size_t data_at = all.find('\n', time_at) + 1;
+  EXPECT_NE(motion, std::string::npos);
+  const int frames = std::stoi(all.substr(frames_at + 7));
+  const std::string path = ::testing::TempDir() + "hanim_long_walk.bvh";
+  std::ofstream out(path);
+  out << all.substr(0, frames_at) << "Frames: " << 3 * frames << "\n"
+      << all.substr(time_at, data_at - time_at);
+  std::string data = all.substr(data_at);
+  if (!data.empty() && data.back() != '\n') data += '\n';
+  for (int i = 0; i < 3; ++i) out << data;
+  return path;
+}
+
+// Polls the client's stats until `done` holds (true) or 20 s pass (false).
+bool await_stats(const StreamClient& c, const std::function<bool(const ClientStats&)>& done) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  for (;;) {
+    const ClientStats s = c.stats();
+    if (done(s)) return true;
+    if (s.ended || std::chrono::steady_clock::now() > deadline) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+}
+
+// A viewer's keys: a representation forced while the stream plays (the adaptation would not
+// pick it on loopback), then the automatic choice again; bad ids are refused and change nothing.
+TEST(Switching, ForcedWhileStreamingThenAutomaticAgain) {
+  std::vector<RepresentationSpec> specs;
+  for (const RepresentationSpec& r : default_representations())
+    if (r.id == "raw" || r.id == "paper15") specs.push_back(r);
+  ASSERT_EQ(specs.size(), 2u);
+  StoredStream stream;
+  std::string error;
+  ASSERT_TRUE(load_stored_stream(long_walk_bvh(), specs, 0, stream, error)) << error;
+  stream.name = "walk";
+  StreamServer server;
+  ASSERT_TRUE(server.add(std::move(stream)));
+  const int port = server.start(error);
+  ASSERT_GT(port, 0) << error;
+  const std::string base = "http://127.0.0.1:" + std::to_string(port) + "/streams/walk/";
+
+  {  // An unknown id from the start is reported by start(); one representation cannot switch.
+    ClientOptions o;
+    o.url = base + "manifest.json";
+    o.representation = "nope";
+    StreamClient bad(o);
+    EXPECT_FALSE(bad.start(error));
+    EXPECT_NE(error.find("'nope'"), std::string::npos) << error;
+    o.url = base + "raw";
+    o.representation.clear();
+    StreamClient single(o);
+    EXPECT_FALSE(single.set_representation("raw", error));  // not started
+    ASSERT_TRUE(single.start(error)) << error;
+    EXPECT_FALSE(single.set_representation("paper15", error));
+    EXPECT_FALSE(error.empty());
+  }
+
+  ClientOptions o;
+  o.url = base + "manifest.json";
+  o.lead_s = 1;
+  StreamClient client(o);
+  ASSERT_TRUE(client.start(error)) << error;
+  // Automatic on loopback: up from the cheapest to raw.
+  ASSERT_TRUE(await_stats(client, [](const ClientStats& s) {
+    return !s.block_representations.empty() && s.block_representations.back() == "raw";
+  })) << client.stats().error;
+  EXPECT_TRUE(client.stats().forced.empty());
+
+  ASSERT_TRUE(client.set_representation("paper15", error)) << error;
+  // Read after the call: at most the block being received then can still be raw.
+  const std::size_t forced_at = client.stats().blocks;
+  ASSERT_TRUE(await_stats(client, [&](const ClientStats& s) {
+    return s.block_representations.size() >= forced_at + 3;
+  }));
+  EXPECT_FALSE(client.set_representation("nope", error));
+  EXPECT_NE(error.find("'nope'"), std::string::npos) << error;
+  ClientStats st = client.stats();
+  EXPECT_EQ(st.forced, "paper15");  // unchanged by the refused id
+  EXPECT_EQ(st.requested, "paper15");
+  for (std::size_t i = forced_at + 1; i < st.block_representations.size(); ++i)
+    EXPECT_EQ(st.block_representations[i], "paper15") << "block " << i;
+
+  ASSERT_TRUE(client.set_representation("", error)) << error;
+  const std::size_t auto_at = client.stats().blocks;
+  EXPECT_TRUE(client.stats().forced.empty());
+  // Adaptation again: back up to raw (after its hysteresis), which it would never have left.
+  EXPECT_TRUE(await_stats(client, [&](const ClientStats& s) {
+    return s.block_representations.size() > auto_at && s.block_representations.back() == "raw";
+  }));
+  st = client.stats();
+  EXPECT_EQ(st.requested, "raw");
+  EXPECT_GE(st.switches, 3u);  // up, forced down, up again
+  EXPECT_FALSE(st.failed) << st.error;
+  client.stop();
 }
 
 TEST(Manifest, RoundTripsAndRejectsJunk) {

@@ -22,6 +22,7 @@ fig="$SAMPLES/figure.wrl"
 
 check help 0 "$VIEW" --help
 expect help-text grep -q -- '--headless' "$tmp/out"
+expect help-keys grep -q '0 or a back to the automatic choice' "$tmp/out"
 check no-args 2 "$VIEW"
 check unknown-option 2 "$VIEW" --bogus "$fig"
 check three-files 2 "$VIEW" "$fig" "$fig" "$fig"
@@ -84,6 +85,21 @@ check url-first-frame 0 "$COMPARE" "$tmp/p_00.png" "$tmp/u_00.png" 0 0 0
 check url-manifest 0 "$VIEW" --headless "$fig" "$base/streams/walk/manifest.json" --size 120x90 --frames 0:3 --out "$tmp/m_%d.png"
 expect url-manifest-frames test -f "$tmp/m_3.png"
 check url-unknown-stream 1 "$VIEW" --headless "$fig" "$base/streams/nope/manifest.json" --out "$tmp/a.png"
+# --representation forces one of the manifest's: the frames are that representation's pixel for
+# pixel. paper15 differs from paper30 and from keyed-10mm, where the automatic choice starts
+# (checked, so the equality below cannot come from another representation).
+check url-paper15 0 "$VIEW" --headless "$fig" "$base/streams/walk/paper15" --size 200x150 --frames 15:15 --out "$tmp/q_15.png"
+check url-keyed 0 "$VIEW" --headless "$fig" "$base/streams/walk/keyed-10mm" --size 200x150 --frames 15:15 --out "$tmp/k_15.png"
+check paper15-not-paper30 1 "$COMPARE" "$tmp/u_15.png" "$tmp/q_15.png" 0 0 0
+check paper15-not-keyed 1 "$COMPARE" "$tmp/k_15.png" "$tmp/q_15.png" 0 0 0
+check url-forced 0 "$VIEW" --headless "$fig" "$base/streams/walk/manifest.json" --representation paper15 \
+  --size 200x150 --frames 15:15 --out "$tmp/f_15.png"
+expect url-forced-named grep -q 'representation paper15, forced' "$tmp/out"
+check url-forced-equals-direct 0 "$COMPARE" "$tmp/q_15.png" "$tmp/f_15.png" 0 0 0
+check url-forced-unknown 1 "$VIEW" --headless "$fig" "$base/streams/walk/manifest.json" --representation nope --out "$tmp/a.png"
+expect url-forced-unknown-message grep -q "no representation 'nope'" "$tmp/out"
+check url-forced-one-rep 1 "$VIEW" --headless "$fig" "$base/streams/walk/paper30" --representation paper15 --out "$tmp/a.png"
+check representation-needs-url 2 "$VIEW" --headless "$fig" "$walk" --representation raw --out "$tmp/a.png"
 kill "$serve_pid"; wait "$serve_pid" 2>/dev/null
 check url-no-server 1 "$VIEW" --headless "$fig" "$base/streams/walk/paper30" --out "$tmp/a.png"
 check follow-sheet 0 "$VIEW" --headless "$fig" "$walk" --follow --size 120x120 --frames 0:7 --contact-sheet "$tmp/sheet.png"

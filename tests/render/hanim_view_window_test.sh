@@ -2,7 +2,7 @@
 # hanim-view in a GLFW window under xvfb-run: one frame, a screenshot, the same picture as the
 # headless path draws. Exits 77 (skipped) when xvfb-run is not installed or hanim-view was
 # built without GLFW.
-# Environment: VIEW, COMPARE, SAMPLES, DATA as for hanim_view_test.sh.
+# Environment: VIEW, COMPARE, HANIM, SAMPLES, DATA as for hanim_view_test.sh.
 set -u
 command -v xvfb-run >/dev/null || { echo "xvfb-run not found: skipped"; exit 77; }
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
@@ -25,4 +25,21 @@ xvfb-run -a -s '-screen 0 800x600x24' "$VIEW" "$bones" --size 320x240 --samples 
   { echo "FAIL: headless run of $bones"; exit 1; }
 "$COMPARE" "$tmp/bones_window.png" "$tmp/bones_headless.png" 1.0 0.002 48 ||
   { echo "FAIL: skeleton-only pictures differ"; exit 1; }
+# A manifest URL with --representation: the window plays that representation (named as it
+# arrived) and draws what headless draws from that representation's own URL.
+"$HANIM" serve --port 0 --duration 2 "$SAMPLES/walk.bvh" >"$tmp/serve.out" 2>"$tmp/serve.err" &
+serve_pid=$!
+trap 'kill "$serve_pid" 2>/dev/null; rm -rf "$tmp"' EXIT
+for _ in $(seq 1 200); do grep -q serving "$tmp/serve.out" 2>/dev/null && break; sleep 0.1; done
+base=$(sed -n 's|^serving \(http://[0-9.:]*\)/streams$|\1|p' "$tmp/serve.out")
+[[ -n "$base" ]] || { echo "FAIL: hanim serve did not start"; cat "$tmp/serve.err"; exit 1; }
+xvfb-run -a -s '-screen 0 800x600x24' "$VIEW" "$fig" "$base/streams/walk/manifest.json" \
+  --representation paper15 --size 320x240 --samples 1 --screenshot "$tmp/stream_window.png" \
+  --frames 3 2>"$tmp/err" || { echo "FAIL: window run of the stream"; cat "$tmp/err"; exit 1; }
+grep -q 'representation paper15, forced' "$tmp/err" ||
+  { echo "FAIL: the forced representation is not named"; cat "$tmp/err"; exit 1; }
+"$VIEW" --headless "$fig" "$base/streams/walk/paper15" --size 320x240 --samples 1 --frames 3:3 \
+  --out "$tmp/stream_headless.png" --quiet || { echo "FAIL: headless run of the stream"; exit 1; }
+"$COMPARE" "$tmp/stream_window.png" "$tmp/stream_headless.png" 1.0 0.002 48 ||
+  { echo "FAIL: streamed pictures differ"; exit 1; }
 echo "window mode: ok"

@@ -21,12 +21,15 @@ constexpr const char* kUsage =
     "MOTION moves its first humanoid: a BVH file (mapped onto the humanoid's joints), a .hms\n"
     "stream file (hanim encode), another VRML world's animation, or a stream URL served by\n"
     "'hanim serve' or a packed folder (http://.../manifest.json: the representation is chosen by\n"
-    "throughput; or one representation's URL). A stream plays as it arrives (the title shows\n"
-    "its representation, bit rate and buffer); headless, frame N still shows time N/fps: the\n"
-    "frames wait for the stream. Without MOTION the world's own interpolator animation plays,\n"
-    "if it has one. The motion loops (a stream once it has ended).\n"
+    "throughput, or forced with --representation or the keys below; or one representation's\n"
+    "URL). A stream plays as it arrives (the title shows its representation, auto or forced,\n"
+    "bit rate, buffer and stalls); headless, frame N still shows time N/fps: the frames wait\n"
+    "for the stream. Without MOTION the world's own interpolator animation plays, if it has\n"
+    "one. The motion loops (a stream once it has ended).\n"
     "\n"
     "  --clip NAME            the VRML animation (TimeSensor DEF name) to play\n"
+    "  --representation ID    MOTION a manifest URL: play representation ID only (in a\n"
+    "                         window the keys below change it)\n"
     "  --follow               the camera keeps pace with the humanoid across the floor\n"
     "  --headless             render offscreen with OSMesa (no display needed)\n"
     "  --size WxH             picture or window size in pixels (default 640x480)\n"
@@ -54,7 +57,9 @@ constexpr const char* kUsage =
     "\n"
     "window: drag to orbit, wheel or right-drag to zoom, f frame all, h frame the\n"
     "humanoid, r back to the Viewpoint, s skeleton on/off, space play/pause, left/right\n"
-    "arrows step a frame, q or Esc quit. The title shows the frame rate and the motion.\n"
+    "arrows step a frame, q or Esc quit. A manifest URL playing: 1..9 force representation\n"
+    "1..9 of the manifest (in its order), 0 or a back to the automatic choice (from the next\n"
+    "block). The title shows the frame rate and the motion.\n"
     "\n"
     "exit status: 0 done, 1 failure (world unreadable, no GL context, output not\n"
     "written), 2 bad usage\n";
@@ -156,6 +161,9 @@ int parse_options(int argc, char** argv, Options& opt) {
     } else if (a == "--clip") {
       if (!value(v)) return usage_error("%s needs a TimeSensor name", argv[i]);
       opt.clip = v;
+    } else if (a == "--representation") {
+      if (!value(v) || !*v) return usage_error("%s needs a representation id", "--representation");
+      opt.representation = v;
     } else if (a == "--allow") {
       if (!value(v)) return usage_error("%s needs a directory", argv[i]);
       opt.allow.emplace_back(v);
@@ -170,6 +178,8 @@ int parse_options(int argc, char** argv, Options& opt) {
     }
   }
   if (opt.world.empty()) return usage_error("%sno world given", "");
+  if (!opt.representation.empty() && opt.motion.rfind("http://", 0) != 0)
+    return usage_error("%s--representation needs a stream URL (a manifest) as MOTION", "");
   if (opt.samples == 0) opt.samples = opt.headless ? 1 : 4;
   if (opt.headless) {
     // --timing alone renders and discards the frames: a measurement of the renderer.

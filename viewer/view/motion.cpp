@@ -113,7 +113,7 @@ bool Animator::update_from_stream() {
   return true;
 }
 
-std::string Animator::stream_status(double seconds) const {
+std::string Animator::stream_status(double seconds) {
   if (!feed) return "";
   const net::ClientStats st = feed->client.stats();
   std::string rep;
@@ -121,18 +121,67 @@ std::string Animator::stream_status(double seconds) const {
     std::lock_guard<std::mutex> lock(feed->mu);
     rep = feed->representation;
   }
-  char b[160];
+  // What arrives, and whether it is chosen or forced; a forced one still on its way is named.
+  std::string mode = " (auto)";
+  if (feed->client.manifest().representations.empty())
+    mode.clear();  // one representation's URL: nothing to choose
+  else if (!st.forced.empty())
+    mode = st.forced == rep ? " (forced)" : " (forcing " + st.forced + ")";
+  // What arrives, not the adaptation's throughput estimate (a stream sent ahead in one burst
+  // and a live one arriving at its own rate leave that at 0), over about 3 s: blocks come a
+  // second or so apart, the title more often.
+  const double now = now_seconds();
+  received.emplace_back(now, st.bytes);
+  while (received.size() > 2 && now - received[1].first >= 3) received.pop_front();
+  const auto& [t0, b0] = received.front();
+  const double kbits = now > t0 ? double(st.bytes - b0) * 8 / 1000 / (now - t0) : 0;
+  char b[256];
   const double have = clip.frame_rate > 0 ? double(clip.frame_count) / clip.frame_rate : 0;
-  std::snprintf(b, sizeof b, "  %s  %.1f kbit/s  buffer %.1f s%s", rep.c_str(),
-                st.throughput_bytes_per_s * 8 / 1000, std::max(0.0, have - seconds),
+  std::snprintf(b, sizeof b, "  %s%s  %.1f kbit/s  buffer %.1f s  stalls %llu%s", rep.c_str(),
+                mode.c_str(), kbits, std::max(0.0, have - seconds),
+                static_cast<unsigned long long>(stalls),
                 streaming && seconds >= have ? "  BUFFERING"
                 : streaming                  ? ""
                                              : "  (ended)");
   return b;
 }
 
+void Animator::note_playback(double seconds) {
+  if (!feed) return;
+  const double have = clip.frame_rate > 0 ? double(clip.frame_count) / clip.frame_rate : 0;
+  const bool dry = streaming && seconds >= have;
+  if (dry && !stalled) ++stalls;
+  stalled = dry;
+}
+
+bool Animator::choose_representation(int index, std::string& message) {
+  if (!feed) {
+    message = "no stream URL playing: no representation to choose";
+    return false;
+  }
+  const std::vector<net::Representation> reps = feed->client.manifest().representations;
+  if (reps.empty()) {
+    message = "the stream URL names one representation: nothing to choose";
+    return false;
+  }
+  if (index >= int(reps.size())) {
+    message = "no representation " + std::to_string(index + 1) + " (the manifest lists " +
+              std::to_string(reps.size()) + ")";
+    return false;
+  }
+  if (feed->client.stats().ended) {
+    message = "the stream has been received to its end: nothing to switch";
+    return false;
+  }
+  const std::string id = index < 0 ? "" : reps[std::size_t(index)].id;
+  if (!feed->client.set_representation(id, message)) return false;
+  message = index < 0 ? "representation: automatic choice" : "representation " + id + " forced";
+  return true;
+}
+
 int prepare_motion(const Options& opt, const Loaded& loaded, Animator& a) {
   a = {};
+  std::string note;  // for the "playing" line only (the title shows the live state)
   if (!loaded.humanoid) {
     if (!opt.motion.empty()) {
       std::fprintf(stderr, "hanim-view: '%s' has no humanoid to move\n", opt.world.c_str());
@@ -163,10 +212,18 @@ int prepare_motion(const Options& opt, const Loaded& loaded, Animator& a) {
     net::ClientOptions o;
     o.url = opt.motion;
     o.lead_s = 10;  // as far ahead as the server allows: headless frames come from the buffer
+    o.representation = opt.representation;
     a.feed = std::make_shared<StreamFeed>(o);
     std::string error;
     if (!a.feed->start(error)) {
       std::fprintf(stderr, "hanim-view: %s\n", error.c_str());
+      return 1;
+    }
+    if (!opt.representation.empty() && a.feed->client.manifest().representations.empty()) {
+      std::fprintf(stderr,
+                   "hanim-view: --representation needs a manifest URL (.../manifest.json); %s "
+                   "is one representation\n",
+                   opt.motion.c_str());
       return 1;
     }
     // The first block, or the client giving up (it retries a refused connection with back-off).
@@ -201,6 +258,11 @@ int prepare_motion(const Options& opt, const Loaded& loaded, Animator& a) {
       return 1;
     }
     a.description = opt.motion;
+    if (!opt.representation.empty()) {
+      // What arrived, not the option echoed: forced from the first request, it is the one.
+      std::lock_guard<std::mutex> lock(a.feed->mu);
+      note = " (representation " + a.feed->representation + ", forced)";
+    }
   } else if (ends_with(opt.motion, ".hms")) {
     std::ifstream in(opt.motion, std::ios::binary);
     if (!in) {
@@ -255,8 +317,8 @@ int prepare_motion(const Options& opt, const Loaded& loaded, Animator& a) {
     a.above = mul_affine(humanoid, inverse_affine(a.setup.base));
   a.active = a.clip.frame_count > 0;
   if (a.active && !opt.quiet)
-    std::fprintf(stderr, "hanim-view: playing %s: %zu frames at %g fps\n", a.description.c_str(),
-                 a.clip.frame_count, a.clip.frame_rate);
+    std::fprintf(stderr, "hanim-view: playing %s%s: %zu frames at %g fps\n", a.description.c_str(),
+                 note.c_str(), a.clip.frame_count, a.clip.frame_rate);
   return 0;
 }
 

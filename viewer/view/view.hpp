@@ -1,8 +1,11 @@
 // hanim-view internals: options, the loaded world, and the two ways to show it.
 #pragma once
 
+#include <cstdint>
+#include <deque>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "hanim/hanim/fk.hpp"
@@ -19,6 +22,7 @@ struct Options {
   std::string world;
   std::string motion;  // BVH, VRML world or .hms stream file; "" plays the world's own animation
   std::string clip;    // VRML animation (TimeSensor) to play
+  std::string representation;  // a manifest URL as motion: play this representation (forced)
   bool headless = false;
   int width = 640, height = 480;
   std::string out;  // headless: file, or a %d pattern with frames
@@ -78,8 +82,21 @@ struct Animator {
   bool streaming = false;
   // Takes the frames received since the last call into `clip`. True when the clip grew.
   bool update_from_stream();
-  // For the title: representation, received bit rate, seconds buffered ahead of `seconds`.
-  std::string stream_status(double seconds) const;
+  // For the title: representation (auto or forced), bit rate received over the last seconds
+  // (wall clock), seconds buffered ahead of `seconds`, stalls.
+  std::string stream_status(double seconds);
+  std::deque<std::pair<double, std::uint64_t>> received;  // (wall time, bytes) per call
+  // Stalls as playback sees them: times the clock at `seconds` ran past the frames received
+  // while the stream was still arriving. Call once per frame drawn. (The client's own count is
+  // of the feeding thread, which takes every frame as soon as it is decoded.)
+  void note_playback(double seconds);
+  std::uint64_t stalls = 0;
+  bool stalled = false;
+  // Forces the stream's representation `index` (manifest order, from 0), or with -1 returns to
+  // the automatic choice; takes effect at the next block. False with `message` set when there
+  // is no stream URL, no manifest, no such representation, or the stream has ended; otherwise
+  // `message` says what was chosen.
+  bool choose_representation(int index, std::string& message);
   // The clip frame shown at `seconds` (the clip loops).
   std::size_t frame_at(double seconds) const;
   // How far the root is across the floor (x, z) from where the world's file stands it.

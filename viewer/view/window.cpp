@@ -17,6 +17,7 @@ struct WindowState {
   const Options* opt = nullptr;
   render::Renderer* renderer = nullptr;
   const Loaded* loaded = nullptr;
+  Animator* animator = nullptr;   // set once the motion is prepared
   std::vector<Vec3> rest_joints;  // the skeleton at rest, framed when nothing else can be
   render::Camera camera;
   Vec3 target;  // orbit centre
@@ -61,6 +62,16 @@ void on_key(GLFWwindow* w, int key, int, int action, int) {
   if (key == GLFW_KEY_RIGHT || key == GLFW_KEY_LEFT) {
     s.playing = false;  // stepping pauses
     s.clip_time += key == GLFW_KEY_RIGHT ? s.step_frame : -s.step_frame;
+  }
+  // A stream's representation: 1..9 force the manifest's i-th, 0 or a the automatic choice.
+  int choice = -2;
+  if (key >= GLFW_KEY_1 && key <= GLFW_KEY_9) choice = key - GLFW_KEY_1;
+  if (key >= GLFW_KEY_KP_1 && key <= GLFW_KEY_KP_9) choice = key - GLFW_KEY_KP_1;
+  if (key == GLFW_KEY_0 || key == GLFW_KEY_KP_0 || key == GLFW_KEY_A) choice = -1;
+  if (choice > -2 && s.animator) {
+    std::string message;
+    const bool ok = s.animator->choose_representation(choice, message);
+    if (!ok || !s.opt->quiet) std::fprintf(stderr, "hanim-view: %s\n", message.c_str());
   }
 }
 
@@ -147,6 +158,7 @@ int run_window(const Options& opt) {
       glfwSetScrollCallback(window, on_scroll);
       Animator animator;
       if (prepare_motion(opt, loaded, animator) != 0) status = 1;
+      state.animator = &animator;
       state.step_frame = animator.active ? 1.0 / animator.clip.frame_rate : 0;
       render::TransformOverrides overrides;
       std::vector<Vec3> moving_joints;
@@ -168,8 +180,9 @@ int run_window(const Options& opt) {
         last_time = now;
         // A stream URL: frames that arrived since the last drawn frame join the clip.
         animator.update_from_stream();
+        animator.note_playback(state.clip_time);
         if (++fps_frames >= 30) {
-          char t[512], rate[192] = "";
+          char t[640], rate[320] = "";
           if (animator.feed)
             std::snprintf(rate, sizeof rate, "%s", animator.stream_status(state.clip_time).c_str());
           else if (animator.stream_bits_per_second > 0)

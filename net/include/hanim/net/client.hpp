@@ -2,9 +2,11 @@
 // the bytes to a codec::Decoder and puts decoded blocks into a bounded jitter buffer keyed by
 // timestamp; playback takes frames from it in presentation order. Given a manifest it picks the
 // representation (throughput measured per connection burst and per window, decode cost) and
-// switches at block boundaries with a new request that starts with a fresh definition.
-// Lost connections are retried with back-off from the last received timestamp. Every buffer is
-// bounded whatever the server sends. No exceptions escape; thread-safe unless noted.
+// switches at block boundaries with a new request that starts with a fresh definition; the
+// choice can also be forced, from the start (ClientOptions::representation) or while it runs
+// (StreamClient::set_representation). Lost connections are retried with back-off from the last
+// received timestamp. Every buffer is bounded whatever the server sends. No exceptions escape;
+// thread-safe unless noted.
 #pragma once
 
 #include <cstdint>
@@ -27,7 +29,9 @@ struct ClientOptions {
   int connect_timeout_ms = 2000;
   int max_reconnects = 30;  // consecutive failures before giving up
   int backoff_initial_ms = 100, backoff_max_ms = 2000;
-  std::string representation;        // with a manifest: force this id (no adaptation)
+  // With a manifest: force this id from the start (no adaptation; start() fails when the
+  // manifest has no such representation). Ignored for a representation's URL.
+  std::string representation;
   double throughput_margin = 1.25;   // a representation fits when rate x margin <= throughput
   double max_decode_fraction = 0.5;  // ... and decoding takes at most this share of real time
 };
@@ -35,9 +39,14 @@ struct ClientOptions {
 // Counters since start(). bytes: HTTP bodies and response headers as received.
 struct ClientStats {
   double startup_ms = -1;  // start() to the first decoded block (-1: none yet)
+  // Stalls: times playback ran dry after its first frame (next_frame() returned Buffering
+  // where a frame was due), and their total length so far.
   std::uint64_t stalls = 0;
   double stall_ms = 0;
-  std::uint64_t switches = 0, reconnects = 0, damaged = 0;
+  std::uint64_t switches = 0, reconnects = 0, damaged = 0;  // switches: forced ones included
+  // With a manifest: the representation forced now (empty: chosen by adaptation), and the one
+  // the current request is for (empty before the first request and without a manifest).
+  std::string forced, requested;
   std::uint64_t bytes = 0, blocks = 0;
   std::vector<std::string> block_representations;  // per accepted block, in order
   double throughput_bytes_per_s = 0;               // the current estimate
@@ -78,6 +87,14 @@ class StreamClient {
   // when its turn comes is waited for (Buffering, counted as a stall) unless a later block is
   // already there, in which case the gap is skipped.
   PoseStatus next_frame(Pose& out);
+  // Forces representation `id` of the manifest (adaptation stops), or with "" returns to the
+  // automatic choice; safe from any thread once start() has returned true. The change takes
+  // effect at the next block boundary: the response being received is ended (a block partly
+  // received is dropped) and a new request for the new choice starts with its channel
+  // definition, from the frame after the last block received. Nothing changes once the whole
+  // stream has been received (stats().ended). False with `error` set, and the choice as it was,
+  // when the URL was not a manifest, start() has not succeeded, or the manifest has no `id`.
+  bool set_representation(const std::string& id, std::string& error);
   // Waits up to timeout_ms for the first decoded block. False on timeout or failure.
   bool wait_started(int timeout_ms);
 
