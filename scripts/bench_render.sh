@@ -111,6 +111,14 @@ if [[ ! -x "$peer" || "$peer_src" -nt "$peer" ]]; then
   (cd "$(dirname "$peer")" && g++ -O2 -o coinpeer "$peer_src" -lCoin -lGL -lX11)
 fi
 echo "ok"
+# The floor under any first frame: an empty program, and the same linked to libOSMesa (what
+# loading Mesa and its LLVM costs before main).
+empty="$(dirname "$peer")/empty"
+if [[ ! -x "$empty" || ! -x "$empty-osmesa" ]]; then
+  echo 'int main(void) { return 0; }' >"$empty.c"
+  gcc -O2 -o "$empty" "$empty.c"
+  gcc -O2 -o "$empty-osmesa" "$empty.c" -Wl,--no-as-needed -lOSMesa
+fi
 
 step "machine"
 cpu_field() { grep -m1 "^$1" /proc/cpuinfo | cut -d: -f2- | sed 's/^ *//'; }
@@ -131,6 +139,7 @@ set +e
 xvfb-run -a -s '-screen 0 1024x768x24' python3 "$top/tests/bench/render_side_by_side.py" \
   --view "$view" --coin "$peer" --view3dscene "$v3d" --big "$big" --small "$small" \
   --nancy "$nancy" --nancy-stream "$walk" --runs "$runs" --frames "$frames" \
+  --empty "$empty" --empty-osmesa "$empty-osmesa" \
   --json "$results/render.json" "${extra[@]}" | tee "$results/render.txt"
 verdict=${PIPESTATUS[0]}
 set -e
@@ -156,6 +165,13 @@ if ((doc)) && [[ -s "$results/render.txt" ]]; then
     echo "plays its own interpolator on its first humanoid (hanim-view animates the first humanoid)"
     echo "and draws all 100 (720k vertices) each frame. coinpeer draws one frame per process, so"
     echo "its column is the time of that frame (GL context, first traversal, draw, read back)."
+    echo
+    echo "hanim-view advises its heap for transparent huge pages (viewer/view/heap.cpp): on this"
+    echo "virtual machine the page faults of memory touched for the first time were most of the"
+    echo "big world's first frame; the 4 KiB-page rows are the same binary with"
+    echo "HANIM_VIEW_HUGE_HEAP=0, in the same rounds. The empty programs are the floor: loading"
+    echo "libOSMesa (Mesa's llvmpipe and LLVM) alone costs their difference before main, which is"
+    echo "most of what keeps a small world's first PNG near 100 ms."
   } >"$section"
   python3 - "$top/docs/PERFORMANCE.md" "$section" <<'EOF'
 import re, sys

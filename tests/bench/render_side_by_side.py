@@ -28,11 +28,16 @@ import time
 
 
 def run(cmd, timeout):
-    """Wall time of one run (seconds), its stderr; None for the time when it failed."""
+    """Wall time of one run (seconds), its stderr; None for the time when it failed. A command
+    may start with a dict: environment variables to set for it."""
+    env = None
+    if cmd and isinstance(cmd[0], dict):
+        env = dict(os.environ, **cmd[0])
+        cmd = cmd[1:]
     t0 = time.perf_counter()
     try:
         p = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                           timeout=timeout, text=True, errors="replace")
+                           timeout=timeout, text=True, errors="replace", env=env)
     except subprocess.TimeoutExpired:
         return None, "timed out after %g s" % timeout
     t = time.perf_counter() - t0
@@ -65,6 +70,8 @@ def main():
     ap.add_argument("--frames", type=int, default=300, help="frames per throughput run")
     ap.add_argument("--view3dscene-big", action="store_true",
                     help="also time view3dscene on the big world (about 4 minutes a run)")
+    ap.add_argument("--empty", default="", help="an empty program (the process floor)")
+    ap.add_argument("--empty-osmesa", default="", help="the same linked to libOSMesa")
     ap.add_argument("--json", default="")
     ap.add_argument("--strict", action="store_true")
     a = ap.parse_args()
@@ -92,6 +99,12 @@ def main():
                      "480"],
         },
     }
+    # The same hanim-view with its heap in 4 KiB pages, for the effect of heap.cpp.
+    pages_4k = {"HANIM_VIEW_HUGE_HEAP": "0"}
+    for world in ("big", "small"):
+        first[world]["hanim-view, 4 KiB pages"] = [pages_4k] + first[world]["hanim-view"]
+    if a.empty and a.empty_osmesa:
+        first["floor"] = {"empty": [a.empty], "empty-osmesa": [a.empty_osmesa]}
     if a.view3dscene:
         first["small"]["view3dscene"] = [a.view3dscene, a.small, "--geometry", "400x300",
                                          "--screenshot", "0", png("v3d_small.png")]
@@ -150,6 +163,15 @@ def main():
         "met" if ok_small else "missed"))
     out.append("| Nancy, 640x480 | %s | %s | - | - |" % (fmt_s(med["nancy"]["hanim-view"]),
                                                       fmt_s(med["nancy"]["coin"])))
+    out.append("")
+    out.append("| same rounds | wall time, median |")
+    out.append("|---|---|")
+    for world, label in (("big", "big world"), ("small", "small world")):
+        out.append("| hanim-view, %s, heap in 4 KiB pages | %s |" % (
+            label, fmt_s(med[world]["hanim-view, 4 KiB pages"])))
+    if "floor" in med:
+        out.append("| empty program | %s |" % fmt_s(med["floor"]["empty"]))
+        out.append("| empty program linked to libOSMesa | %s |" % fmt_s(med["floor"]["empty-osmesa"]))
     out.append("")
     out.append("| steady headless throughput, 640x480, %d frames | hanim-view | ms per frame "
                "| Coin3D, its one frame rendered |" % a.frames)
