@@ -167,4 +167,19 @@ Camera dolly(const Camera& camera, Vec3 target, float factor) {
   return c;
 }
 
+Camera pan(const Camera& camera, Vec3& target, float dx, float dy, int height) {
+  // One pixel at the target's depth spans 2 d tan(fov / 2) / height (the field of view is of
+  // the smaller side; for a wide window that is the height).
+  const float d = length(target - camera.position);
+  const float per_pixel = 2 * d * std::tan(camera.field_of_view / 2) / float(std::max(height, 1));
+  const Vec3 right = rotate(camera.orientation, Vec3{1, 0, 0});
+  const Vec3 up = rotate(camera.orientation, Vec3{0, 1, 0});
+  // The scene follows the pointer, so the camera moves the other way.
+  const Vec3 move = right * (-dx * per_pixel) + up * (dy * per_pixel);
+  Camera c = camera;
+  c.position = camera.position + move;
+  target = target + move;
+  return c;
+}
+
 }  // namespace hanim::render

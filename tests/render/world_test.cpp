@@ -358,5 +358,19 @@ TEST(Camera, ViewMatrixAndOrbit) {
   expect_near(dolly(o, {0, 0, 0}, 0.5f).position, {2.5f, 0, 0}, 1e-4f);
 }
 
+TEST(Camera, PanMovesWhatIsAtTheTargetWithThePointer) {
+  Camera c;
+  c.position = {0, 0, 5};
+  c.field_of_view = kPi / 2;  // 2 * 5 * tan(45 deg) = 10 units over the 100 pixel height
+  Vec3 target{0, 0, 0};
+  const Camera p = pan(c, target, 10, -20, 100);  // pointer 10 px right, 20 px up
+  expect_near(p.position, {-1, -2, 5}, 1e-5f);
+  expect_near(target, {-1, -2, 0}, 1e-5f);
+  // The point that was under the target is now 10 px right and 20 px up of the centre.
+  const Vec3 eye = view_matrix(p).transform_point({0, 0, 0});
+  expect_near(eye, {1, 2, -5}, 1e-5f);
+  EXPECT_NEAR(p.orientation.w, 1, 1e-6f) << "panning does not turn the camera";
+}
+
 }  // namespace
 }  // namespace hanim::render

@@ -25,7 +25,7 @@ struct WindowState {
   bool playing = true;
   double clip_time = 0;   // presentation time of the motion, seconds
   double step_frame = 0;  // one frame of the motion, seconds (arrow keys)
-  bool dragging = false, zooming = false;
+  bool dragging = false, zooming = false, panning = false;
   double last_x = 0, last_y = 0;
   float aspect = 1;
 };
@@ -75,11 +75,18 @@ void on_key(GLFWwindow* w, int key, int, int action, int) {
   }
 }
 
-void on_button(GLFWwindow* w, int button, int action, int) {
+void on_button(GLFWwindow* w, int button, int action, int mods) {
   auto& s = *static_cast<WindowState*>(glfwGetWindowUserPointer(w));
   glfwGetCursorPos(w, &s.last_x, &s.last_y);
-  if (button == GLFW_MOUSE_BUTTON_LEFT) s.dragging = action == GLFW_PRESS;
-  if (button == GLFW_MOUSE_BUTTON_RIGHT) s.zooming = action == GLFW_PRESS;
+  // Left drag orbits (with Shift it pans), middle drag pans, right drag zooms.
+  const bool press = action == GLFW_PRESS;
+  if (button == GLFW_MOUSE_BUTTON_LEFT) {
+    const bool shift = (mods & GLFW_MOD_SHIFT) != 0;
+    s.dragging = press && !shift;
+    s.panning = press && shift;
+  }
+  if (button == GLFW_MOUSE_BUTTON_MIDDLE) s.panning = press;
+  if (button == GLFW_MOUSE_BUTTON_RIGHT) s.zooming = press;
 }
 
 void on_cursor(GLFWwindow* w, double x, double y) {
@@ -91,6 +98,16 @@ void on_cursor(GLFWwindow* w, double x, double y) {
     s.camera = render::orbit(s.camera, s.target, float(-dx * 0.01), float(-dy * 0.01));
   else if (s.zooming)
     s.camera = render::dolly(s.camera, s.target, float(std::exp(dy * 0.01)));
+  else if (s.panning) {
+    int width = 0, height = 0;
+    glfwGetFramebufferSize(w, &width, &height);
+    int wx = 0, wy = 0;  // cursor positions are in window units, the framebuffer may be denser
+    glfwGetWindowSize(w, &wx, &wy);
+    const float scale = wy > 0 ? float(height) / float(wy) : 1;
+    // The field of view spans the smaller side.
+    s.camera = render::pan(s.camera, s.target, float(dx) * scale, float(dy) * scale,
+                           std::min(width, height));
+  }
 }
 
 void on_scroll(GLFWwindow* w, double, double dy) {

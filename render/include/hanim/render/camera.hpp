@@ -42,5 +42,9 @@ Camera default_camera(const World& world, const std::vector<Mat4>& transforms, f
 // pitch (about the camera's right axis), radians; dolly moves it toward the target by a factor.
 Camera orbit(const Camera& camera, Vec3 target, float yaw, float pitch);
 Camera dolly(const Camera& camera, Vec3 target, float factor);
+// Slides `camera` and `target` (updated) across the view: a drag of (dx, dy) pixels in a
+// viewport `height` pixels high moves what lies at the target's depth with the pointer (x
+// right, y down, as window coordinates).
+Camera pan(const Camera& camera, Vec3& target, float dx, float dy, int height);
 
 }  // namespace hanim::render
