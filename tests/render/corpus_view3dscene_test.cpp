@@ -45,6 +45,7 @@ struct PeerCase {
 
 const PeerCase kCases[] = {
     {"figure", "figure.wrl", true, ""},
+    {"skinned", "skinned.wrl", true, ""},  // the skin at rest: view3dscene draws it unskinned
     {"nancy", "nancy_h-anim.wrl", false, ""},
     {"dork_proto", "dork-proto.wrl", false, ""},
     {"openhrp", "openhrp_sample1.wrl", false, ""},
