@@ -23,6 +23,13 @@ namespace hanim::view {
 
 bool prepare_heap(std::size_t reserve_bytes) {
   if (const char* e = std::getenv("HANIM_VIEW_HUGE_HEAP"); e && e[0] == '0') return false;
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+  return false;  // a sanitizer's allocator is not glibc's: the options below mean nothing there
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+  return false;
+#endif
+#endif
   constexpr std::uintptr_t kHuge = std::uintptr_t{2} << 20;
   // Every allocation from the one sbrk heap (threads included), and none returned, so what the
   // reserve advised is what malloc hands out.
