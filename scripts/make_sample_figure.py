@@ -65,7 +65,18 @@ def segments():
     return seg
 
 
-PROTOS = r'''PROTO Joint [
+def protos(skin=False):
+    """The H-Anim 1.0 Joint, Segment and Humanoid PROTOs; with `skin`, H-Anim 1.1's skin fields
+    (Joint skinCoordIndex / skinCoordWeight, Humanoid skin / skinCoord / skinNormal, drawn
+    through a Group of the skin)."""
+    joint_skin = ("  exposedField MFInt32    skinCoordIndex   []\n"
+                  "  exposedField MFFloat    skinCoordWeight  []\n") if skin else ""
+    humanoid_skin = ("  exposedField MFNode     skin             []\n"
+                     "  exposedField SFNode     skinCoord        NULL\n"
+                     "  exposedField SFNode     skinNormal       NULL\n") if skin else ""
+    skin_group = "      Group { children IS skin }\n" if skin else ""
+    version = "1.1" if skin else "1.0"
+    return r'''PROTO Joint [
   exposedField SFVec3f    center           0 0 0
   exposedField MFNode     children         []
   exposedField MFFloat    llimit           []
@@ -74,7 +85,7 @@ PROTOS = r'''PROTO Joint [
   exposedField SFRotation rotation         0 0 1 0
   exposedField SFVec3f    scale            1 1 1
   exposedField SFRotation scaleOrientation 0 0 1 0
-  exposedField MFFloat    stiffness        [ 0 0 0 ]
+%s  exposedField MFFloat    stiffness        [ 0 0 0 ]
   exposedField SFVec3f    translation      0 0 0
   exposedField MFFloat    ulimit           []
 ] {
@@ -116,8 +127,8 @@ PROTO Humanoid [
   exposedField SFRotation scaleOrientation 0 0 1 0
   exposedField MFNode     segments         []
   exposedField MFNode     sites            []
-  exposedField SFVec3f    translation      0 0 0
-  exposedField SFString   version          "1.0"
+%s  exposedField SFVec3f    translation      0 0 0
+  exposedField SFString   version          "%s"
   exposedField MFNode     viewpoints       []
 ] {
   Transform {
@@ -126,10 +137,13 @@ PROTO Humanoid [
     children [
       Group { children IS viewpoints }
       Group { children IS humanoidBody }
-    ]
+%s    ]
   }
 }
-'''
+''' % (joint_skin, humanoid_skin, version, skin_group)
+
+
+PROTOS = protos()
 
 
 def main():

@@ -146,72 +146,6 @@ def build():
     return s
 
 
-PROTOS = r'''PROTO Joint [
-  exposedField SFVec3f    center           0 0 0
-  exposedField MFNode     children         []
-  exposedField MFFloat    llimit           []
-  exposedField SFRotation limitOrientation 0 0 1 0
-  exposedField SFString   name             ""
-  exposedField SFRotation rotation         0 0 1 0
-  exposedField SFVec3f    scale            1 1 1
-  exposedField SFRotation scaleOrientation 0 0 1 0
-  exposedField MFInt32    skinCoordIndex   []
-  exposedField MFFloat    skinCoordWeight  []
-  exposedField MFFloat    stiffness        [ 0 0 0 ]
-  exposedField SFVec3f    translation      0 0 0
-  exposedField MFFloat    ulimit           []
-] {
-  Transform {
-    children IS children  translation IS translation  rotation IS rotation
-    scale IS scale  scaleOrientation IS scaleOrientation  center IS center
-  }
-}
-
-PROTO Segment [
-  field        SFVec3f  bboxCenter       0 0 0
-  field        SFVec3f  bboxSize         -1 -1 -1
-  exposedField SFVec3f  centerOfMass     0 0 0
-  exposedField MFNode   children         []
-  exposedField SFNode   coord            NULL
-  exposedField MFNode   displacers       []
-  exposedField SFFloat  mass             0
-  exposedField MFFloat  momentsOfInertia [ 0 0 0 0 0 0 0 0 0 ]
-  exposedField SFString name             ""
-] {
-  Group { children IS children  bboxCenter IS bboxCenter  bboxSize IS bboxSize }
-}
-
-PROTO Humanoid [
-  field        SFVec3f    bboxCenter       0 0 0
-  field        SFVec3f    bboxSize         -1 -1 -1
-  exposedField SFVec3f    center           0 0 0
-  exposedField MFNode     humanoidBody     []
-  exposedField MFString   info             []
-  exposedField MFNode     joints           []
-  exposedField SFString   name             ""
-  exposedField SFRotation rotation         0 0 1 0
-  exposedField SFVec3f    scale            1 1 1
-  exposedField SFRotation scaleOrientation 0 0 1 0
-  exposedField MFNode     segments         []
-  exposedField MFNode     sites            []
-  exposedField MFNode     skin             []
-  exposedField SFNode     skinCoord        NULL
-  exposedField SFNode     skinNormal       NULL
-  exposedField SFVec3f    translation      0 0 0
-  exposedField SFString   version          "1.1"
-  exposedField MFNode     viewpoints       []
-] {
-  Transform {
-    bboxCenter IS bboxCenter  bboxSize IS bboxSize  center IS center  rotation IS rotation
-    scale IS scale  scaleOrientation IS scaleOrientation  translation IS translation
-    children [
-      Group { children IS viewpoints }
-      Group { children IS humanoidBody }
-      Group { children IS skin }
-    ]
-  }
-}
-'''
 
 
 def main():
@@ -249,7 +183,7 @@ def main():
         f.write("# Written by scripts/make_skinned_figure.py; edit that, not this file.\n")
         f.write("# H-Anim 1.1 humanoid, LOA-1: the 17 joints of samples/figure.wrl under one "
                 "continuous skin of %d points.\n\n" % len(skin.points))
-        f.write(PROTOS)
+        f.write(figure.protos(skin=True))
         f.write('\nNavigationInfo { type [ "EXAMINE" "ANY" ] headlight TRUE }\n')
         f.write('Viewpoint { position 2.4 1.1 3.6 orientation 0 1 0 0.55 fieldOfView 0.8 '
                 'description "three-quarter" }\n')

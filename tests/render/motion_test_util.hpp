@@ -10,9 +10,12 @@
 #include <vector>
 
 #include "hanim/hanim/fk.hpp"
+#include "hanim/hanim/motion_file.hpp"
 #include "hanim/hanim/pose.hpp"
+#include "hanim/hanim/retarget.hpp"
 #include "hanim/hanim/skeleton.hpp"
 #include "hanim/render/camera.hpp"
+#include "hanim/render/renderer.hpp"
 #include "hanim/render/world.hpp"
 #include "render_test_util.hpp"
 
@@ -113,6 +116,32 @@ inline bool project_to_pixel(const Camera& camera, int w, int h, Vec3 p, double&
   px = (cx / cw + 1) / 2 * w;
   py = (1 - cy / cw) / 2 * h;
   return true;
+}
+
+// samples/walk.bvh retargeted onto the first humanoid of `t`, as hanim-view plays it (clip frame
+// n is hanim-view's frame n), each of `frames` drawn at 400x300 by the world's own camera and
+// compared with the golden "<prefix>_fNN_400x300".
+inline void expect_walk_goldens(const TestWorld& t, const char* prefix,
+                                std::initializer_list<int> frames) {
+  const Rig rig = rig_of(t);
+  MotionFile m =
+      load_motion((std::filesystem::path(HANIM_SOURCE_DIR) / "samples" / "walk.bvh").string());
+  ASSERT_TRUE(m.ok);
+  RetargetResult rt = retarget(m.skeleton, m.clip, rig.skeleton);
+  ASSERT_TRUE(rt.ok);
+  Renderer& r = *gl().renderer;
+  ASSERT_TRUE(r.upload(t.world).ok());
+  const Camera camera = r.default_camera(400.0f / 300);
+  Pose pose = Pose::rest(rig.skeleton);
+  for (int frame : frames) {
+    SCOPED_TRACE("frame " + std::to_string(frame));
+    ASSERT_LT(static_cast<std::size_t>(frame), rt.clip.frame_count);
+    sample_clip_frame(rt.clip, frame, pose);
+    const TransformOverrides o = overrides_for(rig, pose);
+    char name[96];
+    std::snprintf(name, sizeof name, "%s_f%02d_400x300", prefix, frame);
+    expect_golden(render(t.world, 400, 300, &camera, &o), name);
+  }
 }
 
 }  // namespace hanim::render::test

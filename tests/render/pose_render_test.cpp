@@ -4,8 +4,6 @@
 
 #include <cmath>
 
-#include "hanim/hanim/motion_file.hpp"
-#include "hanim/hanim/retarget.hpp"
 #include "motion_test_util.hpp"
 
 namespace hanim::render {
@@ -109,25 +107,7 @@ TEST(PoseRender, RaisedHandIsWhereForwardKinematicsPutsTheWrist) {
 TEST(PoseRender, SampleFigureWalkingMatchesItsGoldens) {
   HANIM_REQUIRE_GL();
   auto t = test::world_from_file(kFigure);
-  const test::Rig rig = test::rig_of(*t);
-  MotionFile m =
-      load_motion((std::filesystem::path(HANIM_SOURCE_DIR) / "samples" / "walk.bvh").string());
-  ASSERT_TRUE(m.ok);
-  RetargetResult rt = retarget(m.skeleton, m.clip, rig.skeleton);
-  ASSERT_TRUE(rt.ok);
-  ASSERT_GE(rt.clip.frame_count, 25u);
-  Renderer& r = *test::gl().renderer;
-  ASSERT_TRUE(r.upload(t->world).ok());
-  const Camera camera = r.default_camera(400.0f / 300);
-  Pose pose = Pose::rest(rig.skeleton);
-  for (int frame : {0, 8, 16, 24}) {
-    SCOPED_TRACE("frame " + std::to_string(frame));
-    sample_clip_frame(rt.clip, frame, pose);
-    const TransformOverrides o = test::overrides_for(rig, pose);
-    char name[64];
-    std::snprintf(name, sizeof name, "figure_walk_f%02d_400x300", frame);
-    test::expect_golden(test::render(t->world, 400, 300, &camera, &o), name);
-  }
+  test::expect_walk_goldens(*t, "figure_walk", {0, 8, 16, 24});
 }
 
 }  // namespace
