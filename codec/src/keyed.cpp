@@ -17,8 +17,8 @@ namespace hanim::codec::detail {
 
 void KeyedScratch::reserve(std::size_t frames) {
   keys.resize(frames);
-  values.resize(4 * frames);
-  ints.resize(4 * frames);
+  values.resize(4 * (frames + 3));
+  ints.resize(3 * (frames + 4));
   dropped.resize(frames);
 }
 
@@ -103,36 +103,22 @@ class BitWriter {
   int fill_ = 0;
 };
 
+// Zero bytes after the segment's copy (KeyedScratch::bytes): an 8-byte load at any byte up to
+// the segment's end stays inside the buffer.
+constexpr std::size_t kReadPad = 16;
+
+// Reads the padded copy of a segment. A field that runs past the segment's end reads the
+// padding's zeros (the caller then checks the position against bits()); a position further out,
+// only reached in a damaged segment that the caller refuses, is clamped into the buffer, so no
+// read tests a bound with a branch.
 class BitReader {
  public:
-  explicit BitReader(std::span<const std::uint8_t> in) : p_(in.data()), size_(in.size()) {}
-  // At least 57 bits from bit `pos`; bits past the end read as 0 (the caller checks the end).
-  std::uint64_t peek(std::size_t pos) const {
-    const std::size_t b = pos >> 3;
-    std::uint64_t v = 0;
-    if (b + 8 <= size_) {
-      if constexpr (std::endian::native == std::endian::little) {
-        std::memcpy(&v, p_ + b, 8);  // one load at any optimisation level
-      } else {
-        for (int i = 0; i < 8; ++i) v |= std::uint64_t(p_[b + std::size_t(i)]) << (8 * i);
-      }
-    } else {
-      for (std::size_t i = b; i < size_; ++i) v |= std::uint64_t(p_[i]) << (8 * (i - b));
-    }
-    return v >> (pos & 7);
-  }
-  // peek() for a `pos` whose 8 bytes lie within the segment: pos <= fast_limit().
-  std::uint64_t peek_inside(std::size_t pos) const {
-    std::uint64_t v = 0;
-    if constexpr (std::endian::native == std::endian::little) {
-      std::memcpy(&v, p_ + (pos >> 3), 8);
-    } else {
-      for (int i = 0; i < 8; ++i) v |= std::uint64_t(p_[(pos >> 3) + std::size_t(i)]) << (8 * i);
-    }
-    return v >> (pos & 7);
-  }
-  // The last bit position peek_inside() accepts, plus 1 (0: none).
-  std::size_t fast_end() const { return size_ >= 8 ? 8 * size_ - 56 : 0; }
+  BitReader(const std::uint8_t* padded, std::size_t size)
+      : p_(padded), size_(size), last_(size + kReadPad - 8) {}
+  // At least 57 bits from bit `pos`.
+  std::uint64_t peek(std::size_t pos) const { return load(std::min(pos >> 3, last_)) >> (pos & 7); }
+  // peek() for a `pos` at most 8 bytes past the segment's end (no clamp needed).
+  std::uint64_t peek_inside(std::size_t pos) const { return load(pos >> 3) >> (pos & 7); }
   std::uint64_t get(int bits) {
     const std::uint64_t v = peek(pos_) & low_bits(bits);
     pos_ += std::size_t(bits);
@@ -143,8 +129,18 @@ class BitReader {
   std::size_t bits() const { return 8 * size_; }
 
  private:
+  std::uint64_t load(std::size_t b) const {
+    std::uint64_t v = 0;
+    if constexpr (std::endian::native == std::endian::little) {
+      std::memcpy(&v, p_ + b, 8);  // one load at any optimisation level
+    } else {
+      for (int i = 0; i < 8; ++i) v |= std::uint64_t(p_[b + std::size_t(i)]) << (8 * i);
+    }
+    return v;
+  }
   const std::uint8_t* p_;
   std::size_t size_;
+  std::size_t last_;  // the last byte an 8-byte load may start at
   std::size_t pos_ = 0;
 };
 
@@ -165,7 +161,7 @@ constexpr int kOthers[4][3] = {{1, 2, 3}, {0, 2, 3}, {0, 1, 3}, {0, 1, 2}};
 
 // Smallest three: component i rebuilt as the positive square root, the others integers times
 // the step; divided by its length (which is 1 unless the three alone exceed it).
-Q4 smallest_three(int i, const std::int64_t* a, double s) {
+inline Q4 smallest_three(int i, const std::int64_t* a, double s) {
   double c[4];
   double sum = 0;
   for (int k = 0; k < 3; ++k) {
@@ -703,8 +699,9 @@ inline F4 slope(const std::uint16_t* t, const float* y, std::size_t k, std::size
 // interpolates to (nearly) zero takes its segment's first key. Slopes are computed only for
 // segments that have frames between their keys.
 template <bool normalise, class Emit>
-inline void hermite_frames(const std::uint16_t* t, const float* y, std::size_t K, std::size_t count,
-                           Emit&& emit) {
+__attribute__((always_inline)) inline void hermite_frames(const std::uint16_t* t, const float* y,
+                                                          std::size_t K, std::size_t count,
+                                                          Emit&& emit) {
   if (K == 1) {
     const F4 y0 = load4(y);
     for (std::size_t f = 0; f < count; ++f) emit(f, y0);
@@ -742,21 +739,27 @@ inline void hermite_frames(const std::uint16_t* t, const float* y, std::size_t K
 // n_{k-2} + r_k, and as order 1 at k = 1); int64 cannot overflow (K <= 4096, |r| < 2^31), so the
 // range is checked once at the end.
 template <bool kOrder2, bool kExceptions>
-bool decode_residuals(const BitReader& br, std::size_t pos, std::size_t K, const int w[3], int ew,
-                      std::size_t& epos, std::int32_t* const n[3]) {
+__attribute__((always_inline)) inline bool decode_residuals(const BitReader& br, std::size_t pos,
+                                                            std::size_t K, const int w[3], int ew,
+                                                            std::size_t& epos,
+                                                            std::int32_t* const n[3]) {
   const std::size_t stride = std::size_t(w[0] + w[1] + w[2]);
   const std::uint64_t m0 = low_bits(w[0]), m1 = low_bits(w[1]), m2 = low_bits(w[2]);
   const int s1 = w[0], s2 = w[0] + w[1];
   const std::uint64_t em = low_bits(ew);
+  // The escape code of each component: all ones, or none (a value no field holds) when the
+  // field is 0 bits wide.
+  const std::uint64_t x0 = m0 ? m0 : ~std::uint64_t(0), x1 = m1 ? m1 : ~std::uint64_t(0),
+                      x2 = m2 ? m2 : ~std::uint64_t(0);
   std::int64_t p0 = n[0][0], p1 = n[1][0], p2 = n[2][0], d0 = 0, d1 = 0, d2 = 0;
   std::uint64_t worst = 0;  // largest n + 2^30, as unsigned
-  // Inlined by force: three call sites, and a call per key costs more than the work.
+  // Inlined by force: two call sites, and a call per key costs more than the work.
   auto key = [&](std::size_t k, std::uint64_t z0, std::uint64_t z1, std::uint64_t z2)
       __attribute__((always_inline)) {
     if constexpr (kExceptions) {  // all ones: the next exception (rare: the block's outliers)
-      if (m0 != 0 && z0 == m0) z0 = br.peek(epos) & em, epos += std::size_t(ew);
-      if (m1 != 0 && z1 == m1) z1 = br.peek(epos) & em, epos += std::size_t(ew);
-      if (m2 != 0 && z2 == m2) z2 = br.peek(epos) & em, epos += std::size_t(ew);
+      if (z0 == x0) z0 = br.peek(epos) & em, epos += std::size_t(ew);
+      if (z1 == x1) z1 = br.peek(epos) & em, epos += std::size_t(ew);
+      if (z2 == x2) z2 = br.peek(epos) & em, epos += std::size_t(ew);
     }
     if constexpr (kOrder2) {
       d0 += unzigzag(z0), d1 += unzigzag(z1), d2 += unzigzag(z2);
@@ -764,24 +767,22 @@ bool decode_residuals(const BitReader& br, std::size_t pos, std::size_t K, const
     } else {
       p0 += unzigzag(z0), p1 += unzigzag(z1), p2 += unzigzag(z2);
     }
-    worst = std::max({worst, std::uint64_t(p0 + kMaxInt), std::uint64_t(p1 + kMaxInt),
-                      std::uint64_t(p2 + kMaxInt)});
+    // The three first, then the running maximum: one compare in the chain carried from key to
+    // key, not three.
+    worst =
+        std::max(worst, std::max(std::max(std::uint64_t(p0 + kMaxInt), std::uint64_t(p1 + kMaxInt)),
+                                 std::uint64_t(p2 + kMaxInt)));
     n[0][k] = std::int32_t(p0), n[1][k] = std::int32_t(p1), n[2][k] = std::int32_t(p2);
   };
-  std::size_t k = 1;
-  if (stride <= 57) {  // one load per key: first those whose 8 bytes lie inside the segment
-    for (const std::size_t end = br.fast_end(); k < K && pos < end; ++k, pos += stride) {
+  if (stride <= 57) {  // one load per key
+    for (std::size_t k = 1; k < K; ++k, pos += stride) {
       const std::uint64_t v = br.peek_inside(pos);
       key(k, v & m0, (v >> s1) & m1, (v >> s2) & m2);
     }
-    for (; k < K; ++k, pos += stride) {
-      const std::uint64_t v = br.peek(pos);
-      key(k, v & m0, (v >> s1) & m1, (v >> s2) & m2);
-    }
   } else {
-    for (; k < K; ++k, pos += stride)
-      key(k, br.peek(pos) & m0, br.peek(pos + std::size_t(s1)) & m1,
-          br.peek(pos + std::size_t(s2)) & m2);
+    for (std::size_t k = 1; k < K; ++k, pos += stride)
+      key(k, br.peek_inside(pos) & m0, br.peek_inside(pos + std::size_t(s1)) & m1,
+          br.peek_inside(pos + std::size_t(s2)) & m2);
   }
   return worst <= std::uint64_t(2 * kMaxInt);
 }
@@ -830,19 +831,35 @@ bool encode_keyed_segment(std::span<const KeyedChannel> channels, std::span<cons
   return true;
 }
 
-bool decode_keyed_segment(std::span<const KeyedChannel> channels,
-                          std::span<const std::uint8_t> segment, std::size_t frames_per_block,
-                          std::size_t frames_out, float* out, std::size_t vpf, bool quaternions,
-                          KeyedScratch& scratch) {
+namespace {
+
+// The decoder, inlined (with what it calls, forced where the compiler would not) into each of
+// the entry points below: one compiled for the baseline instruction set, one (x86-64) for AVX2
+// and BMI2, which processors that have them run: field extraction becomes shrx/bzhi and the
+// vector code three-operand (docs/PERFORMANCE.md has the difference). No FMA in that set, so
+// both compute the same floats (keyed_test checks it).
+__attribute__((always_inline)) inline bool decode_segment(std::span<const KeyedChannel> channels,
+                                                          std::span<const std::uint8_t> segment,
+                                                          std::size_t frames_per_block,
+                                                          std::size_t frames_out, float* out,
+                                                          std::size_t vpf, bool quaternions,
+                                                          KeyedScratch& scratch) {
   const std::size_t F = frames_per_block;
   if (scratch.keys.size() < F) scratch.reserve(F);
   std::uint16_t* t = scratch.keys.data();
   float* y = scratch.values.data();
-  std::int32_t* const n[3] = {scratch.ints.data(), scratch.ints.data() + F,
-                              scratch.ints.data() + 2 * F};
+  // Key integers: runs of F + 4, so four keys' components load together past the last key.
+  std::int32_t* const n[3] = {scratch.ints.data(), scratch.ints.data() + (F + 4),
+                              scratch.ints.data() + 2 * (F + 4)};
   std::uint8_t* dropped = scratch.dropped.data();
 
-  BitReader br(segment);
+  // A copy with zero bytes after it (the segment is a few kilobytes at most; copying it costs
+  // less than one bounds test per field read).
+  if (scratch.bytes.size() < segment.size() + kReadPad)
+    scratch.bytes.resize(segment.size() + kReadPad);
+  if (!segment.empty()) std::memcpy(scratch.bytes.data(), segment.data(), segment.size());
+  std::memset(scratch.bytes.data() + segment.size(), 0, kReadPad);
+  BitReader br(scratch.bytes.data(), segment.size());
   bool present[2] = {false, false};
   for (const KeyedChannel& ch : channels) present[ch.rotation ? 0 : 1] = true;
   int step_base[2] = {0, 0}, step_width[2] = {0, 0};
@@ -866,15 +883,12 @@ bool decode_keyed_segment(std::span<const KeyedChannel> channels,
       t[K - 1] = static_cast<std::uint16_t>(F - 1);
       if (K >= 3) {
         const int g = int(br.get(kGapWidthBits));
+        // Gap fields past the end make a bad block, whatever follows.
+        if (br.pos() + (K - 2) * std::size_t(g) > br.bits()) return false;
         const std::uint64_t mg = low_bits(g);
-        std::size_t at = 0, k = 1, pos = br.pos();
-        for (const std::size_t end = br.fast_end(); k + 1 < K && pos < end;
-             ++k, pos += std::size_t(g)) {
+        std::size_t at = 0, pos = br.pos();
+        for (std::size_t k = 1; k + 1 < K; ++k, pos += std::size_t(g)) {
           at += std::size_t(br.peek_inside(pos) & mg) + 1;
-          t[k] = static_cast<std::uint16_t>(at);
-        }
-        for (; k + 1 < K; ++k, pos += std::size_t(g)) {
-          at += std::size_t(br.peek(pos) & mg) + 1;
           t[k] = static_cast<std::uint16_t>(at);
         }
         br.skip(pos - br.pos());
@@ -928,25 +942,20 @@ bool decode_keyed_segment(std::span<const KeyedChannel> channels,
       const float ax = float(q0.x), ay = float(q0.y), az = float(q0.z), aw = float(q0.w);
       F4 prev = {ax, ay, az, aw};
       store4(y, prev);
-      // Key 0 (x) b is linear in b: the columns of that matrix, per dropped component ordered as
-      // the relative key's components are coded (the three others, then the rebuilt one).
-      const F4 col[4] = {{aw, az, -ay, -ax}, {-az, aw, ax, -ay}, {ay, -ax, aw, -az}, prev};
-      F4 cols[4][4];
-      for (int i = 0; i < 4; ++i) {
-        for (int c = 0; c < 3; ++c) cols[i][c] = col[kOthers[i][c]];
-        cols[i][3] = col[i];
-      }
       const float sf = float(s);
       // The hemisphere rule (key k negated when its dot product with the adjusted key k-1 is
       // negative) only needs the sign of each raw product with the raw key before it, flipped
       // along the block: one bit of loop-carried work instead of a chain of dot products.
       bool flip = false;
       std::size_t k = 1;
-      if (K >= 5 && !relative_indices) {
+      if (!relative_indices) {
         // Every relative key drops w (the usual case): four keys at a time, one component per
-        // vector, so the square roots and the product with key 0 run on four keys at once.
+        // vector, so the square roots and the product with key 0 run on four keys at once. The
+        // last group runs past the last key on zeros (y and n have room for it), so the number
+        // of keys needs no remainder loop, whose varying trip count would mispredict.
+        for (int c = 0; c < 3; ++c) n[c][K] = n[c][K + 1] = n[c][K + 2] = 0;
         const F4 one = F4{} + 1.0f;
-        for (; k + 4 <= K; k += 4) {
+        for (; k < K; k += 4) {
           I4 v[3];
           for (int c = 0; c < 3; ++c) std::memcpy(&v[c], n[c] + k, sizeof v[c]);
           const F4 bx = __builtin_convertvector(v[0], F4) * sf;
@@ -958,7 +967,9 @@ bool decode_keyed_segment(std::span<const KeyedChannel> channels,
           F4 ry = az * bx + aw * by - ax * bz + ay * bw;
           F4 rz = -ay * bx + ax * by + aw * bz + az * bw;
           F4 rw = -ax * bx - ay * by - az * bz + aw * bw;
-          if (any4(sum > one)) {  // rare: the three alone exceed 1; otherwise the divisor is 1
+          // Rare: the three alone exceed 1; otherwise the divisor is 1 (a branch, not a division
+          // and a square root per group).
+          if (__builtin_expect(any4(sum > one), 0)) {
             const F4 inv = one / sqrt4(max4(sum, one));
             rx *= inv, ry *= inv, rz *= inv, rw *= inv;
           }
@@ -996,17 +1007,28 @@ bool decode_keyed_segment(std::span<const KeyedChannel> channels,
           prev = key[3];
         }
       }
-      for (; k < K; ++k) {
-        const I4 ni = {n[0][k], n[1][k], n[2][k], 0};
-        const F4 b = __builtin_convertvector(ni, F4) * sf;
-        const float sum = dot4(b, b);
-        const float bi = std::sqrt(std::max(0.0f, 1.0f - sum));
-        const float inv = sum > 1.0f ? 1.0f / std::sqrt(sum) : 1.0f;
-        const F4* c = cols[relative_indices ? dropped[k] : 3];
-        const F4 r = ((b[0] * c[0] + b[1] * c[1]) + (b[2] * c[2] + bi * c[3])) * inv;
-        flip ^= dot4(r, prev) < 0;
-        prev = r;
-        store4(y + 4 * k, flip ? -r : r);
+      if (k < K) {  // keys with coded dropped components (the groups above took the others)
+        // Key 0 (x) b is linear in b: the columns of that matrix, per dropped component ordered
+        // as the relative key's components are coded (the three others, then the rebuilt one).
+        const F4 col[4] = {
+            {aw, az, -ay, -ax}, {-az, aw, ax, -ay}, {ay, -ax, aw, -az}, {ax, ay, az, aw}};
+        F4 cols[4][4];
+        for (int i = 0; i < 4; ++i) {
+          for (int c = 0; c < 3; ++c) cols[i][c] = col[kOthers[i][c]];
+          cols[i][3] = col[i];
+        }
+        for (; k < K; ++k) {
+          const I4 ni = {n[0][k], n[1][k], n[2][k], 0};
+          const F4 b = __builtin_convertvector(ni, F4) * sf;
+          const float sum = dot4(b, b);
+          const float bi = std::sqrt(std::max(0.0f, 1.0f - sum));
+          const float inv = sum > 1.0f ? 1.0f / std::sqrt(sum) : 1.0f;
+          const F4* c = cols[dropped[k]];  // relative_indices here
+          const F4 r = ((b[0] * c[0] + b[1] * c[1]) + (b[2] * c[2] + bi * c[3])) * inv;
+          flip ^= dot4(r, prev) < 0;
+          prev = r;
+          store4(y + 4 * k, flip ? -r : r);
+        }
       }
     } else {
       for (std::size_t k = 0; k < K; ++k) {
@@ -1032,6 +1054,52 @@ bool decode_keyed_segment(std::span<const KeyedChannel> channels,
     }
   }
   return true;
+}
+
+bool decode_segment_baseline(std::span<const KeyedChannel> channels,
+                             std::span<const std::uint8_t> segment, std::size_t frames_per_block,
+                             std::size_t frames_out, float* out, std::size_t vpf, bool quaternions,
+                             KeyedScratch& scratch) {
+  return decode_segment(channels, segment, frames_per_block, frames_out, out, vpf, quaternions,
+                        scratch);
+}
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+__attribute__((target("avx2,bmi,bmi2"))) bool decode_segment_avx2(
+    std::span<const KeyedChannel> channels, std::span<const std::uint8_t> segment,
+    std::size_t frames_per_block, std::size_t frames_out, float* out, std::size_t vpf,
+    bool quaternions, KeyedScratch& scratch) {
+  return decode_segment(channels, segment, frames_per_block, frames_out, out, vpf, quaternions,
+                        scratch);
+}
+// Static initialisation may run before the CPU model is filled in: initialise it first.
+const bool kHaveAvx2 = [] {
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx2") != 0 && __builtin_cpu_supports("bmi2") != 0;
+}();
+#endif
+
+}  // namespace
+
+bool decode_keyed_segment(std::span<const KeyedChannel> channels,
+                          std::span<const std::uint8_t> segment, std::size_t frames_per_block,
+                          std::size_t frames_out, float* out, std::size_t vpf, bool quaternions,
+                          KeyedScratch& scratch) {
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+  if (kHaveAvx2)
+    return decode_segment_avx2(channels, segment, frames_per_block, frames_out, out, vpf,
+                               quaternions, scratch);
+#endif
+  return decode_segment_baseline(channels, segment, frames_per_block, frames_out, out, vpf,
+                                 quaternions, scratch);
+}
+
+bool decode_keyed_segment_baseline(std::span<const KeyedChannel> channels,
+                                   std::span<const std::uint8_t> segment,
+                                   std::size_t frames_per_block, std::size_t frames_out, float* out,
+                                   std::size_t vpf, bool quaternions, KeyedScratch& scratch) {
+  return decode_segment_baseline(channels, segment, frames_per_block, frames_out, out, vpf,
+                                 quaternions, scratch);
 }
 
 }  // namespace hanim::codec::detail

@@ -23,9 +23,10 @@ struct KeyedChannel {
 
 // Per-definition scratch, so decoding a block allocates nothing after the first.
 struct KeyedScratch {
+  std::vector<std::uint8_t> bytes;    // the segment, then zero bytes: reads need no bounds test
   std::vector<std::uint16_t> keys;    // key frames of one channel
-  std::vector<float> values;          // 4 floats per key
-  std::vector<std::int32_t> ints;     // key integers: one run of F per component (and spare)
+  std::vector<float> values;          // 4 floats per key, and 3 keys' slack
+  std::vector<std::int32_t> ints;     // key integers: one run of F + 4 per component
   std::vector<std::uint8_t> dropped;  // rotations: per key, the dropped component
   void reserve(std::size_t frames);
 };
@@ -80,6 +81,15 @@ bool decode_keyed_segment(std::span<const KeyedChannel> channels,
                           std::span<const std::uint8_t> segment, std::size_t frames_per_block,
                           std::size_t frames_out, float* out, std::size_t values_per_frame,
                           bool quaternions, KeyedScratch& scratch);
+
+// decode_keyed_segment() compiled for the baseline instruction set only, whatever the processor
+// (decode_keyed_segment() takes a faster build where the processor allows): for the test that
+// both give the same floats.
+bool decode_keyed_segment_baseline(std::span<const KeyedChannel> channels,
+                                   std::span<const std::uint8_t> segment,
+                                   std::size_t frames_per_block, std::size_t frames_out, float* out,
+                                   std::size_t values_per_frame, bool quaternions,
+                                   KeyedScratch& scratch);
 
 // The quantisation step of index q (0..255): 2^(q/4 - 40).
 double keyed_step(int q);

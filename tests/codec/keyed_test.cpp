@@ -5,11 +5,13 @@
 
 #include <atomic>
 #include <cmath>
+#include <cstring>
 #include <functional>
 #include <numbers>
 #include <thread>
 #include <vector>
 
+#include "../../codec/src/keyed.hpp"  // private: the two builds of the segment decoder
 #include "synthetic.hpp"
 
 namespace {
@@ -268,3 +270,47 @@ TEST(codec_Keyed, SetTolerancesChecksItsInput) {
 }
 
 }  // namespace
+
+// decode_keyed_segment() runs an AVX2 + BMI2 build of the decoder where the processor has them;
+// it must compute the same floats as the baseline build (no FMA, same operations), or streams
+// would decode differently from one machine to the next. Whole segments and cut ones (bad
+// blocks: the same verdict). On a processor without AVX2 both are the baseline build.
+TEST(codec_Keyed, FastDecoderBuildGivesTheBaselineFloats) {
+  for (const std::uint16_t frames : {30, 120}) {
+    const StreamDefinition def = keyed_definition(frames);
+    const std::vector<float> clip = t::synthetic_clip(def.channels, 2 * std::size_t(frames), 30.0);
+    const std::size_t vpf = values_per_frame(def);
+    std::vector<detail::KeyedChannel> channels;
+    for (std::size_t c = 0; c < def.channels.size(); ++c)
+      channels.push_back({def.channels[c].type == ChannelType::SFRotation, value_offset(def, c)});
+    for (const double tol : {1e-5, 1e-3, 1e-1}) {
+      const Bytes stream = encode(def, clip, tol, tol);
+      const auto spans = t::packet_spans(stream);
+      ASSERT_GE(spans.size(), 3u);
+      for (std::size_t i = 1; i < spans.size(); ++i) {
+        const std::span<const std::uint8_t> payload(
+            stream.data() + spans[i].offset + kPacketHeaderBytes,
+            spans[i].size - kPacketHeaderBytes);
+        const std::size_t count = payload[10] | std::size_t(payload[11]) << 8;
+        const auto segment = payload.subspan(kBlockHeaderBytes);
+        for (const std::size_t cut : {segment.size(), segment.size() - 1, segment.size() / 2}) {
+          for (const bool quaternions : {false, true}) {
+            SCOPED_TRACE(::testing::Message() << frames << " frames, tolerance " << tol
+                                              << ", packet " << i << ", " << cut << " bytes");
+            detail::KeyedScratch s1, s2;
+            std::vector<float> fast(frames * vpf, -7.0f), base(frames * vpf, -7.0f);
+            const bool ok_fast = detail::decode_keyed_segment(
+                channels, segment.first(cut), frames, count, fast.data(), vpf, quaternions, s1);
+            const bool ok_base = detail::decode_keyed_segment_baseline(
+                channels, segment.first(cut), frames, count, base.data(), vpf, quaternions, s2);
+            ASSERT_EQ(ok_fast, ok_base);
+            if (cut == segment.size()) {
+              EXPECT_TRUE(ok_fast);
+            }
+            EXPECT_EQ(std::memcmp(fast.data(), base.data(), fast.size() * sizeof(float)), 0);
+          }
+        }
+      }
+    }
+  }
+}
