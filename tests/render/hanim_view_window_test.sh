@@ -42,4 +42,45 @@ grep -q 'representation paper15, forced' "$tmp/err" ||
   --out "$tmp/stream_headless.png" --quiet || { echo "FAIL: headless run of the stream"; exit 1; }
 "$COMPARE" "$tmp/stream_window.png" "$tmp/stream_headless.png" 1.0 0.002 48 ||
   { echo "FAIL: streamed pictures differ"; exit 1; }
+# The user's input, sent as X events (xdotool, through XTEST): `s` in the window shows the
+# skeleton exactly as headless --skeleton draws it, and a middle-button drag of 40 px to the right
+# pans the picture 40 px to the right. Without a frame limit the screenshot is of the frame drawn
+# when `q` closes the window.
+if command -v xdotool >/dev/null; then
+  cat >"$tmp/input.sh" <<'INPUT'
+set -u
+view=$1 fig=$2 out=$3
+pid=
+wid=
+start() {  # the window, the pointer in it (pid and wid set)
+  "$view" "$fig" --size 320x240 --samples 1 --quiet --screenshot "$1" >/dev/null 2>>"$out/input.err" &
+  pid=$!
+  wid=$(timeout 20 xdotool search --sync --onlyvisible --pid "$pid" | head -1)
+  [[ -n "$wid" ]] || { echo "no window"; return 1; }
+  xdotool mousemove --window "$wid" 100 120
+  sleep 0.5
+}
+finish() { sleep 0.5; xdotool key q; wait "$pid"; }
+start "$out/keys.png" || exit 1
+xdotool key s
+finish || exit 1
+start "$out/pan.png" || exit 1
+xdotool mousedown 2
+for x in 110 120 130 140; do xdotool mousemove --window "$wid" "$x" 120; sleep 0.05; done
+xdotool mouseup 2
+finish || exit 1
+INPUT
+  timeout 120 xvfb-run -a -s '-screen 0 800x600x24' bash "$tmp/input.sh" "$VIEW" "$fig" "$tmp" \
+    >"$tmp/input.log" 2>&1 || { echo "FAIL: the input run"; cat "$tmp/input.log"; exit 1; }
+  "$VIEW" --headless "$fig" --size 320x240 --samples 1 --skeleton --out "$tmp/skeleton.png" \
+    --quiet || { echo "FAIL: headless --skeleton"; exit 1; }
+  "$COMPARE" "$tmp/keys.png" "$tmp/skeleton.png" 1.0 0.002 48 ||
+    { echo "FAIL: s did not show the skeleton"; exit 1; }
+  "$COMPARE" "$tmp/pan.png" "$tmp/headless.png" 1.0 0.002 48 >/dev/null &&
+    { echo "FAIL: the drag did not move the picture"; exit 1; }
+  "$COMPARE" "$tmp/headless.png" "$tmp/pan.png" 1.5 0.012 48 40 0 ||
+    { echo "FAIL: the picture did not pan 40 px right with the drag"; exit 1; }
+else
+  echo "xdotool not found: the input checks are skipped (scripts/deps.sh installs it)"
+fi
 echo "window mode: ok"

@@ -236,9 +236,10 @@ int run_window(const Options& opt) {
           status = 1;
           break;
         }
-        const bool last = limit > 0 && frame == limit - 1;
-        if (!screenshot.empty() && (last || limit < 0)) {
-          // Without a frame limit the screenshot is the first frame, taken once.
+        // The screenshot is of the last frame drawn: of the frame limit's last, or, without
+        // one, of the frame drawn when the window is asked to close (after the user's input).
+        const bool last = limit > 0 ? frame == limit - 1 : glfwWindowShouldClose(window) != 0;
+        if (!screenshot.empty() && last) {
           render::Image image;
           render::Status r = renderer->read_pixels(fw, fh, image);
           if (r) r = render::write_png(image, screenshot);
@@ -247,8 +248,7 @@ int run_window(const Options& opt) {
             status = 1;
             break;
           }
-          if (limit < 0 && !opt.quiet)
-            std::fprintf(stderr, "hanim-view: wrote %s\n", screenshot.c_str());
+          if (!opt.quiet) std::fprintf(stderr, "hanim-view: wrote %s\n", screenshot.c_str());
           screenshot.clear();
         }
         glfwSwapBuffers(window);
