@@ -246,13 +246,12 @@ struct Renderer::Impl {
       const std::size_t points = skin->weights.size() / kSkinInfluences;
       for (std::size_t v = 0; v < n; ++v) {
         const std::size_t p = m.points[v];
+        // hanim::build_skin covers every skinCoord point; one it lacked would follow the root,
+        // as build_skin binds a point without weights.
         for (int i = 0; i < kSkinInfluences; ++i) {
           joints[v * kSkinInfluences + i] = p < points ? skin->joints[p * kSkinInfluences + i] : 0;
-          // A point the skin does not have stays where the file put it (weight on no joint
-          // would collapse it): hanim::build_skin covers every skinCoord point, so this is
-          // only a guard.
           weights[v * kSkinInfluences + i] =
-              p < points ? skin->weights[p * kSkinInfluences + i] : 0;
+              p < points ? skin->weights[p * kSkinInfluences + i] : (i == 0 ? 1.0f : 0.0f);
         }
       }
     }
@@ -460,7 +459,7 @@ struct Renderer::Impl {
       const std::vector<Mat4>& frame = skin_frame[s.skin];
       static_assert(sizeof(Mat4) == 16 * sizeof(float), "a Mat4 is a std140 mat4");
       joint_scratch.resize(std::min<std::size_t>(frame.size(), kMaxSkinJoints));
-      for (std::size_t j = 0; j < frame.size(); ++j)
+      for (std::size_t j = 0; j < joint_scratch.size(); ++j)
         joint_scratch[j] = mul_affine(frame[j], s.rest);
       gl.BufferSubData(GL_UNIFORM_BUFFER, 0,
                        static_cast<GLsizeiptr>(joint_scratch.size() * sizeof(Mat4)),
