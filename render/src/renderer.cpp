@@ -186,7 +186,7 @@ struct Renderer::Impl {
           u(m, "u_shininess"),       u(m, "u_alpha"),
           u(m, "u_vertex_colors"),   u(m, "u_texture_mode"),
           u(m, "u_texture"),         u(m, "u_skinned")};
-    // The joint matrices live in a uniform buffer at binding 0, bound once for good: a buffer
+    // The joint matrices live in a uniform buffer at binding 0 (bound at each draw): a buffer
     // holds far more matrices than plain uniforms are guaranteed to.
     const GLuint block = gl.GetUniformBlockIndex(m, "Joints");
     GLint block_size = 0;
@@ -573,7 +573,8 @@ struct Renderer::Impl {
 
     if (p.draw_scene) {
       gl.UseProgram(mesh_program);
-      gl.BindBuffer(GL_UNIFORM_BUFFER, joint_ubo);
+      // Binding points belong to the context, which other renderers may share: bind ours here.
+      gl.BindBufferBase(GL_UNIFORM_BUFFER, 0, joint_ubo);
       gl.UniformMatrix4fv(mu.projection, 1, GL_FALSE, proj.m);
       gl.Uniform1i(mu.texture, 0);
       gl.ActiveTexture(GL_TEXTURE0);
