@@ -31,13 +31,13 @@ hanim::net::StreamServer* make_server() {
 // The request line's path, percent-decoded (as the server decodes it) and without its query and
 // fragment, must be one of the URLs the server serves.
 bool served(std::string_view request) {
-  // The request line is split at runs of spaces, as httplib splits it: the target is the
-  // second piece.
+  // The request line is split at runs of spaces and tabs, as httplib splits it: the target is
+  // the second piece.
   std::string_view line = request.substr(0, request.find_first_of("\r\n"));
   std::string_view target;
   for (int piece = 0; piece < 2 && !line.empty(); ++piece) {
-    line.remove_prefix(std::min(line.find_first_not_of(' '), line.size()));
-    target = line.substr(0, line.find(' '));
+    line.remove_prefix(std::min(line.find_first_not_of(" \t"), line.size()));
+    target = line.substr(0, line.find_first_of(" \t"));
     line.remove_prefix(target.size());
   }
   // httplib splits the target at '?' skipping empty pieces: "?/streams" has the path "/streams".
