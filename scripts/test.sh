@@ -1,12 +1,12 @@
 #!/usr/bin/env bash
 # Builds hanim-stream with warnings as errors and runs the whole test suite; then the whole suite
 # again under AddressSanitizer + UndefinedBehaviorSanitizer and the streaming tests under
-# ThreadSanitizer (scripts/sanitize.sh); then a short run of every fuzzer (clang, ASan + UBSan;
-# scripts/fuzz.sh).
+# ThreadSanitizer (scripts/sanitize.sh); then every fuzzer for a fixed seed and number of runs
+# (clang, ASan + UBSan; scripts/fuzz.sh), so the same commit always gives the same answer.
 # Usage: scripts/test.sh            (from anywhere; builds in build/ at the top of the checkout)
 # Environment: HANIM_CORPUS (default ../shared/corpus), HANIM_REQUIRE_CORPUS=1 makes a missing corpus
-# fail; HANIM_FUZZ_SECONDS per fuzzer (default 30; 0 skips the fuzzers); HANIM_SANITIZE=0 skips
-# the sanitizer builds (CI runs them).
+# fail; HANIM_FUZZ=0 skips the fuzzers; HANIM_SANITIZE=0 skips the sanitizer builds (CI runs
+# both).
 set -euo pipefail
 top="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 "$top/scripts/deps.sh"
@@ -20,7 +20,6 @@ if [[ "${HANIM_SANITIZE:-1}" != 0 ]]; then
   "$top/scripts/sanitize.sh"
   "$top/scripts/sanitize.sh" --thread
 fi
-fuzz_seconds="${HANIM_FUZZ_SECONDS:-30}"
-if [[ "$fuzz_seconds" != 0 ]]; then
-  "$top/scripts/fuzz.sh" --seconds "$fuzz_seconds"
+if [[ "${HANIM_FUZZ:-1}" != 0 ]]; then
+  "$top/scripts/fuzz.sh"
 fi

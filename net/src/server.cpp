@@ -23,6 +23,8 @@ using Clock = std::chrono::steady_clock;
 
 // Set on the overflow thread: every request handled there is answered 503 at once.
 thread_local bool t_overflow = false;
+// respond(): where httplib's logger puts the request it parsed (null on connection threads).
+thread_local hanim::net::RequestRecord* t_record = nullptr;
 
 // httplib's ThreadPool queues without bound; this one keeps at most `backlog` accepted
 // connections waiting and hands the rest to one overflow thread that refuses them quickly (the
@@ -258,12 +260,16 @@ void StreamServer::Impl::serve_stored(const httplib::Request& req, httplib::Resp
         const auto due =
             st->start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
                             double(p.first_frame - st->t0) / fps - lead));
-        const auto now = Clock::now();
-        if (now < due && !unpaced) {
-          // Sleep in short steps so stop() ends the response promptly.
-          std::this_thread::sleep_for(
-              std::min<Clock::duration>(due - now, std::chrono::milliseconds(100)));
-          return true;
+        // Unpaced (respond()), the clock is not read at all: the fuzzer's runs must not depend
+        // on time.
+        if (!unpaced) {
+          const auto now = Clock::now();
+          if (now < due) {
+            // Sleep in short steps so stop() ends the response promptly.
+            std::this_thread::sleep_for(
+                std::min<Clock::duration>(due - now, std::chrono::milliseconds(100)));
+            return true;
+          }
         }
         ++st->next;
         return send(p);
@@ -313,6 +319,9 @@ void StreamServer::Impl::routes() {
   if (routed) return;
   routed = true;
   http.set_payload_max_length(4096);  // GET only: a body is never needed
+  http.set_logger([](const httplib::Request& req, const httplib::Response& res) {
+    if (t_record) *t_record = {req.method, req.path, res.status};
+  });
   http.set_pre_routing_handler([this](const httplib::Request&, httplib::Response& res) {
     ++requests;
     if (!t_overflow) return httplib::Server::HandlerResponse::Unhandled;
@@ -403,12 +412,15 @@ void StreamServer::stop() {
   if (d.thread.joinable()) d.thread.join();
 }
 
-std::string StreamServer::respond(std::string_view request, std::size_t max_response_bytes) {
+std::string StreamServer::respond(std::string_view request, std::size_t max_response_bytes,
+                                  RequestRecord* routed) {
   Impl& d = *impl_;
   d.routes();
   d.unpaced = true;
+  t_record = routed;
   MemoryStream stream(request, max_response_bytes);
   d.http.respond(stream, stream.other_end());
+  t_record = nullptr;
   d.unpaced = false;
   return std::move(stream.out);
 }

@@ -4,8 +4,6 @@
 // stream, tests/data/codec/golden_v1_paper30.hms, as "walk". Invariants beyond "no crash": every
 // answer starts with an HTTP/1.1 status line of a status the server uses, and nothing but the
 // stream's own URLs is answered 200 (no path escapes the catalogue).
-#include <algorithm>
-#include <cctype>
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
@@ -28,32 +26,10 @@ hanim::net::StreamServer* make_server() {
   return server;
 }
 
-// The request line's path, percent-decoded (as the server decodes it) and without its query and
-// fragment, must be one of the URLs the server serves.
-bool served(std::string_view request) {
-  // The request line is split at runs of spaces and tabs, as httplib splits it: the target is
-  // the second piece.
-  std::string_view line = request.substr(0, request.find_first_of("\r\n"));
-  std::string_view target;
-  for (int piece = 0; piece < 2 && !line.empty(); ++piece) {
-    line.remove_prefix(std::min(line.find_first_not_of(" \t"), line.size()));
-    target = line.substr(0, line.find_first_of(" \t"));
-    line.remove_prefix(target.size());
-  }
-  // httplib splits the target at '?' skipping empty pieces: "?/streams" has the path "/streams".
-  target.remove_prefix(std::min(target.find_first_not_of('?'), target.size()));
-  target = target.substr(0, target.find_first_of("?#"));
-  std::string path;
-  for (std::size_t i = 0; i < target.size(); ++i) {
-    if (target[i] == '%' && i + 2 < target.size() &&
-        std::isxdigit(static_cast<unsigned char>(target[i + 1])) &&
-        std::isxdigit(static_cast<unsigned char>(target[i + 2]))) {
-      path += char(std::stoi(std::string(target.substr(i + 1, 2)), nullptr, 16));
-      i += 2;
-    } else {
-      path += target[i];
-    }
-  }
+// The URLs the server serves. The path is the one httplib itself parsed and routed (reported by
+// respond()), not a second reading of the request line: a copy of httplib's parsing in this
+// harness drifted from it twice (tabs, a leading '?') and stopped fuzz runs on correct answers.
+bool served(const std::string& path) {
   return path == "/streams" || path == "/streams/walk/manifest.json" || path == "/streams/walk/hms";
 }
 
@@ -61,8 +37,9 @@ bool served(std::string_view request) {
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   static hanim::net::StreamServer* server = make_server();
-  const std::string out =
-      server->respond(std::string_view(reinterpret_cast<const char*>(data), size), 1u << 16);
+  hanim::net::RequestRecord routed;
+  const std::string out = server->respond(
+      std::string_view(reinterpret_cast<const char*>(data), size), 1u << 16, &routed);
   if (out.empty()) return 0;  // no complete request line: nothing is answered
   if (out.size() < 12 || out.compare(0, 9, "HTTP/1.1 ") != 0) __builtin_trap();
   const std::string status = out.substr(9, 3);
@@ -71,7 +48,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   bool ok = false;
   for (std::string_view k : known) ok = ok || status == k;
   if (!ok) __builtin_trap();
-  if (status == "200" && !served(std::string_view(reinterpret_cast<const char*>(data), size)))
-    __builtin_trap();  // something other than the stream's own URLs was answered
+  // The record is the final answer: after an interim "100 Continue" it is the status of the
+  // response that follows, so it must appear as a status line of its own.
+  if (routed.status != 0 &&
+      out.find("HTTP/1.1 " + std::to_string(routed.status) + " ") == std::string::npos)
+    __builtin_trap();
+  // A 200, first or after an interim response, is for one of the stream's own URLs only.
+  if ((status == "200" && routed.status == 0) || (routed.status == 200 && !served(routed.path)))
+    __builtin_trap();
   return 0;
 }

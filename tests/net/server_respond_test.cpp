@@ -114,5 +114,32 @@ TEST(ManifestReader, RefusesWhatJsonDoesNotHave) {
   EXPECT_TRUE(parse_manifest("{\"representations\":[{\"url\":\"x\",\"channels\":1e9}]}"));
 }
 
+// respond() reports the request as httplib read it: the HTTP fuzzer's invariant ("only the
+// stream's URLs are answered 200") is checked on this record, not on a second reading of the
+// request line. The inputs are the two on which such a second reading once disagreed with httplib.
+TEST_F(ServerRespond, ReportsTheRequestAsRouted) {
+  RequestRecord r;
+  const std::string ok = server.respond(
+      "GET /streams/walk/manifest.json?x=1 HTTP/1.1\r\nHost: a\r\n\r\n", 1u << 20, &r);
+  EXPECT_EQ(status(ok), "200");
+  EXPECT_EQ(r.method, "GET");
+  EXPECT_EQ(r.path, "/streams/walk/manifest.json");
+  EXPECT_EQ(r.status, 200);
+  for (const char* request : {"GET ?/streams/walk/hms?t=1 HTTP/1.1\r\n\r\n",
+                              "GET ?\t/streams/walk/hms?t=1 HTTP/1.1\r\n\r\n",
+                              "GET \t/streams/walk/hms HTTP/1.1\r\n\r\n"}) {
+    RequestRecord got;
+    const std::string out = server.respond(request, 1u << 20, &got);
+    ASSERT_GE(out.size(), 12u) << request;
+    if (got.status != 0) {
+      EXPECT_EQ(std::to_string(got.status), status(out)) << request;
+    }
+    if (status(out) == "200") {
+      EXPECT_TRUE(got.path == "/streams" || got.path.rfind("/streams/walk/", 0) == 0)
+          << request << " routed as " << got.path;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace hanim::net

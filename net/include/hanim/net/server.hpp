@@ -34,6 +34,13 @@ struct ServerOptions {
   int write_timeout_s = 10;           // a client that accepts nothing this long is dropped
 };
 
+// What the server made of one request: httplib's own reading of the request line (the method
+// and the percent-decoded path without query, which the routes match) and the status answered.
+struct RequestRecord {
+  std::string method, path;
+  int status = 0;
+};
+
 struct ServerStats {
   std::uint64_t requests = 0, streams_started = 0, rejected = 0, bytes_sent = 0;
   std::uint64_t active_streams = 0;
@@ -60,7 +67,10 @@ class StreamServer {
   // headers, body), without a socket, and returns the response bytes as they would be sent, cut
   // after `max_response_bytes`. Streams are sent unpaced (every block at once). Runs the same
   // parsing, routing and handlers as a connection; for fuzzing and tests. Not while started.
-  std::string respond(std::string_view request, std::size_t max_response_bytes);
+  // `routed`, when given, receives the request as the server parsed and routed it (left
+  // default-constructed when no request line was complete).
+  std::string respond(std::string_view request, std::size_t max_response_bytes,
+                      RequestRecord* routed = nullptr);
 
  private:
   struct Impl;
