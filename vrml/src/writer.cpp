@@ -1,7 +1,9 @@
 #include "hanim/vrml/writer.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cstdio>
+#include <limits>
 #include <unordered_map>
 #include <unordered_set>
 
@@ -45,7 +47,10 @@ class Writer {
   }
 
  private:
-  void pad(int level) { out_.append(static_cast<std::size_t>(level * opt_.indent), ' '); }
+  void pad(int level) {
+    if (level > 0 && opt_.indent > 0)
+      out_.append(static_cast<std::size_t>(level) * static_cast<std::size_t>(opt_.indent), ' ');
+  }
 
   void statements(const std::vector<Statement>& list, const std::vector<Route>& routes, int level) {
     // Each file and PROTO body is its own DEF scope.
@@ -190,9 +195,10 @@ class Writer {
       return;
     }
     out_ += '[';
-    bool wrap = static_cast<int>(v.size()) > per_line;
+    // per_line <= 0: never wrap (and no division by zero below).
+    bool wrap = per_line > 0 && v.size() > static_cast<std::size_t>(per_line);
     for (std::size_t i = 0; i < v.size(); ++i) {
-      if (wrap && i % per_line == 0) {
+      if (wrap && i % static_cast<std::size_t>(per_line) == 0) {
         out_ += '\n';
         pad(level);
       } else {
@@ -218,7 +224,8 @@ class Writer {
   }
 
   void value(const Value& v, int level) {
-    const int per = opt_.values_per_line;
+    // 0 never wraps; the bound keeps per * 2 from overflowing.
+    const int per = std::clamp(opt_.values_per_line, 0, std::numeric_limits<int>::max() / 2);
     switch (type_of(v)) {
       case FieldType::SFBool:
         out_ += std::get<bool>(v) ? "TRUE" : "FALSE";

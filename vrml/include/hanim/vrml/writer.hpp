@@ -14,10 +14,13 @@
 namespace hanim::vrml {
 
 struct WriteOptions {
-  int indent = 2;           // spaces per level
-  int values_per_line = 8;  // MF elements per line in long arrays
+  int indent = 2;           // spaces per level; <= 0 writes no indentation
+  int values_per_line = 8;  // MF elements per line in long arrays; <= 0 never wraps
 };
 
+// Never fails and never throws (beyond std::bad_alloc); the text is a valid world for any options.
+// (A scene made in code with a non-finite float, which the parser never makes, is written as
+// inf/nan, which no VRML97 reader accepts.)
 std::string write_vrml(const Scene& scene, const WriteOptions& options = {});
 
 // Empty when the two scenes are the same (statements, node types, DEF names, explicit values,
