@@ -6,14 +6,15 @@ set -euo pipefail
 
 # python3-numpy: the reference motion evaluator (../shared/tools/motion_error.py) the tests run.
 # The renderer: OSMesa (headless GL), GL headers, libpng, stb (texture decoding), glslang (shader
-# validation at build time), GLFW (the window), xvfb + xauth + xdotool (the window tests). clang and its
-# runtime: the libFuzzer targets (scripts/fuzz.sh).
+# validation at build time), GLFW (the window), xvfb + xauth + xdotool (the window tests),
+# view3dscene (the independent renderer the corpus agreement tests compare with, under xvfb-run).
+# clang and its runtime: the libFuzzer targets (scripts/fuzz.sh).
 packages=(cmake g++ make pkg-config libgtest-dev libgmock-dev libbenchmark-dev zlib1g-dev python3
   libcurl4-openssl-dev libcpp-httplib-dev nginx-light
   python3-numpy libosmesa6-dev libgl-dev libpng-dev libstb-dev glslang-tools libglfw3-dev xvfb
-  xauth xdotool clang libclang-rt-14-dev)
+  xauth xdotool view3dscene clang libclang-rt-14-dev)
 if [[ "${1:-}" == "--bench" ]]; then
-  packages+=(libcoin-dev view3dscene xvfb xauth time)
+  packages+=(libcoin-dev time)
 fi
 
 missing=()

@@ -4,9 +4,9 @@
 # ThreadSanitizer (scripts/sanitize.sh); then a short run of every fuzzer (clang, ASan + UBSan;
 # scripts/fuzz.sh).
 # Usage: scripts/test.sh            (from anywhere; builds in build/ at the top of the checkout)
-# Environment: HANIM_CORPUS (default ../shared/corpus), HANIM_REQUIRE_CORPUS=1 makes a missing corpus
-# fail; HANIM_FUZZ_SECONDS per fuzzer (default 30; 0 skips the fuzzers); HANIM_SANITIZE=0 skips
-# the sanitizer builds (CI runs them).
+# Environment: HANIM_CORPUS (default ../shared/corpus); HANIM_REQUIRE_CORPUS=1 makes a test that
+# lacks its data fail, and fails the run if ctest skipped any test; HANIM_FUZZ_SECONDS per fuzzer
+# (default 30; 0 skips the fuzzers); HANIM_SANITIZE=0 skips the sanitizer builds (CI runs them).
 set -euo pipefail
 top="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 "$top/scripts/deps.sh"
@@ -15,7 +15,24 @@ build="$top/build"
 cmake -S "$top" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHANIM_WERROR=ON >/dev/null
 cmake --build "$build" -j "$(nproc)"
 cd "$build"
-ctest --output-on-failure -j "$(nproc)"
+# A test whose data or tool is missing reports itself skipped (exit 77 or GTEST_SKIP); ctest lists
+# it under "The following tests did not run". With HANIM_REQUIRE_CORPUS=1 (CI) any such test
+# fails the run, so a missing corpus or view3dscene cannot pass as green.
+ctest_rc=0
+ctest --output-on-failure -j "$(nproc)" 2>&1 | tee "$build/ctest.log" || ctest_rc=$?
+not_run=$(awk '/^The following tests did not run:/ { f = 1; next }
+  f && /^[ \t]/ { print; next } { f = 0 }' "$build/ctest.log")
+if [[ -n "$not_run" ]]; then
+  count=$(grep -c . <<<"$not_run")
+  if [[ "${HANIM_REQUIRE_CORPUS:-}" == 1 ]]; then
+    echo "test.sh: FAIL: $count test(s) did not run, and HANIM_REQUIRE_CORPUS=1 requires all:" >&2
+    echo "$not_run" >&2
+    exit 1
+  fi
+  echo "test.sh: $count test(s) skipped (data or tool missing; HANIM_REQUIRE_CORPUS=1 fails them):"
+  echo "$not_run"
+fi
+if ((ctest_rc != 0)); then exit "$ctest_rc"; fi
 if [[ "${HANIM_SANITIZE:-1}" != 0 ]]; then
   "$top/scripts/sanitize.sh"
   "$top/scripts/sanitize.sh" --thread

@@ -1,5 +1,9 @@
 # Tests mirror the source tree: tests/vrml for vrml/, tests/app for the `hanim` command, ...
 # Labels: unit (fast, self-contained), corpus (reads $HANIM_CORPUS), install, app.
+# A test whose data is missing is reported as skipped, never as passed: script tests exit 77
+# (SKIP_RETURN_CODE), gtest tests call GTEST_SKIP (gtest_discover_tests sets
+# SKIP_REGULAR_EXPRESSION on each test). With HANIM_REQUIRE_CORPUS=1 they fail instead, and
+# scripts/test.sh fails a run that skipped any test.
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
@@ -36,13 +40,13 @@ set_tests_properties(app.hanim_cli PROPERTIES LABELS app)
 add_test(NAME app.eval_agreement
   COMMAND ${CMAKE_COMMAND} -E env HANIM=$<TARGET_FILE:hanim>
           bash ${CMAKE_CURRENT_SOURCE_DIR}/app/eval_agreement_test.sh)
-set_tests_properties(app.eval_agreement PROPERTIES LABELS app)
+set_tests_properties(app.eval_agreement PROPERTIES LABELS app SKIP_RETURN_CODE 77)
 
 # The paper's method end to end (hanim encode / decode / eval) against ../shared/anchors/paper.json.
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_test(NAME net.paper_anchors
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/net/paper_anchor_test.py $<TARGET_FILE:hanim>)
-set_tests_properties(net.paper_anchors PROPERTIES LABELS corpus)
+set_tests_properties(net.paper_anchors PROPERTIES LABELS corpus SKIP_RETURN_CODE 77)
 
 # cmake --install, then a separate project that uses find_package(hanim).
 add_test(NAME install.find_package
@@ -87,7 +91,7 @@ endif()
 # The keyed modes (error-bounded, rate-controlled) keep their stated bounds on every corpus clip.
 add_test(NAME net.keyed_modes
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/net/modes_anchor_test.py $<TARGET_FILE:hanim>)
-set_tests_properties(net.keyed_modes PROPERTIES LABELS corpus)
+set_tests_properties(net.keyed_modes PROPERTIES LABELS corpus SKIP_RETURN_CODE 77)
 
 # docs/ERRORS.md against the code and the bad-input files (all libraries).
 add_executable(hanim_docs_tests ${CMAKE_CURRENT_SOURCE_DIR}/docs/errors_doc_test.cpp)

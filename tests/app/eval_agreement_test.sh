@@ -5,14 +5,19 @@
 # every reported figure must match to 1e-6 relative (both compute in double precision).
 # Environment: HANIM (the binary); CORPUS (default $HANIM_CORPUS, else ../shared/corpus beside
 # the checkout) and TOOLS (default the tools/ folder beside the corpus).
+# Exit status: 0 all agree, 1 a pair disagrees (or the data is missing and HANIM_REQUIRE_CORPUS=1),
+# 77 the corpus or the evaluator is missing (ctest reports the test skipped).
 set -u
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 CORPUS="${CORPUS:-${HANIM_CORPUS:-$here/../../../shared/corpus}}"
 TOOLS="${TOOLS:-$CORPUS/../tools}"
 py=/usr/bin/python3   # Debian's python3 with python3-numpy (the evaluator needs numpy)
 if [[ ! -d "$CORPUS/bvh" || ! -f "$TOOLS/motion_error.py" ]]; then
-  if [[ "${HANIM_REQUIRE_CORPUS:-}" == 1 ]]; then echo "corpus or tools missing"; exit 1; fi
-  echo "skipped: corpus or tools missing"; exit 0
+  if [[ "${HANIM_REQUIRE_CORPUS:-}" == 1 ]]; then
+    echo "corpus ($CORPUS/bvh) or evaluator ($TOOLS/motion_error.py) missing and HANIM_REQUIRE_CORPUS=1"
+    exit 1
+  fi
+  echo "skipped: corpus ($CORPUS/bvh) or evaluator ($TOOLS/motion_error.py) missing"; exit 77
 fi
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 fails=0; checked=0

@@ -5,7 +5,7 @@
   --tolerance-deg X  rotation max <= X
   --rate B           data bytes per second (headers included) <= B, and no block missed it
 and the decoder round-trips: the encoder's own error figure agrees with `hanim eval`'s.
-Skipped without the corpus unless HANIM_REQUIRE_CORPUS=1.
+Without the corpus it exits 77 (ctest reports it skipped), or 1 when HANIM_REQUIRE_CORPUS=1.
 
 Usage: modes_anchor_test.py HANIM   (corpus: $HANIM_CORPUS or ../shared/corpus)"""
 import json
@@ -32,10 +32,10 @@ def main():
     bvh = os.path.join(corpus, "bvh")
     if not os.path.isdir(bvh):
         if os.environ.get("HANIM_REQUIRE_CORPUS") == "1":
-            print("corpus not found at", bvh)
+            print("corpus not found at", bvh, "and HANIM_REQUIRE_CORPUS=1")
             return 1
-        print("skipped: no corpus")
-        return 0
+        print("skipped: corpus not found at", bvh)
+        return 77
     failures, checked = [], 0
     with tempfile.TemporaryDirectory() as tmp:
         for name in sorted(os.listdir(bvh)):

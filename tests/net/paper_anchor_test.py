@@ -14,7 +14,8 @@ clips rotation figures and bytes still have to agree; position figures are liste
 (substituting the exact Hips translation reproduces the anchor within 3 %).
 
 Usage: paper_anchor_test.py HANIM [--table OUT.md]   (corpus: $HANIM_CORPUS or ../shared/corpus)
-Exit status: 0 all agree, 1 a figure disagrees or a step failed."""
+Exit status: 0 all agree, 1 a figure disagrees or a step failed (or paper.json is missing and
+HANIM_REQUIRE_CORPUS=1), 77 paper.json is missing (ctest reports the test skipped)."""
 import json
 import os
 import subprocess
@@ -61,10 +62,10 @@ def main():
     anchors = os.path.join(corpus, "..", "anchors", "paper.json")
     if not os.path.exists(anchors):
         if os.environ.get("HANIM_REQUIRE_CORPUS") == "1":
-            print("paper.json not found at", anchors)
+            print("paper.json not found at", anchors, "and HANIM_REQUIRE_CORPUS=1")
             return 1
-        print("skipped: no anchors")
-        return 0
+        print("skipped: paper.json not found at", anchors)
+        return 77
     paper = json.load(open(anchors))
     rows, failures, checked = [], [], 0
     with tempfile.TemporaryDirectory() as tmp:

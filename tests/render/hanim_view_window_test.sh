@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # hanim-view in a GLFW window under xvfb-run: one frame, a screenshot, the same picture as the
-# headless path draws. Exits 77 (skipped) when xvfb-run is not installed or hanim-view was
-# built without GLFW.
+# headless path draws. Exits 77 (skipped) when xvfb-run or xdotool is not installed or hanim-view
+# was built without GLFW.
 # Environment: VIEW, COMPARE, HANIM, SAMPLES, DATA as for hanim_view_test.sh.
 set -u
 command -v xvfb-run >/dev/null || { echo "xvfb-run not found: skipped"; exit 77; }
@@ -81,6 +81,8 @@ INPUT
   "$COMPARE" "$tmp/headless.png" "$tmp/pan.png" 1.5 0.012 48 40 0 ||
     { echo "FAIL: the picture did not pan 40 px right with the drag"; exit 1; }
 else
-  echo "xdotool not found: the input checks are skipped (scripts/deps.sh installs it)"
+  # Part of the test did not run: reported as skipped, not passed (HANIM_REQUIRE_CORPUS=1 fails it).
+  echo "window mode: ok, but xdotool not found: the input checks skipped (scripts/deps.sh installs it)"
+  exit 77
 fi
 echo "window mode: ok"
