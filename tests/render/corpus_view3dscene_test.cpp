@@ -3,22 +3,32 @@
 // Viewpoint, 400x300, time 0; we draw the same; the silhouettes (pixels that differ from the
 // picture's background colour) must overlap with intersection over union >= 0.9.
 //
-// Skipped when view3dscene or xvfb-run is missing (CI does not install them), unless
-// HANIM_REQUIRE_VIEW3DSCENE=1; skipped without the corpus unless HANIM_REQUIRE_CORPUS=1.
-// view3dscene is slow on PROTO-heavy worlds, so each run has a time limit
-// (HANIM_VIEW3DSCENE_TIMEOUT seconds, default 20); a world it does not finish in time is skipped
-// with the reason. Both pictures and the two masks are written to the test output directory
-// (peer/NAME.*.png): white where both draw, red where only we do, green where only view3dscene
-// does.
+// view3dscene and xvfb-run are in scripts/deps.sh's normal set. Without them the tests are skipped
+// (ctest reports them skipped), or fail with HANIM_REQUIRE_CORPUS=1 (CI) or
+// HANIM_REQUIRE_VIEW3DSCENE=1; the corpus worlds likewise need the corpus. Each view3dscene run
+// has a generous but bounded time limit (HANIM_VIEW3DSCENE_TIMEOUT seconds, default 180; a world
+// takes 5-25 s on a loaded 2-core machine); running out of it is a failure, not a skip. Both
+// pictures and the two masks are written to the test output directory (peer/NAME.*.png): white
+// where both draw, red where only we do, green where only view3dscene does.
 //
-// What view3dscene 4.2.0 cannot show, found by running it here (the reasons are in the table):
-// the Beitler models stop at `LOD { level [...] }` (valid VRML97, a castle limitation); it draws
-// nothing for dork-extern, whose EXTERNPROTOs point at a dead URL (we draw the unloaded
-// instances as Transforms of their children, a deliberate fallback: the spec leaves an
-// unavailable EXTERNPROTO undrawable, so neither picture is "wrong" there); and it needs more
-// than 150 s for the LIG/EPFL worlds (SphereMan, joe, surprise).
+// What view3dscene 4.2.0 cannot show is a listed exclusion (kExclusions, with the reason found by
+// running it here), checked so that the list cannot go stale:
+// - the Beitler models (dilbert, brain, yt) stop at `LOD { level [...] }` (valid VRML97, a castle
+//   limitation), and dork-extern's EXTERNPROTOs point at a dead URL, so view3dscene draws nothing
+//   (we draw the unloaded instances as Transforms of their children, a deliberate fallback: the
+//   spec leaves an unavailable EXTERNPROTO undrawable, so neither picture is "wrong" there). The
+//   check runs view3dscene and fails when it starts drawing the world.
+// - the LIG/EPFL worlds (SphereMan, joe, surprise) nest PROTO instances (Humanoid > Joint > ...
+//   > Joint > Segment) 25-26 deep, and view3dscene's time roughly doubles with each level of such
+//   nesting (measured here, on the loaded machine, with chains of the same Joint PROTO: 20 deep
+//   13 s, 22 deep 35 s, 24 deep 223 s; a chain of 40 plain Transforms takes 3 s), so it does not
+//   finish them within any CI bound (SphereMan not in 300 s). The check parses the world and
+//   fails when its PROTO nesting is no longer that deep.
+// Our own pictures of all of these but surprise are checked against goldens in
+// corpus_render_test.cpp.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <cstdlib>
@@ -27,6 +37,7 @@
 #include <sstream>
 
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include "corpus.hpp"
 #include "render_test_util.hpp"
@@ -38,30 +49,55 @@ struct PeerCase {
   const char* name;
   const char* path;  // under the corpus's wrl/, or (sample) under samples/
   bool sample;
-  // Non-empty: view3dscene is known to draw nothing here, for this reason; the case is skipped
-  // when it indeed draws nothing, and fails when it starts drawing (then the table is stale).
-  const char* peer_cannot;
 };
 
+// The worlds both renderers draw, compared.
 const PeerCase kCases[] = {
-    {"figure", "figure.wrl", true, ""},
-    {"skinned", "skinned.wrl", true, ""},  // the skin at rest: view3dscene draws it unskinned
-    {"nancy", "nancy_h-anim.wrl", false, ""},
-    {"dork_proto", "dork-proto.wrl", false, ""},
-    {"openhrp", "openhrp_sample1.wrl", false, ""},
-    {"sphereman", "SphereMan_1.1.wrl", false, ""},
-    {"joe", "joe_1.1.wrl", false, ""},
-    {"surprise", "surprise.wrl", false, ""},
-    {"dork_extern", "dork-extern.wrl", false,
+    {"figure", "figure.wrl", true},
+    {"skinned", "skinned.wrl", true},  // the skin at rest: view3dscene draws it unskinned
+    {"nancy", "nancy_h-anim.wrl", false},
+    {"dork_proto", "dork-proto.wrl", false},
+    {"openhrp", "openhrp_sample1.wrl", false},
+};
+
+// The corpus humanoids view3dscene 4.2.0 cannot show, and why (see the comment at the top).
+enum class Cannot { DrawIt, FinishInTime };
+struct Exclusion {
+  PeerCase world;
+  Cannot what;
+  const char* reason;
+};
+constexpr int kSlowNesting = 24;  // PROTO nesting from which view3dscene does not finish
+const Exclusion kExclusions[] = {
+    {{"dork_extern", "dork-extern.wrl", false},
+     Cannot::DrawIt,
      "its EXTERNPROTOs point at an unreachable URL; view3dscene draws no instance of them"},
-    {"dilbert", "dilbert_005.wrl", false, "view3dscene 4.2.0 stops at LOD { level [...] }"},
-    {"brain", "brain_005.wrl", false, "view3dscene 4.2.0 stops at LOD { level [...] }"},
-    {"yt", "yt/yt_005.wrl", false, "view3dscene 4.2.0 stops at LOD { level [...] }"},
+    {{"dilbert", "dilbert_005.wrl", false},
+     Cannot::DrawIt,
+     "view3dscene 4.2.0 stops at LOD { level [...] }"},
+    {{"brain", "brain_005.wrl", false},
+     Cannot::DrawIt,
+     "view3dscene 4.2.0 stops at LOD { level [...] }"},
+    {{"yt", "yt/yt_005.wrl", false},
+     Cannot::DrawIt,
+     "view3dscene 4.2.0 stops at LOD { level [...] }"},
+    {{"sphereman", "SphereMan_1.1.wrl", false},
+     Cannot::FinishInTime,
+     "PROTO instances nested 25+ deep; view3dscene's time doubles with each level"},
+    {{"joe", "joe_1.1.wrl", false},
+     Cannot::FinishInTime,
+     "PROTO instances nested 25+ deep; view3dscene's time doubles with each level"},
+    {{"surprise", "surprise.wrl", false},
+     Cannot::FinishInTime,
+     "PROTO instances nested 25+ deep; view3dscene's time doubles with each level"},
 };
 
 // Test names and failure messages show the case's name, not its bytes.
 void PrintTo(const PeerCase& c, std::ostream* os) {
   *os << c.name;
+}
+void PrintTo(const Exclusion& e, std::ostream* os) {
+  *os << e.world.name;
 }
 
 bool env_is(const char* name, const char* value) {
@@ -82,7 +118,7 @@ std::string quoted(const std::string& s) {
 int timeout_seconds() {
   const char* v = std::getenv("HANIM_VIEW3DSCENE_TIMEOUT");
   const int t = v ? std::atoi(v) : 0;
-  return t > 0 ? t : 20;
+  return t > 0 ? t : 180;
 }
 
 // The most common colour on the picture's border: the background (nothing in these worlds
@@ -116,52 +152,79 @@ std::vector<bool> silhouette(const Image& img, std::array<int, 3> background) {
   return fg;
 }
 
+std::filesystem::path world_path(const PeerCase& c) {
+  return c.sample ? std::filesystem::path(HANIM_SOURCE_DIR) / "samples" / c.path
+                  : ::hanim::test::corpus_dir() / "wrl" / c.path;
+}
+
+// Skips (or, when required, fails) the test without view3dscene and xvfb-run.
+#define HANIM_REQUIRE_VIEW3DSCENE_OR_SKIP()                                                      \
+  do {                                                                                           \
+    if (!have_command("view3dscene") || !have_command("xvfb-run") || !have_command("timeout")) { \
+      if (env_is("HANIM_REQUIRE_VIEW3DSCENE", "1") || ::hanim::test::corpus_required())          \
+        FAIL() << "view3dscene, xvfb-run or timeout not found, and HANIM_REQUIRE_CORPUS=1 or "   \
+                  "HANIM_REQUIRE_VIEW3DSCENE=1 (scripts/deps.sh installs them)";                 \
+      GTEST_SKIP() << "view3dscene or xvfb-run not installed (scripts/deps.sh installs them)";   \
+    }                                                                                            \
+  } while (0)
+
+constexpr int kWidth = 400, kHeight = 300;
+
+// view3dscene's picture of `world` at time 0 (written to dir/NAME.view3dscene.png, its output to
+// .log beside it). Fails the calling test when view3dscene does not finish in the time limit or
+// leaves no picture.
+::testing::AssertionResult peer_picture(const std::filesystem::path& world, const char* name,
+                                        Image& out) {
+  const std::filesystem::path dir = test::output_dir() / "peer";
+  std::filesystem::create_directories(dir);
+  const std::string png = (dir / (std::string(name) + ".view3dscene.png")).string();
+  std::filesystem::remove(png);
+  const int limit = timeout_seconds();
+  // xvfb-run -a picks the first free display from -n on; parallel tests start their search at
+  // different numbers so that two of them rarely race for the same display.
+  const int display = 100 + static_cast<int>(::getpid() % 5000);
+  std::ostringstream cmd;
+  cmd << "timeout -k 5 " << limit << " xvfb-run -a -n " << display
+      << " -s '-screen 0 1024x768x24' view3dscene " << quoted(world.string()) << " --geometry "
+      << kWidth << "x" << kHeight << " --no-sound --screenshot 0 " << quoted(png) << " >"
+      << quoted(png + ".log") << " 2>&1";
+  const int rc = std::system(cmd.str().c_str());
+  const int status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  if (status == 124 || status == 137)
+    return ::testing::AssertionFailure()
+           << "view3dscene did not finish " << name << " in " << limit
+           << " s (HANIM_VIEW3DSCENE_TIMEOUT sets the limit); see " << png << ".log";
+  const Status read = read_image_file(png, out);
+  if (!read.ok())
+    return ::testing::AssertionFailure()
+           << "view3dscene exited " << status << " without a picture (" << format(read) << "); see "
+           << png << ".log";
+  if (out.width != kWidth || out.height != kHeight)
+    return ::testing::AssertionFailure()
+           << "view3dscene's picture is " << out.width << "x" << out.height;
+  return ::testing::AssertionSuccess();
+}
+
+std::size_t count(const std::vector<bool>& mask) {
+  std::size_t n = 0;
+  for (bool b : mask) n += b;
+  return n;
+}
+
 class View3dsceneAgreement : public ::testing::TestWithParam<PeerCase> {};
 
 TEST_P(View3dsceneAgreement, SilhouettesOverlap) {
   const PeerCase& c = GetParam();
   if (!c.sample) HANIM_REQUIRE_CORPUS_OR_SKIP();
-  if (!have_command("view3dscene") || !have_command("xvfb-run") || !have_command("timeout")) {
-    if (env_is("HANIM_REQUIRE_VIEW3DSCENE", "1"))
-      FAIL() << "view3dscene, xvfb-run or timeout not found and HANIM_REQUIRE_VIEW3DSCENE=1";
-    GTEST_SKIP() << "view3dscene or xvfb-run not installed (apt-get install view3dscene xvfb "
-                    "xauth)";
-  }
+  HANIM_REQUIRE_VIEW3DSCENE_OR_SKIP();
   HANIM_REQUIRE_GL();
-  const std::filesystem::path world =
-      c.sample ? std::filesystem::path(HANIM_SOURCE_DIR) / "samples" / c.path
-               : ::hanim::test::corpus_dir() / "wrl" / c.path;
+  const std::filesystem::path world = world_path(c);
   ASSERT_TRUE(std::filesystem::exists(world)) << world;
-  constexpr int w = 400, h = 300;
-
+  constexpr int w = kWidth, h = kHeight;
   const std::filesystem::path dir = test::output_dir() / "peer";
-  std::filesystem::create_directories(dir);
-  const std::string peer_png = (dir / (std::string(c.name) + ".view3dscene.png")).string();
-  std::filesystem::remove(peer_png);
-  const int limit = timeout_seconds();
-  std::ostringstream cmd;
-  cmd << "timeout -k 5 " << limit << " xvfb-run -a -s '-screen 0 1024x768x24' view3dscene "
-      << quoted(world.string()) << " --geometry " << w << "x" << h << " --screenshot 0 "
-      << quoted(peer_png) << " >" << quoted(peer_png + ".log") << " 2>&1";
-  const int rc = std::system(cmd.str().c_str());
-  const int status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-  if (status == 124 || status == 137)
-    GTEST_SKIP() << "view3dscene did not finish " << c.name << " in " << limit
-                 << " s (HANIM_VIEW3DSCENE_TIMEOUT raises the limit)";
   Image theirs;
-  const Status read = read_image_file(peer_png, theirs);
-  ASSERT_TRUE(read.ok()) << "view3dscene exited " << status << " without a picture ("
-                         << format(read) << "); see " << peer_png << ".log";
-  ASSERT_EQ(theirs.width, w);
-  ASSERT_EQ(theirs.height, h);
+  ASSERT_TRUE(peer_picture(world, c.name, theirs));
   const std::vector<bool> peer_fg = silhouette(theirs, border_colour(theirs));
-  std::size_t peer_count = 0;
-  for (bool b : peer_fg) peer_count += b;
-  if (*c.peer_cannot) {
-    if (peer_count == 0) GTEST_SKIP() << "view3dscene draws nothing: " << c.peer_cannot;
-    ADD_FAILURE() << "view3dscene now draws " << c.name << " (" << peer_count
-                  << " pixels): remove the note '" << c.peer_cannot << "' and compare";
-  }
 
   // Ours: the world as the file has it (rest pose: no TimeSensor runs at time 0), its own
   // Viewpoint.
@@ -193,6 +256,66 @@ TEST_P(View3dsceneAgreement, SilhouettesOverlap) {
                       << " only view3dscene draws; see " << dir.string() << "/" << c.name
                       << ".overlap.png";
 }
+
+// The deepest nesting of PROTO instances (an instance inside a field value of another, at any
+// depth of ordinary nodes between them) under `n`; memoised per node (USE shares subtrees).
+int proto_nesting(const vrml::Node* n, std::map<const vrml::Node*, int>& memo) {
+  if (!n) return 0;
+  if (auto it = memo.find(n); it != memo.end()) return it->second;
+  memo[n] = 0;  // a cycle (a Script's USE of itself) adds nothing
+  int below = 0;
+  for (const auto& f : n->fields) {
+    if (const auto* one = std::get_if<vrml::Node*>(&f.value))
+      below = std::max(below, proto_nesting(*one, memo));
+    if (const auto* many = std::get_if<std::vector<vrml::Node*>>(&f.value))
+      for (const vrml::Node* m : *many) below = std::max(below, proto_nesting(m, memo));
+  }
+  const bool instance =
+      n->type->kind == vrml::NodeKind::Proto || n->type->kind == vrml::NodeKind::ExternProto;
+  return memo[n] = below + (instance ? 1 : 0);
+}
+
+// Each exclusion still holds: view3dscene still draws nothing of the world (while we do), or the
+// world still nests PROTO instances as deep as view3dscene cannot finish. A failure means the
+// table is stale: compare the world instead.
+class View3dsceneExclusion : public ::testing::TestWithParam<Exclusion> {};
+
+TEST_P(View3dsceneExclusion, StillHolds) {
+  const Exclusion& e = GetParam();
+  HANIM_REQUIRE_CORPUS_OR_SKIP();
+  const std::filesystem::path world = world_path(e.world);
+  ASSERT_TRUE(std::filesystem::exists(world)) << world;
+  std::printf("[ peer   ] %s excluded: %s\n", e.world.name, e.reason);
+  RecordProperty("excluded", e.reason);
+  if (e.what == Cannot::FinishInTime) {
+    vrml::ParseResult parsed = vrml::parse_file(world.string());
+    std::map<const vrml::Node*, int> memo;
+    int deepest = 0;
+    for (const vrml::Node* root : parsed.scene->roots())
+      deepest = std::max(deepest, proto_nesting(root, memo));
+    std::printf("[ peer   ] %s nests PROTO instances %d deep\n", e.world.name, deepest);
+    EXPECT_GE(deepest, kSlowNesting)
+        << e.world.name << " nests PROTO instances only " << deepest
+        << " deep now: run view3dscene on it and compare it instead of excluding it";
+    return;
+  }
+  HANIM_REQUIRE_VIEW3DSCENE_OR_SKIP();
+  HANIM_REQUIRE_GL();
+  Image theirs;
+  ASSERT_TRUE(peer_picture(world, e.world.name, theirs));
+  const std::size_t peer_count = count(silhouette(theirs, border_colour(theirs)));
+  EXPECT_EQ(peer_count, 0u) << "view3dscene now draws " << e.world.name << " (" << peer_count
+                            << " pixels): move it from kExclusions ('" << e.reason
+                            << "') to kCases";
+  auto t = test::world_from_file(world);
+  const Image ours = test::render(t->world, kWidth, kHeight);
+  EXPECT_GT(count(silhouette(ours, border_colour(ours))), 1000u) << "we draw nothing either";
+}
+
+INSTANTIATE_TEST_SUITE_P(Corpus, View3dsceneExclusion, ::testing::ValuesIn(kExclusions),
+                         [](const ::testing::TestParamInfo<Exclusion>& i) {
+                           return std::string(i.param.world.name);
+                         });
 
 INSTANTIATE_TEST_SUITE_P(Corpus, View3dsceneAgreement, ::testing::ValuesIn(kCases),
                          [](const ::testing::TestParamInfo<PeerCase>& i) {
