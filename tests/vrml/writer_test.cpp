@@ -612,18 +612,22 @@ TEST(SceneDifference, NamesTheFirstDifference) {
   EXPECT_EQ(difference("Group { children [ DEF A Group {} USE A ] }",
                        "Group { children [ DEF A Group {} DEF A Group {} ] }"),
             "world statement 1 > Group.children[1]: sharing differs at A");
-  EXPECT_NE(difference("DEF T TimeSensor {} DEF X TimeSensor {} DEF Y TimeSensor {} "
+  EXPECT_EQ(difference("DEF T TimeSensor {} DEF X TimeSensor {} DEF Y TimeSensor {} "
                        "ROUTE T.cycleTime TO X.set_startTime",
                        "DEF T TimeSensor {} DEF X TimeSensor {} DEF Y TimeSensor {} "
                        "ROUTE T.cycleTime TO Y.set_startTime"),
-            "");
-  EXPECT_NE(difference("PROTO P [ field SFFloat a 1 ] { Group {} }",
+            "world statement 4: ROUTE T.cycleTime differs");
+  EXPECT_EQ(difference("PROTO P [ field SFFloat a 1 ] { Group {} }",
                        "PROTO P [ field SFFloat a 2 ] { Group {} }"),
-            "");
-  EXPECT_NE(difference("PROTO P [ field SFFloat a 1 ] { Group {} }",
+            "world statement 1 PROTO P default a: values differ");
+  EXPECT_EQ(difference("PROTO P [ field SFFloat a 1 ] { Group {} }",
                        "PROTO P [ exposedField SFFloat a 1 ] { Group {} }"),
-            "");
-  EXPECT_NE(difference("Script { field SFFloat a 1 }", "Script { field SFInt32 a 1 }"), "");
+            "world statement 1 PROTO P: interface member a differs");
+  EXPECT_EQ(difference("PROTO P [ field SFFloat a 1 ] { Group {} }",
+                       "PROTO P [ field SFFloat a 1 ] { Transform {} }"),
+            "world statement 1 PROTO P statement 1 > Group: type Transform");
+  EXPECT_EQ(difference("Script { field SFFloat a 1 }", "Script { field SFInt32 a 1 }"),
+            "world statement 1 > Script: interface member a differs");
 }
 
 }  // namespace
