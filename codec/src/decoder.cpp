@@ -207,14 +207,16 @@ DecodeEvent Decoder::next() {
     // An intact packet: from here on it is consumed whole whatever it holds.
     const std::uint64_t offset = base_ + pos_;
     pos_ += size;
-    if (header->version != kFormatVersion) return fail(ErrorCode::UnsupportedVersion, offset, size);
+    // Versions 1 and 2 differ only in the keyed segment: each packet is read by its own.
+    if (header->version < kOldestFormatVersion || header->version > kFormatVersion)
+      return fail(ErrorCode::UnsupportedVersion, offset, size);
     if (header->reserved != 0) return fail(ErrorCode::BadHeader, offset, size);
     switch (static_cast<PacketType>(header->type)) {
       case PacketType::ChannelDefinition:
         if (auto ev = on_definition(payload, offset, size)) return *ev;
         continue;  // the definition in force, sent again
       case PacketType::Data:
-        return on_data(payload, offset, size);
+        return on_data(payload, header->version, offset, size);
     }
     return fail(ErrorCode::UnknownPacketType, offset, size);
   }
@@ -252,8 +254,8 @@ std::optional<DecodeEvent> Decoder::on_definition(std::span<const std::uint8_t> 
   return DecodeEvent::Definition;
 }
 
-DecodeEvent Decoder::on_data(std::span<const std::uint8_t> payload, std::uint64_t offset,
-                             std::size_t size) {
+DecodeEvent Decoder::on_data(std::span<const std::uint8_t> payload, std::uint8_t version,
+                             std::uint64_t offset, std::size_t size) {
   if (!def_) return fail(ErrorCode::NoDefinition, offset, size);
   if (payload.size() < kBlockHeaderBytes) return fail(ErrorCode::LengthMismatch, offset, size);
   const std::uint8_t* p = payload.data();
@@ -270,13 +272,14 @@ DecodeEvent Decoder::on_data(std::span<const std::uint8_t> payload, std::uint64_
     return fail(ErrorCode::BadBlock, offset, size);
   if (have_last_ && first < next_frame_)
     return fail(ErrorCode::OutOfOrder, offset, size, next_frame_);
-  if (!decode_channels(p + kBlockHeaderBytes, frames, payload.subspan(fixed)))
+  if (!decode_channels(p + kBlockHeaderBytes, frames, payload.subspan(fixed), version))
     return fail(ErrorCode::BadBlock, offset, size);
 
   block_.definition_id = id;
   block_.first_frame = first;
   block_.frame_count = frames;
   block_.values_per_frame = plan_->values_per_frame;
+  block_.format_version = version;
   block_.packet_bytes = size;
   block_.payload_bytes = payload.size() - kBlockHeaderBytes;
   const std::uint64_t gap = have_last_ ? first - next_frame_ : 0;
@@ -292,16 +295,21 @@ DecodeEvent Decoder::on_data(std::span<const std::uint8_t> payload, std::uint64_
 // Channel data of one block into block_.values (frames x values_per_frame). False for a
 // non-finite float32 sample or a keyed segment that does not decode (values out of range).
 bool Decoder::decode_channels(const std::uint8_t* data, std::size_t frames,
-                              std::span<const std::uint8_t> segment) {
+                              std::span<const std::uint8_t> segment, std::uint8_t version) {
   detail::DefinitionPlan& plan = *plan_;
   const std::size_t vpf = plan.values_per_frame;
   block_.values.resize(frames * vpf);
   float* values = block_.values.data();
   const bool quaternions = rotation_output_ == RotationOutput::Quaternion;
-  if (!plan.keyed.empty() &&
-      !detail::decode_keyed_segment(plan.keyed, segment, plan.frames_per_block, frames, values, vpf,
-                                    quaternions, plan.keyed_scratch))
-    return false;
+  if (!plan.keyed.empty()) {
+    const bool ok =
+        version == kFormatVersion1
+            ? detail::decode_keyed_segment_v1(plan.keyed, segment, plan.frames_per_block, frames,
+                                              values, vpf, quaternions, plan.keyed_scratch_v1)
+            : detail::decode_keyed_segment(plan.keyed, segment, plan.frames_per_block, frames,
+                                           values, vpf, quaternions, plan.keyed_scratch);
+    if (!ok) return false;
+  }
 
   for (const auto& ch : plan.channels) {
     if (is_variable(ch.compression)) continue;

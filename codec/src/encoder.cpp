@@ -75,7 +75,7 @@ PacketSizes Encoder::write_definition(std::vector<std::uint8_t>& out) const {
   std::vector<std::uint8_t> payload;
   append_definition_payload(def_, payload);
   // validate_definition bounded the payload, so append_packet cannot refuse it.
-  (void)append_packet(PacketType::ChannelDefinition, payload, out);
+  (void)append_packet(PacketType::ChannelDefinition, payload, out, format_version_for(def_));
   return definition_packet_sizes(def_);
 }
 
@@ -179,7 +179,8 @@ Result<PacketSizes> Encoder::write_block(const float* frames, std::size_t count,
     if (payload.size() > std::min<std::size_t>(limits_.max_payload_bytes, kMaxPayloadBytes))
       return ErrorCode::LimitExceeded;
   }
-  (void)append_packet(PacketType::Data, payload, out);  // bounded above or by validate
+  // Bounded above or by validate_definition.
+  (void)append_packet(PacketType::Data, payload, out, format_version_for(def_));
   return sizes;
 }
 

@@ -134,6 +134,10 @@ bool has_variable_channels(const StreamDefinition& def) {
                      [](const Channel& c) { return is_variable(c.compression); });
 }
 
+std::uint8_t format_version_for(const StreamDefinition& def) {
+  return has_variable_channels(def) ? kFormatVersion : kFormatVersion1;
+}
+
 PacketSizes data_packet_sizes(const StreamDefinition& def) {
   PacketSizes s;
   for (const Channel& c : def.channels)

@@ -78,7 +78,8 @@ struct DefinitionPlan {
   std::vector<ChannelPlan> channels;
   std::vector<KeyedChannel> keyed;  // the keyed channels, in definition order
   KeyedScratch keyed_scratch;
-  std::size_t payload_bytes = 0;  // channel data bytes per block (fixed-size channels)
+  KeyedScratchV1 keyed_scratch_v1;  // sized when a version 1 keyed block arrives
+  std::size_t payload_bytes = 0;    // channel data bytes per block (fixed-size channels)
   std::size_t values_per_frame = 0;
   std::size_t frames_per_block = 0;
   FramePlan cubic, linear;

@@ -1,4 +1,5 @@
-// Private: the keyed codings (0x40 keyed-quat, 0x41 keyed-vec, FORMAT.md section 6.2). Every
+// Private: the keyed codings (0x40 keyed-quat, 0x41 keyed-vec, FORMAT.md section 6.2) as format
+// version 2 lays them out (version 1's range-coded layout is decoded by keyed_v1.cpp). Every
 // keyed channel of a block is coded into one bit-packed segment, channel by channel in
 // definition order: quantisation step, key frames, first key, predicted key residuals in
 // fixed-width fields (widths per channel and block). Fixed widths put every field of a channel
@@ -90,6 +91,22 @@ bool decode_keyed_segment_baseline(std::span<const KeyedChannel> channels,
                                    std::size_t frames_per_block, std::size_t frames_out, float* out,
                                    std::size_t values_per_frame, bool quaternions,
                                    KeyedScratch& scratch);
+
+// Format version 1's keyed segment (range coded, FORMAT.md 6.2.6), decode only: the decoder of
+// the last commit that wrote it (keyed_v1.cpp), with the same contract as decode_keyed_segment.
+// Its own scratch (double precision keys), sized on first use: most readers never see version 1.
+struct KeyedScratchV1 {
+  std::vector<std::uint16_t> keys;    // key frames of one channel
+  std::vector<double> values;         // 4 doubles per key
+  std::vector<double> slopes;         // 4 doubles per key
+  std::vector<std::int64_t> ints;     // 3 per key
+  std::vector<std::uint8_t> dropped;  // rotations: per key, the dropped component
+  void reserve(std::size_t frames);
+};
+bool decode_keyed_segment_v1(std::span<const KeyedChannel> channels,
+                             std::span<const std::uint8_t> segment, std::size_t frames_per_block,
+                             std::size_t frames_out, float* out, std::size_t values_per_frame,
+                             bool quaternions, KeyedScratchV1& scratch);
 
 // The quantisation step of index q (0..255): 2^(q/4 - 40).
 double keyed_step(int q);

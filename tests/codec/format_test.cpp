@@ -43,8 +43,8 @@ TEST(codec_PacketHeader, RoundTripAndLayout) {
   EXPECT_EQ(out[1], 'H');
   EXPECT_EQ(out[2], 'M');
   EXPECT_EQ(out[3], 'S');
-  EXPECT_EQ(out[4], 1);  // version
-  EXPECT_EQ(out[5], 2);  // data
+  EXPECT_EQ(out[4], kFormatVersion);  // version: the newest by default
+  EXPECT_EQ(out[5], 2);               // data
   EXPECT_EQ(out[6] | out[7], 0);
   EXPECT_EQ(out[8], 5);  // little-endian length
   EXPECT_EQ(out[9] | out[10] | out[11], 0);

@@ -1,17 +1,17 @@
-// Golden streams of format version 1, kept in tests/data/codec/. They are decoded and checked
-// against values computed here, and must equal what the encoder writes today: a change to any
-// byte of the format shows up as a failure. To regenerate after an intended change (which also
-// needs a new format version, see docs/FORMAT.md "Version policy"):
-//   HANIM_UPDATE_GOLDEN=1 ./hanim_codec_tests --gtest_filter='codec_Golden*'
+// Golden streams of format version 1 (the paper's codings), kept in tests/data/codec/. They are
+// decoded and checked against values computed here, and must equal what the encoder writes
+// today: a change to any byte of the format shows up as a failure. They never change: a layout
+// change needs a new format version with goldens of its own (docs/FORMAT.md section 12), and
+// codec goldens are write-once (golden_file.hpp: HANIM_WRITE_CODEC_GOLDEN=1 writes a missing
+// one, nothing overwrites one).
 #include <gtest/gtest.h>
 
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <string>
 #include <vector>
 
+#include "golden_file.hpp"
 #include "synthetic.hpp"
 
 namespace {
@@ -22,16 +22,6 @@ using Bytes = std::vector<std::uint8_t>;
 
 std::filesystem::path golden_path(const std::string& name) {
   return std::filesystem::path(HANIM_TEST_DATA) / "codec" / name;
-}
-
-bool update_requested() {
-  const char* env = std::getenv("HANIM_UPDATE_GOLDEN");
-  return env != nullptr && std::string(env) == "1";
-}
-
-Bytes read_file(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return Bytes(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
 }
 
 struct Golden {
@@ -72,14 +62,10 @@ void check_golden(const Golden& g) {
   const double fps = g.def.rate.fps();
   const auto clip = t::synthetic_clip(g.def.channels, g.frames, fps);
   const Bytes encoded = t::encode_clip(g.def, clip);
-  const auto path = golden_path(g.file);
-  if (update_requested()) {
-    std::ofstream out(path, std::ios::binary | std::ios::trunc);
-    out.write(reinterpret_cast<const char*>(encoded.data()), std::streamsize(encoded.size()));
-    ASSERT_TRUE(out.good()) << "cannot write " << path;
-  }
-  const Bytes golden = read_file(path);
-  ASSERT_FALSE(golden.empty()) << path << " is missing; run with HANIM_UPDATE_GOLDEN=1";
+  const t::GoldenFile file =
+      t::load_codec_golden(golden_path(g.file), encoded, t::write_codec_golden_requested());
+  ASSERT_TRUE(file.problem.empty()) << file.problem;
+  const Bytes& golden = file.bytes;
 
   // Decoded from the file alone, against values computed here.
   const t::Decoded d = t::decode_all(golden);
@@ -133,6 +119,85 @@ TEST(codec_Golden, Paper30Version1) {
 }
 TEST(codec_Golden, EveryCompressionVersion1) {
   check_golden(mixed());
+}
+
+}  // namespace
+
+namespace {
+
+// Every codec golden as it was first written (size and CRC-32C of the whole file): write-once
+// means no golden ever changes, and a new one is added to this table when it is written.
+TEST(codec_Golden, FilesAreTheOnesFirstWritten) {
+  struct Entry {
+    const char* file;
+    std::size_t size;
+    std::uint32_t crc;
+  };
+  static constexpr Entry kGoldens[] = {
+      {"golden_v1_paper30.hms", 3324, 0x74897cb1},
+      {"golden_v1_mixed.hms", 1390, 0xf2111c03},
+      {"golden_v1_keyed.hms", 3909, 0xf78ccf56},  // commit 156bf26 (range coded keyed)
+      {"golden_v2_keyed.hms", 4644, 0x2ee6c287},  // bit-packed keyed (fbda369's layout)
+  };
+  std::size_t files = 0;
+  for (const auto& e : std::filesystem::directory_iterator(golden_path(""))) {
+    if (e.path().extension() != ".hms") continue;
+    ++files;
+    const Entry* entry = nullptr;
+    for (const Entry& g : kGoldens)
+      if (e.path().filename() == g.file) entry = &g;
+    ASSERT_NE(entry, nullptr) << e.path() << " is not in the table of goldens";
+    const t::GoldenFile f = t::load_codec_golden(e.path(), {}, false);
+    ASSERT_TRUE(f.problem.empty()) << f.problem;
+    EXPECT_EQ(f.bytes.size(), entry->size) << entry->file;
+    EXPECT_EQ(crc32c(f.bytes), entry->crc) << entry->file;
+  }
+  EXPECT_EQ(files, std::size(kGoldens));
+}
+
+// The write-once rule itself, in a directory of its own.
+TEST(codec_GoldenFile, WritesOnlyAMissingGoldenAndOnlyWhenAsked) {
+  const auto dir = std::filesystem::path(::testing::TempDir()) / "hanim_codec_golden_file";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const auto path = dir / "g.hms";
+  const Bytes first = {1, 2, 3}, second = {4, 5};
+
+  t::GoldenFile g = t::load_codec_golden(path, first, false);
+  EXPECT_FALSE(g.problem.empty());
+  EXPECT_FALSE(std::filesystem::exists(path));
+
+  g = t::load_codec_golden(path, first, true);
+  EXPECT_TRUE(g.problem.empty()) << g.problem;
+  EXPECT_TRUE(g.written);
+  EXPECT_EQ(g.bytes, first);
+
+  g = t::load_codec_golden(path, second, true);  // exists: never written again
+  EXPECT_TRUE(g.problem.empty()) << g.problem;
+  EXPECT_FALSE(g.written);
+  EXPECT_EQ(g.bytes, first);
+  std::filesystem::remove_all(dir);
+}
+
+// Only HANIM_WRITE_CODEC_GOLDEN=1 asks for a write; the render goldens' switch does not.
+TEST(codec_GoldenFile, TheSwitchIsItsOwn) {
+  const char* old_write = std::getenv("HANIM_WRITE_CODEC_GOLDEN");
+  const char* old_update = std::getenv("HANIM_UPDATE_GOLDEN");
+  const std::string saved_write = old_write ? old_write : "",
+                    saved_update = old_update ? old_update : "";
+  ::unsetenv("HANIM_WRITE_CODEC_GOLDEN");
+  ::setenv("HANIM_UPDATE_GOLDEN", "1", 1);
+  EXPECT_FALSE(t::write_codec_golden_requested());
+  ::setenv("HANIM_WRITE_CODEC_GOLDEN", "1", 1);
+  EXPECT_TRUE(t::write_codec_golden_requested());
+  if (old_write)
+    ::setenv("HANIM_WRITE_CODEC_GOLDEN", saved_write.c_str(), 1);
+  else
+    ::unsetenv("HANIM_WRITE_CODEC_GOLDEN");
+  if (old_update)
+    ::setenv("HANIM_UPDATE_GOLDEN", saved_update.c_str(), 1);
+  else
+    ::unsetenv("HANIM_UPDATE_GOLDEN");
 }
 
 }  // namespace

@@ -1,19 +1,22 @@
-// The golden stream of the keyed codings: tests/data/codec/golden_v1_keyed.hms, 2.5 s of the
-// 22-joint humanoid plus a moving joint translation (class 4), keyed-quat / keyed-vec, every
-// channel within 1e-3 (radians, metres). Decoded from the file and checked against the bound;
-// today's encoder must write the same bytes (keyed_spec_test.cpp also decodes the file by
-// FORMAT.md 6.2 alone and compares). To regenerate after an intended change:
-//   HANIM_UPDATE_GOLDEN=1 ./hanim_codec_tests --gtest_filter='codec_KeyedGolden*'
+// The golden streams of the keyed codings, one per format version, both 2.5 s of the 22-joint
+// humanoid plus a moving joint translation (class 4), keyed-quat / keyed-vec, every channel
+// coded within 1e-3 (radians, metres) of the same source clip:
+// - golden_v1_keyed.hms: version 1 (range coded), as the encoder of commit 156bf26 wrote it and
+//   restored byte for byte from git. Nothing writes version 1 any more; it must decode to the
+//   floats the decoder of its time gave (their checksum below was printed by the codec library
+//   of commit fbda369^ decoding this file) and stay within the bound of the source clip.
+// - golden_v2_keyed.hms: version 2 (bit-packed), which today's encoder must write exactly
+//   (keyed_spec_test.cpp also decodes it by FORMAT.md 6.2 alone and compares).
+// Both are write-once (golden_file.hpp).
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cstdlib>
+#include <cstring>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <string>
 #include <vector>
 
+#include "golden_file.hpp"
 #include "synthetic.hpp"
 
 namespace {
@@ -58,31 +61,41 @@ Bytes encode(const StreamDefinition& def, const std::vector<float>& clip) {
   return out;
 }
 
-TEST(codec_KeyedGolden, DecodesWithinTheBoundAndEncoderWritesTheSameBytes) {
+std::filesystem::path golden_path(const char* name) {
+  return std::filesystem::path(HANIM_TEST_DATA) / "codec" / name;
+}
+
+// FNV-1a (64 bit) over the bit patterns of every decoded float, blocks in order.
+std::uint64_t checksum(std::span<const std::uint8_t> stream, RotationOutput output) {
+  Decoder d;
+  d.set_rotation_output(output);
+  d.push(stream);
+  d.finish();
+  std::uint64_t h = 1469598103934665603ull;
+  for (DecodeEvent e; (e = d.next()) != DecodeEvent::NeedInput;) {
+    if (e != DecodeEvent::Block) continue;
+    for (const float v : d.block().values) {
+      std::uint32_t u;
+      std::memcpy(&u, &v, 4);
+      for (int i = 0; i < 4; ++i) h = (h ^ ((u >> (8 * i)) & 0xFF)) * 1099511628211ull;
+    }
+  }
+  return h;
+}
+
+// The golden decodes without errors as one definition and 3 blocks of `version`, every frame of
+// every channel within the bound of the source clip (which moves every channel by far more
+// than the bound, so no constant or frame-0-repeating output passes).
+void expect_within_bound(const Bytes& golden, std::uint8_t version) {
   const StreamDefinition def = golden_definition();
   const std::vector<float> clip = golden_clip(def);
-  const Bytes encoded = encode(def, clip);
-  const auto path = std::filesystem::path(HANIM_TEST_DATA) / "codec" / "golden_v1_keyed.hms";
-  const char* env = std::getenv("HANIM_UPDATE_GOLDEN");
-  if (env && std::string(env) == "1") {
-    std::ofstream out(path, std::ios::binary | std::ios::trunc);
-    out.write(reinterpret_cast<const char*>(encoded.data()), std::streamsize(encoded.size()));
-    ASSERT_TRUE(out.good());
-  }
-  std::ifstream in(path, std::ios::binary);
-  const Bytes golden{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-  ASSERT_FALSE(golden.empty()) << path << " is missing; run with HANIM_UPDATE_GOLDEN=1";
-
   const t::Decoded d = t::decode_all(golden);
-  ASSERT_TRUE(d.errors.empty());
+  ASSERT_TRUE(d.errors.empty()) << code_name(d.errors[0].code);
   ASSERT_EQ(d.definitions.size(), 1u);
   EXPECT_EQ(d.definitions[0], def);
   ASSERT_EQ(d.blocks.size(), 3u);
   EXPECT_EQ(d.blocks[2].frame_count, 15u);
   const std::size_t vpf = values_per_frame(def);
-  // Not trivially within the bound: every channel moves by far more than the tolerance over the
-  // clip (so no constant or frame-0-repeating output would pass), and every frame of the clip
-  // is compared.
   for (std::size_t c = 0; c < def.channels.size(); ++c) {
     const std::size_t o = value_offset(def, c);
     double moved = 0;
@@ -101,6 +114,7 @@ TEST(codec_KeyedGolden, DecodesWithinTheBoundAndEncoderWritesTheSameBytes) {
   }
   std::size_t compared = 0;
   for (const DecodedBlock& b : d.blocks) {
+    EXPECT_EQ(b.format_version, version);
     ASSERT_EQ(b.values.size(), b.frame_count * vpf);
     for (std::size_t f = 0; f < b.frame_count; ++f) {
       const float* want = clip.data() + (b.first_frame + f) * vpf;
@@ -122,7 +136,35 @@ TEST(codec_KeyedGolden, DecodesWithinTheBoundAndEncoderWritesTheSameBytes) {
     }
   }
   EXPECT_EQ(compared, kFrames * def.channels.size());
-  EXPECT_EQ(encoded, golden) << "the keyed encoder no longer writes golden_v1_keyed.hms";
+}
+
+TEST(codec_KeyedGolden, Version1DecodesAsBefore) {
+  const t::GoldenFile file = t::load_codec_golden(golden_path("golden_v1_keyed.hms"), {}, false);
+  ASSERT_TRUE(file.problem.empty()) << file.problem;
+  // Every packet says version 1.
+  for (std::size_t p = 0; p + kPacketHeaderBytes <= file.bytes.size();) {
+    const auto h = parse_packet_header(std::span(file.bytes).subspan(p));
+    ASSERT_TRUE(h.ok()) << "packet at " << p;
+    EXPECT_EQ(h->version, kFormatVersion1);
+    p += kPacketHeaderBytes + h->payload_length;
+  }
+  expect_within_bound(file.bytes, kFormatVersion1);
+  // The floats themselves, bit for bit, as the range decoder of fbda369^ gave them (its probe,
+  // built with g++ 12 -std=c++20 at -O0 and -O2 alike, printed these).
+  EXPECT_EQ(checksum(file.bytes, RotationOutput::AxisAngle), 0xd3b4827be06d8f33ull);
+  EXPECT_EQ(checksum(file.bytes, RotationOutput::Quaternion), 0x461d606b16f4d411ull);
+}
+
+TEST(codec_KeyedGolden, Version2DecodesWithinTheBoundAndEncoderWritesTheSameBytes) {
+  const StreamDefinition def = golden_definition();
+  const Bytes encoded = encode(def, golden_clip(def));
+  EXPECT_EQ(format_version_for(def), kFormatVersion2);
+  const t::GoldenFile file = t::load_codec_golden(golden_path("golden_v2_keyed.hms"), encoded,
+                                                  t::write_codec_golden_requested());
+  ASSERT_TRUE(file.problem.empty()) << file.problem;
+  expect_within_bound(file.bytes, kFormatVersion2);
+  EXPECT_EQ(encoded, file.bytes) << "the keyed encoder no longer writes golden_v2_keyed.hms: a "
+                                    "layout change needs a new format version";
 }
 
 }  // namespace

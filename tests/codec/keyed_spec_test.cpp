@@ -1,8 +1,8 @@
-// A decoder of the keyed segment (0x40 keyed-quat, 0x41 keyed-vec) written from docs/FORMAT.md
-// section 6.2 alone: bit by bit, in double precision, no shortcuts. The library's decoder must
-// agree with it on the golden stream and on streams that use every feature of the layout
-// (constant channels, two keys, gaps, both prediction orders, escapes, relative keys dropping
-// another component than w, long blocks), and must refuse exactly the damaged segments it
+// A decoder of format version 2's keyed segment (0x40 keyed-quat, 0x41 keyed-vec) written from
+// docs/FORMAT.md section 6.2 alone: bit by bit, in double precision, no shortcuts. The library's
+// decoder must agree with it on the golden stream and on streams that use every feature of the
+// layout (constant channels, two keys, gaps, both prediction orders, escapes, relative keys
+// dropping another component than w, long blocks), and must refuse exactly the damaged segments it
 // refuses. If this test fails after a change of the decoder, FORMAT.md 6.2 no longer describes
 // it.
 #include <gtest/gtest.h>
@@ -275,6 +275,7 @@ void expect_agreement(const Bytes& stream, Features& seen) {
     const auto want = reference_decode(def, packets[b].segment, packets[b].frame_count, seen);
     ASSERT_TRUE(want.has_value()) << "block " << b;
     const DecodedBlock& got = d.blocks[b];
+    ASSERT_EQ(got.format_version, kFormatVersion2);  // the layout 6.2.1-6.2.3 describe
     ASSERT_EQ(got.frame_count, packets[b].frame_count);
     ASSERT_EQ(got.values.size(), want->size());
     for (std::size_t i = 0; i < want->size(); ++i)
@@ -330,7 +331,7 @@ std::vector<float> motion(const StreamDefinition& def, std::size_t frames) {
 }
 
 TEST(codec_KeyedSpec, GoldenStreamDecodesAsFormatMdSays) {
-  const auto path = std::filesystem::path(HANIM_TEST_DATA) / "codec" / "golden_v1_keyed.hms";
+  const auto path = std::filesystem::path(HANIM_TEST_DATA) / "codec" / "golden_v2_keyed.hms";
   std::ifstream in(path, std::ios::binary);
   const Bytes golden{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
   ASSERT_FALSE(golden.empty()) << path;
@@ -382,7 +383,7 @@ TEST(codec_KeyedSpec, BadBlocksAreWhatFormatMdSays) {
       }
     }
     Bytes s = def_packet;
-    ASSERT_EQ(append_packet(PacketType::Data, damaged, s), ErrorCode::Ok);
+    ASSERT_EQ(append_packet(PacketType::Data, damaged, s, kFormatVersion2), ErrorCode::Ok);
     const t::Decoded d = t::decode_all(s);
     Features seen;
     const auto want = reference_decode(def, std::span(damaged).subspan(kBlockHeaderBytes),

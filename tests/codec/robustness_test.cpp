@@ -4,6 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <random>
 #include <vector>
 
@@ -211,12 +214,76 @@ TEST(codec_Robustness, OversizedLengthField) {
 
 TEST(codec_Robustness, OtherVersionIsSkippedWhole) {
   const Bytes s = small_stream();
-  const Bytes v2 = packet(PacketType::Data, payload_of(s, 1), 2);
-  const t::Decoded d = t::decode_all(concat({reassemble(s, {0}), v2, reassemble(s, {2})}));
-  EXPECT_EQ(d.kinds, (std::vector<K>{K::Definition, K::Error, K::Block}));
-  EXPECT_EQ(d.errors[0].code, ErrorCode::UnsupportedVersion);
-  EXPECT_EQ(d.errors[0].length, v2.size());
-  EXPECT_EQ(d.blocks[0].first_frame, 6u);
+  for (const std::uint8_t version :
+       {std::uint8_t(0), std::uint8_t(kFormatVersion + 1), std::uint8_t(255)}) {
+    const Bytes other = packet(PacketType::Data, payload_of(s, 1), version);
+    const t::Decoded d = t::decode_all(concat({reassemble(s, {0}), other, reassemble(s, {2})}));
+    EXPECT_EQ(d.kinds, (std::vector<K>{K::Definition, K::Error, K::Block})) << int(version);
+    EXPECT_EQ(d.errors[0].code, ErrorCode::UnsupportedVersion);
+    EXPECT_EQ(d.errors[0].length, other.size());
+    EXPECT_EQ(d.blocks[0].first_frame, 6u);
+  }
+}
+
+// Versions 1 and 2 differ only in the keyed segment: a stream without keyed channels is
+// written as version 1 and reads the same with its packets relabelled 2, in any mix.
+TEST(codec_Robustness, PaperStreamsAreVersion1AndReadTheSameAsVersion2) {
+  const Bytes s = small_stream();
+  const auto spans = t::packet_spans(s);
+  for (const auto& sp : spans) EXPECT_EQ(s[sp.offset + 4], kFormatVersion1);
+  Bytes relabelled;
+  std::vector<std::uint8_t> block_versions;
+  for (std::size_t i = 0; i < spans.size(); ++i) {
+    const auto type = static_cast<PacketType>(s[spans[i].offset + 5]);
+    const std::uint8_t version = i % 2 ? kFormatVersion2 : kFormatVersion1;
+    if (type == PacketType::Data) block_versions.push_back(version);
+    const Bytes p = packet(type, payload_of(s, i), version);
+    relabelled.insert(relabelled.end(), p.begin(), p.end());
+  }
+  const t::Decoded a = t::decode_all(s), b = t::decode_all(relabelled);
+  EXPECT_TRUE(a.errors.empty());
+  EXPECT_EQ(a.kinds, b.kinds);
+  ASSERT_EQ(a.blocks.size(), 3u);
+  ASSERT_EQ(b.blocks.size(), 3u);
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(a.blocks[i].values, b.blocks[i].values);
+    EXPECT_EQ(b.blocks[i].format_version, block_versions.at(i));
+  }
+}
+
+// Version 1 keyed segments (range coded, decode only) damaged under valid checksums: a block or
+// bad-block, nothing else (and, under the sanitizers, no read outside the segment).
+TEST(codec_Robustness, DamagedVersion1KeyedSegments) {
+  std::ifstream in(std::filesystem::path(HANIM_TEST_DATA) / "codec" / "golden_v1_keyed.hms",
+                   std::ios::binary);
+  const Bytes golden{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  ASSERT_FALSE(golden.empty());
+  const Bytes def = reassemble(golden, {0});
+  const Bytes payload = payload_of(golden, 1);
+  std::mt19937 rng(5);
+  int bad = 0, good = 0;
+  for (int trial = 0; trial < 600; ++trial) {
+    Bytes damaged = payload;
+    if (trial % 3 == 0) {
+      damaged.resize(kBlockHeaderBytes + rng() % (payload.size() - kBlockHeaderBytes));
+    } else {
+      const std::size_t bit =
+          kBlockHeaderBytes * 8 + rng() % ((payload.size() - kBlockHeaderBytes) * 8);
+      damaged[bit / 8] ^= static_cast<std::uint8_t>(1u << (bit % 8));
+    }
+    const t::Decoded d =
+        t::decode_all(concat({def, packet(PacketType::Data, damaged, kFormatVersion1)}));
+    ASSERT_EQ(d.blocks.size() + d.errors.size(), 1u) << trial;
+    if (d.errors.empty()) {
+      EXPECT_EQ(d.blocks[0].format_version, kFormatVersion1);
+      ++good;
+    } else {
+      EXPECT_EQ(d.errors[0].code, ErrorCode::BadBlock) << trial;
+      ++bad;
+    }
+  }
+  EXPECT_GT(good, 0);
+  EXPECT_GT(bad, 0);
 }
 
 TEST(codec_Robustness, UnknownTypeAndReservedBytes) {

@@ -36,6 +36,9 @@ struct DecodedBlock {
   std::vector<float> values;
   std::size_t packet_bytes = 0;   // the whole packet as received
   std::size_t payload_bytes = 0;  // its channel data (what Table 1 counts)
+  // The format version of its packet (kOldestFormatVersion..kFormatVersion): how its keyed
+  // segment was laid out.
+  std::uint8_t format_version = 0;
 
   std::span<const float> frame(std::size_t f) const {
     return {values.data() + f * values_per_frame, values_per_frame};
@@ -112,10 +115,10 @@ class Decoder {
   void scan();
   std::optional<DecodeEvent> on_definition(std::span<const std::uint8_t> payload,
                                            std::uint64_t offset, std::size_t size);
-  DecodeEvent on_data(std::span<const std::uint8_t> payload, std::uint64_t offset,
-                      std::size_t size);
+  DecodeEvent on_data(std::span<const std::uint8_t> payload, std::uint8_t version,
+                      std::uint64_t offset, std::size_t size);
   bool decode_channels(const std::uint8_t* data, std::size_t frames,
-                       std::span<const std::uint8_t> segment);
+                       std::span<const std::uint8_t> segment, std::uint8_t version);
   bool decode_fixed(const detail::ChannelPlanRef& ch, const std::uint8_t* data, std::size_t frames);
 
   Limits limits_;

@@ -22,7 +22,7 @@ enum class ErrorCode : std::uint16_t {
   PayloadCrcMismatch,  // the packet check failed: a damaged or cut-short payload
   PacketTooLarge,      // a payload length over the decoder's limit
   // Intact packets that cannot be used: skipped whole.
-  UnsupportedVersion = 20,  // a format version other than kFormatVersion
+  UnsupportedVersion = 20,  // a format version outside kOldestFormatVersion..kFormatVersion
   BadHeader,                // reserved header bytes that are not zero
   UnknownPacketType,        // a packet type this version does not define (warning)
   BadDefinition,            // a malformed channel definition (counts, names, ids, types, sizes)

@@ -19,7 +19,16 @@ namespace hanim::codec {
 
 // ---- Framing (FORMAT.md "Packet header"). All integers little-endian.
 inline constexpr std::array<std::uint8_t, 4> kMagic = {0x89, 'H', 'M', 'S'};
-inline constexpr std::uint8_t kFormatVersion = 1;  // frozen: this library writes and reads v1
+// Format versions (FORMAT.md section 12). Both have the same packets, definitions and paper
+// codings; they differ only in the layout of the keyed segment (0x40, 0x41; section 6.2):
+// version 1 range coded (read only: this library no longer writes it), version 2 bit-packed.
+// Every layout change gets a new number, and every version's golden streams keep decoding.
+inline constexpr std::uint8_t kFormatVersion1 = 1;
+inline constexpr std::uint8_t kFormatVersion2 = 2;
+// The newest version, the one Encoder writes for a definition with keyed channels.
+inline constexpr std::uint8_t kFormatVersion = kFormatVersion2;
+// The versions Decoder reads; a packet of any other is skipped as UnsupportedVersion.
+inline constexpr std::uint8_t kOldestFormatVersion = kFormatVersion1;
 inline constexpr std::size_t kPacketHeaderBytes = 20;
 inline constexpr std::size_t kBlockHeaderBytes = 12;  // timestamp, definition id, frame count
 // A payload length over this is never accepted, whatever Limits says (16 MiB).
@@ -136,6 +145,10 @@ std::size_t value_offset(const StreamDefinition& def, std::size_t index);
 std::size_t channel_data_size(const StreamDefinition& def, const Channel& c);
 // True when some channel of `def` uses a keyed coding: its data packets vary in size.
 bool has_variable_channels(const StreamDefinition& def);
+// The format version Encoder writes `def`'s packets in: kFormatVersion (2) when it has keyed
+// channels, else kFormatVersion1, whose bytes mean the same in version 2 and which a version 1
+// reader also reads (so the paper's modes stay version 1 streams).
+std::uint8_t format_version_for(const StreamDefinition& def);
 
 // Sizes of one packet, with the header bytes kept apart from what Table 1 counts.
 struct PacketSizes {
@@ -197,8 +210,9 @@ struct PacketHeader {
   std::uint32_t packet_crc = 0;
 };
 
-// Appends a complete packet (header with both CRCs, then `payload`) to `out`. InvalidArgument
-// when the payload is over kMaxPayloadBytes (nothing is appended then).
+// Appends a complete packet (header with both CRCs, then `payload`) to `out`, of format
+// `version` (any value: tests write versions no decoder reads). InvalidArgument when the payload
+// is over kMaxPayloadBytes (nothing is appended then).
 ErrorCode append_packet(PacketType type, std::span<const std::uint8_t> payload,
                         std::vector<std::uint8_t>& out, std::uint8_t version = kFormatVersion);
 
