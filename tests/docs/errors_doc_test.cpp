@@ -92,10 +92,10 @@ std::vector<StreamCase> stream_cases() {
   auto garbage = g;
   garbage.insert(garbage.begin() + ps[0].size(), {'j', 'u', 'n', 'k'});
   c.push_back({"bytes that are not a packet between two packets", garbage, {}});
-  std::vector<std::uint8_t> v2;
+  std::vector<std::uint8_t> v3;
   codec::append_packet(codec::PacketType::Data, std::span(ps[1]).subspan(codec::kPacketHeaderBytes),
-                       v2, 2);
-  c.push_back({"a packet of format version 2", join({ps[0], v2}), {}});
+                       v3, codec::kFormatVersion + 1);
+  c.push_back({"a packet of format version 3 (this reader reads 1 and 2)", join({ps[0], v3}), {}});
   std::vector<std::uint8_t> unknown;
   const std::uint8_t body[4] = {1, 2, 3, 4};
   codec::append_packet(static_cast<codec::PacketType>(9), body, unknown);
