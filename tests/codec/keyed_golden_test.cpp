@@ -5,7 +5,8 @@
 //   restored byte for byte from git. Nothing writes version 1 any more; it must decode to the
 //   floats the decoder of its time gave (their checksum below was printed by the codec library
 //   of commit fbda369^ decoding this file) and stay within the bound of the source clip.
-// - golden_v2_keyed.hms: version 2 (bit-packed), which today's encoder must write exactly
+// - golden_v2_keyed.hms: version 2 (bit-packed), which today's encoder must write exactly, and
+//   which must decode to the floats the bit-packed decoder gave before the version change
 //   (keyed_spec_test.cpp also decodes it by FORMAT.md 6.2 alone and compares).
 // Both are write-once (golden_file.hpp).
 #include <gtest/gtest.h>
@@ -163,6 +164,10 @@ TEST(codec_KeyedGolden, Version2DecodesWithinTheBoundAndEncoderWritesTheSameByte
                                                   t::write_codec_golden_requested());
   ASSERT_TRUE(file.problem.empty()) << file.problem;
   expect_within_bound(file.bytes, kFormatVersion2);
+  // The floats, bit for bit, as the bit-packed decoder gave them for these payloads before they
+  // were labelled version 2 (the library of commit 2e18116 on fbda369's golden_v1_keyed.hms).
+  EXPECT_EQ(checksum(file.bytes, RotationOutput::AxisAngle), 0x81033d3231510160ull);
+  EXPECT_EQ(checksum(file.bytes, RotationOutput::Quaternion), 0xfae68bb56c9c0c56ull);
   EXPECT_EQ(encoded, file.bytes) << "the keyed encoder no longer writes golden_v2_keyed.hms: a "
                                     "layout change needs a new format version";
 }
