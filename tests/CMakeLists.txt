@@ -94,6 +94,9 @@ add_executable(hanim_docs_tests ${CMAKE_CURRENT_SOURCE_DIR}/docs/errors_doc_test
 target_link_libraries(hanim_docs_tests PRIVATE hanim::hanim hanim::codec hanim_test_support)
 gtest_discover_tests(hanim_docs_tests PROPERTIES LABELS unit DISCOVERY_MODE PRE_TEST)
 
+# hanim-view's stream update, without a window or a network.
+add_subdirectory(viewer)
+
 # hanim::net streaming: server, client, adaptive choice, damage, restarts, and packed files
 # served by nginx; all on loopback.
 file(GLOB net_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/net/*_test.cpp)

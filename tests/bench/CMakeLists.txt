@@ -42,3 +42,15 @@ target_link_libraries(hanim_live_latency PRIVATE hanim::net hanim_warnings)
 # time (one epoll loop reads and decodes them all, so the measuring side stays light).
 add_executable(hanim_capacity capacity.cpp)
 target_link_libraries(hanim_capacity PRIVATE hanim::codec hanim_test_process hanim_warnings)
+
+# hanim_view_stream_bench: hanim-view's work per frame drawn while a live stream plays (a block
+# received, the clip brought up to date, the frame's pose), at minute 1 and minute 30 of the
+# stream (viewer/view/stream_clip.hpp; needs the renderer build, which builds hanim-view).
+if(TARGET hanim_view_stream)
+  add_executable(hanim_view_stream_bench view_stream_bench.cpp)
+  target_include_directories(hanim_view_stream_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)
+  target_link_libraries(hanim_view_stream_bench PRIVATE hanim_view_stream hanim::vrml
+    benchmark::benchmark hanim_warnings)
+  target_compile_definitions(hanim_view_stream_bench PRIVATE
+    HANIM_BENCH_SOURCE_DIR="${hanim_bench_top}")
+endif()

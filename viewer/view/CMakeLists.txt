@@ -7,7 +7,12 @@ else()
   message(STATUS "hanim-view: GLFW 3.3 not found, building without window mode")
   set(view_window window_stub.cpp)
 endif()
+# The stream URL's per-frame update, a library of its own so that tests/viewer and tests/bench
+# can drive it without a window or a network (not installed).
+add_library(hanim_view_stream STATIC stream_clip.cpp)
+target_include_directories(hanim_view_stream PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(hanim_view_stream PUBLIC hanim::hanim hanim::net PRIVATE hanim_warnings)
 add_executable(hanim-view main.cpp heap.cpp load.cpp motion.cpp headless.cpp ${view_window})
-target_link_libraries(hanim-view PRIVATE hanim::render hanim::render_osmesa hanim::hanim hanim::net
-  hanim::vrml hanim_warnings $<$<BOOL:${glfw3_FOUND}>:glfw>)
+target_link_libraries(hanim-view PRIVATE hanim_view_stream hanim::render hanim::render_osmesa
+  hanim::hanim hanim::net hanim::vrml hanim_warnings $<$<BOOL:${glfw3_FOUND}>:glfw>)
 install(TARGETS hanim-view RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

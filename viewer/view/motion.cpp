@@ -15,7 +15,7 @@
 #include "hanim/hanim/retarget.hpp"
 #include "hanim/net/client.hpp"
 #include "hanim/net/clip_stream.hpp"
-#include "hanim/net/recorder.hpp"
+#include "stream_clip.hpp"
 #include "view.hpp"
 
 namespace hanim::view {
@@ -34,10 +34,11 @@ void report(const Options& opt, const std::vector<Diagnostic>& ds) {
 }
 }  // namespace
 
-// A stream URL received on a thread: every decoded pose goes into a recorder (a clip of the
-// stream's joints); the animator converts it onto the humanoid as it grows.
+// A stream URL received on a thread: every decoded pose goes into the reception (a recorder, a
+// clip of the stream's joints); the animator's builder converts it onto the humanoid as it grows.
 struct StreamFeed {
-  explicit StreamFeed(net::ClientOptions o) : client(std::move(o)) {}
+  StreamFeed(net::ClientOptions o, const Skeleton& target)
+      : client(std::move(o)), builder(target) {}
   ~StreamFeed() {
     stop = true;
     if (thread.joinable()) thread.join();
@@ -55,60 +56,33 @@ struct StreamFeed {
           continue;
         }
         std::lock_guard<std::mutex> lock(mu);
-        recorder.add(pose);
+        reception.add(pose);
         representation = pose.representation;
       }
       std::lock_guard<std::mutex> lock(mu);
-      ended = true;
+      reception.finish();
     });
     return true;
   }
   std::size_t frames() {
     std::lock_guard<std::mutex> lock(mu);
-    return recorder.frames();
+    return reception.frames();
   }
   bool has_ended() {
     std::lock_guard<std::mutex> lock(mu);
-    return ended;
+    return reception.ended();
   }
   net::StreamClient client;
   std::thread thread;
   std::atomic<bool> stop{false};
   std::mutex mu;
-  net::PoseRecorder recorder;  // guarded by mu, as are the two below
+  StreamReception reception;  // guarded by mu, as is representation
   std::string representation;
-  bool ended = false;
-  std::size_t converted = 0;  // frames of the recorder already in the animator's clip
-  bool converted_ended = false;
+  StreamClipBuilder builder;  // the drawing thread's
 };
 
 bool Animator::update_from_stream() {
-  if (!feed) return false;
-  Clip received;
-  std::string position_joint;
-  std::vector<std::string> translated;
-  bool ended = false;
-  {
-    std::lock_guard<std::mutex> lock(feed->mu);
-    ended = feed->ended;
-    if (feed->recorder.frames() == feed->converted && ended == feed->converted_ended) return false;
-    received = feed->recorder.clip();
-    position_joint = feed->recorder.position_joint();
-    translated = feed->recorder.translated_joints();
-  }
-  // The stream's joints onto the humanoid, the way a .hms file is played (the whole received
-  // clip again: retargeting is per frame, and a few seconds of frames convert in microseconds).
-  const BvhSkeleton bs = bvh_skeleton_of(skeleton);
-  Clip on;
-  if (received.frame_count == 0 ||
-      !net::clip_on_skeleton(received, bs, on, position_joint, translated))
-    return false;
-  RetargetResult r = retarget(bs, on, skeleton);
-  if (!r.ok) return false;
-  clip = std::move(r.clip);
-  feed->converted = received.frame_count;
-  feed->converted_ended = ended;
-  streaming = !ended;
+  if (!feed || !feed->builder.update(feed->reception, feed->mu, clip, streaming)) return false;
   active = clip.frame_count > 0;
   return true;
 }
@@ -213,7 +187,7 @@ int prepare_motion(const Options& opt, const Loaded& loaded, Animator& a) {
     o.url = opt.motion;
     o.lead_s = 10;  // as far ahead as the server allows: headless frames come from the buffer
     o.representation = opt.representation;
-    a.feed = std::make_shared<StreamFeed>(o);
+    a.feed = std::make_shared<StreamFeed>(o, s);
     std::string error;
     if (!a.feed->start(error)) {
       std::fprintf(stderr, "hanim-view: %s\n", error.c_str());
