@@ -7,9 +7,9 @@
 // (tests/support/live_poses.hpp). One iteration is a frame drawn that has new data: the block's
 // poses go into the StreamReception (what StreamFeed's thread does as they arrive), then
 // StreamClipBuilder::update (Animator::update_from_stream) and the pose of the newest frame
-// (sample_clip_frame and forward kinematics, as Animator::pose_at). Every repetition starts from
-// a copy of the stream received so far and adds the same ten blocks, so the length stays
-// "minute N" to within ten seconds.
+// (sample_clip_frame and forward kinematics, as Animator::pose_at). Every repetition receives
+// the stream up to minute N afresh (not timed) and then times the same ten blocks, so the
+// length stays "minute N" to within ten seconds.
 //
 // usage: hanim_view_stream_bench [--benchmark_repetitions=N] [google benchmark flags]
 // Environment: HANIM_BENCH_REP (representation, default paper30).
@@ -35,11 +35,9 @@ namespace {
 
 constexpr int kBlocksTimed = 10;
 
-// A stream received for `minutes`, and the blocks that come next.
+// The poses of a stream received for `minutes`, and of the blocks that come next.
 struct Received {
-  hanim::view::StreamReception reception;
-  std::unique_ptr<hanim::view::StreamClipBuilder> builder;
-  hanim::Clip clip;
+  std::vector<hanim::net::Pose> poses;
   std::vector<std::vector<hanim::net::Pose>> next;
 };
 
@@ -67,24 +65,15 @@ const Received* received(int minutes) {
   static std::map<int, std::unique_ptr<Received>> cache;
   std::unique_ptr<Received>& r = cache[minutes];
   if (r) return r.get();
-  const Figure* fig = figure();
   hanim::MotionFile m = hanim::load_motion(HANIM_BENCH_SOURCE_DIR "/samples/walk.bvh");
-  if (!fig || !m.ok) return nullptr;
+  if (!m.ok) return nullptr;
   const char* rep = std::getenv("HANIM_BENCH_REP");
   hanim::test::LivePoses live(hanim::resample(m.clip, 30), m.skeleton, rep ? rep : "paper30");
   if (!live.ok()) return nullptr;
   auto x = std::make_unique<Received>();
-  x->builder = std::make_unique<hanim::view::StreamClipBuilder>(fig->skeleton);
-  std::mutex mu;
   const std::size_t frames = std::size_t(minutes) * 60 * 30;
-  std::vector<hanim::net::Pose> poses;
-  while (x->reception.frames() < frames) {
-    poses.clear();
-    if (!live.next_block(poses)) return nullptr;
-    for (const hanim::net::Pose& p : poses) x->reception.add(p);
-  }
-  bool streaming = false;
-  if (!x->builder->update(x->reception, mu, x->clip, streaming)) return nullptr;
+  while (x->poses.size() < frames)
+    if (!live.next_block(x->poses)) return nullptr;
   for (int b = 0; b < kBlocksTimed; ++b) {
     x->next.emplace_back();
     if (!live.next_block(x->next.back())) return nullptr;
@@ -100,12 +89,24 @@ void BM_FrameWithNewBlock(benchmark::State& state) {
     state.SkipWithError("cannot build the stream (samples/figure.wrl, samples/walk.bvh)");
     return;
   }
-  // This repetition's own copy of the stream so far (not timed).
-  hanim::view::StreamReception reception = base->reception;
-  hanim::view::StreamClipBuilder builder = *base->builder;
-  hanim::Clip clip = base->clip;
+  // This repetition's own stream so far (not timed): the poses received one by one, as the
+  // feeding thread adds them (so the recorder's vectors have grown as they do in hanim-view),
+  // and the clip brought up to date once.
   std::mutex mu;
+  hanim::view::StreamReception reception;
+  for (const hanim::net::Pose& p : base->poses) reception.add(p);
+  hanim::view::StreamClipBuilder builder(fig->skeleton);
+  hanim::Clip clip;
   bool streaming = true;
+  if (!builder.update(reception, mu, clip, streaming)) {
+    state.SkipWithError("the stream does not fit samples/figure.wrl");
+    return;
+  }
+  // Room to grow, as a clip appended to block by block has (its vectors double): the copy
+  // when one doubles, once per doubling of the stream's length, is not what is timed here.
+  clip.root_translation.reserve(2 * clip.root_translation.size());
+  clip.rotations.reserve(2 * clip.rotations.size());
+  clip.translations.reserve(2 * clip.translations.size());
   hanim::Pose pose = hanim::Pose::rest(fig->skeleton);
   std::vector<hanim::Mat4> model(fig->skeleton.joint_count());
   std::size_t block = 0;

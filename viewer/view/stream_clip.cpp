@@ -60,32 +60,68 @@ void StreamReception::untake(std::size_t first) {
 StreamClipBuilder::StreamClipBuilder(const Skeleton& target)
     : target_(target), source_(bvh_skeleton_of(target)) {}
 
+namespace {
+
+// Frames [first, ...) of `clip` replaced by `part`'s (the same joints and rate): the frames
+// before `first` stay as they are, so appending a block costs the block.
+void splice(Clip& clip, std::size_t first, Clip&& part) {
+  if (first == 0) {
+    clip = std::move(part);
+    return;
+  }
+  const std::size_t nj = clip.joint_count();
+  const auto put = [&](auto& to, auto& from, std::size_t per_frame) {
+    to.resize(first * per_frame);
+    to.insert(to.end(), from.begin(), from.end());
+  };
+  put(clip.root_translation, part.root_translation, 1);
+  put(clip.rotations, part.rotations, nj);
+  if (!part.translations.empty()) put(clip.translations, part.translations, nj);
+  clip.frame_count = first + part.frame_count;
+}
+
+}  // namespace
+
 bool StreamClipBuilder::update(StreamReception& reception, std::mutex& mu, Clip& clip,
                                bool& streaming) {
-  Clip received;
-  std::string position_joint;
-  std::vector<std::string> translated;
+  ReceivedFrames changed;
   bool ended = false;
   {
     std::lock_guard<std::mutex> lock(mu);
     ended = reception.ended();
     if (reception.frames() == converted_ && ended == converted_ended_) return false;
-    received = reception.recorder().clip();
-    position_joint = reception.recorder().position_joint();
-    translated = reception.recorder().translated_joints();
+    if (reception.frames() == 0) return false;
+    // Only what changed since the last update (the new frames, as a rule), copied under the
+    // lock: the feeding thread waits for as long as that takes, not for the whole stream.
+    changed = reception.take_changed();
   }
-  // The stream's joints onto the humanoid, the way a .hms file is played (the whole received
-  // clip again: retargeting is per frame, and a few seconds of frames convert in microseconds).
-  Clip on;
-  if (received.frame_count == 0 ||
-      !net::clip_on_skeleton(received, source_, on, position_joint, translated))
-    return false;
-  RetargetResult r = retarget(source_, on, target_);
-  if (!r.ok) return false;
-  clip = std::move(r.clip);
-  converted_ = received.frame_count;
+  const std::size_t frames = changed.first + changed.clip.frame_count;
+  if (changed.clip.frame_count > 0) {
+    // The stream's joints onto the humanoid, the way a .hms file is played. Both steps work
+    // frame by frame (the rig mapping and rest corrections depend on the skeletons only), so
+    // converting the changed frames alone gives the frames converting the whole clip gives.
+    Clip on;
+    bool ok = net::clip_on_skeleton(changed.clip, source_, on, changed.position_joint,
+                                    changed.translated_joints);
+    RetargetResult r;
+    if (ok) r = retarget(source_, on, target_);
+    if (!ok || !r.ok) {
+      std::lock_guard<std::mutex> lock(mu);
+      reception.untake(changed.first);
+      return false;
+    }
+    // The clip has translations in every frame or in none (the reception retakes every frame
+    // when the joints translated change); should a part differ, the next update converts all.
+    if (changed.first > 0 && r.clip.translations.empty() != clip.translations.empty()) {
+      std::lock_guard<std::mutex> lock(mu);
+      reception.untake(0);
+      return false;
+    }
+    splice(clip, changed.first, std::move(r.clip));
+  }
+  converted_ = frames;
   converted_ended_ = ended;
-  last_converted_ = received.frame_count;
+  last_converted_ = changed.clip.frame_count;
   streaming = !ended;
   return true;
 }
