@@ -8,10 +8,11 @@
 // poses go into the StreamReception (what StreamFeed's thread does as they arrive), then
 // StreamClipBuilder::update (Animator::update_from_stream) and the pose of the newest frame
 // (sample_clip_frame and forward kinematics, as Animator::pose_at). Every repetition receives
-// the stream up to minute N afresh (not timed) and then times the same ten blocks, so the
-// length stays "minute N" to within ten seconds.
+// the stream up to minute N afresh and three such frames (not timed), then times one, so the
+// repetitions' median is the median frame.
 //
 // usage: hanim_view_stream_bench [--benchmark_repetitions=N] [google benchmark flags]
+// tests/bench/view_stream_side_by_side.py runs two builds of it interleaved.
 // Environment: HANIM_BENCH_REP (representation, default paper30).
 #include <benchmark/benchmark.h>
 
@@ -33,9 +34,11 @@
 
 namespace {
 
-constexpr int kBlocksTimed = 10;
+// Blocks received after the first `frames` frames: kWarm untimed ones (the update's code and
+// data in cache as in a running viewer), then the timed one.
+constexpr int kWarm = 3;
 
-// The poses of a stream received for `minutes`, and of the blocks that come next.
+// The poses of a stream's first `frames` frames, and of the block that comes next.
 struct Received {
   std::vector<hanim::net::Pose> poses;
   std::vector<std::vector<hanim::net::Pose>> next;
@@ -61,9 +64,9 @@ const Figure* figure() {
   return f.get();
 }
 
-const Received* received(int minutes) {
-  static std::map<int, std::unique_ptr<Received>> cache;
-  std::unique_ptr<Received>& r = cache[minutes];
+const Received* received(std::size_t frames) {
+  static std::map<std::size_t, std::unique_ptr<Received>> cache;
+  std::unique_ptr<Received>& r = cache[frames];
   if (r) return r.get();
   hanim::MotionFile m = hanim::load_motion(HANIM_BENCH_SOURCE_DIR "/samples/walk.bvh");
   if (!m.ok) return nullptr;
@@ -71,10 +74,11 @@ const Received* received(int minutes) {
   hanim::test::LivePoses live(hanim::resample(m.clip, 30), m.skeleton, rep ? rep : "paper30");
   if (!live.ok()) return nullptr;
   auto x = std::make_unique<Received>();
-  const std::size_t frames = std::size_t(minutes) * 60 * 30;
   while (x->poses.size() < frames)
     if (!live.next_block(x->poses)) return nullptr;
-  for (int b = 0; b < kBlocksTimed; ++b) {
+  x->poses.resize(frames);  // the next block's first frames are dropped (a gap: the recorder
+                            // holds the frame before it, as when the client skips a lost block)
+  for (int b = 0; b < kWarm + 1; ++b) {
     x->next.emplace_back();
     if (!live.next_block(x->next.back())) return nullptr;
   }
@@ -82,9 +86,13 @@ const Received* received(int minutes) {
   return r.get();
 }
 
-void BM_FrameWithNewBlock(benchmark::State& state) {
+// One frame drawn with a new block after the stream's first `frames` frames. `room`: the
+// clip's vectors have room for the block, as a clip appended to block by block has but for the
+// frame where one doubles (once per doubling of the stream's length); without it that frame's
+// copy is timed too.
+void frame_with_new_block(benchmark::State& state, std::size_t frames, bool room, int warm) {
   const Figure* fig = figure();
-  const Received* base = received(int(state.range(0)));
+  const Received* base = received(frames);
   if (!fig || !base) {
     state.SkipWithError("cannot build the stream (samples/figure.wrl, samples/walk.bvh)");
     return;
@@ -102,36 +110,63 @@ void BM_FrameWithNewBlock(benchmark::State& state) {
     state.SkipWithError("the stream does not fit samples/figure.wrl");
     return;
   }
-  // Room to grow, as a clip appended to block by block has (its vectors double): the copy
-  // when one doubles, once per doubling of the stream's length, is not what is timed here.
-  clip.root_translation.reserve(2 * clip.root_translation.size());
-  clip.rotations.reserve(2 * clip.rotations.size());
-  clip.translations.reserve(2 * clip.translations.size());
+  if (room) {
+    clip.root_translation.reserve(2 * clip.root_translation.size());
+    clip.rotations.reserve(2 * clip.rotations.size());
+    clip.translations.reserve(2 * clip.translations.size());
+  }
   hanim::Pose pose = hanim::Pose::rest(fig->skeleton);
   std::vector<hanim::Mat4> model(fig->skeleton.joint_count());
   std::size_t block = 0;
-  for (auto _ : state) {
+  // What hanim-view does for a frame drawn: the block's poses arrive (the feeding thread), the
+  // clip is brought up to date, the newest frame posed.
+  const auto frame = [&] {
     {
       std::lock_guard<std::mutex> lock(mu);
       for (const hanim::net::Pose& p : base->next[block % base->next.size()]) reception.add(p);
     }
     ++block;
-    if (!builder.update(reception, mu, clip, streaming)) {
-      state.SkipWithError("the update found no new frames");
-      return;
-    }
+    if (!builder.update(reception, mu, clip, streaming)) return false;
     hanim::sample_clip_frame(clip, clip.frame_count - 1, pose);
     static_cast<void>(hanim::compute_model_matrices(fig->setup, pose, model));
     benchmark::DoNotOptimize(model.data());
     benchmark::ClobberMemory();
-  }
+    return true;
+  };
+  for (int w = 0; w < warm; ++w)
+    if (!frame()) {
+      state.SkipWithError("the update found no new frames");
+      return;
+    }
+  for (auto _ : state)
+    if (!frame()) {
+      state.SkipWithError("the update found no new frames");
+      return;
+    }
   state.counters["frames_received"] = double(clip.frame_count);
+}
+
+// Minute N of the stream (30 fps).
+void BM_FrameWithNewBlock(benchmark::State& state) {
+  frame_with_new_block(state, std::size_t(state.range(0)) * 60 * 30, true, kWarm);
 }
 BENCHMARK(BM_FrameWithNewBlock)
     ->ArgName("minute")
     ->Arg(1)
     ->Arg(30)
-    ->Iterations(kBlocksTimed)
+    ->Iterations(1)
+    ->Unit(benchmark::kMicrosecond);
+
+// The worst frame: the recorder's vectors are full (2^15 frames, 18.2 minutes) and the clip's
+// have no room, so the block's frame copies both (timed without warm-up blocks, which would
+// grow them first).
+void BM_FrameWhenVectorsGrow(benchmark::State& state) {
+  frame_with_new_block(state, std::size_t(state.range(0)), false, 0);
+}
+BENCHMARK(BM_FrameWhenVectorsGrow)
+    ->ArgName("frames")
+    ->Arg(32768 - 10)
+    ->Iterations(1)
     ->Unit(benchmark::kMicrosecond);
 
 }  // namespace

@@ -5,9 +5,9 @@ Usage: view_stream_side_by_side.py --before BENCH --after BENCH [--rounds N] [--
 
 BENCH is hanim_view_stream_bench (tests/bench/view_stream_bench.cpp) of each build. Each round
 runs both once, in alternating order (after first in odd rounds, before first in even ones),
-each with R repetitions of BM_FrameWithNewBlock; the figures are medians over all repetitions
-of all rounds, per build and stream length, of the time per frame drawn with a new block (CPU
-time of the benchmark thread, and wall time), and the ratio minute 30 / minute 1.
+each with R repetitions of every benchmark (one frame each); the figures are medians over all
+repetitions of all rounds, per build and case, of the time of a frame drawn with a new block
+(CPU time of the benchmark thread, and wall time), and the ratio minute 30 / minute 1.
 Prints a Markdown table.
 """
 import argparse
@@ -25,9 +25,9 @@ def run(binary, reps):
     for b in json.loads(out)["benchmarks"]:
         if b.get("run_type") != "iteration" or b.get("error_occurred"):
             continue
-        minute = int(b["name"].split("minute:")[1].split("/")[0])
+        name = b["run_name"].split("/iterations:")[0]
         unit = {"ns": 1e-3, "us": 1.0, "ms": 1e3}[b["time_unit"]]
-        rows.setdefault(minute, []).append((b["cpu_time"] * unit, b["real_time"] * unit))
+        rows.setdefault(name, []).append((b["cpu_time"] * unit, b["real_time"] * unit))
     return rows
 
 
@@ -42,22 +42,27 @@ def main():
     for r in range(a.rounds):
         order = ["after", "before"] if r % 2 == 0 else ["before", "after"]
         for which in order:
-            for minute, v in run(getattr(a, which), a.reps).items():
-                got[which].setdefault(minute, []).extend(v)
+            for name, v in run(getattr(a, which), a.reps).items():
+                got[which].setdefault(name, []).extend(v)
         print(f"round {r + 1}/{a.rounds} done", file=sys.stderr)
-    print("| build | minute 1: CPU us (wall us) | minute 30: CPU us (wall us) | "
-          "ratio minute 30 / minute 1 (CPU) | repetitions |")
-    print("|---|---|---|---|---|")
-    for which in ("before", "after"):
-        med = {}
-        for minute in (1, 30):
-            v = got[which].get(minute, [])
-            med[minute] = (statistics.median(x[0] for x in v) if v else float("nan"),
-                           statistics.median(x[1] for x in v) if v else float("nan"), len(v))
-        ratio = med[30][0] / med[1][0] if med[1][0] else float("nan")
-        print(f"| {which} | {med[1][0]:.1f} ({med[1][1]:.1f}) | {med[30][0]:.1f} "
-              f"({med[30][1]:.1f}) | {ratio:.2f} | {med[1][2]} + {med[30][2]} |")
+    one, thirty = "BM_FrameWithNewBlock/minute:1", "BM_FrameWithNewBlock/minute:30"
+    grow = [n for n in got["after"] if n.startswith("BM_FrameWhenVectorsGrow")]
 
+    def med(which, name):
+        v = got[which].get(name, [])
+        if not v:
+            return float("nan"), float("nan"), 0
+        return (statistics.median(x[0] for x in v), statistics.median(x[1] for x in v), len(v))
+
+    print("| build | minute 1: CPU us (wall us) | minute 30: CPU us (wall us) | "
+          "ratio minute 30 / minute 1 (CPU) | the frame where the vectors grow (" +
+          (grow[0].split("/")[1] if grow else "-") + "): CPU us (wall us) | repetitions each |")
+    print("|---|---|---|---|---|---|")
+    for which in ("before", "after"):
+        m1, m30 = med(which, one), med(which, thirty)
+        g = med(which, grow[0]) if grow else (float("nan"), float("nan"), 0)
+        print(f"| {which} | {m1[0]:.1f} ({m1[1]:.1f}) | {m30[0]:.1f} ({m30[1]:.1f}) | "
+              f"{m30[0] / m1[0]:.2f} | {g[0]:.1f} ({g[1]:.1f}) | {m1[2]} |")
 
 if __name__ == "__main__":
     main()

@@ -80,7 +80,9 @@ struct Animator {
   // instead of looping.
   std::shared_ptr<StreamFeed> feed;
   bool streaming = false;
-  // Takes the frames received since the last call into `clip`. True when the clip grew.
+  // Takes the frames received since the last call into `clip` (StreamClipBuilder, in
+  // stream_clip.hpp: only those are converted, so a frame costs the same at minute 30 of a live
+  // stream as at minute 1). True when the clip grew or the stream's end was first seen.
   bool update_from_stream();
   // For the title: representation (auto or forced), bit rate received over the last seconds
   // (wall clock), seconds buffered ahead of `seconds`, stalls.
