@@ -15,6 +15,7 @@
 // tests/bench/view_stream_side_by_side.py runs two builds of it interleaved.
 // Environment: HANIM_BENCH_REP (representation, default paper30).
 #include <benchmark/benchmark.h>
+#include <sys/resource.h>
 
 #include <cstdio>
 #include <cstdlib>
@@ -138,12 +139,18 @@ void frame_with_new_block(benchmark::State& state, std::size_t frames, bool room
       state.SkipWithError("the update found no new frames");
       return;
     }
+  // Page faults of the timed frame (memory touched for the first time: on the VMs measured
+  // they cost microseconds each).
+  rusage before{}, after{};
+  getrusage(RUSAGE_THREAD, &before);
   for (auto _ : state)
     if (!frame()) {
       state.SkipWithError("the update found no new frames");
       return;
     }
+  getrusage(RUSAGE_THREAD, &after);
   state.counters["frames_received"] = double(clip.frame_count);
+  state.counters["minor_faults"] = double(after.ru_minflt - before.ru_minflt);
 }
 
 // Minute N of the stream (30 fps).

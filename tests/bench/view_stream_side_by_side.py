@@ -6,10 +6,12 @@ Usage: view_stream_side_by_side.py --before BENCH --after BENCH [--rounds N] [--
 
 BENCH is hanim_view_stream_bench (tests/bench/view_stream_bench.cpp) of each build. Each round
 runs both once, in alternating order (after first in odd rounds, before first in even ones),
-each with R repetitions of every benchmark (one frame each); the figures are medians over all
+each with R repetitions of every benchmark (one frame each), the repetitions of the cases
+interleaved in random order (so no case always runs first); the figures are medians over all
 repetitions of all rounds, per build and case, of the time of a frame drawn with a new block
 (CPU time of the benchmark thread, and wall time), the ratio minute 30 / minute 1, and the
-quartiles of the CPU times (their spread: what "equal within noise" is judged against).
+quartiles of the CPU times (their spread: what "equal within noise" is judged against), and
+the median count of minor page faults in the timed frame.
 Prints a Markdown table.
 """
 import argparse
@@ -21,7 +23,8 @@ import sys
 
 def run(binary, reps):
     out = subprocess.run(
-        [binary, f"--benchmark_repetitions={reps}", "--benchmark_format=json"],
+        [binary, f"--benchmark_repetitions={reps}", "--benchmark_format=json",
+         "--benchmark_enable_random_interleaving=true"],
         check=True, capture_output=True, text=True, timeout=1800).stdout
     rows = {}
     for b in json.loads(out)["benchmarks"]:
@@ -29,7 +32,8 @@ def run(binary, reps):
             continue
         name = b["run_name"].split("/iterations:")[0]
         unit = {"ns": 1e-3, "us": 1.0, "ms": 1e3}[b["time_unit"]]
-        rows.setdefault(name, []).append((b["cpu_time"] * unit, b["real_time"] * unit))
+        rows.setdefault(name, []).append(
+            (b["cpu_time"] * unit, b["real_time"] * unit, b.get("minor_faults", float("nan"))))
     return rows
 
 
@@ -57,8 +61,9 @@ def main():
     def med(which, name):
         v = got[which].get(name, [])
         if not v:
-            return float("nan"), float("nan"), 0
-        return (statistics.median(x[0] for x in v), statistics.median(x[1] for x in v), len(v))
+            return float("nan"), float("nan"), 0, float("nan")
+        return (statistics.median(x[0] for x in v), statistics.median(x[1] for x in v), len(v),
+                statistics.median(x[2] for x in v))
 
     def quartiles(which, name):
         v = sorted(x[0] for x in got[which].get(name, []))
@@ -70,14 +75,15 @@ def main():
     print("| build | minute 1: CPU us (wall us) | minute 30: CPU us (wall us) | "
           "ratio minute 30 / minute 1 (CPU) | CPU us quartiles, minute 1 / minute 30 | "
           "the frame where the vectors grow (" +
-          (grow[0].split("/")[1] if grow else "-") + "): CPU us (wall us) | repetitions each |")
-    print("|---|---|---|---|---|---|---|")
+          (grow[0].split("/")[1] if grow else "-") + "): CPU us (wall us) | "
+          "page faults of the frame, minute 1 / 30 / growing | repetitions each |")
+    print("|---|---|---|---|---|---|---|---|")
     for which in ("before", "after"):
         m1, m30 = med(which, one), med(which, thirty)
-        g = med(which, grow[0]) if grow else (float("nan"), float("nan"), 0)
+        g = med(which, grow[0]) if grow else (float("nan"), float("nan"), 0, float("nan"))
         print(f"| {which} | {m1[0]:.1f} ({m1[1]:.1f}) | {m30[0]:.1f} ({m30[1]:.1f}) | "
               f"{m30[0] / m1[0]:.2f} | {quartiles(which, one)} / {quartiles(which, thirty)} | "
-              f"{g[0]:.1f} ({g[1]:.1f}) | {m1[2]} |")
+              f"{g[0]:.1f} ({g[1]:.1f}) | {m1[3]:.0f} / {m30[3]:.0f} / {g[3]:.0f} | {m1[2]} |")
 
 if __name__ == "__main__":
     main()

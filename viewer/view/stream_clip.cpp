@@ -1,3 +1,4 @@
+// hanim-view's stream URL frames as they arrive, onto the humanoid (stream_clip.hpp).
 #include "stream_clip.hpp"
 
 #include <algorithm>

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <mutex>
 #include <string>
 #include <vector>
@@ -56,7 +57,9 @@ class StreamReception {
 
 // Keeps a clip on an H-Anim skeleton equal to a StreamReception's frames converted the way a .hms
 // file is played (net::clip_on_skeleton onto the humanoid's own BVH skeleton, then retarget), as
-// frames arrive.
+// frames arrive. Each update converts only the frames that changed and splices them in, so its
+// cost is that of the new frames, not of the stream so far (bar the copy when a vector of the
+// clip doubles).
 class StreamClipBuilder {
  public:
   // Copies what it needs of `target` (the humanoid the clip is for).
