@@ -24,6 +24,7 @@ target_compile_options(hanim_warnings INTERFACE -Wall -Wextra $<$<BOOL:${HANIM_W
 
 find_package(ZLIB REQUIRED)
 
+add_subdirectory(core)
 add_subdirectory(vrml)
 add_subdirectory(hanim)
 add_subdirectory(codec)

@@ -6,7 +6,7 @@ set_target_properties(hanim_codec PROPERTIES EXPORT_NAME codec OUTPUT_NAME hanim
 target_include_directories(hanim_codec PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(hanim_codec PRIVATE $<BUILD_INTERFACE:hanim_warnings>)
+target_link_libraries(hanim_codec PUBLIC hanim::core PRIVATE $<BUILD_INTERFACE:hanim_warnings>)
 install(TARGETS hanim_codec EXPORT hanimTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/hanim DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -7,14 +7,18 @@ set -euo pipefail
 # python3-numpy: the reference motion evaluator (../shared/tools/motion_error.py) the tests run.
 # The renderer: OSMesa (headless GL), GL headers, libpng, stb (texture decoding), glslang (shader
 # validation at build time), GLFW (the window), xvfb + xauth + xdotool (the window tests). clang and its
-# runtime: the libFuzzer targets (scripts/fuzz.sh).
+# runtime: the libFuzzer targets (scripts/fuzz.sh). locales: the de_DE.UTF-8 locale the number
+# tests run under (generated below).
 packages=(cmake g++ make pkg-config libgtest-dev libgmock-dev libbenchmark-dev zlib1g-dev python3
   libcurl4-openssl-dev libcpp-httplib-dev nginx-light
   python3-numpy libosmesa6-dev libgl-dev libpng-dev libstb-dev glslang-tools libglfw3-dev xvfb
-  xauth xdotool clang libclang-rt-14-dev)
+  xauth xdotool clang libclang-rt-14-dev locales)
 if [[ "${1:-}" == "--bench" ]]; then
   packages+=(libcoin-dev view3dscene xvfb xauth time)
 fi
+
+sudo=""
+if [[ $(id -u) -ne 0 ]]; then sudo="sudo"; fi
 
 missing=()
 for p in "${packages[@]}"; do
@@ -25,9 +29,13 @@ done
 
 if ((${#missing[@]})); then
   echo "deps: installing ${missing[*]}"
-  sudo=""
-  if [[ $(id -u) -ne 0 ]]; then sudo="sudo"; fi
   export DEBIAN_FRONTEND=noninteractive
   $sudo apt-get update -qq
   $sudo apt-get install -y -qq "${missing[@]}"
+fi
+
+# tests/vrml/number_parsing_test.cpp reads numbers under de_DE (decimal comma); it fails without it.
+if ! locale -a 2>/dev/null | grep -qix 'de_DE.utf8'; then
+  echo "deps: generating the de_DE.UTF-8 locale"
+  $sudo localedef -i de_DE -f UTF-8 de_DE.UTF-8
 fi

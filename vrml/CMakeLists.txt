@@ -16,7 +16,7 @@ set_target_properties(hanim_vrml PROPERTIES EXPORT_NAME vrml OUTPUT_NAME hanim_v
 target_include_directories(hanim_vrml PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(hanim_vrml PRIVATE ZLIB::ZLIB $<BUILD_INTERFACE:hanim_warnings>)
+target_link_libraries(hanim_vrml PUBLIC hanim::core PRIVATE ZLIB::ZLIB $<BUILD_INTERFACE:hanim_warnings>)
 install(TARGETS hanim_vrml EXPORT hanimTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/hanim DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

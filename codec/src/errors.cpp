@@ -3,13 +3,8 @@
 namespace hanim::codec {
 
 namespace {
-struct CodeText {
-  ErrorCode code;
-  std::string_view name;
-  std::string_view text;
-};
 // One row per code: the stable identifier and the fixed message text.
-constexpr CodeText kCodes[] = {
+constexpr core::CodeText<ErrorCode> kRows[] = {
     {ErrorCode::Ok, "ok", "no error"},
     {ErrorCode::SkippedBytes, "skipped-bytes", "bytes skipped looking for a packet"},
     {ErrorCode::Truncated, "truncated", "stream ended inside a packet"},
@@ -35,21 +30,16 @@ constexpr CodeText kCodes[] = {
     {ErrorCode::InvalidArgument, "invalid-argument", "invalid argument"},
 };
 
-const CodeText* lookup(ErrorCode code) {
-  for (const auto& c : kCodes)
-    if (c.code == code) return &c;
-  return nullptr;
-}
+constexpr core::CodeTable kCodes(kRows);
+static_assert(kCodes.distinct(), "a code, name or text twice in the codec table");
 }  // namespace
 
 std::string_view message_text(ErrorCode code) {
-  const CodeText* c = lookup(code);
-  return c ? c->text : "unknown error";
+  return kCodes.text(code);
 }
 
 std::string_view code_name(ErrorCode code) {
-  const CodeText* c = lookup(code);
-  return c ? c->name : "unknown";
+  return kCodes.name(code);
 }
 
 Severity severity(ErrorCode code) {

@@ -3,13 +3,8 @@
 namespace hanim {
 
 namespace {
-struct CodeText {
-  ErrorCode code;
-  std::string_view name;
-  std::string_view text;
-};
 // One row per code: the stable identifier and the fixed message text.
-constexpr CodeText kCodes[] = {
+constexpr core::CodeText<ErrorCode> kRows[] = {
     {ErrorCode::NoHumanoid, "no-humanoid", "the scene has no humanoid"},
     {ErrorCode::MissingHumanoidRoot, "missing-humanoid-root",
      "no joint named HumanoidRoot; the first root joint is used"},
@@ -47,40 +42,16 @@ constexpr CodeText kCodes[] = {
     {ErrorCode::FileNotFound, "file-not-found", "cannot read file"},
 };
 
-const CodeText* lookup(ErrorCode code) {
-  for (const auto& c : kCodes)
-    if (c.code == code) return &c;
-  return nullptr;
-}
+constexpr core::CodeTable kCodes(kRows);
+static_assert(kCodes.distinct(), "a code, name or text twice in the hanim table");
 }  // namespace
 
 std::string_view message_text(ErrorCode code) {
-  const CodeText* c = lookup(code);
-  return c ? c->text : "unknown diagnostic";
+  return kCodes.text(code);
 }
 
 std::string_view code_name(ErrorCode code) {
-  const CodeText* c = lookup(code);
-  return c ? c->name : "unknown";
-}
-
-std::string format(const Diagnostic& d) {
-  std::string out = d.file;
-  if (d.line) {
-    if (!out.empty()) out += ':';
-    out += std::to_string(d.line);
-    if (d.column) out += ':' + std::to_string(d.column);
-  }
-  if (!out.empty()) out += ": ";
-  out += d.severity == Severity::Error ? "error: " : "warning: ";
-  out += d.message;
-  return out;
-}
-
-bool has_errors(const std::vector<Diagnostic>& diagnostics) {
-  for (const auto& d : diagnostics)
-    if (d.severity == Severity::Error) return true;
-  return false;
+  return kCodes.name(code);
 }
 
 }  // namespace hanim

@@ -99,7 +99,11 @@ TEST(Gzip, TruncatedStreamIsAGzipError) {
       found = true;
       EXPECT_EQ(d.severity, Severity::Error);
       EXPECT_EQ(d.file, path);
-      EXPECT_EQ(d.message, "corrupt gzip data: read failed");
+      EXPECT_EQ(d.message.rfind("corrupt gzip data: the stream ends early (truncated) (inflated "
+                                "text ends at line ",
+                                0),
+                0u)
+          << d.message;
     }
   EXPECT_TRUE(found) << dump(r.diagnostics);
   EXPECT_FALSE(r.ok());
@@ -126,6 +130,56 @@ TEST(Gzip, CorruptDataIsAGzipError) {
   for (const auto& d : r.diagnostics) found = found || d.code == ErrorCode::GzipError;
   EXPECT_TRUE(found) << dump(r.diagnostics);
   EXPECT_FALSE(r.ok());
+}
+
+// Damage that still inflates shows only at the member's CRC at its end, after the garbled text
+// was parsed. The gzip error comes first and once; the garbled text's diagnostics (here one per
+// line) are left out instead of coming before it.
+TEST(Gzip, GarbledTextIsReportedAsOneGzipErrorFirst) {
+  std::string good = "#VRML V2.0 utf8\n", garbled = good;
+  for (int i = 0; i < 40; ++i) {
+    good += "Group {}\n";
+    garbled += "Gr@up ]}\n";
+  }
+  std::string z = gzip(garbled);
+  // The trailer's CRC-32 is that of the intended text: the stream is damaged, not the text.
+  const uLong crc =
+      crc32(0, reinterpret_cast<const Bytef*>(good.data()), static_cast<uInt>(good.size()));
+  for (int k = 0; k < 4; ++k) z[z.size() - 8 + k] = static_cast<char>((crc >> (8 * k)) & 0xff);
+  TempDir dir;
+  std::string path = dir.write("garbled.wrl.gz", z);
+  auto r = parse_file(path);
+  ASSERT_EQ(r.diagnostics.size(), 1u) << dump(r.diagnostics);
+  const Diagnostic& d = r.diagnostics[0];
+  EXPECT_EQ(d.code, ErrorCode::GzipError);
+  EXPECT_EQ(d.line, 42u);
+  EXPECT_EQ(d.message.rfind("corrupt gzip data: incorrect data check (inflated text ends at line "
+                            "42); ",
+                            0),
+            0u)
+      << d.message;
+  EXPECT_NE(d.message.find("diagnostic(s) of the text before are left out"), std::string::npos);
+  EXPECT_FALSE(r.ok());
+}
+
+TEST(Gzip, FlippedByteInABigWorldGivesOneGzipErrorFirst) {
+  std::string text = "#VRML V2.0 utf8\n";
+  for (int i = 0; i < 3000; ++i)
+    text += "Transform { translation " + std::to_string(i) +
+            " 0 0 children Shape { geometry "
+            "Sphere { radius " +
+            std::to_string(i % 7 + 1) + " } } }\n";
+  std::string z = gzip(text);
+  for (std::size_t at : {z.size() / 3, z.size() / 2, 2 * z.size() / 3}) {
+    std::string bad = z;
+    bad[at] = static_cast<char>(bad[at] ^ 0x24);
+    TempDir dir;
+    std::string path = dir.write("flip.wrl.gz", bad);
+    auto r = parse_file(path);
+    ASSERT_FALSE(r.diagnostics.empty()) << at;
+    EXPECT_EQ(r.diagnostics[0].code, ErrorCode::GzipError) << at << "\n" << dump(r.diagnostics);
+    EXPECT_EQ(r.diagnostics.size(), 1u) << at << "\n" << dump(r.diagnostics);
+  }
 }
 
 TEST(Gzip, OnlyTheMagicBytes) {

@@ -3,6 +3,7 @@
 
 #include <set>
 #include <string>
+#include <vector>
 
 #include "hanim/vrml/diagnostics.hpp"
 #include "hanim/vrml/parser.hpp"
@@ -42,19 +43,56 @@ TEST(Header, HeaderOnlyFileIsAnEmptyWorld) {
   EXPECT_TRUE(r.ok());
 }
 
-TEST(Header, Utf8BomIsTolerated) {
+TEST(Header, Utf8BomIsReadWithAWarning) {
   auto r = parse_string("\xEF\xBB\xBF#VRML V2.0 utf8 bom\nGroup {}\n", "h.wrl");
-  EXPECT_TRUE(r.diagnostics.empty()) << dump(r.diagnostics);
+  ASSERT_EQ(r.diagnostics.size(), 1u) << dump(r.diagnostics);
+  EXPECT_EQ(format(r.diagnostics[0]),
+            "h.wrl:1:1: warning: UTF-8 byte-order mark before the header; skipped");
+  EXPECT_EQ(code_name(r.diagnostics[0].code), "byte-order-mark");
+  EXPECT_TRUE(r.ok());
   EXPECT_EQ(r.scene->header_comment, "bom");
   EXPECT_EQ(r.scene->roots().size(), 1u);
 }
 
 TEST(Header, BomDoesNotShiftLineNumbers) {
   auto r = parse_string("\xEF\xBB\xBF#VRML V2.0 utf8\n  Bogus {}\n", "h.wrl");
+  ASSERT_EQ(r.diagnostics.size(), 2u) << dump(r.diagnostics);
+  EXPECT_EQ(r.diagnostics[0].code, ErrorCode::ByteOrderMark);
+  EXPECT_EQ(r.diagnostics[1].code, ErrorCode::UnknownNodeType);
+  EXPECT_EQ(r.diagnostics[1].line, 2u);
+  EXPECT_EQ(r.diagnostics[1].column, 3u);
+}
+
+// Clause 4.2.1 wants exactly one space between the words; a file that spaces them otherwise is
+// still unmistakably VRML97 utf8, so it is read with a warning that says what is wrong (it used
+// to be refused as "unsupported VRML/X3D version").
+TEST(Header, ExtraSpacesInTheHeaderAreAWarningNotAnUnsupportedVersion) {
+  auto r = parse_string("#VRML    V2.0 utf8\nGroup {}\n", "h.wrl");
   ASSERT_EQ(r.diagnostics.size(), 1u) << dump(r.diagnostics);
-  EXPECT_EQ(r.diagnostics[0].code, ErrorCode::UnknownNodeType);
-  EXPECT_EQ(r.diagnostics[0].line, 2u);
-  EXPECT_EQ(r.diagnostics[0].column, 3u);
+  EXPECT_EQ(format(r.diagnostics[0]),
+            "h.wrl:1:1: warning: header words not separated by exactly one space as in '#VRML "
+            "V2.0 utf8'; read anyway: #VRML    V2.0 utf8");
+  EXPECT_EQ(r.diagnostics[0].code, ErrorCode::HeaderSpacing);
+  EXPECT_TRUE(r.ok());
+  ASSERT_EQ(r.scene->roots().size(), 1u);
+  EXPECT_EQ(r.scene->roots()[0]->type->name, "Group");
+}
+
+TEST(Header, TabsBetweenTheHeaderWordsKeepTheComment) {
+  auto r = parse_string("#VRML\tV2.0  utf8   made by hand\nGroup {}\n", "h.wrl");
+  ASSERT_EQ(r.diagnostics.size(), 1u) << dump(r.diagnostics);
+  EXPECT_EQ(r.diagnostics[0].code, ErrorCode::HeaderSpacing);
+  EXPECT_EQ(r.scene->header_comment, "made by hand");
+  EXPECT_EQ(r.scene->roots().size(), 1u);
+}
+
+TEST(Header, SpacedHeaderOfAnotherVersionIsStillUnsupported) {
+  for (const char* text : {"#VRML  V1.0 ascii\n", "#VRML V2.0  utf16\n", "#VRML V2.0 utf8x\n"}) {
+    auto r = parse_string(text, "h.wrl");
+    ASSERT_EQ(r.diagnostics.size(), 1u) << text << dump(r.diagnostics);
+    EXPECT_EQ(r.diagnostics[0].severity, Severity::Error) << text;
+    EXPECT_NE(r.diagnostics[0].code, ErrorCode::HeaderSpacing) << text;
+  }
 }
 
 TEST(Header, Vrml1IsUnsupportedVersion) {
@@ -75,8 +113,46 @@ TEST(Header, X3dIsUnsupportedVersion) {
   auto r = parse_string("#X3D V3.0 utf8\nGroup {}\n", "x.x3dv");
   ASSERT_EQ(r.diagnostics.size(), 1u) << dump(r.diagnostics);
   EXPECT_EQ(r.diagnostics[0].code, ErrorCode::UnsupportedVersion);
-  EXPECT_EQ(r.diagnostics[0].message, "unsupported VRML/X3D version: #X3D V3.0 utf8");
+  EXPECT_EQ(r.diagnostics[0].message,
+            "unsupported VRML/X3D version: #X3D V3.0 utf8 (an X3D file, not VRML97; nothing of "
+            "it is read)");
   EXPECT_TRUE(r.scene->statements.empty());
+}
+
+// An X3D statement in a VRML97 file is one error naming it, and the statement's line is
+// skipped; before, each of its words was read as a node type (a cascade of expected-token,
+// unknown-node-type and unexpected-character errors).
+TEST(Header, EachX3dStatementIsOneErrorNamingIt) {
+  auto r = parse_string(
+      "#VRML V2.0 utf8\n"
+      "PROFILE Immersive\n"
+      "COMPONENT H-Anim:1\n"
+      "META \"creator\" \"someone\"\n"
+      "IMPORT Inl.Exported AS Local\n"
+      "DEF T Transform {}\n"
+      "EXPORT T AS Outside\n"
+      "Group {}\n",
+      "x.wrl");
+  std::vector<std::string> got;
+  for (const auto& d : r.diagnostics) got.push_back(format(d));
+  const std::vector<std::string> want = {
+      "x.wrl:2:1: error: X3D statement, not VRML97; its line is skipped: PROFILE",
+      "x.wrl:3:1: error: X3D statement, not VRML97; its line is skipped: COMPONENT",
+      "x.wrl:4:1: error: X3D statement, not VRML97; its line is skipped: META",
+      "x.wrl:5:1: error: X3D statement, not VRML97; its line is skipped: IMPORT",
+      "x.wrl:7:1: error: X3D statement, not VRML97; its line is skipped: EXPORT",
+  };
+  EXPECT_EQ(got, want) << dump(r.diagnostics);
+  auto roots = r.scene->roots();
+  ASSERT_EQ(roots.size(), 2u);
+  EXPECT_EQ(roots[0]->def_name, "T");
+  EXPECT_EQ(roots[1]->type->name, "Group");
+}
+
+TEST(Header, AProtoNamedLikeAnX3dStatementIsANode) {
+  auto r = parse_string("#VRML V2.0 utf8\nPROTO META [] { Group {} }\nMETA {}\n", "x.wrl");
+  EXPECT_TRUE(r.diagnostics.empty()) << dump(r.diagnostics);
+  EXPECT_EQ(r.scene->roots().size(), 1u);
 }
 
 TEST(Header, Utf8MustBeFollowedBySpaceOrEnd) {
@@ -133,7 +209,8 @@ TEST(Header, FormatOfTheDiagnostic) {
   auto r = parse_string("#X3D V3.3 utf8\n", "dir/x.wrl");
   ASSERT_EQ(r.diagnostics.size(), 1u);
   EXPECT_EQ(format(r.diagnostics[0]),
-            "dir/x.wrl:1:1: error: unsupported VRML/X3D version: #X3D V3.3 utf8");
+            "dir/x.wrl:1:1: error: unsupported VRML/X3D version: #X3D V3.3 utf8 (an X3D file, "
+            "not VRML97; nothing of it is read)");
   EXPECT_EQ(code_name(r.diagnostics[0].code), "unsupported-version");
 }
 
@@ -160,51 +237,30 @@ TEST(Diagnostics, CodeNamesAndNumbersAreStable) {
 
 TEST(Diagnostics, EveryCodeHasADistinctName) {
   const ErrorCode all[] = {
-      ErrorCode::FileNotFound,
-      ErrorCode::AccessDenied,
-      ErrorCode::NetworkDisabled,
-      ErrorCode::BadHeader,
-      ErrorCode::UnsupportedVersion,
-      ErrorCode::GzipError,
-      ErrorCode::InvalidUtf8,
-      ErrorCode::UnexpectedCharacter,
-      ErrorCode::UnterminatedString,
-      ErrorCode::BadNumber,
-      ErrorCode::UnexpectedEndOfFile,
-      ErrorCode::ExpectedToken,
-      ErrorCode::UnknownNodeType,
-      ErrorCode::UnknownField,
-      ErrorCode::BadFieldValue,
-      ErrorCode::DuplicateField,
-      ErrorCode::FieldNotSettable,
-      ErrorCode::ReservedKeyword,
-      ErrorCode::UndefinedUse,
-      ErrorCode::DuplicateProto,
-      ErrorCode::DuplicateInterfaceField,
-      ErrorCode::IsOutsideProto,
-      ErrorCode::IsUnknownField,
-      ErrorCode::IsTypeMismatch,
-      ErrorCode::IsAccessMismatch,
-      ErrorCode::EmptyProtoBody,
-      ErrorCode::ExternProtoUnresolved,
-      ErrorCode::ExternProtoMismatch,
-      ErrorCode::NodeTypeMismatch,
-      ErrorCode::RouteUnknownNode,
-      ErrorCode::RouteUnknownField,
-      ErrorCode::RouteNotEventOut,
-      ErrorCode::RouteNotEventIn,
-      ErrorCode::RouteTypeMismatch,
-      ErrorCode::InlineUnresolved,
-      ErrorCode::InlineCycle,
-      ErrorCode::LimitNestingDepth,
-      ErrorCode::LimitNodeCount,
-      ErrorCode::LimitStringSize,
-      ErrorCode::LimitArraySize,
-      ErrorCode::LimitInlineDepth,
-      ErrorCode::LimitInputSize,
-      ErrorCode::LimitDiagnostics,
-      ErrorCode::LimitMemory,
-      ErrorCode::ScriptInterface,
+      ErrorCode::FileNotFound,        ErrorCode::AccessDenied,
+      ErrorCode::NetworkDisabled,     ErrorCode::BadHeader,
+      ErrorCode::UnsupportedVersion,  ErrorCode::GzipError,
+      ErrorCode::InvalidUtf8,         ErrorCode::HeaderSpacing,
+      ErrorCode::ByteOrderMark,       ErrorCode::UnexpectedCharacter,
+      ErrorCode::UnterminatedString,  ErrorCode::BadNumber,
+      ErrorCode::UnexpectedEndOfFile, ErrorCode::ExpectedToken,
+      ErrorCode::UnknownNodeType,     ErrorCode::UnknownField,
+      ErrorCode::BadFieldValue,       ErrorCode::DuplicateField,
+      ErrorCode::FieldNotSettable,    ErrorCode::ReservedKeyword,
+      ErrorCode::X3dStatement,        ErrorCode::UndefinedUse,
+      ErrorCode::DuplicateProto,      ErrorCode::DuplicateInterfaceField,
+      ErrorCode::IsOutsideProto,      ErrorCode::IsUnknownField,
+      ErrorCode::IsTypeMismatch,      ErrorCode::IsAccessMismatch,
+      ErrorCode::EmptyProtoBody,      ErrorCode::ExternProtoUnresolved,
+      ErrorCode::ExternProtoMismatch, ErrorCode::NodeTypeMismatch,
+      ErrorCode::RouteUnknownNode,    ErrorCode::RouteUnknownField,
+      ErrorCode::RouteNotEventOut,    ErrorCode::RouteNotEventIn,
+      ErrorCode::RouteTypeMismatch,   ErrorCode::InlineUnresolved,
+      ErrorCode::InlineCycle,         ErrorCode::LimitNestingDepth,
+      ErrorCode::LimitNodeCount,      ErrorCode::LimitStringSize,
+      ErrorCode::LimitArraySize,      ErrorCode::LimitInlineDepth,
+      ErrorCode::LimitInputSize,      ErrorCode::LimitDiagnostics,
+      ErrorCode::LimitMemory,         ErrorCode::ScriptInterface,
   };
   std::set<std::string_view> names, texts;
   for (ErrorCode c : all) {

@@ -2,7 +2,10 @@
 #include <gtest/gtest.h>
 
 #include <charconv>
+#include <clocale>
+#include <cmath>
 #include <cstring>
+#include <limits>
 #include <random>
 #include <string>
 
@@ -69,6 +72,63 @@ TEST(NumberParsing, FloatForms) {
     Value v;
     EXPECT_FALSE(parse_field_value(FieldType::SFFloat, bad, v)) << bad;
   }
+}
+
+// Numbers out of float or double range: the largest finite value or zero, with the sign. These
+// took a strtod fallback, which reads the decimal point of LC_NUMERIC.
+const std::pair<const char*, double> kOutOfRange[] = {
+    {"1.5e50", std::numeric_limits<float>::max()},
+    {"-2.5e60", -std::numeric_limits<float>::max()},
+    {"1.5e-50", 0.0},
+    {"-0.5e-60", -0.0},
+    {"0.000001e-45", 0.0},
+    {"123456.7e40", std::numeric_limits<float>::max()},
+};
+
+void expect_out_of_range_values() {
+  for (const auto& [text, want] : kOutOfRange) {
+    Value v;
+    ASSERT_TRUE(parse_field_value(FieldType::SFFloat, text, v)) << text;
+    EXPECT_EQ(bits(std::get<float>(v)), bits(static_cast<float>(want))) << text;
+  }
+  const std::pair<const char*, double> doubles[] = {
+      {"1.5e400", std::numeric_limits<double>::max()},
+      {"-1.5e400", -std::numeric_limits<double>::max()},
+      {"2.5e-400", 0.0},
+      {"1.25", 1.25},
+  };
+  for (const auto& [text, want] : doubles) {
+    Value v;
+    ASSERT_TRUE(parse_field_value(FieldType::SFTime, text, v)) << text;
+    EXPECT_EQ(std::get<double>(v), want) << text;
+    EXPECT_EQ(std::signbit(std::get<double>(v)), std::signbit(want)) << text;
+  }
+  // A whole world too: the fast path, the general path and the out-of-range path.
+  auto r = parse_string(
+      "#VRML V2.0 utf8\nTransform { translation 1.5 2.25e-3 1.5e50 "
+      "scale 1.5e-50 0.123456789 1 }\n",
+      "locale.wrl");
+  ASSERT_TRUE(r.diagnostics.empty());
+  const Node* t = r.scene->roots()[0];
+  EXPECT_EQ(*t->get("translation"),
+            Value(Vec3f{1.5f, 2.25e-3f, std::numeric_limits<float>::max()}));
+  EXPECT_EQ(*t->get("scale"), Value(Vec3f{0.0f, 0.123456789f, 1.0f}));
+}
+
+TEST(NumberParsing, OutOfRangeNumbers) {
+  expect_out_of_range_values();
+}
+
+// Number reading must not depend on LC_NUMERIC: under de_DE the decimal point is ','. The test
+// fails, not skips, when the locale is missing (scripts/deps.sh generates it).
+TEST(NumberParsing, SameNumbersUnderAGermanLocale) {
+  const char* previous = std::setlocale(LC_ALL, nullptr);
+  const std::string saved = previous ? previous : "C";
+  ASSERT_NE(std::setlocale(LC_ALL, "de_DE.UTF-8"), nullptr)
+      << "locale de_DE.UTF-8 is not installed: run scripts/deps.sh (it runs localedef)";
+  ASSERT_EQ(std::string(std::localeconv()->decimal_point), ",");
+  expect_out_of_range_values();
+  std::setlocale(LC_ALL, saved.c_str());
 }
 
 TEST(NumberParsing, Int32Forms) {

@@ -188,7 +188,7 @@ bool parse_terminates(std::string text, std::chrono::seconds limit) {
     ParseOptions options;
     options.load_inlines = false;
     options.load_externprotos = false;
-    parse_string(text, "garbage.wrl", options);
+    (void)parse_string(text, "garbage.wrl", options);  // only that it returns matters
     done->set_value();
   }).detach();
   return finished.wait_for(limit) == std::future_status::ready;

@@ -116,10 +116,49 @@ TEST(Script, DuplicateDeclaration) {
   EXPECT_EQ(d.code, ErrorCode::DuplicateInterfaceField);
   EXPECT_EQ(d.line, 3u);
   EXPECT_EQ(d.column, 2u);
-  EXPECT_EQ(d.message, "interface member declared twice: x");
+  EXPECT_EQ(d.message,
+            "interface member declared twice: x (declared again with another access, type or "
+            "binding)");
+  EXPECT_EQ(d.severity, Severity::Error);
   const Node* sc = r.scene->roots()[0];
   EXPECT_EQ(member(sc, "x")->access, AccessType::Field);
   EXPECT_EQ(*sc->get("y"), Value(std::int32_t{2}));
+}
+
+// Real files repeat a declaration word for word (scripts pasted together); that changes nothing,
+// so it is a warning and the world loads, where it used to be an error that refused it.
+TEST(Script, IdenticalRepeatedDeclarationIsAWarning) {
+  auto r = parse(
+      "Script {\n"
+      "  eventIn SFTime touched\n"
+      "  field SFVec3f where 1 2 3\n"
+      "  eventIn SFTime touched\n"
+      "  field SFVec3f where 1 2 3\n"
+      "  eventOut SFBool done\n"
+      "}");
+  std::vector<std::string> got;
+  for (const auto& d : r.diagnostics) got.push_back(format(d));
+  const std::vector<std::string> want = {
+      "test.wrl:5:3: warning: interface member declared twice: touched (declared again "
+      "identically; the repeat is ignored)",
+      "test.wrl:6:3: warning: interface member declared twice: where (declared again "
+      "identically; the repeat is ignored)",
+  };
+  EXPECT_EQ(got, want);
+  EXPECT_TRUE(r.ok());
+  const Node* sc = r.scene->roots()[0];
+  EXPECT_EQ(sc->type->fields.size(), builtin_node_type("Script")->fields.size() + 3);
+  EXPECT_EQ(*sc->get("where"), Value(Vec3f{1, 2, 3}));
+  ASSERT_NE(member(sc, "done"), nullptr);
+}
+
+TEST(Script, RepeatWithAnotherValueIsStillAnError) {
+  auto r = parse("Script { field SFFloat x 1\n field SFFloat x 2 }");
+  const Diagnostic& d = only(r);
+  EXPECT_EQ(d.severity, Severity::Error);
+  EXPECT_EQ(d.message,
+            "interface member declared twice: x (declared again with another type or value)");
+  EXPECT_EQ(*r.scene->roots()[0]->get("x"), Value(1.0f));
 }
 
 TEST(Script, DeclarationThatRepeatsAFixedMember) {

@@ -3,13 +3,8 @@
 namespace hanim::vrml {
 
 namespace {
-struct CodeText {
-  ErrorCode code;
-  std::string_view name;
-  std::string_view text;
-};
 // One row per code: the stable identifier and the fixed message text.
-constexpr CodeText kCodes[] = {
+constexpr core::CodeText<ErrorCode> kRows[] = {
     {ErrorCode::FileNotFound, "file-not-found", "cannot read file"},
     {ErrorCode::AccessDenied, "access-denied", "path is outside the allowed directories"},
     {ErrorCode::NetworkDisabled, "network-disabled", "network URLs are not followed"},
@@ -17,6 +12,10 @@ constexpr CodeText kCodes[] = {
     {ErrorCode::UnsupportedVersion, "unsupported-version", "unsupported VRML/X3D version"},
     {ErrorCode::GzipError, "gzip-error", "corrupt gzip data"},
     {ErrorCode::InvalidUtf8, "invalid-utf8", "string is not valid UTF-8"},
+    {ErrorCode::HeaderSpacing, "header-spacing",
+     "header words not separated by exactly one space as in '#VRML V2.0 utf8'; read anyway"},
+    {ErrorCode::ByteOrderMark, "byte-order-mark",
+     "UTF-8 byte-order mark before the header; skipped"},
     {ErrorCode::UnexpectedCharacter, "unexpected-character", "unexpected character"},
     {ErrorCode::UnterminatedString, "unterminated-string", "unterminated string"},
     {ErrorCode::BadNumber, "bad-number", "malformed number"},
@@ -28,6 +27,7 @@ constexpr CodeText kCodes[] = {
     {ErrorCode::DuplicateField, "duplicate-field", "field given more than once"},
     {ErrorCode::FieldNotSettable, "field-not-settable", "an event cannot be given a value"},
     {ErrorCode::ReservedKeyword, "reserved-keyword", "keyword used as a name"},
+    {ErrorCode::X3dStatement, "x3d-statement", "X3D statement, not VRML97; its line is skipped"},
     {ErrorCode::UndefinedUse, "undefined-use", "USE of a name not defined in this scope"},
     {ErrorCode::DuplicateProto, "duplicate-proto", "prototype declared again"},
     {ErrorCode::DuplicateInterfaceField, "duplicate-interface-field",
@@ -62,38 +62,16 @@ constexpr CodeText kCodes[] = {
     {ErrorCode::ScriptInterface, "script-interface", "bad Script interface declaration"},
 };
 
-const CodeText* lookup(ErrorCode code) {
-  for (const auto& c : kCodes)
-    if (c.code == code) return &c;
-  return nullptr;
-}
+constexpr core::CodeTable kCodes(kRows);
+static_assert(kCodes.distinct(), "a code, name or text twice in the vrml table");
 }  // namespace
 
 std::string_view message_text(ErrorCode code) {
-  const CodeText* c = lookup(code);
-  return c ? c->text : "unknown diagnostic";
+  return kCodes.text(code);
 }
 
 std::string_view code_name(ErrorCode code) {
-  const CodeText* c = lookup(code);
-  return c ? c->name : "unknown";
-}
-
-std::string format(const Diagnostic& d) {
-  std::string out = d.file;
-  if (d.line) {
-    out += ':' + std::to_string(d.line);
-    if (d.column) out += ':' + std::to_string(d.column);
-  }
-  out += d.severity == Severity::Error ? ": error: " : ": warning: ";
-  out += d.message;
-  return out;
-}
-
-bool has_errors(const std::vector<Diagnostic>& diagnostics) {
-  for (const auto& d : diagnostics)
-    if (d.severity == Severity::Error) return true;
-  return false;
+  return kCodes.name(code);
 }
 
 }  // namespace hanim::vrml

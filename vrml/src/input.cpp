@@ -26,7 +26,12 @@ struct GzipStream::State {
 GzipStream::GzipStream(std::unique_ptr<InputStream> source)
     : source_(std::move(source)), state_(std::make_unique<State>()) {
   // 16 + MAX_WBITS: gzip wrapper only.
-  if (inflateInit2(&state_->z, 16 + MAX_WBITS) != Z_OK) failed_ = true;
+  if (inflateInit2(&state_->z, 16 + MAX_WBITS) != Z_OK) fail("zlib did not start");
+}
+
+void GzipStream::fail(std::string why) {
+  failed_ = true;
+  error_ = std::move(why);
 }
 
 GzipStream::~GzipStream() {
@@ -68,18 +73,19 @@ std::size_t GzipStream::read(char* buffer, std::size_t size) {
     }
     if (rc == Z_BUF_ERROR && z.avail_in == 0 && state_->source_done) {
       // No progress and no more input: the stream ended inside a member (truncated).
-      failed_ = true;
+      fail("the stream ends early (truncated)");
       break;
     }
     if (rc != Z_OK && rc != Z_BUF_ERROR) {
-      failed_ = true;
+      fail(z.msg ? z.msg : "inflate failed");
       break;
     }
   }
   return wanted - z.avail_out;
 }
 
-std::unique_ptr<InputStream> open_maybe_gzip(std::unique_ptr<InputStream> stream, bool* gzipped) {
+std::unique_ptr<InputStream> open_maybe_gzip(std::unique_ptr<InputStream> stream,
+                                             const GzipStream** gzip) {
   std::string head(2, '\0');
   std::size_t got = 0;
   while (got < 2) {
@@ -90,10 +96,12 @@ std::unique_ptr<InputStream> open_maybe_gzip(std::unique_ptr<InputStream> stream
   head.resize(got);
   bool gz = got == 2 && static_cast<unsigned char>(head[0]) == 0x1f &&
             static_cast<unsigned char>(head[1]) == 0x8b;
-  if (gzipped) *gzipped = gz;
+  if (gzip) *gzip = nullptr;
   auto replay = std::make_unique<PrefixedStream>(std::move(head), std::move(stream));
   if (!gz) return replay;
-  return std::make_unique<GzipStream>(std::move(replay));
+  auto inflated = std::make_unique<GzipStream>(std::move(replay));
+  if (gzip) *gzip = inflated.get();
+  return inflated;
 }
 
 }  // namespace hanim::vrml::detail

@@ -32,16 +32,22 @@ class GzipStream final : public InputStream {
   GzipStream& operator=(const GzipStream&) = delete;
   std::size_t read(char* buffer, std::size_t size) override;
   bool failed() const override { return failed_; }
+  // Why it failed, e.g. zlib's "incorrect data check"; empty while it has not.
+  const std::string& error() const { return error_; }
 
  private:
+  void fail(std::string why);
   std::unique_ptr<InputStream> source_;
   struct State;
   std::unique_ptr<State> state_;
   bool failed_ = false;
   bool done_ = false;
+  std::string error_;
 };
 
-// Reads the first bytes of `stream` and, if they are gzip's magic, wraps it in a GzipStream.
-std::unique_ptr<InputStream> open_maybe_gzip(std::unique_ptr<InputStream> stream, bool* gzipped);
+// Reads the first bytes of `stream` and, if they are gzip's magic, wraps it in a GzipStream, which
+// *gzip then points to (owned by the returned stream; nullptr for plain input).
+std::unique_ptr<InputStream> open_maybe_gzip(std::unique_ptr<InputStream> stream,
+                                             const GzipStream** gzip);
 
 }  // namespace hanim::vrml::detail

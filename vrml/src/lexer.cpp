@@ -1,7 +1,7 @@
 #include "lexer.hpp"
 
+#include <algorithm>
 #include <charconv>
-#include <cstdlib>
 #include <cstring>
 #include <limits>
 
@@ -67,6 +67,14 @@ std::string Lexer::peek_first_line() {
 void Lexer::skip_line() {
   while (pos_ < end_ && buf_[pos_] != '\n' && buf_[pos_] != '\r') ++pos_;
   skip_space();  // counts the line break
+}
+
+void Lexer::skip_rest_of_line() {
+  for (;;) {
+    if (pos_ >= end_ && !fill(1)) return;
+    if (buf_[pos_] == '\n' || buf_[pos_] == '\r') return;
+    ++pos_;
+  }
 }
 
 void Lexer::skip_space_slow() {
@@ -145,6 +153,39 @@ inline bool ends_cleanly(const char* p) {
   return !is_id_rest(static_cast<unsigned char>(*p));
 }
 
+// The power of ten of a decimal number's leading digit ("123.4" 2, "0.05e-3" -5), saturated;
+// only its sign matters: the number is at least 1 exactly when it is >= 0. [b, e) is a number
+// token (digits, optional '.', optional exponent) with at most a '-' in front.
+long decimal_exponent(const char* b, const char* e) {
+  if (b != e && *b == '-') ++b;
+  long leading = 0;  // power of ten of the first non-zero digit before any exponent
+  bool seen = false, after_point = false;
+  long int_digits = 0, zeros_after_point = 0;
+  for (; b != e && *b != 'e' && *b != 'E'; ++b) {
+    if (*b == '.') {
+      after_point = true;
+    } else if (!seen && *b == '0') {
+      if (after_point) ++zeros_after_point;
+    } else if (!seen) {
+      seen = true;
+      if (after_point) leading = -(zeros_after_point + 1);
+      int_digits = after_point ? 0 : 1;
+    } else if (!after_point) {
+      ++int_digits;
+    }
+  }
+  if (seen && int_digits > 0) leading = int_digits - 1;
+  long exponent = 0;
+  if (b != e) {
+    ++b;
+    bool neg = b != e && *b == '-';
+    if (b != e && (*b == '-' || *b == '+')) ++b;
+    for (; b != e; ++b) exponent = std::min(exponent * 10 + (*b - '0'), 1L << 40);
+    if (neg) exponent = -exponent;
+  }
+  return leading + exponent;
+}
+
 template <typename F>
 bool parse_real(std::string_view text, F& out) {
   const char* b = text.data();
@@ -161,12 +202,11 @@ bool parse_real(std::string_view text, F& out) {
   auto r = std::from_chars(b, e, out);
   if (r.ptr != e) return false;
   if (r.ec == std::errc::result_out_of_range) {
-    // Underflow to zero or overflow to the largest value, as strtod does.
-    std::string copy(b, e);
-    out = static_cast<F>(std::strtod(copy.c_str(), nullptr));
-    if (!(out == out)) return false;
-    if (out > std::numeric_limits<F>::max()) out = std::numeric_limits<F>::max();
-    if (out < -std::numeric_limits<F>::max()) out = -std::numeric_limits<F>::max();
+    // Too large or too small for F: the largest finite value or zero, with the sign. (This once
+    // called strtod, which reads LC_NUMERIC's decimal point: under de_DE "1.5e-50" was 1.)
+    const bool negative = *b == '-';
+    const F v = decimal_exponent(b, e) >= 0 ? std::numeric_limits<F>::max() : F(0);
+    out = negative ? -v : v;
     return true;
   }
   return r.ec == std::errc();

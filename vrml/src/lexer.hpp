@@ -95,6 +95,8 @@ class Lexer {
   // The raw first line (for the header check), looked at before any token; skip_line passes it.
   std::string peek_first_line();
   void skip_line();
+  // Skips to the end of the current line, however long (for error recovery).
+  void skip_rest_of_line();
 
   // A position to come back to; valid only while no skip_space or read_string runs in between.
   std::size_t mark() const { return pos_; }
@@ -121,7 +123,7 @@ class Lexer {
   std::size_t pos_ = 0, end_ = 0;
   std::uint64_t base_ = 0;        // absolute offset of buf_[0]
   std::uint64_t line_start_ = 0;  // absolute offset of the current line's first byte
-  std::uint64_t total_ = 0;  // this file's bytes
+  std::uint64_t total_ = 0;       // this file's bytes
   std::uint32_t line_ = 1;
   bool eof_ = false;
   bool too_long_ = false;

@@ -29,8 +29,10 @@ const Builtins& builtins() {
         d.access = f.access;
         d.accepts = f.accepts;
         d.default_value = make_value(f.type);
-        // A default that does not parse is a table defect; the node-table test reports it.
-        if (!f.default_text.empty()) parse_field_value(f.type, f.default_text, d.default_value);
+        // A default that does not parse is a table defect; the node-table test reports it. The
+        // type's neutral value stands in for it meanwhile.
+        if (!f.default_text.empty() && !parse_field_value(f.type, f.default_text, d.default_value))
+          d.default_value = make_value(f.type);
         t.fields.push_back(std::move(d));
       }
       out->list.push_back(&t);

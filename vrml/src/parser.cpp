@@ -34,6 +34,12 @@ bool is_keyword(std::string_view s) {
   return false;
 }
 
+// Statements of X3D's classic encoding (ISO/IEC 19776-2) that VRML97 does not have.
+bool is_x3d_statement(std::string_view s) {
+  return s == "IMPORT" || s == "EXPORT" || s == "PROFILE" || s == "COMPONENT" || s == "META" ||
+         s == "UNIT";
+}
+
 // State shared by every file of one parse: the world, its Inlines and EXTERNPROTO files.
 struct Context {
   Context(const ParseOptions& o, Resolver r, std::vector<Diagnostic>& d)
@@ -112,6 +118,7 @@ class FileParser {
 
   // Parses the whole file into scene_. `is_world`: the header is required (else a warning).
   void parse_file(bool is_world) {
+    first_diagnostic_ = ctx_.diagnostics.size();
     if (!check_header(is_world)) return;
     Scope top;
     scope_ = &top;
@@ -155,31 +162,70 @@ class FileParser {
     if (lex_.input_too_large())
       error(ErrorCode::LimitInputSize,
             std::to_string(ctx_.options.limits.max_input_bytes) + " bytes");
+    else if (gzip_ && gzip_->failed())
+      report_gzip_failure();
     else if (lex_.input_failed())
-      error(gzipped_ ? ErrorCode::GzipError : ErrorCode::FileNotFound, "read failed");
+      error(ErrorCode::FileNotFound, "read failed");
+  }
+
+  // A gzip stream fails where inflating stops or, for damage that still inflates, only at the
+  // member's CRC check at its end: the text read before may be garbled, and its diagnostics are
+  // noise. So the gzip error goes first, once, and the file's other diagnostics are left out.
+  void report_gzip_failure() {
+    auto& ds = ctx_.diagnostics;
+    std::size_t first = std::min(first_diagnostic_, ds.size());
+    std::size_t dropped = 0;
+    auto keep = std::stable_partition(ds.begin() + static_cast<std::ptrdiff_t>(first), ds.end(),
+                                      [&](const Diagnostic& d) { return d.file != file_; });
+    dropped = static_cast<std::size_t>(ds.end() - keep);
+    ds.erase(keep, ds.end());
+    if (dropped) ctx_.diagnostics_full = false;  // the room they took is free again
+    std::string detail =
+        gzip_->error() + " (inflated text ends at line " + std::to_string(lex_.line()) + ")";
+    if (dropped)
+      detail += "; " + std::to_string(dropped) +
+                " diagnostic(s) of the text before are left out: it cannot be trusted";
+    ++errors_;
+    ctx_.report(Severity::Error, ErrorCode::GzipError, file_, lex_.line(), lex_.column(), detail);
+    // report() appends; the gzip error belongs before everything else of this file.
+    std::rotate(ds.begin() + static_cast<std::ptrdiff_t>(first), ds.end() - 1, ds.end());
   }
 
  public:
-  bool gzipped_ = false;
+  const detail::GzipStream* gzip_ = nullptr;
   std::uint64_t bytes_read() const { return lex_.bytes_read(); }
 
  private:
   bool check_header(bool is_world) {
     std::string line = lex_.peek_first_line();
     std::string_view l = line;
-    if (l.starts_with("\xEF\xBB\xBF")) l.remove_prefix(3);
+    // Some editors (Notepad) write one; the header follows it, so the world is read.
+    if (l.starts_with("\xEF\xBB\xBF")) {
+      l.remove_prefix(3);
+      at(Severity::Warning, ErrorCode::ByteOrderMark, 1, 1, {});
+    }
     constexpr std::string_view kHeader = "#VRML V2.0 utf8";
     if (l.starts_with(kHeader) &&
         (l.size() == kHeader.size() || l[kHeader.size()] == ' ' || l[kHeader.size()] == '\t')) {
-      std::string_view rest = l.substr(kHeader.size());
-      while (!rest.empty() && (rest.front() == ' ' || rest.front() == '\t')) rest.remove_prefix(1);
-      while (!rest.empty() && (rest.back() == ' ' || rest.back() == '\t')) rest.remove_suffix(1);
-      scene_.header_comment = std::string(rest);
-      lex_.skip_line();
+      accept_header(l.substr(kHeader.size()));
+      return true;
+    }
+    // Clause 4.2.1 asks for exactly one space between the words. The same words spaced
+    // otherwise leave no doubt about what the file is, so it is read, with a warning (view3dscene
+    // refuses such a file: "unrecognized signature").
+    if (std::string_view rest; spaced_header(l, rest)) {
+      at(Severity::Warning, ErrorCode::HeaderSpacing, 1, 1, std::string(l.substr(0, 40)));
+      accept_header(rest);
       return true;
     }
     std::string shown(l.substr(0, 40));
-    if (l.starts_with("#VRML") || l.starts_with("#X3D")) {
+    if (l.starts_with("#X3D")) {
+      at(Severity::Error, ErrorCode::UnsupportedVersion, 1, 1,
+         shown + " (an X3D file, not VRML97; nothing of it is read)");
+      finish_input();
+      return false;
+    }
+    if (l.starts_with("#VRML")) {
       at(Severity::Error, ErrorCode::UnsupportedVersion, 1, 1, shown);
       finish_input();
       return false;
@@ -195,6 +241,33 @@ class FileParser {
       finish_input();
       return false;
     }
+    return true;
+  }
+
+  // Keeps the header's comment and moves past the header line.
+  void accept_header(std::string_view rest) {
+    while (!rest.empty() && (rest.front() == ' ' || rest.front() == '\t')) rest.remove_prefix(1);
+    while (!rest.empty() && (rest.back() == ' ' || rest.back() == '\t')) rest.remove_suffix(1);
+    scene_.header_comment = std::string(rest);
+    lex_.skip_line();
+  }
+
+  // "#VRML", "V2.0", "utf8" separated by runs of spaces and tabs, then the end or a blank;
+  // `rest` gets what follows the third word.
+  static bool spaced_header(std::string_view l, std::string_view& rest) {
+    auto blanks = [&] {
+      std::size_t n = 0;
+      while (n < l.size() && (l[n] == ' ' || l[n] == '\t')) ++n;
+      l.remove_prefix(n);
+      return n;
+    };
+    for (std::string_view word : {"#VRML", "V2.0", "utf8"}) {
+      if (word != "#VRML" && blanks() == 0) return false;
+      if (!l.starts_with(word)) return false;
+      l.remove_prefix(word.size());
+    }
+    if (!l.empty() && l.front() != ' ' && l.front() != '\t') return false;
+    rest = l;
     return true;
   }
 
@@ -247,6 +320,13 @@ class FileParser {
     if (word == "ROUTE") {
       parse_route(line, col);
       flush_routes();
+      return;
+    }
+    if (is_x3d_statement(word) && !scope_->find_proto(word)) {
+      // One error naming the statement, not one per token of it read as nodes. The statements
+      // are one line each in X3D's classic encoding.
+      at(Severity::Error, ErrorCode::X3dStatement, line, col, std::string(word));
+      lex_.skip_rest_of_line();
       return;
     }
     bool is_use = word == "USE";
@@ -587,9 +667,8 @@ class FileParser {
       return;
     }
     auto* own = const_cast<NodeType*>(node->type);
-    if (own->find_exact(decl.name) >= 0) {
-      at(Severity::Error, ErrorCode::DuplicateInterfaceField, line, col, decl.name);
-      skip_unknown_value(node);
+    if (int first = own->find_exact(decl.name); first >= 0) {
+      duplicate_script_declaration(node, first, decl, line, col);
       return;
     }
     own->fields.push_back(decl);
@@ -611,6 +690,42 @@ class FileParser {
       own->fields[index].default_value = make_value(decl.type);
       node->set(index, std::move(v));
     }
+  }
+
+  // A Script member declared again. The same access, type and initial value (real files repeat
+  // a declaration, e.g. when scripts are pasted together) changes nothing: a warning, and the
+  // repeat is dropped. Anything else is an error, as the spec allows one declaration per name.
+  void duplicate_script_declaration(Node* node, int first, const FieldDecl& decl,
+                                    std::uint32_t line, std::uint32_t col) {
+    const FieldDecl& had = node->type->fields[static_cast<std::size_t>(first)];
+    // Script's own fields (url, directOutput, mustEvaluate) are not declared in the file.
+    const bool declared_here =
+        static_cast<std::size_t>(first) >= builtin_node_type("Script")->fields.size();
+    bool same = declared_here && had.access == decl.access && had.type == decl.type;
+    lex_.skip_space();
+    if (same && peek_keyword("IS")) same = false;  // a second binding is not a repeat
+    if (same && (decl.access == AccessType::Field || decl.access == AccessType::ExposedField)) {
+      Value v;
+      const Value* given = node->get(first);
+      same = parse_value(decl.type, category::kAny, v, decl.name) && given && *given == v &&
+             !is_node_type(decl.type);
+      if (same) {
+        at(Severity::Warning, ErrorCode::DuplicateInterfaceField, line, col,
+           decl.name + " (declared again identically; the repeat is ignored)");
+        return;
+      }
+      at(Severity::Error, ErrorCode::DuplicateInterfaceField, line, col,
+         decl.name + " (declared again with another type or value)");
+      return;
+    }
+    if (same) {
+      at(Severity::Warning, ErrorCode::DuplicateInterfaceField, line, col,
+         decl.name + " (declared again identically; the repeat is ignored)");
+      return;
+    }
+    at(Severity::Error, ErrorCode::DuplicateInterfaceField, line, col,
+       decl.name + " (declared again with another access, type or binding)");
+    skip_unknown_value(node);
   }
 
   // `type name` of an interface declaration (the access keyword already read).
@@ -828,10 +943,10 @@ class FileParser {
     Scene* sub = scene_.new_subscene();
     sub->url = r.url;
     ctx_.file_stack.push_back(r.url);
-    bool gz = false;
+    const detail::GzipStream* gz = nullptr;
     auto stream = detail::open_maybe_gzip(std::move(r.stream), &gz);
     FileParser child(ctx_, *sub, stream.get(), r.url, file_depth_ + 1);
-    child.gzipped_ = gz;
+    child.gzip_ = gz;
     child.parse_file(/*is_world=*/false);
     ctx_.file_stack.pop_back();
     ctx_.loaded[r.url] = sub;
@@ -1293,6 +1408,7 @@ class FileParser {
   std::vector<Route> pending_routes_;
   std::uint32_t depth_ = 0;
   std::uint32_t errors_ = 0;
+  std::size_t first_diagnostic_ = 0;  // ctx_.diagnostics.size() when this file began
 };
 
 ParseResult run(std::unique_ptr<InputStream> stream, std::string url, const ParseOptions& options,
@@ -1302,10 +1418,10 @@ ParseResult run(std::unique_ptr<InputStream> stream, std::string url, const Pars
   result.scene->url = url;
   Context ctx{options, std::move(resolver), result.diagnostics};
   ctx.file_stack.push_back(url);
-  bool gz = false;
+  const detail::GzipStream* gz = nullptr;
   auto input = detail::open_maybe_gzip(std::move(stream), &gz);
   FileParser parser(ctx, *result.scene, input.get(), url, 0);
-  parser.gzipped_ = gz;
+  parser.gzip_ = gz;
   parser.parse_file(/*is_world=*/true);
   result.bytes_read = parser.bytes_read();
   return result;

@@ -1,6 +1,7 @@
 // Error codes of the motion stream codec: a closed set, each with a stable name and fixed message
-// text (the same form as hanim/vrml/diagnostics.hpp), and the Result type every fallible call
-// returns. Nothing in hanim::codec throws or aborts on bad input; it returns one of these codes.
+// text (looked up through hanim::core's table, as every library's), and the Result type every
+// fallible call returns. Nothing in hanim::codec throws or aborts on bad input; it returns one of
+// these codes.
 #pragma once
 
 #include <cstdint>
@@ -8,9 +9,11 @@
 #include <string_view>
 #include <utility>
 
+#include "hanim/core/diagnostics.hpp"
+
 namespace hanim::codec {
 
-enum class Severity : std::uint8_t { Warning, Error };
+using core::Severity;
 
 // Append only; the numeric values are stable (tests and callers' logs use them).
 enum class ErrorCode : std::uint16_t {
@@ -40,29 +43,29 @@ enum class ErrorCode : std::uint16_t {
 };
 
 // The fixed message text of a code, e.g. "payload check failed".
-std::string_view message_text(ErrorCode code);
+[[nodiscard]] std::string_view message_text(ErrorCode code);
 // The code's stable identifier, e.g. "payload-crc-mismatch".
-std::string_view code_name(ErrorCode code);
+[[nodiscard]] std::string_view code_name(ErrorCode code);
 // Warning for UnknownPacketType and BlocksMissing, Error otherwise (Ok included).
-Severity severity(ErrorCode code);
+[[nodiscard]] Severity severity(ErrorCode code);
 
 // A value or an error code. Holds a value exactly when ok(); value() on an error is a caller bug
 // (checked by std::optional's own precondition, not reported).
 template <class T>
-class Result {
+class [[nodiscard]] Result {
  public:
   Result(T value) : value_(std::move(value)) {}  // NOLINT: implicit so `return value;` works
   // An error result. Ok is not an error; passing it (a caller bug) gives InvalidArgument, so an
   // empty Result never claims success.
   Result(ErrorCode error) : error_(error == ErrorCode::Ok ? ErrorCode::InvalidArgument : error) {}
 
-  bool ok() const { return value_.has_value(); }
-  explicit operator bool() const { return ok(); }
-  ErrorCode error() const { return error_; }
+  [[nodiscard]] bool ok() const { return value_.has_value(); }
+  [[nodiscard]] explicit operator bool() const { return ok(); }
+  [[nodiscard]] ErrorCode error() const { return error_; }
 
-  const T& value() const& { return *value_; }
-  T& value() & { return *value_; }
-  T&& value() && { return std::move(*value_); }
+  [[nodiscard]] const T& value() const& { return *value_; }
+  [[nodiscard]] T& value() & { return *value_; }
+  [[nodiscard]] T&& value() && { return std::move(*value_); }
   const T& operator*() const& { return *value_; }
   T& operator*() & { return *value_; }
   const T* operator->() const { return &*value_; }

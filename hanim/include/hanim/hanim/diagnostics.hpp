@@ -1,15 +1,16 @@
 // Diagnostics of the hanim library (humanoid building, skin, motion sources): a closed set of
-// codes with fixed message text, in the same form as the parser's (hanim/vrml/diagnostics.hpp).
+// codes with fixed message text. The machinery (Severity, Diagnostic, format, has_errors) is
+// hanim::core's, as for the parser (hanim/vrml/diagnostics.hpp).
 #pragma once
 
 #include <cstdint>
-#include <string>
 #include <string_view>
-#include <vector>
+
+#include "hanim/core/diagnostics.hpp"
 
 namespace hanim {
 
-enum class Severity : std::uint8_t { Warning, Error };
+using core::Severity;
 
 // Append only; the numeric values are stable (they appear in JSON output and tests).
 enum class ErrorCode : std::uint16_t {
@@ -48,20 +49,17 @@ enum class ErrorCode : std::uint16_t {
   FileNotFound = 80,  // the file could not be read
 };
 
-std::string_view message_text(ErrorCode code);
-std::string_view code_name(ErrorCode code);  // e.g. "duplicate-joint-name"
+[[nodiscard]] std::string_view message_text(ErrorCode code);
+[[nodiscard]] std::string_view code_name(ErrorCode code);  // e.g. "duplicate-joint-name"
 
-struct Diagnostic {
-  Severity severity = Severity::Error;
-  ErrorCode code = ErrorCode::BvhSyntax;
-  std::string file;          // the file read, or "" when the input came from memory unnamed
-  std::uint32_t line = 0;    // 1-based; 0 when there is no position
-  std::uint32_t column = 0;  // 1-based, in bytes; 0 when not known
-  std::string message;       // message_text(code), then ": " and the detail (names the joint)
-};
+// severity, code, file (the file read, or "" when the input came from memory unnamed), line and
+// column (1-based; 0 when not known), message (message_text(code), then ": " and the detail,
+// which names the joint).
+using Diagnostic = core::Diagnostic<ErrorCode>;
 
-// "file:line:col: warning: message" (position parts left out when 0 / empty).
-std::string format(const Diagnostic& d);
-bool has_errors(const std::vector<Diagnostic>& diagnostics);
+// format(d): "file:line:col: warning: message" (position parts left out when 0 / empty);
+// has_errors(ds): whether any is an error.
+using core::format;
+using core::has_errors;
 
 }  // namespace hanim

@@ -1,14 +1,15 @@
-// Diagnostics of the VRML97 parser: a closed set of codes, each with fixed message text.
+// Diagnostics of the VRML97 parser: a closed set of codes, each with fixed message text. The
+// machinery (Severity, Diagnostic, format, has_errors) is hanim::core's, shared by all libraries.
 #pragma once
 
 #include <cstdint>
-#include <string>
 #include <string_view>
-#include <vector>
+
+#include "hanim/core/diagnostics.hpp"
 
 namespace hanim::vrml {
 
-enum class Severity : std::uint8_t { Warning, Error };
+using core::Severity;
 
 // Every diagnostic the vrml library can report. Append only; the numeric values are stable
 // (they appear in JSON output and tests).
@@ -21,6 +22,8 @@ enum class ErrorCode : std::uint16_t {
   UnsupportedVersion,  // "#VRML V1.0 ascii", "#X3D ..."
   GzipError,           // a gzip stream that does not inflate
   InvalidUtf8,         // bytes that are not UTF-8 in a string (warning; kept as bytes)
+  HeaderSpacing,       // "#VRML  V2.0 utf8": the header's words, other spacing (warning; read)
+  ByteOrderMark,       // a UTF-8 byte-order mark before the header (warning; skipped)
   // Lexical
   UnexpectedCharacter = 20,
   UnterminatedString,
@@ -34,18 +37,19 @@ enum class ErrorCode : std::uint16_t {
   DuplicateField,    // the same field given twice in one node (warning; last wins)
   FieldNotSettable,  // a value given for an eventIn or eventOut
   ReservedKeyword,   // a keyword used as a name
+  X3dStatement,      // IMPORT, EXPORT, PROFILE, COMPONENT, META, UNIT: X3D, not VRML97
   // Names and prototypes
-  UndefinedUse = 60,  // USE of a name not DEFined in this scope
-  DuplicateProto,     // PROTO/EXTERNPROTO of a name already declared (warning)
-  DuplicateInterfaceField,
-  IsOutsideProto,         // IS in a node that is not inside a PROTO body
-  IsUnknownField,         // IS names a field the PROTO does not declare
-  IsTypeMismatch,         // IS connects members of different types
-  IsAccessMismatch,       // IS connects incompatible access types (clause 4.8.3 table)
-  EmptyProtoBody,         // PROTO body without a node
-  ExternProtoUnresolved,  // no URL of an EXTERNPROTO could be loaded (warning)
-  ExternProtoMismatch,    // the loaded PROTO's interface does not contain the declared one
-  NodeTypeMismatch,       // a node where the field's rules do not allow it (e.g. Box as children)
+  UndefinedUse = 60,        // USE of a name not DEFined in this scope
+  DuplicateProto,           // PROTO/EXTERNPROTO of a name already declared (warning)
+  DuplicateInterfaceField,  // an error; a Script member repeated identically is a warning
+  IsOutsideProto,           // IS in a node that is not inside a PROTO body
+  IsUnknownField,           // IS names a field the PROTO does not declare
+  IsTypeMismatch,           // IS connects members of different types
+  IsAccessMismatch,         // IS connects incompatible access types (clause 4.8.3 table)
+  EmptyProtoBody,           // PROTO body without a node
+  ExternProtoUnresolved,    // no URL of an EXTERNPROTO could be loaded (warning)
+  ExternProtoMismatch,      // the loaded PROTO's interface does not contain the declared one
+  NodeTypeMismatch,         // a node where the field's rules do not allow it (e.g. Box as children)
   // Routes
   RouteUnknownNode = 80,
   RouteUnknownField,
@@ -69,22 +73,18 @@ enum class ErrorCode : std::uint16_t {
 };
 
 // The fixed message text of a code, e.g. "unknown node type".
-std::string_view message_text(ErrorCode code);
+[[nodiscard]] std::string_view message_text(ErrorCode code);
 // The code's stable identifier, e.g. "unknown-node-type".
-std::string_view code_name(ErrorCode code);
+[[nodiscard]] std::string_view code_name(ErrorCode code);
 
-struct Diagnostic {
-  Severity severity = Severity::Error;
-  ErrorCode code = ErrorCode::ExpectedToken;
-  std::string file;          // as given to the parser or the resolved URL
-  std::uint32_t line = 0;    // 1-based; 0 when there is no position (e.g. file not found)
-  std::uint32_t column = 0;  // 1-based, in bytes
-  std::string message;       // message_text(code), then ": " and the detail when there is one
-};
+// severity, code, file (as given to the parser or the resolved URL), line and column (1-based;
+// 0 when there is no position, e.g. file not found), message (message_text(code), then ": " and
+// the detail when there is one).
+using Diagnostic = core::Diagnostic<ErrorCode>;
 
-// "file:line:col: error: message" (line and column left out when 0).
-std::string format(const Diagnostic& d);
-
-bool has_errors(const std::vector<Diagnostic>& diagnostics);
+// format(d): "file:line:col: error: message" (parts of the position left out when not known);
+// has_errors(ds): whether any is an error.
+using core::format;
+using core::has_errors;
 
 }  // namespace hanim::vrml

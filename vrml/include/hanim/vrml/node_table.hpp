@@ -27,10 +27,10 @@ struct NodeSpec {
 };
 
 // The table itself, in the spec's alphabetical order.
-std::span<const NodeSpec> vrml97_node_specs();
+[[nodiscard]] std::span<const NodeSpec> vrml97_node_specs();
 
 // The runtime node types built from the table (once, thread-safe); nullptr for an unknown name.
-const NodeType* builtin_node_type(std::string_view name);
-std::span<const NodeType* const> builtin_node_types();
+[[nodiscard]] const NodeType* builtin_node_type(std::string_view name);
+[[nodiscard]] std::span<const NodeType* const> builtin_node_types();
 
 }  // namespace hanim::vrml

@@ -39,20 +39,20 @@ struct ParseOptions {
   bool load_externprotos = true;  // parse EXTERNPROTO implementations
 };
 
-struct ParseResult {
+struct [[nodiscard]] ParseResult {
   std::unique_ptr<Scene> scene;  // never null; partial when there were errors
   std::vector<Diagnostic> diagnostics;
   std::uint64_t bytes_read = 0;  // decompressed bytes of the world itself (not Inlines)
-  bool ok() const { return !has_errors(diagnostics); }
+  [[nodiscard]] bool ok() const { return !has_errors(diagnostics); }
 };
 
 // Reads the world at `path` through options.resolver.
-ParseResult parse_file(std::string_view path, const ParseOptions& options = {});
+[[nodiscard]] ParseResult parse_file(std::string_view path, const ParseOptions& options = {});
 // Parses `text` as the world named `name` (used in diagnostics and to resolve relative URLs).
-ParseResult parse_string(std::string_view text, std::string_view name,
+[[nodiscard]] ParseResult parse_string(std::string_view text, std::string_view name,
                          const ParseOptions& options = {});
 // Parses the field value `text` (e.g. "0 0 1 1.57") of the given type, as used for the node
 // table's defaults. Node values are not allowed here. Returns false if `text` is not one value.
-bool parse_field_value(FieldType type, std::string_view text, Value& out);
+[[nodiscard]] bool parse_field_value(FieldType type, std::string_view text, Value& out);
 
 }  // namespace hanim::vrml

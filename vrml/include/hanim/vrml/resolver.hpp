@@ -24,11 +24,11 @@ class InputStream {
 };
 
 // A stream over bytes the caller keeps alive for the stream's lifetime.
-std::unique_ptr<InputStream> make_memory_stream(std::string_view bytes);
+[[nodiscard]] std::unique_ptr<InputStream> make_memory_stream(std::string_view bytes);
 // A stream that owns its bytes.
-std::unique_ptr<InputStream> make_owned_stream(std::string bytes);
+[[nodiscard]] std::unique_ptr<InputStream> make_owned_stream(std::string bytes);
 
-struct ResolveResult {
+struct [[nodiscard]] ResolveResult {
   std::unique_ptr<InputStream> stream;  // null on failure
   std::string url;  // the resolved location, used for relative URLs and diagnostics
   ErrorCode error = ErrorCode::FileNotFound;  // meaningful only when stream is null
@@ -46,7 +46,7 @@ using Resolver = std::function<ResolveResult(std::string_view url, std::string_v
 class FileResolver {
  public:
   explicit FileResolver(std::vector<std::string> allowed_roots = {});
-  ResolveResult operator()(std::string_view url, std::string_view base);
+  [[nodiscard]] ResolveResult operator()(std::string_view url, std::string_view base);
   const std::vector<std::string>& allowed_roots() const { return roots_; }
 
  private:
@@ -54,7 +54,7 @@ class FileResolver {
 };
 
 // Splits "file.wrl#Name" into the part before '#' and the fragment (empty if none).
-std::pair<std::string_view, std::string_view> split_fragment(std::string_view url);
-bool is_network_url(std::string_view url);
+[[nodiscard]] std::pair<std::string_view, std::string_view> split_fragment(std::string_view url);
+[[nodiscard]] bool is_network_url(std::string_view url);
 
 }  // namespace hanim::vrml

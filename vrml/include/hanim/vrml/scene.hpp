@@ -64,8 +64,8 @@ class NodeType {
   std::vector<FieldDecl> fields;
   const ProtoDecl* proto = nullptr;  // Proto and ExternProto kinds
 
-  FieldRef find(std::string_view member) const;
-  int find_exact(std::string_view member) const;  // by declared name only; -1 if none
+  [[nodiscard]] FieldRef find(std::string_view member) const;
+  [[nodiscard]] int find_exact(std::string_view member) const;  // by declared name only; -1 if none
 };
 
 // A field value given explicitly in the file.
@@ -90,10 +90,10 @@ class Node {
   Scene* inline_scene = nullptr;   // Inline nodes: the world loaded from url, if any
 
   // The explicit value of a field, or its default; nullptr for an unknown name or an event.
-  const Value* get(std::string_view field_name) const;
-  const Value* get(int field_index) const;
+  [[nodiscard]] const Value* get(std::string_view field_name) const;
+  [[nodiscard]] const Value* get(int field_index) const;
   // The explicit value only, or nullptr.
-  const FieldEntry* explicit_field(int field_index) const;
+  [[nodiscard]] const FieldEntry* explicit_field(int field_index) const;
   // Sets (or replaces) an explicit value.
   void set(int field_index, Value value);
 };
@@ -125,7 +125,7 @@ struct ProtoDecl {
 
   bool is_extern() const { return type.kind == NodeKind::ExternProto; }
   // The first node of the body (defines the type); nullptr for an unresolved EXTERNPROTO.
-  const Node* first_node() const;
+  [[nodiscard]] const Node* first_node() const;
 };
 
 class Scene {
@@ -140,18 +140,18 @@ class Scene {
   std::vector<Route> routes;          // top-level routes (Statement::route indexes these)
 
   // Root nodes (top-level node statements, USE included), in order.
-  std::vector<Node*> roots() const;
+  [[nodiscard]] std::vector<Node*> roots() const;
   // Top-level PROTO and EXTERNPROTO declarations, in order.
-  std::vector<const ProtoDecl*> protos() const;
+  [[nodiscard]] std::vector<const ProtoDecl*> protos() const;
   // Every node reachable from the roots through SFNode/MFNode values, each once (shared nodes
   // are not counted twice), in depth-first order. Excludes PROTO bodies and Inline worlds.
-  std::vector<const Node*> reachable_nodes() const;
+  [[nodiscard]] std::vector<const Node*> reachable_nodes() const;
 
   // Makers used by the parser; the Scene keeps ownership.
-  Node* new_node(const NodeType* type);
-  ProtoDecl* new_proto();
-  NodeType* new_type();
-  Scene* new_subscene();
+  [[nodiscard]] Node* new_node(const NodeType* type);
+  [[nodiscard]] ProtoDecl* new_proto();
+  [[nodiscard]] NodeType* new_type();
+  [[nodiscard]] Scene* new_subscene();
 
   std::size_t nodes_made() const { return nodes_.size(); }
   // Every node made while parsing this file (PROTO bodies and defaults included), in file order.

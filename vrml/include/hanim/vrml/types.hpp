@@ -75,22 +75,22 @@ using Value =
                  std::vector<Node*>, std::vector<Rotation>, std::vector<std::string>,
                  std::vector<double>, std::vector<Vec2f>, std::vector<Vec3f>>;
 
-inline FieldType type_of(const Value& v) {
+[[nodiscard]] inline FieldType type_of(const Value& v) {
   return static_cast<FieldType>(v.index());
 }
 
 // A default-constructed value of the given type (false, 0, empty, NULL, rotation 0 0 1 0).
-Value make_value(FieldType type);
+[[nodiscard]] Value make_value(FieldType type);
 
 // "SFVec3f" etc.; field_type_from_name returns nullopt for an unknown name.
-std::string_view field_type_name(FieldType type);
-std::optional<FieldType> field_type_from_name(std::string_view name);
-std::string_view access_type_name(AccessType access);  // "field", "exposedField", ...
+[[nodiscard]] std::string_view field_type_name(FieldType type);
+[[nodiscard]] std::optional<FieldType> field_type_from_name(std::string_view name);
+[[nodiscard]] std::string_view access_type_name(AccessType access);  // "field", "exposedField", ...
 
-inline bool is_node_type(FieldType t) {
+[[nodiscard]] inline bool is_node_type(FieldType t) {
   return t == FieldType::SFNode || t == FieldType::MFNode;
 }
-inline bool is_multi(FieldType t) {
+[[nodiscard]] inline bool is_multi(FieldType t) {
   return t >= FieldType::MFColor;
 }
 
