@@ -13,6 +13,11 @@ target_link_libraries(hanim_test_support INTERFACE GTest::gtest GTest::gtest_mai
 add_library(hanim_test_process INTERFACE)
 target_include_directories(hanim_test_process INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 
+# hanim::core: the diagnostics machinery every library shares.
+add_executable(hanim_core_tests ${CMAKE_CURRENT_SOURCE_DIR}/core/diagnostics_test.cpp)
+target_link_libraries(hanim_core_tests PRIVATE hanim::core hanim_test_support)
+gtest_discover_tests(hanim_core_tests PROPERTIES LABELS unit DISCOVERY_MODE PRE_TEST)
+
 # Unit tests of hanim::vrml: every tests/vrml/*_test.cpp except the corpus ones.
 file(GLOB vrml_unit_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/vrml/*_test.cpp)
 list(FILTER vrml_unit_sources EXCLUDE REGEX "corpus_")
@@ -44,7 +49,11 @@ add_test(NAME net.paper_anchors
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/net/paper_anchor_test.py $<TARGET_FILE:hanim>)
 set_tests_properties(net.paper_anchors PROPERTIES LABELS corpus)
 
-# cmake --install, then a separate project that uses find_package(hanim).
+# Every public header compiles alone (tests/headers).
+add_subdirectory(headers)
+
+# cmake --install, then a separate project that uses find_package(hanim) and links every
+# target the package exports.
 add_test(NAME install.find_package
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/run.sh ${PROJECT_BINARY_DIR}
           ${CMAKE_CURRENT_SOURCE_DIR}/install/consumer)

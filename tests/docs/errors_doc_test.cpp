@@ -109,10 +109,11 @@ std::vector<StreamCase> stream_cases() {
   return c;
 }
 
-// One row of tests/data/bad/catalogue.tsv.
+// One class of tests/data/bad/catalogue.tsv: its example file and every diagnostic line the file
+// must get, in order (a row with the first three columns empty adds a line to the class above).
 struct CatalogueRow {
   std::string what, reader, file;
-  std::vector<std::string> codes;
+  std::vector<std::string> lines;
 };
 std::vector<CatalogueRow> catalogue() {
   std::ifstream in(kData / "bad" / "catalogue.tsv");
@@ -122,48 +123,40 @@ std::vector<CatalogueRow> catalogue() {
     std::vector<std::string> cols;
     std::stringstream ss(line);
     for (std::string c; std::getline(ss, c, '\t');) cols.push_back(c);
-    if (cols.size() != 4) {
+    if (cols.size() != 4 || cols[3].empty()) {
       ADD_FAILURE() << "catalogue.tsv: not 4 columns: " << line;
       continue;
     }
-    CatalogueRow r{cols[0], cols[1], cols[2], {}};
-    std::stringstream cs(cols[3]);
-    for (std::string c; cs >> c;) r.codes.push_back(c);
-    rows.push_back(std::move(r));
+    if (cols[0].empty() && cols[1].empty() && cols[2].empty()) {
+      if (rows.empty())
+        ADD_FAILURE() << "catalogue.tsv: a continuation row before any class: " << line;
+      else
+        rows.back().lines.push_back(cols[3]);
+      continue;
+    }
+    rows.push_back(CatalogueRow{cols[0], cols[1], cols[2], {cols[3]}});
   }
   return rows;
 }
 
-// What each expected code of `row` reports (in the row's order), or "**missing**" for a code the
-// file does not get, as (code name, diagnostic as shown) pairs.
-std::vector<std::pair<std::string, std::string>> catalogue_reports(const CatalogueRow& row) {
-  std::vector<std::pair<std::string, std::string>> found;  // every diagnostic: name, shown
+// Every diagnostic `row`'s file gets, as a user sees it, in order.
+std::vector<std::string> catalogue_reports(const CatalogueRow& row) {
+  std::vector<std::string> found;
   const fs::path file = kData / row.file;
   if (row.reader == "vrml") {
     vrml::ParseOptions options;
     options.resolver = vrml::FileResolver({kData.string()});
     for (const vrml::Diagnostic& d : vrml::parse_file(file.string(), options).diagnostics)
-      found.emplace_back(std::string(vrml::code_name(d.code)), shown(vrml::format(d)));
+      found.push_back(shown(vrml::format(d)));
   } else if (row.reader == "hanim") {
-    for (const Diagnostic& d : hanim_diagnostics(file))
-      found.emplace_back(std::string(code_name(d.code)), shown(format(d)));
+    for (const Diagnostic& d : hanim_diagnostics(file)) found.push_back(shown(format(d)));
   } else if (row.reader == "bvh") {
     for (const Diagnostic& d : read_bvh_file(file.string()).diagnostics)
-      found.emplace_back(std::string(code_name(d.code)), shown(format(d)));
+      found.push_back(shown(format(d)));
   } else {
     ADD_FAILURE() << "catalogue.tsv: unknown reader " << row.reader;
   }
-  std::vector<std::pair<std::string, std::string>> out;
-  for (const std::string& code : row.codes) {
-    std::string got = "**missing**";
-    for (const auto& [name, text] : found)
-      if (name == code) {
-        got = text;
-        break;
-      }
-    out.emplace_back(code, got);
-  }
-  return out;
+  return found;
 }
 
 std::string generate() {
@@ -174,9 +167,8 @@ std::string generate() {
   o << "| class | file | reader | what it reports |\n|---|---|---|---|\n";
   for (const CatalogueRow& row : catalogue()) {
     std::string reports;
-    for (const auto& [code, text] : catalogue_reports(row))
-      reports += (reports.empty() ? "" : "<br>") +
-                 (text == "**missing**" ? text + " `" + code + "`" : "`" + text + "`");
+    for (const std::string& text : catalogue_reports(row))
+      reports += (reports.empty() ? "" : "<br>") + ("`" + text + "`");
     o << "| " << row.what << " | `tests/data/" << row.file << "` | " << row.reader << " | "
       << reports << " |\n";
   }
@@ -265,14 +257,18 @@ std::string generate() {
   return o.str();
 }
 
-// Every row of the catalogue gets every code it names (the table above shows what it reports).
-TEST(BadInputCatalogue, EveryClassGetsItsDiagnostics) {
+// Every class of the catalogue gets exactly the diagnostic lines the table gives: the whole
+// "file:line:col: severity: text: detail" line of each, all of them, in order.
+TEST(BadInputCatalogue, EveryClassGetsExactlyItsDiagnosticLines) {
   const std::vector<CatalogueRow> rows = catalogue();
   EXPECT_GE(rows.size(), 20u);
   for (const CatalogueRow& row : rows) {
     EXPECT_TRUE(fs::exists(kData / row.file)) << row.file;
-    for (const auto& [code, text] : catalogue_reports(row))
-      EXPECT_NE(text, "**missing**") << row.what << " (" << row.file << ") does not get " << code;
+    const std::vector<std::string> got = catalogue_reports(row);
+    std::string now;  // the rows as the file gets them now, to review and paste
+    for (std::size_t i = 0; i < got.size(); ++i)
+      now += (i ? "\t\t\t" : row.what + "\t" + row.reader + "\t" + row.file + "\t") + got[i] + "\n";
+    EXPECT_EQ(got, row.lines) << row.what << " (" << row.file << "); the file gets now:\n" << now;
   }
 }
 

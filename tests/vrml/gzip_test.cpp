@@ -99,10 +99,7 @@ TEST(Gzip, TruncatedStreamIsAGzipError) {
       found = true;
       EXPECT_EQ(d.severity, Severity::Error);
       EXPECT_EQ(d.file, path);
-      EXPECT_EQ(d.message.rfind("corrupt gzip data: the stream ends early (truncated) (inflated "
-                                "text ends at line ",
-                                0),
-                0u)
+      EXPECT_EQ(d.message.rfind("corrupt gzip data: the stream ends early, at line ", 0), 0u)
           << d.message;
     }
   EXPECT_TRUE(found) << dump(r.diagnostics);
@@ -153,12 +150,9 @@ TEST(Gzip, GarbledTextIsReportedAsOneGzipErrorFirst) {
   const Diagnostic& d = r.diagnostics[0];
   EXPECT_EQ(d.code, ErrorCode::GzipError);
   EXPECT_EQ(d.line, 42u);
-  EXPECT_EQ(d.message.rfind("corrupt gzip data: incorrect data check (inflated text ends at line "
-                            "42); ",
-                            0),
-            0u)
-      << d.message;
-  EXPECT_NE(d.message.find("diagnostic(s) of the text before are left out"), std::string::npos);
+  EXPECT_EQ(d.message,
+            "corrupt gzip data: incorrect data check, at line 42 of the inflated text; 120 "
+            "diagnostic(s) of that text left out: it cannot be trusted");
   EXPECT_FALSE(r.ok());
 }
 

@@ -280,6 +280,10 @@ TEST(Diagnostics, FormatLeavesOutMissingPosition) {
   d.column = 7;
   d.severity = Severity::Error;
   EXPECT_EQ(format(d), "a.wrl:3:7: error: cannot read file");
+  // Unnamed input: the position alone (this printed ":3:7: error: ..." before the formatter was
+  // shared with hanim's).
+  d.file.clear();
+  EXPECT_EQ(format(d), "3:7: error: cannot read file");
 }
 
 TEST(Diagnostics, HasErrorsIgnoresWarnings) {

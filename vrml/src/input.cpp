@@ -73,7 +73,7 @@ std::size_t GzipStream::read(char* buffer, std::size_t size) {
     }
     if (rc == Z_BUF_ERROR && z.avail_in == 0 && state_->source_done) {
       // No progress and no more input: the stream ended inside a member (truncated).
-      fail("the stream ends early (truncated)");
+      fail("the stream ends early");
       break;
     }
     if (rc != Z_OK && rc != Z_BUF_ERROR) {

@@ -181,10 +181,10 @@ class FileParser {
     ds.erase(keep, ds.end());
     if (dropped) ctx_.diagnostics_full = false;  // the room they took is free again
     std::string detail =
-        gzip_->error() + " (inflated text ends at line " + std::to_string(lex_.line()) + ")";
+        gzip_->error() + ", at line " + std::to_string(lex_.line()) + " of the inflated text";
     if (dropped)
       detail += "; " + std::to_string(dropped) +
-                " diagnostic(s) of the text before are left out: it cannot be trusted";
+                " diagnostic(s) of that text left out: it cannot be trusted";
     ++errors_;
     ctx_.report(Severity::Error, ErrorCode::GzipError, file_, lex_.line(), lex_.column(), detail);
     // report() appends; the gzip error belongs before everything else of this file.

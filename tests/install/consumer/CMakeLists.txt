@@ -1,7 +1,20 @@
-# A project outside the tree that uses the installed package.
+# A project outside the tree that uses the installed package: it links every target the package
+# exports (whatever they are: the list is read from the package, not written here), and main.cpp
+# calls into each one it knows, so a missing library, header or link dependency fails.
 cmake_minimum_required(VERSION 3.25)
 project(hanim_consumer LANGUAGES CXX)
 set(CMAKE_CXX_STANDARD 20)
 find_package(hanim REQUIRED)
+get_directory_property(imported IMPORTED_TARGETS)
+list(FILTER imported INCLUDE REGEX "^hanim::")
+list(SORT imported)
+list(JOIN imported " " imported_shown)
+message(STATUS "hanim targets: ${imported_shown}")
+file(WRITE ${CMAKE_BINARY_DIR}/linked_targets.txt "${imported_shown}\n")
 add_executable(hanim_consumer main.cpp)
-target_link_libraries(hanim_consumer PRIVATE hanim::vrml hanim::hanim)
+target_link_libraries(hanim_consumer PRIVATE ${imported})
+foreach(t ${imported})
+  string(REPLACE "hanim::" "" name ${t})
+  string(TOUPPER ${name} name)
+  target_compile_definitions(hanim_consumer PRIVATE HANIM_HAS_${name}=1)
+endforeach()

@@ -22,7 +22,7 @@ struct WorldAnimation {
   Clip clip;
 };
 
-struct AnimationResult {
+struct [[nodiscard]] AnimationResult {
   std::vector<WorldAnimation> animations;  // one per TimeSensor that moves the skeleton
   std::vector<Diagnostic> diagnostics;
 };

@@ -55,7 +55,7 @@ struct BvhDocument {
   bool operator==(const BvhDocument&) const = default;  // exact: read(write(doc)) == doc
 };
 
-struct BvhReadResult {
+struct [[nodiscard]] BvhReadResult {
   BvhDocument document;
   std::vector<Diagnostic> diagnostics;  // file:line for every problem
   bool ok = false;                      // false: no usable document (an Error was reported)

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <string_view>
+#include <vector>
 
 #include "hanim/core/diagnostics.hpp"
 
@@ -60,6 +61,9 @@ using Diagnostic = core::Diagnostic<ErrorCode>;
 // format(d): "file:line:col: warning: message" (position parts left out when 0 / empty);
 // has_errors(ds): whether any is an error.
 using core::format;
-using core::has_errors;
+// Not a using-declaration: a plain function also takes a braced list (has_errors({d})).
+[[nodiscard]] inline bool has_errors(const std::vector<Diagnostic>& diagnostics) {
+  return core::has_errors(diagnostics);
+}
 
 }  // namespace hanim

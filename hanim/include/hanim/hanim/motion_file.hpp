@@ -17,7 +17,7 @@ struct MotionOptions {
   double frame_rate = 30;  // VRML: sampling rate in frames per second (BVH keeps its own)
 };
 
-struct MotionFile {
+struct [[nodiscard]] MotionFile {
   std::string kind;                     // "bvh" or "vrml"
   BvhSkeleton skeleton;                 // the file's own (VRML: made from the humanoid)
   Clip clip;                            // BVH terms: root position, local rotations

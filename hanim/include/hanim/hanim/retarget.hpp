@@ -35,7 +35,7 @@ struct RigMapping {
 // the root and four limbs.
 RigMapping map_rig(const BvhSkeleton& source, const Skeleton& target);
 
-struct RetargetResult {
+struct [[nodiscard]] RetargetResult {
   Clip clip;  // on the target skeleton: its joints, the source's frame rate and frame count
   RigMapping mapping;
   std::vector<Diagnostic> diagnostics;  // unknown rig (error), unpaired joints (warnings)

@@ -71,7 +71,7 @@ struct Skeleton {
   }
 };
 
-struct SkeletonResult {
+struct [[nodiscard]] SkeletonResult {
   Skeleton skeleton;
   std::vector<Diagnostic> diagnostics;  // name the joint; positions from the joint's node
   bool ok = false;                      // false: nothing usable (no joints)

@@ -25,7 +25,7 @@ struct SkinBinding {
   const vrml::Node* coord = nullptr;  // the skinCoord node (owned by the Scene)
 };
 
-struct SkinResult {
+struct [[nodiscard]] SkinResult {
   SkinBinding skin;
   std::vector<Diagnostic> diagnostics;  // aggregated per problem: count and first vertex/joint
   bool present = false;                 // the humanoid has a skin (skinCoord or weights)
