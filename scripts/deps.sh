@@ -8,14 +8,19 @@ set -euo pipefail
 # The renderer: OSMesa (headless GL), GL headers, libpng, stb (texture decoding), glslang (shader
 # validation at build time), GLFW (the window), xvfb + xauth + xdotool (the window tests),
 # view3dscene (the independent renderer the corpus agreement tests compare with, under xvfb-run).
-# clang and its runtime: the libFuzzer targets (scripts/fuzz.sh).
+# clang and its runtime: the libFuzzer targets (scripts/fuzz.sh). locales: the de_DE.UTF-8 locale
+# the number tests run under (generated below). GLM, nlohmann-json and CLI11: header-only
+# libraries the code uses for math, JSON and command lines.
 packages=(cmake g++ make pkg-config libgtest-dev libgmock-dev libbenchmark-dev zlib1g-dev python3
-  libcurl4-openssl-dev libcpp-httplib-dev nginx-light
+  libcurl4-openssl-dev libcpp-httplib-dev nginx-light libglm-dev nlohmann-json3-dev libcli11-dev
   python3-numpy libosmesa6-dev libgl-dev libpng-dev libstb-dev glslang-tools libglfw3-dev xvfb
-  xauth xdotool view3dscene clang libclang-rt-14-dev)
+  xauth xdotool view3dscene clang libclang-rt-14-dev locales)
 if [[ "${1:-}" == "--bench" ]]; then
   packages+=(libcoin-dev time)
 fi
+
+sudo=""
+if [[ $(id -u) -ne 0 ]]; then sudo="sudo"; fi
 
 missing=()
 for p in "${packages[@]}"; do
@@ -26,9 +31,13 @@ done
 
 if ((${#missing[@]})); then
   echo "deps: installing ${missing[*]}"
-  sudo=""
-  if [[ $(id -u) -ne 0 ]]; then sudo="sudo"; fi
   export DEBIAN_FRONTEND=noninteractive
   $sudo apt-get update -qq
   $sudo apt-get install -y -qq "${missing[@]}"
+fi
+
+# tests/vrml/number_parsing_test.cpp reads numbers under de_DE (decimal comma); it fails without it.
+if ! locale -a 2>/dev/null | grep -qix 'de_DE.utf8'; then
+  echo "deps: generating the de_DE.UTF-8 locale"
+  $sudo localedef -i de_DE -f UTF-8 de_DE.UTF-8
 fi
