@@ -1,6 +1,5 @@
-# hanim::net — motion over the wire: clips to codec streams and back (the HTTP server and the
-# libcurl client come with the streaming issue). Depends on hanim::hanim and hanim::codec, which
-# know nothing of each other.
+# hanim::net — motion over HTTP: the server (cpp-httplib), the libcurl client, the catalog of
+# what is served and the manifest. Encoding and decoding clips is hanim::stream's.
 file(GLOB net_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(hanim_net ${net_sources})
 add_library(hanim::net ALIAS hanim_net)
@@ -8,7 +7,7 @@ set_target_properties(hanim_net PROPERTIES EXPORT_NAME net OUTPUT_NAME hanim_net
 target_include_directories(hanim_net PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(hanim_net PUBLIC hanim::hanim hanim::codec PRIVATE $<BUILD_INTERFACE:hanim_warnings>)
+target_link_libraries(hanim_net PUBLIC hanim::stream hanim::hanim hanim::codec PRIVATE $<BUILD_INTERFACE:hanim_warnings>)
 # The server is cpp-httplib (Debian's libcpp-httplib-dev: a compiled library whose header must be
 # used with its pkg-config flags), the client libcurl; both stay private to hanim::net.
 find_package(PkgConfig REQUIRED)

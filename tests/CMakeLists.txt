@@ -40,9 +40,9 @@ set_tests_properties(app.eval_agreement PROPERTIES LABELS app)
 
 # The paper's method end to end (hanim encode / decode / eval) against ../shared/anchors/paper.json.
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
-add_test(NAME net.paper_anchors
-  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/net/paper_anchor_test.py $<TARGET_FILE:hanim>)
-set_tests_properties(net.paper_anchors PROPERTIES LABELS corpus)
+add_test(NAME stream.paper_anchors
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/stream/paper_anchor_test.py $<TARGET_FILE:hanim>)
+set_tests_properties(stream.paper_anchors PROPERTIES LABELS corpus)
 
 # cmake --install, then a separate project that uses find_package(hanim).
 add_test(NAME install.find_package
@@ -85,9 +85,15 @@ if(bvh_test_sources)
 endif()
 
 # The keyed modes (error-bounded, rate-controlled) keep their stated bounds on every corpus clip.
-add_test(NAME net.keyed_modes
-  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/net/modes_anchor_test.py $<TARGET_FILE:hanim>)
-set_tests_properties(net.keyed_modes PROPERTIES LABELS corpus)
+add_test(NAME stream.keyed_modes
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/stream/modes_anchor_test.py $<TARGET_FILE:hanim>)
+set_tests_properties(stream.keyed_modes PROPERTIES LABELS corpus)
+
+# hanim::stream: clips as channels and back, the keyed search, the recorder (no network).
+file(GLOB stream_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/stream/*_test.cpp)
+add_executable(hanim_stream_tests ${stream_test_sources})
+target_link_libraries(hanim_stream_tests PRIVATE hanim::stream hanim_test_support)
+gtest_discover_tests(hanim_stream_tests PROPERTIES LABELS unit DISCOVERY_MODE PRE_TEST)
 
 # docs/ERRORS.md against the code and the bad-input files (all libraries).
 add_executable(hanim_docs_tests ${CMAKE_CURRENT_SOURCE_DIR}/docs/errors_doc_test.cpp)

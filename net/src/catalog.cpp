@@ -11,7 +11,8 @@
 #include "hanim/codec/decoder.hpp"
 #include "hanim/hanim/eval.hpp"
 #include "hanim/hanim/motion_file.hpp"
-#include "hanim/net/clip_stream.hpp"
+#include "hanim/stream/clip_stream.hpp"
+#include "hanim/stream/keyed.hpp"
 
 namespace hanim::net {
 
@@ -76,9 +77,10 @@ bool describe(const std::vector<std::uint8_t>& bytes, Representation& info, Pack
 
 double position_error_mm(const std::vector<std::uint8_t>& bytes, const BvhSkeleton& skeleton,
                          const BvhDocument& reference) {
-  DecodedStream d = decode_stream(bytes);
+  stream::DecodedStream d = stream::decode_stream(bytes);
   Clip on;
-  if (!clip_on_skeleton(d.clip, skeleton, on, d.position_joint, d.translated_joints)) return -1;
+  if (!stream::clip_on_skeleton(d.clip, skeleton, on, d.position_joint, d.translated_joints))
+    return -1;
   BvhDocument doc;
   std::vector<Diagnostic> ds;
   if (!clip_to_bvh(on, skeleton, doc, ds)) return -1;
@@ -190,10 +192,11 @@ bool load_stored_stream(const std::string& path, const std::vector<Representatio
       return false;
     }
     const bool keyed = mode->method == codec::Method::Keyed;
-    KeyedTargets t;
+    stream::KeyedTargets t;
     t.tolerance_mm = spec.tolerance_mm;
     t.rate_bytes_per_s = spec.rate_bytes_per_s;
-    auto enc = keyed ? encode_clip_keyed(clip, m.skeleton, *mode, t) : encode_clip(clip, *mode);
+    auto enc = keyed ? stream::encode_clip_keyed(clip, m.skeleton, *mode, t)
+                     : stream::encode_clip(clip, *mode);
     if (!enc) {
       error = spec.id + ": " + std::string(codec::message_text(enc.error()));
       return false;
@@ -260,7 +263,8 @@ LiveStream::LiveStream(std::string name, const Clip& shape, const BvhSkeleton& s
     // Blocks stay one second long at any frame rate; paper6 keeps its 6 frames (0.2 s at 30).
     if (mode->frames_per_block == 30)
       mode->frames_per_block = std::uint16_t(std::lround(frame_rate_));
-    auto def = codec::make_definition(*mode, frame_rate_for(frame_rate_), clip_channels(shape));
+    auto def = codec::make_definition(*mode, stream::frame_rate_for(frame_rate_),
+                                      stream::clip_channels(shape));
     if (!def) continue;
     auto enc = codec::Encoder::create(*def);
     if (!enc) continue;
@@ -341,7 +345,7 @@ void LiveStream::start_replay(const Clip& clip) {
       std::this_thread::sleep_until(start +
                                     std::chrono::nanoseconds(std::int64_t(f * 1e9 / frame_rate_)));
       if (stop_) break;
-      clip_frame_values(clip, std::size_t(f % clip.frame_count), v);
+      stream::clip_frame_values(clip, std::size_t(f % clip.frame_count), v);
       push_frame(v);
     }
   });

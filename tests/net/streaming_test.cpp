@@ -14,9 +14,9 @@
 #include "hanim/hanim/eval.hpp"
 #include "hanim/hanim/motion_file.hpp"
 #include "hanim/net/client.hpp"
-#include "hanim/net/clip_stream.hpp"
-#include "hanim/net/recorder.hpp"
 #include "hanim/net/server.hpp"
+#include "hanim/stream/clip_stream.hpp"
+#include "hanim/stream/recorder.hpp"
 
 namespace hanim::net {
 namespace {
@@ -24,7 +24,7 @@ namespace {
 const std::string kWalk = std::string(HANIM_SOURCE_DIR) + "/samples/walk.bvh";
 
 struct Played {
-  PoseRecorder recorder;
+  stream::PoseRecorder recorder;
   ClientStats stats;
   Manifest manifest;
   std::size_t stalls_after_start = 0;
@@ -74,8 +74,9 @@ double played_error_mm(const Played& p, const StoredStream&) {
   std::vector<Diagnostic> ds;
   EXPECT_TRUE(clip_to_bvh(ref, src.skeleton, ref_doc, ds));
   Clip on;
-  EXPECT_TRUE(clip_on_skeleton(p.recorder.clip(), src.skeleton, on, p.recorder.position_joint(),
-                               p.recorder.translated_joints()));
+  EXPECT_TRUE(stream::clip_on_skeleton(p.recorder.clip(), src.skeleton, on,
+                                       p.recorder.position_joint(),
+                                       p.recorder.translated_joints()));
   EXPECT_TRUE(clip_to_bvh(on, src.skeleton, got_doc, ds));
   MotionError e;
   std::string msg;

@@ -10,8 +10,8 @@
 #include "commands.hpp"
 #include "hanim/hanim/motion_file.hpp"
 #include "hanim/net/client.hpp"
-#include "hanim/net/clip_stream.hpp"
-#include "hanim/net/recorder.hpp"
+#include "hanim/stream/clip_stream.hpp"
+#include "hanim/stream/recorder.hpp"
 #include "json.hpp"
 
 namespace hanim::cli {
@@ -97,7 +97,7 @@ int play_command(int argc, char** argv) {
     std::fprintf(stderr, "hanim play: %s\n", error.c_str());
     return 1;
   }
-  net::PoseRecorder recorder;
+  stream::PoseRecorder recorder;
   std::size_t played = 0;
   if (client.wait_started(30000)) {
     // Playback clock: one frame per frame period; a stall does not advance it.
@@ -180,8 +180,8 @@ int play_command(int argc, char** argv) {
     skeleton = r.document.skeleton;
   }
   Clip on;
-  if (!net::clip_on_skeleton(recorder.clip(), skeleton, on, recorder.position_joint(),
-                             recorder.translated_joints())) {
+  if (!stream::clip_on_skeleton(recorder.clip(), skeleton, on, recorder.position_joint(),
+                                recorder.translated_joints())) {
     std::fprintf(stderr, "hanim play: the stream's joints do not match the skeleton\n");
     return 1;
   }

@@ -14,7 +14,8 @@
 #include "hanim/codec/decoder.hpp"
 #include "hanim/hanim/motion_file.hpp"
 #include "hanim/hanim/retarget.hpp"
-#include "hanim/net/clip_stream.hpp"
+#include "hanim/stream/clip_stream.hpp"
+#include "hanim/stream/keyed.hpp"
 #include "json.hpp"
 
 namespace hanim::cli {
@@ -99,7 +100,7 @@ int encode_command(int argc, char** argv) {
   MotionOptions options;
   double fps = 0, block_seconds = 1;
   bool json = false, mode_given = false;
-  net::KeyedTargets targets;
+  stream::KeyedTargets targets;
   bool keyed_options = false;
   for (int i = 1; i < argc; ++i) {
     std::string_view a = argv[i];
@@ -192,8 +193,8 @@ int encode_command(int argc, char** argv) {
   if (progress) std::fprintf(stderr, "encoding %zu frames...\n", clip.frame_count);
   const bool keyed = mode->method == codec::Method::Keyed;
   const std::clock_t encode_start = std::clock();
-  auto enc = keyed ? net::encode_clip_keyed(clip, m.skeleton, *mode, targets)
-                   : net::encode_clip(clip, *mode);
+  auto enc = keyed ? stream::encode_clip_keyed(clip, m.skeleton, *mode, targets)
+                   : stream::encode_clip(clip, *mode);
   // CPU time of the encoding alone (loading and resampling excluded; one thread).
   const double encode_cpu_s = double(std::clock() - encode_start) / CLOCKS_PER_SEC;
   if (!enc) {
@@ -288,7 +289,7 @@ int decode_command(int argc, char** argv) {
     std::fprintf(stderr, "%s: error: cannot read file\n", in.c_str());
     return 1;
   }
-  net::DecodedStream d = net::decode_stream(bytes);
+  stream::DecodedStream d = stream::decode_stream(bytes);
   for (const codec::StreamError& e : d.errors)
     std::fprintf(stderr, "%s: %s: %s\n", in.c_str(),
                  codec::severity(e.code) == codec::Severity::Error ? "error" : "warning",
@@ -305,7 +306,7 @@ int decode_command(int argc, char** argv) {
     w.end_array().key("frame_rate").value(c.frame_rate).key("frames").begin_array();
     std::vector<float> v(3 + 4 * c.joint_count());
     for (std::size_t f = 0; f < c.frame_count; ++f) {
-      net::clip_frame_values(c, f, v);
+      stream::clip_frame_values(c, f, v);
       w.begin_array();
       for (float x : v) w.value(double(x));
       w.end_array();
@@ -320,7 +321,7 @@ int decode_command(int argc, char** argv) {
     return 1;
   }
   Clip on;
-  if (!net::clip_on_skeleton(c, src.skeleton, on, d.position_joint, d.translated_joints)) {
+  if (!stream::clip_on_skeleton(c, src.skeleton, on, d.position_joint, d.translated_joints)) {
     std::fprintf(stderr, "hanim decode: the stream's joints do not match %s\n",
                  skeleton_path.c_str());
     return 1;

@@ -8,6 +8,6 @@ else()
   set(view_window window_stub.cpp)
 endif()
 add_executable(hanim-view main.cpp heap.cpp load.cpp motion.cpp headless.cpp ${view_window})
-target_link_libraries(hanim-view PRIVATE hanim::render hanim::render_osmesa hanim::hanim hanim::net
+target_link_libraries(hanim-view PRIVATE hanim::render hanim::render_osmesa hanim::hanim hanim::stream hanim::net
   hanim::vrml hanim_warnings $<$<BOOL:${glfw3_FOUND}>:glfw>)
 install(TARGETS hanim-view RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -14,8 +14,8 @@
 #include "hanim/hanim/motion_file.hpp"
 #include "hanim/hanim/retarget.hpp"
 #include "hanim/net/client.hpp"
-#include "hanim/net/clip_stream.hpp"
-#include "hanim/net/recorder.hpp"
+#include "hanim/stream/clip_stream.hpp"
+#include "hanim/stream/recorder.hpp"
 #include "view.hpp"
 
 namespace hanim::view {
@@ -75,7 +75,7 @@ struct StreamFeed {
   std::thread thread;
   std::atomic<bool> stop{false};
   std::mutex mu;
-  net::PoseRecorder recorder;  // guarded by mu, as are the two below
+  stream::PoseRecorder recorder;  // guarded by mu, as are the two below
   std::string representation;
   bool ended = false;
   std::size_t converted = 0;  // frames of the recorder already in the animator's clip
@@ -101,7 +101,7 @@ bool Animator::update_from_stream() {
   const BvhSkeleton bs = bvh_skeleton_of(skeleton);
   Clip on;
   if (received.frame_count == 0 ||
-      !net::clip_on_skeleton(received, bs, on, position_joint, translated))
+      !stream::clip_on_skeleton(received, bs, on, position_joint, translated))
     return false;
   RetargetResult r = retarget(bs, on, skeleton);
   if (!r.ok) return false;
@@ -270,7 +270,7 @@ int prepare_motion(const Options& opt, const Loaded& loaded, Animator& a) {
       return 1;
     }
     std::vector<std::uint8_t> bytes{std::istreambuf_iterator<char>(in), {}};
-    net::DecodedStream d = net::decode_stream(bytes);
+    stream::DecodedStream d = stream::decode_stream(bytes);
     for (const codec::StreamError& e : d.errors)
       if (!opt.quiet)
         std::fprintf(stderr, "%s: %s at byte %llu\n", opt.motion.c_str(),
@@ -279,7 +279,7 @@ int prepare_motion(const Options& opt, const Loaded& loaded, Animator& a) {
     // A stream names its joints: it plays on a figure with those joint names.
     const BvhSkeleton bs = bvh_skeleton_of(s);
     Clip on;
-    if (d.blocks == 0 || !net::clip_on_skeleton(d.clip, bs, on, d.position_joint)) {
+    if (d.blocks == 0 || !stream::clip_on_skeleton(d.clip, bs, on, d.position_joint)) {
       std::fprintf(stderr, "hanim-view: the stream '%s' does not fit the humanoid of '%s'\n",
                    opt.motion.c_str(), opt.world.c_str());
       return 1;

@@ -16,6 +16,7 @@
 
 #include "hanim/codec/format.hpp"
 #include "hanim/net/manifest.hpp"
+#include "hanim/stream/pose.hpp"
 
 namespace hanim::net {
 
@@ -54,14 +55,8 @@ struct ClientStats {
   std::string error;  // why it failed
 };
 
-// One frame for playback. def is shared with the buffer (owned jointly; stays valid as long as
-// the Pose holds it).
-struct Pose {
-  std::uint64_t frame = 0;  // timestamp, frames at def->rate
-  std::shared_ptr<const codec::StreamDefinition> def;
-  std::vector<float> values;  // def's values_per_frame floats (codec::DecodedBlock layout)
-  std::string representation;
-};
+// The frames the client plays are stream::Pose (what stream::PoseRecorder collects).
+using stream::Pose;
 
 enum class PoseStatus {
   Ok,         // a new frame

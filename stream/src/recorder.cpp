@@ -1,10 +1,10 @@
-#include "hanim/net/recorder.hpp"
+#include "hanim/stream/recorder.hpp"
 
 #include <algorithm>
 
 #include "hanim/codec/format.hpp"
 
-namespace hanim::net {
+namespace hanim::stream {
 
 void PoseRecorder::add(const Pose& pose) {
   if (!pose.def) return;
@@ -61,4 +61,4 @@ void PoseRecorder::add(const Pose& pose) {
   }
 }
 
-}  // namespace hanim::net
+}  // namespace hanim::stream

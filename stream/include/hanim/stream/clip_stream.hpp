@@ -1,6 +1,7 @@
 // Clips as codec streams and back: the bridge between hanim::hanim (skeletons, clips) and the
-// pure hanim::codec (channels, float frames). The channel order is the paper's: the root's
-// position, the root's orientation, then one rotation per other joint in skeleton order.
+// pure hanim::codec (channels, float frames). No I/O: byte vectors in and out. The channel order is
+// the paper's: the root's position, the root's orientation, then one rotation per other joint in
+// skeleton order.
 #pragma once
 
 #include <cstdint>
@@ -14,7 +15,7 @@
 #include "hanim/hanim/bvh.hpp"
 #include "hanim/hanim/clip.hpp"
 
-namespace hanim::net {
+namespace hanim::stream {
 
 // A joint name as a channel name (1..255 bytes of 0x21..0x7E): other bytes become '_'.
 std::string channel_name(const std::string& joint_name);
@@ -55,35 +56,6 @@ struct EncodedStream {
 // every rotation within 0.01 degree and translations within 1e-4 units (no skeleton needed).
 codec::Result<EncodedStream> encode_clip(const Clip& clip, const codec::Mode& mode);
 
-// What the keyed encoder aims for. Position figures are millimetres on the figure scaled so its
-// rest pose (OFFSETs, End Sites) is height_m tall, measured after forward kinematics on all
-// joints and End Sites, exactly as `hanim eval` measures them.
-struct KeyedTargets {
-  // Error-bounded: the largest position error any joint or End Site may have in any frame
-  // (0: none). Per block, the encoder searches one scale that sets every channel's bound (a
-  // joint's rotation bound is inversely proportional to the reach of its subtree) for the
-  // cheapest block whose measured error is within it.
-  double tolerance_mm = 0;
-  // The largest rotation error of any joint, degrees (0: none; 0.01 when nothing is given).
-  double tolerance_deg = 0;
-  // Rate-controlled: data bytes per second on the wire, packet and block headers included
-  // (0: none). Each block gets rate x its duration in bytes (a padded last block: the duration
-  // of its real frames, but at least 1 s or a whole block if blocks are shorter) and the lowest
-  // error that fits, by the 99th percentile of its position errors.
-  double rate_bytes_per_s = 0;
-  double height_m = 1.75;
-  // Stream non-root joint translations that differ from their OFFSET (class 4 channels).
-  bool joint_translations = true;
-};
-
-// Encodes `clip` (joints in the order of `skeleton`, as bvh_to_clip or load_motion give them) in
-// a Keyed mode (mode.method must be Keyed; frames per block from mode) towards `targets`.
-// InvalidArgument when the clip does not match the skeleton, the skeleton has no height, or
-// the targets are negative or not finite; otherwise the codec's errors.
-codec::Result<EncodedStream> encode_clip_keyed(const Clip& clip, const BvhSkeleton& skeleton,
-                                               const codec::Mode& mode,
-                                               const KeyedTargets& targets);
-
 struct DecodedStream {
   Clip clip;  // joints named after the channels; frames as decoded, contiguous from frame 0;
               // root_translation holds the root-position channel, whichever joint it names
@@ -109,4 +81,4 @@ bool clip_on_skeleton(const Clip& decoded, const BvhSkeleton& skeleton, Clip& ou
                       const std::string& position_joint_name = {},
                       const std::vector<std::string>& translated_joints = {});
 
-}  // namespace hanim::net
+}  // namespace hanim::stream

@@ -7,9 +7,9 @@
 #include <vector>
 
 #include "hanim/hanim/clip.hpp"
-#include "hanim/net/client.hpp"
+#include "hanim/stream/pose.hpp"
 
-namespace hanim::net {
+namespace hanim::stream {
 
 class PoseRecorder {
  public:
@@ -30,4 +30,4 @@ class PoseRecorder {
   std::vector<std::string> translated_;
 };
 
-}  // namespace hanim::net
+}  // namespace hanim::stream

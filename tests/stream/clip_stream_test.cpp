@@ -1,0 +1,131 @@
+// hanim::stream without a network: a clip encoded and decoded back (plain and keyed modes), the
+// keyed search's own error figure against `hanim eval`'s (hanim::compare_motion), and the
+// recorder of played poses.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "hanim/codec/errors.hpp"
+#include "hanim/hanim/eval.hpp"
+#include "hanim/hanim/motion_file.hpp"
+#include "hanim/stream/clip_stream.hpp"
+#include "hanim/stream/keyed.hpp"
+#include "hanim/stream/recorder.hpp"
+
+namespace hanim::stream {
+namespace {
+
+const std::string kWalk = std::string(HANIM_SOURCE_DIR) + "/samples/walk.bvh";
+
+// samples/walk.bvh at 30 fps, cut to `seconds`.
+MotionFile walk(double seconds) {
+  MotionFile m = load_motion(kWalk);
+  EXPECT_TRUE(m.ok);
+  m.clip = resample(m.clip, 30);
+  const std::size_t n = std::min(m.clip.frame_count, std::size_t(seconds * 30));
+  m.clip.frame_count = n;
+  m.clip.root_translation.resize(n);
+  m.clip.rotations.resize(n * m.clip.joint_count());
+  if (!m.clip.translations.empty()) m.clip.translations.resize(n * m.clip.joint_count());
+  return m;
+}
+
+// hanim eval's figures for a decoded stream against the clip it came from, on its skeleton.
+MotionError eval_decoded(const MotionFile& src, const std::vector<std::uint8_t>& bytes) {
+  const DecodedStream d = decode_stream(bytes);
+  EXPECT_TRUE(d.errors.empty());
+  Clip on;
+  EXPECT_TRUE(clip_on_skeleton(d.clip, src.skeleton, on, d.position_joint, d.translated_joints));
+  BvhDocument ref, got;
+  std::vector<Diagnostic> ds;
+  EXPECT_TRUE(clip_to_bvh(src.clip, src.skeleton, ref, ds));
+  EXPECT_TRUE(clip_to_bvh(on, src.skeleton, got, ds));
+  MotionError e;
+  std::string msg;
+  EXPECT_TRUE(compare_motion(ref, got, EvalOptions{}, e, msg)) << msg;
+  return e;
+}
+
+TEST(ClipStream, RawRoundTripsToFloatPrecision) {
+  const MotionFile m = walk(3);
+  auto mode = codec::mode_from_name("raw");
+  ASSERT_TRUE(mode);
+  auto enc = encode_clip(m.clip, *mode);
+  ASSERT_TRUE(enc) << codec::code_name(enc.error());
+  EXPECT_EQ(enc->definition.channels.size(), m.clip.joint_count() + 1);
+  const MotionError e = eval_decoded(m, enc->bytes);
+  EXPECT_EQ(e.frames, m.clip.frame_count);
+  EXPECT_LT(e.position_mm.max, 0.05);
+  EXPECT_LT(e.rotation_deg.max, 0.01);
+}
+
+// The keyed search promises to measure as `hanim eval` does; both run the same double-precision
+// forward kinematics, so the figures agree up to the float rounding of the two decode paths
+// (the decoder's quaternions, and the axis-angle and Euler conversions on eval's side).
+TEST(KeyedSearch, ItsErrorIsEvalsError) {
+  const MotionFile m = walk(4);
+  auto mode = codec::mode_from_name("keyed");
+  ASSERT_TRUE(mode);
+  for (const double tol : {2.0, 10.0, 40.0}) {
+    KeyedTargets t;
+    t.tolerance_mm = tol;
+    auto enc = encode_clip_keyed(m.clip, m.skeleton, *mode, t);
+    ASSERT_TRUE(enc) << codec::code_name(enc.error());
+    EXPECT_EQ(enc->missed_blocks, 0u);
+    EXPECT_LE(enc->max_error_mm, tol);
+    EXPECT_GT(enc->max_error_mm, 0.2 * tol);  // the search spends the tolerance
+    const MotionError e = eval_decoded(m, enc->bytes);
+    EXPECT_NEAR(enc->max_error_mm, e.position_mm.max, 1e-3 + 1e-5 * tol) << "tolerance " << tol;
+  }
+}
+
+TEST(KeyedSearch, RefusesAClipThatIsNotTheSkeletons) {
+  MotionFile m = walk(1);
+  auto mode = codec::mode_from_name("keyed");
+  ASSERT_TRUE(mode);
+  KeyedTargets t;
+  t.tolerance_mm = 5;
+  m.clip.joint_names[1] += "_renamed";
+  auto enc = encode_clip_keyed(m.clip, m.skeleton, *mode, t);
+  ASSERT_FALSE(enc);
+  EXPECT_EQ(enc.error(), codec::ErrorCode::InvalidArgument);
+  t.tolerance_mm = -1;
+  EXPECT_FALSE(encode_clip_keyed(walk(1).clip, m.skeleton, *mode, t));
+}
+
+// Frames added out of a decoded stream, one missing: the gap holds the frame before it.
+TEST(PoseRecorder, PlacesFramesByTimestampAndHoldsGaps) {
+  const MotionFile m = walk(1);
+  auto mode = codec::mode_from_name("raw");
+  ASSERT_TRUE(mode);
+  auto enc = encode_clip(m.clip, *mode);
+  ASSERT_TRUE(enc);
+  auto def = std::make_shared<const codec::StreamDefinition>(enc->definition);
+  PoseRecorder rec;
+  rec.add(Pose{});  // no definition: ignored
+  EXPECT_EQ(rec.frames(), 0u);
+  std::vector<float> v(3 + 4 * m.clip.joint_count());
+  for (std::size_t f = 0; f < 10; ++f) {
+    if (f == 5) continue;
+    clip_frame_values(m.clip, f, v);
+    rec.add(Pose{100 + f, def, v, "raw"});
+  }
+  ASSERT_EQ(rec.frames(), 10u);
+  const Clip& c = rec.clip();
+  ASSERT_EQ(c.joint_count(), m.clip.joint_count());
+  EXPECT_EQ(c.joint_names[0], channel_name(m.clip.joint_names[0]));
+  EXPECT_DOUBLE_EQ(c.frame_rate, 30);
+  for (std::size_t f = 0; f < 10; ++f) {
+    const std::size_t src = f == 5 ? 4 : f;
+    for (std::size_t j = 0; j < c.joint_count(); ++j) {
+      const Quat a = c.frame_rotations(f)[j], b = m.clip.frame_rotations(src)[j];
+      EXPECT_LT(angle_between(a, b), 1e-3f) << "frame " << f << " joint " << j;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace hanim::stream
