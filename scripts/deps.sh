@@ -12,6 +12,8 @@ packages=(cmake g++ make pkg-config libgtest-dev libgmock-dev libbenchmark-dev z
   libcurl4-openssl-dev libcpp-httplib-dev nginx-light
   python3-numpy libosmesa6-dev libgl-dev libpng-dev libstb-dev glslang-tools libglfw3-dev xvfb
   xauth xdotool clang libclang-rt-14-dev)
+# GLM (header-only): the vectors, matrices and quaternions of hanim's public headers.
+packages+=(libglm-dev)
 if [[ "${1:-}" == "--bench" ]]; then
   packages+=(libcoin-dev view3dscene xvfb xauth time)
 fi

@@ -655,25 +655,6 @@ class Writer {
 
 // --- rotations in double ---------------------------------------------------------------------
 
-struct DQuat {
-  double x = 0, y = 0, z = 0, w = 1;
-};
-
-DQuat mul(const DQuat& a, const DQuat& b) {
-  return {
-      a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y, a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x,
-      a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w, a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z};
-}
-
-constexpr double kRadPerDeg = std::numbers::pi / 180;
-
-DQuat axis_rotation(int axis, double degrees) {
-  const double h = degrees * kRadPerDeg * 0.5;
-  DQuat q{0, 0, 0, std::cos(h)};
-  (axis == 0 ? q.x : axis == 1 ? q.y : q.z) = std::sin(h);
-  return q;
-}
-
 // Row-major rotation matrix of a unit quaternion, column-vector convention.
 void to_matrix(const DQuat& q, double m[3][3]) {
   const double xx = q.x * q.x, yy = q.y * q.y, zz = q.z * q.z;
@@ -761,10 +742,10 @@ void rotation_to_channels(Quat qf, const std::vector<BvhChannel>& channels, doub
     ++runs;
   }
   if (runs == 0) return;
-  DQuat q{qf.x, qf.y, qf.z, qf.w};
+  DQuat q(qf.w, qf.x, qf.y, qf.z);
   const double n = std::sqrt(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w);
   if (!(n > 0) || !std::isfinite(n)) return;
-  q = {q.x / n, q.y / n, q.z / n, q.w / n};
+  q = DQuat(q.w / n, q.x / n, q.y / n, q.z / n);
   constexpr double kDegPerRad = 180 / std::numbers::pi;
   if (runs == 1) {
     const double s = axes[0] == 0 ? q.x : axes[0] == 1 ? q.y : q.z;
@@ -889,11 +870,11 @@ Clip bvh_to_clip(const BvhDocument& doc) {
         if (is_position(c))
           t[axis_of(c)] = x;
         else
-          q = mul(q, axis_rotation(axis_of(c), x));
+          q = q * axis_rotation_deg(axis_of(c), x);
       }
       const double n = std::sqrt(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w);
-      rot[j] = {static_cast<float>(q.x / n), static_cast<float>(q.y / n),
-                static_cast<float>(q.z / n), static_cast<float>(q.w / n)};
+      rot[j] = Quat(static_cast<float>(q.w / n), static_cast<float>(q.x / n),
+                    static_cast<float>(q.y / n), static_cast<float>(q.z / n));
       const Vec3 tv{static_cast<float>(t[0]), static_cast<float>(t[1]), static_cast<float>(t[2])};
       if (j == 0) clip.root_translation[f] = tv;
       if (translates) clip.translations[f * nj + j] = tv;

@@ -3,62 +3,36 @@
 #include <algorithm>
 #include <cmath>
 
+#include "hanim/hanim/bvh_fk.hpp"
+
 namespace hanim {
 
 namespace {
 
-// Double-precision quaternion (w, x, y, z) and vector, local to the metric so it matches the
-// reference evaluator's float64 arithmetic rather than the float runtime types.
-struct Q {
-  double w = 1, x = 0, y = 0, z = 0;
-};
-struct V {
-  double x = 0, y = 0, z = 0;
-};
-Q mul(const Q& a, const Q& b) {
-  return {
-      a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z, a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y,
-      a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x, a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w};
-}
-V cross(const V& a, const V& b) {
-  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
-}
-V rotate(const Q& q, const V& v) {
-  V u{q.x, q.y, q.z};
-  V t = cross(u, v);
-  t = {2 * t.x, 2 * t.y, 2 * t.z};
-  V c = cross(u, t);
-  return {v.x + q.w * t.x + c.x, v.y + q.w * t.y + c.y, v.z + q.w * t.z + c.z};
-}
-V add(const V& a, const V& b) {
-  return {a.x + b.x, a.y + b.y, a.z + b.z};
-}
+using Q = DQuat;
+using V = DVec3;
+
 double dist(const V& a, const V& b) {
-  return std::sqrt((a.x - b.x) * (a.x - b.x) + (a.y - b.y) * (a.y - b.y) +
-                   (a.z - b.z) * (a.z - b.z));
-}
-double coord(const V& v, int axis) {
-  return axis == 0 ? v.x : axis == 1 ? v.y : v.z;
+  return glm::distance(a, b);
 }
 V from(Vec3 v) {
   return {v.x, v.y, v.z};
 }
 
 double angle_deg(const Q& a, const Q& b) {
-  Q d = mul({a.w, -a.x, -a.y, -a.z}, b);
-  double s = std::sqrt(d.x * d.x + d.y * d.y + d.z * d.z);
-  return 2.0 * std::atan2(s, std::fabs(d.w)) * 180.0 / M_PI;
+  return angle_between(a, b) * 180.0 / M_PI;
 }
 
+// motion_error.py's resampling: slerp without a linear shortcut (only a degenerate arc is
+// blended linearly), renormalised.
 Q slerp(const Q& a, Q b, double t) {
   double d = a.w * b.w + a.x * b.x + a.y * b.y + a.z * b.z;
-  if (d < 0) b = {-b.w, -b.x, -b.y, -b.z}, d = -d;
+  if (d < 0) b = -b, d = -d;
   double theta = std::acos(std::clamp(d, -1.0, 1.0)), s = std::sin(theta);
   double wa = 1 - t, wb = t;
   if (s >= 1e-9) wa = std::sin((1 - t) * theta) / s, wb = std::sin(t * theta) / s;
-  Q q{wa * a.w + wb * b.w, wa * a.x + wb * b.x, wa * a.y + wb * b.y, wa * a.z + wb * b.z};
-  double n = std::sqrt(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z);
-  return {q.w / n, q.x / n, q.y / n, q.z / n};
+  const Q q = wa * a + wb * b;
+  return q / std::sqrt(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z);
 }
 
 // Local rotations and translations per frame and joint: frame-major arrays.
@@ -87,10 +61,7 @@ Local local_transforms(const BvhDocument& d) {
         if (c <= BvhChannel::Zposition) {
           (axis == 0 ? t.x : axis == 1 ? t.y : t.z) = v;
         } else {
-          const double h = v * M_PI / 360.0;
-          Q r{std::cos(h), 0, 0, 0};
-          (axis == 0 ? r.x : axis == 1 ? r.y : r.z) = std::sin(h);
-          q = mul(q, r);
+          q = q * axis_rotation_deg(axis, v);
         }
       }
       l.q[f * l.joints + j] = q;
@@ -100,30 +71,15 @@ Local local_transforms(const BvhDocument& d) {
   return l;
 }
 
-// World positions of joints then End Sites for every frame: (frames, J + E).
-std::vector<V> forward_kinematics(const BvhSkeleton& s, const Local& l) {
-  const std::size_t nj = s.joints.size(), ne = s.end_sites.size();
-  std::vector<V> out(l.frames * (nj + ne));
-  std::vector<Q> wq(nj);
-  for (std::size_t f = 0; f < l.frames; ++f) {
-    V* p = out.data() + f * (nj + ne);
-    for (std::size_t j = 0; j < nj; ++j) {
-      const int parent = s.joints[j].parent;
-      const Q& q = l.q[f * nj + j];
-      const V& t = l.t[f * nj + j];
-      if (parent < 0) {
-        wq[j] = q;
-        p[j] = t;
-      } else {
-        wq[j] = mul(wq[parent], q);
-        p[j] = add(p[parent], rotate(wq[parent], t));
-      }
-    }
-    for (std::size_t e = 0; e < ne; ++e) {
-      const int parent = s.end_sites[e].parent;
-      p[nj + e] = add(p[parent], rotate(wq[parent], from(s.end_sites[e].offset)));
-    }
-  }
+// World positions of joints then End Sites for every frame: (frames, J + E), by the one FK of
+// the metric (bvh_fk.hpp). `points` is the skeleton as make_bvh_points gives it.
+std::vector<V> forward_kinematics(const BvhPoints& points, const Local& l) {
+  const std::size_t nj = points.joints(), np = points.points();
+  std::vector<V> out(l.frames * np);
+  std::vector<Q> world(nj);
+  for (std::size_t f = 0; f < l.frames; ++f)
+    bvh_points(points, std::span(l.q).subspan(f * nj, nj), std::span(l.t).subspan(f * nj, nj),
+               world, std::span(out).subspan(f * np, np));
   return out;
 }
 
@@ -195,20 +151,15 @@ bool compare_motion(const BvhDocument& ref, const BvhDocument& dec, const EvalOp
 
   const std::size_t nj = rs.joints.size(), ne = rs.end_sites.size();
   const int up = options.up_axis;
+  BvhPoints rpoints, dpoints;
+  if (!make_bvh_points(rs, rpoints) || !make_bvh_points(ds, dpoints)) {
+    error = "a joint comes before its parent";
+    return false;
+  }
   // Rest pose (OFFSETs only): its height gives the scale.
   std::vector<V> rest(nj + ne);
-  for (std::size_t j = 0; j < nj; ++j) {
-    const int p = rs.joints[j].parent;
-    rest[j] = add(from(rs.joints[j].offset), p >= 0 ? rest[p] : V{});
-  }
-  for (std::size_t e = 0; e < ne; ++e)
-    rest[nj + e] = add(rest[rs.end_sites[e].parent], from(rs.end_sites[e].offset));
-  auto extent = [&](const V* p, std::size_t n) {
-    double lo = 1e300, hi = -1e300;
-    for (std::size_t i = 0; i < n; ++i)
-      lo = std::min(lo, coord(p[i], up)), hi = std::max(hi, coord(p[i], up));
-    return hi - lo;
-  };
+  bvh_rest_points(rpoints, rest);
+  auto extent = [&](const V* p, std::size_t n) { return extent_along(std::span(p, n), up); };
   out.rest_height = extent(rest.data(), rest.size());
   double scale = options.scale;
   if (scale <= 0) {
@@ -224,7 +175,7 @@ bool compare_motion(const BvhDocument& ref, const BvhDocument& dec, const EvalOp
   {
     Local first = rl;
     first.frames = 1;
-    std::vector<V> p0 = forward_kinematics(rs, first);
+    std::vector<V> p0 = forward_kinematics(rpoints, first);
     out.first_frame_height = extent(p0.data(), nj + ne);
     const double ratio = out.first_frame_height / out.rest_height;
     if (out.rest_height > 0 && !(ratio >= 0.8 && ratio <= 1.25))
@@ -297,7 +248,7 @@ bool compare_motion(const BvhDocument& ref, const BvhDocument& dec, const EvalOp
   out.rotation_deg = stats(ang, std::max<std::size_t>(rot_joints.size(), 1), rot_names, true);
 
   // (b) positions.
-  std::vector<V> rp = forward_kinematics(rs, rl), dp = forward_kinematics(ds, dl);
+  std::vector<V> rp = forward_kinematics(rpoints, rl), dp = forward_kinematics(dpoints, dl);
   const double mm = scale * 1000.0;
   std::vector<std::string> names;
   for (const BvhJoint& j : rs.joints) names.push_back(j.name);

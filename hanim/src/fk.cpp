@@ -8,9 +8,9 @@ Mat4 translate(Vec3 t) {
 }
 Mat4 scaling(Vec3 s) {
   Mat4 m;
-  m.m[0] = s.x;
-  m.m[5] = s.y;
-  m.m[10] = s.z;
+  m[0][0] = s.x;
+  m[1][1] = s.y;
+  m[2][2] = s.z;
   return m;
 }
 bool is_one(Vec3 s) {
@@ -53,9 +53,15 @@ FkSetup make_fk_setup(const Skeleton& s) {
   return f;
 }
 
-void compute_model_matrices(const FkSetup& setup, const Pose& pose, std::span<Mat4> model) {
+bool compute_model_matrices(const FkSetup& setup, const Pose& pose, std::span<Mat4> model) {
   const std::size_t n = setup.joint_count();
   const bool own_translations = !pose.translations.empty();
+  if (model.size() != n || pose.rotations.size() != n ||
+      (own_translations && pose.translations.size() != n) || setup.center.size() != n ||
+      setup.translation.size() != n || setup.has_scale.size() != n || setup.scale_part.size() != n)
+    return false;
+  for (std::size_t j = 0; j < n; ++j)
+    if (setup.parents[j] >= int(j)) return false;
   for (std::size_t j = 0; j < n; ++j) {
     const Quat q = pose.rotations[j];
     const Vec3 c = setup.center[j];
@@ -67,11 +73,12 @@ void compute_model_matrices(const FkSetup& setup, const Pose& pose, std::span<Ma
     const int p = setup.parents[j];
     model[j] = mul_affine(p >= 0 ? model[static_cast<std::size_t>(p)] : setup.base, local);
   }
+  return true;
 }
 
 void joint_positions(const FkSetup& setup, std::span<const Mat4> model, std::span<Vec3> out) {
   for (std::size_t j = 0; j < setup.joint_count(); ++j)
-    out[j] = model[j].transform_point(setup.center[j]);
+    out[j] = transform_point(model[j], setup.center[j]);
 }
 
 }  // namespace hanim

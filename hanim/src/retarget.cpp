@@ -183,7 +183,7 @@ Quat from_to(Vec3 a, Vec3 b) {
     return quat_from_axis_angle(axis, float(M_PI));
   }
   Vec3 c = cross(a, b);
-  return normalize(Quat{c.x, c.y, c.z, 1 + d});
+  return normalize(Quat(1 + d, c.x, c.y, c.z));
 }
 
 // Rotation taking the orthonormal frame of (up, left) in one skeleton onto another's.
@@ -356,7 +356,8 @@ RetargetResult retarget(const BvhSkeleton& source, const Clip& clip, const Skele
   // Target rest: positions and world rotations.
   FkSetup setup = make_fk_setup(target);
   std::vector<Mat4> tmodel(nt);
-  compute_model_matrices(setup, Pose::rest(target), tmodel);
+  // The rest pose of the skeleton the setup was made from: the sizes match.
+  (void)compute_model_matrices(setup, Pose::rest(target), tmodel);
   std::vector<Vec3> trest(nt);
   joint_positions(setup, tmodel, trest);
   std::vector<Quat> trest_world(nt);

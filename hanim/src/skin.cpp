@@ -134,7 +134,8 @@ SkinResult build_skin(const Skeleton& skeleton, const std::string& file) {
   // Bind matrices: the rest pose's model matrices, inverted.
   FkSetup setup = make_fk_setup(skeleton);
   std::vector<Mat4> rest_model(skeleton.joint_count());
-  compute_model_matrices(setup, Pose::rest(skeleton), rest_model);
+  // The rest pose of the skeleton the setup was made from: the sizes match.
+  (void)compute_model_matrices(setup, Pose::rest(skeleton), rest_model);
   skin.inverse_bind.reserve(rest_model.size());
   // Skin points are in the humanoid's space, before its own transform: bring them to model
   // space (base) and then into each joint's rest frame.
@@ -151,8 +152,8 @@ void skin_vertices(const SkinBinding& skin, std::span<const Mat4> model, std::sp
       float w = skin.weights[v * K + i];
       if (w == 0) continue;
       std::uint16_t j = skin.joints[v * K + i];
-      Vec3 p = skin.inverse_bind[j].transform_point(skin.rest_positions[v]);
-      acc = acc + w * model[j].transform_point(p);
+      Vec3 p = transform_point(skin.inverse_bind[j], skin.rest_positions[v]);
+      acc = acc + w * transform_point(model[j], p);
     }
     out[v] = acc;
   }

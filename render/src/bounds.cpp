@@ -15,8 +15,8 @@ Bounds transform_bounds(const Bounds& b, const Mat4& m) {
   Bounds out;
   if (b.empty()) return out;
   for (int i = 0; i < 8; ++i)
-    out.add(m.transform_point(
-        {i & 1 ? b.max.x : b.min.x, i & 2 ? b.max.y : b.min.y, i & 4 ? b.max.z : b.min.z}));
+    out.add(transform_point(
+        m, {i & 1 ? b.max.x : b.min.x, i & 2 ? b.max.y : b.min.y, i & 4 ? b.max.z : b.min.z}));
   return out;
 }
 

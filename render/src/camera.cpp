@@ -15,16 +15,16 @@ Quat quat_from_basis(Vec3 x, Vec3 y, Vec3 z) {
   Quat q;
   if (trace > 0) {
     const float s = std::sqrt(trace + 1.0f) * 2;
-    q = {(y.z - z.y) / s, (z.x - x.z) / s, (x.y - y.x) / s, 0.25f * s};
+    q = Quat(0.25f * s, (y.z - z.y) / s, (z.x - x.z) / s, (x.y - y.x) / s);
   } else if (x.x > y.y && x.x > z.z) {
     const float s = std::sqrt(1.0f + x.x - y.y - z.z) * 2;
-    q = {0.25f * s, (y.x + x.y) / s, (z.x + x.z) / s, (y.z - z.y) / s};
+    q = Quat((y.z - z.y) / s, 0.25f * s, (y.x + x.y) / s, (z.x + x.z) / s);
   } else if (y.y > z.z) {
     const float s = std::sqrt(1.0f + y.y - x.x - z.z) * 2;
-    q = {(y.x + x.y) / s, 0.25f * s, (z.y + y.z) / s, (z.x - x.z) / s};
+    q = Quat((z.x - x.z) / s, (y.x + x.y) / s, 0.25f * s, (z.y + y.z) / s);
   } else {
     const float s = std::sqrt(1.0f + z.z - x.x - y.y) * 2;
-    q = {(z.x + x.z) / s, (z.y + y.z) / s, 0.25f * s, (x.y - y.x) / s};
+    q = Quat((x.y - y.x) / s, (z.x + x.z) / s, (z.y + y.z) / s, 0.25f * s);
   }
   return normalize(q);
 }
@@ -53,17 +53,6 @@ void tangents(float fov, float aspect, float& tx, float& ty) {
 
 }  // namespace
 
-Mat4 mul_general(const Mat4& a, const Mat4& b) {
-  Mat4 r;
-  for (int c = 0; c < 4; ++c)
-    for (int row = 0; row < 4; ++row) {
-      float s = 0;
-      for (int k = 0; k < 4; ++k) s += a.m[k * 4 + row] * b.m[c * 4 + k];
-      r.m[c * 4 + row] = s;
-    }
-  return r;
-}
-
 Mat4 view_matrix(const Camera& camera) {
   const Quat inv = conjugate(normalize(camera.orientation));
   return rigid(inv, -rotate(inv, camera.position));
@@ -73,12 +62,12 @@ Mat4 projection_matrix(const Camera& camera, float aspect, float n, float f) {
   float tx, ty;
   tangents(camera.field_of_view, aspect, tx, ty);
   Mat4 p;
-  p.m[0] = 1 / tx;
-  p.m[5] = 1 / ty;
-  p.m[10] = (f + n) / (n - f);
-  p.m[11] = -1;
-  p.m[14] = 2 * f * n / (n - f);
-  p.m[15] = 0;
+  p[0][0] = 1 / tx;
+  p[1][1] = 1 / ty;
+  p[2][2] = (f + n) / (n - f);
+  p[2][3] = -1;
+  p[3][2] = 2 * f * n / (n - f);
+  p[3][3] = 0;
   return p;
 }
 
@@ -98,7 +87,7 @@ void fit_depth_range(const Camera& camera, const Bounds& bounds, float& n, float
   for (int i = 0; i < 8; ++i) {
     const Vec3 p{i & 1 ? bounds.max.x : bounds.min.x, i & 2 ? bounds.max.y : bounds.min.y,
                  i & 4 ? bounds.max.z : bounds.min.z};
-    const float d = -view.transform_point(p).z;
+    const float d = -transform_point(view, p).z;
     dmin = std::min(dmin, d);
     dmax = std::max(dmax, d);
   }
@@ -141,10 +130,10 @@ Camera default_camera(const World& world, const std::vector<Mat4>& transforms, f
   Mat4 m;
   if (vp.node >= 0 && static_cast<std::size_t>(vp.node) < transforms.size())
     m = transforms[vp.node];
-  cam.position = m.transform_point(vp.position);
+  cam.position = transform_point(m, vp.position);
   // The rotation part of the viewpoint's transform (scale and shear dropped).
-  Vec3 x = normalize(Vec3{m.m[0], m.m[1], m.m[2]});
-  Vec3 y = normalize(Vec3{m.m[4], m.m[5], m.m[6]});
+  Vec3 x = normalize(Vec3(m[0]));
+  Vec3 y = normalize(Vec3(m[1]));
   Vec3 z = normalize(cross(x, y));
   y = cross(z, x);
   const Quat parent = x == Vec3{} || z == Vec3{} ? Quat{} : quat_from_basis(x, y, z);

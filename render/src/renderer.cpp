@@ -48,12 +48,13 @@ std::string gl_string(const detail::Gl& gl, GLenum name) {
 void normal_matrix(const Mat4& model_view, float out[9]) {
   const Mat4 inv = inverse_affine(model_view);
   for (int col = 0; col < 3; ++col)
-    for (int row = 0; row < 3; ++row) out[col * 3 + row] = inv.m[row * 4 + col];
+    for (int row = 0; row < 3; ++row) out[col * 3 + row] = inv[row][col];
 }
 
 Vec3 transform_direction(const Mat4& m, Vec3 d) {
-  return {m.m[0] * d.x + m.m[4] * d.y + m.m[8] * d.z, m.m[1] * d.x + m.m[5] * d.y + m.m[9] * d.z,
-          m.m[2] * d.x + m.m[6] * d.y + m.m[10] * d.z};
+  return {m[0][0] * d.x + m[1][0] * d.y + m[2][0] * d.z,
+          m[0][1] * d.x + m[1][1] * d.y + m[2][1] * d.z,
+          m[0][2] * d.x + m[1][2] * d.y + m[2][2] * d.z};
 }
 
 }  // namespace
@@ -409,12 +410,12 @@ struct Renderer::Impl {
     for (const LightData& l : meta.lights) {
       if (count >= kMaxLights - 1) break;
       const Mat4 model = l.node >= 0 ? transforms[l.node] : Mat4{};
-      const Mat4 mv = mul_general(view, model);
+      const Mat4 mv = view * model;
       type[count] = static_cast<int>(l.type);
       put3(color, count, l.color);
       intensity[count] = l.intensity;
       ambient[count] = l.ambient_intensity;
-      put3(position, count, mv.transform_point(l.location));
+      put3(position, count, transform_point(mv, l.location));
       put3(direction, count, normalize(transform_direction(mv, l.direction)));
       put3(attenuation, count, l.attenuation);
       // Radius is in the light's own units: scale it like the transform does (on average).
@@ -466,10 +467,10 @@ struct Renderer::Impl {
                        joint_scratch.data());
     }
     gl.Uniform1i(mu.skinned, skinned ? 1 : 0);
-    const Mat4 mv = skinned ? view : mul_general(view, s.node >= 0 ? transforms[s.node] : Mat4{});
+    const Mat4 mv = skinned ? view : view * (s.node >= 0 ? transforms[s.node] : Mat4{});
     float nm[9];
     normal_matrix(mv, nm);
-    gl.UniformMatrix4fv(mu.model_view, 1, GL_FALSE, mv.m);
+    gl.UniformMatrix4fv(mu.model_view, 1, GL_FALSE, glm::value_ptr(mv));
     gl.UniformMatrix3fv(mu.normal_matrix, 1, GL_FALSE, nm);
     gl.Uniform1i(mu.light_mask, static_cast<GLint>(s.light_mask | mask));
     const MaterialData& m = s.material;
@@ -498,8 +499,8 @@ struct Renderer::Impl {
 
   void draw_unlit(const ShapeData& s, const Mat4& view_projection) {
     const GpuMesh& g = meshes[s.mesh];
-    const Mat4 mvp = mul_general(view_projection, s.node >= 0 ? transforms[s.node] : Mat4{});
-    gl.UniformMatrix4fv(lu.mvp, 1, GL_FALSE, mvp.m);
+    const Mat4 mvp = view_projection * (s.node >= 0 ? transforms[s.node] : Mat4{});
+    gl.UniformMatrix4fv(lu.mvp, 1, GL_FALSE, glm::value_ptr(mvp));
     // Lines and points are not lit: their colour is emissiveColor (white without a Material).
     const Vec3 c = s.material.lit ? s.material.emissive : Vec3{1, 1, 1};
     gl.Uniform3f(lu.color, c.x, c.y, c.z);
@@ -531,7 +532,7 @@ struct Renderer::Impl {
     gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(overlay_vertices.size() * sizeof(float)),
                   overlay_vertices.data(), GL_STREAM_DRAW);
     gl.UseProgram(line_program);
-    gl.UniformMatrix4fv(lu.mvp, 1, GL_FALSE, view_projection.m);
+    gl.UniformMatrix4fv(lu.mvp, 1, GL_FALSE, glm::value_ptr(view_projection));
     gl.Uniform1i(lu.vertex_colors, 1);
     gl.Uniform1f(lu.alpha, 1);
     gl.Uniform1f(lu.point_size, sk.point_size);
@@ -558,7 +559,7 @@ struct Renderer::Impl {
     const float aspect = float(p.width) / float(p.height);
     const Mat4 view = view_matrix(p.camera);
     const Mat4 proj = projection_matrix(p.camera, aspect, n, f);
-    const Mat4 view_projection = mul_general(proj, view);
+    const Mat4 view_projection = proj * view;
 
     gl.Viewport(0, 0, p.width, p.height);
     gl.ClearColor(meta.background.x, meta.background.y, meta.background.z, 1);
@@ -575,7 +576,7 @@ struct Renderer::Impl {
       gl.UseProgram(mesh_program);
       // Binding points belong to the context, which other renderers may share: bind ours here.
       gl.BindBufferBase(GL_UNIFORM_BUFFER, 0, joint_ubo);
-      gl.UniformMatrix4fv(mu.projection, 1, GL_FALSE, proj.m);
+      gl.UniformMatrix4fv(mu.projection, 1, GL_FALSE, glm::value_ptr(proj));
       gl.Uniform1i(mu.texture, 0);
       gl.ActiveTexture(GL_TEXTURE0);
       std::uint32_t global_mask = 0, headlight_bit = 0;
@@ -586,8 +587,7 @@ struct Renderer::Impl {
         if (meshes[s.mesh].primitive != Primitive::Triangles) continue;
         if (transparent(s)) {
           const Vec3 c = meta.meshes[s.mesh].bounds.center();
-          const Vec3 e =
-              mul_general(view, s.node >= 0 ? transforms[s.node] : Mat4{}).transform_point(c);
+          const Vec3 e = transform_point(view * (s.node >= 0 ? transforms[s.node] : Mat4{}), c);
           later.emplace_back(e.z, &s);
           continue;
         }

@@ -198,15 +198,15 @@ Quat quat(vrml::Rotation r) {
 // T * C * R * SR * S * -SR * -C (clause 6.52).
 Mat4 transform_matrix(Vec3 t, Quat r, Vec3 s, Quat so, Vec3 c) {
   Mat4 scale;
-  scale.m[0] = s.x;
-  scale.m[5] = s.y;
-  scale.m[10] = s.z;
+  scale[0][0] = s.x;
+  scale[1][1] = s.y;
+  scale[2][2] = s.z;
   Mat4 a = mul_affine(rigid(r, {}),
                       mul_affine(rigid(so, {}), mul_affine(scale, rigid(conjugate(so), {}))));
-  const Vec3 ac = a.transform_point(c);
-  a.m[12] = t.x + c.x - ac.x;
-  a.m[13] = t.y + c.y - ac.y;
-  a.m[14] = t.z + c.z - ac.z;
+  const Vec3 ac = transform_point(a, c);
+  a[3][0] = t.x + c.x - ac.x;
+  a[3][1] = t.y + c.y - ac.y;
+  a[3][2] = t.z + c.z - ac.z;
   return a;
 }
 
@@ -341,7 +341,7 @@ class Builder {
       for (std::size_t v = 0; v < m.points.size(); ++v) {
         const std::size_t p = m.points[v];
         if ((p + 1) * kSkinInfluences > d.weights.size()) continue;
-        const Vec3 at = s.rest.transform_point(m.positions[v]);
+        const Vec3 at = transform_point(s.rest, m.positions[v]);
         for (int i = 0; i < kSkinInfluences; ++i)
           if (d.weights[p * kSkinInfluences + i] > 0)
             boxes[d.joints[p * kSkinInfluences + i]].add(at);
@@ -970,7 +970,7 @@ std::vector<Vec3> joint_centers(const World& world, const std::vector<Mat4>& tra
     vrml::Vec3f c{};
     if (const vrml::Value* v = joints[j]->get("center"))
       if (const auto* p = std::get_if<vrml::Vec3f>(v)) c = *p;
-    out[j] = transforms[it->second].transform_point(vec(c));
+    out[j] = transform_point(transforms[it->second], vec(c));
     if (found) (*found)[j] = true;
   }
   return out;

@@ -4,107 +4,62 @@
 #include "hanim/stream/keyed.hpp"
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <limits>
 #include <numbers>
+
+#include "hanim/hanim/bvh_fk.hpp"
 
 namespace hanim::stream {
 
 namespace {
 
-using D3 = std::array<double, 3>;
-using D4 = std::array<double, 4>;  // quaternion x, y, z, w
-
-D4 qmul(const D4& a, const D4& b) {
-  return {a[3] * b[0] + a[0] * b[3] + a[1] * b[2] - a[2] * b[1],
-          a[3] * b[1] - a[0] * b[2] + a[1] * b[3] + a[2] * b[0],
-          a[3] * b[2] + a[0] * b[1] - a[1] * b[0] + a[2] * b[3],
-          a[3] * b[3] - a[0] * b[0] - a[1] * b[1] - a[2] * b[2]};
-}
-D3 qrotate(const D4& q, const D3& v) {
-  const D3 u{q[0], q[1], q[2]};
-  const D3 t{2 * (u[1] * v[2] - u[2] * v[1]), 2 * (u[2] * v[0] - u[0] * v[2]),
-             2 * (u[0] * v[1] - u[1] * v[0])};
-  return {v[0] + q[3] * t[0] + (u[1] * t[2] - u[2] * t[1]),
-          v[1] + q[3] * t[1] + (u[2] * t[0] - u[0] * t[2]),
-          v[2] + q[3] * t[2] + (u[0] * t[1] - u[1] * t[0])};
-}
-D3 d3(Vec3 v) {
+DVec3 d3(Vec3 v) {
   return {v.x, v.y, v.z};
 }
-double dist(const D3& a, const D3& b) {
-  return std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
-                   (a[2] - b[2]) * (a[2] - b[2]));
-}
 
-// The skeleton as the error metric sees it: OFFSETs and End Sites, the scale that makes the rest
-// pose height_m tall (Y up, as hanim eval), and each joint's reach: the farthest rest-pose point
-// of its subtree from its pivot, in mm, i.e. how far a unit rotation error of the joint moves
-// something.
+// The skeleton as the error metric sees it: joints and End Sites (hanim::BvhPoints, the forward
+// kinematics `hanim eval` runs), the scale that makes the rest pose height_m tall (Y up, as
+// hanim eval), and each joint's reach: the farthest rest-pose point of its subtree from its
+// pivot, in mm, i.e. how far a unit rotation error of the joint moves something.
 struct Geometry {
-  std::vector<int> parent;
-  std::vector<D3> offset;
-  std::vector<int> end_parent;
-  std::vector<D3> end_offset;
+  BvhPoints skeleton;
   std::vector<double> reach_mm;
   double mm_per_unit = 0;
 
-  std::size_t points() const { return parent.size() + end_parent.size(); }
+  std::size_t joints() const { return skeleton.joints(); }
+  std::size_t points() const { return skeleton.points(); }
+  const DVec3& offset(std::size_t j) const { return skeleton.offset[j]; }
 
   bool build(const BvhSkeleton& s, double height_m) {
-    const std::size_t n = s.joints.size();
-    std::vector<D3> rest(n + s.end_sites.size());
-    for (std::size_t j = 0; j < n; ++j) {
-      parent.push_back(s.joints[j].parent);
-      offset.push_back(d3(s.joints[j].offset));
-      const int p = parent[j];
-      if (p >= int(j)) return false;
-      for (int k = 0; k < 3; ++k) rest[j][k] = offset[j][k] + (p >= 0 ? rest[p][k] : 0.0);
-    }
-    for (const BvhEndSite& e : s.end_sites) {
-      if (e.parent < 0 || std::size_t(e.parent) >= n) return false;
-      end_parent.push_back(e.parent);
-      end_offset.push_back(d3(e.offset));
-      D3& r = rest[n + end_parent.size() - 1];
-      for (int k = 0; k < 3; ++k) r[k] = end_offset.back()[k] + rest[e.parent][k];
-    }
-    double lo = std::numeric_limits<double>::max(), hi = -lo;
-    for (const D3& r : rest) lo = std::min(lo, r[1]), hi = std::max(hi, r[1]);
-    if (!(hi - lo > 1e-12)) return false;
-    mm_per_unit = height_m / (hi - lo) * 1000.0;
+    if (!make_bvh_points(s, skeleton)) return false;
+    std::vector<DVec3> rest(points());
+    bvh_rest_points(skeleton, rest);
+    const double height = extent_along(rest, 1);
+    if (!(height > 1e-12)) return false;
+    mm_per_unit = height_m / height * 1000.0;  // as compare_motion: scale * 1000
+    const std::size_t n = joints();
     reach_mm.assign(n, 0.0);
     for (std::size_t i = 0; i < rest.size(); ++i) {
       // A joint's own rotation does not move it; its ancestors' rotations do.
-      int a = i < n ? parent[i] : end_parent[i - n];
-      for (; a >= 0; a = parent[a])
-        reach_mm[a] = std::max(reach_mm[a], dist(rest[i], rest[a]) * mm_per_unit);
+      int a = i < n ? skeleton.parent[i] : skeleton.end_parent[i - n];
+      for (; a >= 0; a = skeleton.parent[std::size_t(a)])
+        reach_mm[std::size_t(a)] = std::max(
+            reach_mm[std::size_t(a)], glm::distance(rest[i], rest[std::size_t(a)]) * mm_per_unit);
     }
     return true;
   }
 
-  // Model-space positions in mm of joints then End Sites: local rotations q, root translation
-  // t[0] and joint translations t[j] (source units).
-  void fk(const D4* q, const D3* t, std::vector<D4>& world, D3* out) const {
-    const std::size_t n = parent.size();
-    world.resize(n);
-    for (std::size_t j = 0; j < n; ++j) {
-      const int p = parent[j];
-      if (p < 0) {
-        world[j] = q[j];
-        out[j] = t[j];
-      } else {
-        world[j] = qmul(world[p], q[j]);
-        const D3 r = qrotate(world[p], t[j]);
-        for (int k = 0; k < 3; ++k) out[j][k] = out[p][k] + r[k];
-      }
-    }
-    for (std::size_t e = 0; e < end_parent.size(); ++e) {
-      const D3 r = qrotate(world[end_parent[e]], end_offset[e]);
-      for (int k = 0; k < 3; ++k) out[n + e][k] = out[end_parent[e]][k] + r[k];
-    }
-    for (std::size_t i = 0; i < n + end_parent.size(); ++i)
-      for (double& x : out[i]) x *= mm_per_unit;
+  // Model-space positions (source units) of joints then End Sites: local rotations q, root
+  // translation t[0] and joint translations t[j] (source units). Sizes as bvh_points wants.
+  void fk(const std::vector<DQuat>& q, const std::vector<DVec3>& t, std::vector<DQuat>& world,
+          DVec3* out) const {
+    world.resize(joints());
+    (void)bvh_points(skeleton, q, t, world, std::span(out, points()));
+  }
+  // The distance of two positions in mm, as compare_motion takes it.
+  double distance_mm(const DVec3& a, const DVec3& b) const {
+    return glm::distance(a, b) * mm_per_unit;
   }
 };
 
@@ -131,7 +86,7 @@ KeyedLayout keyed_layout(const Clip& clip, const Geometry& g, double threshold_m
   for (std::size_t j = 1; j < nj; ++j) {
     double dev = 0;
     for (std::size_t f = 0; f < clip.frame_count; ++f)
-      dev = std::max(dev, dist(d3(clip.translations[f * nj + j]), g.offset[j]));
+      dev = std::max(dev, glm::distance(d3(clip.translations[f * nj + j]), g.offset(j)));
     if (dev * g.mm_per_unit <= threshold_mm) continue;
     l.translated.push_back(j);
     l.channels.push_back({static_cast<std::uint16_t>(1 + nj + l.translated.size() - 1),
@@ -247,17 +202,17 @@ class KeyedClipEncoder {
     }
   }
 
-  void reference_fk(std::size_t f, D3* out) {
+  void reference_fk(std::size_t f, DVec3* out) {
     q_.resize(nj_);
     t_.resize(nj_);
     const Quat* q = clip_.frame_rotations(f);
     for (std::size_t j = 0; j < nj_; ++j) {
-      q_[j] = {q[j].x, q[j].y, q[j].z, q[j].w};
+      q_[j] = DQuat(q[j]);
       t_[j] = j == 0                       ? d3(clip_.root_translation[f])
-              : clip_.translations.empty() ? g_.offset[j]
+              : clip_.translations.empty() ? g_.offset(j)
                                            : d3(clip_.translations[f * nj_ + j]);
     }
-    g_.fk(q_.data(), t_.data(), world_, out);
+    g_.fk(q_, t_, world_, out);
   }
 
   // Largest distance between the decoded block's frames and the reference, mm; p99: the 99th
@@ -273,16 +228,16 @@ class KeyedClipEncoder {
       const float* v = b.values.data() + f * b.values_per_frame;
       t_[0] = {v[0], v[1], v[2]};
       for (std::size_t j = 0; j < nj_; ++j) {
-        const float* r = v + 3 + 4 * j;
-        q_[j] = {r[0], r[1], r[2], r[3]};
-        if (j > 0) t_[j] = g_.offset[j];
+        const float* r = v + 3 + 4 * j;  // quaternion x y z w
+        q_[j] = DQuat(r[3], r[0], r[1], r[2]);
+        if (j > 0) t_[j] = g_.offset(j);
       }
       const float* tv = v + 3 + 4 * nj_;
       for (const std::size_t j : l_.translated) t_[j] = {tv[0], tv[1], tv[2]}, tv += 3;
-      g_.fk(q_.data(), t_.data(), world_, points_.data());
-      const D3* ref = reference_.data() + f * g_.points();
+      g_.fk(q_, t_, world_, points_.data());
+      const DVec3* ref = reference_.data() + f * g_.points();
       for (std::size_t i = 0; i < points_.size(); ++i) {
-        const double d = dist(points_[i], ref[i]);
+        const double d = g_.distance_mm(points_[i], ref[i]);
         worst = std::max(worst, d);
         if (p99) distances_.push_back(d);
       }
@@ -448,9 +403,9 @@ class KeyedClipEncoder {
   std::size_t nj_;
   std::vector<double> relax_;  // per-channel factors of the block being fitted
   std::vector<float> frames_;
-  std::vector<D3> reference_, points_, t_;
+  std::vector<DVec3> reference_, points_, t_;
   std::vector<double> distances_;
-  std::vector<D4> q_, world_;
+  std::vector<DQuat> q_, world_;
 };
 
 }  // namespace

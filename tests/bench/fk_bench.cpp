@@ -40,7 +40,7 @@ void run(benchmark::State& state, const hanim::Skeleton& s) {
   std::vector<hanim::Mat4> model(s.joint_count());
   std::size_t k = 0;
   for (auto _ : state) {
-    hanim::compute_model_matrices(setup, ps[k++ & 63], model);
+    benchmark::DoNotOptimize(hanim::compute_model_matrices(setup, ps[k++ & 63], model));
     benchmark::DoNotOptimize(model.data());
     benchmark::ClobberMemory();
   }

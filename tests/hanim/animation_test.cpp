@@ -109,7 +109,7 @@ TEST(CorpusAnimation, NancyClips) {
     float lo = 1e9f, hi = -1e9f;
     for (std::size_t f = 0; f < a.clip.frame_count; ++f) {
       sample_clip_frame(a.clip, f, pose);
-      compute_model_matrices(setup, pose, model);
+      EXPECT_TRUE(compute_model_matrices(setup, pose, model));
       joint_positions(setup, model, pos);
       lo = std::min(lo, pos[ankle].z + pos[ankle].y);
       hi = std::max(hi, pos[ankle].z + pos[ankle].y);

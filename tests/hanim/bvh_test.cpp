@@ -65,7 +65,7 @@ std::string one_joint(const std::string& channels, const std::string& motion) {
 
 Quat axis_quat(int axis, double degrees) {
   const double h = degrees * std::numbers::pi / 360;
-  Quat q{0, 0, 0, static_cast<float>(std::cos(h))};
+  Quat q(static_cast<float>(std::cos(h)), 0, 0, 0);
   (axis == 0 ? q.x : axis == 1 ? q.y : q.z) = static_cast<float>(std::sin(h));
   return q;
 }
@@ -78,7 +78,7 @@ void expect_near(Vec3 a, Vec3 b, float tol = 1e-6f) {
 
 // Equal up to sign, within a few float ulps per component.
 void expect_same_rotation(Quat a, Quat b, float tol = 3e-7f) {
-  if (dot(a, b) < 0) b = {-b.x, -b.y, -b.z, -b.w};
+  if (glm::dot(a, b) < 0) b = -b;
   EXPECT_NEAR(a.x, b.x, tol);
   EXPECT_NEAR(a.y, b.y, tol);
   EXPECT_NEAR(a.z, b.z, tol);

@@ -64,7 +64,8 @@ M vrml_transform(const double t[3], const double c[3], const double r[4], const 
 void expect_same(const Mat4& a, const M& b, double tol) {
   for (int row = 0; row < 4; ++row)
     for (int col = 0; col < 4; ++col)
-      EXPECT_NEAR(a.m[col * 4 + row], b[row][col], tol) << "row " << row << " col " << col;
+      EXPECT_NEAR(glm::value_ptr(a)[col * 4 + row], b[row][col], tol)
+          << "row " << row << " col " << col;
 }
 
 TEST(Fk, RestPoseOfSamplePutsJointsAtTheirCenters) {
@@ -72,7 +73,7 @@ TEST(Fk, RestPoseOfSamplePutsJointsAtTheirCenters) {
   const Skeleton& s = w->skeleton();
   FkSetup setup = make_fk_setup(s);
   std::vector<Mat4> model(s.joint_count());
-  compute_model_matrices(setup, Pose::rest(s), model);
+  EXPECT_TRUE(compute_model_matrices(setup, Pose::rest(s), model));
   std::vector<Vec3> pos(s.joint_count());
   joint_positions(setup, model, pos);
   for (std::size_t j = 0; j < s.joint_count(); ++j) {
@@ -90,7 +91,7 @@ TEST(Fk, RaisingTheLeftArmMovesTheWristAboutTheShoulder) {
   // +X is the figure's left: turning the left shoulder +90 degrees about +Z lifts the arm out.
   ASSERT_TRUE(pose.set_rotation(s, "l_shoulder", quat_from_axis_angle({0, 0, 1}, M_PI / 2)));
   std::vector<Mat4> model(s.joint_count());
-  compute_model_matrices(setup, pose, model);
+  EXPECT_TRUE(compute_model_matrices(setup, pose, model));
   std::vector<Vec3> pos(s.joint_count());
   joint_positions(setup, model, pos);
   const Vec3 sh = s.rest[s.find_joint("l_shoulder")].center;
@@ -106,7 +107,7 @@ TEST(Fk, RaisingTheLeftArmMovesTheWristAboutTheShoulder) {
   const int rw = s.find_joint("r_wrist");
   EXPECT_NEAR(pos[rw].y, s.rest[rw].center.y, 1e-6);
   EXPECT_FALSE(pose.set_rotation(s, "no_such_joint", Quat{}));
-  EXPECT_FALSE(pose.set_rotation(0, Quat{std::nanf(""), 0, 0, 1}));
+  EXPECT_FALSE(pose.set_rotation(0, Quat(1, std::nanf(""), 0, 0)));
 }
 
 TEST(Fk, ExactVrmlTransformSemanticsWithScaleCenterAndHumanoidTransform) {
@@ -135,7 +136,7 @@ Humanoid { translation 0.5 -1 2 rotation 1 1 0 0.3 center 0.1 0.2 0.3 scale 1 2 
     }
     pose.root_translation = {float(u(rng)), float(u(rng)), float(u(rng))};
     std::vector<Mat4> model(3);
-    compute_model_matrices(setup, pose, model);
+    EXPECT_TRUE(compute_model_matrices(setup, pose, model));
 
     const double ht[3] = {0.5, -1, 2}, hc[3] = {0.1, 0.2, 0.3}, hr[4] = {1, 1, 0, 0.3},
                  hs[3] = {1, 2, 1}, hso[4] = {0, 0, 1, 0.4};
@@ -164,18 +165,57 @@ TEST(Fk, PerJointTranslationsReplaceRest) {
   FkSetup setup = make_fk_setup(s);
   Pose pose = Pose::rest(s);
   std::vector<Mat4> model(2);
-  compute_model_matrices(setup, pose, model);
-  EXPECT_FLOAT_EQ(model[1].translation().y, 1);
+  EXPECT_TRUE(compute_model_matrices(setup, pose, model));
+  EXPECT_FLOAT_EQ(hanim::translation(model[1]).y, 1);
   pose.translations = {Vec3{}, Vec3{0, 3, 0}};
-  compute_model_matrices(setup, pose, model);
-  EXPECT_FLOAT_EQ(model[1].translation().y, 3);
+  EXPECT_TRUE(compute_model_matrices(setup, pose, model));
+  EXPECT_FLOAT_EQ(hanim::translation(model[1]).y, 3);
 }
 
 TEST(Math, InverseAffineUndoesTheMatrix) {
   Mat4 a = mul_affine(rigid(quat_from_axis_angle({1, 2, 3}, 0.7f), {1, -2, 3}), Mat4{});
-  a.m[0] *= 2;  // a scale too
+  glm::value_ptr(a)[0] *= 2;  // a scale too
   Mat4 i = mul_affine(inverse_affine(a), a);
-  for (int k = 0; k < 16; ++k) EXPECT_NEAR(i.m[k], Mat4{}.m[k], 1e-5) << k;
+  const Mat4 identity_matrix;
+  for (int k = 0; k < 16; ++k)
+    EXPECT_NEAR(glm::value_ptr(i)[k], glm::value_ptr(identity_matrix)[k], 1e-5) << k;
+}
+
+// The GPU layout: column-major, the translation in the last column (floats 12..14).
+TEST(Math, MatricesAreColumnMajor) {
+  const Mat4 m = rigid(Quat{}, {1, 2, 3});
+  EXPECT_EQ(glm::value_ptr(m)[12], 1);
+  EXPECT_EQ(glm::value_ptr(m)[13], 2);
+  EXPECT_EQ(glm::value_ptr(m)[14], 3);
+  EXPECT_EQ(glm::value_ptr(m)[15], 1);
+  EXPECT_EQ(Quat{}, Quat(1, 0, 0, 0));  // GLM_FORCE_CTOR_INIT: identity by default
+  EXPECT_EQ(Vec3{}, Vec3(0, 0, 0));
+}
+
+// Wrongly sized buffers are refused, not read or written past their end.
+TEST(Fk, RefusesBuffersOfTheWrongSize) {
+  auto w = test_util::world(
+      "Humanoid { humanoidBody Joint { name \"HumanoidRoot\" children Joint { name \"a\" "
+      "translation 0 1 0 } } }");
+  const Skeleton& s = w->skeleton();
+  const FkSetup setup = make_fk_setup(s);
+  const Pose rest = Pose::rest(s);
+  const Mat4 marker = rigid(Quat{}, {7, 7, 7});
+  std::vector<Mat4> short_model(1, marker), long_model(3, marker), model(2, marker);
+  EXPECT_FALSE(compute_model_matrices(setup, rest, short_model));
+  EXPECT_FALSE(compute_model_matrices(setup, rest, long_model));
+  Pose few = rest;
+  few.rotations.pop_back();
+  EXPECT_FALSE(compute_model_matrices(setup, few, model));
+  Pose odd = rest;
+  odd.translations = {Vec3{}};  // neither empty nor one per joint
+  EXPECT_FALSE(compute_model_matrices(setup, odd, model));
+  FkSetup broken = setup;
+  broken.center.pop_back();
+  EXPECT_FALSE(compute_model_matrices(broken, rest, model));
+  for (const Mat4& m : model) EXPECT_EQ(m, marker) << "model untouched";
+  EXPECT_TRUE(compute_model_matrices(setup, rest, model));
+  EXPECT_FLOAT_EQ(hanim::translation(model[1]).y, 1);
 }
 
 }  // namespace

@@ -36,7 +36,7 @@ std::vector<Vec3> hanim_world(const Skeleton& s, const Clip& c, std::size_t f) {
   Pose pose = Pose::rest(s);
   sample_clip_frame(c, f, pose);
   std::vector<Mat4> model(s.joint_count());
-  compute_model_matrices(setup, pose, model);
+  EXPECT_TRUE(compute_model_matrices(setup, pose, model));
   std::vector<Vec3> pos(s.joint_count());
   joint_positions(setup, model, pos);
   return pos;

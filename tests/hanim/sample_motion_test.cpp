@@ -38,7 +38,7 @@ TEST(SampleMotion, WalkPlaysOnTheSampleFigure) {
   Vec3 first_root, last_root;
   for (std::size_t f = 0; f < r.clip.frame_count; ++f) {
     sample_clip_frame(r.clip, f, pose);
-    compute_model_matrices(setup, pose, model);
+    EXPECT_TRUE(compute_model_matrices(setup, pose, model));
     joint_positions(setup, model, pos);
     lowest = std::min({lowest, pos[la].y, pos[ra].y});
     highest = std::max({highest, pos[la].y, pos[ra].y});

@@ -39,7 +39,7 @@ TEST(Skin, WeightsGatheredAndSkinningFollowsTheJoints) {
   Pose pose = Pose::rest(s);
   pose.set_rotation(1, quat_from_axis_angle({0, 0, 1}, M_PI / 2));
   std::vector<Mat4> model(2);
-  compute_model_matrices(setup, pose, model);
+  EXPECT_TRUE(compute_model_matrices(setup, pose, model));
   std::vector<Vec3> out(4);
   skin_vertices(k, model, out);
   EXPECT_NEAR(out[3].x, 1, 1e-5);
@@ -50,7 +50,7 @@ TEST(Skin, WeightsGatheredAndSkinningFollowsTheJoints) {
   EXPECT_NEAR(out[0].x, 0, 1e-6);
 
   // Rest pose: every point where it was.
-  compute_model_matrices(setup, Pose::rest(s), model);
+  EXPECT_TRUE(compute_model_matrices(setup, Pose::rest(s), model));
   skin_vertices(k, model, out);
   for (std::size_t v = 0; v < 4; ++v) EXPECT_NEAR(out[v].x, float(v), 1e-6);
 }
@@ -64,7 +64,7 @@ TEST(Skin, SkinPointsFollowTheHumanoidTransform) {
       << "no weights: weight 1 assumed";
   FkSetup setup = make_fk_setup(w->skeleton());
   std::vector<Mat4> model(1);
-  compute_model_matrices(setup, Pose::rest(w->skeleton()), model);
+  EXPECT_TRUE(compute_model_matrices(setup, Pose::rest(w->skeleton()), model));
   std::vector<Vec3> out(1);
   skin_vertices(r.skin, model, out);
   EXPECT_NEAR(out[0].y, 5, 1e-6) << "a skin point is in the humanoid's space";

@@ -34,9 +34,8 @@ TEST(CorpusRender, NancySilhouetteMatchesItsGolden) {
   const Camera camera = r.default_camera(400.0f / 300.0f);
   Image full = test::render(t->world, 400, 300, &camera);
   TransformOverrides gone;
-  Mat4 zero;
-  for (float& v : zero.m) v = 0;
-  zero.m[15] = 1;
+  Mat4 zero(0.0f);
+  zero[3][3] = 1;
   for (const auto& h : find_humanoids(*t->parsed.scene))
     for (const vrml::Node* j : h.joints) gone[j] = zero;
   ASSERT_FALSE(gone.empty());

@@ -48,7 +48,7 @@ inline Rig rig_of(const TestWorld& t) {
 // Model matrices of every joint for `pose` (above the humanoid included).
 inline std::vector<Mat4> model_matrices(const Rig& r, const Pose& pose) {
   std::vector<Mat4> model(r.skeleton.joint_count());
-  compute_model_matrices(r.setup, pose, model);
+  EXPECT_TRUE(compute_model_matrices(r.setup, pose, model));
   for (Mat4& m : model) m = mul_affine(r.above, m);
   return model;
 }
@@ -65,9 +65,8 @@ inline TransformOverrides overrides_for(const Rig& r, const Pose& pose) {
 // props and lights stay), for silhouettes of models whose pictures we may not keep.
 inline TransformOverrides collapsed(const Rig& r) {
   TransformOverrides gone;
-  Mat4 zero;
-  for (float& v : zero.m) v = 0;
-  zero.m[15] = 1;
+  Mat4 zero(0.0f);
+  zero[3][3] = 1;
   for (const vrml::Node* j : r.skeleton.joint_nodes)
     if (j) gone[j] = zero;
   return gone;
@@ -106,9 +105,9 @@ inline Image humanoid_silhouette(const World& world, const Rig& r, const Camera&
 // Where a model-space point lands in a w x h picture taken by `camera`, through the same view
 // and projection matrices the renderer uses (pixel x right, y down; false when behind).
 inline bool project_to_pixel(const Camera& camera, int w, int h, Vec3 p, double& px, double& py) {
-  const Mat4 clip = mul_general(projection_matrix(camera, float(w) / float(h), 0.1f, 100.0f),
-                                view_matrix(camera));
-  const float* m = clip.m;
+  const Mat4 clip =
+      projection_matrix(camera, float(w) / float(h), 0.1f, 100.0f) * view_matrix(camera);
+  const float* m = glm::value_ptr(clip);
   const double cx = m[0] * p.x + m[4] * p.y + m[8] * p.z + m[12];
   const double cy = m[1] * p.x + m[5] * p.y + m[9] * p.z + m[13];
   const double cw = m[3] * p.x + m[7] * p.y + m[11] * p.z + m[15];

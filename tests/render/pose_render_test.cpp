@@ -58,10 +58,10 @@ TEST(PoseRender, RaisedHandIsWhereForwardKinematicsPutsTheWrist) {
   const std::vector<Mat4> rest_model = test::model_matrices(rig, Pose::rest(rig.skeleton));
   const std::vector<Mat4> up_model = test::model_matrices(rig, raised);
   const Vec3 wrist_centre = rig.setup.center[wrist];
-  const Vec3 rest_wrist = rest_model[wrist].transform_point(wrist_centre);
-  const Vec3 up_wrist = up_model[wrist].transform_point(wrist_centre);
+  const Vec3 rest_wrist = transform_point(rest_model[wrist], wrist_centre);
+  const Vec3 up_wrist = transform_point(up_model[wrist], wrist_centre);
   // The middle of the hand: the l_hand Segment's box is centred 8 cm below the wrist at rest.
-  const Vec3 up_hand = up_model[wrist].transform_point(wrist_centre + Vec3{0, -0.08f, 0});
+  const Vec3 up_hand = transform_point(up_model[wrist], wrist_centre + Vec3{0, -0.08f, 0});
   ASSERT_GT(up_wrist.y, 1.6f) << "the pose raises the wrist above the shoulder";
   ASSERT_GT(up_wrist.x, 0.4f);
 

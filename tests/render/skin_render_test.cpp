@@ -52,7 +52,7 @@ World rigid_copy(const World& world, const std::vector<Vec3>& points) {
     const Mat4 to_local = inverse_affine(s.rest);
     m.bounds = Bounds();
     for (std::size_t v = 0; v < m.positions.size(); ++v) {
-      m.positions[v] = to_local.transform_point(points[m.points[v]]);
+      m.positions[v] = transform_point(to_local, points[m.points[v]]);
       m.bounds.add(m.positions[v]);
     }
     s.skin = -1;
@@ -102,7 +102,7 @@ TEST(SkinWorld, TheSampleSkinIsFoundWithAllItsJoints) {
   compute_transforms(w, nullptr, transforms);
   skin_matrices(skin, transforms, matrices);
   for (const Mat4& m : matrices)
-    for (int i = 0; i < 16; ++i) EXPECT_NEAR(m.m[i], i % 5 == 0 ? 1 : 0, 1e-5) << i;
+    for (int i = 0; i < 16; ++i) EXPECT_NEAR(glm::value_ptr(m)[i], i % 5 == 0 ? 1 : 0, 1e-5) << i;
   Bounds rigid;
   for (const ShapeData& s : w.shapes)
     rigid.merge(transform_bounds(w.meshes[s.mesh].bounds, s.rest));
@@ -171,7 +171,7 @@ TEST(SkinRender, RaisedSkinnedHandIsWhereForwardKinematicsPutsIt) {
                                   quat_from_axis_angle({0, 0, 1}, 140 * kDegree)));
   // The middle of the hand: 8 cm below the wrist centre at rest, moved by the wrist's joint.
   const Vec3 hand_rest = rig.setup.center[wrist] + Vec3{0, -0.08f, 0};
-  const Vec3 hand_up = test::model_matrices(rig, raised)[wrist].transform_point(hand_rest);
+  const Vec3 hand_up = transform_point(test::model_matrices(rig, raised)[wrist], hand_rest);
   ASSERT_GT(hand_up.y, 1.6f);
   const TransformOverrides o = test::overrides_for(rig, raised);
   Renderer& r = *test::gl().renderer;

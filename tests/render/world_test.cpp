@@ -34,8 +34,8 @@ TEST(World, TransformsNestAndFollowTheSpecOrder) {
   EXPECT_EQ(w.nodes[1].parent, 0);
   std::vector<Mat4> m;
   compute_transforms(w, nullptr, m);
-  expect_near(m[1].transform_point({1, 0, 0}), {1, 0, 5});  // the centre stays put
-  expect_near(m[1].transform_point({2, 0, 0}), {1, 2, 5});  // one unit out: turned, doubled
+  expect_near(transform_point(m[1], {1, 0, 0}), {1, 0, 5});  // the centre stays put
+  expect_near(transform_point(m[1], {2, 0, 0}), {1, 2, 5});  // one unit out: turned, doubled
 }
 
 TEST(World, DefUseSharesMeshesAndPrimitivesShareByValue) {
@@ -76,8 +76,8 @@ TEST(World, ProtoInstancesResolveIsAndShareUnboundGeometry) {
   EXPECT_EQ(w.shapes[2].mesh, w.shapes[3].mesh);
   std::vector<Mat4> m;
   compute_transforms(w, nullptr, m);
-  expect_near(m[w.shapes[2].node].translation(), {1, 2, 3});
-  expect_near(m[w.shapes[3].node].translation(), {-1, 0, 0});
+  expect_near(translation(m[w.shapes[2].node]), {1, 2, 3});
+  expect_near(translation(m[w.shapes[3].node]), {-1, 0, 0});
   // The Markers' transforms stand for the instances, so they can be overridden.
   EXPECT_EQ(w.nodes[w.shapes[2].node].source->type->name, "Marker");
 }
@@ -240,12 +240,12 @@ TEST(World, OverridesReplaceTheModelTransformOfASubtree) {
   compute_transforms(w, nullptr, m);
   Mat4 rest;
   ASSERT_TRUE(find_node_transform(w, m, arm, rest));
-  expect_near(rest.translation(), {1, 1, 0});
+  expect_near(translation(rest), {1, 1, 0});
   TransformOverrides o;
   o[arm] = rigid(quat_from_axis_angle({0, 0, 1}, kPi / 2), {5, 5, 5});
   compute_transforms(w, &o, m);
-  expect_near(m[w.shapes[0].node].translation(), {5, 5, 5});
-  expect_near(m[w.shapes[0].node].transform_point({1, 0, 0}), {5, 6, 5});
+  expect_near(translation(m[w.shapes[0].node]), {5, 5, 5});
+  expect_near(transform_point(m[w.shapes[0].node], {1, 0, 0}), {5, 6, 5});
   const Bounds b = world_bounds(w, m);
   expect_near(b.center(), {5, 5, 5});
 }
@@ -322,11 +322,11 @@ TEST(Camera, FramingPutsEveryCornerOnScreen) {
     fit_depth_range(c, b, n, f);
     EXPECT_GT(n, 0);
     EXPECT_GT(f, n);
-    const Mat4 vp = mul_general(projection_matrix(c, aspect, n, f), view_matrix(c));
+    const Mat4 vp = projection_matrix(c, aspect, n, f) * view_matrix(c);
     float max_extent = 0;
     for (int i = 0; i < 8; ++i) {
       const Vec3 p{i & 1 ? b.max.x : b.min.x, i & 2 ? b.max.y : b.min.y, i & 4 ? b.max.z : b.min.z};
-      const float* m = vp.m;
+      const float* m = glm::value_ptr(vp);
       const float x = m[0] * p.x + m[4] * p.y + m[8] * p.z + m[12];
       const float y = m[1] * p.x + m[5] * p.y + m[9] * p.z + m[13];
       const float z = m[2] * p.x + m[6] * p.y + m[10] * p.z + m[14];
@@ -352,7 +352,7 @@ TEST(Camera, ViewMatrixAndOrbit) {
   c.position = {0, 0, 5};
   c.orientation = quat_from_axis_angle({0, 1, 0}, kPi / 2);  // looking down -X
   const Mat4 v = view_matrix(c);
-  expect_near(v.transform_point({-3, 0, 5}), {0, 0, -3});
+  expect_near(transform_point(v, {-3, 0, 5}), {0, 0, -3});
   const Camera o = orbit(c, {0, 0, 0}, kPi / 2, 0);
   expect_near(o.position, {5, 0, 0}, 1e-4f);
   expect_near(dolly(o, {0, 0, 0}, 0.5f).position, {2.5f, 0, 0}, 1e-4f);
@@ -367,7 +367,7 @@ TEST(Camera, PanMovesWhatIsAtTheTargetWithThePointer) {
   expect_near(p.position, {-1, -2, 5}, 1e-5f);
   expect_near(target, {-1, -2, 0}, 1e-5f);
   // The point that was under the target is now 10 px right and 20 px up of the centre.
-  const Vec3 eye = view_matrix(p).transform_point({0, 0, 0});
+  const Vec3 eye = transform_point(view_matrix(p), {0, 0, 0});
   expect_near(eye, {1, 2, -5}, 1e-5f);
   EXPECT_NEAR(p.orientation.w, 1, 1e-6f) << "panning does not turn the camera";
 }

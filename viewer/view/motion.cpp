@@ -339,21 +339,21 @@ Vec3 Animator::travel_at(double seconds) const {
   // still centred. When the clip loops the figure goes back, and so does the camera.
   const Vec3 rest =
       skeleton.rest.empty() ? clip.root_translation.front() : skeleton.rest.front().translation;
-  const Vec3 d =
-      above.transform_point(clip.root_translation[frame_at(seconds)]) - above.transform_point(rest);
+  const Vec3 d = transform_point(above, clip.root_translation[frame_at(seconds)]) -
+                 transform_point(above, rest);
   return {d.x, 0, d.z};
 }
 
 void Animator::pose_at(double seconds, render::TransformOverrides& overrides,
                        std::vector<Vec3>& joint_centers) {
   sample_clip_frame(clip, frame_at(seconds), pose);
-  compute_model_matrices(setup, pose, model);
+  if (!compute_model_matrices(setup, pose, model)) return;  // pose and model fit the skeleton
   overrides.clear();
   joint_centers.resize(skeleton.joint_count());
   for (std::size_t j = 0; j < skeleton.joint_count(); ++j) {
     const Mat4 m = mul_affine(above, model[j]);
     if (skeleton.joint_nodes[j]) overrides[skeleton.joint_nodes[j]] = m;
-    joint_centers[j] = m.transform_point(setup.center[j]);
+    joint_centers[j] = transform_point(m, setup.center[j]);
   }
 }
 

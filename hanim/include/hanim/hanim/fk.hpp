@@ -1,7 +1,8 @@
 // Forward kinematics: pose -> model-space matrices, with exact VRML Transform semantics
 //   M_local = T * C * R * SR * S * -SR * -C
 // (clause 6.52), composed from the root down. A job over caller-owned buffers: it never
-// allocates, never fails, and is safe to run on many threads over different outputs.
+// allocates, fails only on wrongly sized buffers, and is safe to run on many threads over
+// different outputs.
 #pragma once
 
 #include <span>
@@ -26,9 +27,11 @@ struct FkSetup {
 
 FkSetup make_fk_setup(const Skeleton& skeleton);
 
-// model[j] = base * ... * M_local(parent) * M_local(j). `model` must have joint_count entries;
-// pose.rotations must have joint_count entries; pose.translations, if not empty, too.
-void compute_model_matrices(const FkSetup& setup, const Pose& pose, std::span<Mat4> model);
+// model[j] = base * ... * M_local(parent) * M_local(j). False, with `model` untouched, unless
+// `model` and pose.rotations have joint_count entries, pose.translations is empty or has them
+// too, and setup is consistent (every array joint_count long, each parent before its joint).
+[[nodiscard]] bool compute_model_matrices(const FkSetup& setup, const Pose& pose,
+                                          std::span<Mat4> model);
 
 // Model-space joint centres (the point each joint rotates about) from model matrices.
 void joint_positions(const FkSetup& setup, std::span<const Mat4> model, std::span<Vec3> out);

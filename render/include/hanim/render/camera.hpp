@@ -19,8 +19,6 @@ struct Camera {
   float far_plane = 0;
 };
 
-// Column-major 4x4 product a * b (general, not only affine: projections too).
-Mat4 mul_general(const Mat4& a, const Mat4& b);
 // World-to-eye matrix of `camera`.
 Mat4 view_matrix(const Camera& camera);
 // Perspective projection; `aspect` is width / height; the field of view applies to the smaller
