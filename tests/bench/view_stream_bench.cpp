@@ -3,7 +3,7 @@
 //
 // The stream is samples/walk.bvh at 30 fps replayed in a loop by the server's LiveStream, in one
 // representation (paper30 by default: a block a second), its packets decoded by a
-// codec::Decoder into one net::Pose per frame, as the client hands them out
+// codec::Decoder into one stream::Pose per frame, as the client hands them out
 // (tests/support/live_poses.hpp). One iteration is a frame drawn that has new data: the block's
 // poses go into the StreamReception (what StreamFeed's thread does as they arrive), then
 // StreamClipBuilder::update (Animator::update_from_stream) and the pose of the newest frame
@@ -41,8 +41,8 @@ constexpr int kWarm = 3;
 
 // The poses of a stream's first `frames` frames, and of the block that comes next.
 struct Received {
-  std::vector<hanim::net::Pose> poses;
-  std::vector<std::vector<hanim::net::Pose>> next;
+  std::vector<hanim::stream::Pose> poses;
+  std::vector<std::vector<hanim::stream::Pose>> next;
 };
 
 struct Figure {
@@ -103,7 +103,7 @@ void frame_with_new_block(benchmark::State& state, std::size_t frames, bool room
   // and the clip brought up to date once.
   std::mutex mu;
   hanim::view::StreamReception reception;
-  for (const hanim::net::Pose& p : base->poses) reception.add(p);
+  for (const hanim::stream::Pose& p : base->poses) reception.add(p);
   hanim::view::StreamClipBuilder builder(fig->skeleton);
   hanim::Clip clip;
   bool streaming = true;
@@ -124,7 +124,7 @@ void frame_with_new_block(benchmark::State& state, std::size_t frames, bool room
   const auto frame = [&] {
     {
       std::lock_guard<std::mutex> lock(mu);
-      for (const hanim::net::Pose& p : base->next[block % base->next.size()]) reception.add(p);
+      for (const hanim::stream::Pose& p : base->next[block % base->next.size()]) reception.add(p);
     }
     ++block;
     if (!builder.update(reception, mu, clip, streaming)) return false;

@@ -1,7 +1,7 @@
 // Poses as hanim-view receives them from `hanim serve --live`, without HTTP or a clock: the
 // server's LiveStream encodes a clip replayed in a loop (as start_replay does), its packets go
 // through a codec::Decoder as the client's receive thread does, and each decoded frame becomes
-// one net::Pose as StreamClient::next_frame hands it out. For tests/viewer and tests/bench.
+// one stream::Pose as StreamClient::next_frame hands it out. For tests/viewer and tests/bench.
 #pragma once
 
 #include <cstdint>
@@ -14,7 +14,7 @@
 #include "hanim/hanim/clip.hpp"
 #include "hanim/net/catalog.hpp"
 #include "hanim/net/client.hpp"
-#include "hanim/net/clip_stream.hpp"
+#include "hanim/stream/clip_stream.hpp"
 
 namespace hanim::test {
 
@@ -33,10 +33,10 @@ class LivePoses {
 
   // Appends the poses of the next block received (the live source runs on until one is done).
   // False when nothing can be decoded.
-  bool next_block(std::vector<net::Pose>& out) {
+  bool next_block(std::vector<stream::Pose>& out) {
     if (!ok()) return false;
     for (int guard = 0; guard < 100000; ++guard) {
-      net::clip_frame_values(clip_, std::size_t(frames_in_ % clip_.frame_count), values_);
+      stream::clip_frame_values(clip_, std::size_t(frames_in_ % clip_.frame_count), values_);
       if (!live_.push_frame(values_)) return false;
       ++frames_in_;
       std::vector<std::uint8_t> definition;
@@ -54,7 +54,7 @@ class LivePoses {
         } else if (e == codec::DecodeEvent::Block && def_) {
           const codec::DecodedBlock& b = decoder_.block();
           for (std::size_t f = 0; f < b.frame_count; ++f) {
-            net::Pose p;
+            stream::Pose p;
             p.frame = b.first_frame + f;
             p.def = def_;
             p.values.assign(b.frame(f).begin(), b.frame(f).end());

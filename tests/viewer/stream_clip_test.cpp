@@ -13,7 +13,7 @@
 #include "hanim/hanim/motion_file.hpp"
 #include "hanim/hanim/retarget.hpp"
 #include "hanim/hanim/skeleton.hpp"
-#include "hanim/net/clip_stream.hpp"
+#include "hanim/stream/clip_stream.hpp"
 #include "hanim/vrml/parser.hpp"
 #include "live_poses.hpp"
 
@@ -49,7 +49,7 @@ Walk walk() {
 Clip whole_clip(const StreamReception& r, const Skeleton& target) {
   const BvhSkeleton bs = bvh_skeleton_of(target);
   Clip on;
-  EXPECT_TRUE(net::clip_on_skeleton(r.recorder().clip(), bs, on, r.recorder().position_joint(),
+  EXPECT_TRUE(stream::clip_on_skeleton(r.recorder().clip(), bs, on, r.recorder().position_joint(),
                                     r.recorder().translated_joints()));
   RetargetResult rr = retarget(bs, on, target);
   EXPECT_TRUE(rr.ok);
@@ -91,10 +91,10 @@ class StreamClipTest : public ::testing::Test {
     ASSERT_GT(w.clip.frame_count, 0u);
   }
   // Adds poses as StreamFeed's thread does, then updates as a frame drawn does.
-  bool feed_and_update(const std::vector<net::Pose>& poses) {
+  bool feed_and_update(const std::vector<stream::Pose>& poses) {
     {
       std::lock_guard<std::mutex> lock(mu);
-      for (const net::Pose& p : poses) reception.add(p);
+      for (const stream::Pose& p : poses) reception.add(p);
     }
     return builder->update(reception, mu, clip, streaming);
   }
@@ -117,7 +117,7 @@ TEST_F(StreamClipTest, LiveStreamFrameForFrameAsTheWholeClip) {
     ASSERT_TRUE(live.ok());
     EXPECT_FALSE(builder->update(reception, mu, clip, streaming)) << "nothing received yet";
     for (int block = 0; block < 25; ++block) {
-      std::vector<net::Pose> poses;
+      std::vector<stream::Pose> poses;
       ASSERT_TRUE(live.next_block(poses));
       ASSERT_TRUE(feed_and_update(poses));
       EXPECT_TRUE(streaming);
@@ -141,7 +141,7 @@ TEST_F(StreamClipTest, LiveStreamFrameForFrameAsTheWholeClip) {
 TEST_F(StreamClipTest, SwitchGapRewriteAndLateTranslationsAsTheWholeClip) {
   builder = std::make_unique<StreamClipBuilder>(target);
   test::LivePoses paper(w.clip, w.skeleton, "paper30"), raw(w.clip, w.skeleton, "raw");
-  std::vector<std::vector<net::Pose>> paper_blocks, raw_blocks;
+  std::vector<std::vector<stream::Pose>> paper_blocks, raw_blocks;
   for (int b = 0; b < 12; ++b) {
     paper_blocks.emplace_back();
     raw_blocks.emplace_back();
@@ -160,7 +160,7 @@ TEST_F(StreamClipTest, SwitchGapRewriteAndLateTranslationsAsTheWholeClip) {
   EXPECT_EQ(clip.frame_count, 4 * raw_blocks[0].size());
   // Frames of the gap arriving late, and one frame placed twice: the clip grows as well, so
   // the update sees news.
-  std::vector<net::Pose> late = paper_blocks[2];
+  std::vector<stream::Pose> late = paper_blocks[2];
   late.push_back(paper_blocks[1][5]);
   late.insert(late.end(), paper_blocks[4].begin(), paper_blocks[4].end());
   ASSERT_TRUE(feed_and_update(late));
@@ -175,9 +175,9 @@ TEST_F(StreamClipTest, SwitchGapRewriteAndLateTranslationsAsTheWholeClip) {
   t.channel_class = codec::ChannelClass::JointTranslation;
   def->channels.push_back(t);
   def->id = 7;
-  std::vector<net::Pose> translated;
+  std::vector<stream::Pose> translated;
   for (std::size_t b = 5; b < 7; ++b)
-    for (net::Pose p : raw_blocks[b]) {
+    for (stream::Pose p : raw_blocks[b]) {
       p.def = def;
       const float k = float(p.frame % 30) / 30;
       p.values.insert(p.values.end(), {0.01f * k, -0.42f, 0.02f});
@@ -200,7 +200,7 @@ TEST_F(StreamClipTest, SwitchGapRewriteAndLateTranslationsAsTheWholeClip) {
 TEST_F(StreamClipTest, AnUpdateConvertsOnlyTheFramesThatArrived) {
   builder = std::make_unique<StreamClipBuilder>(target);
   test::LivePoses live(w.clip, w.skeleton, "paper30");
-  std::vector<net::Pose> poses;
+  std::vector<stream::Pose> poses;
   ASSERT_TRUE(live.next_block(poses));
   const std::size_t block = poses.size();
   ASSERT_TRUE(feed_and_update(poses));
@@ -209,7 +209,7 @@ TEST_F(StreamClipTest, AnUpdateConvertsOnlyTheFramesThatArrived) {
   while (reception.frames() + poses.size() < 5 * 60 * 30) {
     std::lock_guard<std::mutex> lock(mu);
     ASSERT_TRUE(live.next_block(poses));
-    for (const net::Pose& p : poses) reception.add(p);
+    for (const stream::Pose& p : poses) reception.add(p);
     poses.clear();
   }
   ASSERT_TRUE(builder->update(reception, mu, clip, streaming));  // catches up

@@ -11,8 +11,8 @@ endif()
 # can drive it without a window or a network (not installed).
 add_library(hanim_view_stream STATIC stream_clip.cpp)
 target_include_directories(hanim_view_stream PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(hanim_view_stream PUBLIC hanim::hanim hanim::net PRIVATE hanim_warnings)
+target_link_libraries(hanim_view_stream PUBLIC hanim::hanim hanim::stream hanim::net PRIVATE hanim_warnings)
 add_executable(hanim-view main.cpp heap.cpp load.cpp motion.cpp headless.cpp ${view_window})
 target_link_libraries(hanim-view PRIVATE hanim_view_stream hanim::render hanim::render_osmesa
-  hanim::hanim hanim::net hanim::vrml hanim_warnings $<$<BOOL:${glfw3_FOUND}>:glfw>)
+  hanim::hanim hanim::stream hanim::net hanim::vrml hanim_warnings $<$<BOOL:${glfw3_FOUND}>:glfw>)
 install(TARGETS hanim-view RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

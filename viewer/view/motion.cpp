@@ -14,7 +14,7 @@
 #include "hanim/hanim/motion_file.hpp"
 #include "hanim/hanim/retarget.hpp"
 #include "hanim/net/client.hpp"
-#include "hanim/net/clip_stream.hpp"
+#include "hanim/stream/clip_stream.hpp"
 #include "stream_clip.hpp"
 #include "view.hpp"
 
@@ -244,7 +244,7 @@ int prepare_motion(const Options& opt, const Loaded& loaded, Animator& a) {
       return 1;
     }
     std::vector<std::uint8_t> bytes{std::istreambuf_iterator<char>(in), {}};
-    net::DecodedStream d = net::decode_stream(bytes);
+    stream::DecodedStream d = stream::decode_stream(bytes);
     for (const codec::StreamError& e : d.errors)
       if (!opt.quiet)
         std::fprintf(stderr, "%s: %s at byte %llu\n", opt.motion.c_str(),
@@ -253,7 +253,7 @@ int prepare_motion(const Options& opt, const Loaded& loaded, Animator& a) {
     // A stream names its joints: it plays on a figure with those joint names.
     const BvhSkeleton bs = bvh_skeleton_of(s);
     Clip on;
-    if (d.blocks == 0 || !net::clip_on_skeleton(d.clip, bs, on, d.position_joint)) {
+    if (d.blocks == 0 || !stream::clip_on_skeleton(d.clip, bs, on, d.position_joint)) {
       std::fprintf(stderr, "hanim-view: the stream '%s' does not fit the humanoid of '%s'\n",
                    opt.motion.c_str(), opt.world.c_str());
       return 1;
@@ -313,21 +313,21 @@ Vec3 Animator::travel_at(double seconds) const {
   // still centred. When the clip loops the figure goes back, and so does the camera.
   const Vec3 rest =
       skeleton.rest.empty() ? clip.root_translation.front() : skeleton.rest.front().translation;
-  const Vec3 d =
-      above.transform_point(clip.root_translation[frame_at(seconds)]) - above.transform_point(rest);
+  const Vec3 d = transform_point(above, clip.root_translation[frame_at(seconds)]) -
+                 transform_point(above, rest);
   return {d.x, 0, d.z};
 }
 
 void Animator::pose_at(double seconds, render::TransformOverrides& overrides,
                        std::vector<Vec3>& joint_centers) {
   sample_clip_frame(clip, frame_at(seconds), pose);
-  compute_model_matrices(setup, pose, model);
+  if (!compute_model_matrices(setup, pose, model)) return;  // pose and model fit the skeleton
   overrides.clear();
   joint_centers.resize(skeleton.joint_count());
   for (std::size_t j = 0; j < skeleton.joint_count(); ++j) {
     const Mat4 m = mul_affine(above, model[j]);
     if (skeleton.joint_nodes[j]) overrides[skeleton.joint_nodes[j]] = m;
-    joint_centers[j] = m.transform_point(setup.center[j]);
+    joint_centers[j] = transform_point(m, setup.center[j]);
   }
 }
 

@@ -6,11 +6,11 @@
 #include <utility>
 
 #include "hanim/hanim/retarget.hpp"
-#include "hanim/net/clip_stream.hpp"
+#include "hanim/stream/clip_stream.hpp"
 
 namespace hanim::view {
 
-void StreamReception::add(const net::Pose& pose) {
+void StreamReception::add(const stream::Pose& pose) {
   const std::size_t before = recorder_.frames();
   recorder_.add(pose);
   const std::size_t after = recorder_.frames();
@@ -102,7 +102,7 @@ bool StreamClipBuilder::update(StreamReception& reception, std::mutex& mu, Clip&
     // frame by frame (the rig mapping and rest corrections depend on the skeletons only), so
     // converting the changed frames alone gives the frames converting the whole clip gives.
     Clip on;
-    bool ok = net::clip_on_skeleton(changed.clip, source_, on, changed.position_joint,
+    bool ok = stream::clip_on_skeleton(changed.clip, source_, on, changed.position_joint,
                                     changed.translated_joints);
     RetargetResult r;
     if (ok) r = retarget(source_, on, target_);

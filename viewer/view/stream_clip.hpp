@@ -15,12 +15,12 @@
 #include "hanim/hanim/clip.hpp"
 #include "hanim/hanim/skeleton.hpp"
 #include "hanim/net/client.hpp"
-#include "hanim/net/recorder.hpp"
+#include "hanim/stream/recorder.hpp"
 
 namespace hanim::view {
 
 // Frames [first, first + clip.frame_count) of a StreamReception's recorder: the stream's joints
-// (channel names), its rate, and what net::clip_on_skeleton needs besides.
+// (channel names), its rate, and what stream::clip_on_skeleton needs besides.
 struct ReceivedFrames {
   Clip clip;
   std::size_t first = 0;
@@ -28,19 +28,19 @@ struct ReceivedFrames {
   std::vector<std::string> translated_joints;
 };
 
-// What the feeding thread has received: every decoded pose in a net::PoseRecorder (a clip of
+// What the feeding thread has received: every decoded pose in a stream::PoseRecorder (a clip of
 // the stream's joints, the whole stream so far), whether the stream has ended, and which of the
 // recorder's frames changed since the drawing thread last took them.
 class StreamReception {
  public:
   // The recorder's add(), noting the frames it changed. Never fails (the recorder ignores what
   // it cannot place).
-  void add(const net::Pose& pose);
+  void add(const stream::Pose& pose);
   // No more poses will come.
   void finish() { ended_ = true; }
   bool ended() const { return ended_; }
   std::size_t frames() const { return recorder_.frames(); }
-  const net::PoseRecorder& recorder() const { return recorder_; }
+  const stream::PoseRecorder& recorder() const { return recorder_; }
   // Copies the frames changed since the last take (at least every frame added since) and marks
   // them taken: frames [result.first, frames()).
   ReceivedFrames take_changed();
@@ -48,7 +48,7 @@ class StreamReception {
   void untake(std::size_t first);
 
  private:
-  net::PoseRecorder recorder_;
+  stream::PoseRecorder recorder_;
   bool ended_ = false;
   std::uint64_t first_frame_ = 0;  // the stream timestamp of the recorder's frame 0
   std::size_t changed_from_ = 0;   // the first frame not taken since it changed
@@ -56,7 +56,7 @@ class StreamReception {
 };
 
 // Keeps a clip on an H-Anim skeleton equal to a StreamReception's frames converted the way a .hms
-// file is played (net::clip_on_skeleton onto the humanoid's own BVH skeleton, then retarget), as
+// file is played (stream::clip_on_skeleton onto the humanoid's own BVH skeleton, then retarget), as
 // frames arrive. Each update converts only the frames that changed and splices them in, so its
 // cost is that of the new frames, not of the stream so far (bar the copy when a vector of the
 // clip doubles).
