@@ -15,9 +15,12 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
 find_package(CURL REQUIRED)
 find_package(Threads REQUIRED)
+# The manifest and the /streams listing are JSON through nlohmann-json (header-only, private).
+find_package(nlohmann_json 3.10 REQUIRED)
 # Installed consumers get plain library names (the config file need not find them again).
 target_link_libraries(hanim_net PRIVATE $<BUILD_INTERFACE:PkgConfig::HTTPLIB>
   $<BUILD_INTERFACE:CURL::libcurl> $<BUILD_INTERFACE:Threads::Threads>
+  $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>
   $<INSTALL_INTERFACE:cpp-httplib> $<INSTALL_INTERFACE:curl> $<INSTALL_INTERFACE:pthread>)
 install(TARGETS hanim_net EXPORT hanimTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

@@ -7,9 +7,10 @@ set -euo pipefail
 # python3-numpy: the reference motion evaluator (../shared/tools/motion_error.py) the tests run.
 # The renderer: OSMesa (headless GL), GL headers, libpng, stb (texture decoding), glslang (shader
 # validation at build time), GLFW (the window), xvfb + xauth + xdotool (the window tests). clang and its
-# runtime: the libFuzzer targets (scripts/fuzz.sh).
+# runtime: the libFuzzer targets (scripts/fuzz.sh). nlohmann-json (JSON) and CLI11 (options) are
+# header-only; locales: the de_DE.UTF-8 locale the number tests run under (generated below).
 packages=(cmake g++ make pkg-config libgtest-dev libgmock-dev libbenchmark-dev zlib1g-dev python3
-  libcurl4-openssl-dev libcpp-httplib-dev nginx-light
+  libcurl4-openssl-dev libcpp-httplib-dev nginx-light nlohmann-json3-dev libcli11-dev locales
   python3-numpy libosmesa6-dev libgl-dev libpng-dev libstb-dev glslang-tools libglfw3-dev xvfb
   xauth xdotool clang libclang-rt-14-dev)
 if [[ "${1:-}" == "--bench" ]]; then
@@ -30,4 +31,15 @@ if ((${#missing[@]})); then
   export DEBIAN_FRONTEND=noninteractive
   $sudo apt-get update -qq
   $sudo apt-get install -y -qq "${missing[@]}"
+fi
+
+# A locale with a decimal comma: tests check that numbers are read and written the same under it
+# (tests/net/manifest_test.cpp fails, naming this script, when it is missing).
+if ! locale -a 2>/dev/null | grep -qiE '^de_DE\.utf-?8$'; then
+  echo "deps: generating the de_DE.UTF-8 locale"
+  sudo=""
+  if [[ $(id -u) -ne 0 ]]; then sudo="sudo"; fi
+  $sudo sed -i 's/^# *\(de_DE.UTF-8 UTF-8\)/\1/' /etc/locale.gen
+  grep -q '^de_DE.UTF-8 UTF-8' /etc/locale.gen || echo 'de_DE.UTF-8 UTF-8' | $sudo tee -a /etc/locale.gen >/dev/null
+  $sudo locale-gen
 fi

@@ -31,6 +31,13 @@ add_test(NAME app.hanim_cli
   COMMAND ${CMAKE_COMMAND} -E env HANIM=$<TARGET_FILE:hanim> DATA=${CMAKE_CURRENT_SOURCE_DIR}/data
           SAMPLES=${PROJECT_SOURCE_DIR}/samples bash ${CMAKE_CURRENT_SOURCE_DIR}/app/hanim_cli_test.sh)
 set_tests_properties(app.hanim_cli PROPERTIES LABELS app)
+# hanim-view's bad usage (built with the renderer only).
+if(TARGET hanim-view)
+  add_test(NAME app.hanim_view_usage
+    COMMAND ${CMAKE_COMMAND} -E env VIEW=$<TARGET_FILE:hanim-view> SAMPLES=${PROJECT_SOURCE_DIR}/samples
+            bash ${CMAKE_CURRENT_SOURCE_DIR}/app/hanim_view_usage_test.sh)
+  set_tests_properties(app.hanim_view_usage PROPERTIES LABELS app)
+endif()
 
 # `hanim eval` against the reference evaluator ../shared/tools/motion_error.py (needs the corpus).
 add_test(NAME app.eval_agreement

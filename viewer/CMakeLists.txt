@@ -1,8 +1,13 @@
 # Programs: the `hanim` command (subcommands parse, motion, ...) and hanim-view (view/).
 add_executable(hanim cli/main.cpp cli/parse_command.cpp cli/motion_command.cpp cli/eval_command.cpp
-  cli/stream_commands.cpp cli/json.cpp cli/serve_command.cpp cli/play_command.cpp
+  cli/stream_commands.cpp cli/serve_command.cpp cli/play_command.cpp
   cli/pack_command.cpp)
-target_link_libraries(hanim PRIVATE hanim::vrml hanim::hanim hanim::net hanim_warnings)
+# Option parsing is CLI11 (Debian libcli11-dev), JSON output nlohmann-json (nlohmann-json3-dev),
+# both header-only.
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+target_link_libraries(hanim PRIVATE hanim::vrml hanim::hanim hanim::net hanim_warnings CLI11::CLI11
+  nlohmann_json::nlohmann_json)
 install(TARGETS hanim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 if(HANIM_BUILD_RENDERER AND TARGET hanim_render)
   add_subdirectory(view)

@@ -94,10 +94,11 @@ bool load_packed(const std::string& dir, StoredStream& out, std::string& error) 
     error = "no manifest.json";
     return false;
   }
-  auto m =
-      parse_manifest(std::string_view(reinterpret_cast<const char*>(text.data()), text.size()));
+  ManifestError why;
+  auto m = parse_manifest(std::string_view(reinterpret_cast<const char*>(text.data()), text.size()),
+                          why);
   if (!m) {
-    error = "manifest.json is not a manifest";
+    error = "manifest.json is not a manifest: " + why.message;
     return false;
   }
   for (const Representation& r : m->representations) {

@@ -473,9 +473,14 @@ bool StreamClient::start(std::string& error) {
   if (path.size() >= 13 && path.compare(path.size() - 13, 13, "manifest.json") == 0) {
     std::string body;
     if (!http_get(url, body, error)) return false;
-    auto m = parse_manifest(body);
-    if (!m || m->representations.empty()) {
-      error = url + ": not a manifest with representations";
+    ManifestError why;
+    auto m = parse_manifest(body, why);
+    if (!m) {
+      error = url + ": not a manifest: " + why.message;
+      return false;
+    }
+    if (m->representations.empty()) {
+      error = url + ": the manifest has no representations";
       return false;
     }
     d.manifest = *m;

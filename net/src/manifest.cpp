@@ -2,11 +2,9 @@
 
 #include <algorithm>
 #include <cctype>
-#include <charconv>
 #include <cmath>
-#include <cstdio>
-#include <map>
-#include <memory>
+#include <nlohmann/json.hpp>
+#include <utility>
 
 #include "hanim/codec/format.hpp"
 
@@ -14,160 +12,90 @@ namespace hanim::net {
 
 namespace {
 
-std::string quote(std::string_view s) {
-  std::string o = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') {
-      o += '\\';
-      o += c;
-    } else if (static_cast<unsigned char>(c) < 0x20) {
-      char b[8];
-      std::snprintf(b, sizeof b, "\\u%04x", unsigned(c));
-      o += b;
-    } else {
-      o += c;
-    }
+using nlohmann::json;
+
+const char* type_text(const json& v) {
+  switch (v.type()) {
+    case json::value_t::object:
+      return "an object";
+    case json::value_t::array:
+      return "an array";
+    case json::value_t::string:
+      return "a string";
+    case json::value_t::boolean:
+      return "a boolean";
+    case json::value_t::null:
+      return "null";
+    default:
+      return v.is_number() ? "a number" : "something else";
   }
-  return o + "\"";
 }
 
-std::string num(double d) {
-  if (!std::isfinite(d)) return "0";
-  char b[32];
-  std::snprintf(b, sizeof b, "%.10g", d);
-  return b;
-}
-
-// A JSON value, only as much as the manifest needs. Depth is bounded by the parser.
-struct Value {
-  enum Kind { Null, Bool, Number, String, Array, Object } kind = Null;
-  double number = 0;
-  bool boolean = false;
-  std::string string;
-  std::vector<Value> array;
-  std::map<std::string, Value> object;
-  const Value* get(const std::string& k) const {
-    auto it = object.find(k);
-    return it == object.end() ? nullptr : &it->second;
-  }
-  double num_or(const std::string& k, double d) const {
-    const Value* v = get(k);
-    return v && v->kind == Number ? v->number : d;
-  }
-  std::string str_or(const std::string& k) const {
-    const Value* v = get(k);
-    return v && v->kind == String ? v->string : std::string();
-  }
-};
-
-class Parser {
+// Checked reads of one object's known keys: a missing or null key keeps the default, any other
+// wrong type is an error naming the key (with `where` before it: "representations[2].").
+class Reader {
  public:
-  explicit Parser(std::string_view s) : s_(s) {}
-  bool parse(Value& v) {
-    if (!value(v, 0)) return false;
-    ws();
-    return i_ == s_.size();
+  Reader(const json& object, std::string where, ManifestError& error)
+      : o_(object), where_(std::move(where)), error_(error) {}
+  bool ok() const { return ok_; }
+  void str(const char* key, std::string& out) {
+    if (const json* v = get(key, json::value_t::string, "a string")) out = v->get<std::string>();
+  }
+  void boolean(const char* key, bool& out) {
+    if (const json* v = get(key, json::value_t::boolean, "a boolean")) out = v->get<bool>();
+  }
+  void number(const char* key, double& out) {
+    const json* v = get(key, json::value_t::number_float, "a number");
+    if (!v) return;
+    const double d = v->get<double>();
+    if (!std::isfinite(d)) return fail(ManifestErrorCode::OutOfRange, key, "out of range");
+    out = d;
+  }
+  // A count clamped to [0, hi]; integers are read exactly.
+  template <typename T>
+  void count(const char* key, T& out, double hi) {
+    const json* v = get(key, json::value_t::number_float, "a number");
+    if (!v) return;
+    if (v->is_number_unsigned()) {
+      out = T(std::min<std::uint64_t>(v->get<std::uint64_t>(), std::uint64_t(hi)));
+      return;
+    }
+    double d = 0;
+    number(key, d);
+    out = T(std::clamp(d, 0.0, hi));
   }
 
  private:
-  void ws() {
-    while (i_ < s_.size() && (s_[i_] == ' ' || s_[i_] == '\n' || s_[i_] == '\t' || s_[i_] == '\r'))
-      ++i_;
+  const json* get(const char* key, json::value_t want, const char* want_text) {
+    if (!ok_) return nullptr;
+    auto it = o_.find(key);
+    if (it == o_.end() || it->is_null()) return nullptr;
+    const bool fits = want == json::value_t::number_float ? it->is_number() : it->type() == want;
+    if (fits) return &*it;
+    fail(ManifestErrorCode::WrongType, key,
+         std::string("expected ") + want_text + ", got " + type_text(*it));
+    return nullptr;
   }
-  bool lit(std::string_view w) {
-    if (s_.substr(i_, w.size()) != w) return false;
-    i_ += w.size();
-    return true;
+  void fail(ManifestErrorCode code, const char* key, const std::string& what) {
+    ok_ = false;
+    error_ = {code, where_ + key + ": " + what};
   }
-  bool str(std::string& out) {
-    if (i_ >= s_.size() || s_[i_] != '"') return false;
-    ++i_;
-    while (i_ < s_.size() && s_[i_] != '"') {
-      char c = s_[i_++];
-      if (c != '\\') {
-        out += c;
-        continue;
-      }
-      if (i_ >= s_.size()) return false;
-      c = s_[i_++];
-      if (c == 'u') {
-        if (i_ + 4 > s_.size()) return false;
-        unsigned cp = 0;
-        auto r = std::from_chars(s_.data() + i_, s_.data() + i_ + 4, cp, 16);
-        if (r.ptr != s_.data() + i_ + 4) return false;
-        i_ += 4;
-        out += cp < 0x80 ? char(cp) : '?';  // the manifest's own text is ASCII
-      } else {
-        out += c == 'n'   ? '\n'
-               : c == 't' ? '\t'
-               : c == 'r' ? '\r'
-               : c == 'b' ? '\b'
-               : c == 'f' ? '\f'
-                          : c;
-      }
-    }
-    if (i_ >= s_.size()) return false;
-    ++i_;
-    return true;
-  }
-  bool value(Value& v, int depth) {
-    if (depth > 32) return false;
-    ws();
-    if (i_ >= s_.size()) return false;
-    const char c = s_[i_];
-    if (c == '{') {
-      v.kind = Value::Object;
-      ++i_;
-      ws();
-      if (i_ < s_.size() && s_[i_] == '}') return ++i_, true;
-      for (;;) {
-        ws();
-        std::string k;
-        if (!str(k)) return false;
-        ws();
-        if (i_ >= s_.size() || s_[i_++] != ':') return false;
-        if (!value(v.object[k], depth + 1)) return false;
-        ws();
-        if (i_ < s_.size() && s_[i_] == ',') {
-          ++i_;
-          continue;
-        }
-        if (i_ < s_.size() && s_[i_] == '}') return ++i_, true;
-        return false;
-      }
-    }
-    if (c == '[') {
-      v.kind = Value::Array;
-      ++i_;
-      ws();
-      if (i_ < s_.size() && s_[i_] == ']') return ++i_, true;
-      for (;;) {
-        v.array.emplace_back();
-        if (!value(v.array.back(), depth + 1)) return false;
-        ws();
-        if (i_ < s_.size() && s_[i_] == ',') {
-          ++i_;
-          continue;
-        }
-        if (i_ < s_.size() && s_[i_] == ']') return ++i_, true;
-        return false;
-      }
-    }
-    if (c == '"') return v.kind = Value::String, str(v.string);
-    if (lit("true")) return v.kind = Value::Bool, v.boolean = true, true;
-    if (lit("false")) return v.kind = Value::Bool, true;
-    if (lit("null")) return true;
-    v.kind = Value::Number;
-    auto r = std::from_chars(s_.data() + i_, s_.data() + s_.size(), v.number);
-    // from_chars also reads "nan" and "inf", which JSON does not have (and which no count can
-    // be converted from).
-    if (r.ec != std::errc() || !std::isfinite(v.number)) return false;
-    i_ = std::size_t(r.ptr - s_.data());
-    return true;
-  }
-  std::string_view s_;
-  std::size_t i_ = 0;
+  const json& o_;
+  std::string where_;
+  ManifestError& error_;
+  bool ok_ = true;
 };
+
+// nlohmann's message without its "[json.exception.parse_error.101] " prefix.
+std::string parse_error_text(const json::exception& e) {
+  std::string s = e.what();
+  const std::size_t at = s.find("] ");
+  return at == std::string::npos ? s : s.substr(at + 2);
+}
+
+double finite_or_zero(double d) {
+  return std::isfinite(d) ? d : 0;
+}
 
 std::uint64_t read_u64(const std::uint8_t* p) {
   std::uint64_t v = 0;
@@ -178,58 +106,117 @@ std::uint64_t read_u64(const std::uint8_t* p) {
 }  // namespace
 
 std::string manifest_to_json(const Manifest& m) {
-  std::string o = "{\"name\":" + quote(m.name) + ",\"live\":" + (m.live ? "true" : "false") +
-                  ",\"duration_s\":" + num(m.duration_s) +
-                  ",\"lead_blocks\":" + std::to_string(m.lead_blocks) +
-                  ",\"skeleton_url\":" + quote(m.skeleton_url) + ",\"representations\":[";
-  for (std::size_t i = 0; i < m.representations.size(); ++i) {
-    const Representation& r = m.representations[i];
-    if (i) o += ",";
-    o += "\n{\"id\":" + quote(r.id) + ",\"mode\":" + quote(r.mode) +
-         ",\"target\":" + quote(r.target) + ",\"bytes_per_s\":" + num(r.bytes_per_s) +
-         ",\"max_error_mm\":" + num(r.max_error_mm) +
-         ",\"frames_per_block\":" + std::to_string(r.frames_per_block) +
-         ",\"block_seconds\":" + num(r.block_seconds) + ",\"frame_rate\":" + num(r.frame_rate) +
-         ",\"channels\":" + std::to_string(r.channels) +
-         ",\"compression\":" + quote(r.compression) + ",\"bytes\":" + std::to_string(r.bytes) +
-         ",\"blocks\":" + std::to_string(r.blocks) + ",\"url\":" + quote(r.url) + "}";
-  }
-  return o + "]}\n";
+  nlohmann::ordered_json reps = nlohmann::ordered_json::array();
+  for (const Representation& r : m.representations)
+    reps.push_back({{"id", r.id},
+                    {"mode", r.mode},
+                    {"target", r.target},
+                    {"bytes_per_s", finite_or_zero(r.bytes_per_s)},
+                    {"max_error_mm", finite_or_zero(r.max_error_mm)},
+                    {"frames_per_block", r.frames_per_block},
+                    {"block_seconds", finite_or_zero(r.block_seconds)},
+                    {"frame_rate", finite_or_zero(r.frame_rate)},
+                    {"channels", r.channels},
+                    {"compression", r.compression},
+                    {"bytes", r.bytes},
+                    {"blocks", r.blocks},
+                    {"url", r.url}});
+  const nlohmann::ordered_json o = {{"name", m.name},
+                                    {"live", m.live},
+                                    {"duration_s", finite_or_zero(m.duration_s)},
+                                    {"lead_blocks", m.lead_blocks},
+                                    {"skeleton_url", m.skeleton_url},
+                                    {"representations", std::move(reps)}};
+  // Strings that are not UTF-8 (a stream named from a Latin-1 file) get U+FFFD, not an exception.
+  return o.dump(-1, ' ', false, json::error_handler_t::replace) + "\n";
 }
 
-std::optional<Manifest> parse_manifest(std::string_view json) {
-  if (json.size() > (1u << 20)) return std::nullopt;
-  Value v;
-  if (!Parser(json).parse(v) || v.kind != Value::Object) return std::nullopt;
-  const Value* reps = v.get("representations");
-  if (!reps || reps->kind != Value::Array) return std::nullopt;
+std::optional<Manifest> parse_manifest(std::string_view text, ManifestError& error) {
+  if (text.size() > kMaxManifestBytes) {
+    error = {ManifestErrorCode::TooLarge, "over " + std::to_string(kMaxManifestBytes) + " bytes"};
+    return std::nullopt;
+  }
+  // nlohmann's parser is not recursive, but what it builds is freed recursively: the depth
+  // stays bounded. Values deeper than the bound are dropped as they are read.
+  bool too_deep = false;
+  const json::parser_callback_t depth_bound = [&too_deep](int depth, json::parse_event_t, json&) {
+    if (depth <= kMaxManifestDepth) return true;
+    too_deep = true;
+    return false;
+  };
+  json v;
+  try {
+    v = json::parse(text.begin(), text.end(), depth_bound);
+  } catch (const json::out_of_range& e) {  // a number no double holds: "1e400"
+    error = {ManifestErrorCode::OutOfRange, parse_error_text(e)};
+    return std::nullopt;
+  } catch (const json::exception& e) {  // parse_error; nothing escapes the library
+    error = {ManifestErrorCode::Syntax, parse_error_text(e)};
+    return std::nullopt;
+  }
+  if (too_deep) {
+    error = {ManifestErrorCode::TooDeep,
+             "nested deeper than " + std::to_string(kMaxManifestDepth) + " levels"};
+    return std::nullopt;
+  }
+  if (!v.is_object()) {
+    error = {ManifestErrorCode::NotAnObject,
+             std::string("expected an object, got ") + type_text(v)};
+    return std::nullopt;
+  }
+  const auto reps = v.find("representations");
+  if (reps == v.end()) {
+    error = {ManifestErrorCode::MissingKey, "representations: missing"};
+    return std::nullopt;
+  }
+  if (!reps->is_array()) {
+    error = {ManifestErrorCode::WrongType,
+             std::string("representations: expected an array, got ") + type_text(*reps)};
+    return std::nullopt;
+  }
   Manifest m;
-  m.name = v.str_or("name");
-  const Value* live = v.get("live");
-  m.live = live && live->kind == Value::Bool && live->boolean;
-  m.duration_s = v.num_or("duration_s", 0);
-  m.lead_blocks = std::uint32_t(std::clamp(v.num_or("lead_blocks", 2), 0.0, 100.0));
-  m.skeleton_url = v.str_or("skeleton_url");
-  for (const Value& r : reps->array) {
-    if (r.kind != Value::Object) return std::nullopt;
+  Reader top(v, "", error);
+  top.str("name", m.name);
+  top.boolean("live", m.live);
+  top.number("duration_s", m.duration_s);
+  top.count("lead_blocks", m.lead_blocks, 100);
+  top.str("skeleton_url", m.skeleton_url);
+  if (!top.ok()) return std::nullopt;
+  for (std::size_t i = 0; i < reps->size(); ++i) {
+    const json& r = (*reps)[i];
+    const std::string where = "representations[" + std::to_string(i) + "]";
+    if (!r.is_object()) {
+      error = {ManifestErrorCode::WrongType, where + ": expected an object, got " + type_text(r)};
+      return std::nullopt;
+    }
     Representation x;
-    x.id = r.str_or("id");
-    x.mode = r.str_or("mode");
-    x.target = r.str_or("target");
-    x.bytes_per_s = r.num_or("bytes_per_s", 0);
-    x.max_error_mm = r.num_or("max_error_mm", -1);
-    x.frames_per_block = std::uint32_t(std::clamp(r.num_or("frames_per_block", 0), 0.0, 65535.0));
-    x.block_seconds = r.num_or("block_seconds", 0);
-    x.frame_rate = r.num_or("frame_rate", 0);
-    x.channels = std::uint32_t(std::clamp(r.num_or("channels", 0), 0.0, 65535.0));
-    x.compression = r.str_or("compression");
-    x.bytes = std::uint64_t(std::clamp(r.num_or("bytes", 0), 0.0, 1e15));
-    x.blocks = std::uint32_t(std::clamp(r.num_or("blocks", 0), 0.0, 4e9));
-    x.url = r.str_or("url");
-    if (x.url.empty()) return std::nullopt;
+    Reader in(r, where + ".", error);
+    in.str("id", x.id);
+    in.str("mode", x.mode);
+    in.str("target", x.target);
+    in.number("bytes_per_s", x.bytes_per_s);
+    in.number("max_error_mm", x.max_error_mm);
+    in.count("frames_per_block", x.frames_per_block, 65535);
+    in.number("block_seconds", x.block_seconds);
+    in.number("frame_rate", x.frame_rate);
+    in.count("channels", x.channels, 65535);
+    in.str("compression", x.compression);
+    in.count("bytes", x.bytes, 1e15);
+    in.count("blocks", x.blocks, 4e9);
+    in.str("url", x.url);
+    if (!in.ok()) return std::nullopt;
+    if (x.url.empty()) {
+      error = {ManifestErrorCode::MissingKey, where + ".url: missing or empty"};
+      return std::nullopt;
+    }
     m.representations.push_back(std::move(x));
   }
   return m;
+}
+
+std::optional<Manifest> parse_manifest(std::string_view text) {
+  ManifestError ignored;
+  return parse_manifest(text, ignored);
 }
 
 PacketIndex index_packets(std::span<const std::uint8_t> bytes) {

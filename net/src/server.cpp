@@ -13,6 +13,7 @@
 #include <list>
 #include <map>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <thread>
 
 namespace hanim::net {
@@ -144,12 +145,6 @@ class HttpServer : public httplib::Server {
     if (svr_sock_ != INVALID_SOCKET) ::listen(svr_sock_, backlog);
   }
 };
-
-std::string json_string(const std::string& s) {
-  std::string o = "\"";
-  for (char c : s) o += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
-  return o + "\"";
-}
 
 // A query number in [lo, hi], or `fallback` when absent or not a number.
 double query_number(const httplib::Request& req, const char* key, double fallback, double lo,
@@ -323,17 +318,17 @@ void StreamServer::Impl::routes() {
     return httplib::Server::HandlerResponse::Handled;
   });
   http.Get("/streams", [this](const httplib::Request&, httplib::Response& res) {
-    std::string o = "{\"streams\":[";
-    bool first = true;
+    nlohmann::ordered_json streams = nlohmann::ordered_json::array();
     auto item = [&](const std::string& name, bool is_live) {
-      o += std::string(first ? "" : ",") + "{\"name\":" + json_string(name) +
-           ",\"live\":" + (is_live ? "true" : "false") +
-           ",\"manifest\":" + json_string("/streams/" + name + "/manifest.json") + "}";
-      first = false;
+      streams.push_back(
+          {{"name", name}, {"live", is_live}, {"manifest", "/streams/" + name + "/manifest.json"}});
     };
     for (const auto& [n, s] : stored) item(n, false);
     for (const auto& [n, s] : live) item(n, true);
-    res.set_content(o + "]}\n", "application/json");
+    // Names are safe_name()s, ASCII; `replace` keeps dump() from throwing whatever they are.
+    const nlohmann::ordered_json o = {{"streams", std::move(streams)}};
+    res.set_content(o.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n",
+                    "application/json");
   });
   http.Get(
       R"(/streams/([^/]+)/([^/]+))", [this](const httplib::Request& req, httplib::Response& res) {

@@ -19,6 +19,7 @@ tmp=$(mktemp -d); trap 'rm -rf "$tmp" /tmp/hanim_cli_out.$$' EXIT
 check help 0 "$HANIM" --help
 check no-args 2 "$HANIM"
 check unknown-command 2 "$HANIM" frobnicate
+expect_output unknown-command-named "^hanim: unknown command .frobnicate." "$HANIM" frobnicate
 check parse-help 0 "$HANIM" parse --help
 check parse-no-file 2 "$HANIM" parse
 check parse-bad-option 2 "$HANIM" parse --bogus x.wrl
@@ -94,6 +95,131 @@ expect_output eval-zero 'position \(mm\) +0\.0000 +0\.0000 +0\.0000' "$HANIM" ev
 # Through a float clip and back: within float precision (9.6 m of travel: ~1 um).
 expect_output eval-rewritten 'position \(mm\) +0\.000[0-9]' "$HANIM" eval "$SAMPLES/walk.bvh" "$tmp/walk2.bvh"
 check eval-topology 1 "$HANIM" eval "$SAMPLES/walk.bvh" "$DATA/bvh/bvh-frame-count-mismatch.bvh"
+
+# Bad usage, every command: an unknown option, an option missing its value, a malformed number
+# (commands that take numbers) exit 2 with one line on stderr, nothing on stdout, naming the
+# option.
+bad_usage() {  # bad_usage NAME OPTION COMMAND...
+  local name=$1 option=$2; shift 2
+  "$@" >"$tmp/usage.out" 2>"$tmp/usage.err"; local got=$?
+  local lines; lines=$(wc -l <"$tmp/usage.err")
+  if [[ $got -eq 2 && $lines -eq 1 && ! -s "$tmp/usage.out" ]] && grep -qF -- "$option" "$tmp/usage.err"; then
+    passes=$((passes+1))
+  else
+    echo "FAIL usage $name: exit $got (wanted 2), $lines stderr line(s) (wanted 1 naming '$option')"
+    sed 's/^/  | err: /' "$tmp/usage.err" | head -5; sed 's/^/  | out: /' "$tmp/usage.out" | head -5
+    fails=$((fails+1))
+  fi
+}
+walk=$SAMPLES/walk.bvh fig=$SAMPLES/figure.wrl
+for cmd in parse motion eval encode decode inspect serve play pack; do
+  check "$cmd-help" 0 "$HANIM" "$cmd" --help
+  expect_output "$cmd-help-text" "^usage: hanim $cmd" "$HANIM" "$cmd" --help
+  expect_output "$cmd-help-exit" '^exit status: 0' "$HANIM" "$cmd" --help
+done
+bad_usage parse-unknown --bogus "$HANIM" parse "$fig" --bogus
+bad_usage parse-missing --write "$HANIM" parse "$fig" --write
+bad_usage parse-allow-missing --allow "$HANIM" parse "$fig" --allow
+bad_usage parse-no-world world "$HANIM" parse
+bad_usage parse-two-worlds "$fig" "$HANIM" parse "$fig" "$fig"
+bad_usage motion-unknown --bogus "$HANIM" motion "$walk" --bogus
+bad_usage motion-missing --fps "$HANIM" motion "$walk" --fps
+bad_usage motion-malformed --fps "$HANIM" motion "$walk" --fps zero
+bad_usage motion-range --fps "$HANIM" motion "$walk" --fps 2000
+bad_usage motion-on-missing --on "$HANIM" motion "$walk" --on
+bad_usage eval-unknown --bogus "$HANIM" eval "$walk" "$walk" --bogus
+bad_usage eval-missing --height "$HANIM" eval "$walk" "$walk" --height
+bad_usage eval-malformed --height "$HANIM" eval "$walk" "$walk" --height 1,75
+bad_usage eval-negative --scale "$HANIM" eval "$walk" "$walk" --scale -1
+bad_usage eval-up --up "$HANIM" eval "$walk" "$walk" --up w
+bad_usage eval-one-file decoded "$HANIM" eval "$walk"
+bad_usage encode-unknown --bogus "$HANIM" encode "$walk" -o "$tmp/x.hms" --bogus
+bad_usage encode-missing -o "$HANIM" encode "$walk" -o
+bad_usage encode-no-output -o "$HANIM" encode "$walk"
+bad_usage encode-malformed --fps "$HANIM" encode "$walk" -o "$tmp/x.hms" --fps 30fps
+bad_usage encode-rate --rate "$HANIM" encode "$walk" -o "$tmp/x.hms" --rate -600
+bad_usage encode-tolerance --tolerance-mm "$HANIM" encode "$walk" -o "$tmp/x.hms" --tolerance-mm ten
+bad_usage encode-mode --mode "$HANIM" encode "$walk" -o "$tmp/x.hms" --mode paper99
+bad_usage encode-keyed-only --mode "$HANIM" encode "$walk" -o "$tmp/x.hms" --mode raw --rate 600
+bad_usage encode-block --block-seconds "$HANIM" encode "$walk" -o "$tmp/x.hms" --block-seconds 0
+bad_usage decode-unknown --bogus "$HANIM" decode "$tmp/x.hms" --json --bogus
+bad_usage decode-missing --skeleton "$HANIM" decode "$tmp/x.hms" -o "$tmp/x.bvh" --skeleton
+bad_usage decode-no-skeleton --skeleton "$HANIM" decode "$tmp/x.hms" -o "$tmp/x.bvh"
+bad_usage inspect-unknown --bogus "$HANIM" inspect "$tmp/x.hms" --bogus
+bad_usage inspect-two "$tmp/y.hms" "$HANIM" inspect "$tmp/x.hms" "$tmp/y.hms"
+bad_usage serve-unknown --bogus "$HANIM" serve "$walk" --bogus
+bad_usage serve-missing --port "$HANIM" serve "$walk" --port
+bad_usage serve-malformed --port "$HANIM" serve "$walk" --port 80.5
+bad_usage serve-range --port "$HANIM" serve "$walk" --port 70000
+bad_usage serve-clients --max-clients "$HANIM" serve "$walk" --max-clients many
+bad_usage serve-duration --duration "$HANIM" serve "$walk" --duration -3
+bad_usage serve-stdin-name --stdin "$HANIM" serve --stdin ../x --skeleton "$walk"
+bad_usage serve-stdin-skeleton --skeleton "$HANIM" serve --stdin live
+bad_usage serve-nothing INPUT "$HANIM" serve
+bad_usage play-unknown --bogus "$HANIM" play http://127.0.0.1:9/x --bogus
+bad_usage play-missing --stats "$HANIM" play http://127.0.0.1:9/x --stats
+bad_usage play-malformed --duration "$HANIM" play http://127.0.0.1:9/x --duration 1s
+bad_usage play-bps --max-recv-bps "$HANIM" play http://127.0.0.1:9/x --max-recv-bps 0
+bad_usage pack-unknown --bogus "$HANIM" pack "$walk" -o "$tmp/p" --bogus
+bad_usage pack-missing -o "$HANIM" pack "$walk" -o
+bad_usage pack-malformed --duration "$HANIM" pack "$walk" -o "$tmp/p" --duration x
+# A repeated option: the last one counts (as before CLI11).
+expect_output motion-last-fps-wins '240 frames at 30.000 fps' "$HANIM" motion "$walk" --fps 5 --fps 30
+
+# inspect --json labels every channel class, and a keyed channel's data size (it varies per
+# block) is null, not 4294967295. The child joint's position channels move: keyed streams them
+# as a JointTranslation (class 4) channel.
+cat >"$tmp/slide.bvh" <<'BVH'
+HIERARCHY
+ROOT Hips
+{
+  OFFSET 0 0 0
+  CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation
+  JOINT Chest
+  {
+    OFFSET 0 10 0
+    CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation
+    End Site
+    {
+      OFFSET 0 10 0
+    }
+  }
+}
+MOTION
+Frames: 4
+Frame Time: 0.0333333
+0 90 0 0 0 0 0 10 0 0 0 0
+1 90 0 5 0 0 1 10 0 10 0 0
+2 90 0 10 0 0 2 10 0 20 0 0
+3 90 0 15 0 0 3 10 0 30 0 0
+BVH
+check encode-slide 0 "$HANIM" encode "$tmp/slide.bvh" -o "$tmp/slide.hms" --mode keyed
+"$HANIM" inspect --json "$tmp/slide.hms" >"$tmp/slide.json"
+if python3 - "$tmp/slide.json" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+channels = d["packets"][0]["channels"]
+classes = [(c["name"], c["class"]) for c in channels]
+assert classes == [("Hips", "root_position"), ("Hips", "root_orientation"),
+                   ("Chest", "joint_rotation"), ("Chest", "joint_translation")], classes
+translations = [c for c in channels if c["class"] == "joint_translation"]
+assert [c["type"] for c in translations] == ["SFVec3f"], translations
+assert all(c["data_size"] is None for c in channels if c["compression"].startswith("keyed")), channels
+assert not any(c["data_size"] == 4294967295 for c in channels), channels
+PY
+then passes=$((passes+1)); else echo "FAIL inspect json classes"; cat "$tmp/slide.json"; fails=$((fails+1)); fi
+# A fixed-size coding keeps its number.
+"$HANIM" encode "$walk" -o "$tmp/raw.hms" --mode raw >/dev/null
+"$HANIM" inspect --json "$tmp/raw.hms" >"$tmp/raw.json"
+if python3 - "$tmp/raw.json" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+ch = d["packets"][0]["channels"]
+assert all(isinstance(c["data_size"], int) and c["data_size"] > 0 for c in ch), ch
+assert [p["type"] for p in d["packets"][:2]] == ["channel_definition", "data"], d["packets"][:2]
+assert d["errors"] == [], d["errors"]
+PY
+then passes=$((passes+1)); else echo "FAIL inspect json raw"; cat "$tmp/raw.json"; fails=$((fails+1)); fi
 
 echo "hanim cli: $passes passed, $fails failed"
 [[ $fails -eq 0 ]]

@@ -1,37 +1,21 @@
-// A minimal JSON writer for command output (objects, arrays, strings, numbers, booleans).
+// JSON output of the commands: nlohmann::ordered_json (keys stay in the order written).
 #pragma once
 
-#include <cstdint>
+#include <cstdio>
+#include <nlohmann/json.hpp>
 #include <string>
-#include <string_view>
-#include <vector>
 
 namespace hanim::cli {
 
-class JsonWriter {
- public:
-  JsonWriter& begin_object();
-  JsonWriter& end_object();
-  JsonWriter& begin_array();
-  JsonWriter& end_array();
-  JsonWriter& key(std::string_view k);
-  JsonWriter& value(std::string_view s);
-  JsonWriter& value(const char* s) { return value(std::string_view(s)); }
-  JsonWriter& value(std::int64_t n);
-  JsonWriter& value(std::uint64_t n) { return value(static_cast<std::int64_t>(n)); }
-  JsonWriter& value(int n) { return value(static_cast<std::int64_t>(n)); }
-  JsonWriter& value(unsigned n) { return value(static_cast<std::int64_t>(n)); }
-  JsonWriter& value(double d);
-  JsonWriter& value(bool b);
-  const std::string& str() const { return out_; }
+using Json = nlohmann::ordered_json;
 
- private:
-  void separate();
-  std::string out_;
-  std::vector<bool> first_;  // per open container: no element written yet
-  bool after_key_ = false;
-};
-
-std::string json_escape(std::string_view s);
+// One line of JSON on standard output. Bytes that are not UTF-8 (a Latin-1 file name, a VRML
+// string) become U+FFFD instead of failing the dump.
+inline std::string json_text(const Json& j) {
+  return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+}
+inline void print_json(const Json& j) {
+  std::printf("%s\n", json_text(j).c_str());
+}
 
 }  // namespace hanim::cli

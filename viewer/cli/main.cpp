@@ -1,4 +1,5 @@
-// `hanim`: the project's command-line tools, one subcommand each.
+// `hanim`: the project's command-line tools, one subcommand each. Each subcommand parses its own
+// options (CLI11, options.hpp); this only picks the subcommand by its name.
 #include <cstdio>
 #include <cstring>
 #include <string_view>
@@ -49,6 +50,6 @@ int main(int argc, char** argv) {
   }
   for (const auto& c : kCommands)
     if (cmd == c.name) return c.run(argc - 1, argv + 1);
-  std::fprintf(stderr, "hanim: unknown command '%s'\n\n%s", argv[1], kUsage);
+  std::fprintf(stderr, "hanim: unknown command '%s' (hanim --help lists the commands)\n", argv[1]);
   return 2;
 }

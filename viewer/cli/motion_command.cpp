@@ -13,28 +13,11 @@
 #include "hanim/hanim/skeleton.hpp"
 #include "hanim/vrml/parser.hpp"
 #include "json.hpp"
+#include "options.hpp"
 
 namespace hanim::cli {
 
 namespace {
-constexpr const char* kMotionUsage =
-    "usage: hanim motion IN.bvh|IN.wrl [--clip NAME] [--fps F] [--on FIGURE.wrl]\n"
-    "                    [--write OUT.bvh] [--json]\n"
-    "\n"
-    "Loads motion: a BVH file, or the interpolator animation of a VRML world (one TimeSensor's\n"
-    "clip, sampled at --fps). Prints its skeleton and timing, and with --on, how it maps onto\n"
-    "the humanoid of FIGURE.wrl (rig, joints left over). --write saves the motion as BVH: on the\n"
-    "source's own skeleton, or with --on on the figure's, so any BVH tool can read it.\n"
-    "\n"
-    "  --clip NAME   VRML: the TimeSensor to sample (default: the one moving most joints)\n"
-    "  --fps F       VRML: frames per second to sample at (default 30)\n"
-    "  --on FIGURE   retarget onto the first humanoid of FIGURE.wrl\n"
-    "  --write FILE  write BVH to FILE ('-': standard output)\n"
-    "  --json        print one JSON object (keys: file, kind, ok, diagnostics, joints, frames,\n"
-    "                frame_rate, duration, clips, mapping)\n"
-    "\n"
-    "exit status: 0 done (warnings allowed), 1 the motion did not load or map, 2 bad usage\n";
-
 template <typename D>
 void print_diagnostics(const std::vector<D>& ds) {
   for (const D& d : ds) std::fprintf(stderr, "%s\n", format(d).c_str());
@@ -52,48 +35,34 @@ int motion_command(int argc, char** argv) {
   std::string in, figure, write_to;
   MotionOptions options;
   bool json = false;
-  for (int i = 1; i < argc; ++i) {
-    std::string_view a = argv[i];
-    auto next = [&](const char* what) -> const char* {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "hanim motion: %s needs a value\n", what);
-        return nullptr;
-      }
-      return argv[++i];
-    };
-    if (a == "--help" || a == "-h") {
-      std::fputs(kMotionUsage, stdout);
-      return 0;
-    } else if (a == "--json") {
-      json = true;
-    } else if (a == "--clip" || a == "--fps" || a == "--on" || a == "--write") {
-      const char* v = next(argv[i]);
-      if (!v) return 2;
-      if (a == "--clip") options.clip = v;
-      if (a == "--on") figure = v;
-      if (a == "--write") write_to = v;
-      if (a == "--fps") {
-        char* end = nullptr;
-        options.frame_rate = std::strtod(v, &end);
-        if (*end || !(options.frame_rate > 0) || options.frame_rate > 1000) {
-          std::fprintf(stderr, "hanim motion: --fps needs a number in (0, 1000]\n");
-          return 2;
-        }
-      }
-    } else if (!a.empty() && a[0] == '-') {
-      std::fprintf(stderr, "hanim motion: unknown option '%s'\n\n%s", argv[i], kMotionUsage);
-      return 2;
-    } else if (in.empty()) {
-      in = argv[i];
-    } else {
-      std::fprintf(stderr, "hanim motion: one input file only\n");
-      return 2;
-    }
-  }
-  if (in.empty()) {
-    std::fputs(kMotionUsage, stderr);
-    return 2;
-  }
+  CLI::App app{"", "hanim motion"};
+  setup_app(app,
+            "usage: hanim motion IN.bvh|IN.wrl [--clip NAME] [--fps F] [--on FIGURE.wrl]\n"
+            "                    [--write OUT.bvh] [--json]",
+            "Loads motion: a BVH file, or the interpolator animation of a VRML world (one "
+            "TimeSensor's\n"
+            "clip, sampled at --fps). Prints its skeleton and timing, and with --on, how it maps "
+            "onto\n"
+            "the humanoid of FIGURE.wrl (rig, joints left over). --write saves the motion as BVH: "
+            "on the\n"
+            "source's own skeleton, or with --on on the figure's, so any BVH tool can read it.",
+            "exit status: 0 done (warnings allowed), 1 the motion did not load or map, 2 bad "
+            "usage");
+  app.add_option("input", in, "IN.bvh or IN.wrl: the motion")->required();
+  app.add_option("--clip", options.clip,
+                 "VRML: the TimeSensor to sample (default: the one moving most joints)")
+      ->type_name("NAME");
+  app.add_option("--fps", options.frame_rate, "VRML: frames per second to sample at (default 30)")
+      ->type_name("F")
+      ->check(positive_number(1000));
+  app.add_option("--on", figure, "retarget onto the first humanoid of FIGURE.wrl")
+      ->type_name("FIGURE");
+  app.add_option("--write", write_to, "write BVH to FILE ('-': standard output)")
+      ->type_name("FILE");
+  app.add_flag("--json", json,
+               "print one JSON object (keys: file, kind, ok, diagnostics, joints,\n"
+               "frames, frame_rate, duration, clips, mapping)");
+  if (int status = parse_args(app, argc, argv); status >= 0) return status;
 
   MotionFile m = load_motion(in, options);
   std::vector<Diagnostic> diagnostics = m.diagnostics;
@@ -128,42 +97,28 @@ int motion_command(int argc, char** argv) {
 
   const Clip& c = m.clip;
   if (json) {
-    JsonWriter w;
-    w.begin_object().key("file").value(in).key("kind").value(m.kind).key("ok").value(ok);
-    w.key("diagnostics").begin_array();
-    for (const Diagnostic& d : diagnostics) {
-      w.begin_object()
-          .key("severity")
-          .value(d.severity == Severity::Error ? "error" : "warning")
-          .key("code")
-          .value(code_name(d.code))
-          .key("file")
-          .value(d.file)
-          .key("line")
-          .value(d.line)
-          .key("message")
-          .value(d.message)
-          .end_object();
-    }
-    w.end_array();
-    w.key("joints").value(std::uint64_t(c.joint_count()));
-    w.key("frames").value(std::uint64_t(c.frame_count));
-    w.key("frame_rate").value(c.frame_rate);
-    w.key("duration").value(c.duration());
-    w.key("clips").begin_array();
-    for (const std::string& n : m.clip_names) w.value(n);
-    w.end_array();
-    if (mapped.ok) {
-      w.key("mapping").begin_object().key("rig").value(mapped.mapping.rig);
-      w.key("scale").value(double(mapped.mapping.scale));
-      w.key("unused").begin_array();
-      for (const std::string& n : mapped.mapping.unused) w.value(n);
-      w.end_array().key("undriven").begin_array();
-      for (const std::string& n : mapped.mapping.undriven) w.value(n);
-      w.end_array().end_object();
-    }
-    w.end_object();
-    std::printf("%s\n", w.str().c_str());
+    Json diagnostic_list = Json::array();
+    for (const Diagnostic& d : diagnostics)
+      diagnostic_list.push_back({{"severity", d.severity == Severity::Error ? "error" : "warning"},
+                                 {"code", code_name(d.code)},
+                                 {"file", d.file},
+                                 {"line", d.line},
+                                 {"message", d.message}});
+    Json j = {{"file", in},
+              {"kind", m.kind},
+              {"ok", ok},
+              {"diagnostics", std::move(diagnostic_list)},
+              {"joints", c.joint_count()},
+              {"frames", c.frame_count},
+              {"frame_rate", c.frame_rate},
+              {"duration", c.duration()},
+              {"clips", m.clip_names}};
+    if (mapped.ok)
+      j["mapping"] = {{"rig", mapped.mapping.rig},
+                      {"scale", double(mapped.mapping.scale)},
+                      {"unused", mapped.mapping.unused},
+                      {"undriven", mapped.mapping.undriven}};
+    print_json(j);
   } else {
     print_diagnostics(diagnostics);
     if (m.ok) {

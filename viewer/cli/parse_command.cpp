@@ -11,24 +11,11 @@
 #include "hanim/vrml/parser.hpp"
 #include "hanim/vrml/writer.hpp"
 #include "json.hpp"
+#include "options.hpp"
 
 namespace hanim::cli {
 
 namespace {
-constexpr const char* kParseUsage =
-    "usage: hanim parse WORLD.wrl [--json] [--allow DIR]... [--no-inline] [--write OUT.wrl]\n"
-    "\n"
-    "Loads a VRML97 world (gzip-compressed or not) and prints its diagnostics as\n"
-    "file:line:col: severity: message, the node count per type, the PROTOs defined and used.\n"
-    "\n"
-    "  --json        print one JSON object instead (keys: file, loaded, diagnostics,\n"
-    "                node_count, node_types, protos, routes, inlines, humanoids)\n"
-    "  --allow DIR   also read files under DIR (default: only the world's own directory tree)\n"
-    "  --no-inline   do not load Inline worlds or EXTERNPROTO files\n"
-    "  --write FILE  write the parsed world back as VRML97 to FILE ('-': standard output)\n"
-    "\n"
-    "exit status: 0 the world loaded (warnings allowed), 1 it did not, 2 bad usage\n";
-
 struct Summary {
   std::map<std::string, std::size_t> by_type;  // node type name -> count
   std::size_t nodes = 0;
@@ -53,38 +40,35 @@ Summary summarise(const vrml::Scene& scene) {
 }  // namespace
 
 int parse_command(int argc, char** argv) {
-  bool json = false;
+  bool json = false, no_inline = false;
   std::string path;
   vrml::ParseOptions options;
   std::vector<std::string> roots;
   std::string write_to;
-  for (int i = 1; i < argc; ++i) {
-    std::string_view a = argv[i];
-    if (a == "--help" || a == "-h") {
-      std::fputs(kParseUsage, stdout);
-      return 0;
-    } else if (a == "--json") {
-      json = true;
-    } else if (a == "--no-inline") {
-      options.load_inlines = false;
-      options.load_externprotos = false;
-    } else if (a == "--write" && i + 1 < argc) {
-      write_to = argv[++i];
-    } else if (a == "--allow" && i + 1 < argc) {
-      roots.emplace_back(argv[++i]);
-    } else if (!a.empty() && a[0] == '-') {
-      std::fprintf(stderr, "hanim parse: unknown option '%s'\n\n%s", argv[i], kParseUsage);
-      return 2;
-    } else if (path.empty()) {
-      path = a;
-    } else {
-      std::fprintf(stderr, "hanim parse: one world at a time\n\n%s", kParseUsage);
-      return 2;
-    }
-  }
-  if (path.empty()) {
-    std::fputs(kParseUsage, stderr);
-    return 2;
+  CLI::App app{"", "hanim parse"};
+  setup_app(
+      app, "usage: hanim parse WORLD.wrl [--json] [--allow DIR]... [--no-inline] [--write OUT.wrl]",
+      "Loads a VRML97 world (gzip-compressed or not) and prints its diagnostics as\n"
+      "file:line:col: severity: message, the node count per type, the PROTOs defined and used.",
+      "exit status: 0 the world loaded (warnings allowed), 1 it did not, 2 bad usage");
+  app.add_option("world", path, "WORLD.wrl: the world to load")->required();
+  app.add_flag("--json", json,
+               "print one JSON object instead (keys: file, loaded, diagnostics,\n"
+               "node_count, node_types, protos, routes, inlines, humanoids, bytes)");
+  app.add_option("--allow", roots,
+                 "also read files under DIR (default: only the world's own directory\n"
+                 "tree); may be repeated")
+      ->type_name("DIR")
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
+      ->allow_extra_args(false);
+  app.add_flag("--no-inline", no_inline, "do not load Inline worlds or EXTERNPROTO files");
+  app.add_option("--write", write_to,
+                 "write the parsed world back as VRML97 to FILE ('-': standard output)")
+      ->type_name("FILE");
+  if (int status = parse_args(app, argc, argv); status >= 0) return status;
+  if (no_inline) {
+    options.load_inlines = false;
+    options.load_externprotos = false;
   }
   if (!roots.empty()) {
     // The world's own directory stays allowed beside the extra roots.
@@ -110,56 +94,39 @@ int parse_command(int argc, char** argv) {
   auto humanoids = find_humanoids(*result.scene);
 
   if (json) {
-    JsonWriter w;
-    w.begin_object();
-    w.key("file").value(path);
-    w.key("loaded").value(result.ok());
-    w.key("diagnostics").begin_array();
-    for (const auto& d : result.diagnostics) {
-      w.begin_object();
-      w.key("severity").value(d.severity == vrml::Severity::Error ? "error" : "warning");
-      w.key("code").value(vrml::code_name(d.code));
-      w.key("file").value(d.file);
-      w.key("line").value(d.line);
-      w.key("column").value(d.column);
-      w.key("message").value(d.message);
-      w.end_object();
-    }
-    w.end_array();
-    w.key("node_count").value(s.nodes);
-    w.key("node_types").begin_object();
-    for (const auto& [name, count] : s.by_type) w.key(name).value(count);
-    w.end_object();
-    w.key("protos").begin_array();
+    Json diagnostics = Json::array();
+    for (const auto& d : result.diagnostics)
+      diagnostics.push_back(
+          {{"severity", d.severity == vrml::Severity::Error ? "error" : "warning"},
+           {"code", vrml::code_name(d.code)},
+           {"file", d.file},
+           {"line", d.line},
+           {"column", d.column},
+           {"message", d.message}});
+    Json node_types = Json::object();
+    for (const auto& [name, count] : s.by_type) node_types[name] = count;
+    Json proto_list = Json::array();
     for (const auto* p : protos) {
-      w.begin_object();
-      w.key("name").value(p->type.name);
-      w.key("extern").value(p->is_extern());
-      w.key("resolved").value(!p->is_extern() || p->implementation != nullptr);
       auto it = s.proto_uses.find(p->type.name);
-      w.key("uses").value(it == s.proto_uses.end() ? std::size_t{0} : it->second);
-      w.end_object();
+      proto_list.push_back({{"name", p->type.name},
+                            {"extern", p->is_extern()},
+                            {"resolved", !p->is_extern() || p->implementation != nullptr},
+                            {"uses", it == s.proto_uses.end() ? std::size_t{0} : it->second}});
     }
-    w.end_array();
-    w.key("routes").value(result.scene->routes.size());
-    w.key("inlines").begin_object();
-    w.key("total").value(s.inlines_total);
-    w.key("loaded").value(s.inlines_loaded);
-    w.end_object();
-    w.key("humanoids").begin_array();
-    for (const auto& h : humanoids) {
-      w.begin_object();
-      w.key("name").value(h.name);
-      w.key("version").value(h.version);
-      w.key("joints").begin_array();
-      for (const auto& j : h.joint_names) w.value(j);
-      w.end_array();
-      w.end_object();
-    }
-    w.end_array();
-    w.key("bytes").value(result.bytes_read);
-    w.end_object();
-    std::printf("%s\n", w.str().c_str());
+    Json humanoid_list = Json::array();
+    for (const auto& h : humanoids)
+      humanoid_list.push_back(
+          {{"name", h.name}, {"version", h.version}, {"joints", h.joint_names}});
+    print_json({{"file", path},
+                {"loaded", result.ok()},
+                {"diagnostics", std::move(diagnostics)},
+                {"node_count", s.nodes},
+                {"node_types", std::move(node_types)},
+                {"protos", std::move(proto_list)},
+                {"routes", result.scene->routes.size()},
+                {"inlines", {{"total", s.inlines_total}, {"loaded", s.inlines_loaded}}},
+                {"humanoids", std::move(humanoid_list)},
+                {"bytes", result.bytes_read}});
     return result.ok() ? 0 : 1;
   }
 

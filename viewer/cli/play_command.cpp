@@ -13,31 +13,11 @@
 #include "hanim/net/clip_stream.hpp"
 #include "hanim/net/recorder.hpp"
 #include "json.hpp"
+#include "options.hpp"
 
 namespace hanim::cli {
 
 namespace {
-constexpr const char* kPlayUsage =
-    "usage: hanim play URL [--out OUT.bvh [--skeleton SOURCE]] [--stats STATS.json]\n"
-    "                  [--max-recv-bps N] [--duration S] [--representation ID]\n"
-    "\n"
-    "Plays a stream from an HTTP server in real time: URL is a manifest (.../manifest.json: the\n"
-    "representation is chosen, and changed, by measured throughput and decode cost) or one\n"
-    "representation. Playback starts with the first decoded block; a late block holds the last\n"
-    "pose (a stall); a lost connection is retried from the last timestamp.\n"
-    "\n"
-    "  --out OUT.bvh       write the frames played as BVH. A stream has no bone lengths: the\n"
-    "                      skeleton is --skeleton SOURCE (a BVH or world, as for 'hanim decode'),\n"
-    "                      else the server's skeleton.bvh (listed in the manifest)\n"
-    "  --stats STATS.json  startup_ms (start to first decoded block), stalls, stall_ms,\n"
-    "                      switches, reconnects, damaged, bytes (bodies and headers), blocks,\n"
-    "                      frames, representations (one per block received, in order)\n"
-    "  --max-recv-bps N    throttle the receiver to N bits per second (28800: a modem)\n"
-    "  --duration S        stop after S seconds of motion played\n"
-    "  --representation ID with a manifest: play this representation only\n"
-    "\n"
-    "exit status: 0 played, 1 nothing received or an output failed, 2 bad usage\n";
-
 bool write_text(const std::string& path, const std::string& text) {
   std::ofstream f(path, std::ios::binary);
   f << text;
@@ -49,48 +29,43 @@ int play_command(int argc, char** argv) {
   net::ClientOptions options;
   std::string out, skeleton_path, stats_path;
   double duration = 0;
-  for (int i = 1; i < argc; ++i) {
-    std::string_view a = argv[i];
-    if (a == "--help" || a == "-h") {
-      std::fputs(kPlayUsage, stdout);
-      return 0;
-    }
-    if (a == "--out" || a == "--skeleton" || a == "--stats" || a == "--max-recv-bps" ||
-        a == "--duration" || a == "--representation") {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "hanim play: %s needs a value\n", argv[i]);
-        return 2;
-      }
-      const char* v = argv[++i];
-      if (a == "--out") out = v;
-      if (a == "--skeleton") skeleton_path = v;
-      if (a == "--stats") stats_path = v;
-      if (a == "--representation") options.representation = v;
-      if (a == "--max-recv-bps" || a == "--duration") {
-        char* end = nullptr;
-        const double d = std::strtod(v, &end);
-        if (*end || !(d > 0) || d > 1e12) {
-          std::fprintf(stderr, "hanim play: %s needs a positive number\n", argv[i - 1]);
-          return 2;
-        }
-        (a == "--duration" ? duration : options.max_recv_bits_per_s) = d;
-      }
-      continue;
-    }
-    if (!a.empty() && a[0] == '-') {
-      std::fprintf(stderr, "hanim play: unknown option '%s'\n\n%s", argv[i], kPlayUsage);
-      return 2;
-    }
-    if (!options.url.empty()) {
-      std::fprintf(stderr, "hanim play: one URL only\n");
-      return 2;
-    }
-    options.url = argv[i];
-  }
-  if (options.url.empty()) {
-    std::fputs(kPlayUsage, stderr);
-    return 2;
-  }
+  CLI::App app{"", "hanim play"};
+  setup_app(app,
+            "usage: hanim play URL [--out OUT.bvh [--skeleton SOURCE]] [--stats STATS.json]\n"
+            "                  [--max-recv-bps N] [--duration S] [--representation ID]",
+            "Plays a stream from an HTTP server in real time: URL is a manifest "
+            "(.../manifest.json: the\n"
+            "representation is chosen, and changed, by measured throughput and decode cost) or "
+            "one\n"
+            "representation. Playback starts with the first decoded block; a late block holds "
+            "the last\n"
+            "pose (a stall); a lost connection is retried from the last timestamp.",
+            "exit status: 0 played, 1 nothing received or an output failed, 2 bad usage");
+  app.add_option("url", options.url, "URL: a manifest or one representation (http:// only)")
+      ->required();
+  app.add_option("--out", out,
+                 "write the frames played as BVH. A stream has no bone lengths: the\n"
+                 "skeleton is --skeleton SOURCE (a BVH or world, as for 'hanim\n"
+                 "decode'), else the server's skeleton.bvh (listed in the manifest)")
+      ->type_name("OUT.bvh");
+  app.add_option("--skeleton", skeleton_path, "the skeleton for --out")->type_name("SOURCE");
+  app.add_option("--stats", stats_path,
+                 "write JSON: url, startup_ms (start to first decoded block), stalls,\n"
+                 "stall_ms, switches, reconnects, damaged, bytes (bodies and headers),\n"
+                 "blocks, frames, throughput_bytes_per_s, failed, error,\n"
+                 "representations (one per block received, in order)")
+      ->type_name("STATS.json");
+  app.add_option("--max-recv-bps", options.max_recv_bits_per_s,
+                 "throttle the receiver to N bits per second (28800: a modem)")
+      ->type_name("N")
+      ->check(positive_number(1e12));
+  app.add_option("--duration", duration, "stop after S seconds of motion played")
+      ->type_name("S")
+      ->check(positive_number(1e12));
+  app.add_option("--representation", options.representation,
+                 "with a manifest: play this representation only")
+      ->type_name("ID");
+  if (int status = parse_args(app, argc, argv); status >= 0) return status;
   net::StreamClient client(options);
   std::string error;
   if (!client.start(error)) {
@@ -123,20 +98,21 @@ int play_command(int argc, char** argv) {
   client.stop();
   const net::ClientStats st = client.stats();
   if (!stats_path.empty()) {
-    JsonWriter w;
-    w.begin_object().key("url").value(options.url);
-    w.key("startup_ms").value(st.startup_ms).key("stalls").value(std::uint64_t(st.stalls));
-    w.key("stall_ms").value(st.stall_ms).key("switches").value(std::uint64_t(st.switches));
-    w.key("reconnects").value(std::uint64_t(st.reconnects));
-    w.key("damaged").value(std::uint64_t(st.damaged));
-    w.key("bytes").value(std::uint64_t(st.bytes)).key("blocks").value(std::uint64_t(st.blocks));
-    w.key("frames").value(std::uint64_t(recorder.frames()));
-    w.key("throughput_bytes_per_s").value(st.throughput_bytes_per_s);
-    w.key("failed").value(st.failed).key("error").value(st.error);
-    w.key("representations").begin_array();
-    for (const std::string& r : st.block_representations) w.value(r);
-    w.end_array().end_object();
-    if (!write_text(stats_path, w.str() + "\n")) {
+    const Json j = {{"url", options.url},
+                    {"startup_ms", st.startup_ms},
+                    {"stalls", st.stalls},
+                    {"stall_ms", st.stall_ms},
+                    {"switches", st.switches},
+                    {"reconnects", st.reconnects},
+                    {"damaged", st.damaged},
+                    {"bytes", st.bytes},
+                    {"blocks", st.blocks},
+                    {"frames", recorder.frames()},
+                    {"throughput_bytes_per_s", st.throughput_bytes_per_s},
+                    {"failed", st.failed},
+                    {"error", st.error},
+                    {"representations", st.block_representations}};
+    if (!write_text(stats_path, json_text(j) + "\n")) {
       std::fprintf(stderr, "hanim play: cannot write %s\n", stats_path.c_str());
       return 1;
     }

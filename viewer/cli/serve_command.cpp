@@ -1,4 +1,5 @@
 // `hanim serve`: stored and live motion streams over HTTP (hanim::net::StreamServer).
+#include <algorithm>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -13,35 +14,11 @@
 #include "commands.hpp"
 #include "hanim/hanim/motion_file.hpp"
 #include "hanim/net/server.hpp"
+#include "options.hpp"
 
 namespace hanim::cli {
 
 namespace {
-constexpr const char* kServeUsage =
-    "usage: hanim serve [--bind ADDR] [--port N] [--live] [--max-clients N] [--duration S]\n"
-    "                   [--stdin NAME --skeleton SKEL.bvh] INPUT...\n"
-    "\n"
-    "Serves motion streams over HTTP/1.1. Each INPUT (a BVH or VRML motion, a .hms stream, or a\n"
-    "folder written by 'hanim pack') is a stream named after its file stem. Motion files are\n"
-    "encoded on load as raw, paper30, paper15, keyed-10mm (error-bounded) and keyed-600 (600\n"
-    "B/s). Endpoints: GET /streams, /streams/NAME/manifest.json, /streams/NAME/skeleton.bvh,\n"
-    "/streams/NAME/REP[?t=SECONDS&lead=SECONDS] (a chunked response paced to real time).\n"
-    "\n"
-    "  --bind ADDR        address to listen on (default 127.0.0.1)\n"
-    "  --port N           port (default 8080; 0 picks a free one)\n"
-    "  --live             replay motion inputs in real time, looping, as live captures\n"
-    "                     (representations raw, paper30, paper15, paper6)\n"
-    "  --stdin NAME       also a live stream NAME fed from standard input: one frame per line,\n"
-    "                     whitespace-separated floats: root position x y z, then axis x y z and\n"
-    "                     angle (radians) per joint of --skeleton in file order; frames are\n"
-    "                     encoded as they arrive (at the skeleton file's frame rate)\n"
-    "  --max-clients N    concurrent connections served (default 256; more get 503)\n"
-    "  --duration S       cut stored motion to S seconds\n"
-    "\n"
-    "Prints 'serving http://ADDR:PORT/streams' once listening; runs until SIGINT or SIGTERM.\n"
-    "exit status: 0 stopped by a signal, 1 an input did not load or the port is taken, 2 bad "
-    "usage\n";
-
 volatile std::sig_atomic_t g_stop = 0;
 void on_signal(int) {
   g_stop = 1;
@@ -53,53 +30,64 @@ int serve_command(int argc, char** argv) {
   options.port = 8080;
   bool live = false;
   double duration = 0;
+  std::size_t max_clients = options.max_connections;
   std::string stdin_name, skeleton_path;
   std::vector<std::string> inputs;
-  for (int i = 1; i < argc; ++i) {
-    std::string_view a = argv[i];
-    if (a == "--help" || a == "-h") {
-      std::fputs(kServeUsage, stdout);
-      return 0;
-    }
-    if (a == "--live") {
-      live = true;
-      continue;
-    }
-    if (a == "--bind" || a == "--port" || a == "--max-clients" || a == "--duration" ||
-        a == "--stdin" || a == "--skeleton") {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "hanim serve: %s needs a value\n", argv[i]);
-        return 2;
-      }
-      const char* v = argv[++i];
-      if (a == "--bind") options.bind = v;
-      if (a == "--stdin") stdin_name = v;
-      if (a == "--skeleton") skeleton_path = v;
-      if (a == "--port" || a == "--max-clients" || a == "--duration") {
-        char* end = nullptr;
-        const double d = std::strtod(v, &end);
-        if (*end || !(d >= 0) || d > 1e6) {
-          std::fprintf(stderr, "hanim serve: %s needs a non-negative number\n", argv[i - 1]);
-          return 2;
-        }
-        if (a == "--port") options.port = int(d);
-        if (a == "--max-clients")
-          options.max_connections = std::max<std::size_t>(1, std::size_t(d));
-        if (a == "--duration") duration = d;
-      }
-      continue;
-    }
-    if (!a.empty() && a[0] == '-') {
-      std::fprintf(stderr, "hanim serve: unknown option '%s'\n\n%s", argv[i], kServeUsage);
-      return 2;
-    }
-    inputs.emplace_back(a);
-  }
-  if ((inputs.empty() && stdin_name.empty()) || options.port > 65535 ||
-      (!stdin_name.empty() && (skeleton_path.empty() || !net::safe_name(stdin_name)))) {
-    std::fputs(kServeUsage, stderr);
-    return 2;
-  }
+  CLI::App app{"", "hanim serve"};
+  setup_app(app,
+            "usage: hanim serve [--bind ADDR] [--port N] [--live] [--max-clients N] [--duration "
+            "S]\n"
+            "                   [--stdin NAME --skeleton SKEL.bvh] INPUT...",
+            "Serves motion streams over HTTP/1.1. Each INPUT (a BVH or VRML motion, a .hms stream, "
+            "or a\n"
+            "folder written by 'hanim pack') is a stream named after its file stem. Motion files "
+            "are\n"
+            "encoded on load as raw, paper30, paper15, keyed-10mm (error-bounded) and keyed-600 "
+            "(600\n"
+            "B/s). Endpoints: GET /streams, /streams/NAME/manifest.json, "
+            "/streams/NAME/skeleton.bvh,\n"
+            "/streams/NAME/REP[?t=SECONDS&lead=SECONDS] (a chunked response paced to real time).",
+            "Prints 'serving http://ADDR:PORT/streams' once listening; runs until SIGINT or "
+            "SIGTERM.\n"
+            "exit status: 0 stopped by a signal, 1 an input did not load or the port is taken, 2 "
+            "bad usage");
+  app.add_option("inputs", inputs, "INPUT...: motion files, .hms streams or packed folders");
+  app.add_option("--bind", options.bind, "address to listen on (default 127.0.0.1)")
+      ->type_name("ADDR");
+  app.add_option("--port", options.port, "port (default 8080; 0 picks a free one)")
+      ->type_name("N")
+      ->check(CLI::Range(0, 65535));
+  app.add_flag("--live", live,
+               "replay motion inputs in real time, looping, as live captures\n"
+               "(representations raw, paper30, paper15, paper6)");
+  auto* stdin_opt =
+      app.add_option("--stdin", stdin_name,
+                     "also a live stream NAME fed from standard input: one frame per\n"
+                     "line, whitespace-separated floats: root position x y z, then axis\n"
+                     "x y z and angle (radians) per joint of --skeleton in file order;\n"
+                     "frames are encoded as they arrive (at the skeleton file's frame rate)")
+          ->type_name("NAME")
+          ->check(CLI::Validator(
+              [](std::string& s) {
+                return net::safe_name(s) ? std::string()
+                                         : "'" + s + "' is not 1..64 bytes of [A-Za-z0-9_.-]";
+              },
+              "NAME"));
+  auto* skeleton_opt =
+      app.add_option("--skeleton", skeleton_path, "the BVH whose joints --stdin frames follow")
+          ->type_name("SKEL.bvh");
+  stdin_opt->needs(skeleton_opt);
+  app.add_option("--max-clients", max_clients,
+                 "concurrent connections served (default 256; more get 503)")
+      ->type_name("N")
+      ->check(CLI::Range(std::size_t{0}, std::size_t{1000000}));
+  app.add_option("--duration", duration, "cut stored motion to S seconds")
+      ->type_name("S")
+      ->check(number_in(0, 1e6, false));
+  if (int status = parse_args(app, argc, argv); status >= 0) return status;
+  if (inputs.empty() && stdin_name.empty())
+    return usage_error(app, "an INPUT or --stdin NAME is needed");
+  options.max_connections = std::max<std::size_t>(1, max_clients);
   net::StreamServer server(options);
   std::vector<std::shared_ptr<net::LiveStream>> lives;
   for (const std::string& in : inputs) {

@@ -16,66 +16,11 @@
 #include "hanim/hanim/retarget.hpp"
 #include "hanim/net/clip_stream.hpp"
 #include "json.hpp"
+#include "options.hpp"
 
 namespace hanim::cli {
 
 namespace {
-constexpr const char* kEncodeUsage =
-    "usage: hanim encode IN.bvh|IN.wrl -o OUT.hms [--mode MODE] [--fps F] [--block-seconds S]\n"
-    "                    [--tolerance-mm X] [--tolerance-deg X] [--rate B] "
-    "[--no-joint-translations]\n"
-    "                    [--clip NAME] [--json]\n"
-    "\n"
-    "Encodes motion (a BVH file, or a VRML world's interpolator animation) as a stream of\n"
-    "packets: one channel definition, then one data packet per block.\n"
-    "\n"
-    "  --mode MODE        raw | paper30 | paper15 | paper6 | paper30q | paper15q | paper6q | "
-    "keyed\n"
-    "                     (default paper30): the 1998 method with 30, 15 or 6 frames per block;\n"
-    "                     'q' splines quaternions instead of axis/angle at the same bytes; keyed:\n"
-    "                     per-channel keys and steps, bit-packed (the default with the options\n"
-    "                     below)\n"
-    "  --tolerance-mm X   keyed, error-bounded: no joint or End Site more than X mm off in any\n"
-    "                     frame (the figure scaled to 1.75 m, after forward kinematics)\n"
-    "  --tolerance-deg X  keyed: no joint rotation more than X degrees off (alone: the bound;\n"
-    "                     with --tolerance-mm or --rate: a cap)\n"
-    "  --rate B           keyed, rate-controlled: at most B data bytes per second on the wire\n"
-    "                     (packet headers included; the definition packet is reported apart),\n"
-    "                     the lowest position error that fits, block by block\n"
-    "  --no-joint-translations  keyed: do not stream moving non-root joint translations\n"
-    "  --fps F            frame rate of the stream; the motion is resampled to it (default: the\n"
-    "                     mode's frames per block over --block-seconds, i.e. 30 for paper30)\n"
-    "  --block-seconds S  block duration (default 1)\n"
-    "  --clip NAME        VRML: the TimeSensor to take\n"
-    "  --json             print the summary as JSON (frames, blocks, payload_bytes,\n"
-    "                     packet_bytes, payload_bytes_per_s, data_bytes_per_s, bytes_per_s,\n"
-    "                     clip_data_bytes_per_s: data bytes per second of motion, padding paid;\n"
-    "                     encode_cpu_s: CPU seconds of the encoding alone;\n"
-    "                     keyed: max_error_mm, missed_blocks)\n"
-    "\n"
-    "exit status: 0 written, 1 the input did not load or encode, 2 bad usage\n";
-
-constexpr const char* kDecodeUsage =
-    "usage: hanim decode IN.hms (-o OUT.bvh --skeleton SOURCE.bvh|SOURCE.wrl | --json)\n"
-    "\n"
-    "Decodes a stream. A stream carries joint names and rotations, not bone lengths, so BVH\n"
-    "output takes the skeleton from the source file (the BVH, or the world whose humanoid the\n"
-    "motion came from); the frame rate is the stream's. --json prints the frames instead: an\n"
-    "object with joints, frame_rate and frames (root position, then axis-angle per joint).\n"
-    "Damaged packets are reported and skipped.\n"
-    "\n"
-    "exit status: 0 decoded (damaged packets allowed), 1 nothing decodable, 2 bad usage\n";
-
-constexpr const char* kInspectUsage =
-    "usage: hanim inspect IN.hms [--json]\n"
-    "\n"
-    "Lists every packet: type, timestamp (s), size, the payload Table 1 counts, and the\n"
-    "channel table of each definition. Damaged packets are flagged with their error code.\n"
-    "With --json: {\"packets\": [{type, timestamp, bytes, payload_bytes, ...}], \"errors\": "
-    "[...]}\n"
-    "\n"
-    "exit status: 0 read (damaged packets allowed), 1 unreadable, 2 bad usage\n";
-
 bool read_bytes(const std::string& path, std::vector<std::uint8_t>& out) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return false;
@@ -85,6 +30,20 @@ bool read_bytes(const std::string& path, std::vector<std::uint8_t>& out) {
 
 void report(const std::vector<Diagnostic>& ds) {
   for (const Diagnostic& d : ds) std::fprintf(stderr, "%s\n", format(d).c_str());
+}
+
+const char* channel_class_name(codec::ChannelClass c) {
+  switch (c) {
+    case codec::ChannelClass::RootPosition:
+      return "root_position";
+    case codec::ChannelClass::RootOrientation:
+      return "root_orientation";
+    case codec::ChannelClass::JointRotation:
+      return "joint_rotation";
+    case codec::ChannelClass::JointTranslation:
+      return "joint_translation";
+  }
+  return "unknown";  // not reached: the decoder refuses other classes
 }
 
 std::string error_text(const codec::StreamError& e) {
@@ -98,89 +57,75 @@ int encode_command(int argc, char** argv) {
   std::string in, out, mode_name = "paper30";
   MotionOptions options;
   double fps = 0, block_seconds = 1;
-  bool json = false, mode_given = false;
+  bool json = false, no_translations = false;
   net::KeyedTargets targets;
-  bool keyed_options = false;
-  for (int i = 1; i < argc; ++i) {
-    std::string_view a = argv[i];
-    if (a == "--help" || a == "-h") {
-      std::fputs(kEncodeUsage, stdout);
-      return 0;
-    }
-    if (a == "--json") {
-      json = true;
-      continue;
-    }
-    if (a == "--no-joint-translations") {
-      targets.joint_translations = false;
-      continue;
-    }
-    if (a == "--tolerance-mm" || a == "--tolerance-deg" || a == "--rate") {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "hanim encode: %s needs a value\n", argv[i]);
-        return 2;
-      }
-      char* end = nullptr;
-      const double d = std::strtod(argv[++i], &end);
-      if (*end || !(d > 0) || !std::isfinite(d)) {
-        std::fprintf(stderr, "hanim encode: %s needs a positive number\n", argv[i - 1]);
-        return 2;
-      }
-      (a == "--tolerance-mm" ? targets.tolerance_mm
-       : a == "--rate"       ? targets.rate_bytes_per_s
-                             : targets.tolerance_deg) = d;
-      keyed_options = true;
-      continue;
-    }
-    if (a == "-o" || a == "--mode" || a == "--fps" || a == "--block-seconds" || a == "--clip") {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "hanim encode: %s needs a value\n", argv[i]);
-        return 2;
-      }
-      const char* v = argv[++i];
-      if (a == "-o") out = v;
-      if (a == "--mode") mode_name = v, mode_given = true;
-      if (a == "--clip") options.clip = v;
-      if (a == "--fps" || a == "--block-seconds") {
-        char* end = nullptr;
-        double d = std::strtod(v, &end);
-        if (*end || !(d > 0) || d > 1000) {
-          std::fprintf(stderr, "hanim encode: %s needs a number in (0, 1000]\n", argv[i - 1]);
-          return 2;
-        }
-        (a == "--fps" ? fps : block_seconds) = d;
-      }
-      continue;
-    }
-    if (!a.empty() && a[0] == '-') {
-      std::fprintf(stderr, "hanim encode: unknown option '%s'\n\n%s", argv[i], kEncodeUsage);
-      return 2;
-    }
-    if (!in.empty()) {
-      std::fprintf(stderr, "hanim encode: one input file only\n");
-      return 2;
-    }
-    in = argv[i];
-  }
+  CLI::App app{"", "hanim encode"};
+  setup_app(app,
+            "usage: hanim encode IN.bvh|IN.wrl -o OUT.hms [--mode MODE] [--fps F] "
+            "[--block-seconds S]\n"
+            "                    [--tolerance-mm X] [--tolerance-deg X] [--rate B] "
+            "[--no-joint-translations]\n"
+            "                    [--clip NAME] [--json]",
+            "Encodes motion (a BVH file, or a VRML world's interpolator animation) as a stream of\n"
+            "packets: one channel definition, then one data packet per block.",
+            "exit status: 0 written, 1 the input did not load or encode, 2 bad usage");
+  app.add_option("input", in, "IN.bvh or IN.wrl: the motion")->required();
+  app.add_option("-o", out, "the stream file to write (.hms)")->required()->type_name("OUT.hms");
+  auto* mode_opt =
+      app.add_option("--mode", mode_name,
+                     "raw | paper30 | paper15 | paper6 | paper30q | paper15q | paper6q | keyed\n"
+                     "(default paper30): the 1998 method with 30, 15 or 6 frames per block;\n"
+                     "'q' splines quaternions instead of axis/angle at the same bytes; keyed:\n"
+                     "per-channel keys and steps, bit-packed (the default with the options\n"
+                     "below)")
+          ->type_name("MODE");
+  auto* mm = app.add_option("--tolerance-mm", targets.tolerance_mm,
+                            "keyed, error-bounded: no joint or End Site more than X mm off in\n"
+                            "any frame (the figure scaled to 1.75 m, after forward kinematics)")
+                 ->type_name("X")
+                 ->check(positive_number());
+  auto* deg = app.add_option("--tolerance-deg", targets.tolerance_deg,
+                             "keyed: no joint rotation more than X degrees off (alone: the\n"
+                             "bound; with --tolerance-mm or --rate: a cap)")
+                  ->type_name("X")
+                  ->check(positive_number());
+  auto* rate = app.add_option("--rate", targets.rate_bytes_per_s,
+                              "keyed, rate-controlled: at most B data bytes per second on the\n"
+                              "wire (packet headers included; the definition packet is reported\n"
+                              "apart), the lowest position error that fits, block by block")
+                   ->type_name("B")
+                   ->check(positive_number());
+  app.add_flag("--no-joint-translations", no_translations,
+               "keyed: do not stream moving non-root joint translations");
+  app.add_option("--fps", fps,
+                 "frame rate of the stream; the motion is resampled to it (default: the\n"
+                 "mode's frames per block over --block-seconds, i.e. 30 for paper30)")
+      ->type_name("F")
+      ->check(positive_number(1000));
+  app.add_option("--block-seconds", block_seconds, "block duration (default 1)")
+      ->type_name("S")
+      ->check(positive_number(1000));
+  app.add_option("--clip", options.clip, "VRML: the TimeSensor to take")->type_name("NAME");
+  app.add_flag("--json", json,
+               "print the summary as JSON (frames, blocks, payload_bytes,\n"
+               "packet_bytes, payload_bytes_per_s, data_bytes_per_s, bytes_per_s,\n"
+               "clip_data_bytes_per_s: data bytes per second of motion, padding paid;\n"
+               "encode_cpu_s: CPU seconds of the encoding alone;\n"
+               "keyed: max_error_mm, missed_blocks)");
+  if (int status = parse_args(app, argc, argv); status >= 0) return status;
+  if (no_translations) targets.joint_translations = false;
+  const bool keyed_options = mm->count() || deg->count() || rate->count();
+  const bool mode_given = mode_opt->count() > 0;
   if (keyed_options && !mode_given) mode_name = "keyed";
   auto mode = codec::mode_from_name(mode_name);
-  if (mode && keyed_options && mode->method != codec::Method::Keyed) {
-    std::fprintf(stderr,
-                 "hanim encode: --tolerance-mm, --tolerance-deg and --rate need --mode keyed\n");
-    return 2;
-  }
-  if (in.empty() || out.empty() || !mode) {
-    if (!mode) std::fprintf(stderr, "hanim encode: unknown mode '%s'\n", mode_name.c_str());
-    std::fputs(kEncodeUsage, stderr);
-    return 2;
-  }
+  if (!mode) return usage_error(app, "--mode: unknown mode '" + mode_name + "'");
+  if (keyed_options && mode->method != codec::Method::Keyed)
+    return usage_error(app, "--tolerance-mm, --tolerance-deg and --rate need --mode keyed");
   if (fps == 0) fps = mode->frames_per_block / block_seconds;
   const long frames_per_block = std::lround(fps * block_seconds);
-  if (frames_per_block < 1 || frames_per_block > long(codec::kMaxFramesPerBlock)) {
-    std::fprintf(stderr, "hanim encode: --fps x --block-seconds must give 1..%zu frames\n",
-                 codec::kMaxFramesPerBlock);
-    return 2;
-  }
+  if (frames_per_block < 1 || frames_per_block > long(codec::kMaxFramesPerBlock))
+    return usage_error(app, "--fps x --block-seconds must give 1.." +
+                                std::to_string(codec::kMaxFramesPerBlock) + " frames");
   mode->frames_per_block = static_cast<std::uint16_t>(frames_per_block);
   options.frame_rate = fps;
 
@@ -216,24 +161,26 @@ int encode_command(int argc, char** argv) {
   const double clip_seconds = fps > 0 ? double(clip.frame_count) / fps : 0;
   const double clip_data_rate = clip_seconds > 0 ? enc->data_sizes.packet_bytes / clip_seconds : 0;
   if (json) {
-    JsonWriter w;
-    w.begin_object().key("input").value(in).key("output").value(out).key("mode").value(mode_name);
-    w.key("frames").value(std::uint64_t(clip.frame_count)).key("frame_rate").value(fps);
-    w.key("joints").value(std::uint64_t(clip.joint_count()));
-    w.key("blocks").value(std::uint64_t(enc->blocks));
-    w.key("payload_bytes").value(std::uint64_t(enc->data_sizes.payload_bytes));
-    w.key("packet_bytes").value(std::uint64_t(enc->bytes.size()));
-    w.key("definition_bytes").value(std::uint64_t(enc->definition_sizes.packet_bytes));
-    w.key("payload_bytes_per_s").value(payload_rate).key("bytes_per_s").value(wire_rate);
-    w.key("data_bytes_per_s").value(data_rate);
-    w.key("clip_data_bytes_per_s").value(clip_data_rate);
-    w.key("encode_cpu_s").value(encode_cpu_s);
+    Json j = {{"input", in},
+              {"output", out},
+              {"mode", mode_name},
+              {"frames", clip.frame_count},
+              {"frame_rate", fps},
+              {"joints", clip.joint_count()},
+              {"blocks", enc->blocks},
+              {"payload_bytes", enc->data_sizes.payload_bytes},
+              {"packet_bytes", enc->bytes.size()},
+              {"definition_bytes", enc->definition_sizes.packet_bytes},
+              {"payload_bytes_per_s", payload_rate},
+              {"bytes_per_s", wire_rate},
+              {"data_bytes_per_s", data_rate},
+              {"clip_data_bytes_per_s", clip_data_rate},
+              {"encode_cpu_s", encode_cpu_s}};
     if (keyed) {
-      w.key("max_error_mm").value(enc->max_error_mm);
-      w.key("missed_blocks").value(std::uint64_t(enc->missed_blocks));
+      j["max_error_mm"] = enc->max_error_mm;
+      j["missed_blocks"] = enc->missed_blocks;
     }
-    w.end_object();
-    std::printf("%s\n", w.str().c_str());
+    print_json(j);
   } else {
     std::printf("%s -> %s: %s, %zu joints, %zu frames at %g fps, %zu blocks of %g s\n", in.c_str(),
                 out.c_str(), mode_name.c_str(), clip.joint_count(), clip.frame_count, fps,
@@ -256,33 +203,28 @@ int encode_command(int argc, char** argv) {
 int decode_command(int argc, char** argv) {
   std::string in, out, skeleton_path;
   bool json = false;
-  for (int i = 1; i < argc; ++i) {
-    std::string_view a = argv[i];
-    if (a == "--help" || a == "-h") {
-      std::fputs(kDecodeUsage, stdout);
-      return 0;
-    } else if (a == "--json") {
-      json = true;
-    } else if (a == "-o" || a == "--skeleton") {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "hanim decode: %s needs a value\n", argv[i]);
-        return 2;
-      }
-      (a == "-o" ? out : skeleton_path) = argv[++i];
-    } else if (!a.empty() && a[0] == '-') {
-      std::fprintf(stderr, "hanim decode: unknown option '%s'\n\n%s", argv[i], kDecodeUsage);
-      return 2;
-    } else if (in.empty()) {
-      in = argv[i];
-    } else {
-      std::fprintf(stderr, "hanim decode: one input file only\n");
-      return 2;
-    }
-  }
-  if (in.empty() || (!json && (out.empty() || skeleton_path.empty()))) {
-    std::fputs(kDecodeUsage, stderr);
-    return 2;
-  }
+  CLI::App app{"", "hanim decode"};
+  setup_app(
+      app, "usage: hanim decode IN.hms (-o OUT.bvh --skeleton SOURCE.bvh|SOURCE.wrl | --json)",
+      "Decodes a stream. A stream carries joint names and rotations, not bone lengths, so BVH\n"
+      "output takes the skeleton from the source file (the BVH, or the world whose humanoid the\n"
+      "motion came from); the frame rate is the stream's. Damaged packets are reported and\n"
+      "skipped.",
+      "exit status: 0 decoded (damaged packets allowed), 1 nothing decodable, 2 bad usage");
+  app.add_option("input", in, "IN.hms: the stream file")->required();
+  auto* o =
+      app.add_option("-o", out, "the BVH file to write (needs --skeleton)")->type_name("OUT.bvh");
+  auto* sk = app.add_option("--skeleton", skeleton_path,
+                            "the source the motion came from: a BVH, or a world whose\n"
+                            "humanoid gives the bone lengths")
+                 ->type_name("SOURCE");
+  app.add_flag("--json", json,
+               "print the frames instead: an object with joints, frame_rate and\n"
+               "frames (root position, then axis-angle per joint)");
+  o->needs(sk);
+  if (int status = parse_args(app, argc, argv); status >= 0) return status;
+  if (!json && out.empty())
+    return usage_error(app, "-o OUT.bvh --skeleton SOURCE or --json needed");
   std::vector<std::uint8_t> bytes;
   if (!read_bytes(in, bytes)) {
     std::fprintf(stderr, "%s: error: cannot read file\n", in.c_str());
@@ -299,19 +241,15 @@ int decode_command(int argc, char** argv) {
   }
   const Clip& c = d.clip;
   if (json) {
-    JsonWriter w;
-    w.begin_object().key("joints").begin_array();
-    for (const std::string& n : c.joint_names) w.value(n);
-    w.end_array().key("frame_rate").value(c.frame_rate).key("frames").begin_array();
+    Json frames = Json::array();
     std::vector<float> v(3 + 4 * c.joint_count());
     for (std::size_t f = 0; f < c.frame_count; ++f) {
       net::clip_frame_values(c, f, v);
-      w.begin_array();
-      for (float x : v) w.value(double(x));
-      w.end_array();
+      Json row = Json::array();
+      for (float x : v) row.push_back(double(x));
+      frames.push_back(std::move(row));
     }
-    w.end_array().end_object();
-    std::printf("%s\n", w.str().c_str());
+    print_json({{"joints", c.joint_names}, {"frame_rate", c.frame_rate}, {"frames", frames}});
     if (out.empty()) return 0;
   }
   MotionFile src = load_motion(skeleton_path);
@@ -347,27 +285,18 @@ int decode_command(int argc, char** argv) {
 int inspect_command(int argc, char** argv) {
   std::string in;
   bool json = false;
-  for (int i = 1; i < argc; ++i) {
-    std::string_view a = argv[i];
-    if (a == "--help" || a == "-h") {
-      std::fputs(kInspectUsage, stdout);
-      return 0;
-    } else if (a == "--json") {
-      json = true;
-    } else if (!a.empty() && a[0] == '-') {
-      std::fprintf(stderr, "hanim inspect: unknown option '%s'\n\n%s", argv[i], kInspectUsage);
-      return 2;
-    } else if (in.empty()) {
-      in = argv[i];
-    } else {
-      std::fprintf(stderr, "hanim inspect: one input file only\n");
-      return 2;
-    }
-  }
-  if (in.empty()) {
-    std::fputs(kInspectUsage, stderr);
-    return 2;
-  }
+  CLI::App app{"", "hanim inspect"};
+  setup_app(app, "usage: hanim inspect IN.hms [--json]",
+            "Lists every packet: type, timestamp (s), size, the payload Table 1 counts, and the\n"
+            "channel table of each definition. Damaged packets are flagged with their error code.",
+            "exit status: 0 read (damaged packets allowed), 1 unreadable, 2 bad usage");
+  app.add_option("input", in, "IN.hms: the stream file")->required();
+  app.add_flag("--json", json,
+               "one object: {\"file\", \"packets\": [{type, timestamp, bytes,\n"
+               "payload_bytes, ...}], \"errors\": [...]}; a definition's channels\n"
+               "have id, name, type, class, compression and data_size (null when it\n"
+               "varies per block: the keyed codings)");
+  if (int status = parse_args(app, argc, argv); status >= 0) return status;
   std::vector<std::uint8_t> bytes;
   if (!read_bytes(in, bytes)) {
     std::fprintf(stderr, "%s: error: cannot read file\n", in.c_str());
@@ -376,8 +305,7 @@ int inspect_command(int argc, char** argv) {
   codec::Decoder dec;
   dec.push(bytes);
   dec.finish();
-  JsonWriter w;
-  w.begin_object().key("file").value(in).key("packets").begin_array();
+  Json packet_list = Json::array();
   std::vector<std::string> errors;
   std::size_t packets = 0;
   for (codec::DecodeEvent e; (e = dec.next()) != codec::DecodeEvent::NeedInput;) {
@@ -386,44 +314,51 @@ int inspect_command(int argc, char** argv) {
       const codec::PacketSizes s = codec::definition_packet_sizes(d);
       ++packets;
       if (json) {
-        w.begin_object().key("type").value("channel_definition").key("timestamp").value(0.0);
-        w.key("bytes").value(std::uint64_t(s.packet_bytes));
-        w.key("payload_bytes").value(std::uint64_t(s.payload_bytes));
-        w.key("id").value(unsigned(d.id)).key("frame_rate").value(d.rate.fps());
-        w.key("frames_per_block").value(unsigned(d.frames_per_block));
-        w.key("channels").begin_array();
+        Json channels = Json::array();
         for (const codec::Channel& c : d.channels) {
-          w.begin_object().key("id").value(unsigned(c.id)).key("name").value(c.name);
-          w.key("type").value(c.type == codec::ChannelType::SFVec3f ? "SFVec3f" : "SFRotation");
-          w.key("class").value(
-              c.channel_class == codec::ChannelClass::RootPosition      ? "root_position"
-              : c.channel_class == codec::ChannelClass::RootOrientation ? "root_orientation"
-                                                                        : "joint_rotation");
-          w.key("compression").value(codec::compression_name(c.compression));
-          w.key("data_size").value(std::uint64_t(codec::channel_data_size(d, c)));
-          w.end_object();
+          const std::size_t size = codec::channel_data_size(d, c);
+          channels.push_back(
+              {{"id", c.id},
+               {"name", c.name},
+               {"type", c.type == codec::ChannelType::SFVec3f ? "SFVec3f" : "SFRotation"},
+               {"class", channel_class_name(c.channel_class)},
+               {"compression", codec::compression_name(c.compression)},
+               {"data_size", size == codec::kVariableDataSize ? Json() : Json(size)}});
         }
-        w.end_array().end_object();
+        packet_list.push_back({{"type", "channel_definition"},
+                               {"timestamp", 0.0},
+                               {"bytes", s.packet_bytes},
+                               {"payload_bytes", s.payload_bytes},
+                               {"id", d.id},
+                               {"frame_rate", d.rate.fps()},
+                               {"frames_per_block", d.frames_per_block},
+                               {"channels", std::move(channels)}});
       } else {
         std::printf("definition %u: %zu channels, %g fps, %u frames/block, %zu B (%zu payload)\n",
                     unsigned(d.id), d.channels.size(), d.rate.fps(), unsigned(d.frames_per_block),
                     s.packet_bytes, s.payload_bytes);
-        for (const codec::Channel& c : d.channels)
-          std::printf("  %4u %-24s %-10s %-22s %4zu B/block\n", unsigned(c.id), c.name.c_str(),
+        for (const codec::Channel& c : d.channels) {
+          const std::size_t size = codec::channel_data_size(d, c);
+          std::printf("  %4u %-24s %-10s %-17s %-22s %s\n", unsigned(c.id), c.name.c_str(),
                       c.type == codec::ChannelType::SFVec3f ? "SFVec3f" : "SFRotation",
+                      channel_class_name(c.channel_class),
                       std::string(codec::compression_name(c.compression)).c_str(),
-                      codec::channel_data_size(d, c));
+                      size == codec::kVariableDataSize
+                          ? "varies per block"
+                          : (std::to_string(size) + " B/block").c_str());
+        }
       }
     } else if (e == codec::DecodeEvent::Block) {
       const codec::DecodedBlock& b = dec.block();
       const double t = dec.definition() ? b.first_frame / dec.definition()->rate.fps() : 0;
       ++packets;
       if (json) {
-        w.begin_object().key("type").value("data").key("timestamp").value(t);
-        w.key("bytes").value(std::uint64_t(b.packet_bytes));
-        w.key("payload_bytes").value(std::uint64_t(b.payload_bytes));
-        w.key("first_frame").value(std::uint64_t(b.first_frame));
-        w.key("frames").value(std::uint64_t(b.frame_count)).end_object();
+        packet_list.push_back({{"type", "data"},
+                               {"timestamp", t},
+                               {"bytes", b.packet_bytes},
+                               {"payload_bytes", b.payload_bytes},
+                               {"first_frame", b.first_frame},
+                               {"frames", b.frame_count}});
       } else {
         std::printf("data t=%.3f s  frames %llu..%llu  %zu B (%zu payload)\n", t,
                     static_cast<unsigned long long>(b.first_frame),
@@ -436,10 +371,7 @@ int inspect_command(int argc, char** argv) {
     }
   }
   if (json) {
-    w.end_array().key("errors").begin_array();
-    for (const std::string& s : errors) w.value(s);
-    w.end_array().end_object();
-    std::printf("%s\n", w.str().c_str());
+    print_json({{"file", in}, {"packets", std::move(packet_list)}, {"errors", errors}});
   } else {
     std::printf("%zu packets, %zu damaged, %zu bytes\n", packets, errors.size(), bytes.size());
   }

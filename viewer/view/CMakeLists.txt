@@ -9,5 +9,7 @@ else()
 endif()
 add_executable(hanim-view main.cpp heap.cpp load.cpp motion.cpp headless.cpp ${view_window})
 target_link_libraries(hanim-view PRIVATE hanim::render hanim::render_osmesa hanim::hanim hanim::net
-  hanim::vrml hanim_warnings $<$<BOOL:${glfw3_FOUND}>:glfw>)
+  hanim::vrml hanim_warnings CLI11::CLI11 $<$<BOOL:${glfw3_FOUND}>:glfw>)
+# The option parsing shared with the `hanim` command (viewer/cli/options.hpp).
+target_include_directories(hanim-view PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../cli)
 install(TARGETS hanim-view RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

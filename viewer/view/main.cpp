@@ -8,192 +8,161 @@
 #include <unistd.h>
 
 #include "hanim/hanim/recognize.hpp"
+#include "options.hpp"
 #include "view.hpp"
 
 namespace hanim::view {
 
 namespace {
 
-constexpr const char* kUsage =
-    "usage: hanim-view [options] WORLD.wrl [MOTION]\n"
-    "\n"
-    "Shows a VRML97 world (an H-Anim humanoid) in a window, or renders it offscreen to PNG.\n"
-    "MOTION moves its first humanoid: a BVH file (mapped onto the humanoid's joints), a .hms\n"
-    "stream file (hanim encode), another VRML world's animation, or a stream URL served by\n"
-    "'hanim serve' or a packed folder (http://.../manifest.json: the representation is chosen by\n"
-    "throughput, or forced with --representation or the keys below; or one representation's\n"
-    "URL). A stream plays as it arrives (the title shows its representation, auto or forced,\n"
-    "bit rate, buffer and stalls); headless, frame N still shows time N/fps: the frames wait\n"
-    "for the stream. Without MOTION the world's own interpolator animation plays, if it has\n"
-    "one. The motion loops (a stream once it has ended).\n"
-    "\n"
-    "  --clip NAME            the VRML animation (TimeSensor DEF name) to play\n"
-    "  --representation ID    MOTION a manifest URL: play representation ID only (in a\n"
-    "                         window the keys below change it)\n"
-    "  --follow               the camera keeps pace with the humanoid across the floor\n"
-    "  --headless             render offscreen with OSMesa (no display needed)\n"
-    "  --size WxH             picture or window size in pixels (default 640x480)\n"
-    "  --out FILE.png         headless: the picture; with --frames a pattern with one %d,\n"
-    "                         e.g. DIR/frame_%04d.png (DIR is made if missing)\n"
-    "  --frames A:B | N       headless: frames A..B (or 0..N-1), frame n at time n/fps;\n"
-    "                         window: close after drawing N frames\n"
-    "  --fps F                frames per second for --frames (default 30)\n"
-    "  --contact-sheet FILE   headless: also write the frames as one labelled grid\n"
-    "  --columns N            contact sheet columns (default: about square)\n"
-    "  --camera viewpoint|frame|humanoid\n"
-    "                         the world's first Viewpoint (default when it has one), or\n"
-    "                         a camera looking down -Z that frames all geometry, or the\n"
-    "                         first humanoid only\n"
-    "  --skeleton             draw the humanoid's skeleton over it (on by itself when the\n"
-    "                         humanoid draws no geometry, e.g. its body parts are missing)\n"
-    "  --samples N            multisampling (1 = off; default 1 headless, 4 in a window)\n"
-    "  --screenshot FILE.png  window: save the last frame drawn\n"
-    "  --allow DIR            also read files under DIR (default: the world's directory)\n"
-    "  --strict               parse errors are fatal (default: draw what was read)\n"
-    "  --timing               print how long each step took to stderr; headless without\n"
-    "                         --out or --contact-sheet the frames are drawn and discarded\n"
-    "  --quiet                no warnings or progress on stderr\n"
-    "  -h, --help             this text\n"
-    "\n"
-    "window: drag to orbit, middle-drag or shift-drag to pan, wheel or right-drag to zoom,\n"
-    "f frame all, h frame the humanoid, r back to the Viewpoint, s skeleton on/off, space\n"
-    "play/pause, left/right arrows step a frame, q or Esc quit.\n"
-    "A manifest URL playing: 1..9 force representation 1..9 of the manifest (in its order),\n"
-    "0 or a back to the automatic choice (from the next block). The title shows the frame\n"
-    "rate and the motion.\n"
-    "\n"
-    "exit status: 0 done, 1 failure (world unreadable, no GL context, output not\n"
-    "written), 2 bad usage\n";
-
 bool parse_int(std::string_view s, int& out) {
   auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), out);
   return ec == std::errc() && p == s.data() + s.size();
 }
 
-int usage_error(const char* fmt, const char* arg) {
-  std::fputs("hanim-view: ", stderr);
-  std::fprintf(stderr, fmt, arg);
-  std::fputs("\n(hanim-view --help lists the options)\n", stderr);
-  return 2;
+// --size WxH into width and height; false unless both are 1..16384.
+bool parse_size(std::string_view s, Options& opt) {
+  const auto x = s.find('x');
+  return x != std::string_view::npos && parse_int(s.substr(0, x), opt.width) &&
+         parse_int(s.substr(x + 1), opt.height) && opt.width >= 1 && opt.height >= 1 &&
+         opt.width <= 16384 && opt.height <= 16384;
+}
+
+// --frames A:B (0 <= A <= B) or N (frames 0..N-1), at most a million frames.
+bool parse_frames(std::string_view s, Options& opt) {
+  const auto colon = s.find(':');
+  bool ok;
+  if (colon == std::string_view::npos) {
+    int n = 0;
+    ok = parse_int(s, n) && n >= 1;
+    opt.first_frame = 0;
+    opt.last_frame = n - 1;
+  } else {
+    ok = parse_int(s.substr(0, colon), opt.first_frame) &&
+         parse_int(s.substr(colon + 1), opt.last_frame) && opt.first_frame >= 0 &&
+         opt.last_frame >= opt.first_frame;
+  }
+  return ok && opt.last_frame - opt.first_frame < 1000000;
+}
+
+// A check that runs `parse` on the option's text (into a scratch Options) and names what it wants.
+CLI::Validator shape(bool (*parse)(std::string_view, Options&), std::string want) {
+  return CLI::Validator(
+      [parse, want](std::string& s) {
+        Options scratch;
+        return parse(s, scratch) ? std::string() : "bad value '" + s + "' (want " + want + ")";
+      },
+      std::string());
 }
 
 }  // namespace
 
 int parse_options(int argc, char** argv, Options& opt) {
-  for (int i = 1; i < argc; ++i) {
-    const std::string_view a = argv[i];
-    auto value = [&](const char*& v) {
-      if (i + 1 >= argc) return false;
-      v = argv[++i];
-      return true;
-    };
-    const char* v = nullptr;
-    if (a == "-h" || a == "--help") {
-      std::fputs(kUsage, stdout);
-      return 0;
-    } else if (a == "--headless") {
-      opt.headless = true;
-    } else if (a == "--skeleton") {
-      opt.skeleton = true;
-    } else if (a == "--strict") {
-      opt.strict = true;
-    } else if (a == "--quiet") {
-      opt.quiet = true;
-    } else if (a == "--timing") {
-      opt.timing = true;
-    } else if (a == "--size") {
-      if (!value(v)) return usage_error("%s needs WxH", argv[i]);
-      const std::string_view s = v;
-      const auto x = s.find('x');
-      if (x == std::string_view::npos || !parse_int(s.substr(0, x), opt.width) ||
-          !parse_int(s.substr(x + 1), opt.height) || opt.width < 1 || opt.height < 1 ||
-          opt.width > 16384 || opt.height > 16384)
-        return usage_error("bad --size '%s' (want WxH, 1..16384)", v);
-    } else if (a == "--out") {
-      if (!value(v)) return usage_error("%s needs a file", argv[i]);
-      opt.out = v;
-    } else if (a == "--frames") {
-      if (!value(v)) return usage_error("%s needs A:B or N", argv[i]);
-      const std::string_view s = v;
-      const auto colon = s.find(':');
-      bool ok;
-      if (colon == std::string_view::npos) {
-        int n = 0;
-        ok = parse_int(s, n) && n >= 1;
-        opt.first_frame = 0;
-        opt.last_frame = n - 1;
-      } else {
-        ok = parse_int(s.substr(0, colon), opt.first_frame) &&
-             parse_int(s.substr(colon + 1), opt.last_frame) && opt.first_frame >= 0 &&
-             opt.last_frame >= opt.first_frame;
-      }
-      if (!ok || opt.last_frame - opt.first_frame >= 1000000)
-        return usage_error("bad --frames '%s' (want A:B with 0 <= A <= B, or N >= 1)", v);
-      opt.frames_given = true;
-    } else if (a == "--fps") {
-      if (!value(v)) return usage_error("%s needs a number", argv[i]);
-      char* end = nullptr;
-      opt.fps = std::strtod(v, &end);
-      if (!end || *end || !(opt.fps > 0) || opt.fps > 1e6) return usage_error("bad --fps '%s'", v);
-    } else if (a == "--contact-sheet") {
-      if (!value(v)) return usage_error("%s needs a file", argv[i]);
-      opt.contact_sheet = v;
-    } else if (a == "--columns") {
-      if (!value(v) || !parse_int(v, opt.columns) || opt.columns < 1)
-        return usage_error("bad --columns '%s'", v ? v : "");
-    } else if (a == "--camera") {
-      if (!value(v)) return usage_error("%s needs viewpoint or frame", argv[i]);
-      if (std::string_view(v) == "viewpoint")
-        opt.camera = CameraChoice::Viewpoint;
-      else if (std::string_view(v) == "frame")
-        opt.camera = CameraChoice::Frame;
-      else if (std::string_view(v) == "humanoid")
-        opt.camera = CameraChoice::Humanoid;
-      else
-        return usage_error("bad --camera '%s' (viewpoint, frame or humanoid)", v);
-    } else if (a == "--samples") {
-      if (!value(v) || !parse_int(v, opt.samples) || opt.samples < 1 || opt.samples > 64)
-        return usage_error("bad --samples '%s' (1..64)", v ? v : "");
-    } else if (a == "--screenshot") {
-      if (!value(v)) return usage_error("%s needs a file", argv[i]);
-      opt.screenshot = v;
-    } else if (a == "--follow") {
-      opt.follow = true;
-    } else if (a == "--clip") {
-      if (!value(v)) return usage_error("%s needs a TimeSensor name", argv[i]);
-      opt.clip = v;
-    } else if (a == "--representation") {
-      if (!value(v) || !*v) return usage_error("%s needs a representation id", "--representation");
-      opt.representation = v;
-    } else if (a == "--allow") {
-      if (!value(v)) return usage_error("%s needs a directory", argv[i]);
-      opt.allow.emplace_back(v);
-    } else if (!a.empty() && a[0] == '-') {
-      return usage_error("unknown option '%s'", argv[i]);
-    } else if (opt.world.empty()) {
-      opt.world = a;
-    } else if (opt.motion.empty()) {
-      opt.motion = a;
-    } else {
-      return usage_error("one world and one motion only ('%s')", argv[i]);
-    }
-  }
-  if (opt.world.empty()) return usage_error("%sno world given", "");
+  CLI::App app{"", "hanim-view"};
+  cli::setup_app(
+      app, "usage: hanim-view [options] WORLD.wrl [MOTION]",
+      "Shows a VRML97 world (an H-Anim humanoid) in a window, or renders it offscreen to PNG.\n"
+      "MOTION moves its first humanoid: a BVH file (mapped onto the humanoid's joints), a .hms\n"
+      "stream file (hanim encode), another VRML world's animation, or a stream URL served by\n"
+      "'hanim serve' or a packed folder (http://.../manifest.json: the representation is chosen "
+      "by\n"
+      "throughput, or forced with --representation or the keys below; or one representation's\n"
+      "URL). A stream plays as it arrives (the title shows its representation, auto or forced,\n"
+      "bit rate, buffer and stalls); headless, frame N still shows time N/fps: the frames wait\n"
+      "for the stream. Without MOTION the world's own interpolator animation plays, if it has\n"
+      "one. The motion loops (a stream once it has ended).",
+      "window: drag to orbit, middle-drag or shift-drag to pan, wheel or right-drag to zoom,\n"
+      "f frame all, h frame the humanoid, r back to the Viewpoint, s skeleton on/off, space\n"
+      "play/pause, left/right arrows step a frame, q or Esc quit.\n"
+      "A manifest URL playing: 1..9 force representation 1..9 of the manifest (in its order),\n"
+      "0 or a back to the automatic choice (from the next block). The title shows the frame\n"
+      "rate and the motion.\n"
+      "\n"
+      "exit status: 0 done, 1 failure (world unreadable, no GL context, output not\n"
+      "written), 2 bad usage");
+  std::string size, frames, camera;
+  app.add_option("world", opt.world, "WORLD.wrl: the world to show")->required();
+  app.add_option("motion", opt.motion,
+                 "MOTION: a BVH, .hms, VRML world or stream URL (default: the world's\n"
+                 "own animation)");
+  app.add_option("--clip", opt.clip, "the VRML animation (TimeSensor DEF name) to play")
+      ->type_name("NAME");
+  app.add_option("--representation", opt.representation,
+                 "MOTION a manifest URL: play representation ID only (in a\n"
+                 "window the keys below change it)")
+      ->type_name("ID")
+      ->check(CLI::Validator(
+          [](std::string& s) { return s.empty() ? std::string("needs an id") : std::string(); },
+          "ID"));
+  app.add_flag("--follow", opt.follow, "the camera keeps pace with the humanoid across the floor");
+  app.add_flag("--headless", opt.headless, "render offscreen with OSMesa (no display needed)");
+  app.add_option("--size", size, "picture or window size in pixels (default 640x480)")
+      ->type_name("WxH")
+      ->check(shape(parse_size, "WxH, 1..16384"));
+  app.add_option("--out", opt.out,
+                 "headless: the picture; with --frames a pattern with one %d,\n"
+                 "e.g. DIR/frame_%04d.png (DIR is made if missing)")
+      ->type_name("FILE.png");
+  app.add_option("--frames", frames,
+                 "headless: frames A..B (or 0..N-1), frame n at time n/fps;\n"
+                 "window: close after drawing N frames")
+      ->type_name("A:B|N")
+      ->check(shape(parse_frames, "A:B with 0 <= A <= B, or N >= 1"));
+  app.add_option("--fps", opt.fps, "frames per second for --frames (default 30)")
+      ->type_name("F")
+      ->check(cli::positive_number(1e6));
+  app.add_option("--contact-sheet", opt.contact_sheet,
+                 "headless: also write the frames as one labelled grid")
+      ->type_name("FILE");
+  app.add_option("--columns", opt.columns, "contact sheet columns (default: about square)")
+      ->type_name("N")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--camera", camera,
+                 "the world's first Viewpoint (default when it has one), or\n"
+                 "a camera looking down -Z that frames all geometry, or the\n"
+                 "first humanoid only")
+      ->type_name("MODE")
+      ->check(CLI::IsMember({"viewpoint", "frame", "humanoid"}));
+  app.add_flag("--skeleton", opt.skeleton,
+               "draw the humanoid's skeleton over it (on by itself when the\n"
+               "humanoid draws no geometry, e.g. its body parts are missing)");
+  app.add_option("--samples", opt.samples,
+                 "multisampling (1 = off; default 1 headless, 4 in a window)")
+      ->type_name("N")
+      ->check(CLI::Range(1, 64));
+  app.add_option("--screenshot", opt.screenshot, "window: save the last frame drawn")
+      ->type_name("FILE.png");
+  app.add_option("--allow", opt.allow,
+                 "also read files under DIR (default: the world's directory);\n"
+                 "may be repeated")
+      ->type_name("DIR")
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
+      ->allow_extra_args(false);
+  app.add_flag("--strict", opt.strict, "parse errors are fatal (default: draw what was read)");
+  app.add_flag("--timing", opt.timing,
+               "print how long each step took to stderr; headless without\n"
+               "--out or --contact-sheet the frames are drawn and discarded");
+  app.add_flag("--quiet", opt.quiet, "no warnings or progress on stderr");
+  if (int status = cli::parse_args(app, argc, argv); status >= 0) return status;
+  if (!size.empty()) parse_size(size, opt);  // checked above
+  if (!frames.empty()) opt.frames_given = parse_frames(frames, opt);
+  if (camera == "frame") opt.camera = CameraChoice::Frame;
+  if (camera == "humanoid") opt.camera = CameraChoice::Humanoid;
   if (!opt.representation.empty() && opt.motion.rfind("http://", 0) != 0)
-    return usage_error("%s--representation needs a stream URL (a manifest) as MOTION", "");
+    return cli::usage_error(app, "--representation needs a stream URL (a manifest) as MOTION");
   if (opt.samples == 0) opt.samples = opt.headless ? 1 : 4;
   if (opt.headless) {
     // --timing alone renders and discards the frames: a measurement of the renderer.
     if (opt.out.empty() && opt.contact_sheet.empty() && !opt.timing)
-      return usage_error("%s--headless needs --out or --contact-sheet (or --timing)", "");
+      return cli::usage_error(app, "--headless needs --out or --contact-sheet (or --timing)");
     const bool many = opt.frames_given && opt.last_frame > opt.first_frame;
     if (many && !opt.out.empty() && !has_frame_field(opt.out))
-      return usage_error("--out '%s' needs one %%d (e.g. frame_%%04d.png) for several frames",
-                         opt.out.c_str());
+      return cli::usage_error(
+          app, "--out '" + opt.out + "' needs one %d (e.g. frame_%04d.png) for several frames");
     if (!opt.screenshot.empty())
-      return usage_error("%s--screenshot is for window mode; use --out", "");
+      return cli::usage_error(app, "--screenshot is for window mode; use --out");
   } else if (!opt.out.empty() || !opt.contact_sheet.empty()) {
-    return usage_error("%s--out and --contact-sheet need --headless", "");
+    return cli::usage_error(app, "--out and --contact-sheet need --headless");
   }
   return -1;
 }

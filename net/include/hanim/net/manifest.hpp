@@ -39,10 +39,35 @@ struct Manifest {
   std::vector<Representation> representations;
 };
 
-// The manifest as JSON (one object; keys as in the structs above).
+// The manifest as JSON: one object, keys as in the structs above, then a newline. Numbers are
+// written the same whatever the C locale (shortest text that reads back as the same double;
+// a non-finite number as 0).
 std::string manifest_to_json(const Manifest& m);
-// Parses what manifest_to_json writes (other keys are ignored). nullopt on malformed JSON, a
-// missing "representations" array, or input over 1 MiB.
+
+// Why a manifest was refused (a closed set; the message says where).
+enum class ManifestErrorCode : std::uint8_t {
+  TooLarge = 1,  // over kMaxManifestBytes
+  Syntax,        // not JSON: the message has the line, column and what was expected there
+  TooDeep,       // nested deeper than kMaxManifestDepth
+  NotAnObject,   // the document is not a JSON object
+  MissingKey,    // no "representations", or a representation without a (non-empty) "url"
+  WrongType,     // a known key holds the wrong JSON type (the message names the key)
+  OutOfRange,    // a number no double holds (1e400)
+};
+struct ManifestError {
+  ManifestErrorCode code = ManifestErrorCode::Syntax;
+  std::string message;  // one line, e.g. "representations[0].channels: expected a number, got
+                        // a string"
+};
+inline constexpr std::size_t kMaxManifestBytes = std::size_t{1} << 20;
+inline constexpr int kMaxManifestDepth = 32;
+
+// Parses what manifest_to_json writes. Other keys are ignored; a known key that is missing or
+// null keeps the struct's default; counts are clamped to their fields' ranges. nullopt with
+// `error` set on anything else (see ManifestErrorCode). Reads numbers the same whatever the C
+// locale. Never throws.
+std::optional<Manifest> parse_manifest(std::string_view json, ManifestError& error);
+// The same without the reason.
 std::optional<Manifest> parse_manifest(std::string_view json);
 
 // A packet of an encoded stream, as the server slices it.
