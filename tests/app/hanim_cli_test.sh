@@ -120,7 +120,7 @@ done
 bad_usage parse-unknown --bogus "$HANIM" parse "$fig" --bogus
 bad_usage parse-missing --write "$HANIM" parse "$fig" --write
 bad_usage parse-allow-missing --allow "$HANIM" parse "$fig" --allow
-bad_usage parse-no-world world "$HANIM" parse
+bad_usage parse-no-world WORLD "$HANIM" parse
 bad_usage parse-two-worlds "$fig" "$HANIM" parse "$fig" "$fig"
 bad_usage motion-unknown --bogus "$HANIM" motion "$walk" --bogus
 bad_usage motion-missing --fps "$HANIM" motion "$walk" --fps
@@ -132,7 +132,7 @@ bad_usage eval-missing --height "$HANIM" eval "$walk" "$walk" --height
 bad_usage eval-malformed --height "$HANIM" eval "$walk" "$walk" --height 1,75
 bad_usage eval-negative --scale "$HANIM" eval "$walk" "$walk" --scale -1
 bad_usage eval-up --up "$HANIM" eval "$walk" "$walk" --up w
-bad_usage eval-one-file decoded "$HANIM" eval "$walk"
+bad_usage eval-one-file DECODED "$HANIM" eval "$walk"
 bad_usage encode-unknown --bogus "$HANIM" encode "$walk" -o "$tmp/x.hms" --bogus
 bad_usage encode-missing -o "$HANIM" encode "$walk" -o
 bad_usage encode-no-output -o "$HANIM" encode "$walk"

@@ -25,7 +25,7 @@ if [[ $status -eq 0 ]] && grep -q '^usage: hanim-view' "$tmp/help" && grep -q --
 
 bad_usage unknown --bogus --headless "$fig" --out "$tmp/a.png" --bogus
 bad_usage short-unknown -x "$fig" -x
-bad_usage no-world world
+bad_usage no-world WORLD
 bad_usage three-files "$fig" "$fig" "$fig" "$fig"
 bad_usage size-missing --size --headless "$fig" --out "$tmp/a.png" --size
 bad_usage size-malformed --size --headless "$fig" --out "$tmp/a.png" --size 400

@@ -41,8 +41,8 @@ int eval_command(int argc, char** argv) {
       "If the frame rates differ the reference is resampled at the decoded frame times.",
       "exit status: 0 compared, 1 an input did not load or the skeletons differ, 2 bad "
       "usage");
-  app.add_option("reference", paths[0], "REFERENCE.bvh: the original motion")->required();
-  app.add_option("decoded", paths[1], "DECODED.bvh: the motion to measure")->required();
+  app.add_option("REFERENCE", paths[0], "the original motion (BVH)")->required()->type_name("");
+  app.add_option("DECODED", paths[1], "the motion to measure (BVH)")->required()->type_name("");
   app.add_flag("--json", json,
                "one JSON object (rotation_deg, position_mm, end_effector_mm,\n"
                "root_translation_mm, each with max, rms or mean, p99, count, worst)");

@@ -48,7 +48,7 @@ int motion_command(int argc, char** argv) {
             "source's own skeleton, or with --on on the figure's, so any BVH tool can read it.",
             "exit status: 0 done (warnings allowed), 1 the motion did not load or map, 2 bad "
             "usage");
-  app.add_option("input", in, "IN.bvh or IN.wrl: the motion")->required();
+  app.add_option("INPUT", in, "the motion: IN.bvh or IN.wrl")->required()->type_name("");
   app.add_option("--clip", options.clip,
                  "VRML: the TimeSensor to sample (default: the one moving most joints)")
       ->type_name("NAME");

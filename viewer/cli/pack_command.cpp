@@ -24,7 +24,7 @@ int pack_command(int argc, char** argv) {
             "the client paces playback). 'hanim serve DIR' serves it paced.",
             "exit status: 0 written, 1 the input did not load or a file could not be written, 2 "
             "bad usage");
-  app.add_option("input", in, "INPUT: a BVH or VRML motion, or a .hms stream")->required();
+  app.add_option("INPUT", in, "a BVH or VRML motion, or a .hms stream")->required()->type_name("");
   app.add_option("-o", out, "the folder to write (made if missing)")->required()->type_name("DIR");
   app.add_option("--duration", duration, "cut the motion to S seconds")
       ->type_name("S")

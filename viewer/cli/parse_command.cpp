@@ -51,7 +51,7 @@ int parse_command(int argc, char** argv) {
       "Loads a VRML97 world (gzip-compressed or not) and prints its diagnostics as\n"
       "file:line:col: severity: message, the node count per type, the PROTOs defined and used.",
       "exit status: 0 the world loaded (warnings allowed), 1 it did not, 2 bad usage");
-  app.add_option("world", path, "WORLD.wrl: the world to load")->required();
+  app.add_option("WORLD", path, "the world to load (.wrl or .wrl.gz)")->required()->type_name("");
   app.add_flag("--json", json,
                "print one JSON object instead (keys: file, loaded, diagnostics,\n"
                "node_count, node_types, protos, routes, inlines, humanoids, bytes)");

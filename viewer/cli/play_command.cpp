@@ -41,7 +41,8 @@ int play_command(int argc, char** argv) {
             "the last\n"
             "pose (a stall); a lost connection is retried from the last timestamp.",
             "exit status: 0 played, 1 nothing received or an output failed, 2 bad usage");
-  app.add_option("url", options.url, "URL: a manifest or one representation (http:// only)")
+  app.add_option("URL", options.url, "a manifest or one representation (http:// only)")
+      ->type_name("")
       ->required();
   app.add_option("--out", out,
                  "write the frames played as BVH. A stream has no bone lengths: the\n"

@@ -51,7 +51,7 @@ int serve_command(int argc, char** argv) {
             "SIGTERM.\n"
             "exit status: 0 stopped by a signal, 1 an input did not load or the port is taken, 2 "
             "bad usage");
-  app.add_option("inputs", inputs, "INPUT...: motion files, .hms streams or packed folders");
+  app.add_option("INPUT", inputs, "motion files, .hms streams or packed folders")->type_name("");
   app.add_option("--bind", options.bind, "address to listen on (default 127.0.0.1)")
       ->type_name("ADDR");
   app.add_option("--port", options.port, "port (default 8080; 0 picks a free one)")

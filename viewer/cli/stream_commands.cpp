@@ -69,7 +69,7 @@ int encode_command(int argc, char** argv) {
             "Encodes motion (a BVH file, or a VRML world's interpolator animation) as a stream of\n"
             "packets: one channel definition, then one data packet per block.",
             "exit status: 0 written, 1 the input did not load or encode, 2 bad usage");
-  app.add_option("input", in, "IN.bvh or IN.wrl: the motion")->required();
+  app.add_option("INPUT", in, "the motion: IN.bvh or IN.wrl")->required()->type_name("");
   app.add_option("-o", out, "the stream file to write (.hms)")->required()->type_name("OUT.hms");
   auto* mode_opt =
       app.add_option("--mode", mode_name,
@@ -211,7 +211,7 @@ int decode_command(int argc, char** argv) {
       "motion came from); the frame rate is the stream's. Damaged packets are reported and\n"
       "skipped.",
       "exit status: 0 decoded (damaged packets allowed), 1 nothing decodable, 2 bad usage");
-  app.add_option("input", in, "IN.hms: the stream file")->required();
+  app.add_option("INPUT", in, "the stream file (IN.hms)")->required()->type_name("");
   auto* o =
       app.add_option("-o", out, "the BVH file to write (needs --skeleton)")->type_name("OUT.bvh");
   auto* sk = app.add_option("--skeleton", skeleton_path,

@@ -81,10 +81,13 @@ int parse_options(int argc, char** argv, Options& opt) {
       "exit status: 0 done, 1 failure (world unreadable, no GL context, output not\n"
       "written), 2 bad usage");
   std::string size, frames, camera;
-  app.add_option("world", opt.world, "WORLD.wrl: the world to show")->required();
-  app.add_option("motion", opt.motion,
-                 "MOTION: a BVH, .hms, VRML world or stream URL (default: the world's\n"
-                 "own animation)");
+  app.add_option("WORLD", opt.world, "the world to show (.wrl or .wrl.gz)")
+      ->required()
+      ->type_name("");
+  app.add_option("MOTION", opt.motion,
+                 "a BVH, .hms, VRML world or stream URL (default: the world's own\n"
+                 "animation)")
+      ->type_name("");
   app.add_option("--clip", opt.clip, "the VRML animation (TimeSensor DEF name) to play")
       ->type_name("NAME");
   app.add_option("--representation", opt.representation,
@@ -93,7 +96,7 @@ int parse_options(int argc, char** argv, Options& opt) {
       ->type_name("ID")
       ->check(CLI::Validator(
           [](std::string& s) { return s.empty() ? std::string("needs an id") : std::string(); },
-          "ID"));
+          std::string()));
   app.add_flag("--follow", opt.follow, "the camera keeps pace with the humanoid across the floor");
   app.add_flag("--headless", opt.headless, "render offscreen with OSMesa (no display needed)");
   app.add_option("--size", size, "picture or window size in pixels (default 640x480)")
