@@ -119,7 +119,7 @@ int parse_options(int argc, char** argv, Options& opt) {
       ->type_name("FILE");
   app.add_option("--columns", opt.columns, "contact sheet columns (default: about square)")
       ->type_name("N")
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Range(1, 1 << 20));
   app.add_option("--camera", camera,
                  "the world's first Viewpoint (default when it has one), or\n"
                  "a camera looking down -Z that frames all geometry, or the\n"
