@@ -36,8 +36,9 @@ if ((${#missing[@]})); then
   $sudo apt-get install -y -qq "${missing[@]}"
 fi
 
-# tests/vrml/number_parsing_test.cpp reads numbers under de_DE (decimal comma); it fails without it.
-if ! locale -a 2>/dev/null | grep -qix 'de_DE.utf8'; then
+# A locale with a decimal comma: tests check that numbers are read and written the same under it
+# (tests/vrml/number_parsing_test.cpp and tests/net/manifest_test.cpp fail without it).
+if ! locale -a 2>/dev/null | grep -qiE '^de_DE\.utf-?8$'; then
   echo "deps: generating the de_DE.UTF-8 locale"
   $sudo localedef -i de_DE -f UTF-8 de_DE.UTF-8
 fi
