@@ -144,16 +144,7 @@ class BitReader {
   std::size_t pos_ = 0;
 };
 
-// ---- Quaternions (x, y, z, w).
-
-struct Q4 {
-  double x, y, z, w;
-};
-Q4 mul(const Q4& a, const Q4& b) {
-  return {
-      a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y, a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x,
-      a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w, a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z};
-}
+// ---- Quaternions (x, y, z, w): Q4 and mul in keyed.hpp, shared with version 1's decoder.
 
 // Where the three coded components of a smallest-three quaternion go when component i is
 // dropped (x, y, z, w order).

@@ -111,4 +111,16 @@ bool decode_keyed_segment_v1(std::span<const KeyedChannel> channels,
 // The quantisation step of index q (0..255): 2^(q/4 - 40).
 double keyed_step(int q);
 
+// A double quaternion (x, y, z, w) and the Hamilton product, in the one order of operations both
+// keyed layouts decode with (the decoded floats of every version are frozen by its golden; the
+// codec does not use GLM, whose product sums in another order).
+struct Q4 {
+  double x, y, z, w;
+};
+inline Q4 mul(const Q4& a, const Q4& b) {
+  return {
+      a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y, a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x,
+      a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w, a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z};
+}
+
 }  // namespace hanim::codec::detail

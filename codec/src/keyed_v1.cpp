@@ -157,15 +157,6 @@ void predict(const std::int64_t* n, const std::uint16_t* t, std::size_t k, bool 
   }
 }
 
-struct Q4 {
-  double x, y, z, w;
-};
-Q4 mul(const Q4& a, const Q4& b) {
-  return {
-      a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y, a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x,
-      a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w, a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z};
-}
-
 // Smallest three: component i rebuilt as the positive square root, the others in x, y, z, w
 // order as integers times the step; then divided by its length.
 Q4 first_key(int i, const std::int64_t* a, double s) {
