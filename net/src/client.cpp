@@ -19,10 +19,58 @@
 
 #include "hanim/codec/decoder.hpp"
 #include "hanim/codec/errors.hpp"
+#include "hanim/core/diagnostics.hpp"
 
 namespace hanim::net {
 
 namespace {
+
+using Code = ClientErrorCode;
+
+constexpr core::CodeText<Code> kClientRows[] = {
+    {Code::NotHttp, "not-http", "only http:// URLs are supported"},
+    {Code::NotAManifest, "not-a-manifest", "the manifest does not parse"},
+    {Code::NoRepresentations, "no-representations", "the manifest has no representations"},
+    {Code::NoSuchRepresentation, "no-such-representation", "no such representation"},
+    {Code::NotStarted, "not-started", "the client has not started"},
+    {Code::NotAdaptive, "not-adaptive", "not a manifest: one representation only"},
+    {Code::ConnectionRefused, "connection-refused", "connection refused"},
+    {Code::ConnectTimeout, "connect-timeout", "no connection within the connect timeout"},
+    {Code::CannotConnect, "cannot-connect", "cannot connect"},
+    {Code::CannotResolve, "cannot-resolve", "cannot resolve the host name"},
+    {Code::NoResponse, "no-response", "the server closed the connection without a response"},
+    {Code::ConnectionCut, "connection-cut", "the connection was cut"},
+    {Code::Transfer, "transfer", "the transfer failed"},
+    {Code::HttpStatus, "http-status", "the server answered with an error status"},
+    {Code::Redirect, "redirect", "a redirect (redirects are not followed)"},
+    {Code::ResponseTooLarge, "response-too-large", "response over the size limit"},
+    {Code::NotAStream, "not-a-stream", "not a hanim stream"},
+    {Code::EmptyResponse, "empty-response", "the server's response is empty"},
+    {Code::EndedBeforeFirstBlock, "ended-before-first-block",
+     "the stream ended before its first block"},
+    {Code::Silent, "silent", "the server accepted the connection but sent no response"},
+    {Code::Stalled, "stalled", "the response stalled"},
+    {Code::Trickle, "trickle", "no complete packet within the packet timeout"},
+    {Code::TimelineJump, "timeline-jump", "a block beyond the stream's timeline"},
+    {Code::BadFrameRate, "bad-frame-rate", "the stream's frame rate is out of range"},
+    {Code::FrameBudget, "frame-budget", "the stream's frame budget is reached"},
+    {Code::TooManyFailures, "too-many-failures", "too many failed connections in a row"},
+    {Code::TooManyReconnects, "too-many-reconnects", "too many reconnects in all"},
+    {Code::OutOfMemory, "out-of-memory", "out of memory"},
+    {Code::Internal, "internal", "internal error"},
+};
+constexpr core::CodeTable kClientCodes(kClientRows);
+static_assert(kClientCodes.distinct(), "a code, name or text twice in the client table");
+
+// A failure: its code and its one-line message (the code's detail).
+struct Why {
+  Code code = Code::None;
+  std::string text;
+};
+
+void set_code(Code* out, Code code) {
+  if (out) *out = code;
+}
 
 using Clock = std::chrono::steady_clock;
 
@@ -67,55 +115,67 @@ std::string format_s(double s) {
 
 // Why a transfer failed at the connection level, as one specific phrase (the caller adds the
 // stall and trickle cases it alone can tell apart). Call before curl_easy_cleanup.
-std::string transfer_error(CURL* h, CURLcode rc, int connect_timeout_ms) {
+Why transfer_error(CURL* h, CURLcode rc, int connect_timeout_ms) {
   long os_errno = 0;
   curl_easy_getinfo(h, CURLINFO_OS_ERRNO, &os_errno);
   curl_off_t connect_us = 0;
   curl_easy_getinfo(h, CURLINFO_CONNECT_TIME_T, &connect_us);
-  const std::string timeout =
-      "connect timeout: no connection in " + std::to_string(connect_timeout_ms) + " ms";
+  const Why timeout{Code::ConnectTimeout, "connect timeout: no connection in " +
+                                              std::to_string(connect_timeout_ms) + " ms"};
   switch (rc) {
     case CURLE_COULDNT_CONNECT:
-      if (os_errno == ECONNREFUSED) return "connection refused";
+      if (os_errno == ECONNREFUSED) return {Code::ConnectionRefused, "connection refused"};
       if (os_errno == ETIMEDOUT || os_errno == 0) return timeout;
-      return std::string("cannot connect: ") + std::strerror(int(os_errno));
+      return {Code::CannotConnect, std::string("cannot connect: ") + std::strerror(int(os_errno))};
     case CURLE_OPERATION_TIMEDOUT:
       if (connect_us == 0) return timeout;
       break;
     case CURLE_COULDNT_RESOLVE_HOST:
-      return "cannot resolve the host name";
+      return {Code::CannotResolve, "cannot resolve the host name"};
     case CURLE_GOT_NOTHING:
-      return "the server closed the connection without a response";
+      return {Code::NoResponse, "the server closed the connection without a response"};
     case CURLE_PARTIAL_FILE:
     case CURLE_RECV_ERROR:
-      return std::string("the connection was cut (") + curl_easy_strerror(rc) + ")";
+      return {Code::ConnectionCut,
+              std::string("the connection was cut (") + curl_easy_strerror(rc) + ")"};
     default:
       break;
   }
-  return curl_easy_strerror(rc);
+  return {Code::Transfer, curl_easy_strerror(rc)};
 }
 
 // "HTTP 302: redirected to X (redirects are not followed)" for a 3xx, else "HTTP 404".
-std::string status_error(CURL* h, long status) {
-  std::string e = "HTTP " + std::to_string(status);
+Why status_error(CURL* h, long status) {
+  Why e{Code::HttpStatus, "HTTP " + std::to_string(status)};
   if (status >= 300 && status < 400) {
     char* location = nullptr;
     curl_easy_getinfo(h, CURLINFO_REDIRECT_URL, &location);
-    e += location ? std::string(": redirected to ") + location : std::string(": a redirect");
-    e += " (redirects are not followed)";
+    e.code = Code::Redirect;
+    e.text += location ? std::string(": redirected to ") + location : std::string(": a redirect");
+    e.text += " (redirects are not followed)";
   }
   return e;
 }
 
 }  // namespace
 
+std::string_view code_name(ClientErrorCode code) {
+  return kClientCodes.name(code);
+}
+
+std::string_view message_text(ClientErrorCode code) {
+  return kClientCodes.text(code);
+}
+
 bool http_get(const std::string& url, std::string& body, std::string& error, std::size_t max_bytes,
-              int timeout_ms) {
+              int timeout_ms, ClientErrorCode* code) {
+  set_code(code, Code::None);
   try {
     global_init();
     CURL* h = curl_easy_init();
     if (!h) {
       error = "curl_easy_init failed";
+      set_code(code, Code::Internal);
       return false;
     }
     body.clear();
@@ -130,25 +190,28 @@ bool http_get(const std::string& url, std::string& body, std::string& error, std
     const CURLcode rc = curl_easy_perform(h);
     long status = 0;
     curl_easy_getinfo(h, CURLINFO_RESPONSE_CODE, &status);
-    const std::string failed =
-        rc == CURLE_OK ? std::string() : transfer_error(h, rc, std::min(timeout_ms, 2000));
-    const std::string bad_status = status_error(h, status);
+    const Why failed = rc == CURLE_OK ? Why{} : transfer_error(h, rc, std::min(timeout_ms, 2000));
+    const Why bad_status = status_error(h, status);
     curl_easy_cleanup(h);
     if (st.overflow) {
       error = url + ": response over " + std::to_string(max_bytes) + " bytes";
+      set_code(code, Code::ResponseTooLarge);
       return false;
     }
     if (rc != CURLE_OK) {
-      error = url + ": " + failed;
+      error = url + ": " + failed.text;
+      set_code(code, failed.code);
       return false;
     }
     if (status < 200 || status > 299) {
-      error = url + ": " + bad_status;
+      error = url + ": " + bad_status.text;
+      set_code(code, bad_status.code);
       return false;
     }
     return true;
   } catch (const std::bad_alloc&) {
     error = "out of memory";  // short: no allocation
+    set_code(code, Code::OutOfMemory);
     return false;
   }
 }
@@ -195,6 +258,7 @@ struct StreamClient::Impl {
     double retry_after_s = 0;  // a Retry-After header's seconds (0: none)
     std::string why;           // why this connection was given up, when the client did (a trickle)
     std::string fatal;         // why the stream cannot go on (no reconnect): set by the callbacks
+    Code why_code = Code::None, fatal_code = Code::None;  // their codes
     // The burst: what the server sends at once (lead) measures the link.
     bool burst_done = false;
     Clock::time_point first_cb, last_cb;
@@ -247,9 +311,11 @@ struct StreamClient::Impl {
 
   // The first failure wins: later ones are consequences. Caller holds mu. Never throws: under
   // memory exhaustion the message may be shortened to "out of memory".
-  void fail_locked(const std::string& why) noexcept {
+  void fail_locked(Code code, const std::string& why, Code cause = Code::None) noexcept {
     if (stats.failed) return;
     stats.failed = true;
+    stats.error_code = code;
+    stats.cause = cause;
     try {
       stats.error = why;
     } catch (...) {
@@ -257,9 +323,9 @@ struct StreamClient::Impl {
       stats.error.append("out of memory");  // fits the small-string buffer: no allocation
     }
   }
-  void fail(const std::string& why) noexcept {
+  void fail(Code code, const std::string& why, Code cause = Code::None) noexcept {
     std::lock_guard<std::mutex> lock(mu);
-    fail_locked(why);
+    fail_locked(code, why, cause);
   }
 
   static std::size_t on_write(char* p, std::size_t, std::size_t n, void* user);
@@ -300,12 +366,14 @@ struct StreamClient::Impl {
     const Clock::time_point now = Clock::now();
     try {
       if (c.got_header && now - (c.callbacks ? c.last_cb : c.start) >= std::chrono::seconds(5)) {
+        c.why_code = Code::Stalled;
         c.why =
             "stalled: no byte for 5 s (" + std::to_string(c.bytes) + " bytes on this connection)";
         return true;
       }
       const auto limit = std::chrono::milliseconds(options.packet_timeout_ms);
       if (options.packet_timeout_ms <= 0 || now - c.last_packet < limit) return false;
+      c.why_code = Code::Trickle;
       c.why = "trickle: no complete packet in " + format_s(options.packet_timeout_ms / 1000.0) +
               " s (" + std::to_string(c.bytes) + " bytes on this connection)";
     } catch (...) {
@@ -353,9 +421,11 @@ std::size_t StreamClient::Impl::on_write(char* p, std::size_t, std::size_t n, vo
   try {
     return c.self->write(c, p, n);
   } catch (const std::bad_alloc&) {
+    c.fatal_code = Code::OutOfMemory;
     c.fatal.clear();
     c.fatal.append("out of memory");  // no allocation (small-string buffer)
   } catch (...) {
+    c.fatal_code = Code::Internal;
     c.fatal.clear();
     c.fatal.append("internal error");
   }
@@ -408,6 +478,7 @@ std::size_t StreamClient::Impl::write(Conn& c, const char* p, std::size_t n) {
         const double rate = def.rate.fps();
         if (!(rate >= kMinFrameRate && rate <= kMaxFrameRate)) {
           // 1/4294967295 fps would make a player wait 136 years for its next frame.
+          c.fatal_code = Code::BadFrameRate;
           c.fatal = "frame rate " + std::to_string(def.rate.numerator) + "/" +
                     std::to_string(def.rate.denominator) + " (" + format_s(rate) +
                     " fps) outside " + format_s(kMinFrameRate) + "-" + format_s(kMaxFrameRate) +
@@ -474,6 +545,7 @@ bool StreamClient::Impl::accept_block(Conn& c, const codec::DecodedBlock& b, dou
     ++c.damaged;
     ++stats.damaged;
     stats.damage = beyond;
+    c.fatal_code = Code::TimelineJump;
     c.fatal = beyond + ": the stream's timeline cannot be trusted";
     return false;
   }
@@ -568,9 +640,9 @@ void StreamClient::Impl::run() {
   try {
     run_connections();
   } catch (const std::bad_alloc&) {
-    fail("out of memory");
+    fail(Code::OutOfMemory, "out of memory");
   } catch (...) {
-    fail("internal error in the receive thread");
+    fail(Code::Internal, "internal error in the receive thread");
   }
   std::lock_guard<std::mutex> lock(mu);
   stats.ended = true;
@@ -599,7 +671,7 @@ void StreamClient::Impl::run_connections() {
     std::unique_ptr<CURL, CurlDeleter> handle(curl_easy_init());
     CURL* h = handle.get();
     if (!h) {
-      fail("curl_easy_init failed");
+      fail(Code::Internal, "curl_easy_init failed");
       break;
     }
     bool resume = false;
@@ -642,7 +714,7 @@ void StreamClient::Impl::run_connections() {
       // range): nothing more of it is played, the blocks buffered from it included, so the
       // player ends with the error at once instead of playing on to it.
       std::lock_guard<std::mutex> lock(mu);
-      fail_locked(url + ": " + c->fatal);
+      fail_locked(c->fatal_code, url + ": " + c->fatal);
       cut_short = true;
       cv.notify_all();
       break;
@@ -678,42 +750,44 @@ void StreamClient::Impl::run_connections() {
       std::lock_guard<std::mutex> lock(mu);
       received = have_received;
     }
-    // What went wrong, specifically; empty when the server ended the stream.
-    std::string why;
+    // What went wrong, specifically; None when the server ended the stream.
+    Why why;
     bool permanent = false;  // an answer that asking again will not change
     if (rc == CURLE_OK && status >= 300 && status < 400) {
       why = status_error(h, status);
       permanent = true;
     } else if (rc == CURLE_OK) {
       if (c->packets == 0 && c->bytes > 0) {
-        why = "not a hanim stream: " + std::to_string(c->bytes) +
-              " bytes with no valid packet (the decoder: " +
-              std::string(codec::code_name(c->last_damage)) + ")";
+        why = {Code::NotAStream, "not a hanim stream: " + std::to_string(c->bytes) +
+                                     " bytes with no valid packet (the decoder: " +
+                                     std::string(codec::code_name(c->last_damage)) + ")"};
         permanent = true;
       } else if (!received) {
-        why = c->bytes == 0 ? "the server's response is empty"
-                            : "the stream ended before its first block (" +
-                                  std::to_string(c->bytes) + " bytes)";
+        why = c->bytes == 0
+                  ? Why{Code::EmptyResponse, "the server's response is empty"}
+                  : Why{Code::EndedBeforeFirstBlock, "the stream ended before its first block (" +
+                                                         std::to_string(c->bytes) + " bytes)"};
         permanent = true;
       }
     } else if (rc == CURLE_HTTP_RETURNED_ERROR) {
       why = status_error(h, status);
       permanent = status < 500;
-    } else if (!c->why.empty()) {
-      why = c->why;  // a trickle
+    } else if (c->why_code != Code::None) {
+      // A trickle or a stall the client saw (its text lost only if memory ran out).
+      why = {c->why_code, c->why.empty() ? std::string(message_text(c->why_code)) : c->why};
     } else if (rc == CURLE_OPERATION_TIMEDOUT && !c->got_header &&
-               !transfer_error(h, rc, options.connect_timeout_ms).starts_with("connect timeout")) {
-      why = "the server accepted the connection but sent no response in 5 s";
+               transfer_error(h, rc, options.connect_timeout_ms).code != Code::ConnectTimeout) {
+      why = {Code::Silent, "the server accepted the connection but sent no response in 5 s"};
     } else if (rc == CURLE_OPERATION_TIMEDOUT && c->got_header) {
-      why = "stalled: under 1 byte/s for 5 s (" + std::to_string(c->bytes) +
-            " bytes on this connection)";
+      why = {Code::Stalled, "stalled: under 1 byte/s for 5 s (" + std::to_string(c->bytes) +
+                                " bytes on this connection)"};
     } else {
       why = transfer_error(h, rc, options.connect_timeout_ms);
     }
     handle.reset();
-    if (why.empty()) break;  // the server ended the stream
+    if (why.code == Code::None) break;  // the server ended the stream
     if (permanent) {
-      fail(url + ": " + why);
+      fail(why.code, url + ": " + why.text);
       break;
     }
     // A connection that brought a new block resets the count of failures before it; one that
@@ -723,9 +797,9 @@ void StreamClient::Impl::run_connections() {
       failures = 0;
       backoff_ms = std::max(1, options.backoff_initial_ms);
     } else if (c->repeats > 0) {
-      why += " (it brought only blocks already received)";
+      why.text += " (it brought only blocks already received)";
     } else if (c->damaged > 0) {
-      why += " (it brought only damaged packets)";
+      why.text += " (it brought only damaged packets)";
     }
     std::uint64_t reconnects = 0;
     {
@@ -733,14 +807,18 @@ void StreamClient::Impl::run_connections() {
       reconnects = stats.reconnects;
     }
     if (++failures > options.max_reconnects) {
-      fail(url + ": gave up after " + std::to_string(failures) +
-           " failed connections in a row (max_reconnects = " +
-           std::to_string(options.max_reconnects) + "); the last: " + why);
+      fail(Code::TooManyFailures,
+           url + ": gave up after " + std::to_string(failures) +
+               " failed connections in a row (max_reconnects = " +
+               std::to_string(options.max_reconnects) + "); the last: " + why.text,
+           why.code);
       break;
     }
     if (reconnects >= std::uint64_t(std::max(0, options.max_reconnects_total))) {
-      fail(url + ": gave up after " + std::to_string(reconnects) +
-           " reconnects in all (max_reconnects_total); the last: " + why);
+      fail(Code::TooManyReconnects,
+           url + ": gave up after " + std::to_string(reconnects) +
+               " reconnects in all (max_reconnects_total); the last: " + why.text,
+           why.code);
       break;
     }
     // Exponential back-off with jitter (uniform in [b/2, b]), at least a Retry-After.
@@ -765,28 +843,32 @@ StreamClient::~StreamClient() {
   stop();
 }
 
-bool StreamClient::start(std::string& error) {
+bool StreamClient::start(std::string& error, ClientErrorCode* code) {
+  set_code(code, Code::None);
   try {
     global_init();
     Impl& d = *impl_;
     const std::string& url = d.options.url;
     if (url.rfind("http://", 0) != 0) {
       error = "only http:// URLs are supported";
+      set_code(code, Code::NotHttp);
       return false;
     }
     d.started = Clock::now();
     const std::string path = url.substr(0, url.find('?'));
     if (path.size() >= 13 && path.compare(path.size() - 13, 13, "manifest.json") == 0) {
       std::string body;
-      if (!http_get(url, body, error)) return false;
+      if (!http_get(url, body, error, 1u << 20, 5000, code)) return false;
       ManifestError why;
       auto m = parse_manifest(body, why);
       if (!m) {
         error = url + ": not a manifest: " + why.message;
+        set_code(code, Code::NotAManifest);
         return false;
       }
       if (m->representations.empty()) {
         error = url + ": the manifest has no representations";
+        set_code(code, Code::NoRepresentations);
         return false;
       }
       d.manifest = *m;
@@ -799,6 +881,7 @@ bool StreamClient::start(std::string& error) {
         const int i = d.find(d.options.representation);
         if (i < 0) {
           error = url + ": no representation '" + d.options.representation + "' in the manifest";
+          set_code(code, Code::NoSuchRepresentation);
           return false;
         }
         d.forced = i;
@@ -813,29 +896,36 @@ bool StreamClient::start(std::string& error) {
     return true;
   } catch (const std::bad_alloc&) {
     error = "out of memory";
+    set_code(code, Code::OutOfMemory);
     return false;
   } catch (const std::system_error&) {
     error = "cannot start the receive thread";
+    set_code(code, Code::Internal);
     return false;
   }
 }
 
-bool StreamClient::set_representation(const std::string& id, std::string& error) {
+bool StreamClient::set_representation(const std::string& id, std::string& error,
+                                      ClientErrorCode* code) {
+  set_code(code, Code::None);
   try {
     Impl& d = *impl_;
     if (!d.running || !d.adaptive) {
       error = d.running ? "not a manifest: one representation only" : "not started";
+      set_code(code, d.running ? Code::NotAdaptive : Code::NotStarted);
       return false;
     }
     const int i = id.empty() ? -1 : d.find(id);
     if (!id.empty() && i < 0) {
       error = "no representation '" + id + "' in the manifest";
+      set_code(code, Code::NoSuchRepresentation);
       return false;
     }
     d.forced = i;
     return true;
   } catch (const std::bad_alloc&) {
     error = "out of memory";
+    set_code(code, Code::OutOfMemory);
     return false;
   }
 }
@@ -861,7 +951,7 @@ PoseStatus StreamClient::next_frame(Pose& out) {
   try {
     return d.next_frame(out);
   } catch (const std::bad_alloc&) {
-    d.fail_locked("out of memory");
+    d.fail_locked(Code::OutOfMemory, "out of memory");
     d.cut_short = true;  // plays nothing more
     d.stop = true;
     d.cv.notify_all();
@@ -912,11 +1002,12 @@ PoseStatus StreamClient::Impl::next_frame(Pose& out) {
   const double next_bytes = d.played_bytes + double(skipped + 1) * frame_bytes;
   if (next_s > d.options.max_stream_s + 1e-9 || next_bytes > double(d.options.max_stream_bytes)) {
     const bool by_time = next_s > d.options.max_stream_s + 1e-9;
-    d.fail_locked("frame budget reached: " +
-                  (by_time ? format_s(d.options.max_stream_s) + " s of motion (max_stream_s)"
-                           : std::to_string(d.options.max_stream_bytes) +
-                                 " bytes of decoded frames (max_stream_bytes)") +
-                  " played");
+    d.fail_locked(Code::FrameBudget,
+                  "frame budget reached: " +
+                      (by_time ? format_s(d.options.max_stream_s) + " s of motion (max_stream_s)"
+                               : std::to_string(d.options.max_stream_bytes) +
+                                     " bytes of decoded frames (max_stream_bytes)") +
+                      " played");
     d.cut_short = true;
     d.stop = true;  // the receive thread ends too
     d.cv.notify_all();
@@ -952,6 +1043,7 @@ ClientStats StreamClient::stats() const {
   } catch (const std::bad_alloc&) {
     ClientStats s;  // the counters without the strings and the list
     s.failed = true;
+    s.error_code = Code::OutOfMemory;
     s.error.append("out of memory");  // no allocation (small-string buffer)
     s.ended = impl_->stats.ended;
     s.blocks = impl_->stats.blocks;

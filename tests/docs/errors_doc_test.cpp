@@ -16,6 +16,7 @@
 #include "hanim/hanim/animation.hpp"
 #include "hanim/hanim/bvh.hpp"
 #include "hanim/hanim/skin.hpp"
+#include "hanim/net/client.hpp"
 #include "hanim/net/manifest.hpp"
 #if HANIM_HAVE_RENDER
 #include "hanim/render/world.hpp"
@@ -314,6 +315,17 @@ std::string generate() {
     }
     o << "| " << i << " | `" << net::code_name(code) << "` | " << net::message_text(code) << " | "
       << example << " | " << got << " |\n";
+  }
+  o << "\n### Stream client (`hanim::net::ClientErrorCode`)\n\n";
+  o << "`ClientStats::error_code` (and `cause`, the last connection's, when the client gave up "
+       "reconnecting), `StreamClient::start`, `set_representation` and `http_get`; the message "
+       "beside the code names the URL and the specifics "
+       "(\"Servers and clients that misbehave\" above).\n\n";
+  o << "| code | name | text |\n|---|---|---|\n";
+  for (int i = 1; i < 256; ++i) {
+    const auto code = static_cast<net::ClientErrorCode>(i);
+    if (net::code_name(code) == "unknown") continue;
+    o << "| " << i << " | `" << net::code_name(code) << "` | " << net::message_text(code) << " |\n";
   }
   o << render_section();
   return o.str();

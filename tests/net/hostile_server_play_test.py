@@ -277,6 +277,8 @@ def main():
             fail(f"exit status {status}, expected 1 (an error)")
         if "past the newest block" not in err:
             fail("no message about the block beyond the timeline: " + err)
+        if stats.get("error_code") != "timeline-jump":
+            fail(f"error_code {stats.get('error_code')!r}, expected 'timeline-jump'")
         if stats.get("frames", 0) > 30 or stats.get("damaged", 0) < 1:
             fail(f"expected at most the 30 frames of the valid block, the far one damaged: {stats}")
         if secs >= 1.0:
@@ -368,6 +370,11 @@ def main():
                 "garbage": "not a hanim stream"}[case]
         if status != 1 or want not in err:
             fail(f"status {status}, expected '{want}': {err}")
+        want_code = {"http-404": "http-status", "redirect": "redirect",
+                     "garbage": "not-a-stream"}[case]
+        if stats.get("error_code") != want_code or stats.get("error_cause") is not None:
+            fail(f"error_code {stats.get('error_code')!r} / error_cause "
+                 f"{stats.get('error_cause')!r}, expected {want_code!r} / None")
         if case == "garbage" and "skipped-bytes" not in err:
             fail("the decoder's error is not named: " + err)
         if requests != 1:
@@ -381,6 +388,10 @@ def main():
         print(f"status {status}, {secs:.2f} s\n{err}")
         if status != 1 or "connection refused" not in err or "gave up" not in err:
             fail(f"status {status}: {err}")
+        if (stats.get("error_code"), stats.get("error_cause")) != ("too-many-failures",
+                                                                   "connection-refused"):
+            fail(f"error_code / error_cause {stats.get('error_code')!r} / "
+                 f"{stats.get('error_cause')!r}, expected too-many-failures / connection-refused")
     else:
         fail("unknown case " + case)
     print("ok")

@@ -90,6 +90,7 @@ TEST_F(Hostile, FrameBudgetEndsPlayback) {
   EXPECT_TRUE(r.stats.failed);
   EXPECT_TRUE(has(r.stats.error, "frame budget reached: 2 s of motion (max_stream_s)"))
       << r.stats.error;
+  EXPECT_EQ(r.stats.error_code, ClientErrorCode::FrameBudget);
 }
 
 // ... and in decoded bytes: a frame of walk (18 channels) is 71 floats, 284 bytes.
@@ -102,6 +103,7 @@ TEST_F(Hostile, ByteBudgetEndsPlayback) {
   const Outcome r = drain(o);
   EXPECT_EQ(r.frames, 45u);
   EXPECT_TRUE(has(r.stats.error, "bytes of decoded frames (max_stream_bytes)")) << r.stats.error;
+  EXPECT_EQ(r.stats.error_code, ClientErrorCode::FrameBudget);
 }
 
 // The jitter buffer is bounded in decoded bytes too (a block of walk: 30 x 71 floats, 8,520
@@ -159,6 +161,7 @@ TEST_F(Hostile, BlockFarPastTheNewestIsDamage) {
                   "block at frame 16777216 is 16777186 frames past the newest "
                   "block (more than max_gap_s = 60 s)"))
       << r.stats.error;
+  EXPECT_EQ(r.stats.error_code, ClientErrorCode::TimelineJump);
 }
 
 // With a manifest that declares the duration (4 s), a block that starts more than max_gap_s
@@ -192,6 +195,7 @@ TEST_F(Hostile, BlockPastTheDeclaredDurationIsDamage) {
                   "block at frame 2100 starts past the declared 4 s "
                   "(+ max_gap_s = 60 s)"))
       << r.stats.error;
+  EXPECT_EQ(r.stats.error_code, ClientErrorCode::TimelineJump);
 }
 
 // Frame rates outside 1-1000 fps are refused at the definition: 1/4294967295 fps would make a
@@ -214,6 +218,7 @@ TEST_F(Hostile, FrameRatesOutsideTheRangeAreRefused) {
         << r.stats.error;
     EXPECT_TRUE(has(r.stats.error, "outside 1-1000 fps: the stream's definition is refused"))
         << r.stats.error;
+    EXPECT_EQ(r.stats.error_code, ClientErrorCode::BadFrameRate);
     EXPECT_EQ(srv.requests.load(), 1);  // refused for good: not asked again
   }
 }
@@ -239,6 +244,8 @@ TEST_F(Hostile, RepeatAndHangUpIsGivenUpWithinTheBound) {
                   "= 4); the last: the connection was cut"))
       << r.stats.error;
   EXPECT_TRUE(has(r.stats.error, "(it brought only blocks already received)")) << r.stats.error;
+  EXPECT_EQ(r.stats.error_code, ClientErrorCode::TooManyFailures);
+  EXPECT_EQ(r.stats.cause, ClientErrorCode::ConnectionCut);
   // Waits of at most 50 + 100 + 200 + 200 ms, and at least half that (jitter).
   EXPECT_LT(r.seconds, 0.55 + 2);
   EXPECT_GE(r.seconds, 0.275);
@@ -263,6 +270,7 @@ TEST_F(Hostile, ReconnectsHaveABoundedTotal) {
   EXPECT_EQ(r.stats.blocks, 6u);
   EXPECT_TRUE(has(r.stats.error, "gave up after 5 reconnects in all (max_reconnects_total)"))
       << r.stats.error;
+  EXPECT_EQ(r.stats.error_code, ClientErrorCode::TooManyReconnects);
 }
 
 // Bytes, but never a whole packet: a trickle, given up after packet_timeout_ms.
@@ -277,6 +285,9 @@ TEST_F(Hostile, TrickleIsGivenUp) {
   o.packet_timeout_ms = 700;
   const Outcome r = drain(o);
   EXPECT_TRUE(has(r.stats.error, "trickle: no complete packet in 0.7 s (")) << r.stats.error;
+  EXPECT_TRUE(r.stats.error_code == ClientErrorCode::Trickle ||
+              r.stats.cause == ClientErrorCode::Trickle)
+      << code_name(r.stats.error_code) << " / " << code_name(r.stats.cause);
   EXPECT_LT(r.seconds, 3);
 }
 
@@ -286,6 +297,9 @@ TEST_F(Hostile, SilentServerIsNamed) {
   const Outcome r = drain(quick(srv.url()));
   EXPECT_TRUE(has(r.stats.error, "the server accepted the connection but sent no response in 5 s"))
       << r.stats.error;
+  EXPECT_TRUE(r.stats.error_code == ClientErrorCode::Silent ||
+              r.stats.cause == ClientErrorCode::Silent)
+      << code_name(r.stats.error_code) << " / " << code_name(r.stats.cause);
 }
 
 // A header, two blocks, then silence: a stall (no byte for 5 s).
@@ -299,6 +313,9 @@ TEST_F(Hostile, StallIsNamed) {
   EXPECT_LT(r.seconds, 7);
   EXPECT_TRUE(has(r.stats.error, "stalled: no byte for 5 s ("))
       << r.stats.error << " after " << r.seconds << " s";
+  EXPECT_TRUE(r.stats.error_code == ClientErrorCode::Stalled ||
+              r.stats.cause == ClientErrorCode::Stalled)
+      << code_name(r.stats.error_code) << " / " << code_name(r.stats.cause);
 }
 
 // Each answer that is not a stream gets its own message, and a permanent one is not retried.
@@ -306,19 +323,25 @@ TEST_F(Hostile, StatusRedirectAndGarbageAreNamed) {
   struct Case {
     std::string response, message;
     int requests;
+    ClientErrorCode code, cause = ClientErrorCode::None;
   };
   std::string garbage(65536, '\0');
   for (std::size_t i = 0; i < garbage.size(); ++i) garbage[i] = char((i * 2654435761u) >> 13);
   const Case cases[] = {
-      {"HTTP/1.1 404 Not Found\r\nContent-Length: 0\r\nConnection: close\r\n\r\n", "HTTP 404", 1},
+      {"HTTP/1.1 404 Not Found\r\nContent-Length: 0\r\nConnection: close\r\n\r\n", "HTTP 404", 1,
+       ClientErrorCode::HttpStatus},
       {"HTTP/1.1 302 Found\r\nLocation: http://127.0.0.1:9/x\r\nContent-Length: 0\r\n"
        "Connection: close\r\n\r\n",
-       "HTTP 302: redirected to http://127.0.0.1:9/x (redirects are not followed)", 1},
+       "HTTP 302: redirected to http://127.0.0.1:9/x (redirects are not followed)", 1,
+       ClientErrorCode::Redirect},
       {std::string(test::kHeadClose) + garbage,
-       "not a hanim stream: 65536 bytes with no valid packet (the decoder: skipped-bytes)", 1},
-      {std::string(test::kHeadClose), "the server's response is empty", 1},
+       "not a hanim stream: 65536 bytes with no valid packet (the decoder: skipped-bytes)", 1,
+       ClientErrorCode::NotAStream},
+      {std::string(test::kHeadClose), "the server's response is empty", 1,
+       ClientErrorCode::EmptyResponse},
       {"HTTP/1.1 503 Busy\r\nRetry-After: 1\r\nContent-Length: 0\r\nConnection: close\r\n\r\n",
-       "gave up after 2 failed connections in a row (max_reconnects = 1); the last: HTTP 503", 2},
+       "gave up after 2 failed connections in a row (max_reconnects = 1); the last: HTTP 503", 2,
+       ClientErrorCode::TooManyFailures, ClientErrorCode::HttpStatus},
   };
   for (const Case& c : cases) {
     HostileServer srv([&](int fd, const std::string&, HostileServer&) {
@@ -330,6 +353,8 @@ TEST_F(Hostile, StatusRedirectAndGarbageAreNamed) {
     const Outcome r = drain(o);
     EXPECT_TRUE(r.stats.failed);
     EXPECT_TRUE(has(r.stats.error, c.message)) << r.stats.error;
+    EXPECT_EQ(r.stats.error_code, c.code) << c.message;
+    EXPECT_EQ(r.stats.cause, c.cause) << c.message;
     EXPECT_EQ(srv.requests.load(), c.requests) << c.message;
     if (c.requests == 2) {
       EXPECT_GE(r.seconds, 1.0);  // waited out the Retry-After
@@ -346,7 +371,9 @@ TEST_F(Hostile, ManifestRedirectIsNamed) {
   });
   StreamClient client(quick(srv.url("/m/manifest.json")));
   std::string error;
-  EXPECT_FALSE(client.start(error));
+  ClientErrorCode code{};
+  EXPECT_FALSE(client.start(error, &code));
+  EXPECT_EQ(code, ClientErrorCode::Redirect);
   EXPECT_TRUE(has(error,
                   "HTTP 301: redirected to http://127.0.0.1:9/m/manifest.json (redirects "
                   "are not followed)"))
@@ -368,6 +395,8 @@ TEST_F(Hostile, RefusedAndConnectTimeoutAreNamed) {
                   "gave up after 3 failed connections in a row (max_reconnects = "
                   "2); the last: connection refused"))
       << r.stats.error;
+  EXPECT_EQ(r.stats.error_code, ClientErrorCode::TooManyFailures);
+  EXPECT_EQ(r.stats.cause, ClientErrorCode::ConnectionRefused);
   // A listener whose accept queue is full (backlog 0, never accepting, two connections in the
   // queue): further connections wait for a SYN-ACK that does not come.
   HostileServer full(nullptr, 0);
@@ -387,6 +416,7 @@ TEST_F(Hostile, RefusedAndConnectTimeoutAreNamed) {
   r = drain(o);
   for (int f : fillers) ::close(f);
   EXPECT_TRUE(has(r.stats.error, "connect timeout: no connection in 300 ms")) << r.stats.error;
+  EXPECT_EQ(r.stats.cause, ClientErrorCode::ConnectTimeout);
 }
 
 }  // namespace

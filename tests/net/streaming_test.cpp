@@ -297,15 +297,30 @@ TEST(Switching, ForcedWhileStreamingThenAutomaticAgain) {
     o.url = base + "manifest.json";
     o.representation = "nope";
     StreamClient bad(o);
-    EXPECT_FALSE(bad.start(error));
+    ClientErrorCode code{};
+    EXPECT_FALSE(bad.start(error, &code));
     EXPECT_NE(error.find("'nope'"), std::string::npos) << error;
+    EXPECT_EQ(code, ClientErrorCode::NoSuchRepresentation);
     o.url = base + "raw";
     o.representation.clear();
     StreamClient single(o);
-    EXPECT_FALSE(single.set_representation("raw", error));  // not started
-    ASSERT_TRUE(single.start(error)) << error;
-    EXPECT_FALSE(single.set_representation("paper15", error));
+    EXPECT_FALSE(single.set_representation("raw", error, &code));  // not started
+    EXPECT_EQ(code, ClientErrorCode::NotStarted);
+    ASSERT_TRUE(single.start(error, &code)) << error;
+    EXPECT_EQ(code, ClientErrorCode::None);
+    EXPECT_FALSE(single.set_representation("paper15", error, &code));
     EXPECT_FALSE(error.empty());
+    EXPECT_EQ(code, ClientErrorCode::NotAdaptive);
+    // Not http://, and a manifest URL whose body is not a manifest (the raw stream's bytes).
+    o.url = "https://127.0.0.1/x";
+    StreamClient https(o);
+    EXPECT_FALSE(https.start(error, &code));
+    EXPECT_EQ(code, ClientErrorCode::NotHttp);
+    EXPECT_EQ(error, message_text(ClientErrorCode::NotHttp));
+    o.url = base + "nothing/manifest.json";
+    StreamClient missing(o);
+    EXPECT_FALSE(missing.start(error, &code));
+    EXPECT_EQ(code, ClientErrorCode::HttpStatus) << error;
   }
 
   ClientOptions o;

@@ -18,6 +18,13 @@
 namespace hanim::cli {
 
 namespace {
+
+// A client error code as its stable name, or null for none.
+Json code_json(net::ClientErrorCode code) {
+  return code == net::ClientErrorCode::None ? Json(nullptr)
+                                            : Json(std::string(net::code_name(code)));
+}
+
 bool write_text(const std::string& path, const std::string& text) {
   std::ofstream f(path, std::ios::binary);
   f << text;
@@ -56,7 +63,8 @@ int play_command(int argc, char** argv) {
                  "write JSON: url, startup_ms (start to first decoded block), stalls,\n"
                  "stall_ms, switches, reconnects, damaged, damage (the last damaged\n"
                  "packet), bytes (bodies and headers),\n"
-                 "blocks, frames, throughput_bytes_per_s, failed, error,\n"
+                 "blocks, frames, throughput_bytes_per_s, failed, error, error_code\n"
+                 "and error_cause (docs/ERRORS.md's client codes, null when none),\n"
                  "representations (one per block received, in order)")
       ->type_name("STATS.json");
   app.add_option("--max-recv-bps", options.max_recv_bits_per_s,
@@ -137,6 +145,8 @@ int play_command(int argc, char** argv) {
                     {"throughput_bytes_per_s", st.throughput_bytes_per_s},
                     {"failed", st.failed},
                     {"error", st.error},
+                    {"error_code", code_json(st.error_code)},
+                    {"error_cause", code_json(st.cause)},
                     {"damage", st.damage},
                     {"representations", st.block_representations}};
     if (!write_text(stats_path, json_text(j) + "\n")) {

@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "hanim/codec/format.hpp"
@@ -25,6 +26,48 @@ namespace hanim::net {
 // The frame rates a stream may declare: a definition outside [kMinFrameRate, kMaxFrameRate] fps
 // is refused (stats().failed) before any of its blocks is played.
 inline constexpr double kMinFrameRate = 1, kMaxFrameRate = 1000;
+
+// Why a client call or a stream failed: a closed set, each code with a stable name and a fixed
+// text (the table in src/client.cpp; docs/ERRORS.md lists them). Append only; the numeric values
+// are stable. The message beside a code (ClientStats::error, start()'s `error`) adds the URL and
+// the specifics (status, byte counts, limits).
+enum class ClientErrorCode : std::uint16_t {
+  None = 0,
+  NotHttp,                // the URL is not http://
+  NotAManifest,           // a manifest URL whose body does not parse (ManifestErrorCode's text)
+  NoRepresentations,      // a manifest without representations
+  NoSuchRepresentation,   // a representation id the manifest does not have
+  NotStarted,             // set_representation before start() succeeded
+  NotAdaptive,            // set_representation on a representation's URL (no manifest)
+  ConnectionRefused,      // nothing listens there
+  ConnectTimeout,         // no connection within connect_timeout_ms
+  CannotConnect,          // another connect failure (the system's text)
+  CannotResolve,          // the host name does not resolve
+  NoResponse,             // the server closed the connection without a response
+  ConnectionCut,          // the connection was cut mid-response
+  Transfer,               // another libcurl failure (libcurl's text)
+  HttpStatus,             // a status that is not 2xx or 3xx
+  Redirect,               // a 3xx (redirects are not followed)
+  ResponseTooLarge,       // http_get: a body over max_bytes
+  NotAStream,             // bytes, but no valid packet
+  EmptyResponse,          // a 2xx with no body
+  EndedBeforeFirstBlock,  // the response ended before a whole block
+  Silent,                 // accepted the connection, no response in 5 s
+  Stalled,                // a response begun, then no byte (or under 1 byte/s) for 5 s
+  Trickle,                // bytes, but no complete packet within packet_timeout_ms
+  TimelineJump,           // a block beyond max_gap_s or the declared duration
+  BadFrameRate,           // a definition's rate outside kMinFrameRate..kMaxFrameRate
+  FrameBudget,            // max_stream_s or max_stream_bytes played
+  TooManyFailures,        // max_reconnects + 1 failed connections in a row (cause: the last)
+  TooManyReconnects,      // max_reconnects_total reconnects in all (cause: the last)
+  OutOfMemory,            // an allocation failed
+  Internal,               // curl_easy_init failed, no thread could start, or another fault
+};
+
+// The code's stable identifier, e.g. "connection-refused" ("unknown" for a value not in the set).
+[[nodiscard]] std::string_view code_name(ClientErrorCode code);
+// The code's fixed text, e.g. "connection refused".
+[[nodiscard]] std::string_view message_text(ClientErrorCode code);
 
 struct ClientOptions {
   // A manifest (".../manifest.json": adaptive) or one representation's URL (http:// only).
@@ -82,8 +125,10 @@ struct ClientStats {
   std::vector<std::string> block_representations;
   double throughput_bytes_per_s = 0;  // the current estimate
   bool ended = false, failed = false;
-  // Why it failed: one line, specific (docs/ERRORS.md "Servers and clients that misbehave").
+  // Why it failed: one line, specific (docs/ERRORS.md "Servers and clients that misbehave"),
+  // and its code; for TooManyFailures / TooManyReconnects, `cause` is the last connection's.
   std::string error;
+  ClientErrorCode error_code = ClientErrorCode::None, cause = ClientErrorCode::None;
   std::string damage;  // the last damaged packet: the decoder's code name, or the client's why
 };
 inline constexpr std::size_t kMaxListedBlocks = 1u << 16;
@@ -106,8 +151,9 @@ class StreamClient {
   StreamClient& operator=(const StreamClient&) = delete;
 
   // Fetches the manifest (when the URL names one) and starts the receive thread. False with
-  // `error` set when the manifest cannot be fetched or parsed, or the URL is not http://.
-  [[nodiscard]] bool start(std::string& error);
+  // `error` set when the manifest cannot be fetched or parsed, or the URL is not http://, and
+  // `*code` (when given) to its code (None on success).
+  [[nodiscard]] bool start(std::string& error, ClientErrorCode* code = nullptr);
   void stop();
 
   // The next frame in timestamp order (playback at the caller's pace: call once per frame
@@ -123,7 +169,9 @@ class StreamClient {
   // definition, from the frame after the last block received. Nothing changes once the whole
   // stream has been received (stats().ended). False with `error` set, and the choice as it was,
   // when the URL was not a manifest, start() has not succeeded, or the manifest has no `id`.
-  [[nodiscard]] bool set_representation(const std::string& id, std::string& error);
+  // `*code` as start()'s.
+  [[nodiscard]] bool set_representation(const std::string& id, std::string& error,
+                                        ClientErrorCode* code = nullptr);
   // Waits up to timeout_ms for the first decoded block. False on timeout or failure.
   [[nodiscard]] bool wait_started(int timeout_ms);
 
@@ -149,8 +197,9 @@ class StreamClient {
 
 // Fetches a small resource (manifest, skeleton) with libcurl: at most max_bytes. False with
 // `error` on any failure or a non-2xx status (a redirect is not followed: its status and
-// Location are the error).
+// Location are the error); `*code` (when given) is its code, None on success.
 [[nodiscard]] bool http_get(const std::string& url, std::string& body, std::string& error,
-                            std::size_t max_bytes = 1u << 20, int timeout_ms = 5000);
+                            std::size_t max_bytes = 1u << 20, int timeout_ms = 5000,
+                            ClientErrorCode* code = nullptr);
 
 }  // namespace hanim::net
