@@ -5,6 +5,7 @@
 #include <new>
 
 #include "hanim/codec/format.hpp"
+#include "hanim/core/growth.hpp"
 
 namespace hanim::stream {
 
@@ -78,6 +79,11 @@ RecordStatus PoseRecorder::place(const Pose& pose) {
   if (at + 1 > c.frame_count) {
     // Grow to frame `at`, holding the last frame over any gap.
     const std::size_t old = c.frame_count;
+    // Capacity doubles with its pages mapped at once: a live stream's appends cost the same at
+    // minute 30 as at minute 1 (core::reserve_touched).
+    core::reserve_touched(c.root_translation, at + 1);
+    core::reserve_touched(c.rotations, (at + 1) * nj);
+    if (!c.translations.empty()) core::reserve_touched(c.translations, (at + 1) * nj);
     c.root_translation.resize(at + 1, old ? c.root_translation[old - 1] : Vec3{});
     c.rotations.resize((at + 1) * nj);
     for (std::size_t f = std::max<std::size_t>(old, 1); f <= at && old; ++f)

@@ -25,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "hanim/core/growth.hpp"
 #include "hanim/hanim/fk.hpp"
 #include "hanim/hanim/motion_file.hpp"
 #include "hanim/hanim/pose.hpp"
@@ -111,10 +112,11 @@ void frame_with_new_block(benchmark::State& state, std::size_t frames, bool room
     state.SkipWithError("the stream does not fit samples/figure.wrl");
     return;
   }
-  if (room) {
-    clip.root_translation.reserve(2 * clip.root_translation.size());
-    clip.rotations.reserve(2 * clip.rotations.size());
-    clip.translations.reserve(2 * clip.translations.size());
+  if (room) {  // as the builder grows them (core::reserve_touched), pages mapped
+    hanim::core::reserve_touched(clip.root_translation, clip.root_translation.size() + 1);
+    hanim::core::reserve_touched(clip.rotations, clip.rotations.size() + 1);
+    if (!clip.translations.empty())
+      hanim::core::reserve_touched(clip.translations, clip.translations.size() + 1);
   }
   hanim::Pose pose = hanim::Pose::rest(fig->skeleton);
   std::vector<hanim::Mat4> model(fig->skeleton.joint_count());

@@ -5,6 +5,7 @@
 #include <iterator>
 #include <utility>
 
+#include "hanim/core/growth.hpp"
 #include "hanim/hanim/retarget.hpp"
 #include "hanim/stream/clip_stream.hpp"
 
@@ -74,6 +75,7 @@ void splice(Clip& clip, std::size_t first, Clip&& part) {
   const std::size_t nj = clip.joint_count();
   const auto put = [&](auto& to, auto& from, std::size_t per_frame) {
     to.resize(first * per_frame);
+    core::reserve_touched(to, to.size() + from.size());  // pages mapped as capacity doubles
     to.insert(to.end(), from.begin(), from.end());
   };
   put(clip.root_translation, part.root_translation, 1);
