@@ -60,6 +60,7 @@ RecordStatus PoseRecorder::place(const Pose& pose) {
   const std::uint64_t at64 = pose.frame - first_frame_;
   // Checked before anything grows: a pose far past the end (a timestamp jump) costs nothing.
   bool translates = !c.translations.empty();
+  std::size_t cap_frames = 0;  // the most frames the limits allow
   for (const codec::Channel& ch : d.channels)
     if (ch.channel_class == codec::ChannelClass::JointTranslation &&
         std::find(translated_.begin(), translated_.end(), ch.name) == translated_.end())
@@ -74,6 +75,7 @@ RecordStatus PoseRecorder::place(const Pose& pose) {
       limit_reached_ = true;
       return RecordStatus::LimitReached;
     }
+    cap_frames = std::size_t(cap);
   }
   const std::size_t at = std::size_t(at64);
   if (at + 1 > c.frame_count) {
@@ -81,9 +83,10 @@ RecordStatus PoseRecorder::place(const Pose& pose) {
     const std::size_t old = c.frame_count;
     // Capacity doubles with its pages mapped at once: a live stream's appends cost the same at
     // minute 30 as at minute 1 (core::reserve_touched).
-    core::reserve_touched(c.root_translation, at + 1);
-    core::reserve_touched(c.rotations, (at + 1) * nj);
-    if (!c.translations.empty()) core::reserve_touched(c.translations, (at + 1) * nj);
+    core::reserve_touched(c.root_translation, at + 1, cap_frames);
+    core::reserve_touched(c.rotations, (at + 1) * nj, cap_frames * nj);
+    if (!c.translations.empty())
+      core::reserve_touched(c.translations, (at + 1) * nj, cap_frames * nj);
     c.root_translation.resize(at + 1, old ? c.root_translation[old - 1] : Vec3{});
     c.rotations.resize((at + 1) * nj);
     for (std::size_t f = std::max<std::size_t>(old, 1); f <= at && old; ++f)

@@ -30,6 +30,18 @@ TEST(ReserveTouched, DoublesAndKeepsTheContents) {
   EXPECT_EQ(v.back(), 1006u);
 }
 
+TEST(ReserveTouched, DoublingStopsAtTheLimit) {
+  std::vector<float> v(100);
+  v.shrink_to_fit();
+  reserve_touched(v, 101, 150);
+  EXPECT_GE(v.capacity(), 150u);
+  EXPECT_LT(v.capacity(), 200u);
+  // The size asked wins over the limit.
+  reserve_touched(v, 400, 150);
+  EXPECT_GE(v.capacity(), 400u);
+  EXPECT_EQ(v.size(), 100u);
+}
+
 TEST(ReserveTouched, AnEmptyVectorGetsWhatIsAsked) {
   std::vector<double> v;
   reserve_touched(v, 5);
