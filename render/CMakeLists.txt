@@ -46,6 +46,7 @@ add_custom_command(OUTPUT ${embedded_shaders}
 
 add_library(hanim_render
   src/status.cpp
+  src/coverage.cpp
   src/image.cpp
   src/label_font.cpp
   src/bounds.cpp
