@@ -162,11 +162,18 @@ endforeach()
 # The client against hostile servers: `hanim play` with its defaults, timed and measured
 # (tests/net/hostile_server_play_test.py, one test per server), and allocation failure in the
 # library (its own program: it replaces operator new).
+# AddressSanitizer builds (scripts/sanitize.sh) reserve terabytes of address space and add tens
+# of MiB to every process: the jump case's limits know it from HANIM_ASAN.
+set(hanim_asan 0)
+if(CMAKE_CXX_FLAGS MATCHES "sanitize=address")
+  set(hanim_asan 1)
+endif()
 foreach(hostile jump repeat rate trickle silent http-404 redirect garbage refused)
   add_test(NAME net.hostile_server_play.${hostile}
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/net/hostile_server_play_test.py
             $<TARGET_FILE:hanim> ${PROJECT_SOURCE_DIR}/samples/walk.bvh ${hostile})
-  set_tests_properties(net.hostile_server_play.${hostile} PROPERTIES LABELS net TIMEOUT 60)
+  set_tests_properties(net.hostile_server_play.${hostile} PROPERTIES LABELS net TIMEOUT 60
+    ENVIRONMENT "HANIM_ASAN=${hanim_asan}")
 endforeach()
 add_executable(hanim_net_oom_tests ${CMAKE_CURRENT_SOURCE_DIR}/net/hostile_server_oom.cpp)
 target_link_libraries(hanim_net_oom_tests PRIVATE hanim::net hanim_test_support)

@@ -133,6 +133,21 @@ HEAD_CHUNKED = (b"HTTP/1.1 200 OK\r\nContent-Type: application/vnd.hanim.stream\
                 b"Transfer-Encoding: chunked\r\n\r\n")
 
 
+def slow_responder(kind, definition, silent_s):
+    """The trickle server (a header, then one byte of the definition every 0.25 s, never a whole
+    packet) or the silent one (reads the request, never answers, for up to silent_s)."""
+    def respond(srv, sock, head):
+        if kind == "silent":
+            srv.stopping.wait(silent_s)
+            return
+        sock.sendall(HEAD_CLOSE)
+        for b in definition:
+            if srv.stopping.wait(0.25):
+                return
+            sock.sendall(bytes([b]))
+    return respond
+
+
 def chunk(data):
     return b"%x\r\n" % len(data) + data + b"\r\n"
 
@@ -206,16 +221,7 @@ def measure(binaries, walk, runs):
 
     def slow(kind):
         def run(hanim):
-            def respond(srv, sock, head):
-                if kind == "silent":
-                    srv.stopping.wait(60)
-                    return
-                sock.sendall(HEAD_CLOSE)
-                for b in definition:
-                    if srv.stopping.wait(0.25):
-                        return
-                    sock.sendall(bytes([b]))
-            srv = Server(respond)
+            srv = Server(slow_responder(kind, definition, 60))
             status, _, secs, _, _ = play(hanim, srv.url(), "--duration", "1", timeout=60)
             srv.close()
             return f"status {status}", (secs,)
@@ -265,8 +271,8 @@ def main():
         # Under a 1 GiB address-space limit: before the bounds the recorder asked for 4.7 GB and
         # died of an uncaught std::bad_alloc (SIGABRT); an exit status says none escapes now.
         # (Not under AddressSanitizer: it reserves terabytes of address space for its shadow.)
-        with open(hanim, "rb") as f:
-            sanitized = b"libasan.so" in f.read()
+        # HANIM_ASAN=1: the build is instrumented (set by tests/CMakeLists.txt from the flags).
+        sanitized = os.environ.get("HANIM_ASAN") == "1"
         status, err, secs, rss, stats = play(hanim, srv.url(), timeout=60,
                                              as_limit=None if sanitized else 1 << 30)
         srv.close()
@@ -326,19 +332,8 @@ def main():
         if secs > 3:
             fail(f"took {secs:.1f} s")
     elif case in ("trickle", "silent"):
-        # trickle: a header, then a few bytes of a packet every 0.25 s, never a whole one.
-        # silent: reads the request and never answers. --duration ends the run either way.
-        def respond(srv, sock, head):
-            if case == "silent":
-                srv.stopping.wait(30)
-                return
-            sock.sendall(HEAD_CLOSE)
-            for b in definition:
-                if srv.stopping.wait(0.25):
-                    return
-                sock.sendall(bytes([b]))
-
-        srv = Server(respond)
+        # --duration ends the run either way.
+        srv = Server(slow_responder(case, definition, 30))
         status, err, secs, rss, stats = play(hanim, srv.url(), "--duration", "1", timeout=40)
         srv.close()
         print(f"status {status}, {secs:.2f} s\n{err}")
