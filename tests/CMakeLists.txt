@@ -150,8 +150,9 @@ add_test(NAME net.stdin_live
 set_tests_properties(net.stdin_live PROPERTIES LABELS net)
 # Issue 13's attacks on `hanim serve` (a child process) on loopback, each bounded (about 1-15 s
 # when the server holds, under 60 s when it does not): header floods, idle and slow-drip crowds,
-# idle connections against the refusal path, a POST without Content-Length, the per-address cap.
-foreach(attack flood drip idle post per-address)
+# idle connections against the refusal path, a POST without Content-Length, the per-address cap,
+# and the command line's limit options (each set low and crossed).
+foreach(attack flood drip idle post per-address options)
   add_test(NAME net.attack_server_${attack}
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/net/attack_server.py
             --hanim $<TARGET_FILE:hanim>

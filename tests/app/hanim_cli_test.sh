@@ -170,6 +170,11 @@ bad_usage serve-clients --max-connections "$HANIM" serve "$walk" --max-connectio
 # --max-clients is the old name of --max-connections: its errors name the option as it is now.
 bad_usage serve-clients-alias --max-connections "$HANIM" serve "$walk" --max-clients many
 bad_usage serve-per-address --max-per-address "$HANIM" serve "$walk" --max-per-address 0
+bad_usage serve-read-timeout --read-timeout "$HANIM" serve "$walk" --read-timeout 0
+bad_usage serve-idle-timeout --idle-timeout "$HANIM" serve "$walk" --idle-timeout x
+bad_usage serve-head-bytes --max-head-bytes "$HANIM" serve "$walk" --max-head-bytes 10
+bad_usage serve-headers --max-headers "$HANIM" serve "$walk" --max-headers 0
+bad_usage serve-body-bytes --max-body-bytes "$HANIM" serve "$walk" --max-body-bytes -1
 bad_usage serve-duration --duration "$HANIM" serve "$walk" --duration -3
 bad_usage serve-stdin-name --stdin "$HANIM" serve --stdin ../x --skeleton "$walk"
 bad_usage serve-stdin-skeleton --skeleton "$HANIM" serve --stdin live

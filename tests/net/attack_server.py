@@ -309,6 +309,65 @@ def attack_per_address(args):
                 "other_address_status": other[1], "other_address_ms": round(other[0] * 1000, 1)}
 
 
+def raw_exchange(port, data, timeout=10.0):
+    """Sends `data` on a new connection, reads until the server closes: (seconds, status)."""
+    t0 = time.monotonic()
+    try:
+        s = connect(port, timeout=timeout)
+        s.sendall(data)
+        got = b""
+        while True:
+            b = s.recv(65536)
+            if not b:
+                break
+            got += b
+        s.close()
+    except OSError:
+        return time.monotonic() - t0, None
+    status = int(got[9:12]) if got.startswith(b"HTTP/1.1 ") else None
+    return time.monotonic() - t0, status
+
+
+def attack_options(args):
+    """hanim serve's limit options take effect: each limit set low, each crossed once."""
+    p, port = start_server(args.hanim, args.stream,
+                           ["--max-headers", "4", "--max-head-bytes", "512", "--max-body-bytes",
+                            "16", "--read-timeout", "1", "--idle-timeout", "1"])
+    head = f"GET {MANIFEST} HTTP/1.1\r\nHost: x\r\nConnection: close\r\n"
+    ok_headers = raw_exchange(port, (head + "A: 1\r\n\r\n").encode())  # 3 fields: served
+    headers = raw_exchange(port, (head + "A: 1\r\nB: 2\r\nC: 3\r\n\r\n").encode())  # 5
+    long_head = raw_exchange(port, (head + "A: " + "x" * 600 + "\r\n\r\n").encode())
+    body = raw_exchange(port, (f"POST {MANIFEST} HTTP/1.1\r\nHost: x\r\nContent-Length: 17"
+                               "\r\nConnection: close\r\n\r\n" + "y" * 17).encode())
+    # Half a head, then nothing: closed after --read-timeout 1 s (the default would be 5 s).
+    t0 = time.monotonic()
+    s = connect(port, timeout=10)
+    s.sendall(f"GET {MANIFEST} HTTP/1.1\r\n".encode())
+    try:
+        while s.recv(4096):
+            pass
+    except OSError:
+        pass
+    read_closed = time.monotonic() - t0
+    s.close()
+    # An idle connection (no byte): closed after --idle-timeout 1 s.
+    t0 = time.monotonic()
+    s = connect(port, timeout=10)
+    try:
+        while s.recv(4096):
+            pass
+    except OSError:
+        pass
+    idle_closed = time.monotonic() - t0
+    s.close()
+    stop_server(p)
+    ok = (ok_headers[1] == 200 and headers[1] == 431 and long_head[1] == 431 and body[1] == 413
+          and 0.8 < read_closed < 3 and 0.8 < idle_closed < 3)
+    return ok, {"attack": "options", "three_fields": ok_headers[1], "five_fields": headers[1],
+                "head_over_512": long_head[1], "body_over_16": body[1],
+                "half_head_closed_s": round(read_closed, 2), "idle_closed_s": round(idle_closed, 2)}
+
+
 def throughput(args):
     p, port = start_server(args.hanim, args.stream, [])
     t0 = time.monotonic()
@@ -340,7 +399,8 @@ def main():
     ap.add_argument("--hanim", required=True)
     ap.add_argument("--stream", required=True, help="a .hms file to serve (loads at once)")
     ap.add_argument("--json", action="store_true")
-    ap.add_argument("attack", choices=["flood", "drip", "idle", "post", "per-address", "throughput"])
+    ap.add_argument("attack", choices=["flood", "drip", "idle", "post", "per-address", "options",
+                                       "throughput"])
     args = ap.parse_args()
     global MANIFEST
     MANIFEST = "/streams/" + os.path.splitext(os.path.basename(args.stream))[0] + "/manifest.json"
@@ -349,7 +409,8 @@ def main():
     if soft < want:
         resource.setrlimit(resource.RLIMIT_NOFILE, (want, hard))  # the server inherits it too
     run = {"flood": attack_flood, "drip": attack_drip, "idle": attack_idle, "post": attack_post,
-           "per-address": attack_per_address, "throughput": throughput}[args.attack]
+           "per-address": attack_per_address, "options": attack_options,
+           "throughput": throughput}[args.attack]
     ok, figures = run(args)
     figures["held"] = ok
     print(json.dumps(figures) if args.json else

@@ -90,6 +90,26 @@ int serve_command(int argc, char** argv) {
                  "more get 503)")
       ->type_name("N")
       ->check(CLI::Range(std::size_t{1}, std::size_t{1000000}));
+  app.add_option("--read-timeout", options.read_timeout_s,
+                 "seconds a request head may take from its first byte (default 5)")
+      ->type_name("S")
+      ->check(CLI::Range(1, 3600));
+  app.add_option("--idle-timeout", options.idle_timeout_s,
+                 "seconds a connection may wait between requests (default 5)")
+      ->type_name("S")
+      ->check(CLI::Range(1, 3600));
+  app.add_option("--max-head-bytes", options.max_head_bytes,
+                 "bytes of a request line and headers (default 8192; more get 431)")
+      ->type_name("N")
+      ->check(CLI::Range(std::size_t{256}, std::size_t{1} << 20));
+  app.add_option("--max-headers", options.max_headers,
+                 "header fields of a request (default 64; more get 431)")
+      ->type_name("N")
+      ->check(CLI::Range(std::size_t{1}, std::size_t{10000}));
+  app.add_option("--max-body-bytes", options.max_body_bytes,
+                 "bytes of a request body (default 4096; more get 413)")
+      ->type_name("N")
+      ->check(CLI::Range(std::size_t{0}, std::size_t{1} << 20));
   app.add_option("--duration", duration, "cut stored motion to S seconds")
       ->type_name("S")
       ->check(number_in(0, 1e6, false));
