@@ -26,6 +26,7 @@ find_package(ZLIB REQUIRED)
 
 add_subdirectory(core)
 add_subdirectory(vrml)
+add_subdirectory(runtime)
 add_subdirectory(hanim)
 add_subdirectory(codec)
 add_subdirectory(stream)

@@ -23,6 +23,12 @@ add_executable(hanim_core_tests ${CMAKE_CURRENT_SOURCE_DIR}/core/diagnostics_tes
 target_link_libraries(hanim_core_tests PRIVATE hanim::core hanim_test_support)
 gtest_discover_tests(hanim_core_tests PROPERTIES LABELS unit DISCOVERY_MODE PRE_TEST)
 
+# Unit tests of hanim::runtime: the event cascade, TimeSensor, the interpolators.
+file(GLOB runtime_unit_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/runtime/*_test.cpp)
+add_executable(hanim_runtime_tests ${runtime_unit_sources})
+target_link_libraries(hanim_runtime_tests PRIVATE hanim::runtime hanim_test_support)
+gtest_discover_tests(hanim_runtime_tests PROPERTIES LABELS unit DISCOVERY_MODE PRE_TEST)
+
 # Unit tests of hanim::vrml: every tests/vrml/*_test.cpp except the corpus ones.
 file(GLOB vrml_unit_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/vrml/*_test.cpp)
 list(FILTER vrml_unit_sources EXCLUDE REGEX "corpus_")
@@ -118,7 +124,7 @@ gtest_discover_tests(hanim_stream_tests PROPERTIES LABELS unit DISCOVERY_MODE PR
 
 # docs/ERRORS.md against the code and the bad-input files (all libraries).
 add_executable(hanim_docs_tests ${CMAKE_CURRENT_SOURCE_DIR}/docs/errors_doc_test.cpp)
-target_link_libraries(hanim_docs_tests PRIVATE hanim::hanim hanim::codec hanim::net hanim_test_support)
+target_link_libraries(hanim_docs_tests PRIVATE hanim::hanim hanim::codec hanim::net hanim::runtime hanim_test_support)
 if(TARGET hanim::render)  # its world warnings are in the catalogue too
   target_link_libraries(hanim_docs_tests PRIVATE hanim::render)
   target_compile_definitions(hanim_docs_tests PRIVATE HANIM_HAVE_RENDER=1)

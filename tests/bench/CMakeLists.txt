@@ -17,6 +17,10 @@ target_compile_definitions(hanim_parse_bench PRIVATE HANIM_BENCH_SOURCE_DIR="${h
 add_executable(hanim_parse_rss parse_rss.cpp)
 target_link_libraries(hanim_parse_rss PRIVATE hanim::vrml hanim_warnings)
 
+# hanim_runtime_bench: the VRML97 runtime's event cascade, 10,000 ROUTEs per frame.
+add_executable(hanim_runtime_bench runtime_bench.cpp)
+target_link_libraries(hanim_runtime_bench PRIVATE hanim::runtime benchmark::benchmark hanim_warnings)
+
 # hanim_bvh_bench: read_bvh throughput in MB/s on the corpus's two largest BVH files, from memory.
 add_executable(hanim_bvh_bench bvh_bench.cpp)
 target_link_libraries(hanim_bvh_bench PRIVATE hanim::hanim benchmark::benchmark hanim_warnings)

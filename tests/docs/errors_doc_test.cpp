@@ -18,6 +18,7 @@
 #include "hanim/hanim/skin.hpp"
 #include "hanim/net/client.hpp"
 #include "hanim/net/manifest.hpp"
+#include "hanim/runtime/runtime.hpp"
 #if HANIM_HAVE_RENDER
 #include "hanim/render/world.hpp"
 #endif
@@ -326,6 +327,14 @@ std::string generate() {
     const auto code = static_cast<net::ClientErrorCode>(i);
     if (net::code_name(code) == "unknown") continue;
     o << "| " << i << " | `" << net::code_name(code) << "` | " << net::message_text(code) << " |\n";
+  }
+  o << "\n### VRML97 runtime (`hanim::runtime::RuntimeCode`)\n\n";
+  o << "| code | name | text |\n|---|---|---|\n";
+  for (int i = 1; i < 256; ++i) {
+    const auto code = static_cast<runtime::RuntimeCode>(i);
+    if (runtime::code_name(code) == "unknown") continue;
+    o << "| " << i << " | `" << runtime::code_name(code) << "` | " << runtime::message_text(code)
+      << " |\n";
   }
   o << render_section();
   return o.str();

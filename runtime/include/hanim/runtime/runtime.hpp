@@ -1,0 +1,154 @@
+// The VRML97 runtime (ISO/IEC 14772-1 clauses 4.10-4.12, 6.50, the interpolators): the current
+// value of every field of a parsed world, events along its ROUTEs with one timestamp per cascade,
+// TimeSensors on a world clock the caller drives, and the six interpolators. No GL, no window, no
+// clock of its own, no printing: a caller (hanim-view, a test) calls advance(now) once a frame and
+// reads the fields that changed.
+//
+// What it runs today: every node reachable from the scene's roots, PROTO instances included
+// through their own interface (an event to a Joint's set_rotation sets the instance's rotation,
+// which is what the renderer reads through IS); the top-level ROUTEs; exposedField semantics for
+// every node (set_x sets x and sends x_changed); TimeSensor; Color-, Coordinate-, Normal-,
+// Orientation-, Position- and ScalarInterpolator. Not yet: ROUTEs inside PROTO bodies, Inline
+// worlds' ROUTEs, Scripts (events to a Script are counted and dropped, with one diagnostic),
+// pointer and proximity sensors.
+//
+// Ownership and threads: a Runtime refers to the Scene it was made from (which must outlive it)
+// and owns the field values; it is not thread-safe (one thread drives it). Nothing throws except
+// std::bad_alloc from the constructor.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <string_view>
+#include <unordered_map>
+#include <vector>
+
+#include "hanim/vrml/scene.hpp"
+#include "hanim/vrml/types.hpp"
+
+namespace hanim::runtime {
+
+// What the runtime reports: a closed set (append only), each with a stable name and text.
+enum class RuntimeCode : std::uint16_t {
+  ScriptNotRun = 1,  // an event reached a Script: Scripts do not run yet (once per Script)
+  CascadeLimit,      // a timestamp's cascade passed RuntimeOptions::max_events_per_step
+  BadPost,  // post(): an unknown node or member, not an eventIn, or a value of the wrong type
+};
+[[nodiscard]] std::string_view code_name(RuntimeCode code);     // e.g. "script-not-run"
+[[nodiscard]] std::string_view message_text(RuntimeCode code);  // its fixed text
+
+struct RuntimeDiagnostic {
+  RuntimeCode code{};
+  std::string detail;  // which node (DEF name or type, line:col) or limit
+  const vrml::Node* node = nullptr;
+};
+
+struct RuntimeOptions {
+  // Events one timestamp may process (a cascade beyond is cut, with a CascadeLimit diagnostic):
+  // loop breaking already ends every cascade, this bounds a huge fan-out.
+  std::size_t max_events_per_step = 1'000'000;
+};
+
+struct StepStats {
+  std::size_t events = 0;      // events delivered to eventIns in this step
+  std::size_t suppressed = 0;  // eventOuts not sent again in the same timestamp (loop breaking)
+};
+
+class Runtime {
+ public:
+  // Takes every node reachable from scene.roots() (through SFNode/MFNode fields) with its fields
+  // as the file gives them, and the scene's ROUTEs between them. No event is sent yet: the first
+  // advance() is the world's load (TimeSensors active at read time start then).
+  explicit Runtime(const vrml::Scene& scene, RuntimeOptions options = {});
+
+  // One timestamp `now` (seconds; VRML time is absolute, so a caller picks the load time, e.g.
+  // 0 for a deterministic headless run): the events posted since the last step, then every
+  // TimeSensor's, then the cascade along the ROUTEs, each eventOut at most once. `now` before
+  // the previous step's is taken as the previous one (time does not go back).
+  StepStats advance(double now);
+
+  // An event from outside (a sensor of the viewer, the motion stream) into `member` of `node`
+  // (an eventIn or exposedField, e.g. "set_rotation" or "rotation"), sent with the next
+  // advance(). False, with a BadPost diagnostic, for a node the runtime does not hold, a member
+  // that is not an eventIn, or a value of another type.
+  bool post(const vrml::Node* node, std::string_view member, vrml::Value value);
+
+  // The current value of a field or exposedField (or an eventOut's last value) of `node`; null
+  // for a node not held or an unknown member.
+  [[nodiscard]] const vrml::Value* value(const vrml::Node* node, std::string_view member) const;
+  [[nodiscard]] const vrml::Value* value(const vrml::Node* node, int field_index) const;
+
+  // The nodes whose fields or exposedFields changed in the last advance(), each once, in the
+  // order they first changed.
+  [[nodiscard]] std::span<const vrml::Node* const> changed() const { return changed_; }
+  [[nodiscard]] double now() const { return now_; }
+  [[nodiscard]] std::size_t node_count() const { return nodes_.size(); }
+  [[nodiscard]] std::size_t route_count() const { return route_count_; }
+  [[nodiscard]] const std::vector<RuntimeDiagnostic>& diagnostics() const { return diagnostics_; }
+
+  // One node's state (the implementation's; public only so that its helpers can name it).
+  struct NodeState {
+    enum class Kind : std::uint8_t {
+      Generic,  // exposedField semantics only
+      TimeSensor,
+      ColorInterpolator,
+      CoordinateInterpolator,
+      NormalInterpolator,
+      OrientationInterpolator,
+      PositionInterpolator,
+      ScalarInterpolator,
+      Script,
+    };
+    const vrml::Node* node = nullptr;
+    Kind kind = Kind::Generic;
+    std::vector<vrml::Value> fields;  // per type->fields index: the current value
+    // TimeSensor: running, the start of the cycle it is in, a set_loop FALSE that lets the
+    // current cycle finish.
+    bool active = false;
+    double cycle_start = 0;
+    bool warned = false;  // Script: ScriptNotRun given
+  };
+
+  ~Runtime();
+  Runtime(const Runtime&) = delete;
+  Runtime& operator=(const Runtime&) = delete;
+
+ private:
+  struct Target {
+    std::uint32_t node;
+    std::uint16_t field;
+  };
+  struct Event {
+    std::uint32_t node;
+    std::uint16_t field;
+    vrml::Value value;
+  };
+  void collect(const vrml::Node* n, int depth);
+  void receive(std::uint32_t node, std::uint16_t field, const vrml::Value& v);
+  void send(std::uint32_t node, std::uint16_t field, const vrml::Value& v);
+  void set_field(std::uint32_t node, std::uint16_t field, const vrml::Value& v);
+  void time_sensor_tick(std::uint32_t node);
+  void diagnose(RuntimeCode code, const vrml::Node* node, std::string detail);
+
+  const vrml::Scene& scene_;
+  RuntimeOptions options_;
+  std::vector<NodeState> nodes_;
+  std::unordered_map<const vrml::Node*, std::uint32_t> index_;
+  // Per node, per field index: the routes from that eventOut.
+  std::vector<std::vector<std::vector<Target>>> routes_;
+  std::size_t route_count_ = 0;
+  std::vector<std::uint32_t> time_sensors_;
+  std::vector<Event> posted_, queue_;
+  std::vector<const vrml::Node*> changed_;
+  std::vector<std::uint64_t> sent_stamp_;     // per (node, field) slot: the step it last sent in
+  std::vector<std::uint32_t> slot_base_;      // per node: its first slot in sent_stamp_
+  std::vector<std::uint64_t> changed_stamp_;  // per node
+  std::uint64_t step_ = 0;
+  double now_ = 0;
+  bool started_ = false;
+  StepStats stats_;
+  std::vector<RuntimeDiagnostic> diagnostics_;
+};
+
+}  // namespace hanim::runtime
