@@ -10,6 +10,16 @@ find_path(HANIM_STB_INCLUDE_DIR NAMES stb_image.h PATH_SUFFIXES stb)
 find_library(HANIM_OSMESA_LIBRARY NAMES OSMesa)
 find_path(HANIM_OSMESA_INCLUDE_DIR NAMES GL/osmesa.h)
 find_path(HANIM_GLCOREARB_INCLUDE_DIR NAMES GL/glcorearb.h)
+# Text: glyph outlines by FreeType, fonts found through fontconfig (hanim::render only).
+find_package(Freetype)
+find_package(PkgConfig)
+if(PkgConfig_FOUND)
+  pkg_check_modules(HANIM_FONTCONFIG IMPORTED_TARGET fontconfig)
+endif()
+if(NOT FREETYPE_FOUND OR NOT HANIM_FONTCONFIG_FOUND)
+  message(FATAL_ERROR "HANIM_BUILD_RENDERER=ON needs FreeType and fontconfig (Debian: libfreetype-dev "
+    "libfontconfig-dev), or configure with -DHANIM_BUILD_RENDERER=OFF")
+endif()
 find_program(HANIM_GLSLANG_VALIDATOR NAMES glslangValidator)
 foreach(dep HANIM_STB_LIBRARY HANIM_STB_INCLUDE_DIR HANIM_OSMESA_LIBRARY HANIM_OSMESA_INCLUDE_DIR
             HANIM_GLCOREARB_INCLUDE_DIR HANIM_GLSLANG_VALIDATOR)
@@ -54,6 +64,8 @@ add_library(hanim_render
   src/primitives.cpp
   src/elevation_grid.cpp
   src/extrusion.cpp
+  src/text.cpp
+  src/text_outline.cpp
   src/world.cpp
   src/world_warnings.cpp
   src/camera.cpp
@@ -71,6 +83,8 @@ target_include_directories(hanim_render PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src
 # stb and png by plain name in the installed export, which then needs no find module for them.
 target_link_libraries(hanim_render PUBLIC hanim::vrml hanim::hanim
   PRIVATE stb $<BUILD_INTERFACE:PNG::PNG> $<INSTALL_INTERFACE:png> $<BUILD_INTERFACE:Threads::Threads>
+          $<BUILD_INTERFACE:Freetype::Freetype> $<INSTALL_INTERFACE:freetype>
+          $<BUILD_INTERFACE:PkgConfig::HANIM_FONTCONFIG> $<INSTALL_INTERFACE:fontconfig>
           $<BUILD_INTERFACE:hanim_warnings>)
 install(TARGETS hanim_render EXPORT hanimTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

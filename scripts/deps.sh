@@ -12,11 +12,15 @@ set -euo pipefail
 # the number tests run under (generated below). GLM, nlohmann-json and CLI11: header-only
 # libraries the code uses for math, JSON and command lines. libboost-dev: Boost.Asio and
 # Boost.Beast (header-only), the stream server's engine. libcpp-httplib-dev: the tests' hostile
-# servers only.
+# servers only. Text (hanim::render): FreeType and fontconfig, and fonts: DejaVu (core: Sans,
+# Serif, Mono plain and bold; extra: their italics), Liberation (metric-compatible Times, Arial,
+# Courier, for files that name them), VL Gothic (Japanese, the fallback the corpus's Japanese
+# Text needs; no DejaVu face has kana or kanji).
 packages=(cmake g++ make pkg-config libgtest-dev libgmock-dev libbenchmark-dev zlib1g-dev python3
   libcurl4-openssl-dev libboost-dev libcpp-httplib-dev nginx-light libglm-dev nlohmann-json3-dev libcli11-dev
   python3-numpy libosmesa6-dev libgl-dev libpng-dev libstb-dev glslang-tools libglfw3-dev xvfb
-  xauth xdotool view3dscene clang libclang-rt-14-dev locales)
+  xauth xdotool view3dscene clang libclang-rt-14-dev locales libfreetype-dev libfontconfig-dev
+  fonts-dejavu-core fonts-dejavu-extra fonts-liberation fonts-vlgothic)
 if [[ "${1:-}" == "--bench" ]]; then
   packages+=(libcoin-dev time)
 fi

@@ -17,6 +17,7 @@
 #include "hanim/hanim/skeleton.hpp"
 #include "hanim/hanim/skin.hpp"
 #include "hanim/render/elevation_extrusion.hpp"
+#include "hanim/render/text.hpp"
 #include "hanim/vrml/node_table.hpp"
 
 namespace hanim::render {
@@ -51,6 +52,7 @@ enum class Kind : std::uint8_t {
   PixelTexture,
   ElevationGrid,
   Extrusion,
+  Text,
   Unsupported,  // nodes that draw something we do not draw yet (warned)
 };
 
@@ -83,7 +85,7 @@ Kind kind_of(const vrml::NodeType* type) {
         {"PixelTexture", Kind::PixelTexture},
         {"ElevationGrid", Kind::ElevationGrid},
         {"Extrusion", Kind::Extrusion},
-        {"Text", Kind::Unsupported},
+        {"Text", Kind::Text},
         {"MovieTexture", Kind::Unsupported},
     };
     std::map<const vrml::NodeType*, Kind> m;
@@ -794,7 +796,8 @@ class Builder {
     const Node* n = geo.node;
     const Frame* f = geo.frame;
     const Kind k = kind_of(n->type);
-    const bool uses_tex = textured && (k == Kind::IndexedFaceSet || k == Kind::ElevationGrid);
+    const bool uses_tex =
+        textured && (k == Kind::IndexedFaceSet || k == Kind::ElevationGrid || k == Kind::Text);
     const auto key = std::make_tuple(n, depends_on_frame(n, f) ? f : nullptr, uses_tex);
     if (auto it = mesh_cache_.find(key); it != mesh_cache_.end()) return it->second;
     // Primitives are shared by their parameters, not only by node: many files repeat
@@ -898,6 +901,29 @@ class Builder {
         for (const GeometryDiagnostic& d : g.diagnostics)
           warn(n, WorldWarningCode::BadGeometry, where(n) + ": " + d.message);
         m = std::move(g.mesh);
+        break;
+      }
+      case Kind::Text: {  // clauses 6.47 and 6.20; text.hpp builds the mesh
+        TextInput in;
+        in.strings = get_array<std::string>(n, "string", f);
+        in.length = get_array<float>(n, "length", f);
+        in.max_extent = get(n, "maxExtent", f, 0.0f);
+        in.max_vertices = opt_.max_geometry_vertices;
+        in.texture_coordinates = uses_tex;
+        if (const NodeRef s = expand(get_node(n, "fontStyle", f)); s.node) {
+          FontStyleInput& fs = in.font_style;
+          fs.family = get_array<std::string>(s.node, "family", s.frame);
+          fs.style = get(s.node, "style", s.frame, std::string("PLAIN"));
+          fs.size = get(s.node, "size", s.frame, 1.0f);
+          fs.spacing = get(s.node, "spacing", s.frame, 1.0f);
+          fs.justify = get_array<std::string>(s.node, "justify", s.frame);
+          fs.horizontal = get(s.node, "horizontal", s.frame, true);
+          fs.left_to_right = get(s.node, "leftToRight", s.frame, true);
+          fs.top_to_bottom = get(s.node, "topToBottom", s.frame, true);
+        }
+        TextResult t = build_text(in);
+        for (const TextDiagnostic& d : t.diagnostics) warn(n, d.code, where(n) + ": " + d.message);
+        m = std::move(t.mesh);
         break;
       }
       default:

@@ -24,6 +24,15 @@ constexpr core::CodeText<WorldWarningCode> kRows[] = {
      "indices out of range ignored (colour, normal, texCoord, or a line's coordinate)"},
     {WorldWarningCode::BadGeometry, "bad-geometry",
      "geometry fields malformed or over budget; what fits is drawn"},
+    {WorldWarningCode::FontNotFound, "font-not-found", "no font found; Text not drawn"},
+    {WorldWarningCode::GlyphMissing, "glyph-missing",
+     "characters in no installed font; drawn as the missing-glyph box"},
+    {WorldWarningCode::InvalidUtf8, "invalid-utf8",
+     "Text string not valid UTF-8; bad bytes drawn as U+FFFD"},
+    {WorldWarningCode::TextOverBudget, "text-over-budget",
+     "Text over its glyph or vertex budget; the first glyphs drawn"},
+    {WorldWarningCode::BadTextField, "bad-text-field",
+     "Text or FontStyle value out of range or unknown; its default used"},
 };
 
 constexpr core::CodeTable kCodes(kRows);

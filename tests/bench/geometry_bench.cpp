@@ -8,6 +8,12 @@
 //                one sample, read back): what hanim-view does before its first picture
 // The OSMesa context and renderer are made once, before timing (context start-up is not the
 // world's). Report medians: --benchmark_repetitions=5 --benchmark_report_aggregates_only=true.
+//
+// Text (issue 14 item 3): 100 Text nodes of two 50-character lines, 10,000 glyphs and no
+// spaces, each node in its own Transform. Text10k_Mesh builds the fields with build_text alone;
+// the *Cold variants first drop the process's fonts and glyph cache (TextFonts::reset_system,
+// untimed), so they pay fontconfig's start-up and every glyph's outline, as a process's first
+// Text does; the others find the glyphs cached by the run before.
 #include <benchmark/benchmark.h>
 
 #include <chrono>
@@ -20,6 +26,7 @@
 #include "hanim/render/elevation_extrusion.hpp"
 #include "hanim/render/osmesa_context.hpp"
 #include "hanim/render/renderer.hpp"
+#include "hanim/render/text.hpp"
 #include "hanim/render/world.hpp"
 #include "hanim/vrml/parser.hpp"
 
@@ -54,6 +61,18 @@ std::string extrusion_world(int points) {
     s << std::cos(a) << " " << 0.0005f * k << " " << std::sin(a) << ",\n";
   }
   s << "] } }\n";
+  return s.str();
+}
+
+std::string text_world(int nodes) {
+  std::ostringstream s;
+  s << "#VRML V2.0 utf8\nViewpoint { position 28.5 -54 140 }\n";
+  const char* line = "Thequickbrownfoxjumpsoverthelazydog0123456789ABCDE";  // 50 glyphs
+  for (int k = 0; k < nodes; ++k)
+    s << "Transform { translation " << (k % 2) * 30 << " " << -(k / 2) * 2.2
+      << " 0 children Shape { appearance Appearance { material Material { } }\n"
+         "geometry Text { string [ \""
+      << line << "\" \"" << line << "\" ] fontStyle FontStyle { size 0.9 } } } }\n";
   return s.str();
 }
 
@@ -207,6 +226,84 @@ void world(benchmark::State& state, const std::string& text, bool draw) {
   state.counters["triangles"] = double(triangles);
 }
 
+const std::string& text_text() {
+  static const std::string t = text_world(100);
+  return t;
+}
+
+void text_mesh(benchmark::State& state, bool cold) {
+  const std::string line = "Thequickbrownfoxjumpsoverthelazydog0123456789ABCDE";
+  const std::vector<std::string> strings(200, line);  // the 100 nodes' lines in one Text
+  std::size_t triangles = 0, glyphs = 0;
+  for (auto _ : state) {
+    if (cold) {
+      state.PauseTiming();
+      TextFonts::reset_system();
+      state.ResumeTiming();
+    }
+    TextInput in;
+    in.strings = strings;
+    in.font_style.size = 0.9f;
+    in.texture_coordinates = false;
+    const TextResult r = build_text(in);
+    if (!r.diagnostics.empty()) return state.SkipWithError(r.diagnostics[0].message.c_str());
+    triangles = r.mesh.triangle_count();
+    glyphs = r.glyphs;
+    benchmark::DoNotOptimize(r.mesh.indices.data());
+  }
+  state.counters["triangles"] = double(triangles);
+  state.counters["glyphs"] = double(glyphs);
+}
+
+// Parse, build_world, and (draw) upload and one 640x480 frame of the Text world; cold: with the
+// fonts dropped first.
+void text_frame(benchmark::State& state, bool draw, bool cold) {
+  if (draw && !gl().renderer) return state.SkipWithError(format(gl().status).c_str());
+  std::size_t triangles = 0;
+  double parse_ms = 0, build_ms = 0, upload_ms = 0, draw_ms = 0;
+  for (auto _ : state) {
+    if (cold) {
+      state.PauseTiming();
+      TextFonts::reset_system();
+      state.ResumeTiming();
+    }
+    auto t0 = std::chrono::steady_clock::now();
+    hanim::vrml::ParseResult parsed = hanim::vrml::parse_string(text_text(), "bench.wrl");
+    parse_ms += ms_since(t0);
+    t0 = std::chrono::steady_clock::now();
+    World w;
+    const Status built = build_world(*parsed.scene, WorldOptions{}, w);
+    build_ms += ms_since(t0);
+    if (!built || w.shapes.size() != 100 || !w.warnings.empty())
+      return state.SkipWithError("the Text world did not build cleanly");
+    triangles = 0;
+    for (const MeshData& m : w.meshes) triangles += m.triangle_count();
+    if (!draw) continue;
+    Renderer& r = *gl().renderer;
+    t0 = std::chrono::steady_clock::now();
+    Status s = r.upload(w);
+    upload_ms += ms_since(t0);
+    DrawParams p;
+    p.width = 640;
+    p.height = 480;
+    p.camera = r.default_camera(640.0f / 480.0f);
+    Image out;
+    t0 = std::chrono::steady_clock::now();
+    if (s) s = r.render_image(p, out, 1);
+    draw_ms += ms_since(t0);
+    if (!s) return state.SkipWithError(format(s).c_str());
+    benchmark::DoNotOptimize(out.rgba.data());
+  }
+  const double n = double(state.iterations());
+  state.counters["parse_ms"] = parse_ms / n;
+  state.counters["build_ms"] = build_ms / n;
+  if (draw) {
+    state.counters["upload_ms"] = upload_ms / n;
+    state.counters["draw_ms"] = draw_ms / n;
+  }
+  state.counters["triangles"] = double(triangles);
+}
+
 void BM_Grid1000_Mesh(benchmark::State& s) {
   mesh(s, grid_text(), true);
 }
@@ -229,6 +326,22 @@ void BM_Extrusion10k_FirstFrame(benchmark::State& s) {
   world(s, extrusion_text(), true);
 }
 
+void BM_Text10k_Mesh(benchmark::State& s) {
+  text_mesh(s, false);
+}
+void BM_Text10k_MeshCold(benchmark::State& s) {
+  text_mesh(s, true);
+}
+void BM_Text10k_World(benchmark::State& s) {
+  text_frame(s, false, false);
+}
+void BM_Text10k_FirstFrame(benchmark::State& s) {
+  text_frame(s, true, false);
+}
+void BM_Text10k_FirstFrameCold(benchmark::State& s) {
+  text_frame(s, true, true);
+}
+
 BENCHMARK(BM_Grid1000_Mesh)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_Grid1000_MeshAsFaceSet)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_Grid1000_World)->Unit(benchmark::kMillisecond)->Iterations(1);
@@ -236,6 +349,11 @@ BENCHMARK(BM_Grid1000_FirstFrame)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_Extrusion10k_Mesh)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_Extrusion10k_World)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_Extrusion10k_FirstFrame)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_Text10k_Mesh)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_Text10k_MeshCold)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_Text10k_World)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_Text10k_FirstFrame)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_Text10k_FirstFrameCold)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 }  // namespace
 

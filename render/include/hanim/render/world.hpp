@@ -128,6 +128,13 @@ enum class WorldWarningCode : std::uint16_t {
   BadFaces,              // faces with bad coordinate indices or under 3 vertices: skipped
   BadIndices,            // colour, normal, texCoord or line indices out of range: ignored
   BadGeometry,  // ElevationGrid/Extrusion fields that do not fit or are over budget: drawn in part
+
+  // Text and FontStyle (text.hpp):
+  FontNotFound,    // fontconfig finds no outline font: the Text is not drawn
+  GlyphMissing,    // characters in no installed font: drawn as the missing-glyph box
+  InvalidUtf8,     // a Text string that is not UTF-8: the bad bytes drawn as U+FFFD
+  TextOverBudget,  // more glyphs or vertices than the budget: the first ones drawn
+  BadTextField,    // a Text / FontStyle value out of range or unknown: its default used
 };
 
 // The code's stable identifier, e.g. "texture-too-large" ("unknown" for a value not in the set).
