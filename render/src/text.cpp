@@ -26,9 +26,10 @@ namespace {
 
 using text_detail::P2;
 
-// Curves are flattened to within this fraction of the em: at 100 pixels to the em, a quarter
-// of a pixel. Coarser would show at large sizes; finer costs vertices (see PERFORMANCE.md).
-constexpr double kFlatness = 1.0 / 400;
+// Curves are flattened to within this fraction of the em: at 100 pixels to the em, half a
+// pixel. Coarser shows at large sizes; finer costs triangles, which is what a software
+// rasteriser spends its time on with many glyphs (see PERFORMANCE.md).
+constexpr double kFlatness = 1.0 / 200;
 constexpr int kMaxCurveSegments = 16;
 // Glyphs cached per TextFonts before the cache is dropped and starts again: a world of every
 // CJK character cannot grow it without bound (a glyph is about 2 KB).
@@ -514,7 +515,7 @@ TextResult TextBuild::run(const TextInput& in) {
 
   // Lay out the lines, within the budget.
   const std::size_t budget = in.max_vertices;
-  std::size_t glyphs = 0, vertices = 0, bad_utf8 = 0, bad_lengths = 0;
+  std::size_t glyphs = 0, vertices = 0, indices = 0, bad_utf8 = 0, bad_lengths = 0;
   bool over = false;
   std::set<char32_t> missing;
   std::vector<Line> lines;
@@ -547,6 +548,7 @@ TextResult TextBuild::run(const TextInput& in) {
         break;
       }
       vertices += g.points.size();
+      indices += g.indices.size();
       ++glyphs;
       line.glyphs.push_back({&g, line.natural});
       line.natural += horizontal ? g.advance * s : cell;
@@ -624,7 +626,7 @@ TextResult TextBuild::run(const TextInput& in) {
   m.primitive = Primitive::Triangles;
   m.solid = false;
   m.positions.reserve(vertices);
-  m.normals.reserve(vertices);
+  m.indices.reserve(indices);  // sized once: growing a big mesh costs copies and page faults
   if (in.texture_coordinates) m.texcoords.reserve(vertices);
   double origin_x = 0, origin_y = 0;  // the first line's start: texture coordinates (0, 0)
   for (std::size_t li = 0; li < n; ++li) {

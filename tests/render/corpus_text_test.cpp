@@ -22,7 +22,8 @@ const TextCase kTextCases[] = {
     // Japanese: drawn from the fallback font (fonts-vlgothic; no DejaVu face has kana).
     {"others/xj3d/parsetest/geometry/text/japanese1-bom.wrl", 1, true},
     {"others/castle/prototypes/proto_nodes.wrl", 1, false},
-    {"others/openvrml/models/warbird.wrl", 2, false},
+    // Its two Texts are in a Switch whose whichChoice a Script sets later: none at time 0.
+    {"others/openvrml/models/warbird.wrl", 0, false},
     {"wrl/brain_005.wrl", 1, false},
     {"wrl/dilbert_005.wrl", 1, false},
 };

@@ -327,6 +327,57 @@ TEST_P(View3dsceneExclusion, StillHolds) {
   EXPECT_GT(count(silhouette(ours, border_colour(ours))), 1000u) << "we draw nothing either";
 }
 
+// Text: view3dscene draws glyphs from its own font textures, blurred, about 6% wider and 10%
+// taller than DejaVu's outlines at the same size, so silhouettes of strokes a few pixels thick
+// do not overlap (IoU 0.20-0.47 measured on these worlds; kCases has no Text). What must agree
+// is where the text is: the silhouettes' boxes, each edge within 8% of the box's width (X) or
+// 12% of its height (Y), and 3 pixels of blur, which a justification or a baseline off by a
+// line's width or height fails. Vertical, right-to-left
+// and bottom-to-top text, length and maxExtent are not compared: view3dscene 4.2.0 ignores them.
+struct Box {
+  int x0 = 1 << 30, x1 = -1, y0 = 1 << 30, y1 = -1;
+};
+Box box_of(const std::vector<bool>& mask, int w) {
+  Box b;
+  for (std::size_t i = 0; i < mask.size(); ++i)
+    if (mask[i]) {
+      const int x = static_cast<int>(i % w), y = static_cast<int>(i / w);
+      b.x0 = std::min(b.x0, x), b.x1 = std::max(b.x1, x), b.y0 = std::min(b.y0, y),
+      b.y1 = std::max(b.y1, y);
+    }
+  return b;
+}
+
+class View3dsceneTextPlacement : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(View3dsceneTextPlacement, BoxesAgree) {
+  HANIM_REQUIRE_VIEW3DSCENE_OR_SKIP();
+  HANIM_REQUIRE_GL();
+  const std::string name = GetParam();
+  const std::filesystem::path world =
+      std::filesystem::path(HANIM_SOURCE_DIR) / "tests" / "render" / "data" / (name + ".wrl");
+  Image theirs;
+  ASSERT_TRUE(peer_picture(world, name.c_str(), theirs));
+  auto t = test::world_from_file(world);
+  const Image ours = test::render(t->world, kWidth, kHeight);
+  const Box a = box_of(silhouette(ours, border_colour(ours)), kWidth);
+  const Box b = box_of(silhouette(theirs, border_colour(theirs)), kWidth);
+  ASSERT_GE(a.x1, 0) << "we draw nothing";
+  ASSERT_GE(b.x1, 0) << "view3dscene draws nothing";
+  std::printf("[ peer   ] %s: box x %d..%d y %d..%d, view3dscene x %d..%d y %d..%d\n", name.c_str(),
+              a.x0, a.x1, a.y0, a.y1, b.x0, b.x1, b.y0, b.y1);
+  const int dx = 3 + (std::max(a.x1 - a.x0, b.x1 - b.x0) * 8) / 100;
+  const int dy = 3 + (std::max(a.y1 - a.y0, b.y1 - b.y0) * 12) / 100;
+  EXPECT_LE(std::abs(a.x0 - b.x0), dx) << "left edges";
+  EXPECT_LE(std::abs(a.x1 - b.x1), dx) << "right edges";
+  EXPECT_LE(std::abs(a.y0 - b.y0), dy) << "top edges";
+  EXPECT_LE(std::abs(a.y1 - b.y1), dy) << "bottom edges";
+}
+
+INSTANTIATE_TEST_SUITE_P(Text, View3dsceneTextPlacement,
+                         ::testing::Values("text_plain", "text_sans_bold", "text_typewriter_italic",
+                                           "text_texture", "text_peer_middle", "text_peer_end"));
+
 INSTANTIATE_TEST_SUITE_P(Corpus, View3dsceneExclusion, ::testing::ValuesIn(kExclusions),
                          [](const ::testing::TestParamInfo<Exclusion>& i) {
                            return std::string(i.param.world.name);

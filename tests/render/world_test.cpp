@@ -214,7 +214,7 @@ TEST(WorldWarnings, EveryCodeHasADistinctNameAndText) {
     names.emplace_back(code_name(code));
     texts.emplace_back(message_text(code));
   }
-  EXPECT_EQ(names.size(), 11u);
+  EXPECT_EQ(names.size(), 16u);
   std::sort(names.begin(), names.end());
   std::sort(texts.begin(), texts.end());
   EXPECT_EQ(std::adjacent_find(names.begin(), names.end()), names.end());
@@ -223,6 +223,8 @@ TEST(WorldWarnings, EveryCodeHasADistinctNameAndText) {
   EXPECT_EQ(static_cast<int>(WorldWarningCode::TextureTooLarge), 8);
   EXPECT_EQ(static_cast<int>(WorldWarningCode::BadIndices), 10);
   EXPECT_EQ(static_cast<int>(WorldWarningCode::BadGeometry), 11);
+  EXPECT_EQ(static_cast<int>(WorldWarningCode::FontNotFound), 12);
+  EXPECT_EQ(static_cast<int>(WorldWarningCode::BadTextField), 16);
   EXPECT_EQ(code_name(WorldWarningCode::TextureTooLarge), "texture-too-large");
   EXPECT_EQ(message_text(WorldWarningCode::UnsupportedNode), "node type not drawn yet");
 }
@@ -233,8 +235,8 @@ TEST(WorldWarnings, EachWarningHasItsCode) {
     Gone { }
     Shape { geometry IndexedFaceSet { coord Coordinate { point [0 0 0, 1 0 0, 0 1 0] }
                                       coordIndex [0 1 7 -1 0 1 2] } }
-    Shape { geometry Text { } }
-    Shape { geometry Text { } })");
+    Shape { appearance Appearance { texture MovieTexture { } } geometry Box { } }
+    Shape { appearance Appearance { texture MovieTexture { } } geometry Box { } })");
   std::vector<WorldWarningCode> codes;
   for (const WorldWarning& w : t->world.warnings) {
     codes.push_back(w.code);
