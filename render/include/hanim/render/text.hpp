@@ -18,7 +18,8 @@ namespace hanim::render {
 
 // A set of fonts and the glyph outlines already built from them. Thread-safe: builds that share
 // one lock it while they run. Owns its fontconfig configuration, FreeType library and faces; the
-// caches grow with the distinct glyphs used, up to a bound (then glyphs are built each time).
+// glyph cache grows with the distinct glyphs used, and past 65,536 glyphs is emptied before the
+// next build (memory stays bounded; the glyphs then used are built again).
 class TextFonts {
  public:
   // The system's fonts, through fontconfig's own configuration (fonts.conf).
