@@ -72,14 +72,18 @@ Mat4 projection_matrix(const Camera& camera, float aspect, float n, float f) {
 }
 
 void fit_depth_range(const Camera& camera, const Bounds& bounds, float& n, float& f) {
-  if (camera.near_plane > 0 && camera.far_plane > camera.near_plane) {
+  const bool fixed_near = camera.near_plane > 0;
+  const bool fixed_far =
+      camera.far_plane > 0 && (!fixed_near || camera.far_plane > camera.near_plane);
+  if (fixed_near && fixed_far) {
     n = camera.near_plane;
     f = camera.far_plane;
     return;
   }
   if (bounds.empty()) {
-    n = 0.05f;
-    f = 1000;
+    n = fixed_near ? camera.near_plane : 0.05f;
+    f = fixed_far ? camera.far_plane : std::max(1000.0f, n * 2);
+    if (n >= f) n = f * 1e-4f;
     return;
   }
   const Mat4 view = view_matrix(camera);
@@ -93,9 +97,15 @@ void fit_depth_range(const Camera& camera, const Bounds& bounds, float& n, float
   }
   // A little slack on both sides; a near plane too close wastes depth precision, so it never
   // goes below far / 10000.
-  f = std::max(dmax * 1.02f + 1e-4f, 1e-3f);
-  n = std::max(dmin * 0.98f, f * 1e-4f);
-  if (n >= f) n = f * 1e-4f;
+  f = fixed_far ? camera.far_plane : std::max(dmax * 1.02f + 1e-4f, 1e-3f);
+  n = fixed_near ? camera.near_plane : std::max(dmin * 0.98f, f * 1e-4f);
+  if (n >= f) {
+    // Everything lies before a fixed near plane (nothing shows), or behind the camera.
+    if (fixed_near)
+      f = n * 2;
+    else
+      n = f * 1e-4f;
+  }
 }
 
 Camera frame_bounds(const Bounds& bounds, float aspect, float field_of_view, Vec3 direction,
@@ -123,21 +133,29 @@ Camera frame_bounds(const Bounds& bounds, float aspect, float field_of_view, Vec
 }
 
 Camera default_camera(const World& world, const std::vector<Mat4>& transforms, float aspect) {
-  if (!world.viewpoint.present) return frame_bounds(world_bounds(world, transforms), aspect);
-  const ViewpointData& vp = world.viewpoint;
-  Camera cam;
-  cam.field_of_view = vp.field_of_view;
-  Mat4 m;
-  if (vp.node >= 0 && static_cast<std::size_t>(vp.node) < transforms.size())
-    m = transforms[vp.node];
-  cam.position = transform_point(m, vp.position);
-  // The rotation part of the viewpoint's transform (scale and shear dropped).
-  Vec3 x = normalize(Vec3(m[0]));
-  Vec3 y = normalize(Vec3(m[1]));
-  Vec3 z = normalize(cross(x, y));
-  y = cross(z, x);
-  const Quat parent = x == Vec3{} || z == Vec3{} ? Quat{} : quat_from_basis(x, y, z);
-  cam.orientation = normalize(parent * vp.orientation);
+  (void)aspect;
+  Camera cam;  // without a Viewpoint: Camera's defaults are the VRML default Viewpoint's
+  float scale = 1;
+  if (world.viewpoint.present) {
+    const ViewpointData& vp = world.viewpoint;
+    cam.field_of_view = vp.field_of_view;
+    Mat4 m;
+    if (vp.node >= 0 && static_cast<std::size_t>(vp.node) < transforms.size())
+      m = transforms[vp.node];
+    cam.position = transform_point(m, vp.position);
+    // The rotation part of the viewpoint's transform (scale and shear dropped).
+    Vec3 x = normalize(Vec3(m[0]));
+    Vec3 y = normalize(Vec3(m[1]));
+    Vec3 z = normalize(cross(x, y));
+    y = cross(z, x);
+    const Quat parent = x == Vec3{} || z == Vec3{} ? Quat{} : quat_from_basis(x, y, z);
+    cam.orientation = normalize(parent * vp.orientation);
+    // NavigationInfo's lengths are in the Viewpoint's coordinate system (clause 6.29).
+    const float s = length(Vec3(m[0]));
+    if (s > 0 && std::isfinite(s)) scale = s;
+  }
+  cam.near_plane = world.avatar_size * 0.5f * scale;
+  cam.far_plane = world.visibility_limit * scale;
   return cam;
 }
 

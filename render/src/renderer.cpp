@@ -72,6 +72,7 @@ struct Renderer::Impl {
   std::vector<GpuMesh> meshes;
   std::vector<GpuTexture> textures;
   std::vector<Mat4> transforms;               // scratch, per frame
+  std::vector<int> lod_levels;                // scratch, per frame: choose_lod_levels
   GLuint joint_ubo = 0;                       // the Joints uniform block of mesh.vert
   std::vector<std::vector<Mat4>> skin_frame;  // scratch, per frame: skin_matrices of each skin
   std::vector<Mat4> joint_scratch;
@@ -371,6 +372,8 @@ struct Renderer::Impl {
     meta.visibility_limit = world.visibility_limit;
     meta.background = world.background;
     meta.skins = world.skins;
+    meta.lods = world.lods;
+    meta.billboards = world.billboards;
     meta.meshes.resize(world.meshes.size());
     meshes.reserve(world.meshes.size());
     // The skin each mesh follows (a mesh on a skinCoord belongs to that one skin).
@@ -547,7 +550,10 @@ struct Renderer::Impl {
     if (!uploaded) return error(ErrorCode::NotUploaded, "draw before upload");
     if (p.width < 1 || p.height < 1 || p.width > 16384 || p.height > 16384)
       return error(ErrorCode::BadSize, std::to_string(p.width) + "x" + std::to_string(p.height));
-    compute_transforms(meta, p.overrides, transforms);
+    // Billboards and LOD levels follow the camera (world.hpp).
+    const Viewer viewer{p.camera.position, p.camera.orientation};
+    compute_transforms(meta, p.overrides, &viewer, transforms);
+    choose_lod_levels(meta, transforms, p.camera.position, lod_levels);
     skin_frame.resize(meta.skins.size());
     for (std::size_t k = 0; k < meta.skins.size(); ++k)
       skin_matrices(meta.skins[k], transforms, skin_frame[k]);
@@ -584,7 +590,7 @@ struct Renderer::Impl {
       const std::uint32_t mask = global_mask | headlight_bit;
       std::vector<std::pair<float, const ShapeData*>> later;
       for (const ShapeData& s : meta.shapes) {
-        if (meshes[s.mesh].primitive != Primitive::Triangles) continue;
+        if (meshes[s.mesh].primitive != Primitive::Triangles || !lod_drawn(s, lod_levels)) continue;
         if (transparent(s)) {
           const Vec3 c = meta.meshes[s.mesh].bounds.center();
           const Vec3 e = transform_point(view * (s.node >= 0 ? transforms[s.node] : Mat4{}), c);
@@ -608,7 +614,8 @@ struct Renderer::Impl {
       gl.UseProgram(line_program);
       gl.Disable(GL_CULL_FACE);
       for (const ShapeData& s : meta.shapes)
-        if (meshes[s.mesh].primitive != Primitive::Triangles) draw_unlit(s, view_projection);
+        if (meshes[s.mesh].primitive != Primitive::Triangles && lod_drawn(s, lod_levels))
+          draw_unlit(s, view_projection);
     }
     if (p.skeleton) draw_overlay(*p.skeleton, view_projection);
     gl.BindVertexArray(0);

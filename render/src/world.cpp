@@ -51,6 +51,8 @@ enum class Kind : std::uint8_t {
   PixelTexture,
   ElevationGrid,
   Extrusion,
+  Billboard,
+  MovieTexture,
   Unsupported,  // nodes that draw something we do not draw yet (warned)
 };
 
@@ -59,7 +61,8 @@ Kind kind_of(const vrml::NodeType* type) {
     const std::pair<const char*, Kind> names[] = {
         {"Transform", Kind::Transform},
         {"Group", Kind::Group},
-        {"Billboard", Kind::Group},  // drawn unrotated for now
+        {"Billboard", Kind::Billboard},
+        // Collision draws its children; its proxy is for collisions only, never drawn (6.8).
         {"Collision", Kind::Group},
         {"Anchor", Kind::Group},
         {"Switch", Kind::Switch},
@@ -84,7 +87,7 @@ Kind kind_of(const vrml::NodeType* type) {
         {"ElevationGrid", Kind::ElevationGrid},
         {"Extrusion", Kind::Extrusion},
         {"Text", Kind::Unsupported},
-        {"MovieTexture", Kind::Unsupported},
+        {"MovieTexture", Kind::MovieTexture},
     };
     std::map<const vrml::NodeType*, Kind> m;
     for (const auto& [name, kind] : names)
@@ -236,6 +239,7 @@ struct Ctx {
   const vrml::Scene* scene = nullptr;
   const Node* source = nullptr;  // PROTO instance waiting for the transform that stands for it
   bool in_inline = false;
+  int lod = -1, lod_level = -1;  // the innermost LOD level being visited (World::lods)
 };
 
 class Builder {
@@ -433,10 +437,35 @@ class Builder {
         return;
       }
       case Kind::LOD: {
-        // The most detailed level: what a viewer close to the object sees.
+        // Every level is built; which one is drawn depends on the viewer (choose_lod_levels).
         NodesRef levels = get_nodes(n, "level", f);
-        if (!levels.nodes.empty()) visit(levels.nodes[0], levels.frame, ctx);
+        WorldLod lod;
+        lod.node = ctx.parent;
+        lod.center = vec(get(n, "center", f, vrml::Vec3f{}));
+        const auto range = get_array<float>(n, "range", f);
+        lod.range.assign(range.begin(), range.end());
+        lod.levels = static_cast<int>(levels.nodes.size());
+        lod.parent_lod = ctx.lod;
+        lod.parent_level = ctx.lod_level;
+        const int index = static_cast<int>(w_.lods.size());
+        w_.lods.push_back(std::move(lod));
+        for (std::size_t i = 0; i < levels.nodes.size(); ++i) {
+          Ctx c = ctx;
+          c.lod = index;
+          c.lod_level = static_cast<int>(i);
+          visit(levels.nodes[i], levels.frame, c);
+        }
         return;
+      }
+      case Kind::Billboard: {
+        // An identity transform that compute_transforms turns toward the viewer each frame.
+        Ctx c = ctx;
+        c.parent = add_node(ctx.parent, Mat4{}, ctx.source ? ctx.source : n);
+        c.source = nullptr;
+        w_.nodes[c.parent].billboard = static_cast<int>(w_.billboards.size());
+        w_.billboards.push_back({c.parent, vec(get(n, "axisOfRotation", f, vrml::Vec3f{0, 1, 0}))});
+        NodesRef kids = get_nodes(n, "children", f);
+        return visit_children(kids.nodes, kids.frame, c);
       }
       case Kind::Inline: {
         if (!n->inline_scene) return;  // the parser reported why
@@ -759,6 +788,12 @@ class Builder {
               p[3] = v & 0xff;
           }
         }
+    } else if (k == Kind::MovieTexture) {
+      // No video decoder here (none in the packages the project uses): the material shows.
+      auto urls = get_array<std::string>(n, "url", f);
+      warn(n, WorldWarningCode::MovieNotPlayed,
+           where(n) + (urls.empty() ? std::string() : " '" + urls[0] + "'"), "movie " + where(n));
+      return -1;
     } else {
       warn(n, WorldWarningCode::UnsupportedNode, n->type->name, "unsupported " + n->type->name);
       return -1;
@@ -784,6 +819,8 @@ class Builder {
     s.material = material(app);
     s.texture = texture(app, ctx);
     s.light_mask = ctx.light_mask;
+    s.lod = ctx.lod;
+    s.lod_level = ctx.lod_level;
     s.mesh = mesh(geo, s.texture >= 0);
     if (s.mesh < 0) return;
     if (auto it = skin_of_mesh_.find(s.mesh); it != skin_of_mesh_.end()) s.skin = it->second;
@@ -1015,8 +1052,42 @@ Status build_world(const vrml::Scene& scene, const WorldOptions& options, World&
   return b.run(scene);
 }
 
+namespace {
+
+// The rotation that turns a Billboard whose coordinate system is `parent` (model space) toward
+// `viewer` (clause 6.6), or identity where the spec leaves it undefined (the viewer on the axis).
+Mat4 billboard_rotation(const Mat4& parent, Vec3 axis, const Viewer& viewer) {
+  const Mat4 inv = inverse_affine(parent);
+  const Vec3 v = transform_point(inv, viewer.position);  // the viewer, from the origin
+  constexpr float kTiny = 1e-12f;
+  if (dot(axis, axis) > kTiny) {
+    // About the axis: the local Z axis, seen across the axis, onto the viewer's direction.
+    const Vec3 a = normalize(axis);
+    const Vec3 to = v - a * dot(v, a);
+    const Vec3 z0 = Vec3{0, 0, 1} - a * a.z;
+    if (dot(to, to) <= kTiny || dot(z0, z0) <= kTiny) return Mat4{};
+    const Vec3 zt = normalize(to), zs = normalize(z0);
+    const float angle = std::atan2(dot(a, cross(zs, zt)), dot(zs, zt));
+    return rigid(quat_from_axis_angle(a, angle), {});
+  }
+  // Axis 0 0 0: Z toward the viewer, Y as close to the viewer's up as Z leaves it.
+  if (dot(v, v) <= kTiny) return Mat4{};
+  const Vec3 z = normalize(v);
+  const Vec3 up = glm::mat3(inv) * rotate(viewer.orientation, Vec3{0, 1, 0});
+  const Vec3 y0 = up - z * dot(up, z);
+  if (dot(y0, y0) <= kTiny) return Mat4{};
+  const Vec3 y = normalize(y0);
+  Mat4 m;
+  m[0] = glm::vec4(cross(y, z), 0);
+  m[1] = glm::vec4(y, 0);
+  m[2] = glm::vec4(z, 0);
+  return m;
+}
+
+}  // namespace
+
 void compute_transforms(const World& world, const TransformOverrides* overrides,
-                        std::vector<Mat4>& out) {
+                        const Viewer* viewer, std::vector<Mat4>& out) {
   out.resize(world.nodes.size());
   const bool any = overrides && !overrides->empty();
   for (std::size_t i = 0; i < world.nodes.size(); ++i) {
@@ -1028,7 +1099,41 @@ void compute_transforms(const World& world, const TransformOverrides* overrides,
         continue;
       }
     }
-    out[i] = n.parent < 0 ? n.local : mul_affine(out[n.parent], n.local);
+    const Mat4 parent = n.parent < 0 ? Mat4{} : out[n.parent];
+    if (viewer && n.billboard >= 0 &&
+        static_cast<std::size_t>(n.billboard) < world.billboards.size())
+      out[i] = mul_affine(
+          parent,
+          mul_affine(billboard_rotation(parent, world.billboards[n.billboard].axis, *viewer),
+                     n.local));
+    else
+      out[i] = n.parent < 0 ? n.local : mul_affine(parent, n.local);
+  }
+}
+
+void compute_transforms(const World& world, const TransformOverrides* overrides,
+                        std::vector<Mat4>& out) {
+  compute_transforms(world, overrides, nullptr, out);
+}
+
+void choose_lod_levels(const World& world, const std::vector<Mat4>& transforms,
+                       Vec3 viewer_position, std::vector<int>& out) {
+  out.assign(world.lods.size(), -1);
+  for (std::size_t i = 0; i < world.lods.size(); ++i) {
+    const WorldLod& l = world.lods[i];
+    if (l.levels <= 0) continue;
+    // Enclosing LODs come first, so their choice is known.
+    if (l.parent_lod >= 0 && out[l.parent_lod] != l.parent_level) continue;
+    Vec3 local = viewer_position;
+    if (l.node >= 0 && static_cast<std::size_t>(l.node) < transforms.size())
+      local = transform_point(inverse_affine(transforms[l.node]), viewer_position);
+    const float d = length(local - l.center);
+    // Level i from range[i - 1] on; levels past range.size() are never drawn, and with too few
+    // levels the last one stands in (clause 6.26). A NaN distance (a degenerate transform)
+    // compares false: level 0.
+    std::size_t level = 0;
+    while (level < l.range.size() && d >= l.range[level]) ++level;
+    out[i] = static_cast<int>(std::min<std::size_t>(level, static_cast<std::size_t>(l.levels - 1)));
   }
 }
 

@@ -24,6 +24,8 @@ constexpr core::CodeText<WorldWarningCode> kRows[] = {
      "indices out of range ignored (colour, normal, texCoord, or a line's coordinate)"},
     {WorldWarningCode::BadGeometry, "bad-geometry",
      "geometry fields malformed or over budget; what fits is drawn"},
+    {WorldWarningCode::MovieNotPlayed, "movie-not-played",
+     "MovieTexture not played (no video decoder); the shape is drawn untextured"},
 };
 
 constexpr core::CodeTable kCodes(kRows);

@@ -21,6 +21,12 @@ target_compile_definitions(hanim_render_corpus_tests PRIVATE ${render_test_defs}
 gtest_discover_tests(hanim_render_corpus_tests PROPERTIES LABELS corpus
   DISCOVERY_MODE PRE_TEST)
 
+# Not a test: the view3dscene agreement table of docs/PERFORMANCE.md (scripts/peer_table.sh).
+add_executable(hanim_render_peer_table peer_table_tool.cpp)
+target_link_libraries(hanim_render_peer_table PRIVATE hanim::render hanim::render_osmesa
+  hanim_test_support)
+target_compile_definitions(hanim_render_peer_table PRIVATE ${render_test_defs})
+
 add_executable(hanim_render_compare compare_images_tool.cpp)
 target_link_libraries(hanim_render_compare PRIVATE hanim::render hanim_warnings)
 

@@ -24,14 +24,21 @@
 //   13 s, 22 deep 35 s, 24 deep 223 s; a chain of 40 plain Transforms takes 3 s), so it does not
 //   finish them within any CI bound (SphereMan not in 300 s). The check parses the world and
 //   fails when its PROTO nesting is no longer that deep.
+// - of the feature worlds in tests/render/data/: the two LOD ones (view3dscene 4.2.0 draws no
+//   level of a LOD in its time-0 screenshot: nothing at all, checked), and no_viewpoint.wrl:
+//   view3dscene frames a world without a Viewpoint, where the spec (clause 6.53) and we look
+//   from the default Viewpoint at 0 0 10; checked both ways (it disagrees as it is and agrees
+//   with `Viewpoint {}` inserted).
 // Our own pictures of all of these but surprise are checked against goldens in
-// corpus_render_test.cpp.
+// corpus_render_test.cpp and grouping_gl_test.cpp.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <array>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
+#include <iterator>
 #include <map>
 #include <ostream>
 #include <sstream>
@@ -40,10 +47,15 @@
 #include <unistd.h>
 
 #include "corpus.hpp"
+#include "peer_util.hpp"
 #include "render_test_util.hpp"
 
 namespace hanim::render {
 namespace {
+
+using test::border_colour;
+using test::count;
+using test::silhouette;
 
 struct PeerCase {
   const char* name;
@@ -71,10 +83,19 @@ const PeerCase kCases[] = {
     {"extrusion_texture", "extrusion_texture.wrl", true, true},
     // A corpus world with Extrusions of its own (and a Viewpoint).
     {"snoman", "../others/openvrml/models/snoman.wrl", false},
+    // Billboards turned toward the viewer, Switch, Collision's proxy (their goldens:
+    // grouping_gl_test.cpp).
+    {"billboard_y", "billboard_y.wrl", true, true},
+    {"billboard_screen", "billboard_screen.wrl", true, true},
+    {"switch", "switch.wrl", true, true},
+    {"collision_proxy", "collision_proxy.wrl", true, true},
 };
 
 // The corpus humanoids view3dscene 4.2.0 cannot show, and why (see the comment at the top).
-enum class Cannot { DrawIt, FinishInTime };
+// DrawIt: view3dscene draws nothing of it. FinishInTime: see kSlowNesting. DefaultViewpoint:
+// the world has no Viewpoint, and view3dscene frames it where the spec (clause 6.53) and we
+// look from the default Viewpoint; with `Viewpoint {}` inserted the two agree.
+enum class Cannot { DrawIt, FinishInTime, DefaultViewpoint };
 struct Exclusion {
   PeerCase world;
   Cannot what;
@@ -103,6 +124,17 @@ const Exclusion kExclusions[] = {
     {{"surprise", "surprise.wrl", false},
      Cannot::FinishInTime,
      "PROTO instances nested 25+ deep; view3dscene's time doubles with each level"},
+    // The feature worlds of grouping_gl_test.cpp that view3dscene does not show as the spec has
+    // them (found by running it here).
+    {{"lod_distance_near", "lod_distance_near.wrl", true, true},
+     Cannot::DrawIt,
+     "view3dscene 4.2.0 draws no LOD level in its time-0 screenshot"},
+    {{"lod_distance_far", "lod_distance_far.wrl", true, true},
+     Cannot::DrawIt,
+     "view3dscene 4.2.0 draws no LOD level in its time-0 screenshot"},
+    {{"no_viewpoint", "no_viewpoint.wrl", true, true},
+     Cannot::DefaultViewpoint,
+     "no Viewpoint: view3dscene 4.2.0 frames the world instead of using the default Viewpoint"},
 };
 
 // Test names and failure messages show the case's name, not its bytes.
@@ -132,37 +164,6 @@ int timeout_seconds() {
   const char* v = std::getenv("HANIM_VIEW3DSCENE_TIMEOUT");
   const int t = v ? std::atoi(v) : 0;
   return t > 0 ? t : 180;
-}
-
-// The most common colour on the picture's border: the background (nothing in these worlds
-// covers most of the border).
-std::array<int, 3> border_colour(const Image& img) {
-  std::map<std::array<int, 3>, int> count;
-  auto add = [&](int x, int y) {
-    const std::uint8_t* p = img.pixel(x, y);
-    ++count[{p[0], p[1], p[2]}];
-  };
-  for (int x = 0; x < img.width; ++x) add(x, 0), add(x, img.height - 1);
-  for (int y = 0; y < img.height; ++y) add(0, y), add(img.width - 1, y);
-  std::array<int, 3> best{};
-  int n = -1;
-  for (const auto& [c, k] : count)
-    if (k > n) best = c, n = k;
-  return best;
-}
-
-// Foreground: a channel differs from the background by more than 1 (the background colour
-// itself may round differently in the two renderers; lit geometry rarely comes that close).
-std::vector<bool> silhouette(const Image& img, std::array<int, 3> background) {
-  std::vector<bool> fg(static_cast<std::size_t>(img.width) * img.height);
-  for (int y = 0; y < img.height; ++y)
-    for (int x = 0; x < img.width; ++x) {
-      const std::uint8_t* p = img.pixel(x, y);
-      bool differs = false;
-      for (int c = 0; c < 3; ++c) differs |= std::abs(int(p[c]) - background[c]) > 1;
-      fg[static_cast<std::size_t>(y) * img.width + x] = differs;
-    }
-  return fg;
 }
 
 std::filesystem::path world_path(const PeerCase& c) {
@@ -219,12 +220,6 @@ constexpr int kWidth = 400, kHeight = 300;
   return ::testing::AssertionSuccess();
 }
 
-std::size_t count(const std::vector<bool>& mask) {
-  std::size_t n = 0;
-  for (bool b : mask) n += b;
-  return n;
-}
-
 class View3dsceneAgreement : public ::testing::TestWithParam<PeerCase> {};
 
 TEST_P(View3dsceneAgreement, SilhouettesOverlap) {
@@ -246,24 +241,14 @@ TEST_P(View3dsceneAgreement, SilhouettesOverlap) {
   const Image ours = test::render(t->world, w, h);
   const std::vector<bool> our_fg = silhouette(ours, border_colour(ours));
 
-  std::size_t both = 0, either = 0, only_ours = 0, only_theirs = 0;
-  Image overlap(w, h);
-  for (std::size_t i = 0; i < our_fg.size(); ++i) {
-    both += our_fg[i] && peer_fg[i];
-    either += our_fg[i] || peer_fg[i];
-    only_ours += our_fg[i] && !peer_fg[i];
-    only_theirs += !our_fg[i] && peer_fg[i];
-    std::uint8_t* p = overlap.rgba.data() + i * 4;
-    p[0] = our_fg[i] ? 255 : 0;
-    p[1] = peer_fg[i] ? 255 : 0;
-    p[2] = our_fg[i] && peer_fg[i] ? 255 : 0;
-    p[3] = 255;
-  }
+  const test::Overlap o = test::overlap(our_fg, peer_fg, w, h);
+  const std::size_t both = o.both, either = o.either, only_ours = o.only_ours,
+                    only_theirs = o.only_theirs;
   // Kept for a person to look at; a write that fails is said, not fatal.
   EXPECT_TRUE(write_png(ours, (dir / (std::string(c.name) + ".ours.png")).string()).ok());
-  EXPECT_TRUE(write_png(overlap, (dir / (std::string(c.name) + ".overlap.png")).string()).ok());
+  EXPECT_TRUE(write_png(o.picture, (dir / (std::string(c.name) + ".overlap.png")).string()).ok());
   ASSERT_GT(either, 0u) << "neither renderer drew anything";
-  const double iou = double(both) / double(either);
+  const double iou = o.iou();
   std::printf("[ peer   ] %s: IoU %.4f (%zu pixels both, %zu only ours, %zu only view3dscene)\n",
               c.name, iou, both, only_ours, only_theirs);
   RecordProperty("iou", std::to_string(iou));
@@ -297,7 +282,7 @@ class View3dsceneExclusion : public ::testing::TestWithParam<Exclusion> {};
 
 TEST_P(View3dsceneExclusion, StillHolds) {
   const Exclusion& e = GetParam();
-  HANIM_REQUIRE_CORPUS_OR_SKIP();
+  if (!e.world.sample) HANIM_REQUIRE_CORPUS_OR_SKIP();
   const std::filesystem::path world = world_path(e.world);
   ASSERT_TRUE(std::filesystem::exists(world)) << world;
   std::printf("[ peer   ] %s excluded: %s\n", e.world.name, e.reason);
@@ -318,6 +303,31 @@ TEST_P(View3dsceneExclusion, StillHolds) {
   HANIM_REQUIRE_GL();
   Image theirs;
   ASSERT_TRUE(peer_picture(world, e.world.name, theirs));
+  if (e.what == Cannot::DefaultViewpoint) {
+    // Ours of the world as it is against view3dscene's of it with `Viewpoint {}` after the
+    // header: they agree; against view3dscene's of the world itself they do not.
+    auto t = test::world_from_file(world);
+    ASSERT_FALSE(t->world.viewpoint.present);
+    const std::vector<bool> ours = silhouette(test::render(t->world, kWidth, kHeight));
+    std::ifstream in(world);
+    std::string header, rest;
+    std::getline(in, header);
+    rest.assign(std::istreambuf_iterator<char>(in), {});
+    const std::filesystem::path with =
+        test::output_dir() / "peer" / (std::string(e.world.name) + "_with_viewpoint.wrl");
+    std::ofstream(with) << header << "\nViewpoint {}\n" << rest;
+    Image theirs_with;
+    const std::string name = std::string(e.world.name) + "_with_viewpoint";
+    ASSERT_TRUE(peer_picture(with, name.c_str(), theirs_with));
+    const double as_is = test::overlap(ours, silhouette(theirs), kWidth, kHeight).iou();
+    const double inserted = test::overlap(ours, silhouette(theirs_with), kWidth, kHeight).iou();
+    std::printf("[ peer   ] %s: IoU %.4f as it is, %.4f with Viewpoint {}\n", e.world.name, as_is,
+                inserted);
+    EXPECT_LT(as_is, 0.5) << "view3dscene now uses the default Viewpoint: move " << e.world.name
+                          << " to kCases";
+    EXPECT_GE(inserted, 0.9);
+    return;
+  }
   const std::size_t peer_count = count(silhouette(theirs, border_colour(theirs)));
   EXPECT_EQ(peer_count, 0u) << "view3dscene now draws " << e.world.name << " (" << peer_count
                             << " pixels): move it from kExclusions ('" << e.reason

@@ -93,14 +93,23 @@ TEST(GlRender, ViewpointOrientationTurnsTheView) {
   EXPECT_TRUE(near(at(img, 0, 0), kBlue, 0));
 }
 
-TEST(GlRender, WithoutViewpointTheCameraFramesTheGeometry) {
+TEST(GlRender, WithoutViewpointFrameBoundsFramesTheGeometry) {
   HANIM_REQUIRE_GL();
   auto t = world_from_text(R"(
     Background { skyColor 0 0 1 }
     Transform { translation 10 20 30 children
       Shape { appearance Appearance { material Material { diffuseColor 1 0 0 } }
               geometry Box { size 1 3 1 } } })");
-  const Image img = render(t->world, kW, kH);
+  // The default camera is the default Viewpoint's (0 0 10 looking down -Z): the box, behind
+  // it, is not seen (grouping_gl_test.cpp has the default Viewpoint's picture).
+  const Image unseen = render(t->world, kW, kH);
+  for (int y = 0; y < kH; y += 7)
+    for (int x = 0; x < kW; x += 7) ASSERT_TRUE(near(at(unseen, x, y), kBlue, 0)) << x << "," << y;
+  // frame_bounds (hanim-view's key f, --camera frame) frames it.
+  std::vector<Mat4> m;
+  compute_transforms(t->world, nullptr, m);
+  const Camera framed = frame_bounds(world_bounds(t->world, m), float(kW) / kH);
+  const Image img = render(t->world, kW, kH, &framed);
   EXPECT_TRUE(near(at(img, kW / 2, kH / 2), kRed, 2));
   int top = -1, bottom = -1;
   for (int y = 0; y < kH; ++y)

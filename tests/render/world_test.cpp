@@ -117,12 +117,15 @@ TEST(World, SwitchLodAndInlineLessGroups) {
     Billboard { children Shape { geometry Cylinder { } } }
     Collision { children Shape { geometry Box { size 1 1 1 } } })");
   const World& w = t->world;
-  ASSERT_EQ(w.shapes.size(), 4u);
-  // Sphere (choice 1), Cone (first level), Cylinder, small Box: told apart by their bounds.
+  ASSERT_EQ(w.shapes.size(), 5u);
+  // Sphere (choice 1), Cone and Box (both LOD levels, drawn by distance: grouping_test.cpp),
+  // Cylinder, small Box: told apart by their bounds.
   expect_near(w.meshes[w.shapes[0].mesh].bounds.size(), {2, 2, 2}, 1e-3f);
   EXPECT_FLOAT_EQ(w.meshes[w.shapes[1].mesh].bounds.max.y, 1.0f);
   EXPECT_FLOAT_EQ(w.meshes[w.shapes[1].mesh].bounds.min.y, -1.0f);
-  expect_near(w.meshes[w.shapes[3].mesh].bounds.size(), {1, 1, 1});
+  EXPECT_EQ(w.shapes[1].lod_level, 0);
+  EXPECT_EQ(w.shapes[2].lod_level, 1);
+  expect_near(w.meshes[w.shapes[4].mesh].bounds.size(), {1, 1, 1});
 }
 
 TEST(World, BindableNodesUseTheFirstOfEach) {
@@ -214,7 +217,7 @@ TEST(WorldWarnings, EveryCodeHasADistinctNameAndText) {
     names.emplace_back(code_name(code));
     texts.emplace_back(message_text(code));
   }
-  EXPECT_EQ(names.size(), 11u);
+  EXPECT_EQ(names.size(), 12u);
   std::sort(names.begin(), names.end());
   std::sort(texts.begin(), texts.end());
   EXPECT_EQ(std::adjacent_find(names.begin(), names.end()), names.end());
@@ -223,6 +226,8 @@ TEST(WorldWarnings, EveryCodeHasADistinctNameAndText) {
   EXPECT_EQ(static_cast<int>(WorldWarningCode::TextureTooLarge), 8);
   EXPECT_EQ(static_cast<int>(WorldWarningCode::BadIndices), 10);
   EXPECT_EQ(static_cast<int>(WorldWarningCode::BadGeometry), 11);
+  EXPECT_EQ(static_cast<int>(WorldWarningCode::MovieNotPlayed), 12);
+  EXPECT_EQ(code_name(WorldWarningCode::MovieNotPlayed), "movie-not-played");
   EXPECT_EQ(code_name(WorldWarningCode::TextureTooLarge), "texture-too-large");
   EXPECT_EQ(message_text(WorldWarningCode::UnsupportedNode), "node type not drawn yet");
 }

@@ -116,6 +116,14 @@ int load_world(const Options& opt, Loaded& loaded) {
     loaded.joint_parents = humanoids[0].joint_parents;
     loaded.humanoid_name = humanoids[0].name;
   }
+  // A humanoid world without a Viewpoint is seen from the spec's default place (0 0 10), where
+  // a figure at the origin looks small: say how to frame it.
+  if (!opt.quiet && opt.camera == CameraChoice::Viewpoint && !loaded.world.viewpoint.present &&
+      loaded.humanoid && !loaded.world.shapes.empty())
+    std::fprintf(stderr,
+                 "hanim-view: '%s' has no Viewpoint: seen from the VRML default one (0 0 10); "
+                 "--camera humanoid (key h) frames the humanoid\n",
+                 opt.world.c_str());
   if (opt.timing) {
     std::size_t triangles = 0;
     for (const auto& m : loaded.world.meshes) triangles += m.triangle_count();

@@ -72,8 +72,8 @@ int parse_options(int argc, char** argv, Options& opt) {
       "for the stream. Without MOTION the world's own interpolator animation plays, if it has\n"
       "one. The motion loops (a stream once it has ended).",
       "window: drag to orbit, middle-drag or shift-drag to pan, wheel or right-drag to zoom,\n"
-      "f frame all, h frame the humanoid, r back to the Viewpoint, s skeleton on/off, space\n"
-      "play/pause, left/right arrows step a frame, q or Esc quit.\n"
+      "f frame all, h frame the humanoid, r back to the Viewpoint (or the default one), s\n"
+      "skeleton on/off, space play/pause, left/right arrows step a frame, q or Esc quit.\n"
       "A manifest URL playing: 1..9 force representation 1..9 of the manifest (in its order),\n"
       "0 or a back to the automatic choice (from the next block). The title shows the frame\n"
       "rate and the motion.\n"
@@ -121,9 +121,10 @@ int parse_options(int argc, char** argv, Options& opt) {
       ->type_name("N")
       ->check(CLI::Range(1, 1 << 20));
   app.add_option("--camera", camera,
-                 "the world's first Viewpoint (default when it has one), or\n"
-                 "a camera looking down -Z that frames all geometry, or the\n"
-                 "first humanoid only")
+                 "viewpoint (default): the world's first Viewpoint, or without\n"
+                 "one the VRML default (at 0 0 10 looking down -Z, as the spec\n"
+                 "says); frame: looking down -Z at all geometry, framed (key f);\n"
+                 "humanoid: the first humanoid framed (key h)")
       ->type_name("MODE")
       ->check(CLI::IsMember({"viewpoint", "frame", "humanoid"}));
   app.add_flag("--skeleton", opt.skeleton,

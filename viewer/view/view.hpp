@@ -117,9 +117,10 @@ int prepare_motion(const Options& opt, const Loaded& loaded, Animator& animator)
 // skeleton is all there is to see, and hanim-view draws it without being asked.
 bool humanoid_without_geometry(const Loaded& loaded, const render::Renderer& renderer);
 
-// The frame's camera for the chosen mode: the world's Viewpoint, all geometry, or the first
-// humanoid's shapes. Where that leaves nothing to frame (no Viewpoint and no geometry) and
-// `joints` is not empty, the camera frames the joints, so a skeleton-only figure is seen.
+// The frame's camera for the chosen mode: the world's first Viewpoint (without one the VRML
+// default, at 0 0 10), all geometry, or the first humanoid's shapes. Where that leaves nothing to
+// frame (no Viewpoint and no geometry) and `joints` is not empty, the camera frames the joints, so
+// a skeleton-only figure is seen.
 render::Camera choose_camera(const Options& opt, const Loaded& loaded,
                              const render::Renderer& renderer, float aspect,
                              const std::vector<Vec3>& joints);

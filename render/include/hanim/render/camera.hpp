@@ -15,7 +15,9 @@ struct Camera {
   Vec3 position{0, 0, 10};          // model space
   Quat orientation;                 // rotates the default view (looking down -Z, +Y up) into place
   float field_of_view = 0.785398f;  // radians, of the smaller viewport side (as VRML97)
-  float near_plane = 0;             // > 0 fixes the planes; 0: fitted to the world each frame
+  // Each > 0 fixes its plane (a world's: NavigationInfo avatarSize[0] / 2 and visibilityLimit);
+  // 0 fits it to the world each frame. A far plane not beyond a fixed near one is fitted.
+  float near_plane = 0;
   float far_plane = 0;
 };
 
@@ -24,7 +26,7 @@ Mat4 view_matrix(const Camera& camera);
 // Perspective projection; `aspect` is width / height; the field of view applies to the smaller
 // side.
 Mat4 projection_matrix(const Camera& camera, float aspect, float near_plane, float far_plane);
-// Near and far planes enclosing `bounds` seen from `camera` (the camera's own planes when set).
+// Near and far planes enclosing `bounds` seen from `camera`, except where the camera fixes them.
 void fit_depth_range(const Camera& camera, const Bounds& bounds, float& near_plane,
                      float& far_plane);
 
@@ -34,7 +36,11 @@ void fit_depth_range(const Camera& camera, const Bounds& bounds, float& near_pla
 [[nodiscard]] Camera frame_bounds(const Bounds& bounds, float aspect,
                                   float field_of_view = 0.785398f, Vec3 direction = {0, 0, -1},
                                   float margin = 0.05f);
-// The world's first Viewpoint (with its transform), or frame_bounds of all its geometry.
+// The world's first Viewpoint (with its transform), or, without one, the VRML default Viewpoint
+// (clauses 6.53 and 7.2.3: at 0 0 10 looking down -Z, field of view pi/4), as browsers do; its
+// near plane is half the NavigationInfo's avatarSize[0] and its far plane the visibilityLimit
+// (0: fitted to the world), both scaled by the Viewpoint's transform (clause 6.29). `aspect` is
+// unused (kept for callers); frame_bounds is the camera that shows everything.
 [[nodiscard]] Camera default_camera(const World& world, const std::vector<Mat4>& transforms,
                                     float aspect);
 

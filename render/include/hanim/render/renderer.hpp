@@ -37,7 +37,7 @@ struct SkeletonOverlay {
 
 struct DrawParams {
   int width = 0, height = 0;  // viewport, pixels
-  Camera camera;
+  Camera camera;  // also what Billboards turn to and LOD levels are chosen by (world.hpp)
   const TransformOverrides* overrides = nullptr;  // optional, see world.hpp
   const SkeletonOverlay* skeleton = nullptr;      // optional
   bool draw_scene = true;                         // false: background and overlay only
@@ -85,7 +85,8 @@ class Renderer {
   // bottom. BadSize, GlError.
   [[nodiscard]] Status read_pixels(int width, int height, Image& out);
 
-  // The camera for the uploaded world: its Viewpoint, or framing all its geometry.
+  // The camera for the uploaded world: its first Viewpoint, or the VRML default one (see
+  // render::default_camera); frame_bounds(bounds(), aspect) frames all its geometry.
   [[nodiscard]] Camera default_camera(float aspect) const;
   // Model-space bounds of the uploaded world's geometry with `overrides` applied (or none).
   [[nodiscard]] Bounds bounds(const TransformOverrides* overrides = nullptr) const;

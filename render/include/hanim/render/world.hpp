@@ -2,11 +2,14 @@
 // referring to a shared mesh), lights, the bound Viewpoint, NavigationInfo and Background.
 // Built once on the CPU (no GL); a Renderer uploads it; per frame only transforms change.
 //
-// Nodes covered: Transform, Group, Switch (whichChoice), LOD (first level), Billboard, Collision
-// and Anchor (as groups), Inline (the parsed inline_scene), PROTO instances (the body's first node
+// Nodes covered: Transform, Group, Switch (whichChoice), LOD (every level is built; the level
+// drawn is chosen per frame from the viewer's distance, see WorldLod), Billboard (turned toward
+// the viewer per frame, see WorldBillboard), Collision (its children; never its proxy), Anchor
+// (as a group), Inline (the parsed inline_scene), PROTO instances (the body's first node
 // with IS resolved; an EXTERNPROTO that was not loaded is drawn as a Transform of its children /
 // humanoidBody, which keeps H-Anim skeletons visible), Shape with Appearance / Material /
-// ImageTexture / PixelTexture, IndexedFaceSet, IndexedLineSet, PointSet, Box, Sphere, Cylinder,
+// ImageTexture / PixelTexture (a MovieTexture is not played: the shape is drawn with its material
+// and a MovieNotPlayed warning), IndexedFaceSet, IndexedLineSet, PointSet, Box, Sphere, Cylinder,
 // Cone, ElevationGrid, Extrusion, DirectionalLight (scoped to its group), PointLight, SpotLight,
 // the first Viewpoint, NavigationInfo and Background. Others are skipped with one warning per node
 // type.
@@ -37,6 +40,29 @@ struct WorldNode {
   // The VRML node this transform stands for, for per-node overrides: for a PROTO instance (e.g.
   // an H-Anim Joint) the instance node, else the Transform itself. Owned by the Scene.
   const vrml::Node* source = nullptr;
+  int billboard = -1;  // index into World::billboards when this node is one (local is identity)
+};
+
+// A VRML97 Billboard (clause 6.6): its WorldNode turns, each frame, about `axis` (in its parent's
+// coordinates) so that its local Z axis points at the viewer; axis 0 0 0 turns it fully toward
+// the viewer with its local Y along the viewer's up. compute_transforms with a Viewer applies it.
+struct WorldBillboard {
+  int node = -1;  // the WorldNode standing for the Billboard
+  Vec3 axis{0, 1, 0};
+};
+
+// A VRML97 LOD (clause 6.26). Every level's shapes are in the World; each frame the level drawn
+// is chosen from d, the viewer's distance to `center` in the LOD's coordinate system (`node`'s,
+// scale included): level i for range[i-1] <= d < range[i] (level 0 below range[0], the last
+// level from the last range on, and level 0 when range is empty, as the spec leaves that to the
+// browser). A LOD inside a level of another one is drawn only while that level is.
+struct WorldLod {
+  int node = -1;  // the WorldNode whose coordinate system the LOD is in (-1: the root)
+  Vec3 center{0, 0, 0};
+  std::vector<float> range;
+  int levels = 0;         // level count (a level that draws nothing still counts)
+  int parent_lod = -1;    // the enclosing LOD (index into World::lods, smaller), -1 none
+  int parent_level = -1;  // the level of parent_lod this LOD is in
 };
 
 // VRML97 Material (clause 6.27); `lit` is false when the Appearance has no Material (then the
@@ -72,6 +98,9 @@ struct ShapeData {
   // vertices at rest. Each skinned vertex stays inside the union of these boxes moved by their
   // joints' skinning matrices (it is a weighted mean of such points), which bounds the shape.
   std::vector<std::pair<int, Bounds>> joint_boxes;
+  // The innermost LOD level the shape is in (World::lods index and level), -1: none; the
+  // enclosing ones follow from WorldLod::parent_lod.
+  int lod = -1, lod_level = -1;
 };
 
 inline constexpr int kSkinInfluences = 4;   // joints per skin point (hanim::SkinBinding's)
@@ -128,6 +157,7 @@ enum class WorldWarningCode : std::uint16_t {
   BadFaces,              // faces with bad coordinate indices or under 3 vertices: skipped
   BadIndices,            // colour, normal, texCoord or line indices out of range: ignored
   BadGeometry,  // ElevationGrid/Extrusion fields that do not fit or are over budget: drawn in part
+  MovieNotPlayed,  // a MovieTexture (no video decoder): the shape is drawn untextured
 };
 
 // The code's stable identifier, e.g. "texture-too-large" ("unknown" for a value not in the set).
@@ -149,10 +179,12 @@ struct World {
   std::vector<ShapeData> shapes;
   std::vector<LightData> lights;  // at most kMaxLights - 1 (the headlight takes one slot)
   std::vector<SkinData> skins;
+  std::vector<WorldLod> lods;  // parents before the LODs nested in their levels
+  std::vector<WorldBillboard> billboards;
   ViewpointData viewpoint;
   bool headlight = true;       // NavigationInfo.headlight of the first NavigationInfo
-  float avatar_size = 0.25f;   // NavigationInfo.avatarSize[0]: near plane hint
-  float visibility_limit = 0;  // 0: none
+  float avatar_size = 0.25f;   // NavigationInfo.avatarSize[0]: the near plane is half of it
+  float visibility_limit = 0;  // NavigationInfo.visibilityLimit: the far plane; 0: none
   Vec3 background{0, 0, 0};    // Background.skyColor[0]
   std::vector<WorldWarning> warnings;
 };
@@ -197,15 +229,35 @@ struct WorldOptions {
 // at the top level of its file, the humanoid's parent space). Pointers are the caller's nodes.
 using TransformOverrides = std::unordered_map<const vrml::Node*, Mat4>;
 
-// Model-space transform of every WorldNode (out is resized to world.nodes.size()).
+// Where the viewer is, for what depends on it (Billboards, LOD levels): model space.
+struct Viewer {
+  Vec3 position{0, 0, 10};
+  Quat orientation;  // rotates the default view (down -Z, +Y up) into place
+};
+
+// Model-space transform of every WorldNode (out is resized to world.nodes.size()). Billboards
+// turn toward `viewer`; without one (null, or the overload without it) they stay unturned.
+void compute_transforms(const World& world, const TransformOverrides* overrides,
+                        const Viewer* viewer, std::vector<Mat4>& out);
 void compute_transforms(const World& world, const TransformOverrides* overrides,
                         std::vector<Mat4>& out);
+// The level each of world.lods draws for a viewer at `viewer_position` (model space) with
+// `transforms` from compute_transforms: out[i] is the level index, or -1 when LOD i is not drawn
+// at all (it has no levels, or the level of an enclosing LOD it is in is not the one drawn).
+void choose_lod_levels(const World& world, const std::vector<Mat4>& transforms,
+                       Vec3 viewer_position, std::vector<int>& out);
+// Whether `shape` is in the levels `levels` (from choose_lod_levels) draws: true outside LODs.
+[[nodiscard]] inline bool lod_drawn(const ShapeData& shape, const std::vector<int>& levels) {
+  return shape.lod < 0 || (static_cast<std::size_t>(shape.lod) < levels.size() &&
+                           levels[shape.lod] == shape.lod_level);
+}
 // The skinning matrix of every joint of `skin` (out is resized to its joint count) for
 // `transforms` from compute_transforms: identity for a joint that is not drawn.
 void skin_matrices(const SkinData& skin, const std::vector<Mat4>& transforms,
                    std::vector<Mat4>& out);
-// The model-space box around every shape (empty for a world without geometry). A skinned
-// shape's box holds its rest box moved by each of its skin's joints, which holds the skin.
+// The model-space box around every shape (empty for a world without geometry), the shapes of
+// every LOD level included (so that framing and depth planes do not jump when a level changes).
+// A skinned shape's box holds its rest box moved by each of its skin's joints, which holds it.
 [[nodiscard]] Bounds world_bounds(const World& world, const std::vector<Mat4>& transforms);
 // The model-space box around the shapes below `source` (every place a WorldNode stands for it,
 // e.g. one Humanoid instance of several), for framing one figure. Empty when it draws nothing.
