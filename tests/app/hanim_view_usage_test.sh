@@ -20,7 +20,8 @@ bad_usage() {  # bad_usage NAME OPTION ARGS...
 }
 "$VIEW" --help >"$tmp/help" 2>&1; status=$?
 if [[ $status -eq 0 ]] && grep -q '^usage: hanim-view' "$tmp/help" && grep -q -- '--frames A:B' "$tmp/help" \
-   && grep -q 'exit status: 0 done' "$tmp/help"; then passes=$((passes+1)); else
+   && grep -q 'exit status: 0 done' "$tmp/help" && grep -q 'viewpoint (default)' "$tmp/help" \
+   && grep -q 'the VRML default (at 0 0 10' "$tmp/help"; then passes=$((passes+1)); else
   echo "FAIL help (exit $status)"; head -20 "$tmp/help"; fails=$((fails+1)); fi
 
 bad_usage unknown --bogus --headless "$fig" --out "$tmp/a.png" --bogus

@@ -58,6 +58,16 @@ expect sheet-only-size test "$(png_size "$tmp/only.png")" = "$(( (80+2)*2+2 ))x$
 check frame-camera 0 "$VIEW" --headless "$fig" --size 200x150 --camera frame --out "$tmp/framed.png"
 check humanoid-camera 0 "$VIEW" --headless "$fig" --size 200x150 --camera humanoid --out "$tmp/h.png"
 check bad-camera 2 "$VIEW" --headless "$fig" --camera sideways --out "$tmp/h.png"
+# Without a Viewpoint the default one (0 0 10) is used, and a humanoid world says how to frame
+# the figure; --camera frame and humanoid frame it, so the three pictures differ.
+grep -v '^Viewpoint' "$fig" >"$tmp/no_vp.wrl"
+check no-viewpoint 0 "$VIEW" --headless "$tmp/no_vp.wrl" --size 200x150 --out "$tmp/nvp.png"
+expect no-viewpoint-note grep -q "has no Viewpoint: seen from the VRML default one (0 0 10); --camera humanoid" "$tmp/out"
+check no-viewpoint-frame 0 "$VIEW" --headless "$tmp/no_vp.wrl" --size 200x150 --camera frame --out "$tmp/nvp_f.png"
+expect no-viewpoint-frame-quiet bash -c "! grep -q 'has no Viewpoint' '$tmp/out'"
+check no-viewpoint-differs 1 "$COMPARE" "$tmp/nvp.png" "$tmp/nvp_f.png" 0 0 0
+check viewpoint-no-note 0 "$VIEW" --headless "$fig" --size 200x150 --out "$tmp/vp.png"
+expect viewpoint-no-note-text bash -c "! grep -q 'has no Viewpoint' '$tmp/out'"
 check skeleton 0 "$VIEW" --headless "$fig" --size 200x150 --skeleton --out "$tmp/skel.png"
 check plain 0 "$VIEW" --headless "$fig" --size 200x150 --out "$tmp/plain.png"
 check skeleton-differs 1 "$COMPARE" "$tmp/plain.png" "$tmp/skel.png" 0 0 0

@@ -6,9 +6,10 @@
 // Environment: HANIM_PEER_INDEX, a file of lines "WORLD TEXT PNG NOTE" (WORLD: the world's own
 // path, for its directory; TEXT: the file view3dscene read, the world with `Viewpoint {}` after
 // its header where it has none, decompressed; PNG: view3dscene's picture, missing if it made
-// none; NOTE: one word, e.g. "inserted"); HANIM_PEER_ROOT, the directory files may be read
-// under (Inline, textures); HANIM_PEER_OUT, where our pictures and the overlaps go. Prints one
-// Markdown table row per world.
+// none; NOTE: one word, e.g. "inserted"). Where the world has no Background, ours is drawn with
+// a dark grey one, as view3dscene clears to (see below). HANIM_PEER_ROOT, the directory files may
+// be read under (Inline, textures); HANIM_PEER_OUT, where our pictures and the overlaps go. Prints
+// one Markdown table row per world.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -54,14 +55,24 @@ TEST(PeerTable, Worlds) {
     std::ifstream t(text_path, std::ios::binary);
     std::stringstream buffer;
     buffer << t.rdbuf();
+    std::string text = buffer.str();
+    // Without a Background both clear to a colour of their own: view3dscene to dark grey, we to
+    // the spec's black, on which faces the headlight does not reach (black in both) would not
+    // count. Ours gets a dark grey Background too (after the header line).
+    std::string notes = note;
+    if (text.find("Background") == std::string::npos) {
+      const std::size_t eol = text.find('\n');
+      text.insert(eol == std::string::npos ? text.size() : eol + 1,
+                  "Background { skyColor 0.1 0.1 0.1 }\n");
+      notes += ", grey Background";
+    }
     vrml::ParseOptions po;
     po.resolver = vrml::FileResolver({root});
     WorldOptions wo;
     wo.resolver = vrml::FileResolver({root});
     test::TestWorld tw;
-    tw.parsed = vrml::parse_string(buffer.str(), world, po);
+    tw.parsed = vrml::parse_string(text, world, po);
     const Status built = build_world(*tw.parsed.scene, wo, tw.world);
-    std::string notes = note;
     if (!tw.parsed.ok()) notes += "; parse errors";
     if (!built.ok()) notes += "; " + format(built);
     std::size_t warnings = tw.world.warnings.size();
