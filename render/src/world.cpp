@@ -1129,8 +1129,7 @@ void choose_lod_levels(const World& world, const std::vector<Mat4>& transforms,
       local = transform_point(inverse_affine(transforms[l.node]), viewer_position);
     const float d = length(local - l.center);
     // Level i from range[i - 1] on; levels past range.size() are never drawn, and with too few
-    // levels the last one stands in (clause 6.26). A NaN distance (a degenerate transform)
-    // compares false: level 0.
+    // levels the last one stands in (clause 6.26). A NaN distance compares false: level 0.
     std::size_t level = 0;
     while (level < l.range.size() && d >= l.range[level]) ++level;
     out[i] = static_cast<int>(std::min<std::size_t>(level, static_cast<std::size_t>(l.levels - 1)));

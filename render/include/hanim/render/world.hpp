@@ -246,7 +246,8 @@ void compute_transforms(const World& world, const TransformOverrides* overrides,
 // at all (it has no levels, or the level of an enclosing LOD it is in is not the one drawn).
 void choose_lod_levels(const World& world, const std::vector<Mat4>& transforms,
                        Vec3 viewer_position, std::vector<int>& out);
-// Whether `shape` is in the levels `levels` (from choose_lod_levels) draws: true outside LODs.
+// Whether `shape` is drawn with the LOD levels `levels` (from choose_lod_levels): it is in a
+// chosen level of its innermost LOD (whose own level is then chosen too), or in no LOD.
 [[nodiscard]] inline bool lod_drawn(const ShapeData& shape, const std::vector<int>& levels) {
   return shape.lod < 0 || (static_cast<std::size_t>(shape.lod) < levels.size() &&
                            levels[shape.lod] == shape.lod_level);
