@@ -33,6 +33,8 @@ constexpr core::CodeText<WorldWarningCode> kRows[] = {
      "Text over its glyph or vertex budget; the first glyphs drawn"},
     {WorldWarningCode::BadTextField, "bad-text-field",
      "Text or FontStyle value out of range or unknown; its default used"},
+    {WorldWarningCode::MovieNotPlayed, "movie-not-played",
+     "MovieTexture not played (no video decoder); the shape is drawn untextured"},
 };
 
 constexpr core::CodeTable kCodes(kRows);
