@@ -23,7 +23,8 @@ endforeach()
 # string literal, so binaries do not depend on the working directory.
 set(shader_dir ${PROJECT_SOURCE_DIR}/shaders)
 set(shader_files ${shader_dir}/mesh.vert ${shader_dir}/mesh.frag ${shader_dir}/lines.vert
-                 ${shader_dir}/lines.frag)
+                 ${shader_dir}/lines.frag ${shader_dir}/background.vert
+                 ${shader_dir}/background.frag)
 set(shader_stamps)
 file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/shaders)
 foreach(shader ${shader_files})

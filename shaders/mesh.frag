@@ -1,7 +1,11 @@
 #version 330 core
 // The VRML97 lighting model (ISO/IEC 14772-1 clause 4.14.4), per fragment, in eye space:
-//   colour = emissive + sum over lights of on * attenuation * spot * lightColour *
-//            (ambient + diffuse + specular)
+//   lit = emissive + sum over lights of on * attenuation * spot * lightColour *
+//         (ambient + diffuse + specular)
+//   colour = fogColour * (1 - f0) + f0 * lit
+// with attenuation and radius measured in each light's own coordinate system, and the fog
+// interpolant f0 from the eye distance (in the Fog's coordinate system: the renderer scales the
+// range instead). Unlit shapes are fogged too.
 // Texture and per-vertex colours replace the diffuse colour as the spec says (an intensity
 // texture modulates it). Unlit shapes (no Material) show their texture, colours, or white.
 
@@ -27,6 +31,13 @@ uniform vec3 u_light_attenuation[kMaxLights];
 uniform float u_light_radius[kMaxLights];
 uniform float u_light_beam_width[kMaxLights];
 uniform float u_light_cut_off[kMaxLights];
+// Light-space units per eye-space unit: 1 / the scale of the light's transform (the view is
+// rigid), for attenuation and radius, which the spec measures in the light's coordinates.
+uniform float u_light_distance_scale[kMaxLights];
+
+uniform int u_fog_type;      // 0 none, 1 LINEAR, 2 EXPONENTIAL
+uniform vec3 u_fog_color;
+uniform float u_fog_range;   // visibilityRange in eye units; 0: no fog
 
 uniform bool u_lit;
 uniform vec3 u_diffuse;
@@ -41,6 +52,17 @@ uniform sampler2D u_texture;
 
 out vec4 o_color;
 
+// f0 of clause 4.14.4: 1 leaves the colour as lit, 0 is all fog.
+float fog_interpolant(float d) {
+  if (u_fog_type == 0 || u_fog_range <= 0.0) return 1.0;
+  if (d >= u_fog_range) return 0.0;
+  return u_fog_type == 1 ? (u_fog_range - d) / u_fog_range : exp(-d / (u_fog_range - d));
+}
+
+vec3 fogged(vec3 c) {
+  return mix(u_fog_color, c, fog_interpolant(length(v_position)));
+}
+
 void main() {
   vec3 base = u_diffuse;
   float alpha = u_alpha;
@@ -51,14 +73,14 @@ void main() {
     alpha *= t.a;
   }
   if (!u_lit) {
-    o_color = vec4(u_texture_mode != 0 || u_vertex_colors ? base : vec3(1.0), alpha);
+    o_color = vec4(fogged(u_texture_mode != 0 || u_vertex_colors ? base : vec3(1.0)), alpha);
     return;
   }
 
   vec3 n = length(v_normal) > 0.0 ? normalize(v_normal) : vec3(0.0, 0.0, 1.0);
   if (!gl_FrontFacing) n = -n;  // two-sided lighting for solid FALSE geometry
   vec3 v = normalize(-v_position);
-  float exponent = max(u_shininess * 128.0, 1.0);
+  float exponent = u_shininess * 128.0;  // 0 makes the highlight the whole specularColor
 
   vec3 sum = vec3(0.0);
   for (int i = 0; i < u_light_count; ++i) {
@@ -69,24 +91,28 @@ void main() {
       l = -u_light_direction[i];
     } else {
       vec3 to_light = u_light_position[i] - v_position;
-      float d = length(to_light);
-      if (d > u_light_radius[i]) continue;
-      l = to_light / max(d, 1e-6);
+      float eye_d = length(to_light);
+      l = to_light / max(eye_d, 1e-6);
+      float d = eye_d * u_light_distance_scale[i];
+      if (d > u_light_radius[i]) continue;  // no light at all beyond the radius, not even ambient
       vec3 a = u_light_attenuation[i];
       factor = 1.0 / max(a.x + a.y * d + a.z * d * d, 1.0);
       if (u_light_type[i] == kSpot) {
         float angle = acos(clamp(dot(-l, u_light_direction[i]), -1.0, 1.0));
         float cut = u_light_cut_off[i], beam = u_light_beam_width[i];
         if (angle >= cut) continue;
-        if (angle > beam) factor *= (angle - cut) / (beam - cut);
+        if (angle > beam) factor *= (angle - cut) / (beam - cut);  // beam >= cut: 1 inside
       }
     }
     vec3 ambient = u_light_ambient[i] * base * u_ambient_intensity;
     float nl = dot(n, l);
     vec3 diffuse = max(nl, 0.0) * base;
     vec3 specular = vec3(0.0);
-    if (nl > 0.0) specular = u_specular * pow(max(dot(n, normalize(l + v)), 0.0), exponent);
+    if (nl > 0.0) {
+      float nh = max(dot(n, normalize(l + v)), 0.0);
+      specular = u_specular * (exponent > 0.0 ? pow(nh, exponent) : 1.0);
+    }
     sum += factor * u_light_color[i] * (ambient + u_light_intensity[i] * (diffuse + specular));
   }
-  o_color = vec4(clamp(u_emissive + sum, 0.0, 1.0), alpha);
+  o_color = vec4(fogged(clamp(u_emissive + sum, 0.0, 1.0)), alpha);
 }

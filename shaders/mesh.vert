@@ -14,6 +14,7 @@ uniform mat4 u_model_view;
 uniform mat4 u_projection;
 uniform mat3 u_normal_matrix;  // inverse transpose of u_model_view's upper 3x3
 uniform bool u_skinned;
+uniform mat3 u_texture_matrix;  // the shape's TextureTransform (clause 6.53) on (s, t, 1)
 
 // Model space, per joint of the shape's skin: the joint's transform now times the inverse of its
 // rest transform, times the shape's rest transform. 128 = kMaxSkinJoints (render/world.hpp);
@@ -44,6 +45,6 @@ void main() {
   v_position = eye.xyz;
   v_normal = u_normal_matrix * normal;
   v_color = a_color;
-  v_texcoord = a_texcoord;
+  v_texcoord = (u_texture_matrix * vec3(a_texcoord, 1.0)).xy;
   gl_Position = u_projection * eye;
 }

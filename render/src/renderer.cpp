@@ -1,5 +1,6 @@
 // OpenGL 3.3 core drawing of an uploaded World: one VAO per shared mesh, one program for lit
-// surfaces (mesh.vert/frag) and one for unlit lines and points (lines.vert/frag).
+// surfaces (mesh.vert/frag), one for unlit lines and points (lines.vert/frag) and one for the
+// Background (background.vert/frag).
 #include "hanim/render/renderer.hpp"
 
 #include <algorithm>
@@ -39,6 +40,17 @@ struct LineUniforms {
   GLint mvp, point_size, vertex_colors, color, alpha;
 };
 
+// What Background, Fog, TextureTransform and light-space distances add to the two programs.
+struct EnvironmentUniforms {
+  GLint texture_matrix, light_distance_scale, fog_type, fog_color, fog_range;
+  GLint line_model_view, line_fog_type, line_fog_color, line_fog_range;
+};
+
+struct BackgroundUniforms {
+  GLint mode, matrix, sky_count, sky_color, sky_angle, ground_count, ground_color, ground_angle,
+      texture;
+};
+
 std::string gl_string(const detail::Gl& gl, GLenum name) {
   const GLubyte* s = gl.GetString(name);
   return s ? reinterpret_cast<const char*>(s) : "";
@@ -57,6 +69,13 @@ Vec3 transform_direction(const Mat4& m, Vec3 d) {
           m[0][2] * d.x + m[1][2] * d.y + m[2][2] * d.z};
 }
 
+// How much `m` scales lengths, on average over its axes (exact for a uniform scale).
+float mean_scale(const Mat4& m) {
+  return (length(transform_direction(m, {1, 0, 0})) + length(transform_direction(m, {0, 1, 0})) +
+          length(transform_direction(m, {0, 0, 1}))) /
+         3;
+}
+
 }  // namespace
 
 struct Renderer::Impl {
@@ -65,6 +84,9 @@ struct Renderer::Impl {
   GLuint mesh_program = 0, line_program = 0;
   MeshUniforms mu{};
   LineUniforms lu{};
+  EnvironmentUniforms eu{};
+  GLuint background_program = 0, background_vao = 0, background_vbo = 0;
+  BackgroundUniforms bu{};
   GLint max_samples = 1;
 
   bool uploaded = false;
@@ -88,6 +110,9 @@ struct Renderer::Impl {
     if (overlay_vbo) gl.DeleteBuffers(1, &overlay_vbo);
     if (overlay_vao) gl.DeleteVertexArrays(1, &overlay_vao);
     if (joint_ubo) gl.DeleteBuffers(1, &joint_ubo);
+    if (background_vbo) gl.DeleteBuffers(1, &background_vbo);
+    if (background_vao) gl.DeleteVertexArrays(1, &background_vao);
+    if (background_program) gl.DeleteProgram(background_program);
     if (mesh_program) gl.DeleteProgram(mesh_program);
     if (line_program) gl.DeleteProgram(line_program);
   }
@@ -217,9 +242,140 @@ struct Renderer::Impl {
     gl.VertexAttribPointer(2, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float),
                            reinterpret_cast<const void*>(3 * sizeof(float)));
     gl.BindVertexArray(0);
+    if (Status s = init_environment(); !s) return s;
     if (GLenum e = gl.GetError(); e != GL_NO_ERROR)
       return error(ErrorCode::GlError, "GL error " + std::to_string(e) + " while setting up");
     return {};
+  }
+
+  // The Background program and its geometry: a triangle covering the viewport (clip space),
+  // then the panorama cube's six faces, two triangles each (Background space, the spec's
+  // orientation of each image: clause 6.5).
+  Status init_environment() {
+    auto u = [&](GLuint p, const char* name) { return gl.GetUniformLocation(p, name); };
+    eu = {u(mesh_program, "u_texture_matrix"), u(mesh_program, "u_light_distance_scale"),
+          u(mesh_program, "u_fog_type"),       u(mesh_program, "u_fog_color"),
+          u(mesh_program, "u_fog_range"),      u(line_program, "u_model_view"),
+          u(line_program, "u_fog_type"),       u(line_program, "u_fog_color"),
+          u(line_program, "u_fog_range")};
+    if (Status s = program("background.vert", "background.frag", background_program); !s) return s;
+    const GLuint b = background_program;
+    bu = {u(b, "u_mode"),         u(b, "u_matrix"),       u(b, "u_sky_count"),
+          u(b, "u_sky_color"),    u(b, "u_sky_angle"),    u(b, "u_ground_count"),
+          u(b, "u_ground_color"), u(b, "u_ground_angle"), u(b, "u_texture")};
+    std::vector<float> v = {-1, -1, 0, 0, 0, 3, -1, 0, 0, 0, -1, 3, 0, 0, 0};  // x y z s t
+    // Per face: the direction it faces, and the image's right and up seen from the centre.
+    const Vec3 faces[6][3] = {
+        {{0, 0, -1}, {1, 0, 0}, {0, 1, 0}},   // front
+        {{0, 0, 1}, {-1, 0, 0}, {0, 1, 0}},   // back
+        {{-1, 0, 0}, {0, 0, -1}, {0, 1, 0}},  // left
+        {{1, 0, 0}, {0, 0, 1}, {0, 1, 0}},    // right
+        {{0, 1, 0}, {1, 0, 0}, {0, 0, 1}},    // top: +Z up in the image
+        {{0, -1, 0}, {1, 0, 0}, {0, 0, -1}},  // bottom: -Z up in the image
+    };
+    for (const auto& [forward, right, up] : faces) {
+      const float corners[6][2] = {{-1, -1}, {1, -1}, {1, 1}, {-1, -1}, {1, 1}, {-1, 1}};
+      for (const auto& [x, y] : corners) {
+        const Vec3 p = forward + x * right + y * up;
+        v.insert(v.end(), {p.x, p.y, p.z, (x + 1) / 2, (y + 1) / 2});
+      }
+    }
+    gl.GenVertexArrays(1, &background_vao);
+    gl.GenBuffers(1, &background_vbo);
+    gl.BindVertexArray(background_vao);
+    gl.BindBuffer(GL_ARRAY_BUFFER, background_vbo);
+    gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(v.size() * sizeof(float)), v.data(),
+                  GL_STATIC_DRAW);
+    gl.EnableVertexAttribArray(0);
+    gl.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 5 * sizeof(float), nullptr);
+    gl.EnableVertexAttribArray(1);
+    gl.VertexAttribPointer(1, 2, GL_FLOAT, GL_FALSE, 5 * sizeof(float),
+                           reinterpret_cast<const void*>(3 * sizeof(float)));
+    gl.BindVertexArray(0);
+    return {};
+  }
+
+  // The bound Background behind everything (clause 6.5): centred on the viewer, turned by the
+  // view and by the Background's transform's rotation only. Nothing to do when clearing to
+  // skyColor[0] already shows it.
+  void draw_background(const Camera& camera, float aspect) {
+    const BackgroundData& b = meta.backdrop;
+    if (!b.needs_drawing()) return;
+    Mat4 rotation = view_matrix(camera);
+    rotation[3] = {0, 0, 0, 1};
+    if (b.node >= 0) {
+      Mat4 m = transforms[b.node];
+      m[3] = {0, 0, 0, 1};
+      for (int c = 0; c < 3; ++c) {
+        const float len = length(Vec3(m[c]));
+        if (len > 0) m[c] /= len;
+      }
+      rotation = rotation * m;
+    }
+    // Planes around the unit cube seen from its centre, whatever the world's depth range.
+    const Mat4 to_clip = projection_matrix(camera, aspect, 0.05f, 10.0f) * rotation;
+    gl.UseProgram(background_program);
+    gl.Disable(GL_DEPTH_TEST);
+    gl.DepthMask(GL_FALSE);
+    gl.Disable(GL_CULL_FACE);
+    gl.BindVertexArray(background_vao);
+    float colors[2][kMaxBackgroundColors * 3] = {}, angles[2][kMaxBackgroundColors] = {};
+    const std::vector<Vec3>* bands[2] = {&b.sky_color, &b.ground_color};
+    const std::vector<float>* band_angles[2] = {&b.sky_angle, &b.ground_angle};
+    int counts[2] = {};
+    for (int k = 0; k < 2; ++k) {
+      counts[k] = static_cast<int>(std::min<std::size_t>(
+          {bands[k]->size(), band_angles[k]->size() + 1, std::size_t(kMaxBackgroundColors)}));
+      for (int i = 0; i < counts[k]; ++i) {
+        const Vec3 c = (*bands[k])[i];
+        colors[k][i * 3] = c.x, colors[k][i * 3 + 1] = c.y, colors[k][i * 3 + 2] = c.z;
+        angles[k][i] = i > 0 ? (*band_angles[k])[i - 1] : 0;
+      }
+    }
+    counts[0] = std::max(counts[0], 1);
+    const Mat4 from_clip = glm::inverse(to_clip);
+    gl.Uniform1i(bu.mode, 0);
+    gl.UniformMatrix4fv(bu.matrix, 1, GL_FALSE, glm::value_ptr(from_clip));
+    gl.Uniform1i(bu.sky_count, counts[0]);
+    gl.Uniform3fv(bu.sky_color, kMaxBackgroundColors, colors[0]);
+    gl.Uniform1fv(bu.sky_angle, kMaxBackgroundColors, angles[0]);
+    gl.Uniform1i(bu.ground_count, counts[1]);
+    gl.Uniform3fv(bu.ground_color, kMaxBackgroundColors, colors[1]);
+    gl.Uniform1fv(bu.ground_angle, kMaxBackgroundColors, angles[1]);
+    gl.DrawArrays(GL_TRIANGLES, 0, 3);
+    // The panorama in front of sky and ground; images with alpha let them show through.
+    gl.Uniform1i(bu.mode, 1);
+    gl.UniformMatrix4fv(bu.matrix, 1, GL_FALSE, glm::value_ptr(to_clip));
+    gl.Uniform1i(bu.texture, 0);
+    gl.ActiveTexture(GL_TEXTURE0);
+    gl.Enable(GL_BLEND);
+    gl.BlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);  // premultiplied (upload_texture)
+    for (int face = 0; face < 6; ++face) {
+      const int t = b.panorama[face];
+      if (t < 0 || static_cast<std::size_t>(t) >= textures.size()) continue;
+      gl.BindTexture(GL_TEXTURE_2D, textures[t].id);
+      gl.DrawArrays(GL_TRIANGLES, 3 + face * 6, 6);
+    }
+    gl.BindTexture(GL_TEXTURE_2D, 0);
+    gl.Disable(GL_BLEND);
+    gl.DepthMask(GL_TRUE);
+    gl.Enable(GL_DEPTH_TEST);
+  }
+
+  // The bound Fog (clause 6.19) for both programs: visibilityRange is in the Fog's coordinate
+  // system, so it is scaled into eye units (the view is rigid).
+  void set_fog() {
+    const FogData& f = meta.fog;
+    const int type = f.visibility_range <= 0 ? 0 : f.type == FogData::Type::Linear ? 1 : 2;
+    const float range = f.visibility_range * (f.node >= 0 ? mean_scale(transforms[f.node]) : 1.0f);
+    gl.UseProgram(mesh_program);
+    gl.Uniform1i(eu.fog_type, type);
+    gl.Uniform3f(eu.fog_color, f.color.x, f.color.y, f.color.z);
+    gl.Uniform1f(eu.fog_range, range);
+    gl.UseProgram(line_program);
+    gl.Uniform1i(eu.line_fog_type, type);
+    gl.Uniform3f(eu.line_fog_color, f.color.x, f.color.y, f.color.z);
+    gl.Uniform1f(eu.line_fog_range, range);
   }
 
   // `skin`: the skin a skinned shape of this mesh follows (null: rigid).
@@ -311,7 +467,9 @@ struct Renderer::Impl {
     return g;
   }
 
-  GpuTexture upload_texture(const TextureData& t) {
+  // `premultiply`: store colour times alpha (the panorama's faces, blended as such), so that
+  // filtering next to clear texels does not darken or tint the edge.
+  GpuTexture upload_texture(const TextureData& t, bool premultiply = false) {
     GpuTexture g;
     g.components = t.components;
     g.has_alpha = t.has_alpha;
@@ -323,6 +481,10 @@ struct Renderer::Impl {
     for (int y = 0; y < h; ++y)
       std::memcpy(flipped.data() + static_cast<std::size_t>(y) * w * 4, t.image.pixel(0, h - 1 - y),
                   static_cast<std::size_t>(w) * 4);
+    if (premultiply && t.has_alpha)
+      for (std::size_t i = 0; i < flipped.size(); i += 4)
+        for (int c = 0; c < 3; ++c)
+          flipped[i + c] = static_cast<std::uint8_t>((flipped[i + c] * flipped[i + 3] + 127) / 255);
     gl.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
     gl.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, w, h, 0, GL_RGBA, GL_UNSIGNED_BYTE, flipped.data());
     // The mipmap chain is made here rather than by glGenerateMipmap: llvmpipe implements that
@@ -370,6 +532,8 @@ struct Renderer::Impl {
     meta.avatar_size = world.avatar_size;
     meta.visibility_limit = world.visibility_limit;
     meta.background = world.background;
+    meta.backdrop = world.backdrop;
+    meta.fog = world.fog;
     meta.skins = world.skins;
     meta.meshes.resize(world.meshes.size());
     meshes.reserve(world.meshes.size());
@@ -382,7 +546,11 @@ struct Renderer::Impl {
       meta.meshes[i].bounds = world.meshes[i].bounds;
       meshes.push_back(upload_mesh(world.meshes[i], mesh_skin[i]));
     }
-    for (const TextureData& t : world.textures) textures.push_back(upload_texture(t));
+    std::vector<bool> panorama(world.textures.size(), false);
+    for (int t : world.backdrop.panorama)
+      if (t >= 0 && static_cast<std::size_t>(t) < panorama.size()) panorama[t] = true;
+    for (std::size_t i = 0; i < world.textures.size(); ++i)
+      textures.push_back(upload_texture(world.textures[i], panorama[i]));
     uploaded = true;
     if (GLenum e = gl.GetError(); e != GL_NO_ERROR)
       return error(ErrorCode::GlError, "GL error " + std::to_string(e) + " while uploading");
@@ -398,7 +566,7 @@ struct Renderer::Impl {
     float color[kMaxLights * 3] = {}, intensity[kMaxLights] = {}, ambient[kMaxLights] = {};
     float position[kMaxLights * 3] = {}, direction[kMaxLights * 3] = {};
     float attenuation[kMaxLights * 3] = {}, radius[kMaxLights] = {};
-    float beam[kMaxLights] = {}, cut[kMaxLights] = {};
+    float beam[kMaxLights] = {}, cut[kMaxLights] = {}, distance_scale[kMaxLights] = {};
     int count = 0;
     global_mask = 0;
     headlight_bit = 0;
@@ -418,12 +586,10 @@ struct Renderer::Impl {
       put3(position, count, transform_point(mv, l.location));
       put3(direction, count, normalize(transform_direction(mv, l.direction)));
       put3(attenuation, count, l.attenuation);
-      // Radius is in the light's own units: scale it like the transform does (on average).
-      const float scale = (length(transform_direction(model, {1, 0, 0})) +
-                           length(transform_direction(model, {0, 1, 0})) +
-                           length(transform_direction(model, {0, 0, 1}))) /
-                          3;
-      radius[count] = l.radius * scale;
+      // Radius and attenuation measure distance in the light's own units (clause 4.14.4).
+      const float scale = mean_scale(model);
+      radius[count] = l.radius;
+      distance_scale[count] = scale > 0 ? 1 / scale : 1;
       beam[count] = l.beam_width;
       cut[count] = l.cut_off_angle;
       if (!l.scoped) global_mask |= 1u << count;
@@ -450,6 +616,7 @@ struct Renderer::Impl {
     gl.Uniform1fv(mu.light_radius, kMaxLights, radius);
     gl.Uniform1fv(mu.light_beam_width, kMaxLights, beam);
     gl.Uniform1fv(mu.light_cut_off, kMaxLights, cut);
+    gl.Uniform1fv(eu.light_distance_scale, kMaxLights, distance_scale);
   }
 
   void draw_surface(const ShapeData& s, const Mat4& view, std::uint32_t mask) {
@@ -489,6 +656,7 @@ struct Renderer::Impl {
       gl.BindTexture(GL_TEXTURE_2D, t.id);
     }
     gl.Uniform1i(mu.texture_mode, mode);
+    gl.UniformMatrix3fv(eu.texture_matrix, 1, GL_FALSE, glm::value_ptr(s.texture_matrix));
     if (g.solid)
       gl.Enable(GL_CULL_FACE);
     else
@@ -497,10 +665,12 @@ struct Renderer::Impl {
     gl.DrawElements(GL_TRIANGLES, g.count, g.index_type, nullptr);
   }
 
-  void draw_unlit(const ShapeData& s, const Mat4& view_projection) {
+  void draw_unlit(const ShapeData& s, const Mat4& view, const Mat4& view_projection) {
     const GpuMesh& g = meshes[s.mesh];
-    const Mat4 mvp = view_projection * (s.node >= 0 ? transforms[s.node] : Mat4{});
+    const Mat4 model = s.node >= 0 ? transforms[s.node] : Mat4{};
+    const Mat4 mvp = view_projection * model, mv = view * model;
     gl.UniformMatrix4fv(lu.mvp, 1, GL_FALSE, glm::value_ptr(mvp));
+    gl.UniformMatrix4fv(eu.line_model_view, 1, GL_FALSE, glm::value_ptr(mv));
     // Lines and points are not lit: their colour is emissiveColor (white without a Material).
     const Vec3 c = s.material.lit ? s.material.emissive : Vec3{1, 1, 1};
     gl.Uniform3f(lu.color, c.x, c.y, c.z);
@@ -533,6 +703,7 @@ struct Renderer::Impl {
                   overlay_vertices.data(), GL_STREAM_DRAW);
     gl.UseProgram(line_program);
     gl.UniformMatrix4fv(lu.mvp, 1, GL_FALSE, glm::value_ptr(view_projection));
+    gl.Uniform1i(eu.line_fog_type, 0);  // the overlay is not part of the world
     gl.Uniform1i(lu.vertex_colors, 1);
     gl.Uniform1f(lu.alpha, 1);
     gl.Uniform1f(lu.point_size, sk.point_size);
@@ -571,8 +742,10 @@ struct Renderer::Impl {
     gl.FrontFace(GL_CCW);
     gl.CullFace(GL_BACK);
     gl.Enable(GL_PROGRAM_POINT_SIZE);
+    draw_background(p.camera, aspect);
 
     if (p.draw_scene) {
+      set_fog();
       gl.UseProgram(mesh_program);
       // Binding points belong to the context, which other renderers may share: bind ours here.
       gl.BindBufferBase(GL_UNIFORM_BUFFER, 0, joint_ubo);
@@ -608,7 +781,7 @@ struct Renderer::Impl {
       gl.UseProgram(line_program);
       gl.Disable(GL_CULL_FACE);
       for (const ShapeData& s : meta.shapes)
-        if (meshes[s.mesh].primitive != Primitive::Triangles) draw_unlit(s, view_projection);
+        if (meshes[s.mesh].primitive != Primitive::Triangles) draw_unlit(s, view, view_projection);
     }
     if (p.skeleton) draw_overlay(*p.skeleton, view_projection);
     gl.BindVertexArray(0);

@@ -44,6 +44,8 @@ enum class Kind : std::uint8_t {
   Viewpoint,
   NavigationInfo,
   Background,
+  Fog,
+  TextureTransform,
   DirectionalLight,
   PointLight,
   SpotLight,
@@ -76,6 +78,8 @@ Kind kind_of(const vrml::NodeType* type) {
         {"Viewpoint", Kind::Viewpoint},
         {"NavigationInfo", Kind::NavigationInfo},
         {"Background", Kind::Background},
+        {"Fog", Kind::Fog},
+        {"TextureTransform", Kind::TextureTransform},
         {"DirectionalLight", Kind::DirectionalLight},
         {"PointLight", Kind::PointLight},
         {"SpotLight", Kind::SpotLight},
@@ -288,7 +292,7 @@ class Builder {
   std::vector<std::vector<const Node*>> skin_joint_nodes_;  // per skin: the Joint instances
   std::map<int, int> skin_of_mesh_;                         // World::meshes -> World::skins
   bool overflow_ = false;
-  bool have_navigation_ = false, have_background_ = false;
+  bool have_navigation_ = false, have_background_ = false, have_fog_ = false;
 
   // The skins of the scene's humanoids, before the walk, so that face sets on a skinCoord keep
   // the coordinate index of each vertex.
@@ -476,9 +480,12 @@ class Builder {
       case Kind::Background: {
         if (have_background_ || ctx.in_inline) return;
         have_background_ = true;
-        auto sky = get_array<vrml::Color>(n, "skyColor", f);
-        if (!sky.empty()) w_.background = vec(sky[0]);
-        return;
+        return add_background(n, f, ctx);
+      }
+      case Kind::Fog: {
+        if (have_fog_ || ctx.in_inline) return;
+        have_fog_ = true;
+        return add_fog(n, f, ctx);
       }
       case Kind::Unsupported:
         return warn(n, WorldWarningCode::UnsupportedNode, n->type->name,
@@ -671,98 +678,62 @@ class Builder {
     return {};
   }
 
-  int texture(NodeRef appearance, const Ctx& ctx) {
-    if (!appearance.node || !opt_.load_textures) return -1;
-    NodeRef tex = expand(get_node(appearance.node, "texture", appearance.frame));
-    if (!tex.node) return -1;
-    const Node* n = tex.node;
-    const Frame* f = tex.frame;
-    TextureData t;
-    t.repeat_s = get(n, "repeatS", f, true);
-    t.repeat_t = get(n, "repeatT", f, true);
-    std::string key;
-    const Kind k = kind_of(n->type);
-    if (k == Kind::ImageTexture) {
-      auto urls = get_array<std::string>(n, "url", f);
-      if (urls.empty()) return -1;
-      std::string why;
-      bool too_large = false;  // some URL was refused for its size (and said so)
-      for (const std::string& url : urls) {
-        std::vector<std::uint8_t> bytes;
-        std::string resolved;
-        bool over = false;
-        if (!read_url(url, ctx.scene, bytes, resolved, why, over)) {
-          if (over) {
-            too_large = true;
-            texture_refused_.emplace(resolved, why);
-            warn(n, WorldWarningCode::TextureTooLarge, "'" + resolved + "': " + why,
-                 "texture-too-large " + resolved);
-          }
-          continue;
-        }
-        key = resolved + (t.repeat_s ? "|S" : "|s") + (t.repeat_t ? "T" : "t");
-        if (auto it = texture_cache_.find(key); it != texture_cache_.end()) return it->second;
-        // The header says what decoding would allocate: refuse before, not after.
-        ImageInfo info;
-        if (Status s = read_image_info(bytes, info); !s) {
-          why = s.message;
-          continue;
-        }
-        if (std::string limit = over_texture_limits(info.width, info.height); !limit.empty()) {
+  // Loads the first of `urls` that can be read and decoded within opt_.textures into
+  // w_.textures (shared with every other user of the same file and wrap modes). -1 when none
+  // could, with a TextureNotLoaded warning (or TextureTooLarge ones) whose detail starts with
+  // `label` (empty for an ImageTexture, e.g. "Background (line 3) frontUrl " for a panorama).
+  // A panorama face is never shared with a shape: the renderer stores it premultiplied.
+  int load_url_texture(const Node* n, std::span<const std::string> urls, const vrml::Scene* scene,
+                       TextureData t, const std::string& label, bool panorama = false) {
+    if (urls.empty()) return -1;
+    std::string key, why;
+    bool too_large = false;  // some URL was refused for its size (and said so)
+    for (const std::string& url : urls) {
+      std::vector<std::uint8_t> bytes;
+      std::string resolved;
+      bool over = false;
+      if (!read_url(url, scene, bytes, resolved, why, over)) {
+        if (over) {
           too_large = true;
-          texture_refused_.emplace(resolved, limit);
-          warn(n, WorldWarningCode::TextureTooLarge, "'" + resolved + "': " + limit,
+          texture_refused_.emplace(resolved, why);
+          warn(n, WorldWarningCode::TextureTooLarge, label + "'" + resolved + "': " + why,
                "texture-too-large " + resolved);
-          continue;
         }
-        Status s = decode_image(bytes, t.image, &t.components);
-        if (!s) {
-          why = s.message;
-          continue;
-        }
-        break;
+        continue;
       }
-      if (t.image.empty()) {
-        if (!too_large)
-          warn(n, WorldWarningCode::TextureNotLoaded, "'" + urls[0] + "': " + why,
-               "texture " + urls[0]);
-        return -1;
+      key = resolved + (t.repeat_s ? "|S" : "|s") + (t.repeat_t ? "T" : "t") +
+            (panorama ? "|panorama" : "");
+      if (auto it = texture_cache_.find(key); it != texture_cache_.end()) return it->second;
+      // The header says what decoding would allocate: refuse before, not after.
+      ImageInfo info;
+      if (Status s = read_image_info(bytes, info); !s) {
+        why = s.message;
+        continue;
       }
-    } else if (k == Kind::PixelTexture) {
-      const vrml::Image img = get(n, "image", f, vrml::Image{});
-      if (img.width <= 0 || img.height <= 0 || img.components < 1 || img.components > 4 ||
-          img.pixels.size() < static_cast<std::size_t>(img.width) * img.height)
-        return -1;
-      if (std::string limit = over_texture_limits(img.width, img.height); !limit.empty()) {
-        warn(n, WorldWarningCode::TextureTooLarge, where(n) + ": " + limit);
-        return -1;
+      if (std::string limit = over_texture_limits(info.width, info.height); !limit.empty()) {
+        too_large = true;
+        texture_refused_.emplace(resolved, limit);
+        warn(n, WorldWarningCode::TextureTooLarge, label + "'" + resolved + "': " + limit,
+             "texture-too-large " + resolved);
+        continue;
       }
-      t.components = img.components;
-      t.image = Image(img.width, img.height);
-      for (int y = 0; y < img.height; ++y)
-        for (int x = 0; x < img.width; ++x) {
-          // SFImage rows run bottom to top; Image rows top to bottom.
-          const std::uint32_t v = img.pixels[static_cast<std::size_t>(y) * img.width + x];
-          std::uint8_t* p = t.image.pixel(x, img.height - 1 - y);
-          switch (img.components) {
-            case 1:
-              p[0] = p[1] = p[2] = v & 0xff, p[3] = 255;
-              break;
-            case 2:
-              p[0] = p[1] = p[2] = (v >> 8) & 0xff, p[3] = v & 0xff;
-              break;
-            case 3:
-              p[0] = (v >> 16) & 0xff, p[1] = (v >> 8) & 0xff, p[2] = v & 0xff, p[3] = 255;
-              break;
-            default:
-              p[0] = (v >> 24) & 0xff, p[1] = (v >> 16) & 0xff, p[2] = (v >> 8) & 0xff,
-              p[3] = v & 0xff;
-          }
-        }
-    } else {
-      warn(n, WorldWarningCode::UnsupportedNode, n->type->name, "unsupported " + n->type->name);
+      Status s = decode_image(bytes, t.image, &t.components);
+      if (!s) {
+        why = s.message;
+        continue;
+      }
+      break;
+    }
+    if (t.image.empty()) {
+      if (!too_large)
+        warn(n, WorldWarningCode::TextureNotLoaded, label + "'" + urls[0] + "': " + why,
+             "texture " + label + urls[0]);
       return -1;
     }
+    return add_texture(std::move(t), key);
+  }
+
+  int add_texture(TextureData t, const std::string& key) {
     for (std::size_t i = 3; i < t.image.rgba.size(); i += 4)
       if (t.image.rgba[i] != 255) {
         t.has_alpha = true;
@@ -775,6 +746,163 @@ class Builder {
     return index;
   }
 
+  int texture(NodeRef appearance, const Ctx& ctx) {
+    if (!appearance.node || !opt_.load_textures) return -1;
+    NodeRef tex = expand(get_node(appearance.node, "texture", appearance.frame));
+    if (!tex.node) return -1;
+    const Node* n = tex.node;
+    const Frame* f = tex.frame;
+    TextureData t;
+    t.repeat_s = get(n, "repeatS", f, true);
+    t.repeat_t = get(n, "repeatT", f, true);
+    const Kind k = kind_of(n->type);
+    if (k == Kind::ImageTexture)
+      return load_url_texture(n, get_array<std::string>(n, "url", f), ctx.scene, std::move(t), {});
+    if (k != Kind::PixelTexture) {
+      warn(n, WorldWarningCode::UnsupportedNode, n->type->name, "unsupported " + n->type->name);
+      return -1;
+    }
+    const vrml::Image img = get(n, "image", f, vrml::Image{});
+    if (img.width <= 0 || img.height <= 0 || img.components < 1 || img.components > 4 ||
+        img.pixels.size() < static_cast<std::size_t>(img.width) * img.height)
+      return -1;
+    if (std::string limit = over_texture_limits(img.width, img.height); !limit.empty()) {
+      warn(n, WorldWarningCode::TextureTooLarge, where(n) + ": " + limit);
+      return -1;
+    }
+    t.components = img.components;
+    t.image = Image(img.width, img.height);
+    for (int y = 0; y < img.height; ++y)
+      for (int x = 0; x < img.width; ++x) {
+        // SFImage rows run bottom to top; Image rows top to bottom.
+        const std::uint32_t v = img.pixels[static_cast<std::size_t>(y) * img.width + x];
+        std::uint8_t* p = t.image.pixel(x, img.height - 1 - y);
+        switch (img.components) {
+          case 1:
+            p[0] = p[1] = p[2] = v & 0xff, p[3] = 255;
+            break;
+          case 2:
+            p[0] = p[1] = p[2] = (v >> 8) & 0xff, p[3] = v & 0xff;
+            break;
+          case 3:
+            p[0] = (v >> 16) & 0xff, p[1] = (v >> 8) & 0xff, p[2] = v & 0xff, p[3] = 255;
+            break;
+          default:
+            p[0] = (v >> 24) & 0xff, p[1] = (v >> 16) & 0xff, p[2] = (v >> 8) & 0xff,
+            p[3] = v & 0xff;
+        }
+      }
+    return add_texture(std::move(t), {});
+  }
+
+  // Clause 6.53: Tc' = -C x S x R x C x T x Tc with Tc a column vector, as the spec writes
+  // Transform's matrices (the rightmost applies first) and as its prose orders the steps: the
+  // translation, then the centre added, the rotation, the scale, the centre taken off again.
+  // view3dscene 4.2.0 reads it the same way.
+  glm::mat3 texture_transform(NodeRef appearance) {
+    if (!appearance.node) return glm::mat3(1.0f);
+    NodeRef tt = expand(get_node(appearance.node, "textureTransform", appearance.frame));
+    if (!tt.node || kind_of(tt.node->type) != Kind::TextureTransform) return glm::mat3(1.0f);
+    const vrml::Vec2f c = get(tt.node, "center", tt.frame, vrml::Vec2f{});
+    const float r = get(tt.node, "rotation", tt.frame, 0.0f);
+    const vrml::Vec2f sc = get(tt.node, "scale", tt.frame, vrml::Vec2f{1, 1});
+    const vrml::Vec2f t = get(tt.node, "translation", tt.frame, vrml::Vec2f{});
+    const float cs = std::cos(r), sn = std::sin(r);
+    glm::mat3 m(1.0f);  // m[column][row]; the linear part is S x R
+    m[0][0] = sc.x * cs;
+    m[1][0] = -sc.x * sn;
+    m[0][1] = sc.y * sn;
+    m[1][1] = sc.y * cs;
+    const float ox = t.x + c.x, oy = t.y + c.y;  // T, then C
+    m[2][0] = m[0][0] * ox + m[1][0] * oy - c.x;
+    m[2][1] = m[0][1] * ox + m[1][1] * oy - c.y;
+    return m;
+  }
+
+  // Clause 6.5. Colours beyond their angles are dropped, angles beyond their colours ignored,
+  // angles out of range clamped and decreasing ones raised to their predecessor; one
+  // BadBackground warning says what was repaired. Panorama faces load as ImageTextures do.
+  void add_background(const Node* n, const Frame* f, const Ctx& ctx) {
+    BackgroundData& b = w_.backdrop;
+    b.present = true;
+    b.node = ctx.parent;
+    std::string problems;
+    auto problem = [&](const std::string& p) { problems += (problems.empty() ? "" : "; ") + p; };
+    auto band = [&](const char* colour_field, const char* angle_field, float max_angle,
+                    std::vector<Vec3>& colours, std::vector<float>& angles) {
+      colours.clear();
+      for (const vrml::Color& c : get_array<vrml::Color>(n, colour_field, f))
+        colours.push_back(vec(c));
+      const auto given = get_array<float>(n, angle_field, f);
+      angles.assign(given.begin(), given.end());
+      bool range = false, order = false;
+      for (std::size_t i = 0; i < angles.size(); ++i) {
+        float& a = angles[i];
+        if (!(a >= 0 && a <= max_angle)) {  // NaN too
+          range = true;
+          a = a > max_angle ? max_angle : 0;
+        }
+        if (i > 0 && a < angles[i - 1]) {
+          order = true;
+          a = angles[i - 1];
+        }
+      }
+      const std::string bound = max_angle > 2 ? "pi" : "pi/2";
+      if (range) problem(std::string(angle_field) + " outside [0, " + bound + "] clamped");
+      if (order) problem(std::string(angle_field) + " decreasing: raised to the angle before");
+      if (!angles.empty() && colours.size() != angles.size() + 1) {
+        problem(std::to_string(colours.size()) + " " + colour_field + " for " +
+                std::to_string(angles.size()) + " " + angle_field + " (" +
+                std::to_string(angles.size() + 1) + " expected)");
+        if (colours.size() > angles.size() + 1)
+          colours.resize(angles.size() + 1);
+        else
+          angles.resize(colours.empty() ? 0 : colours.size() - 1);
+      } else if (angles.empty() && colours.size() > 1) {
+        problem(std::to_string(colours.size()) + " " + colour_field + " without " + angle_field +
+                " (1 expected)");
+        colours.resize(1);
+      }
+      if (colours.size() > static_cast<std::size_t>(kMaxBackgroundColors)) {
+        problem(std::to_string(colours.size()) + " " + colour_field + ", the first " +
+                std::to_string(kMaxBackgroundColors) + " drawn");
+        colours.resize(kMaxBackgroundColors);
+        angles.resize(kMaxBackgroundColors - 1);
+      }
+    };
+    band("skyColor", "skyAngle", 3.14159265f, b.sky_color, b.sky_angle);
+    if (b.sky_color.empty()) b.sky_color = {{0, 0, 0}};
+    band("groundColor", "groundAngle", 1.57079633f, b.ground_color, b.ground_angle);
+    if (!problems.empty()) warn(n, WorldWarningCode::BadBackground, where(n) + ": " + problems);
+    w_.background = b.sky_color[0];
+    if (!opt_.load_textures) return;
+    static constexpr const char* kFaces[6] = {"frontUrl", "backUrl", "leftUrl",
+                                              "rightUrl", "topUrl",  "bottomUrl"};
+    for (int i = 0; i < 6; ++i) {
+      TextureData t;
+      t.repeat_s = t.repeat_t = false;  // each image covers its face edge to edge
+      b.panorama[i] = load_url_texture(n, get_array<std::string>(n, kFaces[i], f), ctx.scene,
+                                       std::move(t), where(n) + " " + kFaces[i] + " ", true);
+    }
+  }
+
+  // Clause 6.19.
+  void add_fog(const Node* n, const Frame* f, const Ctx& ctx) {
+    FogData& g = w_.fog;
+    g.node = ctx.parent;
+    g.color = vec(get(n, "color", f, vrml::Color{1, 1, 1}));
+    const std::string type = get(n, "fogType", f, std::string("LINEAR"));
+    if (type == "EXPONENTIAL")
+      g.type = FogData::Type::Exponential;
+    else if (type != "LINEAR")
+      warn(n, WorldWarningCode::BadFog, where(n) + ": fogType '" + type + "', LINEAR used");
+    const float range = get(n, "visibilityRange", f, 0.0f);
+    if (!(range >= 0))
+      warn(n, WorldWarningCode::BadFog,
+           where(n) + ": visibilityRange " + std::to_string(range) + ", no fog");
+    g.visibility_range = range >= 0 && std::isfinite(range) ? range : 0;
+  }
+
   void add_shape(const Node* n, const Frame* f, const Ctx& ctx) {
     NodeRef app = expand(get_node(n, "appearance", f));
     NodeRef geo = expand(get_node(n, "geometry", f));
@@ -783,6 +911,7 @@ class Builder {
     s.node = ctx.parent;
     s.material = material(app);
     s.texture = texture(app, ctx);
+    if (s.texture >= 0) s.texture_matrix = texture_transform(app);
     s.light_mask = ctx.light_mask;
     s.mesh = mesh(geo, s.texture >= 0);
     if (s.mesh < 0) return;

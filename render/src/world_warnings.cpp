@@ -24,6 +24,10 @@ constexpr core::CodeText<WorldWarningCode> kRows[] = {
      "indices out of range ignored (colour, normal, texCoord, or a line's coordinate)"},
     {WorldWarningCode::BadGeometry, "bad-geometry",
      "geometry fields malformed or over budget; what fits is drawn"},
+    {WorldWarningCode::BadBackground, "bad-background",
+     "Background colours do not fit their angles, or angles out of order or range; repaired"},
+    {WorldWarningCode::BadFog, "bad-fog",
+     "Fog with an unknown fogType or a negative visibilityRange; repaired"},
 };
 
 constexpr core::CodeTable kCodes(kRows);

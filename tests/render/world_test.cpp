@@ -214,7 +214,7 @@ TEST(WorldWarnings, EveryCodeHasADistinctNameAndText) {
     names.emplace_back(code_name(code));
     texts.emplace_back(message_text(code));
   }
-  EXPECT_EQ(names.size(), 11u);
+  EXPECT_EQ(names.size(), 13u);
   std::sort(names.begin(), names.end());
   std::sort(texts.begin(), texts.end());
   EXPECT_EQ(std::adjacent_find(names.begin(), names.end()), names.end());

@@ -7,11 +7,12 @@
 // with IS resolved; an EXTERNPROTO that was not loaded is drawn as a Transform of its children /
 // humanoidBody, which keeps H-Anim skeletons visible), Shape with Appearance / Material /
 // ImageTexture / PixelTexture, IndexedFaceSet, IndexedLineSet, PointSet, Box, Sphere, Cylinder,
-// Cone, ElevationGrid, Extrusion, DirectionalLight (scoped to its group), PointLight, SpotLight,
-// the first Viewpoint, NavigationInfo and Background. Others are skipped with one warning per node
-// type.
+// Cone, ElevationGrid, Extrusion, TextureTransform, DirectionalLight (scoped to its group),
+// PointLight, SpotLight, the first Viewpoint, NavigationInfo, Background and Fog. Others are
+// skipped with one warning per node type.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <span>
 #include <string>
@@ -68,6 +69,9 @@ struct ShapeData {
   // shape's model-space transform in the file's pose, where skinning starts from.
   int skin = -1;
   Mat4 rest;
+  // The Appearance's TextureTransform (clause 6.53) as one matrix on (s, t, 1), column-major:
+  // identity without one. Applied to texture coordinates in mesh.vert.
+  glm::mat3 texture_matrix{1.0f};
   // Per joint that moves some of its vertices: the joint and the model-space box of those
   // vertices at rest. Each skinned vertex stays inside the union of these boxes moved by their
   // joints' skinning matrices (it is a weighted mean of such points), which bounds the shape.
@@ -113,6 +117,40 @@ struct ViewpointData {
   std::string description;
 };
 
+// The bound Background (clause 6.5): the first one in the file, not inside an Inline. Angles
+// are radians, checked (build_world repairs what is out of range or order, with a BadBackground
+// warning): sky_angle non-decreasing in [0, pi] with one colour fewer than sky_color, ground_angle
+// non-decreasing in [0, pi/2] with one colour fewer than ground_color; at most
+// kMaxBackgroundColors colours each.
+inline constexpr int kMaxBackgroundColors = 32;  // per band (sky, ground): the rest dropped, warned
+
+struct BackgroundData {
+  bool present = false;
+  int node = -1;  // its transform (-1: world root); only the rotation of it applies
+  std::vector<Vec3> sky_color{{0, 0, 0}};  // [0] at the zenith; never empty
+  std::vector<float> sky_angle;            // from straight up, for sky_color[1..]
+  std::vector<Vec3> ground_color;          // [0] at the nadir; empty: no ground
+  std::vector<float> ground_angle;         // from straight down, for ground_color[1..]
+  // The panorama cube's faces, indices into World::textures (-1: none), in this order.
+  enum Face : std::uint8_t { Front, Back, Left, Right, Top, Bottom };
+  std::array<int, 6> panorama{-1, -1, -1, -1, -1, -1};
+  // True when drawing it takes more than clearing to sky_color[0]: a gradient, ground or images.
+  [[nodiscard]] bool needs_drawing() const {
+    if (sky_color.size() > 1 || !ground_angle.empty()) return true;
+    for (int t : panorama)
+      if (t >= 0) return true;
+    return false;
+  }
+};
+
+// The bound Fog (clause 6.19): the first one in the file, not inside an Inline.
+struct FogData {
+  enum class Type : std::uint8_t { Linear, Exponential } type = Type::Linear;
+  int node = -1;  // its transform (-1: world root): distances are measured in its units
+  Vec3 color{1, 1, 1};
+  float visibility_range = 0;  // 0: no fog
+};
+
 // Every warning build_world gives: a closed set, each code with a stable name and a fixed text
 // (the table in src/world_warnings.cpp, looked up through hanim::core). Append only; the
 // numeric values are stable. A warning means part of the picture is lost or repaired.
@@ -123,11 +161,13 @@ enum class WorldWarningCode : std::uint16_t {
   UnsupportedNode,    // a node type not drawn (one warning per type)
   ExternProtoNotLoaded,  // an EXTERNPROTO not loaded: drawn as a Transform of its children
   TooManyLights,         // more than kMaxLights - 1 lights: the rest are off
-  TextureNotLoaded,      // no URL of an ImageTexture could be read or decoded
+  TextureNotLoaded,      // no URL of an ImageTexture (or panorama face) could be read or decoded
   TextureTooLarge,       // a texture over WorldOptions::textures: not loaded, not read past the cap
   BadFaces,              // faces with bad coordinate indices or under 3 vertices: skipped
   BadIndices,            // colour, normal, texCoord or line indices out of range: ignored
   BadGeometry,  // ElevationGrid/Extrusion fields that do not fit or are over budget: drawn in part
+  BadBackground,  // Background colours that do not fit their angles, angles out of order or range
+  BadFog,         // Fog with an unknown fogType or a negative visibilityRange
 };
 
 // The code's stable identifier, e.g. "texture-too-large" ("unknown" for a value not in the set).
@@ -153,7 +193,9 @@ struct World {
   bool headlight = true;       // NavigationInfo.headlight of the first NavigationInfo
   float avatar_size = 0.25f;   // NavigationInfo.avatarSize[0]: near plane hint
   float visibility_limit = 0;  // 0: none
-  Vec3 background{0, 0, 0};    // Background.skyColor[0]
+  Vec3 background{0, 0, 0};    // the clear colour: Background.skyColor[0]
+  BackgroundData backdrop;     // the whole bound Background (drawn when needs_drawing())
+  FogData fog;
   std::vector<WorldWarning> warnings;
 };
 
@@ -163,8 +205,9 @@ inline constexpr int kMaxLights = 8;
 // TextureTooLarge warning names the file and the limit) and no byte of a file past
 // max_file_bytes is read: a file whose size is known (a regular file, fstat) is not read at all.
 struct TextureLimits {
-  std::uint64_t max_file_bytes = 64ull << 20;  // one ImageTexture file as stored (64 MiB)
-  int max_dimension = 16384;                   // width and height, in pixels
+  // One ImageTexture or Background panorama file as stored (64 MiB).
+  std::uint64_t max_file_bytes = 64ull << 20;
+  int max_dimension = 16384;  // width and height, in pixels
   // Decoded, each texture is width x height x 4 bytes (RGBA, whatever the file stores): one
   // texture at most (1 GiB, 16384 x 16384), and all the world's textures together (1 GiB,
   // PixelTextures included; a texture shared by several shapes counts once).
