@@ -69,6 +69,17 @@ const PeerCase kCases[] = {
     {"extrusion_collinear", "extrusion_collinear.wrl", true, true},
     {"elevation_texture", "elevation_texture.wrl", true, true},
     {"extrusion_texture", "extrusion_texture.wrl", true, true},
+    // Fog, the lighting model's terms and TextureTransform (environment_gl_test.cpp). The
+    // Background worlds are not here: their border is no single colour to tell a silhouette by.
+    {"fog_linear", "fog_linear.wrl", true, true},
+    {"fog_exponential", "fog_exponential.wrl", true, true},
+    {"light_spot", "light_spot.wrl", true, true},
+    {"light_point_attenuation", "light_point_attenuation.wrl", true, true},
+    {"light_radius", "light_radius.wrl", true, true},
+    {"light_ambient", "light_ambient.wrl", true, true},
+    {"light_directional_scope", "light_directional_scope.wrl", true, true},
+    {"headlight_off", "headlight_off.wrl", true, true},
+    {"texture_transform", "texture_transform.wrl", true, true},
     // A corpus world with Extrusions of its own (and a Viewpoint).
     {"snoman", "../others/openvrml/models/snoman.wrl", false},
 };
