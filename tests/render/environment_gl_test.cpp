@@ -172,6 +172,21 @@ TEST(EnvironmentGl, PanoramaFacesAreTheRightWayUp) {
   }
 }
 
+TEST(EnvironmentGl, PanoramaFacesKeepTheTextureLimits) {
+  WorldOptions options;
+  options.textures.max_dimension = 4;  // the faces are 8 x 8
+  auto t = world_from_file(data("bg_panorama.wrl"), options);
+  const World& w = t->world;
+  ASSERT_EQ(w.warnings.size(), 6u);
+  for (const WorldWarning& warning : w.warnings) {
+    EXPECT_EQ(warning.code, WorldWarningCode::TextureTooLarge);
+    EXPECT_NE(warning.detail.find("Url '"), std::string::npos) << warning.detail;
+  }
+  for (int face : w.backdrop.panorama) EXPECT_EQ(face, -1);
+  EXPECT_TRUE(w.textures.empty());
+  EXPECT_TRUE(w.backdrop.needs_drawing());  // the sky and ground are still drawn
+}
+
 TEST(EnvironmentGl, BadBackgroundIsRepairedAndWarned) {
   auto t = world_from_text(R"(
     Background { skyColor [ 0 0 1, 1 0 0, 0 1 0, 1 1 1 ] skyAngle [ 1.2, 0.5 ]
