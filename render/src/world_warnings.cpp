@@ -35,6 +35,10 @@ constexpr core::CodeText<WorldWarningCode> kRows[] = {
      "Text or FontStyle value out of range or unknown; its default used"},
     {WorldWarningCode::MovieNotPlayed, "movie-not-played",
      "MovieTexture not played (no video decoder); the shape is drawn untextured"},
+    {WorldWarningCode::BadBackground, "bad-background",
+     "Background colours do not fit their angles, or angles out of order or range; repaired"},
+    {WorldWarningCode::BadFog, "bad-fog",
+     "Fog with an unknown fogType or a negative visibilityRange; repaired"},
 };
 
 constexpr core::CodeTable kCodes(kRows);
