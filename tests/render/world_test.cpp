@@ -247,8 +247,11 @@ TEST(WorldWarnings, EachWarningHasItsCode) {
     codes.push_back(w.code);
     EXPECT_EQ(w.message, std::string(message_text(w.code)) + ": " + w.detail);
   }
+  // A MovieTexture warns once per node (each names its own url); every node type is drawn, so
+  // UnsupportedNode has no example left (render::node_coverage, coverage_test.cpp).
   EXPECT_EQ(codes, (std::vector<WorldWarningCode>{WorldWarningCode::ExternProtoNotLoaded,
-                                                  WorldWarningCode::UnsupportedNode,
+                                                  WorldWarningCode::MovieNotPlayed,
+                                                  WorldWarningCode::MovieNotPlayed,
                                                   WorldWarningCode::BadFaces}));
 }
 
