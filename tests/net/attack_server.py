@@ -75,24 +75,30 @@ def connect(port, source="127.0.0.1", timeout=5.0):
 MANIFEST = "/streams"  # set in main() to the served stream's manifest
 
 
-def request(port, target=None, source="127.0.0.1", timeout=10.0, method="GET"):
-    """One request on a new connection: (seconds to the whole answer, status or None)."""
-    target = target or MANIFEST
+def raw_exchange(port, data, source="127.0.0.1", timeout=10.0):
+    """Sends `data` on a new connection, reads until the server closes: (seconds, status)."""
     t0 = time.monotonic()
     try:
         s = connect(port, source, timeout)
-        s.sendall(f"{method} {target} HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n".encode())
-        data = b""
+        s.sendall(data)
+        got = b""
         while True:
             b = s.recv(65536)
             if not b:
                 break
-            data += b
+            got += b
         s.close()
     except OSError:
         return time.monotonic() - t0, None
-    status = int(data[9:12]) if data.startswith(b"HTTP/1.1 ") else None
+    status = int(got[9:12]) if got.startswith(b"HTTP/1.1 ") else None
     return time.monotonic() - t0, status
+
+
+def request(port, target=None, source="127.0.0.1", timeout=10.0, method="GET"):
+    """One request on a new connection: (seconds to the whole answer, status or None)."""
+    target = target or MANIFEST
+    head = f"{method} {target} HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n"
+    return raw_exchange(port, head.encode(), source, timeout)
 
 
 def quantile(v, q):
@@ -307,25 +313,6 @@ def attack_per_address(args):
     ok = over[1] == 503 and over[0] < 0.5 and other[1] == 200 and other[0] < 0.5
     return ok, {"attack": "per-address", "65th_status": over[1], "65th_ms": round(over[0] * 1000, 1),
                 "other_address_status": other[1], "other_address_ms": round(other[0] * 1000, 1)}
-
-
-def raw_exchange(port, data, timeout=10.0):
-    """Sends `data` on a new connection, reads until the server closes: (seconds, status)."""
-    t0 = time.monotonic()
-    try:
-        s = connect(port, timeout=timeout)
-        s.sendall(data)
-        got = b""
-        while True:
-            b = s.recv(65536)
-            if not b:
-                break
-            got += b
-        s.close()
-    except OSError:
-        return time.monotonic() - t0, None
-    status = int(got[9:12]) if got.startswith(b"HTTP/1.1 ") else None
-    return time.monotonic() - t0, status
 
 
 def attack_options(args):
