@@ -249,10 +249,9 @@ TEST(WorldWarnings, EachWarningHasItsCode) {
   }
   // A MovieTexture warns once per node (each names its own url); every node type is drawn, so
   // UnsupportedNode has no example left (render::node_coverage, coverage_test.cpp).
-  EXPECT_EQ(codes, (std::vector<WorldWarningCode>{WorldWarningCode::ExternProtoNotLoaded,
-                                                  WorldWarningCode::MovieNotPlayed,
-                                                  WorldWarningCode::MovieNotPlayed,
-                                                  WorldWarningCode::BadFaces}));
+  EXPECT_EQ(codes, (std::vector<WorldWarningCode>{
+                       WorldWarningCode::ExternProtoNotLoaded, WorldWarningCode::MovieNotPlayed,
+                       WorldWarningCode::MovieNotPlayed, WorldWarningCode::BadFaces}));
 }
 
 TEST(World, SelfContainingGroupIsCutNotFollowed) {

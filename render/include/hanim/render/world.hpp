@@ -10,9 +10,11 @@
 // humanoidBody, which keeps H-Anim skeletons visible), Shape with Appearance / Material /
 // ImageTexture / PixelTexture (a MovieTexture is not played: the shape is drawn with its material
 // and a MovieNotPlayed warning) / TextureTransform, IndexedFaceSet, IndexedLineSet, PointSet, Box,
-// Sphere, Cylinder, Cone, ElevationGrid, Extrusion, Text with FontStyle (text.hpp), DirectionalLight
-// (scoped to its group), PointLight, SpotLight, the first Viewpoint, NavigationInfo, Background and
-// Fog. Others are skipped with one warning per node type (render::node_coverage lists each node).
+// Sphere, Cylinder, Cone, ElevationGrid, Extrusion, Text with FontStyle (text.hpp),
+// DirectionalLight (scoped to its group), PointLight, SpotLight, the first Viewpoint,
+// NavigationInfo, Background and Fog. The rest draw nothing in a still picture (sensors,
+// interpolators, Script, Sound, WorldInfo) and are passed over (render::node_coverage lists
+// each node and what becomes of it).
 #pragma once
 
 #include <array>
