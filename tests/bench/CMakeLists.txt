@@ -65,10 +65,12 @@ if(TARGET hanim_render_osmesa)
   add_executable(hanim_geometry_bench geometry_bench.cpp)
   target_link_libraries(hanim_geometry_bench PRIVATE hanim::render hanim::render_osmesa
     benchmark::benchmark hanim_warnings)
+  target_include_directories(hanim_geometry_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)
   # hanim_environment_bench: one frame with and without the Background pass and Fog (issue 14).
   add_executable(hanim_environment_bench environment_bench.cpp)
   target_link_libraries(hanim_environment_bench PRIVATE hanim::render hanim::render_osmesa
     benchmark::benchmark hanim_warnings)
+  target_include_directories(hanim_environment_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)
   target_compile_definitions(hanim_environment_bench PRIVATE
     HANIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()

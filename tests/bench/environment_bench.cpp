@@ -11,30 +11,16 @@
 #include <memory>
 #include <string>
 
-#include "hanim/render/osmesa_context.hpp"
 #include "hanim/render/renderer.hpp"
 #include "hanim/render/world.hpp"
 #include "hanim/vrml/parser.hpp"
+#include "headless_gl.hpp"
 
 namespace {
 
 using namespace hanim::render;
 
-struct Gl {
-  std::unique_ptr<OsMesaContext> context;
-  std::unique_ptr<Renderer> renderer;
-  Status status;
-};
-
-Gl& gl() {
-  static Gl g = [] {
-    Gl x;
-    x.context = OsMesaContext::create(x.status);
-    if (x.context) x.renderer = Renderer::create(x.context->resolver(), x.status);
-    return x;
-  }();
-  return g;
-}
+using hanim::render::test::gl;
 
 const char* const kBox =
     "Viewpoint { position 0 0 6 }\n"

@@ -24,11 +24,11 @@
 #include <vector>
 
 #include "hanim/render/elevation_extrusion.hpp"
-#include "hanim/render/osmesa_context.hpp"
 #include "hanim/render/renderer.hpp"
 #include "hanim/render/text.hpp"
 #include "hanim/render/world.hpp"
 #include "hanim/vrml/parser.hpp"
+#include "headless_gl.hpp"
 
 namespace {
 
@@ -85,16 +85,11 @@ const std::string& extrusion_text() {
   return t;
 }
 
-struct Gl {
-  std::unique_ptr<OsMesaContext> context;
-  std::unique_ptr<Renderer> renderer;
-  Status status;
-};
-Gl& gl() {
-  static Gl g = [] {
-    Gl x;
-    x.context = OsMesaContext::create(x.status);
-    if (x.context) x.renderer = Renderer::create(x.context->resolver(), x.status);
+// The shared context, prepared once for one sample at 640x480 (so the first frame does not pay
+// for the framebuffers).
+hanim::render::test::Gl& gl() {
+  static hanim::render::test::Gl& g = []() -> hanim::render::test::Gl& {
+    hanim::render::test::Gl& x = hanim::render::test::gl();
     if (x.renderer) x.status = x.renderer->prepare(1, 640, 480);
     return x;
   }();
@@ -185,12 +180,19 @@ double ms_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
-void world(benchmark::State& state, const std::string& text, bool draw) {
+// Parse, build_world, and (draw) upload and one 640x480 frame of `text`; cold: with the fonts
+// dropped first (for the Text world).
+void world(benchmark::State& state, const std::string& text, bool draw, bool cold = false) {
   if (draw && !gl().renderer) return state.SkipWithError(format(gl().status).c_str());
   std::size_t triangles = 0;
   // Per stage, wall ms summed over the iterations (reported as means per iteration).
   double parse_ms = 0, build_ms = 0, upload_ms = 0, draw_ms = 0;
   for (auto _ : state) {
+    if (cold) {
+      state.PauseTiming();
+      TextFonts::reset_system();
+      state.ResumeTiming();
+    }
     auto t0 = std::chrono::steady_clock::now();
     hanim::vrml::ParseResult parsed = hanim::vrml::parse_string(text, "bench.wrl");
     parse_ms += ms_since(t0);
@@ -198,8 +200,10 @@ void world(benchmark::State& state, const std::string& text, bool draw) {
     World w;
     const Status built = build_world(*parsed.scene, WorldOptions{}, w);
     build_ms += ms_since(t0);
-    if (!built || w.shapes.empty()) return state.SkipWithError("the world drew nothing");
-    triangles = w.meshes[w.shapes[0].mesh].triangle_count();
+    if (!built || w.shapes.empty() || !w.warnings.empty())
+      return state.SkipWithError("the world did not build cleanly");
+    triangles = 0;
+    for (const MeshData& m : w.meshes) triangles += m.triangle_count();
     if (!draw) continue;
     Renderer& r = *gl().renderer;
     t0 = std::chrono::steady_clock::now();
@@ -255,55 +259,6 @@ void text_mesh(benchmark::State& state, bool cold) {
   state.counters["glyphs"] = double(glyphs);
 }
 
-// Parse, build_world, and (draw) upload and one 640x480 frame of the Text world; cold: with the
-// fonts dropped first.
-void text_frame(benchmark::State& state, bool draw, bool cold) {
-  if (draw && !gl().renderer) return state.SkipWithError(format(gl().status).c_str());
-  std::size_t triangles = 0;
-  double parse_ms = 0, build_ms = 0, upload_ms = 0, draw_ms = 0;
-  for (auto _ : state) {
-    if (cold) {
-      state.PauseTiming();
-      TextFonts::reset_system();
-      state.ResumeTiming();
-    }
-    auto t0 = std::chrono::steady_clock::now();
-    hanim::vrml::ParseResult parsed = hanim::vrml::parse_string(text_text(), "bench.wrl");
-    parse_ms += ms_since(t0);
-    t0 = std::chrono::steady_clock::now();
-    World w;
-    const Status built = build_world(*parsed.scene, WorldOptions{}, w);
-    build_ms += ms_since(t0);
-    if (!built || w.shapes.size() != 100 || !w.warnings.empty())
-      return state.SkipWithError("the Text world did not build cleanly");
-    triangles = 0;
-    for (const MeshData& m : w.meshes) triangles += m.triangle_count();
-    if (!draw) continue;
-    Renderer& r = *gl().renderer;
-    t0 = std::chrono::steady_clock::now();
-    Status s = r.upload(w);
-    upload_ms += ms_since(t0);
-    DrawParams p;
-    p.width = 640;
-    p.height = 480;
-    p.camera = r.default_camera(640.0f / 480.0f);
-    Image out;
-    t0 = std::chrono::steady_clock::now();
-    if (s) s = r.render_image(p, out, 1);
-    draw_ms += ms_since(t0);
-    if (!s) return state.SkipWithError(format(s).c_str());
-    benchmark::DoNotOptimize(out.rgba.data());
-  }
-  const double n = double(state.iterations());
-  state.counters["parse_ms"] = parse_ms / n;
-  state.counters["build_ms"] = build_ms / n;
-  if (draw) {
-    state.counters["upload_ms"] = upload_ms / n;
-    state.counters["draw_ms"] = draw_ms / n;
-  }
-  state.counters["triangles"] = double(triangles);
-}
-
 void BM_Grid1000_Mesh(benchmark::State& s) {
   mesh(s, grid_text(), true);
 }
@@ -333,13 +288,13 @@ void BM_Text10k_MeshCold(benchmark::State& s) {
   text_mesh(s, true);
 }
 void BM_Text10k_World(benchmark::State& s) {
-  text_frame(s, false, false);
+  world(s, text_text(), false);
 }
 void BM_Text10k_FirstFrame(benchmark::State& s) {
-  text_frame(s, true, false);
+  world(s, text_text(), true);
 }
 void BM_Text10k_FirstFrameCold(benchmark::State& s) {
-  text_frame(s, true, true);
+  world(s, text_text(), true, true);
 }
 
 BENCHMARK(BM_Grid1000_Mesh)->Unit(benchmark::kMillisecond)->Iterations(1);

@@ -19,6 +19,7 @@
 #include "hanim/render/renderer.hpp"
 #include "hanim/render/world.hpp"
 #include "hanim/vrml/parser.hpp"
+#include "headless_gl.hpp"
 
 namespace hanim::render::test {
 
@@ -49,24 +50,6 @@ inline std::unique_ptr<TestWorld> world_from_file(const std::filesystem::path& p
   Status s = build_world(*t->parsed.scene, options, t->world);
   EXPECT_TRUE(s.ok()) << format(s);
   return t;
-}
-
-// The process's headless context and renderer, made on first use (a test that needs GL calls
-// this; it fails the test when there is no context).
-struct Gl {
-  std::unique_ptr<OsMesaContext> context;
-  std::unique_ptr<Renderer> renderer;
-  Status status;
-};
-
-inline Gl& gl() {
-  static Gl g = [] {
-    Gl x;
-    x.context = OsMesaContext::create(x.status);
-    if (x.context) x.renderer = Renderer::create(x.context->resolver(), x.status);
-    return x;
-  }();
-  return g;
 }
 
 #define HANIM_REQUIRE_GL()                                                                    \

@@ -72,7 +72,7 @@ class Runtime {
   // (an eventIn or exposedField, e.g. "set_rotation" or "rotation"), sent with the next
   // advance(). False, with a BadPost diagnostic, for a node the runtime does not hold, a member
   // that is not an eventIn, or a value of another type.
-  bool post(const vrml::Node* node, std::string_view member, vrml::Value value);
+  [[nodiscard]] bool post(const vrml::Node* node, std::string_view member, vrml::Value value);
 
   // The current value of a field or exposedField (or an eventOut's last value) of `node`; null
   // for a node not held or an unknown member.
