@@ -7,12 +7,15 @@
 # worlds view3dscene reads are in OUT/mirror, a tree of symbolic links with the changed files
 # (decompressed, Viewpoint inserted) in place. view3dscene's pictures are kept in OUT/v3d and
 # reused when there (delete them to redraw).
-# Usage: scripts/peer_table.sh [OUT]   (default /tmp/hanim_peer; takes ~25 s a world)
+# Usage: scripts/peer_table.sh [OUT [PATTERN]]   (default /tmp/hanim_peer; takes ~25 s a world)
+# PATTERN (grep -E on the path under others/, e.g. 'vrml_2/(kings_head|indexed_line_set)')
+# keeps only the worlds it matches: one world's row without redrawing the rest.
 set -uo pipefail
 top="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 corpus="${HANIM_CORPUS:-$top/../shared/corpus}"
 others="$(cd "$corpus/others" && pwd)"
 out="${1:-/tmp/hanim_peer}"
+only="${2:-}"
 tool="$top/build/tests/render/hanim_render_peer_table"
 mkdir -p "$out/v3d"
 rm -rf "$out/mirror" && mkdir -p "$out/mirror" && cp -rs "$others" "$out/mirror/others"
@@ -20,6 +23,7 @@ rm -rf "$out/mirror" && mkdir -p "$out/mirror" && cp -rs "$others" "$out/mirror/
 cd "$others"
 find . -type f \( -name '*.wrl' -o -name '*.wrz' -o -name '*.wrl.gz' \) | sort | while read -r f; do
   rel=${f#./}
+  if [[ -n $only ]] && ! grep -Eq -- "$only" <<<"$rel"; then continue; fi
   m="$out/mirror/others/$rel"
   case $rel in
     *.wrl) cat=cat; dst=$m ;;

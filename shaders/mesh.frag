@@ -48,6 +48,7 @@ uniform float u_shininess;  // 0..1
 uniform float u_alpha;      // 1 - transparency
 uniform bool u_vertex_colors;
 uniform int u_texture_mode;  // 0 none, 1 intensity (1-2 components), 2 colour (3-4 components)
+uniform int u_alpha_mode;    // the texture's TextureAlpha: 0 Auto, 1 None, 2 Test, 3 Blending
 uniform sampler2D u_texture;
 
 out vec4 o_color;
@@ -70,7 +71,11 @@ void main() {
   if (u_texture_mode != 0) {
     vec4 t = texture(u_texture, v_texcoord);
     base = u_texture_mode == 1 ? base * t.r : t.rgb;
-    alpha *= t.a;
+    if (u_alpha_mode != 1) alpha *= t.a;
+  }
+  if (u_alpha_mode == 2) {  // alpha test, as view3dscene does it: the rest is opaque
+    if (alpha < 0.5) discard;
+    alpha = 1.0;
   }
   if (!u_lit) {
     o_color = vec4(fogged(u_texture_mode != 0 || u_vertex_colors ? base : vec3(1.0)), alpha);

@@ -61,7 +61,8 @@ constexpr NodeCoverage kRows[] = {
     {"Group", R::Grouping, D::Drawn, "its children",
      "Group { children Shape { geometry Box {} } }"},
     {"ImageTexture", R::Appearance, D::Drawn,
-     "PNG and JPEG (what stb reads), repeatS/repeatT, within the texture limits",
+     "PNG and JPEG (what stb reads), repeatS/repeatT, within the texture limits; the "
+     "alphaChannel extension (below)",
      "Shape { appearance Appearance { texture ImageTexture { url \"none.png\" } } geometry Box "
      "{} }"},
     {"IndexedFaceSet", R::Geometry, D::Drawn,
@@ -69,7 +70,9 @@ constexpr NodeCoverage kRows[] = {
      "indices, creaseAngle, ccw, solid, convex",
      "Shape { geometry IndexedFaceSet { coord Coordinate { point [0 0 0, 1 0 0, 0 1 0] } "
      "coordIndex [0 1 2] } }"},
-    {"IndexedLineSet", R::Geometry, D::Drawn, "polylines, colour per vertex or per polyline",
+    {"IndexedLineSet", R::Geometry, D::Drawn,
+     "polylines, colour per vertex or per polyline; 2 pixels wide (DrawParams::line_width, "
+     "hanim-view --line-width)",
      "Shape { geometry IndexedLineSet { coord Coordinate { point [0 0 0, 1 0 0] } coordIndex [0 "
      "1] } }"},
     {"Inline", R::Grouping, D::Drawn, "the world its url names, read through the resolver",
@@ -95,7 +98,8 @@ constexpr NodeCoverage kRows[] = {
     {"OrientationInterpolator", R::Interpolator, D::NotVisual,
      "parsed; H-Anim worlds' animations are read by hanim::hanim as motion clips",
      "OrientationInterpolator { key [0 1] keyValue [0 0 1 0, 0 0 1 1] }"},
-    {"PixelTexture", R::Appearance, D::Drawn, "the image field (1-4 components), repeatS/repeatT",
+    {"PixelTexture", R::Appearance, D::Drawn,
+     "the image field (1-4 components), repeatS/repeatT; the alphaChannel extension (below)",
      "Shape { appearance Appearance { texture PixelTexture { image 1 1 1 0xFF } } geometry Box "
      "{} }"},
     {"PlaneSensor", R::Sensor, D::NotVisual, "parsed; input is the runtime's",
@@ -103,7 +107,8 @@ constexpr NodeCoverage kRows[] = {
     {"PointLight", R::Light, D::Drawn,
      "location, attenuation, radius, ambientIntensity (clause 4.14 lighting)",
      "Group { children [PointLight {} Shape { geometry Box {} }] }"},
-    {"PointSet", R::Geometry, D::Drawn, "points, colour per point",
+    {"PointSet", R::Geometry, D::Drawn,
+     "points, colour per point; squares of 3 x 3 pixels (DrawParams::point_size)",
      "Shape { geometry PointSet { coord Coordinate { point [0 0 0] } } }"},
     {"PositionInterpolator", R::Interpolator, D::NotVisual,
      "parsed; H-Anim worlds' animations are read by hanim::hanim as motion clips",

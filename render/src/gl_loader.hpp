@@ -51,6 +51,8 @@ namespace hanim::render::detail {
   X(PFNGLVERTEXATTRIB2FPROC, VertexAttrib2f)                                 \
   X(PFNGLDRAWELEMENTSPROC, DrawElements)                                     \
   X(PFNGLDRAWARRAYSPROC, DrawArrays)                                         \
+  X(PFNGLDRAWARRAYSINSTANCEDPROC, DrawArraysInstanced)                       \
+  X(PFNGLVERTEXATTRIBDIVISORPROC, VertexAttribDivisor)                       \
   X(PFNGLCREATESHADERPROC, CreateShader)                                     \
   X(PFNGLSHADERSOURCEPROC, ShaderSource)                                     \
   X(PFNGLCOMPILESHADERPROC, CompileShader)                                   \
@@ -67,6 +69,7 @@ namespace hanim::render::detail {
   X(PFNGLGETUNIFORMLOCATIONPROC, GetUniformLocation)                         \
   X(PFNGLUNIFORM1IPROC, Uniform1i)                                           \
   X(PFNGLUNIFORM1FPROC, Uniform1f)                                           \
+  X(PFNGLUNIFORM2FPROC, Uniform2f)                                           \
   X(PFNGLUNIFORM3FPROC, Uniform3f)                                           \
   X(PFNGLUNIFORM1IVPROC, Uniform1iv)                                         \
   X(PFNGLUNIFORM1FVPROC, Uniform1fv)                                         \

@@ -1,6 +1,7 @@
 // OpenGL 3.3 core drawing of an uploaded World: one VAO per shared mesh, one program for lit
-// surfaces (mesh.vert/frag), one for unlit lines and points (lines.vert/frag) and one for the
-// Background (background.vert/frag).
+// surfaces (mesh.vert/frag), one for unlit lines and points (lines.vert/frag: instanced
+// screen-space quads, so widths in pixels need neither glLineWidth nor gl_PointSize) and one for
+// the Background (background.vert/frag).
 #include "hanim/render/renderer.hpp"
 
 #include <algorithm>
@@ -16,7 +17,7 @@ namespace {
 
 struct GpuMesh {
   GLuint vao = 0, vbo = 0, ibo = 0;
-  GLsizei count = 0;
+  GLsizei count = 0;  // indices; for lines and points, segments or points (instances)
   GLenum index_type = GL_UNSIGNED_INT;
   Primitive primitive = Primitive::Triangles;
   bool solid = true, has_colors = false, has_texcoords = false;
@@ -27,18 +28,29 @@ struct GpuTexture {
   GLuint id = 0;
   int components = 4;
   bool has_alpha = false;
+  TextureAlpha alpha = TextureAlpha::Auto;
 };
 
 struct MeshUniforms {
   GLint model_view, projection, normal_matrix, light_count, light_mask, light_type, light_color,
       light_intensity, light_ambient, light_position, light_direction, light_attenuation,
       light_radius, light_beam_width, light_cut_off, lit, diffuse, specular, emissive,
-      ambient_intensity, shininess, alpha, vertex_colors, texture_mode, texture, skinned;
+      ambient_intensity, shininess, alpha, vertex_colors, texture_mode, texture, skinned,
+      alpha_mode;
 };
 
 struct LineUniforms {
-  GLint mvp, point_size, vertex_colors, color, alpha;
+  GLint mvp, viewport, width, points, vertex_colors, color, alpha;
 };
+
+// Floats per instance of lines.vert: a segment's two positions and two colours; a point's one of
+// each (attributes 1 and 3 then read the same floats as 0 and 2).
+constexpr int kSegmentFloats = 12, kPointFloats = 6;
+
+// At least one pixel (VRML97 6.25, 6.36); NaN too.
+float pixels(float width) {
+  return width >= 1 ? width : 1;
+}
 
 // What Background, Fog, TextureTransform and light-space distances add to the two programs.
 struct EnvironmentUniforms {
@@ -212,7 +224,8 @@ struct Renderer::Impl {
           u(m, "u_emissive"),        u(m, "u_ambient_intensity"),
           u(m, "u_shininess"),       u(m, "u_alpha"),
           u(m, "u_vertex_colors"),   u(m, "u_texture_mode"),
-          u(m, "u_texture"),         u(m, "u_skinned")};
+          u(m, "u_texture"),         u(m, "u_skinned"),
+          u(m, "u_alpha_mode")};
     // The joint matrices live in a uniform buffer at binding 0 (bound at each draw): a buffer
     // holds far more matrices than plain uniforms are guaranteed to.
     const GLuint block = gl.GetUniformBlockIndex(m, "Joints");
@@ -230,19 +243,11 @@ struct Renderer::Impl {
     gl.BufferData(GL_UNIFORM_BUFFER, kBlockBytes, nullptr, GL_DYNAMIC_DRAW);
     gl.BindBufferBase(GL_UNIFORM_BUFFER, 0, joint_ubo);
     const GLuint l = line_program;
-    lu = {u(l, "u_mvp"), u(l, "u_point_size"), u(l, "u_vertex_colors"), u(l, "u_color"),
-          u(l, "u_alpha")};
+    lu = {u(l, "u_mvp"),           u(l, "u_viewport"), u(l, "u_width"), u(l, "u_points"),
+          u(l, "u_vertex_colors"), u(l, "u_color"),    u(l, "u_alpha")};
     gl.GetIntegerv(GL_MAX_SAMPLES, &max_samples);
     gl.GenVertexArrays(1, &overlay_vao);
     gl.GenBuffers(1, &overlay_vbo);
-    gl.BindVertexArray(overlay_vao);
-    gl.BindBuffer(GL_ARRAY_BUFFER, overlay_vbo);
-    gl.EnableVertexAttribArray(0);
-    gl.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), nullptr);
-    gl.EnableVertexAttribArray(2);
-    gl.VertexAttribPointer(2, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float),
-                           reinterpret_cast<const void*>(3 * sizeof(float)));
-    gl.BindVertexArray(0);
     if (Status s = init_environment(); !s) return s;
     if (GLenum e = gl.GetError(); e != GL_NO_ERROR)
       return error(ErrorCode::GlError, "GL error " + std::to_string(e) + " while setting up");
@@ -379,8 +384,62 @@ struct Renderer::Impl {
     gl.Uniform1f(eu.line_fog_range, range);
   }
 
+  // Points lines.vert reads per instance, from `offset` bytes into the bound array buffer: four
+  // attributes for segments, two read twice for points.
+  void instance_attributes(bool points, std::size_t offset) {
+    const int stride = (points ? kPointFloats : kSegmentFloats) * sizeof(float);
+    const int firsts[4] = {0, points ? 0 : 3, points ? 3 : 6, points ? 3 : 9};
+    for (GLuint a = 0; a < 4; ++a) {
+      gl.EnableVertexAttribArray(a);
+      gl.VertexAttribPointer(a, 3, GL_FLOAT, GL_FALSE, stride,
+                             reinterpret_cast<const void*>(offset + firsts[a] * sizeof(float)));
+      gl.VertexAttribDivisor(a, 1);
+    }
+  }
+
+  // A line set's segments (index pairs) or a point set's points, as lines.vert's instances.
+  GpuMesh upload_unlit(const MeshData& m) {
+    GpuMesh g;
+    g.primitive = m.primitive;
+    g.solid = false;
+    const std::size_t n = m.positions.size();
+    g.has_colors = m.colors.size() == n && n > 0;
+    const bool points = m.primitive == Primitive::Points;
+    std::vector<float> v;
+    auto put = [&](std::uint32_t i) {
+      const Vec3 p = i < n ? m.positions[i] : Vec3{};
+      const vrml::Color c = g.has_colors && i < n ? m.colors[i] : vrml::Color{};
+      v.insert(v.end(), {p.x, p.y, p.z});
+      return c;
+    };
+    if (points) {
+      v.reserve(m.indices.size() * kPointFloats);
+      for (std::uint32_t i : m.indices) {
+        const vrml::Color c = put(i);
+        v.insert(v.end(), {c.r, c.g, c.b});
+      }
+    } else {
+      v.reserve(m.indices.size() / 2 * kSegmentFloats);
+      for (std::size_t k = 0; k + 1 < m.indices.size(); k += 2) {
+        const vrml::Color c0 = put(m.indices[k]), c1 = put(m.indices[k + 1]);
+        v.insert(v.end(), {c0.r, c0.g, c0.b, c1.r, c1.g, c1.b});
+      }
+    }
+    g.count = static_cast<GLsizei>(v.size() / (points ? kPointFloats : kSegmentFloats));
+    gl.GenVertexArrays(1, &g.vao);
+    gl.BindVertexArray(g.vao);
+    gl.GenBuffers(1, &g.vbo);
+    gl.BindBuffer(GL_ARRAY_BUFFER, g.vbo);
+    gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(v.size() * sizeof(float)), v.data(),
+                  GL_STATIC_DRAW);
+    instance_attributes(points, 0);
+    gl.BindVertexArray(0);
+    return g;
+  }
+
   // `skin`: the skin a skinned shape of this mesh follows (null: rigid).
   GpuMesh upload_mesh(const MeshData& m, const SkinData* skin) {
+    if (m.primitive != Primitive::Triangles) return upload_unlit(m);
     GpuMesh g;
     g.primitive = m.primitive;
     g.solid = m.solid;
@@ -474,6 +533,7 @@ struct Renderer::Impl {
     GpuTexture g;
     g.components = t.components;
     g.has_alpha = t.has_alpha;
+    g.alpha = t.alpha;
     gl.GenTextures(1, &g.id);
     gl.BindTexture(GL_TEXTURE_2D, g.id);
     // GL's first row is t = 0, the bottom of the picture; Image rows run top to bottom.
@@ -560,8 +620,12 @@ struct Renderer::Impl {
     return {};
   }
 
+  // Drawn in the blended pass, last (TextureAlpha: an alpha-tested texture is drawn opaque).
   bool transparent(const ShapeData& s) const {
-    return s.material.transparency > 0 || (s.texture >= 0 && textures[s.texture].has_alpha);
+    const GpuTexture* t = s.texture >= 0 ? &textures[s.texture] : nullptr;
+    if (t && t->alpha == TextureAlpha::Test) return false;
+    return s.material.transparency > 0 || (t && (t->alpha == TextureAlpha::Blending ||
+                                                 (t->alpha == TextureAlpha::Auto && t->has_alpha)));
   }
 
   void set_lights(const Mat4& view, std::uint32_t& global_mask, std::uint32_t& headlight_bit) {
@@ -652,13 +716,15 @@ struct Renderer::Impl {
     gl.Uniform1f(mu.shininess, m.shininess);
     gl.Uniform1f(mu.alpha, 1 - m.transparency);
     gl.Uniform1i(mu.vertex_colors, g.has_colors ? 1 : 0);
-    int mode = 0;
+    int mode = 0, alpha_mode = 0;
     if (s.texture >= 0 && g.has_texcoords) {
       const GpuTexture& t = textures[s.texture];
       mode = t.components <= 2 ? 1 : 2;
+      alpha_mode = static_cast<int>(t.alpha);
       gl.BindTexture(GL_TEXTURE_2D, t.id);
     }
     gl.Uniform1i(mu.texture_mode, mode);
+    gl.Uniform1i(mu.alpha_mode, alpha_mode);
     gl.UniformMatrix3fv(eu.texture_matrix, 1, GL_FALSE, glm::value_ptr(s.texture_matrix));
     if (g.solid)
       gl.Enable(GL_CULL_FACE);
@@ -668,7 +734,8 @@ struct Renderer::Impl {
     gl.DrawElements(GL_TRIANGLES, g.count, g.index_type, nullptr);
   }
 
-  void draw_unlit(const ShapeData& s, const Mat4& view, const Mat4& view_projection) {
+  void draw_unlit(const ShapeData& s, const Mat4& view, const Mat4& view_projection,
+                  const DrawParams& p) {
     const GpuMesh& g = meshes[s.mesh];
     const Mat4 model = s.node >= 0 ? transforms[s.node] : Mat4{};
     const Mat4 mvp = view_projection * model, mv = view * model;
@@ -679,41 +746,54 @@ struct Renderer::Impl {
     gl.Uniform3f(lu.color, c.x, c.y, c.z);
     gl.Uniform1f(lu.alpha, 1 - s.material.transparency);
     gl.Uniform1i(lu.vertex_colors, g.has_colors ? 1 : 0);
-    gl.Uniform1f(lu.point_size, 2);
+    const bool points = g.primitive == Primitive::Points;
+    gl.Uniform1i(lu.points, points ? 1 : 0);
+    gl.Uniform1f(lu.width, pixels(points ? p.point_size : p.line_width));
     gl.BindVertexArray(g.vao);
-    gl.DrawElements(g.primitive == Primitive::Lines ? GL_LINES : GL_POINTS, g.count, g.index_type,
-                    nullptr);
+    gl.DrawArraysInstanced(GL_TRIANGLES, 0, 6, g.count);
   }
 
-  void draw_overlay(const SkeletonOverlay& sk, const Mat4& view_projection) {
+  void draw_overlay(const SkeletonOverlay& sk, const Mat4& view_projection, const DrawParams& p) {
     const std::size_t n = std::min(sk.positions.size(), sk.parents.size());
     if (n == 0) return;
     overlay_vertices.clear();
-    auto put = [&](Vec3 p, Vec3 c) {
-      overlay_vertices.insert(overlay_vertices.end(), {p.x, p.y, p.z, c.x, c.y, c.z});
-    };
+    auto put = [&](Vec3 p) { overlay_vertices.insert(overlay_vertices.end(), {p.x, p.y, p.z}); };
+    const Vec3 lc = sk.line_color, pc = sk.point_color;
     for (std::size_t i = 0; i < n; ++i) {
       const int parent = sk.parents[i];
       if (parent < 0 || static_cast<std::size_t>(parent) >= n) continue;
-      put(sk.positions[parent], sk.line_color);
-      put(sk.positions[i], sk.line_color);
+      put(sk.positions[parent]);
+      put(sk.positions[i]);
+      overlay_vertices.insert(overlay_vertices.end(), {lc.x, lc.y, lc.z, lc.x, lc.y, lc.z});
     }
-    const GLsizei line_vertices = static_cast<GLsizei>(overlay_vertices.size() / 6);
-    for (std::size_t i = 0; i < n; ++i) put(sk.positions[i], sk.point_color);
+    const std::size_t segment_floats = overlay_vertices.size();
+    for (std::size_t i = 0; i < n; ++i) {
+      put(sk.positions[i]);
+      overlay_vertices.insert(overlay_vertices.end(), {pc.x, pc.y, pc.z});
+    }
     gl.BindVertexArray(overlay_vao);
     gl.BindBuffer(GL_ARRAY_BUFFER, overlay_vbo);
     gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(overlay_vertices.size() * sizeof(float)),
                   overlay_vertices.data(), GL_STREAM_DRAW);
     gl.UseProgram(line_program);
+    gl.Uniform2f(lu.viewport, float(p.width), float(p.height));
     gl.UniformMatrix4fv(lu.mvp, 1, GL_FALSE, glm::value_ptr(view_projection));
     gl.Uniform1i(eu.line_fog_type, 0);  // the overlay is not part of the world
     gl.Uniform1i(lu.vertex_colors, 1);
     gl.Uniform1f(lu.alpha, 1);
-    gl.Uniform1f(lu.point_size, sk.point_size);
     if (sk.on_top) gl.Disable(GL_DEPTH_TEST);
     gl.Disable(GL_CULL_FACE);
-    if (line_vertices) gl.DrawArrays(GL_LINES, 0, line_vertices);
-    gl.DrawArrays(GL_POINTS, line_vertices, static_cast<GLsizei>(n));
+    if (segment_floats) {
+      instance_attributes(false, 0);
+      gl.Uniform1i(lu.points, 0);
+      gl.Uniform1f(lu.width, pixels(sk.line_width));
+      gl.DrawArraysInstanced(GL_TRIANGLES, 0, 6,
+                             static_cast<GLsizei>(segment_floats / kSegmentFloats));
+    }
+    instance_attributes(true, segment_floats * sizeof(float));
+    gl.Uniform1i(lu.points, 1);
+    gl.Uniform1f(lu.width, pixels(sk.point_size));
+    gl.DrawArraysInstanced(GL_TRIANGLES, 0, 6, static_cast<GLsizei>(n));
     gl.Enable(GL_DEPTH_TEST);
   }
 
@@ -747,7 +827,6 @@ struct Renderer::Impl {
     gl.Disable(GL_BLEND);
     gl.FrontFace(GL_CCW);
     gl.CullFace(GL_BACK);
-    gl.Enable(GL_PROGRAM_POINT_SIZE);
     draw_background(p.camera, aspect);
 
     if (p.draw_scene) {
@@ -785,12 +864,13 @@ struct Renderer::Impl {
       }
       gl.BindTexture(GL_TEXTURE_2D, 0);
       gl.UseProgram(line_program);
+      gl.Uniform2f(lu.viewport, float(p.width), float(p.height));
       gl.Disable(GL_CULL_FACE);
       for (const ShapeData& s : meta.shapes)
         if (meshes[s.mesh].primitive != Primitive::Triangles && lod_drawn(s, lod_levels))
-          draw_unlit(s, view, view_projection);
+          draw_unlit(s, view, view_projection, p);
     }
-    if (p.skeleton) draw_overlay(*p.skeleton, view_projection);
+    if (p.skeleton) draw_overlay(*p.skeleton, view_projection, p);
     gl.BindVertexArray(0);
     gl.UseProgram(0);
     if (GLenum e = gl.GetError(); e != GL_NO_ERROR)

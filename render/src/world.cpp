@@ -732,8 +732,8 @@ class Builder {
         }
         continue;
       }
-      key = resolved + (t.repeat_s ? "|S" : "|s") + (t.repeat_t ? "T" : "t") +
-            (panorama ? "|panorama" : "");
+      key = resolved + (t.repeat_s ? "|S" : "|s") + (t.repeat_t ? "T" : "t") + "|" +
+            char('0' + static_cast<int>(t.alpha)) + (panorama ? "|panorama" : "");
       if (auto it = texture_cache_.find(key); it != texture_cache_.end()) return it->second;
       // The header says what decoding would allocate: refuse before, not after.
       ImageInfo info;
@@ -777,6 +777,17 @@ class Builder {
     return index;
   }
 
+  // The alphaChannel extension field (TextureAlpha); an unknown value warns and is AUTO.
+  TextureAlpha texture_alpha(const Node* n, const Frame* f) {
+    const std::string v = get(n, "alphaChannel", f, std::string("AUTO"));
+    if (v == "AUTO") return TextureAlpha::Auto;
+    if (v == "NONE") return TextureAlpha::None;
+    if (v == "TEST") return TextureAlpha::Test;
+    if (v == "BLENDING") return TextureAlpha::Blending;
+    warn(n, WorldWarningCode::BadTextureField, where(n) + " alphaChannel \"" + v + "\"");
+    return TextureAlpha::Auto;
+  }
+
   int texture(NodeRef appearance, const Ctx& ctx) {
     if (!appearance.node || !opt_.load_textures) return -1;
     NodeRef tex = expand(get_node(appearance.node, "texture", appearance.frame));
@@ -786,6 +797,7 @@ class Builder {
     TextureData t;
     t.repeat_s = get(n, "repeatS", f, true);
     t.repeat_t = get(n, "repeatT", f, true);
+    t.alpha = texture_alpha(n, f);
     const Kind k = kind_of(n->type);
     if (k == Kind::ImageTexture)
       return load_url_texture(n, get_array<std::string>(n, "url", f), ctx.scene, std::move(t), {});

@@ -39,6 +39,8 @@ constexpr core::CodeText<WorldWarningCode> kRows[] = {
      "Background colours do not fit their angles, or angles out of order or range; repaired"},
     {WorldWarningCode::BadFog, "bad-fog",
      "Fog with an unknown fogType or a negative visibilityRange; repaired"},
+    {WorldWarningCode::BadTextureField, "bad-texture-field",
+     "texture alphaChannel not AUTO, NONE, TEST or BLENDING; AUTO used"},
 };
 
 constexpr core::CodeTable kCodes(kRows);

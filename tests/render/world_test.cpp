@@ -217,7 +217,7 @@ TEST(WorldWarnings, EveryCodeHasADistinctNameAndText) {
     names.emplace_back(code_name(code));
     texts.emplace_back(message_text(code));
   }
-  EXPECT_EQ(names.size(), 19u);
+  EXPECT_EQ(names.size(), 20u);
   std::sort(names.begin(), names.end());
   std::sort(texts.begin(), texts.end());
   EXPECT_EQ(std::adjacent_find(names.begin(), names.end()), names.end());
@@ -229,6 +229,7 @@ TEST(WorldWarnings, EveryCodeHasADistinctNameAndText) {
   EXPECT_EQ(static_cast<int>(WorldWarningCode::FontNotFound), 12);
   EXPECT_EQ(static_cast<int>(WorldWarningCode::BadTextField), 16);
   EXPECT_EQ(static_cast<int>(WorldWarningCode::MovieNotPlayed), 17);
+  EXPECT_EQ(static_cast<int>(WorldWarningCode::BadTextureField), 20);
   EXPECT_EQ(code_name(WorldWarningCode::MovieNotPlayed), "movie-not-played");
   EXPECT_EQ(code_name(WorldWarningCode::TextureTooLarge), "texture-too-large");
   EXPECT_EQ(message_text(WorldWarningCode::UnsupportedNode), "node type not drawn yet");

@@ -105,6 +105,7 @@ int run_headless(const Options& opt) {
     render::DrawParams params;
     params.width = opt.width;
     params.height = opt.height;
+    params.line_width = opt.line_width;
     const double p0 = now_seconds();
     if (animator.active) {
       animator.pose_at(time, overrides, moving_joints);

@@ -134,6 +134,11 @@ int parse_options(int argc, char** argv, Options& opt) {
                  "multisampling (1 = off; default 1 headless, 4 in a window)")
       ->type_name("N")
       ->check(CLI::Range(1, 64));
+  app.add_option("--line-width", opt.line_width,
+                 "IndexedLineSet lines, pixels on screen (default 2, as\n"
+                 "view3dscene; VRML97 leaves it to the browser, at least 1)")
+      ->type_name("PX")
+      ->check(cli::number_in(1, 64, false));
   app.add_option("--screenshot", opt.screenshot, "window: save the last frame drawn")
       ->type_name("FILE.png");
   app.add_option("--allow", opt.allow,

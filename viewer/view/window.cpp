@@ -222,6 +222,7 @@ int run_window(const Options& opt) {
         render::DrawParams params;
         params.width = fw;
         params.height = fh;
+        params.line_width = opt.line_width;
         params.camera = state.camera;
         if (animator.active) {
           animator.pose_at(state.clip_time, overrides, moving_joints);

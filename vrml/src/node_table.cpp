@@ -214,6 +214,7 @@ constexpr FieldSpec kImageTextureFields[] = {
     {E, MFString, "url", "[]"},
     {F, SFBool, "repeatS", "TRUE"},
     {F, SFBool, "repeatT", "TRUE"},
+    {F, SFString, "alphaChannel", "\"AUTO\""},  // extension (Castle): docs/NODES.md
 };
 
 constexpr FieldSpec kIndexedFaceSetFields[] = {
@@ -277,6 +278,7 @@ constexpr FieldSpec kMovieTextureFields[] = {
     {E, MFString, "url", "[]"},
     {F, SFBool, "repeatS", "TRUE"},
     {F, SFBool, "repeatT", "TRUE"},
+    {F, SFString, "alphaChannel", "\"AUTO\""},  // extension (Castle): docs/NODES.md
     {Out, SFTime, "duration_changed", ""},
     {Out, SFBool, "isActive", ""},
 };
@@ -314,6 +316,7 @@ constexpr FieldSpec kPixelTextureFields[] = {
     {E, SFImage, "image", "0 0 0"},
     {F, SFBool, "repeatS", "TRUE"},
     {F, SFBool, "repeatT", "TRUE"},
+    {F, SFString, "alphaChannel", "\"AUTO\""},  // extension (Castle): docs/NODES.md
 };
 
 constexpr FieldSpec kPlaneSensorFields[] = {

@@ -31,6 +31,7 @@ struct SkeletonOverlay {
   std::span<const int> parents;     // same length; -1 for a root
   Vec3 line_color{1.0f, 0.85f, 0.1f};
   Vec3 point_color{1.0f, 0.2f, 0.1f};
+  float line_width = 1;  // pixels
   float point_size = 6;  // pixels
   bool on_top = true;    // ignore depth (visible through the body)
 };
@@ -41,6 +42,11 @@ struct DrawParams {
   const TransformOverrides* overrides = nullptr;  // optional, see world.hpp
   const SkeletonOverlay* skeleton = nullptr;      // optional
   bool draw_scene = true;                         // false: background and overlay only
+  // IndexedLineSet lines and PointSet points, in pixels whatever the distance (VRML97 leaves
+  // both to the browser, at least one pixel: smaller values, NaN included, draw 1). The
+  // defaults are view3dscene's (Castle's LineWidth 2 and PointSize 3), so pictures agree with it.
+  float line_width = 2;
+  float point_size = 3;
 };
 
 struct RendererInfo {

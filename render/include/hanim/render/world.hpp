@@ -80,11 +80,22 @@ struct MaterialData {
   bool lit = true;
 };
 
+// How a texture's alpha is drawn: the texture node's alphaChannel, an extension of Castle Game
+// Engine (view3dscene) that this browser accepts on ImageTexture, MovieTexture and PixelTexture
+// (docs/NODES.md). Auto is VRML97's behaviour: texture alpha blends (6.22, 4.14).
+enum class TextureAlpha : std::uint8_t {
+  Auto,      // blended when some texel is not opaque
+  None,      // the alpha channel ignored: opaque
+  Test,      // alpha tested: fragments under 0.5 alpha discarded, the rest opaque (no blending)
+  Blending,  // blended
+};
+
 struct TextureData {
   Image image;         // RGBA, rows top to bottom
   int components = 4;  // as stored: 1-2 modulate the material colour, 3-4 replace it
   bool repeat_s = true, repeat_t = true;
   bool has_alpha = false;  // some pixel not opaque (the shape is drawn as transparent)
+  TextureAlpha alpha = TextureAlpha::Auto;
 };
 
 struct ShapeData {
@@ -209,6 +220,8 @@ enum class WorldWarningCode : std::uint16_t {
   // Background and Fog:
   BadBackground,  // Background colours that do not fit their angles, angles out of order or range
   BadFog,         // Fog with an unknown fogType or a negative visibilityRange
+
+  BadTextureField,  // an alphaChannel value other than AUTO, NONE, TEST, BLENDING: AUTO used
 };
 
 // The code's stable identifier, e.g. "texture-too-large" ("unknown" for a value not in the set).
