@@ -2,6 +2,7 @@
 #include "hanim/runtime/runtime.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <utility>
 
 #include "hanim/core/diagnostics.hpp"
@@ -16,6 +17,16 @@ constexpr core::CodeText<RuntimeCode> kRows[] = {
     {RuntimeCode::CascadeLimit, "cascade-limit",
      "an event cascade passed the limit of events per timestamp; the rest was dropped"},
     {RuntimeCode::BadPost, "bad-post", "an event that no node of the world can receive"},
+    {RuntimeCode::ScriptException, "script-exception",
+     "a Script threw an exception or did not compile; that event was dropped"},
+    {RuntimeCode::ScriptTimeout, "script-timeout",
+     "a Script ran past its CPU time for one call; the script is disabled"},
+    {RuntimeCode::ScriptOutOfMemory, "script-out-of-memory",
+     "a Script passed its memory limit; the script is disabled"},
+    {RuntimeCode::ScriptNoCode, "script-no-code",
+     "no url of a Script is ECMAScript that could be read; the script does not run"},
+    {RuntimeCode::ScriptJava, "script-java",
+     "a Script in Java is not supported; the script does not run"},
 };
 constexpr core::CodeTable kCodes(kRows);
 static_assert(kCodes.distinct(), "a code, name or text twice in the runtime table");
@@ -50,6 +61,155 @@ std::uint16_t field(const vrml::Node* n, std::string_view name) {
 }
 
 }  // namespace
+
+// A running Script: the host side of its ScriptInstance.
+class Runtime::Slot final : public ScriptHost {
+ public:
+  Slot(Runtime& rt, std::uint32_t node) : rt_(rt), node_(node) {}
+  double now() const override { return rt_.now_; }
+  void emit(int field, vrml::Value value) override {
+    const vrml::Node* n = rt_.nodes_[node_].node;
+    if (field < 0 || std::size_t(field) >= n->type->fields.size()) return;
+    if (vrml::type_of(value) != n->type->fields[std::size_t(field)].type) return;
+    rt_.send(node_, static_cast<std::uint16_t>(field), value);
+  }
+  std::string world_url() const override { return rt_.scene_.url; }
+  double frame_rate() const override { return rt_.options_.frame_rate; }
+  double speed() const override { return 0; }  // the viewer does not move the Runtime
+  void set_description(std::string_view text) override { rt_.description_ = text; }
+  void print(std::string_view text) override {
+    if (rt_.log_.size() < kMaxLogLines) rt_.log_.emplace_back(text);
+  }
+
+  Runtime& rt_;
+  std::uint32_t node_;
+  std::unique_ptr<ScriptInstance> instance;
+  bool disabled = false;
+  bool touched = false;  // got events this step (for eventsProcessed)
+};
+
+namespace {
+
+bool starts_with_nocase(std::string_view s, std::string_view prefix) {
+  if (s.size() < prefix.size()) return false;
+  for (std::size_t i = 0; i < prefix.size(); ++i)
+    if (std::tolower(static_cast<unsigned char>(s[i])) != prefix[i]) return false;
+  return true;
+}
+
+bool ends_with_nocase(std::string_view s, std::string_view suffix) {
+  return s.size() >= suffix.size() &&
+         starts_with_nocase(s.substr(s.size() - suffix.size()), suffix);
+}
+
+}  // namespace
+
+void Runtime::load_scripts() {
+  for (std::uint32_t id = 0; id < nodes_.size(); ++id) {
+    if (nodes_[id].kind != Kind::Script) continue;
+    const vrml::Node* n = nodes_[id].node;
+    const int url_field = n->type->find_exact("url");
+    const auto* urls =
+        url_field >= 0
+            ? std::get_if<std::vector<std::string>>(&nodes_[id].fields[std::size_t(url_field)])
+            : nullptr;
+    std::string code, why;
+    bool found = false, java = false;
+    for (const std::string& u : urls ? *urls : std::vector<std::string>{}) {
+      for (std::string_view scheme : {"javascript:", "ecmascript:", "vrmlscript:"})
+        if (starts_with_nocase(u, scheme)) {
+          code = u.substr(scheme.size());
+          found = true;
+          break;
+        }
+      if (found) break;
+      if (ends_with_nocase(u, ".class") || starts_with_nocase(u, "java:")) {
+        java = true;
+        continue;
+      }
+      if (!options_.resolver) {
+        why += (why.empty() ? "" : "; ") + ("'" + u + "': no resolver for files");
+        continue;
+      }
+      vrml::ResolveResult r = options_.resolver(u, scene_.url);
+      if (!r.stream) {
+        why += (why.empty() ? "" : "; ") + ("'" + u + "': " + r.detail);
+        continue;
+      }
+      // Read under the script's memory limit: code bigger than its heap cannot run anyway.
+      std::string text;
+      char buf[16384];
+      bool too_big = false;
+      while (std::size_t got = r.stream->read(buf, sizeof buf)) {
+        text.append(buf, got);
+        if (text.size() > options_.script_limits.memory_bytes) {
+          too_big = true;
+          break;
+        }
+      }
+      if (too_big || r.stream->failed()) {
+        why += (why.empty() ? "" : "; ") +
+               ("'" + u + "': " + (too_big ? "larger than the memory limit" : "read failed"));
+        continue;
+      }
+      code = std::move(text);
+      found = true;
+      break;
+    }
+    if (!found) {
+      if (java)
+        diagnose(RuntimeCode::ScriptJava, n, describe(n));
+      else
+        diagnose(RuntimeCode::ScriptNoCode, n, describe(n) + (why.empty() ? "" : ": " + why));
+      nodes_[id].warned = true;  // no script-not-run on top
+      continue;
+    }
+    auto slot = std::make_unique<Slot>(*this, id);
+    ScriptFailure failure;
+    slot->instance =
+        options_.scripts->load(*n, code, describe(n), *slot, options_.script_limits, failure);
+    nodes_[id].script = int(scripts_.size());
+    scripts_.push_back(std::move(slot));
+    Slot& s = *scripts_.back();
+    if (!s.instance) {
+      s.disabled = true;
+      script_failed(s, failure);
+      continue;
+    }
+    if (!s.instance->initialize(failure)) script_failed(s, failure);
+  }
+}
+
+void Runtime::script_failed(Slot& slot, const ScriptFailure& failure) {
+  const vrml::Node* n = nodes_[slot.node_].node;
+  std::string detail = describe(n);
+  if (failure.line > 0) detail += ", script line " + std::to_string(failure.line);
+  detail += ": " + failure.message;
+  RuntimeCode code = RuntimeCode::ScriptException;
+  if (failure.outcome == ScriptOutcome::Timeout) code = RuntimeCode::ScriptTimeout;
+  if (failure.outcome == ScriptOutcome::OutOfMemory) code = RuntimeCode::ScriptOutOfMemory;
+  if (code != RuntimeCode::ScriptException) {
+    slot.disabled = true;
+    slot.instance.reset();  // its heap freed now, not at the end of the world
+  }
+  diagnose(code, n, std::move(detail));
+}
+
+void Runtime::script_events_processed() {
+  for (std::uint32_t i : script_touched_) {
+    Slot& s = *scripts_[i];
+    s.touched = false;
+    if (s.disabled || !s.instance || !s.instance->has_events_processed()) continue;
+    ScriptFailure failure;
+    if (!s.instance->events_processed(failure)) script_failed(s, failure);
+  }
+  script_touched_.clear();
+}
+
+std::size_t Runtime::scripts_running() const {
+  return std::size_t(std::count_if(scripts_.begin(), scripts_.end(),
+                                   [](const auto& s) { return s->instance && !s->disabled; }));
+}
 
 std::string_view code_name(RuntimeCode code) {
   return kCodes.name(code);
@@ -87,7 +247,12 @@ Runtime::Runtime(const vrml::Scene& scene, RuntimeOptions options)
   changed_stamp_.assign(nodes_.size(), 0);
 }
 
-Runtime::~Runtime() = default;
+Runtime::~Runtime() {
+  for (auto& s : scripts_) {
+    ScriptFailure ignored;  // nothing is left to report to
+    if (s->instance && !s->disabled) (void)s->instance->shutdown(ignored);
+  }
+}
 
 void Runtime::collect(const vrml::Node* n, int depth) {
   if (!n || !n->type || depth > 10'000 || index_.count(n)) return;
@@ -182,12 +347,25 @@ void Runtime::receive(std::uint32_t node, std::uint16_t f, const vrml::Value& v)
   NodeState& s = nodes_[node];
   const vrml::FieldDecl& decl = s.node->type->fields[f];
   switch (s.kind) {
-    case Kind::Script:
-      if (!s.warned) {
-        s.warned = true;
-        diagnose(RuntimeCode::ScriptNotRun, s.node, describe(s.node));
+    case Kind::Script: {
+      if (s.script < 0) {
+        if (!s.warned) {
+          s.warned = true;
+          diagnose(RuntimeCode::ScriptNotRun, s.node, describe(s.node));
+        }
+        return;
       }
+      if (decl.access == vrml::AccessType::ExposedField) set_field(node, f, v);
+      Slot& slot = *scripts_[std::size_t(s.script)];
+      if (slot.disabled || !slot.instance) return;
+      if (!slot.touched) {
+        slot.touched = true;
+        script_touched_.push_back(std::uint32_t(s.script));
+      }
+      ScriptFailure failure;
+      if (!slot.instance->event(f, v, now_, failure)) script_failed(slot, failure);
       return;
+    }
     case Kind::TimeSensor: {
       const vrml::Node* n = s.node;
       if (s.active) {
@@ -251,12 +429,21 @@ StepStats Runtime::advance(double now) {
     }
     queue_.clear();
   };
-  // Events from outside first (a set_startTime of now starts a TimeSensor at this tick), then
-  // the TimeSensors, each with its cascade, all in one timestamp.
-  std::swap(queue_, posted_);
+  // The load: Scripts are read and initialized before any event reaches them (clause 4.12.3);
+  // what initialize() sends goes first. Then events from outside (a set_startTime of now starts
+  // a TimeSensor at this tick), then the TimeSensors, each with its cascade, in one timestamp.
+  if (step_ == 1 && options_.scripts) load_scripts();
+  queue_.insert(queue_.end(), std::make_move_iterator(posted_.begin()),
+                std::make_move_iterator(posted_.end()));
+  posted_.clear();
   drain();
   for (std::uint32_t ts : time_sensors_) time_sensor_tick(ts);
   drain();
+  // eventsProcessed once per Script that got events, then what it sent (clause 4.12.4).
+  if (!script_touched_.empty()) {
+    script_events_processed();
+    drain();
+  }
   if (cut)
     diagnose(RuntimeCode::CascadeLimit, nullptr,
              "at time " + std::to_string(now) + ": over " +

@@ -8,9 +8,10 @@
 // through their own interface (an event to a Joint's set_rotation sets the instance's rotation,
 // which is what the renderer reads through IS); the top-level ROUTEs; exposedField semantics for
 // every node (set_x sets x and sends x_changed); TimeSensor; Color-, Coordinate-, Normal-,
-// Orientation-, Position- and ScalarInterpolator. Not yet: ROUTEs inside PROTO bodies, Inline
-// worlds' ROUTEs, Scripts (events to a Script are counted and dropped, with one diagnostic),
-// pointer and proximity sensors.
+// Orientation-, Position- and ScalarInterpolator; Scripts through a ScriptEngine (script.hpp) the
+// caller gives (without one, events to a Script are dropped with one diagnostic). Not yet: ROUTEs
+// inside PROTO bodies, Inline worlds' ROUTEs, pointer and proximity sensors, a Script's SFNode
+// field access and the Browser methods that change the world.
 //
 // Ownership and threads: a Runtime refers to the Scene it was made from (which must outlive it)
 // and owns the field values; it is not thread-safe (one thread drives it). Nothing throws except
@@ -18,12 +19,15 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <string>
 #include <string_view>
 #include <unordered_map>
 #include <vector>
 
+#include "hanim/runtime/script.hpp"
+#include "hanim/vrml/resolver.hpp"
 #include "hanim/vrml/scene.hpp"
 #include "hanim/vrml/types.hpp"
 
@@ -34,6 +38,11 @@ enum class RuntimeCode : std::uint16_t {
   ScriptNotRun = 1,  // an event reached a Script: Scripts do not run yet (once per Script)
   CascadeLimit,      // a timestamp's cascade passed RuntimeOptions::max_events_per_step
   BadPost,  // post(): an unknown node or member, not an eventIn, or a value of the wrong type
+  ScriptException,    // a Script threw (or did not compile); that event is dropped
+  ScriptTimeout,      // a call ran past ScriptLimits::cpu_ms_per_call; the Script is disabled
+  ScriptOutOfMemory,  // a Script's heap passed ScriptLimits::memory_bytes; it is disabled
+  ScriptNoCode,       // no url of the Script is code the runtime can run; it does not run
+  ScriptJava,         // a Script in Java (a .class url): not supported; it does not run
 };
 [[nodiscard]] std::string_view code_name(RuntimeCode code);     // e.g. "script-not-run"
 [[nodiscard]] std::string_view message_text(RuntimeCode code);  // its fixed text
@@ -48,6 +57,13 @@ struct RuntimeOptions {
   // Events one timestamp may process (a cascade beyond is cut, with a CascadeLimit diagnostic):
   // loop breaking already ends every cascade, this bounds a huge fan-out.
   std::size_t max_events_per_step = 1'000'000;
+  // Runs the world's Scripts (the caller's, outliving the Runtime); null: Scripts do not run.
+  ScriptEngine* scripts = nullptr;
+  ScriptLimits script_limits;
+  // Reads a Script's .js urls (relative to the scene's url); empty: only inline code runs. The
+  // caller's resolver carries its sandbox (hanim-view passes its --allow roots).
+  vrml::Resolver resolver;
+  double frame_rate = 60;  // what Browser.getCurrentFrameRate() says
 };
 
 struct StepStats {
@@ -86,6 +102,12 @@ class Runtime {
   [[nodiscard]] std::size_t node_count() const { return nodes_.size(); }
   [[nodiscard]] std::size_t route_count() const { return route_count_; }
   [[nodiscard]] const std::vector<RuntimeDiagnostic>& diagnostics() const { return diagnostics_; }
+  // Lines the Scripts printed (print, Browser.print), at most kMaxLogLines; and the last
+  // Browser.setDescription text.
+  static constexpr std::size_t kMaxLogLines = 1000;
+  [[nodiscard]] const std::vector<std::string>& script_log() const { return log_; }
+  [[nodiscard]] const std::string& description() const { return description_; }
+  [[nodiscard]] std::size_t scripts_running() const;
 
   // One node's state (the implementation's; public only so that its helpers can name it).
   struct NodeState {
@@ -108,6 +130,7 @@ class Runtime {
     bool active = false;
     double cycle_start = 0;
     bool warned = false;  // Script: ScriptNotRun given
+    int script = -1;      // Script: index into scripts_, -1 when it does not run
   };
 
   ~Runtime();
@@ -130,6 +153,11 @@ class Runtime {
   void set_field(std::uint32_t node, std::uint16_t field, const vrml::Value& v);
   void time_sensor_tick(std::uint32_t node);
   void diagnose(RuntimeCode code, const vrml::Node* node, std::string detail);
+  class Slot;
+  friend class Slot;
+  void load_scripts();
+  void script_failed(Slot& slot, const ScriptFailure& failure);
+  void script_events_processed();
 
   const vrml::Scene& scene_;
   RuntimeOptions options_;
@@ -149,6 +177,10 @@ class Runtime {
   bool started_ = false;
   StepStats stats_;
   std::vector<RuntimeDiagnostic> diagnostics_;
+  std::vector<std::unique_ptr<Slot>> scripts_;
+  std::vector<std::uint32_t> script_touched_;  // Scripts that got events this step
+  std::vector<std::string> log_;
+  std::string description_;
 };
 
 }  // namespace hanim::runtime

@@ -1,0 +1,96 @@
+// Scripts (ISO/IEC 14772-1 clause 6.40 and Annex C) behind an interface: the runtime hands a
+// Script node's code to a ScriptEngine and talks to the loaded script through ScriptInstance; the
+// script talks back through the ScriptHost the runtime implements. hanim-view uses the embedded
+// Duktape engine (make_duktape_engine); the web player can put the page's own JavaScript engine
+// behind the same interface.
+//
+// Sandbox: an engine runs each call under ScriptLimits (CPU time per call, memory per script),
+// gives the script no file or network access of its own (code and loadURL go through the host,
+// which goes through the world's resolver), and reports a failure as a ScriptFailure instead of
+// throwing, aborting or printing.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <string_view>
+
+#include "hanim/vrml/scene.hpp"
+#include "hanim/vrml/types.hpp"
+
+namespace hanim::runtime {
+
+struct ScriptLimits {
+  double cpu_ms_per_call = 50;           // initialize, one event, eventsProcessed, shutdown
+  std::size_t memory_bytes = 64u << 20;  // the script's whole heap
+};
+
+// How a call into a script ended.
+enum class ScriptOutcome : std::uint8_t {
+  Ok,
+  Exception,    // the script threw (or had a syntax error at load); the event is dropped
+  Timeout,      // the call ran past cpu_ms_per_call; the runtime disables the script
+  OutOfMemory,  // the heap passed memory_bytes; the runtime disables the script
+};
+
+struct ScriptFailure {
+  ScriptOutcome outcome = ScriptOutcome::Ok;
+  std::string message;  // the engine's message, e.g. "ReferenceError: identifier 'x' undefined"
+  int line = 0;         // in the script's code (1-based), 0 when unknown
+};
+
+// What a script may ask of the world. Implemented by the Runtime for each Script node; valid
+// while the script is loaded. Field indices are the Script node type's (node->type->fields).
+class ScriptHost {
+ public:
+  virtual ~ScriptHost() = default;
+  // The timestamp of the event being processed (the cascade's), or of the load.
+  [[nodiscard]] virtual double now() const = 0;
+  // An eventOut (or exposedField) assigned by the script: sent with the current timestamp.
+  virtual void emit(int field_index, vrml::Value value) = 0;
+  // Browser.* (Annex C.6) that need the browser.
+  [[nodiscard]] virtual std::string world_url() const = 0;
+  [[nodiscard]] virtual double frame_rate() const = 0;
+  [[nodiscard]] virtual double speed() const = 0;
+  virtual void set_description(std::string_view text) = 0;
+  // print / Browser.print: a line for the viewer's log (the engine never prints).
+  virtual void print(std::string_view text) = 0;
+};
+
+// One loaded script. Calls return false with `failure` set when the script failed.
+class ScriptInstance {
+ public:
+  virtual ~ScriptInstance() = default;
+  // initialize() if the script defines it.
+  [[nodiscard]] virtual bool initialize(ScriptFailure& failure) = 0;
+  // The function named as eventIn `field_index` (value, timestamp); a script without it ignores
+  // the event. For an exposedField the field's global is set first.
+  [[nodiscard]] virtual bool event(int field_index, const vrml::Value& value, double timestamp,
+                                   ScriptFailure& failure) = 0;
+  // eventsProcessed() if defined: once after the events of a timestamp were delivered.
+  [[nodiscard]] virtual bool events_processed(ScriptFailure& failure) = 0;
+  // shutdown() if defined.
+  [[nodiscard]] virtual bool shutdown(ScriptFailure& failure) = 0;
+  [[nodiscard]] virtual bool has_events_processed() const = 0;
+};
+
+class ScriptEngine {
+ public:
+  virtual ~ScriptEngine() = default;
+  // Compiles `code` (the body of a javascript:/ecmascript:/vrmlscript: url, or a .js file's
+  // text) for `node` (a Script: its fields and eventOuts become the script's globals, with the
+  // node's current field values). `name` is for messages (the DEF name or "Script at L:C").
+  // Null with `failure` set when the code does not compile or the engine cannot make a heap.
+  // `host` must outlive the instance.
+  [[nodiscard]] virtual std::unique_ptr<ScriptInstance> load(
+      const vrml::Node& node, std::string_view code, std::string_view name, ScriptHost& host,
+      const ScriptLimits& limits, ScriptFailure& failure) = 0;
+  [[nodiscard]] virtual std::string_view name() const = 0;  // e.g. "Duktape 2.7.0"
+};
+
+// The embedded ECMAScript engine (Duktape, built from Debian's source with its execution-timeout
+// hook on). Never null.
+[[nodiscard]] std::unique_ptr<ScriptEngine> make_duktape_engine();
+
+}  // namespace hanim::runtime

@@ -1,0 +1,671 @@
+// The Duktape ScriptEngine (script.hpp): one heap per Script node, with its own allocator (the
+// memory limit), the execution-timeout hook (the CPU limit) and the Annex C prelude. Every call
+// into Duktape runs inside duk_safe_call, and Duktape is built with C++ exceptions, so a script's
+// error unwinds our frames properly and ends as a ScriptFailure.
+#include <duktape.h>
+#include <time.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <stdexcept>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include "hanim/runtime/script.hpp"
+
+namespace hanim::runtime {
+namespace detail {
+extern const std::string_view kPrelude;
+}
+
+namespace {
+
+double thread_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) + double(ts.tv_nsec) * 1e-9;
+}
+
+class DukScript;
+
+// The heap's user data: what the allocator, the timeout hook and the native functions share.
+struct HeapState {
+  std::size_t used = 0, limit = 0;
+  bool refused = false;  // an allocation was refused for the limit during the current call
+  double deadline = 0;   // thread CPU seconds; 0 while no call runs
+  bool timed_out = false;
+  DukScript* script = nullptr;
+};
+
+// Allocations carry their size in front, so the heap's total is exact.
+constexpr std::size_t kHeader = alignof(std::max_align_t);
+
+std::size_t stored_size(void* p) {
+  std::size_t n;
+  std::memcpy(&n, static_cast<char*>(p) - kHeader, sizeof n);
+  return n;
+}
+
+void* heap_alloc(void* udata, duk_size_t size) {
+  auto* h = static_cast<HeapState*>(udata);
+  if (size == 0) return nullptr;
+  if (size > h->limit || h->used > h->limit - size) {
+    h->refused = true;
+    return nullptr;
+  }
+  char* p = static_cast<char*>(std::malloc(kHeader + size));
+  if (!p) return nullptr;
+  std::memcpy(p, &size, sizeof size);
+  h->used += size;
+  return p + kHeader;
+}
+
+void heap_free(void* udata, void* ptr) {
+  if (!ptr) return;
+  auto* h = static_cast<HeapState*>(udata);
+  h->used -= stored_size(ptr);
+  std::free(static_cast<char*>(ptr) - kHeader);
+}
+
+void* heap_realloc(void* udata, void* ptr, duk_size_t size) {
+  if (!ptr) return heap_alloc(udata, size);
+  if (size == 0) {
+    heap_free(udata, ptr);
+    return nullptr;
+  }
+  auto* h = static_cast<HeapState*>(udata);
+  const std::size_t old = stored_size(ptr);
+  if (size > old && (size - old > h->limit || h->used > h->limit - (size - old))) {
+    h->refused = true;
+    return nullptr;
+  }
+  char* p = static_cast<char*>(std::realloc(static_cast<char*>(ptr) - kHeader, kHeader + size));
+  if (!p) return nullptr;
+  std::memcpy(p, &size, sizeof size);
+  h->used = h->used - old + size;
+  return p + kHeader;
+}
+
+// Duktape's fatal errors (its own invariants broken, an error outside a protected call): thrown
+// to our wrapper, which stops using the heap.
+struct FatalError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+[[noreturn]] void heap_fatal(void*, const char* msg) {
+  throw FatalError(msg ? msg : "Duktape fatal error");
+}
+
+// The node behind an SFNode object, under a hidden key.
+constexpr const char* kNodeKey = DUK_HIDDEN_SYMBOL("node");
+
+vrml::FieldType single_of(vrml::FieldType t) {
+  using F = vrml::FieldType;
+  switch (t) {
+    case F::MFColor:
+      return F::SFColor;
+    case F::MFFloat:
+      return F::SFFloat;
+    case F::MFInt32:
+      return F::SFInt32;
+    case F::MFNode:
+      return F::SFNode;
+    case F::MFRotation:
+      return F::SFRotation;
+    case F::MFString:
+      return F::SFString;
+    case F::MFTime:
+      return F::SFTime;
+    case F::MFVec2f:
+      return F::SFVec2f;
+    case F::MFVec3f:
+      return F::SFVec3f;
+    default:
+      return t;
+  }
+}
+
+void push_new(duk_context* ctx, const char* ctor, std::initializer_list<double> args) {
+  duk_get_global_string(ctx, ctor);
+  for (double a : args) duk_push_number(ctx, a);
+  duk_new(ctx, duk_idx_t(args.size()));
+}
+
+void push_node(duk_context* ctx, vrml::Node* n) {
+  if (!n) return duk_push_null(ctx);
+  duk_push_object(ctx);
+  duk_push_pointer(ctx, n);
+  duk_put_prop_string(ctx, -2, kNodeKey);
+  duk_push_string(ctx, n->type ? n->type->name.c_str() : "");
+  duk_put_prop_string(ctx, -2, "typeName");
+}
+
+template <class T>
+void push_one(duk_context* ctx, const T& v) {
+  if constexpr (std::is_same_v<T, bool>)
+    duk_push_boolean(ctx, v);
+  else if constexpr (std::is_arithmetic_v<T>)
+    duk_push_number(ctx, double(v));
+  else if constexpr (std::is_same_v<T, std::string>)
+    duk_push_lstring(ctx, v.data(), v.size());
+  else if constexpr (std::is_same_v<T, vrml::Vec2f>)
+    push_new(ctx, "SFVec2f", {v.x, v.y});
+  else if constexpr (std::is_same_v<T, vrml::Vec3f>)
+    push_new(ctx, "SFVec3f", {v.x, v.y, v.z});
+  else if constexpr (std::is_same_v<T, vrml::Color>)
+    push_new(ctx, "SFColor", {v.r, v.g, v.b});
+  else if constexpr (std::is_same_v<T, vrml::Rotation>)
+    push_new(ctx, "SFRotation", {v.x, v.y, v.z, v.angle});
+  else if constexpr (std::is_same_v<T, vrml::Node*>)
+    push_node(ctx, v);
+  else if constexpr (std::is_same_v<T, vrml::Image>) {
+    duk_get_global_string(ctx, "SFImage");
+    duk_push_int(ctx, v.width);
+    duk_push_int(ctx, v.height);
+    duk_push_int(ctx, v.components);
+    const duk_idx_t arr = duk_push_array(ctx);
+    for (std::size_t i = 0; i < v.pixels.size(); ++i) {
+      duk_push_number(ctx, double(std::int32_t(v.pixels[i])));
+      duk_put_prop_index(ctx, arr, duk_uarridx_t(i));
+    }
+    duk_new(ctx, 4);
+  }
+}
+
+const char* mf_ctor(vrml::FieldType t) {
+  using F = vrml::FieldType;
+  switch (t) {
+    case F::MFColor:
+      return "MFColor";
+    case F::MFFloat:
+      return "MFFloat";
+    case F::MFInt32:
+      return "MFInt32";
+    case F::MFNode:
+      return "MFNode";
+    case F::MFRotation:
+      return "MFRotation";
+    case F::MFString:
+      return "MFString";
+    case F::MFTime:
+      return "MFTime";
+    case F::MFVec2f:
+      return "MFVec2f";
+    default:
+      return "MFVec3f";
+  }
+}
+
+// Pushes `value` as the Annex C object of its type.
+void push_value(duk_context* ctx, const vrml::Value& value) {
+  std::visit(
+      [&](const auto& v) {
+        using T = std::decay_t<decltype(v)>;
+        if constexpr (requires {
+                        v.size();
+                        typename T::value_type;
+                      } &&
+                      !std::is_same_v<T, std::string>) {
+          duk_get_global_string(ctx, mf_ctor(vrml::type_of(value)));
+          const duk_idx_t arr = duk_push_array(ctx);
+          for (std::size_t i = 0; i < v.size(); ++i) {
+            push_one(ctx, typename T::value_type(v[i]));
+            duk_put_prop_index(ctx, arr, duk_uarridx_t(i));
+          }
+          duk_new(ctx, 1);
+        } else {
+          push_one(ctx, v);
+        }
+      },
+      value);
+}
+
+double number_at(duk_context* ctx, duk_idx_t obj, duk_uarridx_t i) {
+  duk_get_prop_index(ctx, obj, i);
+  const double d = duk_to_number(ctx, -1);
+  duk_pop(ctx);
+  return d;
+}
+
+double number_prop(duk_context* ctx, duk_idx_t obj, const char* key) {
+  duk_get_prop_string(ctx, obj, key);
+  const double d = duk_to_number(ctx, -1);
+  duk_pop(ctx);
+  return d;
+}
+
+// The VRML value of the JS value at `idx`, as type `t` (numbers coerced as ECMAScript does;
+// a component that is missing reads as NaN and is stored as 0).
+vrml::Value read_one(duk_context* ctx, duk_idx_t idx, vrml::FieldType t) {
+  using F = vrml::FieldType;
+  idx = duk_normalize_index(ctx, idx);
+  const auto f = [](double d) { return d == d ? float(d) : 0.0f; };
+  const bool object = duk_is_object(ctx, idx);
+  switch (t) {
+    case F::SFBool:
+      return bool(duk_to_boolean(ctx, idx));
+    case F::SFInt32:
+      return std::int32_t(duk_to_int32(ctx, idx));
+    case F::SFFloat:
+      return f(duk_to_number(ctx, idx));
+    case F::SFTime:
+      return double(duk_to_number(ctx, idx));
+    case F::SFString: {
+      duk_size_t n = 0;
+      const char* s = duk_to_lstring(ctx, idx, &n);
+      return std::string(s, n);
+    }
+    case F::SFVec2f:
+      if (!object) return vrml::Vec2f{};
+      return vrml::Vec2f{f(number_at(ctx, idx, 0)), f(number_at(ctx, idx, 1))};
+    case F::SFVec3f:
+      if (!object) return vrml::Vec3f{};
+      return vrml::Vec3f{f(number_at(ctx, idx, 0)), f(number_at(ctx, idx, 1)),
+                         f(number_at(ctx, idx, 2))};
+    case F::SFColor:
+      if (!object) return vrml::Color{};
+      return vrml::Color{f(number_at(ctx, idx, 0)), f(number_at(ctx, idx, 1)),
+                         f(number_at(ctx, idx, 2))};
+    case F::SFRotation:
+      if (!object) return vrml::Rotation{};
+      return vrml::Rotation{f(number_at(ctx, idx, 0)), f(number_at(ctx, idx, 1)),
+                            f(number_at(ctx, idx, 2)), f(number_at(ctx, idx, 3))};
+    case F::SFImage: {
+      vrml::Image im;
+      if (!object) return im;
+      im.width = std::int32_t(number_prop(ctx, idx, "x"));
+      im.height = std::int32_t(number_prop(ctx, idx, "y"));
+      im.components = std::int32_t(number_prop(ctx, idx, "comp"));
+      duk_get_prop_string(ctx, idx, "array");
+      const auto n = duk_is_object(ctx, -1) ? duk_get_length(ctx, -1) : 0;
+      for (duk_size_t i = 0; i < n; ++i)
+        im.pixels.push_back(std::uint32_t(std::int32_t(number_at(ctx, -1, duk_uarridx_t(i)))));
+      duk_pop(ctx);
+      return im;
+    }
+    case F::SFNode: {
+      vrml::Node* n = nullptr;
+      if (object && duk_get_prop_string(ctx, idx, kNodeKey))
+        n = static_cast<vrml::Node*>(duk_get_pointer(ctx, -1));
+      duk_pop(ctx);
+      return n;
+    }
+    default:
+      break;
+  }
+  // An MF type: each element as its SF type; a single value stands for a list of one.
+  vrml::Value out = vrml::make_value(t);
+  std::visit(
+      [&](auto& list) {
+        using T = std::decay_t<decltype(list)>;
+        if constexpr (requires { list.push_back(typename T::value_type{}); } &&
+                      !std::is_same_v<T, std::string>) {
+          using E = typename T::value_type;
+          const auto add = [&](duk_idx_t at) {
+            vrml::Value one = read_one(ctx, at, single_of(t));
+            if (auto* e = std::get_if<E>(&one)) list.push_back(*e);
+          };
+          if (object && !duk_is_function(ctx, idx) &&
+              (duk_is_array(ctx, idx) || duk_has_prop_string(ctx, idx, "length"))) {
+            const duk_size_t n = duk_get_length(ctx, idx);
+            for (duk_size_t i = 0; i < n; ++i) {
+              duk_get_prop_index(ctx, idx, duk_uarridx_t(i));
+              add(-1);
+              duk_pop(ctx);
+            }
+          } else if (!duk_is_null_or_undefined(ctx, idx)) {
+            add(idx);
+          }
+        }
+      },
+      out);
+  return out;
+}
+
+std::string format_ms(double ms) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", ms);
+  return buf;
+}
+
+bool is_builtin_script_field(std::string_view name) {
+  return name == "url" || name == "directOutput" || name == "mustEvaluate";
+}
+
+class DukScript final : public ScriptInstance {
+ public:
+  DukScript(const vrml::Node& node, std::string name, ScriptHost& host, const ScriptLimits& l)
+      : node_(node), name_(std::move(name)), host_(host), limits_(l) {
+    state_.limit = l.memory_bytes;
+    state_.script = this;
+  }
+  ~DukScript() override {
+    // After a fatal error the heap may be inconsistent: it is left, not walked.
+    if (ctx_ && !dead_) duk_destroy_heap(ctx_);
+  }
+
+  bool load(std::string_view code, ScriptFailure& failure) {
+    ctx_ = duk_create_heap(heap_alloc, heap_realloc, heap_free, &state_, heap_fatal);
+    if (!ctx_) {
+      failure = {ScriptOutcome::OutOfMemory, "could not make a script heap", 0};
+      return false;
+    }
+    code_ = code;
+    return run(failure, [](duk_context* ctx, void* self) -> duk_ret_t {
+      static_cast<DukScript*>(self)->setup(ctx);
+      return 0;
+    });
+  }
+
+  bool initialize(ScriptFailure& failure) override { return call_named("initialize", failure); }
+  bool events_processed(ScriptFailure& failure) override {
+    return call_named("eventsProcessed", failure);
+  }
+  bool shutdown(ScriptFailure& failure) override { return call_named("shutdown", failure); }
+  bool has_events_processed() const override { return has_events_processed_; }
+
+  bool event(int field_index, const vrml::Value& value, double timestamp,
+             ScriptFailure& failure) override {
+    pending_field_ = field_index;
+    pending_value_ = &value;
+    pending_time_ = timestamp;
+    return run(failure, [](duk_context* ctx, void* self) -> duk_ret_t {
+      auto* s = static_cast<DukScript*>(self);
+      const vrml::FieldDecl& d = s->node_.type->fields[std::size_t(s->pending_field_)];
+      if (!duk_get_global_lstring(ctx, d.name.data(), d.name.size()) || !duk_is_function(ctx, -1))
+        return 0;  // a script without the function ignores the event
+      push_value(ctx, *s->pending_value_);
+      duk_push_number(ctx, s->pending_time_);
+      duk_call(ctx, 2);
+      return 0;
+    });
+  }
+
+ private:
+  struct Out {
+    int field;
+    vrml::FieldType type;
+    vrml::Value last;
+  };
+
+  // Runs `body` protected, under the limits, then sends the eventOuts the call assigned.
+  bool run(ScriptFailure& failure, duk_ret_t (*body)(duk_context*, void*)) {
+    if (dead_ || !ctx_) {
+      failure = {ScriptOutcome::Exception, "the script is not running", 0};
+      return false;
+    }
+    state_.refused = false;
+    state_.timed_out = false;
+    state_.deadline = thread_cpu_seconds() + limits_.cpu_ms_per_call * 1e-3;
+    bool ok = false;
+    try {
+      const duk_int_t rc = duk_safe_call(ctx_, body, this, 0, 1);
+      if (rc == DUK_EXEC_SUCCESS) {
+        duk_pop(ctx_);
+        // The eventOuts read under the same limits (a getter of the script's may run).
+        ok = duk_safe_call(
+                 ctx_,
+                 [](duk_context* ctx, void* self) -> duk_ret_t {
+                   static_cast<DukScript*>(self)->collect_outputs(ctx);
+                   return 0;
+                 },
+                 this, 0, 1) == DUK_EXEC_SUCCESS;
+      }
+      if (!ok) describe_error(failure);
+      duk_pop(ctx_);
+    } catch (const std::exception& e) {
+      dead_ = true;
+      failure = {ScriptOutcome::Exception, std::string("fatal: ") + e.what(), 0};
+    }
+    state_.deadline = 0;
+    if (ok) {
+      for (auto& [field, value] : emitted_) host_.emit(field, std::move(value));
+    }
+    emitted_.clear();
+    return ok;
+  }
+
+  void describe_error(ScriptFailure& failure) {
+    failure.outcome = state_.timed_out ? ScriptOutcome::Timeout
+                      : state_.refused ? ScriptOutcome::OutOfMemory
+                                       : ScriptOutcome::Exception;
+    failure.line = 0;
+    if (duk_is_error(ctx_, -1)) {
+      duk_get_prop_string(ctx_, -1, "lineNumber");
+      failure.line = duk_is_number(ctx_, -1) ? int(duk_get_int(ctx_, -1)) : 0;
+      duk_pop(ctx_);
+    }
+    failure.message = duk_safe_to_string(ctx_, -1);  // replaces the error with its text
+    if (failure.outcome == ScriptOutcome::Timeout)
+      failure.message =
+          "ran over its " + format_ms(limits_.cpu_ms_per_call) + " ms (" + failure.message + ")";
+  }
+
+  bool call_named(const char* fn, ScriptFailure& failure) {
+    pending_name_ = fn;
+    return run(failure, [](duk_context* ctx, void* self) -> duk_ret_t {
+      auto* s = static_cast<DukScript*>(self);
+      if (!duk_get_global_string(ctx, s->pending_name_) || !duk_is_function(ctx, -1)) return 0;
+      duk_push_number(ctx, s->host_.now());
+      duk_call(ctx, 1);
+      return 0;
+    });
+  }
+
+  void setup(duk_context* ctx) {
+    duk_push_lstring(ctx, detail::kPrelude.data(), detail::kPrelude.size());
+    duk_push_string(ctx, "prelude.js");
+    duk_compile(ctx, 0);
+    duk_call(ctx, 0);
+    duk_pop(ctx);
+    install_browser(ctx);
+    // The Script's fields and eventOuts as globals; eventOuts through a setter that marks them.
+    const auto& fields = node_.type->fields;
+    duk_push_global_object(ctx);
+    for (std::size_t i = 0; i < fields.size(); ++i) {
+      const vrml::FieldDecl& d = fields[i];
+      if (is_builtin_script_field(d.name)) continue;
+      if (d.access == vrml::AccessType::Field || d.access == vrml::AccessType::ExposedField) {
+        const vrml::Value* v = node_.get(int(i));
+        push_value(ctx, v ? *v : d.default_value);
+        duk_put_global_lstring(ctx, d.name.data(), d.name.size());
+      }
+      if (d.access == vrml::AccessType::EventOut) {
+        outs_.push_back({int(i), d.type, vrml::make_value(d.type)});
+        duk_push_global_stash(ctx);
+        push_value(ctx, outs_.back().last);
+        duk_put_prop_index(ctx, -2, duk_uarridx_t(outs_.size() - 1));
+        duk_pop(ctx);
+        duk_push_lstring(ctx, d.name.data(), d.name.size());
+        duk_push_c_function(ctx, out_get, 0);
+        duk_set_magic(ctx, -1, duk_int_t(outs_.size() - 1));
+        duk_push_c_function(ctx, out_set, 1);
+        duk_set_magic(ctx, -1, duk_int_t(outs_.size() - 1));
+        duk_def_prop(
+            ctx, -4,
+            DUK_DEFPROP_HAVE_GETTER | DUK_DEFPROP_HAVE_SETTER | DUK_DEFPROP_SET_ENUMERABLE);
+      }
+    }
+    duk_pop(ctx);
+    assigned_.assign(outs_.size(), false);
+    duk_push_lstring(ctx, code_.data(), code_.size());
+    duk_push_lstring(ctx, name_.data(), name_.size());
+    duk_compile(ctx, 0);
+    duk_call(ctx, 0);
+    duk_pop(ctx);
+    duk_get_global_string(ctx, "eventsProcessed");
+    has_events_processed_ = duk_is_function(ctx, -1);
+    duk_pop(ctx);
+    // The load's own assignments (top-level code) are not events: they set the start values.
+    collect_outputs(ctx);
+    emitted_.clear();
+  }
+
+  static DukScript& self_of(duk_context* ctx) {
+    duk_memory_functions m{};
+    duk_get_memory_functions(ctx, &m);
+    return *static_cast<HeapState*>(m.udata)->script;
+  }
+
+  static duk_ret_t out_get(duk_context* ctx) {
+    const duk_int_t i = duk_get_current_magic(ctx);
+    duk_push_global_stash(ctx);
+    duk_get_prop_index(ctx, -1, duk_uarridx_t(i));
+    return 1;
+  }
+  static duk_ret_t out_set(duk_context* ctx) {
+    const duk_int_t i = duk_get_current_magic(ctx);
+    DukScript& s = self_of(ctx);
+    // Stored as its field type's object, so a later v[0] = ... edits a vector, not a number.
+    vrml::Value v = read_one(ctx, 0, s.outs_[std::size_t(i)].type);
+    duk_push_global_stash(ctx);
+    push_value(ctx, v);
+    duk_put_prop_index(ctx, -2, duk_uarridx_t(i));
+    s.assigned_[std::size_t(i)] = true;
+    return 0;
+  }
+
+  // Each eventOut assigned in this call, or changed in place (translation_out[0] = 1), is sent.
+  void collect_outputs(duk_context* ctx) {
+    duk_push_global_stash(ctx);
+    for (std::size_t i = 0; i < outs_.size(); ++i) {
+      duk_get_prop_index(ctx, -1, duk_uarridx_t(i));
+      vrml::Value v = read_one(ctx, -1, outs_[i].type);
+      duk_pop(ctx);
+      if (assigned_[i] || !(v == outs_[i].last)) {
+        outs_[i].last = v;
+        emitted_.emplace_back(outs_[i].field, std::move(v));
+      }
+      assigned_[i] = false;
+    }
+    duk_pop(ctx);
+  }
+
+  void install_browser(duk_context* ctx) {
+    struct Fn {
+      const char* name;
+      duk_c_function fn;
+      duk_idx_t nargs;
+    };
+    static const Fn fns[] = {
+        {"getName",
+         [](duk_context* c) -> duk_ret_t {
+           duk_push_string(c, "hanim-view");
+           return 1;
+         },
+         0},
+        {"getVersion",
+         [](duk_context* c) -> duk_ret_t {
+           duk_push_string(c, HANIM_VERSION);
+           return 1;
+         },
+         0},
+        {"getCurrentTime",
+         [](duk_context* c) -> duk_ret_t {
+           duk_push_number(c, self_of(c).host_.now());
+           return 1;
+         },
+         0},
+        {"getCurrentSpeed",
+         [](duk_context* c) -> duk_ret_t {
+           duk_push_number(c, self_of(c).host_.speed());
+           return 1;
+         },
+         0},
+        {"getCurrentFrameRate",
+         [](duk_context* c) -> duk_ret_t {
+           duk_push_number(c, self_of(c).host_.frame_rate());
+           return 1;
+         },
+         0},
+        {"getWorldURL",
+         [](duk_context* c) -> duk_ret_t {
+           const std::string url = self_of(c).host_.world_url();
+           duk_push_lstring(c, url.data(), url.size());
+           return 1;
+         },
+         0},
+        {"setDescription",
+         [](duk_context* c) -> duk_ret_t {
+           duk_size_t n = 0;
+           const char* s = duk_to_lstring(c, 0, &n);
+           self_of(c).host_.set_description(std::string_view(s, n));
+           return 0;
+         },
+         1},
+        {"print",
+         [](duk_context* c) -> duk_ret_t {
+           duk_size_t n = 0;
+           const char* s = duk_safe_to_lstring(c, 0, &n);
+           self_of(c).host_.print(std::string_view(s, n));
+           return 0;
+         },
+         1},
+    };
+    duk_push_object(ctx);
+    for (const Fn& f : fns) {
+      duk_push_c_function(ctx, f.fn, f.nargs);
+      duk_put_prop_string(ctx, -2, f.name);
+    }
+    duk_put_global_string(ctx, "Browser");
+    duk_get_global_string(ctx, "Browser");
+    duk_get_prop_string(ctx, -1, "print");
+    duk_put_global_string(ctx, "print");
+    duk_pop(ctx);
+  }
+
+  const vrml::Node& node_;
+  std::string name_;
+  ScriptHost& host_;
+  ScriptLimits limits_;
+  HeapState state_;
+  duk_context* ctx_ = nullptr;
+  bool dead_ = false;
+  bool has_events_processed_ = false;
+  std::string code_;
+  std::vector<Out> outs_;
+  std::vector<bool> assigned_;
+  std::vector<std::pair<int, vrml::Value>> emitted_;
+  // The arguments of the call being made (duk_safe_call passes one pointer).
+  int pending_field_ = 0;
+  const vrml::Value* pending_value_ = nullptr;
+  double pending_time_ = 0;
+  const char* pending_name_ = nullptr;
+};
+
+class DukEngine final : public ScriptEngine {
+ public:
+  std::unique_ptr<ScriptInstance> load(const vrml::Node& node, std::string_view code,
+                                       std::string_view name, ScriptHost& host,
+                                       const ScriptLimits& limits,
+                                       ScriptFailure& failure) override {
+    auto s = std::make_unique<DukScript>(node, std::string(name), host, limits);
+    if (!s->load(code, failure)) return nullptr;
+    return s;
+  }
+  std::string_view name() const override {
+    static const std::string n = "Duktape " + std::to_string(DUK_VERSION / 10000) + "." +
+                                 std::to_string(DUK_VERSION / 100 % 100) + "." +
+                                 std::to_string(DUK_VERSION % 100);
+    return n;
+  }
+};
+
+}  // namespace
+
+std::unique_ptr<ScriptEngine> make_duktape_engine() {
+  return std::make_unique<DukEngine>();
+}
+
+}  // namespace hanim::runtime
+
+// The execution-timeout hook named in our duk_config.h: true once the call's CPU time is spent
+// (and from then on until the call has unwound, as Duktape requires).
+int hanim_duktape_timed_out(void* udata) {
+  auto* h = static_cast<hanim::runtime::HeapState*>(udata);
+  if (!h || h->deadline == 0) return 0;
+  if (h->timed_out) return 1;
+  if (hanim::runtime::thread_cpu_seconds() > h->deadline) h->timed_out = true;
+  return h->timed_out ? 1 : 0;
+}

@@ -1,0 +1,411 @@
+// Scripts in ECMAScript (ISO/IEC 14772-1 6.40, Annex C) as hanim::runtime runs them with the
+// Duktape engine: initialize / eventIn functions / eventsProcessed / shutdown, eventOuts into the
+// cascade, fields kept between calls, the Annex C field objects, the Browser object, code from
+// url schemes and .js files, and the sandbox (CPU time, memory, exceptions).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+#include <string>
+
+#include "hanim/runtime/runtime.hpp"
+#include "hanim/runtime/script.hpp"
+#include "hanim/vrml/parser.hpp"
+
+namespace hanim::runtime {
+namespace {
+
+struct World {
+  vrml::ParseResult parsed;
+  std::unique_ptr<ScriptEngine> engine = make_duktape_engine();
+  std::unique_ptr<Runtime> rt;
+  const vrml::Node* def(const std::string& name) const {
+    for (const vrml::Node& n : parsed.scene->all_nodes())
+      if (n.def_name == name) return &n;
+    return nullptr;
+  }
+  // The diagnostics with `code`.
+  std::vector<RuntimeDiagnostic> with(RuntimeCode code) const {
+    std::vector<RuntimeDiagnostic> out;
+    for (const RuntimeDiagnostic& d : rt->diagnostics())
+      if (d.code == code) out.push_back(d);
+    return out;
+  }
+};
+
+std::unique_ptr<World> load(const std::string& body, RuntimeOptions options = {}) {
+  auto w = std::make_unique<World>();
+  w->parsed = vrml::parse_string("#VRML V2.0 utf8\n" + body, "test.wrl");
+  EXPECT_TRUE(w->parsed.ok()) << (w->parsed.diagnostics.empty()
+                                      ? std::string()
+                                      : vrml::format(w->parsed.diagnostics[0]));
+  options.scripts = w->engine.get();
+  w->rt = std::make_unique<Runtime>(*w->parsed.scene, options);
+  return w;
+}
+
+template <class T>
+T get(const Runtime& rt, const vrml::Node* n, const char* field) {
+  const vrml::Value* v = rt.value(n, field);
+  EXPECT_NE(v, nullptr) << field;
+  return v && std::holds_alternative<T>(*v) ? std::get<T>(*v) : T{};
+}
+
+TEST(Script, InitializeSendsItsEventOutsIntoTheCascade) {
+  auto w = load(
+      "DEF T Transform { }\n"
+      "DEF S Script { eventOut SFVec3f out\n"
+      "  url \"javascript: function initialize() { out = new SFVec3f(1, 2, 3); }\" }\n"
+      "ROUTE S.out TO T.set_translation\n");
+  w->rt->advance(0);
+  EXPECT_TRUE(w->rt->diagnostics().empty()) << w->rt->diagnostics()[0].detail;
+  EXPECT_EQ(get<vrml::Vec3f>(*w->rt, w->def("T"), "translation"), (vrml::Vec3f{1, 2, 3}));
+  EXPECT_EQ(w->rt->scripts_running(), 1u);
+}
+
+TEST(Script, AnEventInCallsItsFunctionWithTheValueAndTheTimestamp) {
+  auto w = load(
+      "DEF S Script { eventIn SFFloat set_x eventOut SFFloat twice eventOut SFTime when\n"
+      "  url \"vrmlscript: function set_x(v, t) { twice = 2 * v; when = t; }\" }\n"
+      "DEF R Script { eventIn SFFloat a eventIn SFTime b field SFFloat got 0 field SFTime at 0\n"
+      "  eventOut SFFloat got_out eventOut SFTime at_out\n"
+      "  url \"javascript: function a(v) { got_out = v; } function b(v) { at_out = v; }\" }\n"
+      "ROUTE S.twice TO R.a\n"
+      "ROUTE S.when TO R.b\n");
+  w->rt->advance(0);
+  ASSERT_TRUE(w->rt->post(w->def("S"), "set_x", 1.5f));
+  w->rt->advance(7.25);
+  EXPECT_FLOAT_EQ(get<float>(*w->rt, w->def("R"), "got_out"), 3.0f);
+  EXPECT_DOUBLE_EQ(get<double>(*w->rt, w->def("R"), "at_out"), 7.25);
+  EXPECT_TRUE(w->rt->diagnostics().empty());
+}
+
+TEST(Script, FieldsKeepTheirValuesBetweenCallsAndAComponentEditSends) {
+  auto w = load(
+      "DEF T Transform { }\n"
+      "DEF S Script { eventIn SFTime tick field SFInt32 count 10 eventOut SFVec3f out\n"
+      "  url \"javascript: function tick() { count++; out[0] = count; }\" }\n"
+      "ROUTE S.out TO T.set_translation\n");
+  w->rt->advance(0);
+  for (int i = 1; i <= 3; ++i) {
+    ASSERT_TRUE(w->rt->post(w->def("S"), "tick", double(i)));
+    w->rt->advance(double(i));
+  }
+  EXPECT_EQ(get<vrml::Vec3f>(*w->rt, w->def("T"), "translation"), (vrml::Vec3f{13, 0, 0}));
+}
+
+TEST(Script, AnEventOutAssignedTheSameValueAgainIsSentAgain) {
+  auto w = load(
+      "DEF C Script { eventIn SFBool hit field SFInt32 n 0 eventOut SFInt32 count\n"
+      "  url \"javascript: function hit() { n++; count = n; }\" }\n"
+      "DEF S Script { eventIn SFTime go eventOut SFBool fire\n"
+      "  url \"javascript: function go() { fire = TRUE; }\" }\n"
+      "ROUTE S.fire TO C.hit\n");
+  w->rt->advance(0);
+  for (int i = 1; i <= 2; ++i) {
+    ASSERT_TRUE(w->rt->post(w->def("S"), "go", double(i)));
+    w->rt->advance(double(i));
+  }
+  EXPECT_EQ(get<std::int32_t>(*w->rt, w->def("C"), "count"), 2);
+}
+
+TEST(Script, EventsProcessedRunsOnceAfterTheEventsOfATimestamp) {
+  auto w = load(
+      "DEF S Script { eventIn SFFloat a eventIn SFFloat b field SFInt32 calls 0\n"
+      "  field SFFloat sum 0 eventOut SFFloat total eventOut SFInt32 processed\n"
+      "  url \"javascript: function a(v) { sum += v; } function b(v) { sum += v; }\n"
+      "  function eventsProcessed() { calls++; total = sum; processed = calls; }\" }\n");
+  w->rt->advance(0);
+  ASSERT_TRUE(w->rt->post(w->def("S"), "a", 1.0f));
+  ASSERT_TRUE(w->rt->post(w->def("S"), "b", 2.0f));
+  w->rt->advance(1);
+  EXPECT_FLOAT_EQ(get<float>(*w->rt, w->def("S"), "total"), 3.0f);
+  EXPECT_EQ(get<std::int32_t>(*w->rt, w->def("S"), "processed"), 1);
+  w->rt->advance(2);  // no events: not called
+  EXPECT_EQ(get<std::int32_t>(*w->rt, w->def("S"), "processed"), 1);
+}
+
+// One expression per field type, evaluated in initialize and sent out: the Annex C objects.
+struct TypeCase {
+  const char* type;
+  const char* expr;
+  vrml::Value expected;
+};
+
+class ScriptTypes : public ::testing::TestWithParam<TypeCase> {};
+
+TEST_P(ScriptTypes, ComputeAndConvertAsAnnexCSays) {
+  const TypeCase& c = GetParam();
+  auto w = load(std::string("DEF S Script { eventOut ") + c.type +
+                " out url \"javascript: function initialize() { out = " + c.expr + "; }\" }\n");
+  w->rt->advance(0);
+  ASSERT_TRUE(w->rt->diagnostics().empty()) << w->rt->diagnostics()[0].detail;
+  const vrml::Value* v = w->rt->value(w->def("S"), "out");
+  ASSERT_NE(v, nullptr);
+  ASSERT_EQ(v->index(), c.expected.index());
+  // Compare with a tolerance: the rotations go through floats.
+  const auto near = [](float a, float b) { return std::fabs(a - b) < 1e-5f; };
+  if (const auto* r = std::get_if<vrml::Rotation>(v)) {
+    const auto& e = std::get<vrml::Rotation>(c.expected);
+    EXPECT_TRUE(near(r->x, e.x) && near(r->y, e.y) && near(r->z, e.z) && near(r->angle, e.angle))
+        << r->x << " " << r->y << " " << r->z << " " << r->angle;
+  } else if (const auto* p = std::get_if<vrml::Vec3f>(v)) {
+    const auto& e = std::get<vrml::Vec3f>(c.expected);
+    EXPECT_TRUE(near(p->x, e.x) && near(p->y, e.y) && near(p->z, e.z))
+        << p->x << " " << p->y << " " << p->z;
+  } else if (const auto* col = std::get_if<vrml::Color>(v)) {
+    const auto& e = std::get<vrml::Color>(c.expected);
+    EXPECT_TRUE(near(col->r, e.r) && near(col->g, e.g) && near(col->b, e.b))
+        << col->r << " " << col->g << " " << col->b;
+  } else {
+    EXPECT_TRUE(*v == c.expected) << c.expr;
+  }
+}
+
+constexpr float kPi = 3.14159265f;
+
+INSTANTIATE_TEST_SUITE_P(
+    AnnexC, ScriptTypes,
+    ::testing::Values(
+        TypeCase{"SFBool", "TRUE && !FALSE", true}, TypeCase{"SFInt32", "7 / 2", std::int32_t(3)},
+        TypeCase{"SFFloat", "Math.sqrt(2.25)", 1.5f}, TypeCase{"SFTime", "1e9 + 0.5", 1e9 + 0.5},
+        TypeCase{"SFString", "'a' + 1", std::string("a1")},
+        TypeCase{"SFVec2f", "new SFVec2f(3, 4).normalize().multiply(10)", vrml::Vec2f{6, 8}},
+        TypeCase{"SFVec3f", "new SFVec3f(1, 0, 0).cross(new SFVec3f(0, 1, 0))",
+                 vrml::Vec3f{0, 0, 1}},
+        TypeCase{"SFVec3f",
+                 "new SFVec3f(1, 2, 3).add(new SFVec3f(1, 1, 1)).subtract(new SFVec3f(0, 0, 4))"
+                 ".divide(2).negate()",
+                 vrml::Vec3f{-1, -1.5f, 0}},
+        TypeCase{"SFFloat",
+                 "new SFVec3f(1, 2, 2).length() + new SFVec3f(1, 2, 3).dot("
+                 "new SFVec3f(1, 1, 1))",
+                 9.0f},
+        TypeCase{"SFVec3f", "new SFRotation(0, 0, 1, Math.PI / 2).multVec(new SFVec3f(1, 0, 0))",
+                 vrml::Vec3f{0, 1, 0}},
+        TypeCase{"SFRotation",
+                 "new SFRotation(0, 0, 1, Math.PI / 4).multiply(new SFRotation(0, 0, 1, Math.PI "
+                 "/ 4))",
+                 vrml::Rotation{0, 0, 1, kPi / 2}},
+        TypeCase{"SFRotation",
+                 "new SFRotation(0, 1, 0, 0).slerp(new SFRotation(0, 1, 0, Math.PI / 2), 0.5)",
+                 vrml::Rotation{0, 1, 0, kPi / 4}},
+        TypeCase{"SFRotation", "new SFRotation(new SFVec3f(1, 0, 0), new SFVec3f(0, 1, 0))",
+                 vrml::Rotation{0, 0, 1, kPi / 2}},
+        TypeCase{"SFRotation", "new SFRotation(new SFVec3f(0, 0, 2), 1).inverse()",
+                 vrml::Rotation{0, 0, 2, -1}},
+        TypeCase{"SFVec3f", "new SFRotation(1, 2, 3, 4).getAxis()", vrml::Vec3f{1, 2, 3}},
+        TypeCase{"SFColor",
+                 "(function () { var c = new SFColor(); c.setHSV(120, 1, 0.5); "
+                 "return c; })()",
+                 vrml::Color{0, 0.5f, 0}},
+        TypeCase{"SFFloat", "new SFColor(0, 0, 1).getHSV()[0]", 240.0f},
+        TypeCase{"SFImage", "new SFImage(2, 1, 1, new MFInt32(255, 128))",
+                 vrml::Image{2, 1, 1, {255, 128}}},
+        TypeCase{"MFFloat", "(function () { var m = new MFFloat(1, 2); m[2] = 3; return m; })()",
+                 std::vector<float>{1, 2, 3}},
+        TypeCase{"MFInt32", "new MFInt32(1, 2, 3).length", std::vector<std::int32_t>{3}},
+        TypeCase{"MFString", "new MFString('a', 'b')", std::vector<std::string>{"a", "b"}},
+        TypeCase{"MFVec3f", "new MFVec3f(new SFVec3f(1, 2, 3), new SFVec3f(4, 5, 6))",
+                 std::vector<vrml::Vec3f>{{1, 2, 3}, {4, 5, 6}}},
+        TypeCase{"MFRotation", "[new SFRotation(0, 1, 0, 1)]",
+                 std::vector<vrml::Rotation>{{0, 1, 0, 1}}},
+        TypeCase{"MFColor", "new MFColor(new SFColor(1, 0, 0))",
+                 std::vector<vrml::Color>{{1, 0, 0}}},
+        TypeCase{"MFVec2f", "new MFVec2f(new SFVec2f(1, 2))", std::vector<vrml::Vec2f>{{1, 2}}},
+        TypeCase{"MFTime", "new MFTime(1.5)", std::vector<double>{1.5}},
+        TypeCase{"SFString", "new SFVec3f(1, 2.5, 3).toString()", std::string("1 2.5 3")}));
+
+TEST(Script, FieldValuesOfEveryKindArriveAsTheirObjects) {
+  auto w = load(
+      "DEF S Script {\n"
+      "  field SFVec3f v 1 2 3 field SFRotation r 0 1 0 2 field MFString s [ \"x\", \"yz\" ]\n"
+      "  field SFColor c 0.5 0.25 1 field SFImage im 2 1 1 0xFF 0x80\n"
+      "  eventOut SFString out\n"
+      "  url \"javascript: function initialize() { out = v.y + ',' + r.angle + ',' + s.length +\n"
+      "  s[1] + ',' + c.g + ',' + im.x + im.array[1] + ',' + (v instanceof SFVec3f); }\" }\n");
+  w->rt->advance(0);
+  ASSERT_TRUE(w->rt->diagnostics().empty()) << w->rt->diagnostics()[0].detail;
+  EXPECT_EQ(get<std::string>(*w->rt, w->def("S"), "out"), "2,2,2yz,0.25,2128,true");
+}
+
+TEST(Script, TheBrowserObjectAnswers) {
+  RuntimeOptions o;
+  o.frame_rate = 25;
+  auto w = load(
+      "DEF S Script { eventIn SFTime go eventOut SFString out\n"
+      "  url \"javascript: function go(v, t) {\n"
+      "  out = Browser.getName() + '|' + Browser.getVersion().length + '|' +\n"
+      "  (Browser.getCurrentTime() === t) + '|' + Browser.getCurrentFrameRate() + '|' +\n"
+      "  Browser.getCurrentSpeed() + '|' + Browser.getWorldURL();\n"
+      "  Browser.setDescription('hello'); print('printed'); Browser.print('again'); }\" }\n",
+      o);
+  w->rt->advance(0);
+  ASSERT_TRUE(w->rt->post(w->def("S"), "go", 3.0));
+  w->rt->advance(3);
+  ASSERT_TRUE(w->rt->diagnostics().empty()) << w->rt->diagnostics()[0].detail;
+  EXPECT_EQ(get<std::string>(*w->rt, w->def("S"), "out"), "hanim-view|5|true|25|0|test.wrl");
+  EXPECT_EQ(w->rt->description(), "hello");
+  ASSERT_EQ(w->rt->script_log().size(), 2u);
+  EXPECT_EQ(w->rt->script_log()[0], "printed");
+}
+
+TEST(Script, CodeComesFromAJsFileThroughTheResolver) {
+  RuntimeOptions o;
+  std::string asked;
+  o.resolver = [&](std::string_view url, std::string_view base) {
+    asked = std::string(url) + "@" + std::string(base);
+    vrml::ResolveResult r;
+    if (url == "wave.js") {
+      r.stream = vrml::make_owned_stream("function initialize() { out = 42; }");
+      r.url = "wave.js";
+    } else {
+      r.detail = "not here";
+    }
+    return r;
+  };
+  auto w = load("DEF S Script { eventOut SFInt32 out url [ \"missing.js\", \"wave.js\" ] }\n", o);
+  w->rt->advance(0);
+  EXPECT_TRUE(w->rt->diagnostics().empty()) << w->rt->diagnostics()[0].detail;
+  EXPECT_EQ(asked, "wave.js@test.wrl");
+  EXPECT_EQ(get<std::int32_t>(*w->rt, w->def("S"), "out"), 42);
+}
+
+TEST(Script, JavaAndMissingCodeAreReportedOnceAndTheWorldRuns) {
+  auto w = load(
+      "DEF J Script { eventIn SFTime go url \"Wave.class\" }\n"
+      "DEF N Script { eventIn SFTime go url \"nothing.js\" }\n"
+      "DEF A Transform { } DEF B Transform { }\n"
+      "ROUTE A.translation_changed TO B.set_translation\n");
+  w->rt->advance(0);
+  ASSERT_TRUE(w->rt->post(w->def("J"), "go", 1.0));
+  ASSERT_TRUE(w->rt->post(w->def("N"), "go", 1.0));
+  ASSERT_TRUE(w->rt->post(w->def("A"), "set_translation", vrml::Vec3f{1, 0, 0}));
+  w->rt->advance(1);
+  ASSERT_EQ(w->with(RuntimeCode::ScriptJava).size(), 1u);
+  EXPECT_NE(w->with(RuntimeCode::ScriptJava)[0].detail.find("J (Script)"), std::string::npos);
+  ASSERT_EQ(w->with(RuntimeCode::ScriptNoCode).size(), 1u);
+  EXPECT_NE(w->with(RuntimeCode::ScriptNoCode)[0].detail.find("nothing.js"), std::string::npos);
+  EXPECT_EQ(w->rt->diagnostics().size(), 2u);  // no script-not-run on top
+  EXPECT_EQ(get<vrml::Vec3f>(*w->rt, w->def("B"), "translation"), (vrml::Vec3f{1, 0, 0}));
+}
+
+// A script that counts its events, beside the one under test, shows the world keeps running.
+const char* const kCounter =
+    "DEF K Script { eventIn SFTime go field SFInt32 n 0 eventOut SFInt32 count\n"
+    "  url \"javascript: function go() { n++; count = n; }\" }\n";
+
+void tick(World& w, const char* bad, double t) {
+  ASSERT_TRUE(w.rt->post(w.def(bad), "go", t));
+  ASSERT_TRUE(w.rt->post(w.def("K"), "go", t));
+  w.rt->advance(t);
+}
+
+TEST(ScriptSandbox, AnEndlessLoopIsStoppedAtTheTimeLimitAndDisablesTheScript) {
+  RuntimeOptions o;
+  o.script_limits.cpu_ms_per_call = 20;
+  auto w = load(std::string(kCounter) +
+                    "DEF L Script { eventIn SFTime go\n"
+                    "  url \"javascript:\nfunction go() {\n  for (;;) {}\n}\" }\n",
+                o);
+  w->rt->advance(0);
+  tick(*w, "L", 1);
+  tick(*w, "L", 2);
+  const auto d = w->with(RuntimeCode::ScriptTimeout);
+  ASSERT_EQ(d.size(), 1u);  // disabled after the first: the second event is not run
+  EXPECT_NE(d[0].detail.find("L (Script)"), std::string::npos) << d[0].detail;
+  EXPECT_NE(d[0].detail.find("script line 3"), std::string::npos) << "[" << d[0].detail << "]";
+  EXPECT_NE(d[0].detail.find("20"), std::string::npos) << d[0].detail;
+  EXPECT_EQ(get<std::int32_t>(*w->rt, w->def("K"), "count"), 2);
+  EXPECT_EQ(w->rt->scripts_running(), 1u);
+}
+
+TEST(ScriptSandbox, AnEndlessLoopAtLoadIsStoppedToo) {
+  RuntimeOptions o;
+  o.script_limits.cpu_ms_per_call = 20;
+  auto w = load(std::string(kCounter) +
+                    "DEF L Script { eventIn SFTime go url \"javascript: while (true) {}\" }\n",
+                o);
+  w->rt->advance(0);
+  tick(*w, "L", 1);
+  EXPECT_EQ(w->with(RuntimeCode::ScriptTimeout).size(), 1u);
+  EXPECT_EQ(get<std::int32_t>(*w->rt, w->def("K"), "count"), 1);
+}
+
+TEST(ScriptSandbox, AnExceptionDropsThatEventOnly) {
+  auto w = load(std::string(kCounter) +
+                "DEF E Script { eventIn SFTime go field SFInt32 n 0 eventOut SFInt32 out\n"
+                "  url \"javascript:\nfunction go() {\n  n++; out = n;\n"
+                "  if (n == 1) throw new Error('first');\n}\" }\n");
+  w->rt->advance(0);
+  tick(*w, "E", 1);
+  tick(*w, "E", 2);
+  const auto d = w->with(RuntimeCode::ScriptException);
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_NE(d[0].detail.find("E (Script)"), std::string::npos) << d[0].detail;
+  EXPECT_NE(d[0].detail.find("script line 4"), std::string::npos) << d[0].detail;
+  EXPECT_NE(d[0].detail.find("first"), std::string::npos) << d[0].detail;
+  // The failed call's assignment was not sent; the next call's was.
+  EXPECT_EQ(get<std::int32_t>(*w->rt, w->def("E"), "out"), 2);
+  EXPECT_EQ(get<std::int32_t>(*w->rt, w->def("K"), "count"), 2);
+  EXPECT_EQ(w->rt->scripts_running(), 2u);
+}
+
+TEST(ScriptSandbox, ASyntaxErrorIsReportedAtLoad) {
+  auto w = load(std::string(kCounter) +
+                "DEF X Script { eventIn SFTime go url \"javascript:\nfunction go( {\" }\n");
+  w->rt->advance(0);
+  tick(*w, "X", 1);
+  const auto d = w->with(RuntimeCode::ScriptException);
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_NE(d[0].detail.find("SyntaxError"), std::string::npos) << d[0].detail;
+  EXPECT_EQ(get<std::int32_t>(*w->rt, w->def("K"), "count"), 1);
+}
+
+TEST(ScriptSandbox, AHugeAllocationHitsTheMemoryLimitAndDisablesTheScript) {
+  RuntimeOptions o;
+  o.script_limits.memory_bytes = 8u << 20;
+  auto w = load(std::string(kCounter) +
+                    "DEF M Script { eventIn SFTime go\n"
+                    "  url \"javascript: function go() { var b = new ArrayBuffer(1 << 30); }\" }\n"
+                    "DEF G Script { eventIn SFTime go\n"
+                    "  url \"javascript: function go() { var a = [], s = 'x';\n"
+                    "  for (;;) { s = s + s; a.push(s + a.length); } }\" }\n",
+                o);
+  w->rt->advance(0);
+  tick(*w, "M", 1);
+  ASSERT_TRUE(w->rt->post(w->def("G"), "go", 2.0));
+  w->rt->advance(2);
+  const auto d = w->with(RuntimeCode::ScriptOutOfMemory);
+  ASSERT_EQ(d.size(), 2u) << (w->rt->diagnostics().empty() ? "" : w->rt->diagnostics()[0].detail);
+  EXPECT_NE(d[0].detail.find("M (Script)"), std::string::npos) << d[0].detail;
+  EXPECT_NE(d[1].detail.find("G (Script)"), std::string::npos) << d[1].detail;
+  EXPECT_EQ(get<std::int32_t>(*w->rt, w->def("K"), "count"), 1);
+  EXPECT_EQ(w->rt->scripts_running(), 1u);
+}
+
+TEST(ScriptSandbox, AScriptHasNoFileOrNetworkOfItsOwn) {
+  auto w = load(
+      "DEF S Script { eventOut SFString out\n"
+      "  url \"javascript: function initialize() { out = typeof require + typeof XMLHttpRequest"
+      " + typeof load + typeof readFile; }\" }\n");
+  w->rt->advance(0);
+  EXPECT_EQ(get<std::string>(*w->rt, w->def("S"), "out"), "undefinedundefinedundefinedundefined");
+}
+
+TEST(Script, WithoutAnEngineScriptsDoNotRunAndSaySoOnce) {
+  vrml::ParseResult parsed = vrml::parse_string(
+      "#VRML V2.0 utf8\nDEF S Script { eventIn SFTime go url \"javascript: function go(){}\" }\n",
+      "test.wrl");
+  Runtime rt(*parsed.scene);
+  rt.advance(0);
+  const vrml::Node* s = &parsed.scene->all_nodes().front();
+  ASSERT_TRUE(rt.post(s, "go", 1.0));
+  ASSERT_TRUE(rt.post(s, "go", 1.0));
+  rt.advance(1);
+  ASSERT_EQ(rt.diagnostics().size(), 1u);
+  EXPECT_EQ(rt.diagnostics()[0].code, RuntimeCode::ScriptNotRun);
+}
+
+}  // namespace
+}  // namespace hanim::runtime
