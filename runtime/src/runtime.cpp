@@ -13,7 +13,8 @@ namespace hanim::runtime {
 namespace {
 
 constexpr core::CodeText<RuntimeCode> kRows[] = {
-    {RuntimeCode::ScriptNotRun, "script-not-run", "Scripts do not run yet; its events are dropped"},
+    {RuntimeCode::ScriptNotRun, "script-not-run",
+     "the runtime has no script engine; the Script's events are dropped"},
     {RuntimeCode::CascadeLimit, "cascade-limit",
      "an event cascade passed the limit of events per timestamp; the rest was dropped"},
     {RuntimeCode::BadPost, "bad-post", "an event that no node of the world can receive"},

@@ -5,6 +5,7 @@
 #include <duktape.h>
 #include <time.h>
 
+#include <array>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -22,9 +23,9 @@ extern const std::string_view kPrelude;
 
 namespace {
 
-double thread_cpu_seconds() {
+double seconds(clockid_t clock) {
   timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  clock_gettime(clock, &ts);
   return double(ts.tv_sec) + double(ts.tv_nsec) * 1e-9;
 }
 
@@ -34,7 +35,14 @@ class DukScript;
 struct HeapState {
   std::size_t used = 0, limit = 0;
   bool refused = false;  // an allocation was refused for the limit during the current call
-  double deadline = 0;   // thread CPU seconds; 0 while no call runs
+  // The CPU limit of the call running. The thread's CPU clock is a system call (a few hundred ns
+  // on this VM, 19 % of a short call), so a call starts with the cheap monotonic clock only; the
+  // CPU clock is first read at the call's first timeout check (Duktape's interrupt, every 256K
+  // instructions), and the wall time until then counts as CPU time (it bounds it).
+  double budget = 0;      // seconds; 0 while no call runs
+  double wall_start = 0;  // CLOCK_MONOTONIC at the call's start
+  double before_cpu = 0;  // wall seconds from the start to the first check
+  double cpu_first = -1;  // the thread's CPU clock at the first check; -1: not read yet
   bool timed_out = false;
   DukScript* script = nullptr;
 };
@@ -228,6 +236,26 @@ double number_at(duk_context* ctx, duk_idx_t obj, duk_uarridx_t i) {
   return d;
 }
 
+// Components 0..n-1 of the vector-like object at `obj`: by the names of the Annex C object when
+// it has the first one (a plain data property, no getter to run), else by index (an array).
+template <std::size_t N>
+std::array<float, N> components(duk_context* ctx, duk_idx_t obj,
+                                const std::array<const char*, N>& names) {
+  std::array<float, N> out{};
+  const bool named = duk_get_prop_string(ctx, obj, names[0]);
+  duk_pop(ctx);
+  for (std::size_t i = 0; i < N; ++i) {
+    if (named)
+      duk_get_prop_string(ctx, obj, names[i]);
+    else
+      duk_get_prop_index(ctx, obj, duk_uarridx_t(i));
+    const double d = duk_to_number(ctx, -1);
+    duk_pop(ctx);
+    out[i] = d == d ? float(d) : 0.0f;
+  }
+  return out;
+}
+
 double number_prop(duk_context* ctx, duk_idx_t obj, const char* key) {
   duk_get_prop_string(ctx, obj, key);
   const double d = duk_to_number(ctx, -1);
@@ -256,21 +284,26 @@ vrml::Value read_one(duk_context* ctx, duk_idx_t idx, vrml::FieldType t) {
       const char* s = duk_to_lstring(ctx, idx, &n);
       return std::string(s, n);
     }
-    case F::SFVec2f:
+    case F::SFVec2f: {
       if (!object) return vrml::Vec2f{};
-      return vrml::Vec2f{f(number_at(ctx, idx, 0)), f(number_at(ctx, idx, 1))};
-    case F::SFVec3f:
+      const auto c = components<2>(ctx, idx, {"x", "y"});
+      return vrml::Vec2f{c[0], c[1]};
+    }
+    case F::SFVec3f: {
       if (!object) return vrml::Vec3f{};
-      return vrml::Vec3f{f(number_at(ctx, idx, 0)), f(number_at(ctx, idx, 1)),
-                         f(number_at(ctx, idx, 2))};
-    case F::SFColor:
+      const auto c = components<3>(ctx, idx, {"x", "y", "z"});
+      return vrml::Vec3f{c[0], c[1], c[2]};
+    }
+    case F::SFColor: {
       if (!object) return vrml::Color{};
-      return vrml::Color{f(number_at(ctx, idx, 0)), f(number_at(ctx, idx, 1)),
-                         f(number_at(ctx, idx, 2))};
-    case F::SFRotation:
+      const auto c = components<3>(ctx, idx, {"r", "g", "b"});
+      return vrml::Color{c[0], c[1], c[2]};
+    }
+    case F::SFRotation: {
       if (!object) return vrml::Rotation{};
-      return vrml::Rotation{f(number_at(ctx, idx, 0)), f(number_at(ctx, idx, 1)),
-                            f(number_at(ctx, idx, 2)), f(number_at(ctx, idx, 3))};
+      const auto c = components<4>(ctx, idx, {"x", "y", "z", "angle"});
+      return vrml::Rotation{c[0], c[1], c[2], c[3]};
+    }
     case F::SFImage: {
       vrml::Image im;
       if (!object) return im;
@@ -387,6 +420,7 @@ class DukScript final : public ScriptInstance {
     int field;
     vrml::FieldType type;
     vrml::Value last;
+    bool object;  // held as an object (vectors, rotations, colours, images, MF lists)
   };
 
   // Runs `body` protected, under the limits, then sends the eventOuts the call assigned.
@@ -397,28 +431,30 @@ class DukScript final : public ScriptInstance {
     }
     state_.refused = false;
     state_.timed_out = false;
-    state_.deadline = thread_cpu_seconds() + limits_.cpu_ms_per_call * 1e-3;
+    state_.budget = limits_.cpu_ms_per_call * 1e-3;
+    state_.wall_start = seconds(CLOCK_MONOTONIC);
+    state_.cpu_first = -1;
     bool ok = false;
     try {
-      const duk_int_t rc = duk_safe_call(ctx_, body, this, 0, 1);
-      if (rc == DUK_EXEC_SUCCESS) {
-        duk_pop(ctx_);
-        // The eventOuts read under the same limits (a getter of the script's may run).
-        ok = duk_safe_call(
-                 ctx_,
-                 [](duk_context* ctx, void* self) -> duk_ret_t {
-                   static_cast<DukScript*>(self)->collect_outputs(ctx);
-                   return 0;
-                 },
-                 this, 0, 1) == DUK_EXEC_SUCCESS;
-      }
+      body_ = body;
+      // The body, then the eventOuts it assigned, read under the same limits (a getter of the
+      // script's may run), in one protected call.
+      ok = duk_safe_call(
+               ctx_,
+               [](duk_context* ctx, void* self) -> duk_ret_t {
+                 auto* s = static_cast<DukScript*>(self);
+                 s->body_(ctx, self);
+                 s->collect_outputs(ctx);
+                 return 0;
+               },
+               this, 0, 1) == DUK_EXEC_SUCCESS;
       if (!ok) describe_error(failure);
       duk_pop(ctx_);
     } catch (const std::exception& e) {
       dead_ = true;
       failure = {ScriptOutcome::Exception, std::string("fatal: ") + e.what(), 0};
     }
-    state_.deadline = 0;
+    state_.budget = 0;
     if (ok) {
       for (auto& [field, value] : emitted_) host_.emit(field, std::move(value));
     }
@@ -472,7 +508,11 @@ class DukScript final : public ScriptInstance {
         duk_put_global_lstring(ctx, d.name.data(), d.name.size());
       }
       if (d.access == vrml::AccessType::EventOut) {
-        outs_.push_back({int(i), d.type, vrml::make_value(d.type)});
+        using F = vrml::FieldType;
+        const bool primitive = d.type == F::SFBool || d.type == F::SFInt32 ||
+                               d.type == F::SFFloat || d.type == F::SFTime ||
+                               d.type == F::SFString || d.type == F::SFNode;
+        outs_.push_back({int(i), d.type, vrml::make_value(d.type), !primitive});
         duk_push_global_stash(ctx);
         push_value(ctx, outs_.back().last);
         duk_put_prop_index(ctx, -2, duk_uarridx_t(outs_.size() - 1));
@@ -530,6 +570,8 @@ class DukScript final : public ScriptInstance {
   void collect_outputs(duk_context* ctx) {
     duk_push_global_stash(ctx);
     for (std::size_t i = 0; i < outs_.size(); ++i) {
+      // A number, boolean or string cannot change in place: only an assignment sends it.
+      if (!assigned_[i] && !outs_[i].object) continue;
       duk_get_prop_index(ctx, -1, duk_uarridx_t(i));
       vrml::Value v = read_one(ctx, -1, outs_[i].type);
       duk_pop(ctx);
@@ -632,6 +674,7 @@ class DukScript final : public ScriptInstance {
   const vrml::Value* pending_value_ = nullptr;
   double pending_time_ = 0;
   const char* pending_name_ = nullptr;
+  duk_ret_t (*body_)(duk_context*, void*) = nullptr;
 };
 
 class DukEngine final : public ScriptEngine {
@@ -663,9 +706,18 @@ std::unique_ptr<ScriptEngine> make_duktape_engine() {
 // The execution-timeout hook named in our duk_config.h: true once the call's CPU time is spent
 // (and from then on until the call has unwound, as Duktape requires).
 int hanim_duktape_timed_out(void* udata) {
+  using hanim::runtime::seconds;
   auto* h = static_cast<hanim::runtime::HeapState*>(udata);
-  if (!h || h->deadline == 0) return 0;
+  if (!h || h->budget == 0) return 0;
   if (h->timed_out) return 1;
-  if (hanim::runtime::thread_cpu_seconds() > h->deadline) h->timed_out = true;
+  double used;
+  if (h->cpu_first < 0) {
+    h->cpu_first = seconds(CLOCK_THREAD_CPUTIME_ID);
+    h->before_cpu = seconds(CLOCK_MONOTONIC) - h->wall_start;
+    used = h->before_cpu;
+  } else {
+    used = h->before_cpu + (seconds(CLOCK_THREAD_CPUTIME_ID) - h->cpu_first);
+  }
+  if (used > h->budget) h->timed_out = true;
   return h->timed_out ? 1 : 0;
 }

@@ -35,7 +35,7 @@ namespace hanim::runtime {
 
 // What the runtime reports: a closed set (append only), each with a stable name and text.
 enum class RuntimeCode : std::uint16_t {
-  ScriptNotRun = 1,  // an event reached a Script: Scripts do not run yet (once per Script)
+  ScriptNotRun = 1,  // an event reached a Script and no ScriptEngine was given (once per Script)
   CascadeLimit,      // a timestamp's cascade passed RuntimeOptions::max_events_per_step
   BadPost,  // post(): an unknown node or member, not an eventIn, or a value of the wrong type
   ScriptException,    // a Script threw (or did not compile); that event is dropped
