@@ -201,9 +201,36 @@ var TRUE = true, FALSE = false;
   mf('MFColor', copyOf(SFColor));
   mf('MFRotation', copyOf(SFRotation));
 
+  // SFNode(vrmlstring) (C.6.5): the first node of the text.
+  function SFNode(text) {
+    var nodes = Browser.createVrmlFromString(String(text));
+    if (nodes.length < 1) throw new SyntaxError('SFNode: no node in the string');
+    return nodes[0];
+  }
+  g.SFNode = SFNode;
+
   g.SFVec2f = SFVec2f;
   g.SFVec3f = SFVec3f;
   g.SFColor = SFColor;
   g.SFRotation = SFRotation;
   g.SFImage = SFImage;
 })(this);
+
+// Called once by the host with its two natives (then removed from the global object): a node's
+// members through a Proxy; keys that are not strings (the host's hidden ones) stay on the target.
+this.__makeNodeWrapper = function (get, set) {  // a property, so the host can delete it
+  return function (handle) {
+    return new Proxy(handle, {
+      get: function (t, k) {
+        if (typeof k !== 'string' || k === 'typeName') return t[k];
+        if (k === 'toString') return function () { return t.typeName + ' { }'; };
+        return get(t, k);
+      },
+      set: function (t, k, v) {
+        if (typeof k !== 'string') { t[k] = v; return true; }
+        set(t, k, v);
+        return true;
+      },
+    });
+  };
+};

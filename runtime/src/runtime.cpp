@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "hanim/core/diagnostics.hpp"
+#include "hanim/vrml/parser.hpp"
 #include "interpolate.hpp"
 
 namespace hanim::runtime {
@@ -80,6 +81,108 @@ class Runtime::Slot final : public ScriptHost {
   void set_description(std::string_view text) override { rt_.description_ = text; }
   void print(std::string_view text) override {
     if (rt_.log_.size() < kMaxLogLines) rt_.log_.emplace_back(text);
+  }
+  std::optional<vrml::FieldType> member_type(const vrml::Node* node, std::string_view member,
+                                             bool write) const override {
+    std::uint32_t id;
+    std::uint16_t f;
+    if (!rt_.find_member(node, member, write, id, f)) return std::nullopt;
+    return node->type->fields[f].type;
+  }
+  const vrml::Value* read(const vrml::Node* node, std::string_view member) const override {
+    std::uint32_t id;
+    std::uint16_t f;
+    if (!rt_.find_member(node, member, false, id, f)) return nullptr;
+    return &rt_.nodes_[id].fields[f];
+  }
+  bool write(const vrml::Node* node, std::string_view member, vrml::Value value,
+             std::string& why) override {
+    const vrml::Node* self = rt_.nodes_[node_].node;
+    const int d = self->type->find_exact("directOutput");
+    const vrml::Value* direct = d >= 0 ? &rt_.nodes_[node_].fields[std::size_t(d)] : nullptr;
+    if (!direct || !std::get<bool>(*direct)) {
+      why = "directOutput is FALSE: a Script sends only through its eventOuts (clause 6.40)";
+      return false;
+    }
+    std::uint32_t id;
+    std::uint16_t f;
+    if (!rt_.find_member(node, member, true, id, f) ||
+        vrml::type_of(value) != node->type->fields[f].type) {
+      why = "no eventIn '" + std::string(member) + "' of that type";
+      return false;
+    }
+    rt_.queue_.push_back({id, f, std::move(value)});
+    return true;
+  }
+  bool add_route(const vrml::Node* from, std::string_view out, const vrml::Node* to,
+                 std::string_view in, std::string& why) override {
+    std::uint32_t a, b;
+    std::uint16_t fa, fb;
+    if (!route_ends(from, out, to, in, a, fa, b, fb, why)) return false;
+    rt_.add_route(a, fa, b, fb);
+    return true;
+  }
+  bool delete_route(const vrml::Node* from, std::string_view out, const vrml::Node* to,
+                    std::string_view in, std::string& why) override {
+    std::uint32_t a, b;
+    std::uint16_t fa, fb;
+    if (!route_ends(from, out, to, in, a, fa, b, fb, why)) return false;
+    auto& targets = rt_.routes_[a][fa];
+    const auto it = std::find_if(targets.begin(), targets.end(),
+                                 [&](const Target& t) { return t.node == b && t.field == fb; });
+    if (it != targets.end()) {
+      targets.erase(it);
+      --rt_.route_count_;
+    }
+    return true;
+  }
+  bool create_vrml(std::string_view text, std::vector<vrml::Node*>& out,
+                   std::string& why) override {
+    vrml::ParseOptions o;
+    o.load_inlines = false;  // nothing is read: the resolver is the runtime's, not the parser's
+    o.load_externprotos = false;
+    o.resolver = [](std::string_view, std::string_view) {
+      vrml::ResolveResult r;
+      r.detail = "createVrmlFromString reads no files";
+      return r;
+    };
+    vrml::ParseResult parsed =
+        vrml::parse_string("#VRML V2.0 utf8\n" + std::string(text), rt_.scene_.url, o);
+    if (!parsed.ok()) {
+      why = parsed.diagnostics.empty() ? "does not parse" : vrml::format(parsed.diagnostics[0]);
+      return false;
+    }
+    out = parsed.scene->roots();
+    for (const vrml::Node* n : out) rt_.collect(n, 0);
+    rt_.grow();
+    for (const vrml::Route& r : parsed.scene->routes) {
+      const auto from = rt_.index_.find(r.from), to = rt_.index_.find(r.to);
+      if (from != rt_.index_.end() && to != rt_.index_.end())
+        rt_.add_route(from->second, r.from_field, to->second, r.to_field);
+    }
+    rt_.created_.push_back(std::move(parsed.scene));
+    return true;
+  }
+  void load_url(std::vector<std::string> urls, std::vector<std::string> parameters) override {
+    rt_.url_requests_.push_back({std::move(urls), std::move(parameters), rt_.nodes_[node_].node});
+  }
+
+  bool route_ends(const vrml::Node* from, std::string_view out, const vrml::Node* to,
+                  std::string_view in, std::uint32_t& a, std::uint16_t& fa, std::uint32_t& b,
+                  std::uint16_t& fb, std::string& why) const {
+    if (!rt_.find_member(from, out, false, a, fa)) {
+      why = "no eventOut '" + std::string(out) + "' on the first node";
+      return false;
+    }
+    if (!rt_.find_member(to, in, true, b, fb)) {
+      why = "no eventIn '" + std::string(in) + "' on the second node";
+      return false;
+    }
+    if (from->type->fields[fa].type != to->type->fields[fb].type) {
+      why = "the eventOut and the eventIn have different types";
+      return false;
+    }
+    return true;
   }
 
   Runtime& rt_;
@@ -222,30 +325,56 @@ std::string_view message_text(RuntimeCode code) {
 Runtime::Runtime(const vrml::Scene& scene, RuntimeOptions options)
     : scene_(scene), options_(options) {
   for (const vrml::Node* root : scene_.roots()) collect(root, 0);
-  routes_.resize(nodes_.size());
-  for (std::size_t i = 0; i < nodes_.size(); ++i)
-    routes_[i].resize(nodes_[i].node->type->fields.size());
+  grow();
   for (const vrml::Route& r : scene_.routes) {
     const auto from = index_.find(r.from), to = index_.find(r.to);
     if (from == index_.end() || to == index_.end()) continue;
     if (r.from_field >= routes_[from->second].size()) continue;
-    auto& targets = routes_[from->second][r.from_field];
-    const Target t{to->second, r.to_field};
-    // A ROUTE written twice is one route (clause 4.10.2).
-    if (std::none_of(targets.begin(), targets.end(),
-                     [&](const Target& x) { return x.node == t.node && x.field == t.field; })) {
-      targets.push_back(t);
-      ++route_count_;
-    }
+    add_route(from->second, r.from_field, to->second, r.to_field);
   }
+}
+
+void Runtime::grow() {
+  const std::size_t old = routes_.size();
+  routes_.resize(nodes_.size());
   slot_base_.resize(nodes_.size());
-  std::uint32_t slots = 0;
-  for (std::size_t i = 0; i < nodes_.size(); ++i) {
+  auto slots = static_cast<std::uint32_t>(sent_stamp_.size());
+  for (std::size_t i = old; i < nodes_.size(); ++i) {
+    routes_[i].resize(nodes_[i].node->type->fields.size());
     slot_base_[i] = slots;
     slots += static_cast<std::uint32_t>(nodes_[i].fields.size());
   }
-  sent_stamp_.assign(slots, 0);
-  changed_stamp_.assign(nodes_.size(), 0);
+  sent_stamp_.resize(slots, 0);
+  changed_stamp_.resize(nodes_.size(), 0);
+}
+
+bool Runtime::add_route(std::uint32_t from, std::uint16_t out, std::uint32_t to, std::uint16_t in) {
+  auto& targets = routes_[from][out];
+  const Target t{to, in};
+  // A ROUTE written twice is one route (clause 4.10.2).
+  if (std::any_of(targets.begin(), targets.end(),
+                  [&](const Target& x) { return x.node == t.node && x.field == t.field; }))
+    return false;
+  targets.push_back(t);
+  ++route_count_;
+  return true;
+}
+
+bool Runtime::find_member(const vrml::Node* n, std::string_view member, bool write,
+                          std::uint32_t& id, std::uint16_t& field) const {
+  const auto it = index_.find(n);
+  if (it == index_.end()) return false;
+  const vrml::FieldRef ref = n->type->find(member);
+  if (!ref) return false;
+  const vrml::AccessType a = n->type->fields[std::size_t(ref.index)].access;
+  using A = vrml::AccessType;
+  const bool ok = write ? (a == A::EventIn ||
+                           (a == A::ExposedField && ref.role != vrml::FieldRef::Role::EventOut))
+                        : (a != A::EventIn && ref.role != vrml::FieldRef::Role::EventIn);
+  if (!ok) return false;
+  id = it->second;
+  field = static_cast<std::uint16_t>(ref.index);
+  return true;
 }
 
 Runtime::~Runtime() {

@@ -140,13 +140,36 @@ void push_new(duk_context* ctx, const char* ctor, std::initializer_list<double> 
   duk_new(ctx, duk_idx_t(args.size()));
 }
 
+// An SFNode: one Proxy per node and heap (kept in the stash, so the same node is the same
+// object and == works), whose properties are the node's members (the prelude's __wrapNode).
 void push_node(duk_context* ctx, vrml::Node* n) {
   if (!n) return duk_push_null(ctx);
+  char key[32];
+  std::snprintf(key, sizeof key, "%p", static_cast<void*>(n));
+  duk_push_global_stash(ctx);
+  if (!duk_get_prop_string(ctx, -1, "nodes")) {
+    duk_pop(ctx);
+    duk_push_object(ctx);
+    duk_dup_top(ctx);
+    duk_put_prop_string(ctx, -3, "nodes");
+  }
+  if (duk_get_prop_string(ctx, -1, key)) {
+    duk_remove(ctx, -2);  // nodes
+    duk_remove(ctx, -2);  // stash
+    return;
+  }
+  duk_pop(ctx);
+  duk_get_prop_string(ctx, -2, "wrapNode");
   duk_push_object(ctx);
   duk_push_pointer(ctx, n);
   duk_put_prop_string(ctx, -2, kNodeKey);
   duk_push_string(ctx, n->type ? n->type->name.c_str() : "");
   duk_put_prop_string(ctx, -2, "typeName");
+  duk_call(ctx, 1);
+  duk_dup_top(ctx);
+  duk_put_prop_string(ctx, -3, key);
+  duk_remove(ctx, -2);  // nodes
+  duk_remove(ctx, -2);  // stash
 }
 
 template <class T>
@@ -645,16 +668,106 @@ class DukScript final : public ScriptInstance {
          },
          1},
     };
+    static const Fn world_fns[] = {
+        {"addRoute", [](duk_context* c) -> duk_ret_t { return route(c, true); }, 4},
+        {"deleteRoute", [](duk_context* c) -> duk_ret_t { return route(c, false); }, 4},
+        {"createVrmlFromString",
+         [](duk_context* c) -> duk_ret_t {
+           DukScript& s = self_of(c);
+           std::vector<vrml::Node*> nodes;
+           std::string why;
+           if (!s.host_.create_vrml(string_arg(c, 0), nodes, why))
+             return duk_error(c, DUK_ERR_SYNTAX_ERROR, "createVrmlFromString: %s", why.c_str());
+           push_value(c, vrml::Value(std::move(nodes)));
+           return 1;
+         },
+         1},
+        {"loadURL",
+         [](duk_context* c) -> duk_ret_t {
+           DukScript& s = self_of(c);
+           auto urls =
+               std::get<std::vector<std::string>>(read_one(c, 0, vrml::FieldType::MFString));
+           auto params =
+               std::get<std::vector<std::string>>(read_one(c, 1, vrml::FieldType::MFString));
+           s.host_.load_url(std::move(urls), std::move(params));
+           return 0;
+         },
+         2},
+    };
     duk_push_object(ctx);
     for (const Fn& f : fns) {
       duk_push_c_function(ctx, f.fn, f.nargs);
       duk_put_prop_string(ctx, -2, f.name);
     }
+    for (const Fn& f : world_fns) {
+      duk_push_c_function(ctx, f.fn, f.nargs);
+      duk_put_prop_string(ctx, -2, f.name);
+    }
     duk_put_global_string(ctx, "Browser");
+    // The prelude's node wrapper, made here with the two natives it closes over.
+    duk_push_global_stash(ctx);
+    duk_get_global_string(ctx, "__makeNodeWrapper");
+    duk_push_c_function(ctx, node_get, 2);
+    duk_push_c_function(ctx, node_set, 3);
+    duk_call(ctx, 2);
+    duk_put_prop_string(ctx, -2, "wrapNode");
+    duk_pop(ctx);
+    duk_push_global_object(ctx);
+    duk_del_prop_string(ctx, -1, "__makeNodeWrapper");
+    duk_pop(ctx);
     duk_get_global_string(ctx, "Browser");
     duk_get_prop_string(ctx, -1, "print");
     duk_put_global_string(ctx, "print");
     duk_pop(ctx);
+  }
+
+  static vrml::Node* node_arg(duk_context* ctx, duk_idx_t i) {
+    vrml::Value v = read_one(ctx, i, vrml::FieldType::SFNode);
+    vrml::Node* n = std::get<vrml::Node*>(v);
+    if (!n) (void)duk_type_error(ctx, "argument %d is not an SFNode", int(i) + 1);
+    return n;
+  }
+  static std::string string_arg(duk_context* ctx, duk_idx_t i) {
+    duk_size_t n = 0;
+    const char* s = duk_to_lstring(ctx, i, &n);
+    return std::string(s, n);
+  }
+
+  // node.member: its current value (a copy: editing it does not change the node).
+  static duk_ret_t node_get(duk_context* ctx) {
+    DukScript& s = self_of(ctx);
+    vrml::Node* n = node_arg(ctx, 0);
+    const std::string member = string_arg(ctx, 1);
+    const vrml::Value* v = s.host_.read(n, member);
+    if (!v) return 0;  // undefined
+    push_value(ctx, *v);
+    return 1;
+  }
+  // node.member = value: an event into its eventIn (the Script needs directOutput TRUE).
+  static duk_ret_t node_set(duk_context* ctx) {
+    DukScript& s = self_of(ctx);
+    vrml::Node* n = node_arg(ctx, 0);
+    const std::string member = string_arg(ctx, 1);
+    const auto type = s.host_.member_type(n, member, true);
+    if (!type)
+      return duk_type_error(ctx, "%s has no eventIn '%s'", n->type->name.c_str(), member.c_str());
+    std::string why;
+    if (!s.host_.write(n, member, read_one(ctx, 2, *type), why))
+      return duk_error(ctx, DUK_ERR_ERROR, "%s", why.c_str());
+    return 0;
+  }
+  static duk_ret_t route(duk_context* ctx, bool add) {
+    DukScript& s = self_of(ctx);
+    vrml::Node* from = node_arg(ctx, 0);
+    const std::string out = string_arg(ctx, 1);
+    vrml::Node* to = node_arg(ctx, 2);
+    const std::string in = string_arg(ctx, 3);
+    std::string why;
+    const bool ok = add ? s.host_.add_route(from, out, to, in, why)
+                        : s.host_.delete_route(from, out, to, in, why);
+    if (!ok)
+      return duk_error(ctx, DUK_ERR_ERROR, "%s: %s", add ? "addRoute" : "deleteRoute", why.c_str());
+    return 0;
   }
 
   const vrml::Node& node_;

@@ -290,6 +290,117 @@ TEST(Script, JavaAndMissingCodeAreReportedOnceAndTheWorldRuns) {
   EXPECT_EQ(get<vrml::Vec3f>(*w->rt, w->def("B"), "translation"), (vrml::Vec3f{1, 0, 0}));
 }
 
+TEST(ScriptNodes, AnSFNodeFieldReadsTheNodesMembersAndWritesWithDirectOutput) {
+  auto w = load(
+      "DEF T Transform { translation 1 2 3 }\n"
+      "DEF S Script { directOutput TRUE field SFNode t USE T eventIn SFTime go\n"
+      "  eventOut SFString seen\n"
+      "  url \"javascript: function go() {\n"
+      "  seen = t.translation.y + ',' + t.translation_changed.z + ',' + t.typeName + ',' +\n"
+      "  (t.nothing === undefined) + ',' + (t === t);\n"
+      "  t.set_translation = new SFVec3f(4, 5, 6); }\" }\n");
+  w->rt->advance(0);
+  ASSERT_TRUE(w->rt->post(w->def("S"), "go", 1.0));
+  w->rt->advance(1);
+  ASSERT_TRUE(w->rt->diagnostics().empty()) << w->rt->diagnostics()[0].detail;
+  EXPECT_EQ(get<std::string>(*w->rt, w->def("S"), "seen"), "2,3,Transform,true,true");
+  EXPECT_EQ(get<vrml::Vec3f>(*w->rt, w->def("T"), "translation"), (vrml::Vec3f{4, 5, 6}));
+}
+
+TEST(ScriptNodes, WithoutDirectOutputAWriteIsAnErrorAndTheNodeKeepsItsValue) {
+  auto w = load(
+      "DEF T Transform { translation 1 2 3 }\n"
+      "DEF S Script { field SFNode t USE T eventIn SFTime go\n"
+      "  url \"javascript: function go() { t.translation = new SFVec3f(4, 5, 6); }\" }\n");
+  w->rt->advance(0);
+  ASSERT_TRUE(w->rt->post(w->def("S"), "go", 1.0));
+  w->rt->advance(1);
+  const auto d = w->with(RuntimeCode::ScriptException);
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_NE(d[0].detail.find("directOutput"), std::string::npos) << d[0].detail;
+  EXPECT_EQ(get<vrml::Vec3f>(*w->rt, w->def("T"), "translation"), (vrml::Vec3f{1, 2, 3}));
+}
+
+TEST(ScriptNodes, AddRouteAndDeleteRouteChangeTheCascade) {
+  auto w = load(
+      "DEF A Transform { } DEF B Transform { }\n"
+      "DEF S Script { field SFNode a USE A field SFNode b USE B eventIn SFBool link\n"
+      "  url \"javascript: function link(on) {\n"
+      "  if (on) Browser.addRoute(a, 'translation_changed', b, 'set_translation');\n"
+      "  else Browser.deleteRoute(a, 'translation_changed', b, 'set_translation'); }\" }\n");
+  const vrml::Node *a = w->def("A"), *b = w->def("B"), *sc = w->def("S");
+  w->rt->advance(0);
+  ASSERT_TRUE(w->rt->post(sc, "link", true));
+  w->rt->advance(1);
+  EXPECT_EQ(w->rt->route_count(), 1u);
+  ASSERT_TRUE(w->rt->post(a, "set_translation", vrml::Vec3f{1, 0, 0}));
+  w->rt->advance(2);
+  EXPECT_EQ(get<vrml::Vec3f>(*w->rt, b, "translation"), (vrml::Vec3f{1, 0, 0}));
+  ASSERT_TRUE(w->rt->post(sc, "link", false));
+  w->rt->advance(3);
+  EXPECT_EQ(w->rt->route_count(), 0u);
+  ASSERT_TRUE(w->rt->post(a, "set_translation", vrml::Vec3f{2, 0, 0}));
+  w->rt->advance(4);
+  EXPECT_EQ(get<vrml::Vec3f>(*w->rt, b, "translation"), (vrml::Vec3f{1, 0, 0}));
+  EXPECT_TRUE(w->rt->diagnostics().empty()) << w->rt->diagnostics()[0].detail;
+}
+
+TEST(ScriptNodes, AddRouteBetweenMismatchedMembersThrows) {
+  auto w = load(
+      "DEF A Transform { } DEF M Material { }\n"
+      "DEF S Script { field SFNode a USE A field SFNode m USE M\n"
+      "  url \"javascript: function initialize() {\n"
+      "  Browser.addRoute(a, 'translation_changed', m, 'set_diffuseColor'); }\" }\n");
+  w->rt->advance(0);
+  const auto d = w->with(RuntimeCode::ScriptException);
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_NE(d[0].detail.find("different types"), std::string::npos) << d[0].detail;
+  EXPECT_EQ(w->rt->route_count(), 0u);
+}
+
+TEST(ScriptNodes, CreateVrmlFromStringMakesNodesTheRuntimeHolds) {
+  auto w = load(
+      "DEF S Script { directOutput TRUE field MFNode made [] eventIn SFTime go\n"
+      "  eventOut MFNode out eventOut SFString seen\n"
+      "  url \"javascript: function initialize() {\n"
+      "  made = Browser.createVrmlFromString('Transform { translation 1 2 3 } Group { }');\n"
+      "  out = made; var n = new SFNode('Material { shininess 0.5 }');\n"
+      "  seen = made.length + made[0].typeName + made[0].translation.z + n.shininess; }\n"
+      "  function go() { made[0].set_translation = new SFVec3f(7, 8, 9); }\" }\n");
+  w->rt->advance(0);
+  ASSERT_TRUE(w->rt->diagnostics().empty()) << w->rt->diagnostics()[0].detail;
+  EXPECT_EQ(get<std::string>(*w->rt, w->def("S"), "seen"), "2Transform30.5");
+  const auto made = get<std::vector<vrml::Node*>>(*w->rt, w->def("S"), "out");
+  ASSERT_EQ(made.size(), 2u);
+  ASSERT_TRUE(w->rt->post(w->def("S"), "go", 1.0));
+  w->rt->advance(1);
+  EXPECT_EQ(get<vrml::Vec3f>(*w->rt, made[0], "translation"), (vrml::Vec3f{7, 8, 9}));
+}
+
+TEST(ScriptNodes, CreateVrmlFromStringOfBadTextThrowsASyntaxError) {
+  auto w = load(
+      "DEF S Script { url \"javascript: function initialize() {\n"
+      "  Browser.createVrmlFromString('Transform { translation 1 2 }'); }\" }\n");
+  w->rt->advance(0);
+  const auto d = w->with(RuntimeCode::ScriptException);
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_NE(d[0].detail.find("SyntaxError"), std::string::npos) << d[0].detail;
+}
+
+TEST(ScriptNodes, LoadUrlIsARequestForTheViewer) {
+  auto w = load(
+      "DEF S Script { url \"javascript: function initialize() {\n"
+      "  Browser.loadURL(new MFString('next.wrl'), new MFString('target=_self')); }\" }\n");
+  w->rt->advance(0);
+  ASSERT_TRUE(w->rt->diagnostics().empty()) << w->rt->diagnostics()[0].detail;
+  auto r = w->rt->take_url_requests();
+  ASSERT_EQ(r.size(), 1u);
+  EXPECT_EQ(r[0].urls, std::vector<std::string>{"next.wrl"});
+  EXPECT_EQ(r[0].parameters, std::vector<std::string>{"target=_self"});
+  EXPECT_EQ(r[0].script, w->def("S"));
+  EXPECT_TRUE(w->rt->take_url_requests().empty());
+}
+
 // A script that counts its events, beside the one under test, shows the world keeps running.
 const char* const kCounter =
     "DEF K Script { eventIn SFTime go field SFInt32 n 0 eventOut SFInt32 count\n"

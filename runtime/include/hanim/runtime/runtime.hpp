@@ -10,8 +10,7 @@
 // every node (set_x sets x and sends x_changed); TimeSensor; Color-, Coordinate-, Normal-,
 // Orientation-, Position- and ScalarInterpolator; Scripts through a ScriptEngine (script.hpp) the
 // caller gives (without one, events to a Script are dropped with one diagnostic). Not yet: ROUTEs
-// inside PROTO bodies, Inline worlds' ROUTEs, pointer and proximity sensors, a Script's SFNode
-// field access and the Browser methods that change the world.
+// inside PROTO bodies, Inline worlds' ROUTEs, pointer and proximity sensors.
 //
 // Ownership and threads: a Runtime refers to the Scene it was made from (which must outlive it)
 // and owns the field values; it is not thread-safe (one thread drives it). Nothing throws except
@@ -108,6 +107,12 @@ class Runtime {
   [[nodiscard]] const std::vector<std::string>& script_log() const { return log_; }
   [[nodiscard]] const std::string& description() const { return description_; }
   [[nodiscard]] std::size_t scripts_running() const;
+  // What the Scripts asked the viewer for with Browser.loadURL, oldest first, until taken.
+  struct UrlRequest {
+    std::vector<std::string> urls, parameters;
+    const vrml::Node* script = nullptr;
+  };
+  [[nodiscard]] std::vector<UrlRequest> take_url_requests() { return std::move(url_requests_); }
 
   // One node's state (the implementation's; public only so that its helpers can name it).
   struct NodeState {
@@ -148,6 +153,10 @@ class Runtime {
     vrml::Value value;
   };
   void collect(const vrml::Node* n, int depth);
+  void grow();  // routes_ and the stamps for the nodes collected since the last call
+  bool add_route(std::uint32_t from, std::uint16_t out, std::uint32_t to, std::uint16_t in);
+  bool find_member(const vrml::Node* n, std::string_view member, bool write, std::uint32_t& id,
+                   std::uint16_t& field) const;
   void receive(std::uint32_t node, std::uint16_t field, const vrml::Value& v);
   void send(std::uint32_t node, std::uint16_t field, const vrml::Value& v);
   void set_field(std::uint32_t node, std::uint16_t field, const vrml::Value& v);
@@ -181,6 +190,8 @@ class Runtime {
   std::vector<std::uint32_t> script_touched_;  // Scripts that got events this step
   std::vector<std::string> log_;
   std::string description_;
+  std::vector<UrlRequest> url_requests_;
+  std::vector<std::unique_ptr<vrml::Scene>> created_;  // createVrmlFromString's scenes
 };
 
 }  // namespace hanim::runtime

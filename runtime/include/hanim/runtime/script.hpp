@@ -13,8 +13,10 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "hanim/vrml/scene.hpp"
 #include "hanim/vrml/types.hpp"
@@ -56,6 +58,32 @@ class ScriptHost {
   virtual void set_description(std::string_view text) = 0;
   // print / Browser.print: a line for the viewer's log (the engine never prints).
   virtual void print(std::string_view text) = 0;
+
+  // SFNode objects (C.6.5). The type of `member` of `node` (a field, exposedField or eventOut
+  // to read; an eventIn or exposedField to write), nullopt when it has none of that name.
+  [[nodiscard]] virtual std::optional<vrml::FieldType> member_type(const vrml::Node* node,
+                                                                   std::string_view member,
+                                                                   bool write) const = 0;
+  // The member's current value (null when none).
+  [[nodiscard]] virtual const vrml::Value* read(const vrml::Node* node,
+                                                std::string_view member) const = 0;
+  // An event into the node's eventIn, in the current cascade (directOutput). False, with
+  // `why`, when the Script's directOutput is FALSE or there is no such eventIn.
+  [[nodiscard]] virtual bool write(const vrml::Node* node, std::string_view member,
+                                   vrml::Value value, std::string& why) = 0;
+  // Browser.addRoute / deleteRoute (C.6.6); false with `why` for unknown nodes or members.
+  [[nodiscard]] virtual bool add_route(const vrml::Node* from, std::string_view out,
+                                       const vrml::Node* to, std::string_view in,
+                                       std::string& why) = 0;
+  [[nodiscard]] virtual bool delete_route(const vrml::Node* from, std::string_view out,
+                                          const vrml::Node* to, std::string_view in,
+                                          std::string& why) = 0;
+  // Browser.createVrmlFromString: the root nodes of `text` (a VRML97 body without the header),
+  // which the runtime then holds; false with `why` when it does not parse.
+  [[nodiscard]] virtual bool create_vrml(std::string_view text, std::vector<vrml::Node*>& out,
+                                         std::string& why) = 0;
+  // Browser.loadURL(url, parameter): a request the viewer acts on after the frame.
+  virtual void load_url(std::vector<std::string> urls, std::vector<std::string> parameters) = 0;
 };
 
 // One loaded script. Calls return false with `failure` set when the script failed.
