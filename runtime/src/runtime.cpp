@@ -46,6 +46,10 @@ Kind kind_of(const vrml::Node* n) {
       {"OrientationInterpolator", Kind::OrientationInterpolator},
       {"PositionInterpolator", Kind::PositionInterpolator},
       {"ScalarInterpolator", Kind::ScalarInterpolator},
+      {"TouchSensor", Kind::TouchSensor},
+      {"PlaneSensor", Kind::PlaneSensor},
+      {"SphereSensor", Kind::SphereSensor},
+      {"CylinderSensor", Kind::CylinderSensor},
   };
   for (const auto& [name, kind] : kinds)
     if (n->type->name == name) return kind;
@@ -384,13 +388,14 @@ Runtime::~Runtime() {
   }
 }
 
-void Runtime::collect(const vrml::Node* n, int depth) {
+void Runtime::collect(const vrml::Node* n, int depth, std::int32_t parent) {
   if (!n || !n->type || depth > 10'000 || index_.count(n)) return;
   const auto id = static_cast<std::uint32_t>(nodes_.size());
   index_.emplace(n, id);
   NodeState s;
   s.node = n;
   s.kind = kind_of(n);
+  s.parent = parent;
   const std::size_t count = n->type->fields.size();
   s.fields.reserve(count);
   for (std::size_t i = 0; i < count; ++i) {
@@ -403,9 +408,9 @@ void Runtime::collect(const vrml::Node* n, int depth) {
   for (std::size_t i = 0; i < count; ++i) {
     const vrml::Value* v = n->get(static_cast<int>(i));
     if (!v) continue;
-    if (const auto* one = std::get_if<vrml::Node*>(v)) collect(*one, depth + 1);
+    if (const auto* one = std::get_if<vrml::Node*>(v)) collect(*one, depth + 1, std::int32_t(id));
     if (const auto* many = std::get_if<std::vector<vrml::Node*>>(v))
-      for (const vrml::Node* k : *many) collect(k, depth + 1);
+      for (const vrml::Node* k : *many) collect(k, depth + 1, std::int32_t(id));
   }
 }
 
@@ -453,8 +458,8 @@ const vrml::Value* Runtime::value(const vrml::Node* node, int field_index) const
 
 void Runtime::set_field(std::uint32_t node, std::uint16_t f, const vrml::Value& v) {
   nodes_[node].fields[f] = v;
-  if (changed_stamp_[node] != step_) {
-    changed_stamp_[node] = step_;
+  if (changed_stamp_[node] != epoch_) {
+    changed_stamp_[node] = epoch_;
     changed_.push_back(nodes_[node].node);
   }
 }
@@ -520,6 +525,10 @@ void Runtime::receive(std::uint32_t node, std::uint16_t f, const vrml::Value& v)
       return;
     }
     case Kind::Generic:
+    case Kind::TouchSensor:  // their eventOuts come from the pointer (pointer.cpp)
+    case Kind::PlaneSensor:
+    case Kind::SphereSensor:
+    case Kind::CylinderSensor:
       break;
     default:                                           // the interpolators
       if (decl.access == vrml::AccessType::EventIn) {  // set_fraction
@@ -537,28 +546,49 @@ void Runtime::receive(std::uint32_t node, std::uint16_t f, const vrml::Value& v)
   // Other eventIns (Group's addChildren, a Viewpoint's set_bind, ...): not run yet.
 }
 
-StepStats Runtime::advance(double now) {
+void Runtime::begin_step(double now) {
   if (started_ && now < now_) now = now_;
   now_ = now;
   started_ = true;
   ++step_;
+  queue_.clear();
+}
+
+void Runtime::drain() {
+  for (std::size_t i = 0; i < queue_.size(); ++i) {
+    if (budget_ == 0) {
+      cut_ = true;
+      break;
+    }
+    --budget_;
+    const Event e = std::move(queue_[i]);  // receive() may grow the queue
+    receive(e.node, e.field, e.value);
+  }
+  queue_.clear();
+}
+
+StepStats Runtime::advance(double now) {
+  ++epoch_;
   changed_.clear();
   stats_ = {};
-  queue_.clear();
-  std::size_t budget = options_.max_events_per_step;
-  bool cut = false;
-  const auto drain = [&] {
-    for (std::size_t i = 0; i < queue_.size(); ++i) {
-      if (budget == 0) {
-        cut = true;
-        break;
-      }
-      --budget;
-      const Event e = std::move(queue_[i]);  // receive() may grow the queue
-      receive(e.node, e.field, e.value);
+  budget_ = options_.max_events_per_step;
+  cut_ = false;
+  const bool load = !started_;
+  // Each pointer input in its own timestamp, each with its cascade and eventsProcessed.
+  std::vector<PointerInput> inputs;
+  inputs.swap(pointer_queue_);
+  for (const PointerInput& in : inputs) {
+    if (in.time > now) continue;  // a caller's mistake: a pointer from the future is dropped
+    begin_step(in.time);
+    if (load && step_ == 1 && options_.scripts) load_scripts();
+    process_pointer(in);
+    drain();
+    if (!script_touched_.empty()) {
+      script_events_processed();
+      drain();
     }
-    queue_.clear();
-  };
+  }
+  begin_step(now);
   // The load: Scripts are read and initialized before any event reaches them (clause 4.12.3);
   // what initialize() sends goes first. Then events from outside (a set_startTime of now starts
   // a TimeSensor at this tick), then the TimeSensors, each with its cascade, in one timestamp.
@@ -574,7 +604,7 @@ StepStats Runtime::advance(double now) {
     script_events_processed();
     drain();
   }
-  if (cut)
+  if (cut_)
     diagnose(RuntimeCode::CascadeLimit, nullptr,
              "at time " + std::to_string(now) + ": over " +
                  std::to_string(options_.max_events_per_step) + " events");

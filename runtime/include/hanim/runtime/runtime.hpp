@@ -8,9 +8,9 @@
 // through their own interface (an event to a Joint's set_rotation sets the instance's rotation,
 // which is what the renderer reads through IS); the top-level ROUTEs; exposedField semantics for
 // every node (set_x sets x and sends x_changed); TimeSensor; Color-, Coordinate-, Normal-,
-// Orientation-, Position- and ScalarInterpolator; Scripts through a ScriptEngine (script.hpp) the
+// Orientation-, Position- and ScalarInterpolator; the pointing-device sensors; Scripts through a ScriptEngine (script.hpp) the
 // caller gives (without one, events to a Script are dropped with one diagnostic). Not yet: ROUTEs
-// inside PROTO bodies, Inline worlds' ROUTEs, pointer and proximity sensors.
+// inside PROTO bodies, Inline worlds' ROUTEs, ProximitySensor and VisibilitySensor.
 //
 // Ownership and threads: a Runtime refers to the Scene it was made from (which must outlive it)
 // and owns the field values; it is not thread-safe (one thread drives it). Nothing throws except
@@ -65,6 +65,19 @@ struct RuntimeOptions {
   double frame_rate = 60;  // what Browser.getCurrentFrameRate() says
 };
 
+// The pointing device as the viewer sees it at one moment (clause 4.6.7.2): the button, the ray
+// through the pointer and what it hits, in the world's root coordinates. The viewer picks; the
+// runtime finds the sensors that geometry is under and runs them.
+struct PointerInput {
+  double time = 0;       // when (not before the previous advance's time; taken as that then)
+  bool pressed = false;  // the primary button is down
+  const vrml::Node* shape = nullptr;  // the Shape under the pointer (one the runtime holds); null
+                                      // when the ray hits nothing
+  vrml::Vec3f ray_origin, ray_direction;  // ray_direction need not be unit length
+  vrml::Vec3f hit_point, hit_normal;      // meaningful when shape is set
+  vrml::Vec2f hit_texcoord;
+};
+
 struct StepStats {
   std::size_t events = 0;      // events delivered to eventIns in this step
   std::size_t suppressed = 0;  // eventOuts not sent again in the same timestamp (loop breaking)
@@ -88,6 +101,14 @@ class Runtime {
   // advance(). False, with a BadPost diagnostic, for a node the runtime does not hold, a member
   // that is not an eventIn, or a value of another type.
   [[nodiscard]] bool post(const vrml::Node* node, std::string_view member, vrml::Value value);
+
+  // A pointer state for the next advance(): each is run in a timestamp of its own (its time),
+  // before that advance's own, so a press and a release in one frame are two cascades.
+  // TouchSensor, PlaneSensor, SphereSensor and CylinderSensor (6.49, 6.34, 6.44, 6.11): the
+  // sensors of the lowest grouping node above `shape` that has enabled ones are "over"; a press
+  // over them activates them until the release, dragging in the coordinates their group had at
+  // the press.
+  void pointer(const PointerInput& input) { pointer_queue_.push_back(input); }
 
   // The current value of a field or exposedField (or an eventOut's last value) of `node`; null
   // for a node not held or an unknown member.
@@ -126,6 +147,10 @@ class Runtime {
       PositionInterpolator,
       ScalarInterpolator,
       Script,
+      TouchSensor,
+      PlaneSensor,
+      SphereSensor,
+      CylinderSensor,
     };
     const vrml::Node* node = nullptr;
     Kind kind = Kind::Generic;
@@ -134,8 +159,9 @@ class Runtime {
     // current cycle finish.
     bool active = false;
     double cycle_start = 0;
-    bool warned = false;  // Script: ScriptNotRun given
-    int script = -1;      // Script: index into scripts_, -1 when it does not run
+    bool warned = false;       // Script: ScriptNotRun given
+    int script = -1;           // Script: index into scripts_, -1 when it does not run
+    std::int32_t parent = -1;  // the node whose field first reached this one (-1: a root)
   };
 
   ~Runtime();
@@ -152,7 +178,10 @@ class Runtime {
     std::uint16_t field;
     vrml::Value value;
   };
-  void collect(const vrml::Node* n, int depth);
+  void collect(const vrml::Node* n, int depth, std::int32_t parent = -1);
+  void begin_step(double now);
+  void drain();
+  void process_pointer(const PointerInput& in);
   void grow();  // routes_ and the stamps for the nodes collected since the last call
   bool add_route(std::uint32_t from, std::uint16_t out, std::uint32_t to, std::uint16_t in);
   bool find_member(const vrml::Node* n, std::string_view member, bool write, std::uint32_t& id,
@@ -192,6 +221,23 @@ class Runtime {
   std::string description_;
   std::vector<UrlRequest> url_requests_;
   std::vector<std::unique_ptr<vrml::Scene>> created_;  // createVrmlFromString's scenes
+  // The pointer: inputs waiting, the sensors over which it is and those a press activated.
+  struct Drag {  // an active sensor's state from its press (pointer.cpp)
+    float to_local[16] = {}, to_world[16] = {};  // its group's matrices at the press
+    vrml::Vec3f start;                           // the hit point at the press, local
+    float radius = 0;                            // SphereSensor, CylinderSensor
+    bool disk = false;                           // CylinderSensor: the disk behaviour
+    float start_angle = 0;                       // CylinderSensor
+    bool moved = false;                          // a value was sent, so autoOffset has one to keep
+    vrml::Value last;                            // the translation or rotation last sent
+  };
+  std::vector<PointerInput> pointer_queue_;
+  std::vector<std::uint32_t> over_, active_;
+  std::vector<Drag> drags_;  // per active_ entry
+  bool pressed_ = false;
+  std::uint64_t epoch_ = 0;  // advance() count, for changed()
+  std::size_t budget_ = 0;
+  bool cut_ = false;
 };
 
 }  // namespace hanim::runtime
