@@ -38,7 +38,7 @@ add_custom_command(OUTPUT ${prelude_cpp}
   DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/prelude.js ${CMAKE_CURRENT_SOURCE_DIR}/embed_prelude.cmake
   COMMENT "Embedding the Script prelude" VERBATIM)
 
-add_library(hanim_runtime src/runtime.cpp src/interpolate.cpp src/pointer.cpp src/script_duktape.cpp
+add_library(hanim_runtime src/runtime.cpp src/interpolate.cpp src/sensors.cpp src/script_duktape.cpp
   ${prelude_cpp} ${duktape_out}/duktape.cpp)
 add_library(hanim::runtime ALIAS hanim_runtime)
 set_target_properties(hanim_runtime PROPERTIES EXPORT_NAME runtime OUTPUT_NAME hanim_runtime)

@@ -50,6 +50,8 @@ Kind kind_of(const vrml::Node* n) {
       {"PlaneSensor", Kind::PlaneSensor},
       {"SphereSensor", Kind::SphereSensor},
       {"CylinderSensor", Kind::CylinderSensor},
+      {"ProximitySensor", Kind::ProximitySensor},
+      {"VisibilitySensor", Kind::VisibilitySensor},
   };
   for (const auto& [name, kind] : kinds)
     if (n->type->name == name) return kind;
@@ -403,6 +405,8 @@ void Runtime::collect(const vrml::Node* n, int depth, std::int32_t parent) {
     s.fields.push_back(v ? *v : vrml::make_value(n->type->fields[i].type));
   }
   if (s.kind == Kind::TimeSensor) time_sensors_.push_back(id);
+  if (s.kind == Kind::ProximitySensor || s.kind == Kind::VisibilitySensor)
+    environment_sensors_.push_back(id);
   nodes_.push_back(std::move(s));
   // Children through the values (the state's copy: nodes_ may move while recursing).
   for (std::size_t i = 0; i < count; ++i) {
@@ -525,10 +529,12 @@ void Runtime::receive(std::uint32_t node, std::uint16_t f, const vrml::Value& v)
       return;
     }
     case Kind::Generic:
-    case Kind::TouchSensor:  // their eventOuts come from the pointer (pointer.cpp)
+    case Kind::TouchSensor:  // their eventOuts come from the pointer (sensors.cpp)
     case Kind::PlaneSensor:
     case Kind::SphereSensor:
     case Kind::CylinderSensor:
+    case Kind::ProximitySensor:  // and these from the viewer (sensors.cpp)
+    case Kind::VisibilitySensor:
       break;
     default:                                           // the interpolators
       if (decl.access == vrml::AccessType::EventIn) {  // set_fraction
@@ -599,6 +605,10 @@ StepStats Runtime::advance(double now) {
   drain();
   for (std::uint32_t ts : time_sensors_) time_sensor_tick(ts);
   drain();
+  if (has_viewer_) {
+    process_viewer();
+    drain();
+  }
   // eventsProcessed once per Script that got events, then what it sent (clause 4.12.4).
   if (!script_touched_.empty()) {
     script_events_processed();

@@ -8,9 +8,10 @@
 // through their own interface (an event to a Joint's set_rotation sets the instance's rotation,
 // which is what the renderer reads through IS); the top-level ROUTEs; exposedField semantics for
 // every node (set_x sets x and sends x_changed); TimeSensor; Color-, Coordinate-, Normal-,
-// Orientation-, Position- and ScalarInterpolator; the pointing-device sensors; Scripts through a ScriptEngine (script.hpp) the
-// caller gives (without one, events to a Script are dropped with one diagnostic). Not yet: ROUTEs
-// inside PROTO bodies, Inline worlds' ROUTEs, ProximitySensor and VisibilitySensor.
+// Orientation-, Position- and ScalarInterpolator; the pointing-device sensors; Scripts through a
+// ScriptEngine (script.hpp) the caller gives (without one, events to a Script are dropped with one
+// diagnostic). Not yet: ROUTEs inside PROTO bodies, Inline worlds' ROUTEs, ProximitySensor and
+// VisibilitySensor.
 //
 // Ownership and threads: a Runtime refers to the Scene it was made from (which must outlive it)
 // and owns the field values; it is not thread-safe (one thread drives it). Nothing throws except
@@ -78,6 +79,16 @@ struct PointerInput {
   vrml::Vec2f hit_texcoord;
 };
 
+// Where the viewer is, for ProximitySensor and VisibilitySensor (6.38, 6.52): in the world's root
+// coordinates, with the view's frustum.
+struct ViewerInput {
+  vrml::Vec3f position{0, 0, 10};
+  vrml::Rotation orientation{0, 0, 1, 0};  // turns the default view (down -Z, +Y up) into place
+  float field_of_view = 0.785398f;         // radians, of the smaller side
+  float aspect = 4.0f / 3.0f;              // width / height
+  float near_distance = 0.1f, far_distance = 1000;
+};
+
 struct StepStats {
   std::size_t events = 0;      // events delivered to eventIns in this step
   std::size_t suppressed = 0;  // eventOuts not sent again in the same timestamp (loop breaking)
@@ -109,6 +120,14 @@ class Runtime {
   // over them activates them until the release, dragging in the coordinates their group had at
   // the press.
   void pointer(const PointerInput& input) { pointer_queue_.push_back(input); }
+  // The viewer for this and later advance()s (until set again): ProximitySensors (isActive,
+  // enterTime/exitTime, position_changed and orientation_changed in the sensor's coordinates)
+  // and VisibilitySensors (a box visible when any of it may be inside the frustum). Without a
+  // call, neither kind sends anything.
+  void set_viewer(const ViewerInput& viewer) {
+    viewer_ = viewer;
+    has_viewer_ = true;
+  }
 
   // The current value of a field or exposedField (or an eventOut's last value) of `node`; null
   // for a node not held or an unknown member.
@@ -151,13 +170,15 @@ class Runtime {
       PlaneSensor,
       SphereSensor,
       CylinderSensor,
+      ProximitySensor,
+      VisibilitySensor,
     };
     const vrml::Node* node = nullptr;
     Kind kind = Kind::Generic;
     std::vector<vrml::Value> fields;  // per type->fields index: the current value
     // TimeSensor: running, the start of the cycle it is in, a set_loop FALSE that lets the
     // current cycle finish.
-    bool active = false;
+    bool active = false;  // also: a Proximity- or VisibilitySensor's isActive
     double cycle_start = 0;
     bool warned = false;       // Script: ScriptNotRun given
     int script = -1;           // Script: index into scripts_, -1 when it does not run
@@ -182,6 +203,8 @@ class Runtime {
   void begin_step(double now);
   void drain();
   void process_pointer(const PointerInput& in);
+  void process_viewer();
+  void node_to_world(std::int32_t id, float (&out)[16]) const;  // the product down to `id`
   void grow();  // routes_ and the stamps for the nodes collected since the last call
   bool add_route(std::uint32_t from, std::uint16_t out, std::uint32_t to, std::uint16_t in);
   bool find_member(const vrml::Node* n, std::string_view member, bool write, std::uint32_t& id,
@@ -222,7 +245,7 @@ class Runtime {
   std::vector<UrlRequest> url_requests_;
   std::vector<std::unique_ptr<vrml::Scene>> created_;  // createVrmlFromString's scenes
   // The pointer: inputs waiting, the sensors over which it is and those a press activated.
-  struct Drag {  // an active sensor's state from its press (pointer.cpp)
+  struct Drag {  // an active sensor's state from its press (sensors.cpp)
     float to_local[16] = {}, to_world[16] = {};  // its group's matrices at the press
     vrml::Vec3f start;                           // the hit point at the press, local
     float radius = 0;                            // SphereSensor, CylinderSensor
@@ -235,7 +258,10 @@ class Runtime {
   std::vector<std::uint32_t> over_, active_;
   std::vector<Drag> drags_;  // per active_ entry
   bool pressed_ = false;
-  std::uint64_t epoch_ = 0;  // advance() count, for changed()
+  ViewerInput viewer_;
+  bool has_viewer_ = false;
+  std::vector<std::uint32_t> environment_sensors_;  // Proximity- and VisibilitySensors
+  std::uint64_t epoch_ = 0;                         // advance() count, for changed()
   std::size_t budget_ = 0;
   bool cut_ = false;
 };

@@ -1,7 +1,8 @@
-// The pointing-device sensors as hanim::runtime runs them from PointerInput (ISO/IEC 14772-1
-// 4.6.7, 6.11 CylinderSensor, 6.34 PlaneSensor, 6.44 SphereSensor, 6.49 TouchSensor): which
-// sensors are over, activation, each drag rule with offsets and autoOffset, and a press and a
-// release in one frame.
+// The sensors the viewer drives, as hanim::runtime runs them from PointerInput and ViewerInput
+// (ISO/IEC 14772-1 4.6.7, 6.11 CylinderSensor, 6.34 PlaneSensor, 6.44 SphereSensor, 6.49
+// TouchSensor, 6.38 ProximitySensor, 6.52 VisibilitySensor): which sensors are over, activation,
+// each drag rule with offsets and autoOffset, a press and a release in one frame, entering and
+// leaving a proximity box, a box in and out of the frustum.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -227,6 +228,57 @@ TEST(PointerSensors, APressOverNothingActivatesNothing) {
   w->rt->advance(1.2);
   EXPECT_TRUE(get<bool>(*w->rt, w->def("TS"), "isOver"));
   EXPECT_FALSE(get<bool>(*w->rt, w->def("TS"), "isActive"));
+}
+
+ViewerInput viewer_at(float x, float y, float z, vrml::Rotation r = {0, 0, 1, 0}) {
+  ViewerInput v;
+  v.position = {x, y, z};
+  v.orientation = r;
+  return v;
+}
+
+TEST(ProximitySensor, EnterPositionOrientationAndExitInItsCoordinates) {
+  auto w = load(
+      "Transform { translation 10 0 0 rotation 0 1 0 1.5707963 children\n"
+      "  DEF PS ProximitySensor { size 2 2 2 } }\n");
+  const vrml::Node* ps = w->def("PS");
+  w->rt->set_viewer(viewer_at(0, 0, 10));
+  w->rt->advance(1);
+  EXPECT_FALSE(get<bool>(*w->rt, ps, "isActive"));
+  w->rt->set_viewer(viewer_at(10, 0, 0.5f));  // local (-0.5, 0, 0) after the quarter turn
+  w->rt->advance(2);
+  EXPECT_TRUE(get<bool>(*w->rt, ps, "isActive"));
+  EXPECT_DOUBLE_EQ(get<double>(*w->rt, ps, "enterTime"), 2);
+  EXPECT_TRUE(near(get<vrml::Vec3f>(*w->rt, ps, "position_changed"), {-0.5f, 0, 0}));
+  // The viewer looks down world -Z: in the sensor's coordinates that is turned back by the
+  // quarter turn about Y.
+  EXPECT_TRUE(near(get<vrml::Rotation>(*w->rt, ps, "orientation_changed"), {0, 1, 0, -1.5707963f}));
+  w->rt->set_viewer(viewer_at(10, 0, 5));
+  w->rt->advance(3);
+  EXPECT_FALSE(get<bool>(*w->rt, ps, "isActive"));
+  EXPECT_DOUBLE_EQ(get<double>(*w->rt, ps, "exitTime"), 3);
+}
+
+TEST(VisibilitySensor, ActiveWhileItsBoxIsInTheFrustum) {
+  auto w = load(
+      "DEF VS VisibilitySensor { size 1 1 1 }\n"
+      "DEF NONE VisibilitySensor { }\n");  // size 0 0 0: never
+  const vrml::Node* vs = w->def("VS");
+  w->rt->set_viewer(viewer_at(0, 0, 10));
+  w->rt->advance(1);
+  EXPECT_TRUE(get<bool>(*w->rt, vs, "isActive"));
+  EXPECT_DOUBLE_EQ(get<double>(*w->rt, vs, "enterTime"), 1);
+  EXPECT_FALSE(get<bool>(*w->rt, w->def("NONE"), "isActive"));
+  w->rt->set_viewer(viewer_at(0, 0, 10, {0, 1, 0, 3.14159265f}));  // looking away
+  w->rt->advance(2);
+  EXPECT_FALSE(get<bool>(*w->rt, vs, "isActive"));
+  EXPECT_DOUBLE_EQ(get<double>(*w->rt, vs, "exitTime"), 2);
+  w->rt->set_viewer(viewer_at(5, 0, 10, {0, 1, 0, 0.3f}));  // off to the side, turned toward it
+  w->rt->advance(3);
+  EXPECT_TRUE(get<bool>(*w->rt, vs, "isActive"));
+  w->rt->set_viewer(viewer_at(0, 0, 2000));  // beyond the far distance
+  w->rt->advance(4);
+  EXPECT_FALSE(get<bool>(*w->rt, vs, "isActive"));
 }
 
 }  // namespace

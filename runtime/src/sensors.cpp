@@ -1,7 +1,8 @@
-// The pointing-device sensors (ISO/IEC 14772-1 4.6.7, 6.11, 6.34, 6.44, 6.49): which sensors
-// the pointer is over, activation by the button, and the drag rules of PlaneSensor, SphereSensor
-// and CylinderSensor, in the sensor's local coordinates (its parent group's, as they were at the
-// press, so a sensor that turns its own parent does not chase itself).
+// The sensors the viewer drives (ISO/IEC 14772-1 4.6.7, 6.11, 6.34, 6.38, 6.44, 6.49, 6.52):
+// which pointing-device sensors the pointer is over, activation by the button, and the drag rules
+// of PlaneSensor, SphereSensor and CylinderSensor, in the sensor's local coordinates (its parent
+// group's, as they were at the press, so a sensor that turns its own parent does not chase
+// itself); ProximitySensor and VisibilitySensor from the viewer's place and frustum.
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -128,9 +129,11 @@ void Runtime::process_pointer(const PointerInput& in) {
         if (at != index_.end() && is_pointing(nodes_[at->second].kind) && enabled(at->second))
           over.push_back(at->second);
       }
-      if (!over.empty())
-        for (std::int32_t a = g; a >= 0; a = nodes_[std::size_t(a)].parent)
-          group_to_world = local_matrix(*this, nodes_[std::size_t(a)].node) * group_to_world;
+      if (!over.empty()) {
+        float m[16];
+        node_to_world(g, m);
+        group_to_world = load(m);
+      }
     }
   }
   const glm::mat4 world_to_group = glm::inverse(group_to_world);
@@ -277,6 +280,93 @@ void Runtime::process_pointer(const PointerInput& in) {
   if (release) {
     active_.clear();
     drags_.clear();
+  }
+}
+
+void Runtime::node_to_world(std::int32_t id, float (&out)[16]) const {
+  glm::mat4 m(1);
+  for (std::int32_t a = id; a >= 0; a = nodes_[std::size_t(a)].parent)
+    m = local_matrix(*this, nodes_[std::size_t(a)].node) * m;
+  store(m, out);
+}
+
+void Runtime::process_viewer() {
+  const glm::vec3 eye = v3(viewer_.position);
+  const glm::quat view = quat_of(viewer_.orientation);
+  // The frustum's planes in world coordinates, each as (normal pointing in, distance).
+  const float ty = std::tan(viewer_.field_of_view / 2);
+  const float tx = ty * std::max(viewer_.aspect, 1.0f), tyy = ty / std::min(viewer_.aspect, 1.0f);
+  const glm::vec3 fwd = view * glm::vec3(0, 0, -1), right = view * glm::vec3(1, 0, 0),
+                  up = view * glm::vec3(0, 1, 0);
+  const glm::vec3 normals[6] = {fwd,
+                                -fwd,
+                                glm::normalize(fwd * tx + right),
+                                glm::normalize(fwd * tx - right),
+                                glm::normalize(fwd * tyy + up),
+                                glm::normalize(fwd * tyy - up)};
+  const float offsets[6] = {viewer_.near_distance, -viewer_.far_distance, 0, 0, 0, 0};
+  for (std::uint32_t id : environment_sensors_) {
+    NodeState& s = nodes_[id];
+    const vrml::Node* n = s.node;
+    const auto field = [&](const char* name) -> const vrml::Value& {
+      return s.fields[std::size_t(std::max(0, n->type->find_exact(name)))];
+    };
+    const auto send_named = [&](const char* name, vrml::Value v) {
+      send(id, static_cast<std::uint16_t>(std::max(0, n->type->find_exact(name))), v);
+    };
+    float m[16];
+    node_to_world(s.parent, m);
+    const glm::mat4 to_world = load(m);
+    const glm::vec3 center = v3(std::get<vrml::Vec3f>(field("center")));
+    const glm::vec3 half = v3(std::get<vrml::Vec3f>(field("size"))) * 0.5f;
+    bool inside = false;
+    glm::vec3 local_eye(0);
+    if (std::get<bool>(field("enabled")) && half.x > 0 && half.y > 0 && half.z > 0) {
+      if (s.kind == Kind::ProximitySensor) {
+        local_eye = glm::vec3(glm::inverse(to_world) * glm::vec4(eye, 1));
+        const glm::vec3 d = glm::abs(local_eye - center);
+        inside = d.x <= half.x && d.y <= half.y && d.z <= half.z;
+      } else {
+        // Visible unless all eight corners are outside one plane (conservative, as 6.52 lets
+        // a browser be).
+        glm::vec3 corners[8];
+        for (int c = 0; c < 8; ++c) {
+          const glm::vec3 k(c & 1 ? half.x : -half.x, c & 2 ? half.y : -half.y,
+                            c & 4 ? half.z : -half.z);
+          corners[c] = glm::vec3(to_world * glm::vec4(center + k, 1));
+        }
+        inside = true;
+        for (int p = 0; p < 6 && inside; ++p) {
+          bool all_out = true;
+          for (const glm::vec3& c : corners)
+            if (glm::dot(normals[p], c - eye) >= offsets[p]) all_out = false;
+          if (all_out) inside = false;
+        }
+      }
+    }
+    if (inside != s.active) {
+      s.active = inside;
+      send_named(inside ? "enterTime" : "exitTime", now_);
+      send_named("isActive", inside);
+    }
+    if (inside && s.kind == Kind::ProximitySensor) {
+      // position_changed and orientation_changed while inside, in the sensor's coordinates.
+      glm::mat3 back = glm::mat3(glm::inverse(to_world));
+      for (int c = 0; c < 3; ++c) back[c] = glm::normalize(back[c]);  // the turn, not the scale
+      const glm::quat turn = glm::quat_cast(back) * view;
+      const vrml::Vec3f p = vr(local_eye);
+      const vrml::Rotation r = rotation_of(turn);
+      const int pi = n->type->find_exact("position_changed");
+      const int oi = n->type->find_exact("orientation_changed");
+      if (pi >= 0 && !(s.fields[std::size_t(pi)] == vrml::Value(p))) {
+        s.fields[std::size_t(pi)] = p;
+        send_named("position_changed", p);
+      }
+      if (oi >= 0 && !(s.fields[std::size_t(oi)] == vrml::Value(r))) {
+        s.fields[std::size_t(oi)] = r;
+        send_named("orientation_changed", r);
+      }
+    }
   }
 }
 
