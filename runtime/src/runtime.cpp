@@ -2,9 +2,11 @@
 #include "hanim/runtime/runtime.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <utility>
 
 #include "hanim/core/diagnostics.hpp"
+#include "hanim/vrml/parser.hpp"
 #include "interpolate.hpp"
 
 namespace hanim::runtime {
@@ -12,10 +14,21 @@ namespace hanim::runtime {
 namespace {
 
 constexpr core::CodeText<RuntimeCode> kRows[] = {
-    {RuntimeCode::ScriptNotRun, "script-not-run", "Scripts do not run yet; its events are dropped"},
+    {RuntimeCode::ScriptNotRun, "script-not-run",
+     "the runtime has no script engine; the Script's events are dropped"},
     {RuntimeCode::CascadeLimit, "cascade-limit",
      "an event cascade passed the limit of events per timestamp; the rest was dropped"},
     {RuntimeCode::BadPost, "bad-post", "an event that no node of the world can receive"},
+    {RuntimeCode::ScriptException, "script-exception",
+     "a Script threw an exception or did not compile; that event was dropped"},
+    {RuntimeCode::ScriptTimeout, "script-timeout",
+     "a Script ran past its CPU time for one call; the script is disabled"},
+    {RuntimeCode::ScriptOutOfMemory, "script-out-of-memory",
+     "a Script passed its memory limit; the script is disabled"},
+    {RuntimeCode::ScriptNoCode, "script-no-code",
+     "no url of a Script is ECMAScript that could be read; the script does not run"},
+    {RuntimeCode::ScriptJava, "script-java",
+     "a Script in Java is not supported; the script does not run"},
 };
 constexpr core::CodeTable kCodes(kRows);
 static_assert(kCodes.distinct(), "a code, name or text twice in the runtime table");
@@ -33,6 +46,12 @@ Kind kind_of(const vrml::Node* n) {
       {"OrientationInterpolator", Kind::OrientationInterpolator},
       {"PositionInterpolator", Kind::PositionInterpolator},
       {"ScalarInterpolator", Kind::ScalarInterpolator},
+      {"TouchSensor", Kind::TouchSensor},
+      {"PlaneSensor", Kind::PlaneSensor},
+      {"SphereSensor", Kind::SphereSensor},
+      {"CylinderSensor", Kind::CylinderSensor},
+      {"ProximitySensor", Kind::ProximitySensor},
+      {"VisibilitySensor", Kind::VisibilitySensor},
   };
   for (const auto& [name, kind] : kinds)
     if (n->type->name == name) return kind;
@@ -51,6 +70,257 @@ std::uint16_t field(const vrml::Node* n, std::string_view name) {
 
 }  // namespace
 
+// A running Script: the host side of its ScriptInstance.
+class Runtime::Slot final : public ScriptHost {
+ public:
+  Slot(Runtime& rt, std::uint32_t node) : rt_(rt), node_(node) {}
+  double now() const override { return rt_.now_; }
+  void emit(int field, vrml::Value value) override {
+    const vrml::Node* n = rt_.nodes_[node_].node;
+    if (field < 0 || std::size_t(field) >= n->type->fields.size()) return;
+    if (vrml::type_of(value) != n->type->fields[std::size_t(field)].type) return;
+    rt_.send(node_, static_cast<std::uint16_t>(field), value);
+  }
+  std::string world_url() const override { return rt_.scene_.url; }
+  double frame_rate() const override { return rt_.options_.frame_rate; }
+  double speed() const override { return 0; }  // the viewer does not move the Runtime
+  void set_description(std::string_view text) override { rt_.description_ = text; }
+  void print(std::string_view text) override {
+    if (rt_.log_.size() < kMaxLogLines) rt_.log_.emplace_back(text);
+  }
+  std::optional<vrml::FieldType> member_type(const vrml::Node* node, std::string_view member,
+                                             bool write) const override {
+    std::uint32_t id;
+    std::uint16_t f;
+    if (!rt_.find_member(node, member, write, id, f)) return std::nullopt;
+    return node->type->fields[f].type;
+  }
+  const vrml::Value* read(const vrml::Node* node, std::string_view member) const override {
+    std::uint32_t id;
+    std::uint16_t f;
+    if (!rt_.find_member(node, member, false, id, f)) return nullptr;
+    return &rt_.nodes_[id].fields[f];
+  }
+  bool write(const vrml::Node* node, std::string_view member, vrml::Value value,
+             std::string& why) override {
+    const vrml::Node* self = rt_.nodes_[node_].node;
+    const int d = self->type->find_exact("directOutput");
+    const vrml::Value* direct = d >= 0 ? &rt_.nodes_[node_].fields[std::size_t(d)] : nullptr;
+    if (!direct || !std::get<bool>(*direct)) {
+      why = "directOutput is FALSE: a Script sends only through its eventOuts (clause 6.40)";
+      return false;
+    }
+    std::uint32_t id;
+    std::uint16_t f;
+    if (!rt_.find_member(node, member, true, id, f) ||
+        vrml::type_of(value) != node->type->fields[f].type) {
+      why = "no eventIn '" + std::string(member) + "' of that type";
+      return false;
+    }
+    rt_.queue_.push_back({id, f, std::move(value)});
+    return true;
+  }
+  bool add_route(const vrml::Node* from, std::string_view out, const vrml::Node* to,
+                 std::string_view in, std::string& why) override {
+    std::uint32_t a, b;
+    std::uint16_t fa, fb;
+    if (!route_ends(from, out, to, in, a, fa, b, fb, why)) return false;
+    rt_.add_route(a, fa, b, fb);
+    return true;
+  }
+  bool delete_route(const vrml::Node* from, std::string_view out, const vrml::Node* to,
+                    std::string_view in, std::string& why) override {
+    std::uint32_t a, b;
+    std::uint16_t fa, fb;
+    if (!route_ends(from, out, to, in, a, fa, b, fb, why)) return false;
+    auto& targets = rt_.routes_[a][fa];
+    const auto it = std::find_if(targets.begin(), targets.end(),
+                                 [&](const Target& t) { return t.node == b && t.field == fb; });
+    if (it != targets.end()) {
+      targets.erase(it);
+      --rt_.route_count_;
+    }
+    return true;
+  }
+  bool create_vrml(std::string_view text, std::vector<vrml::Node*>& out,
+                   std::string& why) override {
+    vrml::ParseOptions o;
+    o.load_inlines = false;  // nothing is read: the resolver is the runtime's, not the parser's
+    o.load_externprotos = false;
+    o.resolver = [](std::string_view, std::string_view) {
+      vrml::ResolveResult r;
+      r.detail = "createVrmlFromString reads no files";
+      return r;
+    };
+    vrml::ParseResult parsed =
+        vrml::parse_string("#VRML V2.0 utf8\n" + std::string(text), rt_.scene_.url, o);
+    if (!parsed.ok()) {
+      why = parsed.diagnostics.empty() ? "does not parse" : vrml::format(parsed.diagnostics[0]);
+      return false;
+    }
+    out = parsed.scene->roots();
+    for (const vrml::Node* n : out) rt_.collect(n, 0);
+    rt_.grow();
+    for (const vrml::Route& r : parsed.scene->routes) {
+      const auto from = rt_.index_.find(r.from), to = rt_.index_.find(r.to);
+      if (from != rt_.index_.end() && to != rt_.index_.end())
+        rt_.add_route(from->second, r.from_field, to->second, r.to_field);
+    }
+    rt_.created_.push_back(std::move(parsed.scene));
+    return true;
+  }
+  void load_url(std::vector<std::string> urls, std::vector<std::string> parameters) override {
+    rt_.url_requests_.push_back({std::move(urls), std::move(parameters), rt_.nodes_[node_].node});
+  }
+
+  bool route_ends(const vrml::Node* from, std::string_view out, const vrml::Node* to,
+                  std::string_view in, std::uint32_t& a, std::uint16_t& fa, std::uint32_t& b,
+                  std::uint16_t& fb, std::string& why) const {
+    if (!rt_.find_member(from, out, false, a, fa)) {
+      why = "no eventOut '" + std::string(out) + "' on the first node";
+      return false;
+    }
+    if (!rt_.find_member(to, in, true, b, fb)) {
+      why = "no eventIn '" + std::string(in) + "' on the second node";
+      return false;
+    }
+    if (from->type->fields[fa].type != to->type->fields[fb].type) {
+      why = "the eventOut and the eventIn have different types";
+      return false;
+    }
+    return true;
+  }
+
+  Runtime& rt_;
+  std::uint32_t node_;
+  std::unique_ptr<ScriptInstance> instance;
+  bool disabled = false;
+  bool touched = false;  // got events this step (for eventsProcessed)
+};
+
+namespace {
+
+bool starts_with_nocase(std::string_view s, std::string_view prefix) {
+  if (s.size() < prefix.size()) return false;
+  for (std::size_t i = 0; i < prefix.size(); ++i)
+    if (std::tolower(static_cast<unsigned char>(s[i])) != prefix[i]) return false;
+  return true;
+}
+
+bool ends_with_nocase(std::string_view s, std::string_view suffix) {
+  return s.size() >= suffix.size() &&
+         starts_with_nocase(s.substr(s.size() - suffix.size()), suffix);
+}
+
+}  // namespace
+
+void Runtime::load_scripts() {
+  for (std::uint32_t id = 0; id < nodes_.size(); ++id) {
+    if (nodes_[id].kind != Kind::Script) continue;
+    const vrml::Node* n = nodes_[id].node;
+    const int url_field = n->type->find_exact("url");
+    const auto* urls =
+        url_field >= 0
+            ? std::get_if<std::vector<std::string>>(&nodes_[id].fields[std::size_t(url_field)])
+            : nullptr;
+    std::string code, why;
+    bool found = false, java = false;
+    for (const std::string& u : urls ? *urls : std::vector<std::string>{}) {
+      for (std::string_view scheme : {"javascript:", "ecmascript:", "vrmlscript:"})
+        if (starts_with_nocase(u, scheme)) {
+          code = u.substr(scheme.size());
+          found = true;
+          break;
+        }
+      if (found) break;
+      if (ends_with_nocase(u, ".class") || starts_with_nocase(u, "java:")) {
+        java = true;
+        continue;
+      }
+      if (!options_.resolver) {
+        why += (why.empty() ? "" : "; ") + ("'" + u + "': no resolver for files");
+        continue;
+      }
+      vrml::ResolveResult r = options_.resolver(u, scene_.url);
+      if (!r.stream) {
+        why += (why.empty() ? "" : "; ") + ("'" + u + "': " + r.detail);
+        continue;
+      }
+      // Read under the script's memory limit: code bigger than its heap cannot run anyway.
+      std::string text;
+      char buf[16384];
+      bool too_big = false;
+      while (std::size_t got = r.stream->read(buf, sizeof buf)) {
+        text.append(buf, got);
+        if (text.size() > options_.script_limits.memory_bytes) {
+          too_big = true;
+          break;
+        }
+      }
+      if (too_big || r.stream->failed()) {
+        why += (why.empty() ? "" : "; ") +
+               ("'" + u + "': " + (too_big ? "larger than the memory limit" : "read failed"));
+        continue;
+      }
+      code = std::move(text);
+      found = true;
+      break;
+    }
+    if (!found) {
+      if (java)
+        diagnose(RuntimeCode::ScriptJava, n, describe(n));
+      else
+        diagnose(RuntimeCode::ScriptNoCode, n, describe(n) + (why.empty() ? "" : ": " + why));
+      nodes_[id].warned = true;  // no script-not-run on top
+      continue;
+    }
+    auto slot = std::make_unique<Slot>(*this, id);
+    ScriptFailure failure;
+    slot->instance =
+        options_.scripts->load(*n, code, describe(n), *slot, options_.script_limits, failure);
+    nodes_[id].script = int(scripts_.size());
+    scripts_.push_back(std::move(slot));
+    Slot& s = *scripts_.back();
+    if (!s.instance) {
+      s.disabled = true;
+      script_failed(s, failure);
+      continue;
+    }
+    if (!s.instance->initialize(failure)) script_failed(s, failure);
+  }
+}
+
+void Runtime::script_failed(Slot& slot, const ScriptFailure& failure) {
+  const vrml::Node* n = nodes_[slot.node_].node;
+  std::string detail = describe(n);
+  if (failure.line > 0) detail += ", script line " + std::to_string(failure.line);
+  detail += ": " + failure.message;
+  RuntimeCode code = RuntimeCode::ScriptException;
+  if (failure.outcome == ScriptOutcome::Timeout) code = RuntimeCode::ScriptTimeout;
+  if (failure.outcome == ScriptOutcome::OutOfMemory) code = RuntimeCode::ScriptOutOfMemory;
+  if (code != RuntimeCode::ScriptException) {
+    slot.disabled = true;
+    slot.instance.reset();  // its heap freed now, not at the end of the world
+  }
+  diagnose(code, n, std::move(detail));
+}
+
+void Runtime::script_events_processed() {
+  for (std::uint32_t i : script_touched_) {
+    Slot& s = *scripts_[i];
+    s.touched = false;
+    if (s.disabled || !s.instance || !s.instance->has_events_processed()) continue;
+    ScriptFailure failure;
+    if (!s.instance->events_processed(failure)) script_failed(s, failure);
+  }
+  script_touched_.clear();
+}
+
+std::size_t Runtime::scripts_running() const {
+  return std::size_t(std::count_if(scripts_.begin(), scripts_.end(),
+                                   [](const auto& s) { return s->instance && !s->disabled; }));
+}
+
 std::string_view code_name(RuntimeCode code) {
   return kCodes.name(code);
 }
@@ -61,41 +331,73 @@ std::string_view message_text(RuntimeCode code) {
 Runtime::Runtime(const vrml::Scene& scene, RuntimeOptions options)
     : scene_(scene), options_(options) {
   for (const vrml::Node* root : scene_.roots()) collect(root, 0);
-  routes_.resize(nodes_.size());
-  for (std::size_t i = 0; i < nodes_.size(); ++i)
-    routes_[i].resize(nodes_[i].node->type->fields.size());
+  grow();
   for (const vrml::Route& r : scene_.routes) {
     const auto from = index_.find(r.from), to = index_.find(r.to);
     if (from == index_.end() || to == index_.end()) continue;
     if (r.from_field >= routes_[from->second].size()) continue;
-    auto& targets = routes_[from->second][r.from_field];
-    const Target t{to->second, r.to_field};
-    // A ROUTE written twice is one route (clause 4.10.2).
-    if (std::none_of(targets.begin(), targets.end(),
-                     [&](const Target& x) { return x.node == t.node && x.field == t.field; })) {
-      targets.push_back(t);
-      ++route_count_;
-    }
+    add_route(from->second, r.from_field, to->second, r.to_field);
   }
+}
+
+void Runtime::grow() {
+  const std::size_t old = routes_.size();
+  routes_.resize(nodes_.size());
   slot_base_.resize(nodes_.size());
-  std::uint32_t slots = 0;
-  for (std::size_t i = 0; i < nodes_.size(); ++i) {
+  auto slots = static_cast<std::uint32_t>(sent_stamp_.size());
+  for (std::size_t i = old; i < nodes_.size(); ++i) {
+    routes_[i].resize(nodes_[i].node->type->fields.size());
     slot_base_[i] = slots;
     slots += static_cast<std::uint32_t>(nodes_[i].fields.size());
   }
-  sent_stamp_.assign(slots, 0);
-  changed_stamp_.assign(nodes_.size(), 0);
+  sent_stamp_.resize(slots, 0);
+  changed_stamp_.resize(nodes_.size(), 0);
 }
 
-Runtime::~Runtime() = default;
+bool Runtime::add_route(std::uint32_t from, std::uint16_t out, std::uint32_t to, std::uint16_t in) {
+  auto& targets = routes_[from][out];
+  const Target t{to, in};
+  // A ROUTE written twice is one route (clause 4.10.2).
+  if (std::any_of(targets.begin(), targets.end(),
+                  [&](const Target& x) { return x.node == t.node && x.field == t.field; }))
+    return false;
+  targets.push_back(t);
+  ++route_count_;
+  return true;
+}
 
-void Runtime::collect(const vrml::Node* n, int depth) {
+bool Runtime::find_member(const vrml::Node* n, std::string_view member, bool write,
+                          std::uint32_t& id, std::uint16_t& field) const {
+  const auto it = index_.find(n);
+  if (it == index_.end()) return false;
+  const vrml::FieldRef ref = n->type->find(member);
+  if (!ref) return false;
+  const vrml::AccessType a = n->type->fields[std::size_t(ref.index)].access;
+  using A = vrml::AccessType;
+  const bool ok = write ? (a == A::EventIn ||
+                           (a == A::ExposedField && ref.role != vrml::FieldRef::Role::EventOut))
+                        : (a != A::EventIn && ref.role != vrml::FieldRef::Role::EventIn);
+  if (!ok) return false;
+  id = it->second;
+  field = static_cast<std::uint16_t>(ref.index);
+  return true;
+}
+
+Runtime::~Runtime() {
+  for (auto& s : scripts_) {
+    ScriptFailure ignored;  // nothing is left to report to
+    if (s->instance && !s->disabled) (void)s->instance->shutdown(ignored);
+  }
+}
+
+void Runtime::collect(const vrml::Node* n, int depth, std::int32_t parent) {
   if (!n || !n->type || depth > 10'000 || index_.count(n)) return;
   const auto id = static_cast<std::uint32_t>(nodes_.size());
   index_.emplace(n, id);
   NodeState s;
   s.node = n;
   s.kind = kind_of(n);
+  s.parent = parent;
   const std::size_t count = n->type->fields.size();
   s.fields.reserve(count);
   for (std::size_t i = 0; i < count; ++i) {
@@ -103,14 +405,16 @@ void Runtime::collect(const vrml::Node* n, int depth) {
     s.fields.push_back(v ? *v : vrml::make_value(n->type->fields[i].type));
   }
   if (s.kind == Kind::TimeSensor) time_sensors_.push_back(id);
+  if (s.kind == Kind::ProximitySensor || s.kind == Kind::VisibilitySensor)
+    environment_sensors_.push_back(id);
   nodes_.push_back(std::move(s));
   // Children through the values (the state's copy: nodes_ may move while recursing).
   for (std::size_t i = 0; i < count; ++i) {
     const vrml::Value* v = n->get(static_cast<int>(i));
     if (!v) continue;
-    if (const auto* one = std::get_if<vrml::Node*>(v)) collect(*one, depth + 1);
+    if (const auto* one = std::get_if<vrml::Node*>(v)) collect(*one, depth + 1, std::int32_t(id));
     if (const auto* many = std::get_if<std::vector<vrml::Node*>>(v))
-      for (const vrml::Node* k : *many) collect(k, depth + 1);
+      for (const vrml::Node* k : *many) collect(k, depth + 1, std::int32_t(id));
   }
 }
 
@@ -158,8 +462,8 @@ const vrml::Value* Runtime::value(const vrml::Node* node, int field_index) const
 
 void Runtime::set_field(std::uint32_t node, std::uint16_t f, const vrml::Value& v) {
   nodes_[node].fields[f] = v;
-  if (changed_stamp_[node] != step_) {
-    changed_stamp_[node] = step_;
+  if (changed_stamp_[node] != epoch_) {
+    changed_stamp_[node] = epoch_;
     changed_.push_back(nodes_[node].node);
   }
 }
@@ -182,12 +486,25 @@ void Runtime::receive(std::uint32_t node, std::uint16_t f, const vrml::Value& v)
   NodeState& s = nodes_[node];
   const vrml::FieldDecl& decl = s.node->type->fields[f];
   switch (s.kind) {
-    case Kind::Script:
-      if (!s.warned) {
-        s.warned = true;
-        diagnose(RuntimeCode::ScriptNotRun, s.node, describe(s.node));
+    case Kind::Script: {
+      if (s.script < 0) {
+        if (!s.warned) {
+          s.warned = true;
+          diagnose(RuntimeCode::ScriptNotRun, s.node, describe(s.node));
+        }
+        return;
       }
+      if (decl.access == vrml::AccessType::ExposedField) set_field(node, f, v);
+      Slot& slot = *scripts_[std::size_t(s.script)];
+      if (slot.disabled || !slot.instance) return;
+      if (!slot.touched) {
+        slot.touched = true;
+        script_touched_.push_back(std::uint32_t(s.script));
+      }
+      ScriptFailure failure;
+      if (!slot.instance->event(f, v, now_, failure)) script_failed(slot, failure);
       return;
+    }
     case Kind::TimeSensor: {
       const vrml::Node* n = s.node;
       if (s.active) {
@@ -212,6 +529,12 @@ void Runtime::receive(std::uint32_t node, std::uint16_t f, const vrml::Value& v)
       return;
     }
     case Kind::Generic:
+    case Kind::TouchSensor:  // their eventOuts come from the pointer (sensors.cpp)
+    case Kind::PlaneSensor:
+    case Kind::SphereSensor:
+    case Kind::CylinderSensor:
+    case Kind::ProximitySensor:  // and these from the viewer (sensors.cpp)
+    case Kind::VisibilitySensor:
       break;
     default:                                           // the interpolators
       if (decl.access == vrml::AccessType::EventIn) {  // set_fraction
@@ -229,35 +552,69 @@ void Runtime::receive(std::uint32_t node, std::uint16_t f, const vrml::Value& v)
   // Other eventIns (Group's addChildren, a Viewpoint's set_bind, ...): not run yet.
 }
 
-StepStats Runtime::advance(double now) {
+void Runtime::begin_step(double now) {
   if (started_ && now < now_) now = now_;
   now_ = now;
   started_ = true;
   ++step_;
+  queue_.clear();
+}
+
+void Runtime::drain() {
+  for (std::size_t i = 0; i < queue_.size(); ++i) {
+    if (budget_ == 0) {
+      cut_ = true;
+      break;
+    }
+    --budget_;
+    const Event e = std::move(queue_[i]);  // receive() may grow the queue
+    receive(e.node, e.field, e.value);
+  }
+  queue_.clear();
+}
+
+StepStats Runtime::advance(double now) {
+  ++epoch_;
   changed_.clear();
   stats_ = {};
-  queue_.clear();
-  std::size_t budget = options_.max_events_per_step;
-  bool cut = false;
-  const auto drain = [&] {
-    for (std::size_t i = 0; i < queue_.size(); ++i) {
-      if (budget == 0) {
-        cut = true;
-        break;
-      }
-      --budget;
-      const Event e = std::move(queue_[i]);  // receive() may grow the queue
-      receive(e.node, e.field, e.value);
+  budget_ = options_.max_events_per_step;
+  cut_ = false;
+  const bool load = !started_;
+  // Each pointer input in its own timestamp, each with its cascade and eventsProcessed.
+  std::vector<PointerInput> inputs;
+  inputs.swap(pointer_queue_);
+  for (const PointerInput& in : inputs) {
+    if (in.time > now) continue;  // a caller's mistake: a pointer from the future is dropped
+    begin_step(in.time);
+    if (load && step_ == 1 && options_.scripts) load_scripts();
+    process_pointer(in);
+    drain();
+    if (!script_touched_.empty()) {
+      script_events_processed();
+      drain();
     }
-    queue_.clear();
-  };
-  // Events from outside first (a set_startTime of now starts a TimeSensor at this tick), then
-  // the TimeSensors, each with its cascade, all in one timestamp.
-  std::swap(queue_, posted_);
+  }
+  begin_step(now);
+  // The load: Scripts are read and initialized before any event reaches them (clause 4.12.3);
+  // what initialize() sends goes first. Then events from outside (a set_startTime of now starts
+  // a TimeSensor at this tick), then the TimeSensors, each with its cascade, in one timestamp.
+  if (step_ == 1 && options_.scripts) load_scripts();
+  queue_.insert(queue_.end(), std::make_move_iterator(posted_.begin()),
+                std::make_move_iterator(posted_.end()));
+  posted_.clear();
   drain();
   for (std::uint32_t ts : time_sensors_) time_sensor_tick(ts);
   drain();
-  if (cut)
+  if (has_viewer_) {
+    process_viewer();
+    drain();
+  }
+  // eventsProcessed once per Script that got events, then what it sent (clause 4.12.4).
+  if (!script_touched_.empty()) {
+    script_events_processed();
+    drain();
+  }
+  if (cut_)
     diagnose(RuntimeCode::CascadeLimit, nullptr,
              "at time " + std::to_string(now) + ": over " +
                  std::to_string(options_.max_events_per_step) + " events");

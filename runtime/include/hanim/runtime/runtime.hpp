@@ -8,9 +8,10 @@
 // through their own interface (an event to a Joint's set_rotation sets the instance's rotation,
 // which is what the renderer reads through IS); the top-level ROUTEs; exposedField semantics for
 // every node (set_x sets x and sends x_changed); TimeSensor; Color-, Coordinate-, Normal-,
-// Orientation-, Position- and ScalarInterpolator. Not yet: ROUTEs inside PROTO bodies, Inline
-// worlds' ROUTEs, Scripts (events to a Script are counted and dropped, with one diagnostic),
-// pointer and proximity sensors.
+// Orientation-, Position- and ScalarInterpolator; the pointing-device sensors; Scripts through a
+// ScriptEngine (script.hpp) the caller gives (without one, events to a Script are dropped with one
+// diagnostic). Not yet: ROUTEs inside PROTO bodies, Inline worlds' ROUTEs, ProximitySensor and
+// VisibilitySensor.
 //
 // Ownership and threads: a Runtime refers to the Scene it was made from (which must outlive it)
 // and owns the field values; it is not thread-safe (one thread drives it). Nothing throws except
@@ -18,12 +19,15 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <string>
 #include <string_view>
 #include <unordered_map>
 #include <vector>
 
+#include "hanim/runtime/script.hpp"
+#include "hanim/vrml/resolver.hpp"
 #include "hanim/vrml/scene.hpp"
 #include "hanim/vrml/types.hpp"
 
@@ -31,9 +35,14 @@ namespace hanim::runtime {
 
 // What the runtime reports: a closed set (append only), each with a stable name and text.
 enum class RuntimeCode : std::uint16_t {
-  ScriptNotRun = 1,  // an event reached a Script: Scripts do not run yet (once per Script)
+  ScriptNotRun = 1,  // an event reached a Script and no ScriptEngine was given (once per Script)
   CascadeLimit,      // a timestamp's cascade passed RuntimeOptions::max_events_per_step
   BadPost,  // post(): an unknown node or member, not an eventIn, or a value of the wrong type
+  ScriptException,    // a Script threw (or did not compile); that event is dropped
+  ScriptTimeout,      // a call ran past ScriptLimits::cpu_ms_per_call; the Script is disabled
+  ScriptOutOfMemory,  // a Script's heap passed ScriptLimits::memory_bytes; it is disabled
+  ScriptNoCode,       // no url of the Script is code the runtime can run; it does not run
+  ScriptJava,         // a Script in Java (a .class url): not supported; it does not run
 };
 [[nodiscard]] std::string_view code_name(RuntimeCode code);     // e.g. "script-not-run"
 [[nodiscard]] std::string_view message_text(RuntimeCode code);  // its fixed text
@@ -48,6 +57,36 @@ struct RuntimeOptions {
   // Events one timestamp may process (a cascade beyond is cut, with a CascadeLimit diagnostic):
   // loop breaking already ends every cascade, this bounds a huge fan-out.
   std::size_t max_events_per_step = 1'000'000;
+  // Runs the world's Scripts (the caller's, outliving the Runtime); null: Scripts do not run.
+  ScriptEngine* scripts = nullptr;
+  ScriptLimits script_limits;
+  // Reads a Script's .js urls (relative to the scene's url); empty: only inline code runs. The
+  // caller's resolver carries its sandbox (hanim-view passes its --allow roots).
+  vrml::Resolver resolver;
+  double frame_rate = 60;  // what Browser.getCurrentFrameRate() says
+};
+
+// The pointing device as the viewer sees it at one moment (clause 4.6.7.2): the button, the ray
+// through the pointer and what it hits, in the world's root coordinates. The viewer picks; the
+// runtime finds the sensors that geometry is under and runs them.
+struct PointerInput {
+  double time = 0;       // when (not before the previous advance's time; taken as that then)
+  bool pressed = false;  // the primary button is down
+  const vrml::Node* shape = nullptr;  // the Shape under the pointer (one the runtime holds); null
+                                      // when the ray hits nothing
+  vrml::Vec3f ray_origin, ray_direction;  // ray_direction need not be unit length
+  vrml::Vec3f hit_point, hit_normal;      // meaningful when shape is set
+  vrml::Vec2f hit_texcoord;
+};
+
+// Where the viewer is, for ProximitySensor and VisibilitySensor (6.38, 6.52): in the world's root
+// coordinates, with the view's frustum.
+struct ViewerInput {
+  vrml::Vec3f position{0, 0, 10};
+  vrml::Rotation orientation{0, 0, 1, 0};  // turns the default view (down -Z, +Y up) into place
+  float field_of_view = 0.785398f;         // radians, of the smaller side
+  float aspect = 4.0f / 3.0f;              // width / height
+  float near_distance = 0.1f, far_distance = 1000;
 };
 
 struct StepStats {
@@ -74,6 +113,22 @@ class Runtime {
   // that is not an eventIn, or a value of another type.
   [[nodiscard]] bool post(const vrml::Node* node, std::string_view member, vrml::Value value);
 
+  // A pointer state for the next advance(): each is run in a timestamp of its own (its time),
+  // before that advance's own, so a press and a release in one frame are two cascades.
+  // TouchSensor, PlaneSensor, SphereSensor and CylinderSensor (6.49, 6.34, 6.44, 6.11): the
+  // sensors of the lowest grouping node above `shape` that has enabled ones are "over"; a press
+  // over them activates them until the release, dragging in the coordinates their group had at
+  // the press.
+  void pointer(const PointerInput& input) { pointer_queue_.push_back(input); }
+  // The viewer for this and later advance()s (until set again): ProximitySensors (isActive,
+  // enterTime/exitTime, position_changed and orientation_changed in the sensor's coordinates)
+  // and VisibilitySensors (a box visible when any of it may be inside the frustum). Without a
+  // call, neither kind sends anything.
+  void set_viewer(const ViewerInput& viewer) {
+    viewer_ = viewer;
+    has_viewer_ = true;
+  }
+
   // The current value of a field or exposedField (or an eventOut's last value) of `node`; null
   // for a node not held or an unknown member.
   [[nodiscard]] const vrml::Value* value(const vrml::Node* node, std::string_view member) const;
@@ -86,6 +141,18 @@ class Runtime {
   [[nodiscard]] std::size_t node_count() const { return nodes_.size(); }
   [[nodiscard]] std::size_t route_count() const { return route_count_; }
   [[nodiscard]] const std::vector<RuntimeDiagnostic>& diagnostics() const { return diagnostics_; }
+  // Lines the Scripts printed (print, Browser.print), at most kMaxLogLines; and the last
+  // Browser.setDescription text.
+  static constexpr std::size_t kMaxLogLines = 1000;
+  [[nodiscard]] const std::vector<std::string>& script_log() const { return log_; }
+  [[nodiscard]] const std::string& description() const { return description_; }
+  [[nodiscard]] std::size_t scripts_running() const;
+  // What the Scripts asked the viewer for with Browser.loadURL, oldest first, until taken.
+  struct UrlRequest {
+    std::vector<std::string> urls, parameters;
+    const vrml::Node* script = nullptr;
+  };
+  [[nodiscard]] std::vector<UrlRequest> take_url_requests() { return std::move(url_requests_); }
 
   // One node's state (the implementation's; public only so that its helpers can name it).
   struct NodeState {
@@ -99,15 +166,23 @@ class Runtime {
       PositionInterpolator,
       ScalarInterpolator,
       Script,
+      TouchSensor,
+      PlaneSensor,
+      SphereSensor,
+      CylinderSensor,
+      ProximitySensor,
+      VisibilitySensor,
     };
     const vrml::Node* node = nullptr;
     Kind kind = Kind::Generic;
     std::vector<vrml::Value> fields;  // per type->fields index: the current value
     // TimeSensor: running, the start of the cycle it is in, a set_loop FALSE that lets the
     // current cycle finish.
-    bool active = false;
+    bool active = false;  // also: a Proximity- or VisibilitySensor's isActive
     double cycle_start = 0;
-    bool warned = false;  // Script: ScriptNotRun given
+    bool warned = false;       // Script: ScriptNotRun given
+    int script = -1;           // Script: index into scripts_, -1 when it does not run
+    std::int32_t parent = -1;  // the node whose field first reached this one (-1: a root)
   };
 
   ~Runtime();
@@ -124,12 +199,26 @@ class Runtime {
     std::uint16_t field;
     vrml::Value value;
   };
-  void collect(const vrml::Node* n, int depth);
+  void collect(const vrml::Node* n, int depth, std::int32_t parent = -1);
+  void begin_step(double now);
+  void drain();
+  void process_pointer(const PointerInput& in);
+  void process_viewer();
+  void node_to_world(std::int32_t id, float (&out)[16]) const;  // the product down to `id`
+  void grow();  // routes_ and the stamps for the nodes collected since the last call
+  bool add_route(std::uint32_t from, std::uint16_t out, std::uint32_t to, std::uint16_t in);
+  bool find_member(const vrml::Node* n, std::string_view member, bool write, std::uint32_t& id,
+                   std::uint16_t& field) const;
   void receive(std::uint32_t node, std::uint16_t field, const vrml::Value& v);
   void send(std::uint32_t node, std::uint16_t field, const vrml::Value& v);
   void set_field(std::uint32_t node, std::uint16_t field, const vrml::Value& v);
   void time_sensor_tick(std::uint32_t node);
   void diagnose(RuntimeCode code, const vrml::Node* node, std::string detail);
+  class Slot;
+  friend class Slot;
+  void load_scripts();
+  void script_failed(Slot& slot, const ScriptFailure& failure);
+  void script_events_processed();
 
   const vrml::Scene& scene_;
   RuntimeOptions options_;
@@ -149,6 +238,32 @@ class Runtime {
   bool started_ = false;
   StepStats stats_;
   std::vector<RuntimeDiagnostic> diagnostics_;
+  std::vector<std::unique_ptr<Slot>> scripts_;
+  std::vector<std::uint32_t> script_touched_;  // Scripts that got events this step
+  std::vector<std::string> log_;
+  std::string description_;
+  std::vector<UrlRequest> url_requests_;
+  std::vector<std::unique_ptr<vrml::Scene>> created_;  // createVrmlFromString's scenes
+  // The pointer: inputs waiting, the sensors over which it is and those a press activated.
+  struct Drag {  // an active sensor's state from its press (sensors.cpp)
+    float to_local[16] = {}, to_world[16] = {};  // its group's matrices at the press
+    vrml::Vec3f start;                           // the hit point at the press, local
+    float radius = 0;                            // SphereSensor, CylinderSensor
+    bool disk = false;                           // CylinderSensor: the disk behaviour
+    float start_angle = 0;                       // CylinderSensor
+    bool moved = false;                          // a value was sent, so autoOffset has one to keep
+    vrml::Value last;                            // the translation or rotation last sent
+  };
+  std::vector<PointerInput> pointer_queue_;
+  std::vector<std::uint32_t> over_, active_;
+  std::vector<Drag> drags_;  // per active_ entry
+  bool pressed_ = false;
+  ViewerInput viewer_;
+  bool has_viewer_ = false;
+  std::vector<std::uint32_t> environment_sensors_;  // Proximity- and VisibilitySensors
+  std::uint64_t epoch_ = 0;                         // advance() count, for changed()
+  std::size_t budget_ = 0;
+  bool cut_ = false;
 };
 
 }  // namespace hanim::runtime
