@@ -52,6 +52,7 @@ Kind kind_of(const vrml::Node* n) {
       {"CylinderSensor", Kind::CylinderSensor},
       {"ProximitySensor", Kind::ProximitySensor},
       {"VisibilitySensor", Kind::VisibilitySensor},
+      {"Anchor", Kind::Anchor},
   };
   for (const auto& [name, kind] : kinds)
     if (n->type->name == name) return kind;
@@ -535,6 +536,7 @@ void Runtime::receive(std::uint32_t node, std::uint16_t f, const vrml::Value& v)
     case Kind::CylinderSensor:
     case Kind::ProximitySensor:  // and these from the viewer (sensors.cpp)
     case Kind::VisibilitySensor:
+    case Kind::Anchor:  // a grouping node; its click is the pointer's (sensors.cpp)
       break;
     default:                                           // the interpolators
       if (decl.access == vrml::AccessType::EventIn) {  // set_fraction

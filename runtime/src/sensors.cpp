@@ -129,6 +129,8 @@ void Runtime::process_pointer(const PointerInput& in) {
         if (at != index_.end() && is_pointing(nodes_[at->second].kind) && enabled(at->second))
           over.push_back(at->second);
       }
+      // An Anchor is a sensor for its own children (6.2), at its own level.
+      if (nodes_[std::size_t(g)].kind == Kind::Anchor) over.push_back(std::uint32_t(g));
       if (!over.empty()) {
         float m[16];
         node_to_world(g, m);
@@ -156,6 +158,11 @@ void Runtime::process_pointer(const PointerInput& in) {
     send_named(id, "hitTexCoord_changed", in.hit_texcoord);
   }
   over_ = over;
+  anchor_description_.clear();
+  for (std::uint32_t id : over)
+    if (nodes_[id].kind == Kind::Anchor)
+      anchor_description_ =
+          std::get<std::string>(nodes_[id].fields[member(nodes_[id].node, "description")]);
 
   const bool press = in.pressed && !pressed_, release = !in.pressed && pressed_;
   pressed_ = in.pressed;
@@ -165,6 +172,7 @@ void Runtime::process_pointer(const PointerInput& in) {
     for (std::size_t i = 0; i < active_.size(); ++i) {
       const std::uint32_t id = active_[i];
       Drag& d = drags_[i];
+      if (nodes_[id].kind == Kind::Anchor) continue;  // it acts on the release
       store(group_to_world, d.to_world);
       store(world_to_group, d.to_local);
       const glm::vec3 start = glm::vec3(world_to_group * glm::vec4(v3(in.hit_point), 1));
@@ -191,6 +199,14 @@ void Runtime::process_pointer(const PointerInput& in) {
     const glm::vec3 start = v3(d.start);
     const glm::vec3 o = glm::vec3(to_local * glm::vec4(v3(in.ray_origin), 1));
     const glm::vec3 dir = glm::mat3(to_local) * v3(in.ray_direction);
+    if (release && nodes_[id].kind == Kind::Anchor) {
+      // Clicked (pressed and released over it): the viewer is asked to load its url.
+      if (std::find(over.begin(), over.end(), id) != over.end())
+        url_requests_.push_back(
+            {std::get<std::vector<std::string>>(nodes_[id].fields[member(n, "url")]),
+             std::get<std::vector<std::string>>(nodes_[id].fields[member(n, "parameter")]), n});
+      continue;
+    }
     if (release) {
       send_named(id, "isActive", false);
       if (nodes_[id].kind == Kind::TouchSensor) {

@@ -230,6 +230,41 @@ TEST(PointerSensors, APressOverNothingActivatesNothing) {
   EXPECT_FALSE(get<bool>(*w->rt, w->def("TS"), "isActive"));
 }
 
+TEST(Anchor, AClickOnItsChildrenIsAUrlRequestAndItsDescriptionIsShown) {
+  auto w = load(
+      "DEF A Anchor { url [ \"next.wrl#Start\" ] parameter [ \"target=_self\" ]\n"
+      "  description \"the next room\" children DEF S Shape { geometry Box { } } }\n"
+      "DEF S2 Shape { geometry Box { } }\n");
+  w->rt->pointer(at(1, false, w->def("S"), 0, 0, 1));
+  w->rt->advance(1);
+  EXPECT_EQ(w->rt->pointer_description(), "the next room");
+  w->rt->pointer(at(2, true, w->def("S"), 0, 0, 1));
+  w->rt->pointer(at(2.1, false, w->def("S"), 0, 0, 1));
+  w->rt->advance(2.2);
+  auto r = w->rt->take_url_requests();
+  ASSERT_EQ(r.size(), 1u);
+  EXPECT_EQ(r[0].urls, std::vector<std::string>{"next.wrl#Start"});
+  EXPECT_EQ(r[0].parameters, std::vector<std::string>{"target=_self"});
+  EXPECT_EQ(r[0].script, w->def("A"));
+  // Pressed on it, released elsewhere: no click.
+  w->rt->pointer(at(3, true, w->def("S"), 0, 0, 1));
+  w->rt->pointer(at(3.1, false, w->def("S2"), 5, 0, 1));
+  w->rt->advance(3.2);
+  EXPECT_TRUE(w->rt->take_url_requests().empty());
+  EXPECT_EQ(w->rt->pointer_description(), "");
+}
+
+TEST(Anchor, ASensorUnderItTakesThePointerFirst) {
+  auto w = load(
+      "Anchor { url \"next.wrl\" children Group { children [ DEF TS TouchSensor { }\n"
+      "  DEF S Shape { geometry Box { } } ] } }\n");
+  w->rt->pointer(at(1, true, w->def("S"), 0, 0, 1));
+  w->rt->pointer(at(1.1, false, w->def("S"), 0, 0, 1));
+  w->rt->advance(1.2);
+  EXPECT_DOUBLE_EQ(get<double>(*w->rt, w->def("TS"), "touchTime"), 1.1);
+  EXPECT_TRUE(w->rt->take_url_requests().empty());
+}
+
 ViewerInput viewer_at(float x, float y, float z, vrml::Rotation r = {0, 0, 1, 0}) {
   ViewerInput v;
   v.position = {x, y, z};

@@ -147,7 +147,11 @@ class Runtime {
   [[nodiscard]] const std::vector<std::string>& script_log() const { return log_; }
   [[nodiscard]] const std::string& description() const { return description_; }
   [[nodiscard]] std::size_t scripts_running() const;
-  // What the Scripts asked the viewer for with Browser.loadURL, oldest first, until taken.
+  // The description of the Anchor the pointer is over (6.2), for the viewer to show; empty when
+  // none.
+  [[nodiscard]] const std::string& pointer_description() const { return anchor_description_; }
+  // What the Scripts asked the viewer for with Browser.loadURL, and the Anchors clicked (their
+  // url and parameter), oldest first, until taken. `script` is the Script or the Anchor.
   struct UrlRequest {
     std::vector<std::string> urls, parameters;
     const vrml::Node* script = nullptr;
@@ -172,6 +176,7 @@ class Runtime {
       CylinderSensor,
       ProximitySensor,
       VisibilitySensor,
+      Anchor,
     };
     const vrml::Node* node = nullptr;
     Kind kind = Kind::Generic;
@@ -258,6 +263,7 @@ class Runtime {
   std::vector<std::uint32_t> over_, active_;
   std::vector<Drag> drags_;  // per active_ entry
   bool pressed_ = false;
+  std::string anchor_description_;
   ViewerInput viewer_;
   bool has_viewer_ = false;
   std::vector<std::uint32_t> environment_sensors_;  // Proximity- and VisibilitySensors
