@@ -70,6 +70,7 @@ add_library(hanim_render
   src/text_outline.cpp
   src/world.cpp
   src/world_warnings.cpp
+  src/world_update.cpp
   src/camera.cpp
   src/gl_loader.cpp
   src/renderer.cpp

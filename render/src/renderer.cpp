@@ -947,6 +947,17 @@ const RendererInfo& Renderer::info() const {
 Status Renderer::upload(const World& world) {
   return impl_->upload(world);
 }
+Status Renderer::update_state(const World& world) {
+  Impl& i = *impl_;
+  if (!i.uploaded) return error(ErrorCode::NotUploaded, "update_state before upload");
+  if (world.nodes.size() != i.meta.nodes.size() || world.shapes.size() != i.meta.shapes.size())
+    return error(ErrorCode::SizeMismatch, "update_state with another world than the uploaded one");
+  for (std::size_t n = 0; n < world.nodes.size(); ++n) i.meta.nodes[n].local = world.nodes[n].local;
+  for (std::size_t n = 0; n < world.shapes.size(); ++n)
+    i.meta.shapes[n].material = world.shapes[n].material;
+  return {};
+}
+
 Status Renderer::draw(const DrawParams& params) {
   return impl_->draw(params);
 }

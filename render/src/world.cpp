@@ -1,6 +1,7 @@
 // Scene graph -> World: one depth-first walk that resolves IS bindings on the way (a Frame per
 // PROTO instance), builds each geometry's mesh once, and records transforms, shapes and lights.
 #include "hanim/render/world.hpp"
+#include "hanim/render/world_update.hpp"
 
 #include <algorithm>
 #include <atomic>
@@ -208,19 +209,8 @@ Quat quat(vrml::Rotation r) {
   return quat_from_axis_angle({r.x, r.y, r.z}, r.angle);
 }
 
-// T * C * R * SR * S * -SR * -C (clause 6.52).
 Mat4 transform_matrix(Vec3 t, Quat r, Vec3 s, Quat so, Vec3 c) {
-  Mat4 scale;
-  scale[0][0] = s.x;
-  scale[1][1] = s.y;
-  scale[2][2] = s.z;
-  Mat4 a = mul_affine(rigid(r, {}),
-                      mul_affine(rigid(so, {}), mul_affine(scale, rigid(conjugate(so), {}))));
-  const Vec3 ac = transform_point(a, c);
-  a[3][0] = t.x + c.x - ac.x;
-  a[3][1] = t.y + c.y - ac.y;
-  a[3][2] = t.z + c.z - ac.z;
-  return a;
+  return compose_transform(t, r, s, so, c);  // world_update.hpp
 }
 
 bool depends_on_frame(const Node* geometry, const Frame* f) {
@@ -948,6 +938,7 @@ class Builder {
     ShapeData s;
     s.node = ctx.parent;
     s.material = material(app);
+    if (app.node) s.material_node = expand(get_node(app.node, "material", app.frame)).node;
     s.texture = texture(app, ctx);
     if (s.texture >= 0) s.texture_matrix = texture_transform(app);
     s.light_mask = ctx.light_mask;

@@ -71,4 +71,11 @@ if(TARGET hanim_render_osmesa)
     benchmark::benchmark hanim_warnings)
   target_compile_definitions(hanim_environment_bench PRIVATE
     HANIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  # hanim_nancy_frame_bench: Nancy walking per frame, as a clip (before issue 15) and through the
+  # VRML97 runtime (after), CPU only and with a 640x480 draw.
+  add_executable(hanim_nancy_frame_bench nancy_frame_bench.cpp)
+  target_link_libraries(hanim_nancy_frame_bench PRIVATE hanim::render hanim::render_osmesa
+    hanim::runtime hanim::hanim benchmark::benchmark hanim_warnings)
+  target_compile_definitions(hanim_nancy_frame_bench PRIVATE
+    HANIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()

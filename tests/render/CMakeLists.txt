@@ -9,7 +9,7 @@ file(GLOB render_unit_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_te
 list(FILTER render_unit_sources EXCLUDE REGEX "corpus_")
 add_executable(hanim_render_tests ${render_unit_sources})
 target_link_libraries(hanim_render_tests PRIVATE hanim::render hanim::render_osmesa hanim::hanim
-  hanim_test_support)
+  hanim::runtime hanim_test_support)
 target_compile_definitions(hanim_render_tests PRIVATE ${render_test_defs})
 gtest_discover_tests(hanim_render_tests PROPERTIES LABELS unit DISCOVERY_MODE PRE_TEST)
 
@@ -26,6 +26,10 @@ add_executable(hanim_render_peer_table peer_table_tool.cpp)
 target_link_libraries(hanim_render_peer_table PRIVATE hanim::render hanim::render_osmesa
   hanim_test_support)
 target_compile_definitions(hanim_render_peer_table PRIVATE ${render_test_defs})
+
+# Not a test: the silhouette IoU of two PNGs, for scripts/time_table.sh.
+add_executable(hanim_render_iou iou_tool.cpp)
+target_link_libraries(hanim_render_iou PRIVATE hanim::render hanim_warnings)
 
 add_executable(hanim_render_compare compare_images_tool.cpp)
 target_link_libraries(hanim_render_compare PRIVATE hanim::render hanim_warnings)

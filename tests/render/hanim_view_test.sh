@@ -152,5 +152,36 @@ check bad-world-drawn 0 "$VIEW" --headless "$tmp/bad.wrl" --out "$tmp/bad.png"
 expect bad-world-diagnostic grep -q 'unknown node type' "$tmp/out"
 check bad-world-strict 1 "$VIEW" --headless --strict "$tmp/bad.wrl" --out "$tmp/bad.png"
 
+# The world runs as VRML97 says (issue 15): time_spin.wrl's TimeSensor turns and paints its box.
+# At 2 fps frame 2 is t = 1, where the runtime leaves the fields that time_spin_at_1.wrl gives
+# still; a run from frame 2 alone shows the same (the world runs from its load at t = 0).
+check time-frames 0 "$VIEW" --headless "$DATA/time_spin.wrl" --size 200x150 --fps 2 --frames 0:2 --out "$tmp/ts_%d.png"
+check time-moves 1 "$COMPARE" "$tmp/ts_0.png" "$tmp/ts_2.png" 0 0 0
+check time-still-fields 0 "$VIEW" --headless "$DATA/time_spin_at_1.wrl" --size 200x150 --out "$tmp/ts_ref.png"
+check time-at-1 0 "$COMPARE" "$tmp/ts_2.png" "$tmp/ts_ref.png"
+check time-from-frame-2 0 "$VIEW" --headless "$DATA/time_spin.wrl" --size 200x150 --fps 2 --frames 2:2 --out "$tmp/ts2_%d.png"
+check time-deterministic 0 "$COMPARE" "$tmp/ts_2.png" "$tmp/ts2_2.png" 0 0 0
+# Without input nothing moves: one TimeSensor disabled, one waiting for a TouchSensor.
+check still-frames 0 "$VIEW" --headless "$DATA/time_still.wrl" --size 200x150 --fps 2 --frames 0:4 --out "$tmp/st_%d.png"
+check still-stays 0 "$COMPARE" "$tmp/st_0.png" "$tmp/st_4.png" 0 0 0
+# --clip without a motion starts that TimeSensor at load, as its startTime would.
+check clip-starts 0 "$VIEW" --headless "$DATA/time_still.wrl" --clip Wait --size 200x150 --fps 2 --frames 0:2 --out "$tmp/sc_%d.png"
+check clip-turns 1 "$COMPARE" "$tmp/st_0.png" "$tmp/sc_2.png" 0 0 0
+check clip-unknown 1 "$VIEW" --headless "$DATA/time_still.wrl" --clip Nope --out "$tmp/a.png"
+expect clip-unknown-message grep -q "no TimeSensor 'Nope'" "$tmp/out"
+# Nancy: her TimeSensors wait for her HUD's buttons, so she stands; started by --clip
+# Walk_Time, her joints (PROTO instances) turn and her skin follows.
+nancy="${HANIM_CORPUS:-/nonexistent}/wrl/nancy_h-anim.wrl"
+if [[ -f $nancy ]]; then
+  check nancy-frames 0 "$VIEW" --headless "$nancy" --size 200x150 --frames 0:30 --out "$tmp/n_%02d.png"
+  check nancy-stands 0 "$COMPARE" "$tmp/n_00.png" "$tmp/n_30.png" 0 0 0
+  check nancy-walk 0 "$VIEW" --headless "$nancy" --clip Walk_Time --size 200x150 --frames 15:15 --out "$tmp/nw_%02d.png"
+  check nancy-walks 1 "$COMPARE" "$tmp/n_00.png" "$tmp/nw_15.png" 0 0 0
+elif [[ ${HANIM_REQUIRE_CORPUS:-} == 1 ]]; then
+  echo "FAIL nancy: $nancy missing and HANIM_REQUIRE_CORPUS=1"; fails=$((fails+1))
+else
+  echo "note: Nancy's checks not run (set HANIM_CORPUS)"
+fi
+
 echo "hanim-view: $passes passed, $fails failed"
 [[ $fails -eq 0 ]]

@@ -66,6 +66,12 @@ int run_headless(const Options& opt) {
 
   Animator animator;
   if (const int m = prepare_motion(opt, loaded, animator); m != 0) return m;
+  // The world runs from its load at time 0, whatever the first frame drawn: frame N shows the
+  // world after every frame time up to N / fps, so a run is the same from any first frame.
+  WorldRun run;
+  if (const int r = run.start(opt, loaded); r != 0) return r;
+  run.advance(0, loaded, *renderer);
+  int ran_to = 0;  // the last frame whose time the world has run
   render::TransformOverrides overrides;
   std::vector<Vec3> moving_joints;
 
@@ -106,6 +112,11 @@ int run_headless(const Options& opt) {
     params.width = opt.width;
     params.height = opt.height;
     const double p0 = now_seconds();
+    bool world_moved = false;
+    for (; ran_to < frame; ++ran_to)
+      world_moved |= run.advance((ran_to + 1) / opt.fps, loaded, *renderer);
+    if (world_moved && !joints.empty() && !animator.active)
+      overlay.positions = moving_joints = skeleton_positions(loaded);
     if (animator.active) {
       animator.pose_at(time, overrides, moving_joints);
       params.overrides = &overrides;

@@ -85,10 +85,12 @@ int parse_options(int argc, char** argv, Options& opt) {
       ->required()
       ->type_name("");
   app.add_option("MOTION", opt.motion,
-                 "a BVH, .hms, VRML world or stream URL (default: the world's own\n"
-                 "animation)")
+                 "a BVH, .hms, VRML world or stream URL for the humanoid (default: none;\n"
+                 "the world's own TimeSensors and ROUTEs run as VRML97 says)")
       ->type_name("");
-  app.add_option("--clip", opt.clip, "the VRML animation (TimeSensor DEF name) to play")
+  app.add_option("--clip", opt.clip,
+                 "with MOTION, its VRML animation (TimeSensor DEF name) to play;\n"
+                 "without, a TimeSensor of the world to start at load")
       ->type_name("NAME");
   app.add_option("--representation", opt.representation,
                  "MOTION a manifest URL: play representation ID only (in a\n"

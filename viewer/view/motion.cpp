@@ -1,5 +1,6 @@
 // Motion for hanim-view: the humanoid's skeleton, a clip on it (from a BVH or VRML file, a .hms
-// stream file, or the world's own interpolators), and per-frame joint transforms for the renderer.
+// stream file or a stream URL), and per-frame joint transforms for the renderer. The world's own
+// interpolators are not a clip: the runtime runs them (world_run.cpp).
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -11,7 +12,6 @@
 #include <thread>
 
 #include "hanim/core/file.hpp"
-#include "hanim/hanim/animation.hpp"
 #include "hanim/hanim/motion_file.hpp"
 #include "hanim/hanim/retarget.hpp"
 #include "hanim/net/client.hpp"
@@ -160,34 +160,20 @@ bool Animator::choose_representation(int index, std::string& message) {
 
 int prepare_motion(const Options& opt, const Loaded& loaded, Animator& a) {
   a = {};
+  // Without a motion the figure is the world's: its TimeSensors and interpolators run in the
+  // runtime (WorldRun), as VRML97 says, not as a clip.
+  if (opt.motion.empty()) return 0;
   std::string note;  // for the "playing" line only (the title shows the live state)
   if (!loaded.humanoid) {
-    if (!opt.motion.empty()) {
-      std::fprintf(stderr, "hanim-view: '%s' has no humanoid to move\n", opt.world.c_str());
-      return 1;
-    }
-    return 0;
+    std::fprintf(stderr, "hanim-view: '%s' has no humanoid to move\n", opt.world.c_str());
+    return 1;
   }
   std::vector<SkeletonResult> skeletons = build_skeletons(*loaded.parsed.scene);
-  if (skeletons.empty() || !skeletons[0].ok) return opt.motion.empty() ? 0 : 1;
+  if (skeletons.empty() || !skeletons[0].ok) return 1;
   a.skeleton = std::move(skeletons[0].skeleton);
   const Skeleton& s = a.skeleton;
 
-  if (opt.motion.empty()) {
-    // The world's own animation, if it has one.
-    AnimationResult anim = extract_animations(*loaded.parsed.scene, s, opt.fps);
-    const WorldAnimation* w = pick_animation(anim, opt.clip);
-    if (!w) {
-      if (!opt.clip.empty()) {
-        std::fprintf(stderr, "hanim-view: no animation '%s' in '%s'\n", opt.clip.c_str(),
-                     opt.world.c_str());
-        return 1;
-      }
-      return 0;  // a still figure
-    }
-    a.clip = w->clip;
-    a.description = "the world's " + w->name;
-  } else if (opt.motion.rfind("http://", 0) == 0) {
+  if (opt.motion.rfind("http://", 0) == 0) {
     net::ClientOptions o;
     o.url = opt.motion;
     o.lead_s = 10;  // as far ahead as the server allows: headless frames come from the buffer

@@ -12,6 +12,8 @@
 #include "hanim/hanim/skeleton.hpp"
 #include "hanim/render/renderer.hpp"
 #include "hanim/render/world.hpp"
+#include "hanim/render/world_update.hpp"
+#include "hanim/runtime/runtime.hpp"
 #include "hanim/vrml/parser.hpp"
 
 namespace hanim::view {
@@ -20,8 +22,10 @@ enum class CameraChoice { Viewpoint, Frame, Humanoid };
 
 struct Options {
   std::string world;
-  std::string motion;  // BVH, VRML world or .hms stream file; "" plays the world's own animation
-  std::string clip;    // VRML animation (TimeSensor) to play
+  std::string motion;  // BVH, VRML world or .hms stream file, stream URL; "" none
+  // With a motion: the VRML animation (TimeSensor DEF name) of that file to play. Without: a
+  // TimeSensor of the world to start at load (WorldRun).
+  std::string clip;
   std::string representation;  // a manifest URL as motion: play this representation (forced)
   bool headless = false;
   int width = 640, height = 480;
@@ -108,8 +112,26 @@ struct Animator {
                std::vector<Vec3>& joint_centers);
 };
 
-// Loads opt.motion (or the world's own animation) onto the first humanoid. 0, or 1 when a
-// motion was asked for and cannot be played (printed).
+// The world as VRML97 runs it: the runtime on the loaded scene, driven by the world clock
+// (headless frame N is time N / fps; the window's wall clock since load), and the fields its
+// cascades change carried into the drawn World and the renderer's copy of it. A motion given on
+// the command line (Animator) still overrides the humanoid's joints on top of it.
+struct WorldRun {
+  std::unique_ptr<runtime::Runtime> runtime;
+  std::unique_ptr<render::WorldUpdater> updater;
+  std::size_t reported = 0;  // runtime diagnostics printed so far
+  bool quiet = false;
+  // Makes the runtime and the updater for `loaded` (which must outlive them). With --clip and no
+  // motion, posts that TimeSensor's startTime 0. 1 (printed) when there is no such TimeSensor.
+  int start(const Options& opt, const Loaded& loaded);
+  // One timestamp of the world at `seconds` (not before the last one): the cascade, then its
+  // changes applied to loaded.world and given to `renderer`. True when something drawn changed.
+  // New runtime diagnostics are printed (unless quiet).
+  bool advance(double seconds, Loaded& loaded, render::Renderer& renderer);
+};
+
+// Loads opt.motion onto the first humanoid (the world's own TimeSensors are WorldRun's). 0, or 1
+// when a motion was asked for and cannot be played (printed).
 int prepare_motion(const Options& opt, const Loaded& loaded, Animator& animator);
 
 // True when the first humanoid has joints but its subtree draws nothing (its body parts are

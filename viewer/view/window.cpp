@@ -177,6 +177,12 @@ int run_window(const Options& opt) {
       if (prepare_motion(opt, loaded, animator) != 0) status = 1;
       state.animator = &animator;
       state.step_frame = animator.active ? 1.0 / animator.clip.frame_rate : 0;
+      // The world clock: from 0 at load, one frame per drawn frame in frame-limited runs, else
+      // the wall clock while playing (space pauses the world too; it never runs back).
+      WorldRun run;
+      if (status == 0 && run.start(opt, loaded) != 0) status = 1;
+      if (status == 0) run.advance(0, loaded, *renderer);
+      double world_time = 0;
       render::TransformOverrides overrides;
       std::vector<Vec3> moving_joints;
       const std::vector<Vec3>& joints = state.rest_joints;
@@ -193,8 +199,14 @@ int run_window(const Options& opt) {
         const double now = glfwGetTime();
         // Frame-limited runs (tests) advance by exactly one motion frame per drawn frame, so
         // what they capture does not depend on the machine's speed.
-        if (state.playing) state.clip_time += limit > 0 ? 1.0 / opt.fps : now - last_time;
+        if (state.playing) {
+          const double step = limit > 0 ? 1.0 / opt.fps : now - last_time;
+          state.clip_time += step;
+          world_time += step;
+        }
         last_time = now;
+        if (run.advance(world_time, loaded, *renderer) && !animator.active && !joints.empty())
+          overlay.positions = moving_joints = skeleton_positions(loaded);
         // A stream URL: frames that arrived since the last drawn frame join the clip.
         animator.update_from_stream();
         animator.note_playback(state.clip_time);

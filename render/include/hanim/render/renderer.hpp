@@ -72,6 +72,12 @@ class Renderer {
   // TransformOverrides keyed by its nodes are used. GlError (e.g. out of memory) on failure.
   [[nodiscard]] Status upload(const World& world);
 
+  // Takes the per-frame state of `world` that a WorldUpdater rewrites (WorldNode::local,
+  // ShapeData::material; world_update.hpp) into the uploaded copy, without GL calls: `world` is
+  // the World uploaded, its vertex data may be gone. NotUploaded before upload, SizeMismatch when
+  // its node or shape count is not the uploaded one's (nothing is taken then).
+  [[nodiscard]] Status update_state(const World& world);
+
   // Draws into the framebuffer bound now (0: the window's), viewport 0,0,width,height, clearing
   // it to the world's background. Fails with NotUploaded before upload, BadSize outside
   // 1..16384, GlError when the driver reported one.

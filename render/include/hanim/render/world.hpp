@@ -107,6 +107,9 @@ struct ShapeData {
   // The innermost LOD level the shape is in (World::lods index and level), -1: none; the
   // enclosing ones follow from WorldLod::parent_lod.
   int lod = -1, lod_level = -1;
+  // The Material node `material` was read from (owned by the Scene; a PROTO instance's body
+  // node when the Material is one), null without one: what world_update.hpp rewrites it from.
+  const vrml::Node* material_node = nullptr;
 };
 
 inline constexpr int kSkinInfluences = 4;   // joints per skin point (hanim::SkinBinding's)

@@ -1,0 +1,86 @@
+#!/usr/bin/env bash
+# The "time-driven worlds beside view3dscene" table of docs/PERFORMANCE.md (issue 15): every
+# .wrl, .wrz and .wrl.gz under $HANIM_CORPUS/others with a TimeSensor and no node that waits for
+# input or code (TouchSensor, PlaneSensor, SphereSensor, CylinderSensor, ProximitySensor,
+# VisibilitySensor, Script; Inline files are not looked into), drawn at 400x300 at world times
+# 0, 0.5, 1 and 2 s by view3dscene (`--screenshot T`, under xvfb-run) and by `hanim-view
+# --headless --fps 2 --frames 0:4` (frame N is time N/2), and the silhouettes' IoU per time
+# (build/tests/render/hanim_render_iou). As scripts/peer_table.sh: `Viewpoint {}` is inserted
+# after the header where a world has none, and ours gets a dark grey Background where it has none
+# (view3dscene clears to one); the corpus is never written (OUT/mirror holds links and the
+# changed copies). view3dscene's pictures are kept in OUT/v3d and reused when there.
+# Also Nancy (corpus/wrl/nancy_h-anim.wrl) at t = 0, who must stand.
+# Usage: scripts/time_table.sh [OUT]   (default /tmp/hanim_time)
+set -uo pipefail
+top="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+corpus="$(cd "${HANIM_CORPUS:-$top/../shared/corpus}" && pwd)"
+others="$corpus/others"
+out="${1:-/tmp/hanim_time}"
+view="${VIEW:-$top/build/viewer/view/hanim-view}"
+iou="${IOU:-$top/build/tests/render/hanim_render_iou}"
+times=(0 0.5 1 2)
+mkdir -p "$out/v3d" "$out/ours"
+rm -rf "$out/mirror" && mkdir -p "$out/mirror" && cp -rs "$others" "$out/mirror/others"
+mkdir -p "$out/mirror/wrl" && ln -sf "$corpus/wrl/nancy_h-anim.wrl" "$out/mirror/wrl/"
+v3d() {  # v3d FILE NAME TIME...: view3dscene's pictures NAME_tTIME.png, one run for all times
+  local file=$1 name=$2; shift 2
+  local args=() t need=0
+  for t in "$@"; do
+    args+=(--screenshot "$t" "$out/v3d/${name}_t$t.png")
+    [[ -f $out/v3d/${name}_t$t.png ]] || need=1
+  done
+  [[ $need == 0 ]] && return
+  timeout -k 5 300 xvfb-run -a -n $((100 + RANDOM % 4000)) -s '-screen 0 1024x768x24' \
+    view3dscene "$file" --geometry 400x300 --no-sound "${args[@]}" \
+    >"$out/v3d/$name.log" 2>&1 || echo "view3dscene: $name: exit $?" >&2
+}
+row() {  # row REL FILE NAME NOTE TIME...
+  local rel=$1 file=$2 name=$3 note=$4; shift 4
+  local ours="${file%.wrl}.ours.wrl" cells="" t i=0 status
+  if grep -q Background "$file"; then cp "$file" "$ours"; else
+    { IFS= read -r first; printf '%s\nBackground { skyColor 0.1 0.1 0.1 }\n' "$first"; cat; } \
+      <"$file" >"$ours"
+    note="$note, grey Background"
+  fi
+  v3d "$file" "$name" "$@"
+  local last=$(( $# - 1 ))
+  local frames=$(python3 -c "print(int(round(${!#} * 2)))")
+  "$view" --headless "$ours" --size 400x300 --fps 2 --frames 0:"$frames" --quiet \
+    --allow "$out/mirror" --allow "$corpus" --out "$out/ours/${name}_f%d.png" >"$out/ours/$name.log" 2>&1
+  status=$?
+  for t in "$@"; do
+    local f=$(python3 -c "print(int(round($t * 2)))")
+    local a="$out/ours/${name}_f$f.png" b="$out/v3d/${name}_t$t.png"
+    if [[ $status != 0 ]]; then cells+=" hanim-view exit $status |"
+    elif [[ ! -f $b ]]; then cells+=" no view3dscene picture |"
+    else
+      read -r v _ _ _ < <("$iou" "$a" "$b" "$out/ours/${name}_t${t}_overlap.png")
+      cells+=" ${v:-?} |"
+    fi
+  done
+  echo "| $rel |$cells $note |"
+}
+echo "| world | IoU t=0 | t=0.5 | t=1 | t=2 | notes |"
+echo "|---|---|---|---|---|---|"
+cd "$others"
+find . -type f \( -name '*.wrl' -o -name '*.wrz' -o -name '*.wrl.gz' \) | sort | while read -r f; do
+  rel=${f#./}
+  case $rel in
+    *.wrl) cat=cat; dst="$out/mirror/others/$rel" ;;
+    *.wrz) cat=zcat; dst="$out/mirror/others/${rel%.wrz}.wrl" ;;
+    *.wrl.gz) cat=zcat; dst="$out/mirror/others/${rel%.gz}" ;;
+  esac
+  text=$($cat "$f" 2>/dev/null)
+  grep -q TimeSensor <<<"$text" || continue
+  grep -qE 'TouchSensor|PlaneSensor|SphereSensor|CylinderSensor|ProximitySensor|VisibilitySensor|Script' \
+    <<<"$text" && continue
+  if grep -q Viewpoint <<<"$text"; then note=own; else note="Viewpoint inserted"; fi
+  rm -f "$out/mirror/others/$rel" "$dst"
+  if [[ $note == own ]]; then printf '%s\n' "$text" >"$dst"; else
+    { IFS= read -r first; printf '%s\nViewpoint {}\n' "$first"; cat; } <<<"$text" >"$dst"
+  fi
+  row "$rel" "$dst" "$(echo "$rel" | tr '/' '_')" "$note" "${times[@]}"
+done
+nancy="$out/mirror/wrl/nancy.wrl"
+rm -f "$nancy" && cp "$corpus/wrl/nancy_h-anim.wrl" "$nancy"
+row "wrl/nancy_h-anim.wrl (no input)" "$nancy" nancy own "${times[@]}"

@@ -1,0 +1,146 @@
+// hanim-view's per-frame path on Nancy (corpus/wrl/nancy_h-anim.wrl) walking, before and after
+// issue 15 put the VRML97 runtime in it:
+//   Clip     (before) her Walk_Time interpolators sampled once into a clip (extract_animations);
+//            a frame is the clip's pose, FK and the joints' model matrices as overrides
+//   Runtime  (after) Walk_Time started by its startTime; a frame is Runtime::advance (the
+//            TimeSensor, 35 interpolators and their ROUTEs into the Joint PROTO instances), the
+//            changed fields carried into the World (WorldUpdater) and into the renderer's copy
+//   Still    (after, no input) the runtime's frame when nothing runs: what Nancy costs at load
+// Each with /0: the CPU part only (plus compute_transforms, which the draw does first), and /1:
+// that and one 640x480 render_image (OSMesa, one sample, read back), as `hanim-view --headless`
+// does per frame. Time advances by 1/30 s per iteration. Report medians:
+//   HANIM_CORPUS=... hanim_nancy_frame_bench --benchmark_repetitions=5
+//     --benchmark_report_aggregates_only=true
+#include <benchmark/benchmark.h>
+
+#include <cstdlib>
+#include <memory>
+#include <string>
+
+#include "hanim/hanim/animation.hpp"
+#include "hanim/hanim/fk.hpp"
+#include "hanim/hanim/pose.hpp"
+#include "hanim/hanim/skeleton.hpp"
+#include "hanim/render/osmesa_context.hpp"
+#include "hanim/render/renderer.hpp"
+#include "hanim/render/world.hpp"
+#include "hanim/render/world_update.hpp"
+#include "hanim/runtime/runtime.hpp"
+#include "hanim/vrml/parser.hpp"
+
+namespace {
+
+using namespace hanim;
+
+struct Nancy {
+  std::unique_ptr<render::OsMesaContext> context;
+  std::unique_ptr<render::Renderer> renderer;
+  vrml::ParseResult parsed;
+  render::World world;
+  std::string error;
+};
+
+Nancy& nancy() {
+  static Nancy n = [] {
+    Nancy x;
+    const char* corpus = std::getenv("HANIM_CORPUS");
+    const std::string path = std::string(corpus ? corpus : HANIM_SOURCE_DIR "/../shared/corpus") +
+                             "/wrl/nancy_h-anim.wrl";
+    x.parsed = vrml::parse_file(path);
+    if (!x.parsed.scene) {
+      x.error = "cannot read " + path;
+      return x;
+    }
+    if (!render::build_world(*x.parsed.scene, {}, x.world)) x.error = "Nancy does not build";
+    render::Status s;
+    x.context = render::OsMesaContext::create(s);
+    if (x.context) x.renderer = render::Renderer::create(x.context->resolver(), s);
+    if (x.renderer) s = x.renderer->upload(x.world);
+    if (!s) x.error = render::format(s);
+    return x;
+  }();
+  return n;
+}
+
+void draw(benchmark::State& state, const render::TransformOverrides* overrides) {
+  static render::Image out;
+  render::DrawParams p;
+  p.width = 640;
+  p.height = 480;
+  p.camera = nancy().renderer->default_camera(640.0f / 480.0f);
+  p.overrides = overrides;
+  if (render::Status s = nancy().renderer->render_image(p, out, 1); !s)
+    state.SkipWithError(render::format(s).c_str());
+}
+
+void BM_NancyWalk_Clip(benchmark::State& state) {
+  Nancy& n = nancy();
+  if (!n.error.empty()) return state.SkipWithError(n.error.c_str());
+  std::vector<SkeletonResult> sk = build_skeletons(*n.parsed.scene);
+  if (sk.empty() || !sk[0].ok) return state.SkipWithError("no skeleton");
+  const Skeleton& s = sk[0].skeleton;
+  AnimationResult anim = extract_animations(*n.parsed.scene, s, 30);
+  const WorldAnimation* walk = pick_animation(anim, "Walk_Time");
+  if (!walk) return state.SkipWithError("no Walk_Time");
+  const FkSetup setup = make_fk_setup(s);
+  Pose pose = Pose::rest(s);
+  std::vector<Mat4> model(s.joint_count()), transforms;
+  render::TransformOverrides overrides;
+  std::size_t frame = 0;
+  for (auto _ : state) {
+    sample_clip_frame(walk->clip, frame++ % walk->clip.frame_count, pose);
+    compute_model_matrices(setup, pose, model);
+    overrides.clear();
+    for (std::size_t j = 0; j < s.joint_count(); ++j)
+      if (s.joint_nodes[j]) overrides[s.joint_nodes[j]] = model[j];
+    if (state.range(0))
+      draw(state, &overrides);
+    else
+      render::compute_transforms(n.world, &overrides, transforms);
+    benchmark::DoNotOptimize(transforms.data());
+  }
+}
+
+void runtime_frames(benchmark::State& state, bool walk) {
+  Nancy& n = nancy();
+  if (!n.error.empty()) return state.SkipWithError(n.error.c_str());
+  runtime::Runtime rt(*n.parsed.scene);
+  const render::WorldUpdater updater(n.world);
+  const render::FieldLookup lookup = [&](const vrml::Node* node, std::string_view f) {
+    return rt.value(node, f);
+  };
+  if (walk)
+    for (const vrml::Node* node : n.parsed.scene->reachable_nodes())
+      if (node->def_name == "Walk_Time") rt.post(node, "set_startTime", vrml::Value{0.0});
+  double t = 0;
+  rt.advance(t);
+  std::vector<Mat4> transforms;
+  std::size_t changed = 0;
+  for (auto _ : state) {
+    t += 1.0 / 30;
+    rt.advance(t);
+    changed = rt.changed().size();
+    if (updater.apply(n.world, rt.changed(), lookup).any()) (void)n.renderer->update_state(n.world);
+    if (state.range(0))
+      draw(state, nullptr);
+    else
+      render::compute_transforms(n.world, nullptr, transforms);
+    benchmark::DoNotOptimize(transforms.data());
+  }
+  state.counters["nodes_changed"] = double(changed);
+}
+
+void BM_NancyWalk_Runtime(benchmark::State& state) {
+  runtime_frames(state, true);
+}
+void BM_NancyStill_Runtime(benchmark::State& state) {
+  runtime_frames(state, false);
+}
+
+}  // namespace
+
+BENCHMARK(BM_NancyWalk_Clip)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_NancyWalk_Runtime)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_NancyStill_Runtime)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+
+BENCHMARK_MAIN();

@@ -1,0 +1,204 @@
+// Field changes into a built World (world_update.hpp): Transforms, PROTO Joints, shared nodes,
+// Materials, what is passed over; and the runtime's cascade carried through it. No GL.
+#include "hanim/render/world_update.hpp"
+
+#include <gtest/gtest.h>
+
+#include <map>
+#include <string>
+
+#include "hanim/runtime/runtime.hpp"
+#include "render_test_util.hpp"
+
+namespace hanim::render {
+namespace {
+
+using test::world_from_text;
+
+const vrml::Node* def(const vrml::Scene& scene, std::string_view name) {
+  for (const vrml::Node* n : scene.reachable_nodes())
+    if (n->def_name == name) return n;
+  return nullptr;
+}
+
+// A lookup over values set by the test, per (node, field name).
+struct Values {
+  std::map<std::pair<const vrml::Node*, std::string>, vrml::Value> v;
+  FieldLookup lookup() const {
+    return [this](const vrml::Node* n, std::string_view name) -> const vrml::Value* {
+      auto it = v.find({n, std::string(name)});
+      return it == v.end() ? nullptr : &it->second;
+    };
+  }
+};
+
+void expect_near(Vec3 a, Vec3 b, float tol = 1e-5f) {
+  EXPECT_NEAR(a.x, b.x, tol);
+  EXPECT_NEAR(a.y, b.y, tol);
+  EXPECT_NEAR(a.z, b.z, tol);
+}
+
+Vec3 model_point(const World& w, int node, Vec3 p) {
+  std::vector<Mat4> m;
+  compute_transforms(w, nullptr, m);
+  return transform_point(m[static_cast<std::size_t>(node)], p);
+}
+
+TEST(WorldUpdate, ComposeMatchesBuildWorld) {
+  // Every Transform field at once: the matrix build_world makes is the one apply() makes.
+  auto t = world_from_text(R"(
+    DEF X Transform { translation 1 2 3 rotation 0 1 0 0.7 scale 2 1 3
+      scaleOrientation 1 0 0 0.4 center 0.5 -1 2 children Shape { geometry Box { } } })");
+  const Mat4 built = t->world.nodes[0].local;
+  const vrml::Node* x = def(*t->parsed.scene, "X");
+  Values vals;
+  vals.v[{x, "translation"}] = vrml::Vec3f{1, 2, 3};
+  vals.v[{x, "rotation"}] = vrml::Rotation{0, 1, 0, 0.7f};
+  vals.v[{x, "scale"}] = vrml::Vec3f{2, 1, 3};
+  vals.v[{x, "scaleOrientation"}] = vrml::Rotation{1, 0, 0, 0.4f};
+  vals.v[{x, "center"}] = vrml::Vec3f{0.5f, -1, 2};
+  t->world.nodes[0].local = Mat4{};
+  const WorldUpdater u(t->world);
+  const vrml::Node* changed[] = {x};
+  EXPECT_EQ(u.apply(t->world, changed, vals.lookup()).transforms, 1u);
+  for (int c = 0; c < 4; ++c)
+    for (int r = 0; r < 4; ++r) EXPECT_NEAR(t->world.nodes[0].local[c][r], built[c][r], 1e-5f);
+}
+
+TEST(WorldUpdate, TranslationMovesTheTransformAndItsSubtree) {
+  auto t = world_from_text(R"(
+    DEF A Transform { children Transform { translation 0 1 0 children
+      Shape { geometry Box { } } } })");
+  const vrml::Node* a = def(*t->parsed.scene, "A");
+  Values vals;
+  vals.v[{a, "translation"}] = vrml::Vec3f{5, 0, 0};
+  const WorldUpdater u(t->world);
+  const vrml::Node* changed[] = {a};
+  const WorldUpdateStats st = u.apply(t->world, changed, vals.lookup());
+  EXPECT_EQ(st.transforms, 1u);
+  EXPECT_EQ(st.materials, 0u);
+  expect_near(model_point(t->world, 1, {0, 0, 0}), {5, 1, 0});
+}
+
+TEST(WorldUpdate, ASharedTransformMovesEverywhereItIsUsed) {
+  auto t = world_from_text(R"(
+    Transform { translation -3 0 0 children DEF S Transform { children Shape { geometry Box { } } } }
+    Transform { translation 3 0 0 children USE S })");
+  const vrml::Node* s = def(*t->parsed.scene, "S");
+  Values vals;
+  vals.v[{s, "translation"}] = vrml::Vec3f{0, 2, 0};
+  const WorldUpdater u(t->world);
+  const vrml::Node* changed[] = {s};
+  EXPECT_EQ(u.apply(t->world, changed, vals.lookup()).transforms, 2u);
+  std::vector<Mat4> m;
+  compute_transforms(t->world, nullptr, m);
+  int moved = 0;
+  for (std::size_t i = 0; i < t->world.nodes.size(); ++i)
+    if (t->world.nodes[i].source == s) {
+      EXPECT_NEAR(transform_point(m[i], {0, 0, 0}).y, 2, 1e-6f);
+      ++moved;
+    }
+  EXPECT_EQ(moved, 2);
+}
+
+TEST(WorldUpdate, AJointProtoInstanceTakesItsInterfaceFields) {
+  // An H-Anim Joint: the instance is the WorldNode's source, and its rotation turns the
+  // segment about the joint's center.
+  auto t = world_from_text(R"(
+    PROTO Joint [ exposedField SFVec3f translation 0 0 0  exposedField SFRotation rotation 0 0 1 0
+                  exposedField SFVec3f scale 1 1 1  exposedField SFRotation scaleOrientation 0 0 1 0
+                  exposedField SFVec3f center 0 0 0  exposedField MFNode children [] ] {
+      Transform { translation IS translation rotation IS rotation scale IS scale
+                  scaleOrientation IS scaleOrientation center IS center children IS children } }
+    DEF J Joint { center 0 1 0 children Transform { translation 0 2 0 children
+      Shape { geometry Box { } } } })");
+  const vrml::Node* j = def(*t->parsed.scene, "J");
+  ASSERT_EQ(t->world.nodes[0].source, j);
+  Values vals;
+  vals.v[{j, "center"}] = vrml::Vec3f{0, 1, 0};
+  vals.v[{j, "rotation"}] = vrml::Rotation{0, 0, 1, 1.5707963f};
+  const WorldUpdater u(t->world);
+  const vrml::Node* changed[] = {j};
+  EXPECT_EQ(u.apply(t->world, changed, vals.lookup()).transforms, 1u);
+  // The child at (0 2 0), one unit above the centre, turns to (-1 1 0).
+  expect_near(model_point(t->world, 1, {0, 0, 0}), {-1, 1, 0});
+}
+
+TEST(WorldUpdate, MaterialFieldsReachEveryShapeOfTheMaterial) {
+  auto t = world_from_text(R"(
+    Shape { appearance Appearance { material DEF M Material { diffuseColor 1 0 0 } }
+            geometry Box { } }
+    Transform { translation 3 0 0 children Shape {
+      appearance Appearance { material USE M } geometry Sphere { } } }
+    Shape { appearance Appearance { material Material { } } geometry Cone { } })");
+  const vrml::Node* m = def(*t->parsed.scene, "M");
+  ASSERT_EQ(t->world.shapes.size(), 3u);
+  Values vals;
+  vals.v[{m, "diffuseColor"}] = vrml::Color{0, 0, 1};
+  vals.v[{m, "transparency"}] = 0.5f;
+  vals.v[{m, "shininess"}] = 7.0f;  // out of range: clamped as build_world does
+  const WorldUpdater u(t->world);
+  const vrml::Node* changed[] = {m};
+  EXPECT_EQ(u.apply(t->world, changed, vals.lookup()).materials, 2u);
+  for (int i : {0, 1}) {
+    const MaterialData& d = t->world.shapes[static_cast<std::size_t>(i)].material;
+    expect_near(d.diffuse, {0, 0, 1});
+    EXPECT_FLOAT_EQ(d.transparency, 0.5f);
+    EXPECT_FLOAT_EQ(d.shininess, 1.0f);
+    EXPECT_FLOAT_EQ(d.ambient_intensity, 0.2f);  // not given: kept
+  }
+  expect_near(t->world.shapes[2].material.diffuse, {0.8f, 0.8f, 0.8f});
+}
+
+TEST(WorldUpdate, NodesThatDrawNothingArePassedOver) {
+  auto t = world_from_text(R"(
+    DEF T TimeSensor { }
+    DEF G Transform { translation 1 0 0 children Shape { geometry Box { } } }
+    DEF B Billboard { children Shape { geometry Box { } } })");
+  const vrml::Node* ts = def(*t->parsed.scene, "T");
+  const vrml::Node* g = def(*t->parsed.scene, "G");
+  const vrml::Node* b = def(*t->parsed.scene, "B");
+  const Mat4 before = t->world.nodes[0].local;
+  Values vals;  // G changed, but no Transform field is known: its transform stays
+  vals.v[{ts, "cycleInterval"}] = 2.0;
+  const WorldUpdater u(t->world);
+  EXPECT_FALSE(u.draws_from(ts));
+  EXPECT_TRUE(u.draws_from(g));
+  EXPECT_FALSE(u.draws_from(b));  // a Billboard turns to the viewer, never from fields
+  const vrml::Node* changed[] = {ts, g, b};
+  EXPECT_FALSE(u.apply(t->world, changed, vals.lookup()).any());
+  EXPECT_EQ(t->world.nodes[0].local, before);
+}
+
+TEST(WorldUpdate, TheRuntimeCascadeMovesAndPaintsTheWorld) {
+  // TimeSensor -> interpolators -> Transform and Material, through hanim::runtime: at t = 1 of a
+  // 4 s cycle the box is a quarter turn about Y and half way from red to blue.
+  auto t = world_from_text(R"(
+    DEF Spin Transform { children Shape {
+      appearance Appearance { material DEF Paint Material { diffuseColor 1 0 0 } }
+      geometry Box { } } }
+    DEF Clock TimeSensor { cycleInterval 4 loop TRUE }
+    DEF Turn OrientationInterpolator { key [0 0.25 0.5] keyValue [0 1 0 0, 0 1 0 1.5707963, 0 1 0 3] }
+    DEF Tint ColorInterpolator { key [0 0.5] keyValue [1 0 0, 0 0 1] }
+    ROUTE Clock.fraction_changed TO Turn.set_fraction
+    ROUTE Clock.fraction_changed TO Tint.set_fraction
+    ROUTE Turn.value_changed TO Spin.set_rotation
+    ROUTE Tint.value_changed TO Paint.set_diffuseColor)");
+  runtime::Runtime rt(*t->parsed.scene);
+  const WorldUpdater u(t->world);
+  const FieldLookup lookup = [&](const vrml::Node* n, std::string_view f) {
+    return rt.value(n, f);
+  };
+  rt.advance(0);
+  u.apply(t->world, rt.changed(), lookup);
+  expect_near(model_point(t->world, 0, {1, 0, 0}), {1, 0, 0});
+  rt.advance(1);
+  const WorldUpdateStats st = u.apply(t->world, rt.changed(), lookup);
+  EXPECT_EQ(st.transforms, 1u);
+  EXPECT_EQ(st.materials, 1u);
+  expect_near(model_point(t->world, 0, {1, 0, 0}), {0, 0, -1}, 1e-4f);
+  expect_near(t->world.shapes[0].material.diffuse, {0.5f, 0, 0.5f}, 1e-4f);
+}
+
+}  // namespace
+}  // namespace hanim::render
