@@ -9,7 +9,9 @@
 # after the header where a world has none, and ours gets a dark grey Background where it has none
 # (view3dscene clears to one); the corpus is never written (OUT/mirror holds links and the
 # changed copies). view3dscene's pictures are kept in OUT/v3d and reused when there.
-# Also Nancy (corpus/wrl/nancy_h-anim.wrl) at t = 0, who must stand.
+# Also Nancy (corpus/wrl/nancy_h-anim.wrl), who must stand without input, and Nancy walking:
+# `hanim-view --clip Walk_Time` (her walk's TimeSensor started at load by its startTime) beside
+# view3dscene on a copy whose Walk_Time has startTime 0 (and stopTime -1, ignored) in the file.
 # Usage: scripts/time_table.sh [OUT]   (default /tmp/hanim_time)
 set -uo pipefail
 top="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -19,6 +21,7 @@ out="${1:-/tmp/hanim_time}"
 view="${VIEW:-$top/build/viewer/view/hanim-view}"
 iou="${IOU:-$top/build/tests/render/hanim_render_iou}"
 times=(0 0.5 1 2)
+view_args=() v3d_file=""  # for one row: hanim-view's extra options, view3dscene's own file
 mkdir -p "$out/v3d" "$out/ours"
 rm -rf "$out/mirror" && mkdir -p "$out/mirror" && cp -rs "$others" "$out/mirror/others"
 mkdir -p "$out/mirror/wrl" && ln -sf "$corpus/wrl/nancy_h-anim.wrl" "$out/mirror/wrl/"
@@ -42,10 +45,10 @@ row() {  # row REL FILE NAME NOTE TIME...
       <"$file" >"$ours"
     note="$note, grey Background"
   fi
-  v3d "$file" "$name" "$@"
+  v3d "${v3d_file:-$file}" "$name" "$@"
   local last=$(( $# - 1 ))
   local frames=$(python3 -c "print(int(round(${!#} * 2)))")
-  "$view" --headless "$ours" --size 400x300 --fps 2 --frames 0:"$frames" --quiet \
+  "$view" --headless "$ours" "${view_args[@]}" --size 400x300 --fps 2 --frames 0:"$frames" --quiet \
     --allow "$out/mirror" --allow "$corpus" --out "$out/ours/${name}_f%d.png" >"$out/ours/$name.log" 2>&1
   status=$?
   for t in "$@"; do
@@ -84,3 +87,14 @@ done
 nancy="$out/mirror/wrl/nancy.wrl"
 rm -f "$nancy" && cp "$corpus/wrl/nancy_h-anim.wrl" "$nancy"
 row "wrl/nancy_h-anim.wrl (no input)" "$nancy" nancy own "${times[@]}"
+walk="$out/mirror/wrl/nancy_walk.wrl"
+python3 - "$nancy" "$walk" <<'PY'
+import sys
+text = open(sys.argv[1]).read()
+a = text.index("DEF Walk_Time TimeSensor")
+b = text.index("}", a)
+block = text[a:b].replace("startTime -1", "startTime 0").replace("stopTime 0", "stopTime -1")
+open(sys.argv[2], "w").write(text[:a] + block + text[b:])
+PY
+view_args=(--clip Walk_Time) v3d_file=$walk
+row "wrl/nancy_h-anim.wrl walking (--clip Walk_Time)" "$nancy" nancy_walk "own; view3dscene: the copy" "${times[@]}"
