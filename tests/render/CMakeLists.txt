@@ -16,7 +16,7 @@ gtest_discover_tests(hanim_render_tests PROPERTIES LABELS unit DISCOVERY_MODE PR
 file(GLOB render_corpus_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/corpus_*_test.cpp)
 add_executable(hanim_render_corpus_tests ${render_corpus_sources})
 target_link_libraries(hanim_render_corpus_tests PRIVATE hanim::render hanim::render_osmesa
-  hanim::hanim hanim_test_support)
+  hanim::hanim hanim::runtime hanim_test_support)
 target_compile_definitions(hanim_render_corpus_tests PRIVATE ${render_test_defs})
 gtest_discover_tests(hanim_render_corpus_tests PROPERTIES LABELS corpus
   DISCOVERY_MODE PRE_TEST)

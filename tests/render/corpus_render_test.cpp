@@ -7,6 +7,8 @@
 
 #include "hanim/hanim/animation.hpp"
 #include "hanim/hanim/recognize.hpp"
+#include "hanim/render/world_update.hpp"
+#include "hanim/runtime/runtime.hpp"
 #include "motion_test_util.hpp"
 #include "render_test_util.hpp"
 
@@ -134,6 +136,43 @@ TEST(CorpusRender, NancyWalkingSilhouettesMatchTheirGoldens) {
   // only if they were made from a still figure.
   EXPECT_GT(compare_images(masks[0], masks[1], 128).pixels_over, 300u);
   EXPECT_GT(compare_images(masks[1], masks[2], 128).pixels_over, 300u);
+}
+
+// The same walk as hanim-view now plays it: not a clip, but the world run by hanim::runtime
+// (Walk_Time started at load by its startTime, frame N at time N / 30 after every earlier
+// frame), its fields carried into the World by WorldUpdater: the poses are the clip's, so the
+// same goldens hold. Without the start she stands: frame 20 is frame 0.
+TEST(CorpusRender, NancyWalkingThroughTheRuntimeMatchesTheClipGoldens) {
+  HANIM_REQUIRE_CORPUS_OR_SKIP();
+  HANIM_REQUIRE_GL();
+  for (const bool walk : {true, false}) {
+    SCOPED_TRACE(walk ? "walking" : "standing");
+    auto t = test::world_from_file(corpus_file("nancy_h-anim.wrl"));
+    const test::Rig rig = test::rig_of(*t);
+    runtime::Runtime rt(*t->parsed.scene);
+    const WorldUpdater updater(t->world);
+    const FieldLookup lookup = [&](const vrml::Node* n, std::string_view f) {
+      return rt.value(n, f);
+    };
+    if (walk)
+      for (const vrml::Node* n : t->parsed.scene->reachable_nodes())
+        if (n->def_name == "Walk_Time") ASSERT_TRUE(rt.post(n, "set_startTime", vrml::Value{0.0}));
+    Renderer& r = *test::gl().renderer;
+    ASSERT_TRUE(r.upload(t->world).ok());
+    const Camera camera = r.default_camera(400.0f / 300.0f);
+    std::vector<Image> masks;
+    for (int frame = 0; frame <= 20; ++frame) {
+      rt.advance(frame / 30.0);
+      updater.apply(t->world, rt.changed(), lookup);
+      if (frame % 10) continue;
+      SCOPED_TRACE("frame " + std::to_string(frame));
+      masks.push_back(test::humanoid_silhouette(t->world, rig, camera, 400, 300, nullptr));
+      char name[64];
+      std::snprintf(name, sizeof name, "corpus_nancy_walk_f%02d_silhouette_400x300", frame);
+      if (walk) test::expect_golden(masks.back(), name);
+    }
+    if (!walk) EXPECT_EQ(compare_images(masks[0], masks[2], 128).pixels_over, 0u);
+  }
 }
 
 // SphereMan (LIG/EPFL, no explicit licence): a silhouette only, like Nancy's. 77 joints of
