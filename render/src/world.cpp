@@ -20,6 +20,7 @@
 #include "hanim/render/elevation_extrusion.hpp"
 #include "hanim/render/text.hpp"
 #include "hanim/vrml/node_table.hpp"
+#include "vrml_values.hpp"
 
 namespace hanim::render {
 
@@ -197,16 +198,6 @@ NodesRef get_nodes(const Node* n, std::string_view name, const Frame* f) {
   if (r.value)
     if (const auto* v = std::get_if<std::vector<Node*>>(r.value)) return {*v, r.frame};
   return {};
-}
-
-Vec3 vec(vrml::Vec3f v) {
-  return {v.x, v.y, v.z};
-}
-Vec3 vec(vrml::Color c) {
-  return {c.r, c.g, c.b};
-}
-Quat quat(vrml::Rotation r) {
-  return quat_from_axis_angle({r.x, r.y, r.z}, r.angle);
 }
 
 Mat4 transform_matrix(Vec3 t, Quat r, Vec3 s, Quat so, Vec3 c) {

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <initializer_list>
 
+#include "vrml_values.hpp"
+
 namespace hanim::render {
 
 namespace {
@@ -12,16 +14,6 @@ template <class T>
 const T* field_of(const FieldLookup& lookup, const vrml::Node* n, std::string_view name) {
   const vrml::Value* v = lookup(n, name);
   return v ? std::get_if<T>(v) : nullptr;
-}
-
-Vec3 vec(vrml::Color c) {
-  return {c.r, c.g, c.b};
-}
-Vec3 vec(vrml::Vec3f v) {
-  return {v.x, v.y, v.z};
-}
-Quat quat(vrml::Rotation r) {
-  return quat_from_axis_angle({r.x, r.y, r.z}, r.angle);
 }
 
 }  // namespace

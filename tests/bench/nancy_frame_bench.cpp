@@ -89,7 +89,7 @@ void BM_NancyWalk_Clip(benchmark::State& state) {
   std::size_t frame = 0;
   for (auto _ : state) {
     sample_clip_frame(walk->clip, frame++ % walk->clip.frame_count, pose);
-    compute_model_matrices(setup, pose, model);
+    if (!compute_model_matrices(setup, pose, model)) return state.SkipWithError("FK failed");
     overrides.clear();
     for (std::size_t j = 0; j < s.joint_count(); ++j)
       if (s.joint_nodes[j]) overrides[s.joint_nodes[j]] = model[j];

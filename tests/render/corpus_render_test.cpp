@@ -156,7 +156,9 @@ TEST(CorpusRender, NancyWalkingThroughTheRuntimeMatchesTheClipGoldens) {
     };
     if (walk)
       for (const vrml::Node* n : t->parsed.scene->reachable_nodes())
-        if (n->def_name == "Walk_Time") ASSERT_TRUE(rt.post(n, "set_startTime", vrml::Value{0.0}));
+        if (n->def_name == "Walk_Time") {
+          ASSERT_TRUE(rt.post(n, "set_startTime", vrml::Value{0.0}));
+        }
     Renderer& r = *test::gl().renderer;
     ASSERT_TRUE(r.upload(t->world).ok());
     const Camera camera = r.default_camera(400.0f / 300.0f);
@@ -171,7 +173,9 @@ TEST(CorpusRender, NancyWalkingThroughTheRuntimeMatchesTheClipGoldens) {
       std::snprintf(name, sizeof name, "corpus_nancy_walk_f%02d_silhouette_400x300", frame);
       if (walk) test::expect_golden(masks.back(), name);
     }
-    if (!walk) EXPECT_EQ(compare_images(masks[0], masks[2], 128).pixels_over, 0u);
+    if (!walk) {
+      EXPECT_EQ(compare_images(masks[0], masks[2], 128).pixels_over, 0u);
+    }
   }
 }
 
