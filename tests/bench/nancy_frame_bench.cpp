@@ -3,7 +3,7 @@
 //   Clip     (before) her Walk_Time interpolators sampled once into a clip (extract_animations);
 //            a frame is the clip's pose, FK and the joints' model matrices as overrides
 //   Runtime  (after) Walk_Time started by its startTime; a frame is Runtime::advance (the
-//            TimeSensor, 35 interpolators and their ROUTEs into the Joint PROTO instances), the
+//            TimeSensor, its 18 interpolators and 36 ROUTEs into the Joint PROTO instances), the
 //            changed fields carried into the World (WorldUpdater) and into the renderer's copy
 //   Still    (after, no input) the runtime's frame when nothing runs: what Nancy costs at load
 // Each with /0: the CPU part only (plus compute_transforms, which the draw does first), and /1:
