@@ -25,6 +25,18 @@ xvfb-run -a -s '-screen 0 800x600x24' "$VIEW" "$bones" --size 320x240 --samples 
   { echo "FAIL: headless run of $bones"; exit 1; }
 "$COMPARE" "$tmp/bones_window.png" "$tmp/bones_headless.png" 1.0 0.002 48 ||
   { echo "FAIL: skeleton-only pictures differ"; exit 1; }
+# The world runs in the window on the same clock: two frames at 2 fps are world time 1 s, the
+# picture headless draws for its frame 2 (time_spin.wrl's box turned and repainted), not frame 0.
+spin="$DATA/time_spin.wrl"
+xvfb-run -a -s '-screen 0 800x600x24' "$VIEW" "$spin" --size 320x240 --samples 1 --fps 2 --quiet \
+  --screenshot "$tmp/spin_window.png" --frames 2 2>"$tmp/err" ||
+  { echo "FAIL: window run of $spin"; cat "$tmp/err"; exit 1; }
+"$VIEW" --headless "$spin" --size 320x240 --samples 1 --fps 2 --frames 0:2 \
+  --out "$tmp/spin_%d.png" --quiet || { echo "FAIL: headless run of $spin"; exit 1; }
+"$COMPARE" "$tmp/spin_window.png" "$tmp/spin_2.png" 1.0 0.002 48 ||
+  { echo "FAIL: the window's world at 1 s is not headless frame 2"; exit 1; }
+"$COMPARE" "$tmp/spin_window.png" "$tmp/spin_0.png" 1.0 0.002 48 >/dev/null &&
+  { echo "FAIL: the window's world did not run"; exit 1; }
 # A manifest URL with --representation: the window plays that representation (named as it
 # arrived) and draws what headless draws from that representation's own URL.
 "$HANIM" serve --port 0 --duration 2 "$SAMPLES/walk.bvh" >"$tmp/serve.out" 2>"$tmp/serve.err" &
