@@ -1,6 +1,7 @@
 // A parsed VRML97 scene flattened for drawing: a transform tree, the shapes hanging off it (each
 // referring to a shared mesh), lights, the bound Viewpoint, NavigationInfo and Background.
-// Built once on the CPU (no GL); a Renderer uploads it; per frame only transforms change.
+// Built once on the CPU (no GL); a Renderer uploads it; per frame only transforms change, and
+// what a running world changes in it (world_update.hpp: WorldNode::local, ShapeData::material).
 //
 // Nodes covered: Transform, Group, Switch (whichChoice), LOD (every level is built; the level
 // drawn is chosen per frame from the viewer's distance, see WorldLod), Billboard (turned toward
