@@ -1,6 +1,7 @@
 // A parsed VRML97 scene flattened for drawing: a transform tree, the shapes hanging off it (each
 // referring to a shared mesh), lights, the bound Viewpoint, NavigationInfo and Background.
-// Built once on the CPU (no GL); a Renderer uploads it; per frame only transforms change.
+// Built once on the CPU (no GL); a Renderer uploads it; per frame only transforms change, and
+// what a running world changes in it (world_update.hpp: WorldNode::local, ShapeData::material).
 //
 // Nodes covered: Transform, Group, Switch (whichChoice), LOD (every level is built; the level
 // drawn is chosen per frame from the viewer's distance, see WorldLod), Billboard (turned toward
@@ -118,6 +119,9 @@ struct ShapeData {
   // The innermost LOD level the shape is in (World::lods index and level), -1: none; the
   // enclosing ones follow from WorldLod::parent_lod.
   int lod = -1, lod_level = -1;
+  // The Material node `material` was read from (owned by the Scene; a PROTO instance's body
+  // node when the Material is one), null without one: what world_update.hpp rewrites it from.
+  const vrml::Node* material_node = nullptr;
 };
 
 inline constexpr int kSkinInfluences = 4;   // joints per skin point (hanim::SkinBinding's)
