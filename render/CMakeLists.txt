@@ -71,6 +71,7 @@ add_library(hanim_render
   src/world.cpp
   src/world_warnings.cpp
   src/world_update.cpp
+  src/pick.cpp
   src/camera.cpp
   src/gl_loader.cpp
   src/renderer.cpp

@@ -940,6 +940,7 @@ class Builder {
     if (!geo.node) return;
     ShapeData s;
     s.node = ctx.parent;
+    s.shape_node = n;
     s.material = material(app);
     if (app.node) s.material_node = expand(get_node(app.node, "material", app.frame)).node;
     s.texture = texture(app, ctx);

@@ -111,7 +111,8 @@ void runtime_frames(benchmark::State& state, bool walk) {
   };
   if (walk)
     for (const vrml::Node* node : n.parsed.scene->reachable_nodes())
-      if (node->def_name == "Walk_Time") rt.post(node, "set_startTime", vrml::Value{0.0});
+      if (node->def_name == "Walk_Time" && !rt.post(node, "set_startTime", vrml::Value{0.0}))
+        return state.SkipWithError("Walk_Time takes no set_startTime");
   double t = 0;
   rt.advance(t);
   std::vector<Mat4> transforms;

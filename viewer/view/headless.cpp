@@ -60,8 +60,17 @@ int run_headless(const Options& opt) {
     std::fprintf(stderr, "hanim-view: %s\n", render::format(s).c_str());
     return 1;
   }
-  loaded.world.meshes.clear();  // on the GPU now
-  loaded.world.meshes.shrink_to_fit();
+  std::vector<InputEvent> events;
+  if (!opt.events.empty()) {
+    std::string error;
+    if (!read_events(opt.events, events, error)) {
+      std::fprintf(stderr, "hanim-view: %s\n", error.c_str());
+      return 1;
+    }
+  } else {
+    loaded.world.meshes.clear();  // on the GPU now (picking for --events needs them)
+    loaded.world.meshes.shrink_to_fit();
+  }
   const double t2 = now_seconds();
 
   Animator animator;
@@ -70,17 +79,40 @@ int run_headless(const Options& opt) {
   // world after every frame time up to N / fps, so a run is the same from any first frame.
   WorldRun run;
   if (const int r = run.start(opt, loaded); r != 0) return r;
-  run.advance(0, loaded, *renderer);
+  const float aspect = float(opt.width) / float(opt.height);
+  const std::vector<Vec3> rest_joints = skeleton_positions(loaded);
+  // The camera does not depend on the pose (--follow moves it along with the root below).
+  const render::Camera camera = choose_camera(opt, loaded, *renderer, aspect, rest_joints);
+  // Each world step: the viewer where the camera is, the --events up to its time (each at its
+  // own time, picked with the camera and the world as it stands), then the cascade.
+  std::size_t next_event = 0;
+  bool warned_keys = false;
+  const auto step = [&](double t) {
+    run.set_viewer(camera, aspect);
+    for (; next_event < events.size() && events[next_event].time <= t; ++next_event) {
+      const InputEvent& e = events[next_event];
+      if (e.kind == InputEvent::Kind::Key) {
+        if (!warned_keys && !opt.quiet)
+          std::fprintf(stderr, "hanim-view: %s:%d: key events do nothing headless yet\n",
+                       opt.events.c_str(), e.line);
+        warned_keys = true;
+        continue;
+      }
+      const bool down =
+          e.kind == InputEvent::Kind::Press || (e.kind == InputEvent::Kind::Move && run.pressed);
+      run.pointer(e.time, down, e.x, e.y, camera, opt.width, opt.height, loaded);
+    }
+    return run.advance(t, loaded, *renderer);
+  };
+  step(0);
   int ran_to = 0;  // the last frame whose time the world has run
   render::TransformOverrides overrides;
   std::vector<Vec3> moving_joints;
 
-  const float aspect = float(opt.width) / float(opt.height);
   const bool bare = humanoid_without_geometry(loaded, *renderer);
   if (bare && !opt.skeleton && !opt.quiet)
     std::fprintf(stderr, "hanim-view: humanoid '%s' draws no geometry; drawing its skeleton\n",
                  loaded.humanoid_name.c_str());
-  const std::vector<Vec3> rest_joints = skeleton_positions(loaded);
   const std::vector<Vec3> joints = opt.skeleton || bare ? rest_joints : std::vector<Vec3>{};
   render::SkeletonOverlay overlay;
   overlay.positions = joints;
@@ -102,8 +134,6 @@ int run_headless(const Options& opt) {
   std::vector<render::Image> cells;
   std::vector<std::string> labels;
 
-  // The camera does not depend on the pose (--follow moves it along with the root below).
-  const render::Camera camera = choose_camera(opt, loaded, *renderer, aspect, rest_joints);
   double pose_time = 0, draw_time = 0, write_time = 0, last_report = now_seconds();
   render::Image image;
   for (int frame = first; frame <= last; ++frame) {
@@ -114,8 +144,7 @@ int run_headless(const Options& opt) {
     params.line_width = opt.line_width;
     const double p0 = now_seconds();
     bool world_moved = false;
-    for (; ran_to < frame; ++ran_to)
-      world_moved |= run.advance((ran_to + 1) / opt.fps, loaded, *renderer);
+    for (; ran_to < frame; ++ran_to) world_moved |= step((ran_to + 1) / opt.fps);
     if (world_moved && !joints.empty() && !animator.active)
       overlay.positions = moving_joints = skeleton_positions(loaded);
     if (animator.active) {

@@ -149,6 +149,11 @@ int parse_options(int argc, char** argv, Options& opt) {
       ->type_name("DIR")
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
       ->allow_extra_args(false);
+  app.add_option("--events", opt.events,
+                 "drive the pointer from FILE, one event a line: \"TIME move X Y\",\n"
+                 "\"TIME press X Y\", \"TIME release X Y\" (pixels from the top\n"
+                 "left, world seconds) or \"TIME key NAME\"; '#' comments")
+      ->type_name("FILE");
   app.add_flag("--strict", opt.strict, "parse errors are fatal (default: draw what was read)");
   app.add_flag("--timing", opt.timing,
                "print how long each step took to stderr; headless without\n"

@@ -14,6 +14,7 @@
 #include "hanim/render/world.hpp"
 #include "hanim/render/world_update.hpp"
 #include "hanim/runtime/runtime.hpp"
+#include "hanim/runtime/script.hpp"
 #include "hanim/vrml/parser.hpp"
 
 namespace hanim::view {
@@ -43,7 +44,23 @@ struct Options {
   std::string screenshot;  // window mode
   bool strict = false, quiet = false, timing = false;
   std::vector<std::string> allow;
+  std::string events;  // --events FILE: the pointer (and keys) over time
 };
+
+// One line of an --events file: at `time` (world seconds), the pointer at (x, y) pixels from the
+// top left of the view, moved there, or its button pressed or released there; or a key.
+struct InputEvent {
+  enum class Kind : std::uint8_t { Move, Press, Release, Key } kind = Kind::Move;
+  double time = 0;
+  float x = 0, y = 0;
+  std::string key;
+  int line = 0;
+};
+
+// Reads an --events file: one event a line, "TIME move X Y", "TIME press X Y", "TIME release X
+// Y" or "TIME key NAME"; '#' starts a comment; times never go back. False with `error` (FILE:LINE:
+// what) for anything else.
+bool read_events(const std::string& path, std::vector<InputEvent>& out, std::string& error);
 
 // Parses argv into `opt`. Returns -1 to go on, or the exit status to stop with (0 after --help,
 // 2 after a usage error; both already printed).
@@ -118,10 +135,20 @@ struct Animator {
 // cascades change carried into the drawn World and the renderer's copy of it. A motion given on
 // the command line (Animator) still overrides the humanoid's joints on top of it.
 struct WorldRun {
+  std::unique_ptr<runtime::ScriptEngine> scripts;  // before runtime: it outlives it
   std::unique_ptr<runtime::Runtime> runtime;
   std::unique_ptr<render::WorldUpdater> updater;
   std::size_t reported = 0;  // runtime diagnostics printed so far
+  std::size_t printed = 0;   // script log lines printed so far
   bool quiet = false;
+  bool pressed = false;  // the pointer's button, as last given
+  // Where the view is, for the Proximity- and VisibilitySensors: call before advance().
+  void set_viewer(const render::Camera& camera, float aspect);
+  // The pointer at (x, y) pixels of a w x h view seen by `camera` at world time `t`: picks
+  // what is drawn there (loaded.world as it stands, skinned humanoids posed) and gives the
+  // runtime that input for its next advance(). `pressed`: the button now.
+  void pointer(double t, bool pressed, float x, float y, const render::Camera& camera, int w, int h,
+               const Loaded& loaded);
   // Makes the runtime and the updater for `loaded` (which must outlive them). With --clip and no
   // motion, posts that TimeSensor's startTime 0. 1 (printed) when there is no such TimeSensor.
   int start(const Options& opt, const Loaded& loaded);

@@ -1,13 +1,25 @@
 // The running world of hanim-view: the VRML97 runtime on the loaded scene, advanced on the world
 // clock, and what its cascades change carried into the drawn World (render/world_update.hpp).
 #include <cstdio>
+#include <filesystem>
 
+#include "hanim/render/pick.hpp"
 #include "view.hpp"
 
 namespace hanim::view {
 
 int WorldRun::start(const Options& opt, const Loaded& loaded) {
-  runtime = std::make_unique<runtime::Runtime>(*loaded.parsed.scene);
+  // Scripts run in Duktape, reading .js files under the same roots as the world's own files.
+  scripts = runtime::make_duktape_engine();
+  runtime::RuntimeOptions ro;
+  ro.scripts = scripts.get();
+  ro.frame_rate = opt.fps;
+  std::vector<std::string> roots = opt.allow;
+  std::error_code ec;
+  const auto dir = std::filesystem::absolute(opt.world, ec).parent_path();
+  roots.push_back(dir.empty() ? "." : dir.string());
+  ro.resolver = vrml::FileResolver(roots);
+  runtime = std::make_unique<runtime::Runtime>(*loaded.parsed.scene, ro);
   updater = std::make_unique<render::WorldUpdater>(loaded.world);
   quiet = opt.quiet;
   // --clip without a motion file starts that TimeSensor at load, as its startTime would: the
@@ -22,7 +34,7 @@ int WorldRun::start(const Options& opt, const Loaded& loaded) {
       return 1;
     }
     // Started before the first cascade, so a looping walk is walking in the frame at time 0.
-    runtime->post(sensor, "set_startTime", vrml::Value{0.0});
+    if (!runtime->post(sensor, "set_startTime", vrml::Value{0.0})) return 1;  // it is a sensor
   }
   return 0;
 }
@@ -36,6 +48,13 @@ bool WorldRun::advance(double seconds, Loaded& loaded, render::Renderer& rendere
       std::fprintf(stderr, "hanim-view: runtime: %s: %s\n",
                    std::string(runtime::message_text(d.code)).c_str(), d.detail.c_str());
     }
+  for (; printed < runtime->script_log().size(); ++printed)
+    if (!quiet)
+      std::fprintf(stderr, "hanim-view: script: %s\n", runtime->script_log()[printed].c_str());
+  for (const runtime::Runtime::UrlRequest& r : runtime->take_url_requests())
+    if (!quiet)
+      std::fprintf(stderr, "hanim-view: a link to '%s' (loading another world is not done yet)\n",
+                   r.urls.empty() ? "" : r.urls[0].c_str());
   if (runtime->changed().empty()) return false;
   const render::WorldUpdateStats st = updater->apply(
       loaded.world, runtime->changed(),
@@ -46,6 +65,46 @@ bool WorldRun::advance(double seconds, Loaded& loaded, render::Renderer& rendere
     return false;
   }
   return true;
+}
+
+void WorldRun::set_viewer(const render::Camera& camera, float aspect) {
+  if (!runtime) return;
+  runtime::ViewerInput v;
+  v.position = {camera.position.x, camera.position.y, camera.position.z};
+  Vec3 axis;
+  float angle;
+  quat_to_axis_angle(camera.orientation, axis, angle);
+  v.orientation = {axis.x, axis.y, axis.z, angle};
+  v.field_of_view = camera.field_of_view;
+  v.aspect = aspect;
+  if (camera.near_plane > 0) v.near_distance = camera.near_plane;
+  if (camera.far_plane > 0) v.far_distance = camera.far_plane;
+  runtime->set_viewer(v);
+}
+
+void WorldRun::pointer(double t, bool down, float x, float y, const render::Camera& camera, int w,
+                       int h, const Loaded& loaded) {
+  if (!runtime) return;
+  std::vector<Mat4> transforms;
+  render::Viewer viewer{camera.position, camera.orientation};
+  render::compute_transforms(loaded.world, nullptr, &viewer, transforms);
+  std::vector<int> levels;
+  render::choose_lod_levels(loaded.world, transforms, camera.position, levels);
+  const render::Ray ray = render::pixel_ray(camera, w, h, x, y);
+  render::PickHit hit;
+  runtime::PointerInput in;
+  in.time = t;
+  in.pressed = down;
+  in.ray_origin = {ray.origin.x, ray.origin.y, ray.origin.z};
+  in.ray_direction = {ray.direction.x, ray.direction.y, ray.direction.z};
+  if (render::pick(loaded.world, transforms, &levels, ray, hit)) {
+    in.shape = loaded.world.shapes[std::size_t(hit.shape)].shape_node;
+    in.hit_point = {hit.point.x, hit.point.y, hit.point.z};
+    in.hit_normal = {hit.normal.x, hit.normal.y, hit.normal.z};
+    in.hit_texcoord = hit.texcoord;
+  }
+  pressed = down;
+  runtime->pointer(in);
 }
 
 }  // namespace hanim::view

@@ -122,6 +122,9 @@ struct ShapeData {
   // The Material node `material` was read from (owned by the Scene; a PROTO instance's body
   // node when the Material is one), null without one: what world_update.hpp rewrites it from.
   const vrml::Node* material_node = nullptr;
+  // The Shape node itself (owned by the Scene), for picking: what the runtime's pointing
+  // sensors are found from.
+  const vrml::Node* shape_node = nullptr;
 };
 
 inline constexpr int kSkinInfluences = 4;   // joints per skin point (hanim::SkinBinding's)
