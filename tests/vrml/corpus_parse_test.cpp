@@ -229,5 +229,21 @@ TEST(Corpus, RoundTrip) {
   EXPECT_GT(checked, 50);
 }
 
+TEST(Corpus, CastleExternProtosOfBuiltInNodesResolve) {
+  HANIM_REQUIRE_CORPUS_OR_SKIP();
+  // Issue 14: its EXTERNPROTOs name built-in nodes by URN, after urls that do not load.
+  const fs::path castle = test::corpus_dir() / "others" / "castle";
+  ParseOptions options;
+  options.resolver = FileResolver({castle.string()});
+  auto r = parse_file((castle / "prototypes" / "extern_proto_built_in_kings_head.wrl").string(),
+                      options);
+  ASSERT_TRUE(r.scene);
+  for (const Diagnostic& d : r.diagnostics) {
+    EXPECT_NE(d.code, ErrorCode::ExternProtoUnresolved) << format(d);
+    EXPECT_NE(d.code, ErrorCode::ExternProtoMismatch) << format(d);
+  }
+  for (const ProtoDecl* p : r.scene->protos()) EXPECT_NE(p->first_node(), nullptr) << p->type.name;
+}
+
 }  // namespace
 }  // namespace hanim::vrml

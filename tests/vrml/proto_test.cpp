@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "hanim/vrml/node_table.hpp"
 #include "hanim/vrml/parser.hpp"
 #include "vrml_test_util.hpp"
 
@@ -810,6 +811,121 @@ TEST(ExternProto, MismatchFromALocalFile) {
   EXPECT_EQ(r.diagnostics[0].line, 3u);
   EXPECT_EQ(r.diagnostics[0].message,
             "EXTERNPROTO interface does not match its implementation: Ball.radius");
+}
+
+// ---- EXTERNPROTO of a built-in node by URN (issue 14) ----
+
+TEST(ExternProtoUrn, Vrml97NodeUrnResolvesToTheBuiltInNode) {
+  auto r = parse(
+      "EXTERNPROTO CherryShape [ field SFNode appearance field SFNode geometry ]\n"
+      "  [ \"urn:web3d:vrml97:node:Shape\" ]\n"
+      "CherryShape { geometry Sphere { radius 2 } }\n"
+      "Group { children CherryShape {} }\n");
+  ASSERT_TRUE(r.diagnostics.empty()) << dump(r.diagnostics);
+  const ProtoDecl* p = r.scene->protos()[0];
+  ASSERT_NE(p->implementation, nullptr);
+  EXPECT_EQ(p->type.categories, builtin_node_type("Shape")->categories);
+  const Node* body = p->first_node();
+  ASSERT_NE(body, nullptr);
+  EXPECT_EQ(body->type, builtin_node_type("Shape"));
+  // Every declared member is IS-bound to the built-in member of its name.
+  ASSERT_EQ(body->is.size(), 2u);
+  EXPECT_EQ(body->is[0].field, body->type->find_exact("appearance"));
+  EXPECT_EQ(body->is[0].proto_field, 0u);
+  EXPECT_EQ(body->is[1].field, body->type->find_exact("geometry"));
+  EXPECT_EQ(body->is[1].proto_field, 1u);
+  // The synthesised PROTO is not a statement of the world: it is written back as it was read.
+  EXPECT_EQ(r.scene->protos().size(), 1u);
+  // A geometry field accepts geometry only, as Shape's does.
+  EXPECT_EQ(p->type.fields[1].accepts, kGeometry);
+}
+
+TEST(ExternProtoUrn, DefaultsAreTheBuiltInNodes) {
+  auto r = parse(
+      "EXTERNPROTO M [ exposedField SFColor diffuseColor exposedField SFFloat shininess ]\n"
+      "  \"urn:web3d:vrml97:node:Material\"\n"
+      "Shape { appearance Appearance { material M { shininess 0.7 } } }\n");
+  ASSERT_TRUE(r.diagnostics.empty()) << dump(r.diagnostics);
+  const ProtoDecl* p = r.scene->protos()[0];
+  EXPECT_EQ(p->type.fields[0].default_value, Value(Color{0.8f, 0.8f, 0.8f}));
+  EXPECT_EQ(p->type.fields[1].default_value, Value(0.2f));
+  EXPECT_EQ(p->type.categories, kMaterial);
+  const Node* body = p->first_node();
+  // Members not declared (transparency, emissiveColor, ...) keep the built-in node's defaults.
+  EXPECT_EQ(*body->get("transparency"), Value(0.0f));
+  EXPECT_EQ(*body->get("ambientIntensity"), Value(0.2f));
+}
+
+TEST(ExternProtoUrn, X3dNodeUrnOfAVrml97Node) {
+  auto r = parse(
+      "EXTERNPROTO T [ exposedField MFNode children ] \"urn:web3d:x3d:node:Transform\"\n"
+      "EXTERNPROTO U [ ] \"urn:web3d:x3d:node:NoSuchX3dNode\"\n");
+  ASSERT_EQ(r.diagnostics.size(), 1u) << dump(r.diagnostics);
+  EXPECT_EQ(r.diagnostics[0].code, ErrorCode::ExternProtoUnresolved);
+  EXPECT_EQ(r.diagnostics[0].message,
+            "EXTERNPROTO implementation not loaded; using its declared interface: U");
+  ASSERT_NE(r.scene->protos()[0]->first_node(), nullptr);
+  EXPECT_EQ(r.scene->protos()[0]->first_node()->type->name, "Transform");
+  EXPECT_EQ(r.scene->protos()[1]->implementation, nullptr);
+}
+
+TEST(ExternProtoUrn, UrlsAreTriedInOrderTheFirstThatResolvesWins) {
+  MapResolver files;
+  files.files["lib.wrl"] = "#VRML V2.0 utf8\nPROTO G [ field MFNode children [] ] { Group {} }\n";
+  std::vector<std::string> asked;
+  files.asked = &asked;
+  ParseOptions options;
+  options.resolver = files;
+  // A file that fails to load and an unknown URN move on; the node URN resolves.
+  auto r = parse(
+      "EXTERNPROTO S [ field MFNode children ]\n"
+      "  [ \"not_existing.wrl\" \"urn:not_existing\" \"urn:web3d:vrml97:node:Transform\"\n"
+      "    \"lib.wrl#G\" ]\n"
+      // A file that loads comes before a node URN: the file wins.
+      "EXTERNPROTO F [ field MFNode children ]\n"
+      "  [ \"lib.wrl#G\" \"urn:web3d:vrml97:node:Transform\" ]\n",
+      options);
+  ASSERT_TRUE(r.diagnostics.empty()) << dump(r.diagnostics);
+  EXPECT_EQ(asked, (std::vector<std::string>{"not_existing.wrl", "lib.wrl"}));
+  EXPECT_EQ(r.scene->protos()[0]->first_node()->type->name, "Transform");
+  EXPECT_EQ(r.scene->protos()[1]->implementation->type.name, "G");
+  EXPECT_EQ(r.scene->protos()[1]->first_node()->type->name, "Group");
+}
+
+TEST(ExternProtoUrn, MembersAreCheckedAgainstTheBuiltInInterface) {
+  auto r = parse(
+      "EXTERNPROTO S [ field SFNode geometry field SFFloat nothing field SFColor appearance\n"
+      "                eventIn SFNode set_geometry eventOut SFNode geometry_changed ]\n"
+      "  \"urn:web3d:vrml97:node:Shape\"\n"
+      "EXTERNPROTO B [ exposedField SFVec3f size ] \"urn:web3d:vrml97:node:Box\"\n"
+      "S { geometry Box {} nothing 2 }\n");
+  ASSERT_EQ(r.diagnostics.size(), 3u) << dump(r.diagnostics);
+  EXPECT_EQ(r.diagnostics[0].code, ErrorCode::ExternProtoMismatch);
+  EXPECT_EQ(r.diagnostics[0].message,
+            "EXTERNPROTO interface does not match its implementation: S.nothing (Shape has no "
+            "such member)");
+  EXPECT_EQ(r.diagnostics[0].line, 2u);  // the header line comes first
+  EXPECT_EQ(r.diagnostics[1].message,
+            "EXTERNPROTO interface does not match its implementation: S.appearance (Shape has "
+            "exposedField SFNode appearance)");
+  // Box's size is a field: an exposedField of the interface cannot be IS-bound to it.
+  EXPECT_EQ(r.diagnostics[2].message,
+            "EXTERNPROTO interface does not match its implementation: B.size (Box has field "
+            "SFVec3f size)");
+  // The node still resolves; what matched is bound (the exposedField's event aliases too).
+  const Node* body = r.scene->protos()[0]->first_node();
+  ASSERT_NE(body, nullptr);
+  ASSERT_EQ(body->is.size(), 3u);
+  EXPECT_EQ(body->is[0].proto_field, 0u);
+  EXPECT_EQ(body->is[1].proto_field, 3u);
+  EXPECT_EQ(body->is[2].proto_field, 4u);
+}
+
+TEST(ExternProtoUrn, NotLoadedWhenExternProtosAreOff) {
+  ParseOptions options;
+  options.load_externprotos = false;
+  auto r = parse("EXTERNPROTO S [ ] \"urn:web3d:vrml97:node:Shape\"", options);
+  EXPECT_EQ(only(r).code, ErrorCode::ExternProtoUnresolved);
 }
 
 }  // namespace

@@ -887,7 +887,13 @@ class FileParser {
   void resolve_externproto(ProtoDecl* p, std::uint32_t line, std::uint32_t col) {
     for (const auto& url : p->urls) {
       auto [path, fragment] = split_fragment(url);
-      if (path.starts_with("urn:")) continue;
+      if (path.starts_with("urn:")) {
+        if (const NodeType* builtin = builtin_of_urn(path)) {
+          bind_to_builtin(p, builtin, line, col);
+          return;
+        }
+        continue;
+      }
       Scene* sub = path.empty() ? &scene_ : load_file(path, line, col);
       if (!sub) continue;
       const ProtoDecl* impl = nullptr;
@@ -914,6 +920,66 @@ class FileParser {
       p->type.categories = impl->type.categories;
       return;
     }
+  }
+
+  // The built-in node a url names as "urn:web3d:vrml97:node:Shape" (or the X3D form
+  // "urn:web3d:x3d:node:Shape" for a VRML97 node), as browsers resolve them; nullptr otherwise.
+  static const NodeType* builtin_of_urn(std::string_view urn) {
+    for (std::string_view prefix : {"urn:web3d:vrml97:node:", "urn:web3d:x3d:node:"})
+      if (urn.starts_with(prefix)) return builtin_node_type(urn.substr(prefix.size()));
+    return nullptr;
+  }
+
+  // An EXTERNPROTO naming a built-in node gets a PROTO of its own making as implementation:
+  // `PROTO <Name> [ the declared members ] { <Name> { m IS m ... } }`, the defaults the built-in
+  // node's. The renderer and the runtime then need nothing of their own: IS does the rest, and
+  // the members not declared keep the built-in defaults. A declared member the node lacks, or of
+  // another type, or whose access IS may not bind (clause 4.8.3's table: an exposedField takes
+  // any, the others only their own), is an ExternProtoMismatch and is left unbound.
+  void bind_to_builtin(ProtoDecl* p, const NodeType* builtin, std::uint32_t line,
+                       std::uint32_t col) {
+    ProtoDecl* impl = scene_.new_proto();
+    impl->type.name = builtin->name;
+    impl->type.kind = NodeKind::Proto;
+    impl->type.categories = builtin->categories;
+    impl->line = line;
+    impl->column = col;
+    Node* body = scene_.new_node(builtin);
+    body->line = line;
+    body->column = col;
+    for (std::size_t i = 0; i < p->type.fields.size(); ++i) {
+      FieldDecl& f = p->type.fields[i];
+      // By name or event alias: "set_x" and "x_changed" stand for an exposedField x's events.
+      const FieldRef ref = builtin->find(f.name);
+      const int b = ref.index;
+      const FieldDecl* bf = ref ? &builtin->fields[std::size_t(b)] : nullptr;
+      const bool access_ok =
+          ref.role == FieldRef::Role::EventIn ? f.access == AccessType::EventIn
+          : ref.role == FieldRef::Role::EventOut
+              ? f.access == AccessType::EventOut
+              : bf && (bf->access == AccessType::ExposedField || bf->access == f.access);
+      const bool ok = bf && bf->type == f.type && access_ok;
+      if (!ok) {
+        at(Severity::Error, ErrorCode::ExternProtoMismatch, line, col,
+           p->type.name + "." + f.name + " (" + builtin->name +
+               (bf ? " has " + std::string(access_type_name(bf->access)) + " " +
+                         std::string(field_type_name(bf->type)) + " " + bf->name
+                   : " has no such member") +
+               ")");
+      } else {
+        if (f.access == AccessType::Field || f.access == AccessType::ExposedField)
+          f.default_value = bf->default_value;
+        f.accepts = bf->accepts;
+        body->is.push_back({static_cast<std::uint16_t>(b), static_cast<std::uint16_t>(i)});
+      }
+      impl->type.fields.push_back(f);
+    }
+    Statement st;
+    st.kind = Statement::Kind::Node;
+    st.node = body;
+    impl->body.push_back(st);
+    p->implementation = impl;
+    p->type.categories = builtin->categories;
   }
 
   // ---- files: Inline and EXTERNPROTO ----
