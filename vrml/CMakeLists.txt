@@ -10,6 +10,7 @@ add_library(hanim_vrml
   src/parser.cpp
   src/resolver.cpp
   src/writer.cpp
+  src/instance.cpp
 )
 add_library(hanim::vrml ALIAS hanim_vrml)
 set_target_properties(hanim_vrml PROPERTIES EXPORT_NAME vrml OUTPUT_NAME hanim_vrml)

@@ -18,6 +18,7 @@
 #include "hanim/hanim/skin.hpp"
 #include "hanim/render/elevation_extrusion.hpp"
 #include "hanim/render/text.hpp"
+#include "hanim/vrml/instance.hpp"
 #include "hanim/vrml/node_table.hpp"
 
 namespace hanim::render {
@@ -104,58 +105,22 @@ Kind kind_of(const vrml::NodeType* type) {
   return it == kinds.end() ? Kind::Other : it->second;
 }
 
-bool is_proto_instance(const Node* n) {
-  return n->type &&
-         (n->type->kind == vrml::NodeKind::Proto || n->type->kind == vrml::NodeKind::ExternProto);
-}
+using vrml::is_proto_instance;
+// IS bindings are resolved by vrml's instance-field view (shared with the runtime): a Frame is
+// one PROTO instance being expanded, a Ref a field's value with the frame its nodes live in.
+using Frame = vrml::InstanceFrame;
+using Ref = vrml::FieldView;
 
-// The PROTO whose body an instance uses: its own, or an EXTERNPROTO's loaded implementation.
 const vrml::ProtoDecl* implementation(const Node* n) {
-  const vrml::ProtoDecl* d = n->type->proto;
-  if (d && d->is_extern()) d = d->implementation;
-  return d;
-}
-
-// One PROTO instance being expanded: IS bindings inside `decl`'s body read `instance`'s fields.
-struct Frame {
-  const Node* instance = nullptr;
-  const vrml::ProtoDecl* decl = nullptr;
-  const Frame* parent = nullptr;  // the frame the instance itself lives in
-};
-
-// A value and the frame its nodes live in (a value reached through IS belongs to the outer one).
-struct Ref {
-  const Value* value = nullptr;
-  const Frame* frame = nullptr;
-};
-
-Ref resolve(const Node* n, int index, const Frame* f);
-
-Ref resolve_proto_field(const Frame* f, int proto_field) {
-  const vrml::FieldDecl& decl_field = f->decl->type.fields[proto_field];
-  const Node* inst = f->instance;
-  // An EXTERNPROTO's interface may list fields in another order: match by name.
-  const int idx =
-      inst->type->proto == f->decl ? proto_field : inst->type->find_exact(decl_field.name);
-  if (idx >= 0) {
-    if (const vrml::FieldEntry* e = inst->explicit_field(idx)) return {&e->value, f->parent};
-    if (f->parent)
-      for (const auto& b : inst->is)
-        if (b.field == idx) return resolve_proto_field(f->parent, b.proto_field);
-  }
-  return {&decl_field.default_value, f->parent};
+  return vrml::instance_implementation(n);
 }
 
 Ref resolve(const Node* n, int index, const Frame* f) {
-  if (index < 0) return {};
-  if (f)
-    for (const auto& b : n->is)
-      if (b.field == index) return resolve_proto_field(f, b.proto_field);
-  return {n->get(index), f};
+  return vrml::field_view(n, index, f);
 }
 
 Ref field(const Node* n, std::string_view name, const Frame* f) {
-  return resolve(n, n->type->find_exact(name), f);
+  return vrml::field_view(n, name, f);
 }
 
 template <class T>
@@ -270,10 +235,9 @@ class Builder {
  private:
   const WorldOptions& opt_;
   World& w_;
-  std::deque<Frame> frames_;
   // One Frame per (instance, PROTO, outer frame): a USEd instance expands in the same frame, so
   // its IS-dependent geometry is still built once.
-  std::map<std::tuple<const Node*, const vrml::ProtoDecl*, const Frame*>, const Frame*> frame_of_;
+  vrml::InstanceFrames frames_;
   std::vector<std::pair<const Node*, const Frame*>> stack_;  // a PROTO body recurs per frame
   std::map<std::tuple<const Node*, const Frame*, bool>, int> mesh_cache_;
   std::map<std::string, int> primitive_cache_;  // "Sphere 0.02": equal primitives share a mesh
@@ -377,12 +341,7 @@ class Builder {
   }
 
   const Frame* frame(const Node* instance, const vrml::ProtoDecl* decl, const Frame* outer) {
-    const Frame*& f = frame_of_[std::make_tuple(instance, decl, outer)];
-    if (!f) {
-      frames_.push_back({instance, decl, outer});
-      f = &frames_.back();
-    }
-    return f;
+    return frames_.get(instance, decl, outer);
   }
 
   bool budget() {

@@ -5,6 +5,7 @@
 #include <utility>
 
 #include "hanim/core/diagnostics.hpp"
+#include "hanim/vrml/instance.hpp"
 #include "interpolate.hpp"
 
 namespace hanim::runtime {
@@ -60,23 +61,21 @@ std::string_view message_text(RuntimeCode code) {
 
 Runtime::Runtime(const vrml::Scene& scene, RuntimeOptions options)
     : scene_(scene), options_(options) {
-  for (const vrml::Node* root : scene_.roots()) collect(root, 0);
+  for (const vrml::Node* root : scene_.roots()) collect(root, nullptr, 0);
   routes_.resize(nodes_.size());
-  for (std::size_t i = 0; i < nodes_.size(); ++i)
-    routes_[i].resize(nodes_[i].node->type->fields.size());
-  for (const vrml::Route& r : scene_.routes) {
-    const auto from = index_.find(r.from), to = index_.find(r.to);
-    if (from == index_.end() || to == index_.end()) continue;
-    if (r.from_field >= routes_[from->second].size()) continue;
-    auto& targets = routes_[from->second][r.from_field];
-    const Target t{to->second, r.to_field};
-    // A ROUTE written twice is one route (clause 4.10.2).
-    if (std::none_of(targets.begin(), targets.end(),
-                     [&](const Target& x) { return x.node == t.node && x.field == t.field; })) {
-      targets.push_back(t);
-      ++route_count_;
-    }
+  is_in_.resize(nodes_.size());
+  is_out_.resize(nodes_.size());
+  for (std::size_t i = 0; i < nodes_.size(); ++i) {
+    const std::size_t count = nodes_[i].node->type->fields.size();
+    routes_[i].resize(count);
+    is_in_[i].resize(count);
+    is_out_[i].resize(count);
   }
+  for (const vrml::Route& r : scene_.routes) add_route(r, nullptr);
+  // Each PROTO body expanded: its ROUTEs between its own nodes, and its IS connections.
+  for (const vrml::InstanceFrame* f : expanded_)
+    for (const vrml::Route& r : f->decl->routes) add_route(r, f);
+  connect_is();
   slot_base_.resize(nodes_.size());
   std::uint32_t slots = 0;
   for (std::size_t i = 0; i < nodes_.size(); ++i) {
@@ -89,29 +88,92 @@ Runtime::Runtime(const vrml::Scene& scene, RuntimeOptions options)
 
 Runtime::~Runtime() = default;
 
-void Runtime::collect(const vrml::Node* n, int depth) {
-  if (!n || !n->type || depth > 10'000 || index_.count(n)) return;
+std::uint32_t Runtime::find_state(const vrml::Node* n, const vrml::InstanceFrame* frame) const {
+  if (!frame) {
+    const auto it = index_.find(n);
+    return it == index_.end() ? kNone : it->second;
+  }
+  const auto it = body_index_.find({n, frame});
+  return it == body_index_.end() ? kNone : it->second;
+}
+
+void Runtime::add_route(const vrml::Route& r, const vrml::InstanceFrame* frame) {
+  const std::uint32_t from = find_state(r.from, frame), to = find_state(r.to, frame);
+  if (from == kNone || to == kNone) return;
+  if (r.from_field >= routes_[from].size()) return;
+  auto& targets = routes_[from][r.from_field];
+  const Target t{to, r.to_field};
+  // A ROUTE written twice is one route (clause 4.10.2).
+  if (std::none_of(targets.begin(), targets.end(),
+                   [&](const Target& x) { return x.node == t.node && x.field == t.field; })) {
+    targets.push_back(t);
+    ++route_count_;
+  }
+}
+
+void Runtime::connect_is() {
+  for (std::uint32_t id = 0; id < nodes_.size(); ++id) {
+    const vrml::InstanceFrame* f = nodes_[id].frame;
+    if (!f) continue;
+    const std::uint32_t inst = find_state(f->instance, f->parent);
+    if (inst == kNone) continue;
+    for (const vrml::IsBinding& b : nodes_[id].node->is) {
+      const int member = vrml::instance_field(*f, b.proto_field);
+      if (member < 0 || b.field >= is_out_[id].size()) continue;
+      // The interface member's access says which way events pass (clause 4.8.3): an eventIn
+      // or exposedField of the instance into the body node, the body node out through an
+      // eventOut or exposedField. A field IS field gave the initial value only.
+      const vrml::AccessType access = f->decl->type.fields[b.proto_field].access;
+      const auto m = static_cast<std::uint16_t>(member);
+      if (access == vrml::AccessType::EventIn || access == vrml::AccessType::ExposedField)
+        is_in_[inst][m].push_back({id, b.field});
+      if (access == vrml::AccessType::EventOut || access == vrml::AccessType::ExposedField)
+        is_out_[id][b.field].push_back({inst, m});
+    }
+  }
+}
+
+void Runtime::collect(const vrml::Node* n, const vrml::InstanceFrame* frame, int depth) {
+  if (!n || !n->type || depth > 10'000 || find_state(n, frame) != kNone) return;
   const auto id = static_cast<std::uint32_t>(nodes_.size());
-  index_.emplace(n, id);
+  if (frame)
+    body_index_.emplace(std::make_pair(n, frame), id);
+  else
+    index_.emplace(n, id);
   NodeState s;
   s.node = n;
+  s.frame = frame;
   s.kind = kind_of(n);
   const std::size_t count = n->type->fields.size();
   s.fields.reserve(count);
+  // The values as the instance chain gives them (IS followed), and the frame their nodes live in.
+  std::vector<vrml::FieldView> views;
+  views.reserve(count);
   for (std::size_t i = 0; i < count; ++i) {
-    const vrml::Value* v = n->get(static_cast<int>(i));
-    s.fields.push_back(v ? *v : vrml::make_value(n->type->fields[i].type));
+    const vrml::FieldView v = vrml::field_view(n, static_cast<int>(i), frame);
+    views.push_back(v);
+    s.fields.push_back(v.value ? *v.value : vrml::make_value(n->type->fields[i].type));
   }
   if (s.kind == Kind::TimeSensor) time_sensors_.push_back(id);
   nodes_.push_back(std::move(s));
-  // Children through the values (the state's copy: nodes_ may move while recursing).
-  for (std::size_t i = 0; i < count; ++i) {
-    const vrml::Value* v = n->get(static_cast<int>(i));
-    if (!v) continue;
-    if (const auto* one = std::get_if<vrml::Node*>(v)) collect(*one, depth + 1);
-    if (const auto* many = std::get_if<std::vector<vrml::Node*>>(v))
-      for (const vrml::Node* k : *many) collect(k, depth + 1);
+  // Children through the values (the views point into the Scene: nodes_ may move meanwhile).
+  for (const vrml::FieldView& v : views) {
+    if (!v.value) continue;
+    if (const auto* one = std::get_if<vrml::Node*>(v.value)) collect(*one, v.frame, depth + 1);
+    if (const auto* many = std::get_if<std::vector<vrml::Node*>>(v.value))
+      for (const vrml::Node* k : *many) collect(k, v.frame, depth + 1);
   }
+  // A PROTO instance runs its body once per instance: every node statement of it (the first
+  // node, and the sensors and interpolators after it), each in the instance's frame.
+  const vrml::ProtoDecl* impl = vrml::instance_implementation(n);
+  if (!impl) return;
+  int nesting = 0;
+  for (const vrml::InstanceFrame* p = frame; p; p = p->parent) ++nesting;
+  if (nesting >= kMaxProtoNesting) return;  // a PROTO that instantiates itself
+  const vrml::InstanceFrame* inner = frames_.get(n, impl, frame);
+  expanded_.push_back(inner);
+  for (const vrml::Statement& st : impl->body)
+    if (st.kind == vrml::Statement::Kind::Node) collect(st.node, inner, depth + 1);
 }
 
 void Runtime::diagnose(RuntimeCode code, const vrml::Node* node, std::string detail) {
@@ -119,8 +181,13 @@ void Runtime::diagnose(RuntimeCode code, const vrml::Node* node, std::string det
 }
 
 bool Runtime::post(const vrml::Node* node, std::string_view member, vrml::Value value) {
-  const auto it = index_.find(node);
-  if (it == index_.end()) {
+  return post(node, nullptr, member, std::move(value));
+}
+
+bool Runtime::post(const vrml::Node* node, const vrml::InstanceFrame* frame,
+                   std::string_view member, vrml::Value value) {
+  const std::uint32_t id = find_state(node, frame);
+  if (id == kNone) {
     diagnose(RuntimeCode::BadPost, node, "a node the runtime does not hold");
     return false;
   }
@@ -138,29 +205,47 @@ bool Runtime::post(const vrml::Node* node, std::string_view member, vrml::Value 
                         : "a value of the wrong type"));
     return false;
   }
-  posted_.push_back({it->second, static_cast<std::uint16_t>(ref.index), std::move(value)});
+  posted_.push_back({id, static_cast<std::uint16_t>(ref.index), std::move(value)});
   return true;
 }
 
 const vrml::Value* Runtime::value(const vrml::Node* node, std::string_view member) const {
+  return value(node, nullptr, member);
+}
+
+const vrml::Value* Runtime::value(const vrml::Node* node, const vrml::InstanceFrame* frame,
+                                  std::string_view member) const {
   if (!node || !node->type) return nullptr;
   const vrml::FieldRef ref = node->type->find(member);
-  return ref ? value(node, ref.index) : nullptr;
+  return ref ? value(node, frame, ref.index) : nullptr;
 }
 
 const vrml::Value* Runtime::value(const vrml::Node* node, int field_index) const {
-  const auto it = index_.find(node);
-  if (it == index_.end()) return nullptr;
-  const NodeState& s = nodes_[it->second];
+  return value(node, nullptr, field_index);
+}
+
+const vrml::Value* Runtime::value(const vrml::Node* node, const vrml::InstanceFrame* frame,
+                                  int field_index) const {
+  const std::uint32_t id = find_state(node, frame);
+  if (id == kNone) return nullptr;
+  const NodeState& s = nodes_[id];
   if (field_index < 0 || std::size_t(field_index) >= s.fields.size()) return nullptr;
   return &s.fields[std::size_t(field_index)];
+}
+
+const vrml::InstanceFrame* Runtime::frame(const vrml::Node* instance,
+                                          const vrml::InstanceFrame* outer) const {
+  return frames_.find(instance, vrml::instance_implementation(instance), outer);
 }
 
 void Runtime::set_field(std::uint32_t node, std::uint16_t f, const vrml::Value& v) {
   nodes_[node].fields[f] = v;
   if (changed_stamp_[node] != step_) {
     changed_stamp_[node] = step_;
-    changed_.push_back(nodes_[node].node);
+    if (nodes_[node].frame)
+      changed_in_bodies_.push_back({nodes_[node].node, nodes_[node].frame});
+    else
+      changed_.push_back(nodes_[node].node);
   }
 }
 
@@ -175,12 +260,27 @@ void Runtime::send(std::uint32_t node, std::uint16_t f, const vrml::Value& v) {
   NodeState& s = nodes_[node];
   if (s.node->type->fields[f].access == vrml::AccessType::EventOut) s.fields[f] = v;
   for (const Target& t : routes_[node][f]) queue_.push_back({t.node, t.field, v});
+  // Out of a PROTO body through IS, in the same timestamp (IS is not a ROUTE): the instance's
+  // eventOut sends, and an exposedField of the interface takes the value first.
+  for (const Target& t : is_out_[node][f]) {
+    if (nodes_[t.node].node->type->fields[t.field].access == vrml::AccessType::ExposedField)
+      set_field(t.node, t.field, v);
+    send(t.node, t.field, v);
+  }
 }
 
 void Runtime::receive(std::uint32_t node, std::uint16_t f, const vrml::Value& v) {
   ++stats_.events;
   NodeState& s = nodes_[node];
   const vrml::FieldDecl& decl = s.node->type->fields[f];
+  if (!is_in_[node][f].empty()) {
+    // Into a PROTO body through IS: the instance keeps an exposedField's value (what readers of
+    // the instance see), and its body nodes take the event; what they send comes back out
+    // through is_out_, so the instance does not send x_changed itself.
+    if (decl.access == vrml::AccessType::ExposedField) set_field(node, f, v);
+    for (const Target& t : is_in_[node][f]) receive(t.node, t.field, v);
+    return;
+  }
   switch (s.kind) {
     case Kind::Script:
       if (!s.warned) {
@@ -235,6 +335,7 @@ StepStats Runtime::advance(double now) {
   started_ = true;
   ++step_;
   changed_.clear();
+  changed_in_bodies_.clear();
   stats_ = {};
   queue_.clear();
   std::size_t budget = options_.max_events_per_step;

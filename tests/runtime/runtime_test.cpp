@@ -189,5 +189,176 @@ TEST(Runtime, TimeDoesNotGoBack) {
   EXPECT_EQ(std::get<double>(*w.rt->value(w.def("T"), "time")), 5);
 }
 
+// ---- PROTO bodies and IS (clause 4.8.3) ----
+
+// A PROTO whose body holds a Transform bound to the interface both ways, an eventIn into a
+// TimeSensor, and an eventOut from it.
+const char* kMover = R"(
+PROTO Mover [ exposedField SFVec3f where 0 0 0
+              eventIn SFTime go
+              eventOut SFBool running
+              field SFTime period 2 ] {
+  DEF Body Transform { translation IS where }
+  DEF Clock TimeSensor { cycleInterval IS period startTime IS go isActive IS running }
+}
+)";
+
+TEST(RuntimeProto, AnEventIntoAnInstancesEventInReachesTheBodyNode) {
+  World w = load(std::string(kMover) + "DEF M Mover { period 3 }\n");
+  const vrml::Node* m = w.def("M");
+  const vrml::InstanceFrame* f = w.rt->frame(m);
+  ASSERT_NE(f, nullptr);
+  EXPECT_EQ(f->instance, m);
+  const vrml::Node* clock = w.def("Clock");
+  // The body node, for this instance: `field IS` gave it the instance's value.
+  ASSERT_NE(w.rt->value(clock, f, "cycleInterval"), nullptr);
+  EXPECT_EQ(std::get<double>(*w.rt->value(clock, f, "cycleInterval")), 3.0);
+  EXPECT_EQ(w.rt->value(clock, "cycleInterval"), nullptr);  // not a top-level node
+  EXPECT_EQ(w.rt->node_count(), 3u);                        // M, its Body and its Clock
+  w.rt->advance(10);  // loaded at 10: the clock's one cycle from startTime 0 is over
+  EXPECT_FALSE(std::get<bool>(*w.rt->value(m, "running")));
+  // An event into M.go is the body TimeSensor's set_startTime: it starts at 11.
+  ASSERT_TRUE(w.rt->post(m, "go", vrml::Value(11.0)));
+  w.rt->advance(11);
+  EXPECT_EQ(std::get<double>(*w.rt->value(clock, f, "startTime")), 11.0);
+  EXPECT_TRUE(std::get<bool>(*w.rt->value(clock, f, "isActive")));
+  // ... and its isActive left through M.running.
+  EXPECT_TRUE(std::get<bool>(*w.rt->value(m, "running")));
+  w.rt->advance(14.5);  // past one cycle of 3 s: the sensor stops
+  EXPECT_FALSE(std::get<bool>(*w.rt->value(m, "running")));
+}
+
+TEST(RuntimeProto, AnExposedFieldPassesBothWays) {
+  World w = load(std::string(kMover) +
+                 "DEF A Mover { where 1 0 0 }\n"
+                 "DEF Out Transform { }\n"
+                 "ROUTE A.where_changed TO Out.set_translation\n");
+  const vrml::Node *a = w.def("A"), *body = w.def("Body");
+  const vrml::InstanceFrame* f = w.rt->frame(a);
+  ASSERT_NE(f, nullptr);
+  EXPECT_EQ(vec3(*w.rt, a, "where"), (vrml::Vec3f{1, 0, 0}));
+  ASSERT_NE(w.rt->value(body, f, "translation"), nullptr);
+  EXPECT_EQ(std::get<vrml::Vec3f>(*w.rt->value(body, f, "translation")), (vrml::Vec3f{1, 0, 0}));
+  w.rt->advance(0);
+  ASSERT_TRUE(w.rt->post(a, "set_where", vrml::Vec3f{2, 3, 4}));
+  const StepStats st = w.rt->advance(1);
+  // In: the body Transform took it. Out: its translation_changed is A.where_changed, routed on.
+  EXPECT_EQ(std::get<vrml::Vec3f>(*w.rt->value(body, f, "translation")), (vrml::Vec3f{2, 3, 4}));
+  EXPECT_EQ(vec3(*w.rt, a, "where"), (vrml::Vec3f{2, 3, 4}));
+  EXPECT_EQ(vec3(*w.rt, w.def("Out"), "translation"), (vrml::Vec3f{2, 3, 4}));
+  EXPECT_EQ(st.events, 3u);  // A.set_where, Body.set_translation, Out.set_translation
+  ASSERT_EQ(w.rt->changed_in_bodies().size(), 1u);
+  EXPECT_EQ(w.rt->changed_in_bodies()[0].node, body);
+  EXPECT_EQ(w.rt->changed_in_bodies()[0].frame, f);
+  // The body node alone (a post into it) also comes out through IS.
+  ASSERT_TRUE(w.rt->post(body, f, "set_translation", vrml::Vec3f{5, 5, 5}));
+  w.rt->advance(2);
+  EXPECT_EQ(vec3(*w.rt, a, "where"), (vrml::Vec3f{5, 5, 5}));
+  EXPECT_EQ(vec3(*w.rt, w.def("Out"), "translation"), (vrml::Vec3f{5, 5, 5}));
+}
+
+TEST(RuntimeProto, EachInstanceHasItsOwnBody) {
+  World w = load(std::string(kMover) + "DEF A Mover { } DEF B Mover { where 0 1 0 }\n");
+  const vrml::Node *a = w.def("A"), *b = w.def("B"), *body = w.def("Body");
+  const vrml::InstanceFrame *fa = w.rt->frame(a), *fb = w.rt->frame(b);
+  ASSERT_NE(fa, nullptr);
+  ASSERT_NE(fb, nullptr);
+  EXPECT_NE(fa, fb);
+  w.rt->advance(0);
+  ASSERT_TRUE(w.rt->post(a, "where", vrml::Vec3f{9, 9, 9}));
+  w.rt->advance(1);
+  EXPECT_EQ(std::get<vrml::Vec3f>(*w.rt->value(body, fa, "translation")), (vrml::Vec3f{9, 9, 9}));
+  EXPECT_EQ(std::get<vrml::Vec3f>(*w.rt->value(body, fb, "translation")), (vrml::Vec3f{0, 1, 0}));
+  EXPECT_EQ(vec3(*w.rt, b, "where"), (vrml::Vec3f{0, 1, 0}));
+}
+
+TEST(RuntimeProto, RoutesInsideABodyRunPerInstance) {
+  World w = load(
+      "PROTO Spinner [ eventIn SFFloat set_fraction eventOut SFRotation spin ] {\n"
+      "  DEF Turn Transform { }\n"
+      "  DEF Rot OrientationInterpolator { key [0 1] keyValue [0 1 0 0, 0 1 0 2]\n"
+      "                                    set_fraction IS set_fraction }\n"
+      "  ROUTE Rot.value_changed TO Turn.set_rotation\n"
+      "  ROUTE Turn.rotation_changed TO Turn.set_rotation\n"  // a loop inside the body
+      "}\n"
+      "DEF S Spinner { }\n"
+      "DEF Other Spinner { }\n"
+      "DEF T TimeSensor { loop TRUE }\n"
+      "ROUTE T.fraction_changed TO S.set_fraction\n");
+  const vrml::Node *s = w.def("S"), *turn = w.def("Turn");
+  EXPECT_EQ(w.rt->route_count(), 5u);  // 2 per body, the top-level one
+  w.rt->advance(0);
+  w.rt->advance(0.5);
+  const auto r = std::get<vrml::Rotation>(*w.rt->value(turn, w.rt->frame(s), "rotation"));
+  EXPECT_NEAR(r.y, 1, 1e-5);
+  EXPECT_NEAR(r.angle, 1.0, 1e-4);
+  // The other instance's body was not driven.
+  EXPECT_EQ(std::get<vrml::Rotation>(*w.rt->value(turn, w.rt->frame(w.def("Other")), "rotation")),
+            (vrml::Rotation{}));
+}
+
+TEST(RuntimeProto, AnEventOutOfTheBodyLeavesThroughTheInstance) {
+  World w = load(
+      "PROTO Spinner [ eventIn SFFloat set_fraction eventOut SFRotation spin ] {\n"
+      "  DEF Rot OrientationInterpolator { key [0 1] keyValue [0 1 0 0, 0 1 0 2]\n"
+      "                                    set_fraction IS set_fraction value_changed IS spin }\n"
+      "}\n"
+      "DEF S Spinner { }\n"
+      "DEF Out Transform { }\n"
+      "ROUTE S.spin TO Out.set_rotation\n");
+  w.rt->advance(0);
+  ASSERT_TRUE(w.rt->post(w.def("S"), "set_fraction", vrml::Value(0.25f)));
+  w.rt->advance(1);
+  const auto r = std::get<vrml::Rotation>(*w.rt->value(w.def("Out"), "rotation"));
+  EXPECT_NEAR(r.angle, 0.5, 1e-4);
+  // An eventOut keeps its last value.
+  EXPECT_NEAR(std::get<vrml::Rotation>(*w.rt->value(w.def("S"), "spin")).angle, 0.5, 1e-4);
+}
+
+TEST(RuntimeProto, NestedProtosPassEventsThroughEveryLevel) {
+  World w = load(
+      "PROTO Inner [ exposedField SFVec3f at 0 0 0 eventOut SFVec3f moved ] {\n"
+      "  DEF Leaf Transform { translation IS at translation_changed IS moved }\n"
+      "}\n"
+      "PROTO Outer [ exposedField SFVec3f pos 1 1 1 eventOut SFVec3f done ] {\n"
+      "  DEF Mid Inner { at IS pos moved IS done }\n"
+      "}\n"
+      "DEF O Outer { pos 7 0 0 }\n"
+      "DEF Out Transform { }\n"
+      "ROUTE O.done TO Out.set_translation\n");
+  const vrml::Node *o = w.def("O"), *mid = w.def("Mid"), *leaf = w.def("Leaf");
+  const vrml::InstanceFrame* fo = w.rt->frame(o);
+  ASSERT_NE(fo, nullptr);
+  const vrml::InstanceFrame* fm = w.rt->frame(mid, fo);
+  ASSERT_NE(fm, nullptr);
+  EXPECT_EQ(fm->parent, fo);
+  // The initial value followed IS through both levels to O's.
+  EXPECT_EQ(std::get<vrml::Vec3f>(*w.rt->value(leaf, fm, "translation")), (vrml::Vec3f{7, 0, 0}));
+  w.rt->advance(0);
+  ASSERT_TRUE(w.rt->post(o, "set_pos", vrml::Vec3f{0, 2, 0}));
+  w.rt->advance(1);
+  EXPECT_EQ(std::get<vrml::Vec3f>(*w.rt->value(leaf, fm, "translation")), (vrml::Vec3f{0, 2, 0}));
+  EXPECT_EQ(std::get<vrml::Vec3f>(*w.rt->value(mid, fo, "at")), (vrml::Vec3f{0, 2, 0}));
+  EXPECT_EQ(vec3(*w.rt, o, "pos"), (vrml::Vec3f{0, 2, 0}));
+  // Out of the leaf, through Mid.moved, through O.done, to the top-level ROUTE.
+  EXPECT_EQ(vec3(*w.rt, w.def("Out"), "translation"), (vrml::Vec3f{0, 2, 0}));
+}
+
+TEST(RuntimeProto, AnExternProtoOfABuiltInNodeRunsAsThatNode) {
+  World w = load(
+      "EXTERNPROTO Clock [ exposedField SFBool loop exposedField SFTime cycleInterval\n"
+      "                    eventOut SFFloat fraction_changed ] "
+      "\"urn:web3d:vrml97:node:TimeSensor\"\n"
+      "DEF C Clock { loop TRUE cycleInterval 4 }\n"
+      "DEF P PositionInterpolator { key [0 1] keyValue [0 0 0, 4 0 0] }\n"
+      "DEF Out Transform { }\n"
+      "ROUTE C.fraction_changed TO P.set_fraction\n"
+      "ROUTE P.value_changed TO Out.set_translation\n");
+  w.rt->advance(0);
+  w.rt->advance(1);
+  const vrml::Vec3f t = vec3(*w.rt, w.def("Out"), "translation");
+  EXPECT_NEAR(t.x, 1, 1e-5);
+}
+
 }  // namespace
 }  // namespace hanim::runtime

@@ -4,13 +4,17 @@
 // clock of its own, no printing: a caller (hanim-view, a test) calls advance(now) once a frame and
 // reads the fields that changed.
 //
-// What it runs today: every node reachable from the scene's roots, PROTO instances included
-// through their own interface (an event to a Joint's set_rotation sets the instance's rotation,
-// which is what the renderer reads through IS); the top-level ROUTEs; exposedField semantics for
-// every node (set_x sets x and sends x_changed); TimeSensor; Color-, Coordinate-, Normal-,
-// Orientation-, Position- and ScalarInterpolator. Not yet: ROUTEs inside PROTO bodies, Inline
-// worlds' ROUTEs, Scripts (events to a Script are counted and dropped, with one diagnostic),
-// pointer and proximity sensors.
+// What it runs today: every node reachable from the scene's roots; PROTO instances with their
+// interface and their body, expanded once per instance (vrml::InstanceFrame, the same view of IS
+// the renderer uses): every node statement of the body, the body's ROUTEs, and events through
+// IS (clause 4.8.3) into the body from the instance's eventIns and exposedFields and out of it
+// through its eventOuts and exposedFields, nested PROTOs included. An event to a Joint's
+// set_rotation sets the instance's rotation (which the renderer reads) and its body Transform's,
+// and comes back out as the instance's rotation_changed. The top-level ROUTEs; exposedField
+// semantics for every node (set_x sets x and sends x_changed); TimeSensor; Color-, Coordinate-,
+// Normal-, Orientation-, Position- and ScalarInterpolator. Not yet: Inline worlds' ROUTEs,
+// Scripts (events to a Script are counted and dropped, with one diagnostic), pointer and
+// proximity sensors.
 //
 // Ownership and threads: a Runtime refers to the Scene it was made from (which must outlive it)
 // and owns the field values; it is not thread-safe (one thread drives it). Nothing throws except
@@ -18,12 +22,14 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <span>
 #include <string>
 #include <string_view>
 #include <unordered_map>
 #include <vector>
 
+#include "hanim/vrml/instance.hpp"
 #include "hanim/vrml/scene.hpp"
 #include "hanim/vrml/types.hpp"
 
@@ -73,16 +79,37 @@ class Runtime {
   // advance(). False, with a BadPost diagnostic, for a node the runtime does not hold, a member
   // that is not an eventIn, or a value of another type.
   bool post(const vrml::Node* node, std::string_view member, vrml::Value value);
+  // The same into a node of a PROTO body as expanded in `frame` (from frame() below).
+  bool post(const vrml::Node* node, const vrml::InstanceFrame* frame, std::string_view member,
+            vrml::Value value);
 
   // The current value of a field or exposedField (or an eventOut's last value) of `node`; null
   // for a node not held or an unknown member.
   [[nodiscard]] const vrml::Value* value(const vrml::Node* node, std::string_view member) const;
   [[nodiscard]] const vrml::Value* value(const vrml::Node* node, int field_index) const;
+  // The same for a node of a PROTO body as expanded in `frame`.
+  [[nodiscard]] const vrml::Value* value(const vrml::Node* node, const vrml::InstanceFrame* frame,
+                                         std::string_view member) const;
+  [[nodiscard]] const vrml::Value* value(const vrml::Node* node, const vrml::InstanceFrame* frame,
+                                         int field_index) const;
+  // The frame in which the body of `instance` (a PROTO instance living in `outer`, nullptr for
+  // the top level) was expanded; nullptr for a node that is not a held instance. Owned by the
+  // Runtime.
+  [[nodiscard]] const vrml::InstanceFrame* frame(const vrml::Node* instance,
+                                                 const vrml::InstanceFrame* outer = nullptr) const;
 
   // The nodes whose fields or exposedFields changed in the last advance(), each once, in the
   // order they first changed.
+  // Top-level nodes only (PROTO instances included, whose exposedFields follow their bodies).
   [[nodiscard]] std::span<const vrml::Node* const> changed() const { return changed_; }
+  // The nodes of PROTO bodies whose fields changed in the last advance(), with their frames.
+  struct BodyNode {
+    const vrml::Node* node = nullptr;
+    const vrml::InstanceFrame* frame = nullptr;
+  };
+  [[nodiscard]] std::span<const BodyNode> changed_in_bodies() const { return changed_in_bodies_; }
   [[nodiscard]] double now() const { return now_; }
+  // Node states: the top-level nodes and every PROTO body node once per instance.
   [[nodiscard]] std::size_t node_count() const { return nodes_.size(); }
   [[nodiscard]] std::size_t route_count() const { return route_count_; }
   [[nodiscard]] const std::vector<RuntimeDiagnostic>& diagnostics() const { return diagnostics_; }
@@ -101,6 +128,7 @@ class Runtime {
       Script,
     };
     const vrml::Node* node = nullptr;
+    const vrml::InstanceFrame* frame = nullptr;  // the PROTO body expansion it is in, if any
     Kind kind = Kind::Generic;
     std::vector<vrml::Value> fields;  // per type->fields index: the current value
     // TimeSensor: running, the start of the cycle it is in, a set_loop FALSE that lets the
@@ -124,7 +152,12 @@ class Runtime {
     std::uint16_t field;
     vrml::Value value;
   };
-  void collect(const vrml::Node* n, int depth);
+  static constexpr std::uint32_t kNone = 0xffffffffu;
+  static constexpr int kMaxProtoNesting = 64;  // PROTO bodies within bodies, per chain
+  std::uint32_t find_state(const vrml::Node* n, const vrml::InstanceFrame* frame) const;
+  void collect(const vrml::Node* n, const vrml::InstanceFrame* frame, int depth);
+  void add_route(const vrml::Route& r, const vrml::InstanceFrame* frame);
+  void connect_is();
   void receive(std::uint32_t node, std::uint16_t field, const vrml::Value& v);
   void send(std::uint32_t node, std::uint16_t field, const vrml::Value& v);
   void set_field(std::uint32_t node, std::uint16_t field, const vrml::Value& v);
@@ -134,13 +167,20 @@ class Runtime {
   const vrml::Scene& scene_;
   RuntimeOptions options_;
   std::vector<NodeState> nodes_;
-  std::unordered_map<const vrml::Node*, std::uint32_t> index_;
+  std::unordered_map<const vrml::Node*, std::uint32_t> index_;  // top-level nodes
+  std::map<std::pair<const vrml::Node*, const vrml::InstanceFrame*>, std::uint32_t> body_index_;
+  vrml::InstanceFrames frames_;
+  std::vector<const vrml::InstanceFrame*> expanded_;  // each PROTO body expansion, once
   // Per node, per field index: the routes from that eventOut.
   std::vector<std::vector<std::vector<Target>>> routes_;
+  // Per node, per field index: IS connections, into the body (on an instance's member) and out
+  // of it (on a body node's member, to the instance's).
+  std::vector<std::vector<std::vector<Target>>> is_in_, is_out_;
   std::size_t route_count_ = 0;
   std::vector<std::uint32_t> time_sensors_;
   std::vector<Event> posted_, queue_;
   std::vector<const vrml::Node*> changed_;
+  std::vector<BodyNode> changed_in_bodies_;
   std::vector<std::uint64_t> sent_stamp_;     // per (node, field) slot: the step it last sent in
   std::vector<std::uint32_t> slot_base_;      // per node: its first slot in sent_stamp_
   std::vector<std::uint64_t> changed_stamp_;  // per node
