@@ -64,7 +64,8 @@ struct StepStats {
 class Runtime {
  public:
   // Takes every node reachable from scene.roots() (through SFNode/MFNode fields) with its fields
-  // as the file gives them, and the scene's ROUTEs between them. No event is sent yet: the first
+  // as the file gives them, every PROTO instance's body once per instance (fields as IS gives
+  // them), and the ROUTEs of the scene and of each body. No event is sent yet: the first
   // advance() is the world's load (TimeSensors active at read time start then).
   explicit Runtime(const vrml::Scene& scene, RuntimeOptions options = {});
 
