@@ -272,6 +272,30 @@ TEST(RuntimeProto, EachInstanceHasItsOwnBody) {
   EXPECT_EQ(vec3(*w.rt, b, "where"), (vrml::Vec3f{0, 1, 0}));
 }
 
+TEST(RuntimeProto, AUsedInstanceIsOneExpansion) {
+  World w = load(std::string(kMover) + "DEF A Mover { } Group { children [ USE A USE A ] }\n");
+  EXPECT_EQ(w.rt->node_count(), 4u);  // A, its Body and Clock once, the Group
+}
+
+TEST(RuntimeProto, AJointsRotationComesBackOutOnce) {
+  World w = load(
+      "PROTO Joint [ exposedField SFRotation rotation 0 0 1 0 ] {\n"
+      "  DEF JT Transform { rotation IS rotation } }\n"
+      "DEF K Joint { }\n"
+      "DEF Out Transform { }\n"
+      "ROUTE K.rotation_changed TO Out.set_rotation\n");
+  w.rt->advance(0);
+  ASSERT_TRUE(w.rt->post(w.def("K"), "set_rotation", vrml::Rotation{1, 0, 0, 0.5f}));
+  const StepStats st = w.rt->advance(1);
+  EXPECT_EQ(st.events, 3u);  // K, its body Transform, Out
+  EXPECT_EQ(st.suppressed, 0u);
+  EXPECT_EQ(std::get<vrml::Rotation>(*w.rt->value(w.def("Out"), "rotation")),
+            (vrml::Rotation{1, 0, 0, 0.5f}));
+  EXPECT_EQ(
+      std::get<vrml::Rotation>(*w.rt->value(w.def("JT"), w.rt->frame(w.def("K")), "rotation")),
+      (vrml::Rotation{1, 0, 0, 0.5f}));
+}
+
 TEST(RuntimeProto, RoutesInsideABodyRunPerInstance) {
   World w = load(
       "PROTO Spinner [ eventIn SFFloat set_fraction eventOut SFRotation spin ] {\n"
