@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "hanim/core/diagnostics.hpp"
+#include "hanim/vrml/instance.hpp"
 #include "hanim/vrml/parser.hpp"
 #include "interpolate.hpp"
 
@@ -89,6 +90,10 @@ class Runtime::Slot final : public ScriptHost {
   void print(std::string_view text) override {
     if (rt_.log_.size() < kMaxLogLines) rt_.log_.emplace_back(text);
   }
+  const vrml::Value* own_field(int index) const override {
+    const auto& fields = rt_.nodes_[node_].fields;
+    return index >= 0 && std::size_t(index) < fields.size() ? &fields[std::size_t(index)] : nullptr;
+  }
   std::optional<vrml::FieldType> member_type(const vrml::Node* node, std::string_view member,
                                              bool write) const override {
     std::uint32_t id;
@@ -160,13 +165,15 @@ class Runtime::Slot final : public ScriptHost {
       return false;
     }
     out = parsed.scene->roots();
-    for (const vrml::Node* n : out) rt_.collect(n, 0);
+    const auto first = static_cast<std::uint32_t>(rt_.nodes_.size());
+    const std::size_t first_body = rt_.expanded_.size();
+    for (const vrml::Node* n : out) rt_.collect(n, nullptr, 0);
     rt_.grow();
-    for (const vrml::Route& r : parsed.scene->routes) {
-      const auto from = rt_.index_.find(r.from), to = rt_.index_.find(r.to);
-      if (from != rt_.index_.end() && to != rt_.index_.end())
-        rt_.add_route(from->second, r.from_field, to->second, r.to_field);
-    }
+    for (const vrml::Route& r : parsed.scene->routes) rt_.add_route(r, nullptr);
+    for (std::size_t i = first_body; i < rt_.expanded_.size(); ++i)
+      for (const vrml::Route& r : rt_.expanded_[i]->decl->routes)
+        rt_.add_route(r, rt_.expanded_[i]);
+    rt_.connect_is(first);
     rt_.created_.push_back(std::move(parsed.scene));
     return true;
   }
@@ -331,23 +338,27 @@ std::string_view message_text(RuntimeCode code) {
 
 Runtime::Runtime(const vrml::Scene& scene, RuntimeOptions options)
     : scene_(scene), options_(options) {
-  for (const vrml::Node* root : scene_.roots()) collect(root, 0);
+  for (const vrml::Node* root : scene_.roots()) collect(root, nullptr, 0);
   grow();
-  for (const vrml::Route& r : scene_.routes) {
-    const auto from = index_.find(r.from), to = index_.find(r.to);
-    if (from == index_.end() || to == index_.end()) continue;
-    if (r.from_field >= routes_[from->second].size()) continue;
-    add_route(from->second, r.from_field, to->second, r.to_field);
-  }
+  for (const vrml::Route& r : scene_.routes) add_route(r, nullptr);
+  // Each PROTO body expanded: its ROUTEs between its own nodes, and its IS connections.
+  for (const vrml::InstanceFrame* f : expanded_)
+    for (const vrml::Route& r : f->decl->routes) add_route(r, f);
+  connect_is();
 }
 
 void Runtime::grow() {
   const std::size_t old = routes_.size();
   routes_.resize(nodes_.size());
+  is_in_.resize(nodes_.size());
+  is_out_.resize(nodes_.size());
   slot_base_.resize(nodes_.size());
   auto slots = static_cast<std::uint32_t>(sent_stamp_.size());
   for (std::size_t i = old; i < nodes_.size(); ++i) {
-    routes_[i].resize(nodes_[i].node->type->fields.size());
+    const std::size_t count = nodes_[i].node->type->fields.size();
+    routes_[i].resize(count);
+    is_in_[i].resize(count);
+    is_out_[i].resize(count);
     slot_base_[i] = slots;
     slots += static_cast<std::uint32_t>(nodes_[i].fields.size());
   }
@@ -369,8 +380,8 @@ bool Runtime::add_route(std::uint32_t from, std::uint16_t out, std::uint32_t to,
 
 bool Runtime::find_member(const vrml::Node* n, std::string_view member, bool write,
                           std::uint32_t& id, std::uint16_t& field) const {
-  const auto it = index_.find(n);
-  if (it == index_.end()) return false;
+  const std::uint32_t state = find_state(n, nullptr);
+  if (state == kNone) return false;
   const vrml::FieldRef ref = n->type->find(member);
   if (!ref) return false;
   const vrml::AccessType a = n->type->fields[std::size_t(ref.index)].access;
@@ -379,7 +390,7 @@ bool Runtime::find_member(const vrml::Node* n, std::string_view member, bool wri
                            (a == A::ExposedField && ref.role != vrml::FieldRef::Role::EventOut))
                         : (a != A::EventIn && ref.role != vrml::FieldRef::Role::EventIn);
   if (!ok) return false;
-  id = it->second;
+  id = state;
   field = static_cast<std::uint16_t>(ref.index);
   return true;
 }
@@ -391,32 +402,90 @@ Runtime::~Runtime() {
   }
 }
 
-void Runtime::collect(const vrml::Node* n, int depth, std::int32_t parent) {
-  if (!n || !n->type || depth > 10'000 || index_.count(n)) return;
+std::uint32_t Runtime::find_state(const vrml::Node* n, const vrml::InstanceFrame* frame) const {
+  if (!frame) {
+    const auto it = index_.find(n);
+    return it == index_.end() ? kNone : it->second;
+  }
+  const auto it = body_index_.find({n, frame});
+  return it == body_index_.end() ? kNone : it->second;
+}
+
+void Runtime::add_route(const vrml::Route& r, const vrml::InstanceFrame* frame) {
+  const std::uint32_t from = find_state(r.from, frame), to = find_state(r.to, frame);
+  if (from == kNone || to == kNone) return;
+  if (r.from_field >= routes_[from].size()) return;
+  add_route(from, r.from_field, to, r.to_field);
+}
+
+void Runtime::connect_is(std::uint32_t first) {
+  for (std::uint32_t id = first; id < nodes_.size(); ++id) {
+    const vrml::InstanceFrame* f = nodes_[id].frame;
+    if (!f) continue;
+    const std::uint32_t inst = find_state(f->instance, f->parent);
+    if (inst == kNone) continue;
+    for (const vrml::IsBinding& b : nodes_[id].node->is) {
+      const int member = vrml::instance_field(*f, b.proto_field);
+      if (member < 0 || b.field >= is_out_[id].size()) continue;
+      // The interface member's access says which way events pass (clause 4.8.3): an eventIn
+      // or exposedField of the instance into the body node, the body node out through an
+      // eventOut or exposedField. A field IS field gave the initial value only.
+      const vrml::AccessType access = f->decl->type.fields[b.proto_field].access;
+      const auto m = static_cast<std::uint16_t>(member);
+      if (access == vrml::AccessType::EventIn || access == vrml::AccessType::ExposedField)
+        is_in_[inst][m].push_back({id, b.field});
+      if (access == vrml::AccessType::EventOut || access == vrml::AccessType::ExposedField)
+        is_out_[id][b.field].push_back({inst, m});
+    }
+  }
+}
+
+void Runtime::collect(const vrml::Node* n, const vrml::InstanceFrame* frame, int depth,
+                      std::int32_t parent) {
+  if (!n || !n->type || depth > 10'000 || find_state(n, frame) != kNone) return;
   const auto id = static_cast<std::uint32_t>(nodes_.size());
-  index_.emplace(n, id);
+  if (frame)
+    body_index_.emplace(std::make_pair(n, frame), id);
+  else
+    index_.emplace(n, id);
   NodeState s;
   s.node = n;
+  s.frame = frame;
   s.kind = kind_of(n);
   s.parent = parent;
   const std::size_t count = n->type->fields.size();
   s.fields.reserve(count);
+  // The values as the instance chain gives them (IS followed), and the frame their nodes live in.
+  std::vector<vrml::FieldView> views;
+  views.reserve(count);
   for (std::size_t i = 0; i < count; ++i) {
-    const vrml::Value* v = n->get(static_cast<int>(i));
-    s.fields.push_back(v ? *v : vrml::make_value(n->type->fields[i].type));
+    const vrml::FieldView v = vrml::field_view(n, static_cast<int>(i), frame);
+    views.push_back(v);
+    s.fields.push_back(v.value ? *v.value : vrml::make_value(n->type->fields[i].type));
   }
   if (s.kind == Kind::TimeSensor) time_sensors_.push_back(id);
   if (s.kind == Kind::ProximitySensor || s.kind == Kind::VisibilitySensor)
     environment_sensors_.push_back(id);
   nodes_.push_back(std::move(s));
-  // Children through the values (the state's copy: nodes_ may move while recursing).
-  for (std::size_t i = 0; i < count; ++i) {
-    const vrml::Value* v = n->get(static_cast<int>(i));
-    if (!v) continue;
-    if (const auto* one = std::get_if<vrml::Node*>(v)) collect(*one, depth + 1, std::int32_t(id));
-    if (const auto* many = std::get_if<std::vector<vrml::Node*>>(v))
-      for (const vrml::Node* k : *many) collect(k, depth + 1, std::int32_t(id));
+  // Children through the values (the views point into the Scene: nodes_ may move meanwhile).
+  for (const vrml::FieldView& v : views) {
+    if (!v.value) continue;
+    if (const auto* one = std::get_if<vrml::Node*>(v.value))
+      collect(*one, v.frame, depth + 1, std::int32_t(id));
+    if (const auto* many = std::get_if<std::vector<vrml::Node*>>(v.value))
+      for (const vrml::Node* k : *many) collect(k, v.frame, depth + 1, std::int32_t(id));
   }
+  // A PROTO instance runs its body once per instance: every node statement of it (the first
+  // node, and the sensors and interpolators after it), each in the instance's frame.
+  const vrml::ProtoDecl* impl = vrml::instance_implementation(n);
+  if (!impl) return;
+  int nesting = 0;
+  for (const vrml::InstanceFrame* p = frame; p; p = p->parent) ++nesting;
+  if (nesting >= kMaxProtoNesting) return;  // a PROTO that instantiates itself
+  const vrml::InstanceFrame* inner = frames_.get(n, impl, frame);
+  expanded_.push_back(inner);
+  for (const vrml::Statement& st : impl->body)
+    if (st.kind == vrml::Statement::Kind::Node) collect(st.node, inner, depth + 1, parent);
 }
 
 void Runtime::diagnose(RuntimeCode code, const vrml::Node* node, std::string detail) {
@@ -424,8 +493,13 @@ void Runtime::diagnose(RuntimeCode code, const vrml::Node* node, std::string det
 }
 
 bool Runtime::post(const vrml::Node* node, std::string_view member, vrml::Value value) {
-  const auto it = index_.find(node);
-  if (it == index_.end()) {
+  return post(node, nullptr, member, std::move(value));
+}
+
+bool Runtime::post(const vrml::Node* node, const vrml::InstanceFrame* frame,
+                   std::string_view member, vrml::Value value) {
+  const std::uint32_t id = find_state(node, frame);
+  if (id == kNone) {
     diagnose(RuntimeCode::BadPost, node, "a node the runtime does not hold");
     return false;
   }
@@ -443,29 +517,47 @@ bool Runtime::post(const vrml::Node* node, std::string_view member, vrml::Value 
                         : "a value of the wrong type"));
     return false;
   }
-  posted_.push_back({it->second, static_cast<std::uint16_t>(ref.index), std::move(value)});
+  posted_.push_back({id, static_cast<std::uint16_t>(ref.index), std::move(value)});
   return true;
 }
 
 const vrml::Value* Runtime::value(const vrml::Node* node, std::string_view member) const {
+  return value(node, nullptr, member);
+}
+
+const vrml::Value* Runtime::value(const vrml::Node* node, const vrml::InstanceFrame* frame,
+                                  std::string_view member) const {
   if (!node || !node->type) return nullptr;
   const vrml::FieldRef ref = node->type->find(member);
-  return ref ? value(node, ref.index) : nullptr;
+  return ref ? value(node, frame, ref.index) : nullptr;
 }
 
 const vrml::Value* Runtime::value(const vrml::Node* node, int field_index) const {
-  const auto it = index_.find(node);
-  if (it == index_.end()) return nullptr;
-  const NodeState& s = nodes_[it->second];
+  return value(node, nullptr, field_index);
+}
+
+const vrml::Value* Runtime::value(const vrml::Node* node, const vrml::InstanceFrame* frame,
+                                  int field_index) const {
+  const std::uint32_t id = find_state(node, frame);
+  if (id == kNone) return nullptr;
+  const NodeState& s = nodes_[id];
   if (field_index < 0 || std::size_t(field_index) >= s.fields.size()) return nullptr;
   return &s.fields[std::size_t(field_index)];
+}
+
+const vrml::InstanceFrame* Runtime::frame(const vrml::Node* instance,
+                                          const vrml::InstanceFrame* outer) const {
+  return frames_.find(instance, vrml::instance_implementation(instance), outer);
 }
 
 void Runtime::set_field(std::uint32_t node, std::uint16_t f, const vrml::Value& v) {
   nodes_[node].fields[f] = v;
   if (changed_stamp_[node] != epoch_) {
     changed_stamp_[node] = epoch_;
-    changed_.push_back(nodes_[node].node);
+    if (nodes_[node].frame)
+      changed_in_bodies_.push_back({nodes_[node].node, nodes_[node].frame});
+    else
+      changed_.push_back(nodes_[node].node);
   }
 }
 
@@ -480,12 +572,27 @@ void Runtime::send(std::uint32_t node, std::uint16_t f, const vrml::Value& v) {
   NodeState& s = nodes_[node];
   if (s.node->type->fields[f].access == vrml::AccessType::EventOut) s.fields[f] = v;
   for (const Target& t : routes_[node][f]) queue_.push_back({t.node, t.field, v});
+  // Out of a PROTO body through IS, in the same timestamp (IS is not a ROUTE): the instance's
+  // eventOut sends, and an exposedField of the interface takes the value first.
+  for (const Target& t : is_out_[node][f]) {
+    if (nodes_[t.node].node->type->fields[t.field].access == vrml::AccessType::ExposedField)
+      set_field(t.node, t.field, v);
+    send(t.node, t.field, v);
+  }
 }
 
 void Runtime::receive(std::uint32_t node, std::uint16_t f, const vrml::Value& v) {
   ++stats_.events;
   NodeState& s = nodes_[node];
   const vrml::FieldDecl& decl = s.node->type->fields[f];
+  if (!is_in_[node][f].empty()) {
+    // Into a PROTO body through IS: the instance keeps an exposedField's value (what readers of
+    // the instance see), and its body nodes take the event; what they send comes back out
+    // through is_out_, so the instance does not send x_changed itself.
+    if (decl.access == vrml::AccessType::ExposedField) set_field(node, f, v);
+    for (const Target& t : is_in_[node][f]) receive(t.node, t.field, v);
+    return;
+  }
   switch (s.kind) {
     case Kind::Script: {
       if (s.script < 0) {
@@ -578,6 +685,7 @@ void Runtime::drain() {
 StepStats Runtime::advance(double now) {
   ++epoch_;
   changed_.clear();
+  changed_in_bodies_.clear();
   stats_ = {};
   budget_ = options_.max_events_per_step;
   cut_ = false;

@@ -526,7 +526,7 @@ class DukScript final : public ScriptInstance {
       const vrml::FieldDecl& d = fields[i];
       if (is_builtin_script_field(d.name)) continue;
       if (d.access == vrml::AccessType::Field || d.access == vrml::AccessType::ExposedField) {
-        const vrml::Value* v = node_.get(int(i));
+        const vrml::Value* v = host_.own_field(int(i));
         push_value(ctx, v ? *v : d.default_value);
         duk_put_global_lstring(ctx, d.name.data(), d.name.size());
       }

@@ -119,15 +119,21 @@ void Runtime::process_pointer(const PointerInput& in) {
   std::vector<std::uint32_t> over;
   glm::mat4 group_to_world(1);
   if (in.shape) {
-    const auto it = index_.find(in.shape);
-    for (std::int32_t g = it == index_.end() ? -1 : nodes_[it->second].parent;
-         g >= 0 && over.empty(); g = nodes_[std::size_t(g)].parent) {
-      const vrml::Value* kids = value(nodes_[std::size_t(g)].node, "children");
-      const auto* list = kids ? std::get_if<std::vector<vrml::Node*>>(kids) : nullptr;
+    const std::uint32_t hit = find_state(in.shape, nullptr);
+    for (std::int32_t g = hit == kNone ? -1 : nodes_[hit].parent; g >= 0 && over.empty();
+         g = nodes_[std::size_t(g)].parent) {
+      const NodeState& group = nodes_[std::size_t(g)];
+      const int ci = group.node->type->find_exact("children");
+      const auto* list =
+          ci >= 0 ? std::get_if<std::vector<vrml::Node*>>(&group.fields[std::size_t(ci)]) : nullptr;
       for (const vrml::Node* k : list ? *list : std::vector<vrml::Node*>{}) {
-        const auto at = index_.find(k);
-        if (at != index_.end() && is_pointing(nodes_[at->second].kind) && enabled(at->second))
-          over.push_back(at->second);
+        // A child lives in the group's PROTO body, or (through IS) in an enclosing one.
+        std::uint32_t at = kNone;
+        for (const vrml::InstanceFrame* f = group.frame; at == kNone; f = f->parent) {
+          at = find_state(k, f);
+          if (!f) break;
+        }
+        if (at != kNone && is_pointing(nodes_[at].kind) && enabled(at)) over.push_back(at);
       }
       // An Anchor is a sensor for its own children (6.2), at its own level.
       if (nodes_[std::size_t(g)].kind == Kind::Anchor) over.push_back(std::uint32_t(g));

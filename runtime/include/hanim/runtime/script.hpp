@@ -58,6 +58,9 @@ class ScriptHost {
   virtual void set_description(std::string_view text) = 0;
   // print / Browser.print: a line for the viewer's log (the engine never prints).
   virtual void print(std::string_view text) = 0;
+  // The Script node's own field `index` as the runtime holds it (IS followed, for a Script in a
+  // PROTO body); null for an index it does not have.
+  [[nodiscard]] virtual const vrml::Value* own_field(int index) const = 0;
 
   // SFNode objects (C.6.5). The type of `member` of `node` (a field, exposedField or eventOut
   // to read; an eventIn or exposedField to write), nullopt when it has none of that name.
