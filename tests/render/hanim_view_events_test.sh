@@ -1,0 +1,164 @@
+#!/usr/bin/env bash
+# hanim-view --headless --events: the pointer driving a world's sensors (issue 15). Bad events
+# files; a TouchSensor starting a TimeSensor (touch_color.wrl), a PlaneSensor drag
+# (plane_drag.wrl), a TouchSensor into a Script (script_touch.wrl); and Nancy's HUD: a click on
+# "Walk" starts her walk, and her frames 1 s and 2 s after the click agree with view3dscene's
+# pictures of a copy whose walk is started at the click's time by its startTime field.
+# Environment: VIEW (hanim-view), IOU (hanim_render_iou), DATA (tests/render/data), HANIM_CORPUS
+# (Nancy; with HANIM_REQUIRE_CORPUS=1 her part fails when the corpus, view3dscene or xvfb-run is
+# missing, else it is left out with a note).
+set -u
+fails=0; passes=0
+check() {  # check NAME EXPECTED_STATUS COMMAND...
+  local name=$1 want=$2; shift 2
+  "$@" >"$tmp/out" 2>&1; local got=$?
+  if [[ $got -eq $want ]]; then passes=$((passes+1)); else
+    echo "FAIL $name: exit $got, wanted $want"; sed 's/^/  | /' "$tmp/out" | head -20; fails=$((fails+1)); fi
+}
+expect() {  # expect NAME CONDITION...
+  local name=$1; shift
+  if "$@"; then passes=$((passes+1)); else echo "FAIL $name"; fails=$((fails+1)); fi
+}
+arith() { (( $1 )); }  # arith "EXPRESSION": true when it is not 0 (the variables are global)
+tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+
+# The mean colour of the pixels of PNG that are not its corner's colour, and their mean x:
+# "R G B X" (0-255, pixels). Our PNGs are 8-bit RGB or RGBA, not interlaced.
+png_probe() {
+  python3 - "$1" <<'EOF'
+import struct, sys, zlib
+d = open(sys.argv[1], "rb").read()
+pos, idat, w, h, ctype = 8, b"", 0, 0, 0
+while pos < len(d):
+    n, kind = struct.unpack(">I4s", d[pos:pos + 8])
+    body = d[pos + 8:pos + 8 + n]
+    if kind == b"IHDR":
+        w, h, depth, ctype = struct.unpack(">IIBB", body[:10])
+    elif kind == b"IDAT":
+        idat += body
+    pos += 12 + n
+bpp = 4 if ctype == 6 else 3
+raw, stride = zlib.decompress(idat), w * bpp
+rows, prev = [], bytearray(stride)
+for y in range(h):
+    f, line = raw[y * (stride + 1)], bytearray(raw[y * (stride + 1) + 1:(y + 1) * (stride + 1)])
+    for i in range(stride):
+        a = line[i - bpp] if i >= bpp else 0
+        b, c = prev[i], prev[i - bpp] if i >= bpp else 0
+        p = [0, a, b, (a + b) // 2, a + b - c][f]
+        if f == 4:
+            pa, pb, pc = abs(b - c), abs(a - c), abs(a + b - 2 * c)
+            p = a if pa <= pb and pa <= pc else (b if pb <= pc else c)
+        line[i] = (line[i] + p) & 255
+    rows.append(line); prev = line
+bg = tuple(rows[0][0:3])
+n = r = g = bl = sx = 0
+for y in range(h):
+    for x in range(w):
+        px = tuple(rows[y][x * bpp:x * bpp + 3])
+        if px != bg:
+            n += 1; r += px[0]; g += px[1]; bl += px[2]; sx += x
+print("%d %d %d %d" % ((r // n, g // n, bl // n, sx // n) if n else (0, 0, 0, -1)))
+EOF
+}
+
+# Bad events files: the file and line, exit 1.
+printf '0.5 jump 3 4\n' >"$tmp/bad1.events"
+check bad-event 1 "$VIEW" --headless "$DATA/touch_color.wrl" --events "$tmp/bad1.events" --out "$tmp/x.png"
+expect bad-event-says grep -q "bad1.events:1: unknown event 'jump'" "$tmp/out"
+printf '# fine\n2 move 1 1\n1 press 1 1\n' >"$tmp/bad2.events"
+check time-back 1 "$VIEW" --headless "$DATA/touch_color.wrl" --events "$tmp/bad2.events" --out "$tmp/x.png"
+expect time-back-says grep -q "bad2.events:3: times must not go back" "$tmp/out"
+printf '1 press 10\n' >"$tmp/bad3.events"
+check missing-y 1 "$VIEW" --headless "$DATA/touch_color.wrl" --events "$tmp/bad3.events" --out "$tmp/x.png"
+expect missing-y-says grep -q "bad3.events:1: expected X Y pixels after 'press'" "$tmp/out"
+check no-file 1 "$VIEW" --headless "$DATA/touch_color.wrl" --events "$tmp/none.events" --out "$tmp/x.png"
+expect no-file-says grep -q "cannot read the events file" "$tmp/out"
+
+# TouchSensor -> TimeSensor -> ColorInterpolator: red until the click at 0.6 s, blue a second
+# later; without the click, red.
+printf '0.5 move 320 240\n0.55 press 320 240\n0.6 release 320 240\n' >"$tmp/click.events"
+check touch 0 "$VIEW" --headless "$DATA/touch_color.wrl" --events "$tmp/click.events" --fps 10 \
+  --frames 0:20 --out "$tmp/touch_%d.png" --quiet
+read -r r0 g0 b0 _ < <(png_probe "$tmp/touch_5.png")
+read -r r1 g1 b1 _ < <(png_probe "$tmp/touch_20.png")
+expect touch-red-before arith "r0 > 100 && b0 < 20"
+expect touch-blue-after arith "b1 > 100 && r1 < 20"
+check still 0 "$VIEW" --headless "$DATA/touch_color.wrl" --fps 10 --frames 20:20 --out "$tmp/still.png" --quiet
+read -r r2 g2 b2 _ < <(png_probe "$tmp/still.png")
+expect touch-red-without-click arith "r2 > 100 && b2 < 20"
+# A click beside the box touches nothing.
+printf '0.5 press 20 20\n0.6 release 20 20\n' >"$tmp/miss.events"
+check miss 0 "$VIEW" --headless "$DATA/touch_color.wrl" --events "$tmp/miss.events" --fps 10 \
+  --frames 20:20 --out "$tmp/miss.png" --quiet
+read -r r3 g3 b3 _ < <(png_probe "$tmp/miss.png")
+expect touch-miss-stays-red arith "r3 > 100 && b3 < 20"
+
+# PlaneSensor: a drag of 120 pixels to the right moves the box right by about as much.
+printf '0.2 press 320 240\n0.4 move 440 240\n0.6 release 440 240\n' >"$tmp/drag.events"
+check drag 0 "$VIEW" --headless "$DATA/plane_drag.wrl" --events "$tmp/drag.events" --fps 10 \
+  --frames 0:10 --out "$tmp/drag_%d.png" --quiet
+read -r _ _ _ x0 < <(png_probe "$tmp/drag_0.png")
+read -r _ _ _ x1 < <(png_probe "$tmp/drag_10.png")
+expect drag-moves-right arith "x1 - x0 > 100 && x1 - x0 < 140"
+
+# TouchSensor -> Script -> Material: one click blue, two clicks red again; print() reaches stderr.
+check script-one 0 "$VIEW" --headless "$DATA/script_touch.wrl" --events "$tmp/click.events" \
+  --fps 10 --frames 10:10 --out "$tmp/script1.png"
+expect script-prints grep -q "hanim-view: script: clicks 1" "$tmp/out"
+read -r r4 g4 b4 _ < <(png_probe "$tmp/script1.png")
+expect script-one-blue arith "b4 > 100 && r4 < 20"
+printf '0.5 press 320 240\n0.6 release 320 240\n0.8 press 320 240\n0.9 release 320 240\n' >"$tmp/two.events"
+check script-two 0 "$VIEW" --headless "$DATA/script_touch.wrl" --events "$tmp/two.events" \
+  --fps 10 --frames 10:10 --out "$tmp/script2.png" --quiet
+read -r r5 g5 b5 _ < <(png_probe "$tmp/script2.png")
+expect script-two-red arith "r5 > 100 && b5 < 20"
+
+# Nancy: her HUD's Walk button (at 160 262 in a 400x300 view from her first Viewpoint), pressed
+# at 0.95 s and released at 1.0 s: touchTime 1.0 starts Walk_Time.
+nancy="${HANIM_CORPUS:-}/wrl/nancy_h-anim.wrl"
+if [[ ! -f $nancy ]] || ! command -v view3dscene >/dev/null || ! command -v xvfb-run >/dev/null; then
+  if [[ ${HANIM_REQUIRE_CORPUS:-0} == 1 ]]; then
+    echo "FAIL nancy: needs \$HANIM_CORPUS/wrl/nancy_h-anim.wrl, view3dscene and xvfb-run"
+    fails=$((fails+1))
+  else
+    echo "note: Nancy's click left out (no corpus, view3dscene or xvfb-run)"
+  fi
+else
+  printf '0.9 move 160 262\n0.95 press 160 262\n1.0 release 160 262\n' >"$tmp/walk.events"
+  check nancy-click 0 "$VIEW" --headless "$nancy" --events "$tmp/walk.events" --size 400x300 \
+    --fps 2 --frames 0:6 --out "$tmp/nancy_%d.png" --quiet
+  check nancy-still 0 "$VIEW" --headless "$nancy" --size 400x300 --fps 2 --frames 0:6 \
+    --out "$tmp/still_%d.png" --quiet
+  # Before the click she stands; after it she walks; without it she stands on.
+  read -r iou_before _ < <("$IOU" "$tmp/nancy_1.png" "$tmp/nancy_0.png")
+  read -r iou_walked _ < <("$IOU" "$tmp/nancy_6.png" "$tmp/still_6.png")
+  expect nancy-stands-before-click python3 -c "import sys; sys.exit(not $iou_before >= 0.999)"
+  expect nancy-walks-after-click python3 -c "import sys; sys.exit(not $iou_walked < 0.95)"
+  # view3dscene on a copy with Walk_Time's startTime 1 (the click's time), at 2 s and 3 s.
+  python3 - "$nancy" "$tmp/nancy_walk.wrl" <<'EOF'
+import sys
+text = open(sys.argv[1], encoding="latin-1").read()
+a = text.index("DEF Walk_Time TimeSensor")
+b = text.index("}", a)
+body = text[a:b].replace("startTime -1", "startTime 1")
+assert "startTime 1" in body
+open(sys.argv[2], "w", encoding="latin-1").write(text[:a] + body + text[b:])
+EOF
+  timeout -k 5 300 xvfb-run -a -n $((100 + RANDOM % 4000)) -s '-screen 0 1024x768x24' \
+    view3dscene "$tmp/nancy_walk.wrl" --geometry 400x300 --no-sound \
+    --screenshot 2 "$tmp/v3d_2.png" --screenshot 3 "$tmp/v3d_3.png" >"$tmp/v3d.log" 2>&1
+  for t in 2 3; do
+    f=$((t * 2))
+    if [[ ! -f $tmp/v3d_$t.png ]]; then
+      echo "FAIL nancy-view3dscene-$t: no picture"; sed 's/^/  | /' "$tmp/v3d.log" | head; fails=$((fails+1))
+      continue
+    fi
+    read -r v both ours theirs < <("$IOU" "$tmp/nancy_$f.png" "$tmp/v3d_$t.png")
+    echo "nancy $((t - 1)) s after the click: IoU $v beside view3dscene ($both both, $ours only ours, $theirs only view3dscene)"
+    expect "nancy-agrees-at-$t" python3 -c "import sys; sys.exit(not $v >= 0.9)"
+  done
+fi
+
+echo "hanim_view_events_test: $passes passed, $fails failed"
+[[ $fails -eq 0 ]]
