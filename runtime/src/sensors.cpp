@@ -106,43 +106,53 @@ static glm::mat4 local_matrix(const Runtime& rt, const vrml::Node* n) {
   return glm::translate(m, -c);
 }
 
+// Those of the lowest group above the shape that has enabled ones.
+std::int32_t Runtime::sensors_over(const vrml::Node* shape,
+                                   std::vector<std::uint32_t>& over) const {
+  const auto enabled = [&](std::uint32_t id) {
+    const int f = nodes_[id].node->type->find_exact("enabled");
+    return f < 0 || std::get<bool>(nodes_[id].fields[std::size_t(f)]);
+  };
+  over.clear();
+  const std::uint32_t hit = find_state(shape, nullptr);
+  for (std::int32_t g = hit == kNone ? -1 : nodes_[hit].parent; g >= 0;
+       g = nodes_[std::size_t(g)].parent) {
+    const NodeState& group = nodes_[std::size_t(g)];
+    const int ci = group.node->type->find_exact("children");
+    const auto* list =
+        ci >= 0 ? std::get_if<std::vector<vrml::Node*>>(&group.fields[std::size_t(ci)]) : nullptr;
+    for (const vrml::Node* k : list ? *list : std::vector<vrml::Node*>{}) {
+      // A child lives in the group's PROTO body, or (through IS) in an enclosing one.
+      std::uint32_t at = kNone;
+      for (const vrml::InstanceFrame* f = group.frame; at == kNone; f = f->parent) {
+        at = find_state(k, f);
+        if (!f) break;
+      }
+      if (at != kNone && is_pointing(nodes_[at].kind) && enabled(at)) over.push_back(at);
+    }
+    // An Anchor is a sensor for its own children (6.2), at its own level.
+    if (group.kind == Kind::Anchor) over.push_back(std::uint32_t(g));
+    if (!over.empty()) return g;
+  }
+  return -1;
+}
+
+bool Runtime::sensed(const vrml::Node* shape) const {
+  std::vector<std::uint32_t> over;
+  return sensors_over(shape, over) >= 0;
+}
+
 void Runtime::process_pointer(const PointerInput& in) {
   const auto member = [](const vrml::Node* n, const char* name) {
     return static_cast<std::uint16_t>(std::max(0, n->type->find_exact(name)));
   };
-  const auto enabled = [&](std::uint32_t id) {
-    const vrml::Value& v = nodes_[id].fields[member(nodes_[id].node, "enabled")];
-    return std::get<bool>(v);
-  };
-  // The sensors over which the pointer is: those of the lowest group above the shape that has
-  // enabled ones, and that group's local-to-world matrix now.
+  // The sensors over which the pointer is, and their group's local-to-world matrix now.
   std::vector<std::uint32_t> over;
   glm::mat4 group_to_world(1);
-  if (in.shape) {
-    const std::uint32_t hit = find_state(in.shape, nullptr);
-    for (std::int32_t g = hit == kNone ? -1 : nodes_[hit].parent; g >= 0 && over.empty();
-         g = nodes_[std::size_t(g)].parent) {
-      const NodeState& group = nodes_[std::size_t(g)];
-      const int ci = group.node->type->find_exact("children");
-      const auto* list =
-          ci >= 0 ? std::get_if<std::vector<vrml::Node*>>(&group.fields[std::size_t(ci)]) : nullptr;
-      for (const vrml::Node* k : list ? *list : std::vector<vrml::Node*>{}) {
-        // A child lives in the group's PROTO body, or (through IS) in an enclosing one.
-        std::uint32_t at = kNone;
-        for (const vrml::InstanceFrame* f = group.frame; at == kNone; f = f->parent) {
-          at = find_state(k, f);
-          if (!f) break;
-        }
-        if (at != kNone && is_pointing(nodes_[at].kind) && enabled(at)) over.push_back(at);
-      }
-      // An Anchor is a sensor for its own children (6.2), at its own level.
-      if (nodes_[std::size_t(g)].kind == Kind::Anchor) over.push_back(std::uint32_t(g));
-      if (!over.empty()) {
-        float m[16];
-        node_to_world(g, m);
-        group_to_world = load(m);
-      }
-    }
+  if (const std::int32_t g = in.shape ? sensors_over(in.shape, over) : -1; g >= 0) {
+    float m[16];
+    node_to_world(g, m);
+    group_to_world = load(m);
   }
   const glm::mat4 world_to_group = glm::inverse(group_to_world);
   const auto send_named = [&](std::uint32_t id, const char* name, vrml::Value v) {

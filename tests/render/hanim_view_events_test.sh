@@ -160,5 +160,41 @@ EOF
   done
 fi
 
+# The same click in a window under Xvfb, sent as X events (xdotool): 1.5 s after it she walks
+# (wall clock, so only "she moved" is checked), and without it she stands as headless draws her.
+if [[ -f $nancy ]] && command -v xdotool >/dev/null && command -v xvfb-run >/dev/null; then
+  cat >"$tmp/input.sh" <<'INPUT'
+set -u
+view=$1 nancy=$2 out=$3
+run() {  # run SCREENSHOT CLICK: the window, a click on Walk (or none), q 1.5 s later
+  "$view" "$nancy" --size 400x300 --samples 1 --quiet --screenshot "$1" 2>>"$out/window.err" &
+  local pid=$! wid
+  wid=$(timeout 30 xdotool search --sync --onlyvisible --pid "$pid" | head -1)
+  [[ -n "$wid" ]] || { echo "no window"; kill "$pid"; return 1; }
+  sleep 1
+  xdotool mousemove --window "$wid" 160 262
+  sleep 0.3
+  [[ $2 == 1 ]] && xdotool click 1
+  sleep 1.5
+  xdotool key --window "$wid" q
+  wait "$pid"
+}
+run "$out/window_walk.png" 1 && run "$out/window_still.png" 0
+INPUT
+  if timeout 180 xvfb-run -a -n $((100 + RANDOM % 4000)) -s '-screen 0 800x600x24' \
+      bash "$tmp/input.sh" "$VIEW" "$nancy" "$tmp" >"$tmp/input.log" 2>&1; then
+    read -r w_moved _ < <("$IOU" "$tmp/window_walk.png" "$tmp/window_still.png")
+    read -r w_still _ < <("$IOU" "$tmp/window_still.png" "$tmp/still_0.png")
+    echo "window: walking beside standing IoU $w_moved; standing beside headless $w_still"
+    expect window-click-walks python3 -c "import sys; sys.exit(not $w_moved < 0.95)"
+    expect window-still-stands python3 -c "import sys; sys.exit(not $w_still >= 0.99)"
+  else
+    echo "FAIL window: the input run"; sed 's/^/  | /' "$tmp/input.log" "$tmp/window.err" | head -20
+    fails=$((fails+1))
+  fi
+elif [[ ${HANIM_REQUIRE_CORPUS:-0} == 1 ]]; then
+  echo "FAIL window: needs Nancy, xdotool and xvfb-run"; fails=$((fails+1))
+fi
+
 echo "hanim_view_events_test: $passes passed, $fails failed"
 [[ $fails -eq 0 ]]

@@ -60,15 +60,9 @@ int run_headless(const Options& opt) {
     std::fprintf(stderr, "hanim-view: %s\n", render::format(s).c_str());
     return 1;
   }
-  std::vector<InputEvent> events;
-  if (!opt.events.empty()) {
-    std::string error;
-    if (!read_events(opt.events, events, error)) {
-      std::fprintf(stderr, "hanim-view: %s\n", error.c_str());
-      return 1;
-    }
-  } else {
-    loaded.world.meshes.clear();  // on the GPU now (picking for --events needs them)
+  // Picking (--events) needs the meshes; without it they are on the GPU only.
+  if (opt.events.empty()) {
+    loaded.world.meshes.clear();
     loaded.world.meshes.shrink_to_fit();
   }
   const double t2 = now_seconds();
@@ -85,23 +79,9 @@ int run_headless(const Options& opt) {
   const render::Camera camera = choose_camera(opt, loaded, *renderer, aspect, rest_joints);
   // Each world step: the viewer where the camera is, the --events up to its time (each at its
   // own time, picked with the camera and the world as it stands), then the cascade.
-  std::size_t next_event = 0;
-  bool warned_keys = false;
   const auto step = [&](double t) {
     run.set_viewer(camera, aspect);
-    for (; next_event < events.size() && events[next_event].time <= t; ++next_event) {
-      const InputEvent& e = events[next_event];
-      if (e.kind == InputEvent::Kind::Key) {
-        if (!warned_keys && !opt.quiet)
-          std::fprintf(stderr, "hanim-view: %s:%d: key events do nothing headless yet\n",
-                       opt.events.c_str(), e.line);
-        warned_keys = true;
-        continue;
-      }
-      const bool down =
-          e.kind == InputEvent::Kind::Press || (e.kind == InputEvent::Kind::Move && run.pressed);
-      run.pointer(e.time, down, e.x, e.y, camera, opt.width, opt.height, loaded);
-    }
+    run.feed_events(t, camera, opt.width, opt.height, loaded);
     return run.advance(t, loaded, *renderer);
   };
   step(0);

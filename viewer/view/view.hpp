@@ -146,11 +146,24 @@ struct WorldRun {
   void set_viewer(const render::Camera& camera, float aspect);
   // The pointer at (x, y) pixels of a w x h view seen by `camera` at world time `t`: picks
   // what is drawn there (loaded.world as it stands, skinned humanoids posed) and gives the
-  // runtime that input for its next advance(). `pressed`: the button now.
-  void pointer(double t, bool pressed, float x, float y, const render::Camera& camera, int w, int h,
+  // runtime that input for its next advance(). `pressed`: the button now. Returns whether a
+  // sensor (or Anchor) takes the pointer there.
+  bool pointer(double t, bool pressed, float x, float y, const render::Camera& camera, int w, int h,
                const Loaded& loaded);
+  // --events: the events up to world time `t` not given yet (from `next_event` on), each picked
+  // at its own time with `camera` on a w x h view. Key events are reported once (nothing takes
+  // them).
+  std::vector<InputEvent> events;
+  std::string events_path;
+  std::size_t next_event = 0;
+  bool warned_keys = false;
+  void feed_events(double t, const render::Camera& camera, int w, int h, const Loaded& loaded);
+  // Whether the world has pointing-device sensors or Anchors (or --events was given): else the
+  // window does not pick on every mouse move, and the meshes need not stay in memory.
+  bool has_pointer_sensors = false;
   // Makes the runtime and the updater for `loaded` (which must outlive them). With --clip and no
-  // motion, posts that TimeSensor's startTime 0. 1 (printed) when there is no such TimeSensor.
+  // motion, posts that TimeSensor's startTime 0; reads --events. 1 (printed) when there is no
+  // such TimeSensor or the events file is bad.
   int start(const Options& opt, const Loaded& loaded);
   // One timestamp of the world at `seconds` (not before the last one): the cascade, then its
   // changes applied to loaded.world and given to `renderer`. True when something drawn changed.

@@ -28,7 +28,29 @@ struct WindowState {
   bool dragging = false, zooming = false, panning = false;
   double last_x = 0, last_y = 0;
   float aspect = 1;
+  // The world's pointing sensors: the left button goes to them where they are under it.
+  WorldRun* run = nullptr;
+  double world_time = 0;
+  bool sensor_held = false;  // the left button went down over a sensor
 };
+
+// The cursor in framebuffer pixels (window units scaled, for dense framebuffers).
+void cursor_pixels(GLFWwindow* w, double x, double y, float& px, float& py, int& fw, int& fh) {
+  glfwGetFramebufferSize(w, &fw, &fh);
+  int wx = 0, wy = 0;
+  glfwGetWindowSize(w, &wx, &wy);
+  px = float(x * (wx > 0 ? double(fw) / wx : 1));
+  py = float(y * (wy > 0 ? double(fh) / wy : 1));
+}
+
+// Gives the runtime the pointer; true when a sensor takes it there.
+bool send_pointer(GLFWwindow* w, WindowState& s, bool down, double x, double y) {
+  if (!s.run || !s.run->has_pointer_sensors) return false;
+  float px, py;
+  int fw, fh;
+  cursor_pixels(w, x, y, px, py, fw, fh);
+  return s.run->pointer(s.world_time, down, px, py, s.camera, fw, fh, *s.loaded);
+}
 
 // The point the camera orbits: the centre of the geometry, moved onto the view axis at its
 // distance, so orbiting from a Viewpoint does not jump.
@@ -82,7 +104,14 @@ void on_button(GLFWwindow* w, int button, int action, int mods) {
   const bool press = action == GLFW_PRESS;
   if (button == GLFW_MOUSE_BUTTON_LEFT) {
     const bool shift = (mods & GLFW_MOD_SHIFT) != 0;
-    s.dragging = press && !shift;
+    // Over a sensor (without Shift) the button is the sensor's, not the orbit's (4.6.7.2).
+    const bool sensed = !shift && send_pointer(w, s, press, s.last_x, s.last_y);
+    if (press) s.sensor_held = sensed;
+    if (!press && s.sensor_held) {
+      s.sensor_held = false;
+      return;
+    }
+    s.dragging = press && !shift && !s.sensor_held;
     s.panning = press && shift;
   }
   if (button == GLFW_MOUSE_BUTTON_MIDDLE) s.panning = press;
@@ -94,6 +123,7 @@ void on_cursor(GLFWwindow* w, double x, double y) {
   const double dx = x - s.last_x, dy = y - s.last_y;
   s.last_x = x;
   s.last_y = y;
+  if (!s.dragging && !s.zooming && !s.panning) send_pointer(w, s, s.sensor_held, x, y);
   if (s.dragging)
     s.camera = render::orbit(s.camera, s.target, float(-dx * 0.01), float(-dy * 0.01));
   else if (s.zooming)
@@ -157,7 +187,6 @@ int run_window(const Options& opt) {
       std::fprintf(stderr, "hanim-view: %s\n", render::format(s).c_str());
       status = 1;
     } else {
-      loaded.world.meshes.clear();
       WindowState state;
       state.opt = &opt;
       state.renderer = renderer.get();
@@ -181,8 +210,14 @@ int run_window(const Options& opt) {
       // the wall clock while playing (space pauses the world too; it never runs back).
       WorldRun run;
       if (status == 0 && run.start(opt, loaded) != 0) status = 1;
+      if (!run.has_pointer_sensors) {
+        loaded.world.meshes.clear();  // on the GPU now (picking would need them)
+        loaded.world.meshes.shrink_to_fit();
+      }
+      state.run = &run;
+      if (status == 0) run.set_viewer(state.camera, state.aspect);
       if (status == 0) run.advance(0, loaded, *renderer);
-      double world_time = 0;
+      double& world_time = state.world_time;
       render::TransformOverrides overrides;
       std::vector<Vec3> moving_joints;
       const std::vector<Vec3>& joints = state.rest_joints;
@@ -205,6 +240,12 @@ int run_window(const Options& opt) {
           world_time += step;
         }
         last_time = now;
+        run.set_viewer(state.camera, state.aspect);
+        {
+          int ew = 0, eh = 0;
+          glfwGetFramebufferSize(window, &ew, &eh);
+          run.feed_events(world_time, state.camera, ew, eh, loaded);
+        }
         if (run.advance(world_time, loaded, *renderer) && !animator.active && !joints.empty())
           overlay.positions = moving_joints = skeleton_positions(loaded);
         // A stream URL: frames that arrived since the last drawn frame join the clip.

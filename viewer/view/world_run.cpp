@@ -9,6 +9,14 @@
 namespace hanim::view {
 
 int WorldRun::start(const Options& opt, const Loaded& loaded) {
+  if (!opt.events.empty()) {
+    std::string error;
+    if (!read_events(opt.events, events, error)) {
+      std::fprintf(stderr, "hanim-view: %s\n", error.c_str());
+      return 1;
+    }
+    events_path = opt.events;
+  }
   // Scripts run in Duktape, reading .js files under the same roots as the world's own files.
   scripts = runtime::make_duktape_engine();
   runtime::RuntimeOptions ro;
@@ -20,6 +28,12 @@ int WorldRun::start(const Options& opt, const Loaded& loaded) {
   roots.push_back(dir.empty() ? "." : dir.string());
   ro.resolver = vrml::FileResolver(roots);
   runtime = std::make_unique<runtime::Runtime>(*loaded.parsed.scene, ro);
+  has_pointer_sensors = !events.empty();  // --events picks whatever the world has
+  for (const vrml::Node* n : loaded.parsed.scene->reachable_nodes())
+    if (n->type && (n->type->name == "TouchSensor" || n->type->name == "PlaneSensor" ||
+                    n->type->name == "SphereSensor" || n->type->name == "CylinderSensor" ||
+                    n->type->name == "Anchor"))
+      has_pointer_sensors = true;
   updater = std::make_unique<render::WorldUpdater>(loaded.world);
   quiet = opt.quiet;
   // --clip without a motion file starts that TimeSensor at load, as its startTime would: the
@@ -67,6 +81,24 @@ bool WorldRun::advance(double seconds, Loaded& loaded, render::Renderer& rendere
   return true;
 }
 
+void WorldRun::feed_events(double t, const render::Camera& camera, int w, int h,
+                           const Loaded& loaded) {
+  for (; next_event < events.size() && events[next_event].time <= t; ++next_event) {
+    const InputEvent& e = events[next_event];
+    if (e.kind == InputEvent::Kind::Key) {
+      if (!warned_keys && !quiet)
+        std::fprintf(stderr,
+                     "hanim-view: %s:%d: key events do nothing yet (no VRML97 node takes keys)\n",
+                     events_path.c_str(), e.line);
+      warned_keys = true;
+      continue;
+    }
+    const bool down =
+        e.kind == InputEvent::Kind::Press || (e.kind == InputEvent::Kind::Move && pressed);
+    pointer(e.time, down, e.x, e.y, camera, w, h, loaded);
+  }
+}
+
 void WorldRun::set_viewer(const render::Camera& camera, float aspect) {
   if (!runtime) return;
   runtime::ViewerInput v;
@@ -82,9 +114,9 @@ void WorldRun::set_viewer(const render::Camera& camera, float aspect) {
   runtime->set_viewer(v);
 }
 
-void WorldRun::pointer(double t, bool down, float x, float y, const render::Camera& camera, int w,
+bool WorldRun::pointer(double t, bool down, float x, float y, const render::Camera& camera, int w,
                        int h, const Loaded& loaded) {
-  if (!runtime) return;
+  if (!runtime) return false;
   std::vector<Mat4> transforms;
   render::Viewer viewer{camera.position, camera.orientation};
   render::compute_transforms(loaded.world, nullptr, &viewer, transforms);
@@ -105,6 +137,7 @@ void WorldRun::pointer(double t, bool down, float x, float y, const render::Came
   }
   pressed = down;
   runtime->pointer(in);
+  return in.shape && runtime->sensed(in.shape);
 }
 
 }  // namespace hanim::view

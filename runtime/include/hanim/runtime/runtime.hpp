@@ -130,6 +130,9 @@ class Runtime {
   // over them activates them until the release, dragging in the coordinates their group had at
   // the press.
   void pointer(const PointerInput& input) { pointer_queue_.push_back(input); }
+  // Whether a pointer over `shape` would be taken by an enabled pointing-device sensor or an
+  // Anchor (so a viewer can leave its own navigation to them).
+  [[nodiscard]] bool sensed(const vrml::Node* shape) const;
   // The viewer for this and later advance()s (until set again): ProximitySensors (isActive,
   // enterTime/exitTime, position_changed and orientation_changed in the sensor's coordinates)
   // and VisibilitySensors (a box visible when any of it may be inside the frustum). Without a
@@ -243,6 +246,8 @@ class Runtime {
   void begin_step(double now);
   void drain();
   void process_pointer(const PointerInput& in);
+  // The sensors the pointer over `shape` is over, and the group they are in (-1: none).
+  std::int32_t sensors_over(const vrml::Node* shape, std::vector<std::uint32_t>& out) const;
   void process_viewer();
   void node_to_world(std::int32_t id, float (&out)[16]) const;  // the product down to `id`
   void grow();  // routes_ and the stamps for the nodes collected since the last call
