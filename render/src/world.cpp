@@ -190,13 +190,17 @@ struct Ctx {
   std::uint32_t light_mask = 0;
   const vrml::Scene* scene = nullptr;
   const Node* source = nullptr;  // PROTO instance waiting for the transform that stands for it
+  const Frame* source_frame = nullptr;  // the body expansion `source` is in (null: top level)
   bool in_inline = false;
   int lod = -1, lod_level = -1;  // the innermost LOD level being visited (World::lods)
 };
 
 class Builder {
  public:
-  Builder(const WorldOptions& options, World& world) : opt_(options), w_(world) {}
+  Builder(const WorldOptions& options, World& world)
+      : opt_(options),
+        w_(world),
+        frames_(*(w_.frames = std::make_shared<vrml::InstanceFrames>())) {}
 
   Status run(const vrml::Scene& scene) {
     Ctx ctx;
@@ -218,7 +222,7 @@ class Builder {
   World& w_;
   // One Frame per (instance, PROTO, outer frame): a USEd instance expands in the same frame, so
   // its IS-dependent geometry is still built once.
-  vrml::InstanceFrames frames_;
+  vrml::InstanceFrames& frames_;  // the World's: its WorldNode::frame pointers live there
   std::vector<std::pair<const Node*, const Frame*>> stack_;  // a PROTO body recurs per frame
   std::map<std::tuple<const Node*, const Frame*, bool>, int> mesh_cache_;
   std::map<std::string, int> primitive_cache_;  // "Sphere 0.02": equal primitives share a mesh
@@ -330,8 +334,10 @@ class Builder {
     return !overflow_;
   }
 
-  int add_node(int parent, const Mat4& local, const Node* source) {
+  // `frame`: the PROTO body expansion `source` is in, for a running world's body changes.
+  int add_node(int parent, const Mat4& local, const Node* source, const Frame* frame) {
     w_.nodes.push_back({parent, local, source});
+    w_.nodes.back().frame = frame;
     return static_cast<int>(w_.nodes.size() - 1);
   }
 
@@ -366,7 +372,8 @@ class Builder {
                                             quat(get(n, "scaleOrientation", f, vrml::Rotation{})),
                                             vec(get(n, "center", f, vrml::Vec3f{})));
         Ctx c = ctx;
-        c.parent = add_node(ctx.parent, local, ctx.source ? ctx.source : n);
+        c.parent = add_node(ctx.parent, local, ctx.source ? ctx.source : n,
+                            ctx.source ? ctx.source_frame : f);
         c.source = nullptr;
         NodesRef kids = get_nodes(n, "children", f);
         return visit_children(kids.nodes, kids.frame, c);
@@ -406,7 +413,8 @@ class Builder {
       case Kind::Billboard: {
         // An identity transform that compute_transforms turns toward the viewer each frame.
         Ctx c = ctx;
-        c.parent = add_node(ctx.parent, Mat4{}, ctx.source ? ctx.source : n);
+        c.parent = add_node(ctx.parent, Mat4{}, ctx.source ? ctx.source : n,
+                            ctx.source ? ctx.source_frame : f);
         c.source = nullptr;
         w_.nodes[c.parent].billboard = static_cast<int>(w_.billboards.size());
         w_.billboards.push_back({c.parent, vec(get(n, "axisOfRotation", f, vrml::Vec3f{0, 1, 0}))});
@@ -471,12 +479,15 @@ class Builder {
     const Node* body = impl ? impl->first_node() : nullptr;
     if (!body) return visit_unresolved(n, f, ctx);
     Ctx c = ctx;
-    if (!c.source) c.source = n;  // the outermost instance is the one callers know
+    if (!c.source) {
+      c.source = n;  // the outermost instance is the one callers know
+      c.source_frame = f;
+    }
     const Frame* inner = frame(n, impl, f);
     // Overrides replace a transform; when the body is not one, give the instance an identity
     // transform of its own so its subtree can still be moved.
     if (!is_proto_instance(body) && kind_of(body->type) != Kind::Transform) {
-      c.parent = add_node(c.parent, Mat4{}, c.source);
+      c.parent = add_node(c.parent, Mat4{}, c.source, c.source_frame);
       c.source = nullptr;
     }
     visit(body, inner, c);
@@ -503,7 +514,8 @@ class Builder {
         vec(given("scale", vrml::Vec3f{1, 1, 1})),
         quat(given("scaleOrientation", vrml::Rotation{})), vec(given("center", vrml::Vec3f{})));
     Ctx c = ctx;
-    c.parent = add_node(ctx.parent, local, ctx.source ? ctx.source : n);
+    c.parent =
+        add_node(ctx.parent, local, ctx.source ? ctx.source : n, ctx.source ? ctx.source_frame : f);
     c.source = nullptr;
     for (std::string_view name : {"children", "humanoidBody", "viewpoints", "skin"}) {
       NodesRef kids = get_nodes(n, name, f);

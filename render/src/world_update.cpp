@@ -43,22 +43,61 @@ WorldUpdater::WorldUpdater(const World& world) {
       materials_[m].push_back(static_cast<int>(i));
 }
 
+namespace {
+
+// The local transform `n`'s current fields make; false for a node with none of them (a
+// Group-like PROTO instance keeps the transform it was built with).
+bool transform_from(const FieldLookup& lookup, const vrml::Node* n, Mat4& local) {
+  const auto* t = field_of<vrml::Vec3f>(lookup, n, "translation");
+  const auto* r = field_of<vrml::Rotation>(lookup, n, "rotation");
+  const auto* s = field_of<vrml::Vec3f>(lookup, n, "scale");
+  const auto* so = field_of<vrml::Rotation>(lookup, n, "scaleOrientation");
+  const auto* c = field_of<vrml::Vec3f>(lookup, n, "center");
+  if (!(t || r || s || so || c)) return false;
+  local =
+      compose_transform(t ? vec(*t) : Vec3{}, r ? quat(*r) : Quat{}, s ? vec(*s) : Vec3{1, 1, 1},
+                        so ? quat(*so) : Quat{}, c ? vec(*c) : Vec3{});
+  return true;
+}
+
+}  // namespace
+
+WorldUpdateStats WorldUpdater::apply_in_bodies(World& world, std::span<const BodyChange> changed,
+                                               const BodyLookup& lookup) const {
+  WorldUpdateStats stats;
+  for (const BodyChange& b : changed) {
+    const FieldLookup in_frame = [&](const vrml::Node* n, std::string_view name) {
+      return lookup(n, b.frame, name);
+    };
+    Mat4 local;
+    bool made = false;
+    const auto update = [&](const vrml::Node* source, const vrml::InstanceFrame* frame) {
+      const auto it = transforms_.find(source);
+      if (it == transforms_.end()) return;
+      if (!made && !(made = transform_from(in_frame, b.node, local))) return;
+      for (int i : it->second) {
+        WorldNode& w = world.nodes[static_cast<std::size_t>(i)];
+        if (!vrml::same_expansion(w.frame, frame)) continue;  // another instance's body
+        w.local = local;
+        ++stats.transforms;
+      }
+    };
+    update(b.node, b.frame);
+    // A body's first node is drawn as its instance (the WorldNode's source is the instance, in
+    // the frame around it).
+    if (b.frame && b.frame->decl && b.frame->decl->first_node() == b.node)
+      update(b.frame->instance, b.frame->parent);
+  }
+  return stats;
+}
+
 WorldUpdateStats WorldUpdater::apply(World& world, std::span<const vrml::Node* const> changed,
                                      const FieldLookup& lookup) const {
   WorldUpdateStats stats;
   for (const vrml::Node* n : changed) {
     if (auto it = transforms_.find(n); it != transforms_.end()) {
-      const auto* t = field_of<vrml::Vec3f>(lookup, n, "translation");
-      const auto* r = field_of<vrml::Rotation>(lookup, n, "rotation");
-      const auto* s = field_of<vrml::Vec3f>(lookup, n, "scale");
-      const auto* so = field_of<vrml::Rotation>(lookup, n, "scaleOrientation");
-      const auto* c = field_of<vrml::Vec3f>(lookup, n, "center");
-      // A node with none of them (a Group-like PROTO instance) keeps the transform it was
-      // built with.
-      if (t || r || s || so || c) {
-        const Mat4 local = compose_transform(t ? vec(*t) : Vec3{}, r ? quat(*r) : Quat{},
-                                             s ? vec(*s) : Vec3{1, 1, 1}, so ? quat(*so) : Quat{},
-                                             c ? vec(*c) : Vec3{});
+      Mat4 local;
+      if (transform_from(lookup, n, local)) {
         for (int i : it->second) world.nodes[static_cast<std::size_t>(i)].local = local;
         stats.transforms += it->second.size();
       }

@@ -200,5 +200,44 @@ TEST(WorldUpdate, TheRuntimeCascadeMovesAndPaintsTheWorld) {
   expect_near(t->world.shapes[0].material.diffuse, {0.5f, 0, 0.5f}, 1e-4f);
 }
 
+TEST(WorldUpdate, RoutesInsideProtoBodiesMoveEachInstanceOnItsOwn) {
+  // A PROTO whose body animates its own first Transform (xj3d proto_route.wrl's shape), two
+  // instances of it under Transforms, one started a second later than the other: the body
+  // changes come with their expansion, and each reaches its own instance only.
+  auto t = world_from_text(R"(
+    PROTO Mover [ field SFTime start 0 ] {
+      DEF Trans Transform { children Shape { geometry Box { } } }
+      DEF Lift PositionInterpolator { key [0 1] keyValue [0 0 0, 0 4 0] }
+      DEF Clock TimeSensor { cycleInterval 4 startTime IS start }
+      ROUTE Clock.fraction_changed TO Lift.set_fraction
+      ROUTE Lift.value_changed TO Trans.set_translation
+    }
+    Transform { translation -2 0 0 children Mover { } }
+    Transform { translation 2 0 0 children Mover { start 1 } })");
+  runtime::Runtime rt(*t->parsed.scene);
+  const WorldUpdater u(t->world);
+  const WorldUpdater::BodyLookup lookup = [&](const vrml::Node* n, const vrml::InstanceFrame* f,
+                                              std::string_view name) {
+    return rt.value(n, f, name);
+  };
+  const auto step = [&](double time) {
+    rt.advance(time);
+    std::vector<WorldUpdater::BodyChange> bodies;
+    for (const runtime::Runtime::BodyNode& b : rt.changed_in_bodies())
+      bodies.push_back({b.node, b.frame});
+    return u.apply_in_bodies(t->world, bodies, lookup);
+  };
+  step(0);
+  const WorldUpdateStats st = step(2);  // the first half way up (y 2), the second a quarter (1)
+  EXPECT_EQ(st.transforms, 2u);
+  std::vector<Mat4> m;
+  compute_transforms(t->world, nullptr, m);
+  ASSERT_EQ(t->world.shapes.size(), 2u);
+  const Vec3 a = transform_point(m[std::size_t(t->world.shapes[0].node)], {0, 0, 0});
+  const Vec3 b = transform_point(m[std::size_t(t->world.shapes[1].node)], {0, 0, 0});
+  expect_near(a, {-2, 2, 0}, 1e-4f);
+  expect_near(b, {2, 1, 0}, 1e-4f);
+}
+
 }  // namespace
 }  // namespace hanim::render

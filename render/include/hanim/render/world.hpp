@@ -20,6 +20,7 @@
 
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <string>
 #include <string_view>
@@ -32,6 +33,7 @@
 #include "hanim/render/image.hpp"
 #include "hanim/render/mesh.hpp"
 #include "hanim/render/status.hpp"
+#include "hanim/vrml/instance.hpp"
 #include "hanim/vrml/resolver.hpp"
 #include "hanim/vrml/scene.hpp"
 
@@ -45,6 +47,10 @@ struct WorldNode {
   // an H-Anim Joint) the instance node, else the Transform itself. Owned by the Scene.
   const vrml::Node* source = nullptr;
   int billboard = -1;  // index into World::billboards when this node is one (local is identity)
+  // The PROTO body expansion `source` is in (owned by the World's builder registry, which the
+  // World keeps); null for a node at the top level. A running world's changes to body nodes
+  // come with their expansion (vrml::same_expansion matches the two registries').
+  const vrml::InstanceFrame* frame = nullptr;
 };
 
 // A VRML97 Billboard (clause 6.6): its WorldNode turns, each frame, about `axis` (in its parent's
@@ -245,6 +251,8 @@ struct WorldWarning {
 
 struct World {
   std::vector<WorldNode> nodes;
+  // The PROTO body expansions WorldNode::frame points to (shared by copies of the World).
+  std::shared_ptr<vrml::InstanceFrames> frames;
   std::vector<MeshData> meshes;  // shared: one per geometry node (and IS context)
   std::vector<TextureData> textures;
   std::vector<ShapeData> shapes;

@@ -58,6 +58,18 @@ class WorldUpdater {
   WorldUpdateStats apply(World& world, std::span<const vrml::Node* const> changed,
                          const FieldLookup& lookup) const;
 
+  // The same for nodes of PROTO bodies, each with its expansion (a runtime's, matched to the
+  // World's WorldNode::frame by vrml::same_expansion): `lookup` reads that expansion's fields.
+  // Transforms only (a body's Materials are not matched to their expansion yet).
+  struct BodyChange {
+    const vrml::Node* node = nullptr;
+    const vrml::InstanceFrame* frame = nullptr;
+  };
+  using BodyLookup = std::function<const vrml::Value*(
+      const vrml::Node* node, const vrml::InstanceFrame* frame, std::string_view name)>;
+  WorldUpdateStats apply_in_bodies(World& world, std::span<const BodyChange> changed,
+                                   const BodyLookup& lookup) const;
+
   // True when some WorldNode or shape of the World stands for `node`.
   [[nodiscard]] bool draws_from(const vrml::Node* node) const {
     return transforms_.contains(node) || materials_.contains(node);
