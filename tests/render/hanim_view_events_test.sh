@@ -8,17 +8,7 @@
 # (Nancy; with HANIM_REQUIRE_CORPUS=1 her part fails when the corpus, view3dscene or xvfb-run is
 # missing, else it is left out with a note).
 set -u
-fails=0; passes=0
-check() {  # check NAME EXPECTED_STATUS COMMAND...
-  local name=$1 want=$2; shift 2
-  "$@" >"$tmp/out" 2>&1; local got=$?
-  if [[ $got -eq $want ]]; then passes=$((passes+1)); else
-    echo "FAIL $name: exit $got, wanted $want"; sed 's/^/  | /' "$tmp/out" | head -20; fails=$((fails+1)); fi
-}
-expect() {  # expect NAME CONDITION...
-  local name=$1; shift
-  if "$@"; then passes=$((passes+1)); else echo "FAIL $name"; fails=$((fails+1)); fi
-}
+source "$(dirname "${BASH_SOURCE[0]}")/view_test_lib.sh"
 arith() { (( $1 )); }  # arith "EXPRESSION": true when it is not 0 (the variables are global)
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 

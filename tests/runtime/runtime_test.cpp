@@ -9,29 +9,13 @@
 #include <string>
 
 #include "hanim/vrml/parser.hpp"
+#include "runtime_test_util.hpp"
 
 namespace hanim::runtime {
 namespace {
 
-struct World {
-  vrml::ParseResult parsed;
-  std::unique_ptr<Runtime> rt;
-  const vrml::Node* def(const std::string& name) const {
-    for (const vrml::Node& n : parsed.scene->all_nodes())
-      if (n.def_name == name) return &n;
-    return nullptr;
-  }
-};
-
-World load(const std::string& body) {
-  World w;
-  w.parsed = vrml::parse_string("#VRML V2.0 utf8\n" + body, "test.wrl");
-  EXPECT_TRUE(w.parsed.ok()) << (w.parsed.diagnostics.empty()
-                                     ? std::string()
-                                     : vrml::format(w.parsed.diagnostics[0]));
-  w.rt = std::make_unique<Runtime>(*w.parsed.scene);
-  return w;
-}
+using test::load;
+using test::World;
 
 vrml::Vec3f vec3(const Runtime& rt, const vrml::Node* n, const char* field) {
   const vrml::Value* v = rt.value(n, field);

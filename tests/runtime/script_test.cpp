@@ -11,60 +11,32 @@
 #include "hanim/runtime/runtime.hpp"
 #include "hanim/runtime/script.hpp"
 #include "hanim/vrml/parser.hpp"
+#include "runtime_test_util.hpp"
 
 namespace hanim::runtime {
 namespace {
 
-struct World {
-  vrml::ParseResult parsed;
-  std::unique_ptr<ScriptEngine> engine = make_duktape_engine();
-  std::unique_ptr<Runtime> rt;
-  const vrml::Node* def(const std::string& name) const {
-    for (const vrml::Node& n : parsed.scene->all_nodes())
-      if (n.def_name == name) return &n;
-    return nullptr;
-  }
-  // The diagnostics with `code`.
-  std::vector<RuntimeDiagnostic> with(RuntimeCode code) const {
-    std::vector<RuntimeDiagnostic> out;
-    for (const RuntimeDiagnostic& d : rt->diagnostics())
-      if (d.code == code) out.push_back(d);
-    return out;
-  }
-};
+using test::get;
+using test::World;
 
-std::unique_ptr<World> load(const std::string& body, RuntimeOptions options = {}) {
-  auto w = std::make_unique<World>();
-  w->parsed = vrml::parse_string("#VRML V2.0 utf8\n" + body, "test.wrl");
-  EXPECT_TRUE(w->parsed.ok()) << (w->parsed.diagnostics.empty()
-                                      ? std::string()
-                                      : vrml::format(w->parsed.diagnostics[0]));
-  options.scripts = w->engine.get();
-  w->rt = std::make_unique<Runtime>(*w->parsed.scene, options);
-  return w;
-}
-
-template <class T>
-T get(const Runtime& rt, const vrml::Node* n, const char* field) {
-  const vrml::Value* v = rt.value(n, field);
-  EXPECT_NE(v, nullptr) << field;
-  return v && std::holds_alternative<T>(*v) ? std::get<T>(*v) : T{};
+World load(const std::string& body, RuntimeOptions options = {}) {
+  return test::load(body, std::move(options), true);
 }
 
 TEST(Script, InitializeSendsItsEventOutsIntoTheCascade) {
-  auto w = load(
+  World w = load(
       "DEF T Transform { }\n"
       "DEF S Script { eventOut SFVec3f out\n"
       "  url \"javascript: function initialize() { out = new SFVec3f(1, 2, 3); }\" }\n"
       "ROUTE S.out TO T.set_translation\n");
-  w->rt->advance(0);
-  EXPECT_TRUE(w->rt->diagnostics().empty()) << w->rt->diagnostics()[0].detail;
-  EXPECT_EQ(get<vrml::Vec3f>(*w->rt, w->def("T"), "translation"), (vrml::Vec3f{1, 2, 3}));
-  EXPECT_EQ(w->rt->scripts_running(), 1u);
+  w.rt->advance(0);
+  EXPECT_TRUE(w.rt->diagnostics().empty()) << w.rt->diagnostics()[0].detail;
+  EXPECT_EQ(get<vrml::Vec3f>(*w.rt, w.def("T"), "translation"), (vrml::Vec3f{1, 2, 3}));
+  EXPECT_EQ(w.rt->scripts_running(), 1u);
 }
 
 TEST(Script, AnEventInCallsItsFunctionWithTheValueAndTheTimestamp) {
-  auto w = load(
+  World w = load(
       "DEF S Script { eventIn SFFloat set_x eventOut SFFloat twice eventOut SFTime when\n"
       "  url \"vrmlscript: function set_x(v, t) { twice = 2 * v; when = t; }\" }\n"
       "DEF R Script { eventIn SFFloat a eventIn SFTime b field SFFloat got 0 field SFTime at 0\n"
@@ -72,57 +44,57 @@ TEST(Script, AnEventInCallsItsFunctionWithTheValueAndTheTimestamp) {
       "  url \"javascript: function a(v) { got_out = v; } function b(v) { at_out = v; }\" }\n"
       "ROUTE S.twice TO R.a\n"
       "ROUTE S.when TO R.b\n");
-  w->rt->advance(0);
-  ASSERT_TRUE(w->rt->post(w->def("S"), "set_x", 1.5f));
-  w->rt->advance(7.25);
-  EXPECT_FLOAT_EQ(get<float>(*w->rt, w->def("R"), "got_out"), 3.0f);
-  EXPECT_DOUBLE_EQ(get<double>(*w->rt, w->def("R"), "at_out"), 7.25);
-  EXPECT_TRUE(w->rt->diagnostics().empty());
+  w.rt->advance(0);
+  ASSERT_TRUE(w.rt->post(w.def("S"), "set_x", 1.5f));
+  w.rt->advance(7.25);
+  EXPECT_FLOAT_EQ(get<float>(*w.rt, w.def("R"), "got_out"), 3.0f);
+  EXPECT_DOUBLE_EQ(get<double>(*w.rt, w.def("R"), "at_out"), 7.25);
+  EXPECT_TRUE(w.rt->diagnostics().empty());
 }
 
 TEST(Script, FieldsKeepTheirValuesBetweenCallsAndAComponentEditSends) {
-  auto w = load(
+  World w = load(
       "DEF T Transform { }\n"
       "DEF S Script { eventIn SFTime tick field SFInt32 count 10 eventOut SFVec3f out\n"
       "  url \"javascript: function tick() { count++; out[0] = count; }\" }\n"
       "ROUTE S.out TO T.set_translation\n");
-  w->rt->advance(0);
+  w.rt->advance(0);
   for (int i = 1; i <= 3; ++i) {
-    ASSERT_TRUE(w->rt->post(w->def("S"), "tick", double(i)));
-    w->rt->advance(double(i));
+    ASSERT_TRUE(w.rt->post(w.def("S"), "tick", double(i)));
+    w.rt->advance(double(i));
   }
-  EXPECT_EQ(get<vrml::Vec3f>(*w->rt, w->def("T"), "translation"), (vrml::Vec3f{13, 0, 0}));
+  EXPECT_EQ(get<vrml::Vec3f>(*w.rt, w.def("T"), "translation"), (vrml::Vec3f{13, 0, 0}));
 }
 
 TEST(Script, AnEventOutAssignedTheSameValueAgainIsSentAgain) {
-  auto w = load(
+  World w = load(
       "DEF C Script { eventIn SFBool hit field SFInt32 n 0 eventOut SFInt32 count\n"
       "  url \"javascript: function hit() { n++; count = n; }\" }\n"
       "DEF S Script { eventIn SFTime go eventOut SFBool fire\n"
       "  url \"javascript: function go() { fire = TRUE; }\" }\n"
       "ROUTE S.fire TO C.hit\n");
-  w->rt->advance(0);
+  w.rt->advance(0);
   for (int i = 1; i <= 2; ++i) {
-    ASSERT_TRUE(w->rt->post(w->def("S"), "go", double(i)));
-    w->rt->advance(double(i));
+    ASSERT_TRUE(w.rt->post(w.def("S"), "go", double(i)));
+    w.rt->advance(double(i));
   }
-  EXPECT_EQ(get<std::int32_t>(*w->rt, w->def("C"), "count"), 2);
+  EXPECT_EQ(get<std::int32_t>(*w.rt, w.def("C"), "count"), 2);
 }
 
 TEST(Script, EventsProcessedRunsOnceAfterTheEventsOfATimestamp) {
-  auto w = load(
+  World w = load(
       "DEF S Script { eventIn SFFloat a eventIn SFFloat b field SFInt32 calls 0\n"
       "  field SFFloat sum 0 eventOut SFFloat total eventOut SFInt32 processed\n"
       "  url \"javascript: function a(v) { sum += v; } function b(v) { sum += v; }\n"
       "  function eventsProcessed() { calls++; total = sum; processed = calls; }\" }\n");
-  w->rt->advance(0);
-  ASSERT_TRUE(w->rt->post(w->def("S"), "a", 1.0f));
-  ASSERT_TRUE(w->rt->post(w->def("S"), "b", 2.0f));
-  w->rt->advance(1);
-  EXPECT_FLOAT_EQ(get<float>(*w->rt, w->def("S"), "total"), 3.0f);
-  EXPECT_EQ(get<std::int32_t>(*w->rt, w->def("S"), "processed"), 1);
-  w->rt->advance(2);  // no events: not called
-  EXPECT_EQ(get<std::int32_t>(*w->rt, w->def("S"), "processed"), 1);
+  w.rt->advance(0);
+  ASSERT_TRUE(w.rt->post(w.def("S"), "a", 1.0f));
+  ASSERT_TRUE(w.rt->post(w.def("S"), "b", 2.0f));
+  w.rt->advance(1);
+  EXPECT_FLOAT_EQ(get<float>(*w.rt, w.def("S"), "total"), 3.0f);
+  EXPECT_EQ(get<std::int32_t>(*w.rt, w.def("S"), "processed"), 1);
+  w.rt->advance(2);  // no events: not called
+  EXPECT_EQ(get<std::int32_t>(*w.rt, w.def("S"), "processed"), 1);
 }
 
 // One expression per field type, evaluated in initialize and sent out: the Annex C objects.
@@ -136,11 +108,11 @@ class ScriptTypes : public ::testing::TestWithParam<TypeCase> {};
 
 TEST_P(ScriptTypes, ComputeAndConvertAsAnnexCSays) {
   const TypeCase& c = GetParam();
-  auto w = load(std::string("DEF S Script { eventOut ") + c.type +
-                " out url \"javascript: function initialize() { out = " + c.expr + "; }\" }\n");
-  w->rt->advance(0);
-  ASSERT_TRUE(w->rt->diagnostics().empty()) << w->rt->diagnostics()[0].detail;
-  const vrml::Value* v = w->rt->value(w->def("S"), "out");
+  World w = load(std::string("DEF S Script { eventOut ") + c.type +
+                 " out url \"javascript: function initialize() { out = " + c.expr + "; }\" }\n");
+  w.rt->advance(0);
+  ASSERT_TRUE(w.rt->diagnostics().empty()) << w.rt->diagnostics()[0].detail;
+  const vrml::Value* v = w.rt->value(w.def("S"), "out");
   ASSERT_NE(v, nullptr);
   ASSERT_EQ(v->index(), c.expected.index());
   // Compare with a tolerance: the rotations go through floats.
@@ -217,22 +189,22 @@ INSTANTIATE_TEST_SUITE_P(
         TypeCase{"SFString", "new SFVec3f(1, 2.5, 3).toString()", std::string("1 2.5 3")}));
 
 TEST(Script, FieldValuesOfEveryKindArriveAsTheirObjects) {
-  auto w = load(
+  World w = load(
       "DEF S Script {\n"
       "  field SFVec3f v 1 2 3 field SFRotation r 0 1 0 2 field MFString s [ \"x\", \"yz\" ]\n"
       "  field SFColor c 0.5 0.25 1 field SFImage im 2 1 1 0xFF 0x80\n"
       "  eventOut SFString out\n"
       "  url \"javascript: function initialize() { out = v.y + ',' + r.angle + ',' + s.length +\n"
       "  s[1] + ',' + c.g + ',' + im.x + im.array[1] + ',' + (v instanceof SFVec3f); }\" }\n");
-  w->rt->advance(0);
-  ASSERT_TRUE(w->rt->diagnostics().empty()) << w->rt->diagnostics()[0].detail;
-  EXPECT_EQ(get<std::string>(*w->rt, w->def("S"), "out"), "2,2,2yz,0.25,2128,true");
+  w.rt->advance(0);
+  ASSERT_TRUE(w.rt->diagnostics().empty()) << w.rt->diagnostics()[0].detail;
+  EXPECT_EQ(get<std::string>(*w.rt, w.def("S"), "out"), "2,2,2yz,0.25,2128,true");
 }
 
 TEST(Script, TheBrowserObjectAnswers) {
   RuntimeOptions o;
   o.frame_rate = 25;
-  auto w = load(
+  World w = load(
       "DEF S Script { eventIn SFTime go eventOut SFString out\n"
       "  url \"javascript: function go(v, t) {\n"
       "  out = Browser.getName() + '|' + Browser.getVersion().length + '|' +\n"
@@ -240,14 +212,14 @@ TEST(Script, TheBrowserObjectAnswers) {
       "  Browser.getCurrentSpeed() + '|' + Browser.getWorldURL();\n"
       "  Browser.setDescription('hello'); print('printed'); Browser.print('again'); }\" }\n",
       o);
-  w->rt->advance(0);
-  ASSERT_TRUE(w->rt->post(w->def("S"), "go", 3.0));
-  w->rt->advance(3);
-  ASSERT_TRUE(w->rt->diagnostics().empty()) << w->rt->diagnostics()[0].detail;
-  EXPECT_EQ(get<std::string>(*w->rt, w->def("S"), "out"), "hanim-view|5|true|25|0|test.wrl");
-  EXPECT_EQ(w->rt->description(), "hello");
-  ASSERT_EQ(w->rt->script_log().size(), 2u);
-  EXPECT_EQ(w->rt->script_log()[0], "printed");
+  w.rt->advance(0);
+  ASSERT_TRUE(w.rt->post(w.def("S"), "go", 3.0));
+  w.rt->advance(3);
+  ASSERT_TRUE(w.rt->diagnostics().empty()) << w.rt->diagnostics()[0].detail;
+  EXPECT_EQ(get<std::string>(*w.rt, w.def("S"), "out"), "hanim-view|5|true|25|0|test.wrl");
+  EXPECT_EQ(w.rt->description(), "hello");
+  ASSERT_EQ(w.rt->script_log().size(), 2u);
+  EXPECT_EQ(w.rt->script_log()[0], "printed");
 }
 
 TEST(Script, CodeComesFromAJsFileThroughTheResolver) {
@@ -264,34 +236,34 @@ TEST(Script, CodeComesFromAJsFileThroughTheResolver) {
     }
     return r;
   };
-  auto w = load("DEF S Script { eventOut SFInt32 out url [ \"missing.js\", \"wave.js\" ] }\n", o);
-  w->rt->advance(0);
-  EXPECT_TRUE(w->rt->diagnostics().empty()) << w->rt->diagnostics()[0].detail;
+  World w = load("DEF S Script { eventOut SFInt32 out url [ \"missing.js\", \"wave.js\" ] }\n", o);
+  w.rt->advance(0);
+  EXPECT_TRUE(w.rt->diagnostics().empty()) << w.rt->diagnostics()[0].detail;
   EXPECT_EQ(asked, "wave.js@test.wrl");
-  EXPECT_EQ(get<std::int32_t>(*w->rt, w->def("S"), "out"), 42);
+  EXPECT_EQ(get<std::int32_t>(*w.rt, w.def("S"), "out"), 42);
 }
 
 TEST(Script, JavaAndMissingCodeAreReportedOnceAndTheWorldRuns) {
-  auto w = load(
+  World w = load(
       "DEF J Script { eventIn SFTime go url \"Wave.class\" }\n"
       "DEF N Script { eventIn SFTime go url \"nothing.js\" }\n"
       "DEF A Transform { } DEF B Transform { }\n"
       "ROUTE A.translation_changed TO B.set_translation\n");
-  w->rt->advance(0);
-  ASSERT_TRUE(w->rt->post(w->def("J"), "go", 1.0));
-  ASSERT_TRUE(w->rt->post(w->def("N"), "go", 1.0));
-  ASSERT_TRUE(w->rt->post(w->def("A"), "set_translation", vrml::Vec3f{1, 0, 0}));
-  w->rt->advance(1);
-  ASSERT_EQ(w->with(RuntimeCode::ScriptJava).size(), 1u);
-  EXPECT_NE(w->with(RuntimeCode::ScriptJava)[0].detail.find("J (Script)"), std::string::npos);
-  ASSERT_EQ(w->with(RuntimeCode::ScriptNoCode).size(), 1u);
-  EXPECT_NE(w->with(RuntimeCode::ScriptNoCode)[0].detail.find("nothing.js"), std::string::npos);
-  EXPECT_EQ(w->rt->diagnostics().size(), 2u);  // no script-not-run on top
-  EXPECT_EQ(get<vrml::Vec3f>(*w->rt, w->def("B"), "translation"), (vrml::Vec3f{1, 0, 0}));
+  w.rt->advance(0);
+  ASSERT_TRUE(w.rt->post(w.def("J"), "go", 1.0));
+  ASSERT_TRUE(w.rt->post(w.def("N"), "go", 1.0));
+  ASSERT_TRUE(w.rt->post(w.def("A"), "set_translation", vrml::Vec3f{1, 0, 0}));
+  w.rt->advance(1);
+  ASSERT_EQ(w.with(RuntimeCode::ScriptJava).size(), 1u);
+  EXPECT_NE(w.with(RuntimeCode::ScriptJava)[0].detail.find("J (Script)"), std::string::npos);
+  ASSERT_EQ(w.with(RuntimeCode::ScriptNoCode).size(), 1u);
+  EXPECT_NE(w.with(RuntimeCode::ScriptNoCode)[0].detail.find("nothing.js"), std::string::npos);
+  EXPECT_EQ(w.rt->diagnostics().size(), 2u);  // no script-not-run on top
+  EXPECT_EQ(get<vrml::Vec3f>(*w.rt, w.def("B"), "translation"), (vrml::Vec3f{1, 0, 0}));
 }
 
 TEST(ScriptNodes, AnSFNodeFieldReadsTheNodesMembersAndWritesWithDirectOutput) {
-  auto w = load(
+  World w = load(
       "DEF T Transform { translation 1 2 3 }\n"
       "DEF S Script { directOutput TRUE field SFNode t USE T eventIn SFTime go\n"
       "  eventOut SFString seen\n"
@@ -299,67 +271,67 @@ TEST(ScriptNodes, AnSFNodeFieldReadsTheNodesMembersAndWritesWithDirectOutput) {
       "  seen = t.translation.y + ',' + t.translation_changed.z + ',' + t.typeName + ',' +\n"
       "  (t.nothing === undefined) + ',' + (t === t);\n"
       "  t.set_translation = new SFVec3f(4, 5, 6); }\" }\n");
-  w->rt->advance(0);
-  ASSERT_TRUE(w->rt->post(w->def("S"), "go", 1.0));
-  w->rt->advance(1);
-  ASSERT_TRUE(w->rt->diagnostics().empty()) << w->rt->diagnostics()[0].detail;
-  EXPECT_EQ(get<std::string>(*w->rt, w->def("S"), "seen"), "2,3,Transform,true,true");
-  EXPECT_EQ(get<vrml::Vec3f>(*w->rt, w->def("T"), "translation"), (vrml::Vec3f{4, 5, 6}));
+  w.rt->advance(0);
+  ASSERT_TRUE(w.rt->post(w.def("S"), "go", 1.0));
+  w.rt->advance(1);
+  ASSERT_TRUE(w.rt->diagnostics().empty()) << w.rt->diagnostics()[0].detail;
+  EXPECT_EQ(get<std::string>(*w.rt, w.def("S"), "seen"), "2,3,Transform,true,true");
+  EXPECT_EQ(get<vrml::Vec3f>(*w.rt, w.def("T"), "translation"), (vrml::Vec3f{4, 5, 6}));
 }
 
 TEST(ScriptNodes, WithoutDirectOutputAWriteIsAnErrorAndTheNodeKeepsItsValue) {
-  auto w = load(
+  World w = load(
       "DEF T Transform { translation 1 2 3 }\n"
       "DEF S Script { field SFNode t USE T eventIn SFTime go\n"
       "  url \"javascript: function go() { t.translation = new SFVec3f(4, 5, 6); }\" }\n");
-  w->rt->advance(0);
-  ASSERT_TRUE(w->rt->post(w->def("S"), "go", 1.0));
-  w->rt->advance(1);
-  const auto d = w->with(RuntimeCode::ScriptException);
+  w.rt->advance(0);
+  ASSERT_TRUE(w.rt->post(w.def("S"), "go", 1.0));
+  w.rt->advance(1);
+  const auto d = w.with(RuntimeCode::ScriptException);
   ASSERT_EQ(d.size(), 1u);
   EXPECT_NE(d[0].detail.find("directOutput"), std::string::npos) << d[0].detail;
-  EXPECT_EQ(get<vrml::Vec3f>(*w->rt, w->def("T"), "translation"), (vrml::Vec3f{1, 2, 3}));
+  EXPECT_EQ(get<vrml::Vec3f>(*w.rt, w.def("T"), "translation"), (vrml::Vec3f{1, 2, 3}));
 }
 
 TEST(ScriptNodes, AddRouteAndDeleteRouteChangeTheCascade) {
-  auto w = load(
+  World w = load(
       "DEF A Transform { } DEF B Transform { }\n"
       "DEF S Script { field SFNode a USE A field SFNode b USE B eventIn SFBool link\n"
       "  url \"javascript: function link(on) {\n"
       "  if (on) Browser.addRoute(a, 'translation_changed', b, 'set_translation');\n"
       "  else Browser.deleteRoute(a, 'translation_changed', b, 'set_translation'); }\" }\n");
-  const vrml::Node *a = w->def("A"), *b = w->def("B"), *sc = w->def("S");
-  w->rt->advance(0);
-  ASSERT_TRUE(w->rt->post(sc, "link", true));
-  w->rt->advance(1);
-  EXPECT_EQ(w->rt->route_count(), 1u);
-  ASSERT_TRUE(w->rt->post(a, "set_translation", vrml::Vec3f{1, 0, 0}));
-  w->rt->advance(2);
-  EXPECT_EQ(get<vrml::Vec3f>(*w->rt, b, "translation"), (vrml::Vec3f{1, 0, 0}));
-  ASSERT_TRUE(w->rt->post(sc, "link", false));
-  w->rt->advance(3);
-  EXPECT_EQ(w->rt->route_count(), 0u);
-  ASSERT_TRUE(w->rt->post(a, "set_translation", vrml::Vec3f{2, 0, 0}));
-  w->rt->advance(4);
-  EXPECT_EQ(get<vrml::Vec3f>(*w->rt, b, "translation"), (vrml::Vec3f{1, 0, 0}));
-  EXPECT_TRUE(w->rt->diagnostics().empty()) << w->rt->diagnostics()[0].detail;
+  const vrml::Node *a = w.def("A"), *b = w.def("B"), *sc = w.def("S");
+  w.rt->advance(0);
+  ASSERT_TRUE(w.rt->post(sc, "link", true));
+  w.rt->advance(1);
+  EXPECT_EQ(w.rt->route_count(), 1u);
+  ASSERT_TRUE(w.rt->post(a, "set_translation", vrml::Vec3f{1, 0, 0}));
+  w.rt->advance(2);
+  EXPECT_EQ(get<vrml::Vec3f>(*w.rt, b, "translation"), (vrml::Vec3f{1, 0, 0}));
+  ASSERT_TRUE(w.rt->post(sc, "link", false));
+  w.rt->advance(3);
+  EXPECT_EQ(w.rt->route_count(), 0u);
+  ASSERT_TRUE(w.rt->post(a, "set_translation", vrml::Vec3f{2, 0, 0}));
+  w.rt->advance(4);
+  EXPECT_EQ(get<vrml::Vec3f>(*w.rt, b, "translation"), (vrml::Vec3f{1, 0, 0}));
+  EXPECT_TRUE(w.rt->diagnostics().empty()) << w.rt->diagnostics()[0].detail;
 }
 
 TEST(ScriptNodes, AddRouteBetweenMismatchedMembersThrows) {
-  auto w = load(
+  World w = load(
       "DEF A Transform { } DEF M Material { }\n"
       "DEF S Script { field SFNode a USE A field SFNode m USE M\n"
       "  url \"javascript: function initialize() {\n"
       "  Browser.addRoute(a, 'translation_changed', m, 'set_diffuseColor'); }\" }\n");
-  w->rt->advance(0);
-  const auto d = w->with(RuntimeCode::ScriptException);
+  w.rt->advance(0);
+  const auto d = w.with(RuntimeCode::ScriptException);
   ASSERT_EQ(d.size(), 1u);
   EXPECT_NE(d[0].detail.find("different types"), std::string::npos) << d[0].detail;
-  EXPECT_EQ(w->rt->route_count(), 0u);
+  EXPECT_EQ(w.rt->route_count(), 0u);
 }
 
 TEST(ScriptNodes, CreateVrmlFromStringMakesNodesTheRuntimeHolds) {
-  auto w = load(
+  World w = load(
       "DEF S Script { directOutput TRUE field MFNode made [] eventIn SFTime go\n"
       "  eventOut MFNode out eventOut SFString seen\n"
       "  url \"javascript: function initialize() {\n"
@@ -367,38 +339,38 @@ TEST(ScriptNodes, CreateVrmlFromStringMakesNodesTheRuntimeHolds) {
       "  out = made; var n = new SFNode('Material { shininess 0.5 }');\n"
       "  seen = made.length + made[0].typeName + made[0].translation.z + n.shininess; }\n"
       "  function go() { made[0].set_translation = new SFVec3f(7, 8, 9); }\" }\n");
-  w->rt->advance(0);
-  ASSERT_TRUE(w->rt->diagnostics().empty()) << w->rt->diagnostics()[0].detail;
-  EXPECT_EQ(get<std::string>(*w->rt, w->def("S"), "seen"), "2Transform30.5");
-  const auto made = get<std::vector<vrml::Node*>>(*w->rt, w->def("S"), "out");
+  w.rt->advance(0);
+  ASSERT_TRUE(w.rt->diagnostics().empty()) << w.rt->diagnostics()[0].detail;
+  EXPECT_EQ(get<std::string>(*w.rt, w.def("S"), "seen"), "2Transform30.5");
+  const auto made = get<std::vector<vrml::Node*>>(*w.rt, w.def("S"), "out");
   ASSERT_EQ(made.size(), 2u);
-  ASSERT_TRUE(w->rt->post(w->def("S"), "go", 1.0));
-  w->rt->advance(1);
-  EXPECT_EQ(get<vrml::Vec3f>(*w->rt, made[0], "translation"), (vrml::Vec3f{7, 8, 9}));
+  ASSERT_TRUE(w.rt->post(w.def("S"), "go", 1.0));
+  w.rt->advance(1);
+  EXPECT_EQ(get<vrml::Vec3f>(*w.rt, made[0], "translation"), (vrml::Vec3f{7, 8, 9}));
 }
 
 TEST(ScriptNodes, CreateVrmlFromStringOfBadTextThrowsASyntaxError) {
-  auto w = load(
+  World w = load(
       "DEF S Script { url \"javascript: function initialize() {\n"
       "  Browser.createVrmlFromString('Transform { translation 1 2 }'); }\" }\n");
-  w->rt->advance(0);
-  const auto d = w->with(RuntimeCode::ScriptException);
+  w.rt->advance(0);
+  const auto d = w.with(RuntimeCode::ScriptException);
   ASSERT_EQ(d.size(), 1u);
   EXPECT_NE(d[0].detail.find("SyntaxError"), std::string::npos) << d[0].detail;
 }
 
 TEST(ScriptNodes, LoadUrlIsARequestForTheViewer) {
-  auto w = load(
+  World w = load(
       "DEF S Script { url \"javascript: function initialize() {\n"
       "  Browser.loadURL(new MFString('next.wrl'), new MFString('target=_self')); }\" }\n");
-  w->rt->advance(0);
-  ASSERT_TRUE(w->rt->diagnostics().empty()) << w->rt->diagnostics()[0].detail;
-  auto r = w->rt->take_url_requests();
+  w.rt->advance(0);
+  ASSERT_TRUE(w.rt->diagnostics().empty()) << w.rt->diagnostics()[0].detail;
+  auto r = w.rt->take_url_requests();
   ASSERT_EQ(r.size(), 1u);
   EXPECT_EQ(r[0].urls, std::vector<std::string>{"next.wrl"});
   EXPECT_EQ(r[0].parameters, std::vector<std::string>{"target=_self"});
-  EXPECT_EQ(r[0].script, w->def("S"));
-  EXPECT_TRUE(w->rt->take_url_requests().empty());
+  EXPECT_EQ(r[0].script, w.def("S"));
+  EXPECT_TRUE(w.rt->take_url_requests().empty());
 }
 
 // A script that counts its events, beside the one under test, shows the world keeps running.
@@ -415,93 +387,93 @@ void tick(World& w, const char* bad, double t) {
 TEST(ScriptSandbox, AnEndlessLoopIsStoppedAtTheTimeLimitAndDisablesTheScript) {
   RuntimeOptions o;
   o.script_limits.cpu_ms_per_call = 20;
-  auto w = load(std::string(kCounter) +
-                    "DEF L Script { eventIn SFTime go\n"
-                    "  url \"javascript:\nfunction go() {\n  for (;;) {}\n}\" }\n",
-                o);
-  w->rt->advance(0);
-  tick(*w, "L", 1);
-  tick(*w, "L", 2);
-  const auto d = w->with(RuntimeCode::ScriptTimeout);
+  World w = load(std::string(kCounter) +
+                     "DEF L Script { eventIn SFTime go\n"
+                     "  url \"javascript:\nfunction go() {\n  for (;;) {}\n}\" }\n",
+                 o);
+  w.rt->advance(0);
+  tick(w, "L", 1);
+  tick(w, "L", 2);
+  const auto d = w.with(RuntimeCode::ScriptTimeout);
   ASSERT_EQ(d.size(), 1u);  // disabled after the first: the second event is not run
   EXPECT_NE(d[0].detail.find("L (Script)"), std::string::npos) << d[0].detail;
   EXPECT_NE(d[0].detail.find("script line 3"), std::string::npos) << "[" << d[0].detail << "]";
   EXPECT_NE(d[0].detail.find("20"), std::string::npos) << d[0].detail;
-  EXPECT_EQ(get<std::int32_t>(*w->rt, w->def("K"), "count"), 2);
-  EXPECT_EQ(w->rt->scripts_running(), 1u);
+  EXPECT_EQ(get<std::int32_t>(*w.rt, w.def("K"), "count"), 2);
+  EXPECT_EQ(w.rt->scripts_running(), 1u);
 }
 
 TEST(ScriptSandbox, AnEndlessLoopAtLoadIsStoppedToo) {
   RuntimeOptions o;
   o.script_limits.cpu_ms_per_call = 20;
-  auto w = load(std::string(kCounter) +
-                    "DEF L Script { eventIn SFTime go url \"javascript: while (true) {}\" }\n",
-                o);
-  w->rt->advance(0);
-  tick(*w, "L", 1);
-  EXPECT_EQ(w->with(RuntimeCode::ScriptTimeout).size(), 1u);
-  EXPECT_EQ(get<std::int32_t>(*w->rt, w->def("K"), "count"), 1);
+  World w = load(std::string(kCounter) +
+                     "DEF L Script { eventIn SFTime go url \"javascript: while (true) {}\" }\n",
+                 o);
+  w.rt->advance(0);
+  tick(w, "L", 1);
+  EXPECT_EQ(w.with(RuntimeCode::ScriptTimeout).size(), 1u);
+  EXPECT_EQ(get<std::int32_t>(*w.rt, w.def("K"), "count"), 1);
 }
 
 TEST(ScriptSandbox, AnExceptionDropsThatEventOnly) {
-  auto w = load(std::string(kCounter) +
-                "DEF E Script { eventIn SFTime go field SFInt32 n 0 eventOut SFInt32 out\n"
-                "  url \"javascript:\nfunction go() {\n  n++; out = n;\n"
-                "  if (n == 1) throw new Error('first');\n}\" }\n");
-  w->rt->advance(0);
-  tick(*w, "E", 1);
-  tick(*w, "E", 2);
-  const auto d = w->with(RuntimeCode::ScriptException);
+  World w = load(std::string(kCounter) +
+                 "DEF E Script { eventIn SFTime go field SFInt32 n 0 eventOut SFInt32 out\n"
+                 "  url \"javascript:\nfunction go() {\n  n++; out = n;\n"
+                 "  if (n == 1) throw new Error('first');\n}\" }\n");
+  w.rt->advance(0);
+  tick(w, "E", 1);
+  tick(w, "E", 2);
+  const auto d = w.with(RuntimeCode::ScriptException);
   ASSERT_EQ(d.size(), 1u);
   EXPECT_NE(d[0].detail.find("E (Script)"), std::string::npos) << d[0].detail;
   EXPECT_NE(d[0].detail.find("script line 4"), std::string::npos) << d[0].detail;
   EXPECT_NE(d[0].detail.find("first"), std::string::npos) << d[0].detail;
   // The failed call's assignment was not sent; the next call's was.
-  EXPECT_EQ(get<std::int32_t>(*w->rt, w->def("E"), "out"), 2);
-  EXPECT_EQ(get<std::int32_t>(*w->rt, w->def("K"), "count"), 2);
-  EXPECT_EQ(w->rt->scripts_running(), 2u);
+  EXPECT_EQ(get<std::int32_t>(*w.rt, w.def("E"), "out"), 2);
+  EXPECT_EQ(get<std::int32_t>(*w.rt, w.def("K"), "count"), 2);
+  EXPECT_EQ(w.rt->scripts_running(), 2u);
 }
 
 TEST(ScriptSandbox, ASyntaxErrorIsReportedAtLoad) {
-  auto w = load(std::string(kCounter) +
-                "DEF X Script { eventIn SFTime go url \"javascript:\nfunction go( {\" }\n");
-  w->rt->advance(0);
-  tick(*w, "X", 1);
-  const auto d = w->with(RuntimeCode::ScriptException);
+  World w = load(std::string(kCounter) +
+                 "DEF X Script { eventIn SFTime go url \"javascript:\nfunction go( {\" }\n");
+  w.rt->advance(0);
+  tick(w, "X", 1);
+  const auto d = w.with(RuntimeCode::ScriptException);
   ASSERT_EQ(d.size(), 1u);
   EXPECT_NE(d[0].detail.find("SyntaxError"), std::string::npos) << d[0].detail;
-  EXPECT_EQ(get<std::int32_t>(*w->rt, w->def("K"), "count"), 1);
+  EXPECT_EQ(get<std::int32_t>(*w.rt, w.def("K"), "count"), 1);
 }
 
 TEST(ScriptSandbox, AHugeAllocationHitsTheMemoryLimitAndDisablesTheScript) {
   RuntimeOptions o;
   o.script_limits.memory_bytes = 8u << 20;
-  auto w = load(std::string(kCounter) +
-                    "DEF M Script { eventIn SFTime go\n"
-                    "  url \"javascript: function go() { var b = new ArrayBuffer(1 << 30); }\" }\n"
-                    "DEF G Script { eventIn SFTime go\n"
-                    "  url \"javascript: function go() { var a = [], s = 'x';\n"
-                    "  for (;;) { s = s + s; a.push(s + a.length); } }\" }\n",
-                o);
-  w->rt->advance(0);
-  tick(*w, "M", 1);
-  ASSERT_TRUE(w->rt->post(w->def("G"), "go", 2.0));
-  w->rt->advance(2);
-  const auto d = w->with(RuntimeCode::ScriptOutOfMemory);
-  ASSERT_EQ(d.size(), 2u) << (w->rt->diagnostics().empty() ? "" : w->rt->diagnostics()[0].detail);
+  World w = load(std::string(kCounter) +
+                     "DEF M Script { eventIn SFTime go\n"
+                     "  url \"javascript: function go() { var b = new ArrayBuffer(1 << 30); }\" }\n"
+                     "DEF G Script { eventIn SFTime go\n"
+                     "  url \"javascript: function go() { var a = [], s = 'x';\n"
+                     "  for (;;) { s = s + s; a.push(s + a.length); } }\" }\n",
+                 o);
+  w.rt->advance(0);
+  tick(w, "M", 1);
+  ASSERT_TRUE(w.rt->post(w.def("G"), "go", 2.0));
+  w.rt->advance(2);
+  const auto d = w.with(RuntimeCode::ScriptOutOfMemory);
+  ASSERT_EQ(d.size(), 2u) << (w.rt->diagnostics().empty() ? "" : w.rt->diagnostics()[0].detail);
   EXPECT_NE(d[0].detail.find("M (Script)"), std::string::npos) << d[0].detail;
   EXPECT_NE(d[1].detail.find("G (Script)"), std::string::npos) << d[1].detail;
-  EXPECT_EQ(get<std::int32_t>(*w->rt, w->def("K"), "count"), 1);
-  EXPECT_EQ(w->rt->scripts_running(), 1u);
+  EXPECT_EQ(get<std::int32_t>(*w.rt, w.def("K"), "count"), 1);
+  EXPECT_EQ(w.rt->scripts_running(), 1u);
 }
 
 TEST(ScriptSandbox, AScriptHasNoFileOrNetworkOfItsOwn) {
-  auto w = load(
+  World w = load(
       "DEF S Script { eventOut SFString out\n"
       "  url \"javascript: function initialize() { out = typeof require + typeof XMLHttpRequest"
       " + typeof load + typeof readFile; }\" }\n");
-  w->rt->advance(0);
-  EXPECT_EQ(get<std::string>(*w->rt, w->def("S"), "out"), "undefinedundefinedundefinedundefined");
+  w.rt->advance(0);
+  EXPECT_EQ(get<std::string>(*w.rt, w.def("S"), "out"), "undefinedundefinedundefinedundefined");
 }
 
 TEST(Script, WithoutAnEngineScriptsDoNotRunAndSaySoOnce) {

@@ -11,36 +11,19 @@
 
 #include "hanim/runtime/runtime.hpp"
 #include "hanim/vrml/parser.hpp"
+#include "runtime_test_util.hpp"
 
 namespace hanim::runtime {
 namespace {
 
-struct World {
-  vrml::ParseResult parsed;
-  std::unique_ptr<Runtime> rt;
-  const vrml::Node* def(const std::string& name) const {
-    for (const vrml::Node& n : parsed.scene->all_nodes())
-      if (n.def_name == name) return &n;
-    return nullptr;
-  }
-};
+using test::get;
+using test::World;
 
-std::unique_ptr<World> load(const std::string& body) {
-  auto w = std::make_unique<World>();
-  w->parsed = vrml::parse_string("#VRML V2.0 utf8\n" + body, "test.wrl");
-  EXPECT_TRUE(w->parsed.ok()) << (w->parsed.diagnostics.empty()
-                                      ? std::string()
-                                      : vrml::format(w->parsed.diagnostics[0]));
-  w->rt = std::make_unique<Runtime>(*w->parsed.scene);
-  w->rt->advance(0);
+// The world after its load timestamp (time 0).
+World load(const std::string& body) {
+  World w = test::load(body);
+  w.rt->advance(0);
   return w;
-}
-
-template <class T>
-T get(const Runtime& rt, const vrml::Node* n, const char* field) {
-  const vrml::Value* v = rt.value(n, field);
-  EXPECT_NE(v, nullptr) << field;
-  return v && std::holds_alternative<T>(*v) ? std::get<T>(*v) : T{};
 }
 
 // The pointer looking down -Z from (x, y, 10), on `shape` at (x, y, z) (null: on nothing).
@@ -74,195 +57,194 @@ const char* const kTouch =
     "  DEF S Shape { geometry Box { } } ] }\n";
 
 TEST(TouchSensor, OverActiveAndTouchTimeInTheSensorsCoordinates) {
-  auto w = load(kTouch);
-  const vrml::Node *ts = w->def("TS"), *s = w->def("S");
-  w->rt->pointer(at(1, false, s, 1, 1, 1));  // world (1, 1, 1): local (1, 0, 1) after the turn
-  w->rt->advance(1);
-  EXPECT_TRUE(get<bool>(*w->rt, ts, "isOver"));
-  EXPECT_TRUE(near(get<vrml::Vec3f>(*w->rt, ts, "hitPoint_changed"), {1, 0, 1}));
-  EXPECT_TRUE(near(get<vrml::Vec3f>(*w->rt, ts, "hitNormal_changed"), {0, 0, 1}));
-  EXPECT_EQ(get<vrml::Vec2f>(*w->rt, ts, "hitTexCoord_changed"), (vrml::Vec2f{0.25f, 0.75f}));
-  w->rt->pointer(at(2, true, s, 1, 1, 1));
-  w->rt->advance(2);
-  EXPECT_TRUE(get<bool>(*w->rt, ts, "isActive"));
-  EXPECT_DOUBLE_EQ(get<double>(*w->rt, ts, "touchTime"), 0);
-  w->rt->pointer(at(3, false, s, 1, 1, 1));
-  w->rt->advance(3);
-  EXPECT_FALSE(get<bool>(*w->rt, ts, "isActive"));
-  EXPECT_DOUBLE_EQ(get<double>(*w->rt, ts, "touchTime"), 3);
-  w->rt->pointer(at(4, false, nullptr, 5, 5));
-  w->rt->advance(4);
-  EXPECT_FALSE(get<bool>(*w->rt, ts, "isOver"));
+  World w = load(kTouch);
+  const vrml::Node *ts = w.def("TS"), *s = w.def("S");
+  w.rt->pointer(at(1, false, s, 1, 1, 1));  // world (1, 1, 1): local (1, 0, 1) after the turn
+  w.rt->advance(1);
+  EXPECT_TRUE(get<bool>(*w.rt, ts, "isOver"));
+  EXPECT_TRUE(near(get<vrml::Vec3f>(*w.rt, ts, "hitPoint_changed"), {1, 0, 1}));
+  EXPECT_TRUE(near(get<vrml::Vec3f>(*w.rt, ts, "hitNormal_changed"), {0, 0, 1}));
+  EXPECT_EQ(get<vrml::Vec2f>(*w.rt, ts, "hitTexCoord_changed"), (vrml::Vec2f{0.25f, 0.75f}));
+  w.rt->pointer(at(2, true, s, 1, 1, 1));
+  w.rt->advance(2);
+  EXPECT_TRUE(get<bool>(*w.rt, ts, "isActive"));
+  EXPECT_DOUBLE_EQ(get<double>(*w.rt, ts, "touchTime"), 0);
+  w.rt->pointer(at(3, false, s, 1, 1, 1));
+  w.rt->advance(3);
+  EXPECT_FALSE(get<bool>(*w.rt, ts, "isActive"));
+  EXPECT_DOUBLE_EQ(get<double>(*w.rt, ts, "touchTime"), 3);
+  w.rt->pointer(at(4, false, nullptr, 5, 5));
+  w.rt->advance(4);
+  EXPECT_FALSE(get<bool>(*w.rt, ts, "isOver"));
 }
 
 TEST(TouchSensor, APressAndAReleaseInOneFrameAreTwoTimestamps) {
-  auto w = load(std::string(kTouch) +
-                "DEF T TimeSensor { cycleInterval 10 }\nROUTE TS.touchTime TO T.set_startTime\n");
-  w->rt->pointer(at(1.00, true, w->def("S"), 1, 1, 1));
-  w->rt->pointer(at(1.01, false, w->def("S"), 1, 1, 1));
-  w->rt->advance(1.02);
-  EXPECT_DOUBLE_EQ(get<double>(*w->rt, w->def("TS"), "touchTime"), 1.01);
-  EXPECT_FALSE(get<bool>(*w->rt, w->def("TS"), "isActive"));
+  World w = load(std::string(kTouch) +
+                 "DEF T TimeSensor { cycleInterval 10 }\nROUTE TS.touchTime TO T.set_startTime\n");
+  w.rt->pointer(at(1.00, true, w.def("S"), 1, 1, 1));
+  w.rt->pointer(at(1.01, false, w.def("S"), 1, 1, 1));
+  w.rt->advance(1.02);
+  EXPECT_DOUBLE_EQ(get<double>(*w.rt, w.def("TS"), "touchTime"), 1.01);
+  EXPECT_FALSE(get<bool>(*w.rt, w.def("TS"), "isActive"));
   // touchTime -> TimeSensor.startTime: it runs from the release (the dork wave's chain).
-  EXPECT_TRUE(get<bool>(*w->rt, w->def("T"), "isActive"));
+  EXPECT_TRUE(get<bool>(*w.rt, w.def("T"), "isActive"));
 }
 
 TEST(TouchSensor, AReleaseOffTheGeometrySendsNoTouchTime) {
-  auto w = load(kTouch);
-  w->rt->pointer(at(1, true, w->def("S"), 1, 1, 1));
-  w->rt->pointer(at(2, false, nullptr, 9, 9));
-  w->rt->advance(2);
-  EXPECT_FALSE(get<bool>(*w->rt, w->def("TS"), "isActive"));
-  EXPECT_DOUBLE_EQ(get<double>(*w->rt, w->def("TS"), "touchTime"), 0);
+  World w = load(kTouch);
+  w.rt->pointer(at(1, true, w.def("S"), 1, 1, 1));
+  w.rt->pointer(at(2, false, nullptr, 9, 9));
+  w.rt->advance(2);
+  EXPECT_FALSE(get<bool>(*w.rt, w.def("TS"), "isActive"));
+  EXPECT_DOUBLE_EQ(get<double>(*w.rt, w.def("TS"), "touchTime"), 0);
 }
 
 TEST(TouchSensor, TheLowestGroupWithEnabledSensorsTakesThePointer) {
-  auto w = load(
+  World w = load(
       "Group { children [ DEF OUTER TouchSensor { }\n"
       "  Group { children [ DEF INNER TouchSensor { } DEF S Shape { geometry Box { } } ] }\n"
       "  Group { children [ DEF OFF TouchSensor { enabled FALSE } DEF S2 Shape { geometry Box { } "
       "} ] } ] }\n");
-  w->rt->pointer(at(1, false, w->def("S"), 0, 0, 1));
-  w->rt->advance(1);
-  EXPECT_TRUE(get<bool>(*w->rt, w->def("INNER"), "isOver"));
-  EXPECT_FALSE(get<bool>(*w->rt, w->def("OUTER"), "isOver"));
+  w.rt->pointer(at(1, false, w.def("S"), 0, 0, 1));
+  w.rt->advance(1);
+  EXPECT_TRUE(get<bool>(*w.rt, w.def("INNER"), "isOver"));
+  EXPECT_FALSE(get<bool>(*w.rt, w.def("OUTER"), "isOver"));
   // Under a group whose only sensor is disabled: the next group up.
-  w->rt->pointer(at(2, false, w->def("S2"), 0, 0, 1));
-  w->rt->advance(2);
-  EXPECT_FALSE(get<bool>(*w->rt, w->def("INNER"), "isOver"));
-  EXPECT_FALSE(get<bool>(*w->rt, w->def("OFF"), "isOver"));
-  EXPECT_TRUE(get<bool>(*w->rt, w->def("OUTER"), "isOver"));
+  w.rt->pointer(at(2, false, w.def("S2"), 0, 0, 1));
+  w.rt->advance(2);
+  EXPECT_FALSE(get<bool>(*w.rt, w.def("INNER"), "isOver"));
+  EXPECT_FALSE(get<bool>(*w.rt, w.def("OFF"), "isOver"));
+  EXPECT_TRUE(get<bool>(*w.rt, w.def("OUTER"), "isOver"));
 }
 
 TEST(PlaneSensor, DragsInItsXYPlaneWithOffsetsAndLimits) {
-  auto w = load(
+  World w = load(
       "Group { children [ DEF PS PlaneSensor { maxPosition 2.5 -1 }\n"
       "  DEF T Transform { children DEF S Shape { geometry Box { } } } ] }\n"
       "ROUTE PS.translation_changed TO T.set_translation\n");
-  const vrml::Node *ps = w->def("PS"), *s = w->def("S"), *t = w->def("T");
-  w->rt->pointer(at(1, true, s, 0, 0, 1));
-  w->rt->pointer(at(1.1, true, s, 2, 1, 1));
-  w->rt->advance(1.2);
-  EXPECT_TRUE(get<bool>(*w->rt, ps, "isActive"));
-  EXPECT_TRUE(near(get<vrml::Vec3f>(*w->rt, t, "translation"), {2, 1, 0}));
-  EXPECT_TRUE(near(get<vrml::Vec3f>(*w->rt, ps, "trackPoint_changed"), {2, 1, 1}));
-  w->rt->pointer(at(2, false, s, 2, 1, 1));
-  w->rt->advance(2);
-  EXPECT_TRUE(near(get<vrml::Vec3f>(*w->rt, ps, "offset"), {2, 1, 0}));  // autoOffset
+  const vrml::Node *ps = w.def("PS"), *s = w.def("S"), *t = w.def("T");
+  w.rt->pointer(at(1, true, s, 0, 0, 1));
+  w.rt->pointer(at(1.1, true, s, 2, 1, 1));
+  w.rt->advance(1.2);
+  EXPECT_TRUE(get<bool>(*w.rt, ps, "isActive"));
+  EXPECT_TRUE(near(get<vrml::Vec3f>(*w.rt, t, "translation"), {2, 1, 0}));
+  EXPECT_TRUE(near(get<vrml::Vec3f>(*w.rt, ps, "trackPoint_changed"), {2, 1, 1}));
+  w.rt->pointer(at(2, false, s, 2, 1, 1));
+  w.rt->advance(2);
+  EXPECT_TRUE(near(get<vrml::Vec3f>(*w.rt, ps, "offset"), {2, 1, 0}));  // autoOffset
   // A second drag adds to the offset; x is clamped to maxPosition.x, y (min > max) is not.
-  w->rt->pointer(at(3, true, s, 0, 0, 1));
-  w->rt->pointer(at(3.1, true, s, 1, 2, 1));
-  w->rt->advance(3.2);
-  EXPECT_TRUE(near(get<vrml::Vec3f>(*w->rt, t, "translation"), {2.5f, 3, 0}));
+  w.rt->pointer(at(3, true, s, 0, 0, 1));
+  w.rt->pointer(at(3.1, true, s, 1, 2, 1));
+  w.rt->advance(3.2);
+  EXPECT_TRUE(near(get<vrml::Vec3f>(*w.rt, t, "translation"), {2.5f, 3, 0}));
 }
 
 TEST(SphereSensor, TurnsFromThePressPointToTheDragPointOnItsSphere) {
-  auto w = load(
+  World w = load(
       "Group { children [ DEF SS SphereSensor { autoOffset TRUE }\n"
       "  DEF S Shape { geometry Sphere { } } ] }\n");
-  const vrml::Node *ss = w->def("SS"), *s = w->def("S");
-  w->rt->pointer(at(1, true, s, 0, 0, 1));  // the sphere of radius 1 at the origin
+  const vrml::Node *ss = w.def("SS"), *s = w.def("S");
+  w.rt->pointer(at(1, true, s, 0, 0, 1));  // the sphere of radius 1 at the origin
   PointerInput side = at(1.1, true, s, 0, 0, 0);
   side.ray_origin = {10, 0, 0};  // a ray along -X hits it at (1, 0, 0)
   side.ray_direction = {-1, 0, 0};
-  w->rt->pointer(side);
-  w->rt->advance(1.2);
+  w.rt->pointer(side);
+  w.rt->advance(1.2);
   const float half_pi = 1.5707963f;
-  EXPECT_TRUE(near(get<vrml::Rotation>(*w->rt, ss, "rotation_changed"), {0, 1, 0, half_pi}));
-  EXPECT_TRUE(near(get<vrml::Vec3f>(*w->rt, ss, "trackPoint_changed"), {1, 0, 0}));
+  EXPECT_TRUE(near(get<vrml::Rotation>(*w.rt, ss, "rotation_changed"), {0, 1, 0, half_pi}));
+  EXPECT_TRUE(near(get<vrml::Vec3f>(*w.rt, ss, "trackPoint_changed"), {1, 0, 0}));
   side.time = 2;
   side.pressed = false;
-  w->rt->pointer(side);
-  w->rt->advance(2);
-  EXPECT_TRUE(near(get<vrml::Rotation>(*w->rt, ss, "offset"), {0, 1, 0, half_pi}));
+  w.rt->pointer(side);
+  w.rt->advance(2);
+  EXPECT_TRUE(near(get<vrml::Rotation>(*w.rt, ss, "offset"), {0, 1, 0, half_pi}));
   // The next drag turns on from the offset: another quarter turn about Y makes half a turn.
-  w->rt->pointer(at(3, true, s, 0, 0, 1));
+  w.rt->pointer(at(3, true, s, 0, 0, 1));
   side.time = 3.1;
   side.pressed = true;
-  w->rt->pointer(side);
-  w->rt->advance(3.2);
-  EXPECT_TRUE(near(get<vrml::Rotation>(*w->rt, ss, "rotation_changed"), {0, 1, 0, 2 * half_pi}));
+  w.rt->pointer(side);
+  w.rt->advance(3.2);
+  EXPECT_TRUE(near(get<vrml::Rotation>(*w.rt, ss, "rotation_changed"), {0, 1, 0, 2 * half_pi}));
 }
 
 TEST(CylinderSensor, TurnsAboutItsYAxisFromTheSideWithinItsAngles) {
-  auto w = load(
+  World w = load(
       "Group { children [ DEF CS CylinderSensor { maxAngle 1 }\n"
       "  DEF S Shape { geometry Cylinder { } } ] }\n");
-  const vrml::Node *cs = w->def("CS"), *s = w->def("S");
-  w->rt->pointer(at(1, true, s, 0, 0, 1));  // from the side: the cylinder behaviour, radius 1
-  w->rt->pointer(at(1.1, true, s, 0.5f, 0, 0));
-  w->rt->advance(1.2);
+  const vrml::Node *cs = w.def("CS"), *s = w.def("S");
+  w.rt->pointer(at(1, true, s, 0, 0, 1));  // from the side: the cylinder behaviour, radius 1
+  w.rt->pointer(at(1.1, true, s, 0.5f, 0, 0));
+  w.rt->advance(1.2);
   // The ray x = 0.5 meets the cylinder at z = sqrt(0.75): asin(0.5) about Y.
-  EXPECT_TRUE(
-      near(get<vrml::Rotation>(*w->rt, cs, "rotation_changed"), {0, 1, 0, std::asin(0.5f)}));
-  w->rt->pointer(at(1.3, true, s, 1, 0, 0));
-  w->rt->advance(1.4);
+  EXPECT_TRUE(near(get<vrml::Rotation>(*w.rt, cs, "rotation_changed"), {0, 1, 0, std::asin(0.5f)}));
+  w.rt->pointer(at(1.3, true, s, 1, 0, 0));
+  w.rt->advance(1.4);
   // A quarter turn, clamped to maxAngle 1.
-  EXPECT_TRUE(near(get<vrml::Rotation>(*w->rt, cs, "rotation_changed"), {0, 1, 0, 1}));
-  w->rt->pointer(at(2, false, s, 1, 0, 0));
-  w->rt->advance(2);
-  EXPECT_FLOAT_EQ(get<float>(*w->rt, cs, "offset"), 1.0f);
+  EXPECT_TRUE(near(get<vrml::Rotation>(*w.rt, cs, "rotation_changed"), {0, 1, 0, 1}));
+  w.rt->pointer(at(2, false, s, 1, 0, 0));
+  w.rt->advance(2);
+  EXPECT_FLOAT_EQ(get<float>(*w.rt, cs, "offset"), 1.0f);
 }
 
 TEST(CylinderSensor, FromAboveItTurnsLikeADisk) {
-  auto w = load(
+  World w = load(
       "Group { children [ DEF CS CylinderSensor { }\n"
       "  DEF S Shape { geometry Cylinder { } } ] }\n");
-  const vrml::Node *cs = w->def("CS"), *s = w->def("S");
+  const vrml::Node *cs = w.def("CS"), *s = w.def("S");
   PointerInput p = at(1, true, s, 0, 1, 0);
   p.ray_origin = {0, 10, 0.5f};  // looking straight down at the top cap, at (0, 1, 0.5)
   p.ray_direction = {0, -1, 0};
   p.hit_point = {0, 1, 0.5f};
-  w->rt->pointer(p);
+  w.rt->pointer(p);
   p.time = 1.1;
   p.ray_origin = {0.5f, 10, 0};  // a quarter turn about Y: from +Z to +X
-  w->rt->pointer(p);
-  w->rt->advance(1.2);
-  EXPECT_TRUE(near(get<vrml::Rotation>(*w->rt, cs, "rotation_changed"), {0, 1, 0, 1.5707963f}));
+  w.rt->pointer(p);
+  w.rt->advance(1.2);
+  EXPECT_TRUE(near(get<vrml::Rotation>(*w.rt, cs, "rotation_changed"), {0, 1, 0, 1.5707963f}));
 }
 
 TEST(PointerSensors, APressOverNothingActivatesNothing) {
-  auto w = load(kTouch);
-  w->rt->pointer(at(1, true, nullptr, 0, 0));
-  w->rt->pointer(at(1.1, true, w->def("S"), 1, 1, 1));  // dragged onto it while held
-  w->rt->advance(1.2);
-  EXPECT_TRUE(get<bool>(*w->rt, w->def("TS"), "isOver"));
-  EXPECT_FALSE(get<bool>(*w->rt, w->def("TS"), "isActive"));
+  World w = load(kTouch);
+  w.rt->pointer(at(1, true, nullptr, 0, 0));
+  w.rt->pointer(at(1.1, true, w.def("S"), 1, 1, 1));  // dragged onto it while held
+  w.rt->advance(1.2);
+  EXPECT_TRUE(get<bool>(*w.rt, w.def("TS"), "isOver"));
+  EXPECT_FALSE(get<bool>(*w.rt, w.def("TS"), "isActive"));
 }
 
 TEST(Anchor, AClickOnItsChildrenIsAUrlRequestAndItsDescriptionIsShown) {
-  auto w = load(
+  World w = load(
       "DEF A Anchor { url [ \"next.wrl#Start\" ] parameter [ \"target=_self\" ]\n"
       "  description \"the next room\" children DEF S Shape { geometry Box { } } }\n"
       "DEF S2 Shape { geometry Box { } }\n");
-  w->rt->pointer(at(1, false, w->def("S"), 0, 0, 1));
-  w->rt->advance(1);
-  EXPECT_EQ(w->rt->pointer_description(), "the next room");
-  w->rt->pointer(at(2, true, w->def("S"), 0, 0, 1));
-  w->rt->pointer(at(2.1, false, w->def("S"), 0, 0, 1));
-  w->rt->advance(2.2);
-  auto r = w->rt->take_url_requests();
+  w.rt->pointer(at(1, false, w.def("S"), 0, 0, 1));
+  w.rt->advance(1);
+  EXPECT_EQ(w.rt->pointer_description(), "the next room");
+  w.rt->pointer(at(2, true, w.def("S"), 0, 0, 1));
+  w.rt->pointer(at(2.1, false, w.def("S"), 0, 0, 1));
+  w.rt->advance(2.2);
+  auto r = w.rt->take_url_requests();
   ASSERT_EQ(r.size(), 1u);
   EXPECT_EQ(r[0].urls, std::vector<std::string>{"next.wrl#Start"});
   EXPECT_EQ(r[0].parameters, std::vector<std::string>{"target=_self"});
-  EXPECT_EQ(r[0].script, w->def("A"));
+  EXPECT_EQ(r[0].script, w.def("A"));
   // Pressed on it, released elsewhere: no click.
-  w->rt->pointer(at(3, true, w->def("S"), 0, 0, 1));
-  w->rt->pointer(at(3.1, false, w->def("S2"), 5, 0, 1));
-  w->rt->advance(3.2);
-  EXPECT_TRUE(w->rt->take_url_requests().empty());
-  EXPECT_EQ(w->rt->pointer_description(), "");
+  w.rt->pointer(at(3, true, w.def("S"), 0, 0, 1));
+  w.rt->pointer(at(3.1, false, w.def("S2"), 5, 0, 1));
+  w.rt->advance(3.2);
+  EXPECT_TRUE(w.rt->take_url_requests().empty());
+  EXPECT_EQ(w.rt->pointer_description(), "");
 }
 
 TEST(Anchor, ASensorUnderItTakesThePointerFirst) {
-  auto w = load(
+  World w = load(
       "Anchor { url \"next.wrl\" children Group { children [ DEF TS TouchSensor { }\n"
       "  DEF S Shape { geometry Box { } } ] } }\n");
-  w->rt->pointer(at(1, true, w->def("S"), 0, 0, 1));
-  w->rt->pointer(at(1.1, false, w->def("S"), 0, 0, 1));
-  w->rt->advance(1.2);
-  EXPECT_DOUBLE_EQ(get<double>(*w->rt, w->def("TS"), "touchTime"), 1.1);
-  EXPECT_TRUE(w->rt->take_url_requests().empty());
+  w.rt->pointer(at(1, true, w.def("S"), 0, 0, 1));
+  w.rt->pointer(at(1.1, false, w.def("S"), 0, 0, 1));
+  w.rt->advance(1.2);
+  EXPECT_DOUBLE_EQ(get<double>(*w.rt, w.def("TS"), "touchTime"), 1.1);
+  EXPECT_TRUE(w.rt->take_url_requests().empty());
 }
 
 ViewerInput viewer_at(float x, float y, float z, vrml::Rotation r = {0, 0, 1, 0}) {
@@ -273,47 +255,47 @@ ViewerInput viewer_at(float x, float y, float z, vrml::Rotation r = {0, 0, 1, 0}
 }
 
 TEST(ProximitySensor, EnterPositionOrientationAndExitInItsCoordinates) {
-  auto w = load(
+  World w = load(
       "Transform { translation 10 0 0 rotation 0 1 0 1.5707963 children\n"
       "  DEF PS ProximitySensor { size 2 2 2 } }\n");
-  const vrml::Node* ps = w->def("PS");
-  w->rt->set_viewer(viewer_at(0, 0, 10));
-  w->rt->advance(1);
-  EXPECT_FALSE(get<bool>(*w->rt, ps, "isActive"));
-  w->rt->set_viewer(viewer_at(10, 0, 0.5f));  // local (-0.5, 0, 0) after the quarter turn
-  w->rt->advance(2);
-  EXPECT_TRUE(get<bool>(*w->rt, ps, "isActive"));
-  EXPECT_DOUBLE_EQ(get<double>(*w->rt, ps, "enterTime"), 2);
-  EXPECT_TRUE(near(get<vrml::Vec3f>(*w->rt, ps, "position_changed"), {-0.5f, 0, 0}));
+  const vrml::Node* ps = w.def("PS");
+  w.rt->set_viewer(viewer_at(0, 0, 10));
+  w.rt->advance(1);
+  EXPECT_FALSE(get<bool>(*w.rt, ps, "isActive"));
+  w.rt->set_viewer(viewer_at(10, 0, 0.5f));  // local (-0.5, 0, 0) after the quarter turn
+  w.rt->advance(2);
+  EXPECT_TRUE(get<bool>(*w.rt, ps, "isActive"));
+  EXPECT_DOUBLE_EQ(get<double>(*w.rt, ps, "enterTime"), 2);
+  EXPECT_TRUE(near(get<vrml::Vec3f>(*w.rt, ps, "position_changed"), {-0.5f, 0, 0}));
   // The viewer looks down world -Z: in the sensor's coordinates that is turned back by the
   // quarter turn about Y.
-  EXPECT_TRUE(near(get<vrml::Rotation>(*w->rt, ps, "orientation_changed"), {0, 1, 0, -1.5707963f}));
-  w->rt->set_viewer(viewer_at(10, 0, 5));
-  w->rt->advance(3);
-  EXPECT_FALSE(get<bool>(*w->rt, ps, "isActive"));
-  EXPECT_DOUBLE_EQ(get<double>(*w->rt, ps, "exitTime"), 3);
+  EXPECT_TRUE(near(get<vrml::Rotation>(*w.rt, ps, "orientation_changed"), {0, 1, 0, -1.5707963f}));
+  w.rt->set_viewer(viewer_at(10, 0, 5));
+  w.rt->advance(3);
+  EXPECT_FALSE(get<bool>(*w.rt, ps, "isActive"));
+  EXPECT_DOUBLE_EQ(get<double>(*w.rt, ps, "exitTime"), 3);
 }
 
 TEST(VisibilitySensor, ActiveWhileItsBoxIsInTheFrustum) {
-  auto w = load(
+  World w = load(
       "DEF VS VisibilitySensor { size 1 1 1 }\n"
       "DEF NONE VisibilitySensor { }\n");  // size 0 0 0: never
-  const vrml::Node* vs = w->def("VS");
-  w->rt->set_viewer(viewer_at(0, 0, 10));
-  w->rt->advance(1);
-  EXPECT_TRUE(get<bool>(*w->rt, vs, "isActive"));
-  EXPECT_DOUBLE_EQ(get<double>(*w->rt, vs, "enterTime"), 1);
-  EXPECT_FALSE(get<bool>(*w->rt, w->def("NONE"), "isActive"));
-  w->rt->set_viewer(viewer_at(0, 0, 10, {0, 1, 0, 3.14159265f}));  // looking away
-  w->rt->advance(2);
-  EXPECT_FALSE(get<bool>(*w->rt, vs, "isActive"));
-  EXPECT_DOUBLE_EQ(get<double>(*w->rt, vs, "exitTime"), 2);
-  w->rt->set_viewer(viewer_at(5, 0, 10, {0, 1, 0, 0.3f}));  // off to the side, turned toward it
-  w->rt->advance(3);
-  EXPECT_TRUE(get<bool>(*w->rt, vs, "isActive"));
-  w->rt->set_viewer(viewer_at(0, 0, 2000));  // beyond the far distance
-  w->rt->advance(4);
-  EXPECT_FALSE(get<bool>(*w->rt, vs, "isActive"));
+  const vrml::Node* vs = w.def("VS");
+  w.rt->set_viewer(viewer_at(0, 0, 10));
+  w.rt->advance(1);
+  EXPECT_TRUE(get<bool>(*w.rt, vs, "isActive"));
+  EXPECT_DOUBLE_EQ(get<double>(*w.rt, vs, "enterTime"), 1);
+  EXPECT_FALSE(get<bool>(*w.rt, w.def("NONE"), "isActive"));
+  w.rt->set_viewer(viewer_at(0, 0, 10, {0, 1, 0, 3.14159265f}));  // looking away
+  w.rt->advance(2);
+  EXPECT_FALSE(get<bool>(*w.rt, vs, "isActive"));
+  EXPECT_DOUBLE_EQ(get<double>(*w.rt, vs, "exitTime"), 2);
+  w.rt->set_viewer(viewer_at(5, 0, 10, {0, 1, 0, 0.3f}));  // off to the side, turned toward it
+  w.rt->advance(3);
+  EXPECT_TRUE(get<bool>(*w.rt, vs, "isActive"));
+  w.rt->set_viewer(viewer_at(0, 0, 2000));  // beyond the far distance
+  w.rt->advance(4);
+  EXPECT_FALSE(get<bool>(*w.rt, vs, "isActive"));
 }
 
 }  // namespace
