@@ -150,6 +150,42 @@ EOF
   done
 fi
 
+# Dork (corpus/wrl/dork-proto.wrl): a click on his nose (its TouchSensor, at 200 83), released at
+# 0.2 s, starts hanim_wave_time; his wave 0.5 s and 1 s later agrees with view3dscene's on a copy
+# whose hanim_wave_time has startTime 0.2 in the file.
+dork="${HANIM_CORPUS:-}/wrl/dork-proto.wrl"
+if [[ -f $dork ]] && command -v view3dscene >/dev/null && command -v xvfb-run >/dev/null; then
+  printf '0.1 press 200 83\n0.2 release 200 83\n' >"$tmp/nose.events"
+  check dork-click 0 "$VIEW" --headless "$dork" --events "$tmp/nose.events" --size 400x300 \
+    --fps 10 --frames 0:12 --out "$tmp/dork_%d.png" --quiet
+  read -r iou_waved _ < <("$IOU" "$tmp/dork_7.png" "$tmp/dork_0.png")
+  expect dork-waves python3 -c "import sys; sys.exit(not $iou_waved < 0.95)"
+  python3 - "$dork" "$tmp/dork_wave.wrl" <<'EOF2'
+import sys
+text = open(sys.argv[1], encoding="latin-1").read()
+a = text.index("DEF hanim_wave_time TimeSensor")
+b = text.index("}", a)
+body = text[a:b].replace("startTime -1", "startTime 0.2")
+assert "startTime 0.2" in body
+open(sys.argv[2], "w", encoding="latin-1").write(text[:a] + body + text[b:])
+EOF2
+  timeout -k 5 300 xvfb-run -a -n $((100 + RANDOM % 4000)) -s '-screen 0 1024x768x24' \
+    view3dscene "$tmp/dork_wave.wrl" --geometry 400x300 --no-sound \
+    --screenshot 0.7 "$tmp/v3d_dork_07.png" --screenshot 1.2 "$tmp/v3d_dork_12.png" \
+    >"$tmp/v3d_dork.log" 2>&1
+  for pair in 07:0.5 12:1.0; do
+    f=${pair%:*} after=${pair#*:}
+    if [[ ! -f $tmp/v3d_dork_$f.png ]]; then
+      echo "FAIL dork-view3dscene-$f: no picture"; fails=$((fails+1)); continue
+    fi
+    read -r v both ours theirs < <("$IOU" "$tmp/dork_$((10#$f)).png" "$tmp/v3d_dork_$f.png")
+    echo "dork $after s after the click: IoU $v beside view3dscene ($both both, $ours only ours, $theirs only view3dscene)"
+    expect "dork-agrees-$f" python3 -c "import sys; sys.exit(not $v >= 0.9)"
+  done
+elif [[ ${HANIM_REQUIRE_CORPUS:-0} == 1 ]]; then
+  echo "FAIL dork: needs \$HANIM_CORPUS/wrl/dork-proto.wrl, view3dscene and xvfb-run"; fails=$((fails+1))
+fi
+
 # The same click in a window under Xvfb, sent as X events (xdotool): 1.5 s after it she walks
 # (wall clock, so only "she moved" is checked), and without it she stands as headless draws her.
 if [[ -f $nancy ]] && command -v xdotool >/dev/null && command -v xvfb-run >/dev/null; then
