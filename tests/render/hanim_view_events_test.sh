@@ -193,7 +193,10 @@ if [[ -f $nancy ]] && command -v xdotool >/dev/null && command -v xvfb-run >/dev
 set -u
 view=$1 nancy=$2 out=$3
 run() {  # run SCREENSHOT CLICK: the window, a click on Walk (or none), q 1.5 s later
-  "$view" "$nancy" --size 400x300 --samples 1 --quiet --screenshot "$1" 2>>"$out/window.err" &
+  # In the ASan build the window's X11/GLX libraries leak where LeakSanitizer cannot name them
+  # (why scripts/sanitize.sh leaves app.hanim_view_window out): leak checks off for it alone.
+  ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0" \
+    "$view" "$nancy" --size 400x300 --samples 1 --quiet --screenshot "$1" 2>>"$out/window.err" &
   local pid=$! wid
   wid=$(timeout 30 xdotool search --sync --onlyvisible --pid "$pid" | head -1)
   [[ -n "$wid" ]] || { echo "no window"; kill "$pid"; return 1; }
