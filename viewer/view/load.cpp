@@ -69,16 +69,18 @@ bool format_frame_path(const std::string& pattern, int frame, std::string& out) 
   return n == 1;
 }
 
+std::vector<std::string> world_roots(const Options& opt) {
+  std::vector<std::string> roots = opt.allow;
+  std::error_code ec;
+  const auto dir = std::filesystem::absolute(opt.world, ec).parent_path();
+  roots.push_back(dir.empty() ? "." : dir.string());
+  return roots;
+}
+
 int load_world(const Options& opt, Loaded& loaded) {
   const double t0 = now_seconds();
   vrml::ParseOptions po;
-  if (!opt.allow.empty()) {
-    std::vector<std::string> roots = opt.allow;
-    std::error_code ec;
-    const auto dir = std::filesystem::absolute(opt.world, ec).parent_path();
-    roots.push_back(dir.empty() ? "." : dir.string());
-    po.resolver = vrml::FileResolver(roots);
-  }
+  if (!opt.allow.empty()) po.resolver = vrml::FileResolver(world_roots(opt));
   loaded.parsed = vrml::parse_file(opt.world, po);
   const double t1 = now_seconds();
   const bool errors = !loaded.parsed.ok();

@@ -76,6 +76,9 @@ struct Loaded {
   std::string humanoid_name;
 };
 
+// The directories files may be read from: opt.allow and the world's own directory.
+std::vector<std::string> world_roots(const Options& opt);
+
 // Parses and flattens opt.world, printing diagnostics and warnings (unless quiet). Returns 0,
 // or 1 when the world cannot be used.
 int load_world(const Options& opt, Loaded& loaded);

@@ -1,7 +1,6 @@
 // The running world of hanim-view: the VRML97 runtime on the loaded scene, advanced on the world
 // clock, and what its cascades change carried into the drawn World (render/world_update.hpp).
 #include <cstdio>
-#include <filesystem>
 
 #include "hanim/render/pick.hpp"
 #include "view.hpp"
@@ -22,11 +21,7 @@ int WorldRun::start(const Options& opt, const Loaded& loaded) {
   runtime::RuntimeOptions ro;
   ro.scripts = scripts.get();
   ro.frame_rate = opt.fps;
-  std::vector<std::string> roots = opt.allow;
-  std::error_code ec;
-  const auto dir = std::filesystem::absolute(opt.world, ec).parent_path();
-  roots.push_back(dir.empty() ? "." : dir.string());
-  ro.resolver = vrml::FileResolver(roots);
+  ro.resolver = vrml::FileResolver(world_roots(opt));
   runtime = std::make_unique<runtime::Runtime>(*loaded.parsed.scene, ro);
   has_pointer_sensors = !events.empty();  // --events picks whatever the world has
   for (const vrml::Node* n : loaded.parsed.scene->reachable_nodes())
