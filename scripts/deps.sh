@@ -17,11 +17,14 @@ set -euo pipefail
 # Courier, for files that name them), VL Gothic (Japanese, the fallback the corpus's Japanese
 # Text needs; no DejaVu face has kana or kanji). duktape-dev: the ECMAScript engine of Scripts
 # (hanim::runtime builds its source, /usr/share/duktape/duktape.c, with the sandbox's hooks).
+# libfast-float-dev and libfmt-dev: header-only floating-point reading and shortest writing
+# (hanim::core's charconv; emscripten's libc++ lacks std::from_chars/to_chars for them).
 packages=(cmake g++ make pkg-config libgtest-dev libgmock-dev libbenchmark-dev zlib1g-dev python3
   libcurl4-openssl-dev libboost-dev libcpp-httplib-dev nginx-light libglm-dev nlohmann-json3-dev libcli11-dev
   python3-numpy libosmesa6-dev libgl-dev libpng-dev libstb-dev glslang-tools libglfw3-dev xvfb
   xauth xdotool view3dscene clang libclang-rt-14-dev locales libfreetype-dev libfontconfig-dev
-  fonts-dejavu-core fonts-dejavu-extra fonts-liberation fonts-vlgothic duktape-dev)
+  fonts-dejavu-core fonts-dejavu-extra fonts-liberation fonts-vlgothic duktape-dev
+  libfast-float-dev libfmt-dev)
 if [[ "${1:-}" == "--bench" ]]; then
   packages+=(libcoin-dev time)
 fi

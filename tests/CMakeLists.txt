@@ -19,7 +19,8 @@ target_include_directories(hanim_test_process INTERFACE ${CMAKE_CURRENT_SOURCE_D
 
 # hanim::core: the diagnostics machinery every library shares.
 add_executable(hanim_core_tests ${CMAKE_CURRENT_SOURCE_DIR}/core/diagnostics_test.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/core/file_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/core/growth_test.cpp)
+  ${CMAKE_CURRENT_SOURCE_DIR}/core/file_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/core/growth_test.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/core/charconv_test.cpp)
 target_link_libraries(hanim_core_tests PRIVATE hanim::core hanim_test_support)
 gtest_discover_tests(hanim_core_tests PROPERTIES LABELS unit DISCOVERY_MODE PRE_TEST)
 
