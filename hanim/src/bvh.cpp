@@ -14,6 +14,7 @@
 #include <type_traits>
 #include <utility>
 
+#include "hanim/core/charconv.hpp"
 #include "hanim/core/file.hpp"
 
 namespace hanim {
@@ -80,10 +81,13 @@ bool parse_number(std::string_view s, T& out) {
   const char* b = s.data();
   const char* e = b + s.size();
   if (b != e && *b == '+' && e - b > 1 && b[1] != '-') ++b;
-  auto [ptr, ec] = std::from_chars(b, e, out);
-  if (ec != std::errc() || ptr != e) return false;
-  if constexpr (std::is_floating_point_v<T>) return std::isfinite(out);
-  return true;
+  if constexpr (std::is_floating_point_v<T>) {
+    auto [ptr, ec] = core::from_chars(b, e, out);  // emscripten's libc++ has no float from_chars
+    return ec == std::errc() && ptr == e && std::isfinite(out);
+  } else {
+    auto [ptr, ec] = std::from_chars(b, e, out);
+    return ec == std::errc() && ptr == e;
+  }
 }
 
 // Shown in messages; long garbage is cut so one diagnostic stays one line.
@@ -434,7 +438,7 @@ class Reader {
         if (p == end || is_break(*p)) break;
         const char* q = *p == '+' && p + 1 < end && p[1] != '-' ? p + 1 : p;
         double v;
-        auto [ptr, ec] = std::from_chars(q, end, v);
+        auto [ptr, ec] = core::from_chars(q, end, v);
         if (ec != std::errc() || (ptr < end && !is_space(*ptr)) || !std::isfinite(v)) {
           const char* e = p;
           while (e < end && !is_space(*e)) ++e;
@@ -533,8 +537,12 @@ class Reader {
 template <typename T>
 void append_number(std::string& out, T v) {
   char buf[64];
-  auto [ptr, ec] = std::to_chars(buf, buf + sizeof buf, v);
-  if (ec == std::errc()) out.append(buf, ptr);
+  std::to_chars_result r;
+  if constexpr (std::is_floating_point_v<T>)
+    r = core::to_chars(buf, buf + sizeof buf, v);
+  else
+    r = std::to_chars(buf, buf + sizeof buf, v);
+  if (r.ec == std::errc()) out.append(buf, r.ptr);
 }
 
 class Writer {

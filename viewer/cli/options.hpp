@@ -12,6 +12,8 @@
 #include <string>
 #include <utility>
 
+#include "hanim/core/charconv.hpp"
+
 namespace hanim::cli {
 
 // Help as the commands have always printed it: the usage line first, then what the command
@@ -65,7 +67,7 @@ inline int usage_error(const CLI::App& app, const std::string& message) {
 inline CLI::Validator number_in(double lo, double hi, bool lo_open = true) {
   auto text = [](double d) {
     char b[32];
-    auto r = std::to_chars(b, b + sizeof b, d);
+    auto r = core::to_chars(b, b + sizeof b, d);
     return std::string(b, r.ptr);
   };
   std::string range = (lo_open ? "(" : "[") + text(lo) + ", " +
@@ -73,7 +75,7 @@ inline CLI::Validator number_in(double lo, double hi, bool lo_open = true) {
   return CLI::Validator(
       [=](std::string& s) -> std::string {
         double d = 0;
-        auto r = std::from_chars(s.data(), s.data() + s.size(), d);
+        auto r = core::from_chars(s.data(), s.data() + s.size(), d);
         const bool number = r.ec == std::errc() && r.ptr == s.data() + s.size() && std::isfinite(d);
         if (number && (lo_open ? d > lo : d >= lo) && d <= hi) return std::string();
         return "'" + s + "' is not a number in " + range;

@@ -5,6 +5,8 @@
 #include <cstring>
 #include <limits>
 
+#include "hanim/core/charconv.hpp"
+
 namespace hanim::vrml::detail {
 
 namespace {
@@ -199,7 +201,7 @@ bool parse_real(std::string_view text, F& out) {
     out = static_cast<F>(v);
     return true;
   }
-  auto r = std::from_chars(b, e, out);
+  auto r = core::from_chars(b, e, out);
   if (r.ptr != e) return false;
   if (r.ec == std::errc::result_out_of_range) {
     // Too large or too small for F: the largest finite value or zero, with the sign. (This once
@@ -216,7 +218,7 @@ bool parse_real(std::string_view text, F& out) {
 bool Lexer::read_float(float& out) {
   // Fast path (Clinger): up to 7 significant digits and a power of ten up to 10 are exact in
   // float, so one multiply or divide gives the correctly rounded result. Most numbers in real
-  // worlds take this path; everything else goes through from_chars.
+  // worlds take this path; everything else goes through core::from_chars.
   std::size_t p = pos_;
   bool negative = false;
   if (p < end_ && (buf_[p] == '+' || buf_[p] == '-')) negative = buf_[p++] == '-';

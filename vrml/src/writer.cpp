@@ -4,9 +4,11 @@
 #include <charconv>
 #include <cstdio>
 #include <limits>
+#include <type_traits>
 #include <unordered_map>
 #include <unordered_set>
 
+#include "hanim/core/charconv.hpp"
 #include "hanim/vrml/node_table.hpp"
 
 namespace hanim::vrml {
@@ -21,7 +23,11 @@ std::size_t builtin_script_fields() {
 template <typename T>
 void append_number(std::string& out, T v) {
   char buf[64];
-  auto r = std::to_chars(buf, buf + sizeof buf, v);
+  std::to_chars_result r;
+  if constexpr (std::is_floating_point_v<T>)
+    r = core::to_chars(buf, buf + sizeof buf, v);  // emscripten's libc++ has no float to_chars
+  else
+    r = std::to_chars(buf, buf + sizeof buf, v);
   out.append(buf, r.ptr);
 }
 
