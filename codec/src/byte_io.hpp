@@ -3,7 +3,6 @@
 // once per step instead of before every field.
 #pragma once
 
-#include <bit>
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
@@ -29,7 +28,8 @@ inline void put_u64(std::vector<std::uint8_t>& out, std::uint64_t v) {
   for (int i = 0; i < 8; ++i) out.push_back(static_cast<std::uint8_t>(v >> (8 * i)));
 }
 inline void put_f32(std::vector<std::uint8_t>& out, float v) {
-  put_u32(out, std::bit_cast<std::uint32_t>(v));
+  // __builtin_bit_cast (g++ and clang): emscripten 3.1.6's libc++ has no std::bit_cast.
+  put_u32(out, __builtin_bit_cast(std::uint32_t, v));
 }
 inline void store_u32(std::uint8_t* p, std::uint32_t v) {
   for (int i = 0; i < 4; ++i) p[i] = static_cast<std::uint8_t>(v >> (8 * i));
@@ -46,7 +46,7 @@ inline std::uint64_t load_u64(const std::uint8_t* p) {
   return std::uint64_t(load_u32(p)) | (std::uint64_t(load_u32(p + 4)) << 32);
 }
 inline float load_f32(const std::uint8_t* p) {
-  return std::bit_cast<float>(load_u32(p));
+  return __builtin_bit_cast(float, load_u32(p));
 }
 
 class Reader {
