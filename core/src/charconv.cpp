@@ -81,14 +81,14 @@ std::to_chars_result write(char* first, char* last, F value) noexcept {
   const int abs_exp = exp10 < 0 ? -exp10 : exp10;
   const int sci_len = n + (n > 1) + 2 + (abs_exp >= 100 ? 3 : 2);
   const int fixed_len = exp10 >= 0 ? (n <= exp10 + 1 ? exp10 + 1 : n + 1) : n + 1 - exp10;
-  char out[400];
+  char out[32];  // fixed is chosen only when no longer than scientific: at most 24 bytes
   int len = 0;
   if (negative) out[len++] = '-';
   if (fixed_len <= sci_len && exp10 >= n - 1) {
     // An integer: its exact digits, which are the closest text of that length to the value
     // (the shortest digits padded with zeros may not be: 2^60 is 1152921504606846976).
-    return put(first, last,
-               std::string_view(text, fmt::format_to_n(text, sizeof text, "{:.0f}", value).out));
+    const char* const end = fmt::format_to_n(text, sizeof text, "{:.0f}", value).out;
+    return put(first, last, std::string_view(text, static_cast<std::size_t>(end - text)));
   } else if (fixed_len <= sci_len && exp10 >= 0) {
     std::memcpy(out + len, digits, static_cast<std::size_t>(exp10 + 1));
     len += exp10 + 1;
