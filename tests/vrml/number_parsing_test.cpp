@@ -83,6 +83,10 @@ const std::pair<const char*, double> kOutOfRange[] = {
     {"-0.5e-60", -0.0},
     {"0.000001e-45", 0.0},
     {"123456.7e40", std::numeric_limits<float>::max()},
+    // Exponents past 32 bits (wasm32's long): the saturation must not wrap the sign.
+    {"1.5e3000000000", std::numeric_limits<float>::max()},
+    {"-1.5e-3000000000", -0.0},
+    {"0.001e99999999999999999999", std::numeric_limits<float>::max()},
 };
 
 void expect_out_of_range_values() {

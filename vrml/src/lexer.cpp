@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cstdint>
 #include <cstring>
 #include <limits>
 
@@ -158,11 +159,11 @@ inline bool ends_cleanly(const char* p) {
 // The power of ten of a decimal number's leading digit ("123.4" 2, "0.05e-3" -5), saturated;
 // only its sign matters: the number is at least 1 exactly when it is >= 0. [b, e) is a number
 // token (digits, optional '.', optional exponent) with at most a '-' in front.
-long decimal_exponent(const char* b, const char* e) {
+std::int64_t decimal_exponent(const char* b, const char* e) {
   if (b != e && *b == '-') ++b;
-  long leading = 0;  // power of ten of the first non-zero digit before any exponent
+  std::int64_t leading = 0;  // power of ten of the first non-zero digit before any exponent
   bool seen = false, after_point = false;
-  long int_digits = 0, zeros_after_point = 0;
+  std::int64_t int_digits = 0, zeros_after_point = 0;
   for (; b != e && *b != 'e' && *b != 'E'; ++b) {
     if (*b == '.') {
       after_point = true;
@@ -177,12 +178,13 @@ long decimal_exponent(const char* b, const char* e) {
     }
   }
   if (seen && int_digits > 0) leading = int_digits - 1;
-  long exponent = 0;
+  std::int64_t exponent = 0;  // 64 bits on every target (wasm32's long has 32)
   if (b != e) {
     ++b;
     bool neg = b != e && *b == '-';
     if (b != e && (*b == '-' || *b == '+')) ++b;
-    for (; b != e; ++b) exponent = std::min(exponent * 10 + (*b - '0'), 1L << 40);
+    for (; b != e; ++b)
+      exponent = std::min<std::int64_t>(exponent * 10 + (*b - '0'), std::int64_t{1} << 40);
     if (neg) exponent = -exponent;
   }
   return leading + exponent;
