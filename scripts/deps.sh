@@ -19,7 +19,7 @@ set -euo pipefail
 # (hanim::runtime builds its source, /usr/share/duktape/duktape.c, with the sandbox's hooks).
 packages=(cmake g++ make pkg-config libgtest-dev libgmock-dev libbenchmark-dev zlib1g-dev python3
   libcurl4-openssl-dev libboost-dev libcpp-httplib-dev nginx-light libglm-dev nlohmann-json3-dev libcli11-dev
-  python3-numpy libosmesa6-dev libgl-dev libpng-dev libstb-dev glslang-tools libglfw3-dev xvfb
+  python3-numpy libosmesa6-dev libgl-dev libpng-dev libstb-dev glslang-tools libegl-dev libglfw3-dev xvfb
   xauth xdotool view3dscene clang libclang-rt-14-dev locales libfreetype-dev libfontconfig-dev
   fonts-dejavu-core fonts-dejavu-extra fonts-liberation fonts-vlgothic duktape-dev)
 if [[ "${1:-}" == "--bench" ]]; then

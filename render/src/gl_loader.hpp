@@ -2,9 +2,21 @@
 // Nothing in the library calls a gl* symbol directly: in a binary that links libOSMesa (which
 // exports every gl* itself) and also opens a GLFW window, a direct call would reach whichever
 // library the dynamic linker picked, not the current context's.
+//
+// Every function and enum here is in both OpenGL 3.3 core and OpenGL ES 3.0 (so WebGL 2): the
+// same table serves both, declared by glcorearb.h natively and by GLES3/gl3.h under emscripten
+// (whose sysroot has no glcorearb.h). What ES lacks and the renderer therefore never uses:
+// glPolygonMode, glDrawBuffer, glLineWidth > 1 and gl_PointSize (lines.vert makes widths),
+// GL_QUADS, GL_TEXTURE_1D, clamp-to-border, depth clamp, GL_FRAMEBUFFER_SRGB, client-side
+// arrays (every attribute and index comes from a buffer object; index buffers are never bound
+// to another target, as WebGL requires).
 #pragma once
 
+#ifdef __EMSCRIPTEN__
+#include <GLES3/gl3.h>
+#else
 #include <GL/glcorearb.h>
+#endif
 
 #include <string>
 
@@ -49,6 +61,7 @@ namespace hanim::render::detail {
   X(PFNGLBINDBUFFERBASEPROC, BindBufferBase)                                 \
   X(PFNGLVERTEXATTRIB3FPROC, VertexAttrib3f)                                 \
   X(PFNGLVERTEXATTRIB2FPROC, VertexAttrib2f)                                 \
+  X(PFNGLVERTEXATTRIBI4UIPROC, VertexAttribI4ui)                             \
   X(PFNGLDRAWELEMENTSPROC, DrawElements)                                     \
   X(PFNGLDRAWARRAYSPROC, DrawArrays)                                         \
   X(PFNGLDRAWARRAYSINSTANCEDPROC, DrawArraysInstanced)                       \

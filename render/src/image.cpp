@@ -1,9 +1,28 @@
 // Image files: libpng writes PNG (several times faster than stb_image_write at a smaller size),
-// Debian's libstb decodes PNG/JPEG/GIF/BMP/TGA.
+// Debian's libstb decodes PNG/JPEG/GIF/BMP/TGA. Builds without them (render/CMakeLists.txt:
+// HANIM_RENDER_LIBPNG=0 writes PNG by stb_image_write; HANIM_RENDER_STB_IMPLEMENTATION=1 compiles
+// stb_image here rather than linking libstb) use the header-only stb code, as the web build does.
 #include "hanim/render/image.hpp"
 
-#include <png.h>
+// stb's implementations are third-party code: its warnings are not this project's to fix.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmissing-field-initializers"
+#pragma GCC diagnostic ignored "-Wunused-function"
+#pragma GCC diagnostic ignored "-Wsign-compare"
+#if HANIM_RENDER_STB_IMPLEMENTATION
+#define STB_IMAGE_STATIC
+#define STB_IMAGE_IMPLEMENTATION
+#endif
 #include <stb_image.h>
+#if !HANIM_RENDER_LIBPNG
+#define STB_IMAGE_WRITE_STATIC
+#define STB_IMAGE_WRITE_IMPLEMENTATION
+#include <stb_image_write.h>
+#endif
+#pragma GCC diagnostic pop
+#if HANIM_RENDER_LIBPNG
+#include <png.h>
+#endif
 
 #include <algorithm>
 #include <cmath>
@@ -16,6 +35,7 @@ namespace hanim::render {
 
 namespace {
 
+#if HANIM_RENDER_LIBPNG
 void append_bytes(png_structp png, png_bytep data, png_size_t size) {
   auto* out = static_cast<std::vector<std::uint8_t>*>(png_get_io_ptr(png));
   try {
@@ -51,6 +71,19 @@ bool encode(const std::uint8_t* rgba, int w, int h, std::vector<std::uint8_t>* o
   png_destroy_write_struct(&png, &info);
   return true;
 }
+constexpr const char* kEncoder = "libpng";
+#else
+void append_bytes(void* context, void* data, int size) {
+  auto* out = static_cast<std::vector<std::uint8_t>*>(context);
+  const auto* bytes = static_cast<const std::uint8_t*>(data);
+  out->insert(out->end(), bytes, bytes + size);
+}
+
+bool encode(const std::uint8_t* rgba, int w, int h, std::vector<std::uint8_t>* out) {
+  return stbi_write_png_to_func(append_bytes, out, w, h, 4, rgba, w * 4) != 0;
+}
+constexpr const char* kEncoder = "stb_image_write";
+#endif
 
 }  // namespace
 
@@ -61,7 +94,7 @@ Status encode_png(const Image& image, std::vector<std::uint8_t>& out) {
     return error(ErrorCode::ImageEncode, "empty or inconsistent image");
   out.reserve(image.rgba.size() / 8);
   if (!encode(image.rgba.data(), image.width, image.height, &out))
-    return error(ErrorCode::ImageEncode, "libpng failed");
+    return error(ErrorCode::ImageEncode, std::string(kEncoder) + " failed");
   return {};
 }
 

@@ -1,7 +1,7 @@
-// OpenGL 3.3 core drawing of an uploaded World: one VAO per shared mesh, one program for lit
-// surfaces (mesh.vert/frag), one for unlit lines and points (lines.vert/frag: instanced
-// screen-space quads, so widths in pixels need neither glLineWidth nor gl_PointSize) and one for
-// the Background (background.vert/frag).
+// OpenGL 3.3 core (or OpenGL ES 3.0 / WebGL 2) drawing of an uploaded World: one VAO per shared
+// mesh, one program for lit surfaces (mesh.vert/frag), one for unlit lines and points
+// (lines.vert/frag: instanced screen-space quads, so widths in pixels need neither glLineWidth nor
+// gl_PointSize) and one for the Background (background.vert/frag).
 #include "hanim/render/renderer.hpp"
 
 #include <algorithm>
@@ -155,7 +155,8 @@ struct Renderer::Impl {
   }
 
   Status compile(GLenum stage, std::string_view name, GLuint& out) {
-    const std::string_view src = detail::shader_source(name);
+    const std::string_view src = detail::shader_source(
+        name, info.es ? detail::ShaderDialect::Es : detail::ShaderDialect::Desktop);
     if (src.empty()) return error(ErrorCode::ShaderCompile, std::string(name) + " is not embedded");
     const GLuint s = gl.CreateShader(stage);
     const GLchar* text = src.data();
@@ -206,9 +207,14 @@ struct Renderer::Impl {
     gl.GetIntegerv(GL_MAJOR_VERSION, &info.major);
     gl.GetIntegerv(GL_MINOR_VERSION, &info.minor);
     gl.GetError();  // GL_MAJOR_VERSION is unknown before 3.0: that context fails the check below
-    if (info.major * 10 + info.minor < 33)
+    // ES spells its version "OpenGL ES N.M ..." (emscripten's WebGL 2: "OpenGL ES 3.0 (WebGL
+    // 2.0 ...)"); ES 3.0 has everything this file calls, with GLSL ES 3.00 shaders.
+    info.es = info.version.starts_with("OpenGL ES");
+    const int needed = info.es ? 30 : 33;
+    if (info.major * 10 + info.minor < needed)
       return error(ErrorCode::GlVersionTooOld,
-                   "OpenGL 3.3 needed, the context has '" + info.version + "'");
+                   std::string(info.es ? "OpenGL ES 3.0" : "OpenGL 3.3") +
+                       " needed, the context has '" + info.version + "'");
     if (Status s = program("mesh.vert", "mesh.frag", mesh_program); !s) return s;
     if (Status s = program("lines.vert", "lines.frag", line_program); !s) return s;
     auto u = [&](GLuint p, const char* name) { return gl.GetUniformLocation(p, name); };
@@ -859,6 +865,11 @@ struct Renderer::Impl {
       gl.UniformMatrix4fv(mu.projection, 1, GL_FALSE, glm::value_ptr(proj));
       gl.Uniform1i(mu.texture, 0);
       gl.ActiveTexture(GL_TEXTURE0);
+      // Rigid meshes leave a_joints (uvec4) disabled: its current value must then be an integer
+      // one, or WebGL 2 refuses the draw (a float/int type mismatch; desktop GL only leaves the
+      // value undefined, and mesh.vert reads it for skinned meshes alone). It is context state,
+      // not VAO state, so it is set per frame.
+      gl.VertexAttribI4ui(4, 0, 0, 0, 0);
       std::uint32_t global_mask = 0, headlight_bit = 0;
       set_lights(view, global_mask, headlight_bit);
       const std::uint32_t mask = global_mask | headlight_bit;

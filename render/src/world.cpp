@@ -1249,6 +1249,9 @@ class Builder {
                                         : std::max(1u, std::thread::hardware_concurrency());
     // Threads pay off only for big worlds; small ones are done before a thread starts.
     if (work < 200'000) threads = 1;
+#if defined(__EMSCRIPTEN__) && !defined(__EMSCRIPTEN_PTHREADS__)
+    threads = 1;  // no threads in a wasm build without them (std::thread would fail, untrapped)
+#endif
     threads = std::min<unsigned>({threads, 16u, static_cast<unsigned>(jobs_.size())});
     std::atomic<std::size_t> next{0};
     auto worker = [&] {

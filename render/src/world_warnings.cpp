@@ -41,6 +41,8 @@ constexpr core::CodeText<WorldWarningCode> kRows[] = {
      "Fog with an unknown fogType or a negative visibilityRange; repaired"},
     {WorldWarningCode::BadTextureField, "bad-texture-field",
      "texture alphaChannel not AUTO, NONE, TEST or BLENDING; AUTO used"},
+    {WorldWarningCode::TextWithoutFreeType, "text-without-freetype",
+     "text not drawn: built without FreeType"},
 };
 
 constexpr core::CodeTable kCodes(kRows);

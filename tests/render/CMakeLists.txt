@@ -6,12 +6,24 @@ set(render_test_defs
   HANIM_RENDER_TEST_OUTPUT="${CMAKE_CURRENT_BINARY_DIR}/output")
 
 file(GLOB render_unit_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
-list(FILTER render_unit_sources EXCLUDE REGEX "corpus_")
+list(FILTER render_unit_sources EXCLUDE REGEX "corpus_|gles_")
 add_executable(hanim_render_tests ${render_unit_sources})
 target_link_libraries(hanim_render_tests PRIVATE hanim::render hanim::render_osmesa hanim::hanim
   hanim::runtime hanim_test_support)
-target_compile_definitions(hanim_render_tests PRIVATE ${render_test_defs})
+# es_shaders_test.cpp reads the embedded shader table (render/src/shaders.hpp) and runs glslang.
+target_include_directories(hanim_render_tests PRIVATE ${PROJECT_SOURCE_DIR}/render/src)
+target_compile_definitions(hanim_render_tests PRIVATE ${render_test_defs}
+  HANIM_GLSLANG_VALIDATOR="${HANIM_GLSLANG_VALIDATOR}")
 gtest_discover_tests(hanim_render_tests PROPERTIES LABELS unit DISCOVERY_MODE PRE_TEST)
+
+# The renderer on an OpenGL ES 3.0 context (EGL surfaceless on Mesa: the GLSL ES shaders that
+# WebGL 2 runs) against the desktop goldens. Its own binary: EGL, not OSMesa.
+find_package(OpenGL REQUIRED COMPONENTS EGL)
+add_executable(hanim_render_gles_tests gles_render_test.cpp)
+target_link_libraries(hanim_render_gles_tests PRIVATE hanim::render hanim::hanim OpenGL::EGL
+  hanim_test_support)
+target_compile_definitions(hanim_render_gles_tests PRIVATE ${render_test_defs})
+gtest_discover_tests(hanim_render_gles_tests PROPERTIES LABELS unit DISCOVERY_MODE PRE_TEST)
 
 file(GLOB render_corpus_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/corpus_*_test.cpp)
 add_executable(hanim_render_corpus_tests ${render_corpus_sources})

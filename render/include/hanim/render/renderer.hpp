@@ -1,6 +1,8 @@
-// Draws a World with OpenGL 3.3 core through function pointers resolved for the caller's current
-// context (OSMesaGetProcAddress, glfwGetProcAddress, ...): the library never calls a linked gl*
-// symbol and never makes a context or a window.
+// Draws a World with OpenGL 3.3 core, or OpenGL ES 3.0 / WebGL 2 (GLSL ES 3.00 shaders generated
+// from the same files), through function pointers resolved for the caller's current context
+// (OSMesaGetProcAddress, glfwGetProcAddress, eglGetProcAddress, webgl_proc_resolver() of
+// webgl.hpp, ...): the library never calls a linked gl* symbol and never makes a context or a
+// window.
 //
 // Threading and lifetime: a Renderer belongs to the context that was current when it was made;
 // every call, including the destructor (which frees its GL objects), needs that context current
@@ -53,12 +55,14 @@ struct RendererInfo {
   std::string version;   // GL_VERSION
   std::string renderer;  // GL_RENDERER
   int major = 0, minor = 0;
+  bool es = false;  // an OpenGL ES (or WebGL) context, drawn with the GLSL ES 3.00 shaders
 };
 
 class Renderer {
  public:
-  // Loads the GL functions through `resolver` and compiles the shaders. Null with `status` set
-  // (GlFunctionMissing, GlVersionTooOld, ShaderCompile, ShaderLink) on failure.
+  // Loads the GL functions through `resolver` and compiles the shaders (GLSL ES 3.00 ones when
+  // GL_VERSION starts "OpenGL ES"). Null with `status` set (GlFunctionMissing, GlVersionTooOld:
+  // under 3.3, or ES 3.0; ShaderCompile, ShaderLink) on failure.
   [[nodiscard]] static std::unique_ptr<Renderer> create(const ProcResolver& resolver,
                                                         Status& status);
   ~Renderer();

@@ -73,7 +73,8 @@ struct TextInput {
 // What was wrong with the input or the fonts; the mesh holds what could still be drawn. Codes:
 // FontNotFound (nothing drawn), GlyphMissing (drawn as the font's missing-glyph box),
 // InvalidUtf8 (bad bytes drawn as U+FFFD), TextOverBudget, BadTextField (a field out of range or
-// an unknown family / style / justify value: its default used).
+// an unknown family / style / justify value: its default used), and in builds without FreeType
+// (HANIM_RENDER_HAS_TEXT 0) only TextWithoutFreeType, for any non-empty Text, with an empty mesh.
 struct TextDiagnostic {
   WorldWarningCode code{};
   std::string message;  // for a person, without the node's name (the caller adds where)

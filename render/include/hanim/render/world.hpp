@@ -255,6 +255,8 @@ enum class WorldWarningCode : std::uint16_t {
   BadFog,         // Fog with an unknown fogType or a negative visibilityRange
 
   BadTextureField,  // an alphaChannel value other than AUTO, NONE, TEST, BLENDING: AUTO used
+  // A Text in a build without FreeType (HANIM_RENDER_TEXT=OFF, e.g. the web): not drawn.
+  TextWithoutFreeType,
 };
 
 // The code's stable identifier, e.g. "texture-too-large" ("unknown" for a value not in the set).
