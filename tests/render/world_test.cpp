@@ -223,7 +223,7 @@ TEST(WorldWarnings, EveryCodeHasADistinctNameAndText) {
     names.emplace_back(code_name(code));
     texts.emplace_back(message_text(code));
   }
-  EXPECT_EQ(names.size(), 20u);
+  EXPECT_EQ(names.size(), 21u);
   std::sort(names.begin(), names.end());
   std::sort(texts.begin(), texts.end());
   EXPECT_EQ(std::adjacent_find(names.begin(), names.end()), names.end());
@@ -236,6 +236,9 @@ TEST(WorldWarnings, EveryCodeHasADistinctNameAndText) {
   EXPECT_EQ(static_cast<int>(WorldWarningCode::BadTextField), 16);
   EXPECT_EQ(static_cast<int>(WorldWarningCode::MovieNotPlayed), 17);
   EXPECT_EQ(static_cast<int>(WorldWarningCode::BadTextureField), 20);
+  EXPECT_EQ(static_cast<int>(WorldWarningCode::TextWithoutFreeType), 21);
+  EXPECT_EQ(message_text(WorldWarningCode::TextWithoutFreeType),
+            "text not drawn: built without FreeType");
   EXPECT_EQ(code_name(WorldWarningCode::MovieNotPlayed), "movie-not-played");
   EXPECT_EQ(code_name(WorldWarningCode::TextureTooLarge), "texture-too-large");
   EXPECT_EQ(message_text(WorldWarningCode::UnsupportedNode), "node type not drawn yet");
