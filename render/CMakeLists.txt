@@ -99,6 +99,7 @@ foreach(shader ${shader_files})
     COMMAND ${CMAKE_COMMAND} -DINPUT=${shader} -DOUTPUT=${es_dir}/${shader_name}
             -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/es_shader.cmake
     DEPENDS ${shader} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/es_shader.cmake
+            ${CMAKE_CURRENT_SOURCE_DIR}/cmake/write_if_changed.cmake
     COMMENT "Generating the GLSL ES 3.00 ${shader_name}" VERBATIM)
   list(APPEND es_shader_files ${es_dir}/${shader_name})
 endforeach()
@@ -118,6 +119,7 @@ add_custom_command(OUTPUT ${embedded_shaders}
           -DES_DIR=${es_dir} -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_shaders.cmake
   DEPENDS ${shader_files} ${es_shader_files} ${shader_stamps}
           ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_shaders.cmake
+          ${CMAKE_CURRENT_SOURCE_DIR}/cmake/write_if_changed.cmake
   COMMENT "Embedding shaders" VERBATIM)
 
 set(hanim_render_platform_sources)

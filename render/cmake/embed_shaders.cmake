@@ -22,11 +22,5 @@ string(APPEND out "#include \"shaders.hpp\"\n\nnamespace hanim::render::detail {
 string(APPEND out "std::span<const EmbeddedShader> embedded_shaders() {\n")
 string(APPEND out "  static const EmbeddedShader kShaders[] = {\n${body}  };\n  return kShaders;\n}\n\n")
 string(APPEND out "}  // namespace hanim::render::detail\n")
-# Rewrite only on change, so dependants do not rebuild needlessly.
-if(EXISTS ${OUTPUT})
-  file(READ ${OUTPUT} old)
-  if(old STREQUAL out)
-    return()
-  endif()
-endif()
-file(WRITE ${OUTPUT} "${out}")
+include(${CMAKE_CURRENT_LIST_DIR}/write_if_changed.cmake)
+hanim_write_if_changed(${OUTPUT} "${out}")
