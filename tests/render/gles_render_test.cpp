@@ -15,6 +15,7 @@
 #include "hanim/render/renderer.hpp"
 #include "hanim/render/world.hpp"
 #include "hanim/vrml/parser.hpp"
+#include "motion_test_util.hpp"  // its helpers only: nothing here draws through OSMesa
 
 namespace hanim::render {
 namespace {
@@ -72,42 +73,73 @@ TEST(GlesRender, TheContextIsEsAndTheRendererTakesTheEsShaders) {
   EXPECT_GE(info.major * 10 + info.minor, 30) << info.version;
 }
 
-class GlesGolden : public ::testing::TestWithParam<const char*> {};
+// `actual` against tests/golden/NAME.png with render_test_util.hpp's default tolerance; a
+// failure writes NAME.gles.actual.png to the test output directory.
+void expect_desktop_golden(const Image& actual, const std::string& name) {
+  Image golden;
+  const std::filesystem::path golden_path =
+      std::filesystem::path(HANIM_GOLDEN_DIR) / (name + ".png");
+  ASSERT_TRUE(read_image_file(golden_path.string(), golden).ok()) << golden_path;
+  const test::GoldenTolerance tol;
+  const ImageDifference d = compare_images(actual, golden, tol.threshold);
+  ASSERT_TRUE(d.same_size);
+  const bool ok = d.mean_abs <= tol.max_mean_abs && d.fraction_over <= tol.max_fraction;
+  if (!ok) (void)write_png(actual, (test::output_dir() / (name + ".gles.actual.png")).string());
+  EXPECT_TRUE(ok) << name << ": mean " << d.mean_abs << ", " << d.fraction_over
+                  << " of pixels off by more than " << tol.threshold << " (written to "
+                  << test::output_dir() << ")";
+}
 
-// The world of tests/render/data/NAME.wrl, drawn as its desktop test draws it (default camera,
-// 400 x 300, one sample), against the desktop golden with render_test_util.hpp's tolerance.
-TEST_P(GlesGolden, DrawsTheDesktopGolden) {
-  HANIM_REQUIRE_ES();
-  const std::string name = GetParam();
-  const std::filesystem::path data =
-      std::filesystem::path(HANIM_SOURCE_DIR) / "tests" / "render" / "data" / (name + ".wrl");
-  vrml::ParseResult parsed = vrml::parse_file(data.string());
-  ASSERT_TRUE(parsed.scene) << data;
-  World world;
-  ASSERT_TRUE(build_world(*parsed.scene, {}, world).ok());
+Image draw(const World& world, const Camera* camera = nullptr,
+           const TransformOverrides* overrides = nullptr) {
   Renderer& r = *es_gl().renderer;
-  ASSERT_TRUE(r.upload(world).ok());
+  EXPECT_TRUE(r.upload(world).ok());
   DrawParams p;
   p.width = 400;
   p.height = 300;
-  p.camera = r.default_camera(400.0f / 300.0f);
-  Image actual;
-  const Status s = r.render_image(p, actual, 1);
-  ASSERT_TRUE(s.ok()) << format(s);
-  Image golden;
-  const std::filesystem::path golden_path =
-      std::filesystem::path(HANIM_GOLDEN_DIR) / (name + "_400x300.png");
-  ASSERT_TRUE(read_image_file(golden_path.string(), golden).ok()) << golden_path;
-  const ImageDifference d = compare_images(actual, golden, 40);
-  ASSERT_TRUE(d.same_size);
-  const bool ok = d.mean_abs <= 1.0 && d.fraction_over <= 0.002;
-  if (!ok) {
-    const std::filesystem::path out = std::filesystem::path(HANIM_RENDER_TEST_OUTPUT);
-    std::filesystem::create_directories(out);
-    (void)write_png(actual, (out / (name + ".gles.actual.png")).string());
+  p.camera = camera ? *camera : r.default_camera(400.0f / 300.0f);
+  p.overrides = overrides;
+  Image out;
+  const Status s = r.render_image(p, out, 1);
+  EXPECT_TRUE(s.ok()) << format(s);
+  return out;
+}
+
+class GlesGolden : public ::testing::TestWithParam<const char*> {};
+
+// The world of tests/render/data/NAME.wrl, drawn as its desktop test draws it (default camera,
+// 400 x 300, one sample), against the desktop golden.
+TEST_P(GlesGolden, DrawsTheDesktopGolden) {
+  HANIM_REQUIRE_ES();
+  const std::string name = GetParam();
+  auto t = test::world_from_file(std::filesystem::path(HANIM_SOURCE_DIR) / "tests" / "render" /
+                                 "data" / (name + ".wrl"));
+  expect_desktop_golden(draw(t->world), name + "_400x300");
+}
+
+// The H-Anim skin on the GPU (mesh.vert's integer joint attribute and Joints block) walking
+// samples/walk.bvh, as skin_render_test.cpp draws it.
+TEST(GlesRender, SkinnedFigureWalkingDrawsTheDesktopGoldens) {
+  HANIM_REQUIRE_ES();
+  auto t =
+      test::world_from_file(std::filesystem::path(HANIM_SOURCE_DIR) / "samples" / "skinned.wrl");
+  const test::Rig rig = test::rig_of(*t);
+  MotionFile m =
+      load_motion((std::filesystem::path(HANIM_SOURCE_DIR) / "samples" / "walk.bvh").string());
+  ASSERT_TRUE(m.ok);
+  RetargetResult rt = retarget(m.skeleton, m.clip, rig.skeleton);
+  ASSERT_TRUE(rt.ok);
+  ASSERT_TRUE(es_gl().renderer->upload(t->world).ok());
+  const Camera camera = es_gl().renderer->default_camera(400.0f / 300);
+  Pose pose = Pose::rest(rig.skeleton);
+  for (int frame : {0, 12}) {
+    SCOPED_TRACE("frame " + std::to_string(frame));
+    sample_clip_frame(rt.clip, frame, pose);
+    const TransformOverrides o = test::overrides_for(rig, pose);
+    char name[64];
+    std::snprintf(name, sizeof name, "skinned_walk_f%02d_400x300", frame);
+    expect_desktop_golden(draw(t->world, &camera, &o), name);
   }
-  EXPECT_TRUE(ok) << name << ": mean " << d.mean_abs << ", " << d.fraction_over
-                  << " of pixels off by more than 40 (written to " HANIM_RENDER_TEST_OUTPUT ")";
 }
 
 // Every program: lit and unlit meshes, textures (pixel, image, panorama, transformed), lights,
