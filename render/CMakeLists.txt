@@ -14,7 +14,8 @@
 #                             same pixels in other bytes.
 #   HANIM_RENDER_STB_LIBRARY  stb_image from Debian's libstb. OFF: its implementation is compiled
 #                             into hanim_render from the headers (HANIM_STB_INCLUDE_DIR).
-#   HANIM_RENDER_OSMESA       builds hanim_render_osmesa (and needs libOSMesa).
+#   HANIM_RENDER_OSMESA       builds hanim_render_osmesa (and needs libOSMesa). The render tests
+#                             and hanim-view link it: OFF is for builds without them (the web).
 # glslangValidator (a host program) is always needed: it checks every shader at build time.
 if(EMSCRIPTEN)
   set(hanim_render_native OFF)
