@@ -6,23 +6,35 @@
   png_tool.py diff A B      "N X0 Y0 X1 Y1": the pixels that differ and their bounding box
   png_tool.py colour IN R G B TOL   "N X Y": the pixels within TOL of colour R G B in every
                             channel, their count and mean position (X Y -1 when N is 0)
+  png_tool.py compare A B [THRESHOLD]   "IOU FRACTION": the IoU of A's and B's silhouettes and
+                            the fraction of pixels differing by more than THRESHOLD (default 16)
+                            in some channel; exit 2 when their sizes differ
+The functions (load, border_colour, silhouette, iou, fraction_over) are the library of the web
+tests (tests/viewer/web); they measure as hanim::render does (tests/render/peer_util.hpp's
+silhouette, render::compare_images's threshold), so the figures agree with the C++ tests'.
 """
+from collections import Counter
 import struct
 import sys
 import zlib
 
 
 def load(path):
+    """The picture as rows of (R, G, B) tuples (alpha dropped); ValueError for the kinds of PNG
+    it does not read (not 8-bit RGB or RGBA, or interlaced)."""
     d = open(path, "rb").read()
-    pos, idat, w, h, ctype = 8, b"", 0, 0, 0
+    pos, idat, w, h, ctype, depth, interlace = 8, b"", 0, 0, 0, 0, 0
     while pos < len(d):
         n, kind = struct.unpack(">I4s", d[pos:pos + 8])
         body = d[pos + 8:pos + 8 + n]
         if kind == b"IHDR":
-            w, h, _, ctype = struct.unpack(">IIBB", body[:10])
+            w, h, depth, ctype, _, _, interlace = struct.unpack(">IIBBBBB", body[:13])
         elif kind == b"IDAT":
             idat += body
         pos += 12 + n
+    if depth != 8 or ctype not in (2, 6) or interlace:
+        raise ValueError("%s: a PNG of depth %d, colour type %d, interlace %d (this reads 8-bit "
+                         "RGB or RGBA, not interlaced)" % (path, depth, ctype, interlace))
     bpp = 4 if ctype == 6 else 3
     raw, stride = zlib.decompress(idat), w * bpp
     rows, prev = [], bytearray(stride)
@@ -40,6 +52,35 @@ def load(path):
         rows.append(line)
         prev = line
     return [[tuple(r[x * bpp:x * bpp + 3]) for x in range(w)] for r in rows]
+
+
+def border_colour(px):
+    """The most common colour on the picture's border: its background (as peer_util.hpp)."""
+    h, w = len(px), len(px[0])
+    border = px[0] + px[h - 1] + [row[0] for row in px] + [row[w - 1] for row in px]
+    return Counter(border).most_common(1)[0][0]
+
+
+def silhouette(px, background=None):
+    """One bool a pixel, row by row: True where the pixel differs from background (default the
+    border colour) by more than 1 in some channel (as peer_util.hpp)."""
+    bg = border_colour(px) if background is None else background
+    return [any(abs(p[i] - bg[i]) > 1 for i in range(3)) for row in px for p in row]
+
+
+def iou(a, b):
+    """The intersection over union of two silhouettes of the same size (1 when both are empty)."""
+    both = sum(1 for x, y in zip(a, b) if x and y)
+    either = sum(1 for x, y in zip(a, b) if x or y)
+    return both / either if either else 1.0
+
+
+def fraction_over(a, b, threshold=16):
+    """The fraction of the pixels of two pictures of the same size that differ by more than
+    threshold in some channel (as render::compare_images)."""
+    over = sum(1 for ra, rb in zip(a, b) for p, q in zip(ra, rb)
+               if max(abs(p[i] - q[i]) for i in range(3)) > threshold)
+    return over / (len(a) * len(a[0]))
 
 
 def write_rgb(path, px):
@@ -75,6 +116,15 @@ def main(argv):
         n = len(pts)
         print("%d %.1f %.1f" % ((n, sum(x for x, _ in pts) / n, sum(y for _, y in pts) / n)
                                 if n else (0, -1, -1)))
+    elif argv[1] == "compare":
+        other = load(argv[3])
+        if (len(px), len(px[0])) != (len(other), len(other[0])):
+            print("png_tool.py: %dx%d and %dx%d" % (len(px[0]), len(px), len(other[0]),
+                                                    len(other)), file=sys.stderr)
+            sys.exit(2)
+        threshold = int(argv[4]) if len(argv) > 4 else 16
+        print("%.4f %.4f" % (iou(silhouette(px), silhouette(other)),
+                             fraction_over(px, other, threshold)))
     else:
         sys.exit("png_tool.py: unknown command " + argv[1])
 
