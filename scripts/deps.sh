@@ -17,11 +17,13 @@ set -euo pipefail
 # Courier, for files that name them), VL Gothic (Japanese, the fallback the corpus's Japanese
 # Text needs; no DejaVu face has kana or kanji). duktape-dev: the ECMAScript engine of Scripts
 # (hanim::runtime builds its source, /usr/share/duktape/duktape.c, with the sandbox's hooks).
+# chromium: the web tests (ctest label web, tests/viewer/web) drive the page in headless Chromium;
+# always installed, since the README test command runs every label and a missing chromium fails.
 packages=(cmake g++ make pkg-config libgtest-dev libgmock-dev libbenchmark-dev zlib1g-dev python3
   libcurl4-openssl-dev libboost-dev libcpp-httplib-dev nginx-light libglm-dev nlohmann-json3-dev libcli11-dev
   python3-numpy libosmesa6-dev libgl-dev libpng-dev libstb-dev glslang-tools libglfw3-dev xvfb
   xauth xdotool view3dscene clang libclang-rt-14-dev locales libfreetype-dev libfontconfig-dev
-  fonts-dejavu-core fonts-dejavu-extra fonts-liberation fonts-vlgothic duktape-dev)
+  fonts-dejavu-core fonts-dejavu-extra fonts-liberation fonts-vlgothic duktape-dev chromium)
 if [[ "${1:-}" == "--bench" ]]; then
   packages+=(libcoin-dev time)
 fi

@@ -5,3 +5,6 @@ if(TARGET hanim_view_stream)
   target_link_libraries(hanim_viewer_tests PRIVATE hanim_view_stream hanim::vrml hanim_test_support)
   gtest_discover_tests(hanim_viewer_tests PROPERTIES LABELS unit DISCOVERY_MODE PRE_TEST)
 endif()
+
+# The page in headless Chromium (label web).
+add_subdirectory(web)

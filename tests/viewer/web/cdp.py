@@ -77,9 +77,10 @@ class Browser:
         self._lifetime = lifetime
         self._proc = None
         self._profile = None
-        self._profile_name = "\0"  # matches no command line before start()
+        self._profile_path = None
         self._next_id = 0
         self._replies = {}
+        self._abandoned = set()  # ids whose send() timed out
         self._events = []  # (method, params) of the page session, for wait_event
         self._cond = threading.Condition()
         self._dead = None  # why the connection ended, once it has
@@ -102,7 +103,7 @@ class Browser:
 
     def start(self):
         self._profile = tempfile.mkdtemp(prefix="hanim-cdp-")
-        self._profile_name = self._profile  # kept after close() removes the directory
+        self._profile_path = self._profile  # kept after close() removes the directory
         # Above 9, so that none of them is 0 to 4 already when the child's fds are set.
         to_chrome_r, to_chrome_w, from_chrome_r, from_chrome_w = _high(*os.pipe(), *os.pipe())
         self._log = open(os.path.join(self._profile, "chromium.log"), "w+b")
@@ -151,8 +152,12 @@ class Browser:
                   {"autoAttach": True, "waitForDebuggerOnStart": True, "flatten": True})
 
     def _expire(self):
-        self._fail("the browser's lifetime of %.0f s passed; killed" % self._lifetime)
-        self._kill()
+        # Under the lock, so that calls fail with this reason (not the pipe's end) and only once
+        # every process is gone.
+        with self._cond:
+            self._kill()
+            self._kill_strays()
+            self._fail("the browser's lifetime of %.0f s passed; killed" % self._lifetime)
 
     def _kill(self):
         if self._proc and self._proc.poll() is None:
@@ -201,6 +206,9 @@ class Browser:
         """The live (not zombie) processes of this browser: its session (Chromium and all its
         helpers) and any process naming its profile (the crash handler). Empty after close()."""
         found = []
+        if not self._proc or not self._profile_path:
+            return found
+        mark = self._profile_path.encode()
         for entry in os.listdir("/proc"):
             if not entry.isdigit():
                 continue
@@ -211,9 +219,8 @@ class Browser:
                     cmdline = f.read()
             except OSError:
                 continue
-            state, session = stat[0], int(stat[4])
-            if state != b"Z" and (session == self.pid or
-                                  self._profile_name.encode() in cmdline):
+            state, session = stat[0], int(stat[3])  # after "(comm)": state ppid pgrp session
+            if state != b"Z" and (session == self.pid or mark in cmdline):
                 found.append(int(entry))
         return found
 
@@ -232,6 +239,11 @@ class Browser:
                 except (ProcessLookupError, PermissionError):
                     pass
             time.sleep(0.05)
+
+    @property
+    def profile_path(self):
+        """The temporary profile directory (removed by close(); its name stays in processes')."""
+        return self._profile_path
 
     @property
     def pid(self):
@@ -274,8 +286,10 @@ class Browser:
     def _dispatch(self, msg):
         if "id" in msg:
             with self._cond:
-                if msg["id"] > 0:  # posted ones have negative ids: nobody waits for them
+                # Posted commands have negative ids; nobody waits for those or abandoned ones.
+                if msg["id"] > 0 and msg["id"] not in self._abandoned:
                     self._replies[msg["id"]] = msg
+                self._abandoned.discard(msg["id"])
                 self._cond.notify_all()
             return
         method, params = msg.get("method", ""), msg.get("params", {})
@@ -342,6 +356,7 @@ class Browser:
                 if self._dead:
                     raise CdpError("%s: %s\n%s" % (method, self._dead, self.log_tail()))
                 if left <= 0:
+                    self._abandoned.add(mid)
                     raise CdpTimeout("%s: no reply within %.1f s" % (method, timeout))
                 self._cond.wait(left)
             reply = self._replies.pop(mid)
@@ -407,9 +422,13 @@ class Browser:
         while True:
             left = deadline - time.monotonic()
             try:
-                last = self.eval(js_condition, timeout=max(0.5, min(left, 5)))
+                last = self.eval(js_condition, timeout=max(0.1, left))
             except JsError as e:
                 last = "threw: %s" % e
+            except CdpTimeout:
+                # The renderer can stall for seconds (seen: 3-4 s, about 1 s after a load), which
+                # is "not yet" here, not a failure.
+                last = "no answer: the page was busy"
             else:
                 if last:
                     return last

@@ -1,0 +1,14 @@
+# Label web: the page in headless Chromium (Debian's chromium, installed by scripts/deps.sh).
+# The DevTools driver the web tests use (cdp.py) and tests/render/png_tool.py's measures, each
+# test under a minute; a missing chromium fails them (it is not a skip). See README.md here.
+set(cdp_compare_env "")
+if(TARGET hanim_render_iou AND TARGET hanim_render_compare)
+  # png_tool.py's IoU and fraction against the C++ tools' on the goldens.
+  set(cdp_compare_env IOU=$<TARGET_FILE:hanim_render_iou> COMPARE=$<TARGET_FILE:hanim_render_compare>)
+endif()
+foreach(t webgl console timeout throttle cleanup compare)
+  add_test(NAME web.cdp_${t}
+    COMMAND ${CMAKE_COMMAND} -E env ${cdp_compare_env}
+            ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cdp_test.py ${t})
+  set_tests_properties(web.cdp_${t} PROPERTIES LABELS web TIMEOUT 60)
+endforeach()
