@@ -4,7 +4,8 @@ Python 3 standard library only. Chromium talks DevTools over two pipes (--remote
 it reads commands on fd 3 and writes replies and events on fd 4, each a JSON text ended by a NUL
 byte), so no websocket or port is needed. Every wait has a deadline, a watchdog kills the browser
 when its whole life passes `lifetime` seconds, and close() (also on exceptions, through `with`)
-kills its whole process group and removes its profile directory: no Chromium outlives a test.
+kills its process group and, by pid, whatever else names its temporary profile (the crash
+handler), then removes the profile: no Chromium outlives a test.
 
     with Browser(width=400, height=300) as b:
         b.open("http://127.0.0.1:8000/page.html")
