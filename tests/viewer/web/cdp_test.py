@@ -45,6 +45,17 @@ def check(cond, what):
     print("ok:", what)
 
 
+def raises(kind, what, fn, *args, **kwargs):
+    """The exception of type kind that fn(*args, **kwargs) raises and the seconds it took;
+    Fail when it returns."""
+    t0 = time.monotonic()
+    try:
+        fn(*args, **kwargs)
+    except kind as e:
+        return e, time.monotonic() - t0
+    raise Fail(what + " returned")
+
+
 def ps_leftovers(browser):
     """ps's view of the browser's live processes: its session, or naming its profile."""
     out = subprocess.run(["ps", "-eo", "pid=,sid=,stat=,args="], capture_output=True, text=True,
@@ -141,16 +152,12 @@ def test_console():
               "an uncaught exception is captured with its text")
         check(has("error", "log", "404") and has("error", "log", "missing-script.js"),
               "a missing script (404) is captured with its URL")
-        try:
-            b.eval("(() => { throw new RangeError('from eval'); })()")
-            raise Fail("eval of a throwing expression returned")
-        except cdp.JsError as e:
-            check("RangeError: from eval" in str(e), "eval raises JsError with the text: %s" % e)
-        try:
-            b.eval("Promise.reject(new Error('rejected here'))")
-            raise Fail("eval of a rejected promise returned")
-        except cdp.JsError as e:
-            check("rejected here" in str(e), "a rejected promise raises JsError: %s" % e)
+        e, _ = raises(cdp.JsError, "eval of a throwing expression", b.eval,
+                      "(() => { throw new RangeError('from eval'); })()")
+        check("RangeError: from eval" in str(e), "eval raises JsError with the text: %s" % e)
+        e, _ = raises(cdp.JsError, "eval of a rejected promise", b.eval,
+                      "Promise.reject(new Error('rejected here'))")
+        check("rejected here" in str(e), "a rejected promise raises JsError: %s" % e)
         check(b.eval("new Promise(ok => setTimeout(() => ok({a: [1, 'x']}), 50))") ==
               {"a": [1, "x"]}, "eval awaits a promise and returns its value as JSON")
         check(b.eval("Promise.resolve(1)", await_promise=False) == {},
@@ -158,37 +165,27 @@ def test_console():
         with socket.socket() as s:  # a port nobody listens on
             s.bind(("127.0.0.1", 0))
             closed = s.getsockname()[1]
-        try:
-            b.open("http://127.0.0.1:%d/" % closed)
-            raise Fail("open of a refused URL returned")
-        except cdp.CdpError as e:
-            check("ERR_CONNECTION_REFUSED" in str(e), "open of a refused URL raises: %s" % e)
+        e, _ = raises(cdp.CdpError, "open of a refused URL", b.open,
+                      "http://127.0.0.1:%d/" % closed)
+        check("ERR_CONNECTION_REFUSED" in str(e), "open of a refused URL raises: %s" % e)
     check_gone(b)
 
 
 def test_timeout():
     with cdp.serve(FIXTURES) as base, cdp.Browser() as b:
         b.open(base + "never_ready.html")
-        t0 = time.monotonic()
-        try:
-            b.wait_for("window.ready === true", timeout=3)
-            raise Fail("wait_for of a page that never becomes ready returned")
-        except cdp.CdpTimeout as e:
-            took = time.monotonic() - t0
-            print("message:", e)
-            check(3 <= took < 5, "wait_for fails after its timeout (%.1f s of 3)" % took)
-            check("window.ready === true" in str(e) and "3.0 s" in str(e),
-                  "the message names the condition and the time")
-            check("never_ready: waiting for nothing" in str(e),
-                  "the message carries the page's console errors")
-        t0 = time.monotonic()
-        try:
-            b.eval("new Promise(() => {})", timeout=2)
-            raise Fail("eval of a promise that never settles returned")
-        except cdp.CdpError as e:
-            took = time.monotonic() - t0
-            check(took < 4, "eval of a promise that never settles fails in %.1f s (of 2): %s"
-                  % (took, e))
+        e, took = raises(cdp.CdpTimeout, "wait_for of a page that never becomes ready",
+                         b.wait_for, "window.ready === true", timeout=3)
+        print("message:", e)
+        check(3 <= took < 5, "wait_for fails after its timeout (%.1f s of 3)" % took)
+        check("window.ready === true" in str(e) and "3.0 s" in str(e),
+              "the message names the condition and the time")
+        check("never_ready: waiting for nothing" in str(e),
+              "the message carries the page's console errors")
+        e, took = raises(cdp.CdpTimeout, "eval of a promise that never settles", b.eval,
+                         "new Promise(() => {})", timeout=2)
+        check(took < 4, "eval of a promise that never settles fails in %.1f s (of 2): %s"
+              % (took, e))
         check(b.eval("1 + 1") == 2, "the page still answers after the timeouts")
     check_gone(b)
 
@@ -291,13 +288,11 @@ def test_cleanup():
     path = os.environ["PATH"]
     try:
         os.environ["PATH"] = empty
-        cdp.Browser()
-        raise Fail("Browser() without chromium on PATH returned")
-    except cdp.CdpError as e:
-        check("scripts/deps.sh" in str(e), "without chromium: %s" % e)
+        e, _ = raises(cdp.CdpError, "Browser() without chromium on PATH", cdp.Browser)
     finally:
         os.environ["PATH"] = path
         os.rmdir(empty)
+    check("scripts/deps.sh" in str(e), "without chromium: %s" % e)
 
 
 def test_compare():
