@@ -1,5 +1,6 @@
-# hanim::net — motion over HTTP: the server (Boost.Beast + Boost.Asio), the libcurl client, the catalog of
-# what is served and the manifest. Encoding and decoding clips is hanim::stream's.
+# hanim::net — motion over HTTP: the server (Boost.Beast + Boost.Asio), the libcurl client (a
+# transport and a thread around hanim::stream's ClientCore) and the catalog of what is served.
+# Encoding and decoding clips, the manifest and the client's logic are hanim::stream's.
 file(GLOB net_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(hanim_net ${net_sources})
 add_library(hanim::net ALIAS hanim_net)
@@ -13,7 +14,7 @@ target_link_libraries(hanim_net PUBLIC hanim::stream hanim::hanim hanim::codec P
 find_package(Boost 1.74 REQUIRED)
 find_package(CURL REQUIRED)
 find_package(Threads REQUIRED)
-# The manifest and the /streams listing are JSON through nlohmann-json (header-only, private).
+# The /streams listing is JSON through nlohmann-json (header-only, private).
 find_package(nlohmann_json 3.10 REQUIRED)
 # Installed consumers get plain library names (the config file need not find them again).
 target_link_libraries(hanim_net PRIVATE $<BUILD_INTERFACE:Boost::headers>

@@ -1,4 +1,4 @@
-#include "hanim/net/manifest.hpp"
+#include "hanim/stream/manifest.hpp"
 
 #include <algorithm>
 #include <cctype>
@@ -9,7 +9,7 @@
 #include "hanim/codec/format.hpp"
 #include "hanim/core/diagnostics.hpp"
 
-namespace hanim::net {
+namespace hanim::stream {
 
 namespace {
 constexpr core::CodeText<ManifestErrorCode> kManifestRows[] = {
@@ -287,4 +287,4 @@ std::string stream_name_from_path(std::string_view path) {
   return s;
 }
 
-}  // namespace hanim::net
+}  // namespace hanim::stream
