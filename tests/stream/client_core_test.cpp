@@ -111,19 +111,33 @@ void expect_contiguous(const std::vector<Pose>& poses, std::size_t n) {
   for (std::size_t i = 0; i < n; ++i) ASSERT_EQ(poses[i].frame, i);
 }
 
-// A stream in chunks of `chunk` bytes, playback interleaved with the arrival.
-std::vector<Pose> play_in_chunks(const Encoded& e, std::size_t chunk, ClientStats& stats) {
-  FakeTransport net;
+// A client of one representation's URL, started: its first request is `id`, answered 200.
+ClientOptions plain() {
   ClientOptions o;
   o.url = "http://h/s";
-  ClientCore core(o, net);
-  std::string error;
-  EXPECT_TRUE(core.start(0, {}, error)) << error;
-  EXPECT_EQ(net.started.size(), 1u);
-  if (net.started.empty()) return {};
-  EXPECT_EQ(net.started[0].url, "http://h/s?lead=4.000");
-  const std::uint64_t id = net.started[0].id;
-  core.on_headers(id, 0, {200, 120, 0, {}});
+  return o;
+}
+struct Started {
+  FakeTransport net;
+  ClientCore core;
+  std::uint64_t id = 0;
+  explicit Started(ClientOptions o = plain(), std::uint64_t head_bytes = 0)
+      : core(std::move(o), net) {
+    std::string error;
+    EXPECT_TRUE(core.start(0, {}, error)) << error;
+    EXPECT_EQ(net.started.size(), 1u);
+    if (net.started.empty()) return;
+    EXPECT_EQ(net.started[0].url, "http://h/s?lead=4.000");
+    id = net.started[0].id;
+    core.on_headers(id, 0, {200, head_bytes, 0, {}});
+  }
+};
+
+// A stream in chunks of `chunk` bytes, playback interleaved with the arrival.
+std::vector<Pose> play_in_chunks(const Encoded& e, std::size_t chunk, ClientStats& stats) {
+  Started c(plain(), 120);
+  ClientCore& core = c.core;
+  const std::uint64_t id = c.id;
   std::vector<Pose> poses;
   double now = 0;
   for (std::size_t at = 0; at < e.bytes.size(); at += chunk) {
@@ -167,15 +181,12 @@ TEST(ClientCore, ACutMidBlockResumesFromTheLastTimestamp) {
   const Encoded e = encode(walk(1), "raw");
   ClientStats ref_stats;
   const std::vector<Pose> ref = play_in_chunks(e, e.bytes.size(), ref_stats);
-  FakeTransport net;
-  ClientOptions o;
-  o.url = "http://h/s";
+  ClientOptions o = plain();
   o.backoff_initial_ms = 100;
-  ClientCore core(o, net);
-  std::string error;
-  ASSERT_TRUE(core.start(0, {}, error)) << error;
-  const std::uint64_t first = net.started.at(0).id;
-  core.on_headers(first, 0, {200, 0, 0, {}});
+  Started c(o);
+  ClientCore& core = c.core;
+  FakeTransport& net = c.net;
+  const std::uint64_t first = c.id;
   const PacketRef& third = e.index.packets.at(3);
   core.on_bytes(first, 0.1, std::span(e.bytes).first(third.offset + third.size / 2));
   pump_all(core, 0.1);
@@ -346,14 +357,9 @@ TEST(ClientCore, AdaptationMovesDownOnASlowLinkAndUpAgain) {
 // pump(now, n) decodes at most n packets: a browser decodes a little per animation frame.
 TEST(ClientCore, PumpDoesAtMostTheWorkItIsGiven) {
   const Encoded e = encode(walk(1), "raw");
-  FakeTransport net;
-  ClientOptions o;
-  o.url = "http://h/s";
-  ClientCore core(o, net);
-  std::string error;
-  ASSERT_TRUE(core.start(0, {}, error)) << error;
-  const std::uint64_t id = net.started.at(0).id;
-  core.on_headers(id, 0, {200, 0, 0, {}});
+  Started c;
+  ClientCore& core = c.core;
+  const std::uint64_t id = c.id;
   core.on_bytes(id, 0, e.bytes);
   EXPECT_FALSE(core.wants_bytes());  // over 64 KiB wait undecoded
   PumpResult r = core.pump(0, 0);
@@ -378,15 +384,11 @@ TEST(ClientCore, PumpDoesAtMostTheWorkItIsGiven) {
 // playback makes room.
 TEST(ClientCore, AFullBufferHoldsDecodingBack) {
   const Encoded e = encode(walk(1), "raw");
-  FakeTransport net;
-  ClientOptions o;
-  o.url = "http://h/s";
+  ClientOptions o = plain();
   o.buffer_blocks = 2;
-  ClientCore core(o, net);
-  std::string error;
-  ASSERT_TRUE(core.start(0, {}, error)) << error;
-  const std::uint64_t id = net.started.at(0).id;
-  core.on_headers(id, 0, {200, 0, 0, {}});
+  Started c(o);
+  ClientCore& core = c.core;
+  const std::uint64_t id = c.id;
   core.on_bytes(id, 0, e.bytes);
   PumpResult r = core.pump(0, 100);
   EXPECT_TRUE(r.full);
