@@ -22,6 +22,8 @@
 #include <thread>
 #include <vector>
 
+#include "static_files.hpp"
+
 namespace hanim::net {
 
 namespace {
@@ -33,8 +35,9 @@ using tcp = asio::ip::tcp;
 using Clock = std::chrono::steady_clock;
 using error_code = boost::system::error_code;
 
-// Beast's request parser without a body store: it keeps nothing but the request line, counts
-// the header fields, and discards a (bounded) body. Beast bounds the head's bytes itself
+// Beast's request parser without a body store: it keeps nothing but the request line and the
+// two fields static files read (within the head's limit), counts the header fields, and
+// discards a (bounded) body. Beast bounds the head's bytes itself
 // (header_limit, checked on every put as bytes arrive) and the body's (body_limit).
 class RequestParser final : public http::basic_parser<true> {
  public:
@@ -45,6 +48,7 @@ class RequestParser final : public http::basic_parser<true> {
     eager(true);
   }
   std::string method, target;
+  std::string accept_encoding, if_none_match;  // repeated fields joined with ", "
   int version = 0;
   bool line_done = false;
   bool too_many_fields = false;
@@ -60,11 +64,19 @@ class RequestParser final : public http::basic_parser<true> {
   void on_response_impl(int, beast::string_view, int, error_code& ec) override {
     ec = http::error::bad_version;
   }
-  void on_field_impl(http::field, beast::string_view, beast::string_view, error_code& ec) override {
+  void on_field_impl(http::field f, beast::string_view, beast::string_view value,
+                     error_code& ec) override {
     if (++fields_ > max_fields_) {
       too_many_fields = true;
       ec = http::error::header_limit;
+      return;
     }
+    std::string* keep = f == http::field::accept_encoding ? &accept_encoding
+                        : f == http::field::if_none_match ? &if_none_match
+                                                          : nullptr;
+    if (!keep) return;
+    if (!keep->empty()) *keep += ", ";
+    keep->append(value.data(), value.size());
   }
   void on_header_impl(error_code&) override {}
   void on_body_init_impl(const boost::optional<std::uint64_t>&, error_code&) override {}
@@ -195,6 +207,8 @@ const char* reason(int status) {
   switch (status) {
     case 200:
       return "OK";
+    case 304:
+      return "Not Modified";
     case 400:
       return "Bad Request";
     case 404:
@@ -304,7 +318,9 @@ class Source {
   Source& operator=(const Source&) = delete;
   virtual Step next(bool paced) = 0;
   virtual LiveWatch* watch() { return nullptr; }  // a live source's, when the server runs
-  std::uint64_t bytes = 0;                        // payload bytes handed out
+  // At the End: whether all the bytes promised in the head were given (a file may shrink).
+  virtual bool complete() const { return true; }
+  std::uint64_t bytes = 0;  // payload bytes handed out
 
  private:
   std::atomic<std::uint64_t>& active_;
@@ -408,13 +424,45 @@ class LiveSource final : public Source {
   std::vector<std::vector<std::uint8_t>> pending_;
 };
 
+// A static file's bytes, read as they are sent (never held whole: a connection holds one
+// buffer), `size` of them, the Content-Length its head promised.
+class FileSource final : public Source {
+ public:
+  FileSource(std::atomic<std::uint64_t>& active, std::unique_ptr<vrml::InputStream> stream,
+             std::uint64_t size)
+      : Source(active), stream_(std::move(stream)), left_(size) {}
+  Step next(bool) override {
+    if (left_ == 0) return {Step::End, {}, {}};
+    if (buffer_.empty()) buffer_.resize(kBuffer);
+    const std::size_t n =
+        stream_->read(reinterpret_cast<char*>(buffer_.data()),
+                      std::size_t(std::min<std::uint64_t>(left_, buffer_.size())));
+    if (n == 0) {
+      short_ = true;  // shrank or failed: the connection must close (the length was promised)
+      return {Step::End, {}, {}};
+    }
+    left_ -= n;
+    bytes += n;
+    return {Step::Data, {buffer_.data(), n}, {}};
+  }
+  bool complete() const override { return !short_; }
+
+ private:
+  static constexpr std::size_t kBuffer = 32 * 1024;
+  std::unique_ptr<vrml::InputStream> stream_;
+  std::uint64_t left_;
+  std::vector<std::uint8_t> buffer_;
+  bool short_ = false;
+};
+
 // What a request is answered: the response head (and a body of known length), then for a
 // stream a source of chunks.
 struct Reply {
   int status = 0;
   std::string bytes;
   bool close = false;
-  bool chunked = true;  // the source's bytes go in chunks (HTTP/1.1); else raw until close
+  bool chunked = true;  // the source's bytes go in chunks (HTTP/1.1); else raw
+  bool sized = false;   // raw bytes of a length the head gave: the connection may be kept
   std::unique_ptr<Source> source;
 };
 
@@ -434,6 +482,7 @@ struct StreamServer::Impl {
   std::atomic<bool> stopping{false};
   bool started = false;
   std::atomic<std::uint64_t> requests{0}, streams_started{0}, rejected{0}, bytes_sent{0}, active{0};
+  std::atomic<std::uint64_t> files_active{0};  // file bodies being sent (not streams)
 
   std::optional<asio::io_context> io;
   std::optional<tcp::acceptor> acceptor;
@@ -455,6 +504,10 @@ struct StreamServer::Impl {
   std::size_t open = 0, refusing = 0;
 
   Reply handle(const RequestReader& reader, RequestRecord* record);
+  // A file under `root` (rel as in detail::open_static); `player`: the web root (its absence is
+  // answered with how to build it).
+  void serve_file(const RequestParser& p, const std::string& root, std::string rel, bool player,
+                  Reply& r);
   Reply error_reply(const RequestReader& reader, RequestRecord* record);
   void accept();
   void admit(tcp::socket socket);
@@ -664,10 +717,12 @@ class StreamServer::Impl::Connection : public std::enable_shared_from_this<Conne
         if (!watch->wait(generation, wake)) wake();  // a block came in since the read
         return;
       }
-      case Step::End:
+      case Step::End: {
+        const bool whole = reply_.sized && reply_.source->complete();
         reply_.source.reset();
-        if (!reply_.chunked) return linger_close();
+        if (!reply_.chunked) return whole ? finish() : linger_close();
         return write(asio::buffer("0\r\n\r\n", 5), &Connection::finish);
+      }
     }
   }
   void finish() {
@@ -824,6 +879,18 @@ Reply StreamServer::Impl::handle(const RequestReader& reader, RequestRecord* rec
     const nlohmann::ordered_json o = {{"streams", std::move(streams)}};
     content(200, "application/json",
             o.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
+  } else if (path.rfind("/streams/", 0) != 0 && !options.world_root.empty() &&
+             path.rfind("/worlds/", 0) == 0) {
+    serve_file(p, options.world_root, path.substr(8), false, r);
+  } else if (path.rfind("/streams/", 0) != 0 && path.rfind("/worlds/", 0) != 0 &&
+             !options.web_root.empty()) {
+    // The player at / and at /player/: "/player" and "/player/" are its index, as "/" is.
+    std::string rel = path.substr(1);
+    if (rel == "player")
+      rel.clear();
+    else if (rel.rfind("player/", 0) == 0)
+      rel.erase(0, 7);
+    serve_file(p, options.web_root, std::move(rel), true, r);
   } else {
     // /streams/NAME/WHAT, each part one safe_name() segment.
     std::string name, what;
@@ -902,6 +969,46 @@ Reply StreamServer::Impl::handle(const RequestReader& reader, RequestRecord* rec
   }
   if (record) *record = {p.method, path, r.status};
   return r;
+}
+
+void StreamServer::Impl::serve_file(const RequestParser& p, const std::string& root,
+                                    std::string rel, bool player, Reply& r) {
+  const bool head = p.method == "HEAD";
+  detail::StaticFile f;
+  const detail::StaticStatus status = detail::open_static(
+      root, std::move(rel), detail::accepts_gzip(p.accept_encoding), options.max_file_bytes, f);
+  if (status != detail::StaticStatus::Ok) {
+    std::string text = "not found\n";
+    if (status == detail::StaticStatus::BadPath) {
+      r.close = true;
+      text = "a control character in the path\n";
+    } else if (status == detail::StaticStatus::NoRoot && player) {
+      text = "the web player is not built (no " + root +
+             "): run scripts/web.sh, or give hanim serve --web-root DIR\n";
+    }
+    r.status = status == detail::StaticStatus::BadPath ? 400 : 404;
+    r.bytes = simple_response(r.status, "text/plain; charset=utf-8", text, r.close, head);
+    return;
+  }
+  // Whichever variant is sent, the answer depends on Accept-Encoding; no-cache: the names carry
+  // no content hash, so a client revalidates each time (a 304 when the tag still matches).
+  std::string fields =
+      "ETag: " + f.etag + "\r\nCache-Control: no-cache\r\nVary: Accept-Encoding\r\n";
+  if (!f.last_modified.empty()) fields += "Last-Modified: " + f.last_modified + "\r\n";
+  const std::string connection = r.close ? "Connection: close\r\n" : "";
+  if (!p.if_none_match.empty() && detail::etag_matches(p.if_none_match, f.etag)) {
+    r.status = 304;
+    r.bytes = "HTTP/1.1 304 Not Modified\r\n" + fields + connection + "\r\n";
+    return;
+  }
+  r.status = 200;
+  r.bytes = "HTTP/1.1 200 OK\r\nContent-Type: " + std::string(f.type) + "\r\n";
+  if (f.gzip) r.bytes += "Content-Encoding: gzip\r\n";
+  r.bytes += "Content-Length: " + std::to_string(f.size) + "\r\n" + fields + connection + "\r\n";
+  if (head || f.size == 0) return;
+  r.chunked = false;
+  r.sized = true;
+  r.source = std::make_unique<FileSource>(files_active, std::move(f.stream), f.size);
 }
 
 void StreamServer::Impl::accept() {

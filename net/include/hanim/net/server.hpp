@@ -8,8 +8,22 @@
 //                                       channel definition, then data packets paced to real
 //                                       time, starting with the block that holds second S, sent
 //                                       L seconds ahead (default lead_blocks blocks; <= max_lead_s)
+//   GET /worlds/PATH                    a file under world_root (a world and what it references)
+//   GET /player/PATH, GET /PATH         a file under web_root (the web player); `/`, `/player`
+//                                       and `/player/` are its index.html
 //
-// Only names added to the server are served (no file system behind the URLs). Event-driven: a
+// The stream routes take precedence: `/streams` and everything under `/streams/` is never a
+// file, and `/worlds/` is never the web root's. Streams are only names added to the server.
+// Files (web_root, world_root; each route off when its root is empty) are served by
+// static_file_type's table only: a GET or HEAD of a regular file inside the root, opened through
+// hanim::vrml::FileResolver (resolved, checked inside the root, walked from it with O_NOFOLLOW),
+// at most max_file_bytes, with no path segment empty or starting with '.' (no "..", no hidden
+// files), no control character (400) and no backslash; anything else is 404 "not found" (a
+// missing web_root: 404 saying the player is not built). A file is sent with Content-Length,
+// an ETag (size and mtime), Last-Modified and Cache-Control: no-cache (the names carry no hash,
+// so a client revalidates, and If-None-Match gets 304); when the client accepts gzip and
+// FILE.gz exists beside it, FILE.gz is sent with Content-Encoding: gzip (`hanim pack --web`
+// writes them). No ranges. Event-driven: a
 // few threads run every connection (no thread per connection); a paced stream waits on a timer.
 // Every request is bounded in bytes and time as it arrives (the limits below, and the table in
 // docs/ERRORS.md): a request head over max_head_bytes or max_headers is answered 431 and the
@@ -50,8 +64,20 @@ struct ServerOptions {
   std::size_t max_headers = 64;       // header fields per request (431 over it)
   std::size_t max_body_bytes = 4096;  // a request body (GET only: never needed; 413 over it)
   std::size_t max_requests_per_connection = 100;  // then the connection is closed
-  int live_poll_ms = 5;  // how often a live representation is looked at for new blocks, ms
+  int live_poll_ms = 5;    // how often a live representation is looked at for new blocks, ms
+  std::string web_root;    // the web player's files at / and /player/; empty: not served
+  std::string world_root;  // files at /worlds/; empty: not served
+  std::uint64_t max_file_bytes = std::uint64_t{256} << 20;  // a larger file is 404
 };
+
+// The Content-Type a file named `name` is served with (by its extension, case-insensitive), or
+// empty when files of that name are not served: .html/.htm "text/html; charset=utf-8", .js/.mjs
+// "text/javascript", .wasm "application/wasm", .json "application/json", .css
+// "text/css; charset=utf-8", .png, .jpg/.jpeg, .gif, .svg "image/svg+xml", .wrl "model/vrml",
+// .wrz and .gz "application/gzip" (sent as stored, not as a Content-Encoding: the player
+// gunzips worlds itself), .bvh "text/plain; charset=utf-8", .hms and .data
+// "application/octet-stream".
+[[nodiscard]] std::string_view static_file_type(std::string_view name);
 
 // What the server made of one request: the parser's reading of the request line (the method
 // and the percent-decoded path without query, which the routes match) and the status answered.
