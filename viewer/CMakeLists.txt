@@ -8,6 +8,11 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 target_link_libraries(hanim PRIVATE hanim::vrml hanim::hanim hanim::stream hanim::net hanim_warnings
   CLI11::CLI11 nlohmann_json::nlohmann_json)
+# `hanim serve` and `hanim pack --web` find the web player (build-web/) and the sample worlds in
+# the checkout the binary was built from.
+target_compile_definitions(hanim PRIVATE HANIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# `hanim pack --web` writes gzip copies of the player's files.
+target_link_libraries(hanim PRIVATE ZLIB::ZLIB)
 install(TARGETS hanim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 if(HANIM_BUILD_RENDERER AND TARGET hanim_render)
   add_subdirectory(view)

@@ -1,5 +1,6 @@
 // `hanim serve`: stored and live motion streams over HTTP (hanim::net::StreamServer).
 #include <sys/resource.h>
+#include <sys/stat.h>
 
 #include <algorithm>
 #include <csignal>
@@ -30,6 +31,9 @@ void on_signal(int) {
 int serve_command(int argc, char** argv) {
   net::ServerOptions options;
   options.port = 8080;
+  // The checkout this binary was built from: the web player's build and the sample worlds.
+  options.web_root = HANIM_SOURCE_DIR "/build-web";
+  options.world_root = HANIM_SOURCE_DIR "/samples";
   bool live = false;
   double duration = 0;
   std::size_t max_clients = options.max_connections;
@@ -40,6 +44,7 @@ int serve_command(int argc, char** argv) {
   setup_app(app,
             "usage: hanim serve [--bind ADDR] [--port N] [--live] [--max-connections N]\n"
             "                   [--max-per-address N] [--duration S]\n"
+            "                   [--web-root DIR] [--world-root DIR]\n"
             "                   [--stdin NAME --skeleton SKEL.bvh] INPUT...",
             "Serves motion streams over HTTP/1.1. Each INPUT (a BVH or VRML motion, a .hms stream, "
             "or a\n"
@@ -49,9 +54,14 @@ int serve_command(int argc, char** argv) {
             "(600\n"
             "B/s). Endpoints: GET /streams, /streams/NAME/manifest.json, "
             "/streams/NAME/skeleton.bvh,\n"
-            "/streams/NAME/REP[?t=SECONDS&lead=SECONDS] (a chunked response paced to real time).",
-            "Prints 'serving http://ADDR:PORT/streams' once listening; runs until SIGINT or "
-            "SIGTERM.\n"
+            "/streams/NAME/REP[?t=SECONDS&lead=SECONDS] (a chunked response paced to real time).\n"
+            "Files: the web player at / and /player/ (from --web-root), worlds at /worlds/PATH\n"
+            "(from --world-root); only regular files inside the folder, of the types served\n"
+            "(.html .js .wasm .json .css .png .jpg .gif .svg .wrl .wrz .gz .bvh .hms .data),\n"
+            "FILE.gz instead of FILE with Content-Encoding: gzip when the client accepts it.",
+            "Prints 'serving http://ADDR:PORT/streams' once listening, then 'player at\n"
+            "http://ADDR:PORT/' (or, on standard error, that the player is not built); runs until\n"
+            "SIGINT or SIGTERM.\n"
             "exit status: 0 stopped by a signal, 1 an input did not load or the port is taken, 2 "
             "bad usage");
   app.add_option("INPUT", inputs, "motion files, .hms streams or packed folders")->type_name("");
@@ -110,6 +120,13 @@ int serve_command(int argc, char** argv) {
                  "bytes of a request body (default 4096; more get 413)")
       ->type_name("N")
       ->check(CLI::Range(std::size_t{0}, std::size_t{1} << 20));
+  app.add_option("--web-root", options.web_root,
+                 "the web player's files, served at / and /player/ (default: build-web/\n"
+                 "of the checkout hanim was built from; scripts/web.sh writes it)")
+      ->type_name("DIR");
+  app.add_option("--world-root", options.world_root,
+                 "worlds served at /worlds/PATH (default: samples/ of that checkout)")
+      ->type_name("DIR");
   app.add_option("--duration", duration, "cut stored motion to S seconds")
       ->type_name("S")
       ->check(number_in(0, 1e6, false));
@@ -183,6 +200,14 @@ int serve_command(int argc, char** argv) {
     return 1;
   }
   std::printf("serving http://%s:%d/streams\n", options.bind.c_str(), port);
+  // Looked at again on every request: a player built while serving is served at once.
+  if (struct stat st{}; ::stat(options.web_root.c_str(), &st) == 0 && S_ISDIR(st.st_mode))
+    std::printf("player at http://%s:%d/\n", options.bind.c_str(), port);
+  else
+    std::fprintf(stderr,
+                 "hanim serve: the web player is not built (no %s): run scripts/web.sh; / "
+                 "answers 404 until then\n",
+                 options.web_root.c_str());
   std::fflush(stdout);
   if (pushed) {
     // The reader thread is detached: a blocking read of stdin cannot be interrupted portably,
