@@ -5,3 +5,10 @@ if(TARGET hanim_view_stream)
   target_link_libraries(hanim_viewer_tests PRIVATE hanim_view_stream hanim::vrml hanim_test_support)
   gtest_discover_tests(hanim_viewer_tests PROPERTIES LABELS unit DISCOVERY_MODE PRE_TEST)
 endif()
+
+# `hanim serve --web-root` and `hanim pack --web` as a user runs them (a stand-in player folder,
+# 127.0.0.1 only, every process bounded).
+add_test(NAME viewer.cli.serve_web
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli/serve_web_test.py
+          $<TARGET_FILE:hanim> ${PROJECT_SOURCE_DIR}/samples)
+set_tests_properties(viewer.cli.serve_web PROPERTIES LABELS "app;net" TIMEOUT 120)
