@@ -983,8 +983,9 @@ void StreamServer::Impl::serve_file(const RequestParser& p, const std::string& r
       r.close = true;
       text = "a control character in the path\n";
     } else if (status == detail::StaticStatus::NoRoot && player) {
-      text = "the web player is not built (no " + root +
-             "): run scripts/web.sh, or give hanim serve --web-root DIR\n";
+      // The folder is named on the server's side only (hanim serve prints it at start).
+      text =
+          "the web player is not built: run scripts/web.sh, or give hanim serve --web-root DIR\n";
     }
     r.status = status == detail::StaticStatus::BadPath ? 400 : 404;
     r.bytes = simple_response(r.status, "text/plain; charset=utf-8", text, r.close, head);

@@ -156,13 +156,16 @@ StaticStatus open_static(const std::string& root_in, std::string rel, bool accep
 }
 
 bool accepts_gzip(std::string_view value) {
+  // An explicit gzip (or x-gzip) decides; "*" only when gzip is not named.
+  bool star = false;
   while (!value.empty()) {
     const std::size_t comma = value.find(',');
     std::string_view item = value.substr(0, comma);
     value = comma == std::string_view::npos ? std::string_view() : value.substr(comma + 1);
     const std::size_t semi = item.find(';');
     const std::string_view coding = trim(item.substr(0, semi));
-    if (!iequals(coding, "gzip") && !iequals(coding, "x-gzip") && coding != "*") continue;
+    const bool named = iequals(coding, "gzip") || iequals(coding, "x-gzip");
+    if (!named && coding != "*") continue;
     bool zero = false;
     if (semi != std::string_view::npos) {
       const std::string_view params = trim(item.substr(semi + 1));
@@ -172,9 +175,10 @@ bool accepts_gzip(std::string_view value) {
           if (c != '0' && c != '.') zero = false;
       }
     }
-    if (!zero) return true;
+    if (named) return !zero;
+    star = !zero;
   }
-  return false;
+  return star;
 }
 
 bool etag_matches(std::string_view value, std::string_view etag) {

@@ -1,8 +1,6 @@
 // The server's request limits (issue 13) through respond(), the same request reader a
 // connection uses, and the pacing of a stored stream whose blocks go backwards over a socket.
 // The attacks on a running `hanim serve` are in attack_server.py.
-#include <arpa/inet.h>
-#include <netinet/in.h>
 #include <poll.h>
 #include <sys/socket.h>
 #include <unistd.h>
@@ -14,6 +12,7 @@
 
 #include "hanim/hanim/motion_file.hpp"
 #include "hanim/net/server.hpp"
+#include "loopback_socket.hpp"
 
 namespace hanim::net {
 namespace {
@@ -102,13 +101,9 @@ TEST_F(ServerLimits, OnlyHttp1) {
 // A raw loopback client: sends `request`, reads until the server's terminating chunk or
 // `seconds` pass. Returns what arrived.
 std::string fetch(int port, const std::string& request, double seconds) {
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_port = htons(std::uint16_t(port));
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  const int fd = test_util::connect_loopback(port);
   std::string got;
-  if (::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0 &&
+  if (fd >= 0 &&
       ::send(fd, request.data(), request.size(), MSG_NOSIGNAL) == ssize_t(request.size())) {
     const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
     while (got.find("\r\n0\r\n\r\n") == std::string::npos) {
@@ -174,12 +169,8 @@ TEST(ServerLive, OneConnectionCarriesTheLiveStreamBlockAfterBlock) {
   const int port = server.start(error);
   ASSERT_GT(port, 0) << error;
   live->start_replay(clip);
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_port = htons(std::uint16_t(port));
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  ASSERT_EQ(::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+  const int fd = test_util::connect_loopback(port);
+  ASSERT_GE(fd, 0);
   const std::string req = "GET /streams/walk/paper6 HTTP/1.1\r\nHost: a\r\n\r\n";
   ASSERT_EQ(::send(fd, req.data(), req.size(), MSG_NOSIGNAL), ssize_t(req.size()));
   // paper6: 6-frame blocks, one every 200 ms. In 2 s about 10 arrive, each its own burst.

@@ -2,8 +2,6 @@
 // the routes beside the streams', refusals of paths that leave the root, HEAD, revalidation,
 // the gzip variant, the message when the player is not built; through respond() and, for the
 // keep-alive after a file body, over a loopback socket.
-#include <arpa/inet.h>
-#include <netinet/in.h>
 #include <poll.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
@@ -17,6 +15,7 @@
 #include <gtest/gtest.h>
 
 #include "hanim/net/server.hpp"
+#include "loopback_socket.hpp"
 #include "vrml_test_util.hpp"
 
 namespace hanim::net {
@@ -246,7 +245,8 @@ TEST_F(ServerStatic, GzipVariantWhenAccepted) {
     EXPECT_EQ(body(r), "GZIPPED-WASM") << accept;
     EXPECT_NE(header(r, "ETag"), header(plain, "ETag")) << accept;
   }
-  for (const char* accept : {"identity", "gzip;q=0", "deflate, br", "gzip;q=0.000"}) {
+  for (const char* accept :
+       {"identity", "gzip;q=0", "deflate, br", "gzip;q=0.000", "gzip;q=0, *"}) {
     const std::string r =
         get("/player/hanim-player.wasm", std::string("Accept-Encoding: ") + accept + "\r\n");
     EXPECT_EQ(header(r, "Content-Encoding"), "") << accept;
@@ -299,12 +299,8 @@ TEST_F(ServerStatic, KeepAliveAfterAFileOverASocket) {
   std::string error;
   const int port = server->start(error);
   ASSERT_GT(port, 0) << error;
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_port = htons(std::uint16_t(port));
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  ASSERT_EQ(::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+  const int fd = test_util::connect_loopback(port);
+  ASSERT_GE(fd, 0);
   // A file larger than the server's read buffer, so that it goes out in several writes.
   std::string big(100000, 'x');
   for (std::size_t i = 0; i < big.size(); ++i) big[i] = char('a' + i % 26);

@@ -19,20 +19,21 @@
 // hanim::vrml::FileResolver (resolved, checked inside the root, walked from it with O_NOFOLLOW),
 // at most max_file_bytes, with no path segment empty or starting with '.' (no "..", no hidden
 // files), no control character (400) and no backslash; anything else is 404 "not found" (a
-// missing web_root: 404 saying the player is not built). A file is sent with Content-Length,
-// an ETag (size and mtime), Last-Modified and Cache-Control: no-cache (the names carry no hash,
-// so a client revalidates, and If-None-Match gets 304); when the client accepts gzip and
-// FILE.gz exists beside it, FILE.gz is sent with Content-Encoding: gzip (`hanim pack --web`
-// writes them). No ranges. Event-driven: a
-// few threads run every connection (no thread per connection); a paced stream waits on a timer.
-// Every request is bounded in bytes and time as it arrives (the limits below, and the table in
-// docs/ERRORS.md): a request head over max_head_bytes or max_headers is answered 431 and the
-// connection closed, without buffering more than the limit; a head not complete read_timeout_s
-// after its first byte, and a connection idle idle_timeout_s between requests, are closed; a
-// method other than GET/HEAD is answered at once (411 without Content-Length, else 405; 413 for
-// a body over max_body_bytes) and closed, its body never waited for. Over max_connections, the
-// longest-idle keep-alive connection is closed for the newcomer (failing that, one that has sent
-// nothing for a second since it connected); when there is none, and over max_per_address from
+// missing web_root: 404 saying the player is not built and how to build it, not naming the
+// folder). A file is sent with Content-Length, an ETag (size and mtime), Last-Modified and
+// Cache-Control: no-cache (the names carry no hash, so a client revalidates, and If-None-Match
+// gets 304); when the client accepts gzip and FILE.gz exists beside it, FILE.gz is sent with
+// Content-Encoding: gzip (`hanim pack --web` writes them). No ranges.
+//
+// Event-driven: a few threads run every connection (no thread per connection); a paced stream
+// waits on a timer. Every request is bounded in bytes and time as it arrives (the limits below, and
+// the table in docs/ERRORS.md): a request head over max_head_bytes or max_headers is answered 431
+// and the connection closed, without buffering more than the limit; a head not complete
+// read_timeout_s after its first byte, and a connection idle idle_timeout_s between requests, are
+// closed; a method other than GET/HEAD is answered at once (411 without Content-Length, else 405;
+// 413 for a body over max_body_bytes) and closed, its body never waited for. Over max_connections,
+// the longest-idle keep-alive connection is closed for the newcomer (failing that, one that has
+// sent nothing for a second since it connected); when there is none, and over max_per_address from
 // one address, the newcomer gets 503 with Retry-After at once, its request unread. Slow readers
 // are dropped after write_timeout_s without a write completing; they never hold up another
 // connection. A live response waits for its stream's next block on one watch per live
