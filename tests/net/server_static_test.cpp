@@ -171,7 +171,7 @@ TEST_F(ServerStatic, RefusesPathsThatLeaveTheRootOrAreNotPlainFiles) {
   const std::string rel_out = "../" + outside.path().filename().string() + "/secret.html";
   const std::string hostile[] = {
       "/player/../" + outside.path().filename().string() + "/secret.html",
-      "/player/" + rel_out,
+      "/player/sub/../" + rel_out,
       "/player/%2e%2e/" + outside.path().filename().string() + "/secret.html",
       "/player/%2E%2E%2F" + outside.path().filename().string() + "%2Fsecret.html",
       "/player/..%2f..%2f..%2f..%2f..%2fetc%2fpasswd",
