@@ -8,3 +8,10 @@ endif()
 
 # The page in headless Chromium (label web).
 add_subdirectory(web)
+
+# `hanim serve --web-root` and `hanim pack --web` as a user runs them (a stand-in player folder,
+# 127.0.0.1 only, every process bounded).
+add_test(NAME viewer.cli.serve_web
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli/serve_web_test.py
+          $<TARGET_FILE:hanim> ${PROJECT_SOURCE_DIR}/samples)
+set_tests_properties(viewer.cli.serve_web PROPERTIES LABELS "app;net" TIMEOUT 120)
