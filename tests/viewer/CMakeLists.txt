@@ -5,3 +5,6 @@ if(TARGET hanim_view_stream)
   target_link_libraries(hanim_viewer_tests PRIVATE hanim_view_stream hanim::vrml hanim_test_support)
   gtest_discover_tests(hanim_viewer_tests PROPERTIES LABELS unit DISCOVERY_MODE PRE_TEST)
 endif()
+
+# The web player (tests/viewer/web/): built, served and drawn in headless Chromium.
+include(${CMAKE_CURRENT_SOURCE_DIR}/web/player.cmake)

@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# Builds the web player (issue 16) into build-web/: hanim-player.js (the emscripten module and the
+# <hanim-player> element in one script), hanim-player.wasm, index.html and the sample world and
+# motion the page shows (worlds/). Installs emscripten (Debian's) when it is missing, as
+# scripts/deps.sh installs the rest. Incremental: a second run rebuilds only what changed.
+# Usage: scripts/web.sh [BUILD_DIR]     (default: build-web of the checkout)
+#   HANIM_WEB_BUILD_TYPE=Release|MinSizeRel (default Release: -O2, measured against -Oz in
+#   docs/PERFORMANCE.md)
+set -euo pipefail
+
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+out=${1:-$root/build-web}
+build_type=${HANIM_WEB_BUILD_TYPE:-Release}
+
+# emscripten: Debian's (3.1.6). Its ports (zlib, libpng, freetype ...) download from the internet
+# and are not used; glm, stb and Duktape come from the packages deps.sh installs.
+packages=(emscripten ninja-build libglm-dev libstb-dev duktape-dev libgl-dev)
+sudo=""
+if [[ $(id -u) -ne 0 ]]; then sudo="sudo"; fi
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+if ((${#missing[@]})); then
+  echo "web: installing ${missing[*]}"
+  export DEBIAN_FRONTEND=noninteractive
+  $sudo apt-get update -qq
+  $sudo apt-get install -y -qq "${missing[@]}"
+fi
+
+# This machine's node is not Debian's: emscripten's own tools need Debian's node modules.
+export NODE_PATH=/usr/share/nodejs
+# emscripten's cache (its libc and libc++ built on first use) in the build directory when the
+# system one cannot be written, so the build needs no root.
+if [[ ! -w /usr/share/emscripten/cache ]]; then
+  export EM_CACHE=${EM_CACHE:-$out/em-cache}
+fi
+
+if [[ ! -f "$out/build.ninja" ]]; then
+  emcmake cmake -S "$root/viewer/web" -B "$out" -G Ninja -DCMAKE_BUILD_TYPE="$build_type"
+fi
+jobs=${HANIM_WEB_JOBS:-2}
+cmake --build "$out" -j "$jobs"
+echo "web: built $out (serve it: hanim serve --web-root $out, then open http://127.0.0.1:PORT/)"

@@ -1,0 +1,12 @@
+# web.player (label web): the web player built by scripts/web.sh, served on 127.0.0.1 and drawn in
+# headless Chromium, against hanim-view --headless's frames (web_player_test.py says what it
+# checks). Its build directory is build-web of the checkout, kept between runs so the emscripten
+# build is incremental (a cold one is most of this test's time: docs/PERFORMANCE.md).
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+if(TARGET hanim-view AND TARGET hanim_render_iou AND TARGET hanim_render_compare)
+  add_test(NAME web.player
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_LIST_DIR}/web_player_test.py ${PROJECT_SOURCE_DIR}
+            $<TARGET_FILE:hanim-view> $<TARGET_FILE:hanim_render_iou>
+            $<TARGET_FILE:hanim_render_compare> ${PROJECT_SOURCE_DIR}/build-web)
+  set_tests_properties(web.player PROPERTIES LABELS web TIMEOUT 3000 RUN_SERIAL TRUE)
+endif()

@@ -1,0 +1,161 @@
+#!/usr/bin/env python3
+"""The web player against the desktop (ctest web.player; issue 16).
+
+Builds the web player (scripts/web.sh, incremental), serves its build directory on 127.0.0.1,
+opens the page in headless Chromium through the DevTools protocol (cdp.py beside this file), and
+draws samples/figure.wrl posed by samples/walk.bvh at frames 0, 10 and 20 with the element's
+debugFrame(t); each canvas, read back with toDataURL, must match hanim-view --headless's OSMesa
+frame of the same world, size and time: silhouette IoU >= 0.98 (hanim_render_iou) and at most 2 %
+of pixels differing by more than 16 (hanim_render_compare). Then the error cases: a world that
+does not load and a 404 world each show a message in the element and fire `error`.
+
+Usage: web_player_test.py SOURCE_DIR HANIM_VIEW RENDER_IOU RENDER_COMPARE [BUILD_WEB_DIR]
+Every step is bounded in time; the whole test by ctest's TIMEOUT.
+"""
+import base64
+import functools
+import http.server
+import os
+import pathlib
+import shutil
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+import cdp  # noqa: E402  (tests/viewer/web/cdp.py)
+
+WIDTH, HEIGHT, FPS = 320, 240, 30
+FRAMES = (0, 10, 20)
+MIN_IOU = 0.98
+MAX_FRACTION, THRESHOLD = 0.02, 16
+
+
+def fail(message):
+    print(f"web_player_test: FAIL: {message}", file=sys.stderr)
+    sys.exit(1)
+
+
+def run(cmd, timeout, **kw):
+    started = time.monotonic()
+    r = subprocess.run(cmd, timeout=timeout, capture_output=True, text=True, **kw)
+    return r, time.monotonic() - started
+
+
+class Handler(http.server.SimpleHTTPRequestHandler):
+    extensions_map = dict(http.server.SimpleHTTPRequestHandler.extensions_map,
+                          **{".wasm": "application/wasm", ".js": "text/javascript",
+                             ".wrl": "model/vrml", ".bvh": "text/plain"})
+
+    def log_message(self, *args):
+        pass
+
+
+def serve(root):
+    """A static server of `root` on 127.0.0.1 (a free port), on a thread; returns (server, url)."""
+    server = http.server.ThreadingHTTPServer(
+        ("127.0.0.1", 0), functools.partial(Handler, directory=str(root)))
+    threading.Thread(target=server.serve_forever, daemon=True).start()
+    return server, f"http://127.0.0.1:{server.server_address[1]}/"
+
+
+def main():
+    if len(sys.argv) < 5:
+        print(__doc__, file=sys.stderr)
+        return 2
+    source, view, iou_tool, compare_tool = (pathlib.Path(a) for a in sys.argv[1:5])
+    build_web = pathlib.Path(sys.argv[5]) if len(sys.argv) > 5 else source / "build-web"
+    samples = source / "samples"
+
+    r, took = run(["bash", str(source / "scripts" / "web.sh"), str(build_web)], timeout=3000)
+    if r.returncode != 0:
+        fail(f"scripts/web.sh failed:\n{r.stdout[-4000:]}\n{r.stderr[-4000:]}")
+    print(f"web_player_test: scripts/web.sh took {took:.1f} s")
+    for name in ("hanim-player.js", "hanim-player.wasm", "index.html", "worlds/figure.wrl",
+                 "worlds/walk.bvh"):
+        if not (build_web / name).is_file():
+            fail(f"scripts/web.sh left no {build_web / name}")
+
+    tmp = pathlib.Path(tempfile.mkdtemp(prefix="hanim-web-test-"))
+    try:
+        # The desktop's frames: OSMesa, the same world, size and times (frame N at N / fps).
+        last = max(FRAMES)
+        r, _ = run([str(view), "--headless", str(samples / "figure.wrl"), str(samples / "walk.bvh"),
+                    "--size", f"{WIDTH}x{HEIGHT}", "--frames", f"0:{last}", "--quiet",
+                    "--out", str(tmp / "desk_%02d.png")], timeout=300)
+        if r.returncode != 0:
+            fail(f"hanim-view --headless failed: {r.stderr}")
+
+        server, base = serve(build_web)
+        try:
+            page = (f"{base}index.html?world=worlds/figure.wrl&motion=worlds/walk.bvh"
+                    f"&width={WIDTH}&height={HEIGHT}&debug")
+            with cdp.Browser() as browser:
+                tab = browser.open(page)
+                tab.wait_for("window.hanimEvents && window.hanimEvents.some("
+                             "e => e.type === 'ready' || e.type === 'error')", timeout=60)
+                events = tab.eval("JSON.stringify(window.hanimEvents)")
+                if '"ready"' not in events:
+                    fail(f"the page did not become ready: {events}")
+                for frame in FRAMES:
+                    url = tab.eval(f"(player.debugFrame({frame} / {FPS}), "
+                                   "player.querySelector('canvas').toDataURL('image/png'))")
+                    (tmp / f"web_{frame:02d}.png").write_bytes(
+                        base64.b64decode(url.split(",", 1)[1]))
+                check_errors(browser, base)
+        finally:
+            server.shutdown()
+
+        for frame in FRAMES:
+            web, desk = tmp / f"web_{frame:02d}.png", tmp / f"desk_{frame:02d}.png"
+            r, _ = run([str(iou_tool), str(web), str(desk)], timeout=60)
+            if r.returncode != 0:
+                fail(f"frame {frame}: hanim_render_iou: {r.stderr}")
+            iou = float(r.stdout.split()[0])
+            r2, _ = run([str(compare_tool), str(web), str(desk), "255", str(MAX_FRACTION),
+                         str(THRESHOLD)], timeout=60)
+            print(f"web_player_test: frame {frame}: IoU {iou:.4f}; pixels > {THRESHOLD}: "
+                  f"{'within' if r2.returncode == 0 else 'over'} {MAX_FRACTION:.0%} "
+                  f"({r2.stdout.strip() or r2.stderr.strip()})")
+            if iou < MIN_IOU:
+                keep(tmp, web, desk)
+                fail(f"frame {frame}: IoU {iou:.4f} < {MIN_IOU}")
+            if r2.returncode != 0:
+                keep(tmp, web, desk)
+                fail(f"frame {frame}: more than {MAX_FRACTION:.0%} of pixels differ by > "
+                     f"{THRESHOLD}")
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    print("web_player_test: PASS")
+    return 0
+
+
+def keep(tmp, *files):
+    out = pathlib.Path(os.environ.get("HANIM_WEB_TEST_KEEP", tempfile.gettempdir()))
+    for f in files:
+        shutil.copy(f, out / f"hanim-web-{f.name}")
+    print(f"web_player_test: kept the frames in {out}/hanim-web-*", file=sys.stderr)
+
+
+def check_errors(browser, base):
+    """Each bad input is a message in the element and one `error` event; the page stays up."""
+    cases = {
+        "world-404": "world=worlds/none.wrl&motion=",
+        "world-bad": "world=worlds/walk.bvh&motion=",
+        "motion-404": "world=worlds/figure.wrl&motion=worlds/none.bvh",
+    }
+    for name, query in cases.items():
+        tab = browser.open(f"{base}index.html?{query}&debug")
+        tab.wait_for("window.hanimEvents && window.hanimEvents.some(e => e.type === 'error')",
+                     timeout=60)
+        shown = tab.eval("player.querySelector('.hp-message').textContent")
+        visible = tab.eval("getComputedStyle(player.querySelector('.hp-message')).display")
+        print(f"web_player_test: {name}: error shown: {shown!r}")
+        if not shown or visible == "none":
+            fail(f"{name}: no message shown in the element")
+
+
+if __name__ == "__main__":
+    sys.exit(main())

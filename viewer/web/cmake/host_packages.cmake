@@ -1,0 +1,30 @@
+# Packages the libraries find_package() that emscripten's sysroot lacks.
+#
+# GLM is header-only: the host's (Debian libglm-dev) headers are used as they are, through a
+# directory holding only a link to them (never the whole of /usr/include, whose libc headers
+# would shadow emscripten's).
+set(host_include ${CMAKE_BINARY_DIR}/host-include)
+file(MAKE_DIRECTORY ${host_include})
+if(NOT EXISTS /usr/include/glm/glm.hpp)
+  message(FATAL_ERROR "GLM headers not found: install libglm-dev (scripts/deps.sh does)")
+endif()
+file(CREATE_LINK /usr/include/glm ${host_include}/glm SYMBOLIC)
+file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/glm-config)
+file(WRITE ${CMAKE_BINARY_DIR}/glm-config/glmConfig.cmake "
+if(NOT TARGET glm::glm)
+  add_library(glm::glm INTERFACE IMPORTED GLOBAL)
+  set_target_properties(glm::glm PROPERTIES INTERFACE_INCLUDE_DIRECTORIES ${host_include})
+endif()
+")
+set(glm_DIR ${CMAKE_BINARY_DIR}/glm-config CACHE PATH "GLM's config (the host's headers)" FORCE)
+
+# Duktape (the runtime's Script engine) is compiled from the host's source, as on the desktop.
+set(HANIM_DUKTAPE_SOURCE /usr/share/duktape/duktape.c CACHE FILEPATH "Duktape source")
+
+# zlib: no port (they download). gzip worlds are inflated by the page (DecompressionStream) before
+# their bytes reach the module, so vrml's inflate is never reached with gzip bytes; it links
+# against this stand-in, whose inflateInit2 fails ("zlib did not start"), so a gzip stream that
+# did get through is a diagnostic, not a crash.
+add_library(hanim_web_zlib STATIC ${CMAKE_CURRENT_LIST_DIR}/../src/shim/zlib_stub.cpp)
+target_include_directories(hanim_web_zlib PUBLIC ${CMAKE_CURRENT_LIST_DIR}/../src/shim/zlib)
+add_library(ZLIB::ZLIB ALIAS hanim_web_zlib)

@@ -1,0 +1,417 @@
+// <hanim-player>: the web player's element (issue 16). Appended by the build to the emscripten
+// module (--extern-post-js), so one script gives both:
+//
+//   <script src="/player/hanim-player.js"></script>
+//   <hanim-player world="figure.wrl" motion="walk.bvh"></hanim-player>
+//   <hanim-player world="figure.wrl" stream="/streams/walk/manifest.json"></hanim-player>
+//
+// Attributes: world (a VRML97 file, plain or gzip: gzip is inflated here by DecompressionStream,
+// the module has no zlib), motion (a BVH or .hms file fetched whole), stream (a manifest URL, or
+// one representation's .hms URL, read by fetch() as it arrives), width and height (drawing
+// pixels, default 640 x 480), representation (forced; default auto), autoplay (default on; "off"
+// waits for play()), debug (keeps the drawing buffer so tests can read the canvas back).
+// Events (CustomEvent on the element, details in event.detail): ready (world loaded and first
+// frame drawn), playing, stall, switch (representation changed), error ({message}).
+// Methods: play(), pause(), setRepresentation(id or "auto"), resetCamera(), debugFrame(seconds)
+// (pauses, then draws the world at that time at once, deterministically).
+(function () {
+  "use strict";
+  const moduleFactory = typeof HanimPlayerModule === "function" ? HanimPlayerModule : null;
+  const scriptUrl = document.currentScript ? document.currentScript.src : document.baseURI;
+  const STALL_MS = 5000;  // no byte for this long: the server has stalled (as the desktop client)
+  let counter = 0;
+
+  async function fetchBytes(url, what) {
+    let res;
+    try {
+      res = await fetch(url);
+    } catch (e) {
+      throw new Error(`${what} ${url}: cannot be fetched (${e.message})`);
+    }
+    if (!res.ok) throw new Error(`${what} ${url}: HTTP ${res.status} ${res.statusText}`.trim());
+    let bytes = new Uint8Array(await res.arrayBuffer());
+    if (bytes.length >= 2 && bytes[0] === 0x1f && bytes[1] === 0x8b) {
+      // gzip (.wrz, .wrl.gz): the browser's own inflater.
+      if (typeof DecompressionStream !== "function")
+        throw new Error(`${what} ${url}: gzip, and this browser has no DecompressionStream`);
+      try {
+        const stream = new Blob([bytes]).stream().pipeThrough(new DecompressionStream("gzip"));
+        bytes = new Uint8Array(await new Response(stream).arrayBuffer());
+      } catch (e) {
+        throw new Error(`${what} ${url}: damaged gzip (${e.message})`);
+      }
+    }
+    return bytes;
+  }
+
+  const style = `
+hanim-player { display: inline-block; position: relative; font: 12px/1.3 sans-serif; }
+hanim-player .hp-canvas { display: block; touch-action: none; background: #000; }
+hanim-player .hp-overlay { position: absolute; left: 6px; top: 6px; padding: 2px 6px;
+  background: rgba(0,0,0,.55); color: #fff; border-radius: 3px; pointer-events: none;
+  white-space: pre; }
+hanim-player .hp-bar { display: flex; gap: 6px; align-items: center; padding: 4px 0; }
+hanim-player .hp-message { position: absolute; left: 0; right: 0; top: 40%; margin: 0 12px;
+  padding: 8px; background: rgba(120,0,0,.85); color: #fff; border-radius: 4px;
+  white-space: pre-wrap; display: none; }`;
+
+  class HanimPlayer extends HTMLElement {
+    constructor() {
+      super();
+      this._player = 0;
+      this._playing = false;
+      this._time = 0;  // world seconds shown
+      this._clockStart = 0;
+      this._raf = 0;
+      this._firstFrame = false;
+      this._stats = { representation: "", kbits: 0, buffer: 0, stalls: 0, bytes: 0 };
+      this._forced = "";
+      this._abort = null;
+    }
+
+    connectedCallback() {
+      if (this._built) return;
+      this._built = true;
+      if (!document.getElementById("hanim-player-style")) {
+        const s = document.createElement("style");
+        s.id = "hanim-player-style";
+        s.textContent = style;
+        document.head.appendChild(s);
+      }
+      const w = parseInt(this.getAttribute("width") || "640", 10);
+      const h = parseInt(this.getAttribute("height") || "480", 10);
+      this._canvas = document.createElement("canvas");
+      this._canvas.className = "hp-canvas";
+      this._canvas.id = `hanim-player-canvas-${++counter}`;
+      this._canvas.width = w;
+      this._canvas.height = h;
+      this._overlay = document.createElement("div");
+      this._overlay.className = "hp-overlay";
+      this._messageBox = document.createElement("div");
+      this._messageBox.className = "hp-message";
+      this._bar = document.createElement("div");
+      this._bar.className = "hp-bar";
+      this._button = document.createElement("button");
+      this._button.textContent = "Play";
+      this._button.addEventListener("click", () => (this._playing ? this.pause() : this.play()));
+      this._menu = document.createElement("select");
+      this._menu.title = "representation";
+      this._menu.appendChild(new Option("auto", "auto"));
+      this._menu.addEventListener("change", () => this.setRepresentation(this._menu.value));
+      this._bar.append(this._button, this._menu);
+      this.append(this._canvas, this._overlay, this._messageBox, this._bar);
+      this._pointerInput();
+      this._ready = this._start().catch((e) => this._fail(e.message || String(e)));
+    }
+
+    disconnectedCallback() {
+      this.pause();
+      if (this._abort) this._abort.abort();
+    }
+
+    // --- public API -------------------------------------------------------------------------
+    play() {
+      if (!this._player || this._playing) return;
+      this._playing = true;
+      this._button.textContent = "Pause";
+      this._clockStart = performance.now() - this._time * 1000;
+      this._emit("playing", { time: this._time });
+      const tick = (now) => {
+        if (!this._playing) return;
+        this._time = (now - this._clockStart) / 1000;
+        this._draw(this._time);
+        this._raf = requestAnimationFrame(tick);
+      };
+      this._raf = requestAnimationFrame(tick);
+    }
+
+    pause() {
+      this._playing = false;
+      if (this._button) this._button.textContent = "Play";
+      if (this._raf) cancelAnimationFrame(this._raf);
+      this._raf = 0;
+    }
+
+    // The world at `seconds` drawn now, playback paused: the same time always gives the same
+    // picture (the test reads it back with canvas.toDataURL; see the debug attribute).
+    debugFrame(seconds) {
+      this.pause();
+      this._time = seconds;
+      this._draw(seconds);
+    }
+
+    resetCamera() {
+      if (this._player) this._m._hp_reset_camera(this._player);
+      if (!this._playing) this._draw(this._time);
+    }
+
+    setRepresentation(id) {
+      const forced = id === "auto" ? "" : id;
+      if (forced === this._forced) return;
+      this._forced = forced;
+      if (this._menu.value !== (forced || "auto")) this._menu.value = forced || "auto";
+      if (this._manifest) this._playStream(this._streamUrl, this._manifest);  // from the start
+    }
+
+    get stats() {
+      return Object.assign({}, this._stats);
+    }
+
+    // Resolves once the world (and the motion or stream, when given) is loaded or has failed.
+    get loaded() {
+      return this._ready;
+    }
+
+    // --- loading ----------------------------------------------------------------------------
+    async _start() {
+      if (!moduleFactory) throw new Error("the hanim-player module is missing from this script");
+      const m = await moduleFactory({
+        locateFile: (path) => new URL(path, scriptUrl).href,
+        print: () => {},
+        printErr: () => {},
+      });
+      this._m = m;
+      const debug = this.hasAttribute("debug") ? 1 : 0;
+      this._player = m.ccall("hp_create", "number", ["string", "number", "number", "number"],
+        ["#" + this._canvas.id, this._canvas.width, this._canvas.height, debug]);
+      if (!this._player) throw new Error(m.UTF8ToString(m._hp_create_error()));
+      const worldAttr = this.getAttribute("world");
+      if (!worldAttr) throw new Error("no world attribute");
+      const worldUrl = new URL(worldAttr, document.baseURI).href;
+      const world = await fetchBytes(worldUrl, "world");
+      if (this._call("hp_load_world", worldUrl, world) !== 0)
+        throw new Error(this._message() || `world ${worldUrl} cannot be loaded`);
+      const motion = this.getAttribute("motion");
+      if (motion) {
+        const url = new URL(motion, document.baseURI).href;
+        const bytes = await fetchBytes(url, "motion");
+        const r = this._call("hp_load_motion", url, bytes);
+        if (r === 1) throw new Error(this._message());
+        if (r === 2) this._fail(this._message(), true);
+        this._stats.representation = "file";
+      }
+      this._draw(0);
+      this._emit("ready", { world: worldUrl });
+      const stream = this.getAttribute("stream");
+      const autoplay = this.getAttribute("autoplay") !== "off";
+      if (stream) {
+        if (this.getAttribute("representation")) this._forced = this.getAttribute("representation");
+        this._streamUrl = new URL(stream, document.baseURI).href;
+        await this._openStream(this._streamUrl, autoplay);
+      } else if (autoplay && !this.hasAttribute("debug")) {
+        this.play();
+      }
+      this._overlayText();
+    }
+
+    // A manifest (JSON, listing representations) or one representation's .hms URL.
+    async _openStream(url, autoplay) {
+      let manifest = null;
+      if (!/\.hms(\?|$)/.test(url)) {
+        const bytes = await fetchBytes(url, "manifest");
+        try {
+          manifest = JSON.parse(new TextDecoder().decode(bytes));
+        } catch (e) {
+          throw new Error(`manifest ${url}: not JSON (${e.message})`);
+        }
+        const reps = manifest.representations || [];
+        if (!reps.length) throw new Error(`manifest ${url}: no representations`);
+        for (const r of reps) {
+          const kbits = ((r.bytes_per_s || 0) * 8) / 1000;
+          this._menu.appendChild(new Option(`${r.id} (${kbits.toFixed(1)} kbit/s)`, r.id));
+        }
+        if (this._forced) this._menu.value = this._forced;
+        this._manifest = manifest;
+      }
+      await this._playStream(url, manifest, autoplay);
+    }
+
+    // The representation to read: the forced one, else the cheapest (the shared client logic
+    // will choose by throughput once it is in the module).
+    _choose(manifest) {
+      const reps = manifest.representations;
+      if (this._forced) {
+        const r = reps.find((x) => x.id === this._forced);
+        if (r) return r;
+        this._fail(`representation '${this._forced}' is not in the manifest; using auto`, true);
+      }
+      return reps.slice().sort((a, b) => (a.bytes_per_s || 0) - (b.bytes_per_s || 0))[0];
+    }
+
+    async _playStream(url, manifest, autoplay = true) {
+      if (this._abort) this._abort.abort();
+      const abort = new AbortController();
+      this._abort = abort;
+      let repUrl = url;
+      let rep = null;
+      if (manifest) {
+        rep = this._choose(manifest);
+        repUrl = new URL(rep.url || rep.id, url).href;
+      }
+      const previous = this._stats.representation;
+      this._stats.representation = rep ? rep.id : "stream";
+      if (previous && previous !== this._stats.representation)
+        this._emit("switch", { from: previous, to: this._stats.representation });
+      let res;
+      try {
+        res = await fetch(repUrl, { signal: abort.signal });
+      } catch (e) {
+        if (abort.signal.aborted) return;
+        throw new Error(`stream ${repUrl}: cannot be fetched (${e.message})`);
+      }
+      if (!res.ok) throw new Error(`stream ${repUrl}: HTTP ${res.status} ${res.statusText}`.trim());
+      if (this._m._hp_stream_begin(this._player) !== 0) throw new Error(this._message());
+      const reader = res.body.getReader();
+      const started = performance.now();
+      let bytes = 0;
+      for (;;) {
+        let timer = 0;
+        const stalled = new Promise((resolve) => {
+          timer = setTimeout(() => resolve("stalled"), STALL_MS);
+        });
+        const next = await Promise.race([reader.read(), stalled]);
+        clearTimeout(timer);
+        if (next === "stalled") {
+          this._stats.stalls++;
+          this._emit("stall", { stalls: this._stats.stalls });
+          abort.abort();
+          throw new Error(`stream ${repUrl}: the server sent nothing for ${STALL_MS / 1000} s`);
+        }
+        if (next.done) break;
+        bytes += next.value.length;
+        this._push(next.value);
+        const seconds = (performance.now() - started) / 1000;
+        this._stats.bytes = bytes;
+        this._stats.kbits = seconds > 0 ? (bytes * 8) / 1000 / seconds : 0;
+        this._overlayText();
+      }
+      const r = this._m._hp_stream_end(this._player);
+      if (r === 1) throw new Error(this._message());
+      if (r === 2) this._fail(this._message(), true);
+      this._time = 0;
+      if (autoplay && !this.hasAttribute("debug")) this.play();
+      else this._draw(0);
+    }
+
+    _push(chunk) {
+      const m = this._m;
+      const p = m._malloc(chunk.length);
+      m.HEAPU8.set(chunk, p);
+      m._hp_stream_push(this._player, p, chunk.length);
+      m._free(p);
+    }
+
+    // Calls fn(player, name, bytes, size) with `bytes` copied into the module's heap.
+    _call(fn, name, bytes) {
+      const m = this._m;
+      const p = m._malloc(Math.max(1, bytes.length));
+      m.HEAPU8.set(bytes, p);
+      const r = m.ccall(fn, "number", ["number", "string", "number", "number"],
+        [this._player, name, p, bytes.length]);
+      m._free(p);
+      return r;
+    }
+
+    _message() {
+      return this._m ? this._m.UTF8ToString(this._m._hp_message(this._player)).trim() : "";
+    }
+
+    _draw(seconds) {
+      if (!this._player) return;
+      if (this._m._hp_frame(this._player, seconds) !== 0) {
+        this.pause();
+        this._fail(this._message());
+        return;
+      }
+      if (!this._firstFrame) {
+        this._firstFrame = true;
+        performance.mark("hanim-first-frame");
+      }
+      if (this._playing && (performance.now() % 250) < 20) this._overlayText();
+    }
+
+    _overlayText() {
+      const s = this._stats;
+      if (!s.representation) {
+        this._overlay.style.display = "none";
+        return;
+      }
+      this._overlay.style.display = "";
+      let status = {};
+      try {
+        status = JSON.parse(this._m.UTF8ToString(this._m._hp_status(this._player)));
+      } catch (e) {
+        status = {};
+      }
+      s.buffer = Math.max(0, (status.duration || 0) - (this._time % (status.duration || 1)));
+      const mode = this._forced ? " (forced)" : this._manifest ? " (auto)" : "";
+      this._overlay.textContent = `${s.representation}${mode}  ${s.kbits.toFixed(1)} kbit/s  ` +
+        `buffer ${s.buffer.toFixed(1)} s  stalls ${s.stalls}`;
+    }
+
+    // Shows `message` in the element and fires `error`; `keepGoing`: the page plays on (a
+    // damaged stream whose bad packets were skipped).
+    _fail(message, keepGoing = false) {
+      this._messageBox.textContent = message;
+      this._messageBox.style.display = "block";
+      if (keepGoing) setTimeout(() => (this._messageBox.style.display = "none"), 6000);
+      this._emit("error", { message });
+    }
+
+    _emit(name, detail) {
+      this.dispatchEvent(new CustomEvent(name, { detail }));
+    }
+
+    // Orbit (left drag, one finger), pan (shift or middle drag, two fingers), zoom (wheel, right
+    // drag, pinch).
+    _pointerInput() {
+      const c = this._canvas;
+      const down = new Map();
+      let pinch = 0;
+      const redraw = () => {
+        if (!this._playing) this._draw(this._time);
+      };
+      c.addEventListener("contextmenu", (e) => e.preventDefault());
+      c.addEventListener("pointerdown", (e) => {
+        c.setPointerCapture(e.pointerId);
+        down.set(e.pointerId, { x: e.clientX, y: e.clientY, button: e.button, shift: e.shiftKey });
+      });
+      const up = (e) => {
+        down.delete(e.pointerId);
+        pinch = 0;
+      };
+      c.addEventListener("pointerup", up);
+      c.addEventListener("pointercancel", up);
+      c.addEventListener("pointermove", (e) => {
+        const d = down.get(e.pointerId);
+        if (!d || !this._player) return;
+        const dx = e.clientX - d.x, dy = e.clientY - d.y;
+        d.x = e.clientX;
+        d.y = e.clientY;
+        const m = this._m;
+        if (down.size === 2) {
+          const [a, b] = [...down.values()];
+          const dist = Math.hypot(a.x - b.x, a.y - b.y);
+          if (pinch > 0 && dist > 0) m._hp_zoom(this._player, pinch / dist);
+          pinch = dist;
+          m._hp_pan(this._player, dx / 2, dy / 2);
+        } else if (d.button === 1 || d.shift) {
+          m._hp_pan(this._player, dx, dy);
+        } else if (d.button === 2) {
+          m._hp_zoom(this._player, Math.exp(dy * 0.01));
+        } else {
+          m._hp_orbit(this._player, dx, dy);
+        }
+        redraw();
+      });
+      c.addEventListener("wheel", (e) => {
+        if (!this._player) return;
+        e.preventDefault();
+        this._m._hp_zoom(this._player, Math.pow(0.9, -Math.sign(e.deltaY)));
+        redraw();
+      }, { passive: false });
+    }
+  }
+
+  if (!customElements.get("hanim-player")) customElements.define("hanim-player", HanimPlayer);
+})();

@@ -1,0 +1,566 @@
+// The web player's module: a C API the element (hanim-player.js) calls through the emscripten
+// module. One Player draws one world on one canvas (a WebGL 2 context), posed by a motion given
+// whole (a BVH or .hms file the page fetched) or pushed in chunks as it arrives (a .hms stream
+// read by fetch()), the world's own VRML97 runtime running beside it, as hanim-view runs it.
+//
+// Every call that can fail returns 0 on success and non-zero otherwise, with hp_message() the
+// reason (the last failing call's, or the last load's diagnostics). Nothing throws across the
+// API; the strings returned stay valid until the next call on the same player.
+//
+// hanim-view's headless path is followed step for step (viewer/view/headless.cpp, load.cpp,
+// world_run.cpp, motion.cpp), so a frame at time t is the frame hanim-view --headless draws at
+// t: the world parsed and flattened, uploaded, the humanoid's motion retargeted onto its
+// skeleton, each frame's pose posted into its Joints as events (runtime::JointEvents) and the
+// runtime's changes carried into the drawing (render::WorldUpdater). That code is not a library
+// there (it prints, reads files, and links the libcurl client), so its few steps are written
+// again here; see the report of issue 16 for what should move into a shared viewer library.
+#include <emscripten/emscripten.h>
+#include <emscripten/html5.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <map>
+#include <memory>
+#include <new>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "hanim/hanim/bvh.hpp"
+#include "hanim/hanim/fk.hpp"
+#include "hanim/hanim/pose.hpp"
+#include "hanim/hanim/recognize.hpp"
+#include "hanim/hanim/retarget.hpp"
+#include "hanim/hanim/skeleton.hpp"
+#include "hanim/render/camera.hpp"
+#include "hanim/render/renderer.hpp"
+#include "hanim/render/world.hpp"
+#include "hanim/render/world_update.hpp"
+#include "hanim/runtime/joint_events.hpp"
+#include "hanim/runtime/runtime.hpp"
+#include "hanim/runtime/script.hpp"
+#include "hanim/stream/clip_stream.hpp"
+#include "hanim/vrml/parser.hpp"
+#include "hanim/vrml/resolver.hpp"
+
+#define HANIM_API extern "C" EMSCRIPTEN_KEEPALIVE
+
+namespace {
+
+using namespace hanim;
+
+// Files the page fetched, by URL as the world names them (relative to the world's own URL).
+class MemoryFiles {
+ public:
+  void add(std::string url, std::string bytes) { files_[std::move(url)] = std::move(bytes); }
+  vrml::ResolveResult operator()(std::string_view url, std::string_view base) const {
+    vrml::ResolveResult r;
+    const std::string path = join(std::string(vrml::split_fragment(url).first), base);
+    r.url = path;
+    if (vrml::is_network_url(path) && files_.find(path) == files_.end()) {
+      r.error = vrml::ErrorCode::NetworkDisabled;
+      r.detail = "not fetched by the page";
+      return r;
+    }
+    const auto it = files_.find(path);
+    if (it == files_.end()) {
+      r.error = vrml::ErrorCode::FileNotFound;
+      r.detail = "the page did not fetch it";
+      return r;
+    }
+    r.stream = vrml::make_memory_stream(it->second);
+    return r;
+  }
+  // `url` relative to the directory of `base`, with "." and ".." segments resolved.
+  static std::string join(const std::string& url, std::string_view base) {
+    std::string path = url;
+    if (!base.empty() && url.find("://") == std::string::npos && (url.empty() || url[0] != '/')) {
+      const std::size_t slash = base.rfind('/');
+      if (slash != std::string_view::npos) path = std::string(base.substr(0, slash + 1)) + url;
+    }
+    std::vector<std::string> parts;
+    std::string prefix;
+    if (const std::size_t scheme = path.find("://"); scheme != std::string::npos) {
+      const std::size_t host_end = path.find('/', scheme + 3);
+      prefix = path.substr(0, host_end == std::string::npos ? path.size() : host_end);
+      path = host_end == std::string::npos ? "" : path.substr(host_end);
+    }
+    const bool absolute = !path.empty() && path[0] == '/';
+    std::size_t i = 0;
+    while (i <= path.size()) {
+      const std::size_t j = std::min(path.find('/', i), path.size());
+      const std::string seg = path.substr(i, j - i);
+      if (seg == "..") {
+        if (!parts.empty() && parts.back() != "..")
+          parts.pop_back();
+        else if (!absolute)
+          parts.push_back(seg);
+      } else if (!seg.empty() && seg != ".") {
+        parts.push_back(seg);
+      }
+      i = j + 1;
+    }
+    std::string out = prefix + (absolute ? "/" : "");
+    for (std::size_t k = 0; k < parts.size(); ++k) out += (k ? "/" : "") + parts[k];
+    return out;
+  }
+
+ private:
+  std::map<std::string, std::string, std::less<>> files_;
+};
+
+// A .hms stream arriving in chunks (hp_stream_*): the bytes so far.
+struct StreamIn {
+  std::vector<std::uint8_t> received;
+  std::uint64_t bytes = 0;
+  bool ended = false;
+};
+
+struct Player {
+  EMSCRIPTEN_WEBGL_CONTEXT_HANDLE context = 0;
+  std::unique_ptr<render::Renderer> renderer;
+  int width = 0, height = 0;
+  std::string message;
+  std::string json;
+  MemoryFiles files;
+
+  // The world (as headless.cpp's Loaded and WorldRun).
+  std::string world_url;
+  vrml::ParseResult parsed;
+  render::World world;
+  bool loaded = false;
+  const vrml::Node* humanoid = nullptr;
+  std::unique_ptr<runtime::ScriptEngine> scripts;  // before runtime: it outlives it
+  std::unique_ptr<runtime::Runtime> run;
+  std::unique_ptr<render::WorldUpdater> updater;
+  std::unique_ptr<runtime::JointEvents> joint_events;
+  double run_time = -1;  // the runtime's last timestamp
+  std::uint64_t binds_seen = 0;
+  const vrml::Node* viewpoint_seen = nullptr;
+
+  // The camera: the world's (its first Viewpoint) until the page moves it.
+  render::Camera camera;
+  Vec3 target;
+
+  // The motion (as motion.cpp's Animator).
+  Skeleton skeleton;
+  Clip clip;
+  Pose pose;
+  bool motion = false;
+  std::size_t posted_frame = SIZE_MAX;
+  std::string motion_description;
+  StreamIn* stream = nullptr;
+  std::unique_ptr<StreamIn> stream_state;
+  std::size_t frames_drawn = 0;
+};
+
+float aspect_of(const Player& p) {
+  return p.height > 0 ? float(p.width) / float(p.height) : 1.0f;
+}
+
+// The point the camera orbits (window.cpp's orbit_target): the centre of the geometry, moved onto
+// the view axis at its distance, so the first drag from a Viewpoint does not jump.
+Vec3 orbit_target(const render::Camera& c, const render::Bounds& b) {
+  if (b.empty()) return c.position + rotate(c.orientation, Vec3{0, 0, -10});
+  const Vec3 forward = rotate(c.orientation, Vec3{0, 0, -1});
+  const float d = std::max(dot(b.center() - c.position, forward), 1e-3f);
+  return c.position + forward * d;
+}
+
+void reset_camera(Player& p) {
+  p.camera = p.renderer->default_camera(aspect_of(p));
+  p.target = orbit_target(p.camera, p.renderer->bounds());
+}
+
+// The runtime from the world's load (WorldRun::start), no events yet.
+void start_runtime(Player& p) {
+  p.joint_events.reset();
+  p.run.reset();
+  p.scripts = runtime::make_duktape_engine();
+  runtime::RuntimeOptions ro;
+  ro.scripts = p.scripts.get();
+  ro.frame_rate = 30;
+  ro.resolver = [&p](std::string_view url, std::string_view base) { return p.files(url, base); };
+  p.run = std::make_unique<runtime::Runtime>(*p.parsed.scene, ro);
+  p.updater = std::make_unique<render::WorldUpdater>(p.world);
+  if (p.motion && p.skeleton.joint_count() > 0)
+    p.joint_events = std::make_unique<runtime::JointEvents>(*p.run, p.skeleton);
+  p.run_time = -1;
+  p.posted_frame = SIZE_MAX;
+  p.binds_seen = 0;
+  p.viewpoint_seen = nullptr;
+}
+
+// The clip frame shown at `seconds` (Animator::frame_at): the clip loops; a stream still
+// arriving holds its last frame.
+std::size_t frame_at(const Player& p, double seconds) {
+  if (p.clip.frame_count == 0) return 0;
+  const long n = std::lround(seconds * p.clip.frame_rate);
+  const long count = static_cast<long>(p.clip.frame_count);
+  if (p.stream && !p.stream->ended) return static_cast<std::size_t>(std::clamp(n, 0L, count - 1));
+  return static_cast<std::size_t>(((n % count) + count) % count);
+}
+
+// One timestamp of the world at `seconds` (WorldRun::advance): the motion's frame posted into
+// the Joints, the cascade, its changes into the World and the renderer's copy.
+void advance(Player& p, double seconds) {
+  if (!p.run) return;
+  if (seconds < p.run_time) start_runtime(p);  // back in time: the world from its load again
+  if (p.joint_events && p.clip.frame_count > 0) {
+    const std::size_t f = frame_at(p, seconds);
+    if (f != p.posted_frame) {
+      sample_clip_frame(p.clip, f, p.pose);
+      p.posted_frame = f;
+      p.joint_events->post(p.pose);
+    }
+  }
+  p.run->advance(seconds);
+  p.run_time = seconds;
+  // A newly bound Viewpoint becomes the camera (WorldRun::bound_camera).
+  if (p.run->binds() != p.binds_seen) {
+    p.binds_seen = p.run->binds();
+    const runtime::Runtime::BoundNode b = p.run->bound("Viewpoint");
+    if (b.node && b.node != p.viewpoint_seen) {
+      for (const render::ViewpointData& vp : p.world.viewpoints)
+        if (vp.source == b.node && vrml::same_expansion(vp.frame, b.frame)) {
+          std::vector<Mat4> transforms;
+          render::compute_transforms(p.world, nullptr, transforms);
+          if (p.viewpoint_seen) p.camera = render::viewpoint_camera(p.world, transforms, &vp);
+        }
+      p.viewpoint_seen = b.node;
+    }
+  }
+  if (p.run->changed().empty() && p.run->changed_in_bodies().empty()) return;
+  std::vector<render::WorldUpdater::BodyChange> bodies;
+  for (const runtime::Runtime::BodyNode& b : p.run->changed_in_bodies())
+    bodies.push_back({b.node, b.frame});
+  runtime::Runtime& r = *p.run;
+  const render::WorldUpdateStats st = p.updater->apply_all(
+      p.world, r.changed(), bodies,
+      [&r](const vrml::Node* n, std::string_view member) { return r.value(n, member); },
+      [&r](const vrml::Node* n, const vrml::InstanceFrame* f, std::string_view member) {
+        return r.value(n, f, member);
+      });
+  if (st.any())
+    if (render::Status s = p.renderer->update_state(p.world); !s) p.message = render::format(s);
+}
+
+bool make_current(Player& p) {
+  return emscripten_webgl_make_context_current(p.context) == EMSCRIPTEN_RESULT_SUCCESS;
+}
+
+// The motion `clip` (BVH terms, on `source`) retargeted onto the humanoid (motion.cpp).
+int take_motion(Player& p, const BvhSkeleton& source, const Clip& clip, const std::string& what) {
+  RetargetResult r = retarget(source, clip, p.skeleton);
+  if (!r.ok) {
+    p.message = "the motion " + what + " does not fit the humanoid";
+    for (const Diagnostic& d : r.diagnostics) p.message += "\n" + format(d);
+    return 1;
+  }
+  p.clip = std::move(r.clip);
+  p.pose = Pose::rest(p.skeleton);
+  p.motion = p.clip.frame_count > 0;
+  p.motion_description = what;
+  start_runtime(p);
+  return p.motion ? 0 : 1;
+}
+
+int prepare_skeleton(Player& p) {
+  if (!p.loaded) {
+    p.message = "no world loaded";
+    return 1;
+  }
+  if (!p.humanoid) {
+    p.message = "the world '" + p.world_url + "' has no humanoid to move";
+    return 1;
+  }
+  if (p.skeleton.joint_count() == 0) {
+    std::vector<SkeletonResult> skeletons = build_skeletons(*p.parsed.scene);
+    if (skeletons.empty() || !skeletons[0].ok) {
+      p.message = "the humanoid's skeleton could not be built";
+      return 1;
+    }
+    p.skeleton = std::move(skeletons[0].skeleton);
+  }
+  return 0;
+}
+
+template <class F>
+int guarded(Player* p, F&& f) {
+  if (!p) return 1;
+  try {
+    return f(*p);
+  } catch (const std::bad_alloc&) {
+    p->message = "out of memory";
+  } catch (const std::exception& e) {
+    p->message = e.what();
+  }
+  return 1;
+}
+
+}  // namespace
+
+// Makes a player drawing on the canvas `selector` (a CSS selector, e.g. "#id") at width x height
+// pixels, in a WebGL 2 context of its own. `preserve`: keep the drawing buffer after a frame is
+// shown (so the page can read pixels back, at some cost). Null when WebGL 2 or the shaders fail;
+// hp_create_error() then says why. The caller owns the player (hp_destroy).
+static std::string create_error;
+HANIM_API Player* hp_create(const char* selector, int width, int height, int preserve) {
+  EmscriptenWebGLContextAttributes attrs;
+  emscripten_webgl_init_context_attributes(&attrs);
+  attrs.majorVersion = 2;
+  attrs.minorVersion = 0;
+  attrs.alpha = false;
+  attrs.depth = true;
+  attrs.antialias = false;  // as hanim-view --headless (1 sample): the same pixels
+  attrs.preserveDrawingBuffer = preserve != 0;
+  const EMSCRIPTEN_WEBGL_CONTEXT_HANDLE ctx = emscripten_webgl_create_context(selector, &attrs);
+  if (ctx <= 0) {
+    create_error = "this browser gives no WebGL 2 context";
+    return nullptr;
+  }
+  auto p = std::make_unique<Player>();
+  p->context = ctx;
+  p->width = width;
+  p->height = height;
+  if (!make_current(*p)) {
+    create_error = "the WebGL 2 context cannot be made current";
+    return nullptr;
+  }
+  render::Status status;
+  p->renderer = render::Renderer::create(
+      [](const char* name) {
+        return reinterpret_cast<render::GlFunction>(emscripten_webgl2_get_proc_address(name));
+      },
+      status);
+  if (!p->renderer) {
+    create_error = render::format(status);
+    emscripten_webgl_destroy_context(ctx);
+    return nullptr;
+  }
+  return p.release();
+}
+
+HANIM_API const char* hp_create_error() { return create_error.c_str(); }
+
+HANIM_API void hp_destroy(Player* p) {
+  if (!p) return;
+  make_current(*p);
+  const EMSCRIPTEN_WEBGL_CONTEXT_HANDLE ctx = p->context;
+  delete p;  // the renderer frees its GL objects in its context
+  emscripten_webgl_destroy_context(ctx);
+}
+
+HANIM_API const char* hp_message(Player* p) { return p ? p->message.c_str() : ""; }
+
+// A file the world refers to (an Inline, EXTERNPROTO, texture or Script), fetched by the page,
+// under the URL the world's own URL and its reference resolve to.
+HANIM_API int hp_add_file(Player* p, const char* url, const std::uint8_t* bytes, int size) {
+  return guarded(p, [&](Player& pl) {
+    pl.files.add(url, std::string(reinterpret_cast<const char*>(bytes), std::size_t(size)));
+    return 0;
+  });
+}
+
+// Parses the world `url` (its bytes: plain VRML, gzip already inflated by the page), flattens
+// and uploads it, and starts its runtime. 0 when it can be drawn, even with errors read past (the
+// message lists the diagnostics then); 1 when nothing could be read or it cannot be drawn.
+HANIM_API int hp_load_world(Player* p, const char* url, const std::uint8_t* bytes, int size) {
+  return guarded(p, [&](Player& pl) {
+    make_current(pl);
+    pl.loaded = false;
+    pl.joint_events.reset();
+    pl.run.reset();
+    pl.updater.reset();
+    pl.skeleton = {};
+    pl.clip = {};
+    pl.motion = false;
+    pl.humanoid = nullptr;
+    pl.message.clear();
+    pl.world_url = url;
+    const std::string text(reinterpret_cast<const char*>(bytes), std::size_t(size));
+    if (text.size() >= 2 && std::uint8_t(text[0]) == 0x1f && std::uint8_t(text[1]) == 0x8b) {
+      pl.message = pl.world_url + ": gzip bytes: the page inflates them first";
+      return 1;
+    }
+    vrml::ParseOptions po;
+    po.resolver = [&pl](std::string_view u, std::string_view base) { return pl.files(u, base); };
+    pl.parsed = vrml::parse_string(text, pl.world_url, po);
+    std::string diagnostics;
+    for (const vrml::Diagnostic& d : pl.parsed.diagnostics) diagnostics += vrml::format(d) + "\n";
+    if (!pl.parsed.ok() && (pl.parsed.bytes_read == 0 || pl.parsed.scene->roots().empty())) {
+      pl.message = "cannot load '" + pl.world_url + "'\n" + diagnostics;
+      return 1;
+    }
+    render::WorldOptions wo;
+    wo.resolver = po.resolver;
+    wo.threads = 1;  // no threads in this module
+    pl.world = {};
+    if (render::Status s = render::build_world(*pl.parsed.scene, wo, pl.world); !s) {
+      pl.message = render::format(s);
+      return 1;
+    }
+    for (const render::WorldWarning& w : pl.world.warnings) diagnostics += w.message + "\n";
+    if (render::Status s = pl.renderer->upload(pl.world); !s) {
+      pl.message = render::format(s);
+      return 1;
+    }
+    pl.world.meshes.clear();  // on the GPU now; no picking yet
+    pl.world.meshes.shrink_to_fit();
+    const std::vector<HumanoidFound> humanoids = find_humanoids(*pl.parsed.scene);
+    if (!humanoids.empty()) pl.humanoid = humanoids[0].node;
+    pl.loaded = true;
+    reset_camera(pl);
+    start_runtime(pl);
+    pl.message = diagnostics;
+    return 0;
+  });
+}
+
+// The humanoid's motion from a whole file the page fetched: BVH text, or a .hms stream (by its
+// magic). Replaces the motion playing. 1 (message) when it cannot be read or does not fit; 2 when
+// a stream plays with damaged packets skipped (the message lists them).
+HANIM_API int hp_load_motion(Player* p, const char* url, const std::uint8_t* bytes, int size) {
+  return guarded(p, [&](Player& pl) {
+    if (const int r = prepare_skeleton(pl); r != 0) return r;
+    pl.stream_state.reset();
+    pl.stream = nullptr;
+    const std::span<const std::uint8_t> in(bytes, std::size_t(size));
+    const bool hms = size >= 4 && bytes[0] == 'H' && bytes[1] == 'A' && bytes[2] == 'N';
+    if (hms || std::string_view(url).ends_with(".hms")) {
+      stream::DecodedStream d = stream::decode_stream(in);
+      const BvhSkeleton bs = bvh_skeleton_of(pl.skeleton);
+      Clip on;
+      if (d.blocks == 0 || !stream::clip_on_skeleton(d.clip, bs, on, d.position_joint)) {
+        pl.message = std::string("the stream '") + url + "' does not fit the humanoid";
+        return 1;
+      }
+      if (const int r = take_motion(pl, bs, on, std::string(url) + " (stream)"); r != 0) return r;
+      // Damage is skipped (the decoder resynchronises on the next packet) and said: 2.
+      if (d.errors.empty()) return 0;
+      pl.message = std::string(url) + ": damaged stream, " + std::to_string(d.errors.size()) +
+                   " packet(s) skipped:";
+      for (const codec::StreamError& e : d.errors)
+        pl.message += "\n  " + std::string(codec::message_text(e.code)) + " at byte " +
+                      std::to_string(e.offset);
+      return 2;
+    }
+    BvhReadResult r =
+        read_bvh(std::string_view(reinterpret_cast<const char*>(bytes), in.size()), url);
+    if (!r.ok) {
+      pl.message = std::string("cannot read the motion '") + url + "'";
+      for (const Diagnostic& d : r.diagnostics) pl.message += "\n" + format(d);
+      return 1;
+    }
+    return take_motion(pl, r.document.skeleton, bvh_to_clip(r.document), url);
+  });
+}
+
+// The canvas's drawing size, pixels.
+HANIM_API void hp_resize(Player* p, int width, int height) {
+  if (!p || width <= 0 || height <= 0) return;
+  p->width = width;
+  p->height = height;
+}
+
+// Camera moves from the page's pointer: orbit by pixels dragged, pan by pixels, zoom by a factor
+// (< 1 nearer), and back to the world's own camera.
+HANIM_API void hp_orbit(Player* p, double dx, double dy) {
+  if (!p || !p->loaded) return;
+  p->camera = render::orbit(p->camera, p->target, float(-dx * 0.01), float(-dy * 0.01));
+}
+HANIM_API void hp_pan(Player* p, double dx, double dy) {
+  if (!p || !p->loaded) return;
+  const float scale = std::max(length(p->target - p->camera.position), 0.01f);
+  p->camera = render::pan(p->camera, p->target, float(dx) * scale, float(dy) * scale, p->height);
+}
+HANIM_API void hp_zoom(Player* p, double factor) {
+  if (!p || !p->loaded || !(factor > 0)) return;
+  p->camera = render::dolly(p->camera, p->target, float(factor));
+}
+HANIM_API void hp_reset_camera(Player* p) {
+  if (p && p->loaded) reset_camera(*p);
+}
+
+// Draws the world at `seconds` of world time (the motion's frame then, the runtime advanced to
+// it) into the canvas. Time going back starts the world's runtime from its load again, so the
+// same time always draws the same picture. 0, or 1 with the message.
+HANIM_API int hp_frame(Player* p, double seconds) {
+  return guarded(p, [&](Player& pl) {
+    if (!pl.loaded) {
+      pl.message = "no world loaded";
+      return 1;
+    }
+    make_current(pl);
+    advance(pl, seconds);
+    render::DrawParams params;
+    params.width = pl.width;
+    params.height = pl.height;
+    params.camera = pl.camera;
+    if (render::Status s = pl.renderer->draw(params); !s) {
+      pl.message = render::format(s);
+      return 1;
+    }
+    ++pl.frames_drawn;
+    return 0;
+  });
+}
+
+// A .hms stream pushed as it arrives (the page's fetch() reader): begin, then each chunk, then
+// end. A damaged packet is skipped, as on the desktop.
+HANIM_API int hp_stream_begin(Player* p) {
+  return guarded(p, [&](Player& pl) {
+    if (const int r = prepare_skeleton(pl); r != 0) return r;
+    pl.stream_state = std::make_unique<StreamIn>();
+    pl.stream = pl.stream_state.get();
+    pl.clip = {};
+    pl.motion = false;
+    return 0;
+  });
+}
+
+HANIM_API int hp_stream_push(Player* p, const std::uint8_t* bytes, int size) {
+  return guarded(p, [&](Player& pl) {
+    if (!pl.stream) {
+      pl.message = "no stream begun";
+      return 1;
+    }
+    pl.stream->bytes += std::uint64_t(size);
+    pl.stream->received.insert(pl.stream->received.end(), bytes, bytes + size);
+    return 0;
+  });
+}
+
+HANIM_API int hp_stream_end(Player* p) {
+  return guarded(p, [&](Player& pl) {
+    if (!pl.stream) return 1;
+    pl.stream->ended = true;
+    // Until the shared client logic lands (issue 16's transport), the stream plays once it has
+    // all arrived: decoded whole, as a fetched .hms file is.
+    std::vector<std::uint8_t> all = std::move(pl.stream->received);
+    return hp_load_motion(&pl, "stream.hms", all.data(), int(all.size()));
+  });
+}
+
+// The player's state for the overlay, as JSON: {"frames":N,"fps":F,"duration":S,"motion":"...",
+// "drawn":N,"bytes":N}.
+HANIM_API const char* hp_status(Player* p) {
+  if (!p) return "{}";
+  char b[256];
+  std::snprintf(b, sizeof b,
+                "{\"frames\":%zu,\"fps\":%g,\"duration\":%g,\"drawn\":%zu,\"bytes\":%llu,"
+                "\"humanoid\":%s}",
+                p->clip.frame_count, p->clip.frame_rate,
+                p->clip.frame_rate > 0 ? double(p->clip.frame_count) / p->clip.frame_rate : 0.0,
+                p->frames_drawn,
+                static_cast<unsigned long long>(p->stream ? p->stream->bytes : 0),
+                p->humanoid ? "true" : "false");
+  p->json = b;
+  return p->json.c_str();
+}
+
+int main() {
+  return 0;
+}
