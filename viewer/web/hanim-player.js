@@ -260,7 +260,9 @@ hanim-player .hp-message { position: absolute; left: 0; right: 0; top: 40%; marg
         throw new Error(`stream ${repUrl}: cannot be fetched (${e.message})`);
       }
       if (!res.ok) throw new Error(`stream ${repUrl}: HTTP ${res.status} ${res.statusText}`.trim());
-      if (this._m._hp_stream_begin(this._player) !== 0) throw new Error(this._message());
+      if (this._m.ccall("hp_stream_begin", "number", ["number", "string"],
+        [this._player, repUrl]) !== 0) throw new Error(this._message());
+      this._streaming = true;
       const reader = res.body.getReader();
       const started = performance.now();
       let bytes = 0;
@@ -271,34 +273,51 @@ hanim-player .hp-message { position: absolute; left: 0; right: 0; top: 40%; marg
         });
         const next = await Promise.race([reader.read(), stalled]);
         clearTimeout(timer);
+        if (abort.signal.aborted) return;
         if (next === "stalled") {
-          this._stats.stalls++;
-          this._emit("stall", { stalls: this._stats.stalls });
           abort.abort();
+          this._streaming = false;
           throw new Error(`stream ${repUrl}: the server sent nothing for ${STALL_MS / 1000} s`);
         }
         if (next.done) break;
         bytes += next.value.length;
-        this._push(next.value);
+        if (this._push(next.value) !== 0) throw new Error(this._message());
         const seconds = (performance.now() - started) / 1000;
         this._stats.bytes = bytes;
         this._stats.kbits = seconds > 0 ? (bytes * 8) / 1000 / seconds : 0;
+        // Playback starts with the first block.
+        if (autoplay && !this._playing && !this._startedStream && this._status().frames > 0 &&
+            !this.hasAttribute("debug")) {
+          this._startedStream = true;
+          this._time = 0;
+          this.play();
+        }
         this._overlayText();
       }
+      this._streaming = false;
       const r = this._m._hp_stream_end(this._player);
       if (r === 1) throw new Error(this._message());
       if (r === 2) this._fail(this._message(), true);
-      this._time = 0;
-      if (autoplay && !this.hasAttribute("debug")) this.play();
-      else this._draw(0);
+      if (autoplay && !this._playing && !this.hasAttribute("debug")) this.play();
+      else if (!this._playing) this._draw(this._time);
+      this._overlayText();
+    }
+
+    _status() {
+      try {
+        return JSON.parse(this._m.UTF8ToString(this._m._hp_status(this._player)));
+      } catch (e) {
+        return {};
+      }
     }
 
     _push(chunk) {
       const m = this._m;
       const p = m._malloc(chunk.length);
       m.HEAPU8.set(chunk, p);
-      m._hp_stream_push(this._player, p, chunk.length);
+      const r = m._hp_stream_push(this._player, p, chunk.length);
       m._free(p);
+      return r;
     }
 
     // Calls fn(player, name, bytes, size) with `bytes` copied into the module's heap.
@@ -327,7 +346,10 @@ hanim-player .hp-message { position: absolute; left: 0; right: 0; top: 40%; marg
         this._firstFrame = true;
         performance.mark("hanim-first-frame");
       }
-      if (this._playing && (performance.now() % 250) < 20) this._overlayText();
+      if (this._playing && performance.now() - (this._overlayAt || 0) > 250) {
+        this._overlayAt = performance.now();
+        this._overlayText();
+      }
     }
 
     _overlayText() {
@@ -337,13 +359,20 @@ hanim-player .hp-message { position: absolute; left: 0; right: 0; top: 40%; marg
         return;
       }
       this._overlay.style.display = "";
-      let status = {};
-      try {
-        status = JSON.parse(this._m.UTF8ToString(this._m._hp_status(this._player)));
-      } catch (e) {
-        status = {};
+      const status = this._status();
+      const duration = status.duration || 0;
+      if (this._streaming) {
+        // Frames received ahead of the one shown; none left while it still arrives is a stall.
+        s.buffer = Math.max(0, duration - this._time);
+        const dry = this._playing && this._startedStream && s.buffer <= 0;
+        if (dry && !this._dry) {
+          s.stalls++;
+          this._emit("stall", { stalls: s.stalls, time: this._time });
+        }
+        this._dry = dry;
+      } else {
+        s.buffer = duration;  // all of it
       }
-      s.buffer = Math.max(0, (status.duration || 0) - (this._time % (status.duration || 1)));
       const mode = this._forced ? " (forced)" : this._manifest ? " (auto)" : "";
       this._overlay.textContent = `${s.representation}${mode}  ${s.kbits.toFixed(1)} kbit/s  ` +
         `buffer ${s.buffer.toFixed(1)} s  stalls ${s.stalls}`;

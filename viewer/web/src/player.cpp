@@ -28,6 +28,7 @@
 #include <string_view>
 #include <vector>
 
+#include "hanim/codec/decoder.hpp"
 #include "hanim/hanim/bvh.hpp"
 #include "hanim/hanim/fk.hpp"
 #include "hanim/hanim/pose.hpp"
@@ -111,8 +112,12 @@ class MemoryFiles {
   std::map<std::string, std::string, std::less<>> files_;
 };
 
-// A .hms stream arriving in chunks (hp_stream_*): the bytes so far.
+// A .hms stream arriving in chunks (hp_stream_*): the bytes so far, and the codec's push decoder
+// over them, which tells when a chunk completed a block.
 struct StreamIn {
+  codec::Decoder decoder;
+  std::size_t blocks = 0;
+  std::string url;
   std::vector<std::uint8_t> received;
   std::uint64_t bytes = 0;
   bool ended = false;
@@ -252,7 +257,9 @@ bool make_current(Player& p) {
 }
 
 // The motion `clip` (BVH terms, on `source`) retargeted onto the humanoid (motion.cpp).
-int take_motion(Player& p, const BvhSkeleton& source, const Clip& clip, const std::string& what) {
+// `restart`: the world's runtime from its load again (a new motion); a stream growing keeps it.
+int take_motion(Player& p, const BvhSkeleton& source, const Clip& clip, const std::string& what,
+                bool restart = true) {
   RetargetResult r = retarget(source, clip, p.skeleton);
   if (!r.ok) {
     p.message = "the motion " + what + " does not fit the humanoid";
@@ -263,7 +270,7 @@ int take_motion(Player& p, const BvhSkeleton& source, const Clip& clip, const st
   p.pose = Pose::rest(p.skeleton);
   p.motion = p.clip.frame_count > 0;
   p.motion_description = what;
-  start_runtime(p);
+  if (restart || !p.joint_events) start_runtime(p);
   return p.motion ? 0 : 1;
 }
 
@@ -285,6 +292,27 @@ int prepare_skeleton(Player& p) {
     p.skeleton = std::move(skeletons[0].skeleton);
   }
   return 0;
+}
+
+// A .hms stream's bytes (whole, or all that arrived so far) decoded onto the humanoid: 0, 1 when
+// it does not fit, 2 when damaged packets were skipped (the message lists them).
+int stream_motion(Player& p, std::span<const std::uint8_t> bytes, const std::string& what,
+                  bool restart) {
+  stream::DecodedStream d = stream::decode_stream(bytes);
+  const BvhSkeleton bs = bvh_skeleton_of(p.skeleton);
+  Clip on;
+  if (d.blocks == 0 || !stream::clip_on_skeleton(d.clip, bs, on, d.position_joint)) {
+    p.message = "the stream '" + what + "' does not fit the humanoid";
+    return 1;
+  }
+  if (const int r = take_motion(p, bs, on, what + " (stream)", restart); r != 0) return r;
+  // Damage is skipped (the decoder resynchronises on the next packet) and said.
+  if (d.errors.empty()) return 0;
+  p.message = what + ": damaged stream, " + std::to_string(d.errors.size()) + " problem(s):";
+  for (const codec::StreamError& e : d.errors)
+    p.message +=
+        "\n  " + std::string(codec::message_text(e.code)) + " at byte " + std::to_string(e.offset);
+  return 2;
 }
 
 template <class F>
@@ -429,24 +457,7 @@ HANIM_API int hp_load_motion(Player* p, const char* url, const std::uint8_t* byt
     pl.stream = nullptr;
     const std::span<const std::uint8_t> in(bytes, std::size_t(size));
     const bool hms = size >= 4 && bytes[0] == 'H' && bytes[1] == 'A' && bytes[2] == 'N';
-    if (hms || std::string_view(url).ends_with(".hms")) {
-      stream::DecodedStream d = stream::decode_stream(in);
-      const BvhSkeleton bs = bvh_skeleton_of(pl.skeleton);
-      Clip on;
-      if (d.blocks == 0 || !stream::clip_on_skeleton(d.clip, bs, on, d.position_joint)) {
-        pl.message = std::string("the stream '") + url + "' does not fit the humanoid";
-        return 1;
-      }
-      if (const int r = take_motion(pl, bs, on, std::string(url) + " (stream)"); r != 0) return r;
-      // Damage is skipped (the decoder resynchronises on the next packet) and said: 2.
-      if (d.errors.empty()) return 0;
-      pl.message = std::string(url) + ": damaged stream, " + std::to_string(d.errors.size()) +
-                   " packet(s) skipped:";
-      for (const codec::StreamError& e : d.errors)
-        pl.message += "\n  " + std::string(codec::message_text(e.code)) + " at byte " +
-                      std::to_string(e.offset);
-      return 2;
-    }
+    if (hms || std::string_view(url).ends_with(".hms")) return stream_motion(pl, in, url, true);
     BvhReadResult r =
         read_bvh(std::string_view(reinterpret_cast<const char*>(bytes), in.size()), url);
     if (!r.ok) {
@@ -509,12 +520,15 @@ HANIM_API int hp_frame(Player* p, double seconds) {
 }
 
 // A .hms stream pushed as it arrives (the page's fetch() reader): begin, then each chunk, then
-// end. A damaged packet is skipped, as on the desktop.
-HANIM_API int hp_stream_begin(Player* p) {
+// end. The motion plays from its first block; until the end, time past the frames received holds
+// the last one (buffering). A damaged packet is skipped, as on the desktop; hp_stream_end
+// returns 2 then, with the message.
+HANIM_API int hp_stream_begin(Player* p, const char* url) {
   return guarded(p, [&](Player& pl) {
     if (const int r = prepare_skeleton(pl); r != 0) return r;
     pl.stream_state = std::make_unique<StreamIn>();
     pl.stream = pl.stream_state.get();
+    pl.stream->url = url;
     pl.clip = {};
     pl.motion = false;
     return 0;
@@ -527,9 +541,20 @@ HANIM_API int hp_stream_push(Player* p, const std::uint8_t* bytes, int size) {
       pl.message = "no stream begun";
       return 1;
     }
-    pl.stream->bytes += std::uint64_t(size);
-    pl.stream->received.insert(pl.stream->received.end(), bytes, bytes + size);
-    return 0;
+    StreamIn& in = *pl.stream;
+    in.bytes += std::uint64_t(size);
+    in.received.insert(in.received.end(), bytes, bytes + size);
+    in.decoder.push({bytes, std::size_t(size)});
+    std::size_t blocks = 0;
+    for (codec::DecodeEvent e; (e = in.decoder.next()) != codec::DecodeEvent::NeedInput;)
+      blocks += e == codec::DecodeEvent::Block;
+    if (blocks == 0) return 0;
+    in.blocks += blocks;
+    // A block completed: the clip grows (the frames so far onto the humanoid) and plays on.
+    // Until the shared client logic (the transport) is in the module, the stream so far is
+    // decoded again whole; a short stream's cost, not a long one's.
+    const int r = stream_motion(pl, in.received, in.url, false);
+    return r == 2 ? 0 : r;  // damage is reported once, at the end
   });
 }
 
@@ -537,10 +562,7 @@ HANIM_API int hp_stream_end(Player* p) {
   return guarded(p, [&](Player& pl) {
     if (!pl.stream) return 1;
     pl.stream->ended = true;
-    // Until the shared client logic lands (issue 16's transport), the stream plays once it has
-    // all arrived: decoded whole, as a fetched .hms file is.
-    std::vector<std::uint8_t> all = std::move(pl.stream->received);
-    return hp_load_motion(&pl, "stream.hms", all.data(), int(all.size()));
+    return stream_motion(pl, pl.stream->received, pl.stream->url, false);
   });
 }
 
