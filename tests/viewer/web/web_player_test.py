@@ -12,16 +12,12 @@ does not load and a 404 world each show a message in the element and fire `error
 Usage: web_player_test.py SOURCE_DIR HANIM_VIEW RENDER_IOU RENDER_COMPARE [BUILD_WEB_DIR]
 Every step is bounded in time; the whole test by ctest's TIMEOUT.
 """
-import base64
-import functools
-import http.server
 import os
 import pathlib
 import shutil
 import subprocess
 import sys
 import tempfile
-import threading
 import time
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
@@ -42,23 +38,6 @@ def run(cmd, timeout, **kw):
     started = time.monotonic()
     r = subprocess.run(cmd, timeout=timeout, capture_output=True, text=True, **kw)
     return r, time.monotonic() - started
-
-
-class Handler(http.server.SimpleHTTPRequestHandler):
-    extensions_map = dict(http.server.SimpleHTTPRequestHandler.extensions_map,
-                          **{".wasm": "application/wasm", ".js": "text/javascript",
-                             ".wrl": "model/vrml", ".bvh": "text/plain"})
-
-    def log_message(self, *args):
-        pass
-
-
-def serve(root):
-    """A static server of `root` on 127.0.0.1 (a free port), on a thread; returns (server, url)."""
-    server = http.server.ThreadingHTTPServer(
-        ("127.0.0.1", 0), functools.partial(Handler, directory=str(root)))
-    threading.Thread(target=server.serve_forever, daemon=True).start()
-    return server, f"http://127.0.0.1:{server.server_address[1]}/"
 
 
 def main():
@@ -88,25 +67,25 @@ def main():
         if r.returncode != 0:
             fail(f"hanim-view --headless failed: {r.stderr}")
 
-        server, base = serve(build_web)
-        try:
+        with cdp.serve(build_web) as base:
             page = (f"{base}index.html?world=worlds/figure.wrl&motion=worlds/walk.bvh"
                     f"&width={WIDTH}&height={HEIGHT}&debug")
-            with cdp.Browser() as browser:
-                tab = browser.open(page)
-                tab.wait_for("window.hanimEvents && window.hanimEvents.some("
-                             "e => e.type === 'ready' || e.type === 'error')", timeout=60)
-                events = tab.eval("JSON.stringify(window.hanimEvents)")
+            with cdp.Browser(width=800, height=600, timeout=60, lifetime=600) as browser:
+                browser.open(page)
+                browser.wait_for("window.hanimEvents && window.hanimEvents.some("
+                                 "e => e.type === 'ready' || e.type === 'error')")
+                events = browser.eval("JSON.stringify(window.hanimEvents)")
                 if '"ready"' not in events:
-                    fail(f"the page did not become ready: {events}")
+                    fail(f"the page did not become ready: {events}; console: {browser.console}")
+                first = browser.metrics("hanim-first-frame")
+                print(f"web_player_test: first frame {first['mark']:.0f} ms after navigation "
+                      f"(load event {first['load']:.0f} ms)")
                 for frame in FRAMES:
-                    url = tab.eval(f"(player.debugFrame({frame} / {FPS}), "
-                                   "player.querySelector('canvas').toDataURL('image/png'))")
-                    (tmp / f"web_{frame:02d}.png").write_bytes(
-                        base64.b64decode(url.split(",", 1)[1]))
+                    browser.canvas_png(
+                        str(tmp / f"web_{frame:02d}.png"),
+                        f"(player.debugFrame({frame} / {FPS}), "
+                        "player.querySelector('canvas').toDataURL('image/png'))")
                 check_errors(browser, base)
-        finally:
-            server.shutdown()
 
         for frame in FRAMES:
             web, desk = tmp / f"web_{frame:02d}.png", tmp / f"desk_{frame:02d}.png"
@@ -147,11 +126,10 @@ def check_errors(browser, base):
         "motion-404": "world=worlds/figure.wrl&motion=worlds/none.bvh",
     }
     for name, query in cases.items():
-        tab = browser.open(f"{base}index.html?{query}&debug")
-        tab.wait_for("window.hanimEvents && window.hanimEvents.some(e => e.type === 'error')",
-                     timeout=60)
-        shown = tab.eval("player.querySelector('.hp-message').textContent")
-        visible = tab.eval("getComputedStyle(player.querySelector('.hp-message')).display")
+        browser.open(f"{base}index.html?{query}&debug")
+        browser.wait_for("window.hanimEvents && window.hanimEvents.some(e => e.type === 'error')")
+        shown = browser.eval("player.querySelector('.hp-message').textContent")
+        visible = browser.eval("getComputedStyle(player.querySelector('.hp-message')).display")
         print(f"web_player_test: {name}: error shown: {shown!r}")
         if not shown or visible == "none":
             fail(f"{name}: no message shown in the element")

@@ -16,6 +16,7 @@
 // again here; see the report of issue 16 for what should move into a shared viewer library.
 #include <emscripten/emscripten.h>
 #include <emscripten/html5.h>
+#include <GLES3/gl3.h>
 
 #include <algorithm>
 #include <cmath>
@@ -360,7 +361,7 @@ HANIM_API Player* hp_create(const char* selector, int width, int height, int pre
   render::Status status;
   p->renderer = render::Renderer::create(
       [](const char* name) {
-        return reinterpret_cast<render::GlFunction>(emscripten_webgl2_get_proc_address(name));
+        return reinterpret_cast<render::GlFunction>(emscripten_webgl_get_proc_address(name));
       },
       status);
   if (!p->renderer) {
@@ -368,6 +369,11 @@ HANIM_API Player* hp_create(const char* selector, int width, int height, int pre
     emscripten_webgl_destroy_context(ctx);
     return nullptr;
   }
+  // An unskinned mesh leaves mesh.vert's `uvec4 a_joints` (location 4) without an array, so it
+  // reads the generic attribute value, which is a float vec4 until set: desktop GL does not mind,
+  // WebGL 2 refuses the draw (INVALID_OPERATION, "vertex shader input type does not match").
+  // The generic value is context state, not the renderer's: set once here to an unsigned one.
+  glVertexAttribI4ui(4, 0, 0, 0, 0);
   return p.release();
 }
 
@@ -581,8 +587,4 @@ HANIM_API const char* hp_status(Player* p) {
                 p->humanoid ? "true" : "false");
   p->json = b;
   return p->json.c_str();
-}
-
-int main() {
-  return 0;
 }
