@@ -179,8 +179,9 @@ hanim-player .hp-message { position: absolute; left: 0; right: 0; top: 40%; marg
       if (!worldAttr) throw new Error("no world attribute");
       const worldUrl = new URL(worldAttr, document.baseURI).href;
       const world = await fetchBytes(worldUrl, "world");
-      if (this._call("hp_load_world", worldUrl, world) !== 0)
-        throw new Error(this._message() || `world ${worldUrl} cannot be loaded`);
+      const loaded = this._call("hp_load_world", worldUrl, world);
+      if (loaded === 1) throw new Error(this._message() || `world ${worldUrl} cannot be loaded`);
+      if (loaded === 2) this._fail(this._message(), true);  // drawn as far as it could be read
       const motion = this.getAttribute("motion");
       if (motion) {
         const url = new URL(motion, document.baseURI).href;

@@ -399,8 +399,9 @@ HANIM_API int hp_add_file(Player* p, const char* url, const std::uint8_t* bytes,
 }
 
 // Parses the world `url` (its bytes: plain VRML, gzip already inflated by the page), flattens
-// and uploads it, and starts its runtime. 0 when it can be drawn, even with errors read past (the
-// message lists the diagnostics then); 1 when nothing could be read or it cannot be drawn.
+// and uploads it, and starts its runtime. 0 when it can be drawn; 2 when it can, with errors read
+// past (the message lists them, as hanim-view prints them); 1 when nothing could be read or it
+// cannot be drawn.
 HANIM_API int hp_load_world(Player* p, const char* url, const std::uint8_t* bytes, int size) {
   return guarded(p, [&](Player& pl) {
     make_current(pl);
@@ -449,7 +450,9 @@ HANIM_API int hp_load_world(Player* p, const char* url, const std::uint8_t* byte
     reset_camera(pl);
     start_runtime(pl);
     pl.message = diagnostics;
-    return 0;
+    if (pl.parsed.ok()) return 0;
+    pl.message = "drawing what was read of '" + pl.world_url + "' despite the errors:\n" + diagnostics;
+    return 2;
   });
 }
 
