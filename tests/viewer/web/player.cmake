@@ -7,6 +7,6 @@ if(TARGET hanim-view AND TARGET hanim_render_iou AND TARGET hanim_render_compare
   add_test(NAME web.player
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_LIST_DIR}/web_player_test.py ${PROJECT_SOURCE_DIR}
             $<TARGET_FILE:hanim-view> $<TARGET_FILE:hanim_render_iou>
-            $<TARGET_FILE:hanim_render_compare> ${PROJECT_SOURCE_DIR}/build-web)
+            $<TARGET_FILE:hanim_render_compare> $<TARGET_FILE:hanim> ${PROJECT_SOURCE_DIR}/build-web)
   set_tests_properties(web.player PROPERTIES LABELS web TIMEOUT 3000 RUN_SERIAL TRUE)
 endif()

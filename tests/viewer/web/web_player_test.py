@@ -9,15 +9,23 @@ frame of the same world, size and time: silhouette IoU >= 0.98 (hanim_render_iou
 of pixels differing by more than 16 (hanim_render_compare). Then the error cases: a world that
 does not load and a 404 world each show a message in the element and fire `error`.
 
-Usage: web_player_test.py SOURCE_DIR HANIM_VIEW RENDER_IOU RENDER_COMPARE [BUILD_WEB_DIR]
+Streams: the sample walk packed by `hanim pack` plays through fetch() (playing, no error; at
+28.8 kbit/s, Chromium's throttle, with no stall after startup); a
+manifest that 404s, a damaged stream (bytes overwritten mid-stream: the error is shown, the page
+plays on) and a server that stalls after its first bytes each show a message and fire `error`.
+
+Usage: web_player_test.py SOURCE_DIR HANIM_VIEW RENDER_IOU RENDER_COMPARE HANIM [BUILD_WEB_DIR]
 Every step is bounded in time; the whole test by ctest's TIMEOUT.
 """
+import contextlib
+import http.server
 import os
 import pathlib
 import shutil
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
@@ -41,11 +49,11 @@ def run(cmd, timeout, **kw):
 
 
 def main():
-    if len(sys.argv) < 5:
+    if len(sys.argv) < 6:
         print(__doc__, file=sys.stderr)
         return 2
-    source, view, iou_tool, compare_tool = (pathlib.Path(a) for a in sys.argv[1:5])
-    build_web = pathlib.Path(sys.argv[5]) if len(sys.argv) > 5 else source / "build-web"
+    source, view, iou_tool, compare_tool, hanim = (pathlib.Path(a) for a in sys.argv[1:6])
+    build_web = pathlib.Path(sys.argv[6]) if len(sys.argv) > 6 else source / "build-web"
     samples = source / "samples"
 
     r, took = run(["bash", str(source / "scripts" / "web.sh"), str(build_web)], timeout=3000)
@@ -67,7 +75,23 @@ def main():
         if r.returncode != 0:
             fail(f"hanim-view --headless failed: {r.stderr}")
 
-        with cdp.serve(build_web) as base:
+        # The web root: the build's files, and streams made here by the native `hanim pack`.
+        root = tmp / "root"
+        root.mkdir()
+        for f in build_web.iterdir():
+            if f.name in ("index.html", "hanim-player.js", "hanim-player.wasm", "worlds"):
+                (root / f.name).symlink_to(f.resolve())
+        r, _ = run([str(hanim), "pack", str(samples / "walk.bvh"), "-o",
+                    str(root / "streams" / "walk")], timeout=300)
+        if r.returncode != 0:
+            fail(f"hanim pack failed: {r.stderr}")
+        good = (root / "streams" / "walk" / "paper30.hms").read_bytes()
+        bad = bytearray(good)
+        for i in range(len(bad) // 2, len(bad) // 2 + 64):
+            bad[i] ^= 0x5A
+        (root / "streams" / "damaged.hms").write_bytes(bytes(bad))
+
+        with cdp.serve(root) as base, stalling_server(good[:200]) as stall_url:
             page = (f"{base}index.html?world=worlds/figure.wrl&motion=worlds/walk.bvh"
                     f"&width={WIDTH}&height={HEIGHT}&debug")
             with cdp.Browser(width=800, height=600, timeout=60, lifetime=600) as browser:
@@ -86,6 +110,7 @@ def main():
                         f"(player.debugFrame({frame} / {FPS}), "
                         "player.querySelector('canvas').toDataURL('image/png'))")
                 check_errors(browser, base)
+                check_streams(browser, base, stall_url)
 
         for frame in FRAMES:
             web, desk = tmp / f"web_{frame:02d}.png", tmp / f"desk_{frame:02d}.png"
@@ -116,6 +141,82 @@ def keep(tmp, *files):
     for f in files:
         shutil.copy(f, out / f"hanim-web-{f.name}")
     print(f"web_player_test: kept the frames in {out}/hanim-web-*", file=sys.stderr)
+
+
+@contextlib.contextmanager
+def stalling_server(first_bytes):
+    """A server on 127.0.0.1 that answers every GET with 200, `first_bytes` and then nothing
+    (for 30 s): a stalled stream. CORS allows the page's origin."""
+
+    class Stall(http.server.BaseHTTPRequestHandler):
+        def do_GET(self):
+            self.send_response(200)
+            self.send_header("Content-Type", "application/octet-stream")
+            self.send_header("Access-Control-Allow-Origin", "*")
+            self.end_headers()
+            self.wfile.write(first_bytes)
+            self.wfile.flush()
+            time.sleep(30)
+
+        def log_message(self, *args):
+            pass
+
+    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), Stall)
+    server.daemon_threads = True
+    threading.Thread(target=server.serve_forever, daemon=True).start()
+    try:
+        yield f"http://127.0.0.1:{server.server_address[1]}/stall.hms"
+    finally:
+        server.shutdown()
+        server.server_close()
+
+
+def wait_event(browser, kind, timeout=60):
+    browser.wait_for("window.hanimEvents && window.hanimEvents.some(e => e.type === '%s')" % kind,
+                     timeout=timeout)
+    return browser.eval("JSON.stringify(window.hanimEvents)")
+
+
+def check_streams(browser, base, stall_url):
+    """The packed walk plays through fetch(); each bad stream is a message and an error event."""
+    browser.open(f"{base}index.html?world=worlds/figure.wrl&stream=streams/walk/manifest.json"
+                 f"&width={WIDTH}&height={HEIGHT}")
+    events = wait_event(browser, "playing")
+    browser.wait_for("player.stats.bytes > 0 && !player._streaming", timeout=60)
+    stats = browser.eval("JSON.stringify(player.stats)")
+    print(f"web_player_test: stream: {stats}")
+    events = browser.eval("JSON.stringify(window.hanimEvents)")
+    if '"error"' in events:
+        fail(f"the packed walk played with an error: {events}")
+    # A 28.8 kbit/s modem: after startup, playback never runs past what has arrived.
+    # The paper's representation (6.6 kbit/s on the wire), forced, as the 1998 modem played it.
+    browser.throttle(28.8, latency_ms=100)
+    try:
+        browser.open(f"{base}index.html?world=worlds/figure.wrl&stream=streams/walk/manifest.json"
+                     f"&representation=paper30&width={WIDTH}&height={HEIGHT}")
+        wait_event(browser, "playing", timeout=60)
+        browser.wait_for("player.stats.bytes > 0 && !player._streaming", timeout=120)
+        time.sleep(1)
+        stats = browser.eval("player.stats")
+        print(f"web_player_test: stream at 28.8 kbit/s: {stats}")
+        if stats["representation"] != "paper30" or stats["bytes"] < 6000:
+            fail(f"the forced paper30 stream did not arrive whole: {stats}")
+        if stats["stalls"] != 0:
+            fail(f"the stream stalled {stats['stalls']} time(s) at 28.8 kbit/s")
+    finally:
+        browser.throttle(None)
+    for name, query, must in (
+            ("manifest-404", "stream=streams/none/manifest.json", "HTTP 404"),
+            ("damaged", "stream=streams/damaged.hms", "damaged"),
+            ("stalled", "stream=" + stall_url, "sent nothing")):
+        browser.open(f"{base}index.html?world=worlds/figure.wrl&{query}")
+        events = wait_event(browser, "error", timeout=30)
+        shown = browser.eval("player.querySelector('.hp-message').textContent")
+        print(f"web_player_test: {name}: error shown: {shown!r}")
+        if must not in shown:
+            fail(f"{name}: the message does not say '{must}': {shown!r}; events {events}")
+        if name == "damaged":
+            wait_event(browser, "playing", timeout=30)  # the rest of the stream plays
 
 
 def check_errors(browser, base):
