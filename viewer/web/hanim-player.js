@@ -150,7 +150,9 @@ hanim-player .hp-message { position: absolute; left: 0; right: 0; top: 40%; marg
       if (forced === this._forced) return;
       this._forced = forced;
       if (this._menu.value !== (forced || "auto")) this._menu.value = forced || "auto";
-      if (this._manifest) this._playStream(this._streamUrl, this._manifest);  // from the start
+      // From the stream's start, until the shared client logic resumes after the last block.
+      if (this._manifest)
+        this._playStream(this._streamUrl, this._manifest).catch((e) => this._fail(e.message));
     }
 
     get stats() {
