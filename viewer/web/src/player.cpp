@@ -14,9 +14,9 @@
 // runtime's changes carried into the drawing (render::WorldUpdater). That code is not a library
 // there (it prints, reads files, and links the libcurl client), so its few steps are written
 // again here; see the report of issue 16 for what should move into a shared viewer library.
+#include <GLES3/gl3.h>
 #include <emscripten/emscripten.h>
 #include <emscripten/html5.h>
-#include <GLES3/gl3.h>
 
 #include <algorithm>
 #include <cmath>
@@ -377,7 +377,9 @@ HANIM_API Player* hp_create(const char* selector, int width, int height, int pre
   return p.release();
 }
 
-HANIM_API const char* hp_create_error() { return create_error.c_str(); }
+HANIM_API const char* hp_create_error() {
+  return create_error.c_str();
+}
 
 HANIM_API void hp_destroy(Player* p) {
   if (!p) return;
@@ -387,7 +389,9 @@ HANIM_API void hp_destroy(Player* p) {
   emscripten_webgl_destroy_context(ctx);
 }
 
-HANIM_API const char* hp_message(Player* p) { return p ? p->message.c_str() : ""; }
+HANIM_API const char* hp_message(Player* p) {
+  return p ? p->message.c_str() : "";
+}
 
 // A file the world refers to (an Inline, EXTERNPROTO, texture or Script), fetched by the page,
 // under the URL the world's own URL and its reference resolve to.
@@ -451,7 +455,8 @@ HANIM_API int hp_load_world(Player* p, const char* url, const std::uint8_t* byte
     start_runtime(pl);
     pl.message = diagnostics;
     if (pl.parsed.ok()) return 0;
-    pl.message = "drawing what was read of '" + pl.world_url + "' despite the errors:\n" + diagnostics;
+    pl.message =
+        "drawing what was read of '" + pl.world_url + "' despite the errors:\n" + diagnostics;
     return 2;
   });
 }
@@ -585,8 +590,7 @@ HANIM_API const char* hp_status(Player* p) {
                 "\"humanoid\":%s}",
                 p->clip.frame_count, p->clip.frame_rate,
                 p->clip.frame_rate > 0 ? double(p->clip.frame_count) / p->clip.frame_rate : 0.0,
-                p->frames_drawn,
-                static_cast<unsigned long long>(p->stream ? p->stream->bytes : 0),
+                p->frames_drawn, static_cast<unsigned long long>(p->stream ? p->stream->bytes : 0),
                 p->humanoid ? "true" : "false");
   p->json = b;
   return p->json.c_str();

@@ -9,5 +9,9 @@ int inflate(z_stream* strm, int) {
   strm->msg = "gzip is inflated by the page in the web player";
   return Z_DATA_ERROR;
 }
-int inflateReset(z_stream*) { return Z_STREAM_ERROR; }
-int inflateEnd(z_stream*) { return Z_OK; }
+int inflateReset(z_stream*) {
+  return Z_STREAM_ERROR;
+}
+int inflateEnd(z_stream*) {
+  return Z_OK;
+}

@@ -24,10 +24,16 @@ typedef void (*png_flush_ptr)(png_structp);
 extern std::jmp_buf hanim_web_png_jmp;
 #define png_jmpbuf(png) (hanim_web_png_jmp)
 
-inline png_structp png_create_write_struct(const char*, void*, void*, void*) { return nullptr; }
-inline png_infop png_create_info_struct(png_structp) { return nullptr; }
+inline png_structp png_create_write_struct(const char*, void*, void*, void*) {
+  return nullptr;
+}
+inline png_infop png_create_info_struct(png_structp) {
+  return nullptr;
+}
 inline void png_destroy_write_struct(png_structp*, png_infop*) {}
-inline void* png_get_io_ptr(png_structp) { return nullptr; }
+inline void* png_get_io_ptr(png_structp) {
+  return nullptr;
+}
 inline void png_error(png_structp, const char*) {}
 inline void png_set_write_fn(png_structp, void*, png_rw_ptr, png_flush_ptr) {}
 inline void png_set_compression_level(png_structp, int) {}
