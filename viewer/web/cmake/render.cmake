@@ -6,7 +6,11 @@
 file(READ ${HANIM_ROOT}/render/CMakeLists.txt render_cmake)
 if(render_cmake MATCHES "EMSCRIPTEN")
   set(HANIM_WEB_RENDER_FROM "render/CMakeLists.txt")
+  # render finds shaders/ through PROJECT_SOURCE_DIR, the checkout's top in the main build.
+  set(web_project_source ${PROJECT_SOURCE_DIR})
+  set(PROJECT_SOURCE_DIR ${HANIM_ROOT})
   add_subdirectory(${HANIM_ROOT}/render render)
+  set(PROJECT_SOURCE_DIR ${web_project_source})
   return()
 endif()
 set(HANIM_WEB_RENDER_FROM "viewer/web's stand-in (render has no web build yet)")

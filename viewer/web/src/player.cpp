@@ -38,6 +38,9 @@
 #include "hanim/hanim/skeleton.hpp"
 #include "hanim/render/camera.hpp"
 #include "hanim/render/renderer.hpp"
+#if __has_include("hanim/render/webgl.hpp")
+#include "hanim/render/webgl.hpp"
+#endif
 #include "hanim/render/world.hpp"
 #include "hanim/render/world_update.hpp"
 #include "hanim/runtime/joint_events.hpp"
@@ -359,21 +362,28 @@ HANIM_API Player* hp_create(const char* selector, int width, int height, int pre
     return nullptr;
   }
   render::Status status;
+#if __has_include("hanim/render/webgl.hpp")
+  // render's own table of the WebGL 2 functions it uses (links no more of emscripten's GL).
+  p->renderer = render::Renderer::create(render::webgl_proc_resolver(), status);
+#else
   p->renderer = render::Renderer::create(
       [](const char* name) {
         return reinterpret_cast<render::GlFunction>(emscripten_webgl_get_proc_address(name));
       },
       status);
+#endif
   if (!p->renderer) {
     create_error = render::format(status);
     emscripten_webgl_destroy_context(ctx);
     return nullptr;
   }
-  // An unskinned mesh leaves mesh.vert's `uvec4 a_joints` (location 4) without an array, so it
-  // reads the generic attribute value, which is a float vec4 until set: desktop GL does not mind,
-  // WebGL 2 refuses the draw (INVALID_OPERATION, "vertex shader input type does not match").
-  // The generic value is context state, not the renderer's: set once here to an unsigned one.
+#if !__has_include("hanim/render/webgl.hpp")
+  // The stand-in renderer (cmake/render.cmake) only; render's web build does this itself. An
+  // unskinned mesh leaves mesh.vert's `uvec4 a_joints` (location 4) without an array, so it reads
+  // the generic attribute value, a float vec4 until set: desktop GL does not mind, WebGL 2
+  // refuses the draw ("vertex shader input type does not match"). It is context state: set once.
   glVertexAttribI4ui(4, 0, 0, 0, 0);
+#endif
   return p.release();
 }
 
