@@ -64,7 +64,7 @@ hanim-player .hp-message { position: absolute; left: 0; right: 0; top: 40%; marg
       this._clockStart = 0;
       this._raf = 0;
       this._firstFrame = false;
-      this._stats = { representation: "", kbits: 0, buffer: 0, stalls: 0, bytes: 0 };
+      this._stats = { representation: "", kbits: 0, buffer: 0, stalls: 0, bytes: 0, fps: 0 };
       this._forced = "";
       this._abort = null;
     }
@@ -116,10 +116,14 @@ hanim-player .hp-message { position: absolute; left: 0; right: 0; top: 40%; marg
       this._button.textContent = "Pause";
       this._clockStart = performance.now() - this._time * 1000;
       this._emit("playing", { time: this._time });
+      const frames = [];  // draw times over the last second: stats.fps
       const tick = (now) => {
         if (!this._playing) return;
         this._time = (now - this._clockStart) / 1000;
         this._draw(this._time);
+        frames.push(now);
+        while (frames.length > 1 && now - frames[0] > 1000) frames.shift();
+        this._stats.fps = frames.length > 1 ? ((frames.length - 1) * 1000) / (now - frames[0]) : 0;
         this._raf = requestAnimationFrame(tick);
       };
       this._raf = requestAnimationFrame(tick);

@@ -183,6 +183,7 @@ def check_streams(browser, base, stall_url):
                  f"&width={WIDTH}&height={HEIGHT}")
     events = wait_event(browser, "playing")
     browser.wait_for("player.stats.bytes > 0 && !player._streaming", timeout=60)
+    time.sleep(2)  # playing: stats.fps is the frames drawn over the last second
     stats = browser.eval("JSON.stringify(player.stats)")
     print(f"web_player_test: stream: {stats}")
     events = browser.eval("JSON.stringify(window.hanimEvents)")
