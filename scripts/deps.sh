@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages hanim-stream builds with, only those missing.
 # Idempotent: a second run changes nothing and asks no registry.
-# Usage: scripts/deps.sh [--bench]   (--bench adds what the peer benchmark needs)
+# Usage: scripts/deps.sh [--bench] [--web]   (--bench adds what the peer benchmark needs, --web
+# the web player's compiler: scripts/web.sh runs it so)
 set -euo pipefail
 
 # python3-numpy: the reference motion evaluator (../shared/tools/motion_error.py) the tests run.
@@ -22,9 +23,13 @@ packages=(cmake g++ make pkg-config libgtest-dev libgmock-dev libbenchmark-dev z
   python3-numpy libosmesa6-dev libgl-dev libpng-dev libstb-dev glslang-tools libglfw3-dev xvfb
   xauth xdotool view3dscene clang libclang-rt-14-dev locales libfreetype-dev libfontconfig-dev
   fonts-dejavu-core fonts-dejavu-extra fonts-liberation fonts-vlgothic duktape-dev)
-if [[ "${1:-}" == "--bench" ]]; then
-  packages+=(libcoin-dev time)
-fi
+for arg in "$@"; do
+  case "$arg" in
+    --bench) packages+=(libcoin-dev time) ;;
+    # emscripten: Debian's 3.1.6 (its ports download, and are not used); ninja-build: its builds.
+    --web) packages+=(emscripten ninja-build) ;;
+  esac
+done
 
 sudo=""
 if [[ $(id -u) -ne 0 ]]; then sudo="sudo"; fi

@@ -12,23 +12,9 @@ root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 out=${1:-$root/build-web}
 build_type=${HANIM_WEB_BUILD_TYPE:-Release}
 
-# emscripten: Debian's (3.1.6). Its ports (zlib, libpng, freetype ...) download from the internet
-# and are not used; glm, stb and Duktape come from the packages deps.sh installs.
-packages=(emscripten ninja-build libglm-dev libstb-dev duktape-dev libgl-dev)
-sudo=""
-if [[ $(id -u) -ne 0 ]]; then sudo="sudo"; fi
-missing=()
-for p in "${packages[@]}"; do
-  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
-    missing+=("$p")
-  fi
-done
-if ((${#missing[@]})); then
-  echo "web: installing ${missing[*]}"
-  export DEBIAN_FRONTEND=noninteractive
-  $sudo apt-get update -qq
-  $sudo apt-get install -y -qq "${missing[@]}"
-fi
+# emscripten (Debian's 3.1.6; its ports download from the internet and are not used) and the rest
+# of the project's packages: glm, stb and Duktape are the host's, used as they are.
+"$root/scripts/deps.sh" --web
 
 # This machine's node is not Debian's: emscripten's own tools need Debian's node modules.
 export NODE_PATH=/usr/share/nodejs
