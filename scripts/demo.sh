@@ -4,7 +4,9 @@
 # samples/walk.bvh; nothing from ../shared is needed): the walk is encoded
 # as a stream the 1998 way, decoded and measured; then `hanim serve` streams it over HTTP on
 # 127.0.0.1 and hanim-view plays the stream URL on the humanoid as it arrives: in a window when
-# there is a display, else rendered headless to PNG frames and a contact sheet.
+# there is a display, else rendered headless to PNG frames and a contact sheet. The web player is
+# built too (scripts/web.sh, into build-web/), and the URL that shows the stream in a browser is
+# printed.
 # Usage: scripts/demo.sh [--headless]
 set -euo pipefail
 top="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -29,6 +31,10 @@ echo "== streamed the 1998 way (paper30: 1 s blocks, spline nodes, 8-bit polar r
 "$hanim" decode "$out/walk.hms" -o "$out/walk_decoded.bvh" --skeleton "$top/samples/walk.bvh"
 "$hanim" eval "$top/samples/walk.bvh" "$out/walk_decoded.bvh"
 echo
+echo "== the web player (scripts/web.sh: emscripten, into build-web/)"
+web=1
+"$top/scripts/web.sh" "$top/build-web" >"$out/web.log" 2>&1 || { web=0; tail -20 "$out/web.log"; echo "demo: the web player did not build (see $out/web.log); going on without it"; }
+echo
 echo "== served over HTTP (hanim serve: raw, paper30, paper15, keyed-10mm, keyed-600)"
 "$hanim" serve --port 0 "$top/samples/walk.bvh" >"$out/serve.out" 2>"$out/serve.log" &
 serve_pid=$!
@@ -38,6 +44,9 @@ base=$(sed -n 's|^serving \(http://[0-9.:]*\)/streams$|\1|p' "$out/serve.out")
 [[ -n "$base" ]] || { cat "$out/serve.log"; echo "demo: hanim serve did not start"; exit 1; }
 url="$base/streams/walk/manifest.json"
 echo "serving $url"
+if ((web)); then
+  echo "in a browser:  $base/?stream=/streams/walk/manifest.json   (the player, served by hanim serve)"
+fi
 if [[ -n "${DISPLAY:-}" && "${1:-}" != "--headless" ]]; then
   echo "== the stream on the humanoid, in a window (space pauses, arrows step, s skeleton, q quits;"
   echo "   the title shows the representation chosen, the bit rate and the buffer)"
