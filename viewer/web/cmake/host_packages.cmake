@@ -18,6 +18,18 @@ endif()
 ")
 set(glm_DIR ${CMAKE_BINARY_DIR}/glm-config CACHE PATH "GLM's config (the host's headers)" FORCE)
 
+# fast_float and fmt (core's floating-point from_chars/to_chars), header-only: the same directory
+# of links (core's cache paths), since emscripten's sysroot has neither.
+foreach(lib fast_float fmt)
+  if(NOT EXISTS /usr/include/${lib})
+    message(FATAL_ERROR "/usr/include/${lib} not found: install libfast-float-dev and libfmt-dev "
+      "(scripts/deps.sh does)")
+  endif()
+  file(CREATE_LINK /usr/include/${lib} ${host_include}/${lib} SYMBOLIC)
+endforeach()
+set(HANIM_FAST_FLOAT_INCLUDE_DIR ${host_include} CACHE PATH "fast_float's headers" FORCE)
+set(HANIM_FMT_INCLUDE_DIR ${host_include} CACHE PATH "fmt's headers" FORCE)
+
 # Duktape (the runtime's Script engine) is compiled from the host's source, as on the desktop.
 set(HANIM_DUKTAPE_SOURCE /usr/share/duktape/duktape.c CACHE FILEPATH "Duktape source")
 
