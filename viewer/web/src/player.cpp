@@ -30,6 +30,7 @@
 #include <vector>
 
 #include "hanim/codec/decoder.hpp"
+#include "hanim/codec/format.hpp"
 #include "hanim/hanim/bvh.hpp"
 #include "hanim/hanim/fk.hpp"
 #include "hanim/hanim/pose.hpp"
@@ -480,7 +481,8 @@ HANIM_API int hp_load_motion(Player* p, const char* url, const std::uint8_t* byt
     pl.stream_state.reset();
     pl.stream = nullptr;
     const std::span<const std::uint8_t> in(bytes, std::size_t(size));
-    const bool hms = size >= 4 && bytes[0] == 'H' && bytes[1] == 'A' && bytes[2] == 'N';
+    const bool hms = in.size() >= codec::kMagic.size() &&
+                     std::equal(codec::kMagic.begin(), codec::kMagic.end(), in.begin());
     if (hms || std::string_view(url).ends_with(".hms")) return stream_motion(pl, in, url, true);
     BvhReadResult r =
         read_bvh(std::string_view(reinterpret_cast<const char*>(bytes), in.size()), url);
