@@ -50,4 +50,5 @@ export ASAN_OPTIONS="detect_leaks=1:abort_on_error=0:strict_string_checks=1"
 export LSAN_OPTIONS="suppressions=$top/tests/fuzz/lsan.supp:print_suppressions=0"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 cd "$build"
-ctest --output-on-failure -j "$(nproc)" -E "^install\.find_package$|^app\.hanim_view_window$" "$@"
+# Label web runs once, in the plain build: its page and Chromium are not instrumented.
+ctest --output-on-failure -j "$(nproc)" -LE "^web$" -E "^install\.find_package$|^app\.hanim_view_window$" "$@"

@@ -12,3 +12,6 @@ foreach(t webgl console timeout throttle cleanup compare)
             ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cdp_test.py ${t})
   set_tests_properties(web.cdp_${t} PROPERTIES LABELS web TIMEOUT 60)
 endforeach()
+
+# The web player (viewer/web): built by scripts/web.sh, served and drawn in headless Chromium.
+include(${CMAKE_CURRENT_SOURCE_DIR}/player.cmake)
