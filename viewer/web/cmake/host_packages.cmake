@@ -18,6 +18,29 @@ endif()
 ")
 set(glm_DIR ${CMAKE_BINARY_DIR}/glm-config CACHE PATH "GLM's config (the host's headers)" FORCE)
 
+# nlohmann-json (the stream library's manifest), header-only: the same directory of links and a
+# config of its own, as for GLM.
+if(NOT EXISTS /usr/include/nlohmann/json.hpp)
+  message(FATAL_ERROR "nlohmann/json.hpp not found: install nlohmann-json3-dev (scripts/deps.sh does)")
+endif()
+file(CREATE_LINK /usr/include/nlohmann ${host_include}/nlohmann SYMBOLIC)
+file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/nlohmann-config)
+file(WRITE ${CMAKE_BINARY_DIR}/nlohmann-config/nlohmann_jsonConfig.cmake "
+if(NOT TARGET nlohmann_json::nlohmann_json)
+  add_library(nlohmann_json::nlohmann_json INTERFACE IMPORTED GLOBAL)
+  set_target_properties(nlohmann_json::nlohmann_json PROPERTIES INTERFACE_INCLUDE_DIRECTORIES ${host_include})
+endif()
+")
+file(WRITE ${CMAKE_BINARY_DIR}/nlohmann-config/nlohmann_jsonConfigVersion.cmake "
+set(PACKAGE_VERSION 3.11.2)
+if(PACKAGE_FIND_VERSION VERSION_GREATER PACKAGE_VERSION)
+  set(PACKAGE_VERSION_COMPATIBLE FALSE)
+else()
+  set(PACKAGE_VERSION_COMPATIBLE TRUE)
+endif()
+")
+set(nlohmann_json_DIR ${CMAKE_BINARY_DIR}/nlohmann-config CACHE PATH "nlohmann-json's config (the host's headers)" FORCE)
+
 # fast_float and fmt (core's floating-point from_chars/to_chars), header-only: the same directory
 # of links (core's cache paths), since emscripten's sysroot has neither.
 foreach(lib fast_float fmt)
