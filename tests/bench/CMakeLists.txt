@@ -86,3 +86,9 @@ if(TARGET hanim_render_osmesa)
     hanim::runtime benchmark::benchmark hanim_warnings)
   target_include_directories(hanim_world_update_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../support)
 endif()
+
+# hanim_decode_pose_time: ns per decoded pose of real stream files, a plain timing loop so that the
+# same source also builds for wasm (viewer/web's hanim-decode-pose-time); scripts/bench_web.sh runs
+# the two side by side.
+add_executable(hanim_decode_pose_time decode_pose_time.cpp)
+target_link_libraries(hanim_decode_pose_time PRIVATE hanim::codec hanim_warnings)

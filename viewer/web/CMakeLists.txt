@@ -70,6 +70,15 @@ target_link_options(hanim-player PRIVATE
 set_property(TARGET hanim-player APPEND PROPERTY LINK_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/hanim-player.js)
 
+# The decode benchmark of tests/bench for wasm under node (scripts/bench_web.sh builds and runs it
+# beside the native one; not part of the player, so not built by default).
+add_executable(hanim-decode-pose-time EXCLUDE_FROM_ALL ${HANIM_ROOT}/tests/bench/decode_pose_time.cpp)
+target_link_libraries(hanim-decode-pose-time PRIVATE hanim::codec hanim_warnings)
+set_target_properties(hanim-decode-pose-time PROPERTIES SUFFIX ".js"
+  RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
+target_link_options(hanim-decode-pose-time PRIVATE -sENVIRONMENT=node -sNODERAWFS=1 -sWASM_ASYNC_COMPILATION=0
+  -sALLOW_MEMORY_GROWTH=1)
+
 # The page, and the sample world and motion the page shows, next to the module.
 set(web_files ${CMAKE_CURRENT_SOURCE_DIR}/index.html)
 set(sample_files ${HANIM_ROOT}/samples/figure.wrl ${HANIM_ROOT}/samples/walk.bvh)
