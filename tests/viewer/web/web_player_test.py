@@ -14,6 +14,10 @@ Streams: the sample walk packed by `hanim pack` plays through fetch() (playing, 
 manifest that 404s, a damaged stream (bytes overwritten mid-stream: the error is shown, the page
 plays on) and a server that stalls after its first bytes each show a message and fire `error`.
 
+Served as deployed: `hanim serve samples/walk.bvh --web-root BUILD_WEB --world-root samples` serves
+the page at / (text/html) and /player/, the module (text/javascript, application/wasm), the world
+at /worlds/, and the walk's live-paced stream, which the page plays from the server's manifest.
+
 Usage: web_player_test.py SOURCE_DIR HANIM_VIEW RENDER_IOU RENDER_COMPARE HANIM [BUILD_WEB_DIR]
 Every step is bounded in time; the whole test by ctest's TIMEOUT.
 """
@@ -27,6 +31,7 @@ import sys
 import tempfile
 import threading
 import time
+import urllib.request
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 import cdp  # noqa: E402  (tests/viewer/web/cdp.py)
@@ -111,6 +116,7 @@ def main():
                         "player.querySelector('canvas').toDataURL('image/png'))")
                 check_errors(browser, base)
                 check_streams(browser, base, stall_url)
+                check_hanim_serve(browser, hanim, build_web, samples)
 
         for frame in FRAMES:
             web, desk = tmp / f"web_{frame:02d}.png", tmp / f"desk_{frame:02d}.png"
@@ -218,6 +224,45 @@ def check_streams(browser, base, stall_url):
             fail(f"{name}: the message does not say '{must}': {shown!r}; events {events}")
         if name == "damaged":
             wait_event(browser, "playing", timeout=30)  # the rest of the stream plays
+
+
+def check_hanim_serve(browser, hanim, build_web, samples):
+    """The player as `hanim serve` deploys it: its files with their MIME types, and a stream."""
+    proc = subprocess.Popen([str(hanim), "serve", str(samples / "walk.bvh"), "--port", "0",
+                             "--web-root", str(build_web), "--world-root", str(samples)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        base = None
+        deadline = time.monotonic() + 60
+        while base is None and time.monotonic() < deadline:
+            line = proc.stdout.readline()
+            if not line:
+                fail(f"hanim serve ended before serving the player: {proc.stderr.read()}")
+            if line.startswith("player at "):
+                base = line.split()[2]
+        if base is None:
+            fail("hanim serve did not say where the player is within 60 s")
+        for path, want in (("", "text/html"), ("player/", "text/html"),
+                           ("hanim-player.js", "text/javascript"),
+                           ("player/hanim-player.wasm", "application/wasm"),
+                           ("worlds/figure.wrl", "model/vrml"),
+                           ("streams/walk/manifest.json", "application/json")):
+            with urllib.request.urlopen(base + path, timeout=30) as r:
+                got = r.headers.get("Content-Type", "")
+                if r.status != 200 or not got.startswith(want):
+                    fail(f"hanim serve: /{path}: {r.status} {got!r}, expected {want}")
+        browser.open(f"{base}?world=worlds/figure.wrl&stream=streams/walk/manifest.json"
+                     f"&width={WIDTH}&height={HEIGHT}")
+        wait_event(browser, "playing", timeout=60)
+        browser.wait_for("player.stats.bytes > 0", timeout=60)
+        events = browser.eval("JSON.stringify(window.hanimEvents)")
+        stats = browser.eval("JSON.stringify(player.stats)")
+        print(f"web_player_test: from hanim serve: {stats}")
+        if '"error"' in events:
+            fail(f"the walk from hanim serve played with an error: {events}")
+    finally:
+        proc.kill()
+        proc.wait(timeout=30)
 
 
 def check_errors(browser, base):
