@@ -52,6 +52,8 @@ target_compile_options(hanim-player PRIVATE -Werror)  # the player's own code, a
 set_target_properties(hanim-player PROPERTIES SUFFIX ".js"
   RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 set(HANIM_WEB_EXPORTS _malloc _free)
+# The exports are read from player.cpp: configure again when it changes.
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/player.cpp)
 file(STRINGS src/player.cpp player_api REGEX "^HANIM_API [^(]*hp_[a-z_]+\\(")
 foreach(line ${player_api})
   string(REGEX MATCH "hp_[a-z_]+" fn "${line}")

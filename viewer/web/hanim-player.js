@@ -7,18 +7,24 @@
 //
 // Attributes: world (a VRML97 file, plain or gzip: gzip is inflated here by DecompressionStream,
 // the module has no zlib), motion (a BVH or .hms file fetched whole), stream (a manifest URL, or
-// one representation's .hms URL, read by fetch() as it arrives), width and height (drawing
+// one representation's .hms URL), played by the shared client logic (stream::ClientCore, in the
+// module) with fetch() as its transport: adaptive choice, reconnects from the last timestamp,
+// the jitter buffer and the stats are the desktop client's. width and height (drawing
 // pixels, default 640 x 480), representation (forced; default auto), autoplay (default on; "off"
 // waits for play()), debug (keeps the drawing buffer so tests can read the canvas back).
 // Events (CustomEvent on the element, details in event.detail): ready (world loaded and first
-// frame drawn), playing, stall, switch (representation changed), error ({message}).
+// frame drawn), playing, stall (the core's stall count rose), switch (the representation the
+// core requests changed), error ({message}: the core's, when the stream failed).
 // Methods: play(), pause(), setRepresentation(id or "auto"), resetCamera(), debugFrame(seconds)
 // (pauses, then draws the world at that time at once, deterministically).
 (function () {
   "use strict";
   const moduleFactory = typeof HanimPlayerModule === "function" ? HanimPlayerModule : null;
   const scriptUrl = document.currentScript ? document.currentScript.src : document.baseURI;
-  const STALL_MS = 5000;  // no byte for this long: the server has stalled (as the desktop client)
+  // stream::ClientErrorCode values a fetch failure is reported with (transport.hpp).
+  const CODE_CONNECTION_CUT = 12, CODE_TRANSFER = 13;
+  const sleep = (ms) => new Promise((resolve) => setTimeout(resolve, ms));
+  const clock = () => performance.now() / 1000;  // the core's `now`: seconds, monotonic
   let counter = 0;
 
   async function fetchBytes(url, what) {
@@ -66,7 +72,9 @@ hanim-player .hp-message { position: absolute; left: 0; right: 0; top: 40%; marg
       this._firstFrame = false;
       this._stats = { representation: "", kbits: 0, buffer: 0, stalls: 0, bytes: 0, fps: 0 };
       this._forced = "";
-      this._abort = null;
+      this._fetches = new Map();  // request id -> AbortController
+      this._timer = 0;
+      this._seen = { representation: "", stalls: 0, damaged: 0, failed: false, blocks: 0 };
     }
 
     connectedCallback() {
@@ -106,7 +114,10 @@ hanim-player .hp-message { position: absolute; left: 0; right: 0; top: 40%; marg
 
     disconnectedCallback() {
       this.pause();
-      if (this._abort) this._abort.abort();
+      this._streaming = false;
+      clearTimeout(this._timer);
+      for (const a of this._fetches.values()) a.abort();
+      this._fetches.clear();
     }
 
     // --- public API -------------------------------------------------------------------------
@@ -120,6 +131,7 @@ hanim-player .hp-message { position: absolute; left: 0; right: 0; top: 40%; marg
       const tick = (now) => {
         if (!this._playing) return;
         this._time = (now - this._clockStart) / 1000;
+        if (this._live) this._tick();
         this._draw(this._time);
         frames.push(now);
         while (frames.length > 1 && now - frames[0] > 1000) frames.shift();
@@ -154,9 +166,11 @@ hanim-player .hp-message { position: absolute; left: 0; right: 0; top: 40%; marg
       if (forced === this._forced) return;
       this._forced = forced;
       if (this._menu.value !== (forced || "auto")) this._menu.value = forced || "auto";
-      // From the stream's start, until the shared client logic resumes after the last block.
-      if (this._manifest)
-        this._playStream(this._streamUrl, this._manifest).catch((e) => this._fail(e.message));
+      if (!this._live) return;
+      // The core ends the response and goes on from the frame after the last block received.
+      if (this._m.ccall("hp_stream_set_representation", "number", ["number", "string", "number"],
+        [this._player, forced || "auto", clock()]) !== 0) this._fail(this._message(), true);
+      this._tick();
     }
 
     get stats() {
@@ -211,103 +225,190 @@ hanim-player .hp-message { position: absolute; left: 0; right: 0; top: 40%; marg
       this._overlayText();
     }
 
-    // A manifest (JSON, listing representations) or one representation's .hms URL.
+    // A manifest (JSON, listing representations: fetched here, read by the core) or one
+    // representation's .hms URL.
     async _openStream(url, autoplay) {
-      let manifest = null;
-      if (!/\.hms(\?|$)/.test(url)) {
-        const bytes = await fetchBytes(url, "manifest");
+      let text = "";
+      if (/manifest\.json(\?|#|$)/.test(url)) {
+        text = new TextDecoder().decode(await fetchBytes(url, "manifest"));
+        let manifest = null;
         try {
-          manifest = JSON.parse(new TextDecoder().decode(bytes));
+          manifest = JSON.parse(text);
         } catch (e) {
-          throw new Error(`manifest ${url}: not JSON (${e.message})`);
+          manifest = null;  // the core says what is wrong with it
         }
-        const reps = manifest.representations || [];
-        if (!reps.length) throw new Error(`manifest ${url}: no representations`);
-        for (const r of reps) {
+        for (const r of (manifest && manifest.representations) || []) {
           const kbits = ((r.bytes_per_s || 0) * 8) / 1000;
           this._menu.appendChild(new Option(`${r.id} (${kbits.toFixed(1)} kbit/s)`, r.id));
         }
         if (this._forced) this._menu.value = this._forced;
-        this._manifest = manifest;
+        this._manifest = manifest || {};
       }
-      await this._playStream(url, manifest, autoplay);
+      const m = this._m;
+      m.hanimTransport = {
+        start: (player, id, requestUrl) => this._fetch(player, id, requestUrl),
+        cancel: (player, id) => {
+          const a = this._fetches.get(id);
+          if (a) a.abort();
+          this._fetches.delete(id);
+        },
+      };
+      this._autoplay = autoplay;
+      this._streaming = true;
+      this._live = true;
+      const r = m.ccall("hp_stream_open", "number", ["number", "string", "string", "string",
+        "number"], [this._player, url, text, this._forced, clock()]);
+      if (r !== 0) {
+        this._streaming = false;
+        this._live = false;
+        throw new Error(this._message());
+      }
+      this._stats.representation = "stream";
+      this._tick();
     }
 
-    // The representation to read: the forced one, else the cheapest (the shared client logic
-    // will choose by throughput once it is in the module).
-    _choose(manifest) {
-      const reps = manifest.representations;
-      if (this._forced) {
-        const r = reps.find((x) => x.id === this._forced);
-        if (r) return r;
-        this._fail(`representation '${this._forced}' is not in the manifest; using auto`, true);
-      }
-      return reps.slice().sort((a, b) => (a.bytes_per_s || 0) - (b.bytes_per_s || 0))[0];
-    }
-
-    async _playStream(url, manifest, autoplay = true) {
-      if (this._abort) this._abort.abort();
+    // The transport's start(): one GET read by a pull-based reader, paused while the core does
+    // not want bytes; every report goes to the core with the request's id.
+    async _fetch(player, id, url) {
+      const m = this._m;
       const abort = new AbortController();
-      this._abort = abort;
-      let repUrl = url;
-      let rep = null;
-      if (manifest) {
-        rep = this._choose(manifest);
-        repUrl = new URL(rep.url || rep.id, url).href;
-      }
-      const previous = this._stats.representation;
-      this._stats.representation = rep ? rep.id : "stream";
-      if (previous && previous !== this._stats.representation)
-        this._emit("switch", { from: previous, to: this._stats.representation });
+      this._fetches.set(id, abort);
+      const finish = (code, text) => {
+        this._fetches.delete(id);
+        if (abort.signal.aborted) return;
+        m.ccall("hp_stream_finish", null, ["number", "number", "number", "number", "string"],
+          [player, id, clock(), code, text]);
+        this._kick();
+      };
       let res;
       try {
-        res = await fetch(repUrl, { signal: abort.signal });
+        res = await fetch(url, { signal: abort.signal, cache: "no-store" });
       } catch (e) {
-        if (abort.signal.aborted) return;
-        throw new Error(`stream ${repUrl}: cannot be fetched (${e.message})`);
+        finish(CODE_TRANSFER, `cannot be fetched (${e.message})`);
+        return;
       }
-      if (!res.ok) throw new Error(`stream ${repUrl}: HTTP ${res.status} ${res.statusText}`.trim());
-      if (this._m.ccall("hp_stream_begin", "number", ["number", "string"],
-        [this._player, repUrl]) !== 0) throw new Error(this._message());
-      this._streaming = true;
+      if (abort.signal.aborted) return;
+      let head = 17 + res.statusText.length;  // the head's size as fetch() lets it be known
+      res.headers.forEach((v, k) => (head += k.length + v.length + 4));
+      const retry = parseFloat(res.headers.get("Retry-After") || "0") || 0;
+      const location = res.headers.get("Location") || "";
+      m.ccall("hp_stream_headers", null, ["number", "number", "number", "number", "number",
+        "number", "string"], [player, id, clock(), res.status, head, retry, location]);
+      this._kick();
+      if (!res.body) {
+        finish(0, "");
+        return;
+      }
       const reader = res.body.getReader();
-      const started = performance.now();
-      let bytes = 0;
+      abort.signal.addEventListener("abort", () => reader.cancel().catch(() => {}));
+      let got = 0;
       for (;;) {
-        let timer = 0;
-        const stalled = new Promise((resolve) => {
-          timer = setTimeout(() => resolve("stalled"), STALL_MS);
-        });
-        const next = await Promise.race([reader.read(), stalled]);
-        clearTimeout(timer);
+        let wants;
+        while ((wants = m._hp_stream_wants(player, id)) === 0) await sleep(20);
+        if (wants < 0 || abort.signal.aborted) {
+          reader.cancel().catch(() => {});
+          this._fetches.delete(id);
+          return;
+        }
+        let next;
+        try {
+          next = await reader.read();
+        } catch (e) {
+          finish(got ? CODE_CONNECTION_CUT : CODE_TRANSFER, e.message || String(e));
+          return;
+        }
         if (abort.signal.aborted) return;
-        if (next === "stalled") {
-          abort.abort();
-          this._streaming = false;
-          throw new Error(`stream ${repUrl}: the server sent nothing for ${STALL_MS / 1000} s`);
-        }
         if (next.done) break;
-        bytes += next.value.length;
-        if (this._push(next.value) !== 0) throw new Error(this._message());
-        const seconds = (performance.now() - started) / 1000;
-        this._stats.bytes = bytes;
-        this._stats.kbits = seconds > 0 ? (bytes * 8) / 1000 / seconds : 0;
-        // Playback starts with the first block.
-        if (autoplay && !this._playing && !this._startedStream && this._status().frames > 0 &&
-            !this.hasAttribute("debug")) {
-          this._startedStream = true;
-          this._time = 0;
-          this.play();
-        }
+        const chunk = next.value;
+        got += chunk.length;
+        const p = m._malloc(Math.max(1, chunk.length));
+        m.HEAPU8.set(chunk, p);
+        m._hp_stream_bytes(player, id, clock(), p, chunk.length);
+        m._free(p);
+        this._kick();
+      }
+      finish(0, "");
+    }
+
+    // A tick soon (bytes arrived, a request ended): the core decodes them without waiting for
+    // the next animation frame or timer.
+    _kick() {
+      if (!this._kickPending) {
+        this._kickPending = true;
+        setTimeout(() => {
+          this._kickPending = false;
+          this._tick();
+        }, 0);
+      }
+    }
+
+    // The core pumped (bounded work), frames taken while playing, the stats read and the
+    // events fired; then the next tick is scheduled: soon while work is left, else by the
+    // core's wake_at (at most 250 ms away: its stall timers want a pump every second or so).
+    _tick() {
+      if (!this._live || !this._player) return;
+      const m = this._m;
+      const now = clock();
+      const r = m._hp_stream_tick(this._player, now, this._playing ? 1 : 0);
+      this._readStats(now);
+      clearTimeout(this._timer);
+      this._timer = 0;
+      if (!this._live) return;
+      let wait = 250;
+      const wake = m._hp_stream_wake_at(this._player);
+      if (wake >= 0) wait = Math.min(wait, Math.max(0, (wake - now) * 1000));
+      if (r >= 16) wait = 0;
+      this._timer = setTimeout(() => this._tick(), wait);
+    }
+
+    _readStats(now) {
+      let st;
+      try {
+        st = JSON.parse(this._m.UTF8ToString(this._m._hp_stream_stats(this._player, now)));
+      } catch (e) {
+        return;
+      }
+      const s = this._stats, seen = this._seen;
+      s.representation = st.representation || "stream";
+      s.kbits = st.kbits;
+      s.rate_kbits = st.rate_kbits;
+      s.buffer = st.buffer;
+      s.stalls = st.stalls;
+      s.bytes = st.bytes;
+      s.blocks = st.blocks;
+      s.switches = st.switches;
+      s.reconnects = st.reconnects;
+      s.damaged = st.damaged;
+      s.startup_ms = st.startup_ms;
+      s.played = st.played;
+      s.core = st;
+      if (st.representation && seen.representation && st.representation !== seen.representation)
+        this._emit("switch", { from: seen.representation, to: st.representation });
+      if (st.representation) seen.representation = st.representation;
+      if (st.stalls > seen.stalls) this._emit("stall", { stalls: st.stalls, time: this._time });
+      seen.stalls = st.stalls;
+      if (st.damaged > seen.damaged) {
+        // Skipped, as on the desktop: said, and the stream plays on.
+        this._fail(`damaged stream: ${st.damaged} damaged packet(s) skipped` +
+          (st.damage ? ` (${st.damage})` : ""), true);
+      }
+      seen.damaged = st.damaged;
+      if (st.failed && !seen.failed) {
+        seen.failed = true;
+        this._fail(st.error || "the stream failed");
+      }
+      if (st.ended || st.failed) this._streaming = false;
+      // Playback starts with the first block.
+      if (st.blocks > 0 && !seen.blocks && this._autoplay && !this._playing &&
+          !this.hasAttribute("debug")) {
+        this._time = 0;
+        this.play();
+      }
+      seen.blocks = st.blocks;
+      if (!this._playing || now * 1000 - (this._overlayAt || 0) > 250) {
+        this._overlayAt = now * 1000;
         this._overlayText();
       }
-      this._streaming = false;
-      const r = this._m._hp_stream_end(this._player);
-      if (r === 1) throw new Error(this._message());
-      if (r === 2) this._fail(this._message(), true);
-      if (autoplay && !this._playing && !this.hasAttribute("debug")) this.play();
-      else if (!this._playing) this._draw(this._time);
-      this._overlayText();
     }
 
     _status() {
@@ -316,15 +417,6 @@ hanim-player .hp-message { position: absolute; left: 0; right: 0; top: 40%; marg
       } catch (e) {
         return {};
       }
-    }
-
-    _push(chunk) {
-      const m = this._m;
-      const p = m._malloc(chunk.length);
-      m.HEAPU8.set(chunk, p);
-      const r = m._hp_stream_push(this._player, p, chunk.length);
-      m._free(p);
-      return r;
     }
 
     // Calls fn(player, name, bytes, size) with `bytes` copied into the module's heap.
@@ -366,20 +458,7 @@ hanim-player .hp-message { position: absolute; left: 0; right: 0; top: 40%; marg
         return;
       }
       this._overlay.style.display = "";
-      const status = this._status();
-      const duration = status.duration || 0;
-      if (this._streaming) {
-        // Frames received ahead of the one shown; none left while it still arrives is a stall.
-        s.buffer = Math.max(0, duration - this._time);
-        const dry = this._playing && this._startedStream && s.buffer <= 0;
-        if (dry && !this._dry) {
-          s.stalls++;
-          this._emit("stall", { stalls: s.stalls, time: this._time });
-        }
-        this._dry = dry;
-      } else {
-        s.buffer = duration;  // all of it
-      }
+      if (!this._live) s.buffer = this._status().duration || 0;  // a file: all of it
       const mode = this._forced ? " (forced)" : this._manifest ? " (auto)" : "";
       this._overlay.textContent = `${s.representation}${mode}  ${s.kbits.toFixed(1)} kbit/s  ` +
         `buffer ${s.buffer.toFixed(1)} s  stalls ${s.stalls}`;

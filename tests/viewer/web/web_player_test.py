@@ -14,6 +14,10 @@ Streams: the sample walk packed by `hanim pack` plays through fetch() (playing, 
 manifest that 404s, a damaged stream (bytes overwritten mid-stream: the error is shown, the page
 plays on) and a server that stalls after its first bytes each show a message and fire `error`.
 
+The stream is played by the shared client logic (stream::ClientCore) with fetch() as its
+transport: through a 28.8 kbit/s link its automatic choice is a representation whose rate fits,
+and a stream cut mid-way (a proxy closes the first response) is resumed from the last timestamp.
+
 Served as deployed: `hanim serve samples/walk.bvh --web-root BUILD_WEB --world-root samples` serves
 the page at / (text/html) and /player/, the module (text/javascript, application/wasm), the world
 at /worlds/, and the walk's live-paced stream, which the page plays from the server's manifest.
@@ -22,6 +26,7 @@ Usage: web_player_test.py SOURCE_DIR HANIM_VIEW RENDER_IOU RENDER_COMPARE HANIM 
 Every step is bounded in time; the whole test by ctest's TIMEOUT.
 """
 import contextlib
+import http.client
 import http.server
 import os
 import pathlib
@@ -31,6 +36,7 @@ import sys
 import tempfile
 import threading
 import time
+import urllib.error
 import urllib.request
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
@@ -212,10 +218,11 @@ def check_streams(browser, base, stall_url):
             fail(f"the stream stalled {stats['stalls']} time(s) at 28.8 kbit/s")
     finally:
         browser.throttle(None)
+    check_auto(browser, base)
     for name, query, must in (
             ("manifest-404", "stream=streams/none/manifest.json", "HTTP 404"),
             ("damaged", "stream=streams/damaged.hms", "damaged"),
-            ("stalled", "stream=" + stall_url, "sent nothing")):
+            ("stalled", "stream=" + stall_url, "stalled: no byte for 5 s")):
         browser.open(f"{base}index.html?world=worlds/figure.wrl&{query}")
         events = wait_event(browser, "error", timeout=30)
         shown = browser.eval("player.querySelector('.hp-message').textContent")
@@ -260,9 +267,145 @@ def check_hanim_serve(browser, hanim, build_web, samples):
         print(f"web_player_test: from hanim serve: {stats}")
         if '"error"' in events:
             fail(f"the walk from hanim serve played with an error: {events}")
+        check_reconnect(browser, base)
     finally:
         proc.kill()
         proc.wait(timeout=30)
+
+
+MODEM_BYTES_PER_S = 28800 / 8
+
+
+def check_auto(browser, upstream):
+    """The automatic choice (the core's, from the throughput it measures) through a 28.8 kbit/s
+    link: a representation whose rate fits under it. The link is the test's own (a proxy that
+    paces the streams' bodies at 3600 bytes/s in 50 ms steps, as a modem's TCP delivers them):
+    Chromium's emulated throttle hands fetch() a body in a few large late chunks, which the core's
+    burst estimate takes for bytes that arrived at once (the report of this change has figures)."""
+    with cutting_proxy(upstream, None, pace=MODEM_BYTES_PER_S) as (base, _):
+        browser.open(f"{base}index.html?world=worlds/figure.wrl"
+                     f"&stream=streams/walk/manifest.json&width={WIDTH}&height={HEIGHT}")
+        wait_event(browser, "playing", timeout=60)
+        browser.wait_for("player.stats.bytes > 0 && !player._streaming", timeout=180)
+        stats = browser.eval("player.stats")
+        core = stats.pop("core", {})
+        print(f"web_player_test: auto at 28.8 kbit/s: {stats}; error {core.get('error')!r}")
+        if core.get("failed"):
+            fail(f"the automatic choice at 28.8 kbit/s failed: {core}")
+        if not 0 < stats["rate_kbits"] <= 28.8:
+            fail(f"the core chose {stats['representation']} ({stats['rate_kbits']:.1f} kbit/s) "
+                 "through a 28.8 kbit/s link")
+
+
+CUT_AFTER = 15000  # bytes of a stream response before the proxy cuts it (past a block)
+
+
+def check_reconnect(browser, upstream):
+    """A stream cut mid-way is resumed from the last timestamp: a proxy in front of `hanim
+    serve` cuts the first stream response to reach CUT_AFTER bytes (chunked, no last chunk),
+    then passes everything on; the core reconnects with a later &t= than the cut request's and
+    the walk plays to its end with no error."""
+    with cutting_proxy(upstream, CUT_AFTER) as (base, seen):
+        browser.open(f"{base}?world=worlds/figure.wrl&stream=streams/walk/manifest.json"
+                     f"&width={WIDTH}&height={HEIGHT}")
+        wait_event(browser, "playing", timeout=60)
+        browser.wait_for("player.stats.bytes > 0 && !player._streaming", timeout=120)
+        events = browser.eval("JSON.stringify(window.hanimEvents)")
+        stats = browser.eval("player.stats")
+        core = stats.pop("core", {})
+        streams = [q for q in seen if is_stream(q.removeprefix("CUT "))]
+        print(f"web_player_test: cut after {CUT_AFTER} bytes: {stats}; requests {streams}")
+        if '"error"' in events or core.get("failed"):
+            fail(f"the cut stream was not resumed without an error: {events}; {core}")
+        cut = next((i for i, q in enumerate(streams) if q.startswith("CUT ")), None)
+        after = streams[cut + 1:] if cut is not None else []
+        def t_of(q):
+            return float(q.split("&t=")[1].split("&")[0]) if "&t=" in q else 0.0
+        # Resumed after the last block the cut response brought, not from where it began.
+        if (stats["reconnects"] < 1 or not after or "&t=" not in after[0] or
+                t_of(after[0]) <= t_of(streams[cut])):
+            fail(f"the cut stream was not resumed from the last timestamp: {streams}; {stats}")
+
+
+def is_stream(path):
+    """A stream's path: a .hms file, or hanim serve's /streams/NAME/REP."""
+    name = path.split("?")[0]
+    return name.endswith(".hms") or (name.startswith("/streams/") and name.count("/") == 3 and
+                                     not name.endswith((".json", ".bvh")))
+
+
+@contextlib.contextmanager
+def cutting_proxy(upstream, cut_after, pace=None):
+    """A proxy on 127.0.0.1 to `upstream` (same paths, so the page stays same-origin): the
+    first response for a .hms path is cut (the socket closed) after `cut_after` body bytes
+    (None: never); with `pace` (bytes/s), .hms bodies are sent at that rate in 50 ms steps.
+    Yields its base URL and the list of paths requested."""
+    seen = []
+    state = {"cut": False}
+
+    class Proxy(http.server.BaseHTTPRequestHandler):
+        protocol_version = "HTTP/1.1"
+
+        def do_GET(self):
+            seen.append(self.path)
+            hms = is_stream(self.path)
+            cut = hms and cut_after is not None and not state["cut"]
+            try:
+                up = urllib.request.urlopen(upstream.rstrip("/") + self.path, timeout=30)
+            except urllib.error.HTTPError as e:
+                up = e
+            self.send_response(up.status)
+            for k, v in up.headers.items():
+                if k.lower() not in ("connection", "transfer-encoding", "content-length"):
+                    self.send_header(k, v)
+            # Chunked, so that a cut (no last chunk) is a cut to the browser, not an end.
+            self.send_header("Transfer-Encoding", "chunked")
+            self.send_header("Connection", "close")
+            self.end_headers()
+            sent = 0
+            step = max(1, int(pace * 0.05)) if pace and hms else 4096
+            while True:
+                try:
+                    chunk = up.read1(step) if hasattr(up, "read1") else up.read(step)
+                except (http.client.HTTPException, ValueError, OSError):
+                    break  # the upstream response ended early (this proxy's client went)
+                if not chunk:
+                    break
+                if cut and sent + len(chunk) >= cut_after and not state["cut"]:
+                    state["cut"] = True
+                    seen.append(f"CUT {self.path}")
+                    part = chunk[:cut_after - sent]
+                    self.wfile.write(b"%x\r\n%s\r\n" % (len(part), part))
+                    self.wfile.flush()
+                    time.sleep(1)  # what was sent reaches the page before the cut
+                    self.connection.shutdown(2)  # mid-response: the client sees it cut
+                    return
+                try:
+                    self.wfile.write(b"%x\r\n%s\r\n" % (len(chunk), chunk))
+                    self.wfile.flush()
+                except OSError:
+                    return  # the client went (a switch, a cancel)
+                sent += len(chunk)
+                if pace and hms:
+                    time.sleep(len(chunk) / pace)
+            try:
+                self.wfile.write(b"0\r\n\r\n")
+                self.wfile.flush()
+            except OSError:
+                pass
+            self.close_connection = True
+
+        def log_message(self, *args):
+            pass
+
+    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), Proxy)
+    server.daemon_threads = True
+    threading.Thread(target=server.serve_forever, daemon=True).start()
+    try:
+        yield f"http://127.0.0.1:{server.server_address[1]}/", seen
+    finally:
+        server.shutdown()
+        server.server_close()
 
 
 def check_errors(browser, base):

@@ -1,7 +1,8 @@
 // The web player's module: a C API the element (hanim-player.js) calls through the emscripten
 // module. One Player draws one world on one canvas (a WebGL 2 context), posed by a motion given
-// whole (a BVH or .hms file the page fetched) or pushed in chunks as it arrives (a .hms stream
-// read by fetch()), the world's own VRML97 runtime running beside it, as hanim-view runs it.
+// whole (a BVH or .hms file the page fetched) or by a stream played through the shared client
+// logic (stream::ClientCore) with the page's fetch() as its transport, the world's own VRML97
+// runtime running beside it, as hanim-view runs it.
 //
 // Every call that can fail returns 0 on success and non-zero otherwise, with hp_message() the
 // reason (the last failing call's, or the last load's diagnostics). Nothing throws across the
@@ -47,7 +48,10 @@
 #include "hanim/runtime/joint_events.hpp"
 #include "hanim/runtime/runtime.hpp"
 #include "hanim/runtime/script.hpp"
+#include "hanim/stream/client_core.hpp"
 #include "hanim/stream/clip_stream.hpp"
+#include "hanim/stream/recorder.hpp"
+#include "hanim/stream/transport.hpp"
 #include "hanim/vrml/parser.hpp"
 #include "hanim/vrml/resolver.hpp"
 
@@ -117,15 +121,41 @@ class MemoryFiles {
   std::map<std::string, std::string, std::less<>> files_;
 };
 
-// A .hms stream arriving in chunks (hp_stream_*): the bytes so far, and the codec's push decoder
-// over them, which tells when a chunk completed a block.
-struct StreamIn {
-  codec::Decoder decoder;
-  std::size_t blocks = 0;
-  std::string url;
-  std::vector<std::uint8_t> received;
-  std::uint64_t bytes = 0;
-  bool ended = false;
+struct Player;
+
+// The page's fetch() as the stream client's transport: start() and cancel() call the element's
+// transport on the module (hanim-player.js, Module.hanimTransport), which reports back through
+// hp_stream_headers / hp_stream_bytes / hp_stream_finish. Both return at once (fetch is async),
+// so neither calls back into the core, as transport.hpp requires.
+EM_JS(void, hp_js_fetch_start, (Player * p, double id, const char* url), {
+  if (Module.hanimTransport) Module.hanimTransport.start(p, id, UTF8ToString(url));
+});
+EM_JS(void, hp_js_fetch_cancel, (Player * p, double id), {
+  if (Module.hanimTransport) Module.hanimTransport.cancel(p, id);
+});
+
+class FetchTransport final : public stream::Transport {
+ public:
+  explicit FetchTransport(Player* p) : p_(p) {}
+  void start(const stream::TransportRequest& r) override {
+    hp_js_fetch_start(p_, double(r.id), r.url.c_str());
+  }
+  void cancel(std::uint64_t id) override { hp_js_fetch_cancel(p_, double(id)); }
+
+ private:
+  Player* p_;
+};
+
+// A stream read through the shared client logic (hp_stream_open): the core, its transport, and
+// the playback clock that takes one frame from it per frame period.
+struct CoreStream {
+  std::unique_ptr<FetchTransport> transport;
+  std::unique_ptr<stream::ClientCore> core;
+  double next_due = -1;  // when the next frame is due (-1: at the next tick)
+  double started = 0;
+  std::uint64_t played = 0;  // frames taken (Ok)
+  bool pose_new = false;     // a frame taken, not yet posted into the Joints
+  stream::PoseStatus status = stream::PoseStatus::Waiting;
 };
 
 struct Player {
@@ -161,8 +191,7 @@ struct Player {
   bool motion = false;
   std::size_t posted_frame = SIZE_MAX;
   std::string motion_description;
-  StreamIn* stream = nullptr;
-  std::unique_ptr<StreamIn> stream_state;
+  std::unique_ptr<CoreStream> live;  // destroyed before the rest: it calls nothing on exit
   std::size_t frames_drawn = 0;
 };
 
@@ -203,13 +232,11 @@ void start_runtime(Player& p) {
   p.viewpoint_seen = nullptr;
 }
 
-// The clip frame shown at `seconds` (Animator::frame_at): the clip loops; a stream still
-// arriving holds its last frame.
+// The clip frame shown at `seconds` (Animator::frame_at): the clip loops.
 std::size_t frame_at(const Player& p, double seconds) {
   if (p.clip.frame_count == 0) return 0;
   const long n = std::lround(seconds * p.clip.frame_rate);
   const long count = static_cast<long>(p.clip.frame_count);
-  if (p.stream && !p.stream->ended) return static_cast<std::size_t>(std::clamp(n, 0L, count - 1));
   return static_cast<std::size_t>(((n % count) + count) % count);
 }
 
@@ -218,7 +245,13 @@ std::size_t frame_at(const Player& p, double seconds) {
 void advance(Player& p, double seconds) {
   if (!p.run) return;
   if (seconds < p.run_time) start_runtime(p);  // back in time: the world from its load again
-  if (p.joint_events && p.clip.frame_count > 0) {
+  if (p.live) {
+    // The stream's latest frame (hp_stream_tick took it from the core), posted once.
+    if (p.joint_events && p.live->pose_new) {
+      p.live->pose_new = false;
+      p.joint_events->post(p.pose);
+    }
+  } else if (p.joint_events && p.clip.frame_count > 0) {
     const std::size_t f = frame_at(p, seconds);
     if (f != p.posted_frame) {
       sample_clip_frame(p.clip, f, p.pose);
@@ -478,8 +511,7 @@ HANIM_API int hp_load_world(Player* p, const char* url, const std::uint8_t* byte
 HANIM_API int hp_load_motion(Player* p, const char* url, const std::uint8_t* bytes, int size) {
   return guarded(p, [&](Player& pl) {
     if (const int r = prepare_skeleton(pl); r != 0) return r;
-    pl.stream_state.reset();
-    pl.stream = nullptr;
+    pl.live.reset();
     const std::span<const std::uint8_t> in(bytes, std::size_t(size));
     const bool hms = in.size() >= codec::kMagic.size() &&
                      std::equal(codec::kMagic.begin(), codec::kMagic.end(), in.begin());
@@ -545,65 +577,235 @@ HANIM_API int hp_frame(Player* p, double seconds) {
   });
 }
 
-// A .hms stream pushed as it arrives (the page's fetch() reader): begin, then each chunk, then
-// end. The motion plays from its first block; until the end, time past the frames received holds
-// the last one (buffering). A damaged packet is skipped, as on the desktop; hp_stream_end
-// returns 2 then, with the message.
-HANIM_API int hp_stream_begin(Player* p, const char* url) {
+// A stream through the shared client logic (stream::ClientCore), fetch() its transport: the
+// jitter buffer, the adaptive choice of representation, reconnects from the last timestamp and
+// the stats are the desktop client's. `url`: a manifest (its body `manifest`, fetched by the
+// page) or one representation's .hms URL (manifest ignored); `representation`: forced, or ""
+// for the automatic choice. `now`: performance.now() in seconds, as every call below takes it.
+// 1 with the message when the manifest is refused or the humanoid cannot move.
+HANIM_API int hp_stream_open(Player* p, const char* url, const char* manifest,
+                             const char* representation, double now) {
   return guarded(p, [&](Player& pl) {
     if (const int r = prepare_skeleton(pl); r != 0) return r;
-    pl.stream_state = std::make_unique<StreamIn>();
-    pl.stream = pl.stream_state.get();
-    pl.stream->url = url;
+    pl.live.reset();
+    pl.live.reset();
+    auto live = std::make_unique<CoreStream>();
+    live->transport = std::make_unique<FetchTransport>(&pl);
+    stream::ClientOptions o;
+    o.url = url;
+    o.representation = representation;
+    // A page gives up sooner than the desktop (9 connections, up to ~50 s on a stalling
+    // server): 3 connections in a row that bring nothing, then the element's message.
+    o.max_reconnects = 2;
+    live->core = std::make_unique<stream::ClientCore>(o, *live->transport);
+    live->started = now;
+    std::string error;
+    if (!live->core->start(now, manifest, error)) {
+      pl.message = error;
+      return 1;
+    }
+    pl.live = std::move(live);
     pl.clip = {};
-    pl.motion = false;
+    pl.pose = Pose::rest(pl.skeleton);
+    pl.motion = true;
+    pl.motion_description = std::string(url) + " (stream)";
+    start_runtime(pl);
     return 0;
   });
 }
 
-HANIM_API int hp_stream_push(Player* p, const std::uint8_t* bytes, int size) {
+// The transport's reports for request `id` (a double: JS numbers): the head, each chunk of the
+// body, and its end (`code` 0: the server ended it; else a stream::ClientErrorCode, e.g.
+// ConnectionCut, with the browser's `text`). hp_stream_bytes returns whether the core wants more
+// now: the page's reader pauses while it is 0 (hp_stream_wants says when to go on).
+HANIM_API void hp_stream_headers(Player* p, double id, double now, int status, double head_bytes,
+                                 double retry_after_s, const char* location) {
+  if (!p || !p->live) return;
+  stream::ResponseHead h;
+  h.status = status;
+  h.bytes = std::uint64_t(std::max(0.0, head_bytes));
+  h.retry_after_s = retry_after_s;
+  h.location = location ? location : "";
+  guarded(p, [&](Player& pl) {
+    pl.live->core->on_headers(std::uint64_t(id), now, h);
+    return 0;
+  });
+}
+HANIM_API int hp_stream_bytes(Player* p, double id, double now, const std::uint8_t* bytes,
+                              int size) {
+  if (!p || !p->live) return 0;
+  guarded(p, [&](Player& pl) {
+    pl.live->core->on_bytes(std::uint64_t(id), now, {bytes, std::size_t(std::max(size, 0))});
+    return 0;
+  });
+  return p->live->core->live(std::uint64_t(id)) && p->live->core->wants_bytes() ? 1 : 0;
+}
+HANIM_API void hp_stream_finish(Player* p, double id, double now, int code, const char* text) {
+  if (!p || !p->live) return;
+  stream::TransportEnd e;
+  e.code = stream::ClientErrorCode(code);
+  e.text = text ? text : "";
+  guarded(p, [&](Player& pl) {
+    // The bytes that came before the end are decoded first, so that a reconnect after a cut
+    // resumes after the last block they brought (the core resumes after the last block it
+    // decoded). Bounded: what is pending is under the core's 64 KiB pause, or waits for room.
+    stream::ClientCore& core = *pl.live->core;
+    for (int i = 0; i < 64 && core.live(std::uint64_t(id)); ++i)
+      if (!core.pump(now, 64).more) break;
+    core.on_end(std::uint64_t(id), now, e);
+    return 0;
+  });
+}
+// 1 while request `id` is live and the core wants its bytes; 0 to pause; -1 when it is no
+// longer live (the reader stops).
+HANIM_API int hp_stream_wants(Player* p, double id) {
+  if (!p || !p->live || !p->live->core->live(std::uint64_t(id))) return -1;
+  return p->live->core->wants_bytes() ? 1 : 0;
+}
+
+// Per animation frame (and on a timer while paused): bounded decoding (64 steps), the core's
+// timers, and, when `playing`, the frames due by `now` taken from the jitter buffer (one per
+// frame period; the latest is posed by the next hp_frame). Returns the status of the last
+// next_frame (0 Ok, 1 Buffering, 2 Waiting, 3 Ended), plus 16 when decoding work is left that
+// could be done now (call again soon); -1 with no stream.
+HANIM_API int hp_stream_tick(Player* p, double now, int playing) {
+  if (!p || !p->live) return -1;
+  CoreStream& s = *p->live;
+  bool more = false;
+  const int r = guarded(p, [&](Player& pl) {
+    more = s.core->pump(now, 64).more;
+    if (!playing) {
+      s.next_due = -1;
+      return 0;
+    }
+    const double rate = s.core->frame_rate();
+    const double period = rate > 0 ? 1 / rate : 1.0 / 30;
+    if (s.next_due < 0 || now - s.next_due > 0.25) s.next_due = now;  // (re)started, or late
+    stream::Pose pose;
+    bool took = false;
+    while (s.next_due <= now) {
+      s.status = s.core->next_frame(now, pose);
+      if (s.status != stream::PoseStatus::Ok) break;
+      s.next_due += period;
+      ++s.played;
+      took = true;
+    }
+    if (s.status != stream::PoseStatus::Ok) s.next_due = now + period;  // the clock waits
+    if (!took) return 0;
+    // The latest frame onto the humanoid, the way a .hms file is played: a one-frame clip of
+    // the stream's joints (PoseRecorder), clip_on_skeleton, retarget.
+    stream::PoseRecorder one;
+    if (one.add(pose) != stream::RecordStatus::Added) return 0;
+    const BvhSkeleton bs = bvh_skeleton_of(pl.skeleton);
+    Clip on;
+    if (!stream::clip_on_skeleton(one.clip(), bs, on, one.position_joint(),
+                                  one.translated_joints()))
+      return 0;
+    RetargetResult rr = retarget(bs, on, pl.skeleton);
+    if (!rr.ok || rr.clip.frame_count == 0) return 0;
+    sample_clip_frame(rr.clip, 0, pl.pose);
+    s.pose_new = true;
+    return 0;
+  });
+  (void)r;
+  return int(s.status) + (more ? 16 : 0);
+}
+
+// When hp_stream_tick must next run at the latest (the core's wake_at, seconds; -1: none).
+HANIM_API double hp_stream_wake_at(Player* p) {
+  if (!p || !p->live) return -1;
+  const double w = p->live->core->wake_at();
+  return std::isfinite(w) ? w : -1;
+}
+
+// Forces representation `id` of the manifest, or "auto" (or "") for the automatic choice; the
+// stream goes on from the frame after the last block received. 1 with the message when refused.
+HANIM_API int hp_stream_set_representation(Player* p, const char* id, double now) {
   return guarded(p, [&](Player& pl) {
-    if (!pl.stream) {
-      pl.message = "no stream begun";
+    if (!pl.live) {
+      pl.message = "no stream";
       return 1;
     }
-    StreamIn& in = *pl.stream;
-    in.bytes += std::uint64_t(size);
-    in.received.insert(in.received.end(), bytes, bytes + size);
-    in.decoder.push({bytes, std::size_t(size)});
-    std::size_t blocks = 0;
-    for (codec::DecodeEvent e; (e = in.decoder.next()) != codec::DecodeEvent::NeedInput;)
-      blocks += e == codec::DecodeEvent::Block;
-    if (blocks == 0) return 0;
-    in.blocks += blocks;
-    // A block completed: the clip grows (the frames so far onto the humanoid) and plays on.
-    // Until the shared client logic (the transport) is in the module, the stream so far is
-    // decoded again whole; a short stream's cost, not a long one's.
-    const int r = stream_motion(pl, in.received, in.url, false);
-    return r == 2 ? 0 : r;  // damage is reported once, at the end
+    std::string want = id;
+    if (want == "auto") want.clear();
+    std::string error;
+    if (!pl.live->core->set_representation(now, want, error)) {
+      pl.message = error;
+      return 1;
+    }
+    return 0;
   });
 }
 
-HANIM_API int hp_stream_end(Player* p) {
-  return guarded(p, [&](Player& pl) {
-    if (!pl.stream) return 1;
-    pl.stream->ended = true;
-    return stream_motion(pl, pl.stream->received, pl.stream->url, false);
-  });
+namespace {
+std::string json_string(std::string_view s) {
+  std::string o = "\"";
+  for (const char c : s) {
+    if (c == '"' || c == '\\') {
+      o += '\\';
+      o += c;
+    } else if (std::uint8_t(c) < 0x20) {
+      char b[8];
+      std::snprintf(b, sizeof b, "\\u%04x", unsigned(std::uint8_t(c)));
+      o += b;
+    } else {
+      o += c;
+    }
+  }
+  return o + "\"";
+}
+}  // namespace
+
+// The core's ClientStats for the overlay, as JSON: representation (the one requested now),
+// forced, kbits (the throughput estimate), rate_kbits (the representation's own), buffer
+// (seconds received ahead of the frame shown: estimated from the body bytes and the
+// representation's rate, as ClientStats has no buffer level), stalls, stall_ms, bytes, blocks,
+// switches, reconnects, damaged, damage, startup_ms, played, status, ended, failed, error, code.
+HANIM_API const char* hp_stream_stats(Player* p, double now) {
+  if (!p) return "{}";
+  if (!p->live) return "{}";
+  const CoreStream& s = *p->live;
+  const stream::ClientStats st = s.core->stats(now);
+  double rate = 0;
+  for (const stream::Representation& r : s.core->manifest().representations)
+    if (r.id == st.requested) rate = r.bytes_per_s;
+  const double fps = s.core->frame_rate();
+  const double played_s = fps > 0 ? double(s.played) / fps : 0;
+  const double buffer = rate > 0 ? std::max(0.0, double(st.bytes) / rate - played_s) : 0;
+  std::string j =
+      "{\"representation\":" + json_string(st.requested) + ",\"forced\":" + json_string(st.forced);
+  char b[512];
+  std::snprintf(
+      b, sizeof b,
+      ",\"kbits\":%.3f,\"rate_kbits\":%.3f,\"buffer\":%.3f,\"stalls\":%llu,"
+      "\"stall_ms\":%.1f,\"bytes\":%llu,\"blocks\":%llu,\"switches\":%llu,"
+      "\"reconnects\":%llu,\"damaged\":%llu,\"startup_ms\":%.1f,\"played\":%llu,"
+      "\"status\":%d,\"ended\":%s,\"failed\":%s,",
+      st.throughput_bytes_per_s * 8 / 1000, rate * 8 / 1000, buffer,
+      static_cast<unsigned long long>(st.stalls), st.stall_ms,
+      static_cast<unsigned long long>(st.bytes), static_cast<unsigned long long>(st.blocks),
+      static_cast<unsigned long long>(st.switches), static_cast<unsigned long long>(st.reconnects),
+      static_cast<unsigned long long>(st.damaged), st.startup_ms,
+      static_cast<unsigned long long>(s.played), int(s.status), st.ended ? "true" : "false",
+      st.failed ? "true" : "false");
+  j += b;
+  j += "\"damage\":" + json_string(st.damage) + ",\"error\":" + json_string(st.error) +
+       ",\"code\":" + json_string(stream::code_name(st.error_code)) + "}";
+  p->json = j;
+  return p->json.c_str();
 }
 
 // The player's state for the overlay, as JSON: {"frames":N,"fps":F,"duration":S,"motion":"...",
-// "drawn":N,"bytes":N}.
+// "drawn":N}.
 HANIM_API const char* hp_status(Player* p) {
   if (!p) return "{}";
   char b[256];
   std::snprintf(b, sizeof b,
-                "{\"frames\":%zu,\"fps\":%g,\"duration\":%g,\"drawn\":%zu,\"bytes\":%llu,"
+                "{\"frames\":%zu,\"fps\":%g,\"duration\":%g,\"drawn\":%zu,"
                 "\"humanoid\":%s}",
                 p->clip.frame_count, p->clip.frame_rate,
                 p->clip.frame_rate > 0 ? double(p->clip.frame_count) / p->clip.frame_rate : 0.0,
-                p->frames_drawn, static_cast<unsigned long long>(p->stream ? p->stream->bytes : 0),
-                p->humanoid ? "true" : "false");
+                p->frames_drawn, p->humanoid ? "true" : "false");
   p->json = b;
   return p->json.c_str();
 }
