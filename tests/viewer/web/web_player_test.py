@@ -173,11 +173,18 @@ def stalling_server(first_bytes):
         def log_message(self, *args):
             pass
 
-    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), Stall)
+    with serving(Stall) as port:
+        yield f"http://127.0.0.1:{port}/stall.hms"
+
+
+@contextlib.contextmanager
+def serving(handler):
+    """`handler` served on 127.0.0.1 by threads (daemons), for the with block; yields the port."""
+    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), handler)
     server.daemon_threads = True
     threading.Thread(target=server.serve_forever, daemon=True).start()
     try:
-        yield f"http://127.0.0.1:{server.server_address[1]}/stall.hms"
+        yield server.server_address[1]
     finally:
         server.shutdown()
         server.server_close()
@@ -233,6 +240,20 @@ def check_streams(browser, base, stall_url):
             wait_event(browser, "playing", timeout=30)  # the rest of the stream plays
 
 
+def play_walk(browser, page, until_end=True, timeout=120):
+    """Opens `page` (a base URL and path) playing the walk's manifest; waits for `playing` and
+    the first bytes (and, with until_end, the stream's end). Returns (events JSON, stats, the
+    core's stats)."""
+    browser.open(f"{page}?world=worlds/figure.wrl&stream=streams/walk/manifest.json"
+                 f"&width={WIDTH}&height={HEIGHT}")
+    wait_event(browser, "playing", timeout=60)
+    browser.wait_for("player.stats.bytes > 0" + (" && !player._streaming" if until_end else ""),
+                     timeout=timeout)
+    events = browser.eval("JSON.stringify(window.hanimEvents)")
+    stats = browser.eval("player.stats")
+    return events, stats, stats.pop("core", {})
+
+
 def check_hanim_serve(browser, hanim, build_web, samples):
     """The player as `hanim serve` deploys it: its files with their MIME types, and a stream."""
     proc = subprocess.Popen([str(hanim), "serve", str(samples / "walk.bvh"), "--port", "0",
@@ -258,12 +279,7 @@ def check_hanim_serve(browser, hanim, build_web, samples):
                 got = r.headers.get("Content-Type", "")
                 if r.status != 200 or not got.startswith(want):
                     fail(f"hanim serve: /{path}: {r.status} {got!r}, expected {want}")
-        browser.open(f"{base}?world=worlds/figure.wrl&stream=streams/walk/manifest.json"
-                     f"&width={WIDTH}&height={HEIGHT}")
-        wait_event(browser, "playing", timeout=60)
-        browser.wait_for("player.stats.bytes > 0", timeout=60)
-        events = browser.eval("JSON.stringify(window.hanimEvents)")
-        stats = browser.eval("JSON.stringify(player.stats)")
+        events, stats, _ = play_walk(browser, base, until_end=False, timeout=60)
         print(f"web_player_test: from hanim serve: {stats}")
         if '"error"' in events:
             fail(f"the walk from hanim serve played with an error: {events}")
@@ -281,14 +297,10 @@ def check_auto(browser, upstream):
     link: a representation whose rate fits under it. The link is the test's own (a proxy that
     paces the streams' bodies at 3600 bytes/s in 50 ms steps, as a modem's TCP delivers them):
     Chromium's emulated throttle hands fetch() a body in a few large late chunks, which the core's
-    burst estimate takes for bytes that arrived at once (the report of this change has figures)."""
+    burst estimate takes for bytes that arrived at once: under browser.throttle(28.8) it read
+    3794 kbit/s, switched to raw (68.8 kbit/s) and gave up on a trickle (measured once)."""
     with cutting_proxy(upstream, None, pace=MODEM_BYTES_PER_S) as (base, _):
-        browser.open(f"{base}index.html?world=worlds/figure.wrl"
-                     f"&stream=streams/walk/manifest.json&width={WIDTH}&height={HEIGHT}")
-        wait_event(browser, "playing", timeout=60)
-        browser.wait_for("player.stats.bytes > 0 && !player._streaming", timeout=180)
-        stats = browser.eval("player.stats")
-        core = stats.pop("core", {})
+        _, stats, core = play_walk(browser, base + "index.html", timeout=180)
         print(f"web_player_test: auto at 28.8 kbit/s: {stats}; error {core.get('error')!r}")
         if core.get("failed"):
             fail(f"the automatic choice at 28.8 kbit/s failed: {core}")
@@ -302,17 +314,11 @@ CUT_AFTER = 15000  # bytes of a stream response before the proxy cuts it (past a
 
 def check_reconnect(browser, upstream):
     """A stream cut mid-way is resumed from the last timestamp: a proxy in front of `hanim
-    serve` cuts the first stream response to reach CUT_AFTER bytes (chunked, no last chunk),
-    then passes everything on; the core reconnects with a later &t= than the cut request's and
+    serve` cuts the first stream response to reach CUT_AFTER bytes (chunked, no last chunk; a
+    second after its last bytes, which a cut at once loses in Chromium), then passes all on; the core reconnects with a later &t= than the cut request's and
     the walk plays to its end with no error."""
     with cutting_proxy(upstream, CUT_AFTER) as (base, seen):
-        browser.open(f"{base}?world=worlds/figure.wrl&stream=streams/walk/manifest.json"
-                     f"&width={WIDTH}&height={HEIGHT}")
-        wait_event(browser, "playing", timeout=60)
-        browser.wait_for("player.stats.bytes > 0 && !player._streaming", timeout=120)
-        events = browser.eval("JSON.stringify(window.hanimEvents)")
-        stats = browser.eval("player.stats")
-        core = stats.pop("core", {})
+        events, stats, core = play_walk(browser, base)
         streams = [q for q in seen if is_stream(q.removeprefix("CUT "))]
         print(f"web_player_test: cut after {CUT_AFTER} bytes: {stats}; requests {streams}")
         if '"error"' in events or core.get("failed"):
@@ -398,14 +404,8 @@ def cutting_proxy(upstream, cut_after, pace=None):
         def log_message(self, *args):
             pass
 
-    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), Proxy)
-    server.daemon_threads = True
-    threading.Thread(target=server.serve_forever, daemon=True).start()
-    try:
-        yield f"http://127.0.0.1:{server.server_address[1]}/", seen
-    finally:
-        server.shutdown()
-        server.server_close()
+    with serving(Proxy) as port:
+        yield f"http://127.0.0.1:{port}/", seen
 
 
 def check_errors(browser, base):
