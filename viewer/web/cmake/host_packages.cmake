@@ -1,45 +1,42 @@
 # Packages the libraries find_package() that emscripten's sysroot lacks.
 #
-# GLM is header-only: the host's (Debian libglm-dev) headers are used as they are, through a
-# directory holding only a link to them (never the whole of /usr/include, whose libc headers
-# would shadow emscripten's).
+# Header-only host packages (Debian's) are used as they are, through a directory holding only
+# links to them (never the whole of /usr/include, whose libc headers would shadow emscripten's).
 set(host_include ${CMAKE_BINARY_DIR}/host-include)
 file(MAKE_DIRECTORY ${host_include})
-if(NOT EXISTS /usr/include/glm/glm.hpp)
-  message(FATAL_ERROR "GLM headers not found: install libglm-dev (scripts/deps.sh does)")
-endif()
-file(CREATE_LINK /usr/include/glm ${host_include}/glm SYMBOLIC)
-file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/glm-config)
-file(WRITE ${CMAKE_BINARY_DIR}/glm-config/glmConfig.cmake "
-if(NOT TARGET glm::glm)
-  add_library(glm::glm INTERFACE IMPORTED GLOBAL)
-  set_target_properties(glm::glm PROPERTIES INTERFACE_INCLUDE_DIRECTORIES ${host_include})
-endif()
-")
-set(glm_DIR ${CMAKE_BINARY_DIR}/glm-config CACHE PATH "GLM's config (the host's headers)" FORCE)
 
-# nlohmann-json (the stream library's manifest), header-only: the same directory of links and a
-# config of its own, as for GLM.
-if(NOT EXISTS /usr/include/nlohmann/json.hpp)
-  message(FATAL_ERROR "nlohmann/json.hpp not found: install nlohmann-json3-dev (scripts/deps.sh does)")
-endif()
-file(CREATE_LINK /usr/include/nlohmann ${host_include}/nlohmann SYMBOLIC)
-file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/nlohmann-config)
-file(WRITE ${CMAKE_BINARY_DIR}/nlohmann-config/nlohmann_jsonConfig.cmake "
-if(NOT TARGET nlohmann_json::nlohmann_json)
-  add_library(nlohmann_json::nlohmann_json INTERFACE IMPORTED GLOBAL)
-  set_target_properties(nlohmann_json::nlohmann_json PROPERTIES INTERFACE_INCLUDE_DIRECTORIES ${host_include})
+# A header-only host package as find_package(PACKAGE) finds it: a link to /usr/include/DIR in
+# host_include, and a config that makes TARGET (an interface target on host_include) and says
+# VERSION, written into the build directory.
+function(hanim_host_header_package package target dir header version debian)
+  if(NOT EXISTS /usr/include/${dir}/${header})
+    message(FATAL_ERROR "${dir}/${header} not found: install ${debian} (scripts/deps.sh does)")
+  endif()
+  file(CREATE_LINK /usr/include/${dir} ${host_include}/${dir} SYMBOLIC)
+  set(config ${CMAKE_BINARY_DIR}/${package}-config)
+  file(MAKE_DIRECTORY ${config})
+  file(WRITE ${config}/${package}Config.cmake "
+if(NOT TARGET ${target})
+  add_library(${target} INTERFACE IMPORTED GLOBAL)
+  set_target_properties(${target} PROPERTIES INTERFACE_INCLUDE_DIRECTORIES ${host_include})
 endif()
 ")
-file(WRITE ${CMAKE_BINARY_DIR}/nlohmann-config/nlohmann_jsonConfigVersion.cmake "
-set(PACKAGE_VERSION 3.11.2)
+  file(WRITE ${config}/${package}ConfigVersion.cmake "
+set(PACKAGE_VERSION ${version})
 if(PACKAGE_FIND_VERSION VERSION_GREATER PACKAGE_VERSION)
   set(PACKAGE_VERSION_COMPATIBLE FALSE)
 else()
   set(PACKAGE_VERSION_COMPATIBLE TRUE)
 endif()
 ")
-set(nlohmann_json_DIR ${CMAKE_BINARY_DIR}/nlohmann-config CACHE PATH "nlohmann-json's config (the host's headers)" FORCE)
+  set(${package}_DIR ${config} CACHE PATH "${package}'s config (the host's headers)" FORCE)
+endfunction()
+
+# GLM (everything's math) and nlohmann-json (the stream library's manifest), at Debian 12's
+# versions.
+hanim_host_header_package(glm glm::glm glm glm.hpp 0.9.9.8 libglm-dev)
+hanim_host_header_package(nlohmann_json nlohmann_json::nlohmann_json nlohmann json.hpp 3.11.2
+  nlohmann-json3-dev)
 
 # fast_float and fmt (core's floating-point from_chars/to_chars), header-only: the same directory
 # of links (core's cache paths), since emscripten's sysroot has neither.
