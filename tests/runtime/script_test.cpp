@@ -395,7 +395,9 @@ void tick(World& w, const char* bad, double t) {
 
 TEST(ScriptSandbox, AnEndlessLoopIsStoppedAtTheTimeLimitAndDisablesTheScript) {
   RuntimeOptions o;
-  o.script_limits.cpu_ms_per_call = 20;
+  // Well above what the world's other, well-behaved Script takes per call even under ASan on a
+  // loaded machine (20 ms was not: K timed out too, once in CI), yet short for a test.
+  o.script_limits.cpu_ms_per_call = 250;
   World w = load(std::string(kCounter) +
                      "DEF L Script { eventIn SFTime go\n"
                      "  url \"javascript:\nfunction go() {\n  for (;;) {}\n}\" }\n",
@@ -407,14 +409,16 @@ TEST(ScriptSandbox, AnEndlessLoopIsStoppedAtTheTimeLimitAndDisablesTheScript) {
   ASSERT_EQ(d.size(), 1u);  // disabled after the first: the second event is not run
   EXPECT_NE(d[0].detail.find("L (Script)"), std::string::npos) << d[0].detail;
   EXPECT_NE(d[0].detail.find("script line 3"), std::string::npos) << "[" << d[0].detail << "]";
-  EXPECT_NE(d[0].detail.find("20"), std::string::npos) << d[0].detail;
+  EXPECT_NE(d[0].detail.find("250"), std::string::npos) << d[0].detail;
   EXPECT_EQ(get<std::int32_t>(*w.rt, w.def("K"), "count"), 2);
   EXPECT_EQ(w.rt->scripts_running(), 1u);
 }
 
 TEST(ScriptSandbox, AnEndlessLoopAtLoadIsStoppedToo) {
   RuntimeOptions o;
-  o.script_limits.cpu_ms_per_call = 20;
+  // Well above what the world's other, well-behaved Script takes per call even under ASan on a
+  // loaded machine (20 ms was not: K timed out too, once in CI), yet short for a test.
+  o.script_limits.cpu_ms_per_call = 250;
   World w = load(std::string(kCounter) +
                      "DEF L Script { eventIn SFTime go url \"javascript: while (true) {}\" }\n",
                  o);
