@@ -121,45 +121,51 @@ std::size_t choose_representation(const std::vector<Representation>& reps, doubl
   return best == reps.size() ? cheapest : best;
 }
 
-struct ClientCore::Impl {
-  struct Buffered {
-    std::uint64_t first = 0, count = 0;
-    std::shared_ptr<const codec::StreamDefinition> def;
-    std::size_t vpf = 0;
-    std::vector<float> values;
-    std::string rep;
-  };
-  // The request being received.
-  struct Conn {
-    std::uint64_t id = 0;
-    std::string url;
-    codec::Decoder decoder;
-    std::shared_ptr<const codec::StreamDefinition> def;
-    std::size_t rep = 0;
-    double start = 0;
-    bool have_t0 = false;
-    std::uint64_t t0 = 0;  // first block's timestamp
-    double lead_s = 0;
-    std::uint64_t bytes = 0;
-    // What the response brought: valid packets (definitions and blocks), blocks new to the
-    // stream, blocks already received, damaged packets (and the last one's code).
-    std::uint64_t packets = 0, new_blocks = 0, repeats = 0, damaged = 0;
-    codec::ErrorCode last_damage = codec::ErrorCode::Ok;
-    double last_packet = 0;  // the last complete packet (or the start): the trickle clock
-    bool got_header = false;
-    double retry_after_s = 0;  // a Retry-After header's seconds (0: none)
-    // The burst: what the server sends at once (lead) measures the link.
-    bool burst_done = false;
-    double first_cb = 0, last_cb = 0;
-    std::uint64_t first_cb_bytes = 0, callbacks = 0;
-    int switch_to = -1;
-    bool input = false;            // bytes pushed that next() has not reported NeedInput for
-    std::size_t unread = 0;        // bytes pushed since the decoder last needed input
-    std::optional<Buffered> held;  // a decoded block waiting for room in the buffer
-    bool ended = false;            // the transport's on_end came: `end` once the input is done
-    TransportEnd end;
-  };
+namespace {
 
+// At namespace scope, not nested in Impl: clang will not default-construct a nested class
+// whose member initializers it has not yet parsed (optional::emplace() fails).
+struct Buffered {
+  std::uint64_t first = 0, count = 0;
+  std::shared_ptr<const codec::StreamDefinition> def;
+  std::size_t vpf = 0;
+  std::vector<float> values;
+  std::string rep;
+};
+// The request being received.
+struct Conn {
+  std::uint64_t id = 0;
+  std::string url;
+  codec::Decoder decoder;
+  std::shared_ptr<const codec::StreamDefinition> def;
+  std::size_t rep = 0;
+  double start = 0;
+  bool have_t0 = false;
+  std::uint64_t t0 = 0;  // first block's timestamp
+  double lead_s = 0;
+  std::uint64_t bytes = 0;
+  // What the response brought: valid packets (definitions and blocks), blocks new to the
+  // stream, blocks already received, damaged packets (and the last one's code).
+  std::uint64_t packets = 0, new_blocks = 0, repeats = 0, damaged = 0;
+  codec::ErrorCode last_damage = codec::ErrorCode::Ok;
+  double last_packet = 0;  // the last complete packet (or the start): the trickle clock
+  bool got_header = false;
+  double retry_after_s = 0;  // a Retry-After header's seconds (0: none)
+  // The burst: what the server sends at once (lead) measures the link.
+  bool burst_done = false;
+  double first_cb = 0, last_cb = 0;
+  std::uint64_t first_cb_bytes = 0, callbacks = 0;
+  int switch_to = -1;
+  bool input = false;            // bytes pushed that next() has not reported NeedInput for
+  std::size_t unread = 0;        // bytes pushed since the decoder last needed input
+  std::optional<Buffered> held;  // a decoded block waiting for room in the buffer
+  bool ended = false;            // the transport's on_end came: `end` once the input is done
+  TransportEnd end;
+};
+
+}  // namespace
+
+struct ClientCore::Impl {
   ClientOptions options;
   Transport* transport = nullptr;
   std::function<double()> work_clock;
@@ -742,7 +748,7 @@ void ClientCore::on_headers(std::uint64_t id, double now, const ResponseHead& he
   Impl& d = *impl_;
   if (!live(id)) return;
   try {
-    Impl::Conn& c = *d.conn;
+    Conn& c = *d.conn;
     c.got_header = true;
     c.retry_after_s = head.retry_after_s;
     d.stats.bytes += head.bytes;
@@ -760,7 +766,7 @@ void ClientCore::on_bytes(std::uint64_t id, double now, std::span<const std::uin
   Impl& d = *impl_;
   if (!live(id) || bytes.empty()) return;
   try {
-    Impl::Conn& c = *d.conn;
+    Conn& c = *d.conn;
     d.stats.bytes += bytes.size();
     d.total_bytes += bytes.size();
     d.window.emplace_back(now, d.total_bytes);
