@@ -589,6 +589,11 @@ struct Renderer::Impl {
     return g;
   }
 
+  static void mark_panorama(const BackgroundData& b, std::vector<bool>& panorama) {
+    for (int t : b.panorama)
+      if (t >= 0 && static_cast<std::size_t>(t) < panorama.size()) panorama[t] = true;
+  }
+
   Status upload(const World& world) {
     free_world();
     meta = World();
@@ -620,8 +625,8 @@ struct Renderer::Impl {
     for (std::size_t i = 0; i < world.meshes.size() && i < world.mesh_revisions.size(); ++i)
       mesh_revisions[i] = world.mesh_revisions[i];
     std::vector<bool> panorama(world.textures.size(), false);
-    for (int t : world.backdrop.panorama)
-      if (t >= 0 && static_cast<std::size_t>(t) < panorama.size()) panorama[t] = true;
+    for (const BackgroundData* b : {&world.backdrop}) mark_panorama(*b, panorama);
+    for (const BackgroundData& b : world.backgrounds) mark_panorama(b, panorama);
     for (std::size_t i = 0; i < world.textures.size(); ++i)
       textures.push_back(upload_texture(world.textures[i], panorama[i]));
     uploaded = true;
@@ -1070,6 +1075,16 @@ Status Renderer::update_state(const World& world) {
   for (std::size_t n = 0; n < world.nodes.size(); ++n) i.meta.nodes[n].local = world.nodes[n].local;
   for (std::size_t n = 0; n < world.shapes.size(); ++n)
     i.meta.shapes[n].material = world.shapes[n].material;
+  // The bound Background, Fog and NavigationInfo (WorldUpdater::apply_bindings); the panorama
+  // textures of every Background were uploaded.
+  i.meta.headlight = world.headlight;
+  i.meta.avatar_size = world.avatar_size;
+  i.meta.visibility_limit = world.visibility_limit;
+  i.meta.background = world.background;
+  i.meta.backdrop = world.backdrop;
+  for (int& t : i.meta.backdrop.panorama)
+    if (t >= static_cast<int>(i.textures.size())) t = -1;
+  i.meta.fog = world.fog;
   // Meshes a WorldUpdater rebuilt: uploaded again (their vertex data is in `world` then).
   const std::size_t count =
       std::min({world.mesh_revisions.size(), world.meshes.size(), i.mesh_revisions.size()});

@@ -14,6 +14,7 @@
 #include <system_error>
 #include <thread>
 #include <tuple>
+#include <unordered_set>
 
 #include "hanim/hanim/skeleton.hpp"
 #include "hanim/hanim/skin.hpp"
@@ -148,23 +149,18 @@ struct NodeRef {
   const Frame* frame = nullptr;
 };
 
-NodeRef get_node(const Node* n, std::string_view name, const Frame* f) {
-  Ref r = field(n, name, f);
-  if (r.value)
-    if (const auto* v = std::get_if<Node*>(r.value)) return {*v, r.frame};
-  return {};
-}
-
 struct NodesRef {
   std::span<Node* const> nodes;
   const Frame* frame = nullptr;
 };
 
-NodesRef get_nodes(const Node* n, std::string_view name, const Frame* f) {
-  Ref r = field(n, name, f);
-  if (r.value)
-    if (const auto* v = std::get_if<std::vector<Node*>>(r.value)) return {*v, r.frame};
-  return {};
+// Whether two SFNode or two MFNode values hold the same nodes.
+bool same_nodes(const vrml::Value& a, const vrml::Value& b) {
+  if (const auto* x = std::get_if<Node*>(&a))
+    if (const auto* y = std::get_if<Node*>(&b)) return *x == *y;
+  if (const auto* x = std::get_if<std::vector<Node*>>(&a))
+    if (const auto* y = std::get_if<std::vector<Node*>>(&b)) return *x == *y;
+  return false;
 }
 
 Mat4 transform_matrix(Vec3 t, Quat r, Vec3 s, Quat so, Vec3 c) {
@@ -260,8 +256,23 @@ class Builder {
   std::map<int, int> skin_of_mesh_;                         // World::meshes -> World::skins
   bool overflow_ = false;
   bool have_navigation_ = false, have_background_ = false, have_fog_ = false;
-  const LiveFieldLookup* live_ = nullptr;  // rebuild(): a running world's values
-  bool keep_points_ = false;               // rebuild(): the mesh was a skinned one
+  const LiveFieldLookup* live_ = nullptr;        // rebuild(): a running world's values
+  const LiveFieldLookup* nodes_live_ = nullptr;  // a running world's node-valued fields
+  struct FieldKey {
+    const Node* node;
+    const Frame* frame;
+    std::string_view name;
+    bool operator==(const FieldKey&) const = default;
+  };
+  struct FieldKeyHash {
+    std::size_t operator()(const FieldKey& k) const {
+      const std::size_t a =
+          std::hash<const void*>()(k.node) * 31 + std::hash<const void*>()(k.frame);
+      return a * 31 + std::hash<std::string_view>()(k.name);
+    }
+  };
+  std::unordered_set<FieldKey, FieldKeyHash> recorded_;  // World::node_fields already there
+  bool keep_points_ = false;                             // rebuild(): the mesh was a skinned one
 
   // The skins of the scene's humanoids, before the walk, so that face sets on a skinCoord keep
   // the coordinate index of each vertex.
@@ -487,21 +498,32 @@ class Builder {
       case Kind::NavigationInfo: {
         if (have_navigation_ || ctx.in_inline || ctx.hidden) return;
         have_navigation_ = true;
-        w_.headlight = get(n, "headlight", f, true);
-        auto avatar = get_array<float>(n, "avatarSize", f);
-        if (!avatar.empty() && avatar[0] > 0) w_.avatar_size = avatar[0];
-        w_.visibility_limit = std::max(0.0f, get(n, "visibilityLimit", f, 0.0f));
+        navigation(n, f);
         return;
       }
       case Kind::Background: {
-        if (have_background_ || ctx.in_inline || ctx.hidden) return;
+        if (ctx.in_inline || ctx.hidden) return;
+        BackgroundData b;
+        b.node = ctx.parent;
+        background(n, f, b);
+        load_panorama(n, f, ctx, b);
+        if (!have_background_) {
+          w_.backdrop = b;
+          w_.background = b.sky_color[0];
+        }
         have_background_ = true;
-        return add_background(n, f, ctx);
+        w_.backgrounds.push_back(std::move(b));
+        return;
       }
       case Kind::Fog: {
-        if (have_fog_ || ctx.in_inline || ctx.hidden) return;
+        if (ctx.in_inline || ctx.hidden) return;
+        FogData g;
+        g.node = ctx.parent;
+        fog(n, f, g);
+        if (!have_fog_) w_.fog = g;
         have_fog_ = true;
-        return add_fog(n, f, ctx);
+        w_.fogs.push_back(g);
+        return;
       }
       case Kind::Unsupported:
         return warn(n, WorldWarningCode::UnsupportedNode, n->type->name,
@@ -881,10 +903,10 @@ class Builder {
   // Clause 6.5. Colours beyond their angles are dropped, angles beyond their colours ignored,
   // angles out of range clamped and decreasing ones raised to their predecessor; one
   // BadBackground warning says what was repaired. Panorama faces load as ImageTextures do.
-  void add_background(const Node* n, const Frame* f, const Ctx& ctx) {
-    BackgroundData& b = w_.backdrop;
+  void background(const Node* n, const Frame* f, BackgroundData& b) {
     b.present = true;
-    b.node = ctx.parent;
+    b.source = n;
+    b.frame = f;
     std::string problems;
     auto problem = [&](const std::string& p) { problems += (problems.empty() ? "" : "; ") + p; };
     auto band = [&](const char* colour_field, const char* angle_field, float max_angle,
@@ -933,7 +955,9 @@ class Builder {
     if (b.sky_color.empty()) b.sky_color = {{0, 0, 0}};
     band("groundColor", "groundAngle", 1.57079633f, b.ground_color, b.ground_angle);
     if (!problems.empty()) warn(n, WorldWarningCode::BadBackground, where(n) + ": " + problems);
-    w_.background = b.sky_color[0];
+  }
+
+  void load_panorama(const Node* n, const Frame* f, const Ctx& ctx, BackgroundData& b) {
     if (!opt_.load_textures) return;
     static constexpr const char* kFaces[6] = {"frontUrl", "backUrl", "leftUrl",
                                               "rightUrl", "topUrl",  "bottomUrl"};
@@ -946,9 +970,9 @@ class Builder {
   }
 
   // Clause 6.19.
-  void add_fog(const Node* n, const Frame* f, const Ctx& ctx) {
-    FogData& g = w_.fog;
-    g.node = ctx.parent;
+  void fog(const Node* n, const Frame* f, FogData& g) {
+    g.source = n;
+    g.frame = f;
     g.color = vec(get(n, "color", f, vrml::Color{1, 1, 1}));
     const std::string type = get(n, "fogType", f, std::string("LINEAR"));
     if (type == "EXPONENTIAL")
@@ -960,6 +984,16 @@ class Builder {
       warn(n, WorldWarningCode::BadFog,
            where(n) + ": visibilityRange " + std::to_string(range) + ", no fog");
     g.visibility_range = range >= 0 && std::isfinite(range) ? range : 0;
+  }
+
+  // Clause 6.29: what the drawing takes of the bound NavigationInfo.
+  void navigation(const Node* n, const Frame* f) {
+    w_.navigation = n;
+    w_.navigation_frame = f;
+    w_.headlight = get(n, "headlight", f, true);
+    auto avatar = get_array<float>(n, "avatarSize", f);
+    w_.avatar_size = !avatar.empty() && avatar[0] > 0 ? avatar[0] : 0.25f;
+    w_.visibility_limit = std::max(0.0f, get(n, "visibilityLimit", f, 0.0f));
   }
 
   void add_shape(const Node* n, const Frame* f, const Ctx& ctx) {
@@ -987,10 +1021,25 @@ class Builder {
   // `source`'s mesh built again from the values `live` gives (rebuild_mesh); -1 when none.
   int rebuild(const MeshSource& source, const LiveFieldLookup& live) {
     live_ = &live;
+    nodes_live_ = &live;
     keep_points_ = source.keep_points;
     const int index = mesh({source.geometry, source.frame}, source.textured);
     run_mesh_jobs();
     return index;
+  }
+  // A running world's values of one Background, Fog or NavigationInfo (read_background, ...).
+  void read_live(const Node* n, const Frame* f, const LiveFieldLookup& live, BackgroundData& b) {
+    live_ = &live;
+    background(n, f, b);
+  }
+  void read_live(const Node* n, const Frame* f, const LiveFieldLookup& live, FogData& g) {
+    live_ = &live;
+    fog(n, f, g);
+  }
+  // build_world with node-valued fields from `nodes` first.
+  Status run_live(const vrml::Scene& scene, const LiveFieldLookup& nodes) {
+    nodes_live_ = &nodes;
+    return run(scene);
   }
 
  private:
@@ -1009,6 +1058,42 @@ class Builder {
       if (const vrml::Value* v = (*live_)(n, f, name))
         if (const auto* a = std::get_if<std::vector<T>>(v)) return *a;
     return file_array<T>(n, name, f);
+  }
+
+  // Node-valued fields: a running world's first (nodes_live_), each recorded once per node and
+  // expansion in World::node_fields with the nodes it held (not in a mesh rebuild).
+  const vrml::Value* live_nodes(const Node* n, std::string_view name, const Frame* f,
+                                const vrml::Value* file_value, const Frame*& frame) const {
+    if (!nodes_live_) return file_value;
+    const vrml::Value* v = (*nodes_live_)(n, f, name);
+    if (!v || (file_value && same_nodes(*v, *file_value))) return file_value;
+    frame = nullptr;  // nodes a running world gave: read at the top level
+    return v;
+  }
+  void record(const Node* n, std::string_view name, const Frame* f, std::span<Node* const> nodes) {
+    if (live_ || !opt_.record_node_fields || !recorded_.insert({n, f, name}).second) return;
+    w_.node_fields.push_back({n, f, name, {nodes.begin(), nodes.end()}});
+  }
+  NodeRef get_node(const Node* n, std::string_view name, const Frame* f) {
+    Ref r = field(n, name, f);
+    const Frame* frame = r.frame;
+    const vrml::Value* v = live_nodes(n, name, f, r.value, frame);
+    const auto* one = v ? std::get_if<Node*>(v) : nullptr;
+    Node* node = one ? *one : nullptr;
+    record(n, name, f, std::span<Node* const>(&node, node ? 1 : 0));
+    return node ? NodeRef{node, frame} : NodeRef{};
+  }
+  NodesRef get_nodes(const Node* n, std::string_view name, const Frame* f) {
+    Ref r = field(n, name, f);
+    const Frame* frame = r.frame;
+    const vrml::Value* v = live_nodes(n, name, f, r.value, frame);
+    const auto* many = v ? std::get_if<std::vector<Node*>>(v) : nullptr;
+    if (!many) {
+      record(n, name, f, {});
+      return {};
+    }
+    record(n, name, f, *many);
+    return {*many, frame};
   }
 
   // What a rebuildable mesh is made of (World::mesh_sources).
@@ -1289,6 +1374,51 @@ Status build_world(const vrml::Scene& scene, const WorldOptions& options, World&
   out = World();
   Builder b(options, out);
   return b.run(scene);
+}
+
+Status build_world(const vrml::Scene& scene, const WorldOptions& options,
+                   const LiveFieldLookup& nodes, World& out) {
+  out = World();
+  Builder b(options, out);
+  return b.run_live(scene, nodes);
+}
+
+BackgroundData read_background(const World& world, const vrml::Node* node,
+                               const vrml::InstanceFrame* frame, const LiveFieldLookup& live,
+                               std::vector<WorldWarning>* warnings) {
+  BackgroundData b;
+  if (!node) return b;
+  for (const BackgroundData& built : world.backgrounds)
+    if (built.source == node && vrml::same_expansion(built.frame, frame)) {
+      b.node = built.node;
+      b.panorama = built.panorama;
+      break;
+    }
+  World scratch;
+  const WorldOptions options;  // the Builder keeps a reference
+  Builder builder(options, scratch);
+  builder.read_live(node, frame, live, b);
+  if (warnings)
+    for (WorldWarning& w : scratch.warnings) warnings->push_back(std::move(w));
+  return b;
+}
+
+FogData read_fog(const World& world, const vrml::Node* node, const vrml::InstanceFrame* frame,
+                 const LiveFieldLookup& live, std::vector<WorldWarning>* warnings) {
+  FogData g;
+  if (!node) return g;
+  for (const FogData& built : world.fogs)
+    if (built.source == node && vrml::same_expansion(built.frame, frame)) {
+      g.node = built.node;
+      break;
+    }
+  World scratch;
+  const WorldOptions options;
+  Builder builder(options, scratch);
+  builder.read_live(node, frame, live, g);
+  if (warnings)
+    for (WorldWarning& w : scratch.warnings) warnings->push_back(std::move(w));
+  return g;
 }
 
 MeshData rebuild_mesh(const World& world, int mesh, const WorldOptions& options,

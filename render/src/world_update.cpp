@@ -53,6 +53,76 @@ WorldUpdater::WorldUpdater(const World& world, const WorldOptions& options) : op
   for (std::size_t i = 0; i < world.shapes.size(); ++i)
     if (const vrml::Node* m = world.shapes[i].material_node)
       materials_[m].push_back(static_cast<int>(i));
+  for (std::size_t i = 0; i < world.node_fields.size(); ++i)
+    node_fields_[world.node_fields[i].node].push_back(static_cast<int>(i));
+}
+
+std::size_t WorldUpdater::restructured(const World& world, const vrml::Node* n,
+                                       const vrml::InstanceFrame* frame,
+                                       const FieldLookup& lookup) const {
+  const auto it = node_fields_.find(n);
+  if (it == node_fields_.end()) return 0;
+  std::size_t count = 0;
+  for (int i : it->second) {
+    const World::NodeField& nf = world.node_fields[static_cast<std::size_t>(i)];
+    if (!vrml::same_expansion(nf.frame, frame)) continue;
+    const vrml::Value* v = lookup(n, nf.name);
+    if (!v) continue;  // a field the caller does not know: the scene's, as built
+    bool same = false;
+    if (const auto* one = std::get_if<vrml::Node*>(v))
+      same = *one ? nf.nodes.size() == 1 && nf.nodes[0] == *one : nf.nodes.empty();
+    else if (const auto* many = std::get_if<std::vector<vrml::Node*>>(v))
+      same = std::equal(many->begin(), many->end(), nf.nodes.begin(), nf.nodes.end());
+    else
+      same = true;  // not a node field after all
+    count += !same;
+  }
+  return count;
+}
+
+WorldUpdateStats WorldUpdater::apply_bindings(World& world, const Bindings& bound,
+                                              std::span<const vrml::Node* const> changed,
+                                              std::span<const BodyChange> bodies,
+                                              const BodyLookup& lookup) const {
+  WorldUpdateStats st;
+  // Whether `b` is not what the World draws from (node and expansion), or changed.
+  const auto stale = [&](const Bound& b, const vrml::Node* drawn,
+                         const vrml::InstanceFrame* drawn_frame) {
+    if (b.node != drawn || (b.node && !vrml::same_expansion(b.frame, drawn_frame))) return true;
+    if (!b.node) return false;
+    if (!b.frame) return std::find(changed.begin(), changed.end(), b.node) != changed.end();
+    return std::any_of(bodies.begin(), bodies.end(), [&](const BodyChange& c) {
+      return c.node == b.node && vrml::same_expansion(c.frame, b.frame);
+    });
+  };
+  const LiveFieldLookup live = [&](const vrml::Node* n, const vrml::InstanceFrame* f,
+                                   std::string_view name) { return lookup(n, f, name); };
+  if (stale(bound.background, world.backdrop.source, world.backdrop.frame)) {
+    world.backdrop = read_background(world, bound.background.node, bound.background.frame, live,
+                                     &world.warnings);
+    world.background = world.backdrop.sky_color[0];
+    ++st.environment;
+  }
+  if (stale(bound.fog, world.fog.source, world.fog.frame)) {
+    world.fog = read_fog(world, bound.fog.node, bound.fog.frame, live, &world.warnings);
+    ++st.environment;
+  }
+  if (stale(bound.navigation, world.navigation, world.navigation_frame)) {
+    // Clause 6.29; none bound: the defaults.
+    const vrml::Node* n = world.navigation = bound.navigation.node;
+    const vrml::InstanceFrame* f = world.navigation_frame = bound.navigation.frame;
+    const vrml::Value* headlight = n ? lookup(n, f, "headlight") : nullptr;
+    const vrml::Value* avatar = n ? lookup(n, f, "avatarSize") : nullptr;
+    const vrml::Value* limit = n ? lookup(n, f, "visibilityLimit") : nullptr;
+    const auto* h = headlight ? std::get_if<bool>(headlight) : nullptr;
+    const auto* a = avatar ? std::get_if<std::vector<float>>(avatar) : nullptr;
+    const auto* l = limit ? std::get_if<float>(limit) : nullptr;
+    world.headlight = h ? *h : true;
+    world.avatar_size = a && !a->empty() && (*a)[0] > 0 ? (*a)[0] : 0.25f;
+    world.visibility_limit = l ? std::max(0.0f, *l) : 0.0f;
+    ++st.environment;
+  }
+  return st;
 }
 
 namespace {
@@ -108,6 +178,7 @@ WorldUpdateStats WorldUpdater::apply_in_bodies(World& world, std::span<const Bod
       }
     };
     update(b.node, b.frame);
+    stats.structure += restructured(world, b.node, b.frame, in_frame);
     if (const auto it = switches_.find(b.node); it != switches_.end())
       if (const auto* which = field_of<std::int32_t>(in_frame, b.node, "whichChoice"))
         for (int i : it->second) {
@@ -146,6 +217,7 @@ WorldUpdateStats WorldUpdater::apply(World& world, std::span<const vrml::Node* c
                                      const FieldLookup& lookup) const {
   WorldUpdateStats stats;
   for (const vrml::Node* n : changed) {
+    stats.structure += restructured(world, n, nullptr, lookup);
     if (auto it = transforms_.find(n); it != transforms_.end()) {
       Mat4 local;
       if (transform_from(lookup, n, local)) {
@@ -213,6 +285,20 @@ WorldUpdateStats WorldUpdater::apply_all(World& world, std::span<const vrml::Nod
   const WorldUpdateStats sb = apply_in_bodies(world, bodies, body_lookup);
   st += sb;
   return st;
+}
+
+Status rebuild_world(const vrml::Scene& scene, const WorldOptions& options,
+                     std::span<const vrml::Node* const> changed,
+                     std::span<const WorldUpdater::BodyChange> bodies,
+                     const WorldUpdater::Bindings& bound, const FieldLookup& lookup,
+                     const WorldUpdater::BodyLookup& body_lookup, World& out) {
+  const LiveFieldLookup nodes = [&](const vrml::Node* n, const vrml::InstanceFrame* f,
+                                    std::string_view name) { return body_lookup(n, f, name); };
+  if (Status s = build_world(scene, options, nodes, out); !s) return s;
+  const WorldUpdater u(out, options);
+  (void)u.apply_all(out, changed, bodies, lookup, body_lookup);
+  (void)u.apply_bindings(out, bound, changed, bodies, body_lookup);
+  return {};
 }
 
 }  // namespace hanim::render

@@ -231,7 +231,9 @@ bool ends_with_nocase(std::string_view s, std::string_view suffix) {
 }  // namespace
 
 void Runtime::load_scripts() {
-  for (std::uint32_t id = 0; id < nodes_.size(); ++id) {
+  // From the first node not looked at yet: createVrmlFromString adds nodes (and Scripts) while
+  // the world runs, and may do so inside a Script's initialize() here.
+  for (std::uint32_t id = scripts_loaded_to_; id < nodes_.size(); scripts_loaded_to_ = ++id) {
     if (nodes_[id].kind != Kind::Script) continue;
     const vrml::Node* n = nodes_[id].node;
     const int url_field = n->type->find_exact("url");
@@ -257,7 +259,9 @@ void Runtime::load_scripts() {
         why += (why.empty() ? "" : "; ") + ("'" + u + "': no resolver for files");
         continue;
       }
-      vrml::ResolveResult r = options_.resolver(u, scene_.url);
+      // Relative to the file the Script is in (an Inline's world has its own url).
+      vrml::ResolveResult r =
+          options_.resolver(u, nodes_[id].world ? nodes_[id].world->url : scene_.url);
       if (!r.stream) {
         why += (why.empty() ? "" : "; ") + ("'" + u + "': " + r.detail);
         continue;
@@ -349,6 +353,8 @@ Runtime::Runtime(const vrml::Scene& scene, RuntimeOptions options)
   for (const vrml::Node* root : scene_.roots()) collect(root, nullptr, 0);
   grow();
   for (const vrml::Route& r : scene_.routes) add_route(r, nullptr);
+  for (const vrml::Scene* w : inline_worlds_)
+    for (const vrml::Route& r : w->routes) add_route(r, nullptr);
   // Each PROTO body expanded: its ROUTEs between its own nodes, and its IS connections.
   for (const vrml::InstanceFrame* f : expanded_)
     for (const vrml::Route& r : f->decl->routes) add_route(r, f);
@@ -471,6 +477,7 @@ void Runtime::collect(const vrml::Node* n, const vrml::InstanceFrame* frame, int
     views.push_back(v);
     s.fields.push_back(v.value ? *v.value : vrml::make_value(n->type->fields[i].type));
   }
+  s.world = collecting_world_;
   if (s.kind == Kind::TimeSensor) time_sensors_.push_back(id);
   if (s.kind == Kind::ProximitySensor || s.kind == Kind::VisibilitySensor)
     environment_sensors_.push_back(id);
@@ -482,6 +489,16 @@ void Runtime::collect(const vrml::Node* n, const vrml::InstanceFrame* frame, int
       collect(*one, v.frame, depth + 1, std::int32_t(id));
     if (const auto* many = std::get_if<std::vector<vrml::Node*>>(v.value))
       for (const vrml::Node* k : *many) collect(k, v.frame, depth + 1, std::int32_t(id));
+  }
+  // The world an Inline loaded runs as part of this one (6.25): its nodes below the Inline, its
+  // ROUTEs added by the caller (inline_worlds_). Its own DEF names are its own: the nodes differ.
+  if (n->inline_scene && kind_of(n) == Kind::Generic && n->type->name == "Inline") {
+    const vrml::Scene* outer = collecting_world_;
+    collecting_world_ = n->inline_scene;
+    inline_worlds_.push_back(n->inline_scene);
+    for (const vrml::Node* root : n->inline_scene->roots())
+      collect(root, nullptr, depth + 1, std::int32_t(id));
+    collecting_world_ = outer;
   }
   // A PROTO instance runs its body once per instance: every node statement of it (the first
   // node, and the sensors and interpolators after it), each in the instance's frame.
@@ -510,7 +527,7 @@ void Runtime::request_url(std::vector<std::string> urls, std::vector<std::string
     if (path.empty() && !fragment.empty()) {  // "#Name": a Viewpoint of this world, bound (6.2)
       r.viewpoint = std::string(fragment);
       for (std::uint32_t id = 0; id < nodes_.size(); ++id)
-        if (nodes_[id].kind == Kind::Bindable && !nodes_[id].frame &&
+        if (nodes_[id].kind == Kind::Bindable && !nodes_[id].frame && !nodes_[id].world &&
             nodes_[id].node->def_name == r.viewpoint &&
             nodes_[id].node->type->name == "Viewpoint") {
           bind(id, true);
@@ -628,6 +645,19 @@ const vrml::Value* Runtime::value(const vrml::Node* node, const vrml::InstanceFr
   return &s.fields[std::size_t(field_index)];
 }
 
+void Runtime::changed_since_load(std::vector<const vrml::Node*>& top,
+                                 std::vector<BodyNode>& bodies) const {
+  top.clear();
+  bodies.clear();
+  for (std::uint32_t id = 0; id < nodes_.size(); ++id) {
+    if (changed_stamp_[id] == 0) continue;
+    if (nodes_[id].frame)
+      bodies.push_back({nodes_[id].node, nodes_[id].frame});
+    else
+      top.push_back(nodes_[id].node);
+  }
+}
+
 const vrml::InstanceFrame* Runtime::frame(const vrml::Node* instance,
                                           const vrml::InstanceFrame* outer) const {
   return frames_.find(instance, vrml::instance_implementation(instance), outer);
@@ -743,8 +773,28 @@ void Runtime::receive(std::uint32_t node, std::uint16_t f, const vrml::Value& v)
   if (decl.access == vrml::AccessType::ExposedField) {
     set_field(node, f, v);
     send(node, f, v);  // x_changed
+    return;
   }
-  // Other eventIns (Group's addChildren, ...): not run yet.
+  // A grouping node's addChildren and removeChildren (clause 4.6.5): children gains the nodes it
+  // does not hold yet, or loses those it holds; children_changed says the result.
+  const bool add = decl.name == "addChildren";
+  if (decl.access != vrml::AccessType::EventIn || (!add && decl.name != "removeChildren")) return;
+  const int kids = s.node->type->find_exact("children");
+  const auto* given = std::get_if<std::vector<vrml::Node*>>(&v);
+  if (kids < 0 || !given) return;
+  const auto k = static_cast<std::uint16_t>(kids);
+  auto* held = std::get_if<std::vector<vrml::Node*>>(&nodes_[node].fields[k]);
+  if (!held) return;
+  std::vector<vrml::Node*> now = *held;
+  for (vrml::Node* c : *given) {
+    const auto at = std::find(now.begin(), now.end(), c);
+    if (add && c && at == now.end()) now.push_back(c);
+    if (!add && at != now.end()) now.erase(at);
+  }
+  if (now == *held) return;
+  const vrml::Value out(std::move(now));
+  set_field(node, k, out);
+  send(node, k, out);
 }
 
 void Runtime::begin_step(double now) {
@@ -775,9 +825,10 @@ Runtime::BoundNode Runtime::bound(std::string_view type) const {
 
 void Runtime::bind_at_load() {
   // The first of each type in the file is bound at load (4.6.10): the states are collected in
-  // file order, the top level first.
+  // file order, the top level first. Those of Inline worlds are not bound at load (6.25).
   for (std::uint32_t id = 0; id < nodes_.size(); ++id)
-    if (nodes_[id].kind == Kind::Bindable && nodes_[id].node->type->kind == vrml::NodeKind::Builtin)
+    if (nodes_[id].kind == Kind::Bindable && !nodes_[id].world &&
+        nodes_[id].node->type->kind == vrml::NodeKind::Builtin)
       if (const int t = bindable_type(nodes_[id].node); t >= 0 && bind_stacks_[t].empty())
         bind(id, true);
 }
@@ -818,6 +869,10 @@ void Runtime::drain() {
     --budget_;
     const Event e = std::move(queue_[i]);  // receive() may grow the queue
     receive(e.node, e.field, e.value);
+    // Scripts that a Script made (createVrmlFromString) start once that call is over, before
+    // any event reaches them (clause 4.12.3), in the same timestamp.
+    if (scripts_loaded_to_ < nodes_.size() && options_.scripts && step_ >= 1 && loaded_)
+      load_scripts();
   }
   queue_.clear();
 }
@@ -837,6 +892,7 @@ StepStats Runtime::advance(double now) {
     if (in.time > now) continue;  // a caller's mistake: a pointer from the future is dropped
     begin_step(in.time);
     if (load && step_ == 1 && options_.scripts) load_scripts();
+    loaded_ = true;
     process_pointer(in);
     drain();
     if (!script_touched_.empty()) {
@@ -849,6 +905,7 @@ StepStats Runtime::advance(double now) {
   // what initialize() sends goes first. Then events from outside (a set_startTime of now starts
   // a TimeSensor at this tick), then the TimeSensors, each with its cascade, in one timestamp.
   if (step_ == 1 && options_.scripts) load_scripts();
+  loaded_ = true;
   queue_.insert(queue_.end(), std::make_move_iterator(posted_.begin()),
                 std::make_move_iterator(posted_.end()));
   posted_.clear();

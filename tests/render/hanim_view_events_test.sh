@@ -69,6 +69,27 @@ check script-two 0 "$VIEW" --headless "$DATA/script_touch.wrl" --events "$tmp/tw
 read -r r5 g5 b5 _ < <(png_probe "$tmp/script2.png")
 expect script-two-red arith "r5 > 100 && b5 < 20"
 
+# Bindings and nodes a Script made, by time alone: the second Background bound at 1 s (green
+# sky), the red Fog and the headlight's NavigationInfo at 1 s, createVrmlFromString's sphere
+# added at 1 s (green from its own Script's initialize(), blue from 2 s) and removed at 3 s.
+colour_count() { python3 "$(dirname "${BASH_SOURCE[0]}")/png_tool.py" colour "$@" | cut -d' ' -f1; }
+check bind-bg 0 "$VIEW" --headless "$DATA/bind_background_timed.wrl" --fps 10 --frames 5:35 \
+  --out "$tmp/bg_%d.png" --quiet
+expect bind-bg-red-at-load arith "$(colour_count "$tmp/bg_5.png" 255 0 0 2) > 50000"
+expect bind-bg-green-bound arith "$(colour_count "$tmp/bg_15.png" 0 255 0 2) > 50000"
+expect bind-bg-blue-sky arith "$(colour_count "$tmp/bg_25.png" 0 0 255 2) > 50000"
+expect bind-bg-red-unbound arith "$(colour_count "$tmp/bg_35.png" 255 0 0 2) > 50000"
+check bind-fog 0 "$VIEW" --headless "$DATA/bind_fog_headlight_timed.wrl" --fps 10 --frames 5:15 \
+  --out "$tmp/fog_%d.png" --quiet
+expect bind-fog-white-box arith "$(colour_count "$tmp/fog_5.png" 255 255 255 2) > 5000"
+expect bind-fog-fogged-box arith "$(colour_count "$tmp/fog_15.png" 255 255 255 2) == 0"
+check create 0 "$VIEW" --headless "$DATA/create_children_timed.wrl" --fps 10 --frames 5:35 \
+  --out "$tmp/made_%d.png" --quiet
+expect create-none-before arith "$(colour_count "$tmp/made_5.png" 51 51 51 2) == 640 * 480"
+expect create-green arith "$(colour_count "$tmp/made_15.png" 0 255 0 2) > 5000"
+expect create-blue arith "$(colour_count "$tmp/made_25.png" 0 0 255 2) > 5000"
+expect create-removed arith "$(colour_count "$tmp/made_35.png" 51 51 51 2) == 640 * 480"
+
 # Anchor: a click on the red box follows its link to the green room (read through the resolver,
 # under the world's directory); links outside that directory or to the network are refused with
 # their runtime diagnostic, and the world goes on.

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <memory>
 #include <tuple>
+#include <utility>
 
 #include "hanim/render/world_update.hpp"
 #include "hanim/runtime/runtime.hpp"
@@ -163,6 +164,125 @@ TEST(WorldUpdateGl, ATimedSwitchDrawsTheChoiceItsScriptNames) {
         << "t " << time << ": " << str(at(img, corner_x, corner_y));
   }
   for (const runtime::RuntimeDiagnostic& d : rt.diagnostics()) ADD_FAILURE() << d.detail;
+}
+
+// One of data/'s timed worlds running as hanim-view runs it (test::step_all), drawn from its
+// Viewpoint after each step.
+class Timed {
+ public:
+  explicit Timed(const char* file)
+      : t_(world_from_file(std::filesystem::path(HANIM_SOURCE_DIR) / "tests" / "render" / "data" /
+                           file)) {
+    for (const WorldWarning& w : t_->world.warnings) ADD_FAILURE() << "warning: " << w.message;
+    ro_.scripts = engine_.get();
+    rt_ = std::make_unique<runtime::Runtime>(*t_->parsed.scene, ro_);
+    u_ = std::make_unique<WorldUpdater>(t_->world);
+    EXPECT_TRUE(test::gl().renderer->upload(t_->world).ok());
+    p_.width = kW;
+    p_.height = kH;
+    p_.camera = test::gl().renderer->default_camera(float(kW) / float(kH));
+  }
+  ~Timed() {
+    for (const runtime::RuntimeDiagnostic& d : rt_->diagnostics()) ADD_FAILURE() << d.detail;
+  }
+  Image frame(double time, bool* rebuilt = nullptr) {
+    Renderer& r = *test::gl().renderer;
+    rt_->advance(time);
+    bool again = false;
+    test::step_all(*rt_, u_, *t_->parsed.scene, t_->world, &again);
+    EXPECT_TRUE((again ? r.upload(t_->world) : r.update_state(t_->world)).ok());
+    if (rebuilt) *rebuilt = again;
+    Image img;
+    EXPECT_TRUE(r.render_image(p_, img, 1).ok());
+    return img;
+  }
+  const World& world() const { return t_->world; }
+  runtime::Runtime& runtime() { return *rt_; }
+
+ private:
+  std::unique_ptr<test::TestWorld> t_;
+  std::unique_ptr<runtime::ScriptEngine> engine_ = runtime::make_duktape_engine();
+  runtime::RuntimeOptions ro_;
+  std::unique_ptr<runtime::Runtime> rt_;
+  std::unique_ptr<WorldUpdater> u_;
+  DrawParams p_;
+};
+
+TEST(WorldUpdateGl, TheBoundBackgroundIsDrawnWithItsChangedSkyColor) {
+  HANIM_REQUIRE_GL();
+  Timed run("bind_background_timed.wrl");
+  const Rgb kWhite{255, 255, 255};
+  for (const auto& [time, sky] : {std::pair{0.5, kRed}, {1.5, kGreen}, {2.5, kBlue}, {3.5, kRed}}) {
+    const Image img = run.frame(time);
+    EXPECT_TRUE(near(at(img, 10, 10), sky, 1)) << "t " << time << ": " << str(at(img, 10, 10));
+    EXPECT_TRUE(near(at(img, kW / 2, kH / 2), kWhite, 1)) << "t " << time;  // the box
+    if (time == 2.5) test::expect_golden(img, "bind_background_timed_t2.5_400x300");
+  }
+}
+
+TEST(WorldUpdateGl, TheBoundFogAndHeadlightAreDrawnWithTheirChangedFields) {
+  HANIM_REQUIRE_GL();
+  Timed run("bind_fog_headlight_timed.wrl");
+  // The box's centre and the sphere's, seen from 0 0 6 (fieldOfView pi/4, 300 rows).
+  const int box_x = kW / 2 - static_cast<int>(1.5f / 5 / 0.41421f * (kH / 2));
+  const int sphere_x = kW / 2 + static_cast<int>(1.5f / 5 / 0.41421f * (kH / 2));
+  const Image none = run.frame(0.5);
+  EXPECT_TRUE(near(at(none, box_x, kH / 2), Rgb{255, 255, 255}, 1)) << str(at(none, box_x, kH / 2));
+  EXPECT_TRUE(near(at(none, sphere_x, kH / 2), Rgb{0, 0, 0}, 1)) << str(at(none, sphere_x, kH / 2));
+  EXPECT_TRUE(near(at(none, 10, 10), kBlue, 1));  // the sky is never fogged
+  const Image red = run.frame(1.5);
+  const Rgb box1 = at(red, box_x, kH / 2), sphere1 = at(red, sphere_x, kH / 2);
+  EXPECT_GT(box1.r, 250) << str(box1);  // white towards the red fog: about half way at 5 of 10
+  EXPECT_TRUE(box1.g > 90 && box1.g < 160 && box1.g == box1.b) << str(box1);
+  EXPECT_GT(sphere1.g, 40) << str(sphere1);  // lit by the headlight, fogged
+  EXPECT_GT(sphere1.r, sphere1.g + 60) << str(sphere1);
+  EXPECT_TRUE(near(at(red, 10, 10), kBlue, 1));
+  const Image far = run.frame(2.5);
+  const Rgb box2 = at(far, box_x, kH / 2), sphere2 = at(far, sphere_x, kH / 2);
+  EXPECT_GT(box2.g, box1.g + 40) << str(box2);  // the range doubled: less fog
+  EXPECT_GT(box2.r, 250) << str(box2);
+  EXPECT_LT(sphere2.g, 3) << str(sphere2);  // the headlight off: black, fogged red
+  EXPECT_GT(sphere2.r, 30) << str(sphere2);
+  test::expect_golden(red, "bind_fog_headlight_timed_t1.5_400x300");
+}
+
+TEST(WorldUpdateGl, NodesAScriptMadeAreDrawnAndTheirScriptRuns) {
+  HANIM_REQUIRE_GL();
+  Timed run("create_children_timed.wrl");
+  const Rgb kGrey{51, 51, 51};
+  bool rebuilt = false;
+  for (const auto& [time, centre, again] : {std::tuple{0.5, kGrey, false},
+                                            {1.5, kGreen, true},
+                                            {2.5, kBlue, false},
+                                            {3.5, kGrey, true}}) {
+    const Image img = run.frame(time, &rebuilt);
+    EXPECT_TRUE(near(at(img, kW / 2, kH / 2), centre, 1))
+        << "t " << time << ": " << str(at(img, kW / 2, kH / 2));
+    EXPECT_TRUE(near(at(img, 10, 10), kGrey, 1)) << "t " << time;
+    EXPECT_EQ(rebuilt, again) << "t " << time;
+    if (time == 2.5) test::expect_golden(img, "create_children_timed_t2.5_400x300");
+  }
+  EXPECT_EQ(run.runtime().scripts_running(), 2u);
+}
+
+TEST(WorldUpdateGl, AnInlinesWorldRunsItsRoutesAndScripts) {
+  HANIM_REQUIRE_GL();
+  Timed run("inline_timed.wrl");
+  const Rgb kGrey{51, 51, 51};
+  // The box's centre, and where it is after its move right by 1 (seen from 0 0 6).
+  const int moved_x = kW / 2 + static_cast<int>(1.0f / 5.5f / 0.41421f * (kH / 2));
+  const int gone_x = kW / 2 - static_cast<int>(0.4f / 5.5f / 0.41421f * (kH / 2));
+  for (const auto& [time, x, centre] :
+       {std::tuple{0.5, kW / 2, kRed}, {1.5, kW / 2, kGreen}, {2.5, moved_x, kGreen}}) {
+    const Image img = run.frame(time);
+    EXPECT_TRUE(near(at(img, x, kH / 2), centre, 1))
+        << "t " << time << ": " << str(at(img, x, kH / 2));
+    EXPECT_TRUE(near(at(img, 10, 10), kGrey, 1)) << "t " << time << ": " << str(at(img, 10, 10));
+    if (time == 2.5) {
+      EXPECT_TRUE(near(at(img, gone_x, kH / 2), kGrey, 1)) << str(at(img, gone_x, kH / 2));
+      test::expect_golden(img, "inline_timed_t2.5_400x300");
+    }
+  }
 }
 
 }  // namespace

@@ -169,7 +169,9 @@ TEST(WorldUpdate, NodesThatDrawNothingArePassedOver) {
   const WorldUpdater u(t->world);
   EXPECT_FALSE(u.draws_from(ts));
   EXPECT_TRUE(u.draws_from(g));
-  EXPECT_FALSE(u.draws_from(b));  // a Billboard turns to the viewer, never from fields
+  // A Billboard's children are drawn from (World::node_fields); its turn comes from the viewer,
+  // never from fields.
+  EXPECT_TRUE(u.draws_from(b));
   const vrml::Node* changed[] = {ts, g, b};
   EXPECT_FALSE(u.apply(t->world, changed, vals.lookup()).any());
   EXPECT_EQ(t->world.nodes[0].local, before);
@@ -485,6 +487,111 @@ TEST(WorldUpdate, ASwitchInAProtoBodyFollowsItsInstance) {
   ASSERT_EQ(t->world.lods.size(), 2u);
   EXPECT_EQ(t->world.lods[0].which, 0);
   EXPECT_EQ(t->world.lods[1].which, 1);
+}
+
+TEST(WorldUpdate, ANodeFieldGivenOtherNodesAsksForTheWorldBuiltAgain) {
+  // A Shape given another geometry and a face set given another Coordinate: apply() counts a
+  // structure change; the World built again with those node fields draws them (the new
+  // Coordinate's points also in a later rebuild_mesh), and its own updater sees no change.
+  auto t = world_from_text(R"(
+      DEF S Shape { geometry Box { size 2 2 2 } }
+      DEF F Shape { geometry DEF IFS IndexedFaceSet { coord Coordinate { point [ 0 0 0, 1 0 0, 0 1 0 ] }
+                                                      coordIndex [ 0 1 2 ] } }
+      DEF G Group { }
+      DEF Big Coordinate { point [ 0 0 0, 4 0 0, 0 4 0 ] }
+      DEF Ball Sphere { radius 3 })");
+  const vrml::Scene& scene = *t->parsed.scene;
+  ASSERT_EQ(t->world.shapes.size(), 2u);
+  WorldUpdater u(t->world);
+  Values v;
+  const std::vector<const vrml::Node*> changed{def(scene, "S"), def(scene, "IFS")};
+  EXPECT_EQ(u.apply(t->world, changed, v.lookup()).structure, 0u);  // nothing new yet
+  v.v[{def(scene, "S"), "geometry"}] = const_cast<vrml::Node*>(def(scene, "Ball"));
+  v.v[{def(scene, "IFS"), "coord"}] = const_cast<vrml::Node*>(def(scene, "Big"));
+  v.v[{def(scene, "G"), "children"}] =
+      std::vector<vrml::Node*>{const_cast<vrml::Node*>(def(scene, "S"))};
+  EXPECT_EQ(u.apply(t->world, changed, v.lookup()).structure, 2u);
+  EXPECT_EQ(
+      u.apply(t->world, std::vector<const vrml::Node*>{def(scene, "G")}, v.lookup()).structure, 1u);
+  const FieldLookup top = v.lookup();
+  const WorldUpdater::BodyLookup body = [&](const vrml::Node* n, const vrml::InstanceFrame* f,
+                                            std::string_view name) -> const vrml::Value* {
+    return f ? nullptr : top(n, name);
+  };
+  World again;
+  ASSERT_TRUE(rebuild_world(scene, {}, {}, {}, {}, top, body, again).ok());
+  ASSERT_EQ(again.shapes.size(), 3u);  // S twice: at the top and in G
+  std::vector<Mat4> transforms;
+  compute_transforms(again, nullptr, transforms);
+  const Bounds b = world_bounds(again, transforms);
+  EXPECT_NEAR(b.max.x, 4, 1e-4);   // the big triangle
+  EXPECT_NEAR(b.min.x, -3, 1e-3);  // the ball
+  const WorldUpdater u2(again);
+  EXPECT_EQ(u2.apply(again, changed, top).structure, 0u);
+  // The new Coordinate is what the face set's mesh is rebuilt from.
+  int mesh = -1;
+  for (std::size_t i = 0; i < again.mesh_sources.size(); ++i)
+    if (again.mesh_sources[i].geometry == def(scene, "IFS")) mesh = static_cast<int>(i);
+  ASSERT_GE(mesh, 0);
+  const MeshData m = rebuild_mesh(again, mesh, {},
+                                  [&](const vrml::Node* n, const vrml::InstanceFrame* f,
+                                      std::string_view name) { return body(n, f, name); });
+  EXPECT_NEAR(m.bounds.max.x, 4, 1e-4);
+}
+
+TEST(WorldUpdate, BindingsChooseTheDrawnBackgroundFogAndHeadlight) {
+  auto t = world_from_text(R"(
+      DEF B1 Background { skyColor 1 0 0 }
+      Transform { rotation 0 1 0 1 children DEF B2 Background { skyColor [ 0 0 1, 0 1 0 ] skyAngle 1 } }
+      DEF F1 Fog { color 1 1 1 visibilityRange 5 }
+      DEF F2 Fog { color 0 1 0 visibilityRange 7 fogType "EXPONENTIAL" }
+      DEF N1 NavigationInfo { headlight FALSE avatarSize 1 }
+      DEF N2 NavigationInfo { })");
+  const vrml::Scene& scene = *t->parsed.scene;
+  World& w = t->world;
+  ASSERT_EQ(w.backgrounds.size(), 2u);
+  ASSERT_EQ(w.fogs.size(), 2u);
+  EXPECT_EQ(w.backdrop.source, def(scene, "B1"));
+  EXPECT_FALSE(w.headlight);
+  const WorldUpdater u(w);
+  Values v;
+  const FieldLookup top = v.lookup();
+  const WorldUpdater::BodyLookup body = [&](const vrml::Node* n, const vrml::InstanceFrame* f,
+                                            std::string_view name) -> const vrml::Value* {
+    return f ? nullptr : top(n, name);
+  };
+  WorldUpdater::Bindings bound{{def(scene, "B1")}, {def(scene, "F1")}, {def(scene, "N1")}};
+  EXPECT_EQ(u.apply_bindings(w, bound, {}, {}, body).environment, 0u);  // as built
+  bound = {{def(scene, "B2")}, {def(scene, "F2")}, {def(scene, "N2")}};
+  EXPECT_EQ(u.apply_bindings(w, bound, {}, {}, body).environment, 3u);
+  EXPECT_EQ(w.backdrop.source, def(scene, "B2"));
+  EXPECT_EQ(w.backdrop.node, w.backgrounds[1].node);  // drawn in its Transform
+  EXPECT_NE(w.backdrop.node, -1);
+  ASSERT_EQ(w.backdrop.sky_color.size(), 2u);
+  expect_near(w.background, {0, 0, 1});
+  EXPECT_EQ(w.fog.type, FogData::Type::Exponential);
+  EXPECT_FLOAT_EQ(w.fog.visibility_range, 7);
+  EXPECT_TRUE(w.headlight);
+  EXPECT_FLOAT_EQ(w.avatar_size, 0.25f);
+  // A changed field of the bound one is read again; bad values are repaired with a warning.
+  v.v[{def(scene, "B2"), "skyColor"}] = std::vector<vrml::Color>{{1, 1, 0}};
+  v.v[{def(scene, "F2"), "visibilityRange"}] = -1.0f;
+  v.v[{def(scene, "N2"), "headlight"}] = false;
+  const std::vector<const vrml::Node*> changed{def(scene, "B2"), def(scene, "F2"),
+                                               def(scene, "N2")};
+  const std::size_t warnings = w.warnings.size();
+  EXPECT_EQ(u.apply_bindings(w, bound, changed, {}, body).environment, 3u);
+  ASSERT_EQ(w.backdrop.sky_color.size(), 1u);  // one colour for one skyAngle: repaired
+  expect_near(w.background, {1, 1, 0});
+  EXPECT_FLOAT_EQ(w.fog.visibility_range, 0);
+  EXPECT_FALSE(w.headlight);
+  EXPECT_EQ(w.warnings.size(), warnings + 2);  // BadBackground, BadFog
+  // None bound: the defaults.
+  EXPECT_EQ(u.apply_bindings(w, {}, {}, {}, body).environment, 3u);
+  EXPECT_FALSE(w.backdrop.present);
+  expect_near(w.background, {0, 0, 0});
+  EXPECT_FLOAT_EQ(w.fog.visibility_range, 0);
+  EXPECT_TRUE(w.headlight);
 }
 
 }  // namespace

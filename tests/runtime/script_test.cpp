@@ -332,7 +332,8 @@ TEST(ScriptNodes, AddRouteBetweenMismatchedMembersThrows) {
 
 TEST(ScriptNodes, CreateVrmlFromStringMakesNodesTheRuntimeHolds) {
   World w = load(
-      "DEF S Script { directOutput TRUE field MFNode made [] eventIn SFTime go\n"
+      "DEF S Script { directOutput TRUE field MFNode made [] eventIn SFTime go eventOut MFNode "
+      "out\n"
       "  eventOut MFNode out eventOut SFString seen\n"
       "  url \"javascript: function initialize() {\n"
       "  made = Browser.createVrmlFromString('Transform { translation 1 2 3 } Group { }');\n"
@@ -505,3 +506,68 @@ TEST(Script, WithoutAnEngineScriptsDoNotRunAndSaySoOnce) {
 
 }  // namespace
 }  // namespace hanim::runtime
+
+namespace hanim::runtime::test {
+namespace {
+
+TEST(ScriptNodes, ScriptsMadeByCreateVrmlFromStringAreLoadedAndRun) {
+  // The made Script initializes after the call that made it (its ROUTE there already), and its
+  // events come from a made TimeSensor; one made inside initialize() at load starts too.
+  World w = load(
+      "DEF Out Transform { }\n"
+      "DEF S Script { directOutput TRUE field MFNode made [] eventIn SFTime go eventOut MFNode "
+      "out\n"
+      "  url \"javascript: function initialize() {\n"
+      "  Browser.createVrmlFromString('DEF A Script { eventOut SFVec3f t url \\\"javascript: "
+      "function initialize() { t = new SFVec3f(1, 0, 0); }\\\" }'); }\n"
+      "  function go() { made = Browser.createVrmlFromString("
+      "'DEF T TimeSensor { loop TRUE } DEF B Script { eventIn SFTime tick eventOut SFVec3f t "
+      "url \\\"javascript: function tick(v) { t = new SFVec3f(2, v, 0); }\\\" } "
+      "ROUTE T.time TO B.tick'); out = made; }\" }\n",
+      {}, true);
+  w.rt->advance(0);
+  ASSERT_TRUE(w.rt->diagnostics().empty()) << w.rt->diagnostics()[0].detail;
+  EXPECT_EQ(w.rt->scripts_running(), 2u);
+  ASSERT_TRUE(w.rt->post(w.def("S"), "go", 1.0));
+  w.rt->advance(1);
+  EXPECT_EQ(w.rt->scripts_running(), 3u);
+  w.rt->advance(2);
+  ASSERT_TRUE(w.rt->diagnostics().empty()) << w.rt->diagnostics()[0].detail;
+  const auto made = get<std::vector<vrml::Node*>>(*w.rt, w.def("S"), "out");
+  ASSERT_EQ(made.size(), 2u);
+  EXPECT_EQ(get<vrml::Vec3f>(*w.rt, made[1], "t"), (vrml::Vec3f{2, 2, 0}));
+}
+
+TEST(Grouping, AddChildrenAndRemoveChildrenChangeChildren) {
+  // Clause 4.6.5: a node already there is not added twice; one not there is not removed.
+  World w = load(
+      "DEF G Group { children [ DEF A Transform { } ] }\n"
+      "DEF B Transform { } DEF C Transform { }\n");
+  w.rt->advance(0);
+  std::vector<const vrml::Node*> top;
+  std::vector<Runtime::BodyNode> bodies;
+  w.rt->changed_since_load(top, bodies);
+  EXPECT_TRUE(top.empty());
+  auto* a = const_cast<vrml::Node*>(w.def("A"));
+  auto* b = const_cast<vrml::Node*>(w.def("B"));
+  auto* c = const_cast<vrml::Node*>(w.def("C"));
+  ASSERT_TRUE(w.rt->post(w.def("G"), "addChildren", std::vector<vrml::Node*>{b, a, b}));
+  w.rt->advance(1);
+  EXPECT_EQ(get<std::vector<vrml::Node*>>(*w.rt, w.def("G"), "children"),
+            (std::vector<vrml::Node*>{a, b}));
+  ASSERT_EQ(w.rt->changed().size(), 1u);
+  ASSERT_TRUE(w.rt->post(w.def("G"), "removeChildren", std::vector<vrml::Node*>{a, c}));
+  w.rt->advance(2);
+  EXPECT_EQ(get<std::vector<vrml::Node*>>(*w.rt, w.def("G"), "children"),
+            (std::vector<vrml::Node*>{b}));
+  ASSERT_TRUE(w.rt->post(w.def("G"), "removeChildren", std::vector<vrml::Node*>{c}));
+  w.rt->advance(3);
+  EXPECT_TRUE(w.rt->changed().empty());  // nothing removed: no children_changed
+  w.rt->advance(4);
+  w.rt->changed_since_load(top, bodies);
+  EXPECT_EQ(top, (std::vector<const vrml::Node*>{w.def("G")}));
+  EXPECT_TRUE(bodies.empty());
+}
+
+}  // namespace
+}  // namespace hanim::runtime::test

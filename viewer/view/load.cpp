@@ -101,7 +101,18 @@ int load_world(const Options& opt, Loaded& loaded) {
 
   render::WorldOptions wo;
   if (po.resolver) wo.resolver = po.resolver;
+  // Only a Script (here or in an Inline's world, which runs too) makes node values (children,
+  // geometry) that the World must follow.
+  const auto has_script = [](const vrml::Scene& scene, int depth, const auto& self) -> bool {
+    for (const vrml::Node& n : scene.all_nodes())
+      if (n.type && (n.type->kind == vrml::NodeKind::Script ||
+                     (n.inline_scene && depth < 64 && self(*n.inline_scene, depth + 1, self))))
+        return true;
+    return false;
+  };
+  wo.record_node_fields = has_script(*loaded.parsed.scene, 0, has_script);
   render::Status s = render::build_world(*loaded.parsed.scene, wo, loaded.world);
+  loaded.world_options = wo;
   const double t2 = now_seconds();
   if (!opt.quiet)
     for (const render::WorldWarning& w : loaded.world.warnings)

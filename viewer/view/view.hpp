@@ -107,6 +107,7 @@ int parse_options(int argc, char** argv, Options& opt);
 struct Loaded {
   vrml::ParseResult parsed;
   render::World world;
+  render::WorldOptions world_options;     // what `world` was built with (to build it again)
   const vrml::Node* humanoid = nullptr;   // the first humanoid, if any
   std::vector<const vrml::Node*> joints;  // of the first humanoid
   std::vector<int> joint_parents;
@@ -242,8 +243,15 @@ struct WorldRun {
   int start(const Options& opt, const Loaded& loaded);
   // One timestamp of the world at `seconds` (not before the last one): the cascade, then its
   // changes applied to loaded.world and given to `renderer`. True when something drawn changed.
-  // New runtime diagnostics are printed (unless quiet).
+  // New runtime diagnostics are printed (unless quiet). When the runtime changed which nodes a
+  // drawn node holds (children added, a Shape given other geometry), loaded.world is built again
+  // and uploaded.
   bool advance(double seconds, Loaded& loaded, render::Renderer& renderer);
+  std::uint64_t environment_binds = 0;  // runtime binds() the drawn Background and Fog follow
+  bool rebuild(Loaded& loaded, render::Renderer& renderer);
+  render::FieldLookup top_lookup() const;  // the runtime's values
+  render::WorldUpdater::BodyLookup body_lookup() const;
+  render::WorldUpdater::Bindings bindings() const;  // its bound Background, Fog, NavigationInfo
 };
 
 // Loads opt.motion onto the first humanoid (the world's own TimeSensors are WorldRun's). 0, or 1

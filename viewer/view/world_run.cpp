@@ -154,6 +154,49 @@ void WorldRun::loaded_at(const Loaded& loaded, render::Camera& camera) {
   bound_camera(loaded, camera);
 }
 
+render::FieldLookup WorldRun::top_lookup() const {
+  return [this](const vrml::Node* n, std::string_view member) { return runtime->value(n, member); };
+}
+
+render::WorldUpdater::BodyLookup WorldRun::body_lookup() const {
+  return [this](const vrml::Node* n, const vrml::InstanceFrame* f, std::string_view member) {
+    return runtime->value(n, f, member);
+  };
+}
+
+render::WorldUpdater::Bindings WorldRun::bindings() const {
+  const auto bound = [this](std::string_view type) {
+    const runtime::Runtime::BoundNode b = runtime->bound(type);
+    return render::WorldUpdater::Bound{b.node, b.frame};
+  };
+  return {bound("Background"), bound("Fog"), bound("NavigationInfo")};
+}
+
+bool WorldRun::rebuild(Loaded& loaded, render::Renderer& renderer) {
+  // From the scene with the nodes the runtime put into node-valued fields, and every value it
+  // changed since the load.
+  std::vector<const vrml::Node*> top;
+  std::vector<runtime::Runtime::BodyNode> body_nodes;
+  runtime->changed_since_load(top, body_nodes);
+  std::vector<render::WorldUpdater::BodyChange> bodies;
+  for (const runtime::Runtime::BodyNode& b : body_nodes) bodies.push_back({b.node, b.frame});
+  render::World next;
+  render::Status s = render::rebuild_world(*loaded.parsed.scene, loaded.world_options, top, bodies,
+                                           bindings(), top_lookup(), body_lookup(), next);
+  if (s) s = renderer.upload(next);
+  if (!s) {
+    if (!quiet) std::fprintf(stderr, "hanim-view: %s\n", render::format(s).c_str());
+    return false;
+  }
+  if (!has_pointer_sensors) {  // as at load: picking is all the vertex data is kept for
+    next.meshes.clear();
+    next.meshes.shrink_to_fit();
+  }
+  loaded.world = std::move(next);
+  updater = std::make_unique<render::WorldUpdater>(loaded.world, loaded.world_options);
+  return true;
+}
+
 bool WorldRun::advance(double seconds, Loaded& loaded, render::Renderer& renderer) {
   if (!runtime) return false;
   runtime->advance(seconds);
@@ -185,16 +228,18 @@ bool WorldRun::advance(double seconds, Loaded& loaded, render::Renderer& rendere
                    r.viewpoint.c_str());
     }
   }
-  if (runtime->changed().empty() && runtime->changed_in_bodies().empty()) return false;
+  if (runtime->changed().empty() && runtime->changed_in_bodies().empty() &&
+      runtime->binds() == environment_binds)
+    return false;
+  environment_binds = runtime->binds();
   std::vector<render::WorldUpdater::BodyChange> bodies;
   for (const runtime::Runtime::BodyNode& b : runtime->changed_in_bodies())
     bodies.push_back({b.node, b.frame});
-  const render::WorldUpdateStats st = updater->apply_all(
-      loaded.world, runtime->changed(), bodies,
-      [this](const vrml::Node* n, std::string_view member) { return runtime->value(n, member); },
-      [this](const vrml::Node* n, const vrml::InstanceFrame* f, std::string_view member) {
-        return runtime->value(n, f, member);
-      });
+  render::WorldUpdateStats st =
+      updater->apply_all(loaded.world, runtime->changed(), bodies, top_lookup(), body_lookup());
+  st +=
+      updater->apply_bindings(loaded.world, bindings(), runtime->changed(), bodies, body_lookup());
+  if (st.structure > 0) return rebuild(loaded, renderer);
   if (!st.any()) return false;
   if (render::Status s = renderer.update_state(loaded.world); !s) {
     if (!quiet) std::fprintf(stderr, "hanim-view: %s\n", render::format(s).c_str());

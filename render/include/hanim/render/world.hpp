@@ -202,6 +202,10 @@ inline constexpr int kMaxBackgroundColors = 32;  // per band (sky, ground): the 
 struct BackgroundData {
   bool present = false;
   int node = -1;  // its transform (-1: world root); only the rotation of it applies
+  // The Background node (owned by the Scene) and the PROTO body expansion it is in (null: top
+  // level); both null for the default black sky.
+  const vrml::Node* source = nullptr;
+  const vrml::InstanceFrame* frame = nullptr;
   std::vector<Vec3> sky_color{{0, 0, 0}};  // [0] at the zenith; never empty
   std::vector<float> sky_angle;            // from straight up, for sky_color[1..]
   std::vector<Vec3> ground_color;          // [0] at the nadir; empty: no ground
@@ -222,6 +226,8 @@ struct BackgroundData {
 struct FogData {
   enum class Type : std::uint8_t { Linear, Exponential } type = Type::Linear;
   int node = -1;  // its transform (-1: world root): distances are measured in its units
+  const vrml::Node* source = nullptr;          // the Fog node (owned by the Scene); null: none
+  const vrml::InstanceFrame* frame = nullptr;  // its PROTO body expansion (null: top level)
   Vec3 color{1, 1, 1};
   float visibility_range = 0;  // 0: no fog
 };
@@ -300,6 +306,17 @@ struct World {
   // Renderer uploads a mesh again when its count is not the one it uploaded).
   std::vector<MeshSource> mesh_sources;
   std::vector<std::uint32_t> mesh_revisions;
+  // Every node-valued field the World was built through (a grouping node's children, a
+  // Shape's geometry, a face set's coord, ...) with the nodes it held then, once per node and
+  // expansion: a running world that changes one of them needs the World built again
+  // (WorldUpdateStats::structure, world_update.hpp).
+  struct NodeField {
+    const vrml::Node* node = nullptr;
+    const vrml::InstanceFrame* frame = nullptr;
+    std::string_view name;  // a static string (the Builder's field names)
+    std::vector<const vrml::Node*> nodes;
+  };
+  std::vector<NodeField> node_fields;
   std::vector<TextureData> textures;
   std::vector<ShapeData> shapes;
   std::vector<LightData> lights;  // at most kMaxLights - 1 (the headlight takes one slot)
@@ -310,12 +327,21 @@ struct World {
   // Every Viewpoint outside Inlines and hidden Switch choices, in file order (the first is
   // `viewpoint`): what a runtime's set_bind may bind later.
   std::vector<ViewpointData> viewpoints;
-  bool headlight = true;       // NavigationInfo.headlight of the first NavigationInfo
+  bool headlight = true;       // NavigationInfo.headlight of the bound NavigationInfo
   float avatar_size = 0.25f;   // NavigationInfo.avatarSize[0]: the near plane is half of it
   float visibility_limit = 0;  // NavigationInfo.visibilityLimit: the far plane; 0: none
   Vec3 background{0, 0, 0};    // Background.skyColor[0]
   BackgroundData backdrop;     // the whole bound Background (drawn when needs_drawing())
   FogData fog;
+  // The NavigationInfo headlight, avatar_size and visibility_limit come from (owned by the
+  // Scene; null: none, the defaults) and its body expansion.
+  const vrml::Node* navigation = nullptr;
+  const vrml::InstanceFrame* navigation_frame = nullptr;
+  // Every Background and Fog outside Inlines and hidden Switch choices, in file order (the
+  // first of each is `backdrop` and `fog` at load): what a runtime's set_bind may bind later
+  // (WorldUpdater::apply_bindings). Each Background's panorama faces are loaded at build.
+  std::vector<BackgroundData> backgrounds;
+  std::vector<FogData> fogs;
   std::vector<WorldWarning> warnings;
 };
 
@@ -345,6 +371,10 @@ struct WorldOptions {
   std::size_t max_geometry_vertices = kDefaultMaxGeometryVertices;
   int sphere_segments = 48;  // tessellation of Sphere, Cylinder, Cone
   int threads = 0;  // for building face sets: 0 = one per core, 1 = the calling thread only
+  // Record World::node_fields (what a running world's node-valued field changes are seen by).
+  // A caller whose world cannot change them (no Script: nothing else makes node values) may
+  // leave them out; they cost memory in proportion to the shapes and groups.
+  bool record_node_fields = true;
 };
 
 // Flattens `scene` (and its Inline worlds) into `out`, which is replaced. The World keeps
@@ -360,11 +390,33 @@ struct WorldOptions {
 using LiveFieldLookup = std::function<const vrml::Value*(
     const vrml::Node* node, const vrml::InstanceFrame* frame, std::string_view name)>;
 
+// build_world with the node-valued fields of a running world (which children a group has now,
+// which Coordinate a face set, ...): `nodes` gives them first, the scene the rest. Nodes a
+// running world put into a field are read at the top level (null frame) unless the field still
+// holds what the scene gave it. Every other field is the scene's: a WorldUpdater carries the
+// running world's values in afterwards (skins keep the file's rest pose that way).
+[[nodiscard]] Status build_world(const vrml::Scene& scene, const WorldOptions& options,
+                                 const LiveFieldLookup& nodes, World& out);
+
+// The Background `node` (in `frame`) with its fields as `live` gives them (the scene's where
+// it gives none), checked and repaired as build_world does (BadBackground warnings into
+// `warnings` when given); its transform and panorama faces are those of its entry in
+// world.backgrounds (none there: the root, no panorama; image urls are not read again).
+[[nodiscard]] BackgroundData read_background(const World& world, const vrml::Node* node,
+                                             const vrml::InstanceFrame* frame,
+                                             const LiveFieldLookup& live,
+                                             std::vector<WorldWarning>* warnings = nullptr);
+// The same for a Fog (BadFog warnings), its transform that of its entry in world.fogs.
+[[nodiscard]] FogData read_fog(const World& world, const vrml::Node* node,
+                               const vrml::InstanceFrame* frame, const LiveFieldLookup& live,
+                               std::vector<WorldWarning>* warnings = nullptr);
+
 // Mesh `mesh` of `world` built again, by the code build_world builds it with, from its
-// MeshSource's fields as `live` gives them (node-valued fields, e.g. which Coordinate, are the
-// scene's). `options` give the limits (max_geometry_vertices, threads). The mesh is empty when
-// the fields now make none (and for a mesh without a rebuildable source); warnings about the
-// new values (bad indices, ...) go to `warnings` when given. Nothing is changed in `world`.
+// MeshSource's fields as `live` gives them (node-valued fields too: a face set given another
+// Coordinate is made of it). `options` give the limits (max_geometry_vertices, threads). The mesh
+// is empty when the fields now make none (and for a mesh without a rebuildable source); warnings
+// about the new values (bad indices, ...) go to `warnings` when given. Nothing is changed in
+// `world`.
 [[nodiscard]] MeshData rebuild_mesh(const World& world, int mesh, const WorldOptions& options,
                                     const LiveFieldLookup& live,
                                     std::vector<WorldWarning>* warnings = nullptr);

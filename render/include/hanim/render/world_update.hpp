@@ -17,8 +17,14 @@
 //   IndexedLineSet, PointSet, ElevationGrid, Extrusion or Text node itself, rebuilds each mesh
 //   made from that node (render::rebuild_mesh, build_world's own code) into World::meshes and
 //   counts up its World::mesh_revisions; Renderer::update_state uploads those meshes again.
-//   Only the meshes of changed nodes are rebuilt, each once per apply(). A node-valued field
-//   (an IndexedFaceSet given another Coordinate) is not followed: the mesh keeps its nodes.
+//   Only the meshes of changed nodes are rebuilt, each once per apply().
+// - The bound Background, Fog and NavigationInfo (apply_bindings): which one is drawn, and its
+//   fields (skyColor, groundAngle, color, visibilityRange, fogType, headlight, ...).
+// - Node-valued fields are not carried but seen: a changed grouping node whose children (a Shape
+//   whose geometry, a face set whose coord, ...) are other nodes than the World was built with
+//   counts in WorldUpdateStats::structure, and the caller builds the World again
+//   (build_world with the running world's node fields, then a new WorldUpdater applying every
+//   node the runtime changed since load).
 // - Switch whichChoice into WorldLod::which of the Switch's WorldLod (build_world builds every
 //   choice, drawn as chosen): the drawn choice changes, picking and world_bounds follow. A
 //   choice not drawn at load has no Viewpoint, NavigationInfo, Background, Fog or lights built.
@@ -58,12 +64,23 @@ struct WorldUpdateStats {
   std::size_t materials = 0;   // ShapeData::material values rewritten
   std::size_t meshes = 0;      // World::meshes rebuilt (their World::mesh_revisions counted up)
   std::size_t switches = 0;    // WorldLod::which values of Switches rewritten
-  [[nodiscard]] bool any() const { return transforms + materials + meshes + switches > 0; }
+  // World::backdrop, fog and the NavigationInfo values (headlight, ...) rewritten
+  // (apply_bindings).
+  std::size_t environment = 0;
+  // Node-valued fields (World::node_fields) that hold other nodes now: the World no longer
+  // shows the scene's structure and must be built again (build_world with the running world's
+  // node fields), which apply() does not do.
+  std::size_t structure = 0;
+  [[nodiscard]] bool any() const {
+    return transforms + materials + meshes + switches + environment + structure > 0;
+  }
   WorldUpdateStats& operator+=(const WorldUpdateStats& o) {
     transforms += o.transforms;
     materials += o.materials;
     meshes += o.meshes;
     switches += o.switches;
+    environment += o.environment;
+    structure += o.structure;
     return *this;
   }
 };
@@ -104,10 +121,30 @@ class WorldUpdater {
                              std::span<const BodyChange> bodies, const FieldLookup& lookup,
                              const BodyLookup& body_lookup) const;
 
+  // The bound Background, Fog and NavigationInfo (a runtime's tops of their stacks, clause
+  // 4.6.10; a null node: none bound, so the defaults: a black sky, no fog, the headlight on).
+  struct Bound {
+    const vrml::Node* node = nullptr;
+    const vrml::InstanceFrame* frame = nullptr;
+  };
+  struct Bindings {
+    Bound background, fog, navigation;
+  };
+  // Makes `world` draw `bound`: World::backdrop (and World::background), World::fog, and
+  // headlight, avatar_size and visibility_limit, each read through `lookup` (read_background,
+  // read_fog) when the bound node is not the one the World draws now or is among `changed` /
+  // `bodies` (its skyColor, visibilityRange, ... changed). A Background keeps the panorama
+  // faces build_world loaded for it (a changed url is not read again). BadBackground and
+  // BadFog warnings of the new values go to world.warnings.
+  WorldUpdateStats apply_bindings(World& world, const Bindings& bound,
+                                  std::span<const vrml::Node* const> changed,
+                                  std::span<const BodyChange> bodies,
+                                  const BodyLookup& lookup) const;
+
   // True when some WorldNode or shape of the World stands for `node`.
   [[nodiscard]] bool draws_from(const vrml::Node* node) const {
     return transforms_.contains(node) || materials_.contains(node) || meshes_.contains(node) ||
-           switches_.contains(node);
+           switches_.contains(node) || node_fields_.contains(node);
   }
 
  private:
@@ -117,12 +154,28 @@ class WorldUpdater {
   };
   void rebuild(World& world, int mesh, const LiveFieldLookup& live, WorldUpdateStats& st) const;
 
-  std::unordered_map<const vrml::Node*, std::vector<int>> transforms_;  // -> World::nodes
-  std::unordered_map<const vrml::Node*, std::vector<int>> materials_;   // -> World::shapes
-  std::unordered_map<const vrml::Node*, std::vector<MeshUse>> meshes_;  // MeshSource::inputs
-  std::unordered_map<const vrml::Node*, std::vector<int>> switches_;    // -> World::lods
+  std::unordered_map<const vrml::Node*, std::vector<int>> transforms_;   // -> World::nodes
+  std::unordered_map<const vrml::Node*, std::vector<int>> materials_;    // -> World::shapes
+  std::unordered_map<const vrml::Node*, std::vector<MeshUse>> meshes_;   // MeshSource::inputs
+  std::unordered_map<const vrml::Node*, std::vector<int>> switches_;     // -> World::lods
+  std::unordered_map<const vrml::Node*, std::vector<int>> node_fields_;  // World::node_fields
+  // Whether `n`'s node-valued fields (in `frame`) hold other nodes than the World was built with.
+  std::size_t restructured(const World& world, const vrml::Node* n,
+                           const vrml::InstanceFrame* frame, const FieldLookup& lookup) const;
   WorldOptions options_;
 };
+
+// `out` built again for a running world whose node-valued fields changed
+// (WorldUpdateStats::structure): build_world with the node fields `body_lookup` gives, then
+// every node the runtime changed since the load (`changed`, `bodies`: e.g.
+// runtime::Runtime::changed_since_load) applied by a WorldUpdater of the new World, and `bound`.
+// `out` is replaced (also on failure: TooManyNodes, as build_world); the caller uploads it and
+// makes a new WorldUpdater for it. The whole world is built: a cost of load time, not of a frame.
+[[nodiscard]] Status rebuild_world(const vrml::Scene& scene, const WorldOptions& options,
+                                   std::span<const vrml::Node* const> changed,
+                                   std::span<const WorldUpdater::BodyChange> bodies,
+                                   const WorldUpdater::Bindings& bound, const FieldLookup& lookup,
+                                   const WorldUpdater::BodyLookup& body_lookup, World& out);
 
 // T * C * R * SR * S * -SR * -C (clause 6.52): a Transform's matrix, as build_world composes it.
 [[nodiscard]] Mat4 compose_transform(Vec3 translation, Quat rotation, Vec3 scale,

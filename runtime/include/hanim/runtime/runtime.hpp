@@ -14,8 +14,14 @@
 // semantics for every node (set_x sets x and sends x_changed); TimeSensor; Color-, Coordinate-,
 // Normal-, Orientation-, Position- and ScalarInterpolator; the sensors the viewer drives
 // (pointer(), set_viewer()); Scripts through a ScriptEngine (script.hpp) the caller gives
-// (without one, events to a Script are dropped with one diagnostic). Not yet: Inline worlds'
-// ROUTEs.
+// (without one, events to a Script are dropped with one diagnostic); a grouping node's
+// addChildren and removeChildren. Nodes made by createVrmlFromString are held like the file's,
+// their ROUTEs added and their Scripts loaded once the call that made them returns. The worlds
+// Inlines loaded (vrml::Node::inline_scene) run as part of the world: their nodes held below
+// their Inline (a pointing sensor of an Inline's world senses its shapes), their ROUTEs and
+// Scripts (whose .js urls are relative to that world's url); their bindable nodes are not
+// bound at load (6.25: only by set_bind). A node of an Inline's world is a top-level node here
+// (a null frame), as a renderer's World has it.
 //
 // Ownership and threads: a Runtime refers to the Scene it was made from (which must outlive it)
 // and owns the field values; it is not thread-safe (one thread drives it). Nothing throws except
@@ -104,10 +110,11 @@ struct StepStats {
 
 class Runtime {
  public:
-  // Takes every node reachable from scene.roots() (through SFNode/MFNode fields) with its fields
-  // as the file gives them, every PROTO instance's body once per instance (fields as IS gives
-  // them), and the ROUTEs of the scene and of each body. No event is sent yet: the first
-  // advance() is the world's load (TimeSensors active at read time start then).
+  // Takes every node reachable from scene.roots() (through SFNode/MFNode fields, and into the
+  // worlds Inlines loaded) with its fields as the file gives them, every PROTO instance's body once
+  // per instance (fields as IS gives them), and the ROUTEs of the scene and of each body. No event
+  // is sent yet: the first advance() is the world's load (TimeSensors active at read time start
+  // then).
   explicit Runtime(const vrml::Scene& scene, RuntimeOptions options = {});
 
   // One timestamp `now` (seconds; VRML time is absolute, so a caller picks the load time, e.g.
@@ -205,6 +212,10 @@ class Runtime {
     const vrml::InstanceFrame* frame = nullptr;
   };
   [[nodiscard]] std::span<const BodyNode> changed_in_bodies() const { return changed_in_bodies_; }
+  // Every node whose fields changed in some advance() since the load (top-level nodes into
+  // `top`, PROTO body nodes into `bodies`; both replaced), in node order: what a caller that
+  // builds its drawing again from the scene (render::build_world) carries in afterwards.
+  void changed_since_load(std::vector<const vrml::Node*>& top, std::vector<BodyNode>& bodies) const;
   [[nodiscard]] double now() const { return now_; }
   // Node states: the top-level nodes and every PROTO body node once per instance.
   [[nodiscard]] std::size_t node_count() const { return nodes_.size(); }
@@ -262,9 +273,10 @@ class Runtime {
     // current cycle finish.
     bool active = false;  // also: a Proximity- or VisibilitySensor's isActive
     double cycle_start = 0;
-    bool warned = false;       // Script: ScriptNotRun given
-    int script = -1;           // Script: index into scripts_, -1 when it does not run
-    std::int32_t parent = -1;  // the node whose field first reached this one (-1: a root)
+    bool warned = false;                 // Script: ScriptNotRun given
+    int script = -1;                     // Script: index into scripts_, -1 when it does not run
+    std::int32_t parent = -1;            // the node whose field first reached this one (-1: a root)
+    const vrml::Scene* world = nullptr;  // the Inline's world the node is in; null: the scene's
   };
 
   ~Runtime();
@@ -350,6 +362,10 @@ class Runtime {
   StepStats stats_;
   std::vector<RuntimeDiagnostic> diagnostics_;
   std::vector<std::unique_ptr<Slot>> scripts_;
+  const vrml::Scene* collecting_world_ = nullptr;  // collect(): the Inline world being taken
+  std::vector<const vrml::Scene*> inline_worlds_;  // each Inline's world held, for its ROUTEs
+  std::uint32_t scripts_loaded_to_ = 0;        // nodes_ below it were looked at by load_scripts()
+  bool loaded_ = false;                        // the load's Scripts were loaded
   std::vector<std::uint32_t> script_touched_;  // Scripts that got events this step
   std::vector<std::string> log_;
   std::string description_;
