@@ -530,11 +530,12 @@ TEST(ScriptNodes, ScriptsMadeByCreateVrmlFromStringAreLoadedAndRun) {
   EXPECT_EQ(w.rt->scripts_running(), 2u);
   ASSERT_TRUE(w.rt->post(w.def("S"), "go", 1.0));
   w.rt->advance(1);
-  EXPECT_EQ(w.rt->scripts_running(), 3u);
-  w.rt->advance(2);
-  ASSERT_TRUE(w.rt->diagnostics().empty()) << w.rt->diagnostics()[0].detail;
   const auto made = get<std::vector<vrml::Node*>>(*w.rt, w.def("S"), "out");
   ASSERT_EQ(made.size(), 2u);
+  EXPECT_EQ(made[0]->type->name, "TimeSensor");
+  EXPECT_EQ(w.rt->scripts_running(), 3u);
+  w.rt->advance(2);  // the made TimeSensor's time into the made Script
+  EXPECT_TRUE(w.rt->diagnostics().empty()) << w.rt->diagnostics()[0].detail;
   EXPECT_EQ(get<vrml::Vec3f>(*w.rt, made[1], "t"), (vrml::Vec3f{2, 2, 0}));
 }
 
@@ -567,6 +568,69 @@ TEST(Grouping, AddChildrenAndRemoveChildrenChangeChildren) {
   w.rt->changed_since_load(top, bodies);
   EXPECT_EQ(top, (std::vector<const vrml::Node*>{w.def("G")}));
   EXPECT_TRUE(bodies.empty());
+}
+
+}  // namespace
+}  // namespace hanim::runtime::test
+
+namespace hanim::runtime::test {
+namespace {
+
+TEST(InlineWorlds, AnInlinesRoutesAndScriptsRunAndItsBindablesWaitForSetBind) {
+  // The inlined world: a TimeSensor into a Script (its .js file relative to that world's url)
+  // into a Transform, and a Background. The outer world's Background is bound at load.
+  vrml::ParseOptions po;
+  std::vector<std::string> asked;
+  po.resolver = [](std::string_view url, std::string_view) {
+    vrml::ResolveResult r;
+    if (url == "inner/world.wrl")
+      r.stream = vrml::make_memory_stream(
+          "#VRML V2.0 utf8\n"
+          "DEF Back Background { skyColor 1 0 0 }\n"
+          "DEF Moved Transform { }\n"
+          "DEF Clock TimeSensor { loop TRUE }\n"
+          "DEF Mover Script { eventIn SFTime tick eventOut SFVec3f to url \"move.js\" }\n"
+          "ROUTE Clock.time TO Mover.tick\nROUTE Mover.to TO Moved.set_translation\n");
+    r.url = "/w/" + std::string(url);
+    return r;
+  };
+  World w;
+  w.parsed = vrml::parse_string(
+      "#VRML V2.0 utf8\nDEF Outer Background { }\nInline { url \"inner/world.wrl\" }\n",
+      "/w/test.wrl", po);
+  ASSERT_TRUE(w.parsed.ok());
+  RuntimeOptions o;
+  o.resolver = [&asked](std::string_view url, std::string_view base) {
+    asked.push_back(std::string(base) + " " + std::string(url));
+    vrml::ResolveResult r;
+    if (url == "move.js" && base == "/w/inner/world.wrl")
+      r.stream = vrml::make_memory_stream("function tick(t) { to = new SFVec3f(t, 0, 0); }");
+    return r;
+  };
+  w.engine = make_duktape_engine();
+  o.scripts = w.engine.get();
+  w.rt = std::make_unique<Runtime>(*w.parsed.scene, o);
+  w.rt->advance(0);
+  w.rt->advance(2);
+  ASSERT_TRUE(w.rt->diagnostics().empty()) << w.rt->diagnostics()[0].detail;
+  ASSERT_EQ(asked.size(), 1u);
+  const vrml::Node* inl = nullptr;
+  for (const vrml::Node* n : w.parsed.scene->roots())
+    if (n->inline_scene) inl = n;
+  ASSERT_NE(inl, nullptr);
+  const vrml::Node* moved = nullptr;
+  const vrml::Node* back = nullptr;
+  for (const vrml::Node& n : inl->inline_scene->all_nodes()) {
+    if (n.def_name == "Moved") moved = &n;
+    if (n.def_name == "Back") back = &n;
+  }
+  ASSERT_TRUE(moved && back);
+  EXPECT_EQ(get<vrml::Vec3f>(*w.rt, moved, "translation"), (vrml::Vec3f{2, 0, 0}));
+  EXPECT_EQ(w.rt->bound("Background").node, w.def("Outer"));
+  EXPECT_FALSE(get<bool>(*w.rt, back, "isBound"));
+  ASSERT_TRUE(w.rt->post(back, "set_bind", true));
+  w.rt->advance(3);
+  EXPECT_EQ(w.rt->bound("Background").node, back);
 }
 
 }  // namespace
