@@ -69,6 +69,22 @@ bool format_frame_path(const std::string& pattern, int frame, std::string& out) 
   return n == 1;
 }
 
+namespace {
+
+bool any_node_below(const vrml::Scene& scene, bool (*is)(const vrml::Node& n), int depth) {
+  for (const vrml::Node& n : scene.all_nodes())
+    if (n.type &&
+        (is(n) || (n.inline_scene && depth < 64 && any_node_below(*n.inline_scene, is, depth + 1))))
+      return true;
+  return false;
+}
+
+}  // namespace
+
+bool any_node(const vrml::Scene& scene, bool (*is)(const vrml::Node& n)) {
+  return any_node_below(scene, is, 0);
+}
+
 std::vector<std::string> world_roots(const Options& opt) {
   std::vector<std::string> roots = opt.allow;
   std::error_code ec;
@@ -101,16 +117,10 @@ int load_world(const Options& opt, Loaded& loaded) {
 
   render::WorldOptions wo;
   if (po.resolver) wo.resolver = po.resolver;
-  // Only a Script (here or in an Inline's world, which runs too) makes node values (children,
-  // geometry) that the World must follow.
-  const auto has_script = [](const vrml::Scene& scene, int depth, const auto& self) -> bool {
-    for (const vrml::Node& n : scene.all_nodes())
-      if (n.type && (n.type->kind == vrml::NodeKind::Script ||
-                     (n.inline_scene && depth < 64 && self(*n.inline_scene, depth + 1, self))))
-        return true;
-    return false;
-  };
-  wo.record_node_fields = has_script(*loaded.parsed.scene, 0, has_script);
+  // Only a Script makes node values (children, geometry) that the World must follow.
+  wo.record_node_fields = any_node(*loaded.parsed.scene, [](const vrml::Node& n) {
+    return n.type->kind == vrml::NodeKind::Script;
+  });
   render::Status s = render::build_world(*loaded.parsed.scene, wo, loaded.world);
   loaded.world_options = wo;
   const double t2 = now_seconds();

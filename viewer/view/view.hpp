@@ -117,6 +117,10 @@ struct Loaded {
 // The directories files may be read from: opt.allow and the world's own directory.
 std::vector<std::string> world_roots(const Options& opt);
 
+// Whether a node of `scene`, or of a world one of its Inlines loaded (which the runtime runs
+// too), is of a type `is` takes.
+bool any_node(const vrml::Scene& scene, bool (*is)(const vrml::Node& n));
+
 // Parses and flattens opt.world, printing diagnostics and warnings (unless quiet). Returns 0,
 // or 1 when the world cannot be used.
 int load_world(const Options& opt, Loaded& loaded);

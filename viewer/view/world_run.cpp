@@ -37,11 +37,12 @@ int WorldRun::start(const Options& opt, const Loaded& loaded) {
   ro.resolver = vrml::FileResolver(world_roots(opt));
   runtime = std::make_unique<runtime::Runtime>(*loaded.parsed.scene, ro);
   has_pointer_sensors = !events.empty();  // --events picks whatever the world has
-  for (const vrml::Node* n : loaded.parsed.scene->reachable_nodes())
-    if (n->type && (n->type->name == "TouchSensor" || n->type->name == "PlaneSensor" ||
-                    n->type->name == "SphereSensor" || n->type->name == "CylinderSensor" ||
-                    n->type->name == "Anchor"))
-      has_pointer_sensors = true;
+  // Those of Inline worlds too: the runtime runs them.
+  has_pointer_sensors |= any_node(*loaded.parsed.scene, [](const vrml::Node& n) {
+    const std::string& t = n.type->name;
+    return t == "TouchSensor" || t == "PlaneSensor" || t == "SphereSensor" ||
+           t == "CylinderSensor" || t == "Anchor";
+  });
   updater = std::make_unique<render::WorldUpdater>(loaded.world);
   if (!start_viewpoint.empty()) {
     const vrml::Node* vp = nullptr;
