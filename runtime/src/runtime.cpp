@@ -359,6 +359,7 @@ Runtime::Runtime(const vrml::Scene& scene, RuntimeOptions options)
   for (const vrml::InstanceFrame* f : expanded_)
     for (const vrml::Route& r : f->decl->routes) add_route(r, f);
   connect_is();
+  held_at_load_ = static_cast<std::uint32_t>(nodes_.size());
 }
 
 void Runtime::grow() {
@@ -665,6 +666,13 @@ const vrml::InstanceFrame* Runtime::frame(const vrml::Node* instance,
 
 void Runtime::set_field(std::uint32_t node, std::uint16_t f, const vrml::Value& v) {
   nodes_[node].fields[f] = v;
+  // Nodes createVrmlFromString made, put into a group's children, are below that group from now
+  // on: the sensors beside them sense them, in the group's coordinates.
+  if (const auto* kids = std::get_if<std::vector<vrml::Node*>>(&v); kids && node < held_at_load_)
+    for (const vrml::Node* k : *kids)
+      if (const std::uint32_t id = find_state(k, nullptr);
+          id != kNone && id >= held_at_load_ && nodes_[id].parent < 0)
+        nodes_[id].parent = std::int32_t(node);
   if (changed_stamp_[node] != epoch_) {
     changed_stamp_[node] = epoch_;
     if (nodes_[node].frame)

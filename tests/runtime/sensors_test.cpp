@@ -374,3 +374,27 @@ TEST(VisibilitySensor, ActiveWhileItsBoxIsInTheFrustum) {
 
 }  // namespace
 }  // namespace hanim::runtime
+
+namespace hanim::runtime::test {
+namespace {
+
+// A Shape that a Script made (createVrmlFromString) and added to a group is below that group:
+// the TouchSensor beside it senses it.
+TEST(TouchSensor, SensesAShapeAScriptAddedBesideIt) {
+  World w = load(
+      "DEF G Group { children [ DEF TS TouchSensor { } ] }\n"
+      "DEF S Script { directOutput TRUE field SFNode g USE G eventOut MFNode made\n"
+      "  url \"javascript: function initialize() {\n"
+      "  made = Browser.createVrmlFromString('Shape { geometry Box { } }');\n"
+      "  g.addChildren = made; }\" }\n",
+      {}, true);
+  w.rt->advance(0);
+  ASSERT_TRUE(w.rt->diagnostics().empty()) << w.rt->diagnostics()[0].detail;
+  const auto made = get<std::vector<vrml::Node*>>(*w.rt, w.def("S"), "made");
+  ASSERT_EQ(made.size(), 1u);
+  EXPECT_EQ(get<std::vector<vrml::Node*>>(*w.rt, w.def("G"), "children").size(), 2u);
+  EXPECT_TRUE(w.rt->sensed(made[0]));
+}
+
+}  // namespace
+}  // namespace hanim::runtime::test

@@ -364,8 +364,9 @@ class Runtime {
   std::vector<std::unique_ptr<Slot>> scripts_;
   const vrml::Scene* collecting_world_ = nullptr;  // collect(): the Inline world being taken
   std::vector<const vrml::Scene*> inline_worlds_;  // each Inline's world held, for its ROUTEs
-  std::uint32_t scripts_loaded_to_ = 0;        // nodes_ below it were looked at by load_scripts()
-  bool loaded_ = false;                        // the load's Scripts were loaded
+  std::uint32_t held_at_load_ = 0;       // nodes_ below it are the scene's (the rest were made)
+  std::uint32_t scripts_loaded_to_ = 0;  // nodes_ below it were looked at by load_scripts()
+  bool loaded_ = false;                  // the load's Scripts were loaded
   std::vector<std::uint32_t> script_touched_;  // Scripts that got events this step
   std::vector<std::string> log_;
   std::string description_;
