@@ -1,4 +1,5 @@
-# Programs: the `hanim` command (subcommands parse, motion, ...) and hanim-view (view/).
+# Programs: the `hanim` command (subcommands parse, motion, ...) and hanim-view (view/), with the
+# viewers' GL-free core (core/).
 add_executable(hanim cli/main.cpp cli/parse_command.cpp cli/motion_command.cpp cli/eval_command.cpp
   cli/stream_commands.cpp cli/serve_command.cpp cli/play_command.cpp
   cli/pack_command.cpp)
@@ -15,5 +16,6 @@ target_compile_definitions(hanim PRIVATE HANIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}
 target_link_libraries(hanim PRIVATE ZLIB::ZLIB)
 install(TARGETS hanim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 if(HANIM_BUILD_RENDERER AND TARGET hanim_render)
+  add_subdirectory(core)  # hanim::viewer_core, which view/ and the web player (web/) share
   add_subdirectory(view)
 endif()

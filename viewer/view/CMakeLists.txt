@@ -14,9 +14,9 @@ target_include_directories(hanim_view_stream PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hanim_view_stream PUBLIC hanim::hanim hanim::stream hanim::net PRIVATE hanim_warnings)
 add_executable(hanim-view main.cpp heap.cpp load.cpp motion.cpp world_run.cpp events.cpp navigate.cpp
   headless.cpp ${view_window})
-target_link_libraries(hanim-view PRIVATE hanim_view_stream hanim::render hanim::render_osmesa
-  hanim::hanim hanim::stream hanim::net hanim::vrml hanim::runtime hanim_warnings CLI11::CLI11
-  $<$<BOOL:${glfw3_FOUND}>:glfw>)
+target_link_libraries(hanim-view PRIVATE hanim_view_stream hanim::viewer_core hanim::render
+  hanim::render_osmesa hanim::hanim hanim::stream hanim::net hanim::vrml hanim::runtime
+  hanim_warnings CLI11::CLI11 $<$<BOOL:${glfw3_FOUND}>:glfw>)
 # The option parsing shared with the `hanim` command (viewer/cli/options.hpp).
 target_include_directories(hanim-view PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../cli)
 install(TARGETS hanim-view RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

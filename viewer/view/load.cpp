@@ -4,7 +4,6 @@
 #include <filesystem>
 
 #include "hanim/core/diagnostics.hpp"
-#include "hanim/hanim/recognize.hpp"
 #include "hanim/render/camera.hpp"
 #include "view.hpp"
 
@@ -87,7 +86,7 @@ int load_world(const Options& opt, Loaded& loaded) {
   for (const vrml::Diagnostic& d : loaded.parsed.diagnostics)
     if (!opt.quiet || d.severity == vrml::Severity::Error)
       std::fprintf(stderr, "%s\n", vrml::format(d).c_str());
-  if (errors && loaded.parsed.bytes_read == 0) {
+  if (!viewer::parse_usable(loaded.parsed)) {
     std::fprintf(stderr, "hanim-view: cannot load '%s'\n", opt.world.c_str());
     return 1;
   }
@@ -101,7 +100,7 @@ int load_world(const Options& opt, Loaded& loaded) {
 
   render::WorldOptions wo;
   if (po.resolver) wo.resolver = po.resolver;
-  render::Status s = render::build_world(*loaded.parsed.scene, wo, loaded.world);
+  render::Status s = viewer::build_loaded_world(loaded, wo);
   const double t2 = now_seconds();
   if (!opt.quiet)
     for (const render::WorldWarning& w : loaded.world.warnings)
@@ -110,13 +109,6 @@ int load_world(const Options& opt, Loaded& loaded) {
   if (!s) {
     std::fprintf(stderr, "hanim-view: %s\n", render::format(s).c_str());
     return 1;
-  }
-  const std::vector<HumanoidFound> humanoids = find_humanoids(*loaded.parsed.scene);
-  if (!humanoids.empty()) {
-    loaded.humanoid = humanoids[0].node;
-    loaded.joints = humanoids[0].joints;
-    loaded.joint_parents = humanoids[0].joint_parents;
-    loaded.humanoid_name = humanoids[0].name;
   }
   // A humanoid world without a Viewpoint is seen from the spec's default place (0 0 10), where
   // a figure at the origin looks small: say how to frame it.

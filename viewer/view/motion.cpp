@@ -13,9 +13,7 @@
 
 #include "hanim/core/file.hpp"
 #include "hanim/hanim/motion_file.hpp"
-#include "hanim/hanim/retarget.hpp"
 #include "hanim/net/client.hpp"
-#include "hanim/stream/clip_stream.hpp"
 #include "stream_clip.hpp"
 #include "view.hpp"
 
@@ -168,9 +166,8 @@ int prepare_motion(const Options& opt, const Loaded& loaded, Animator& a) {
     std::fprintf(stderr, "hanim-view: '%s' has no humanoid to move\n", opt.world.c_str());
     return 1;
   }
-  std::vector<SkeletonResult> skeletons = build_skeletons(*loaded.parsed.scene);
-  if (skeletons.empty() || !skeletons[0].ok) return 1;
-  a.skeleton = std::move(skeletons[0].skeleton);
+  std::string unused;  // the world has a humanoid: said above
+  if (!viewer::humanoid_skeleton(loaded, a.skeleton, unused)) return 1;
   const Skeleton& s = a.skeleton;
 
   if (opt.motion.rfind("http://", 0) == 0) {
@@ -235,23 +232,18 @@ int prepare_motion(const Options& opt, const Loaded& loaded, Animator& a) {
       std::fprintf(stderr, "%s: error: cannot read file: %s\n", opt.motion.c_str(), why.c_str());
       return 1;
     }
-    stream::DecodedStream d = stream::decode_stream(bytes);
-    for (const codec::StreamError& e : d.errors)
+    viewer::MotionOnSkeleton m = viewer::stream_motion(bytes, s);
+    for (const codec::StreamError& e : m.stream_errors)
       if (!opt.quiet)
         std::fprintf(stderr, "%s: %s at byte %llu\n", opt.motion.c_str(),
                      std::string(codec::message_text(e.code)).c_str(),
                      static_cast<unsigned long long>(e.offset));
-    // A stream names its joints: it plays on a figure with those joint names.
-    const BvhSkeleton bs = bvh_skeleton_of(s);
-    Clip on;
-    if (d.blocks == 0 || !stream::clip_on_skeleton(d.clip, bs, on, d.position_joint)) {
+    if (!m.ok) {
       std::fprintf(stderr, "hanim-view: the stream '%s' does not fit the humanoid of '%s'\n",
                    opt.motion.c_str(), opt.world.c_str());
       return 1;
     }
-    RetargetResult r = retarget(bs, on, s);
-    if (!r.ok) return 1;
-    a.clip = std::move(r.clip);
+    a.clip = std::move(m.clip);
     a.description = opt.motion + " (stream)";
     // What the stream costs on the wire on average (definition packet included), for the title.
     if (a.clip.frame_count > 0 && a.clip.frame_rate > 0)
@@ -264,11 +256,11 @@ int prepare_motion(const Options& opt, const Loaded& loaded, Animator& a) {
     MotionFile m = load_motion(opt.motion, mo);
     report(opt, m.diagnostics);
     if (!m.ok) return 1;
-    RetargetResult r = retarget(m.skeleton, m.clip, s);
+    viewer::MotionOnSkeleton r = viewer::retarget_motion(m.skeleton, m.clip, s);
     if (!opt.quiet) report(opt, r.diagnostics);
     if (!r.ok) return 1;
     a.clip = std::move(r.clip);
-    a.description = opt.motion + " (rig " + r.mapping.rig + ")";
+    a.description = opt.motion + " (rig " + r.rig + ")";
   }
   a.setup = make_fk_setup(s);
   a.pose = Pose::rest(s);
@@ -286,16 +278,6 @@ int prepare_motion(const Options& opt, const Loaded& loaded, Animator& a) {
   return 0;
 }
 
-std::size_t Animator::frame_at(double seconds) const {
-  if (clip.frame_count == 0) return 0;
-  // Loops: a walk cycle keeps walking, and frame numbers past the end stay meaningful. A
-  // stream still arriving holds its last frame instead (it is buffering).
-  const long n = std::lround(seconds * clip.frame_rate);
-  const long count = static_cast<long>(clip.frame_count);
-  if (streaming) return static_cast<std::size_t>(std::clamp(n, 0L, count - 1));
-  return static_cast<std::size_t>(((n % count) + count) % count);
-}
-
 Vec3 Animator::travel_at(double seconds) const {
   if (clip.frame_count == 0) return {};
   // Where the figure is now, in the world, relative to where the file stands it (the camera was
@@ -306,15 +288,6 @@ Vec3 Animator::travel_at(double seconds) const {
   const Vec3 d = transform_point(above, clip.root_translation[frame_at(seconds)]) -
                  transform_point(above, rest);
   return {d.x, 0, d.z};
-}
-
-bool Animator::post_pose(double seconds, runtime::JointEvents& events) {
-  if (clip.frame_count == 0) return false;
-  const std::size_t f = frame_at(seconds);
-  if (f == posted_frame) return false;
-  sample_clip_frame(clip, f, pose);
-  posted_frame = f;
-  return events.post(pose) > 0;
 }
 
 }  // namespace hanim::view

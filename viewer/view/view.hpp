@@ -17,6 +17,9 @@
 #include "hanim/runtime/joint_events.hpp"
 #include "hanim/runtime/runtime.hpp"
 #include "hanim/runtime/script.hpp"
+#include "hanim/viewer/motion.hpp"
+#include "hanim/viewer/run.hpp"
+#include "hanim/viewer/world.hpp"
 #include "hanim/vrml/parser.hpp"
 
 namespace hanim::view {
@@ -103,15 +106,8 @@ bool navigate(const Navigation& nav, const NavigationKeys& keys, double seconds,
 // 2 after a usage error; both already printed).
 int parse_options(int argc, char** argv, Options& opt);
 
-// The world as parsed and flattened, plus the humanoid skeleton if there is one.
-struct Loaded {
-  vrml::ParseResult parsed;
-  render::World world;
-  const vrml::Node* humanoid = nullptr;   // the first humanoid, if any
-  std::vector<const vrml::Node*> joints;  // of the first humanoid
-  std::vector<int> joint_parents;
-  std::string humanoid_name;
-};
+// The world as parsed and flattened, plus the humanoid if there is one (the viewer core's).
+using Loaded = viewer::LoadedWorld;
 
 // The directories files may be read from: opt.allow and the world's own directory.
 std::vector<std::string> world_roots(const Options& opt);
@@ -125,22 +121,17 @@ std::vector<Vec3> skeleton_positions(const Loaded& loaded);
 
 struct StreamFeed;  // a stream URL being received (motion.cpp)
 
-// The humanoid's motion: a clip on its skeleton, whose frames enter the world's Joint nodes as
-// events (post_pose). Inactive (a still figure) without motion.
-struct Animator {
-  Skeleton skeleton;
+// The humanoid's motion (the viewer core's Motion: a clip on its skeleton, whose frames enter the
+// world's Joint nodes as events, post_pose), with what hanim-view adds: FK for --follow, and a
+// stream URL received on a thread. Inactive (a still figure) without motion.
+struct Animator : viewer::Motion {
   FkSetup setup;
-  Clip clip;
-  Pose pose;
-  Mat4 above;  // the world's transform above the Humanoid node
-  bool active = false;
-  std::string description;
+  Mat4 above;                         // the world's transform above the Humanoid node
   double stream_bits_per_second = 0;  // a .hms stream played: its size over its duration
   // A stream URL played: its frames arrive while it plays (a net::StreamClient on a thread).
   // Until the stream ends, time past the frames received holds the last one (buffering)
-  // instead of looping.
+  // instead of looping (Motion::streaming).
   std::shared_ptr<StreamFeed> feed;
-  bool streaming = false;
   // Takes the frames received since the last call into `clip` (StreamClipBuilder, in
   // stream_clip.hpp: only those are converted, so a frame costs the same at minute 30 of a live
   // stream as at minute 1). True when the clip grew or the stream's end was first seen.
@@ -160,26 +151,16 @@ struct Animator {
   // is no stream URL, no manifest, no such representation, or the stream has ended; otherwise
   // `message` says what was chosen.
   bool choose_representation(int index, std::string& message);
-  // The clip frame shown at `seconds` (the clip loops).
-  std::size_t frame_at(double seconds) const;
   // How far the root is across the floor (x, z) from where the world's file stands it.
   Vec3 travel_at(double seconds) const;
-  // The motion as events (issue 15): posts the clip frame shown at `seconds` into the
-  // humanoid's Joints (set_rotation, set_translation) for the runtime's next advance, unless it
-  // is the frame posted last (a frame is one event per joint, at the timestamp it is first
-  // shown). True when it posted.
-  bool post_pose(double seconds, runtime::JointEvents& events);
-  std::size_t posted_frame = SIZE_MAX;
 };
 
 // The world as VRML97 runs it: the runtime on the loaded scene, driven by the world clock
 // (headless frame N is time N / fps; the window's wall clock since load), and the fields its
 // cascades change carried into the drawn World and the renderer's copy of it. A motion given on
 // the command line (Animator) enters the humanoid's Joints as events (drive(), post_pose()).
-struct WorldRun {
-  std::unique_ptr<runtime::ScriptEngine> scripts;  // before runtime: it outlives it
-  std::unique_ptr<runtime::Runtime> runtime;
-  std::unique_ptr<render::WorldUpdater> updater;
+// The runtime, updater, joint events and binding are the viewer core's (RunningWorld).
+struct WorldRun : viewer::RunningWorld {
   std::size_t reported = 0;  // runtime diagnostics printed so far
   std::size_t printed = 0;   // script log lines printed so far
   bool quiet = false;
@@ -207,10 +188,8 @@ struct WorldRun {
   // Moves `camera` for the keys held since the last call (world time `t`), as the world's
   // NavigationInfo says. True when it moved.
   bool navigate(double t, render::Camera& camera, const Loaded& loaded);
-  // The motion given on the command line, as events into the first humanoid's Joints (made by
-  // drive()); null without one.
-  std::unique_ptr<runtime::JointEvents> joint_events;
-  // After start(): resolves the Joint eventIns of `skeleton` (the Animator's) in the runtime.
+  // After start(): resolves the Joint eventIns of `skeleton` (the Animator's) in the runtime,
+  // into joint_events, warning (unless quiet) of joints that take no events.
   void drive(const Skeleton& skeleton);
   // Binding (set_bind, a link to "#Name"): when the runtime's bound nodes changed since
   // `binds_seen` (set after the load's advance, so the camera chosen at load stays), takes the

@@ -30,19 +30,13 @@ int WorldRun::start(const Options& opt, const Loaded& loaded) {
     events_path = opt.events;
   }
   // Scripts run in Duktape, reading .js files under the same roots as the world's own files.
-  scripts = runtime::make_duktape_engine();
-  runtime::RuntimeOptions ro;
-  ro.scripts = scripts.get();
-  ro.frame_rate = opt.fps;
-  ro.resolver = vrml::FileResolver(world_roots(opt));
-  runtime = std::make_unique<runtime::Runtime>(*loaded.parsed.scene, ro);
+  start_runtime(*loaded.parsed.scene, loaded.world, opt.fps, vrml::FileResolver(world_roots(opt)));
   has_pointer_sensors = !events.empty();  // --events picks whatever the world has
   for (const vrml::Node* n : loaded.parsed.scene->reachable_nodes())
     if (n->type && (n->type->name == "TouchSensor" || n->type->name == "PlaneSensor" ||
                     n->type->name == "SphereSensor" || n->type->name == "CylinderSensor" ||
                     n->type->name == "Anchor"))
       has_pointer_sensors = true;
-  updater = std::make_unique<render::WorldUpdater>(loaded.world);
   if (!start_viewpoint.empty()) {
     const vrml::Node* vp = nullptr;
     for (const vrml::Node* n : loaded.parsed.scene->reachable_nodes())
@@ -72,26 +66,16 @@ int WorldRun::start(const Options& opt, const Loaded& loaded) {
 }
 
 bool WorldRun::bound_camera(const Loaded& loaded, render::Camera& camera) {
-  if (!runtime || runtime->binds() == binds_seen) return false;
-  binds_seen = runtime->binds();
+  if (!binds_changed()) return false;
   if (const runtime::Runtime::BoundNode nav = runtime->bound("NavigationInfo"); nav.node)
     navigation = read_navigation(nav.node, nav.frame);
-  const runtime::Runtime::BoundNode b = runtime->bound("Viewpoint");
-  if (b.node == viewpoint_seen) return false;
-  viewpoint_seen = b.node;
-  if (!b.node) return false;  // the stack emptied: the view stays where it is
-  for (const render::ViewpointData& vp : loaded.world.viewpoints)
-    if (vp.source == b.node && vrml::same_expansion(vp.frame, b.frame)) {
-      std::vector<Mat4> transforms;
-      render::compute_transforms(loaded.world, nullptr, transforms);
-      camera = render::viewpoint_camera(loaded.world, transforms, &vp);
-      if (!quiet)
-        std::fprintf(stderr, "hanim-view: Viewpoint %s bound\n",
-                     vp.description.empty() ? ("'" + b.node->def_name + "'").c_str()
-                                            : ("\"" + vp.description + "\"").c_str());
-      return true;
-    }
-  return false;  // one the drawing does not have (inside an Inline or a hidden choice)
+  const render::ViewpointData* vp = bound_viewpoint(loaded.world, camera);
+  if (!vp) return false;
+  if (!quiet)
+    std::fprintf(stderr, "hanim-view: Viewpoint %s bound\n",
+                 vp->description.empty() ? ("'" + vp->source->def_name + "'").c_str()
+                                         : ("\"" + vp->description + "\"").c_str());
+  return true;
 }
 
 bool WorldRun::navigate(double t, render::Camera& camera, const Loaded& loaded) {
@@ -111,9 +95,8 @@ bool WorldRun::navigate(double t, render::Camera& camera, const Loaded& loaded) 
 }
 
 void WorldRun::drive(const Skeleton& skeleton) {
-  if (!runtime || skeleton.joint_count() == 0) return;
-  joint_events = std::make_unique<runtime::JointEvents>(*runtime, skeleton);
-  if (joint_events->missing() > 0 && !quiet)
+  viewer::RunningWorld::drive(skeleton);
+  if (joint_events && joint_events->missing() > 0 && !quiet)
     std::fprintf(stderr, "hanim-view: warning: %zu of %zu joints take no set_rotation events\n",
                  joint_events->missing(), joint_events->joint_count());
 }
@@ -145,8 +128,7 @@ bool WorldRun::follow_link(const Options& opt, Loaded& loaded, Options& o) {
 
 void WorldRun::loaded_at(const Loaded& loaded, render::Camera& camera) {
   if (!runtime) return;
-  binds_seen = runtime->binds();
-  viewpoint_seen = runtime->bound("Viewpoint").node;
+  viewer::RunningWorld::loaded_at();
   if (start_viewpoint.empty()) return;
   // A link to "world.wrl#Name": that Viewpoint, bound in the load's timestamp, is the camera.
   viewpoint_seen = loaded.world.viewpoint.source;
@@ -185,17 +167,7 @@ bool WorldRun::advance(double seconds, Loaded& loaded, render::Renderer& rendere
                    r.viewpoint.c_str());
     }
   }
-  if (runtime->changed().empty() && runtime->changed_in_bodies().empty()) return false;
-  std::vector<render::WorldUpdater::BodyChange> bodies;
-  for (const runtime::Runtime::BodyNode& b : runtime->changed_in_bodies())
-    bodies.push_back({b.node, b.frame});
-  const render::WorldUpdateStats st = updater->apply_all(
-      loaded.world, runtime->changed(), bodies,
-      [this](const vrml::Node* n, std::string_view member) { return runtime->value(n, member); },
-      [this](const vrml::Node* n, const vrml::InstanceFrame* f, std::string_view member) {
-        return runtime->value(n, f, member);
-      });
-  if (!st.any()) return false;
+  if (!apply_changes(loaded.world)) return false;
   if (render::Status s = renderer.update_state(loaded.world); !s) {
     if (!quiet) std::fprintf(stderr, "hanim-view: %s\n", render::format(s).c_str());
     return false;

@@ -43,10 +43,11 @@ add_subdirectory(${HANIM_ROOT}/runtime runtime)
 add_subdirectory(${HANIM_ROOT}/codec codec)
 add_subdirectory(${HANIM_ROOT}/stream stream)
 include(cmake/render.cmake)  # hanim::render for WebGL 2
+add_subdirectory(${HANIM_ROOT}/viewer/core viewer_core)  # what hanim-view does alike, GL-free
 
 # The module: a C API (player.cpp) for the element, one .js + .wasm pair.
 add_executable(hanim-player src/player.cpp)
-target_link_libraries(hanim-player PRIVATE hanim::render hanim::runtime hanim::stream hanim::hanim
+target_link_libraries(hanim-player PRIVATE hanim::viewer_core hanim::render hanim::runtime hanim::stream hanim::hanim
   hanim::vrml hanim_warnings)
 target_compile_options(hanim-player PRIVATE -Werror)  # the player's own code, always
 set_target_properties(hanim-player PROPERTIES SUFFIX ".js"

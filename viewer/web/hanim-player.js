@@ -26,6 +26,62 @@
   const sleep = (ms) => new Promise((resolve) => setTimeout(resolve, ms));
   const clock = () => performance.now() / 1000;  // the core's `now`: seconds, monotonic
   let counter = 0;
+  // Settled quietly: a promise started early (a fetch) whose failure is reported when awaited.
+  const early = (p) => {
+    p.catch(() => {});
+    return p;
+  };
+
+  // What the first frame waits for longest, started when the script runs, once per page
+  // (docs/PERFORMANCE.md, "first frame"): the browser's first WebGL context (on software GL, SwiftShader's start-up:
+  // about 1 s on a quiet machine, several on a loaded one, and the main thread blocked while a
+  // page's getContext waits for it) is made in a worker on an OffscreenCanvas, so that the page's
+  // own context later comes at once; and the module is fetched and compiled while the page goes
+  // on (compileStreaming, served as application/wasm). The worker stays until the page's context
+  // is made.
+  let gpu = null, wasm = null;
+  function warmGpu() {
+    if (gpu) return gpu.ready;
+    gpu = { worker: null, ready: Promise.resolve(false) };
+    if (typeof Worker !== "function" || typeof OffscreenCanvas !== "function") return gpu.ready;
+    try {
+      const code = "onmessage = (e) => { let ok = false; try { ok = !!e.data.getContext('webgl2'); }" +
+        " catch (x) {} postMessage(ok); };";
+      const url = URL.createObjectURL(new Blob([code], { type: "text/javascript" }));
+      const worker = new Worker(url);
+      URL.revokeObjectURL(url);
+      const canvas = new OffscreenCanvas(1, 1);
+      gpu.worker = worker;
+      gpu.ready = new Promise((resolve) => {
+        worker.onmessage = (e) => resolve(!!e.data);
+        worker.onerror = () => resolve(false);
+        setTimeout(() => resolve(false), 20000);  // the page's own getContext then says
+      });
+      worker.postMessage(canvas, [canvas]);
+    } catch (e) {
+      gpu.ready = Promise.resolve(false);  // a page whose policy forbids blob: workers
+    }
+    return gpu.ready;
+  }
+  function gpuDone() {
+    if (gpu && gpu.worker) gpu.worker.terminate();
+    if (gpu) gpu.worker = null;
+  }
+  function compileWasm() {
+    if (wasm) return wasm;
+    const url = new URL("hanim-player.wasm", scriptUrl).href;
+    const bytes = () => fetch(url, { credentials: "same-origin" }).then((r) => {
+      if (!r.ok) throw new Error(`${url}: HTTP ${r.status}`);
+      return r.arrayBuffer();
+    }).then((b) => WebAssembly.compile(b));
+    // compileStreaming refuses a server's wrong MIME type: the bytes are compiled whole then.
+    wasm = typeof WebAssembly.compileStreaming === "function"
+      ? WebAssembly.compileStreaming(fetch(url, { credentials: "same-origin" })).catch(bytes)
+      : bytes();
+    return early(wasm);
+  }
+
+  const isManifest = (url) => /manifest\.json(\?|#|$)/.test(url);
 
   async function fetchBytes(url, what) {
     let res;
@@ -109,7 +165,12 @@ hanim-player .hp-message { position: absolute; left: 0; right: 0; top: 40%; marg
       this._bar.append(this._button, this._menu);
       this.append(this._canvas, this._overlay, this._messageBox, this._bar);
       this._pointerInput();
-      this._ready = this._start().catch((e) => this._fail(e.message || String(e)));
+      warmGpu();
+      compileWasm();
+      this._ready = this._start().catch((e) => {
+        gpuDone();
+        this._fail(e.message || String(e));
+      });
     }
 
     disconnectedCallback() {
@@ -185,39 +246,68 @@ hanim-player .hp-message { position: absolute; left: 0; right: 0; top: 40%; marg
     // --- loading ----------------------------------------------------------------------------
     async _start() {
       if (!moduleFactory) throw new Error("the hanim-player module is missing from this script");
-      const m = await moduleFactory({
-        locateFile: (path) => new URL(path, scriptUrl).href,
-        print: () => {},
-        printErr: () => {},
-      });
-      this._m = m;
-      const debug = this.hasAttribute("debug") ? 1 : 0;
-      this._player = m.ccall("hp_create", "number", ["string", "number", "number", "number"],
-        ["#" + this._canvas.id, this._canvas.width, this._canvas.height, debug]);
-      if (!this._player) throw new Error(m.UTF8ToString(m._hp_create_error()));
+      performance.mark("hanim-start");
       const worldAttr = this.getAttribute("world");
       if (!worldAttr) throw new Error("no world attribute");
+      // Everything fetched at once, while the module compiles and the GL starts.
       const worldUrl = new URL(worldAttr, document.baseURI).href;
-      const world = await fetchBytes(worldUrl, "world");
+      const worldBytes = early(fetchBytes(worldUrl, "world"));
+      const motion = this.getAttribute("motion");
+      const motionUrl = motion ? new URL(motion, document.baseURI).href : "";
+      const motionBytes = motion ? early(fetchBytes(motionUrl, "motion")) : null;
+      const stream = this.getAttribute("stream");
+      if (stream) {
+        this._streamUrl = new URL(stream, document.baseURI).href;
+        if (isManifest(this._streamUrl))
+          this._manifestBytes = early(fetchBytes(this._streamUrl, "manifest"));
+      }
+      let refused;
+      const failed = new Promise((_, reject) => (refused = reject));
+      const m = await Promise.race([failed, moduleFactory({
+        locateFile: (path) => new URL(path, scriptUrl).href,
+        // The module compiled already (compileWasm), instantiated here.
+        instantiateWasm: (imports, done) => {
+          compileWasm().then((module) => WebAssembly.instantiate(module, imports)
+            .then((instance) => done(instance, module)))
+            .catch((e) => refused(new Error(`the module cannot be loaded (${e.message || e})`)));
+          return {};
+        },
+        print: () => {},
+        printErr: () => {},
+      })]);
+      this._m = m;
+      performance.mark("hanim-module");
+      this._player = m._hp_new();
+      if (!this._player) throw new Error("out of memory");
+      // The world and the motion parsed and put on the humanoid before the canvas is: no GL yet.
+      const world = await worldBytes;
+      performance.mark("hanim-world-fetched");
       const loaded = this._call("hp_load_world", worldUrl, world);
       if (loaded === 1) throw new Error(this._message() || `world ${worldUrl} cannot be loaded`);
-      if (loaded === 2) this._fail(this._message(), true);  // drawn as far as it could be read
-      const motion = this.getAttribute("motion");
+      const worldMessage = loaded === 2 ? this._message() : "";
+      performance.mark("hanim-world-loaded");
       if (motion) {
-        const url = new URL(motion, document.baseURI).href;
-        const bytes = await fetchBytes(url, "motion");
-        const r = this._call("hp_load_motion", url, bytes);
+        const r = this._call("hp_load_motion", motionUrl, await motionBytes);
         if (r === 1) throw new Error(this._message());
         if (r === 2) this._fail(this._message(), true);
         this._stats.representation = "file";
+        performance.mark("hanim-motion-loaded");
       }
+      await warmGpu();
+      performance.mark("hanim-gpu");
+      const debug = this.hasAttribute("debug") ? 1 : 0;
+      const attached = m.ccall("hp_attach", "number", ["number", "string", "number", "number",
+        "number"], [this._player, "#" + this._canvas.id, this._canvas.width, this._canvas.height,
+        debug]);
+      gpuDone();
+      if (attached !== 0) throw new Error(this._message());
+      performance.mark("hanim-context");
+      if (worldMessage) this._fail(worldMessage, true);  // drawn as far as it could be read
       this._draw(0);
       this._emit("ready", { world: worldUrl });
-      const stream = this.getAttribute("stream");
       const autoplay = this.getAttribute("autoplay") !== "off";
       if (stream) {
         if (this.getAttribute("representation")) this._forced = this.getAttribute("representation");
-        this._streamUrl = new URL(stream, document.baseURI).href;
         await this._openStream(this._streamUrl, autoplay);
       } else if (autoplay && !this.hasAttribute("debug")) {
         this.play();
@@ -229,8 +319,8 @@ hanim-player .hp-message { position: absolute; left: 0; right: 0; top: 40%; marg
     // representation's .hms URL.
     async _openStream(url, autoplay) {
       let text = "";
-      if (/manifest\.json(\?|#|$)/.test(url)) {
-        text = new TextDecoder().decode(await fetchBytes(url, "manifest"));
+      if (isManifest(url)) {
+        text = new TextDecoder().decode(await (this._manifestBytes || fetchBytes(url, "manifest")));
         let manifest = null;
         try {
           manifest = JSON.parse(text);
@@ -528,5 +618,11 @@ hanim-player .hp-message { position: absolute; left: 0; right: 0; top: 40%; marg
     }
   }
 
+  // Including the script is asking for the player: the GL start and the module's compile begin
+  // as the script runs (in a page's <head>, before the element is parsed), not at the element.
+  if (moduleFactory) {
+    warmGpu();
+    compileWasm();
+  }
   if (!customElements.get("hanim-player")) customElements.define("hanim-player", HanimPlayer);
 })();

@@ -115,6 +115,10 @@ def main():
                 first = browser.metrics("hanim-first-frame")
                 print(f"web_player_test: first frame {first['mark']:.0f} ms after navigation "
                       f"(load event {first['load']:.0f} ms)")
+                steps = browser.eval("performance.getEntriesByType('mark').filter(m => "
+                                     "m.name.startsWith('hanim-')).map(m => m.name.slice(6) + "
+                                     "' ' + m.startTime.toFixed(0)).join(', ')")
+                print(f"web_player_test: its steps (ms after navigation): {steps}")
                 for frame in FRAMES:
                     browser.canvas_png(
                         str(tmp / f"web_{frame:02d}.png"),

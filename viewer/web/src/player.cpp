@@ -8,13 +8,13 @@
 // reason (the last failing call's, or the last load's diagnostics). Nothing throws across the
 // API; the strings returned stay valid until the next call on the same player.
 //
-// hanim-view's headless path is followed step for step (viewer/view/headless.cpp, load.cpp,
-// world_run.cpp, motion.cpp), so a frame at time t is the frame hanim-view --headless draws at
-// t: the world parsed and flattened, uploaded, the humanoid's motion retargeted onto its
-// skeleton, each frame's pose posted into its Joints as events (runtime::JointEvents) and the
-// runtime's changes carried into the drawing (render::WorldUpdater). That code is not a library
-// there (it prints, reads files, and links the libcurl client), so its few steps are written
-// again here; see the report of issue 16 for what should move into a shared viewer library.
+// hanim-view's headless path is followed step for step, through the same GL-free viewer core
+// (hanim/viewer/: world.hpp, motion.hpp, run.hpp), so a frame at time t is the frame hanim-view
+// --headless draws at t: the world parsed and flattened, uploaded, the humanoid's motion
+// retargeted onto its skeleton, each frame's pose posted into its Joints as events
+// (runtime::JointEvents) and the runtime's changes carried into the drawing
+// (render::WorldUpdater). What is the page's own: files from memory, fetch() as the stream's
+// transport, the WebGL 2 context, and messages instead of printing.
 #include <GLES3/gl3.h>
 #include <emscripten/emscripten.h>
 #include <emscripten/html5.h>
@@ -33,25 +33,16 @@
 #include "hanim/codec/decoder.hpp"
 #include "hanim/codec/format.hpp"
 #include "hanim/hanim/bvh.hpp"
-#include "hanim/hanim/fk.hpp"
-#include "hanim/hanim/pose.hpp"
-#include "hanim/hanim/recognize.hpp"
-#include "hanim/hanim/retarget.hpp"
-#include "hanim/hanim/skeleton.hpp"
 #include "hanim/render/camera.hpp"
 #include "hanim/render/renderer.hpp"
 #if __has_include("hanim/render/webgl.hpp")
 #include "hanim/render/webgl.hpp"
 #endif
-#include "hanim/render/world.hpp"
-#include "hanim/render/world_update.hpp"
-#include "hanim/runtime/joint_events.hpp"
-#include "hanim/runtime/runtime.hpp"
-#include "hanim/runtime/script.hpp"
 #include "hanim/stream/client_core.hpp"
-#include "hanim/stream/clip_stream.hpp"
-#include "hanim/stream/recorder.hpp"
 #include "hanim/stream/transport.hpp"
+#include "hanim/viewer/motion.hpp"
+#include "hanim/viewer/run.hpp"
+#include "hanim/viewer/world.hpp"
 #include "hanim/vrml/parser.hpp"
 #include "hanim/vrml/resolver.hpp"
 
@@ -166,31 +157,22 @@ struct Player {
   std::string json;
   MemoryFiles files;
 
-  // The world (as headless.cpp's Loaded and WorldRun).
+  // The world and its runtime (the viewer core's, as hanim-view holds them).
   std::string world_url;
-  vrml::ParseResult parsed;
-  render::World world;
-  bool loaded = false;
-  const vrml::Node* humanoid = nullptr;
-  std::unique_ptr<runtime::ScriptEngine> scripts;  // before runtime: it outlives it
-  std::unique_ptr<runtime::Runtime> run;
-  std::unique_ptr<render::WorldUpdater> updater;
-  std::unique_ptr<runtime::JointEvents> joint_events;
-  double run_time = -1;  // the runtime's last timestamp
-  std::uint64_t binds_seen = 0;
-  const vrml::Node* viewpoint_seen = nullptr;
+  viewer::LoadedWorld loaded;
+  bool has_world = false;  // parsed and flattened
+  bool uploaded = false;   // and on the GPU (hp_attach)
+  viewer::RunningWorld run;  // after `loaded`: it ends before the scene it runs on
+  double run_time = -1;      // the runtime's last timestamp (-1: none since start_runtime)
 
   // The camera: the world's (its first Viewpoint) until the page moves it.
   render::Camera camera;
   Vec3 target;
 
-  // The motion (as motion.cpp's Animator).
-  Skeleton skeleton;
-  Clip clip;
-  Pose pose;
-  bool motion = false;
-  std::size_t posted_frame = SIZE_MAX;
-  std::string motion_description;
+  // The motion (the viewer core's, as hanim-view's Animator): a whole file's clip, or a stream's
+  // latest pose.
+  viewer::Motion motion;
+  bool moving = false;               // a motion (file or stream) drives the humanoid's Joints
   std::unique_ptr<CoreStream> live;  // destroyed before the rest: it calls nothing on exit
   std::size_t frames_drawn = 0;
 };
@@ -215,142 +197,96 @@ void reset_camera(Player& p) {
 
 // The runtime from the world's load (WorldRun::start), no events yet.
 void start_runtime(Player& p) {
-  p.joint_events.reset();
-  p.run.reset();
-  p.scripts = runtime::make_duktape_engine();
-  runtime::RuntimeOptions ro;
-  ro.scripts = p.scripts.get();
-  ro.frame_rate = 30;
-  ro.resolver = [&p](std::string_view url, std::string_view base) { return p.files(url, base); };
-  p.run = std::make_unique<runtime::Runtime>(*p.parsed.scene, ro);
-  p.updater = std::make_unique<render::WorldUpdater>(p.world);
-  if (p.motion && p.skeleton.joint_count() > 0)
-    p.joint_events = std::make_unique<runtime::JointEvents>(*p.run, p.skeleton);
+  p.run.start_runtime(
+      *p.loaded.parsed.scene, p.loaded.world, 30,
+      [&p](std::string_view url, std::string_view base) { return p.files(url, base); });
+  if (p.moving) p.run.drive(p.motion.skeleton);
   p.run_time = -1;
-  p.posted_frame = SIZE_MAX;
-  p.binds_seen = 0;
-  p.viewpoint_seen = nullptr;
+  p.motion.posted_frame = SIZE_MAX;
 }
 
-// The clip frame shown at `seconds` (Animator::frame_at): the clip loops.
-std::size_t frame_at(const Player& p, double seconds) {
-  if (p.clip.frame_count == 0) return 0;
-  const long n = std::lround(seconds * p.clip.frame_rate);
-  const long count = static_cast<long>(p.clip.frame_count);
-  return static_cast<std::size_t>(((n % count) + count) % count);
-}
-
-// One timestamp of the world at `seconds` (WorldRun::advance): the motion's frame posted into
-// the Joints, the cascade, its changes into the World and the renderer's copy.
+// One timestamp of the world at `seconds` (headless.cpp's step): the motion's frame posted into
+// the Joints, the cascade, a newly bound Viewpoint as the camera, the changes into the World and
+// the renderer's copy.
 void advance(Player& p, double seconds) {
-  if (!p.run) return;
+  if (!p.run.runtime) return;
   if (seconds < p.run_time) start_runtime(p);  // back in time: the world from its load again
-  if (p.live) {
-    // The stream's latest frame (hp_stream_tick took it from the core), posted once.
-    if (p.joint_events && p.live->pose_new) {
+  const bool load = p.run_time < 0;
+  if (p.run.joint_events) {
+    if (!p.live) {
+      p.motion.post_pose(seconds, *p.run.joint_events);
+    } else if (p.live->pose_new) {
+      // The stream's latest frame (hp_stream_tick took it from the core), posted once.
       p.live->pose_new = false;
-      p.joint_events->post(p.pose);
-    }
-  } else if (p.joint_events && p.clip.frame_count > 0) {
-    const std::size_t f = frame_at(p, seconds);
-    if (f != p.posted_frame) {
-      sample_clip_frame(p.clip, f, p.pose);
-      p.posted_frame = f;
-      p.joint_events->post(p.pose);
+      p.run.joint_events->post(p.motion.pose);
     }
   }
-  p.run->advance(seconds);
+  p.run.runtime->advance(seconds);
   p.run_time = seconds;
-  // A newly bound Viewpoint becomes the camera (WorldRun::bound_camera).
-  if (p.run->binds() != p.binds_seen) {
-    p.binds_seen = p.run->binds();
-    const runtime::Runtime::BoundNode b = p.run->bound("Viewpoint");
-    if (b.node && b.node != p.viewpoint_seen) {
-      for (const render::ViewpointData& vp : p.world.viewpoints)
-        if (vp.source == b.node && vrml::same_expansion(vp.frame, b.frame)) {
-          std::vector<Mat4> transforms;
-          render::compute_transforms(p.world, nullptr, transforms);
-          if (p.viewpoint_seen) p.camera = render::viewpoint_camera(p.world, transforms, &vp);
-        }
-      p.viewpoint_seen = b.node;
-    }
-  }
-  if (p.run->changed().empty() && p.run->changed_in_bodies().empty()) return;
-  std::vector<render::WorldUpdater::BodyChange> bodies;
-  for (const runtime::Runtime::BodyNode& b : p.run->changed_in_bodies())
-    bodies.push_back({b.node, b.frame});
-  runtime::Runtime& r = *p.run;
-  const render::WorldUpdateStats st = p.updater->apply_all(
-      p.world, r.changed(), bodies,
-      [&r](const vrml::Node* n, std::string_view member) { return r.value(n, member); },
-      [&r](const vrml::Node* n, const vrml::InstanceFrame* f, std::string_view member) {
-        return r.value(n, f, member);
-      });
-  if (st.any())
-    if (render::Status s = p.renderer->update_state(p.world); !s) p.message = render::format(s);
+  if (load)
+    p.run.loaded_at();  // the load's binding: the camera chosen at load stands
+  else if (p.run.binds_changed())
+    p.run.bound_viewpoint(p.loaded.world, p.camera);
+  if (p.run.apply_changes(p.loaded.world))
+    if (render::Status s = p.renderer->update_state(p.loaded.world); !s)
+      p.message = render::format(s);
 }
 
 bool make_current(Player& p) {
   return emscripten_webgl_make_context_current(p.context) == EMSCRIPTEN_RESULT_SUCCESS;
 }
 
-// The motion `clip` (BVH terms, on `source`) retargeted onto the humanoid (motion.cpp).
-// `restart`: the world's runtime from its load again (a new motion); a stream growing keeps it.
-int take_motion(Player& p, const BvhSkeleton& source, const Clip& clip, const std::string& what,
-                bool restart = true) {
-  RetargetResult r = retarget(source, clip, p.skeleton);
-  if (!r.ok) {
-    p.message = "the motion " + what + " does not fit the humanoid";
-    for (const Diagnostic& d : r.diagnostics) p.message += "\n" + format(d);
+// The world loaded to the GPU (the player has its renderer), the world's camera from it. 0, or 1
+// with the message.
+int upload(Player& p) {
+  if (!p.has_world || p.uploaded) return 0;
+  if (render::Status s = p.renderer->upload(p.loaded.world); !s) {
+    p.message = render::format(s);
     return 1;
   }
-  p.clip = std::move(r.clip);
-  p.pose = Pose::rest(p.skeleton);
-  p.motion = p.clip.frame_count > 0;
-  p.motion_description = what;
-  if (restart || !p.joint_events) start_runtime(p);
-  return p.motion ? 0 : 1;
-}
-
-int prepare_skeleton(Player& p) {
-  if (!p.loaded) {
-    p.message = "no world loaded";
-    return 1;
-  }
-  if (!p.humanoid) {
-    p.message = "the world '" + p.world_url + "' has no humanoid to move";
-    return 1;
-  }
-  if (p.skeleton.joint_count() == 0) {
-    std::vector<SkeletonResult> skeletons = build_skeletons(*p.parsed.scene);
-    if (skeletons.empty() || !skeletons[0].ok) {
-      p.message = "the humanoid's skeleton could not be built";
-      return 1;
-    }
-    p.skeleton = std::move(skeletons[0].skeleton);
-  }
+  p.loaded.world.meshes.clear();  // on the GPU now; no picking yet
+  p.loaded.world.meshes.shrink_to_fit();
+  p.uploaded = true;
+  reset_camera(p);
   return 0;
 }
 
-// A .hms stream's bytes (whole, or all that arrived so far) decoded onto the humanoid: 0, 1 when
-// it does not fit, 2 when damaged packets were skipped (the message lists them).
-int stream_motion(Player& p, std::span<const std::uint8_t> bytes, const std::string& what,
-                  bool restart) {
-  stream::DecodedStream d = stream::decode_stream(bytes);
-  const BvhSkeleton bs = bvh_skeleton_of(p.skeleton);
-  Clip on;
-  if (d.blocks == 0 || !stream::clip_on_skeleton(d.clip, bs, on, d.position_joint)) {
-    p.message = "the stream '" + what + "' does not fit the humanoid";
+// A motion put on the humanoid (viewer::retarget_motion, stream_motion) takes the place of the
+// one playing; the world's runtime starts from its load again.
+int take_motion(Player& p, viewer::MotionOnSkeleton&& m, const std::string& what) {
+  if (!m.ok) {
+    p.message = what + ": " + m.error;
+    for (const Diagnostic& d : m.diagnostics) p.message += "\n" + format(d);
     return 1;
   }
-  if (const int r = take_motion(p, bs, on, what + " (stream)", restart); r != 0) return r;
+  p.motion.clip = std::move(m.clip);
+  p.motion.pose = Pose::rest(p.motion.skeleton);
+  p.motion.active = p.moving = p.motion.clip.frame_count > 0;
+  p.motion.description = what;
+  start_runtime(p);
+  if (!p.moving) return 1;
   // Damage is skipped (the decoder resynchronises on the next packet) and said.
-  if (d.errors.empty()) return 0;
-  p.message = what + ": damaged stream, " + std::to_string(d.errors.size()) + " problem(s):";
-  for (const codec::StreamError& e : d.errors)
+  if (m.stream_errors.empty()) return 0;
+  p.message = what + ": damaged stream, " + std::to_string(m.stream_errors.size()) + " problem(s):";
+  for (const codec::StreamError& e : m.stream_errors)
     p.message +=
         "\n  " + std::string(codec::message_text(e.code)) + " at byte " + std::to_string(e.offset);
   return 2;
+}
+
+int prepare_skeleton(Player& p) {
+  if (!p.has_world) {
+    p.message = "no world loaded";
+    return 1;
+  }
+  if (!p.loaded.humanoid) {
+    p.message = "the world '" + p.world_url + "' has no humanoid to move";
+    return 1;
+  }
+  if (p.motion.skeleton.joint_count() == 0 &&
+      !viewer::humanoid_skeleton(p.loaded, p.motion.skeleton, p.message))
+    return 1;
+  return 0;
 }
 
 template <class F>
@@ -368,69 +304,76 @@ int guarded(Player* p, F&& f) {
 
 }  // namespace
 
-// Makes a player drawing on the canvas `selector` (a CSS selector, e.g. "#id") at width x height
-// pixels, in a WebGL 2 context of its own. `preserve`: keep the drawing buffer after a frame is
-// shown (so the page can read pixels back, at some cost). Null when WebGL 2 or the shaders fail;
-// hp_create_error() then says why. The caller owns the player (hp_destroy).
-static std::string create_error;
-HANIM_API Player* hp_create(const char* selector, int width, int height, int preserve) {
-  EmscriptenWebGLContextAttributes attrs;
-  emscripten_webgl_init_context_attributes(&attrs);
-  attrs.majorVersion = 2;
-  attrs.minorVersion = 0;
-  attrs.alpha = false;
-  attrs.depth = true;
-  attrs.antialias = false;  // as hanim-view --headless (1 sample): the same pixels
-  attrs.preserveDrawingBuffer = preserve != 0;
-  const EMSCRIPTEN_WEBGL_CONTEXT_HANDLE ctx = emscripten_webgl_create_context(selector, &attrs);
-  if (ctx <= 0) {
-    create_error = "this browser gives no WebGL 2 context";
-    return nullptr;
-  }
-  auto p = std::make_unique<Player>();
-  p->context = ctx;
-  p->width = width;
-  p->height = height;
-  if (!make_current(*p)) {
-    create_error = "the WebGL 2 context cannot be made current";
-    return nullptr;
-  }
-  render::Status status;
-#if __has_include("hanim/render/webgl.hpp")
-  // render's own table of the WebGL 2 functions it uses (links no more of emscripten's GL).
-  p->renderer = render::Renderer::create(render::webgl_proc_resolver(), status);
-#else
-  p->renderer = render::Renderer::create(
-      [](const char* name) {
-        return reinterpret_cast<render::GlFunction>(emscripten_webgl_get_proc_address(name));
-      },
-      status);
-#endif
-  if (!p->renderer) {
-    create_error = render::format(status);
-    emscripten_webgl_destroy_context(ctx);
-    return nullptr;
-  }
-#if !__has_include("hanim/render/webgl.hpp")
-  // The stand-in renderer (cmake/render.cmake) only; render's web build does this itself. An
-  // unskinned mesh leaves mesh.vert's `uvec4 a_joints` (location 4) without an array, so it reads
-  // the generic attribute value, a float vec4 until set: desktop GL does not mind, WebGL 2
-  // refuses the draw ("vertex shader input type does not match"). It is context state: set once.
-  glVertexAttribI4ui(4, 0, 0, 0, 0);
-#endif
-  return p.release();
+// A player with no world and no canvas yet: the world and the motion can be loaded (parsed,
+// flattened, retargeted: no GL) while the page's first WebGL context starts, which on software GL
+// takes longest of all (docs/PERFORMANCE.md); hp_attach then gives it its canvas. The caller owns
+// it (hp_destroy). Null only when memory runs out.
+HANIM_API Player* hp_new() {
+  return new (std::nothrow) Player();
 }
 
-HANIM_API const char* hp_create_error() {
-  return create_error.c_str();
+// Gives the player its canvas: `selector` (a CSS selector, e.g. "#id"), width x height pixels, in
+// a WebGL 2 context of its own, and uploads the world loaded so far. `preserve`: keep the drawing
+// buffer after a frame is shown (so the page can read pixels back, at some cost). 0, or 1 with
+// the message when WebGL 2, the shaders or the upload fail (or it has a canvas already).
+HANIM_API int hp_attach(Player* p, const char* selector, int width, int height, int preserve) {
+  return guarded(p, [&](Player& pl) {
+    if (pl.renderer) {
+      pl.message = "the player has its canvas already";
+      return 1;
+    }
+    EmscriptenWebGLContextAttributes attrs;
+    emscripten_webgl_init_context_attributes(&attrs);
+    attrs.majorVersion = 2;
+    attrs.minorVersion = 0;
+    attrs.alpha = false;
+    attrs.depth = true;
+    attrs.antialias = false;  // as hanim-view --headless (1 sample): the same pixels
+    attrs.preserveDrawingBuffer = preserve != 0;
+    const EMSCRIPTEN_WEBGL_CONTEXT_HANDLE ctx = emscripten_webgl_create_context(selector, &attrs);
+    if (ctx <= 0) {
+      pl.message = "this browser gives no WebGL 2 context";
+      return 1;
+    }
+    pl.context = ctx;
+    pl.width = width;
+    pl.height = height;
+    if (!make_current(pl)) {
+      pl.message = "the WebGL 2 context cannot be made current";
+      return 1;
+    }
+    render::Status status;
+#if __has_include("hanim/render/webgl.hpp")
+    // render's own table of the WebGL 2 functions it uses (links no more of emscripten's GL).
+    pl.renderer = render::Renderer::create(render::webgl_proc_resolver(), status);
+#else
+    pl.renderer = render::Renderer::create(
+        [](const char* name) {
+          return reinterpret_cast<render::GlFunction>(emscripten_webgl_get_proc_address(name));
+        },
+        status);
+#endif
+    if (!pl.renderer) {
+      pl.message = render::format(status);
+      return 1;
+    }
+#if !__has_include("hanim/render/webgl.hpp")
+    // The stand-in renderer (cmake/render.cmake) only; render's web build does this itself. An
+    // unskinned mesh leaves mesh.vert's `uvec4 a_joints` (location 4) without an array, so it
+    // reads the generic attribute value, a float vec4 until set: desktop GL does not mind, WebGL 2
+    // refuses the draw ("vertex shader input type does not match"). It is context state: set once.
+    glVertexAttribI4ui(4, 0, 0, 0, 0);
+#endif
+    return upload(pl);
+  });
 }
 
 HANIM_API void hp_destroy(Player* p) {
   if (!p) return;
-  make_current(*p);
   const EMSCRIPTEN_WEBGL_CONTEXT_HANDLE ctx = p->context;
+  if (ctx > 0) make_current(*p);
   delete p;  // the renderer frees its GL objects in its context
-  emscripten_webgl_destroy_context(ctx);
+  if (ctx > 0) emscripten_webgl_destroy_context(ctx);
 }
 
 HANIM_API const char* hp_message(Player* p) {
@@ -447,20 +390,18 @@ HANIM_API int hp_add_file(Player* p, const char* url, const std::uint8_t* bytes,
 }
 
 // Parses the world `url` (its bytes: plain VRML, gzip already inflated by the page), flattens
-// and uploads it, and starts its runtime. 0 when it can be drawn; 2 when it can, with errors read
-// past (the message lists them, as hanim-view prints them); 1 when nothing could be read or it
-// cannot be drawn.
+// it, starts its runtime, and uploads it when the player has its canvas (else hp_attach does).
+// 0 when it can be drawn; 2 when it can, with errors read past (the message lists them, as
+// hanim-view prints them); 1 when nothing could be read or it cannot be drawn.
 HANIM_API int hp_load_world(Player* p, const char* url, const std::uint8_t* bytes, int size) {
   return guarded(p, [&](Player& pl) {
-    make_current(pl);
-    pl.loaded = false;
-    pl.joint_events.reset();
-    pl.run.reset();
-    pl.updater.reset();
-    pl.skeleton = {};
-    pl.clip = {};
-    pl.motion = false;
-    pl.humanoid = nullptr;
+    if (pl.renderer) make_current(pl);
+    pl.has_world = false;
+    pl.uploaded = false;
+    pl.live.reset();
+    pl.run.end();
+    pl.motion = {};
+    pl.moving = false;
     pl.message.clear();
     pl.world_url = url;
     const std::string text(reinterpret_cast<const char*>(bytes), std::size_t(size));
@@ -470,35 +411,30 @@ HANIM_API int hp_load_world(Player* p, const char* url, const std::uint8_t* byte
     }
     vrml::ParseOptions po;
     po.resolver = [&pl](std::string_view u, std::string_view base) { return pl.files(u, base); };
-    pl.parsed = vrml::parse_string(text, pl.world_url, po);
+    vrml::ParseResult& parsed = pl.loaded.parsed;
+    parsed = vrml::parse_string(text, pl.world_url, po);
     std::string diagnostics;
-    for (const vrml::Diagnostic& d : pl.parsed.diagnostics) diagnostics += vrml::format(d) + "\n";
-    if (!pl.parsed.ok() && (pl.parsed.bytes_read == 0 || pl.parsed.scene->roots().empty())) {
+    for (const vrml::Diagnostic& d : parsed.diagnostics) diagnostics += vrml::format(d) + "\n";
+    if (!viewer::parse_usable(parsed) || (!parsed.ok() && parsed.scene->roots().empty())) {
       pl.message = "cannot load '" + pl.world_url + "'\n" + diagnostics;
       return 1;
     }
     render::WorldOptions wo;
     wo.resolver = po.resolver;
     wo.threads = 1;  // no threads in this module
-    pl.world = {};
-    if (render::Status s = render::build_world(*pl.parsed.scene, wo, pl.world); !s) {
+    if (render::Status s = viewer::build_loaded_world(pl.loaded, wo); !s) {
       pl.message = render::format(s);
       return 1;
     }
-    for (const render::WorldWarning& w : pl.world.warnings) diagnostics += w.message + "\n";
-    if (render::Status s = pl.renderer->upload(pl.world); !s) {
-      pl.message = render::format(s);
+    for (const render::WorldWarning& w : pl.loaded.world.warnings) diagnostics += w.message + "\n";
+    pl.has_world = true;
+    if (pl.renderer && upload(pl) != 0) {
+      pl.has_world = false;
       return 1;
     }
-    pl.world.meshes.clear();  // on the GPU now; no picking yet
-    pl.world.meshes.shrink_to_fit();
-    const std::vector<HumanoidFound> humanoids = find_humanoids(*pl.parsed.scene);
-    if (!humanoids.empty()) pl.humanoid = humanoids[0].node;
-    pl.loaded = true;
-    reset_camera(pl);
     start_runtime(pl);
     pl.message = diagnostics;
-    if (pl.parsed.ok()) return 0;
+    if (parsed.ok()) return 0;
     pl.message =
         "drawing what was read of '" + pl.world_url + "' despite the errors:\n" + diagnostics;
     return 2;
@@ -515,7 +451,9 @@ HANIM_API int hp_load_motion(Player* p, const char* url, const std::uint8_t* byt
     const std::span<const std::uint8_t> in(bytes, std::size_t(size));
     const bool hms = in.size() >= codec::kMagic.size() &&
                      std::equal(codec::kMagic.begin(), codec::kMagic.end(), in.begin());
-    if (hms || std::string_view(url).ends_with(".hms")) return stream_motion(pl, in, url, true);
+    if (hms || std::string_view(url).ends_with(".hms"))
+      return take_motion(pl, viewer::stream_motion(in, pl.motion.skeleton),
+                         std::string(url) + " (stream)");
     BvhReadResult r =
         read_bvh(std::string_view(reinterpret_cast<const char*>(bytes), in.size()), url);
     if (!r.ok) {
@@ -523,7 +461,10 @@ HANIM_API int hp_load_motion(Player* p, const char* url, const std::uint8_t* byt
       for (const Diagnostic& d : r.diagnostics) pl.message += "\n" + format(d);
       return 1;
     }
-    return take_motion(pl, r.document.skeleton, bvh_to_clip(r.document), url);
+    return take_motion(
+        pl,
+        viewer::retarget_motion(r.document.skeleton, bvh_to_clip(r.document), pl.motion.skeleton),
+        url);
   });
 }
 
@@ -537,20 +478,20 @@ HANIM_API void hp_resize(Player* p, int width, int height) {
 // Camera moves from the page's pointer: orbit by pixels dragged, pan by pixels, zoom by a factor
 // (< 1 nearer), and back to the world's own camera.
 HANIM_API void hp_orbit(Player* p, double dx, double dy) {
-  if (!p || !p->loaded) return;
+  if (!p || !p->uploaded) return;
   p->camera = render::orbit(p->camera, p->target, float(-dx * 0.01), float(-dy * 0.01));
 }
 HANIM_API void hp_pan(Player* p, double dx, double dy) {
-  if (!p || !p->loaded) return;
+  if (!p || !p->uploaded) return;
   const float scale = std::max(length(p->target - p->camera.position), 0.01f);
   p->camera = render::pan(p->camera, p->target, float(dx) * scale, float(dy) * scale, p->height);
 }
 HANIM_API void hp_zoom(Player* p, double factor) {
-  if (!p || !p->loaded || !(factor > 0)) return;
+  if (!p || !p->uploaded || !(factor > 0)) return;
   p->camera = render::dolly(p->camera, p->target, float(factor));
 }
 HANIM_API void hp_reset_camera(Player* p) {
-  if (p && p->loaded) reset_camera(*p);
+  if (p && p->uploaded) reset_camera(*p);
 }
 
 // Draws the world at `seconds` of world time (the motion's frame then, the runtime advanced to
@@ -558,8 +499,8 @@ HANIM_API void hp_reset_camera(Player* p) {
 // same time always draws the same picture. 0, or 1 with the message.
 HANIM_API int hp_frame(Player* p, double seconds) {
   return guarded(p, [&](Player& pl) {
-    if (!pl.loaded) {
-      pl.message = "no world loaded";
+    if (!pl.uploaded) {
+      pl.message = pl.has_world ? "no canvas (hp_attach)" : "no world loaded";
       return 1;
     }
     make_current(pl);
@@ -588,7 +529,6 @@ HANIM_API int hp_stream_open(Player* p, const char* url, const char* manifest,
   return guarded(p, [&](Player& pl) {
     if (const int r = prepare_skeleton(pl); r != 0) return r;
     pl.live.reset();
-    pl.live.reset();
     auto live = std::make_unique<CoreStream>();
     live->transport = std::make_unique<FetchTransport>(&pl);
     stream::ClientOptions o;
@@ -605,10 +545,11 @@ HANIM_API int hp_stream_open(Player* p, const char* url, const char* manifest,
       return 1;
     }
     pl.live = std::move(live);
-    pl.clip = {};
-    pl.pose = Pose::rest(pl.skeleton);
-    pl.motion = true;
-    pl.motion_description = std::string(url) + " (stream)";
+    pl.motion.clip = {};
+    pl.motion.pose = Pose::rest(pl.motion.skeleton);
+    pl.motion.active = false;
+    pl.moving = true;
+    pl.motion.description = std::string(url) + " (stream)";
     start_runtime(pl);
     return 0;
   });
@@ -692,18 +633,8 @@ HANIM_API int hp_stream_tick(Player* p, double now, int playing) {
     }
     if (s.status != stream::PoseStatus::Ok) s.next_due = now + period;  // the clock waits
     if (!took) return 0;
-    // The latest frame onto the humanoid, the way a .hms file is played: a one-frame clip of
-    // the stream's joints (PoseRecorder), clip_on_skeleton, retarget.
-    stream::PoseRecorder one;
-    if (one.add(pose) != stream::RecordStatus::Added) return 0;
-    const BvhSkeleton bs = bvh_skeleton_of(pl.skeleton);
-    Clip on;
-    if (!stream::clip_on_skeleton(one.clip(), bs, on, one.position_joint(),
-                                  one.translated_joints()))
-      return 0;
-    RetargetResult rr = retarget(bs, on, pl.skeleton);
-    if (!rr.ok || rr.clip.frame_count == 0) return 0;
-    sample_clip_frame(rr.clip, 0, pl.pose);
+    // The latest frame onto the humanoid, the way a .hms file is played.
+    if (!viewer::stream_pose(pose, pl.motion.skeleton, pl.motion.pose)) return 0;
     s.pose_new = true;
     return 0;
   });
@@ -803,9 +734,11 @@ HANIM_API const char* hp_status(Player* p) {
   std::snprintf(b, sizeof b,
                 "{\"frames\":%zu,\"fps\":%g,\"duration\":%g,\"drawn\":%zu,"
                 "\"humanoid\":%s}",
-                p->clip.frame_count, p->clip.frame_rate,
-                p->clip.frame_rate > 0 ? double(p->clip.frame_count) / p->clip.frame_rate : 0.0,
-                p->frames_drawn, p->humanoid ? "true" : "false");
+                p->motion.clip.frame_count, p->motion.clip.frame_rate,
+                p->motion.clip.frame_rate > 0
+                    ? double(p->motion.clip.frame_count) / p->motion.clip.frame_rate
+                    : 0.0,
+                p->frames_drawn, p->loaded.humanoid ? "true" : "false");
   p->json = b;
   return p->json.c_str();
 }
