@@ -308,6 +308,12 @@ hanim-player .hp-message { position: absolute; left: 0; right: 0; top: 40%; marg
       const autoplay = this.getAttribute("autoplay") !== "off";
       if (stream) {
         if (this.getAttribute("representation")) this._forced = this.getAttribute("representation");
+        // The first frame finished before the stream starts: software GL compiles the programs
+        // at their first draw, and a page blocked meanwhile reads the stream's first burst in one
+        // go, which the core's throughput estimate takes for a fast link (it chose raw through a
+        // 28.8 kbit/s modem so). One pixel read back waits for the GPU, here rather than then.
+        const gl = this._canvas.getContext("webgl2");
+        if (gl) gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, new Uint8Array(4));
         await this._openStream(this._streamUrl, autoplay);
       } else if (autoplay && !this.hasAttribute("debug")) {
         this.play();
