@@ -14,7 +14,8 @@
 // waits for play()), debug (keeps the drawing buffer so tests can read the canvas back).
 // Events (CustomEvent on the element, details in event.detail): ready (world loaded and first
 // frame drawn), playing, stall (the core's stall count rose), switch (the representation the
-// core requests changed), error ({message}: the core's, when the stream failed).
+// core requests changed), error ({message}: the core's, when the stream failed), ended (a stream
+// played to its end: its last pose holds; hanim-view loops a stream it has received whole).
 // Methods: play(), pause(), setRepresentation(id or "auto"), resetCamera(), debugFrame(seconds)
 // (pauses, then draws the world at that time at once, deterministically).
 (function () {
@@ -447,6 +448,11 @@ hanim-player .hp-message { position: absolute; left: 0; right: 0; top: 40%; marg
       const now = clock();
       const r = m._hp_stream_tick(this._player, now, this._playing ? 1 : 0);
       this._readStats(now);
+      // Played to its end (next_frame said Ended): the last pose holds.
+      if (r >= 0 && (r & 15) === 3 && !this._seen.ended) {
+        this._seen.ended = true;
+        this._emit("ended", { time: this._time, played: this._stats.played });
+      }
       clearTimeout(this._timer);
       this._timer = 0;
       if (!this._live) return;

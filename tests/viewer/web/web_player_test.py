@@ -212,6 +212,7 @@ def check_streams(browser, base, stall_url):
     events = browser.eval("JSON.stringify(window.hanimEvents)")
     if '"error"' in events:
         fail(f"the packed walk played with an error: {events}")
+    wait_event(browser, "ended", timeout=30)  # the page is told the stream played to its end
     # A 28.8 kbit/s modem: after startup, playback never runs past what has arrived.
     # The paper's representation (6.6 kbit/s on the wire), forced, as the 1998 modem played it.
     browser.throttle(28.8, latency_ms=100)
