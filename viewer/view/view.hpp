@@ -195,8 +195,6 @@ struct WorldRun : viewer::RunningWorld {
   // `binds_seen` (set after the load's advance, so the camera chosen at load stays), takes the
   // bound NavigationInfo's navigation, and when the bound Viewpoint changed, sets `camera` to it,
   // drawn where loaded.world has it, and returns true.
-  std::uint64_t binds_seen = 0;
-  const vrml::Node* viewpoint_seen = nullptr;
   bool bound_camera(const Loaded& loaded, render::Camera& camera);
   // The world a link (an Anchor clicked, Browser.loadURL) asks for, as the runtime's resolver
   // found it (so inside the allowed roots): set by advance(), followed by the caller, which
