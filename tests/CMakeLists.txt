@@ -151,6 +151,13 @@ add_test(NAME net.pack_nginx
   COMMAND ${CMAKE_COMMAND} -E env HANIM=$<TARGET_FILE:hanim> SAMPLES=${PROJECT_SOURCE_DIR}/samples
           bash ${CMAKE_CURRENT_SOURCE_DIR}/net/pack_nginx_test.sh)
 set_tests_properties(net.pack_nginx PROPERTIES LABELS net)
+# deploy/nginx/hanim-cache.conf in front of `hanim serve --live`: 100 viewers share each block,
+# the origin sees at most 2 requests per block (issue 18).
+add_test(NAME net.live_nginx
+  COMMAND ${CMAKE_COMMAND} -E env HANIM=$<TARGET_FILE:hanim> SAMPLES=${PROJECT_SOURCE_DIR}/samples
+          CONF=${PROJECT_SOURCE_DIR}/deploy/nginx/hanim-cache.conf
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/net/live_nginx_test.sh)
+set_tests_properties(net.live_nginx PROPERTIES LABELS net TIMEOUT 90)
 add_test(NAME net.stdin_live
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/net/stdin_live_test.py
           $<TARGET_FILE:hanim> ${PROJECT_SOURCE_DIR}/samples/walk.bvh)

@@ -260,6 +260,9 @@ LiveStream::LiveStream(std::string name, const Clip& shape, const BvhSkeleton& s
                        std::vector<RepresentationSpec> specs, std::size_t history_blocks)
     : name_(std::move(name)), history_(std::max<std::size_t>(history_blocks, 2)) {
   frame_rate_ = shape.frame_rate;
+  epoch_ = std::uint64_t(std::chrono::duration_cast<std::chrono::microseconds>(
+                             std::chrono::system_clock::now().time_since_epoch())
+                             .count());
   skeleton_bvh_ = skeleton_bvh_text(skeleton, 1.0 / frame_rate_);
   values_per_frame_ = 3 + 4 * shape.joint_count();
   for (RepresentationSpec& spec : specs) {
@@ -311,7 +314,8 @@ bool LiveStream::push_frame(std::span<const float> values) {
     if (!sizes) return false;
     if (!sizes->packet_bytes) continue;
     const std::uint64_t fpb = r.encoder->definition().frames_per_block;
-    r.blocks.push_back({frames_in_ + 1 - fpb, fpb, r.block_start_ns, std::move(bytes)});
+    const std::uint64_t first = frames_in_ + 1 - fpb;
+    r.blocks.push_back({first / fpb, first, fpb, r.block_start_ns, std::move(bytes)});
     while (r.blocks.size() > history_) r.blocks.pop_front();
     block_done = true;
   }
@@ -331,7 +335,8 @@ void LiveStream::finish() {
     if (sizes && sizes->packet_bytes) {
       const std::uint64_t fpb = r.encoder->definition().frames_per_block;
       const std::uint64_t first = frames_in_ - frames_in_ % fpb;
-      r.blocks.push_back({first, frames_in_ - first, r.block_start_ns, std::move(bytes)});
+      r.blocks.push_back(
+          {first / fpb, first, frames_in_ - first, r.block_start_ns, std::move(bytes)});
     }
   }
   ended_ = true;
@@ -370,7 +375,13 @@ Manifest LiveStream::manifest(std::uint32_t lead_blocks) const {
   m.lead_blocks = lead_blocks;
   m.skeleton_url = "skeleton.bvh";
   std::lock_guard<std::mutex> lock(mu_);
-  for (const Rep& r : reps_) m.representations.push_back(r.info);
+  for (const Rep& r : reps_) {
+    m.representations.push_back(r.info);
+    if (!r.blocks.empty()) {
+      m.representations.back().live_edge = std::int64_t(r.blocks.back().seq);
+      m.representations.back().oldest_block = std::int64_t(r.blocks.front().seq);
+    }
+  }
   return m;
 }
 
@@ -405,6 +416,29 @@ std::uint64_t LiveStream::read(int rep, std::uint64_t from_frame,
   }
   if (ended_ && r.blocks.back().first_frame < next) ended = true;
   return next;
+}
+
+LiveStream::BlockStatus LiveStream::block(int rep, std::uint64_t seq,
+                                          std::vector<std::uint8_t>& out, std::int64_t& edge,
+                                          std::int64_t& oldest) const {
+  out.clear();
+  std::lock_guard<std::mutex> lock(mu_);
+  const Rep& r = reps_.at(std::size_t(rep));
+  edge = r.blocks.empty() ? -1 : std::int64_t(r.blocks.back().seq);
+  oldest = r.blocks.empty() ? -1 : std::int64_t(r.blocks.front().seq);
+  if (r.blocks.empty() || seq > r.blocks.back().seq)
+    return ended_ || stop_ ? BlockStatus::Ended : BlockStatus::NotYet;
+  if (seq < r.blocks.front().seq) return BlockStatus::Gone;
+  // Numbers are consecutive in the deque (one block per frames_per_block frames).
+  const Block& b = r.blocks[std::size_t(seq - r.blocks.front().seq)];
+  if (b.seq != seq) return BlockStatus::Gone;  // not expected: the numbering is dense
+  out = b.bytes;
+  return BlockStatus::Ok;
+}
+
+std::vector<std::uint8_t> LiveStream::definition(int rep) const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return reps_.at(std::size_t(rep)).definition;
 }
 
 std::int64_t LiveStream::entered_ns(int rep, std::uint64_t first_frame) const {

@@ -169,7 +169,8 @@ struct StreamClient::Impl final : stream::Transport {
     bool got_line = false;       // a header line came (the status line included)
     bool head_reported = false;  // on_headers was called
     std::uint64_t head_bytes = 0, bytes = 0;
-    double retry_after_s = 0;  // a Retry-After header's seconds (0: none)
+    double retry_after_s = 0;   // a Retry-After header's seconds (0: none)
+    bool stream_ended = false;  // Hanim-Stream-Ended: a block route says the live stream is over
   };
 
   ClientOptions options;
@@ -204,6 +205,7 @@ struct StreamClient::Impl final : stream::Transport {
     head.status = int(status);
     head.bytes = r.head_bytes;
     head.retry_after_s = r.retry_after_s;
+    head.stream_ended = r.stream_ended;
     if (location) head.location = location;
     r.head_reported = true;
     core->on_headers(r.id, now(), head);
@@ -230,6 +232,13 @@ struct StreamClient::Impl final : stream::Transport {
             break;
         r.retry_after_s = v;
       }
+    }
+    constexpr char kEnded[] = "hanim-stream-ended:";
+    if (n > sizeof kEnded) {
+      bool match = true;
+      for (std::size_t i = 0; i + 1 < sizeof kEnded && match; ++i)
+        match = std::tolower(static_cast<unsigned char>(p[i])) == kEnded[i];
+      if (match) r.stream_ended = true;
     }
     if (!(n == 0 || p[0] == '\r' || p[0] == '\n')) return n;
     long status = 0;
@@ -325,12 +334,19 @@ struct StreamClient::Impl final : stream::Transport {
     }
   }
 
+  struct CurlDeleter {
+    void operator()(CURL* h) const { curl_easy_cleanup(h); }
+  };
+  // One handle for every request (receive thread only): its connection is kept alive between
+  // them, so following a stream block by block costs no connection per block.
+  std::unique_ptr<CURL, CurlDeleter> easy;
+
   void perform(const stream::TransportRequest& req) {
-    struct CurlDeleter {
-      void operator()(CURL* h) const { curl_easy_cleanup(h); }
-    };
-    std::unique_ptr<CURL, CurlDeleter> handle(curl_easy_init());
-    CURL* h = handle.get();
+    if (easy)
+      curl_easy_reset(easy.get());
+    else
+      easy.reset(curl_easy_init());
+    CURL* h = easy.get();
     if (!h) {
       std::lock_guard<std::mutex> lock(mu);
       core->fail(Code::Internal, "curl_easy_init failed");

@@ -215,6 +215,8 @@ const char* reason(int status) {
       return "Not Found";
     case 405:
       return "Method Not Allowed";
+    case 410:
+      return "Gone";
     case 411:
       return "Length Required";
     case 413:
@@ -464,7 +466,48 @@ struct Reply {
   bool chunked = true;  // the source's bytes go in chunks (HTTP/1.1); else raw
   bool sized = false;   // raw bytes of a length the head gave: the connection may be kept
   std::unique_ptr<Source> source;
+  // A live block not produced yet, within max_block_ahead: the connection waits for it (on the
+  // representation's watch, up to block_wait_ms) and is answered then; `bytes` is empty.
+  struct Pending {
+    std::shared_ptr<LiveStream> stream;
+    LiveWatch* watch = nullptr;
+    int rep = 0;
+    std::uint64_t seq = 0;
+    bool head = false;
+    std::string if_none_match;
+  };
+  std::optional<Pending> pending;
 };
+
+// FNV-1a, 64 bits: a block's entity tag (its bytes never change under its URL).
+std::string bytes_etag(char kind, std::span<const std::uint8_t> bytes) {
+  std::uint64_t h = 14695981039346656037ull;
+  for (std::uint8_t b : bytes) h = (h ^ b) * 1099511628211ull;
+  char t[32];
+  std::snprintf(t, sizeof t, "\"%c%016llx\"", kind, static_cast<unsigned long long>(h));
+  return t;
+}
+
+// The fields of an immutable block or definition: any cache may keep it for a year.
+constexpr std::string_view kImmutable = "Cache-Control: public, max-age=31536000, immutable\r\n";
+// An answer about a block that may change (not yet, gone, refused): never cached.
+constexpr std::string_view kNoStore = "Cache-Control: no-store\r\n";
+
+// SEQ as a path segment: 1-19 decimal digits (no sign, no '+', no spaces). nullopt otherwise.
+// Over 19 digits it is a number no stream reaches: `huge` is set and UINT64_MAX returned.
+std::optional<std::uint64_t> parse_seq(std::string_view s, bool& huge) {
+  huge = false;
+  if (s.empty()) return std::nullopt;
+  for (char c : s)
+    if (c < '0' || c > '9') return std::nullopt;
+  if (s.size() > 18) {
+    huge = true;
+    return ~std::uint64_t(0);
+  }
+  std::uint64_t v = 0;
+  for (char c : s) v = v * 10 + std::uint64_t(c - '0');
+  return v;
+}
 
 std::string chunk_header(std::size_t n) {
   char b[24];
@@ -483,6 +526,7 @@ struct StreamServer::Impl {
   bool started = false;
   std::atomic<std::uint64_t> requests{0}, streams_started{0}, rejected{0}, bytes_sent{0}, active{0};
   std::atomic<std::uint64_t> files_active{0};  // file bodies being sent (not streams)
+  std::atomic<std::size_t> block_waiters{0};   // block requests waiting for their block
 
   std::optional<asio::io_context> io;
   std::optional<tcp::acceptor> acceptor;
@@ -509,6 +553,13 @@ struct StreamServer::Impl {
   void serve_file(const RequestParser& p, const std::string& root, std::string rel, bool player,
                   Reply& r);
   Reply error_reply(const RequestReader& reader, RequestRecord* record);
+  // A live block's answer now: the block (or 304), a refusal, or (when `may_wait` and it is
+  // within max_block_ahead) `pending`; `timed_out`: the wait ended without it (503).
+  void live_block(const Reply::Pending& want, bool may_wait, bool timed_out, Reply& r);
+  // /streams/NAME/REP/definition and /streams/NAME/REP/blocks/SEQ of a stream that exists
+  // (parts: NAME, REP, "definition" | "blocks"[, SEQ]).
+  void block_route(const RequestParser& p, std::string_view query,
+                   const std::vector<std::string_view>& parts, Reply& r);
   void accept();
   void admit(tcp::socket socket);
 };
@@ -651,12 +702,52 @@ class StreamServer::Impl::Connection : public std::enable_shared_from_this<Conne
 
   void answer(Reply reply) {
     disarm();
+    if (reply.pending) return wait_block(std::move(reply));
     ++served_;
     reply_ = std::move(reply);
     if (d_.stopping) reply_.close = true;
     if (served_ >= d_.options.max_requests_per_connection) reply_.close = true;
     write(asio::buffer(reply_.bytes), &Connection::after_head);
   }
+  // A block request ahead of the edge: woken by the representation's watch at each new block
+  // (then answered if it is there, else waits on), answered 503 at the deadline. It holds a
+  // waiter slot (max_block_waiters) until answered.
+  void wait_block(Reply reply) {
+    waiting_ = std::move(reply);
+    block_deadline_ =
+        Clock::now() + std::chrono::milliseconds(std::max(1, d_.options.block_wait_ms));
+    arm(block_deadline_ - Clock::now(), &Connection::block_timeout);
+    watch_block();
+  }
+  void watch_block() {
+    if (closed_ || !waiting_.pending) return;
+    LiveWatch* w = waiting_.pending->watch;
+    const std::uint64_t generation = w->current();
+    Reply now;
+    now.close = waiting_.close;
+    d_.live_block(*waiting_.pending, true, false, now);
+    if (!now.pending) return block_answered(std::move(now));
+    const std::uint64_t gen = gen_;  // the deadline's: a wake after it is ignored
+    auto wake = [self = shared_from_this(), gen] {
+      asio::post(self->socket_.get_executor(), [self, gen] {
+        if (!self->closed_ && gen == self->gen_) self->watch_block();
+      });
+    };
+    if (!w->wait(generation, wake)) wake();  // a block came in since the look
+  }
+  void block_timeout() {
+    if (!waiting_.pending) return;
+    Reply now;
+    now.close = waiting_.close;
+    d_.live_block(*waiting_.pending, false, true, now);
+    block_answered(std::move(now));
+  }
+  void block_answered(Reply r) {
+    waiting_ = Reply();
+    --d_.block_waiters;
+    answer(std::move(r));
+  }
+
   // One write with the write deadline; `then` runs when it completed.
   void write(std::vector<asio::const_buffer> buffers, void (Connection::*then)()) {
     arm(std::chrono::seconds(d_.options.write_timeout_s), &Connection::close);
@@ -773,6 +864,10 @@ class StreamServer::Impl::Connection : public std::enable_shared_from_this<Conne
     set_idle(false);
     disarm();
     reply_.source.reset();
+    if (waiting_.pending) {
+      waiting_ = Reply();
+      --d_.block_waiters;
+    }
     error_code ec;
     socket_.close(ec);
   }
@@ -783,6 +878,8 @@ class StreamServer::Impl::Connection : public std::enable_shared_from_this<Conne
   RequestReader reader_;
   asio::ip::address peer_;
   Reply reply_;
+  Reply waiting_;  // a block request waiting for its block (pending set), else empty
+  Clock::time_point block_deadline_{};
   std::string chunk_;
   std::uint64_t gen_ = 0;
   std::size_t served_ = 0, drained_ = 0;
@@ -892,16 +989,33 @@ Reply StreamServer::Impl::handle(const RequestReader& reader, RequestRecord* rec
       rel.erase(0, 7);
     serve_file(p, options.web_root, std::move(rel), true, r);
   } else {
-    // /streams/NAME/WHAT, each part one safe_name() segment.
+    // /streams/NAME/WHAT, each part one safe_name() segment; or a block route:
+    // /streams/NAME/REP/definition, /streams/NAME/REP/blocks/SEQ.
     std::string name, what;
+    std::vector<std::string_view> parts;
     constexpr std::string_view prefix = "/streams/";
     if (path.rfind(prefix, 0) == 0) {
-      const std::string_view rest = std::string_view(path).substr(prefix.size());
-      const std::size_t slash = rest.find('/');
-      if (slash != std::string_view::npos && rest.find('/', slash + 1) == std::string_view::npos) {
-        name = rest.substr(0, slash);
-        what = rest.substr(slash + 1);
+      std::string_view rest = std::string_view(path).substr(prefix.size());
+      for (std::size_t i = 0; i < 5; ++i) {
+        const std::size_t slash = rest.find('/');
+        parts.push_back(rest.substr(0, slash));
+        if (slash == std::string_view::npos) break;
+        rest.remove_prefix(slash + 1);
+        if (i == 4) parts.clear();  // more segments than any route has
       }
+      const bool block_route = (parts.size() == 3 && parts[2] == "definition") ||
+                               (parts.size() == 4 && parts[2] == "blocks");
+      if (parts.size() == 2 || block_route) {
+        name = parts[0];
+        what = parts[1];
+      }
+      if (!block_route) parts.clear();
+    }
+    if (!parts.empty() && !name.empty() && safe_name(name) && safe_name(what) &&
+        (stored.count(name) || live.count(name))) {
+      block_route(p, query, parts, r);
+      if (record) *record = {p.method, path, r.status};
+      return r;
     }
     auto stream_head = [&] {
       r.status = 200;
@@ -924,8 +1038,12 @@ Reply StreamServer::Impl::handle(const RequestReader& reader, RequestRecord* rec
       const StoredStream& s = *it->second;
       done = true;
       if (what == "manifest.json") {
-        content(200, "application/json",
-                manifest_to_json(stored_manifest(s, options.lead_blocks, "")));
+        Manifest m = stored_manifest(s, options.lead_blocks, "");
+        for (Representation& rep : m.representations) {
+          rep.definition_url = rep.id + "/definition";
+          rep.block_url = rep.id + "/blocks/{seq}";
+        }
+        content(200, "application/json", manifest_to_json(m));
       } else if (what == "skeleton.bvh" && !s.skeleton_bvh.empty()) {
         content(200, "text/plain", s.skeleton_bvh);
       } else {
@@ -948,8 +1066,15 @@ Reply StreamServer::Impl::handle(const RequestReader& reader, RequestRecord* rec
     } else if (auto lt = live.find(name); lt != live.end()) {
       done = true;
       if (what == "manifest.json") {
-        content(200, "application/json",
-                manifest_to_json(lt->second->manifest(options.lead_blocks)));
+        // Names the live edge: cached a second at most (a block is a second long).
+        Manifest m = lt->second->manifest(options.lead_blocks);
+        const std::string epoch = std::to_string(lt->second->epoch());
+        for (Representation& rep : m.representations) {
+          rep.definition_url = rep.id + "/definition";
+          rep.block_url = rep.id + "/blocks/{seq}?epoch=" + epoch;
+        }
+        content(200, "application/json", manifest_to_json(m),
+                "Cache-Control: public, max-age=1\r\n");
       } else if (what == "skeleton.bvh") {
         content(200, "text/plain", lt->second->skeleton_bvh());
       } else if (const int rep = lt->second->find(what); rep >= 0) {
@@ -969,6 +1094,145 @@ Reply StreamServer::Impl::handle(const RequestReader& reader, RequestRecord* rec
   }
   if (record) *record = {p.method, path, r.status};
   return r;
+}
+
+void StreamServer::Impl::block_route(const RequestParser& p, std::string_view query,
+                                     const std::vector<std::string_view>& parts, Reply& r) {
+  const bool head = p.method == "HEAD";
+  auto answer = [&](int status, std::string_view body, std::string_view extra) {
+    r.status = status;
+    r.bytes = simple_response(status, "text/plain", body, r.close, head, extra);
+  };
+  auto send = [&](char kind, std::span<const std::uint8_t> bytes) {
+    const std::string etag = bytes_etag(kind, bytes);
+    const std::string fields = "ETag: " + etag + "\r\n" + std::string(kImmutable);
+    if (!p.if_none_match.empty() && detail::etag_matches(p.if_none_match, etag)) {
+      r.status = 304;
+      r.bytes = "HTTP/1.1 304 Not Modified\r\n" + fields +
+                (r.close ? "Connection: close\r\n\r\n" : "\r\n");
+      return;
+    }
+    r.status = 200;
+    r.bytes =
+        simple_response(200, "application/vnd.hanim.stream",
+                        std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()),
+                        r.close, head, fields);
+  };
+  const std::string name(parts[0]), rep_id(parts[1]);
+  bool huge = false;
+  std::optional<std::uint64_t> seq;
+  if (parts.size() == 4) {
+    seq = parse_seq(parts[3], huge);
+    if (!seq)
+      return answer(400, "a block number is a decimal count from 0 (digits only)\n", kNoStore);
+  }
+  if (auto it = stored.find(name); it != stored.end()) {
+    const StoredStream& s = *it->second;
+    for (const StoredRepresentation& rep : s.reps) {
+      if (rep.info.id != rep_id) continue;
+      const auto& packets = rep.index.packets;
+      if (!seq) return send('d', std::span(rep.bytes).subspan(packets[0].offset, packets[0].size));
+      std::uint64_t n = 0;
+      for (const PacketRef& q : packets) {
+        if (q.definition) continue;
+        if (n++ == *seq) return send('b', std::span(rep.bytes).subspan(q.offset, q.size));
+      }
+      return answer(404,
+                    "no block " + std::string(parts[3]) + ": the stream has " + std::to_string(n) +
+                        " blocks (0-" + std::to_string(n ? n - 1 : 0) + ")\n",
+                    "Cache-Control: public, max-age=3600\r\n");
+    }
+    return answer(404, "no such stream\n", "");
+  }
+  const std::shared_ptr<LiveStream>& stream = live.at(name);
+  const int rep = stream->find(rep_id);
+  if (rep < 0) return answer(404, "no such stream\n", "");
+  if (!seq) {
+    const std::vector<std::uint8_t> def = stream->definition(rep);
+    return send('d', def);
+  }
+  // Another run of the stream (a restarted server): its numbers name other blocks.
+  if (const std::optional<std::string> e = query_param(query, "epoch");
+      e && *e != std::to_string(stream->epoch()))
+    return answer(404,
+                  "another run of the stream: this one's epoch is " +
+                      std::to_string(stream->epoch()) + " (fetch the manifest again)\n",
+                  kNoStore);
+  Reply::Pending want;
+  want.stream = stream;
+  want.rep = rep;
+  want.seq = huge ? ~std::uint64_t(0) : *seq;
+  want.head = head;
+  want.if_none_match = p.if_none_match;
+  for (auto& lw : watches)
+    if (lw->stream == stream && lw->rep == rep) want.watch = lw.get();
+  live_block(want, want.watch != nullptr, false, r);
+  if (!r.pending) return;
+  // A waiting request holds a slot until it is answered (Connection::block_answered).
+  if (++block_waiters > options.max_block_waiters) {
+    --block_waiters;
+    r.pending.reset();
+    answer(503,
+           "too many requests wait for blocks (max_block_waiters = " +
+               std::to_string(options.max_block_waiters) + ")\n",
+           "Retry-After: 1\r\nCache-Control: no-store\r\n");
+  }
+}
+
+void StreamServer::Impl::live_block(const Reply::Pending& want, bool may_wait, bool timed_out,
+                                    Reply& r) {
+  r.pending.reset();
+  std::vector<std::uint8_t> bytes;
+  std::int64_t edge = -1, oldest = -1;
+  const LiveStream::BlockStatus st = want.stream->block(want.rep, want.seq, bytes, edge, oldest);
+  const std::string edge_field = "Hanim-Live-Edge: " + std::to_string(edge) + "\r\n";
+  const std::string seq = want.seq == ~std::uint64_t(0) ? "(huge)" : std::to_string(want.seq);
+  auto refuse = [&](int status, const std::string& body, std::string_view extra) {
+    r.status = status;
+    r.bytes = simple_response(status, "text/plain", body, r.close, want.head,
+                              std::string(kNoStore) + edge_field + std::string(extra));
+  };
+  switch (st) {
+    case LiveStream::BlockStatus::Ok: {
+      const std::string etag = bytes_etag('b', bytes);
+      const std::string fields = "ETag: " + etag + "\r\n" + std::string(kImmutable);
+      if (!want.if_none_match.empty() && detail::etag_matches(want.if_none_match, etag)) {
+        r.status = 304;
+        r.bytes = "HTTP/1.1 304 Not Modified\r\n" + fields +
+                  (r.close ? "Connection: close\r\n\r\n" : "\r\n");
+        return;
+      }
+      r.status = 200;
+      r.bytes = simple_response(
+          200, "application/vnd.hanim.stream",
+          std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()), r.close,
+          want.head, fields);
+      return;
+    }
+    case LiveStream::BlockStatus::Gone:
+      return refuse(
+          410,
+          "block " + seq + " is no longer held (the oldest is " + std::to_string(oldest) + ")\n",
+          "");
+    case LiveStream::BlockStatus::Ended:
+      return refuse(404, "the stream ended at block " + std::to_string(edge) + "\n",
+                    "Hanim-Stream-Ended: 1\r\n");
+    case LiveStream::BlockStatus::NotYet:
+      break;
+  }
+  // Ahead of the edge: waited for within max_block_ahead, else refused at once.
+  const std::uint64_t limit = std::uint64_t(edge + 1) + options.max_block_ahead;  // edge -1: none
+  if (want.seq >= limit)
+    return refuse(404,
+                  "block " + seq + " is beyond the live edge (" + std::to_string(edge) +
+                      ") + max_block_ahead (" + std::to_string(options.max_block_ahead) + ")\n",
+                  "");
+  if (timed_out || !may_wait)
+    return refuse(503,
+                  "block " + seq + " was not produced within " +
+                      std::to_string(timed_out ? options.block_wait_ms : 0) + " ms\n",
+                  "Retry-After: 1\r\n");
+  r.pending = want;
 }
 
 void StreamServer::Impl::serve_file(const RequestParser& p, const std::string& root,

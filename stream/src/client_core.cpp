@@ -60,6 +60,8 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kStallS = 5;
 // Undecoded input past this makes wants_bytes() false.
 constexpr std::size_t kMaxUnread = 64u << 10;
+// A definition fetched alone (block addressing) longer than this is not one.
+constexpr std::size_t kMaxDefinitionBytes = 1u << 20;
 
 void set_code(Code* out, Code code) {
   if (out) *out = code;
@@ -132,8 +134,15 @@ struct Buffered {
   std::vector<float> values;
   std::string rep;
 };
+// What a request fetches: a representation's long response (the definition, then blocks), or
+// with block addressing its definition alone, or one block.
+enum class Kind { Long, Definition, Block };
+
 // The request being received.
 struct Conn {
+  Kind kind = Kind::Long;
+  std::uint64_t seq = 0;               // Block: its number
+  std::vector<std::uint8_t> def_body;  // Definition: the bytes (at most kMaxDefinitionBytes)
   std::uint64_t id = 0;
   std::string url;
   codec::Decoder decoder;
@@ -204,6 +213,17 @@ struct ClientCore::Impl {
   bool done = false;     // receiving is over: no request live or to come
   double started = 0;
 
+  // Block addressing (the manifest offers every representation's definition_url and
+  // block_url): each block is its own request, the definition fetched once per representation
+  // and fed to each block's decoder first. Off: the long response per representation.
+  bool blocks = false;
+  std::vector<std::vector<std::uint8_t>> defs;  // per rep, once fetched
+  // The schedule blocks are judged late against (block addressing): when the first block of
+  // the current run was asked for, and its first frame.
+  bool run_started = false, run_have_t0 = false;
+  double run_start = 0;
+  std::uint64_t run_t0 = 0;
+
   // The receive side between requests.
   std::optional<Conn> conn;
   std::uint64_t next_id = 0;
@@ -273,20 +293,91 @@ struct ClientCore::Impl {
     return url;
   }
 
+  // The number of the block that holds the frame after the newest received (or the first).
+  std::uint64_t next_seq(std::size_t r) const {
+    // Nothing yet: a live stream's edge when the manifest was made (a block there already, so
+    // playback starts within a block of live), else the first.
+    if (!have_received) return manifest.live && reps[r].live_edge >= 0 ? reps[r].live_edge : 0;
+    const std::uint64_t fpb = std::max<std::uint32_t>(1, reps[r].frames_per_block);
+    return (received_end + fpb - 1) / fpb;
+  }
+
+  std::string block_url(std::size_t r, std::uint64_t seq) const {
+    std::string t = reps[r].block_url;
+    t.replace(t.find("{seq}"), 5, std::to_string(seq));
+    return base + t;
+  }
+
   void open_request(double now) {
     next_at = kInf;
     // The newest forced choice: over the one that ended the last response (keys pressed
     // twice), and after a lost connection.
     if (forced >= 0) rep = std::size_t(forced);
+    Kind kind = Kind::Long;
+    std::uint64_t seq = 0;
+    if (blocks) {
+      kind = defs[rep].empty() ? Kind::Definition : Kind::Block;
+      seq = next_seq(rep);
+      // A stored stream's last block received: the stream is over.
+      if (kind == Kind::Block && !manifest.live && seq >= reps[rep].blocks) return finish();
+      if (kind == Kind::Block && !run_started) run_started = true, run_start = now;
+    }
     Conn& c = conn.emplace();
+    c.kind = kind;
+    c.seq = seq;
     c.id = ++next_id;
     c.rep = rep;
     c.decoder = codec::Decoder(codec::Limits{1u << 20, std::uint32_t(options.max_block_values)});
-    c.lead_s = options.lead_s;
+    c.lead_s = kind == Kind::Long ? options.lead_s : 0;
     c.start = c.last_packet = now;
-    c.url = rep_url(rep, have_received);
+    if (kind == Kind::Long)
+      c.url = rep_url(rep, have_received);
+    else if (kind == Kind::Definition)
+      c.url = base + reps[rep].definition_url;
+    else
+      c.url = block_url(rep, seq);
+    if (kind == Kind::Block) {
+      // The block decodes after its representation's definition, as in the long response
+      // (not counted as received: it came once, with the definition's request).
+      c.decoder.push(defs[rep]);
+      c.input = true;
+    }
     if (adaptive) stats.requested = reps[rep].id;
     transport->start(TransportRequest{c.id, c.url});
+  }
+
+  // The server has no block addressing after all (its definition route is missing): the long
+  // response from here on.
+  void fall_back(double now) {
+    Conn c = std::move(*conn);
+    conn.reset();
+    if (!c.ended) transport->cancel(c.id);
+    blocks = false;
+    open_request(now);
+  }
+
+  // A block request that ended without a transport error, its input decoded.
+  void block_over(double now) {
+    Conn& c = *conn;
+    if (c.new_blocks == 0 && c.repeats == 0) {
+      Why why = c.bytes == 0 ? Why{Code::EmptyResponse, "the server's response is empty"}
+                             : Why{Code::NotAStream, "block " + std::to_string(c.seq) + ": " +
+                                                         std::to_string(c.bytes) +
+                                                         " bytes with no valid block"};
+      return request_over(now, std::move(why), false);
+    }
+    // The next block at once (a switch decided on this one takes effect here, its boundary).
+    failures = 0;
+    backoff_ms = std::max(1, options.backoff_initial_ms);
+    const int to = c.switch_to;
+    conn.reset();
+    if (to >= 0 && std::size_t(to) != rep) {
+      rep = std::size_t(to);
+      ++stats.switches;
+      last_switch = now;
+      run_started = run_have_t0 = false;
+    }
+    open_request(now);
   }
 
   // The live request ends for a switch at a block boundary: the next starts at once.
@@ -294,6 +385,7 @@ struct ClientCore::Impl {
     if (!conn->ended) transport->cancel(conn->id);
     rep = std::size_t(conn->switch_to);
     conn.reset();
+    run_started = run_have_t0 = false;
     ++stats.switches;
     last_switch = now;
     failures = 0;
@@ -358,6 +450,8 @@ struct ClientCore::Impl {
            why.code);
       return finish();
     }
+    run_started = run_have_t0 =
+        false;  // block addressing: the schedule starts again with the next block
     // Exponential back-off with jitter (uniform in [b/2, b]), at least a Retry-After.
     const int cap = std::max(1, options.backoff_max_ms);
     int wait_ms = backoff_ms / 2 + int(jitter() % std::uint32_t(backoff_ms / 2 + 1));
@@ -371,6 +465,11 @@ struct ClientCore::Impl {
   void end_of_response(double now) {
     Conn& c = *conn;
     if (c.end.code != Code::None) return request_over(now, {c.end.code, c.end.text}, false);
+    if (c.kind == Kind::Definition) {
+      defs[c.rep] = std::move(c.def_body);
+      conn.reset();
+      return open_request(now);  // the block, at once
+    }
     // The server ended the response: a packet cut short at its end, or a run of bytes that
     // never became one, is damage too (the decoder reports a run when it ends).
     c.decoder.finish();
@@ -378,6 +477,7 @@ struct ClientCore::Impl {
       if (e == codec::DecodeEvent::Error &&
           codec::severity(c.decoder.error().code) == codec::Severity::Error)
         damage(c);
+    if (c.kind == Kind::Block) return block_over(now);
     Why why;
     if (c.packets == 0 && c.bytes > 0) {
       why = {Code::NotAStream, "not a hanim stream: " + std::to_string(c.bytes) +
@@ -489,7 +589,23 @@ void ClientCore::Impl::adapt(Conn& c, double now) {
   if (!c.def) return;
   const double rate = c.def->rate.fps();
   const double block_s = c.def->frames_per_block / rate;
-  const double media_s = double(received_end - c.t0) / rate;
+  if (c.kind == Kind::Block) {
+    // One block per request: the schedule is the run's (since its first block was asked for),
+    // with no lead; the link is measured on blocks that were there when asked for (a request
+    // answered within half a block: it did not wait at the live edge).
+    c.burst_done = true;
+    if (!run_have_t0) run_have_t0 = true, run_t0 = c.t0;
+    const double took = now - c.start;
+    if (took < 0.5 * block_s) {
+      const double sample = double(c.bytes) / std::max(took, 0.005);
+      const double old = stats.throughput_bytes_per_s;
+      stats.throughput_bytes_per_s = old > 0 ? 0.5 * old + 0.5 * sample : sample;
+    }
+  }
+  const bool by_block = c.kind == Kind::Block;
+  const std::uint64_t t0 = by_block ? run_t0 : c.t0;
+  const double start = by_block ? run_start : c.start;
+  const double media_s = double(received_end - t0) / rate;
   // The burst ends with the block that reaches the lead: its arrival spread measures the link
   // (the first read is what the kernel had already buffered, so it is left out when the burst
   // spans several reads).
@@ -505,8 +621,8 @@ void ClientCore::Impl::adapt(Conn& c, double now) {
   }
   // Late: the block came a whole block after the server's schedule, so the link is the limit;
   // the bytes of the last two seconds are its capacity.
-  const double scheduled = double(received_end - c.t0) / rate - c.lead_s;
-  const double late = (now - c.start) - scheduled;
+  const double scheduled = double(received_end - t0) / rate - c.lead_s;
+  const double late = (now - start) - scheduled;
   if (c.burst_done && late > block_s && window.size() >= 2) {
     const auto& [t0, b0] = window.front();
     const double span = now - t0;
@@ -726,6 +842,13 @@ bool ClientCore::start(double now, std::string_view manifest_json, std::string& 
       }
     }
     const std::size_t n = std::max<std::size_t>(1, d.reps.size());
+    // Block addressing when every representation offers it (docs/FORMAT.md).
+    d.blocks = d.adaptive && d.options.blocks != ClientOptions::Blocks::Never &&
+               (d.manifest.live || d.options.blocks == ClientOptions::Blocks::Always);
+    for (const Representation& r : d.reps)
+      if (r.block_url.empty() || r.definition_url.empty() || r.frames_per_block == 0)
+        d.blocks = false;
+    d.defs.assign(n, {});
     d.decode_fraction.assign(n, -1);
     d.banned_until.assign(n, -kInf);
     d.ban_s.assign(n, 0);
@@ -752,6 +875,17 @@ void ClientCore::on_headers(std::uint64_t id, double now, const ResponseHead& he
     c.got_header = true;
     c.retry_after_s = head.retry_after_s;
     d.stats.bytes += head.bytes;
+    if (head.status >= 300 && c.kind != Kind::Long) {
+      // Block addressing: a server without the definition route offers only the long
+      // response; a block no longer held (410: this client fell that far behind) is caught up
+      // with by the long response, which starts at the oldest block held; a live stream over
+      // ends here.
+      if ((c.kind == Kind::Definition && head.status >= 400 && head.status < 500 &&
+           head.status != 429) ||
+          (c.kind == Kind::Block && head.status == 410))
+        return d.fall_back(now);
+      if (c.kind == Kind::Block && head.status == 404 && head.stream_ended) return d.finish();
+    }
     if (head.status >= 300) {
       // Asking again does not change a redirect or a 4xx; a 5xx may be temporary.
       const bool permanent = head.status < 500;
@@ -777,6 +911,16 @@ void ClientCore::on_bytes(std::uint64_t id, double now, std::span<const std::uin
     }
     c.last_cb = now;
     c.bytes += bytes.size();
+    if (c.kind == Kind::Definition) {
+      if (c.def_body.size() + bytes.size() > kMaxDefinitionBytes)
+        return d.request_over(
+            now,
+            {Code::NotAStream,
+             "a definition over " + std::to_string(kMaxDefinitionBytes) + " bytes"},
+            true);
+      c.def_body.insert(c.def_body.end(), bytes.begin(), bytes.end());
+      return;
+    }
     c.decoder.push(bytes);
     c.input = true;
     c.unread += bytes.size();

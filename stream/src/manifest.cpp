@@ -130,7 +130,7 @@ std::uint64_t read_u64(const std::uint8_t* p) {
 
 std::string manifest_to_json(const Manifest& m) {
   nlohmann::ordered_json reps = nlohmann::ordered_json::array();
-  for (const Representation& r : m.representations)
+  for (const Representation& r : m.representations) {
     reps.push_back({{"id", r.id},
                     {"mode", r.mode},
                     {"target", r.target},
@@ -144,6 +144,13 @@ std::string manifest_to_json(const Manifest& m) {
                     {"bytes", r.bytes},
                     {"blocks", r.blocks},
                     {"url", r.url}});
+    // Only when offered: a manifest without them reads as before (and is written as before).
+    nlohmann::ordered_json& x = reps.back();
+    if (!r.definition_url.empty()) x["definition_url"] = r.definition_url;
+    if (!r.block_url.empty()) x["block_url"] = r.block_url;
+    if (r.live_edge >= 0) x["live_edge"] = r.live_edge;
+    if (r.oldest_block >= 0) x["oldest_block"] = r.oldest_block;
+  }
   const nlohmann::ordered_json o = {{"name", m.name},
                                     {"live", m.live},
                                     {"duration_s", finite_or_zero(m.duration_s)},
@@ -227,7 +234,17 @@ std::optional<Manifest> parse_manifest(std::string_view text, ManifestError& err
     in.count("bytes", x.bytes, 1e15);
     in.count("blocks", x.blocks, 4e9);
     in.str("url", x.url);
+    in.str("definition_url", x.definition_url);
+    in.str("block_url", x.block_url);
+    double edge = -1, oldest = -1;  // -1 (absent) or a count
+    in.number("live_edge", edge);
+    in.number("oldest_block", oldest);
     if (!in.ok()) return std::nullopt;
+    x.live_edge = edge < 0 ? -1 : std::int64_t(std::min(edge, 9e15));
+    x.oldest_block = oldest < 0 ? -1 : std::int64_t(std::min(oldest, 9e15));
+    // A template without its number, or one of the pair alone, is not block addressing.
+    if (x.block_url.find("{seq}") == std::string::npos || x.definition_url.empty())
+      x.block_url.clear(), x.definition_url.clear();
     if (x.url.empty()) {
       error = {ManifestErrorCode::MissingKey, where + ".url: missing or empty"};
       return std::nullopt;

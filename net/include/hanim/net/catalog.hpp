@@ -96,6 +96,19 @@ class LiveStream {
                                    std::vector<std::uint8_t>& definition,
                                    std::vector<std::vector<std::uint8_t>>& out, int timeout_ms,
                                    bool& ended);
+  // One block by its number (SEQ: block k holds frames from k x frames_per_block), for the
+  // block routes. Ok: `out` holds the block's data packet. Otherwise `out` is empty: NotYet (not
+  // produced yet: ahead of the edge, the stream going on), Gone (older than the history held),
+  // Ended (past the last block of a finished stream). `edge` / `oldest` are the newest and
+  // oldest held block numbers (-1 when none was produced yet). Never blocks.
+  enum class BlockStatus { Ok, NotYet, Gone, Ended };
+  [[nodiscard]] BlockStatus block(int rep, std::uint64_t seq, std::vector<std::uint8_t>& out,
+                                  std::int64_t& edge, std::int64_t& oldest) const;
+  // The channel definition packet of representation `rep` (what a block decodes with).
+  [[nodiscard]] std::vector<std::uint8_t> definition(int rep) const;
+  // Identifies this run of the stream (a restarted server numbers blocks from 0 again): the
+  // wall-clock microseconds at construction. Block URLs carry it, so a cache never mixes runs.
+  std::uint64_t epoch() const { return epoch_; }
   double frame_rate() const { return frame_rate_; }
   // Steady-clock nanoseconds at which the frame starting block `first_frame` entered (0 if not
   // known): for latency measurements.
@@ -103,7 +116,7 @@ class LiveStream {
 
  private:
   struct Block {
-    std::uint64_t first_frame, frames;
+    std::uint64_t seq, first_frame, frames;
     std::int64_t entered_ns;
     std::vector<std::uint8_t> bytes;
   };
@@ -120,7 +133,7 @@ class LiveStream {
   std::string skeleton_bvh_;
   std::size_t values_per_frame_ = 0, history_;
   double frame_rate_ = 30;
-  std::uint64_t frames_in_ = 0;
+  std::uint64_t frames_in_ = 0, epoch_ = 0;
   bool ended_ = false;
   std::vector<Rep> reps_;
   mutable std::mutex mu_;

@@ -8,6 +8,11 @@
 //                                       channel definition, then data packets paced to real
 //                                       time, starting with the block that holds second S, sent
 //                                       L seconds ahead (default lead_blocks blocks; <= max_lead_s)
+//   GET /streams/NAME/REP/definition   the representation's channel definition packet
+//   GET /streams/NAME/REP/blocks/SEQ   block SEQ alone (one data packet; SEQ counts from the
+//                                       stream's first block, 0), immutable, for caches; a live
+//                                       block up to max_block_ahead past the edge is waited for
+//                                       (docs/FORMAT.md "Streaming over HTTP", docs/ERRORS.md)
 //   GET /worlds/PATH                    a file under world_root (a world and what it references)
 //   GET /player/PATH, GET /PATH         a file under web_root (the web player); `/`, `/player`
 //                                       and `/player/` are its index.html
@@ -65,6 +70,12 @@ struct ServerOptions {
   std::size_t max_headers = 64;       // header fields per request (431 over it)
   std::size_t max_body_bytes = 4096;  // a request body (GET only: never needed; 413 over it)
   std::size_t max_requests_per_connection = 100;  // then the connection is closed
+  // Block routes (/streams/NAME/REP/blocks/SEQ): a live block at most this many ahead of the
+  // live edge is waited for (beyond: 404); at most max_block_waiters requests wait at once
+  // (over: 503); a wait ends after block_wait_ms (503 then).
+  std::uint32_t max_block_ahead = 3;
+  std::size_t max_block_waiters = 4096;
+  int block_wait_ms = 10000;
   int live_poll_ms = 5;    // how often a live representation is looked at for new blocks, ms
   std::string web_root;    // the web player's files at / and /player/; empty: not served
   std::string world_root;  // files at /worlds/; empty: not served

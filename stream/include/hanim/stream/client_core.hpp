@@ -71,6 +71,11 @@ struct ClientOptions {
   // With a manifest: force this id from the start (no adaptation; start() fails when the
   // manifest has no such representation). Ignored for a representation's URL.
   std::string representation;
+  // Block addressing (a manifest's definition_url and block_url; docs/FORMAT.md "Streaming
+  // over HTTP"): one request per block, which a cache shares among viewers, following a live
+  // stream's edge. Live: for live manifests only (a stored stream keeps its paced long
+  // response and its lead); Always: whenever the manifest offers it; Never: the long response.
+  enum class Blocks { Live, Always, Never } blocks = Blocks::Live;
   double throughput_margin = 1.25;   // a representation fits when rate x margin <= throughput
   double max_decode_fraction = 0.5;  // ... and decoding takes at most this share of real time
 };

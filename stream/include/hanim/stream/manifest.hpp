@@ -28,6 +28,14 @@ struct Representation {
   std::uint64_t bytes = 0;     // the whole stream
   std::uint32_t blocks = 0;
   std::string url;  // relative to the manifest's URL (a path segment or file name)
+  // Block addressing (docs/FORMAT.md "Streaming over HTTP"), empty when the server offers only
+  // the long response at `url`: the channel definition's URL, and a template for block SEQ's
+  // (SEQ counted from the stream's first block; "{seq}" stands for it), both relative.
+  std::string definition_url = {},
+              block_url = {};  // (initialised: older aggregate lists stay whole)
+  // Live streams: the newest block produced when the manifest was made, and the oldest the
+  // server still holds (-1: none yet / not live).
+  std::int64_t live_edge = -1, oldest_block = -1;
 };
 
 struct Manifest {

@@ -69,6 +69,9 @@ struct ResponseHead {
   std::uint64_t bytes = 0;   // the head's bytes as received (counted in ClientStats::bytes)
   double retry_after_s = 0;  // a Retry-After in seconds (0: none)
   std::string location;      // a 3xx's Location, as the transport resolved it (empty: none)
+  // A block route's 404 said the live stream is over ("Hanim-Stream-Ended: 1"); a transport
+  // that cannot read fields leaves it false (the core then fails with that 404 instead).
+  bool stream_ended = false;
 };
 
 // How a request ended, as the transport saw it.
