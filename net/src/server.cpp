@@ -493,6 +493,25 @@ constexpr std::string_view kImmutable = "Cache-Control: public, max-age=31536000
 // An answer about a block that may change (not yet, gone, refused): never cached.
 constexpr std::string_view kNoStore = "Cache-Control: no-store\r\n";
 
+// A block or definition: 200 with its bytes, or 304 when If-None-Match has its tag; either way
+// the tag and the caching fields (kind: 'b' block, 'd' definition, in the tag).
+void immutable_reply(char kind, std::span<const std::uint8_t> bytes, std::string_view if_none_match,
+                     bool head, Reply& r) {
+  const std::string etag = bytes_etag(kind, bytes);
+  const std::string fields = "ETag: " + etag + "\r\n" + std::string(kImmutable);
+  if (!if_none_match.empty() && detail::etag_matches(if_none_match, etag)) {
+    r.status = 304;
+    r.bytes =
+        "HTTP/1.1 304 Not Modified\r\n" + fields + (r.close ? "Connection: close\r\n\r\n" : "\r\n");
+    return;
+  }
+  r.status = 200;
+  r.bytes =
+      simple_response(200, "application/vnd.hanim.stream",
+                      std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()),
+                      r.close, head, fields);
+}
+
 // SEQ as a path segment: 1-19 decimal digits (no sign, no '+', no spaces). nullopt otherwise.
 // Over 19 digits it is a number no stream reaches: `huge` is set and UINT64_MAX returned.
 std::optional<std::uint64_t> parse_seq(std::string_view s, bool& huge) {
@@ -1104,19 +1123,7 @@ void StreamServer::Impl::block_route(const RequestParser& p, std::string_view qu
     r.bytes = simple_response(status, "text/plain", body, r.close, head, extra);
   };
   auto send = [&](char kind, std::span<const std::uint8_t> bytes) {
-    const std::string etag = bytes_etag(kind, bytes);
-    const std::string fields = "ETag: " + etag + "\r\n" + std::string(kImmutable);
-    if (!p.if_none_match.empty() && detail::etag_matches(p.if_none_match, etag)) {
-      r.status = 304;
-      r.bytes = "HTTP/1.1 304 Not Modified\r\n" + fields +
-                (r.close ? "Connection: close\r\n\r\n" : "\r\n");
-      return;
-    }
-    r.status = 200;
-    r.bytes =
-        simple_response(200, "application/vnd.hanim.stream",
-                        std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()),
-                        r.close, head, fields);
+    immutable_reply(kind, bytes, p.if_none_match, head, r);
   };
   const std::string name(parts[0]), rep_id(parts[1]);
   bool huge = false;
@@ -1193,22 +1200,8 @@ void StreamServer::Impl::live_block(const Reply::Pending& want, bool may_wait, b
                               std::string(kNoStore) + edge_field + std::string(extra));
   };
   switch (st) {
-    case LiveStream::BlockStatus::Ok: {
-      const std::string etag = bytes_etag('b', bytes);
-      const std::string fields = "ETag: " + etag + "\r\n" + std::string(kImmutable);
-      if (!want.if_none_match.empty() && detail::etag_matches(want.if_none_match, etag)) {
-        r.status = 304;
-        r.bytes = "HTTP/1.1 304 Not Modified\r\n" + fields +
-                  (r.close ? "Connection: close\r\n\r\n" : "\r\n");
-        return;
-      }
-      r.status = 200;
-      r.bytes = simple_response(
-          200, "application/vnd.hanim.stream",
-          std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()), r.close,
-          want.head, fields);
-      return;
-    }
+    case LiveStream::BlockStatus::Ok:
+      return immutable_reply('b', bytes, want.if_none_match, want.head, r);
     case LiveStream::BlockStatus::Gone:
       return refuse(
           410,

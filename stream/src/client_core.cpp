@@ -293,13 +293,14 @@ struct ClientCore::Impl {
     return url;
   }
 
-  // The number of the block that holds the frame after the newest received (or the first).
+  // The number of the block that holds the frame after the newest received (after a switch to
+  // longer blocks it overlaps what was received, as the long response's resume does), or the
+  // first.
   std::uint64_t next_seq(std::size_t r) const {
     // Nothing yet: a live stream's edge when the manifest was made (a block there already, so
     // playback starts within a block of live), else the first.
     if (!have_received) return manifest.live && reps[r].live_edge >= 0 ? reps[r].live_edge : 0;
-    const std::uint64_t fpb = std::max<std::uint32_t>(1, reps[r].frames_per_block);
-    return (received_end + fpb - 1) / fpb;
+    return received_end / std::max<std::uint32_t>(1, reps[r].frames_per_block);
   }
 
   std::string block_url(std::size_t r, std::uint64_t seq) const {
@@ -359,11 +360,13 @@ struct ClientCore::Impl {
   // A block request that ended without a transport error, its input decoded.
   void block_over(double now) {
     Conn& c = *conn;
-    if (c.new_blocks == 0 && c.repeats == 0) {
+    // No new block (nothing, damage, or one already received: asked again at once it would
+    // come again) is a failed request: the back-off, and the count of failures.
+    if (c.new_blocks == 0) {
       Why why = c.bytes == 0 ? Why{Code::EmptyResponse, "the server's response is empty"}
                              : Why{Code::NotAStream, "block " + std::to_string(c.seq) + ": " +
                                                          std::to_string(c.bytes) +
-                                                         " bytes with no valid block"};
+                                                         " bytes with no new block"};
       return request_over(now, std::move(why), false);
     }
     // The next block at once (a switch decided on this one takes effect here, its boundary).
@@ -450,8 +453,8 @@ struct ClientCore::Impl {
            why.code);
       return finish();
     }
-    run_started = run_have_t0 =
-        false;  // block addressing: the schedule starts again with the next block
+    // Block addressing: the schedule starts again with the next block.
+    run_started = run_have_t0 = false;
     // Exponential back-off with jitter (uniform in [b/2, b]), at least a Retry-After.
     const int cap = std::max(1, options.backoff_max_ms);
     int wait_ms = backoff_ms / 2 + int(jitter() % std::uint32_t(backoff_ms / 2 + 1));
@@ -466,6 +469,8 @@ struct ClientCore::Impl {
     Conn& c = *conn;
     if (c.end.code != Code::None) return request_over(now, {c.end.code, c.end.text}, false);
     if (c.kind == Kind::Definition) {
+      if (c.def_body.empty())  // asked again at once it would be empty again: the back-off
+        return request_over(now, {Code::EmptyResponse, "the server's response is empty"}, false);
       defs[c.rep] = std::move(c.def_body);
       conn.reset();
       return open_request(now);  // the block, at once

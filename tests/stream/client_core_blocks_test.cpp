@@ -111,6 +111,11 @@ struct Live {
   ClientCore core;
   std::size_t answered = 0;
   explicit Live(ClientOptions o) : core(std::move(o), net) {}
+  // Starts on a live manifest of the server's representations, edge `edge`.
+  void start(std::int64_t edge) {
+    std::string error;
+    ASSERT_TRUE(core.start(0, manifest_to_json(live_manifest(server.reps, edge)), error)) << error;
+  }
   // Answers every request started and not yet answered, at `now`, then pumps.
   void serve(double now, std::size_t max_requests = 1000) {
     for (std::size_t n = 0; answered < net.started.size() && n < max_requests; ++n) {
@@ -133,22 +138,19 @@ Clip walk_clip() {
   return resample(m.clip, 30);
 }
 
-ClientOptions live_options() {
+ClientOptions live_options(const char* forced = "") {
   ClientOptions o;
   o.url = "http://h/live/manifest.json";
   o.buffer_blocks = 100;
+  o.representation = forced;  // forced: the order of requests is the test's
   return o;
 }
 
 TEST(ClientCoreBlocks, FollowsTheLiveEdgeBlockByBlockAndEndsWithTheStream) {
   const Clip clip = walk_clip();
-  ClientOptions o = live_options();
-  o.representation = "lo";  // forced: the order of requests is the test's
-  Live live(o);
+  Live live(live_options("lo"));
   live.server.reps = {encode(clip, "lo", "paper30")};
-  std::string error;
-  ASSERT_TRUE(live.core.start(0, manifest_to_json(live_manifest(live.server.reps, 5)), error))
-      << error;
+  live.start(5);
   ASSERT_EQ(live.net.started.size(), 1u);
   EXPECT_EQ(live.net.started[0].url, "http://h/live/lo/definition");
   live.serve(0.01);
@@ -173,12 +175,9 @@ TEST(ClientCoreBlocks, FollowsTheLiveEdgeBlockByBlockAndEndsWithTheStream) {
 // after the last block received: nothing lost or repeated, the reconnect counted.
 TEST(ClientCoreBlocks, ACutBlockIsAskedForAgain) {
   const Clip clip = walk_clip();
-  ClientOptions o = live_options();
-  o.representation = "lo";
-  Live live(o);
+  Live live(live_options("lo"));
   live.server.reps = {encode(clip, "lo", "paper30")};
-  std::string error;
-  ASSERT_TRUE(live.core.start(0, manifest_to_json(live_manifest(live.server.reps, 2)), error));
+  live.start(2);
   live.serve(0.01, 2);  // the definition and block 2
   ASSERT_EQ(live.net.started.size(), 3u);
   const TransportRequest cut = live.net.started[2];
@@ -211,8 +210,7 @@ TEST(ClientCoreBlocks, TheAdaptationSwitchesAtABlockBoundary) {
   const Clip clip = walk_clip();
   Live live(live_options());
   live.server.reps = {encode(clip, "hi", "raw"), encode(clip, "lo", "paper30")};
-  std::string error;
-  ASSERT_TRUE(live.core.start(0, manifest_to_json(live_manifest(live.server.reps, 1)), error));
+  live.start(1);
   live.serve(0.001);
   const std::vector<std::string> p = live.paths();
   ASSERT_GE(p.size(), 5u);
@@ -237,14 +235,12 @@ TEST(ClientCoreBlocks, TheAdaptationSwitchesAtABlockBoundary) {
 // response, as before block addressing. A manifest without them: the long response at once.
 TEST(ClientCoreBlocks, FallsBackToTheLongResponse) {
   const Clip clip = walk_clip();
-  ClientOptions o = live_options();
-  o.representation = "lo";
+  ClientOptions o = live_options("lo");
   {
     Live live(o);
     live.server.reps = {encode(clip, "lo", "paper30")};
     live.server.definitions = false;
-    std::string error;
-    ASSERT_TRUE(live.core.start(0, manifest_to_json(live_manifest(live.server.reps, 5)), error));
+    live.start(5);
     live.core.on_headers(live.net.started[0].id, 0, {404, 0, 0, {}});
     ASSERT_EQ(live.net.started.size(), 2u);
     EXPECT_EQ(live.net.started[1].url, "http://h/live/lo?lead=4.000");
