@@ -42,7 +42,10 @@
 // one address, the newcomer gets 503 with Retry-After at once, its request unread. Slow readers
 // are dropped after write_timeout_s without a write completing; they never hold up another
 // connection. A live response waits for its stream's next block on one watch per live
-// representation, which polls the stream every live_poll_ms and wakes its readers.
+// representation, which polls the stream every live_poll_ms and wakes its readers; so does a
+// block request ahead of the live edge (at most max_block_waiters at once, each up to
+// block_wait_ms). Blocks and definitions are sent with an ETag and Cache-Control: public,
+// max-age=31536000, immutable; every refusal on a block route with Cache-Control: no-store.
 #pragma once
 
 #include <cstdint>
