@@ -158,5 +158,21 @@ total = sum(upstream[u] for u in popular)
 print(f"{len(popular)} blocks asked by {sum(asked[u] for u in popular)} viewers' requests; "
       f"origin requests per block: max {worst}, mean {total / len(popular):.2f}")
 assert worst <= 2, {u: upstream[u] for u in popular}
+print(sum(asked.values()), "block requests to nginx,", sum(upstream.values()), "to the origin")
+PY
+
+# And the origin's own count (printed when it stops): every request it read, manifests and
+# definitions included, against what the viewers sent nginx.
+kill -INT "$origin_pid"
+wait "$origin_pid" || true
+origin_pid=""
+python3 - "$tmp/origin.err" "$tmp/logs/access.log" <<'PY'
+import re, sys
+m = re.search(r"hanim serve: (\d+) requests", open(sys.argv[1]).read())
+assert m, open(sys.argv[1]).read()
+origin = int(m.group(1))
+viewers = sum(1 for _ in open(sys.argv[2]))
+print(f"the origin read {origin} requests for the {viewers} that nginx was sent")
+assert origin * 10 < viewers, (origin, viewers)
 PY
 echo "live_nginx: ok"
