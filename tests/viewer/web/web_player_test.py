@@ -115,6 +115,10 @@ def main():
                 first = browser.metrics("hanim-first-frame")
                 print(f"web_player_test: first frame {first['mark']:.0f} ms after navigation "
                       f"(load event {first['load']:.0f} ms)")
+                steps = browser.eval("performance.getEntriesByType('mark').filter(m => "
+                                     "m.name.startsWith('hanim-')).map(m => m.name.slice(6) + "
+                                     "' ' + m.startTime.toFixed(0)).join(', ')")
+                print(f"web_player_test: its steps (ms after navigation): {steps}")
                 for frame in FRAMES:
                     browser.canvas_png(
                         str(tmp / f"web_{frame:02d}.png"),
@@ -208,6 +212,7 @@ def check_streams(browser, base, stall_url):
     events = browser.eval("JSON.stringify(window.hanimEvents)")
     if '"error"' in events:
         fail(f"the packed walk played with an error: {events}")
+    wait_event(browser, "ended", timeout=30)  # the page is told the stream played to its end
     # A 28.8 kbit/s modem: after startup, playback never runs past what has arrived.
     # The paper's representation (6.6 kbit/s on the wire), forced, as the 1998 modem played it.
     browser.throttle(28.8, latency_ms=100)
