@@ -68,7 +68,14 @@ for _ in $(seq 100); do
   curl -sf "$base/manifest.json" -o /dev/null && break
   sleep 0.05
 done
-sleep 1.2  # a block past the first, so that the edge is there
+# A block past the first at the origin, so that the edge is there (a live manifest names
+# live_edge only once a block exists; a loaded machine may take longer than a second).
+for _ in $(seq 200); do
+  curl -sf "http://$origin/streams/walk/manifest.json" 2>/dev/null \
+    | python3 -c 'import json,sys; m=json.load(sys.stdin); sys.exit(0 if all(r.get("live_edge", -1) >= 1 for r in m["representations"]) else 1)' \
+    && break
+  sleep 0.05
+done
 
 # Two real clients, adaptive, by block URLs through the cache.
 players=()
@@ -88,10 +95,17 @@ def viewer(k):
     time.sleep(random.uniform(0, 0.5))
     c = http.client.HTTPConnection(u.hostname, u.port, timeout=20)
     try:
-        c.request("GET", u.path + "/manifest.json")
-        r = c.getresponse()
-        m = json.loads(r.read())
-        rep = next(x for x in m["representations"] if x["id"] == "paper30")
+        # nginx may still hold (max-age 1 s) a manifest from before the first block: ask again.
+        for _ in range(40):
+            c.request("GET", u.path + "/manifest.json")
+            r = c.getresponse()
+            m = json.loads(r.read())
+            rep = next(x for x in m["representations"] if x["id"] == "paper30")
+            if "live_edge" in rep:
+                break
+            time.sleep(0.1)
+        else:
+            raise RuntimeError("no live_edge in the manifest after 4 s")
         c.request("GET", u.path + "/" + rep["definition_url"])
         r = c.getresponse()
         d = r.read()
