@@ -3,6 +3,7 @@
 #include <curl/curl.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cctype>
 #include <cerrno>
@@ -171,7 +172,25 @@ struct StreamClient::Impl final : stream::Transport {
     std::uint64_t head_bytes = 0, bytes = 0;
     double retry_after_s = 0;   // a Retry-After header's seconds (0: none)
     bool stream_ended = false;  // Hanim-Stream-Ended: a block route says the live stream is over
+    // Hanim-Epoch: a live response's run (digits; a fixed buffer: nothing may throw in a
+    // libcurl callback).
+    std::array<char, 32> epoch_digits{};
+    std::size_t epoch_size = 0;
   };
+
+  // When the header line `p` (n bytes) is the field `name` (lower case, colon included): the
+  // digits that begin its value (after spaces), up to `cap` of them copied to `out`, their
+  // count; -1 for another field.
+  static int field_digits(const char* p, std::size_t n, std::string_view name, char* out,
+                          std::size_t cap) {
+    if (n <= name.size()) return -1;
+    for (std::size_t i = 0; i < name.size(); ++i)
+      if (std::tolower(static_cast<unsigned char>(p[i])) != name[i]) return -1;
+    std::size_t i = name.size(), k = 0;
+    while (i < n && p[i] == ' ') ++i;
+    for (; i < n && k < cap && p[i] >= '0' && p[i] <= '9'; ++i) out[k++] = p[i];
+    return int(k);
+  }
 
   ClientOptions options;
   mutable std::mutex mu;
@@ -206,6 +225,7 @@ struct StreamClient::Impl final : stream::Transport {
     head.bytes = r.head_bytes;
     head.retry_after_s = r.retry_after_s;
     head.stream_ended = r.stream_ended;
+    head.epoch.assign(r.epoch_digits.data(), r.epoch_size);
     if (location) head.location = location;
     r.head_reported = true;
     core->on_headers(r.id, now(), head);
@@ -217,29 +237,18 @@ struct StreamClient::Impl final : stream::Transport {
     Request& r = *static_cast<Request*>(user);
     r.got_line = true;
     r.head_bytes += n;
+    char digits[32];
     // Retry-After (seconds) of a 503: the back-off waits at least that long (up to its max).
-    constexpr char kRetry[] = "retry-after:";
-    if (n > sizeof kRetry) {
-      bool match = true;
-      for (std::size_t i = 0; i + 1 < sizeof kRetry && match; ++i)
-        match = std::tolower(static_cast<unsigned char>(p[i])) == kRetry[i];
-      if (match) {
-        double v = 0;
-        for (std::size_t i = sizeof kRetry - 1; i < n && v < 1e6; ++i)
-          if (p[i] >= '0' && p[i] <= '9')
-            v = v * 10 + (p[i] - '0');
-          else if (p[i] != ' ')
-            break;
-        r.retry_after_s = v;
-      }
+    if (const int k = field_digits(p, n, "retry-after:", digits, 7); k >= 0) {
+      double v = 0;
+      for (int i = 0; i < k; ++i) v = v * 10 + (digits[i] - '0');
+      r.retry_after_s = v;
     }
-    constexpr char kEnded[] = "hanim-stream-ended:";
-    if (n > sizeof kEnded) {
-      bool match = true;
-      for (std::size_t i = 0; i + 1 < sizeof kEnded && match; ++i)
-        match = std::tolower(static_cast<unsigned char>(p[i])) == kEnded[i];
-      if (match) r.stream_ended = true;
-    }
+    if (field_digits(p, n, "hanim-stream-ended:", digits, 0) >= 0) r.stream_ended = true;
+    if (const int k =
+            field_digits(p, n, "hanim-epoch:", r.epoch_digits.data(), r.epoch_digits.size());
+        k >= 0)
+      r.epoch_size = std::size_t(k);
     if (!(n == 0 || p[0] == '\r' || p[0] == '\n')) return n;
     long status = 0;
     curl_easy_getinfo(r.h, CURLINFO_RESPONSE_CODE, &status);

@@ -393,7 +393,10 @@ class LiveSource final : public Source {
   LiveSource(std::atomic<std::uint64_t>& active, std::shared_ptr<LiveStream> s, int rep,
              std::string_view query, LiveWatch* watch)
       : Source(active), s_(std::move(s)), rep_(rep), watch_(watch) {
-    if (query_param(query, "t"))
+    // ?t= counts in the run named by ?epoch= (when given): another run's time means nothing
+    // here (a restarted origin counts from 0 again), so that reader starts at the live edge.
+    const std::optional<std::string> epoch = query_param(query, "epoch");
+    if (query_param(query, "t") && (!epoch || *epoch == std::to_string(s_->epoch())))
       from_ = std::uint64_t(query_number(query, "t", 0, 0, 1e9) * s_->frame_rate());
   }
   Step next(bool) override {
@@ -1036,13 +1039,15 @@ Reply StreamServer::Impl::handle(const RequestReader& reader, RequestRecord* rec
       if (record) *record = {p.method, path, r.status};
       return r;
     }
-    auto stream_head = [&] {
+    // `extra`: more header lines (a live run's Hanim-Epoch).
+    auto stream_head = [&](std::string_view extra = {}) {
       r.status = 200;
       r.chunked = p.version == 11;
       if (!r.chunked) r.close = true;  // HTTP/1.0: the body ends with the connection
       r.bytes =
           "HTTP/1.1 200 OK\r\nContent-Type: application/vnd.hanim.stream\r\n"
           "Cache-Control: no-store\r\n";
+      r.bytes += extra;
       if (r.chunked) r.bytes += "Transfer-Encoding: chunked\r\n";
       r.bytes += r.close ? "Connection: close\r\n\r\n" : "\r\n";
     };
@@ -1099,7 +1104,8 @@ Reply StreamServer::Impl::handle(const RequestReader& reader, RequestRecord* rec
       } else if (what == "skeleton.bvh") {
         content(200, "text/plain", lt->second->skeleton_bvh());
       } else if (const int rep = lt->second->find(what); rep >= 0) {
-        stream_head();
+        // The run's epoch: a client that resumes names it, and is told when it has changed.
+        stream_head("Hanim-Epoch: " + std::to_string(lt->second->epoch()) + "\r\n");
         if (!head) {
           ++streams_started;
           LiveWatch* w = nullptr;

@@ -176,6 +176,10 @@ struct Conn {
   std::optional<Buffered> held;  // a decoded block waiting for room in the buffer
   bool ended = false;            // the transport's on_end came: `end` once the input is done
   TransportEnd end;
+  // A live long response of another run than the last block's (its Hanim-Epoch differs: the
+  // origin restarted): its first block is placed after the last one received.
+  bool new_run = false;
+  std::string epoch;  // Long: the response's Hanim-Epoch ("": none)
 };
 
 }  // namespace
@@ -238,6 +242,10 @@ struct ClientCore::Impl {
   // a new epoch in its URLs): a block's frames are placed at its frame + frame_offset, so the
   // new run's first block follows the last one received (the timeline goes on).
   std::int64_t frame_offset = 0;
+  // The run followed: its epoch, from the block URLs or a long response's Hanim-Epoch (empty:
+  // not known). A resumed long response names it (?epoch=), so the server can tell another
+  // run's ?t= from its own.
+  std::string run_epoch;
   bool need_manifest = false;  // a block route's 404: the manifest is fetched again first
   int resyncs = 0;             // manifests fetched again since the last new block
 
@@ -304,10 +312,23 @@ struct ClientCore::Impl {
                   options.lead_s);
     url += q;
     if (resume && fps > 0) {
-      std::snprintf(q, sizeof q, "&t=%.6f", double(received_end) / fps);
+      // In the run's own frames (frame_offset places them on this client's timeline).
+      const double run_frame = double(std::int64_t(received_end) - frame_offset);
+      std::snprintf(q, sizeof q, "&t=%.6f", std::max(0.0, run_frame) / fps);
       url += q;
+      if (!run_epoch.empty()) url += "&epoch=" + run_epoch;
     }
     return url;
+  }
+
+  // The epoch a live block URL names ("...?epoch=E"), or "".
+  static std::string epoch_of(const std::string& url) {
+    const std::size_t k = url.find("epoch=");
+    if (k == std::string::npos) return {};
+    const std::size_t from = k + 6;
+    std::size_t to = from;
+    while (to < url.size() && url[to] >= '0' && url[to] <= '9') ++to;
+    return url.substr(from, to - from);
   }
 
   // The number of the block that holds the frame after the newest received (after a switch to
@@ -574,6 +595,7 @@ struct ClientCore::Impl {
           now, {Code::HttpStatus, "HTTP 404 for a block of the run the manifest names"}, false);
     // The new run: definitions again, its edge (or its first block, still to come) next.
     for (auto& d : defs) d.clear();
+    run_epoch = epoch_of(reps[rep].block_url);
     const Representation& r = reps[rep];
     const std::uint64_t edge = std::uint64_t(std::max<std::int64_t>(0, r.live_edge));
     frame_offset = std::int64_t(received_end) - std::int64_t(edge * r.frames_per_block);
@@ -613,10 +635,21 @@ struct ClientCore::Impl {
       const double x = decode_s / block_s;
       f = f < 0 ? x : 0.8 * f + 0.2 * x;
     }
-    // A block request's frames are its run's: placed on the client's timeline.
-    const std::uint64_t first = c.kind == Kind::Block
-                                    ? std::uint64_t(std::int64_t(b.first_frame) + frame_offset)
-                                    : b.first_frame;
+    // A live long response of a new run: its first block goes right after the last one
+    // received (the timeline goes on); the run's blocks before it are missed.
+    if (c.new_run) {
+      c.new_run = false;
+      frame_offset = std::int64_t(received_end) - std::int64_t(b.first_frame);
+      stats.missed_blocks += b.first_frame / std::max<std::uint32_t>(1, c.def->frames_per_block);
+      ++stats.restarts;
+      last_block_rep = -1;  // numbers of the old run
+      for (auto& d : defs) d.clear();
+    }
+    // The run is this response's once one of its blocks came (a response cut before one leaves
+    // the resume in the old run's terms).
+    if (!c.epoch.empty()) run_epoch = c.epoch;
+    // A block's frames are its run's: placed on the client's timeline.
+    const std::uint64_t first = std::uint64_t(std::int64_t(b.first_frame) + frame_offset);
     if (!c.have_t0) c.have_t0 = true, c.t0 = first;
     fps = rate;
     const std::uint64_t end = first + b.frame_count;
@@ -964,6 +997,7 @@ bool ClientCore::start(double now, std::string_view manifest_json, std::string& 
     for (const Representation& r : d.reps)
       if (r.block_url.empty() || r.definition_url.empty() || r.frames_per_block == 0)
         d.blocks = false;
+    if (d.manifest.live && !d.reps.empty()) d.run_epoch = Impl::epoch_of(d.reps[0].block_url);
     d.defs.assign(n, {});
     d.decode_fraction.assign(n, -1);
     d.banned_until.assign(n, -kInf);
@@ -1007,6 +1041,10 @@ void ClientCore::on_headers(std::uint64_t id, double now, const ResponseHead& he
           (c.kind == Kind::Block && head.status == 410))
         return d.fall_back(now);
       if (c.kind == Kind::Block && head.status == 404 && head.stream_ended) return d.finish();
+    }
+    if (c.kind == Kind::Long && head.status < 300 && !head.epoch.empty()) {
+      c.epoch = head.epoch;
+      c.new_run = d.have_received && !d.run_epoch.empty() && c.epoch != d.run_epoch;
     }
     if (head.status >= 300) {
       // Asking again does not change a redirect or a 4xx; a 5xx may be temporary.

@@ -381,12 +381,16 @@ Nginx start_nginx(const std::string& conf, int origin_port, int clients, int wor
   std::ofstream(n.dir + "/hanim-cache.conf") << text;
   const std::string d = n.dir;
   std::ofstream(n.dir + "/nginx.conf")
-      << "daemon off;\npid " << d << "/nginx.pid;\nerror_log " << d << "/error.log info;\n"
+      << "daemon off;\npid " << d << "/nginx.pid;\nerror_log " << d << "/error.log "
+      << (std::getenv("HANIM_CAPACITY_NGINX_DEBUG") ? "debug" : "info") << ";\n"
       << "worker_processes " << workers << ";\nworker_rlimit_nofile " << 2 * clients + 1024
       << ";\nevents { worker_connections " << 2 * clients + 512 << "; }\n"
       << "http {\n  map $upstream_addr $upstream_used { \"\" 0; default 1; }\n"
+      // The first three fields are count_upstream's; the rest tell apart why a request went
+      // upstream (another key, a Range, a connection's retry, the worker).
       << "  log_format up '$uri $status $upstream_addr $upstream_cache_status $msec "
-         "$request_time $upstream_response_time';\n"
+         "$request_time $upstream_response_time $request_uri \"$http_range\" "
+         "\"$http_if_none_match\" $connection $connection_requests $pid';\n"
       << "  access_log " << d << "/upstream.log up if=$upstream_used;\n"
       << "  client_body_temp_path " << d << "/body;\n  proxy_temp_path " << d << "/proxy;\n"
       << "  fastcgi_temp_path " << d << "/fastcgi;\n  uwsgi_temp_path " << d << "/uwsgi;\n"
@@ -396,7 +400,9 @@ Nginx start_nginx(const std::string& conf, int origin_port, int clients, int wor
   n.pid = fork();
   if (n.pid == 0) {
     const std::string conf_path = d + "/nginx.conf";
-    execl("/usr/sbin/nginx", "nginx", "-p", d.c_str(), "-c", conf_path.c_str(),
+    // HANIM_CAPACITY_NGINX: another nginx binary (an instrumented build, for a diagnosis).
+    const char* bin = std::getenv("HANIM_CAPACITY_NGINX");
+    execl(bin ? bin : "/usr/sbin/nginx", "nginx", "-p", d.c_str(), "-c", conf_path.c_str(),
           static_cast<char*>(nullptr));
     _exit(127);
   }

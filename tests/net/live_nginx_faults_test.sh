@@ -8,6 +8,9 @@
 #     socket that asks for blocks and never reads;
 #   - stale cache entries: the manifest nginx holds names the old run after the restart, and
 #     the old run's blocks stay cached under their URLs.
+# A fourth player reads the long response (/streams/walk/paper30, through nginx's pass-through
+# location): cut at the restart, it resumes with ?t= and ?epoch= of the old run, and the new run
+# (another Hanim-Epoch) starts it at the new live edge.
 # Checks: every player ends without a failure, noticed the restart (restarts = 1 in its
 # stats, missed blocks counted), played on from its last timestamp; the old run's cached block
 # is still its own, the new run's definition is another entry, an old-run URL not cached is a
@@ -64,10 +67,12 @@ old_epoch=$(manifest_field "http://$origin/streams/walk/manifest.json" \
 # representation's rate (it adapts down and keeps playing).
 slow_bps=$(manifest_field "http://$origin/streams/walk/manifest.json" \
   'int(8 * 2 * min(r["bytes_per_s"] for r in m["representations"]))')
-for k in 1 2 3; do
+for k in 1 2 3 4; do
   extra=()
+  url="$base/manifest.json"
   [[ $k == 3 ]] && extra=(--max-recv-bps "$slow_bps")
-  timeout 40 "$HANIM" play "$base/manifest.json" --duration 14 --stats "$tmp/play$k.json" \
+  [[ $k == 4 ]] && url="$base/paper30"  # one representation: the long response
+  timeout 40 "$HANIM" play "$url" --duration 14 --stats "$tmp/play$k.json" \
     "${extra[@]}" > /dev/null 2> "$tmp/play$k.err" &
   pids+=($!)
 done
@@ -121,10 +126,10 @@ kill "$nginx_pid"
 wait "$nginx_pid" 2>/dev/null || true
 start_nginx
 
-for k in 1 2 3; do
+for k in 1 2 3 4; do
   wait "${pids[$((k - 1))]}" || { echo "hanim play $k failed"; cat "$tmp/play$k.err"; exit 1; }
 done
-for k in 1 2 3; do
+for k in 1 2 3 4; do
   python3 - "$tmp/play$k.json" "$k" <<'PY'
 import json, sys
 s = json.load(open(sys.argv[1]))
@@ -132,6 +137,7 @@ k = sys.argv[2]
 print(f"player {k}: {s['frames']} frames, {s['blocks']} blocks, restarts {s['restarts']}, "
       f"missed {s['missed_blocks']}, reconnects {s['reconnects']}, stalls {s['stalls']}, "
       f"damaged {s['damaged']}, representations {sorted(set(s['representations']))}")
+# The same for the long response's player (4): the restart seen, its missed blocks counted.
 assert not s["failed"], s["error"]
 assert s["damaged"] == 0, s
 assert s["restarts"] == 1, s

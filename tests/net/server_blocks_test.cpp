@@ -203,6 +203,42 @@ TEST(ServerBlocks, ALiveBlockAheadIsAnsweredWhenItExists) {
   EXPECT_EQ(ended->get_header_value("Hanim-Stream-Ended"), "1");
 }
 
+// A live long response names its run (Hanim-Epoch). A resume with another run's ?epoch= (the
+// client's origin restarted) starts at the live edge, since its ?t= counts in that run's
+// frames; one with this run's epoch, or none, waits for ?t=.
+TEST(ServerBlocks, ALongResumeOfAnotherRunStartsAtTheLiveEdge) {
+  LiveServer s{ServerOptions{}};
+  s.live->start_replay(s.clip);
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  // The response's epoch, and the frames it brought within the client's 1 s read timeout.
+  auto frames_of = [&](const std::string& query, std::string& epoch) {
+    httplib::Client c("127.0.0.1", s.port);
+    c.set_read_timeout(1, 0);
+    std::string got;
+    c.Get(
+        "/streams/walk/paper6" + query,
+        [&](const httplib::Response& r) {
+          epoch = r.get_header_value("Hanim-Epoch");
+          return true;
+        },
+        [&](const char* d, std::size_t n) {
+          got.append(d, n);
+          return decoded_frames(got, "") == 0;  // enough: a block came
+        });
+    return decoded_frames(got, "");
+  };
+  std::string epoch;
+  const auto t0 = Clock::now();
+  EXPECT_EQ(frames_of("?t=100&epoch=12345", epoch), 6u);
+  EXPECT_LT(seconds_since(t0), 0.9);
+  EXPECT_EQ(epoch, s.epoch());
+  for (const std::string& q : {"?t=100&epoch=" + s.epoch(), std::string("?t=100")}) {
+    epoch.clear();
+    EXPECT_EQ(frames_of(q, epoch), 0u) << q;  // frame 3000 is 100 s away
+    EXPECT_EQ(epoch, s.epoch()) << q;
+  }
+}
+
 TEST(ServerBlocks, OldBlocksAreGoneAndWaitsAreBounded) {
   ServerOptions o;
   o.block_wait_ms = 300;

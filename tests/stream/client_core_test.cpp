@@ -224,6 +224,72 @@ TEST(ClientCore, ACutMidBlockResumesFromTheLastTimestamp) {
   EXPECT_EQ(s.damaged, 0u);  // the half block cut off by the connection is not damage
 }
 
+// A live long response names its run (Hanim-Epoch). The origin restarts: the cut response is
+// resumed with ?t= and ?epoch= of the old run, the new run answers from its live edge (its
+// block 5) under another epoch, and its first block follows the last one received on the
+// client's timeline (restarts 1, its 5 earlier blocks missed). A resume after that is in the new
+// run's frames and names the new epoch.
+TEST(ClientCore, ALongResponseOfANewRunGoesOnFromTheLastTimestamp) {
+  const Encoded e = encode(walk(1), "raw");
+  ClientStats ref_stats;
+  const std::vector<Pose> ref = play_in_chunks(e, e.bytes.size(), ref_stats);
+  FakeTransport net;
+  ClientOptions o = plain();
+  o.backoff_initial_ms = 100;
+  ClientCore core(o, net);
+  std::string error;
+  ASSERT_TRUE(core.start(0, {}, error)) << error;
+  auto head = [](const std::string& epoch) {
+    ResponseHead h{200, 0, 0, {}};
+    h.epoch = epoch;
+    return h;
+  };
+  auto packets = [&](std::initializer_list<std::size_t> which) {
+    std::vector<std::uint8_t> out;
+    for (std::size_t i : which) {
+      const auto b = packet(e, i);
+      out.insert(out.end(), b.begin(), b.end());
+    }
+    return out;
+  };
+  const ClientErrorCode cut = ClientErrorCode::ConnectionCut;
+  // The first run: the definition and blocks 0-2, then the origin goes away.
+  ASSERT_EQ(net.started.size(), 1u);
+  core.on_headers(net.started[0].id, 0, head("7"));
+  core.on_bytes(net.started[0].id, 0.1, packets({0, 1, 2, 3}));
+  core.on_end(net.started[0].id, 0.2, {cut, "cut (test)"});
+  pump_all(core, 0.2);
+  core.pump(core.wake_at(), 8);
+  ASSERT_EQ(net.started.size(), 2u);
+  EXPECT_EQ(net.started[1].url, "http://h/s?lead=4.000&t=3.000000&epoch=7");
+  // The new run, at its block 5: the definition and block 5, cut again.
+  core.on_headers(net.started[1].id, 0.4, head("9"));
+  core.on_bytes(net.started[1].id, 0.4, packets({0, 6}));
+  core.on_end(net.started[1].id, 0.5, {cut, "cut (test)"});
+  pump_all(core, 0.5);
+  ClientStats s = core.stats(0.5);
+  EXPECT_EQ(s.restarts, 1u);
+  EXPECT_EQ(s.missed_blocks, 5u);
+  core.pump(core.wake_at(), 8);
+  ASSERT_EQ(net.started.size(), 3u);
+  EXPECT_EQ(net.started[2].url, "http://h/s?lead=4.000&t=6.000000&epoch=9");
+  core.on_headers(net.started[2].id, 1, head("9"));
+  core.on_bytes(net.started[2].id, 1, body_from(e, 180));
+  core.on_end(net.started[2].id, 1, {});
+  // One timeline: blocks 0-2 of the first run, then 5-7 of the second.
+  const std::vector<Pose> got = play_all(core, 1);
+  expect_contiguous(got, 180);
+  for (std::size_t i = 0; i < got.size(); ++i)
+    ASSERT_EQ(got[i].values, ref[i < 90 ? i : i + 60].values) << "frame " << i;
+  s = core.stats(1);
+  EXPECT_TRUE(s.ended);
+  EXPECT_FALSE(s.failed) << s.error;
+  EXPECT_EQ(s.restarts, 1u);
+  EXPECT_EQ(s.missed_blocks, 5u);
+  EXPECT_EQ(s.reconnects, 2u);
+  EXPECT_EQ(s.blocks, 6u);
+}
+
 // One block with a flipped byte: counted as damage with the decoder's code and offset, as
 // net::StreamClient words it; its frames are skipped, the rest play.
 TEST(ClientCore, ADamagedBlockIsSkippedWithTheClientsDiagnostic) {

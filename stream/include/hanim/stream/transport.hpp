@@ -72,6 +72,9 @@ struct ResponseHead {
   // A block route's 404 said the live stream is over ("Hanim-Stream-Ended: 1"); a transport
   // that cannot read fields leaves it false (the core then fails with that 404 instead).
   bool stream_ended = false;
+  // A live long response's run ("Hanim-Epoch: E"; empty: none, or a transport that cannot read
+  // fields, whose client then cannot tell an origin's restart from a stall).
+  std::string epoch = {};
 };
 
 // How a request ended, as the transport saw it.
