@@ -22,6 +22,10 @@
 // usage: hanim_capacity --hanim PATH --walk WALK.bvh [--clients N] [--seconds S]
 //                       [--rep paper30] [--slack-ms 500] [--mode long|blocks]
 //                       [--via origin|nginx] [--nginx-conf FILE] [--nginx-workers 1]
+// Environment, for a diagnosis of nginx: HANIM_CAPACITY_KEEP=1 keeps nginx's folder (its logs:
+// upstream.log has each upstream request's URI with its query, Range, connection and worker),
+// HANIM_CAPACITY_NGINX=PATH runs another nginx binary (an instrumented build),
+// HANIM_CAPACITY_NGINX_DEBUG=1 sets its error log to debug (slow: it changes the timing).
 #include <arpa/inet.h>
 #include <errno.h>
 #include <fcntl.h>
