@@ -25,7 +25,8 @@
 // A live stream's end is a block route's 404 with "Hanim-Stream-Ended: 1": fetch() shows that
 // field to a page of the stream's own origin (hanim serve --web-root, hanim pack --web), or to
 // another origin only where the server sends Access-Control-Expose-Headers: Hanim-Stream-Ended.
-// Without it the 404 is the stream's failure (an error event), not its end.
+// Without it the 404 is the stream's failure (an error event), not its end. A live long response's
+// Hanim-Epoch (its run: an origin's restart is a new one) reaches the page the same way.
 (function () {
   "use strict";
   const moduleFactory = typeof HanimPlayerModule === "function" ? HanimPlayerModule : null;
@@ -426,9 +427,10 @@ hanim-player .hp-message { position: absolute; left: 0; right: 0; top: 40%; marg
       const retry = parseFloat(res.headers.get("Retry-After") || "0") || 0;
       const location = res.headers.get("Location") || "";
       const ended = res.headers.get("Hanim-Stream-Ended") === "1" ? 1 : 0;
+      const epoch = res.headers.get("Hanim-Epoch") || "";
       m.ccall("hp_stream_headers", null, ["number", "number", "number", "number", "number",
-        "number", "string", "number"], [player, id, clock(), res.status, head, retry, location,
-        ended]);
+        "number", "string", "number", "string"], [player, id, clock(), res.status, head, retry,
+        location, ended, epoch]);
       this._kick();
       if (!res.body) {
         finish(0, "");

@@ -631,8 +631,11 @@ HANIM_API int hp_stream_open(Player* p, const char* url, const char* manifest,
 // now: the page's reader pauses while it is 0 (hp_stream_wants says when to go on).
 // `stream_ended`: the response's Hanim-Stream-Ended field is 1 (a block route's 404 at the end of
 // a live stream that ended; the page reads it same-origin, or where the server exposes it).
+// `epoch`: its Hanim-Epoch field (a live long response's run, so that the core tells an origin's
+// restart from a stall), empty when absent or not exposed.
 HANIM_API void hp_stream_headers(Player* p, double id, double now, int status, double head_bytes,
-                                 double retry_after_s, const char* location, int stream_ended) {
+                                 double retry_after_s, const char* location, int stream_ended,
+                                 const char* epoch) {
   if (!p || !p->live) return;
   stream::ResponseHead h;
   h.status = status;
@@ -640,6 +643,7 @@ HANIM_API void hp_stream_headers(Player* p, double id, double now, int status, d
   h.retry_after_s = retry_after_s;
   h.location = location ? location : "";
   h.stream_ended = stream_ended != 0;
+  h.epoch = epoch ? epoch : "";
   guarded(p, [&](Player& pl) {
     pl.live->core->on_headers(std::uint64_t(id), now, h);
     return 0;
