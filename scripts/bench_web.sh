@@ -17,7 +17,8 @@ Usage: scripts/bench_web.sh [--rounds N]
 Builds hanim_decode_pose_time (native, build/) and hanim-decode-pose-time.js (wasm, build-web/,
 through scripts/web.sh's configuration), encodes samples/walk.bvh and two corpus clips
 (\$HANIM_CORPUS, default ../shared/corpus) as paper30, raw and keyed (--tolerance-mm 10)
-streams, and runs native then wasm N times (default 5), alternating. Prints per stream the
+streams, and runs native then wasm (node --no-liftoff: optimised code, as a page's hot
+decoding runs) N times (default 5), alternating. Prints per stream the
 median ns per decoded pose of each and wasm / native.
 USAGE
       exit 0 ;;
@@ -52,7 +53,11 @@ for c in "${clips[@]}"; do
 done
 for ((r = 0; r < rounds; ++r)); do
   "$native" --rounds 1 "${streams[@]}" | sed 's/^/native /' >>"$work/results"
-  node "$wasm" --rounds 1 "${streams[@]}" | sed 's/^/wasm /' >>"$work/results"
+  # --no-liftoff: the optimising compiler's code from the start, which is what a page runs once
+  # its decoding is hot (V8 starts every function in its baseline compiler and moves hot ones up
+  # in the background; on a loaded machine that can take the whole run and the figure is then
+  # the baseline compiler's, as the first file's was before this flag).
+  node --no-liftoff "$wasm" --rounds 1 "${streams[@]}" | sed 's/^/wasm /' >>"$work/results"
 done
 python3 - "$work/results" <<'PYEOF'
 import json, os, statistics, sys

@@ -38,10 +38,15 @@ std::uint32_t crc_portable(const std::uint8_t* p, std::size_t n, std::uint32_t r
   for (; n >= 16; n -= 16, p += 16) {
     const std::uint32_t a = r ^ load_le32(p), b = load_le32(p + 4), c = load_le32(p + 8),
                         d = load_le32(p + 12);
-    r = t[15][a & 0xFFu] ^ t[14][(a >> 8) & 0xFFu] ^ t[13][(a >> 16) & 0xFFu] ^ t[12][a >> 24] ^
-        t[11][b & 0xFFu] ^ t[10][(b >> 8) & 0xFFu] ^ t[9][(b >> 16) & 0xFFu] ^ t[8][b >> 24] ^
-        t[7][c & 0xFFu] ^ t[6][(c >> 8) & 0xFFu] ^ t[5][(c >> 16) & 0xFFu] ^ t[4][c >> 24] ^
-        t[3][d & 0xFFu] ^ t[2][(d >> 8) & 0xFFu] ^ t[1][(d >> 16) & 0xFFu] ^ t[0][d >> 24];
+    // Balanced, with the twelve lookups that do not depend on the register apart: the chain from
+    // one step's register to the next is then four lookups and two XORs, not sixteen XORs in a
+    // row (no compiler reassociates them; the chain was the portable code's whole cost).
+    const std::uint32_t rest =
+        ((t[11][b & 0xFFu] ^ t[10][(b >> 8) & 0xFFu]) ^ (t[9][(b >> 16) & 0xFFu] ^ t[8][b >> 24])) ^
+        ((t[7][c & 0xFFu] ^ t[6][(c >> 8) & 0xFFu]) ^ (t[5][(c >> 16) & 0xFFu] ^ t[4][c >> 24])) ^
+        ((t[3][d & 0xFFu] ^ t[2][(d >> 8) & 0xFFu]) ^ (t[1][(d >> 16) & 0xFFu] ^ t[0][d >> 24]));
+    r = rest ^ ((t[15][a & 0xFFu] ^ t[14][(a >> 8) & 0xFFu]) ^
+                (t[13][(a >> 16) & 0xFFu] ^ t[12][a >> 24]));
   }
   for (; n >= 8; n -= 8, p += 8) {
     const std::uint32_t lo = r ^ (std::uint32_t(p[0]) | std::uint32_t(p[1]) << 8 |

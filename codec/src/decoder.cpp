@@ -81,6 +81,22 @@ void renormalise_axis(float* v, const float* fallback) {
   }
 }
 
+// A raw channel's samples (n values a frame, frame after frame) into the block's frames, checked
+// on their bits (exponent all ones: not finite) with no branch per value. N > 0 fixes the value
+// count at compile time.
+template <std::size_t N>
+bool copy_raw(const std::uint8_t* src, std::size_t frames, float* out, std::size_t vpf,
+              std::size_t n = N) {
+  std::uint32_t not_finite = 0;
+  for (std::size_t f = 0; f < frames; ++f, src += 4 * (N ? N : n), out += vpf)
+    for (std::size_t k = 0; k < (N ? N : n); ++k) {
+      const std::uint32_t bits = detail::load_u32(src + 4 * k);
+      not_finite |= static_cast<std::uint32_t>((bits & 0x7F800000u) == 0x7F800000u);
+      out[k] = __builtin_bit_cast(float, bits);
+    }
+  return not_finite == 0;
+}
+
 }  // namespace
 
 Decoder::Decoder(const Limits& limits)
@@ -344,13 +360,16 @@ bool Decoder::decode_fixed(const detail::ChannelPlanRef& ch, const std::uint8_t*
     const std::size_t n = ch.value_count;
     switch (ch.compression) {
       case Compression::Raw:
-        for (std::size_t f = 0; f < frames; ++f)
-          for (std::size_t k = 0; k < n; ++k) {
-            const float v = detail::load_f32(src + (f * n + k) * 4);
-            if (!std::isfinite(v)) return false;
-            out[f * vpf + k] = v;
-          }
-        return true;
+        // Raw is the most bytes per pose, and in the web player this copy was most of its
+        // decoding besides the CRC: a loop per value count, so each frame's copy unrolls.
+        switch (n) {
+          case 3:
+            return copy_raw<3>(src, frames, out, vpf);
+          case 4:
+            return copy_raw<4>(src, frames, out, vpf);
+          default:
+            return copy_raw<0>(src, frames, out, vpf, n);
+        }
       case Compression::Polar8:
         for (std::size_t f = 0; f < frames; ++f)
           put_rotation(out + f * vpf, dequantize_polar(polar_at(src + 3 * f)));

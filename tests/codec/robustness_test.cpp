@@ -377,6 +377,39 @@ TEST(codec_Robustness, IntactPacketsWithBadContent) {
   }
 }
 
+// Raw samples are checked for finiteness on their bits, the whole block at once: a NaN or an
+// infinity anywhere in it, of either sign, refuses the block; the largest finite float does not.
+TEST(codec_Robustness, RawBlockWithANonFiniteValueAnywhere) {
+  const StreamDefinition def =
+      make_definition(*mode_from_name("raw"), {6, 1}, t::humanoid_channels(2)).value();
+  auto enc = Encoder::create(def).value();
+  // A whole block (raw's is 30 frames): its payload is the block header and then every sample.
+  const auto clip = t::synthetic_clip(def.channels, def.frames_per_block, 6.0);
+  Bytes s;
+  enc.write_definition(s);
+  (void)enc.encode_block(clip, s);
+  const Bytes def_packet = reassemble(s, {0});
+  const Bytes data = payload_of(s, 1);
+  // The raw samples end the payload, after the block header (whatever its version's size).
+  const std::size_t values = clip.size();
+  ASSERT_GT(data.size(), values * 4);
+  const std::size_t first = data.size() - values * 4;
+  const std::uint32_t patterns[] = {0x7FC00000u, 0x7F800000u, 0xFF800000u, 0x7F800001u,
+                                    0x7F7FFFFFu};
+  for (const std::size_t at : {std::size_t(0), values / 2, values - 1})
+    for (const std::uint32_t bits : patterns) {
+      Bytes p = data;
+      for (int i = 0; i < 4; ++i) p[first + 4 * at + i] = std::uint8_t(bits >> (8 * i));
+      const t::Decoded d = t::decode_all(concat({def_packet, packet(PacketType::Data, p, s[4])}));
+      const bool finite = bits == 0x7F7FFFFFu;
+      ASSERT_EQ(d.kinds, (std::vector<K>{K::Definition, finite ? K::Block : K::Error}))
+          << "value " << at << " bits " << std::hex << bits;
+      if (!finite) {
+        EXPECT_EQ(d.errors.at(0).code, ErrorCode::BadBlock);
+      }
+    }
+}
+
 TEST(codec_Robustness, DefinitionOverTheDecodersLimits) {
   const Bytes s = small_stream();
   Limits limits;
