@@ -53,9 +53,13 @@ TEST(codec_Crc32c, DetectsEverySingleBitFlip) {
 }
 
 TEST(codec_Crc32c, PortablePathAgreesWithTheFastOne) {
-  std::vector<std::uint8_t> data(1000);
-  for (std::size_t i = 0; i < data.size(); ++i) data[i] = static_cast<std::uint8_t>(i * 131 + 7);
-  for (std::size_t n : {0u, 1u, 7u, 8u, 9u, 63u, 1000u}) {
+  // Not periodic, so no two stretches of the input hold the same bytes.
+  std::vector<std::uint8_t> data(70001);
+  std::uint32_t x = 12345;
+  for (auto& b : data) b = static_cast<std::uint8_t>((x = x * 1103515245u + 12345u) >> 24);
+  // Every tail length after the 16- and 8-byte steps, and long inputs.
+  for (std::size_t n : {0u, 1u, 7u, 8u, 9u, 63u, 511u, 512u, 513u, 527u, 528u, 543u, 544u, 545u,
+                        1000u, 4096u, 21613u, 70001u}) {
     const std::span<const std::uint8_t> part(data.data(), n);
     EXPECT_EQ(hanim::codec::detail::crc32c_portable(part), crc32c(part)) << n;
     EXPECT_EQ(hanim::codec::detail::crc32c_portable(part, 0x12345678u), crc32c(part, 0x12345678u));
