@@ -267,6 +267,27 @@ expect_output encode-progress-tty 'encoding: [0-9]+/256 blocks, [0-9]+/256 s of 
 # (which representation is on the line once the first second has passed depends on the machine)
 expect_output pack-progress-tty 'encoding [a-z0-9-]+ \([1-5]/5\): [0-9]+/[0-9]+ blocks, [0-9]+/64 s of motion' \
   script -qec "'$HANIM' pack '$tmp/minute.bvh' -o '$tmp/minute_pack'" /dev/null
+# hanim serve encodes a motion file's representations before it listens: the same line, after
+# the input's name; the server is stopped once it says it serves the stream.
+serve_tty() {  # serve_tty OUT [OPTION...]: hanim serve of the minute on a terminal, into OUT
+  local out="$1"; shift
+  script -qfec "'$HANIM' serve '$tmp/minute.bvh' --port 0 $*" "$out" >/dev/null 2>&1 &
+  local pid=$! i
+  for ((i = 0; i < 1200; ++i)); do
+    grep -q "stream 'minute'" "$out" 2>/dev/null && break
+    sleep 0.1
+  done
+  pkill -f -- "serve $tmp/minute.bvh" || true
+  wait "$pid" || true
+}
+serve_tty "$tmp/serve.tty"
+if grep -Eq "minute.bvh: encoding [a-z0-9-]+ \([1-5]/5\): [0-9]+/[0-9]+ blocks, [0-9]+/64 s of motion" "$tmp/serve.tty" &&
+   grep -q "stream 'minute', 5 representations" "$tmp/serve.tty"; then
+  passes=$((passes+1)); else echo "FAIL serve-progress-tty"; cat "$tmp/serve.tty"; fails=$((fails+1)); fi
+serve_tty "$tmp/serve_quiet.tty" --quiet
+if grep -q "s left" "$tmp/serve_quiet.tty" || ! grep -q "stream 'minute'" "$tmp/serve_quiet.tty"; then
+  echo "FAIL serve-quiet: a progress line with --quiet, or no stream"; cat "$tmp/serve_quiet.tty"
+  fails=$((fails+1)); else passes=$((passes+1)); fi
 if script -qec "$enc_long --quiet" /dev/null | grep -Eq "s left"; then
   echo "FAIL encode-quiet: a progress line with --quiet"; fails=$((fails+1)); else passes=$((passes+1)); fi
 bash -c "$enc_long" >"$tmp/enc.out" 2>"$tmp/enc.err"

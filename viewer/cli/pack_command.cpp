@@ -190,12 +190,9 @@ int pack_command(int argc, char** argv) {
     return 1;
   }
   ProgressLine line(quiet);  // draws nothing when quiet or off a terminal
-  const bool loaded = net::load_stored_stream(
-      in, net::default_representations(), duration, s, error, [&](const net::StoreProgress& p) {
-        line.update("encoding " + p.id + " (" + std::to_string(p.rep + 1) + "/" +
-                        std::to_string(p.reps) + ")",
-                    p.blocks);
-      });
+  const bool loaded =
+      net::load_stored_stream(in, net::default_representations(), duration, s, error,
+                              [&](const net::StoreProgress& p) { line.update(p); });
   line.finish();
   if (!loaded || !net::write_packed(s, out, error)) {
     std::fprintf(stderr, "%s: error: %s\n", in.c_str(), error.c_str());

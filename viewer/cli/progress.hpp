@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <string>
 
+#include "hanim/net/catalog.hpp"
 #include "hanim/stream/keyed.hpp"
 
 namespace hanim::cli {
@@ -37,6 +38,14 @@ class ProgressLine {
                  label.c_str(), p.blocks_done, p.blocks_total, p.motion_seconds_done,
                  p.motion_seconds_total, left);
     drawn_ = true;
+  }
+
+  // A stored stream's representations being encoded (hanim pack, hanim serve): "PREFIXencoding
+  // ID (R/N): ..." for the representation R of N.
+  void update(const net::StoreProgress& p, const std::string& prefix = {}) {
+    update(prefix + "encoding " + p.id + " (" + std::to_string(p.rep + 1) + "/" +
+               std::to_string(p.reps) + ")",
+           p.blocks);
   }
 
   void finish() {

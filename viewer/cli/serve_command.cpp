@@ -18,6 +18,7 @@
 #include "hanim/hanim/motion_file.hpp"
 #include "hanim/net/server.hpp"
 #include "options.hpp"
+#include "progress.hpp"
 
 namespace hanim::cli {
 
@@ -34,7 +35,7 @@ int serve_command(int argc, char** argv) {
   // The checkout this binary was built from: the web player's build and the sample worlds.
   options.web_root = HANIM_SOURCE_DIR "/build-web";
   options.world_root = HANIM_SOURCE_DIR "/samples";
-  bool live = false;
+  bool live = false, quiet = false;
   double duration = 0;
   std::size_t max_clients = options.max_connections;
   std::size_t max_per_address = options.max_per_address;
@@ -43,7 +44,7 @@ int serve_command(int argc, char** argv) {
   CLI::App app{"", "hanim serve"};
   setup_app(app,
             "usage: hanim serve [--bind ADDR] [--port N] [--live] [--max-connections N]\n"
-            "                   [--max-per-address N] [--duration S]\n"
+            "                   [--max-per-address N] [--duration S] [--quiet]\n"
             "                   [--web-root DIR] [--world-root DIR]\n"
             "                   [--stdin NAME --skeleton SKEL.bvh] INPUT...",
             "Serves motion streams over HTTP/1.1. Each INPUT (a BVH or VRML motion, a .hms stream, "
@@ -135,6 +136,9 @@ int serve_command(int argc, char** argv) {
   app.add_option("--duration", duration, "cut stored motion to S seconds")
       ->type_name("S")
       ->check(number_in(0, 1e6, false));
+  app.add_flag("--quiet", quiet,
+               "no progress line (otherwise shown on a terminal when encoding a motion file\n"
+               "takes over a second: representation, blocks done, seconds of motion, time left)");
   if (int status = parse_args(app, argc, argv); status >= 0) return status;
   if (inputs.empty() && stdin_name.empty())
     return usage_error(app, "an INPUT or --stdin NAME is needed");
@@ -170,7 +174,12 @@ int serve_command(int argc, char** argv) {
     }
     net::StoredStream s;
     std::string error;
-    if (!net::load_stored_stream(in, net::default_representations(), duration, s, error)) {
+    ProgressLine line(quiet);  // draws nothing when quiet or off a terminal
+    const bool loaded =
+        net::load_stored_stream(in, net::default_representations(), duration, s, error,
+                                [&](const net::StoreProgress& p) { line.update(p, in + ": "); });
+    line.finish();
+    if (!loaded) {
       std::fprintf(stderr, "%s: error: %s\n", in.c_str(), error.c_str());
       return 1;
     }
