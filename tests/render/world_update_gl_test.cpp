@@ -403,5 +403,26 @@ TEST(WorldUpdateGl, NodesAScriptAddsInAProtoBodyAreDrawnInTheirInstance) {
   test::expect_golden(after, "proto_children_timed_t1.5_400x300");
 }
 
+TEST(WorldUpdateGl, RoutesAmongTheChildrenMoveWhatTheyName) {
+  HANIM_REQUIRE_GL();
+  Timed run("route_in_children_timed.wrl");
+  const Rgb kGrey{51, 51, 51};
+  // The boxes' fronts are 7.6 from the camera; a box is at x -2 + t (t in seconds, cycle 4 s).
+  const int up = kH / 2 - static_cast<int>(std::lround(1.2f / 7.6f / 0.41421f * (kH / 2)));
+  const int down = kH - up;
+  for (const auto& [time, x] : {std::pair{0.5, -1.5f}, {3.0, 1.0f}}) {
+    const Image img = run.frame(time);
+    const int at_x = column_of(x, 7.6f), before_x = column_of(x - 1, 7.6f);
+    for (const auto& [y, colour] : {std::pair{up, kRed}, {kH / 2, kBlue}, {down, kGreen}}) {
+      EXPECT_TRUE(near(at(img, at_x, y), colour, 1))
+          << "t " << time << " at " << at_x << "," << y << ": " << str(at(img, at_x, y));
+      // Where the box was a second before: the sky, so the box moved, not grew.
+      EXPECT_TRUE(near(at(img, before_x, y), kGrey, 1))
+          << "t " << time << " at " << before_x << "," << y << ": " << str(at(img, before_x, y));
+    }
+    if (time == 3.0) test::expect_golden(img, "route_in_children_timed_t3_400x300");
+  }
+}
+
 }  // namespace
 }  // namespace hanim::render

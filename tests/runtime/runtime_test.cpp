@@ -368,5 +368,104 @@ TEST(RuntimeProto, AnExternProtoOfABuiltInNodeRunsAsThatNode) {
   EXPECT_NEAR(t.x, 1, 1e-5);
 }
 
+// ROUTEs written among the nodes of a grouping node's children [ ... ] (browsers take them there,
+// as the corpus's worlds write them) run like ROUTEs at the level of the statement holding them.
+constexpr const char* kClockChain =
+    "DEF Clock TimeSensor { loop TRUE cycleInterval 4 }\n"
+    "DEF Path PositionInterpolator { key [0 1] keyValue [0 0 0, 4 0 0] }\n"
+    "DEF Moved Transform { }\n";
+
+TEST(RoutesInChildren, InAProtoBodysChildrenTheyRunPerInstance) {
+  World w = load(std::string("PROTO Mover [ ] {\n  Transform { children [\n") + kClockChain +
+                 "    ROUTE Clock.fraction_changed TO Path.set_fraction\n"
+                 "    ROUTE Path.value_changed TO Moved.set_translation\n"
+                 "  ] }\n}\n"
+                 "DEF A Mover { }\n");
+  ASSERT_EQ(w.parsed.diagnostics.size(), 2u);  // route-in-node-list, a warning, for each
+  EXPECT_EQ(w.parsed.diagnostics[0].code, vrml::ErrorCode::RouteInNodeList);
+  EXPECT_EQ(w.rt->route_count(), 2u);
+  w.rt->advance(0);
+  w.rt->advance(1);
+  const vrml::Value* v = w.rt->value(w.def("Moved"), w.rt->frame(w.def("A")), "translation");
+  ASSERT_NE(v, nullptr);
+  EXPECT_NEAR(std::get<vrml::Vec3f>(*v).x, 1, 1e-5);
+}
+
+TEST(RoutesInChildren, BetweenTheFieldsOfANodeInABodyTheyRunPerInstance) {
+  // The form VRML97's grammar has (a ROUTE is a nodeBodyElement), two levels down in a body.
+  World w = load(std::string("PROTO Mover [ ] {\n  Group { children [ Transform { children [\n") +
+                 kClockChain +
+                 "  ] ROUTE Clock.fraction_changed TO Path.set_fraction }\n"
+                 "  ] ROUTE Path.value_changed TO Moved.set_translation }\n"
+                 "}\n"
+                 "DEF A Mover { }\n");
+  EXPECT_TRUE(w.parsed.diagnostics.empty());
+  EXPECT_EQ(w.rt->route_count(), 2u);
+  w.rt->advance(0);
+  w.rt->advance(3);
+  const vrml::Value* v = w.rt->value(w.def("Moved"), w.rt->frame(w.def("A")), "translation");
+  ASSERT_NE(v, nullptr);
+  EXPECT_NEAR(std::get<vrml::Vec3f>(*v).x, 3, 1e-5);
+}
+
+TEST(RoutesInChildren, AtTheTopLevelTheyRun) {
+  World w = load(std::string("Group { children [ Transform { children [\n") + kClockChain +
+                 "  ROUTE Clock.fraction_changed TO Path.set_fraction\n"
+                 "] }\n"
+                 "ROUTE Path.value_changed TO Moved.set_translation\n"
+                 "] }\n");
+  EXPECT_EQ(w.rt->route_count(), 2u);
+  EXPECT_EQ(w.parsed.scene->routes.size(), 2u);
+  w.rt->advance(0);
+  w.rt->advance(1);
+  EXPECT_NEAR(vec3(*w.rt, w.def("Moved"), "translation").x, 1, 1e-5);
+}
+
+TEST(RoutesInChildren, InAnInlinedWorldTheyRun) {
+  // The stream reads the text in place: it outlives the parse.
+  const std::string inner = std::string("#VRML V2.0 utf8\nGroup { children [\n") + kClockChain +
+                            "ROUTE Clock.fraction_changed TO Path.set_fraction\n"
+                            "ROUTE Path.value_changed TO Moved.set_translation\n"
+                            "] }\n";
+  vrml::ParseOptions po;
+  po.resolver = [&inner](std::string_view url, std::string_view) {
+    vrml::ResolveResult r;
+    if (url == "inner.wrl") r.stream = vrml::make_memory_stream(inner);
+    r.url = "/w/" + std::string(url);
+    return r;
+  };
+  World w;
+  w.parsed = vrml::parse_string("#VRML V2.0 utf8\nInline { url \"inner.wrl\" }\n", "/w/t.wrl", po);
+  ASSERT_TRUE(w.parsed.ok()) << vrml::format(w.parsed.diagnostics[0]);
+  w.rt = std::make_unique<Runtime>(*w.parsed.scene, RuntimeOptions{});
+  EXPECT_EQ(w.rt->route_count(), 2u);
+  w.rt->advance(0);
+  w.rt->advance(1);
+  const vrml::Node* moved = nullptr;
+  for (const auto& sub : w.parsed.scene->subscenes())
+    for (const vrml::Node& n : sub->all_nodes())
+      if (n.def_name == "Moved") moved = &n;
+  ASSERT_NE(moved, nullptr);
+  EXPECT_NEAR(vec3(*w.rt, moved, "translation").x, 1, 1e-5);
+}
+
+TEST(RoutesInChildren, ABodysRouteNamesNodesDefinedInNestedChildren) {
+  World w = load(std::string("PROTO Mover [ ] {\n  Group { children [ Transform { children [\n") +
+                 kClockChain +
+                 "  ] } ] }\n"
+                 "  ROUTE Clock.fraction_changed TO Path.set_fraction\n"
+                 "  ROUTE Path.value_changed TO Moved.set_translation\n"
+                 "}\n"
+                 "DEF A Mover { } DEF B Mover { }\n");
+  EXPECT_EQ(w.rt->route_count(), 4u);
+  w.rt->advance(0);
+  w.rt->advance(2);
+  for (const char* name : {"A", "B"}) {
+    const vrml::Value* v = w.rt->value(w.def("Moved"), w.rt->frame(w.def(name)), "translation");
+    ASSERT_NE(v, nullptr) << name;
+    EXPECT_NEAR(std::get<vrml::Vec3f>(*v).x, 2, 1e-5) << name;
+  }
+}
+
 }  // namespace
 }  // namespace hanim::runtime

@@ -262,6 +262,7 @@ TEST(Diagnostics, EveryCodeHasADistinctName) {
       ErrorCode::LimitArraySize,      ErrorCode::LimitInlineDepth,
       ErrorCode::LimitInputSize,      ErrorCode::LimitDiagnostics,
       ErrorCode::LimitMemory,         ErrorCode::ScriptInterface,
+      ErrorCode::RouteInNodeList,
   };
   std::set<std::string_view> names, texts;
   for (ErrorCode c : all) {

@@ -300,6 +300,51 @@ TEST(Route, InsideANodeInsideAProtoBody) {
   EXPECT_EQ(p->body[1].kind, Statement::Kind::Route);
 }
 
+TEST(Route, InsideANodeListIsAWarningAndJoinsTheHoldingStatement) {
+  // Outside VRML97's grammar (a node list holds nodes only), taken with a warning at the ROUTE:
+  // as if written after the statement holding the list, in the same scope.
+  auto r = parse_string(
+      "#VRML V2.0 utf8\n"
+      "DEF G Group { children [\n"
+      "  DEF S TimeSensor {}\n"
+      "  ROUTE S.fraction_changed TO I.set_fraction\n"
+      "  DEF I ScalarInterpolator {}\n"
+      "  Transform { children [ ROUTE S.fraction_changed TO I.set_fraction ] }\n"
+      "] }\n"
+      "PROTO P [] { Group { children [ DEF A TimeSensor {} DEF B ScalarInterpolator {}\n"
+      "  ROUTE A.fraction_changed TO B.set_fraction ] } }\n",
+      "route.wrl");
+  ASSERT_EQ(r.diagnostics.size(), 4u) << dump(r.diagnostics);
+  EXPECT_EQ(r.diagnostics[0].code, ErrorCode::RouteInNodeList);
+  EXPECT_EQ(r.diagnostics[0].severity, Severity::Warning);
+  EXPECT_EQ(r.diagnostics[0].line, 4u);
+  EXPECT_EQ(r.diagnostics[0].column, 3u);
+  EXPECT_EQ(r.diagnostics[0].message,
+            "ROUTE inside a node list, where VRML97 allows only nodes; run as if after its "
+            "statement: children");
+  // The first names I before its DEF: unknown, as at the top level.
+  EXPECT_EQ(r.diagnostics[1].code, ErrorCode::RouteUnknownNode);
+  EXPECT_EQ(r.diagnostics[2].code, ErrorCode::RouteInNodeList);
+  EXPECT_EQ(r.diagnostics[2].line, 6u);
+  EXPECT_EQ(r.diagnostics[3].code, ErrorCode::RouteInNodeList);
+  EXPECT_EQ(r.diagnostics[3].line, 9u);
+  ASSERT_EQ(r.scene->routes.size(), 1u);
+  EXPECT_EQ(r.scene->routes[0].from->def_name, "S");
+  EXPECT_EQ(r.scene->routes[0].to->def_name, "I");
+  const auto& st = r.scene->statements;
+  ASSERT_EQ(st.size(), 3u);
+  EXPECT_EQ(st[0].kind, Statement::Kind::Node);
+  EXPECT_EQ(st[1].kind, Statement::Kind::Route);
+  EXPECT_EQ(st[2].kind, Statement::Kind::Proto);
+  // Every node of the lists is kept.
+  EXPECT_EQ(std::get<std::vector<Node*>>(*st[0].node->get("children")).size(), 3u);
+  const ProtoDecl* p = r.scene->protos()[0];
+  ASSERT_EQ(p->routes.size(), 1u);
+  EXPECT_EQ(p->routes[0].from->def_name, "A");
+  ASSERT_EQ(p->body.size(), 2u);
+  EXPECT_EQ(p->body[1].kind, Statement::Kind::Route);
+}
+
 TEST(Route, ProtoInstanceMembers) {
   auto r = parse_string(
       "#VRML V2.0 utf8\n"

@@ -50,6 +50,8 @@ constexpr core::CodeText<ErrorCode> kRows[] = {
     {ErrorCode::RouteNotEventOut, "route-not-eventout", "ROUTE source is not an eventOut"},
     {ErrorCode::RouteNotEventIn, "route-not-eventin", "ROUTE destination is not an eventIn"},
     {ErrorCode::RouteTypeMismatch, "route-type-mismatch", "ROUTE connects different types"},
+    {ErrorCode::RouteInNodeList, "route-in-node-list",
+     "ROUTE inside a node list, where VRML97 allows only nodes; run as if after its statement"},
     {ErrorCode::InlineUnresolved, "inline-unresolved", "Inline world not loaded"},
     {ErrorCode::InlineCycle, "inline-cycle", "file includes itself"},
     {ErrorCode::LimitNestingDepth, "limit-nesting-depth", "nesting too deep"},

@@ -1469,6 +1469,16 @@ class FileParser {
         error(ErrorCode::ExpectedToken, "']' to close " + std::string(field));
         break;
       }
+      // A ROUTE among the nodes is outside VRML97's grammar (an MFNode value holds node
+      // statements only; view3dscene stops reading the file there), but what it means is plain
+      // and worlds written by hand have it: it joins the ROUTEs of the node body holding the list,
+      // which go after the statement that holds them, in the same scope (a PROTO body's own).
+      std::uint32_t item_line = lex_.line(), item_col = lex_.column();
+      if (peek_keyword("ROUTE")) {
+        at(Severity::Warning, ErrorCode::RouteInNodeList, item_line, item_col, std::string(field));
+        parse_route(item_line, item_col);
+        continue;
+      }
       bool ok;
       Node* n = node_value(accepts, field, false, &ok);
       if (!ok) {

@@ -60,6 +60,8 @@ enum class ErrorCode : std::uint16_t {
   RouteNotEventOut,  // the source member is not an eventOut or exposedField
   RouteNotEventIn,   // the destination member is not an eventIn or exposedField
   RouteTypeMismatch,
+  RouteInNodeList,  // a ROUTE among the nodes of an MFNode value [ ... ] (warning; taken as if
+                    // written after the statement holding the list)
   // Inline
   InlineUnresolved = 100,  // no URL of an Inline could be loaded (warning)
   InlineCycle,
