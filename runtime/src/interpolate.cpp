@@ -73,6 +73,64 @@ vrml::Vec3f slerp_normal(const vrml::Vec3f& a, const vrml::Vec3f& b, float t) {
   return {w.x, w.y, w.z};
 }
 
+// HSV with the hue in [0, 6) (a sextant per unit) and saturation and value in [0, 1].
+struct Hsv {
+  float h = 0, s = 0, v = 0;
+};
+
+Hsv hsv(const vrml::Color& c) {
+  const float mx = std::max({c.r, c.g, c.b}), mn = std::min({c.r, c.g, c.b});
+  const float d = mx - mn;
+  Hsv out{0, mx > 0 ? d / mx : 0, mx};
+  if (d > 0) {
+    if (mx == c.r)
+      out.h = (c.g - c.b) / d;
+    else if (mx == c.g)
+      out.h = 2 + (c.b - c.r) / d;
+    else
+      out.h = 4 + (c.r - c.g) / d;
+    if (out.h < 0) out.h += 6;
+  }
+  return out;
+}
+
+vrml::Color rgb(const Hsv& c) {
+  const float h = c.h - 6 * std::floor(c.h / 6);
+  const int sextant = std::min(5, static_cast<int>(h));
+  const float f = h - float(sextant);
+  const float p = c.v * (1 - c.s), q = c.v * (1 - c.s * f), t = c.v * (1 - c.s * (1 - f));
+  switch (sextant) {
+    case 0:
+      return {c.v, t, p};
+    case 1:
+      return {q, c.v, p};
+    case 2:
+      return {p, c.v, t};
+    case 3:
+      return {p, q, c.v};
+    case 4:
+      return {t, p, c.v};
+    default:
+      return {c.v, p, q};
+  }
+}
+
+// ColorInterpolator (clause 6.10): linear in HSV, the hue the shorter way round (the spec leaves
+// complementary hues undefined: here the hue increases). A grey has no hue and takes the other
+// key's, so white to blue stays blue. view3dscene interpolates the same way (checked: red to blue,
+// white to blue, black to green, green to magenta at 1/4 and 1/2).
+vrml::Color mix_hsv(const vrml::Color& a, const vrml::Color& b, float t) {
+  Hsv x = hsv(a), y = hsv(b);
+  if (x.s == 0) x.h = y.h;
+  if (y.s == 0) y.h = x.h;
+  float dh = y.h - x.h;
+  if (dh > 3)
+    dh -= 6;
+  else if (dh < -3)
+    dh += 6;
+  return rgb({x.h + dh * t, x.s + (y.s - x.s) * t, x.v + (y.v - x.v) * t});
+}
+
 template <class T, class Mix>
 T mix_at(const std::vector<T>& values, const Segment& s, std::size_t per, std::size_t k, Mix mix) {
   const T& a = values[std::min(values.size() - 1, s.i * per + k)];
@@ -101,9 +159,7 @@ bool interpolate(const Runtime::NodeState& s, float fraction, vrml::Value& out) 
     case Kind::ColorInterpolator: {
       const auto& v = std::get<std::vector<vrml::Color>>(kv);
       if (v.empty()) return false;
-      out = mix_at(v, seg, 1, 0, [&](const vrml::Color& a, const vrml::Color& b, float t) {
-        return vrml::Color{lerp(a.r, b.r, t), lerp(a.g, b.g, t), lerp(a.b, b.b, t)};
-      });
+      out = mix_at(v, seg, 1, 0, mix_hsv);
       return true;
     }
     case Kind::PositionInterpolator: {
@@ -166,6 +222,25 @@ void Runtime::time_sensor_tick(std::uint32_t node) {
     send(node, f("cycleTime"), vrml::Value(s.cycle_start));
     send(node, f("fraction_changed"), vrml::Value(float(cycle_fraction(now, start, ci))));
     send(node, f("time"), vrml::Value(now));
+    return;
+  }
+  if (s.restart) {
+    // Stopped and started again in this timestamp: a run that begins now goes on with isActive
+    // TRUE (an eventOut sends once a timestamp: FALSE then TRUE could not both be seen) from a
+    // new cycle; one that begins later ends the old run now, as its stopTime said.
+    s.restart = false;
+    if (now >= start && !(stops && now >= stop) && (loop || now < start + ci)) {
+      s.cycle_start = start + std::floor((now - start) / ci) * ci;
+      send(node, f("cycleTime"), vrml::Value(s.cycle_start));
+      send(node, f("fraction_changed"), vrml::Value(float(cycle_fraction(now, start, ci))));
+      send(node, f("time"), vrml::Value(now));
+      return;
+    }
+    send(node, f("fraction_changed"),
+         vrml::Value(float(cycle_fraction(std::min(now, stop), s.cycle_start, ci))));
+    send(node, f("time"), vrml::Value(now));
+    s.active = false;
+    send(node, f("isActive"), vrml::Value(false));
     return;
   }
   // Running: it ends at the end of the current cycle without loop (set_loop FALSE lets the

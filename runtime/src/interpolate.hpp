@@ -10,9 +10,9 @@ namespace hanim::runtime {
 double cycle_fraction(double now, double start, double ci);
 
 // value_changed of interpolator `s` (its key and keyValue) for `fraction` (the clauses of the six
-// interpolators: piecewise linear; before the first key the first value, after the last the last;
-// at a repeated key the value after it; orientations and normals along the shortest arc). False
-// when the node has no key (nothing is sent).
+// interpolators: piecewise linear, colours in HSV; before the first key the first value, after the
+// last the last; at a repeated key the value after it; orientations and normals along the shortest
+// arc). False when the node has no key (nothing is sent).
 bool interpolate(const Runtime::NodeState& s, float fraction, vrml::Value& out);
 
 }  // namespace hanim::runtime

@@ -751,23 +751,27 @@ void Runtime::receive(std::uint32_t node, std::uint16_t f, const vrml::Value& v)
     }
     case Kind::TimeSensor: {
       const vrml::Node* n = s.node;
+      const double start = std::get<double>(s.fields[field(n, "startTime")]);
+      const double ci = std::get<double>(s.fields[field(n, "cycleInterval")]);
       if (s.active) {
         // Ignored while running (clause 4.6.9): a new start or cycle, and a stop before start.
-        if (f == field(n, "startTime") || f == field(n, "cycleInterval")) return;
-        if (f == field(n, "stopTime") &&
-            std::get<double>(v) <= std::get<double>(s.fields[field(n, "startTime")]))
-          return;
+        // But a node whose stopTime is reached in this timestamp (a set_stopTime of now, before
+        // this event) takes them: that is the clause's restart, which the tick carries out.
+        const double stop = std::get<double>(s.fields[field(n, "stopTime")]);
+        const bool stopping = stop > start && stop <= now_;
+        if ((f == field(n, "startTime") || f == field(n, "cycleInterval")) && !stopping) return;
+        if (f == field(n, "startTime")) s.restart = true;
+        if (f == field(n, "stopTime") && std::get<double>(v) <= start) return;
       }
       set_field(node, f, v);
       send(node, f, v);
       if (f == field(n, "enabled") && !std::get<bool>(v) && s.active) {
         // Disabled while running: the outputs of now, then isActive FALSE.
-        const double start = std::get<double>(s.fields[field(n, "startTime")]);
-        const double ci = std::get<double>(s.fields[field(n, "cycleInterval")]);
         send(node, field(n, "fraction_changed"),
              vrml::Value(float(cycle_fraction(now_, start, ci))));
         send(node, field(n, "time"), vrml::Value(now_));
         nodes_[node].active = false;
+        nodes_[node].restart = false;
         send(node, field(n, "isActive"), vrml::Value(false));
       }
       return;

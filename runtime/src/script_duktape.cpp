@@ -359,6 +359,9 @@ vrml::Value read_one(duk_context* ctx, duk_idx_t idx, vrml::FieldType t) {
                       !std::is_same_v<T, std::string>) {
           using E = typename T::value_type;
           const auto add = [&](duk_idx_t at) {
+            // An element never assigned (a list made longer through length) is the type's
+            // default (C.6.8), not "undefined" or NaN.
+            if (duk_is_undefined(ctx, at)) return list.push_back(E{});
             vrml::Value one = read_one(ctx, at, single_of(t));
             if (auto* e = std::get_if<E>(&one)) list.push_back(*e);
           };

@@ -202,7 +202,8 @@ TEST(WorldUpdate, TheRuntimeCascadeMovesAndPaintsTheWorld) {
   EXPECT_EQ(st.transforms, 1u);
   EXPECT_EQ(st.materials, 1u);
   expect_near(model_point(t->world, 0, {1, 0, 0}), {0, 0, -1}, 1e-4f);
-  expect_near(t->world.shapes[0].material.diffuse, {0.5f, 0, 0.5f}, 1e-4f);
+  // Red to blue, half way: magenta (ColorInterpolator runs in HSV, clause 6.10).
+  expect_near(t->world.shapes[0].material.diffuse, {1, 0, 1}, 1e-4f);
 }
 
 TEST(WorldUpdate, RoutesInsideProtoBodiesMoveEachInstanceOnItsOwn) {

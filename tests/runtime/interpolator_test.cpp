@@ -61,14 +61,34 @@ TEST(Interpolator, NoKeySendsNothing) {
   EXPECT_FLOAT_EQ(std::get<float>(*i.rt->value(i.n, "value_changed")), 0);
 }
 
-TEST(Interpolator, PositionAndColorAreLinear) {
+TEST(Interpolator, PositionIsLinear) {
   Interp p("PositionInterpolator { key [0 1] keyValue [0 0 0, 2 4 -6] }");
   EXPECT_EQ(p.at<vrml::Vec3f>(0.5f), (vrml::Vec3f{1, 2, -3}));
-  Interp c("ColorInterpolator { key [0 1] keyValue [1 0 0, 0 0 1] }");
-  const auto col = c.at<vrml::Color>(0.25f);
-  EXPECT_FLOAT_EQ(col.r, 0.75f);
-  EXPECT_FLOAT_EQ(col.g, 0);
-  EXPECT_FLOAT_EQ(col.b, 0.25f);
+}
+
+TEST(Interpolator, ColorIsLinearInHsvTheShorterWayRound) {
+  // Clause 6.10: linear in HSV. The values are view3dscene's, read off its screenshots of an
+  // emissive box at fractions 1/4 and 1/2 (255ths).
+  const auto expect = [](const char* keys, float f, vrml::Color want) {
+    Interp c(std::string("ColorInterpolator { key [0 1] keyValue [") + keys + "] }");
+    const auto got = c.at<vrml::Color>(f);
+    EXPECT_NEAR(got.r, want.r, 1e-5) << keys << " at " << f;
+    EXPECT_NEAR(got.g, want.g, 1e-5) << keys << " at " << f;
+    EXPECT_NEAR(got.b, want.b, 1e-5) << keys << " at " << f;
+  };
+  // Red (hue 0) to blue (240): through magenta (300), not through green; not the RGB mean.
+  expect("1 0 0, 0 0 1", 0.25f, {1, 0, 0.5f});  // view3dscene 255 0 128
+  expect("1 0 0, 0 0 1", 0.5f, {1, 0, 1});      // 255 0 255
+  // A grey has no hue: it takes the other key's.
+  expect("1 1 1, 0 0 1", 0.5f, {0.5f, 0.5f, 1});                      // 128 128 255
+  expect("0 0 1, 0.5 0.5 0.5", 0.25f, {0.21875f, 0.21875f, 0.875f});  // 56 56 223
+  expect("0 0 0, 0 1 0", 0.25f, {0.1875f, 0.25f, 0.1875f});           // 48 64 48
+  // Complementary hues (undefined in the spec): green (120) to magenta (300) through cyan.
+  expect("0 1 0, 1 0 1", 0.25f, {0, 1, 0.75f});  // 0 255 191
+  expect("0 1 0, 1 0 1", 0.5f, {0, 0.5f, 1});    // 0 128 255
+  // The keys themselves come back exactly.
+  expect("0.2 0.4 0.6, 0.9 0.1 0.3", 0, {0.2f, 0.4f, 0.6f});
+  expect("0.2 0.4 0.6, 0.9 0.1 0.3", 1, {0.9f, 0.1f, 0.3f});
 }
 
 TEST(Interpolator, OrientationTakesTheShortestArc) {

@@ -323,6 +323,35 @@ TEST(RuntimeProto, AnEventOutOfTheBodyLeavesThroughTheInstance) {
   EXPECT_NEAR(std::get<vrml::Rotation>(*w.rt->value(w.def("S"), "spin")).angle, 0.5, 1e-4);
 }
 
+TEST(RuntimeProto, OneInterfaceMemberMayBeBoundToSeveralBodyMembers) {
+  // Clause 4.8.3: an interface eventIn IS'd by two body nodes reaches both (one an eventIn, one
+  // an exposedField's set_); two body eventOuts IS'd to one interface eventOut both leave by it.
+  World w = load(
+      "PROTO Pair [ eventIn SFVec3f set_both eventOut SFVec3f moved ] {\n"
+      "  DEF First Transform { set_translation IS set_both translation_changed IS moved }\n"
+      "  DEF Second Transform { translation IS set_both scale_changed IS moved }\n"
+      "}\n"
+      "DEF P Pair { }\n"
+      "DEF Out Transform { }\n"
+      "ROUTE P.moved TO Out.set_translation\n");
+  const vrml::Node* p = w.def("P");
+  const vrml::InstanceFrame* f = w.rt->frame(p);
+  ASSERT_NE(f, nullptr);
+  w.rt->advance(0);
+  ASSERT_TRUE(w.rt->post(p, "set_both", vrml::Vec3f{1, 2, 3}));
+  w.rt->advance(1);
+  EXPECT_EQ(std::get<vrml::Vec3f>(*w.rt->value(w.def("First"), f, "translation")),
+            (vrml::Vec3f{1, 2, 3}));
+  EXPECT_EQ(std::get<vrml::Vec3f>(*w.rt->value(w.def("Second"), f, "translation")),
+            (vrml::Vec3f{1, 2, 3}));
+  EXPECT_EQ(vec3(*w.rt, w.def("Out"), "translation"), (vrml::Vec3f{1, 2, 3}));
+  // The other body eventOut: Second's scale, through the same interface eventOut.
+  ASSERT_TRUE(w.rt->post(w.def("Second"), f, "set_scale", vrml::Vec3f{4, 4, 4}));
+  w.rt->advance(2);
+  EXPECT_EQ(vec3(*w.rt, p, "moved"), (vrml::Vec3f{4, 4, 4}));
+  EXPECT_EQ(vec3(*w.rt, w.def("Out"), "translation"), (vrml::Vec3f{4, 4, 4}));
+}
+
 TEST(RuntimeProto, NestedProtosPassEventsThroughEveryLevel) {
   World w = load(
       "PROTO Inner [ exposedField SFVec3f at 0 0 0 eventOut SFVec3f moved ] {\n"

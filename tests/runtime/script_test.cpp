@@ -188,6 +188,54 @@ INSTANTIATE_TEST_SUITE_P(
         TypeCase{"MFTime", "new MFTime(1.5)", std::vector<double>{1.5}},
         TypeCase{"SFString", "new SFVec3f(1, 2.5, 3).toString()", std::string("1 2.5 3")}));
 
+// The methods the cases above leave out, each once (Annex C.6: SFVec2f, SFVec3f, SFRotation,
+// SFColor, the MF arrays' length).
+INSTANTIATE_TEST_SUITE_P(
+    AnnexCMethods, ScriptTypes,
+    ::testing::Values(
+        TypeCase{"SFVec2f",
+                 "new SFVec2f(1, 2).add(new SFVec2f(3, 5)).subtract(new SFVec2f(2, 1)).divide(2)"
+                 ".negate()",
+                 vrml::Vec2f{-1, -3}},
+        TypeCase{"SFFloat", "new SFVec2f(3, 4).length() + new SFVec2f(1, 2).dot(new SFVec2f(3, 4))",
+                 16.0f},
+        TypeCase{"SFVec3f", "new SFVec3f(0, 3, 4).normalize().multiply(5)", vrml::Vec3f{0, 3, 4}},
+        TypeCase{"SFRotation",
+                 "(function () { var r = new SFRotation(1, 0, 0, 2); r.setAxis(new SFVec3f(0, "
+                 "1, 0)); return r; })()",
+                 vrml::Rotation{0, 1, 0, 2}},
+        TypeCase{"SFRotation", "new SFRotation(new SFVec3f(0, 1, 0), Math.PI).inverse()",
+                 vrml::Rotation{0, 1, 0, -kPi}},
+        TypeCase{"SFVec3f", "new SFVec3f(new SFRotation(0, 1, 0, 2).x, 7, 8)",
+                 vrml::Vec3f{0, 7, 8}},
+        TypeCase{"SFColor",
+                 "(function () { var c = new SFColor(0.5, 0.25, 1); c[0] = c.b; c.g = 0; "
+                 "return c; })()",
+                 vrml::Color{1, 0, 1}},
+        TypeCase{"SFVec3f",
+                 "(function () { var v = new SFVec3f(1, 2, 3); v[2] = v[0] + v.y; return v; "
+                 "})()",
+                 vrml::Vec3f{1, 2, 3}},
+        TypeCase{"MFFloat",
+                 "(function () { var m = new MFFloat(1, 2, 3); m.length = 1; "
+                 "return m; })()",
+                 std::vector<float>{1}},
+        TypeCase{"MFInt32", "(function () { var m = new MFInt32(7); m.length = 3; return m; })()",
+                 std::vector<std::int32_t>{7, 0, 0}},
+        TypeCase{"MFString",
+                 "(function () { var m = new MFString('a'); m.length = 2; "
+                 "return m; })()",
+                 std::vector<std::string>{"a", ""}},
+        TypeCase{"MFTime", "(function () { var m = new MFTime(); m.length = 1; return m; })()",
+                 std::vector<double>{0}},
+        TypeCase{"MFVec3f", "(function () { var m = new MFVec3f(); m.length = 1; return m; })()",
+                 std::vector<vrml::Vec3f>{{0, 0, 0}}},
+        TypeCase{"SFString",
+                 "new SFRotation(0, 1, 0, 1.5).toString() + '|' + "
+                 "new SFColor(1, 0.5, 0).toString() + '|' + "
+                 "new SFVec2f(1, 2).toString() + '|' + new MFInt32(1, 2).toString()",
+                 std::string("0 1 0 1.5|1 0.5 0|1 2|[1, 2]")}));
+
 TEST(Script, FieldValuesOfEveryKindArriveAsTheirObjects) {
   World w = load(
       "DEF S Script {\n"
@@ -515,6 +563,139 @@ TEST(ScriptSandbox, AScriptHasNoFileOrNetworkOfItsOwn) {
       " + typeof load + typeof readFile; }\" }\n");
   w.rt->advance(0);
   EXPECT_EQ(get<std::string>(*w.rt, w.def("S"), "out"), "undefinedundefinedundefinedundefined");
+}
+
+TEST(ScriptSandbox, TheDefaultLimitsStopAnEndlessLoopAndAGigabyte) {
+  // The defaults: 50 ms of CPU per call, 64 MiB of heap per script. Each diagnostic names the
+  // Script and the line that failed, and the rest of the world runs on.
+  EXPECT_EQ(ScriptLimits{}.cpu_ms_per_call, 50);
+  EXPECT_EQ(ScriptLimits{}.memory_bytes, std::size_t{64} << 20);
+  World w = load(std::string(kCounter) +
+                 "DEF L Script { eventIn SFTime go url \"javascript:\n"
+                 "function go() {\n  while (true) {}\n}\" }\n"
+                 "DEF M Script { eventIn SFTime go url \"javascript:\n"
+                 "function go() {\n  var b = new ArrayBuffer(1024 * 1024 * 1024);\n}\" }\n");
+  w.rt->advance(0);
+  ASSERT_TRUE(w.rt->post(w.def("M"), "go", 1.0));
+  tick(w, "L", 1);
+  tick(w, "L", 2);
+  const auto t = w.with(RuntimeCode::ScriptTimeout);
+  ASSERT_EQ(t.size(), 1u);
+  EXPECT_NE(t[0].detail.find("L (Script)"), std::string::npos) << t[0].detail;
+  EXPECT_NE(t[0].detail.find("script line 3"), std::string::npos) << t[0].detail;
+  EXPECT_NE(t[0].detail.find("50"), std::string::npos) << t[0].detail;
+  const auto m = w.with(RuntimeCode::ScriptOutOfMemory);
+  ASSERT_EQ(m.size(), 1u);
+  EXPECT_NE(m[0].detail.find("M (Script)"), std::string::npos) << m[0].detail;
+  EXPECT_NE(m[0].detail.find("script line 3"), std::string::npos) << m[0].detail;
+  EXPECT_EQ(get<std::int32_t>(*w.rt, w.def("K"), "count"), 2);
+  EXPECT_EQ(w.rt->scripts_running(), 1u);
+}
+
+TEST(ScriptSandbox, AnEndlessLoopAtLoadAndASyntaxErrorNameTheirScriptAndLine) {
+  RuntimeOptions o;
+  o.script_limits.cpu_ms_per_call = 250;  // see AnEndlessLoopIsStoppedAtTheTimeLimit...
+  World w = load(std::string(kCounter) +
+                     "DEF L Script { eventIn SFTime go url \"javascript:\nvar i = 0;\n"
+                     "for (;;) { i++; }\" }\n"
+                     "DEF X Script { eventIn SFTime go url \"javascript:\n\nfunction go( {\" }\n",
+                 o);
+  w.rt->advance(0);
+  tick(w, "L", 1);
+  const auto t = w.with(RuntimeCode::ScriptTimeout);
+  ASSERT_EQ(t.size(), 1u);
+  EXPECT_NE(t[0].detail.find("L (Script)"), std::string::npos) << t[0].detail;
+  EXPECT_NE(t[0].detail.find("script line 3"), std::string::npos) << t[0].detail;
+  const auto x = w.with(RuntimeCode::ScriptException);
+  ASSERT_EQ(x.size(), 1u);
+  EXPECT_NE(x[0].detail.find("X (Script)"), std::string::npos) << x[0].detail;
+  EXPECT_NE(x[0].detail.find("script line 3"), std::string::npos) << x[0].detail;
+  EXPECT_EQ(get<std::int32_t>(*w.rt, w.def("K"), "count"), 1);
+}
+
+// The Duktape engine behind a wrapper that keeps what shutdown() reported, since the runtime
+// calls it as it goes away (clause 4.12.3: the world is unloaded).
+struct ShutdownLog {
+  int calls = 0;
+  std::string message;
+};
+class RecordingInstance : public ScriptInstance {
+ public:
+  RecordingInstance(std::unique_ptr<ScriptInstance> inner, ShutdownLog& log)
+      : inner_(std::move(inner)), log_(log) {}
+  bool initialize(ScriptFailure& f) override { return inner_->initialize(f); }
+  bool event(int i, const vrml::Value& v, double t, ScriptFailure& f) override {
+    return inner_->event(i, v, t, f);
+  }
+  bool events_processed(ScriptFailure& f) override { return inner_->events_processed(f); }
+  bool shutdown(ScriptFailure& f) override {
+    ++log_.calls;
+    const bool ok = inner_->shutdown(f);
+    log_.message = ok ? "ok" : f.message;
+    return ok;
+  }
+  bool has_events_processed() const override { return inner_->has_events_processed(); }
+
+ private:
+  std::unique_ptr<ScriptInstance> inner_;
+  ShutdownLog& log_;
+};
+class RecordingEngine : public ScriptEngine {
+ public:
+  explicit RecordingEngine(ShutdownLog& log) : log_(log) {}
+  std::unique_ptr<ScriptInstance> load(const vrml::Node& node, std::string_view code,
+                                       std::string_view name, ScriptHost& host,
+                                       const ScriptLimits& limits,
+                                       ScriptFailure& failure) override {
+    auto inner = duktape_->load(node, code, name, host, limits, failure);
+    return inner ? std::make_unique<RecordingInstance>(std::move(inner), log_) : nullptr;
+  }
+  std::string_view name() const override { return duktape_->name(); }
+
+ private:
+  std::unique_ptr<ScriptEngine> duktape_ = make_duktape_engine();
+  ShutdownLog& log_;
+};
+
+TEST(Script, ShutdownRunsWhenTheWorldGoesAwayWithTheScriptsLastState) {
+  ShutdownLog log, disabled_log;
+  {
+    RecordingEngine engine(log);
+    RuntimeOptions o;
+    o.scripts = &engine;
+    // shutdown() throws so that what it saw comes back in the failure's message.
+    World w = test::load(
+        "DEF S Script { eventIn SFTime go field SFInt32 n 0\n"
+        "  url \"javascript: function go() { n++; }\n"
+        "  function shutdown() { throw new Error('bye ' + n); }\" }\n",
+        o);
+    w.rt->advance(0);
+    for (int i = 1; i <= 3; ++i) {
+      ASSERT_TRUE(w.rt->post(w.def("S"), "go", double(i)));
+      w.rt->advance(i);
+    }
+    EXPECT_EQ(log.calls, 0);
+    w.rt.reset();
+  }
+  EXPECT_EQ(log.calls, 1);
+  EXPECT_NE(log.message.find("bye 3"), std::string::npos) << log.message;
+  // A Script the sandbox disabled is not called again, not even to shut down.
+  {
+    RecordingEngine engine(disabled_log);
+    RuntimeOptions o;
+    o.scripts = &engine;
+    o.script_limits.cpu_ms_per_call = 100;
+    World w = test::load(
+        "DEF S Script { eventIn SFTime go url \"javascript: function go() { for (;;) {} }\n"
+        "  function shutdown() { }\" }\n",
+        o);
+    w.rt->advance(0);
+    ASSERT_TRUE(w.rt->post(w.def("S"), "go", 1.0));
+    w.rt->advance(1);
+    EXPECT_EQ(w.with(RuntimeCode::ScriptTimeout).size(), 1u);
+    w.rt.reset();
+  }
+  EXPECT_EQ(disabled_log.calls, 0);
 }
 
 TEST(Script, WithoutAnEngineScriptsDoNotRunAndSaySoOnce) {

@@ -156,6 +156,104 @@ TEST(TimeSensor, DisabledWhileRunningSendsItsOutputsThenStops) {
   EXPECT_FALSE(off.step(1));
 }
 
+TEST(TimeSensor, AStopTimePastAtLoadKeepsALoopingSensorInactive) {
+  // Clause 4.6.9: a node that would have become inactive before the world was read sends
+  // nothing at load.
+  Sensor s("loop TRUE startTime 1 stopTime 5");
+  EXPECT_FALSE(s.step(10));
+  EXPECT_FALSE(s.active());
+  EXPECT_EQ(s.d("time"), 0);
+  // Read inside [startTime, stopTime): active at once, in the cycle it is in.
+  Sensor t("loop TRUE startTime 1 stopTime 50 cycleInterval 2");
+  EXPECT_TRUE(t.step(10.5));
+  EXPECT_TRUE(t.active());
+  EXPECT_EQ(t.d("cycleTime"), 9);
+  EXPECT_FLOAT_EQ(t.fraction(), 0.75f);
+}
+
+TEST(TimeSensor, WithoutLoopAStopTimeInsideTheCycleEndsItThere) {
+  Sensor s("startTime 1 stopTime 2.5 cycleInterval 4");
+  s.step(2);
+  EXPECT_TRUE(s.active());
+  EXPECT_FLOAT_EQ(s.fraction(), 0.25f);
+  s.step(3);
+  EXPECT_FALSE(s.active());
+  EXPECT_FLOAT_EQ(s.fraction(), 0.375f);  // at stopTime, not at the cycle's end
+}
+
+TEST(TimeSensor, SetLoopTrueBeforeTheCycleEndsKeepsItRunning) {
+  // Clause 4.6.9: the end of a cycle after set_loop FALSE is overridden by a later set_loop TRUE.
+  Sensor s("loop TRUE cycleInterval 1");
+  s.step(0);
+  s.step(0.5);
+  ASSERT_TRUE(s.rt->post(s.ts, "set_loop", vrml::Value(false)));
+  s.step(0.6);
+  ASSERT_TRUE(s.rt->post(s.ts, "set_loop", vrml::Value(true)));
+  s.step(0.7);
+  s.step(1.5);
+  EXPECT_TRUE(s.active());
+  EXPECT_FLOAT_EQ(s.fraction(), 0.5f);
+  EXPECT_EQ(s.d("cycleTime"), 1);
+}
+
+TEST(TimeSensor, ASetStopTimeNotAfterNowEndsItAtOnce) {
+  // Clause 4.6.9: startTime < stopTime <= now, sent to an active node: the final events as if
+  // stopTime had just been reached, isActive FALSE, and stopTime_changed with the value sent.
+  Sensor s("loop TRUE cycleInterval 4");
+  s.step(0);
+  s.step(2);
+  ASSERT_TRUE(s.rt->post(s.ts, "set_stopTime", vrml::Value(1.0)));
+  s.step(2);  // the same time: the event alone ends it
+  EXPECT_FALSE(s.active());
+  EXPECT_EQ(s.d("stopTime"), 1);
+  EXPECT_FLOAT_EQ(s.fraction(), 0.25f);
+  EXPECT_FALSE(s.step(3));
+}
+
+TEST(TimeSensor, StopThenStartInOneTimestampRestartsIt) {
+  // Clause 4.6.9's restart: set_stopTime now, then set_startTime now, in one timestamp.
+  Sensor s("loop TRUE cycleInterval 4");
+  s.step(0);
+  s.step(3);
+  EXPECT_FLOAT_EQ(s.fraction(), 0.75f);
+  ASSERT_TRUE(s.rt->post(s.ts, "set_stopTime", vrml::Value(3.0)));
+  ASSERT_TRUE(s.rt->post(s.ts, "set_startTime", vrml::Value(3.0)));
+  s.step(3);
+  EXPECT_TRUE(s.active());
+  EXPECT_EQ(s.d("startTime"), 3);
+  EXPECT_EQ(s.d("cycleTime"), 3);
+  EXPECT_FLOAT_EQ(s.fraction(), 0);
+  s.step(4);
+  EXPECT_FLOAT_EQ(s.fraction(), 0.25f);
+  // Started again for later: this run ends now, the next begins at its startTime.
+  ASSERT_TRUE(s.rt->post(s.ts, "set_stopTime", vrml::Value(4.0)));
+  ASSERT_TRUE(s.rt->post(s.ts, "set_startTime", vrml::Value(6.0)));
+  s.step(4);
+  EXPECT_FALSE(s.active());
+  EXPECT_FLOAT_EQ(s.fraction(), 0.25f);
+  EXPECT_FALSE(s.step(5));
+  EXPECT_TRUE(s.step(6.5));
+  EXPECT_TRUE(s.active());
+  EXPECT_FLOAT_EQ(s.fraction(), 0.125f);
+}
+
+TEST(TimeSensor, ItsExposedFieldsTakeEventsWhileDisabled) {
+  // Clause 6.50: set_ events are processed and their _changed sent whatever enabled says.
+  Sensor s("enabled FALSE cycleInterval 1");
+  s.step(0);
+  ASSERT_TRUE(s.rt->post(s.ts, "set_startTime", vrml::Value(2.0)));
+  ASSERT_TRUE(s.rt->post(s.ts, "set_cycleInterval", vrml::Value(3.0)));
+  s.step(1);
+  EXPECT_EQ(s.d("startTime"), 2);
+  EXPECT_EQ(s.d("cycleInterval"), 3);
+  EXPECT_FALSE(s.step(2.5));
+  // Enabled again inside its cycle: it runs.
+  ASSERT_TRUE(s.rt->post(s.ts, "set_enabled", vrml::Value(true)));
+  s.step(3.5);
+  EXPECT_TRUE(s.active());
+  EXPECT_FLOAT_EQ(s.fraction(), 0.5f);
+}
+
 TEST(TimeSensor, ANonPositiveCycleIntervalNeverRuns) {
   Sensor s("loop TRUE cycleInterval 0");
   EXPECT_FALSE(s.step(1));

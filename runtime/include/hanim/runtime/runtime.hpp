@@ -269,10 +269,11 @@ class Runtime {
     const vrml::InstanceFrame* frame = nullptr;  // the PROTO body expansion it is in, if any
     Kind kind = Kind::Generic;
     std::vector<vrml::Value> fields;  // per type->fields index: the current value
-    // TimeSensor: running, the start of the cycle it is in, a set_loop FALSE that lets the
-    // current cycle finish.
+    // TimeSensor: running, the start of the cycle it is in, and stopped and started again in
+    // this timestamp (clause 4.6.9's restart, carried out by the tick).
     bool active = false;  // also: a Proximity- or VisibilitySensor's isActive
     double cycle_start = 0;
+    bool restart = false;
     bool warned = false;                 // Script: ScriptNotRun given
     int script = -1;                     // Script: index into scripts_, -1 when it does not run
     std::int32_t parent = -1;            // the node whose field first reached this one (-1: a root)
