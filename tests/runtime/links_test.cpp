@@ -26,8 +26,10 @@ struct Linked {
 Linked click(const TempDir& dir, const std::string& urls) {
   Linked l;
   const std::string main = dir.file("world/main.wrl");
-  l.w.parsed = vrml::parse_string(
-      "#VRML V2.0 utf8\nDEF A Anchor { url [ " + urls + " ] children DEF S Shape { } }\n", main);
+  l.w.parsed = vrml::parse_string("#VRML V2.0 utf8\nDEF A Anchor { url [ " + urls +
+                                      " ] children DEF S Shape { } }\n"
+                                      "DEF T TimeSensor { loop TRUE cycleInterval 2 }\n",
+                                  main);
   EXPECT_TRUE(l.w.parsed.ok());
   RuntimeOptions o;
   o.resolver = vrml::FileResolver({dir.file("world")});
@@ -98,8 +100,9 @@ TEST(Links, APathOutsideTheRootsIsRefusedAndTheWorldRunsOn) {
       << d[0].detail;
   EXPECT_EQ(d[0].node, l.w.def("A"));
   EXPECT_EQ(code_name(RuntimeCode::LinkRefused), "link-refused");
-  l.w.rt->advance(4);  // still running
-  EXPECT_EQ(l.w.rt->now(), 4);
+  l.w.rt->advance(4.5);  // still running: its TimeSensor goes on
+  EXPECT_EQ(l.w.rt->now(), 4.5);
+  EXPECT_FLOAT_EQ(std::get<float>(*l.w.rt->value(l.w.def("T"), "fraction_changed")), 0.25f);
 }
 
 TEST(Links, AMissingFileIsRefused) {
