@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <memory>
 #include <string>
 
@@ -404,6 +405,13 @@ constexpr const char* kClockChain =
     "DEF Path PositionInterpolator { key [0 1] keyValue [0 0 0, 4 0 0] }\n"
     "DEF Moved Transform { }\n";
 
+// Moved's translation x in the body of `instance`.
+float moved_x(const World& w, const char* instance) {
+  const vrml::Value* v = w.rt->value(w.def("Moved"), w.rt->frame(w.def(instance)), "translation");
+  EXPECT_NE(v, nullptr) << instance;
+  return v ? std::get<vrml::Vec3f>(*v).x : NAN;
+}
+
 TEST(RoutesInChildren, InAProtoBodysChildrenTheyRunPerInstance) {
   World w = load(std::string("PROTO Mover [ ] {\n  Transform { children [\n") + kClockChain +
                  "    ROUTE Clock.fraction_changed TO Path.set_fraction\n"
@@ -415,9 +423,7 @@ TEST(RoutesInChildren, InAProtoBodysChildrenTheyRunPerInstance) {
   EXPECT_EQ(w.rt->route_count(), 2u);
   w.rt->advance(0);
   w.rt->advance(1);
-  const vrml::Value* v = w.rt->value(w.def("Moved"), w.rt->frame(w.def("A")), "translation");
-  ASSERT_NE(v, nullptr);
-  EXPECT_NEAR(std::get<vrml::Vec3f>(*v).x, 1, 1e-5);
+  EXPECT_NEAR(moved_x(w, "A"), 1, 1e-5);
 }
 
 TEST(RoutesInChildren, BetweenTheFieldsOfANodeInABodyTheyRunPerInstance) {
@@ -432,9 +438,7 @@ TEST(RoutesInChildren, BetweenTheFieldsOfANodeInABodyTheyRunPerInstance) {
   EXPECT_EQ(w.rt->route_count(), 2u);
   w.rt->advance(0);
   w.rt->advance(3);
-  const vrml::Value* v = w.rt->value(w.def("Moved"), w.rt->frame(w.def("A")), "translation");
-  ASSERT_NE(v, nullptr);
-  EXPECT_NEAR(std::get<vrml::Vec3f>(*v).x, 3, 1e-5);
+  EXPECT_NEAR(moved_x(w, "A"), 3, 1e-5);
 }
 
 TEST(RoutesInChildren, AtTheTopLevelTheyRun) {
@@ -489,11 +493,7 @@ TEST(RoutesInChildren, ABodysRouteNamesNodesDefinedInNestedChildren) {
   EXPECT_EQ(w.rt->route_count(), 4u);
   w.rt->advance(0);
   w.rt->advance(2);
-  for (const char* name : {"A", "B"}) {
-    const vrml::Value* v = w.rt->value(w.def("Moved"), w.rt->frame(w.def(name)), "translation");
-    ASSERT_NE(v, nullptr) << name;
-    EXPECT_NEAR(std::get<vrml::Vec3f>(*v).x, 2, 1e-5) << name;
-  }
+  for (const char* name : {"A", "B"}) EXPECT_NEAR(moved_x(w, name), 2, 1e-5) << name;
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <initializer_list>
 #include <memory>
 #include <string>
 
@@ -469,6 +470,14 @@ void tick(World& w, const char* bad, double t) {
   w.rt->advance(t);
 }
 
+// Exactly one diagnostic with `code`, its detail holding each of `parts`.
+void expect_one(const World& w, RuntimeCode code, std::initializer_list<const char*> parts) {
+  const auto d = w.with(code);
+  ASSERT_EQ(d.size(), 1u) << code_name(code);
+  for (const char* part : parts)
+    EXPECT_NE(d[0].detail.find(part), std::string::npos) << part << " in " << d[0].detail;
+}
+
 TEST(ScriptSandbox, AnEndlessLoopIsStoppedAtTheTimeLimitAndDisablesTheScript) {
   RuntimeOptions o;
   // Well above what the world's other, well-behaved Script takes per call even under ASan on a
@@ -512,11 +521,7 @@ TEST(ScriptSandbox, AnExceptionDropsThatEventOnly) {
   w.rt->advance(0);
   tick(w, "E", 1);
   tick(w, "E", 2);
-  const auto d = w.with(RuntimeCode::ScriptException);
-  ASSERT_EQ(d.size(), 1u);
-  EXPECT_NE(d[0].detail.find("E (Script)"), std::string::npos) << d[0].detail;
-  EXPECT_NE(d[0].detail.find("script line 4"), std::string::npos) << d[0].detail;
-  EXPECT_NE(d[0].detail.find("first"), std::string::npos) << d[0].detail;
+  expect_one(w, RuntimeCode::ScriptException, {"E (Script)", "script line 4", "first"});
   // The failed call's assignment was not sent; the next call's was.
   EXPECT_EQ(get<std::int32_t>(*w.rt, w.def("E"), "out"), 2);
   EXPECT_EQ(get<std::int32_t>(*w.rt, w.def("K"), "count"), 2);
@@ -579,15 +584,8 @@ TEST(ScriptSandbox, TheDefaultLimitsStopAnEndlessLoopAndAGigabyte) {
   ASSERT_TRUE(w.rt->post(w.def("M"), "go", 1.0));
   tick(w, "L", 1);
   tick(w, "L", 2);
-  const auto t = w.with(RuntimeCode::ScriptTimeout);
-  ASSERT_EQ(t.size(), 1u);
-  EXPECT_NE(t[0].detail.find("L (Script)"), std::string::npos) << t[0].detail;
-  EXPECT_NE(t[0].detail.find("script line 3"), std::string::npos) << t[0].detail;
-  EXPECT_NE(t[0].detail.find("50"), std::string::npos) << t[0].detail;
-  const auto m = w.with(RuntimeCode::ScriptOutOfMemory);
-  ASSERT_EQ(m.size(), 1u);
-  EXPECT_NE(m[0].detail.find("M (Script)"), std::string::npos) << m[0].detail;
-  EXPECT_NE(m[0].detail.find("script line 3"), std::string::npos) << m[0].detail;
+  expect_one(w, RuntimeCode::ScriptTimeout, {"L (Script)", "script line 3", "50 ms"});
+  expect_one(w, RuntimeCode::ScriptOutOfMemory, {"M (Script)", "script line 3"});
   EXPECT_EQ(get<std::int32_t>(*w.rt, w.def("K"), "count"), 2);
   EXPECT_EQ(w.rt->scripts_running(), 1u);
 }
@@ -602,14 +600,8 @@ TEST(ScriptSandbox, AnEndlessLoopAtLoadAndASyntaxErrorNameTheirScriptAndLine) {
                  o);
   w.rt->advance(0);
   tick(w, "L", 1);
-  const auto t = w.with(RuntimeCode::ScriptTimeout);
-  ASSERT_EQ(t.size(), 1u);
-  EXPECT_NE(t[0].detail.find("L (Script)"), std::string::npos) << t[0].detail;
-  EXPECT_NE(t[0].detail.find("script line 3"), std::string::npos) << t[0].detail;
-  const auto x = w.with(RuntimeCode::ScriptException);
-  ASSERT_EQ(x.size(), 1u);
-  EXPECT_NE(x[0].detail.find("X (Script)"), std::string::npos) << x[0].detail;
-  EXPECT_NE(x[0].detail.find("script line 3"), std::string::npos) << x[0].detail;
+  expect_one(w, RuntimeCode::ScriptTimeout, {"L (Script)", "script line 3"});
+  expect_one(w, RuntimeCode::ScriptException, {"X (Script)", "script line 3", "SyntaxError"});
   EXPECT_EQ(get<std::int32_t>(*w.rt, w.def("K"), "count"), 1);
 }
 

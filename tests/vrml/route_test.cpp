@@ -331,11 +331,12 @@ TEST(Route, InsideANodeListIsAWarningAndJoinsTheHoldingStatement) {
   ASSERT_EQ(r.scene->routes.size(), 1u);
   EXPECT_EQ(r.scene->routes[0].from->def_name, "S");
   EXPECT_EQ(r.scene->routes[0].to->def_name, "I");
+  // The ROUTE after the Group that holds it, before the PROTO.
   const auto& st = r.scene->statements;
-  ASSERT_EQ(st.size(), 3u);
-  EXPECT_EQ(st[0].kind, Statement::Kind::Node);
-  EXPECT_EQ(st[1].kind, Statement::Kind::Route);
-  EXPECT_EQ(st[2].kind, Statement::Kind::Proto);
+  std::vector<Statement::Kind> kinds;
+  for (const Statement& x : st) kinds.push_back(x.kind);
+  EXPECT_EQ(kinds,
+            (std::vector{Statement::Kind::Node, Statement::Kind::Route, Statement::Kind::Proto}));
   // Every node of the lists is kept.
   EXPECT_EQ(std::get<std::vector<Node*>>(*st[0].node->get("children")).size(), 3u);
   const ProtoDecl* p = r.scene->protos()[0];
