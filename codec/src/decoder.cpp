@@ -208,7 +208,7 @@ DecodeEvent Decoder::next() {
     const std::uint64_t offset = base_ + pos_;
     pos_ += size;
     // Versions 1 and 2 differ only in the keyed segment, 2 and 3 only in the definition's
-    // layout: each packet is read by its own.
+    // layout, 3 and 4 in the keyed segment again: each packet is read by its own.
     if (header->version < kOldestFormatVersion || header->version > kFormatVersion)
       return fail(ErrorCode::UnsupportedVersion, offset, size);
     if (header->reserved != 0) return fail(ErrorCode::BadHeader, offset, size);
@@ -309,7 +309,7 @@ bool Decoder::decode_channels(const std::uint8_t* data, std::size_t frames,
             ? detail::decode_keyed_segment_v1(plan.keyed, segment, plan.frames_per_block, frames,
                                               values, vpf, quaternions, plan.keyed_scratch_v1)
             : detail::decode_keyed_segment(plan.keyed, segment, plan.frames_per_block, frames,
-                                           values, vpf, quaternions, plan.keyed_scratch);
+                                           values, vpf, quaternions, plan.keyed_scratch, version);
     if (!ok) return false;
   }
 

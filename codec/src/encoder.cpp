@@ -37,6 +37,16 @@ void Encoder::prepare() {
   keyed_cache_ = std::make_shared<detail::KeyedEncodeCache>();
 }
 
+ErrorCode Encoder::set_format_version(std::uint8_t version) {
+  if (version < kFormatVersion2 || version > kFormatVersion) return ErrorCode::InvalidArgument;
+  version_ = version;
+  return ErrorCode::Ok;
+}
+
+std::uint8_t Encoder::format_version() const {
+  return version_ != 0 && has_variable_channels(def_) ? version_ : format_version_for(def_);
+}
+
 ErrorCode Encoder::set_tolerances(std::span<const double> tolerances) {
   if (tolerances.size() != def_.channels.size()) return ErrorCode::InvalidArgument;
   for (const double t : tolerances)
@@ -73,10 +83,11 @@ Result<BlockTrial> Encoder::trial_block(std::span<const float> frames,
 
 PacketSizes Encoder::write_definition(std::vector<std::uint8_t>& out) const {
   std::vector<std::uint8_t> payload;
-  append_definition_payload(def_, payload);
+  const std::uint8_t version = format_version();
+  append_definition_payload(def_, payload, version);
   // validate_definition bounded the payload, so append_packet cannot refuse it.
-  (void)append_packet(PacketType::ChannelDefinition, payload, out, format_version_for(def_));
-  return definition_packet_sizes(def_);
+  (void)append_packet(PacketType::ChannelDefinition, payload, out, version);
+  return definition_packet_sizes(def_, version);
 }
 
 Result<PacketSizes> Encoder::add_frame(std::span<const float> frame,
@@ -172,7 +183,8 @@ Result<PacketSizes> Encoder::write_block(const float* frames, std::size_t count,
     const std::size_t before = payload.size();
     std::unique_lock lock(keyed_cache_->mutex, std::try_to_lock);
     if (!detail::encode_keyed_segment(keyed, keyed_tolerance, padded.data(), vpf, F, count, payload,
-                                      lock.owns_lock() ? keyed_cache_.get() : nullptr))
+                                      lock.owns_lock() ? keyed_cache_.get() : nullptr,
+                                      format_version()))
       return ErrorCode::InvalidFrame;
     sizes.payload_bytes += payload.size() - before;
     sizes.packet_bytes += payload.size() - before;
@@ -180,7 +192,7 @@ Result<PacketSizes> Encoder::write_block(const float* frames, std::size_t count,
       return ErrorCode::LimitExceeded;
   }
   // Bounded above or by validate_definition.
-  (void)append_packet(PacketType::Data, payload, out, format_version_for(def_));
+  (void)append_packet(PacketType::Data, payload, out, format_version());
   return sizes;
 }
 

@@ -36,9 +36,11 @@ double keyed_step(int q) {
 
 namespace {
 
-// Field widths (FORMAT.md 6.2.2).
+// Field widths (FORMAT.md 6.2.2; version 4's, 6.2.7: kFirstCutBits, kResidualBaseBits,
+// kResidualSpreadBits).
 constexpr int kStepBaseBits = 8, kStepWidthBits = 4, kCountWidthBits = 4, kGapWidthBits = 4,
-              kWidthBits = 5;
+              kWidthBits = 5, kFirstCutBits = 3, kResidualBaseBits = 5, kResidualSpreadBits = 3;
+constexpr int kMaxFirstCut = (1 << kFirstCutBits) - 1;
 // Rotation steps the decoder accepts: key 0's components then need 1..28 bits. The encoder
 // stays within 52..159 (steps of 2^-27 .. 0.84 radian), where key 0 always fits its width.
 constexpr int kMinRotationStep = 52, kMaxRotationStep = 163;
@@ -283,34 +285,51 @@ int gap_width(const KeyedCoded& cd) {
   return g;
 }
 
+// Version 4: bits the three first-key fields of a rotation drop below first_width (all three
+// as wide as the widest needs), and the cost of the key frames (a gap list or a bitmap).
+int first_cut(const KeyedCoded& cd) {
+  int m = 0;
+  for (int c = 0; c < 3; ++c) m = std::max(m, width_of(zigzag(cd.first[c])));
+  return std::clamp(first_width(cd.step) - m, 0, kMaxFirstCut);
+}
+std::size_t gap_list_bits(const KeyedCoded& cd) {
+  return kGapWidthBits + (cd.keys.size() - 2) * std::size_t(gap_width(cd));
+}
+bool key_bitmap(const KeyedCoded& cd, std::size_t frames) {
+  return frames - 2 < gap_list_bits(cd);
+}
+
 bool all_w(const KeyedCoded& cd) {
   for (std::size_t k = 1; k < cd.keys.size(); ++k)
     if (cd.dropped[k] != 3) return false;
   return true;
 }
 
+// The record's bits; under version 4 (`v4`) its residual widths are counted as 3 bits each (their
+// offsets from the block's base take about that).
 std::size_t channel_bits(const KeyedCoded& cd, bool rotation, int count_bits, int step_bits,
-                         const Residuals& r) {
+                         const Residuals& r, bool v4, std::size_t frames) {
   const std::size_t K = cd.keys.size();
   std::size_t bits = std::size_t(step_bits + count_bits);
-  if (K >= 3) bits += kGapWidthBits + (K - 2) * std::size_t(gap_width(cd)) + 1;
+  if (K >= 3) bits += v4 ? 2 + std::min(gap_list_bits(cd), frames - 2) : gap_list_bits(cd) + 1;
   if (rotation) {
     bits += 2 + 3 * std::size_t(first_width(cd.step));
+    if (v4) bits += kFirstCutBits - 3 * std::size_t(first_cut(cd));
   } else {
     bits += 3 * kWidthBits;
     for (int c = 0; c < 3; ++c) bits += std::size_t(width_of(zigzag(cd.first[c])));
   }
   if (K >= 2) {
     if (rotation) bits += 1 + (all_w(cd) ? 0 : 2 * (K - 1));
-    bits += r.bits;
+    bits += r.bits - (v4 ? 3 * (kWidthBits - 3) : 0);
   }
   return bits;
 }
 
 class ChannelEncoder {
  public:
-  ChannelEncoder(bool rotation, std::size_t frames, std::size_t real)
-      : rotation_(rotation), frames_(frames), real_(real) {
+  ChannelEncoder(bool rotation, std::size_t frames, std::size_t real, bool v4)
+      : rotation_(rotation), v4_(v4), frames_(frames), real_(real) {
     orig_.resize(4 * frames);
     dec_.resize(4 * frames);
     ints_.resize(3 * frames);
@@ -361,7 +380,7 @@ class ChannelEncoder {
         cd.order2 = order == 1;
         const Residuals r = plan_residuals(cd, z_);
         if (!r.fit) continue;
-        const std::size_t bits = channel_bits(cd, rotation_, count_bits_, 4, r);
+        const std::size_t bits = channel_bits(cd, rotation_, count_bits_, 4, r, v4_, frames_);
         if (bits < best_bits) best_bits = bits, best = cd;
       }
     }
@@ -544,7 +563,7 @@ class ChannelEncoder {
     return true;
   }
 
-  bool rotation_;
+  bool rotation_, v4_;
   std::size_t frames_, real_;
   int count_bits_ = 0;
   double max_abs_ = 0;
@@ -554,22 +573,32 @@ class ChannelEncoder {
   std::vector<std::uint64_t> z_;       // zigzagged residuals of a candidate
 };
 
-// The segment's bits (FORMAT.md 6.2.2, 6.2.3) for the channels' chosen codings.
+// The segment's bits (FORMAT.md 6.2.2, 6.2.3; under `v4`, 6.2.7) for the channels' chosen
+// codings.
 void write_segment(std::span<const KeyedChannel> channels, std::span<const KeyedCoded> coded,
-                   std::vector<std::uint8_t>& out) {
+                   std::vector<std::uint8_t>& out, bool v4, std::size_t frames) {
   int lo[2] = {255, 255}, hi[2] = {0, 0};
   bool present[2] = {false, false};
   std::size_t max_count = 0;
+  // Residual plans first: version 4 codes their widths from a base per set.
+  std::vector<Residuals> plans(channels.size());
+  std::vector<std::vector<std::uint64_t>> zs(channels.size());
+  int rlo[2] = {kMaxWidth, kMaxWidth}, rhi[2] = {0, 0};
   for (std::size_t i = 0; i < channels.size(); ++i) {
     const int set = channels[i].rotation ? 0 : 1;
     present[set] = true;
     lo[set] = std::min(lo[set], coded[i].step);
     hi[set] = std::max(hi[set], coded[i].step);
     max_count = std::max(max_count, coded[i].keys.size() - 1);
+    if (coded[i].keys.size() < 2) continue;
+    plans[i] = plan_residuals(coded[i], zs[i]);
+    for (int c = 0; c < 3; ++c) {
+      rlo[set] = std::min(rlo[set], plans[i].width[c]);
+      rhi[set] = std::max(rhi[set], plans[i].width[c]);
+    }
   }
   BitWriter w(out);
-  std::vector<std::uint64_t> z;
-  int step_width[2] = {0, 0};
+  int step_width[2] = {0, 0}, spread[2] = {0, 0};
   for (int set = 0; set < 2; ++set) {
     if (!present[set]) continue;
     step_width[set] = width_of(std::uint64_t(hi[set] - lo[set]));
@@ -578,6 +607,15 @@ void write_segment(std::span<const KeyedChannel> channels, std::span<const Keyed
   }
   const int count_width = width_of(max_count);
   w.put(std::uint64_t(count_width), kCountWidthBits);
+  if (v4) {
+    for (int set = 0; set < 2; ++set) {
+      if (!present[set]) continue;
+      if (rhi[set] < rlo[set]) rlo[set] = rhi[set] = 0;  // no channel with residuals
+      spread[set] = width_of(std::uint64_t(rhi[set] - rlo[set]));
+      w.put(std::uint64_t(rlo[set]), kResidualBaseBits);
+      w.put(std::uint64_t(spread[set]), kResidualSpreadBits);
+    }
+  }
   for (std::size_t i = 0; i < channels.size(); ++i) {
     const bool rotation = channels[i].rotation;
     const int set = rotation ? 0 : 1;
@@ -586,15 +624,32 @@ void write_segment(std::span<const KeyedChannel> channels, std::span<const Keyed
     w.put(std::uint64_t(cd.step - lo[set]), step_width[set]);
     w.put(K - 1, count_width);
     if (K >= 3) {
-      const int g = gap_width(cd);
-      w.put(std::uint64_t(g), kGapWidthBits);
-      for (std::size_t k = 1; k + 1 < K; ++k)
-        w.put(std::uint64_t(cd.keys[k] - cd.keys[k - 1] - 1), g);
+      const bool bitmap = v4 && key_bitmap(cd, frames);
+      if (v4) w.put(bitmap ? 1 : 0, 1);
+      if (bitmap) {
+        std::size_t k = 1;
+        for (std::size_t f = 1; f + 1 < frames; ++f) {
+          const bool key = cd.keys[k] == f;
+          w.put(key ? 1 : 0, 1);
+          k += key;
+        }
+      } else {
+        const int g = gap_width(cd);
+        w.put(std::uint64_t(g), kGapWidthBits);
+        for (std::size_t k = 1; k + 1 < K; ++k)
+          w.put(std::uint64_t(cd.keys[k] - cd.keys[k - 1] - 1), g);
+      }
       w.put(cd.order2 ? 1 : 0, 1);
     }
     if (rotation) {
       w.put(std::uint64_t(cd.index), 2);
-      for (int c = 0; c < 3; ++c) w.put(zigzag(cd.first[c]), first_width(cd.step));
+      int fw = first_width(cd.step);
+      if (v4) {
+        const int cut = first_cut(cd);
+        w.put(std::uint64_t(cut), kFirstCutBits);
+        fw -= cut;
+      }
+      for (int c = 0; c < 3; ++c) w.put(zigzag(cd.first[c]), fw);
     } else {
       int fw[3];
       for (int c = 0; c < 3; ++c)
@@ -608,8 +663,14 @@ void write_segment(std::span<const KeyedChannel> channels, std::span<const Keyed
       if (!plain)
         for (std::size_t k = 1; k < K; ++k) w.put(cd.dropped[k], 2);
     }
-    const Residuals r = plan_residuals(cd, z);
-    for (int c = 0; c < 3; ++c) w.put(std::uint64_t(r.width[c]), kWidthBits);
+    const Residuals& r = plans[i];
+    const std::vector<std::uint64_t>& z = zs[i];
+    for (int c = 0; c < 3; ++c) {
+      if (v4)
+        w.put(std::uint64_t(r.width[c] - rlo[set]), spread[set]);
+      else
+        w.put(std::uint64_t(r.width[c]), kWidthBits);
+    }
     w.put(r.exceptions ? 1 : 0, 1);
     if (r.exceptions) w.put(std::uint64_t(r.exception_width), kWidthBits);
     for (std::size_t k = 0; k + 1 < K; ++k)
@@ -783,12 +844,19 @@ __attribute__((always_inline)) inline bool decode_residuals(const BitReader& br,
 bool encode_keyed_segment(std::span<const KeyedChannel> channels, std::span<const double> tolerance,
                           const float* frames, std::size_t values_per_frame,
                           std::size_t frames_per_block, std::size_t real_frames,
-                          std::vector<std::uint8_t>& out, KeyedEncodeCache* cache) {
-  ChannelEncoder rot(true, frames_per_block, real_frames);
-  ChannelEncoder vec(false, frames_per_block, real_frames);
+                          std::vector<std::uint8_t>& out, KeyedEncodeCache* cache,
+                          std::uint8_t version) {
+  const bool v4 = version >= 4;
+  ChannelEncoder rot(true, frames_per_block, real_frames, v4);
+  ChannelEncoder vec(false, frames_per_block, real_frames, v4);
   std::vector<KeyedCoded> local;
   local.resize(channels.size());
-  if (cache) cache->memo.resize(channels.size());
+  if (cache) {
+    // Choices made for another layout's bit counts are not this one's.
+    if (cache->version != version) cache->memo.clear();
+    cache->version = version;
+    cache->memo.resize(channels.size());
+  }
   std::vector<float> input;
   for (std::size_t i = 0; i < channels.size(); ++i) {
     const KeyedChannel& ch = channels[i];
@@ -818,7 +886,7 @@ bool encode_keyed_segment(std::span<const KeyedChannel> channels, std::span<cons
   }
   if (cache)
     for (std::size_t i = 0; i < channels.size(); ++i) local[i] = cache->memo[i].coded;
-  write_segment(channels, local, out);
+  write_segment(channels, local, out, v4, frames_per_block);
   return true;
 }
 
@@ -834,7 +902,7 @@ __attribute__((always_inline)) inline bool decode_segment(std::span<const KeyedC
                                                           std::size_t frames_per_block,
                                                           std::size_t frames_out, float* out,
                                                           std::size_t vpf, bool quaternions,
-                                                          KeyedScratch& scratch) {
+                                                          KeyedScratch& scratch, bool v4) {
   const std::size_t F = frames_per_block;
   if (scratch.keys.size() < F) scratch.reserve(F);
   std::uint16_t* t = scratch.keys.data();
@@ -860,6 +928,14 @@ __attribute__((always_inline)) inline bool decode_segment(std::span<const KeyedC
     step_width[set] = int(br.get(kStepWidthBits));
   }
   const int count_width = int(br.get(kCountWidthBits));
+  int width_base[2] = {0, 0}, width_spread[2] = {0, 0};  // version 4's residual widths
+  if (v4) {
+    for (int set = 0; set < 2; ++set) {
+      if (!present[set]) continue;
+      width_base[set] = int(br.get(kResidualBaseBits));
+      width_spread[set] = int(br.get(kResidualSpreadBits));
+    }
+  }
 
   for (const KeyedChannel& ch : channels) {
     const bool rotation = ch.rotation;
@@ -873,17 +949,33 @@ __attribute__((always_inline)) inline bool decode_segment(std::span<const KeyedC
     if (K >= 2) {
       t[K - 1] = static_cast<std::uint16_t>(F - 1);
       if (K >= 3) {
-        const int g = int(br.get(kGapWidthBits));
-        // Gap fields past the end make a bad block, whatever follows.
-        if (br.pos() + (K - 2) * std::size_t(g) > br.bits()) return false;
-        const std::uint64_t mg = low_bits(g);
-        std::size_t at = 0, pos = br.pos();
-        for (std::size_t k = 1; k + 1 < K; ++k, pos += std::size_t(g)) {
-          at += std::size_t(br.peek_inside(pos) & mg) + 1;
-          t[k] = static_cast<std::uint16_t>(at);
+        if (v4 && br.get(1) != 0) {
+          // A bitmap of frames 1..F-2 (version 4), read 56 bits at a time, a key per set bit.
+          if (br.pos() + (F - 2) > br.bits()) return false;
+          std::size_t k = 1, pos = br.pos();
+          for (std::size_t f = 1; f + 1 < F; f += 56, pos += 56) {
+            std::uint64_t m =
+                br.peek_inside(pos) & low_bits(int(std::min<std::size_t>(56, F - 1 - f)));
+            for (; m != 0; m &= m - 1) {
+              if (k + 1 >= K) return false;  // more keys than the count
+              t[k++] = static_cast<std::uint16_t>(f + std::size_t(std::countr_zero(m)));
+            }
+          }
+          if (k + 1 != K) return false;
+          br.skip(F - 2);
+        } else {
+          const int g = int(br.get(kGapWidthBits));
+          // Gap fields past the end make a bad block, whatever follows.
+          if (br.pos() + (K - 2) * std::size_t(g) > br.bits()) return false;
+          const std::uint64_t mg = low_bits(g);
+          std::size_t at = 0, pos = br.pos();
+          for (std::size_t k = 1; k + 1 < K; ++k, pos += std::size_t(g)) {
+            at += std::size_t(br.peek_inside(pos) & mg) + 1;
+            t[k] = static_cast<std::uint16_t>(at);
+          }
+          br.skip(pos - br.pos());
+          if (at >= F - 1) return false;  // gaps of at least 1: increasing while below F - 1
         }
-        br.skip(pos - br.pos());
-        if (at >= F - 1) return false;  // gaps of at least 1: increasing while below F - 1
         order2 = br.get(1) != 0;
       }
     }
@@ -892,7 +984,8 @@ __attribute__((always_inline)) inline bool decode_segment(std::span<const KeyedC
     int index = 3;
     if (rotation) {
       index = int(br.get(2));
-      const int w0 = first_width(int(q));
+      const int w0 = first_width(int(q)) - (v4 ? int(br.get(kFirstCutBits)) : 0);
+      if (w0 < 0) return false;
       for (int c = 0; c < 3; ++c) first[c] = unzigzag(br.get(w0));
     } else {
       int w0[3];
@@ -910,7 +1003,12 @@ __attribute__((always_inline)) inline bool decode_segment(std::span<const KeyedC
       if (indices)
         for (std::size_t k = 1; k < K; ++k) dropped[k] = std::uint8_t(br.get(2));
       int w[3];
-      for (int c = 0; c < 3; ++c) w[c] = int(br.get(kWidthBits));
+      if (v4) {
+        for (int c = 0; c < 3; ++c) w[c] = width_base[set] + int(br.get(width_spread[set]));
+        if (std::max({w[0], w[1], w[2]}) > kMaxWidth) return false;
+      } else {
+        for (int c = 0; c < 3; ++c) w[c] = int(br.get(kWidthBits));
+      }
       const bool exceptions = br.get(1) != 0;
       const int ew = exceptions ? int(br.get(kWidthBits)) : 0;
       const std::size_t stride = std::size_t(w[0] + w[1] + w[2]);
@@ -1050,18 +1148,18 @@ __attribute__((always_inline)) inline bool decode_segment(std::span<const KeyedC
 bool decode_segment_baseline(std::span<const KeyedChannel> channels,
                              std::span<const std::uint8_t> segment, std::size_t frames_per_block,
                              std::size_t frames_out, float* out, std::size_t vpf, bool quaternions,
-                             KeyedScratch& scratch) {
+                             KeyedScratch& scratch, bool v4) {
   return decode_segment(channels, segment, frames_per_block, frames_out, out, vpf, quaternions,
-                        scratch);
+                        scratch, v4);
 }
 
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 __attribute__((target("avx2,bmi,bmi2"))) bool decode_segment_avx2(
     std::span<const KeyedChannel> channels, std::span<const std::uint8_t> segment,
     std::size_t frames_per_block, std::size_t frames_out, float* out, std::size_t vpf,
-    bool quaternions, KeyedScratch& scratch) {
+    bool quaternions, KeyedScratch& scratch, bool v4) {
   return decode_segment(channels, segment, frames_per_block, frames_out, out, vpf, quaternions,
-                        scratch);
+                        scratch, v4);
 }
 // Static initialisation may run before the CPU model is filled in: initialise it first.
 const bool kHaveAvx2 = [] {
@@ -1075,22 +1173,23 @@ const bool kHaveAvx2 = [] {
 bool decode_keyed_segment(std::span<const KeyedChannel> channels,
                           std::span<const std::uint8_t> segment, std::size_t frames_per_block,
                           std::size_t frames_out, float* out, std::size_t vpf, bool quaternions,
-                          KeyedScratch& scratch) {
+                          KeyedScratch& scratch, std::uint8_t version) {
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
   if (kHaveAvx2)
     return decode_segment_avx2(channels, segment, frames_per_block, frames_out, out, vpf,
-                               quaternions, scratch);
+                               quaternions, scratch, version >= 4);
 #endif
   return decode_segment_baseline(channels, segment, frames_per_block, frames_out, out, vpf,
-                                 quaternions, scratch);
+                                 quaternions, scratch, version >= 4);
 }
 
 bool decode_keyed_segment_baseline(std::span<const KeyedChannel> channels,
                                    std::span<const std::uint8_t> segment,
                                    std::size_t frames_per_block, std::size_t frames_out, float* out,
-                                   std::size_t vpf, bool quaternions, KeyedScratch& scratch) {
+                                   std::size_t vpf, bool quaternions, KeyedScratch& scratch,
+                                   std::uint8_t version) {
   return decode_segment_baseline(channels, segment, frames_per_block, frames_out, out, vpf,
-                                 quaternions, scratch);
+                                 quaternions, scratch, version >= 4);
 }
 
 }  // namespace hanim::codec::detail

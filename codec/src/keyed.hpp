@@ -1,5 +1,6 @@
 // Private: the keyed codings (0x40 keyed-quat, 0x41 keyed-vec, FORMAT.md section 6.2) as format
-// version 2 lays them out (version 1's range-coded layout is decoded by keyed_v1.cpp). Every
+// versions 2 and 3 lay them out and as version 4 does (6.2.7: the same fields, several coded
+// more compactly); version 1's range-coded layout is decoded by keyed_v1.cpp. Every
 // keyed channel of a block is coded into one bit-packed segment, channel by channel in
 // definition order: quantisation step, key frames, first key, predicted key residuals in
 // fixed-width fields (widths per channel and block). Fixed widths put every field of a channel
@@ -57,6 +58,7 @@ struct KeyedChannelMemo {
 // busy codes without it (the same bytes: the coding is deterministic).
 struct KeyedEncodeCache {
   std::mutex mutex;
+  std::uint8_t version = 0;            // the layout the memo's choices were made for
   std::vector<KeyedChannelMemo> memo;  // per keyed channel, in definition order
 };
 
@@ -66,22 +68,25 @@ struct KeyedEncodeCache {
 // radians for rotations (input axis/angle floats), the Euclidean distance in the channel's units
 // for vectors. Values are finite (the caller checked); vectors larger than kMaxKeyedVector in
 // magnitude make it return false (nothing useful appended). `cache` may be null; the caller
-// holds its mutex.
+// holds its mutex. `version`: the format version whose layout to write (2 and 3: 6.2.1-6.2.3;
+// 4 and later: 6.2.7); the memo in `cache` is only valid for one version.
 inline constexpr double kMaxKeyedVector = 1e15;
 bool encode_keyed_segment(std::span<const KeyedChannel> channels, std::span<const double> tolerance,
                           const float* frames, std::size_t values_per_frame,
                           std::size_t frames_per_block, std::size_t real_frames,
-                          std::vector<std::uint8_t>& out, KeyedEncodeCache* cache);
+                          std::vector<std::uint8_t>& out, KeyedEncodeCache* cache,
+                          std::uint8_t version);
 
 // Decodes a segment into frames 0..frames_out-1 of `out` (stride values_per_frame; only the
 // keyed channels' floats are written). Rotations as axis/angle, or as quaternion x, y, z, w
 // when `quaternions`. False (out partly written) when the bytes are not a valid segment: a step
 // index, key layout or integer out of range, or fields running past the segment's end. Never
-// reads outside `segment`.
+// reads outside `segment`. `version`: the data packet's format version (2 or later; 4 and later
+// lay the segment out as 6.2.7).
 bool decode_keyed_segment(std::span<const KeyedChannel> channels,
                           std::span<const std::uint8_t> segment, std::size_t frames_per_block,
                           std::size_t frames_out, float* out, std::size_t values_per_frame,
-                          bool quaternions, KeyedScratch& scratch);
+                          bool quaternions, KeyedScratch& scratch, std::uint8_t version);
 
 // decode_keyed_segment() compiled for the baseline instruction set only, whatever the processor
 // (decode_keyed_segment() takes a faster build where the processor allows): for the test that
@@ -90,7 +95,7 @@ bool decode_keyed_segment_baseline(std::span<const KeyedChannel> channels,
                                    std::span<const std::uint8_t> segment,
                                    std::size_t frames_per_block, std::size_t frames_out, float* out,
                                    std::size_t values_per_frame, bool quaternions,
-                                   KeyedScratch& scratch);
+                                   KeyedScratch& scratch, std::uint8_t version);
 
 // Format version 1's keyed segment (range coded, FORMAT.md 6.2.6), decode only: the decoder of
 // the last commit that wrote it (keyed_v1.cpp), with the same contract as decode_keyed_segment.

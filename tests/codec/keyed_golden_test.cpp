@@ -9,8 +9,10 @@
 //   decoder gave before the version change (keyed_spec_test.cpp also decodes it by FORMAT.md 6.2
 //   alone and compares); today's encoder writes the same data payloads (version 3 changed the
 //   definition only).
-// - golden_v3_keyed.hms: version 3 (compact definition, FORMAT.md 4.2), which today's encoder
-//   must write exactly and which decodes to the same floats as version 2.
+// - golden_v3_keyed.hms: version 3 (compact definition, FORMAT.md 4.2), which today's encoder,
+//   asked for version 3, must write exactly and which decodes to the same floats as version 2.
+// - golden_v4_keyed.hms: version 4 (the keyed segment's fields coded compactly, FORMAT.md 6.2.7),
+//   which today's encoder writes by default, exactly; smaller than version 3's data packets.
 // All are write-once (golden_file.hpp).
 #include <gtest/gtest.h>
 
@@ -52,8 +54,10 @@ std::vector<float> golden_clip(const StreamDefinition& def) {
   return clip;
 }
 
-Bytes encode(const StreamDefinition& def, const std::vector<float>& clip) {
+Bytes encode(const StreamDefinition& def, const std::vector<float>& clip,
+             std::uint8_t version = kFormatVersion) {
   auto enc = Encoder::create(def).value();
+  EXPECT_EQ(enc.set_format_version(version), ErrorCode::Ok);
   EXPECT_EQ(enc.set_tolerances(std::vector<double>(def.channels.size(), kTolerance)),
             ErrorCode::Ok);
   Bytes out;
@@ -184,7 +188,7 @@ constexpr std::uint64_t kBitPackedQuaternion = 0xfae68bb56c9c0c56ull;
 
 TEST(codec_KeyedGolden, Version2DecodesWithinTheBoundAndEncoderWritesItsDataPayloads) {
   const StreamDefinition def = golden_definition();
-  const Bytes encoded = encode(def, golden_clip(def));
+  const Bytes encoded = encode(def, golden_clip(def), kFormatVersion3);
   const t::GoldenFile file = t::load_codec_golden(golden_path("golden_v2_keyed.hms"), {}, false);
   ASSERT_TRUE(file.problem.empty()) << file.problem;
   expect_within_bound(file.bytes, kFormatVersion2);
@@ -210,8 +214,7 @@ TEST(codec_KeyedGolden, Version2DecodesWithinTheBoundAndEncoderWritesItsDataPayl
 
 TEST(codec_KeyedGolden, Version3DecodesLikeVersion2AndEncoderWritesTheSameBytes) {
   const StreamDefinition def = golden_definition();
-  const Bytes encoded = encode(def, golden_clip(def));
-  EXPECT_EQ(format_version_for(def), kFormatVersion3);
+  const Bytes encoded = encode(def, golden_clip(def), kFormatVersion3);
   const t::GoldenFile file = t::load_codec_golden(golden_path("golden_v3_keyed.hms"), encoded,
                                                   t::write_codec_golden_requested());
   ASSERT_TRUE(file.problem.empty()) << file.problem;
@@ -220,6 +223,33 @@ TEST(codec_KeyedGolden, Version3DecodesLikeVersion2AndEncoderWritesTheSameBytes)
   EXPECT_EQ(checksum(file.bytes, RotationOutput::Quaternion), kBitPackedQuaternion);
   EXPECT_EQ(encoded, file.bytes) << "the keyed encoder no longer writes golden_v3_keyed.hms: a "
                                     "layout change needs a new format version";
+}
+
+// Version 4 (6.2.7) is what the encoder writes by default: the golden, byte for byte. Its
+// definition is version 3's (only the version byte and the CRCs differ), its data packets are
+// smaller than version 3's, and it decodes within the bound; keyed_spec_test.cpp decodes it by
+// FORMAT.md alone.
+TEST(codec_KeyedGolden, Version4IsWhatTheEncoderWritesAndSmallerThanVersion3) {
+  const StreamDefinition def = golden_definition();
+  const Bytes encoded = encode(def, golden_clip(def));
+  EXPECT_EQ(format_version_for(def), kFormatVersion4);
+  const t::GoldenFile file = t::load_codec_golden(golden_path("golden_v4_keyed.hms"), encoded,
+                                                  t::write_codec_golden_requested());
+  ASSERT_TRUE(file.problem.empty()) << file.problem;
+  expect_within_bound(file.bytes, kFormatVersion4);
+  EXPECT_EQ(encoded, file.bytes) << "the keyed encoder no longer writes golden_v4_keyed.hms: a "
+                                    "layout change needs a new format version";
+  const std::vector<Packet> v3 = packets(encode(def, golden_clip(def), kFormatVersion3)),
+                            v4 = packets(file.bytes);
+  ASSERT_EQ(v3.size(), 4u);
+  ASSERT_EQ(v4.size(), 4u);
+  EXPECT_EQ(v3[0].payload, v4[0].payload);
+  std::size_t v3_data = 0, v4_data = 0;
+  for (std::size_t i = 0; i < v4.size(); ++i) {
+    EXPECT_EQ(v4[i].version, kFormatVersion4);
+    if (i > 0) v3_data += v3[i].payload.size(), v4_data += v4[i].payload.size();
+  }
+  EXPECT_LT(v4_data, v3_data);
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 // A decoder of format version 3's channel definition (FORMAT.md section 4.2, its name table read
-// from FORMAT.md itself) and of the keyed segment of versions 2 and 3 (0x40 keyed-quat, 0x41
-// keyed-vec) written from docs/FORMAT.md section 6.2 alone: bit by bit, in double precision, no
+// from FORMAT.md itself; version 4's is the same) and of the keyed segment of versions 2 and 3
+// (0x40 keyed-quat, 0x41 keyed-vec) and of version 4 (6.2.7) written from docs/FORMAT.md
+// section 6.2 alone: bit by bit, in double precision, no
 // shortcuts. The library's decoder must agree with it on the golden stream and on streams that use
 // every feature of the layout (constant channels, two keys, gaps, both prediction orders, escapes,
 // relative keys dropping another component than w, long blocks), and must refuse exactly the
@@ -32,7 +33,7 @@ using Bytes = std::vector<std::uint8_t>;
 // What the segments decoded by the reference used (so the test can tell it saw every feature).
 struct Features {
   int constant = 0, two_keys = 0, gaps = 0, order2 = 0, escapes = 0, relative_indices = 0,
-      vectors = 0;
+      vectors = 0, bitmaps = 0, first_cuts = 0;  // the last two: version 4 only
 };
 
 // 6.2.1: bit i is bit (i mod 8) of byte i / 8; u(n) least significant bit first.
@@ -86,11 +87,13 @@ Q hamilton(const Q& a, const Q& b) {
           a[3] * b[3] - a[0] * b[0] - a[1] * b[1] - a[2] * b[2]};
 }
 
-// Decodes one segment into frames 0..frames_out-1 (rotations as quaternions x, y, z, w, the
-// layout of RotationOutput::Quaternion); nullopt for a bad block.
+// Decodes one segment of a data packet of `version` into frames 0..frames_out-1 (rotations as
+// quaternions x, y, z, w, the layout of RotationOutput::Quaternion); nullopt for a bad block.
 std::optional<std::vector<double>> reference_decode(const StreamDefinition& def,
                                                     std::span<const std::uint8_t> segment,
-                                                    std::size_t frames_out, Features& seen) {
+                                                    std::size_t frames_out, Features& seen,
+                                                    std::uint8_t version) {
+  const bool v4 = version >= 4;  // 6.2.7's changes
   const std::size_t F = def.frames_per_block, vpf = values_per_frame(def);
   std::vector<double> out(frames_out * vpf, 0.0);
   Bits in(segment);
@@ -101,6 +104,11 @@ std::optional<std::vector<double>> reference_decode(const StreamDefinition& def,
   for (int set = 0; set < 2; ++set)
     if (has[set]) base[set] = in.u(8), width[set] = in.u(4);
   const int wk = int(in.u(4));
+  // 6.2.7: residual width base and spread per set
+  std::uint64_t rbase[2] = {0, 0}, rspread[2] = {0, 0};
+  if (v4)
+    for (int set = 0; set < 2; ++set)
+      if (has[set]) rbase[set] = in.u(5), rspread[set] = in.u(3);
   for (std::size_t ci = 0; ci < def.channels.size(); ++ci) {
     const bool rot = def.channels[ci].compression == Compression::KeyedQuat;
     // 1. Step
@@ -116,9 +124,20 @@ std::optional<std::vector<double>> reference_decode(const StreamDefinition& def,
     if (K >= 2) {
       tk[K - 1] = F - 1;
       if (K >= 3) {
-        const int g = int(in.u(4));
-        for (std::size_t k = 1; k + 1 < K; ++k) tk[k] = tk[k - 1] + std::size_t(in.u(g)) + 1;
-        if (tk[K - 2] >= F - 1) return std::nullopt;
+        if (v4 && in.u(1) == 1) {  // 6.2.7: a bitmap of frames 1 .. F-2
+          std::size_t k = 1;
+          for (std::size_t f = 1; f + 1 < F; ++f)
+            if (in.u(1) == 1) {
+              if (k + 1 >= K) return std::nullopt;
+              tk[k++] = f;
+            }
+          if (k + 1 != K) return std::nullopt;
+          ++seen.bitmaps;
+        } else {
+          const int g = int(in.u(4));
+          for (std::size_t k = 1; k + 1 < K; ++k) tk[k] = tk[k - 1] + std::size_t(in.u(g)) + 1;
+          if (tk[K - 2] >= F - 1) return std::nullopt;
+        }
         o2 = in.u(1) == 1;
         ++seen.gaps;
       } else {
@@ -134,7 +153,13 @@ std::optional<std::vector<double>> reference_decode(const StreamDefinition& def,
     std::int64_t a[3];
     if (rot) {
       i0 = int(in.u(2));
-      const int W = 41 - int(q / 4);
+      int W = 41 - int(q / 4);
+      if (v4) {  // 6.2.7: W minus a 3-bit cut
+        const int cut = int(in.u(3));
+        seen.first_cuts += cut > 0;
+        W -= cut;
+        if (W < 0) return std::nullopt;
+      }
       for (std::int64_t& v : a) v = in.z(W);
     } else {
       int w[3];
@@ -151,7 +176,11 @@ std::optional<std::vector<double>> reference_decode(const StreamDefinition& def,
         ++seen.relative_indices;
       }
       int R[3];
-      for (int& r : R) r = int(in.u(5));
+      for (int& r : R) {
+        // 6.2.7: the set's base plus an offset
+        r = v4 ? int(rbase[rot ? 0 : 1] + in.u(int(rspread[rot ? 0 : 1]))) : int(in.u(5));
+        if (r > 31) return std::nullopt;
+      }
       const bool e = in.u(1) == 1;
       const int E = e ? int(in.u(5)) : 0;
       std::vector<std::uint64_t> c(3 * (K - 1));
@@ -397,7 +426,7 @@ void expect_agreement(const Bytes& stream, Features& seen) {
   // A version 3 definition reads, by 4.2, as the definition the library found.
   const auto header = parse_packet_header(stream);
   ASSERT_TRUE(header.ok());
-  if (header->version == kFormatVersion3) {
+  if (header->version >= kFormatVersion3) {
     const auto mine = reference_definition_v3(
         std::span(stream).subspan(kPacketHeaderBytes, header->payload_length));
     ASSERT_TRUE(mine.has_value());
@@ -407,11 +436,12 @@ void expect_agreement(const Bytes& stream, Features& seen) {
   ASSERT_EQ(packets.size(), d.blocks.size());
   ASSERT_FALSE(packets.empty());
   for (std::size_t b = 0; b < packets.size(); ++b) {
-    const auto want = reference_decode(def, packets[b].segment, packets[b].frame_count, seen);
-    ASSERT_TRUE(want.has_value()) << "block " << b;
     const DecodedBlock& got = d.blocks[b];
-    // The layout 6.2.1-6.2.3 describe.
-    ASSERT_TRUE(got.format_version == kFormatVersion2 || got.format_version == kFormatVersion3);
+    ASSERT_GE(got.format_version, kFormatVersion2);
+    ASSERT_LE(got.format_version, kFormatVersion4);
+    const auto want =
+        reference_decode(def, packets[b].segment, packets[b].frame_count, seen, got.format_version);
+    ASSERT_TRUE(want.has_value()) << "block " << b;
     ASSERT_EQ(got.frame_count, packets[b].frame_count);
     ASSERT_EQ(got.values.size(), want->size());
     for (std::size_t i = 0; i < want->size(); ++i)
@@ -420,8 +450,10 @@ void expect_agreement(const Bytes& stream, Features& seen) {
   }
 }
 
-Bytes encode(const StreamDefinition& def, const std::vector<float>& clip, double tol) {
+Bytes encode(const StreamDefinition& def, const std::vector<float>& clip, double tol,
+             std::uint8_t version = kFormatVersion) {
   auto enc = Encoder::create(def).value();
+  EXPECT_EQ(enc.set_format_version(version), ErrorCode::Ok);
   EXPECT_EQ(enc.set_tolerances(std::vector<double>(def.channels.size(), tol)), ErrorCode::Ok);
   Bytes out;
   enc.write_definition(out);
@@ -467,7 +499,7 @@ std::vector<float> motion(const StreamDefinition& def, std::size_t frames) {
 }
 
 TEST(codec_KeyedSpec, GoldenStreamsDecodeAsFormatMdSays) {
-  for (const char* name : {"golden_v2_keyed.hms", "golden_v3_keyed.hms"}) {
+  for (const char* name : {"golden_v2_keyed.hms", "golden_v3_keyed.hms", "golden_v4_keyed.hms"}) {
     const auto path = std::filesystem::path(HANIM_TEST_DATA) / "codec" / name;
     std::ifstream in(path, std::ios::binary);
     const Bytes golden{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
@@ -476,6 +508,24 @@ TEST(codec_KeyedSpec, GoldenStreamsDecodeAsFormatMdSays) {
     expect_agreement(golden, seen);
     EXPECT_GT(seen.gaps, 0);
   }
+}
+
+// The stream fuzzer's version 4 seed (tests/fuzz/seeds/stream/v4_keyed_walk.hms: `hanim encode
+// samples/walk.bvh --tolerance-mm 0.3`, its definition and first two blocks) is a version 4
+// stream whose dense keys use 6.2.7's bitmap and first-key cuts, decoded by FORMAT.md alone.
+TEST(codec_KeyedSpec, VersionFourFuzzSeedDecodesAsFormatMdSays) {
+  const auto path = std::filesystem::path(HANIM_SOURCE_DIR) / "tests" / "fuzz" / "seeds" /
+                    "stream" / "v4_keyed_walk.hms";
+  std::ifstream in(path, std::ios::binary);
+  const Bytes seed{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  ASSERT_FALSE(seed.empty()) << path;
+  Features seen;
+  expect_agreement(seed, seen);
+  const auto header = parse_packet_header(seed);
+  ASSERT_TRUE(header.ok());
+  EXPECT_EQ(header->version, kFormatVersion4);
+  EXPECT_GT(seen.bitmaps, 0);
+  EXPECT_GT(seen.first_cuts, 0);
 }
 
 // 4.2 on definitions that use every field: explicit nodes, literal names, shared prefixes,
@@ -527,65 +577,76 @@ TEST(codec_KeyedSpec, VersionThreeDefinitionsReadAsFormatMdSays) {
 }
 
 TEST(codec_KeyedSpec, EveryFeatureDecodesAsFormatMdSays) {
-  Features seen;
-  for (const std::uint16_t frames : {std::uint16_t(6), std::uint16_t(30), std::uint16_t(120)}) {
-    const StreamDefinition def = definition(frames);
-    const std::vector<float> clip = motion(def, 250);
-    for (const double tol : {1e-5, 1e-4, 1e-3, 1e-2, 0.1}) {
-      SCOPED_TRACE(::testing::Message() << frames << " frames per block, tolerance " << tol);
-      expect_agreement(encode(def, clip, tol), seen);
+  for (const std::uint8_t version : {kFormatVersion3, kFormatVersion4}) {
+    Features seen;
+    for (const std::uint16_t frames : {std::uint16_t(6), std::uint16_t(30), std::uint16_t(120)}) {
+      const StreamDefinition def = definition(frames);
+      const std::vector<float> clip = motion(def, 250);
+      for (const double tol : {1e-5, 1e-4, 1e-3, 1e-2, 0.1}) {
+        SCOPED_TRACE(::testing::Message() << "version " << int(version) << ", " << frames
+                                          << " frames per block, tolerance " << tol);
+        expect_agreement(encode(def, clip, tol, version), seen);
+      }
+    }
+    // The streams above exercise every branch of the reference decoder.
+    EXPECT_GT(seen.constant, 0);
+    EXPECT_GT(seen.two_keys, 0);
+    EXPECT_GT(seen.gaps, 0);
+    EXPECT_GT(seen.order2, 0);
+    EXPECT_GT(seen.escapes, 0);
+    EXPECT_GT(seen.relative_indices, 0);
+    EXPECT_GT(seen.vectors, 0);
+    if (version >= kFormatVersion4) {
+      EXPECT_GT(seen.bitmaps, 0);
+      EXPECT_GT(seen.first_cuts, 0);
     }
   }
-  // The streams above exercise every branch of the reference decoder.
-  EXPECT_GT(seen.constant, 0);
-  EXPECT_GT(seen.two_keys, 0);
-  EXPECT_GT(seen.gaps, 0);
-  EXPECT_GT(seen.order2, 0);
-  EXPECT_GT(seen.escapes, 0);
-  EXPECT_GT(seen.relative_indices, 0);
-  EXPECT_GT(seen.vectors, 0);
 }
 
 // Damaged segments under valid checksums: the library refuses (bad-block) exactly those the
 // reference finds bad, and decodes the others.
 TEST(codec_KeyedSpec, BadBlocksAreWhatFormatMdSays) {
-  const StreamDefinition def = definition(30, 4);
-  const Bytes stream = encode(def, motion(def, 60), 1e-3);
-  const auto spans = t::packet_spans(stream);
-  const Bytes def_packet(stream.begin(), stream.begin() + std::ptrdiff_t(spans[0].size));
-  const Bytes payload(stream.begin() + std::ptrdiff_t(spans[1].offset + kPacketHeaderBytes),
-                      stream.begin() + std::ptrdiff_t(spans[1].offset + spans[1].size));
-  std::mt19937 rng(11);
-  int bad = 0, good = 0;
-  for (int trial = 0; trial < 3000; ++trial) {
-    Bytes damaged = payload;
-    if (trial % 3 == 0) {  // cut short
-      damaged.resize(kBlockHeaderBytes + rng() % (payload.size() - kBlockHeaderBytes));
-    } else {  // 1 or 2 flipped bits in the segment
-      for (int k = 0; k <= trial % 2; ++k) {
-        const std::size_t bit =
-            kBlockHeaderBytes * 8 + rng() % ((payload.size() - kBlockHeaderBytes) * 8);
-        damaged[bit / 8] ^= static_cast<std::uint8_t>(1u << (bit % 8));
+  for (const std::uint8_t version : {kFormatVersion3, kFormatVersion4}) {
+    SCOPED_TRACE(::testing::Message() << "version " << int(version));
+    const StreamDefinition def = definition(30, 4);
+    const Bytes stream = encode(def, motion(def, 60), 1e-3, version);
+    const auto spans = t::packet_spans(stream);
+    const Bytes def_packet(stream.begin(), stream.begin() + std::ptrdiff_t(spans[0].size));
+    const Bytes payload(stream.begin() + std::ptrdiff_t(spans[1].offset + kPacketHeaderBytes),
+                        stream.begin() + std::ptrdiff_t(spans[1].offset + spans[1].size));
+    std::mt19937 rng(11);
+    int bad = 0, good = 0;
+    for (int trial = 0; trial < 3000; ++trial) {
+      Bytes damaged = payload;
+      if (trial % 3 == 0) {  // cut short
+        damaged.resize(kBlockHeaderBytes + rng() % (payload.size() - kBlockHeaderBytes));
+      } else {  // 1 or 2 flipped bits in the segment
+        for (int k = 0; k <= trial % 2; ++k) {
+          const std::size_t bit =
+              kBlockHeaderBytes * 8 + rng() % ((payload.size() - kBlockHeaderBytes) * 8);
+          damaged[bit / 8] ^= static_cast<std::uint8_t>(1u << (bit % 8));
+        }
+      }
+      Bytes s = def_packet;
+      ASSERT_EQ(append_packet(PacketType::Data, damaged, s, version), ErrorCode::Ok);
+      const t::Decoded d = t::decode_all(s);
+      Features seen;
+      const auto want =
+          reference_decode(def, std::span(damaged).subspan(kBlockHeaderBytes),
+                           std::size_t(damaged[10] | damaged[11] << 8), seen, version);
+      ASSERT_EQ(d.blocks.size() + d.errors.size(), 1u);
+      if (want) {
+        EXPECT_EQ(d.blocks.size(), 1u) << trial;
+        ++good;
+      } else {
+        ASSERT_EQ(d.errors.size(), 1u) << trial;
+        EXPECT_EQ(d.errors[0].code, ErrorCode::BadBlock) << trial;
+        ++bad;
       }
     }
-    Bytes s = def_packet;
-    ASSERT_EQ(append_packet(PacketType::Data, damaged, s, kFormatVersion2), ErrorCode::Ok);
-    const t::Decoded d = t::decode_all(s);
-    Features seen;
-    const auto want = reference_decode(def, std::span(damaged).subspan(kBlockHeaderBytes),
-                                       std::size_t(damaged[10] | damaged[11] << 8), seen);
-    ASSERT_EQ(d.blocks.size() + d.errors.size(), 1u);
-    if (want) {
-      EXPECT_EQ(d.blocks.size(), 1u) << trial;
-      ++good;
-    } else {
-      ASSERT_EQ(d.errors.size(), 1u) << trial;
-      EXPECT_EQ(d.errors[0].code, ErrorCode::BadBlock) << trial;
-      ++bad;
-    }
+    EXPECT_GT(bad, 100);  // both outcomes occur
+    EXPECT_GT(good, 100);
   }
-  EXPECT_GT(bad, 100);  // both outcomes occur
-  EXPECT_GT(good, 100);
 }
 
 }  // namespace

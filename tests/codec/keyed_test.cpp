@@ -299,10 +299,12 @@ TEST(codec_Keyed, FastDecoderBuildGivesTheBaselineFloats) {
                                               << ", packet " << i << ", " << cut << " bytes");
             detail::KeyedScratch s1, s2;
             std::vector<float> fast(frames * vpf, -7.0f), base(frames * vpf, -7.0f);
-            const bool ok_fast = detail::decode_keyed_segment(
-                channels, segment.first(cut), frames, count, fast.data(), vpf, quaternions, s1);
+            const bool ok_fast =
+                detail::decode_keyed_segment(channels, segment.first(cut), frames, count,
+                                             fast.data(), vpf, quaternions, s1, kFormatVersion);
             const bool ok_base = detail::decode_keyed_segment_baseline(
-                channels, segment.first(cut), frames, count, base.data(), vpf, quaternions, s2);
+                channels, segment.first(cut), frames, count, base.data(), vpf, quaternions, s2,
+                kFormatVersion);
             ASSERT_EQ(ok_fast, ok_base);
             if (cut == segment.size()) {
               EXPECT_TRUE(ok_fast);

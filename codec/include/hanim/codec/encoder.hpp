@@ -75,6 +75,13 @@ class Encoder {
   Result<BlockTrial> trial_block(std::span<const float> frames,
                                  RotationOutput output = RotationOutput::AxisAngle) const;
 
+  // The format version of the packets written from now on (kFormatVersion2 .. kFormatVersion),
+  // for a definition with keyed channels: a stream for older readers, or a test of an older
+  // version's bytes. Default: format_version_for(definition). A definition without keyed channels
+  // is always written as version 1 (its bytes mean the same in every version). InvalidArgument
+  // (nothing changed) for another value. Kept across redefine().
+  ErrorCode set_format_version(std::uint8_t version);
+  std::uint8_t format_version() const;
   // Switches to a new definition mid-stream: flushes pending frames, gives `definition` the id
   // after the current one, appends its definition packet; timestamps continue. Returns the sizes
   // of everything appended. Fails (encoder unchanged, nothing appended) like create().
@@ -98,6 +105,7 @@ class Encoder {
   std::uint64_t next_frame_ = 0;
   mutable std::vector<std::uint8_t> payload_;  // reused per packet
   std::vector<double> tolerances_;             // per channel, for the keyed codings
+  std::uint8_t version_ = 0;                   // set_format_version's, or 0: the default
   // Keyed channels coded last time, reused while their input and bound stay the same (the
   // searches of hanim::net re-code a block many times, changing few channels). Shared by
   // copies of the encoder: an entry is only used for identical input, and a call that finds

@@ -23,13 +23,15 @@ inline constexpr std::array<std::uint8_t, 4> kMagic = {0x89, 'H', 'M', 'S'};
 // Versions 1 and 2 differ only in the layout of the keyed segment (0x40, 0x41; section 6.2):
 // version 1 range coded (read only: this library no longer writes it), version 2 bit-packed.
 // Version 3 keeps version 2's data packets and codes the channel definition compactly
-// (section 4.2: names as indices into a frozen table, varints, implied fields).
+// (section 4.2: names as indices into a frozen table, varints, implied fields). Version 4 keeps
+// version 3's definition and codes the keyed segment's fields more compactly (section 6.2.7).
 // Every layout change gets a new number, and every version's golden streams keep decoding.
 inline constexpr std::uint8_t kFormatVersion1 = 1;
 inline constexpr std::uint8_t kFormatVersion2 = 2;
 inline constexpr std::uint8_t kFormatVersion3 = 3;
+inline constexpr std::uint8_t kFormatVersion4 = 4;
 // The newest version, the one Encoder writes for a definition with keyed channels.
-inline constexpr std::uint8_t kFormatVersion = kFormatVersion3;
+inline constexpr std::uint8_t kFormatVersion = kFormatVersion4;
 // The versions Decoder reads; a packet of any other is skipped as UnsupportedVersion.
 inline constexpr std::uint8_t kOldestFormatVersion = kFormatVersion1;
 inline constexpr std::size_t kPacketHeaderBytes = 20;
@@ -148,7 +150,7 @@ std::size_t value_offset(const StreamDefinition& def, std::size_t index);
 std::size_t channel_data_size(const StreamDefinition& def, const Channel& c);
 // True when some channel of `def` uses a keyed coding: its data packets vary in size.
 bool has_variable_channels(const StreamDefinition& def);
-// The format version Encoder writes `def`'s packets in: kFormatVersion (3) when it has keyed
+// The format version Encoder writes `def`'s packets in: kFormatVersion (4) when it has keyed
 // channels, else kFormatVersion1, whose bytes mean the same in later versions and which a
 // version 1 reader also reads (so the paper's modes stay version 1 streams, the paper's
 // definition layout included).
