@@ -114,8 +114,8 @@ section="$(mktemp)"
   echo "paper30's anchor p99 / 10; (b) \`--tolerance-mm\` = paper30's p99: whole B/s <= paper30's"
   echo "whole B/s / 5; (c) \`--tolerance-mm\` = ACL's pos_max_mm: whole B/s <= ACL's"
   echo "acl_bytes_per_s_30 / 2. \"x paper30\" and \"x ACL\" are the ratios (goals 0.2 and 0.5); in"
-  echo "parentheses the same stream with format version 2's definition packet (the data packets of"
-  echo "versions 2 and 3 are the same bytes), i.e. before the compact definition."
+  echo "parentheses the same stream with format version 2's definition packet in place of its own"
+  echo "(the data packets as they are), i.e. without the compact definition."
   echo
   cat "$results/rd_table_whole.md"
   echo
