@@ -54,7 +54,13 @@ def main():
                 checked += 1
                 pos, rot = ev["position_mm"]["max"], ev["rotation_deg"]["max"]
                 bad = []
-                if kind == "mm" and pos > bound * 1.0001 + 1e-6:
+                # The bound holds for the frames the encoder decodes and measures; `hanim eval`
+                # reads them back through a BVH file (float32 values turned into Euler angles),
+                # which moves a figure of 1.75 m by float32 rounding, the 1e-3 mm the agreement
+                # check below allows (cmu_01_01 at 1 mm: encoder 0.99994, eval 1.00014).
+                if kind == "mm" and enc["max_error_mm"] > bound * (1 + 1e-6):
+                    bad.append(f"encoder's position max {enc['max_error_mm']:.6f} mm > {bound}")
+                if kind == "mm" and pos > bound + 1e-3 * max(1.0, bound):
                     bad.append(f"position max {pos:.4f} mm > {bound}")
                 if kind == "deg" and rot > bound * 1.0001 + 1e-4:
                     bad.append(f"rotation max {rot:.4f} deg > {bound}")
