@@ -43,6 +43,17 @@ add_library(hanim_runtime src/runtime.cpp src/interpolate.cpp src/sensors.cpp sr
   src/joint_events.cpp
   ${prelude_cpp} ${duktape_out}/duktape.cpp)
 add_library(hanim::runtime ALIAS hanim_runtime)
+if(EMSCRIPTEN)
+  # The page-JS engine (make_page_engine): its C++ half, and its JavaScript half put into every
+  # module that links the runtime (--pre-js: inside the module's closure).
+  target_sources(hanim_runtime PRIVATE src/script_page.cpp)
+  find_package(nlohmann_json 3.10 REQUIRED)
+  target_link_libraries(hanim_runtime PRIVATE nlohmann_json::nlohmann_json)
+  target_link_options(hanim_runtime INTERFACE
+    "SHELL:--pre-js ${CMAKE_CURRENT_SOURCE_DIR}/src/script_page.js")
+  set_property(TARGET hanim_runtime APPEND PROPERTY INTERFACE_LINK_DEPENDS
+    ${CMAKE_CURRENT_SOURCE_DIR}/src/script_page.js)
+endif()
 set_target_properties(hanim_runtime PROPERTIES EXPORT_NAME runtime OUTPUT_NAME hanim_runtime)
 target_include_directories(hanim_runtime PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

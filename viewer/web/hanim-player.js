@@ -13,10 +13,17 @@
 // pixels, default 640 x 480), representation (forced; default auto), autoplay (default on; "off"
 // waits for play()), loop (default on: at its end the motion plays again from its start, a
 // stream once it has ended, as hanim-view does; "off" holds the last pose), debug (keeps the
-// drawing buffer so tests can read the canvas back).
+// drawing buffer so tests can read the canvas back), scripts (where the world's VRML Scripts
+// run: "page", the page's own JavaScript engine, fast but not pre-empted, so an endless loop
+// hangs the tab, with no memory limit but the browser's and with the page's powers (window,
+// document, fetch, cookies); "sandboxed", Duktape inside the module, hanim-view's sandbox: CPU
+// and memory limits per call and script, no access to the page; the default, "auto", is "page"
+// for a world of the page's own origin, as trusted as the page's own scripts, and "sandboxed"
+// for a world from elsewhere). The scripts property says which was chosen.
 // Events (CustomEvent on the element, details in event.detail): ready (world loaded and first
 // frame drawn), playing, stall (the core's stall count rose), switch (the representation the
-// core requests changed), error ({message}: the core's, when the stream failed), ended (a stream
+// core requests changed), error ({message}: the core's, when the stream failed; or a runtime
+// diagnostic, such as a Script's exception, with code, e.g. "script-exception"), ended (a stream
 // played to its end: then it loops, or its last pose holds with loop="off").
 // Methods: play(), pause(), setRepresentation(id or "auto"), resetCamera(), debugFrame(seconds)
 // (pauses, then draws the world at that time at once, deterministically); the loop property
@@ -104,6 +111,11 @@
     return families.flatMap((f) => bold ? [`${f}.ttf`, `${f}-Bold.ttf`] : [`${f}.ttf`]);
   }
 
+  // The scripts attribute's choice for a world (see the top).
+  const scriptsFor = (attr, worldUrl) => {
+    if (attr === "page" || attr === "sandboxed") return attr;
+    return new URL(worldUrl).origin === location.origin ? "page" : "sandboxed";
+  };
   const isManifest = (url) => /manifest\.json(\?|#|$)/.test(url);
 
   async function fetchBytes(url, what) {
@@ -312,6 +324,9 @@ hanim-player .hp-message { position: absolute; left: 0; right: 0; top: 40%; marg
       this._player = m._hp_new();
       if (!this._player) throw new Error("out of memory");
       m._hp_set_loop(this._player, this.loop ? 1 : 0);
+      this._scripts = scriptsFor(this.getAttribute("scripts"), worldUrl);
+      m._hp_set_scripts(this._player, this._scripts === "page" ? 1 : 0);
+      this._diagnosed = 0;
       // The world and the motion parsed and put on the humanoid before the canvas is: no GL yet.
       const world = await worldBytes;
       performance.mark("hanim-world-fetched");
@@ -582,6 +597,7 @@ hanim-player .hp-message { position: absolute; left: 0; right: 0; top: 40%; marg
         this._fail(this._message());
         return;
       }
+      this._runtimeDiagnostics();
       if (!this._firstFrame) {
         this._firstFrame = true;
         performance.mark("hanim-first-frame");
@@ -607,11 +623,25 @@ hanim-player .hp-message { position: absolute; left: 0; right: 0; top: 40%; marg
 
     // Shows `message` in the element and fires `error`; `keepGoing`: the page plays on (a
     // damaged stream whose bad packets were skipped).
-    _fail(message, keepGoing = false) {
+    // The runtime's new diagnostics (a Script's exception, ...) as error events that go on.
+    _runtimeDiagnostics() {
+      const r = JSON.parse(this._m.UTF8ToString(
+        this._m._hp_runtime_diagnostics(this._player, this._diagnosed)));
+      // Fewer than before: the runtime started again (time went back), its load's said already.
+      this._diagnosed = r.count;
+      for (const d of r.new) this._fail(`${d.text}: ${d.detail}`, true, d.code);
+    }
+
+    // Where Scripts run (see the scripts attribute at the top).
+    get scripts() {
+      return this._scripts || "";
+    }
+
+    _fail(message, keepGoing = false, code = "") {
       this._messageBox.textContent = message;
       this._messageBox.style.display = "block";
       if (keepGoing) setTimeout(() => (this._messageBox.style.display = "none"), 6000);
-      this._emit("error", { message });
+      this._emit("error", code ? { message, code } : { message });
     }
 
     _emit(name, detail) {

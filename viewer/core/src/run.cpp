@@ -10,7 +10,7 @@ void RunningWorld::start_runtime(const vrml::Scene& scene, const render::World& 
                                  double frame_rate, vrml::Resolver resolver,
                                  const render::WorldOptions& options) {
   end();
-  scripts = runtime::make_duktape_engine();
+  scripts = make_engine ? make_engine() : runtime::make_duktape_engine();
   runtime::RuntimeOptions ro;
   ro.scripts = scripts.get();
   ro.frame_rate = frame_rate;

@@ -840,3 +840,33 @@ HANIM_API const char* hp_status(Player* p) {
   p->json = b;
   return p->json.c_str();
 }
+
+// Where the world's Scripts run from the next world (or motion) loaded on: `page` 1, the page's
+// own JavaScript engine (runtime::make_page_engine: fast, but not pre-empted, so with no CPU or
+// memory limit, and with the page's powers); 0, Duktape in this module (the sandbox of
+// hanim-view: CPU and memory limits per script, no access to the page). The player's default
+// is Duktape; the element chooses (hanim-player.js, the scripts attribute).
+HANIM_API void hp_set_scripts(Player* p, int page) {
+  if (!p) return;
+  p->run.make_engine = page ? &runtime::make_page_engine : nullptr;
+}
+
+// The runtime's diagnostics from number `from` on (a Script's exception, timeout or memory, a
+// cascade cut, a link refused: hanim-view prints the same), as JSON:
+// {"count":N,"new":[{"code":"script-exception","text":"...","detail":"..."}, ...]}, `count`
+// being the number so far (the next `from`). Empty without a runtime.
+HANIM_API const char* hp_runtime_diagnostics(Player* p, int from) {
+  if (!p) return "{\"count\":0,\"new\":[]}";
+  const auto* ds = p->run.runtime ? &p->run.runtime->diagnostics() : nullptr;
+  const std::size_t n = ds ? ds->size() : 0;
+  std::string j = "{\"count\":" + std::to_string(n) + ",\"new\":[";
+  for (std::size_t i = std::size_t(std::max(from, 0)); i < n; ++i) {
+    const runtime::RuntimeDiagnostic& d = (*ds)[i];
+    if (j.back() == '}') j += ',';
+    j += "{\"code\":" + json_string(runtime::code_name(d.code)) +
+         ",\"text\":" + json_string(runtime::message_text(d.code)) +
+         ",\"detail\":" + json_string(d.detail) + "}";
+  }
+  p->json = j + "]}";
+  return p->json.c_str();
+}

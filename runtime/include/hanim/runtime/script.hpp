@@ -1,8 +1,8 @@
 // Scripts (ISO/IEC 14772-1 clause 6.40 and Annex C) behind an interface: the runtime hands a
 // Script node's code to a ScriptEngine and talks to the loaded script through ScriptInstance; the
 // script talks back through the ScriptHost the runtime implements. hanim-view uses the embedded
-// Duktape engine (make_duktape_engine); the web player can put the page's own JavaScript engine
-// behind the same interface.
+// Duktape engine (make_duktape_engine); the web player can also put the page's own JavaScript
+// engine behind the same interface (make_page_engine).
 //
 // Sandbox: an engine runs each call under ScriptLimits (CPU time per call, memory per script),
 // gives the script no file or network access of its own (code and loadURL go through the host,
@@ -123,5 +123,16 @@ class ScriptEngine {
 // The embedded ECMAScript engine (Duktape, built from Debian's source with its execution-timeout
 // hook on). Never null.
 [[nodiscard]] std::unique_ptr<ScriptEngine> make_duktape_engine();
+
+#ifdef __EMSCRIPTEN__
+// The web build's other engine: each Script's code runs in the page's own JavaScript engine (the
+// browser's JIT), in a scope of its own, with the same prelude (script_page.cpp and
+// script_page.js say how). Never null. The page's engine cannot be pre-empted: ScriptLimits do
+// not hold (no CPU limit, so an endless loop hangs the page; no memory limit but the browser's),
+// and a script has the page's powers (window, document, fetch). A script's error is the same
+// ScriptFailure (Exception; its line is 0 for a syntax error, which the page's engine reports
+// without one); Timeout and OutOfMemory never occur.
+[[nodiscard]] std::unique_ptr<ScriptEngine> make_page_engine();
+#endif
 
 }  // namespace hanim::runtime

@@ -1,8 +1,8 @@
 // The world as VRML97 runs it, for the viewers: the runtime on the loaded scene (Scripts in
-// Duktape), a motion's poses as events into the humanoid's Joints, and the fields its cascades
-// change carried into the drawn World (render::WorldUpdater). GL-free and print-free: the caller
-// advances the runtime, reports its diagnostics, and gives the World to its renderer
-// (Renderer::update_state) when apply_changes() says something drawn changed.
+// Duktape, or in the web page's engine), a motion's poses as events into the humanoid's Joints, and
+// the fields its cascades change carried into the drawn World (render::WorldUpdater). GL-free and
+// print-free: the caller advances the runtime, reports its diagnostics, and gives the World to its
+// renderer (Renderer::update_state) when apply_changes() says something drawn changed.
 #pragma once
 
 #include <cstdint>
@@ -33,12 +33,15 @@ struct RunningWorld {
   // apply_changes() rewrote World::viewpoint (the bound one's fields changed, or another was
   // bound) since moved_viewpoint() or loaded_at().
   bool viewpoint_moved = false;
+  // The engine each start_runtime() makes; null: Duktape (make_duktape_engine). The web player
+  // sets it to the page-JS engine when its element asks for that (scripts="page").
+  std::unique_ptr<runtime::ScriptEngine> (*make_engine)() = nullptr;
 
-  // The runtime from the world's load, no event given yet: a new Duktape engine, a Runtime on
-  // `scene` (Browser.getCurrentFrameRate() says `frame_rate`; Inlines, EXTERNPROTOs and Scripts'
-  // files through `resolver`, which carries the caller's sandbox), and an updater for `world`
-  // (built with `options`). Both must outlive this run. The previous runtime, joint events and
-  // binding are ended first.
+  // The runtime from the world's load, no event given yet: a new engine (make_engine's, by
+  // default Duktape), a Runtime on `scene` (Browser.getCurrentFrameRate() says `frame_rate`;
+  // Inlines, EXTERNPROTOs and Scripts' files through `resolver`, which carries the caller's
+  // sandbox), and an updater for `world` (built with `options`). Both must outlive this run. The
+  // previous runtime, joint events and binding are ended first.
   void start_runtime(const vrml::Scene& scene, const render::World& world, double frame_rate,
                      vrml::Resolver resolver, const render::WorldOptions& options = {});
   // Ends the runtime (its joint events, updater and Script engine after it): before the scene
