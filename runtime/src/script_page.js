@@ -42,6 +42,11 @@ Module.hanimPage = (function () {
    "Uint16Array Int32Array Uint32Array Float32Array Float64Array parseInt parseFloat isNaN " +
    "isFinite decodeURI decodeURIComponent encodeURI encodeURIComponent escape unescape eval " +
    "NaN Infinity undefined").split(" ").forEach(function (n) { BUILTIN[n] = true; });
+  // Built-ins left to the page's global (not made variables: see load).
+  var FIXED = { NaN: true, Infinity: true, undefined: true, eval: true };
+  var PRELUDE_NAMES = ("SFVec2f SFVec3f SFColor SFRotation SFImage SFNode MFFloat MFTime MFInt32 " +
+                       "MFString MFNode MFVec2f MFVec3f MFColor MFRotation Browser print")
+    .split(" ");
   var VEC = {
     SFVec2f: ["x", "y"], SFVec3f: ["x", "y", "z"], SFColor: ["r", "g", "b"],
     SFRotation: ["x", "y", "z", "angle"],
@@ -177,7 +182,7 @@ Module.hanimPage = (function () {
   function scopeTraps(st) {
     return {
       has: function (t, k) {
-        if (typeof k !== "string") return false;
+        if (typeof k !== "string" || k === "__hanimG") return false;
         return st.probing || k in t || !BUILTIN[k];
       },
       get: function (t, k) {
@@ -286,17 +291,31 @@ Module.hanimPage = (function () {
           if (IDENT.test(names[i]))
             cases += "case " + JSON.stringify(names[i]) + ": return typeof " + names[i] +
                      " === 'function' ? " + names[i] + " : undefined;\n";
-        var head = "with (__scope) { return function () {\n" + prelude + "\n";
-        var body = head + code + "\n;return function (__n) { switch (__n) {\n" + cases +
-                   "} };\n}; }\n//# sourceURL=hanim-script-" + id + ".js";
-        // V8 puts "function anonymous(__scope\n) {\n" before the body: two lines.
+        // The built-ins, the prelude's types, Browser and print as variables of a function
+        // between the with and the script (unless the Script has a field of that name), so the
+        // script's uses of them resolve statically, not through the Proxy (a loop calling
+        // Math.sin would take a Proxy trap each time: most of its time).
+        var own = Object.create(null);
+        decl.fields.forEach(function (d) { own[d[0]] = true; });
+        decl.outs.forEach(function (d) { own[d[1]] = true; });
+        var fromPage = [], fromPrelude = [];
+        Object.keys(BUILTIN).forEach(function (n) { if (!own[n] && !FIXED[n]) fromPage.push(n); });
+        PRELUDE_NAMES.forEach(function (n) { if (!own[n]) fromPrelude.push(n); });
+        var statics = fromPage.map(function (n) { return n + " = __hanimG." + n; })
+          .concat(fromPrelude);
+        var head = "with (__scope) { return (function () { var " + statics.join(", ") +
+                   "; return function () {\n" + prelude + "\n";
+        var assign = fromPrelude.map(function (n) { return n + " = this." + n + "; "; }).join("");
+        var body = head + assign + code + "\n;return function (__n) { switch (__n) {\n" +
+                   cases + "} };\n}; })(); }\n//# sourceURL=hanim-script-" + id + ".js";
+        // V8 puts "function anonymous(__scope,__hanimG\n) {\n" before the body: two lines.
         st.lineOffset = head.split("\n").length - 1 + 2;
         st.codeLines = code.split("\n").length;
-        var outer = new Function("__scope", body);
+        var outer = new Function("__scope", "__hanimG", body);
         var scope = new Proxy(g, scopeTraps(st));
         g.Browser = makeBrowser(st);
         g.print = g.Browser.print;
-        var inner = outer(scope);
+        var inner = outer(scope, globalThis);
         var finder;
         st.lookup = function (n) {
           st.probing = true;
