@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "hanim/runtime/script.hpp"
+#include "script_common.hpp"
 
 namespace hanim::runtime {
 namespace detail {
@@ -22,6 +23,9 @@ extern const std::string_view kPrelude;
 }
 
 namespace {
+
+using detail::is_builtin_script_field;
+using detail::single_of;
 
 double seconds(clockid_t clock) {
   timespec ts{};
@@ -107,32 +111,6 @@ struct FatalError : std::runtime_error {
 
 // The node behind an SFNode object, under a hidden key.
 constexpr const char* kNodeKey = DUK_HIDDEN_SYMBOL("node");
-
-vrml::FieldType single_of(vrml::FieldType t) {
-  using F = vrml::FieldType;
-  switch (t) {
-    case F::MFColor:
-      return F::SFColor;
-    case F::MFFloat:
-      return F::SFFloat;
-    case F::MFInt32:
-      return F::SFInt32;
-    case F::MFNode:
-      return F::SFNode;
-    case F::MFRotation:
-      return F::SFRotation;
-    case F::MFString:
-      return F::SFString;
-    case F::MFTime:
-      return F::SFTime;
-    case F::MFVec2f:
-      return F::SFVec2f;
-    case F::MFVec3f:
-      return F::SFVec3f;
-    default:
-      return t;
-  }
-}
 
 void push_new(duk_context* ctx, const char* ctor, std::initializer_list<double> args) {
   duk_get_global_string(ctx, ctor);
@@ -385,10 +363,6 @@ std::string format_ms(double ms) {
   return buf;
 }
 
-bool is_builtin_script_field(std::string_view name) {
-  return name == "url" || name == "directOutput" || name == "mustEvaluate";
-}
-
 class DukScript final : public ScriptInstance {
  public:
   DukScript(const vrml::Node& node, std::string name, ScriptHost& host, const ScriptLimits& l)
@@ -531,11 +505,7 @@ class DukScript final : public ScriptInstance {
         duk_put_global_lstring(ctx, d.name.data(), d.name.size());
       }
       if (d.access == vrml::AccessType::EventOut) {
-        using F = vrml::FieldType;
-        const bool primitive = d.type == F::SFBool || d.type == F::SFInt32 ||
-                               d.type == F::SFFloat || d.type == F::SFTime ||
-                               d.type == F::SFString || d.type == F::SFNode;
-        outs_.push_back({int(i), d.type, vrml::make_value(d.type), !primitive});
+        outs_.push_back({int(i), d.type, vrml::make_value(d.type), !detail::is_primitive(d.type)});
         duk_push_global_stash(ctx);
         push_value(ctx, outs_.back().last);
         duk_put_prop_index(ctx, -2, duk_uarridx_t(outs_.size() - 1));

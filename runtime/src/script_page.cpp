@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "hanim/runtime/script.hpp"
+#include "script_common.hpp"
 
 namespace hanim::runtime {
 namespace detail {
@@ -31,6 +32,8 @@ extern const std::string_view kPrelude;
 
 namespace {
 
+using detail::is_builtin_script_field;
+using detail::single_of;
 using nlohmann::json;
 
 // The JavaScript half (script_page.js on Module.hanimPage); each returns a reply malloc'd there.
@@ -57,10 +60,6 @@ json take_reply(char* p) {
   }
   if (!r.is_object()) r = {{"ok", false}, {"message", "no reply from the page's script"}};
   return r;
-}
-
-bool is_builtin_script_field(std::string_view name) {
-  return name == "url" || name == "directOutput" || name == "mustEvaluate";
 }
 
 class PageScript;
@@ -100,11 +99,8 @@ class PageScript final : public ScriptInstance {
       if (d.access == vrml::AccessType::EventIn || d.access == vrml::AccessType::ExposedField)
         ins.push_back(d.name);
       if (d.access == vrml::AccessType::EventOut) {
-        using F = vrml::FieldType;
-        const bool primitive = d.type == F::SFBool || d.type == F::SFInt32 ||
-                               d.type == F::SFFloat || d.type == F::SFTime ||
-                               d.type == F::SFString || d.type == F::SFNode;
-        outs.push_back({int(i), d.name, type, !primitive, to_json(vrml::make_value(d.type))});
+        outs.push_back({int(i), d.name, type, !detail::is_primitive(d.type),
+                        to_json(vrml::make_value(d.type))});
       }
     }
     const json decl = {{"fields", fields}, {"outs", outs}, {"ins", ins}};
@@ -409,32 +405,6 @@ class PageScript final : public ScriptInstance {
         },
         out);
     return out;
-  }
-
-  static vrml::FieldType single_of(vrml::FieldType t) {
-    using F = vrml::FieldType;
-    switch (t) {
-      case F::MFColor:
-        return F::SFColor;
-      case F::MFFloat:
-        return F::SFFloat;
-      case F::MFInt32:
-        return F::SFInt32;
-      case F::MFNode:
-        return F::SFNode;
-      case F::MFRotation:
-        return F::SFRotation;
-      case F::MFString:
-        return F::SFString;
-      case F::MFTime:
-        return F::SFTime;
-      case F::MFVec2f:
-        return F::SFVec2f;
-      case F::MFVec3f:
-        return F::SFVec3f;
-      default:
-        return t;
-    }
   }
 
   static std::vector<std::string> strings(const json& j) {
