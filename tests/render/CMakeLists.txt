@@ -23,7 +23,13 @@ add_executable(hanim_render_gles_tests gles_render_test.cpp)
 target_link_libraries(hanim_render_gles_tests PRIVATE hanim::render hanim::hanim OpenGL::EGL
   hanim_test_support)
 target_compile_definitions(hanim_render_gles_tests PRIVATE ${render_test_defs})
-gtest_discover_tests(hanim_render_gles_tests PROPERTIES LABELS unit DISCOVERY_MODE PRE_TEST)
+# Under scripts/sanitize.sh without LeakSanitizer: Mesa's EGL keeps its llvmpipe threads until
+# exit, and LSan's tracer, stopping them for the leak check, crashed at random there once in CI
+# ("Tracer caught signal 11", the test itself passed). ASan and UBSan still check every test; the
+# render code's leaks are checked by hanim_render_tests, which shares it. Ignored unsanitized.
+gtest_discover_tests(hanim_render_gles_tests PROPERTIES LABELS unit
+  ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=0:strict_string_checks=1"
+  DISCOVERY_MODE PRE_TEST)
 
 file(GLOB render_corpus_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/corpus_*_test.cpp)
 add_executable(hanim_render_corpus_tests ${render_corpus_sources})
