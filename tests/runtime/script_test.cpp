@@ -690,6 +690,26 @@ TEST(Script, ShutdownRunsWhenTheWorldGoesAwayWithTheScriptsLastState) {
   EXPECT_EQ(disabled_log.calls, 0);
 }
 
+// 6.40: mustEvaluate TRUE asks that events be sent at once; FALSE allows a browser to hold them
+// until an output is needed, which this runtime never does (ARCHITECTURE.md). A Script with no
+// ROUTE out, seen only through directOutput, still runs at its event's timestamp either way.
+TEST(Script, MustEvaluateTrueOrFalseRunsEachEventAtItsTimestamp) {
+  for (const char* must : {"TRUE", "FALSE"}) {
+    World w = load(std::string("DEF T Transform { }\n"
+                               "DEF S Script { mustEvaluate ") +
+                   must +
+                   " directOutput TRUE field SFNode t USE T eventIn SFFloat go\n"
+                   "  url \"javascript: function go(v, ts) { t.set_translation = new SFVec3f(v, "
+                   "ts, 0); }\" }\n");
+    w.rt->advance(0);
+    ASSERT_TRUE(w.rt->post(w.def("S"), "go", 2.5f));
+    w.rt->advance(1.5);
+    ASSERT_TRUE(w.rt->diagnostics().empty()) << must << ": " << w.rt->diagnostics()[0].detail;
+    EXPECT_EQ(get<vrml::Vec3f>(*w.rt, w.def("T"), "translation"), (vrml::Vec3f{2.5f, 1.5f, 0}))
+        << must;
+  }
+}
+
 TEST(Script, WithoutAnEngineScriptsDoNotRunAndSaySoOnce) {
   vrml::ParseResult parsed = vrml::parse_string(
       "#VRML V2.0 utf8\nDEF S Script { eventIn SFTime go url \"javascript: function go(){}\" }\n",
