@@ -133,7 +133,8 @@ constexpr NodeCoverage kRows[] = {
      "world's whichChoice changes it",
      "Switch { whichChoice 0 choice Shape { geometry Box {} } }"},
     {"Text", R::Geometry, D::Drawn,
-     "UTF-8 strings as triangulated FreeType outlines (fontconfig fonts), length, maxExtent",
+     "UTF-8 strings as triangulated FreeType outlines (fontconfig fonts), or as a 20-pixel "
+     "texture font (hanim-view --text texture), length, maxExtent",
      "Shape { geometry Text { string \"Hello\" } }"},
     {"TextureCoordinate", R::Property, D::Used, "the texture coordinates of the geometry",
      "Shape { geometry IndexedFaceSet { coord Coordinate { point [0 0 0, 1 0 0, 0 1 0] } "

@@ -21,7 +21,8 @@ struct GpuMesh {
   GLenum index_type = GL_UNSIGNED_INT;
   Primitive primitive = Primitive::Triangles;
   bool solid = true, has_colors = false, has_texcoords = false;
-  bool skinned = false;  // has joint and weight attributes
+  bool skinned = false;    // has joint and weight attributes
+  GLuint glyph_atlas = 0;  // MeshData::glyph_atlas uploaded, 0 none
 };
 
 struct GpuTexture {
@@ -136,6 +137,7 @@ struct Renderer::Impl {
       gl.DeleteVertexArrays(1, &m.vao);
       gl.DeleteBuffers(1, &m.vbo);
       gl.DeleteBuffers(1, &m.ibo);
+      if (m.glyph_atlas) gl.DeleteTextures(1, &m.glyph_atlas);
     }
     for (GpuTexture& t : textures) gl.DeleteTextures(1, &t.id);
     meshes.clear();
@@ -454,6 +456,15 @@ struct Renderer::Impl {
     const std::size_t n = m.positions.size();
     g.has_colors = m.colors.size() == n && n > 0;
     g.has_texcoords = m.texcoords.size() == n && n > 0;
+    if (m.glyph_atlas && g.has_texcoords && !m.glyph_atlas->empty()) {
+      TextureData t;
+      t.image = *m.glyph_atlas;
+      t.components = 2;
+      t.repeat_s = t.repeat_t = false;
+      t.has_alpha = true;
+      t.alpha = TextureAlpha::Blending;
+      g.glyph_atlas = upload_texture(t).id;
+    }
     const bool has_normals = m.normals.size() == n && n > 0;
     // One buffer, attribute arrays one after another.
     const std::size_t pos_bytes = n * sizeof(Vec3);
@@ -645,6 +656,7 @@ struct Renderer::Impl {
     gl.DeleteVertexArrays(1, &g.vao);
     gl.DeleteBuffers(1, &g.vbo);
     gl.DeleteBuffers(1, &g.ibo);
+    if (g.glyph_atlas) gl.DeleteTextures(1, &g.glyph_atlas);
     g = upload_mesh(m, skin);
     meta.meshes[i].primitive = m.primitive;
     meta.meshes[i].bounds = m.bounds;
@@ -655,6 +667,7 @@ struct Renderer::Impl {
 
   // Drawn in the blended pass, last (TextureAlpha: an alpha-tested texture is drawn opaque).
   bool transparent(const ShapeData& s) const {
+    if (s.mesh >= 0 && meshes[s.mesh].glyph_atlas) return true;  // a texture font: blended
     const GpuTexture* t = s.texture >= 0 ? &textures[s.texture] : nullptr;
     if (t && t->alpha == TextureAlpha::Test) return false;
     return s.material.transparency > 0 || (t && (t->alpha == TextureAlpha::Blending ||
@@ -751,7 +764,15 @@ struct Renderer::Impl {
     gl.Uniform1f(mu.alpha, 1 - m.transparency);
     gl.Uniform1i(mu.vertex_colors, g.has_colors ? 1 : 0);
     int mode = 0, alpha_mode = 0;
-    if (s.texture >= 0 && g.has_texcoords) {
+    static const glm::mat3 kIdentity(1.0f);
+    const glm::mat3* texture_matrix = &s.texture_matrix;
+    if (g.glyph_atlas) {
+      // A texture font's coverage modulates the material colour (the Appearance has no texture).
+      mode = 1;
+      alpha_mode = static_cast<int>(TextureAlpha::Blending);
+      texture_matrix = &kIdentity;
+      gl.BindTexture(GL_TEXTURE_2D, g.glyph_atlas);
+    } else if (s.texture >= 0 && g.has_texcoords) {
       const GpuTexture& t = textures[s.texture];
       mode = t.components <= 2 ? 1 : 2;
       alpha_mode = static_cast<int>(t.alpha);
@@ -759,7 +780,7 @@ struct Renderer::Impl {
     }
     gl.Uniform1i(mu.texture_mode, mode);
     gl.Uniform1i(mu.alpha_mode, alpha_mode);
-    gl.UniformMatrix3fv(eu.texture_matrix, 1, GL_FALSE, glm::value_ptr(s.texture_matrix));
+    gl.UniformMatrix3fv(eu.texture_matrix, 1, GL_FALSE, glm::value_ptr(*texture_matrix));
     if (g.solid)
       gl.Enable(GL_CULL_FACE);
     else

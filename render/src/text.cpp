@@ -80,8 +80,19 @@ struct Glyph {
   double area = 0;
 };
 
+// A glyph of the texture font: FreeType's antialiased bitmap at kTextTexturePixels to the em,
+// hinted, and its placement in pixels from the glyph's origin (y up).
+struct GlyphBitmap {
+  int left = 0, top = 0;  // the bitmap's top-left corner
+  int width = 0, rows = 0;
+  std::vector<std::uint8_t> coverage;  // rows top to bottom, `width` bytes each
+  float advance = 0;                   // em units: the hinted advance, whole pixels of the em
+};
+
 struct Face {
   FT_Face ft = nullptr;
+  bool sized = false;  // FT_Set_Pixel_Sizes done (the texture font's size)
+  std::unordered_map<FT_UInt, GlyphBitmap> bitmaps;
   std::string file;
   double units = 2048;
   float ascender = 0.8f, descender = 0.2f;  // em units, both >= 0
@@ -122,7 +133,7 @@ struct TextFonts::Impl {
   // Between builds only (a build holds pointers to glyphs): drop the glyphs when there are many.
   void trim() {
     if (cached_glyphs < kMaxCachedGlyphs) return;
-    for (auto& face : faces) face->glyphs.clear();
+    for (auto& face : faces) face->glyphs.clear(), face->bitmaps.clear();
     cached_glyphs = 0;
   }
 
@@ -348,6 +359,45 @@ struct TextFonts::Impl {
   }
 #endif
 
+  // The texture font's bitmap of glyph `index`, rendered once: loaded hinted at
+  // kTextTexturePixels to the em, emboldened and slanted as the outlines are, rasterised with
+  // 256 levels of coverage.
+  const GlyphBitmap& bitmap(Face& f, FT_UInt index) {
+    if (auto it = f.bitmaps.find(index); it != f.bitmaps.end()) return it->second;
+    ++cached_glyphs;
+    GlyphBitmap& b = f.bitmaps[index];
+    if (!f.sized) {
+      if (FT_Set_Pixel_Sizes(f.ft, 0, kTextTexturePixels) != 0) return b;
+      f.sized = true;
+    }
+    if (FT_Load_Glyph(f.ft, index, FT_LOAD_DEFAULT | FT_LOAD_NO_BITMAP) != 0) return b;
+    FT_GlyphSlot slot = f.ft->glyph;
+    FT_Pos advance = slot->advance.x;  // 26.6 pixels, whole pixels when hinted
+    if (slot->format == FT_GLYPH_FORMAT_OUTLINE) {
+      if (f.embolden) {
+        // The outlines' strength (a 24th of the em), in whole 64ths of a pixel.
+        const FT_Pos strength = FT_Pos(kTextTexturePixels * 64 / 24);
+        FT_Outline_Embolden(&slot->outline, strength);
+        advance += strength;
+      }
+      if (f.has_matrix) FT_Outline_Transform(&slot->outline, &f.matrix);
+    }
+    b.advance = float(double(advance) / 64 / kTextTexturePixels);
+    if (FT_Render_Glyph(slot, FT_RENDER_MODE_NORMAL) != 0) return b;
+    const FT_Bitmap& bm = slot->bitmap;
+    if (bm.pixel_mode != FT_PIXEL_MODE_GRAY || bm.num_grays != 256) return b;
+    b.left = slot->bitmap_left;
+    b.top = slot->bitmap_top;
+    b.width = static_cast<int>(bm.width);
+    b.rows = static_cast<int>(bm.rows);
+    b.coverage.resize(static_cast<std::size_t>(b.width) * b.rows);
+    for (int y = 0; y < b.rows; ++y)
+      std::memcpy(b.coverage.data() + static_cast<std::size_t>(y) * b.width,
+                  bm.buffer + static_cast<std::ptrdiff_t>(y) * bm.pitch,
+                  static_cast<std::size_t>(b.width));
+    return b;
+  }
+
   const Glyph& glyph(Face& f, FT_UInt index) {
     if (auto it = f.glyphs.find(index); it != f.glyphs.end()) return it->second;
     ++cached_glyphs;
@@ -529,9 +579,45 @@ bool finite(float v) {
 
 // A placed glyph: which face's triangles, where along its line (em units of the line's size).
 struct Placed {
-  const Glyph* glyph = nullptr;
-  double pen = 0;  // along the line, local units, before the line's scale
+  const Glyph* glyph = nullptr;         // outlines
+  const GlyphBitmap* bitmap = nullptr;  // or the texture font's bitmap
+  double pen = 0;                       // along the line, local units, before the line's scale
+  float advance = 0;                    // em units
 };
+
+// Where each bitmap is in a glyph atlas: a shelf packing with kAtlasPadding clear texels around
+// every bitmap (bilinear filtering at a quad's edge and the first mipmaps read only clear ones).
+constexpr int kAtlasPadding = 2;
+struct Atlas {
+  std::unordered_map<const GlyphBitmap*, std::pair<int, int>> at;  // top-left texel
+  int width = 0, height = 0;
+};
+
+Atlas pack(const std::vector<const GlyphBitmap*>& bitmaps) {
+  Atlas a;
+  double area = 0;
+  int widest = 0;
+  for (const GlyphBitmap* b : bitmaps) {
+    area += double(b->width + kAtlasPadding) * (b->rows + kAtlasPadding);
+    widest = std::max(widest, b->width);
+  }
+  a.width = 64;
+  while (a.width < 4096 && double(a.width) * a.width < area) a.width *= 2;
+  a.width = std::max(a.width, widest + 2 * kAtlasPadding);
+  int x = kAtlasPadding, y = kAtlasPadding, shelf = 0;
+  for (const GlyphBitmap* b : bitmaps) {
+    if (x + b->width + kAtlasPadding > a.width) {
+      x = kAtlasPadding;
+      y += shelf + kAtlasPadding;
+      shelf = 0;
+    }
+    a.at[b] = {x, y};
+    x += b->width + kAtlasPadding;
+    shelf = std::max(shelf, b->rows);
+  }
+  a.height = y + shelf + kAtlasPadding;
+  return a;
+}
 
 struct Line {
   std::vector<Placed> glyphs;
@@ -656,6 +742,7 @@ TextResult TextBuild::run(const TextInput& in) {
   const double ascent = primary_face.ascender * s, descent = primary_face.descender * s;
   const double cell = ascent + descent;  // vertical text: one glyph per cell
   const bool horizontal = fs.horizontal;
+  const bool texture_font = in.rendering == TextRendering::Texture && !in.texture_coordinates;
 
   // Lay out the lines, within the budget.
   const std::size_t budget = in.max_vertices;
@@ -686,16 +773,27 @@ TextResult TextBuild::run(const TextInput& in) {
           missing.insert(c);
         }
       }
-      const Glyph& g = lib.glyph(*face, index);
-      if (vertices + g.points.size() > budget) {
+      Placed p;
+      p.pen = line.natural;
+      std::size_t add_vertices = 0, add_indices = 0;
+      if (texture_font) {
+        p.bitmap = &lib.bitmap(*face, index);
+        p.advance = p.bitmap->advance;
+        if (p.bitmap->width > 0 && p.bitmap->rows > 0) add_vertices = 4, add_indices = 6;
+      } else {
+        p.glyph = &lib.glyph(*face, index);
+        p.advance = p.glyph->advance;
+        add_vertices = p.glyph->points.size(), add_indices = p.glyph->indices.size();
+      }
+      if (vertices + add_vertices > budget) {
         over = true;
         break;
       }
-      vertices += g.points.size();
-      indices += g.indices.size();
+      vertices += add_vertices;
+      indices += add_indices;
       ++glyphs;
-      line.glyphs.push_back({&g, line.natural});
-      line.natural += horizontal ? g.advance * s : cell;
+      line.glyphs.push_back(p);
+      line.natural += horizontal ? p.advance * s : cell;
     }
     if (li < in.length.size()) {
       const float len = in.length[li];
@@ -772,7 +870,34 @@ TextResult TextBuild::run(const TextInput& in) {
   m.positions.reserve(vertices);
   m.indices.reserve(indices);  // sized once: growing a big mesh costs copies and page faults
   if (in.texture_coordinates) m.texcoords.reserve(vertices);
-  double origin_x = 0, origin_y = 0;  // the first line's start: texture coordinates (0, 0)
+  // The texture font's atlas: each bitmap used once, in the order first used.
+  Atlas atlas;
+  std::shared_ptr<Image> atlas_image;
+  if (texture_font) {
+    std::vector<const GlyphBitmap*> used;
+    std::set<const GlyphBitmap*> seen;
+    for (const Line& l : lines)
+      for (const Placed& p : l.glyphs)
+        if (p.bitmap->width > 0 && p.bitmap->rows > 0 && seen.insert(p.bitmap).second)
+          used.push_back(p.bitmap);
+    if (!used.empty()) {
+      atlas = pack(used);
+      atlas_image = std::make_shared<Image>(atlas.width, atlas.height);
+      Image& img = *atlas_image;
+      // White everywhere, so that filtering blends only the alpha.
+      for (std::size_t i = 0; i < img.rgba.size(); i += 4)
+        img.rgba[i] = img.rgba[i + 1] = img.rgba[i + 2] = 255;
+      for (const GlyphBitmap* b : used) {
+        const auto [ax, ay] = atlas.at[b];
+        for (int y = 0; y < b->rows; ++y)
+          for (int x = 0; x < b->width; ++x)
+            img.pixel(ax + x, ay + y)[3] = b->coverage[static_cast<std::size_t>(y) * b->width + x];
+      }
+      m.texcoords.reserve(vertices);
+    }
+  }
+  const double px = s / kTextTexturePixels;  // a texel of the texture font, local units
+  double origin_x = 0, origin_y = 0;         // the first line's start: texture coordinates (0, 0)
   for (std::size_t li = 0; li < n; ++li) {
     const Line& l = lines[li];
     const double extent = l.natural * l.scale;
@@ -790,20 +915,18 @@ TextResult TextBuild::run(const TextInput& in) {
     }
     if (li == 0) origin_x = ox, origin_y = oy;
     for (const Placed& p : l.glyphs) {
-      const Glyph& g = *p.glyph;
-      const double adv = horizontal ? g.advance * s : cell;
+      const double adv = horizontal ? p.advance * s : cell;
       // The glyph's own origin relative to the line origin, before the line's scale.
       double gx, gy;
       if (horizontal) {
         gx = fs.left_to_right ? p.pen : -(p.pen + adv);
         gy = 0;
       } else {
-        gx = -g.advance * s / 2;
+        gx = -p.advance * s / 2;
         gy = fs.top_to_bottom ? -p.pen - ascent : p.pen + cell - ascent;
       }
       const std::uint32_t base = static_cast<std::uint32_t>(m.positions.size());
-      for (const vrml::Vec2f& q : g.points) {
-        double x = gx + q.x * s, y = gy + q.y * s;
+      auto put = [&](double x, double y) {
         if (horizontal)
           x *= k;
         else
@@ -811,11 +934,32 @@ TextResult TextBuild::run(const TextInput& in) {
         const Vec3 v{float(ox + x), float(oy + y), 0};
         m.positions.push_back(v);
         m.bounds.add(v);
+      };
+      if (p.glyph) {
+        for (const vrml::Vec2f& q : p.glyph->points) put(gx + q.x * s, gy + q.y * s);
+        for (std::uint32_t i : p.glyph->indices) m.indices.push_back(base + i);
+        continue;
       }
-      for (std::uint32_t i : g.indices) m.indices.push_back(base + i);
+      const GlyphBitmap& b = *p.bitmap;
+      if (b.width <= 0 || b.rows <= 0) continue;
+      // The bitmap and half a texel around it, so the quad's edge is at clear texels' centres.
+      const double x0 = gx + (b.left - 0.5) * px, x1 = gx + (b.left + b.width + 0.5) * px;
+      const double y1 = gy + (b.top + 0.5) * px, y0 = gy + (b.top - b.rows - 0.5) * px;
+      put(x0, y0), put(x1, y0), put(x1, y1), put(x0, y1);
+      const auto [ax, ay] = atlas.at[p.bitmap];
+      const float w = float(atlas.width), h = float(atlas.height);
+      // Image rows run top to bottom, t upwards (GL's first row is the image's last).
+      const float u0 = float(ax - 0.5) / w, u1 = float(ax + b.width + 0.5) / w;
+      const float t1 = 1 - float(ay - 0.5) / h, t0 = 1 - float(ay + b.rows + 0.5) / h;
+      m.texcoords.insert(m.texcoords.end(), {{u0, t0}, {u1, t0}, {u1, t1}, {u0, t1}});
+      for (std::uint32_t i : {0u, 1u, 2u, 0u, 2u, 3u}) m.indices.push_back(base + i);
     }
   }
   m.normals.assign(m.positions.size(), Vec3{0, 0, 1});
+  if (texture_font) {
+    m.glyph_atlas = std::move(atlas_image);
+    return r;
+  }
   if (in.texture_coordinates)
     for (const Vec3& v : m.positions)
       m.texcoords.push_back({float((v.x - origin_x) / s), float((v.y - origin_y) / s)});

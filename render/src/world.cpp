@@ -1261,6 +1261,7 @@ class Builder {
         in.max_extent = get(n, "maxExtent", f, 0.0f);
         in.max_vertices = opt_.max_geometry_vertices;
         in.texture_coordinates = uses_tex;
+        in.rendering = opt_.text_rendering;
         if (const NodeRef s = expand(get_node(n, "fontStyle", f)); s.node) {
           FontStyleInput& fs = in.font_style;
           fs.family = get_array<std::string>(s.node, "family", s.frame);

@@ -13,7 +13,8 @@
 // spaces, each node in its own Transform. Text10k_Mesh builds the fields with build_text alone;
 // the *Cold variants first drop the process's fonts and glyph cache (TextFonts::reset_system,
 // untimed), so they pay fontconfig's start-up and every glyph's outline, as a process's first
-// Text does; the others find the glyphs cached by the run before.
+// Text does; the others find the glyphs cached by the run before. The *Texture variants draw the
+// same Text as a texture font (TextRendering::Texture: a quad per glyph and an atlas per Text).
 #include <benchmark/benchmark.h>
 
 #include <chrono>
@@ -182,7 +183,10 @@ double ms_since(std::chrono::steady_clock::time_point t0) {
 
 // Parse, build_world, and (draw) upload and one 640x480 frame of `text`; cold: with the fonts
 // dropped first (for the Text world).
-void world(benchmark::State& state, const std::string& text, bool draw, bool cold = false) {
+void world(benchmark::State& state, const std::string& text, bool draw, bool cold = false,
+           TextRendering text_rendering = TextRendering::Outline) {
+  WorldOptions options;
+  options.text_rendering = text_rendering;
   if (draw && !gl().renderer) return state.SkipWithError(format(gl().status).c_str());
   std::size_t triangles = 0;
   // Per stage, wall ms summed over the iterations (reported as means per iteration).
@@ -198,7 +202,7 @@ void world(benchmark::State& state, const std::string& text, bool draw, bool col
     parse_ms += ms_since(t0);
     t0 = std::chrono::steady_clock::now();
     World w;
-    const Status built = build_world(*parsed.scene, WorldOptions{}, w);
+    const Status built = build_world(*parsed.scene, options, w);
     build_ms += ms_since(t0);
     if (!built || w.shapes.empty() || !w.warnings.empty())
       return state.SkipWithError("the world did not build cleanly");
@@ -235,7 +239,8 @@ const std::string& text_text() {
   return t;
 }
 
-void text_mesh(benchmark::State& state, bool cold) {
+void text_mesh(benchmark::State& state, bool cold,
+               TextRendering rendering = TextRendering::Outline) {
   const std::string line = "Thequickbrownfoxjumpsoverthelazydog0123456789ABCDE";
   const std::vector<std::string> strings(200, line);  // the 100 nodes' lines in one Text
   std::size_t triangles = 0, glyphs = 0;
@@ -249,6 +254,7 @@ void text_mesh(benchmark::State& state, bool cold) {
     in.strings = strings;
     in.font_style.size = 0.9f;
     in.texture_coordinates = false;
+    in.rendering = rendering;
     const TextResult r = build_text(in);
     if (!r.diagnostics.empty()) return state.SkipWithError(r.diagnostics[0].message.c_str());
     triangles = r.mesh.triangle_count();
@@ -296,6 +302,18 @@ void BM_Text10k_FirstFrame(benchmark::State& s) {
 void BM_Text10k_FirstFrameCold(benchmark::State& s) {
   world(s, text_text(), true, true);
 }
+void BM_Text10k_MeshTexture(benchmark::State& s) {
+  text_mesh(s, false, TextRendering::Texture);
+}
+void BM_Text10k_MeshColdTexture(benchmark::State& s) {
+  text_mesh(s, true, TextRendering::Texture);
+}
+void BM_Text10k_FirstFrameTexture(benchmark::State& s) {
+  world(s, text_text(), true, false, TextRendering::Texture);
+}
+void BM_Text10k_FirstFrameColdTexture(benchmark::State& s) {
+  world(s, text_text(), true, true, TextRendering::Texture);
+}
 
 BENCHMARK(BM_Grid1000_Mesh)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_Grid1000_MeshAsFaceSet)->Unit(benchmark::kMillisecond)->Iterations(1);
@@ -309,6 +327,10 @@ BENCHMARK(BM_Text10k_MeshCold)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_Text10k_World)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_Text10k_FirstFrame)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_Text10k_FirstFrameCold)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_Text10k_MeshTexture)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_Text10k_MeshColdTexture)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_Text10k_FirstFrameTexture)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_Text10k_FirstFrameColdTexture)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 }  // namespace
 

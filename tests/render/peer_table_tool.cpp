@@ -8,8 +8,9 @@
 // its header where it has none, decompressed; PNG: view3dscene's picture, missing if it made
 // none; NOTE: one word, e.g. "inserted"). Where the world has no Background, ours is drawn with
 // a dark grey one, as view3dscene clears to (see below). HANIM_PEER_ROOT, the directory files may
-// be read under (Inline, textures); HANIM_PEER_OUT, where our pictures and the overlaps go. Prints
-// one Markdown table row per world.
+// be read under (Inline, textures); HANIM_PEER_OUT, where our pictures and the overlaps go.
+// HANIM_PEER_TEXT, "outline" or "texture": how ours draws Text (WorldOptions::text_rendering;
+// unset: its default). Prints one Markdown table row per world.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -70,6 +71,8 @@ TEST(PeerTable, Worlds) {
     po.resolver = vrml::FileResolver({root});
     WorldOptions wo;
     wo.resolver = vrml::FileResolver({root});
+    if (env("HANIM_PEER_TEXT") == "outline") wo.text_rendering = TextRendering::Outline;
+    if (env("HANIM_PEER_TEXT") == "texture") wo.text_rendering = TextRendering::Texture;
     test::TestWorld tw;
     tw.parsed = vrml::parse_string(text, world, po);
     const Status built = build_world(*tw.parsed.scene, wo, tw.world);

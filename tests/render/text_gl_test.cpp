@@ -1,5 +1,6 @@
 // Text drawn through OSMesa: a glyph's stem and counter where the layout puts them, two-sided
-// from behind, and one world per feature (tests/render/data/text_*.wrl) against its golden.
+// from behind, one world per feature (tests/render/data/text_*.wrl) against its golden, and the
+// texture font (TextRendering::Texture) drawn where the outlines are, blended at its edges.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -69,6 +70,45 @@ TEST(TextGl, TextIsTwoSided) {
   EXPECT_GT(at(front, kW / 2, kH / 2).r, 150) << str(at(front, kW / 2, kH / 2));
   EXPECT_GT(at(back, kW / 2, kH / 2).r, 150) << str(at(back, kW / 2, kH / 2));
   EXPECT_TRUE(near(at(back, 5, 5), kBlue, 0));
+}
+
+TEST(TextGl, TheTextureFontDrawsWhereTheOutlinesDoWithBlendedEdges) {
+  HANIM_REQUIRE_GL();
+  WorldOptions texture;
+  texture.text_rendering = TextRendering::Texture;
+  const std::string body = big_o();
+  auto o = world_from_text(body), t = world_from_text(body, texture);
+  ASSERT_EQ(t->world.shapes.size(), 1u);
+  ASSERT_TRUE(t->world.meshes[t->world.shapes[0].mesh].glyph_atlas);
+  const Image a = render(o->world, kW, kH), b = render(t->world, kW, kH);
+  // The ink's box: not blue (the background) in the picture.
+  struct Box {
+    int x0 = kW, y0 = kH, x1 = -1, y1 = -1, partial = 0;
+  };
+  auto box = [](const Image& img) {
+    Box r;
+    for (int y = 0; y < kH; ++y)
+      for (int x = 0; x < kW; ++x) {
+        const Rgb c = at(img, x, y);
+        if (near(c, kBlue, 0)) continue;
+        r.x0 = std::min(r.x0, x), r.x1 = std::max(r.x1, x);
+        r.y0 = std::min(r.y0, y), r.y1 = std::max(r.y1, y);
+        r.partial += !near(c, Rgb{255, 255, 255}, 8);  // between ink and background
+      }
+    return r;
+  };
+  const Box ba = box(a), bb = box(b);
+  ASSERT_GE(bb.x1, 0) << "the texture font draws nothing";
+  // The same glyph at the same place, within a texel of the 20-pixel em (the O is 4 units
+  // high, about 180 pixels: 9 pixels a texel) and the half texel of fade around it.
+  EXPECT_LE(std::abs(ba.x0 - bb.x0), 14);
+  EXPECT_LE(std::abs(ba.x1 - bb.x1), 14);
+  EXPECT_LE(std::abs(ba.y0 - bb.y0), 14);
+  EXPECT_LE(std::abs(ba.y1 - bb.y1), 14);
+  // Magnified bilinear texels fade over several pixels; one-sample outlines have no such edge.
+  EXPECT_GT(bb.partial, 4 * ba.partial + 200) << ba.partial << " " << bb.partial;
+  // The counter stays open.
+  EXPECT_TRUE(near(at(b, kW / 2, kH / 2), kBlue, 0)) << str(at(b, kW / 2, kH / 2));
 }
 
 class TextGolden : public ::testing::TestWithParam<const char*> {};

@@ -1,7 +1,8 @@
 // Text and FontStyle meshes (text.hpp), no GL: glyph triangulation against the outline's area,
 // layout measured by the bounds of the built mesh (justify major and minor, spacing, size,
 // length, maxExtent, leftToRight, topToBottom, horizontal FALSE), texture coordinates, UTF-8
-// and font fallback, bad input, the budget, and Text in a World.
+// and font fallback, bad input, the budget, Text in a World, and the texture font
+// (TextRendering::Texture: quads, atlas, whole-pixel advances).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -629,6 +630,119 @@ TEST(TextWorld, TheGeometryBudgetBoundsText) {
   for (const WorldWarning& w : t->world.warnings)
     over |= w.code == WorldWarningCode::TextOverBudget;
   EXPECT_TRUE(over);
+}
+
+// ---------------------------------------------------------------- texture font
+
+TextResult texture_text(Text& t) {
+  t.in.texture_coordinates = false;
+  t.in.rendering = TextRendering::Texture;
+  return t.build();
+}
+
+TEST(TextTexture, OneQuadPerInkedGlyphIntoItsAtlas) {
+  Text t({"Hi H"});
+  const TextResult r = texture_text(t);
+  ASSERT_TRUE(r.diagnostics.empty()) << codes(r);
+  const MeshData& m = r.mesh;
+  ASSERT_TRUE(m.glyph_atlas);
+  EXPECT_EQ(r.glyphs, 4u);
+  // Three quads (the space has no ink), four vertices and two triangles each.
+  ASSERT_EQ(m.positions.size(), 12u);
+  ASSERT_EQ(m.indices.size(), 18u);
+  ASSERT_EQ(m.texcoords.size(), m.positions.size());
+  EXPECT_FALSE(m.solid);
+  for (const vrml::Vec2f& c : m.texcoords) {
+    EXPECT_GT(c.x, 0);
+    EXPECT_LT(c.x, 1);
+    EXPECT_GT(c.y, 0);
+    EXPECT_LT(c.y, 1);
+  }
+  // Both H quads sample the same texels: the atlas holds each glyph once.
+  for (int v = 0; v < 4; ++v) {
+    EXPECT_EQ(m.texcoords[v].x, m.texcoords[8 + v].x);
+    EXPECT_EQ(m.texcoords[v].y, m.texcoords[8 + v].y);
+  }
+  // White, with coverage in alpha: some texels fully covered, the border clear.
+  const Image& a = *m.glyph_atlas;
+  int opaque = 0;
+  for (int y = 0; y < a.height; ++y)
+    for (int x = 0; x < a.width; ++x) {
+      const std::uint8_t* p = a.pixel(x, y);
+      EXPECT_EQ(p[0], 255);
+      if (x == 0 || y == 0 || x == a.width - 1 || y == a.height - 1) {
+        EXPECT_EQ(p[3], 0);
+      }
+      opaque += p[3] == 255;
+    }
+  EXPECT_GT(opaque, 20);
+}
+
+TEST(TextTexture, QuadsAreTheBitmapsWithHalfATexelAroundOnWholePixelAdvances) {
+  Text t({"HH"});
+  const TextResult r = texture_text(t);
+  const MeshData& m = r.mesh;
+  ASSERT_EQ(m.positions.size(), 8u);
+  const float px = 1.0f / kTextTexturePixels;  // size 1
+  // The second H is the first moved by the hinted advance, a whole number of pixels.
+  const float step = m.positions[4].x - m.positions[0].x;
+  EXPECT_NEAR(step / px, std::round(step / px), 1e-3f) << step / px;
+  EXPECT_NEAR(step, advance('H'), px) << "close to the outline's advance";
+  // Each quad's corners lie half a pixel off the pixel grid from the glyph's origin; the
+  // bottom edge of an H is the baseline less half a pixel.
+  for (const Vec3& p : m.positions) {
+    const float gx = p.x / px - 0.5f, gy = p.y / px - 0.5f;
+    EXPECT_NEAR(gx, std::round(gx), 1e-3f) << p.x;
+    EXPECT_NEAR(gy, std::round(gy), 1e-3f) << p.y;
+  }
+  EXPECT_NEAR(m.bounds.min.y, -0.5f * px, 1e-5f);
+  EXPECT_GT(m.bounds.max.y, 0.6f);
+  EXPECT_LT(m.bounds.max.y, 0.8f);
+}
+
+TEST(TextTexture, LayoutAgreesWithTheOutlines) {
+  // Justification, lines and size are laid out as for outlines; only the advances differ
+  // (hinted to whole pixels of a 20-pixel em), so the boxes agree within a pixel a glyph.
+  Text o({"Wide line", "ab"}), q({"Wide line", "ab"});
+  o.justify = q.justify = {"MIDDLE", "MIDDLE"};
+  o.in.font_style.size = q.in.font_style.size = 3;
+  o.in.texture_coordinates = false;
+  const TextResult ro = o.build(), rq = texture_text(q);
+  const float tol = 9 * 3.0f / kTextTexturePixels;
+  EXPECT_NEAR(ro.mesh.bounds.min.x, rq.mesh.bounds.min.x, tol);
+  EXPECT_NEAR(ro.mesh.bounds.max.x, rq.mesh.bounds.max.x, tol);
+  EXPECT_NEAR(ro.mesh.bounds.min.y, rq.mesh.bounds.min.y, 2 * 3.0f / kTextTexturePixels);
+  EXPECT_NEAR(ro.mesh.bounds.max.y, rq.mesh.bounds.max.y, 2 * 3.0f / kTextTexturePixels);
+  EXPECT_FALSE(ro.mesh.glyph_atlas);
+}
+
+TEST(TextTexture, ATexturedAppearanceKeepsTheOutlinesAndTheSpecsCoordinates) {
+  Text t({"t"});
+  t.in.rendering = TextRendering::Texture;
+  t.in.texture_coordinates = true;
+  const TextResult r = t.build();
+  EXPECT_FALSE(r.mesh.glyph_atlas);
+  EXPECT_GT(r.mesh.positions.size(), 4u) << "outline triangles";
+
+  WorldOptions wo;
+  wo.text_rendering = TextRendering::Texture;
+  auto w = test::world_from_text(R"(
+    Shape { appearance Appearance { texture PixelTexture { image 1 1 3 0xFF0000 } }
+            geometry Text { string "t" } }
+    Shape { geometry Text { string "u" } })",
+                                 wo);
+  ASSERT_EQ(w->world.shapes.size(), 2u);
+  EXPECT_FALSE(w->world.meshes[w->world.shapes[0].mesh].glyph_atlas);
+  EXPECT_TRUE(w->world.meshes[w->world.shapes[1].mesh].glyph_atlas);
+}
+
+TEST(TextTexture, TheBudgetCountsQuads) {
+  Text t({std::string(300, 'W')});
+  t.in.max_vertices = 100;
+  const TextResult r = texture_text(t);
+  EXPECT_TRUE(has_code(r, WorldWarningCode::TextOverBudget)) << codes(r);
+  EXPECT_LE(r.mesh.positions.size(), 100u);
+  EXPECT_EQ(r.mesh.positions.size(), 4 * r.glyphs);
 }
 
 }  // namespace

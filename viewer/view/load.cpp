@@ -116,6 +116,8 @@ int load_world(const Options& opt, Loaded& loaded) {
 
   render::WorldOptions wo;
   if (po.resolver) wo.resolver = po.resolver;
+  if (opt.text == "outline") wo.text_rendering = render::TextRendering::Outline;
+  if (opt.text == "texture") wo.text_rendering = render::TextRendering::Texture;
   // Only a Script makes node values (children, geometry) that the World must follow.
   wo.record_node_fields = any_node(*loaded.parsed.scene, [](const vrml::Node& n) {
     return n.type->kind == vrml::NodeKind::Script;

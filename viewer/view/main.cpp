@@ -145,6 +145,12 @@ int parse_options(int argc, char** argv, Options& opt) {
                  "view3dscene; VRML97 leaves it to the browser, at least 1)")
       ->type_name("PX")
       ->check(cli::number_in(1, 64, false));
+  app.add_option("--text", opt.text,
+                 "how Text is drawn: outline (triangulated glyph outlines, sharp at\n"
+                 "any size) or texture (a 20-pixel texture font, blurred when\n"
+                 "magnified, as view3dscene draws it); default outline")
+      ->type_name("outline|texture")
+      ->check(CLI::IsMember({"outline", "texture"}));
   app.add_option("--screenshot", opt.screenshot, "window: save the last frame drawn")
       ->type_name("FILE.png");
   app.add_option("--allow", opt.allow,

@@ -43,9 +43,10 @@ struct Options {
   int columns = 0;
   CameraChoice camera = CameraChoice::Viewpoint;
   bool skeleton = false;
-  bool follow = false;     // the camera keeps pace with the humanoid's root across the floor
-  int samples = 0;         // 0: 1 headless (fast, exact goldens), 4 in a window
-  float line_width = 2;    // IndexedLineSet lines, pixels (render::DrawParams::line_width)
+  bool follow = false;   // the camera keeps pace with the humanoid's root across the floor
+  int samples = 0;       // 0: 1 headless (fast, exact goldens), 4 in a window
+  float line_width = 2;  // IndexedLineSet lines, pixels (render::DrawParams::line_width)
+  std::string text;  // --text: "texture" or "outline" (WorldOptions::text_rendering), "" default
   std::string screenshot;  // window mode
   bool strict = false, quiet = false, timing = false;
   std::vector<std::string> allow;

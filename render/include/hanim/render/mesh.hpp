@@ -4,10 +4,12 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <vector>
 
 #include "hanim/render/bounds.hpp"
+#include "hanim/render/image.hpp"
 #include "hanim/vrml/types.hpp"
 
 namespace hanim::render {
@@ -28,6 +30,10 @@ struct MeshData {
   std::vector<std::uint32_t> points;
   bool solid = true;  // back faces may be culled
   Bounds bounds;      // of positions
+  // Text drawn as a texture font (TextRendering::Texture): its glyphs' coverage (white, alpha =
+  // coverage), which `texcoords` index. A renderer draws the mesh with it, modulating the
+  // material colour, blended, in place of the shape's texture. Null for every other mesh.
+  std::shared_ptr<const Image> glyph_atlas;
 
   std::size_t triangle_count() const {
     return primitive == Primitive::Triangles ? indices.size() / 3 : 0;

@@ -68,6 +68,11 @@ struct TextInput {
   std::size_t max_vertices = kDefaultMaxGeometryVertices;
   bool texture_coordinates = true;  // false: MeshData::texcoords left empty (no texture)
   TextFonts* fonts = nullptr;       // null: TextFonts::system()
+  // Texture (only without texture_coordinates; with them, Outline): a quad per glyph, its
+  // bitmap in MeshData::glyph_atlas, laid out as below with the hinted advances of the
+  // kTextTexturePixels-pixel glyphs (whole pixels of the em). Each quad is the glyph's bitmap
+  // and half a texel around it, so that bilinear filtering fades the edge out.
+  TextRendering rendering = TextRendering::Outline;
 };
 
 // What was wrong with the input or the fonts; the mesh holds what could still be drawn. Codes:

@@ -378,6 +378,14 @@ struct TextureLimits {
   std::uint64_t max_total_bytes = 1ull << 30;
 };
 
+// How Text nodes are drawn (text.hpp). Outline: the glyphs' outlines triangulated, sharp at any
+// size. Texture: a texture font, each glyph rasterised by FreeType (hinted, antialiased) at
+// kTextTexturePixels to the em into an atlas and drawn as a textured quad, bilinear-filtered
+// and blended, as view3dscene draws Text; a Text whose Appearance has a texture is drawn as
+// outlines either way (the texture needs the spec's texture coordinates).
+enum class TextRendering : std::uint8_t { Outline, Texture };
+inline constexpr int kTextTexturePixels = 20;
+
 struct WorldOptions {
   // Reads ImageTexture files; empty: a vrml::FileResolver rooted at each scene's directory.
   vrml::Resolver resolver;
@@ -387,6 +395,7 @@ struct WorldOptions {
   // Per ElevationGrid / Extrusion: grid points, spine x crossSection points (beyond: truncated).
   std::size_t max_geometry_vertices = kDefaultMaxGeometryVertices;
   int sphere_segments = 48;  // tessellation of Sphere, Cylinder, Cone
+  TextRendering text_rendering = TextRendering::Outline;
   int threads = 0;  // for building face sets: 0 = one per core, 1 = the calling thread only
   // Record World::node_fields (what a running world's node-valued field changes are seen by).
   // A caller whose world cannot change them (no Script: nothing else makes node values) may
