@@ -40,6 +40,7 @@ bad_usage samples-range --samples --headless "$fig" --out "$tmp/a.png" --samples
 bad_usage samples-malformed --samples --headless "$fig" --out "$tmp/a.png" --samples four
 bad_usage line-width-range --line-width --headless "$fig" --out "$tmp/a.png" --line-width 0.5
 bad_usage line-width-malformed --line-width --headless "$fig" --out "$tmp/a.png" --line-width 2px
+bad_usage text-value --text --headless "$fig" --out "$tmp/a.png" --text bitmap
 bad_usage columns-malformed --columns --headless "$fig" --contact-sheet "$tmp/s.png" --columns x
 bad_usage camera --camera --headless "$fig" --out "$tmp/a.png" --camera sideways
 bad_usage out-missing --out --headless "$fig" --out

@@ -348,9 +348,10 @@ TEST_P(View3dsceneExclusion, StillHolds) {
   EXPECT_GT(count(silhouette(ours, border_colour(ours))), 1000u) << "we draw nothing either";
 }
 
-// Text: view3dscene draws glyphs from its own font textures, blurred, about 6% wider and 10%
-// taller than DejaVu's outlines at the same size, so silhouettes of strokes a few pixels thick
-// do not overlap (IoU 0.20-0.47 measured on these worlds; kCases has no Text). What must agree
+// Text: view3dscene draws glyphs from its own font textures, blurred, with an em 20/19 of ours
+// and a texel higher, so silhouettes of strokes a few pixels thick do not overlap (IoU 0.26-0.47
+// with outlines, 0.44-0.64 with our texture font, on these worlds; kCases has no Text; see
+// docs/PERFORMANCE.md). What must agree
 // is where the text is: the silhouettes' boxes, each edge within 8% of the box's width (X) or
 // 12% of its height (Y), and 3 pixels of blur, which a justification or a baseline off by a
 // line's width or height fails. Vertical, right-to-left
@@ -379,20 +380,26 @@ TEST_P(View3dsceneTextPlacement, BoxesAgree) {
       std::filesystem::path(HANIM_SOURCE_DIR) / "tests" / "render" / "data" / (name + ".wrl");
   Image theirs;
   ASSERT_TRUE(peer_picture(world, name.c_str(), theirs));
-  auto t = test::world_from_file(world);
-  const Image ours = test::render(t->world, kWidth, kHeight);
-  const Box a = box_of(silhouette(ours, border_colour(ours)), kWidth);
-  const Box b = box_of(silhouette(theirs, border_colour(theirs)), kWidth);
-  ASSERT_GE(a.x1, 0) << "we draw nothing";
-  ASSERT_GE(b.x1, 0) << "view3dscene draws nothing";
-  std::printf("[ peer   ] %s: box x %d..%d y %d..%d, view3dscene x %d..%d y %d..%d\n", name.c_str(),
-              a.x0, a.x1, a.y0, a.y1, b.x0, b.x1, b.y0, b.y1);
-  const int dx = 3 + (std::max(a.x1 - a.x0, b.x1 - b.x0) * 8) / 100;
-  const int dy = 3 + (std::max(a.y1 - a.y0, b.y1 - b.y0) * 12) / 100;
-  EXPECT_LE(std::abs(a.x0 - b.x0), dx) << "left edges";
-  EXPECT_LE(std::abs(a.x1 - b.x1), dx) << "right edges";
-  EXPECT_LE(std::abs(a.y0 - b.y0), dy) << "top edges";
-  EXPECT_LE(std::abs(a.y1 - b.y1), dy) << "bottom edges";
+  // Both ways of drawing Text (outlines, the texture font) lay it out alike.
+  for (const TextRendering way : {TextRendering::Outline, TextRendering::Texture}) {
+    const char* how = way == TextRendering::Outline ? "outline" : "texture";
+    WorldOptions options;
+    options.text_rendering = way;
+    auto t = test::world_from_file(world, options);
+    const Image ours = test::render(t->world, kWidth, kHeight);
+    const Box a = box_of(silhouette(ours, border_colour(ours)), kWidth);
+    const Box b = box_of(silhouette(theirs, border_colour(theirs)), kWidth);
+    ASSERT_GE(a.x1, 0) << "we draw nothing (" << how << ")";
+    ASSERT_GE(b.x1, 0) << "view3dscene draws nothing";
+    std::printf("[ peer   ] %s (%s): box x %d..%d y %d..%d, view3dscene x %d..%d y %d..%d\n",
+                name.c_str(), how, a.x0, a.x1, a.y0, a.y1, b.x0, b.x1, b.y0, b.y1);
+    const int dx = 3 + (std::max(a.x1 - a.x0, b.x1 - b.x0) * 8) / 100;
+    const int dy = 3 + (std::max(a.y1 - a.y0, b.y1 - b.y0) * 12) / 100;
+    EXPECT_LE(std::abs(a.x0 - b.x0), dx) << "left edges (" << how << ")";
+    EXPECT_LE(std::abs(a.x1 - b.x1), dx) << "right edges (" << how << ")";
+    EXPECT_LE(std::abs(a.y0 - b.y0), dy) << "top edges (" << how << ")";
+    EXPECT_LE(std::abs(a.y1 - b.y1), dy) << "bottom edges (" << how << ")";
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Text, View3dsceneTextPlacement,
