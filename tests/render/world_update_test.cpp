@@ -366,6 +366,28 @@ TEST(WorldUpdate, GeometryNodesOwnFieldsRebuildTheirMesh) {
   EXPECT_NEAR(mesh_of(*t, "X")->bounds.max.y, 5, 1e-6f);
 }
 
+TEST(WorldUpdate, ATextureFontTextRebuiltBringsItsOwnAtlas) {
+  // A Text drawn as a texture font, given another string: its mesh and its atlas are new (the
+  // renderer uploads the atlas with the mesh), still a texture font (the updater's options).
+  WorldOptions o;
+  o.text_rendering = TextRendering::Texture;
+  auto t = world_from_text(R"(DEF S Shape { geometry DEF T Text { string "i" } })", o);
+  const vrml::Node* text = def(*t->parsed.scene, "T");
+  const MeshData* before = mesh_of(*t, "S");
+  ASSERT_TRUE(before && before->glyph_atlas);
+  const std::shared_ptr<const Image> atlas = before->glyph_atlas;
+  EXPECT_EQ(before->positions.size(), 4u);
+  Values vals;
+  vals.v[{text, "string"}] = std::vector<std::string>{"WWW"};
+  const WorldUpdater u(t->world, o);
+  const vrml::Node* changed[] = {text};
+  EXPECT_EQ(u.apply(t->world, changed, vals.lookup()).meshes, 1u);
+  const MeshData* after = mesh_of(*t, "S");
+  ASSERT_TRUE(after && after->glyph_atlas);
+  EXPECT_NE(after->glyph_atlas, atlas);
+  EXPECT_EQ(after->positions.size(), 12u) << "three quads";
+}
+
 TEST(WorldUpdate, AMeshIsRebuiltWhenTheCallerFreedTheVertexData) {
   // hanim-view frees World::meshes after the upload: the rebuilt mesh comes back at its index,
   // the others stay empty (the Renderer uploads only the rebuilt one).
