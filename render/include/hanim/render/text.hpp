@@ -71,7 +71,8 @@ struct TextInput {
   // Texture (only without texture_coordinates; with them, Outline): a quad per glyph, its
   // bitmap in MeshData::glyph_atlas, laid out as below with the hinted advances of the
   // kTextTexturePixels-pixel glyphs (whole pixels of the em). Each quad is the glyph's bitmap
-  // and half a texel around it, so that bilinear filtering fades the edge out.
+  // and half a texel around it, so that bilinear filtering fades the edge out. Needs FreeType's
+  // smooth rasteriser (the web player's FreeType leaves it out: there glyphs would draw nothing).
   TextRendering rendering = TextRendering::Outline;
 };
 
