@@ -790,7 +790,7 @@ __attribute__((always_inline)) inline void hermite_frames(const std::uint16_t* t
 // +-2^30. Order 2 as n_k = n_{k-1} + d_k, d_k = d_{k-1} + r_k, d_0 = 0 (the same as 2 n_{k-1} -
 // n_{k-2} + r_k, and as order 1 at k = 1); int64 cannot overflow (K <= 4096, |r| < 2^31), so the
 // range is checked once at the end.
-template <bool kOrder2, bool kExceptions>
+template <bool kOrder2, bool kExceptions, bool kChecked>
 __attribute__((always_inline)) inline bool decode_residuals(const BitReader& br, std::size_t pos,
                                                             std::size_t K, const int w[3], int ew,
                                                             std::size_t& epos,
@@ -821,9 +821,10 @@ __attribute__((always_inline)) inline bool decode_residuals(const BitReader& br,
     }
     // The three first, then the running maximum: one compare in the chain carried from key to
     // key, not three.
-    worst =
-        std::max(worst, std::max(std::max(std::uint64_t(p0 + kMaxInt), std::uint64_t(p1 + kMaxInt)),
-                                 std::uint64_t(p2 + kMaxInt)));
+    if constexpr (kChecked)
+      worst = std::max(worst,
+                       std::max(std::max(std::uint64_t(p0 + kMaxInt), std::uint64_t(p1 + kMaxInt)),
+                                std::uint64_t(p2 + kMaxInt)));
     n[0][k] = std::int32_t(p0), n[1][k] = std::int32_t(p1), n[2][k] = std::int32_t(p2);
   };
   if (stride <= 57) {  // one load per key
@@ -836,7 +837,38 @@ __attribute__((always_inline)) inline bool decode_residuals(const BitReader& br,
       key(k, br.peek_inside(pos) & m0, br.peek_inside(pos + std::size_t(s1)) & m1,
           br.peek_inside(pos + std::size_t(s2)) & m2);
   }
-  return worst <= std::uint64_t(2 * kMaxInt);
+  return !kChecked || worst <= std::uint64_t(2 * kMaxInt);
+}
+
+// decode_residuals() for the channel's order and escapes. The range check per key is left out
+// when the field widths alone keep every integer within +-2^30: |r| <= 2^(W-1) for W-bit codes,
+// so |n_k - n_0| <= k 2^(W-1) (order 1) or k (k + 1) / 2 2^(W-1) (order 2); with K <= 4096 and
+// W <= 31 the bound fits 64 bits. Most channels' fields are a few bits wide: the check was a
+// sixth of a key's work.
+__attribute__((always_inline)) inline bool decode_residuals_any(const BitReader& br, std::size_t K,
+                                                                const int w[3], int ew,
+                                                                std::size_t& epos,
+                                                                std::int32_t* const n[3],
+                                                                bool order2, bool exceptions) {
+  const int wmax = std::max({w[0], w[1], w[2], exceptions ? ew : 0});
+  const std::uint64_t half = wmax > 0 ? std::uint64_t(1) << (wmax - 1) : 0;
+  const std::uint64_t n0 =
+      std::max({std::abs(std::int64_t(n[0][0])), std::abs(std::int64_t(n[1][0])),
+                std::abs(std::int64_t(n[2][0]))});
+  const std::uint64_t steps = order2 ? std::uint64_t(K - 1) * K / 2 : std::uint64_t(K - 1);
+  if (n0 + steps * half <= std::uint64_t(kMaxInt)) {
+    return order2 ? (exceptions
+                         ? decode_residuals<true, true, false>(br, br.pos(), K, w, ew, epos, n)
+                         : decode_residuals<true, false, false>(br, br.pos(), K, w, ew, epos, n))
+                  : (exceptions
+                         ? decode_residuals<false, true, false>(br, br.pos(), K, w, ew, epos, n)
+                         : decode_residuals<false, false, false>(br, br.pos(), K, w, ew, epos, n));
+  }
+  return order2
+             ? (exceptions ? decode_residuals<true, true, true>(br, br.pos(), K, w, ew, epos, n)
+                           : decode_residuals<true, false, true>(br, br.pos(), K, w, ew, epos, n))
+             : (exceptions ? decode_residuals<false, true, true>(br, br.pos(), K, w, ew, epos, n)
+                           : decode_residuals<false, false, true>(br, br.pos(), K, w, ew, epos, n));
 }
 
 }  // namespace
@@ -1016,17 +1048,20 @@ __attribute__((always_inline)) inline bool decode_segment(std::span<const KeyedC
       // decoding, so a truncated or damaged block costs no work.
       if (br.pos() + (K - 1) * stride > br.bits()) return false;
       std::size_t epos = br.pos() + (K - 1) * stride;  // exceptions follow the fields
-      const bool in_range =
-          order2 ? (exceptions ? decode_residuals<true, true>(br, br.pos(), K, w, ew, epos, n)
-                               : decode_residuals<true, false>(br, br.pos(), K, w, ew, epos, n))
-                 : (exceptions ? decode_residuals<false, true>(br, br.pos(), K, w, ew, epos, n)
-                               : decode_residuals<false, false>(br, br.pos(), K, w, ew, epos, n));
+      const bool in_range = decode_residuals_any(br, K, w, ew, epos, n, order2, exceptions);
       if (!in_range) return false;
       br.skip(epos - br.pos());
     }
     if (br.pos() > br.bits()) return false;
 
-    // Key values.
+    // Key values: only those the curve reads at frames 0..frames_out-1 (a padded last block
+    // stops early): the keys up to the first at or after frames_out, and one more for its slope.
+    std::size_t Ku = K;
+    if (frames_out < F) {
+      std::size_t kk = 0;
+      while (kk < K && t[kk] < frames_out) ++kk;
+      Ku = std::min(K, kk + 2);
+    }
     if (rotation) {
       const float ax = float(q0.x), ay = float(q0.y), az = float(q0.z), aw = float(q0.w);
       F4 prev = {ax, ay, az, aw};
@@ -1044,7 +1079,7 @@ __attribute__((always_inline)) inline bool decode_segment(std::span<const KeyedC
         // of keys needs no remainder loop, whose varying trip count would mispredict.
         for (int c = 0; c < 3; ++c) n[c][K] = n[c][K + 1] = n[c][K + 2] = 0;
         const F4 one = F4{} + 1.0f;
-        for (; k < K; k += 4) {
+        for (; k < Ku; k += 4) {
           I4 v[3];
           for (int c = 0; c < 3; ++c) std::memcpy(&v[c], n[c] + k, sizeof v[c]);
           const F4 bx = __builtin_convertvector(v[0], F4) * sf;
@@ -1096,7 +1131,7 @@ __attribute__((always_inline)) inline bool decode_segment(std::span<const KeyedC
           prev = key[3];
         }
       }
-      if (k < K) {  // keys with coded dropped components (the groups above took the others)
+      if (k < Ku) {  // keys with coded dropped components (the groups above took the others)
         // Key 0 (x) b is linear in b: the columns of that matrix, per dropped component ordered
         // as the relative key's components are coded (the three others, then the rebuilt one).
         const F4 col[4] = {
@@ -1106,7 +1141,7 @@ __attribute__((always_inline)) inline bool decode_segment(std::span<const KeyedC
           for (int c = 0; c < 3; ++c) cols[i][c] = col[kOthers[i][c]];
           cols[i][3] = col[i];
         }
-        for (; k < K; ++k) {
+        for (; k < Ku; ++k) {
           const I4 ni = {n[0][k], n[1][k], n[2][k], 0};
           const F4 b = __builtin_convertvector(ni, F4) * sf;
           const float sum = dot4(b, b);
@@ -1120,7 +1155,7 @@ __attribute__((always_inline)) inline bool decode_segment(std::span<const KeyedC
         }
       }
     } else {
-      for (std::size_t k = 0; k < K; ++k) {
+      for (std::size_t k = 0; k < Ku; ++k) {
         for (int c = 0; c < 3; ++c) y[4 * k + c] = float(double(n[c][k]) * s);
         y[4 * k + 3] = 0;
       }

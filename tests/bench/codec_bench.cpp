@@ -11,7 +11,9 @@
 //   decode_file/NAME[_quat]  every data block of each stream file named in $HANIM_BENCH_STREAMS
 //                (colon-separated .hms paths, e.g. written by `hanim encode --tolerance-mm`):
 //                real motion at a real operating point and block length (amortised over the
-//                file's blocks, whatever their length); scripts/rd_table.sh sets it.
+//                file's blocks, whatever their length; a file of fewer than 64 blocks is
+//                looped, its blocks sent again with later first frames, so the timer is not
+//                paused after every block); scripts/rd_table.sh sets it.
 // The decoded blocks are the paper's Table 1 blocks (paper30: 915 payload bytes per block).
 #include <benchmark/benchmark.h>
 
@@ -52,10 +54,49 @@ std::vector<std::uint8_t> keyed_stream(const codec::StreamDefinition& def,
   return out;
 }
 
+// A stream of at least `min_blocks` data blocks: `stream`'s definition, then its data packets
+// again and again, each copy's first frames moved on past the previous copy's (as a looping
+// broadcast sends them; the packets rewritten with their CRCs). For the short clips of the
+// corpus (1-3 blocks): decode_stream pauses the timer to start the stream over after its last
+// block, and that pause and its timer reads cost as much as a block's decoding when it comes
+// after every block.
+std::vector<std::uint8_t> looped(const std::vector<std::uint8_t>& stream, std::size_t min_blocks) {
+  const auto spans = t::packet_spans(stream);
+  std::vector<t::PacketSpan> data;
+  for (std::size_t i = 1; i < spans.size(); ++i)
+    if (spans[i].type == std::uint8_t(codec::PacketType::Data)) data.push_back(spans[i]);
+  if (spans.empty() || data.empty() || data.size() >= min_blocks || data.size() + 1 != spans.size())
+    return stream;
+  auto first_frame = [&](const t::PacketSpan& sp) {
+    std::uint64_t f = 0;
+    for (int b = 7; b >= 0; --b) f = f << 8 | stream[sp.offset + codec::kPacketHeaderBytes + b];
+    return f;
+  };
+  auto frame_count = [&](const t::PacketSpan& sp) {
+    const std::size_t at = sp.offset + codec::kPacketHeaderBytes + 10;
+    return std::uint64_t(stream[at]) | std::uint64_t(stream[at + 1]) << 8;
+  };
+  const std::uint64_t start = first_frame(data.front());
+  const std::uint64_t span = first_frame(data.back()) + frame_count(data.back()) - start;
+  std::vector<std::uint8_t> out(stream.begin(), stream.begin() + std::ptrdiff_t(spans[0].size));
+  for (std::size_t copy = 0; copy * data.size() < min_blocks; ++copy)
+    for (const t::PacketSpan& sp : data) {
+      const std::uint8_t version = stream[sp.offset + 4];
+      std::vector<std::uint8_t> payload(
+          stream.begin() + std::ptrdiff_t(sp.offset + codec::kPacketHeaderBytes),
+          stream.begin() + std::ptrdiff_t(sp.offset + sp.size));
+      const std::uint64_t f = first_frame(sp) + copy * span;
+      for (int b = 0; b < 8; ++b) payload[std::size_t(b)] = std::uint8_t(f >> (8 * b));
+      (void)codec::append_packet(codec::PacketType::Data, payload, out, version);
+    }
+  return out;
+}
+
 // Decodes the data packets of `stream` one by one (its first packet is the definition); reports
 // time per decoded pose and the mean packet size.
-void decode_stream(benchmark::State& state, const std::vector<std::uint8_t>& stream,
+void decode_stream(benchmark::State& state, const std::vector<std::uint8_t>& original,
                    codec::RotationOutput output) {
+  const std::vector<std::uint8_t> stream = looped(original, 64);
   const auto spans = t::packet_spans(stream);
   const std::span<const std::uint8_t> bytes(stream);
   if (spans.size() < 2) {

@@ -316,3 +316,88 @@ TEST(codec_Keyed, FastDecoderBuildGivesTheBaselineFloats) {
     }
   }
 }
+
+// A short (padded) block decodes only the keys its real frames need: its frames must be the
+// first frames of the same segment decoded whole, for every frame count, both builds, both
+// outputs.
+TEST(codec_Keyed, ShortBlockGivesTheFirstFramesOfTheWholeBlock) {
+  for (const std::uint16_t frames : {30, 120}) {
+    const StreamDefinition def = keyed_definition(frames);
+    const std::vector<float> clip = t::synthetic_clip(def.channels, std::size_t(frames), 30.0);
+    const std::size_t vpf = values_per_frame(def);
+    std::vector<detail::KeyedChannel> channels;
+    for (std::size_t c = 0; c < def.channels.size(); ++c)
+      channels.push_back({def.channels[c].type == ChannelType::SFRotation, value_offset(def, c)});
+    for (const double tol : {1e-5, 1e-3, 1e-1}) {
+      const Bytes stream = encode(def, clip, tol, tol);
+      const auto spans = t::packet_spans(stream);
+      ASSERT_EQ(spans.size(), 2u);
+      const auto segment =
+          std::span(stream).subspan(spans[1].offset + kPacketHeaderBytes + kBlockHeaderBytes,
+                                    spans[1].size - kPacketHeaderBytes - kBlockHeaderBytes);
+      for (const bool quaternions : {false, true}) {
+        detail::KeyedScratch s0;
+        std::vector<float> whole(frames * vpf, -7.0f);
+        ASSERT_TRUE(detail::decode_keyed_segment(channels, segment, frames, frames, whole.data(),
+                                                 vpf, quaternions, s0, kFormatVersion));
+        for (std::size_t count = 1; count < frames; ++count) {
+          SCOPED_TRACE(::testing::Message()
+                       << frames << " frames, tolerance " << tol << ", " << count << " decoded");
+          detail::KeyedScratch s1, s2;
+          std::vector<float> fast(count * vpf, -7.0f), base(count * vpf, -7.0f);
+          ASSERT_TRUE(detail::decode_keyed_segment(channels, segment, frames, count, fast.data(),
+                                                   vpf, quaternions, s1, kFormatVersion));
+          ASSERT_TRUE(detail::decode_keyed_segment_baseline(
+              channels, segment, frames, count, base.data(), vpf, quaternions, s2, kFormatVersion));
+          EXPECT_EQ(std::memcmp(fast.data(), whole.data(), fast.size() * sizeof(float)), 0);
+          EXPECT_EQ(std::memcmp(base.data(), whole.data(), base.size() * sizeof(float)), 0);
+        }
+      }
+    }
+  }
+}
+
+// FORMAT.md 6.2.3 step 4: a key integer beyond +-2^30 makes a bad block. One keyed vector
+// (version 4's segment written here bit by bit): key 0 = 2^30 - 5 in 31-bit fields, key 1 =
+// key 0 + r with 31-bit residual fields (wide enough that the decoder must check the range):
+// r = 5 is the largest accepted, 6 is refused.
+TEST(codec_Keyed, KeyIntegersBeyondTwoToThirtyAreABadBlock) {
+  auto segment = [](std::int64_t r) {
+    Bytes out;
+    std::uint64_t acc = 0;
+    int fill = 0;
+    auto put = [&](std::uint64_t v, int bits) {
+      for (int b = 0; b < bits; ++b) {
+        acc |= ((v >> b) & 1) << fill;
+        if (++fill == 8) out.push_back(std::uint8_t(acc)), acc = 0, fill = 0;
+      }
+    };
+    auto zz = [](std::int64_t v) { return (std::uint64_t(v) << 1) ^ std::uint64_t(v >> 63); };
+    put(100, 8), put(0, 4);  // qv, wv: every step 100
+    put(1, 4);               // wk
+    put(31, 5), put(0, 3);   // rb, rs (version 4): residual widths 31
+    put(1, 1);               // K = 2
+    for (int c = 0; c < 3; ++c) put(31, 5);
+    for (int c = 0; c < 3; ++c) put(zz(c == 1 ? (1 << 30) - 5 : 0), 31);
+    put(0, 1);  // no exceptions
+    for (int c = 0; c < 3; ++c) put(zz(c == 1 ? r : 0), 31);
+    if (fill > 0) out.push_back(std::uint8_t(acc));
+    return out;
+  };
+  const std::vector<detail::KeyedChannel> channels = {{false, 0}};
+  for (const bool fast : {true, false}) {
+    auto decodes = [&](std::int64_t r) {
+      detail::KeyedScratch s;
+      std::vector<float> out(30 * 3);
+      const Bytes seg = segment(r);
+      return fast ? detail::decode_keyed_segment(channels, seg, 30, 30, out.data(), 3, true, s,
+                                                 kFormatVersion)
+                  : detail::decode_keyed_segment_baseline(channels, seg, 30, 30, out.data(), 3,
+                                                          true, s, kFormatVersion);
+    };
+    EXPECT_TRUE(decodes(0));
+    EXPECT_TRUE(decodes(5));
+    EXPECT_FALSE(decodes(6));
+    EXPECT_TRUE(decodes(-(std::int64_t(1) << 30)));  // the most negative 31-bit residual
+  }
+}
