@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # Keyed decoding speed at issue 17's target (c) on every captured corpus clip: each clip encoded
 # at ACL's max error (acl.json pos_max_mm, in anchors/ beside the corpus) as --tolerance-mm with
-# 1 s blocks, then hanim_codec_bench's decode_file/*_quat (quaternion output, the target's figure) run for
-# one or more builds of the benchmark in interleaved rounds; prints the median (min) ns per pose
-# of each. docs/PERFORMANCE.md's "Decoding at (c) on every clip" comes from this script.
+# 1 s blocks, then hanim_codec_bench's decode_file/*_quat (quaternion output, the target's
+# figure) run for one or more builds of the benchmark in interleaved rounds; prints the median
+# (min) ns per pose of each (docs/PERFORMANCE.md, "Decoding at (c) on every captured clip").
 # Usage: scripts/decode_speed.sh [--rounds N] [--streams DIR] [BENCH_BINARY...]
 set -euo pipefail
 top="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
