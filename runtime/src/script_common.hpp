@@ -2,7 +2,10 @@
 // fields. Internal to the runtime library.
 #pragma once
 
+#include <string>
 #include <string_view>
+#include <type_traits>
+#include <variant>
 
 #include "hanim/vrml/types.hpp"
 
@@ -46,6 +49,29 @@ inline bool is_primitive(vrml::FieldType t) {
   using F = vrml::FieldType;
   return t == F::SFBool || t == F::SFInt32 || t == F::SFFloat || t == F::SFTime ||
          t == F::SFString || t == F::SFNode;
+}
+
+// An MF type's value from a script's list: `each(add)` calls `add(element)` for the list's
+// elements in order, and `read(element)` gives an element's value as the SF type of t's elements
+// (single_of(t)); an element read as another type (a value that does not convert) is left out.
+// Each engine brings its own list and element reader; the list's assembly is this one.
+template <class Each, class Read>
+vrml::Value mf_from_elements(vrml::FieldType t, Each&& each, Read&& read) {
+  vrml::Value out = vrml::make_value(t);
+  std::visit(
+      [&](auto& list) {
+        using T = std::decay_t<decltype(list)>;
+        if constexpr (requires { list.push_back(typename T::value_type{}); } &&
+                      !std::is_same_v<T, std::string>) {
+          using E = typename T::value_type;
+          each([&](const auto& element) {
+            vrml::Value one = read(element);
+            if (auto* e = std::get_if<E>(&one)) list.push_back(std::move(*e));
+          });
+        }
+      },
+      out);
+  return out;
 }
 
 }  // namespace hanim::runtime::detail

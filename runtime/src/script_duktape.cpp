@@ -6,6 +6,7 @@
 #include <time.h>
 
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -27,6 +28,23 @@ namespace {
 using detail::is_builtin_script_field;
 using detail::single_of;
 
+// Duktape calls the timeout hook once per this many bytecode steps (DUK_HTHREAD_INTCTR_DEFAULT
+// in duktape.c); its countdown runs on across calls, so a call's first check comes after 0 to this
+// many of its steps.
+constexpr double kStepsPerCheck = 256 * 1024;
+
+// Whether the thread's CPU clock is one: emscripten's CLOCK_THREAD_CPUTIME_ID is performance.now(),
+// wall time, as a page has no CPU clock.
+#ifdef __EMSCRIPTEN__
+constexpr bool kHasCpuClock = false;
+#else
+constexpr bool kHasCpuClock = true;
+#endif
+
+bool counts_steps(ScriptLimits::Meter m) {
+  return m == ScriptLimits::Meter::Steps || (m == ScriptLimits::Meter::Auto && !kHasCpuClock);
+}
+
 double seconds(clockid_t clock) {
   timespec ts{};
   clock_gettime(clock, &ts);
@@ -47,6 +65,10 @@ struct HeapState {
   double wall_start = 0;  // CLOCK_MONOTONIC at the call's start
   double before_cpu = 0;  // wall seconds from the start to the first check
   double cpu_first = -1;  // the thread's CPU clock at the first check; -1: not read yet
+  // The Steps meter (ScriptLimits::Meter): the call's timeout checks so far, and how many mean
+  // its steps are spent.
+  bool steps = false;
+  std::uint64_t checks = 0, checks_budget = 0;
   bool timed_out = false;
   DukScript* script = nullptr;
 };
@@ -329,35 +351,27 @@ vrml::Value read_one(duk_context* ctx, duk_idx_t idx, vrml::FieldType t) {
       break;
   }
   // An MF type: each element as its SF type; a single value stands for a list of one.
-  vrml::Value out = vrml::make_value(t);
-  std::visit(
-      [&](auto& list) {
-        using T = std::decay_t<decltype(list)>;
-        if constexpr (requires { list.push_back(typename T::value_type{}); } &&
-                      !std::is_same_v<T, std::string>) {
-          using E = typename T::value_type;
-          const auto add = [&](duk_idx_t at) {
-            // An element never assigned (a list made longer through length) is the type's
-            // default (C.6.8), not "undefined" or NaN.
-            if (duk_is_undefined(ctx, at)) return list.push_back(E{});
-            vrml::Value one = read_one(ctx, at, single_of(t));
-            if (auto* e = std::get_if<E>(&one)) list.push_back(*e);
-          };
-          if (object && !duk_is_function(ctx, idx) &&
-              (duk_is_array(ctx, idx) || duk_has_prop_string(ctx, idx, "length"))) {
-            const duk_size_t n = duk_get_length(ctx, idx);
-            for (duk_size_t i = 0; i < n; ++i) {
-              duk_get_prop_index(ctx, idx, duk_uarridx_t(i));
-              add(-1);
-              duk_pop(ctx);
-            }
-          } else if (!duk_is_null_or_undefined(ctx, idx)) {
-            add(idx);
+  return detail::mf_from_elements(
+      t,
+      [&](const auto& add) {
+        if (object && !duk_is_function(ctx, idx) &&
+            (duk_is_array(ctx, idx) || duk_has_prop_string(ctx, idx, "length"))) {
+          const duk_size_t n = duk_get_length(ctx, idx);
+          for (duk_size_t i = 0; i < n; ++i) {
+            duk_get_prop_index(ctx, idx, duk_uarridx_t(i));
+            add(duk_idx_t(-1));
+            duk_pop(ctx);
           }
+        } else if (!duk_is_null_or_undefined(ctx, idx)) {
+          add(idx);
         }
       },
-      out);
-  return out;
+      [&](duk_idx_t at) {
+        // An element never assigned (a list made longer through length) is the type's default
+        // (C.6.8), not "undefined" or NaN.
+        if (duk_is_undefined(ctx, at)) return vrml::make_value(single_of(t));
+        return read_one(ctx, at, single_of(t));
+      });
 }
 
 std::string format_ms(double ms) {
@@ -434,6 +448,11 @@ class DukScript final : public ScriptInstance {
     state_.budget = limits_.cpu_ms_per_call * 1e-3;
     state_.wall_start = seconds(CLOCK_MONOTONIC);
     state_.cpu_first = -1;
+    state_.steps = counts_steps(limits_.cpu_meter);
+    state_.checks = 0;
+    // One check more than the budget's steps, as the first comes after 0 to kStepsPerCheck.
+    state_.checks_budget =
+        1 + std::uint64_t(std::ceil(limits_.cpu_ms_per_call * kScriptStepsPerMs / kStepsPerCheck));
     bool ok = false;
     try {
       body_ = body;
@@ -796,6 +815,13 @@ int hanim_duktape_timed_out(void* udata) {
   auto* h = static_cast<hanim::runtime::HeapState*>(udata);
   if (!h || h->budget == 0) return 0;
   if (h->timed_out) return 1;
+  if (h->steps) {
+    // Both the steps and the wall time spent: under load the wall time passes first, and the
+    // steps, which a descheduled thread does not take, then decide.
+    if (++h->checks > h->checks_budget && seconds(CLOCK_MONOTONIC) - h->wall_start > h->budget)
+      h->timed_out = true;
+    return h->timed_out ? 1 : 0;
+  }
   double used;
   if (h->cpu_first < 0) {
     h->cpu_first = seconds(CLOCK_THREAD_CPUTIME_ID);

@@ -389,22 +389,13 @@ class PageScript final : public ScriptInstance {
       default:
         break;
     }
-    vrml::Value out = vrml::make_value(t);
-    std::visit(
-        [&](auto& list) {
-          using T = std::decay_t<decltype(list)>;
-          if constexpr (requires { list.push_back(typename T::value_type{}); } &&
-                        !std::is_same_v<T, std::string>) {
-            using E = typename T::value_type;
-            if (!j.is_array()) return;
-            for (const json& e : j) {
-              vrml::Value v = from_json(e, single_of(t));
-              if (auto* x = std::get_if<E>(&v)) list.push_back(*x);
-            }
-          }
+    return detail::mf_from_elements(
+        t,
+        [&](const auto& add) {
+          if (!j.is_array()) return;
+          for (const json& e : j) add(e);
         },
-        out);
-    return out;
+        [&](const json& e) { return from_json(e, single_of(t)); });
   }
 
   static std::vector<std::string> strings(const json& j) {

@@ -4,10 +4,15 @@
 // url schemes and .js files, and the sandbox (CPU time, memory, exceptions).
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <initializer_list>
 #include <memory>
+#include <optional>
 #include <string>
+#include <string_view>
+#include <thread>
+#include <vector>
 
 #include "hanim/runtime/runtime.hpp"
 #include "hanim/runtime/script.hpp"
@@ -603,6 +608,113 @@ TEST(ScriptSandbox, AnEndlessLoopAtLoadAndASyntaxErrorNameTheirScriptAndLine) {
   expect_one(w, RuntimeCode::ScriptTimeout, {"L (Script)", "script line 3"});
   expect_one(w, RuntimeCode::ScriptException, {"X (Script)", "script line 3", "SyntaxError"});
   EXPECT_EQ(get<std::int32_t>(*w.rt, w.def("K"), "count"), 1);
+}
+
+// A host whose print() keeps the script's thread off the CPU for `ms` of wall time (it
+// sleeps), as a thread descheduled on a loaded machine is; everything else is the runtime's.
+class SleepyHost final : public ScriptHost {
+ public:
+  SleepyHost(ScriptHost& inner, int ms) : inner_(inner), ms_(ms) {}
+  double now() const override { return inner_.now(); }
+  void emit(int field, vrml::Value value) override { inner_.emit(field, std::move(value)); }
+  std::string world_url() const override { return inner_.world_url(); }
+  double frame_rate() const override { return inner_.frame_rate(); }
+  double speed() const override { return inner_.speed(); }
+  void set_description(std::string_view text) override { inner_.set_description(text); }
+  void print(std::string_view text) override {
+    std::this_thread::sleep_for(std::chrono::milliseconds(ms_));
+    inner_.print(text);
+  }
+  const vrml::Value* own_field(int index) const override { return inner_.own_field(index); }
+  std::optional<vrml::FieldType> member_type(const vrml::Node* node, std::string_view member,
+                                             bool write) const override {
+    return inner_.member_type(node, member, write);
+  }
+  const vrml::Value* read(const vrml::Node* node, std::string_view member) const override {
+    return inner_.read(node, member);
+  }
+  bool write(const vrml::Node* node, std::string_view member, vrml::Value value,
+             std::string& why) override {
+    return inner_.write(node, member, std::move(value), why);
+  }
+  bool add_route(const vrml::Node* from, std::string_view out, const vrml::Node* to,
+                 std::string_view in, std::string& why) override {
+    return inner_.add_route(from, out, to, in, why);
+  }
+  bool delete_route(const vrml::Node* from, std::string_view out, const vrml::Node* to,
+                    std::string_view in, std::string& why) override {
+    return inner_.delete_route(from, out, to, in, why);
+  }
+  bool create_vrml(std::string_view text, std::vector<vrml::Node*>& out,
+                   std::string& why) override {
+    return inner_.create_vrml(text, out, why);
+  }
+  void load_url(std::vector<std::string> urls, std::vector<std::string> parameters) override {
+    inner_.load_url(std::move(urls), std::move(parameters));
+  }
+
+ private:
+  ScriptHost& inner_;
+  int ms_;
+};
+
+// Duktape with each script's host a SleepyHost.
+class SleepyEngine final : public ScriptEngine {
+ public:
+  explicit SleepyEngine(int ms) : ms_(ms) {}
+  std::unique_ptr<ScriptInstance> load(const vrml::Node& node, std::string_view code,
+                                       std::string_view name, ScriptHost& host,
+                                       const ScriptLimits& limits,
+                                       ScriptFailure& failure) override {
+    hosts_.push_back(std::make_unique<SleepyHost>(host, ms_));
+    return duktape_->load(node, code, name, *hosts_.back(), limits, failure);
+  }
+  std::string_view name() const override { return duktape_->name(); }
+
+ private:
+  int ms_;
+  std::vector<std::unique_ptr<SleepyHost>> hosts_;
+  std::unique_ptr<ScriptEngine> duktape_ = make_duktape_engine();
+};
+
+// A call that spends 150 ms of wall time off the CPU, three times its limit, and then some
+// million bytecode steps (a few of the timeout checks, each 256K steps), is no timeout with
+// either meter: the CPU clock does not count the sleep, and the Steps meter (WebAssembly's, where
+// every clock is wall time) waits for the steps too. A meter of wall time alone fails here.
+TEST(ScriptSandbox, ACallOffTheCpuPastItsLimitIsNoTimeoutWithEitherMeter) {
+  for (const ScriptLimits::Meter meter : {ScriptLimits::Meter::Clock, ScriptLimits::Meter::Steps}) {
+    SleepyEngine engine(150);
+    RuntimeOptions o;
+    o.scripts = &engine;
+    o.script_limits.cpu_meter = meter;
+    World w = test::load(
+        "DEF S Script { eventIn SFTime go eventOut SFInt32 out\n"
+        "  url \"javascript: function go() { print('descheduled');\n"
+        "  var n = 0; for (var i = 0; i < 300000; i++) { n += i % 7; } out = n; }\" }\n",
+        o);
+    w.rt->advance(0);
+    ASSERT_TRUE(w.rt->post(w.def("S"), "go", 1.0));
+    w.rt->advance(1);
+    EXPECT_TRUE(w.rt->diagnostics().empty()) << int(meter) << ": " << w.rt->diagnostics()[0].detail;
+    EXPECT_EQ(get<std::int32_t>(*w.rt, w.def("S"), "out"), 899997) << int(meter);
+  }
+}
+
+// The Steps meter still ends an endless loop, at the default limit, with the same diagnostic as
+// the CPU clock (TheDefaultLimitsStopAnEndlessLoopAndAGigabyte).
+TEST(ScriptSandbox, WithTheStepsMeterAnEndlessLoopStillEnds) {
+  RuntimeOptions o;
+  o.script_limits.cpu_meter = ScriptLimits::Meter::Steps;
+  World w = load(std::string(kCounter) +
+                     "DEF L Script { eventIn SFTime go url \"javascript:\n"
+                     "function go() {\n  while (true) {}\n}\" }\n",
+                 o);
+  w.rt->advance(0);
+  tick(w, "L", 1);
+  tick(w, "L", 2);
+  expect_one(w, RuntimeCode::ScriptTimeout, {"L (Script)", "script line 3", "50 ms"});
+  EXPECT_EQ(get<std::int32_t>(*w.rt, w.def("K"), "count"), 2);
+  EXPECT_EQ(w.rt->scripts_running(), 1u);
 }
 
 // The Duktape engine behind a wrapper that keeps what shutdown() reported, since the runtime

@@ -26,7 +26,22 @@ namespace hanim::runtime {
 struct ScriptLimits {
   double cpu_ms_per_call = 50;           // initialize, one event, eventsProcessed, shutdown
   std::size_t memory_bytes = 64u << 20;  // the script's whole heap
+  // How Duktape measures cpu_ms_per_call. Clock: the thread's CPU clock, so time the thread
+  // spends descheduled does not count. Steps, for a platform without a CPU clock (WebAssembly,
+  // whose clocks are all wall time): the call times out once it has run both cpu_ms_per_call of
+  // wall time and the bytecode steps a fast core runs in cpu_ms_per_call
+  // (kScriptStepsPerMs), so a loaded machine never cuts a normal call short and an endless loop
+  // still ends. Auto: Clock where the platform has one, else Steps.
+  enum class Meter : std::uint8_t { Auto, Clock, Steps };
+  Meter cpu_meter = Meter::Auto;
 };
+
+// The Steps meter's rate, Duktape bytecode steps per millisecond: above the fastest rate measured
+// natively on the project's machine (855,000 a ms: `while (true) {}`, one jump a step; a loop
+// over a global variable ran 50,000), and WebAssembly runs them slower still, so no call that
+// fits in its CPU time is cut short by the steps; an endless loop of slow steps runs longer
+// than its limit before it ends (docs/PERFORMANCE.md, "Script CPU limit without a CPU clock").
+inline constexpr double kScriptStepsPerMs = 1e6;
 
 // How a call into a script ended.
 enum class ScriptOutcome : std::uint8_t {
