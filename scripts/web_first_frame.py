@@ -8,9 +8,14 @@ medians the milliseconds from navigation start to each of the element's performa
 (hanim-*: hanim-player.js sets them at each step of its start) and to the page's load event,
 with the resource timings of the wasm, world and motion fetches.
 
-Usage: scripts/web_first_frame.py [--rounds N] [--query QUERY] [BUILD_WEB]
+Usage: scripts/web_first_frame.py [--rounds N] [--query QUERY] [--settle S] [--flag F]... [BUILD_WEB]
   QUERY: the page's query string (default: the sample world and walk, 320 x 240, debug, as
   web_player_test.py opens it).
+  --settle S: wait S seconds after the browser has started (its about:blank drawn) before the
+  page is opened, so that the browser's own start (its GPU process drawing its first frames on
+  SwiftShader) is not inside the page's time: a page opened in a running browser. Default 0
+  (opened at once, as before).
+  --flag F: one more Chromium flag (repeatable), e.g. --flag=--disable-gpu-compositing.
 """
 import argparse
 import json
@@ -18,6 +23,7 @@ import os
 import pathlib
 import statistics
 import sys
+import time
 
 root = pathlib.Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(root / "tests" / "viewer" / "web"))
@@ -43,6 +49,8 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("build_web", nargs="?", default=str(root / "build-web"))
     ap.add_argument("--rounds", type=int, default=5)
+    ap.add_argument("--settle", type=float, default=0)
+    ap.add_argument("--flag", action="append", default=[])
     ap.add_argument("--query", default="world=worlds/figure.wrl&motion=worlds/walk.bvh"
                     "&width=320&height=240&debug")
     a = ap.parse_args()
@@ -53,7 +61,11 @@ def main():
     rounds = []
     with cdp.serve(build) as base:
         for i in range(a.rounds):
-            with cdp.Browser(width=800, height=600, timeout=60, lifetime=120) as b:
+            with cdp.Browser(width=800, height=600, timeout=60, lifetime=120,
+                             extra_flags=a.flag) as b:
+                if a.settle > 0:
+                    b.eval("new Promise(r => requestAnimationFrame(() => r(0)))")
+                    time.sleep(a.settle)
                 b.open(f"{base}index.html?{a.query}")
                 b.wait_for("window.hanimEvents && window.hanimEvents.some("
                            "e => e.type === 'ready' || e.type === 'error')")
@@ -65,7 +77,7 @@ def main():
     keys = sorted({k for r in rounds for k in r if r[k] is not None},
                   key=lambda k: statistics.median(r[k] for r in rounds if r.get(k) is not None))
     print(f"medians of {a.rounds} rounds (ms after navigation start; load average "
-          f"{os.getloadavg()[0]:.1f}):")
+          f"{os.getloadavg()[0]:.1f}; settle {a.settle:g} s; flags {a.flag or 'none'}):")
     for k in keys:
         vals = [r[k] for r in rounds if r.get(k) is not None]
         print(f"  {k:28s} {statistics.median(vals):7.0f}   (min {min(vals):.0f}, max "

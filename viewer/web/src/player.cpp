@@ -369,6 +369,10 @@ HANIM_API int hp_attach(Player* p, const char* selector, int width, int height, 
     attrs.depth = true;
     attrs.antialias = false;  // as hanim-view --headless (1 sample): the same pixels
     attrs.preserveDrawingBuffer = preserve != 0;
+    // The renderer uses WebGL 2's core only. emscripten's default enables every extension the
+    // context offers, one synchronous round trip to the GPU process each: about 65 waits, 200
+    // of the 300 ms this call took before the first frame (docs/PERFORMANCE.md, first frame).
+    attrs.enableExtensionsByDefault = false;
     const EMSCRIPTEN_WEBGL_CONTEXT_HANDLE ctx = emscripten_webgl_create_context(selector, &attrs);
     if (ctx <= 0) {
       pl.message = "this browser gives no WebGL 2 context";
