@@ -29,8 +29,8 @@ add_test(NAME web.text
 set_tests_properties(web.text PROPERTIES LABELS web TIMEOUT 1200 RUN_SERIAL TRUE)
 
 # web.script (label web): a world's VRML Scripts in the page's own JavaScript engine (the scripts
-# attribute) against the desktop's goldens, and a Script's exception as its diagnostic in either
-# engine (web_script_test.py). The same build directory: serial.
+# attribute) against the desktop's goldens, a Script's exception as its diagnostic, and the
+# sandboxed engine's CPU limit under a slowed CPU (web_script_test.py). The same build directory: serial.
 add_test(NAME web.script
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_LIST_DIR}/web_script_test.py ${PROJECT_SOURCE_DIR}
           ${PROJECT_SOURCE_DIR}/build-web)

@@ -17,6 +17,11 @@ runtime::make_page_engine, script_page.js) or "sandboxed" (Duktape in the module
 - A Script that throws (fixtures/script_throws.wrl), in the page's engine, gives the runtime's
   script-exception as an error event at each call, with the script's line (from the page's
   stack) and the page engine's ReferenceError, and the world is drawn all the same.
+- The sandboxed engine's CPU limit in wasm, where the page has no CPU clock (the limit counts
+  Duktape's bytecode steps beside the wall time: runtime ScriptLimits::Meter::Steps): with the
+  page's CPU slowed 20 times (DevTools' CPU throttling), fixtures/script_budget.wrl's Busy, whose
+  calls take several times the 50 ms limit of wall time so slowed, never times out, and its
+  Endless (an endless loop) does, once, with the 50 ms diagnostic.
 
 Usage: web_script_test.py SOURCE_DIR [BUILD_WEB_DIR]
 """
@@ -67,6 +72,7 @@ def main():
         for w in WORLDS:
             shutil.copy(source / "tests" / "render" / "data" / f"{w}.wrl", root / "worlds")
         shutil.copy(HERE / "fixtures" / "script_throws.wrl", root / "worlds")
+        shutil.copy(HERE / "fixtures" / "script_budget.wrl", root / "worlds")
         with cdp.serve(root) as base, \
                 cdp.Browser(width=800, height=600, timeout=60, lifetime=300) as browser:
             for w in WORLDS:
@@ -109,6 +115,24 @@ def main():
                 "noSuchThing" in e["message"] and "Broken" in e["message"] for e in thrown)
             if not ok:
                 failures.append("script_throws")
+
+            browser.send("Emulation.setCPUThrottlingRate", {"rate": 20})
+            try:
+                open_world(browser, base, "script_budget", "sandboxed")
+                browser.eval("player.debugFrame(0.5), player.debugFrame(1), 0")
+                errs = errors(browser)
+                drawn = browser.eval("player._status().drawn")
+            finally:
+                browser.send("Emulation.setCPUThrottlingRate", {"rate": 1})
+            engine = browser.eval("player.scripts")
+            print(f"web_script_test: script_budget, scripts {engine}, CPU / 20: drawn {drawn}; "
+                  f"errors {errs}")
+            timeouts = [e for e in errs if e.get("code") == "script-timeout"]
+            ok = (engine == "sandboxed" and drawn == 3 and len(timeouts) == 1 and
+                  len(errs) == 1 and "Endless" in timeouts[0]["message"] and
+                  "50 ms" in timeouts[0]["message"])
+            if not ok:
+                failures.append("script_budget")
         if failures:
             fail(f"Scripts in the page failed in {failures} (the page's pictures are in "
                  f"{tempfile.gettempdir()}/hanim-web-*.png)")
