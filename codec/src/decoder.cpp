@@ -99,8 +99,7 @@ bool copy_raw(const std::uint8_t* src, std::size_t frames, float* out, std::size
 
 }  // namespace
 
-Decoder::Decoder(const Limits& limits)
-    : limits_(limits), plan_(std::make_unique<detail::DefinitionPlan>()) {}
+Decoder::Decoder(const Limits& limits) : limits_(limits) {}
 Decoder::~Decoder() = default;
 Decoder::Decoder(Decoder&&) noexcept = default;
 Decoder& Decoder::operator=(Decoder&&) noexcept = default;
@@ -174,6 +173,7 @@ DecodeEvent Decoder::next() {
     pending_block_ = false;
     return DecodeEvent::Block;
   }
+  if (queued_ < queue_.size()) return pop_queued();
   const std::size_t max_payload = std::min(limits_.max_payload_bytes, kMaxPayloadBytes);
   for (;;) {
     scan();
@@ -225,7 +225,7 @@ DecodeEvent Decoder::next() {
     pos_ += size;
     // Versions 1 and 2 differ only in the keyed segment, 2 and 3 only in the definition's
     // layout, 3 and 4 in the keyed segment again: each packet is read by its own.
-    if (header->version < kOldestFormatVersion || header->version > kFormatVersion)
+    if (header->version < kOldestFormatVersion || header->version > kNewestFormatVersion)
       return fail(ErrorCode::UnsupportedVersion, offset, size);
     if (header->reserved != 0) return fail(ErrorCode::BadHeader, offset, size);
     switch (static_cast<PacketType>(header->type)) {
@@ -233,6 +233,7 @@ DecodeEvent Decoder::next() {
         if (auto ev = on_definition(payload, header->version, offset, size)) return *ev;
         continue;  // the definition in force, sent again
       case PacketType::Data:
+        if (header->version >= kFormatVersion5) return on_scene_data(payload, offset, size);
         return on_data(payload, header->version, offset, size);
     }
     return fail(ErrorCode::UnknownPacketType, offset, size);
@@ -246,7 +247,7 @@ std::size_t Decoder::drain(DecoderSink& sink) {
       case DecodeEvent::NeedInput:
         return blocks;
       case DecodeEvent::Definition:
-        sink.on_definition(*def_);
+        sink.on_character_definition(character_, *def_);
         break;
       case DecodeEvent::Block:
         sink.on_block(*def_, block_);
@@ -259,22 +260,12 @@ std::size_t Decoder::drain(DecoderSink& sink) {
   }
 }
 
-std::optional<DecodeEvent> Decoder::on_definition(std::span<const std::uint8_t> payload,
-                                                  std::uint8_t version, std::uint64_t offset,
-                                                  std::size_t size) {
-  Result<StreamDefinition> parsed = parse_definition_payload(payload, limits_, version);
-  if (!parsed) return fail(parsed.error(), offset, size);
-  if (def_ && *def_ == parsed.value()) return std::nullopt;
-  // Timestamps count frames at the definition's rate; a new rate starts a new timeline.
-  if (!def_ || def_->rate != parsed->rate) have_last_ = false;
-  def_ = std::move(parsed).value();
-  plan_->build(*def_);
-  return DecodeEvent::Definition;
-}
-
 DecodeEvent Decoder::on_data(std::span<const std::uint8_t> payload, std::uint8_t version,
                              std::uint64_t offset, std::size_t size) {
-  if (!def_) return fail(ErrorCode::NoDefinition, offset, size);
+  // Versions 1 to 4 carry one character's blocks: character 0's.
+  if (characters_.empty() || !characters_[0]->def)
+    return fail(ErrorCode::NoDefinition, offset, size);
+  select(0);
   if (payload.size() < kBlockHeaderBytes) return fail(ErrorCode::LengthMismatch, offset, size);
   const std::uint8_t* p = payload.data();
   const std::uint64_t first = detail::load_u64(p);
@@ -298,6 +289,8 @@ DecodeEvent Decoder::on_data(std::span<const std::uint8_t> payload, std::uint8_t
   block_.frame_count = frames;
   block_.values_per_frame = plan_->values_per_frame;
   block_.format_version = version;
+  block_.character = 0;
+  block_.last_in_packet = true;
   block_.packet_bytes = size;
   block_.payload_bytes = payload.size() - kBlockHeaderBytes;
   const std::uint64_t gap = have_last_ ? first - next_frame_ : 0;

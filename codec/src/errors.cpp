@@ -28,6 +28,15 @@ constexpr core::CodeText<ErrorCode> kRows[] = {
     {ErrorCode::BlocksMissing, "blocks-missing", "frames missing before this block"},
     {ErrorCode::InvalidFrame, "invalid-frame", "frame has the wrong size or a non-finite value"},
     {ErrorCode::InvalidArgument, "invalid-argument", "invalid argument"},
+    {ErrorCode::CharacterOutOfRange, "character-out-of-range",
+     "character id not below the definition's character count"},
+    {ErrorCode::UnknownCharacter, "unknown-character", "block for a character the stream lacks"},
+    {ErrorCode::MissingCharacterDefinition, "missing-character-definition",
+     "block for a character without a definition"},
+    {ErrorCode::DuplicateCharacter, "duplicate-character",
+     "character defined or sent twice under one id"},
+    {ErrorCode::InconsistentCharacter, "inconsistent-character",
+     "character definition disagrees with the other characters"},
 };
 
 constexpr core::CodeTable kCodes(kRows);

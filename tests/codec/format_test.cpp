@@ -28,7 +28,7 @@ TEST(codec_ErrorCodes, NamesAndTextsAreUniqueAndSet) {
     EXPECT_TRUE(names.insert(code_name(code)).second) << code_name(code);
     EXPECT_TRUE(texts.insert(message_text(code)).second) << message_text(code);
   }
-  EXPECT_EQ(names.size(), 20u);
+  EXPECT_EQ(names.size(), 25u);
   EXPECT_EQ(code_name(ErrorCode::PayloadCrcMismatch), "payload-crc-mismatch");
   EXPECT_EQ(message_text(ErrorCode::Truncated), "stream ended inside a packet");
   EXPECT_EQ(code_name(static_cast<ErrorCode>(999)), "unknown");

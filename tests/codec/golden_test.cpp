@@ -139,6 +139,7 @@ TEST(codec_Golden, FilesAreTheOnesFirstWritten) {
       {"golden_v2_keyed.hms", 4644, 0x2ee6c287},  // bit-packed keyed (fbda369's layout)
       {"golden_v3_keyed.hms", 4219, 0x6e50e194},  // compact definition (issue 17)
       {"golden_v4_keyed.hms", 4108, 0xbcea0da1},  // compact keyed fields (issue 17)
+      {"golden_v5_scene.hms", 5916, 0x40dc90a0},  // three characters in one stream (issue 17)
   };
   std::size_t files = 0;
   for (const auto& e : std::filesystem::directory_iterator(golden_path(""))) {

@@ -2,11 +2,12 @@
 // from FORMAT.md itself; version 4's is the same) and of the keyed segment of versions 2 and 3
 // (0x40 keyed-quat, 0x41 keyed-vec) and of version 4 (6.2.7) written from docs/FORMAT.md
 // section 6.2 alone: bit by bit, in double precision, no
-// shortcuts. The library's decoder must agree with it on the golden stream and on streams that use
-// every feature of the layout (constant channels, two keys, gaps, both prediction orders, escapes,
-// relative keys dropping another component than w, long blocks), and must refuse exactly the
-// damaged segments it refuses. If this test fails after a change of the decoder, FORMAT.md 6.2 no
-// longer describes it.
+// shortcuts. Also version 5's container of several characters (4.3 and 5.1), read from the same
+// pages: the definitions per character and the data packets' blocks. The library's decoder must
+// agree with it on the golden stream and on streams that use every feature of the layout (constant
+// channels, two keys, gaps, both prediction orders, escapes, relative keys dropping another
+// component than w, long blocks), and must refuse exactly the damaged segments it refuses. If this
+// test fails after a change of the decoder, FORMAT.md 6.2 no longer describes it.
 #include <gtest/gtest.h>
 
 #include <array>
@@ -647,6 +648,102 @@ TEST(codec_KeyedSpec, BadBlocksAreWhatFormatMdSays) {
     EXPECT_GT(bad, 100);  // both outcomes occur
     EXPECT_GT(good, 100);
   }
+}
+
+// 4.3 and 5.1: the version 5 golden (three characters: two keyed, one in the paper's mode),
+// packet by packet as FORMAT.md lays them out. Each keyed block decodes by 6.2.7 to what the
+// library gives for that character; the paper's block has section 5's fixed size.
+TEST(codec_KeyedSpec, VersionFiveSceneReadsAsFormatMdSays) {
+  const auto path = std::filesystem::path(HANIM_TEST_DATA) / "codec" / "golden_v5_scene.hms";
+  std::ifstream in(path, std::ios::binary);
+  const Bytes golden{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  ASSERT_FALSE(golden.empty()) << path;
+  Decoder dec;
+  dec.set_rotation_output(RotationOutput::Quaternion);
+  t::Decoded lib;
+  dec.push(golden);
+  dec.finish();
+  t::collect(dec, lib);
+  ASSERT_TRUE(lib.errors.empty());
+  std::vector<std::vector<const DecodedBlock*>> lib_blocks(3);
+  for (const DecodedBlock& b : lib.blocks) {
+    ASSERT_LT(b.character, 3);
+    lib_blocks[b.character].push_back(&b);
+  }
+
+  auto var = [](std::span<const std::uint8_t> p, std::size_t& at) {
+    std::uint64_t v = 0;
+    for (int i = 0; i < 5; ++i) {
+      EXPECT_LT(at, p.size());
+      const std::uint8_t b = p[at++];
+      v |= std::uint64_t(b & 0x7F) << (7 * i);
+      if (!(b & 0x80)) return v;
+    }
+    ADD_FAILURE() << "a LEB128 field over 5 bytes";
+    return v;
+  };
+  std::vector<std::optional<StreamDefinition>> defs;
+  std::vector<std::size_t> seen_blocks(3, 0);
+  std::uint64_t last_first = 0;
+  std::size_t packets = 0;
+  Features seen;
+  for (const t::PacketSpan& ps : t::packet_spans(golden)) {
+    const auto p =
+        std::span(golden).subspan(ps.offset + kPacketHeaderBytes, ps.size - kPacketHeaderBytes);
+    EXPECT_EQ(golden[ps.offset + 4], 5);  // every packet is labelled version 5
+    if (ps.type == std::uint8_t(PacketType::ChannelDefinition)) {
+      // 4.3: character u8, count u8, then 4.2's payload.
+      const std::size_t character = p[0], count = p[1];
+      EXPECT_EQ(count, 3u);
+      ASSERT_LT(character, count);
+      defs.resize(count);
+      defs[character] = reference_definition_v3(p.subspan(2));
+      ASSERT_TRUE(defs[character].has_value());
+      EXPECT_EQ(describe(*defs[character]), describe(lib.definitions[character]));
+      continue;
+    }
+    // 5.1: first frame u64, block count u8, blocks: character u8, definition id, frame count
+    // and body length (LEB128), body.
+    ++packets;
+    std::uint64_t first = 0;
+    for (int i = 0; i < 8; ++i) first |= std::uint64_t(p[std::size_t(i)]) << (8 * i);
+    EXPECT_TRUE(packets == 1 || first > last_first);
+    last_first = first;
+    const std::size_t blocks = p[8];
+    std::size_t at = 9;
+    for (std::size_t b = 0; b < blocks; ++b) {
+      const std::size_t character = p[at++];
+      ASSERT_LT(character, defs.size());
+      ASSERT_TRUE(defs[character].has_value());
+      const StreamDefinition& def = *defs[character];
+      EXPECT_EQ(var(p, at), def.id);
+      const std::size_t frames = var(p, at);
+      const std::size_t length = var(p, at);
+      ASSERT_LE(at + length, p.size());
+      const auto body = p.subspan(at, length);
+      at += length;
+      ASSERT_LT(seen_blocks[character], lib_blocks[character].size());
+      const DecodedBlock& got = *lib_blocks[character][seen_blocks[character]++];
+      EXPECT_EQ(got.first_frame, first);
+      ASSERT_EQ(got.frame_count, frames);
+      if (!has_variable_channels(def)) {
+        std::size_t fixed = 0;
+        for (const Channel& c : def.channels) fixed += channel_data_size(def, c);
+        EXPECT_EQ(length, fixed);
+        continue;
+      }
+      for (const Channel& c : def.channels) ASSERT_TRUE(is_variable(c.compression));
+      const auto want = reference_decode(def, body, frames, seen, kFormatVersion4);
+      ASSERT_TRUE(want.has_value());
+      ASSERT_EQ(got.values.size(), want->size());
+      for (std::size_t i = 0; i < want->size(); ++i)
+        ASSERT_NEAR(got.values[i], (*want)[i], 2e-6 * std::max(1.0, std::fabs((*want)[i])))
+            << "character " << character << " value " << i;
+    }
+    EXPECT_EQ(at, p.size());  // nothing after the last block
+  }
+  EXPECT_EQ(packets, 3u);
+  for (std::size_t c = 0; c < 3; ++c) EXPECT_EQ(seen_blocks[c], lib_blocks[c].size());
 }
 
 }  // namespace

@@ -215,7 +215,7 @@ TEST(codec_Robustness, OversizedLengthField) {
 TEST(codec_Robustness, OtherVersionIsSkippedWhole) {
   const Bytes s = small_stream();
   for (const std::uint8_t version :
-       {std::uint8_t(0), std::uint8_t(kFormatVersion + 1), std::uint8_t(255)}) {
+       {std::uint8_t(0), std::uint8_t(kNewestFormatVersion + 1), std::uint8_t(255)}) {
     const Bytes other = packet(PacketType::Data, payload_of(s, 1), version);
     const t::Decoded d = t::decode_all(concat({reassemble(s, {0}), other, reassemble(s, {2})}));
     EXPECT_EQ(d.kinds, (std::vector<K>{K::Definition, K::Error, K::Block})) << int(version);

@@ -100,8 +100,8 @@ std::vector<StreamCase> stream_cases() {
   c.push_back({"bytes that are not a packet between two packets", garbage, {}});
   std::vector<std::uint8_t> v3;
   codec::append_packet(codec::PacketType::Data, std::span(ps[1]).subspan(codec::kPacketHeaderBytes),
-                       v3, codec::kFormatVersion + 1);
-  c.push_back({"a packet of format version 4 (this reader reads 1 to 3)", join({ps[0], v3}), {}});
+                       v3, codec::kNewestFormatVersion + 1);
+  c.push_back({"a packet of format version 6 (this reader reads 1 to 5)", join({ps[0], v3}), {}});
   std::vector<std::uint8_t> unknown;
   const std::uint8_t body[4] = {1, 2, 3, 4};
   codec::append_packet(static_cast<codec::PacketType>(9), body, unknown);

@@ -11,7 +11,7 @@
 
 namespace {
 struct Trace {
-  std::vector<std::uint64_t> blocks;  // first_frame of each block
+  std::vector<std::uint64_t> blocks;  // first_frame and character of each block
   std::vector<float> values;
 };
 
@@ -25,6 +25,7 @@ Trace run(std::span<const std::uint8_t> bytes, std::size_t chunk_seed) {
     for (hanim::codec::DecodeEvent e; (e = d.next()) != hanim::codec::DecodeEvent::NeedInput;) {
       if (e == hanim::codec::DecodeEvent::Block) {
         t.blocks.push_back(d.block().first_frame);
+        t.blocks.push_back(d.block().character);
         t.values.insert(t.values.end(), d.block().values.begin(), d.block().values.end());
       }
     }

@@ -36,9 +36,15 @@ struct DecodedBlock {
   std::vector<float> values;
   std::size_t packet_bytes = 0;   // the whole packet as received
   std::size_t payload_bytes = 0;  // its channel data (what Table 1 counts)
-  // The format version of its packet (kOldestFormatVersion..kFormatVersion): how its keyed
-  // segment was laid out.
+  // The format version of its packet (kOldestFormatVersion..kNewestFormatVersion): how its
+  // keyed segment was laid out.
   std::uint8_t format_version = 0;
+  // The character (humanoid) it moves: 0 in a stream of one (versions 1 to 4); in a version 5
+  // stream the block's character id (FORMAT.md 5.1).
+  std::uint8_t character = 0;
+  // False when more blocks of the same data packet (other characters, same first frame) follow
+  // this one; a player shows a frame of every character once the last one came.
+  bool last_in_packet = true;
 
   std::span<const float> frame(std::size_t f) const {
     return {values.data() + f * values_per_frame, values_per_frame};
@@ -67,6 +73,11 @@ class DecoderSink {
  public:
   virtual ~DecoderSink() = default;
   virtual void on_definition(const StreamDefinition& /*definition*/) {}
+  // A definition of `character` (0 in a one-character stream); by default on_definition.
+  virtual void on_character_definition(std::uint8_t /*character*/,
+                                       const StreamDefinition& definition) {
+    on_definition(definition);
+  }
   virtual void on_block(const StreamDefinition& definition, const DecodedBlock& block) = 0;
   virtual void on_error(const StreamError& /*error*/) {}
 };
@@ -91,9 +102,16 @@ class Decoder {
   // Calls next() until NeedInput, passing each event to `sink`. Returns the number of blocks.
   std::size_t drain(DecoderSink& sink);
 
-  // The definition in force, or null before the first valid one (data is skipped until then).
-  // Owned by the decoder; valid until next() returns Definition again or reset().
-  const StreamDefinition* definition() const { return def_ ? &*def_ : nullptr; }
+  // The definition in force of character(), or null before the first valid one (data is
+  // skipped until then). Owned by the decoder; valid until next() returns Definition again or
+  // reset().
+  const StreamDefinition* definition() const { return def_; }
+  // Several characters (format version 5): the character of the last Definition or Block event
+  // (0 in a one-character stream), the character count in force (0 before any definition, 1 for
+  // versions 1 to 4), and the definition in force of character `c` (null when none).
+  std::uint8_t character() const { return character_; }
+  std::size_t character_count() const { return characters_.size(); }
+  const StreamDefinition* definition(std::size_t c) const;
   // The last decoded block, valid after next() returned Block (until the next call).
   const DecodedBlock& block() const { return block_; }
   // The last error, valid after next() returned Error.
@@ -118,6 +136,11 @@ class Decoder {
                                            std::size_t size);
   DecodeEvent on_data(std::span<const std::uint8_t> payload, std::uint8_t version,
                       std::uint64_t offset, std::size_t size);
+  // Version 5 (scene.cpp): a data packet's blocks, decoded at once into queue_.
+  DecodeEvent on_scene_data(std::span<const std::uint8_t> payload, std::uint64_t offset,
+                            std::size_t size);
+  DecodeEvent pop_queued();
+  void select(std::uint8_t character);
   bool decode_channels(const std::uint8_t* data, std::size_t frames,
                        std::span<const std::uint8_t> segment, std::uint8_t version);
   bool decode_fixed(const detail::ChannelPlanRef& ch, const std::uint8_t* data, std::size_t frames);
@@ -134,8 +157,24 @@ class Decoder {
   ErrorCode drop_code_ = ErrorCode::Ok;
   std::uint64_t drop_start_ = 0;
 
-  std::optional<StreamDefinition> def_;
-  std::unique_ptr<detail::DefinitionPlan> plan_;
+  // One slot per character of the count in force (one for versions 1 to 4); def_ and plan_
+  // point into the slot of character_, whose blocks are being decoded or returned.
+  struct Character {
+    std::optional<StreamDefinition> def;
+    std::unique_ptr<detail::DefinitionPlan> plan;
+  };
+  std::vector<std::unique_ptr<Character>> characters_;
+  std::uint8_t character_ = 0;
+  const StreamDefinition* def_ = nullptr;
+  detail::DefinitionPlan* plan_ = nullptr;
+  // A version 5 data packet's events (its blocks and the errors of those it lost), in order.
+  struct Queued {
+    DecodeEvent event = DecodeEvent::Error;
+    StreamError error;
+    DecodedBlock block;
+  };
+  std::vector<Queued> queue_;
+  std::size_t queued_ = 0;  // the next one to return
   bool have_last_ = false;
   std::uint64_t next_frame_ = 0;  // first timestamp not yet covered
   bool pending_block_ = false;    // a BlocksMissing warning was returned; the block comes next

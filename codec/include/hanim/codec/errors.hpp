@@ -40,6 +40,15 @@ enum class ErrorCode : std::uint16_t {
   // Caller errors of the encoder and helpers.
   InvalidFrame = 40,  // a frame with the wrong number of values or a non-finite value
   InvalidArgument,    // an argument outside what the function accepts (see its comment)
+  // Several characters in one stream (format version 5). Each costs only the definition or the
+  // block it is about: the other characters keep decoding.
+  CharacterOutOfRange = 50,    // a definition whose character id is not below its count
+  UnknownCharacter,            // a block for a character id at or over the count in force
+  MissingCharacterDefinition,  // a block for a character whose definition has not arrived
+  DuplicateCharacter,     // two blocks of one character in a packet, or a changed definition that
+                          // kept its definition id
+  InconsistentCharacter,  // a definition whose count, rate or block length differ from the
+                          // other characters' in force
 };
 
 // The fixed message text of a code, e.g. "payload check failed".

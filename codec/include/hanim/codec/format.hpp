@@ -30,10 +30,19 @@ inline constexpr std::uint8_t kFormatVersion1 = 1;
 inline constexpr std::uint8_t kFormatVersion2 = 2;
 inline constexpr std::uint8_t kFormatVersion3 = 3;
 inline constexpr std::uint8_t kFormatVersion4 = 4;
-// The newest version, the one Encoder writes for a definition with keyed channels.
+// Version 5 is the container of several characters (humanoids) in one stream (FORMAT.md 4.3,
+// 5.1): a definition names its character and the character count, a data packet holds one
+// block per character. A block's bytes (channel data, keyed segment) are version 4's. Written by
+// scene.hpp's writers only; one-character streams stay version 4 (or 1).
+inline constexpr std::uint8_t kFormatVersion5 = 5;
+inline constexpr std::uint8_t kSceneFormatVersion = kFormatVersion5;
+// The version Encoder writes for a definition with keyed channels (one character).
 inline constexpr std::uint8_t kFormatVersion = kFormatVersion4;
 // The versions Decoder reads; a packet of any other is skipped as UnsupportedVersion.
 inline constexpr std::uint8_t kOldestFormatVersion = kFormatVersion1;
+inline constexpr std::uint8_t kNewestFormatVersion = kFormatVersion5;
+// Characters of a version 5 stream: ids 0..count-1, count 1..kMaxCharacters.
+inline constexpr std::size_t kMaxCharacters = 255;
 inline constexpr std::size_t kPacketHeaderBytes = 20;
 inline constexpr std::size_t kBlockHeaderBytes = 12;  // timestamp, definition id, frame count
 // A payload length over this is never accepted, whatever Limits says (16 MiB).
