@@ -73,6 +73,24 @@ ErrorCode append_scene_data(std::uint64_t first_frame, std::span<const SceneBloc
   return append_packet(PacketType::Data, payload, out, kSceneFormatVersion);
 }
 
+bool scene_data_extent(std::span<const std::uint8_t> payload, std::uint64_t& first_frame,
+                       std::uint32_t& frame_count) {
+  detail::Reader r(payload);
+  first_frame = r.u64();
+  const std::uint8_t count = r.u8();
+  frame_count = 0;
+  for (std::size_t b = 0; b < count; ++b) {
+    std::uint32_t id = 0, frames = 0, length = 0;
+    (void)r.u8();
+    if (!get_var(r, 0xFFFF, id) || !get_var(r, 0xFFFF, frames) ||
+        !get_var(r, std::uint32_t(std::min<std::size_t>(r.remaining(), UINT32_MAX)), length))
+      return false;
+    (void)r.take(length);
+    if (frames <= kMaxFramesPerBlock) frame_count = std::max(frame_count, frames);
+  }
+  return r.at_end() && count > 0;
+}
+
 Result<SceneStream> join_streams(std::span<const std::vector<std::uint8_t>> streams,
                                  const Limits& limits) {
   if (streams.empty() || streams.size() > kMaxCharacters) return ErrorCode::InvalidArgument;

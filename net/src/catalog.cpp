@@ -7,8 +7,10 @@
 #include <fstream>
 #include <iterator>
 #include <map>
+#include <optional>
 
 #include "hanim/codec/decoder.hpp"
+#include "hanim/codec/scene.hpp"
 #include "hanim/core/file.hpp"
 #include "hanim/hanim/eval.hpp"
 #include "hanim/hanim/motion_file.hpp"
@@ -54,22 +56,31 @@ bool describe(const std::vector<std::uint8_t>& bytes, Representation& info, Pack
     error = "not a well-formed stream (a definition first, whole packets)";
     return false;
   }
+  // The first slice: the definition, or every character's (format version 5), read as a
+  // decoder reads them (each packet's layout is its version's).
   const PacketRef& p = index.packets[0];
-  // The payload's layout is the packet's version's (3 differs from 1 and 2).
-  const auto header = codec::parse_packet_header(std::span(bytes).subspan(p.offset, p.size));
-  auto def =
-      codec::parse_definition_payload(std::span(bytes).subspan(p.offset + codec::kPacketHeaderBytes,
-                                                               p.size - codec::kPacketHeaderBytes),
-                                      {}, header ? header.value().version : 0);
-  if (!header || !def) {
+  codec::Decoder decoder;
+  decoder.push(std::span(bytes).subspan(p.offset, p.size));
+  decoder.finish();
+  codec::StreamDefinition all;  // every character's channels, for the summary
+  std::optional<codec::StreamDefinition> def;
+  for (codec::DecodeEvent e; (e = decoder.next()) != codec::DecodeEvent::NeedInput;) {
+    if (e == codec::DecodeEvent::Error) def.reset();
+    if (e != codec::DecodeEvent::Definition) break;
+    if (!def) def = *decoder.definition();
+    const auto& ch = decoder.definition()->channels;
+    all.channels.insert(all.channels.end(), ch.begin(), ch.end());
+  }
+  if (!def) {
     error = "bad channel definition";
     return false;
   }
+  info.characters = std::uint32_t(std::max<std::size_t>(1, decoder.character_count()));
   info.frames_per_block = def->frames_per_block;
   info.frame_rate = def->rate.fps();
   info.block_seconds = def->frames_per_block / info.frame_rate;
-  info.channels = std::uint32_t(def->channels.size());
-  info.compression = compression_summary(*def);
+  info.channels = std::uint32_t(all.channels.size());
+  info.compression = compression_summary(all);
   info.bytes = bytes.size();
   info.blocks = 0;
   std::uint64_t end = 0;
@@ -243,6 +254,66 @@ bool load_stored_stream(const std::string& path, const std::vector<Representatio
   return true;
 }
 
+bool load_stored_scene(const std::vector<std::string>& paths,
+                       const std::vector<RepresentationSpec>& specs, double max_seconds,
+                       StoredStream& out, std::string& error,
+                       const std::function<void(const StoreProgress&)>& progress) {
+  if (paths.size() == 1)
+    return load_stored_stream(paths[0], specs, max_seconds, out, error, progress);
+  out = {};
+  if (paths.empty() || paths.size() > codec::kMaxCharacters) {
+    error = "a scene has 1 to " + std::to_string(codec::kMaxCharacters) + " clips";
+    return false;
+  }
+  std::vector<StoredStream> clips(paths.size());
+  for (std::size_t i = 0; i < paths.size(); ++i) {
+    std::error_code ec;
+    const bool motion =
+        !fs::is_directory(paths[i], ec) &&
+        !(paths[i].size() > 4 && paths[i].compare(paths[i].size() - 4, 4, ".hms") == 0);
+    if (!motion) {
+      error = paths[i] + ": a scene is made of motion files (BVH or VRML), not streams";
+      return false;
+    }
+    if (!load_stored_stream(paths[i], specs, max_seconds, clips[i], error, progress)) {
+      error = paths[i] + ": " + error;
+      return false;
+    }
+  }
+  out.name = clips[0].name + "-scene";
+  if (out.name.size() > 64 || !safe_name(out.name)) out.name = "scene";
+  out.skeleton_bvh = clips[0].skeleton_bvh;
+  for (const StoredStream& c : clips) {
+    out.duration_s = std::max(out.duration_s, c.duration_s);
+    out.skeletons_bvh.push_back(c.skeleton_bvh);
+  }
+  for (std::size_t r = 0; r < specs.size(); ++r) {
+    std::vector<std::vector<std::uint8_t>> streams;
+    double worst = 0;
+    for (const StoredStream& c : clips) {
+      streams.push_back(c.reps[r].bytes);
+      const double e = c.reps[r].info.max_error_mm;
+      worst = worst < 0 || e < 0 ? -1 : std::max(worst, e);
+    }
+    auto joined = codec::join_streams(streams);
+    if (!joined) {
+      error = specs[r].id + ": the clips do not join into one stream: " +
+              std::string(codec::message_text(joined.error()));
+      return false;
+    }
+    StoredRepresentation rep;
+    rep.bytes = std::move(joined->bytes);
+    if (!describe(rep.bytes, rep.info, rep.index, error)) return false;
+    const Representation& first = clips[0].reps[r].info;
+    rep.info.id = rep.info.url = first.id;
+    rep.info.mode = first.mode;
+    rep.info.target = first.target;
+    rep.info.max_error_mm = worst;  // the worst character's
+    out.reps.push_back(std::move(rep));
+  }
+  return true;
+}
+
 Manifest stored_manifest(const StoredStream& s, std::uint32_t lead_blocks,
                          const std::string& url_suffix) {
   Manifest m;
@@ -270,6 +341,11 @@ bool write_packed(const StoredStream& s, const std::string& dir, std::string& er
     if (!put(r.info.id + ".hms", r.bytes.data(), r.bytes.size())) return false;
   if (!s.skeleton_bvh.empty() && !put("skeleton.bvh", s.skeleton_bvh.data(), s.skeleton_bvh.size()))
     return false;
+  // A scene: character i's skeleton as skeleton-I.bvh too.
+  for (std::size_t i = 0; i < s.skeletons_bvh.size(); ++i)
+    if (!s.skeletons_bvh[i].empty() && !put("skeleton-" + std::to_string(i) + ".bvh",
+                                            s.skeletons_bvh[i].data(), s.skeletons_bvh[i].size()))
+      return false;
   const std::string json = manifest_to_json(stored_manifest(s, 2, ".hms"));
   return put("manifest.json", json.data(), json.size());
 }

@@ -133,6 +133,25 @@ struct Buffered {
   std::size_t vpf = 0;
   std::vector<float> values;
   std::string rep;
+  // A stream of several characters (format version 5): every character's block of the packet
+  // (values above then empty). A block shorter than `count` holds its last frame.
+  struct Part {
+    std::uint8_t character = 0;
+    std::shared_ptr<const codec::StreamDefinition> def;
+    std::size_t vpf = 0, frames = 0;
+    std::vector<float> values;
+  };
+  std::vector<Part> parts;
+  std::size_t bytes() const {
+    std::size_t n = values.size();
+    for (const Part& p : parts) n += p.values.size();
+    return n * sizeof(float);
+  }
+  std::size_t frame_bytes() const {
+    std::size_t n = vpf;
+    for (const Part& p : parts) n += p.vpf;
+    return n * sizeof(float);
+  }
 };
 // What a request fetches: a representation's long response (the definition, then blocks), or
 // with block addressing its definition alone, or one block.
@@ -174,7 +193,12 @@ struct Conn {
   bool input = false;            // bytes pushed that next() has not reported NeedInput for
   std::size_t unread = 0;        // bytes pushed since the decoder last needed input
   std::optional<Buffered> held;  // a decoded block waiting for room in the buffer
-  bool ended = false;            // the transport's on_end came: `end` once the input is done
+  // Several characters: each one's definition, and the blocks of the data packet being decoded
+  // (a frame plays once every character's block of it came: DecodedBlock::last_in_packet).
+  std::vector<std::shared_ptr<const codec::StreamDefinition>> character_defs;
+  std::vector<Buffered::Part> scene;
+  double scene_decode_s = 0;
+  bool ended = false;  // the transport's on_end came: `end` once the input is done
   TransportEnd end;
   // A live long response of another run than the last block's (its Hanim-Epoch differs: the
   // origin restarted): its first block is placed after the last one received.
@@ -620,13 +644,14 @@ struct ClientCore::Impl {
   }
 
   bool room_for(const Buffered& x) const {
-    const std::size_t bytes = x.values.size() * sizeof(float);
+    const std::size_t bytes = x.bytes();
     return buffer.size() < options.buffer_blocks &&
            (buffer.empty() || buffered_bytes + bytes <= options.buffer_bytes);
   }
 
   // A decoded block: checked against the timeline, then held until the buffer has room.
-  void accept_block(Conn& c, const codec::DecodedBlock& b, double decode_s, bool timed) {
+  void accept_block(Conn& c, const codec::DecodedBlock& b, double decode_s, bool timed,
+                    std::vector<Buffered::Part>* parts = nullptr) {
     if (!c.def || b.frame_count == 0) return;
     const double rate = c.def->rate.fps();
     const double block_s = c.def->frames_per_block / rate;
@@ -683,8 +708,12 @@ struct ClientCore::Impl {
     x.first = first;
     x.count = b.frame_count;
     x.def = c.def;
-    x.vpf = b.values_per_frame;
-    x.values = b.values;
+    if (parts) {
+      x.parts = std::move(*parts);
+    } else {
+      x.vpf = b.values_per_frame;
+      x.values = b.values;
+    }
     x.rep = adaptive ? reps[c.rep].id : std::string("stream");
   }
 
@@ -694,7 +723,7 @@ struct ClientCore::Impl {
     if (!room_for(*c.held)) return false;
     Buffered x = std::move(*c.held);
     c.held.reset();
-    const std::size_t bytes = x.values.size() * sizeof(float);
+    const std::size_t bytes = x.bytes();
     const std::uint64_t end = x.first + x.count;
     // Keep the deque in timestamp order (blocks arrive in order except after a switch overlap).
     auto at = std::upper_bound(buffer.begin(), buffer.end(), x.first,
@@ -847,8 +876,36 @@ PumpResult ClientCore::Impl::pump(double now, std::size_t max_units) {
         return r;
       }
       c.def = std::make_shared<const codec::StreamDefinition>(def);
+      if (c.decoder.character_count() > 1) {
+        c.character_defs.resize(c.decoder.character_count());
+        c.character_defs[c.decoder.character()] = c.def;
+      }
       ++c.packets;
       c.last_packet = now;
+    } else if (e == codec::DecodeEvent::Block && c.decoder.character_count() > 1) {
+      // A scene: the packet's blocks gathered, then accepted as one (all characters together).
+      const codec::DecodedBlock& b = c.decoder.block();
+      c.scene_decode_s += timed ? work_clock() - t : 0;
+      Buffered::Part part;
+      part.character = b.character;
+      if (b.character < c.character_defs.size()) part.def = c.character_defs[b.character];
+      part.vpf = b.values_per_frame;
+      part.frames = b.frame_count;
+      part.values = b.values;
+      c.scene.push_back(std::move(part));
+      if (b.last_in_packet) {
+        ++c.packets;
+        codec::DecodedBlock whole;
+        whole.first_frame = b.first_frame;
+        for (const Buffered::Part& q : c.scene)
+          whole.frame_count = std::max(whole.frame_count, q.frames);
+        const double spent = c.scene_decode_s;
+        c.scene_decode_s = 0;
+        std::vector<Buffered::Part> parts = std::move(c.scene);
+        c.scene.clear();
+        accept_block(c, whole, spent, timed, &parts);
+        if (!conn) return r;  // fatal
+      }
     } else if (e == codec::DecodeEvent::Block) {
       ++c.packets;
       accept_block(c, c.decoder.block(), timed ? work_clock() - t : 0, timed);
@@ -875,7 +932,7 @@ PoseStatus ClientCore::Impl::next_frame(double now, Pose& out) {
   }
   // Blocks already played are dropped (frees room for the receiver).
   while (!buffer.empty() && buffer.front().first + buffer.front().count <= cursor) {
-    buffered_bytes -= buffer.front().values.size() * sizeof(float);
+    buffered_bytes -= buffer.front().bytes();
     buffer.pop_front();
   }
   const Buffered* hit = nullptr;
@@ -901,7 +958,7 @@ PoseStatus ClientCore::Impl::next_frame(double now, Pose& out) {
   // The stream's budget: the timeline played, gaps included, in seconds and decoded bytes.
   const double rate = hit->def ? hit->def->rate.fps() : 0;
   const double frame_s = rate > 0 ? 1 / rate : 0;
-  const double frame_bytes = double(hit->vpf * sizeof(float));
+  const double frame_bytes = double(hit->frame_bytes());
   const double next_s = played_s + double(skipped + 1) * frame_s;
   const double next_bytes = played_bytes + double(skipped + 1) * frame_bytes;
   if (next_s > options.max_stream_s + 1e-9 || next_bytes > double(options.max_stream_bytes)) {
@@ -926,8 +983,22 @@ PoseStatus ClientCore::Impl::next_frame(double now, Pose& out) {
   const std::size_t f = std::size_t(cursor - hit->first);
   last.frame = cursor;
   last.def = hit->def;
-  last.values.assign(hit->values.begin() + std::ptrdiff_t(f * hit->vpf),
-                     hit->values.begin() + std::ptrdiff_t((f + 1) * hit->vpf));
+  last.characters.clear();
+  if (hit->parts.empty()) {
+    last.values.assign(hit->values.begin() + std::ptrdiff_t(f * hit->vpf),
+                       hit->values.begin() + std::ptrdiff_t((f + 1) * hit->vpf));
+  } else {
+    for (const Buffered::Part& p : hit->parts) {
+      const std::size_t g = std::min(f, p.frames - 1);  // an ended clip holds its last frame
+      CharacterPose& cp = last.characters.emplace_back();
+      cp.character = p.character;
+      cp.def = p.def;
+      cp.values.assign(p.values.begin() + std::ptrdiff_t(g * p.vpf),
+                       p.values.begin() + std::ptrdiff_t((g + 1) * p.vpf));
+    }
+    last.def = last.characters.front().def;
+    last.values = last.characters.front().values;
+  }
   last.representation = hit->rep;
   have_last = true;
   ++cursor;

@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "hanim/codec/format.hpp"
+#include "hanim/codec/scene.hpp"
 #include "hanim/core/diagnostics.hpp"
 
 namespace hanim::stream {
@@ -150,6 +151,7 @@ std::string manifest_to_json(const Manifest& m) {
     if (!r.block_url.empty()) x["block_url"] = r.block_url;
     if (r.live_edge >= 0) x["live_edge"] = r.live_edge;
     if (r.oldest_block >= 0) x["oldest_block"] = r.oldest_block;
+    if (r.characters > 1) x["characters"] = r.characters;
   }
   const nlohmann::ordered_json o = {{"name", m.name},
                                     {"live", m.live},
@@ -236,6 +238,7 @@ std::optional<Manifest> parse_manifest(std::string_view text, ManifestError& err
     in.str("url", x.url);
     in.str("definition_url", x.definition_url);
     in.str("block_url", x.block_url);
+    in.count("characters", x.characters, 255);
     double edge = -1, oldest = -1;  // -1 (absent) or a count
     in.number("live_edge", edge);
     in.number("oldest_block", oldest);
@@ -271,7 +274,21 @@ PacketIndex index_packets(std::span<const std::uint8_t> bytes) {
     p.offset = at;
     p.size = size;
     p.definition = h->type == std::uint8_t(codec::PacketType::ChannelDefinition);
-    if (!p.definition) {
+    if (p.definition && !idx.packets.empty() && idx.packets.back().definition &&
+        idx.packets.back().offset + idx.packets.back().size == at &&
+        h->version >= codec::kSceneFormatVersion) {
+      // Several characters: their definitions in a row are one slice (what a reader needs
+      // before any block), so packets[0] is every character's.
+      idx.packets.back().size += size;
+      at += size;
+      continue;
+    }
+    if (!p.definition && h->version >= codec::kSceneFormatVersion) {
+      if (!codec::scene_data_extent(
+              bytes.subspan(at + codec::kPacketHeaderBytes, h->payload_length), p.first_frame,
+              p.frame_count))
+        return idx;
+    } else if (!p.definition) {
       if (h->payload_length < codec::kBlockHeaderBytes) return idx;
       const std::uint8_t* b = bytes.data() + at + codec::kPacketHeaderBytes;
       p.first_frame = read_u64(b);

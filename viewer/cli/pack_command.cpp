@@ -2,6 +2,7 @@
 // --web the web player beside them.
 #include <zlib.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -138,13 +139,15 @@ bool write_web(const std::string& web, const std::string& world, const std::stri
 }  // namespace
 
 int pack_command(int argc, char** argv) {
-  std::string in, out, web, world;
+  std::vector<std::string> inputs, only;
+  std::string out, web, world;
   double duration = 0;
   bool quiet = false;
   CLI::App app{"", "hanim pack"};
   setup_app(
       app,
-      "usage: hanim pack INPUT -o DIR [--duration S] [--web[=PLAYER]] [--world FILE.wrl] [--quiet]",
+      "usage: hanim pack INPUT... -o DIR [--duration S] [--web[=PLAYER]] [--world FILE.wrl] "
+      "[--quiet]",
       "Encodes INPUT (a BVH or VRML motion, or a .hms stream) into the representations "
       "'hanim\n"
       "serve' offers and writes DIR/manifest.json, DIR/ID.hms per representation and\n"
@@ -154,10 +157,20 @@ int pack_command(int argc, char** argv) {
       "the client paces playback). 'hanim serve DIR' serves it paced. With --web, DIR also\n"
       "gets the web player's files (.js, .wasm, ... from PLAYER, with .gz copies of the .js\n"
       "and .wasm for servers that send them precompressed, as nginx's gzip_static does), the\n"
-      "world, and an index.html showing the stream on it.",
+      "world, and an index.html showing the stream on it.\n"
+      "Several INPUTs (motion files) make a scene: one stream of several characters (format\n"
+      "version 5), INPUT i as character i, every representation holding all of them; its\n"
+      "max error is the worst character's, and DIR/skeleton-I.bvh is character i's skeleton.",
       "exit status: 0 written, 1 the input did not load or a file could not be written, 2 "
       "bad usage");
-  app.add_option("INPUT", in, "a BVH or VRML motion, or a .hms stream")->required()->type_name("");
+  app.add_option("INPUT", inputs,
+                 "a BVH or VRML motion, or a .hms stream; several motions: a scene")
+      ->required()
+      ->type_name("");
+  app.add_option("--representation", only,
+                 "write only representation ID of the defaults (raw, paper30, paper15,\n"
+                 "keyed-10mm, keyed-600); may be given several times")
+      ->type_name("ID");
   app.add_option("-o", out, "the folder to write (made if missing)")->required()->type_name("DIR");
   app.add_flag("--quiet", quiet,
                "no progress line (otherwise shown on a terminal when encoding takes over a\n"
@@ -190,16 +203,25 @@ int pack_command(int argc, char** argv) {
     return 1;
   }
   ProgressLine line(quiet);  // draws nothing when quiet or off a terminal
-  const bool loaded =
-      net::load_stored_stream(in, net::default_representations(), duration, s, error,
-                              [&](const net::StoreProgress& p) { line.update(p); });
+  std::vector<net::RepresentationSpec> specs;
+  for (const net::RepresentationSpec& r : net::default_representations())
+    if (only.empty() || std::find(only.begin(), only.end(), r.id) != only.end()) specs.push_back(r);
+  if (specs.size() < std::max<std::size_t>(1, std::min(only.size(), std::size_t(5)))) {
+    std::fprintf(stderr, "hanim pack: error: --representation: not one of the defaults\n");
+    return 2;
+  }
+  const bool loaded = net::load_stored_scene(inputs, specs, duration, s, error,
+                                             [&](const net::StoreProgress& p) { line.update(p); });
+  const std::string in = inputs.size() == 1 ? inputs[0] : std::to_string(inputs.size()) + " clips";
   line.finish();
   if (!loaded || !net::write_packed(s, out, error)) {
     std::fprintf(stderr, "%s: error: %s\n", in.c_str(), error.c_str());
     return 1;
   }
-  std::printf("%s -> %s: %zu representations, %.1f s\n", in.c_str(), out.c_str(), s.reps.size(),
+  std::printf("%s -> %s: %zu representations, %.1f s", in.c_str(), out.c_str(), s.reps.size(),
               s.duration_s);
+  if (inputs.size() > 1) std::printf(", %zu characters", inputs.size());
+  std::printf("\n");
   for (const net::StoredRepresentation& r : s.reps)
     std::printf("  %-12s %9.1f B/s  max error %.3f mm\n", r.info.id.c_str(), r.info.bytes_per_s,
                 r.info.max_error_mm);

@@ -1,4 +1,5 @@
 // `hanim play`: receive a stream over HTTP, play it in real time, record it and its statistics.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -63,7 +64,8 @@ int play_command(int argc, char** argv) {
                  "write JSON: url, startup_ms (start to first decoded block), stalls,\n"
                  "stall_ms, switches, reconnects, damaged, damage (the last damaged\n"
                  "packet), bytes (bodies and headers),\n"
-                 "blocks, frames, restarts and missed_blocks (a live origin restarted),\n"
+                 "blocks, frames, characters (a scene's: how many one frame moved),\n"
+                 "restarts and missed_blocks (a live origin restarted),\n"
                  "throughput_bytes_per_s, failed, error, error_code\n"
                  "and error_cause (docs/ERRORS.md's client codes, null when none),\n"
                  "representations (one per block received, in order)")
@@ -90,6 +92,7 @@ int play_command(int argc, char** argv) {
   }
   stream::PoseRecorder recorder({options.max_stream_s, options.max_stream_bytes});
   std::size_t played = 0;
+  std::size_t characters = 1;  // the most characters one frame moved (a scene's count)
   // --duration bounds the wall-clock time too: a server that trickles, stalls or never answers
   // cannot hold the run past it.
   using Clock = std::chrono::steady_clock;
@@ -117,6 +120,7 @@ int play_command(int argc, char** argv) {
       const net::PoseStatus s = client.next_frame(pose);
       if (s == net::PoseStatus::Ended) break;
       if (s == net::PoseStatus::Ok) {
+        characters = std::max(characters, pose.characters.size());
         const stream::RecordStatus r = recorder.add(pose);
         if (r == stream::RecordStatus::LimitReached || r == stream::RecordStatus::OutOfMemory) {
           recorder_full = true;
@@ -145,6 +149,7 @@ int play_command(int argc, char** argv) {
                     {"restarts", st.restarts},
                     {"missed_blocks", st.missed_blocks},
                     {"frames", recorder.frames()},
+                    {"characters", characters},
                     {"throughput_bytes_per_s", st.throughput_bytes_per_s},
                     {"failed", st.failed},
                     {"error", st.error},
@@ -183,11 +188,12 @@ int play_command(int argc, char** argv) {
   }
   std::printf(
       "%s: %zu frames, %llu blocks, %llu bytes, startup %.0f ms, %llu stalls (%.0f ms), "
-      "%llu switches, %llu damaged\n",
+      "%llu switches, %llu damaged, %zu character(s)\n",
       options.url.c_str(), recorder.frames(), static_cast<unsigned long long>(st.blocks),
       static_cast<unsigned long long>(st.bytes), st.startup_ms,
       static_cast<unsigned long long>(st.stalls), st.stall_ms,
-      static_cast<unsigned long long>(st.switches), static_cast<unsigned long long>(st.damaged));
+      static_cast<unsigned long long>(st.switches), static_cast<unsigned long long>(st.damaged),
+      characters);
   if (out.empty()) return status;
   BvhSkeleton skeleton;
   if (!skeleton_path.empty()) {

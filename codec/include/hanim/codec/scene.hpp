@@ -42,6 +42,11 @@ ErrorCode append_character_definition(const StreamDefinition& def, std::uint8_t 
 ErrorCode append_scene_data(std::uint64_t first_frame, std::span<const SceneBlock> blocks,
                             std::vector<std::uint8_t>& out, const Limits& limits = {});
 
+// A version 5 data packet's payload: its first frame, and the largest frame count of its blocks
+// (the frames it covers). False when its table of blocks does not parse (5.1).
+bool scene_data_extent(std::span<const std::uint8_t> payload, std::uint64_t& first_frame,
+                       std::uint32_t& frame_count);
+
 struct SceneStream {
   std::vector<std::uint8_t> bytes;
   std::vector<StreamDefinition> definitions;  // per character

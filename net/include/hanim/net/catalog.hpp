@@ -46,6 +46,8 @@ struct StoredStream {
   std::string name;
   std::vector<StoredRepresentation> reps;
   std::string skeleton_bvh;  // the source skeleton as BVH text (one rest frame); may be empty
+  // A scene of several clips: each character's skeleton (skeleton_bvh is character 0's).
+  std::vector<std::string> skeletons_bvh;
   double duration_s = 0;
 };
 
@@ -65,6 +67,16 @@ struct StoreProgress {
 [[nodiscard]] bool load_stored_stream(
     const std::string& path, const std::vector<RepresentationSpec>& specs, double max_seconds,
     StoredStream& out, std::string& error,
+    const std::function<void(const StoreProgress&)>& progress = {});
+
+// A scene: several motion files (BVH or VRML), each encoded as load_stored_stream does, joined
+// per representation into one stream of format version 5, file i as character i
+// (codec::join_streams); each representation's max_error_mm is its worst character's. One path
+// is load_stored_stream. False with `error` set when a file cannot be read or encoded, or is a
+// stream or folder.
+[[nodiscard]] bool load_stored_scene(
+    const std::vector<std::string>& paths, const std::vector<RepresentationSpec>& specs,
+    double max_seconds, StoredStream& out, std::string& error,
     const std::function<void(const StoreProgress&)>& progress = {});
 
 // The manifest for a stored stream; rep urls are `url_prefix + id + url_suffix`.

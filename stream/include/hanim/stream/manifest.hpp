@@ -23,9 +23,12 @@ struct Representation {
   std::uint32_t frames_per_block = 0;
   double block_seconds = 0;    // frames_per_block / frame_rate
   double frame_rate = 0;       // frames per second
-  std::uint32_t channels = 0;  // channel count of its definition
-  std::string compression;     // summary of the channel table, e.g. "polar8-nodes-cubic x15"
-  std::uint64_t bytes = 0;     // the whole stream
+  std::uint32_t channels = 0;  // channel count of its definition (all characters' together)
+  // Characters (humanoids) the stream moves: 1, or a scene's count (format version 5); written
+  // only when more than 1.
+  std::uint32_t characters = 1;
+  std::string compression;  // summary of the channel table, e.g. "polar8-nodes-cubic x15"
+  std::uint64_t bytes = 0;  // the whole stream
   std::uint32_t blocks = 0;
   std::string url;  // relative to the manifest's URL (a path segment or file name)
   // Block addressing (docs/FORMAT.md "Streaming over HTTP"), empty when the server offers only
@@ -82,7 +85,8 @@ inline constexpr int kMaxManifestDepth = 32;
 // The same without the reason.
 [[nodiscard]] std::optional<Manifest> parse_manifest(std::string_view json);
 
-// A packet of an encoded stream, as the server slices it.
+// A packet of an encoded stream, as the server slices it. In a stream of several characters
+// (format version 5), the definitions in a row are one slice: every character's.
 struct PacketRef {
   std::size_t offset = 0, size = 0;
   bool definition = false;
