@@ -294,5 +294,43 @@ bash -c "$enc_long" >"$tmp/enc.out" 2>"$tmp/enc.err"
 if grep -q "s left" "$tmp/enc.err" || ! grep -q "256 blocks" "$tmp/enc.out"; then
   echo "FAIL encode-not-tty: a progress line into a file, or no encoding"; fails=$((fails+1)); else passes=$((passes+1)); fi
 
+# A scene (issue 17 item 5): two clips packed into one stream of two characters (format version
+# 5), served and played; each character's skeleton beside the stream.
+head -n "$(grep -n '^Frame Time:' "$walk" | cut -d: -f1)" "$walk" | sed 's/^Frames: .*/Frames: 45/' >"$tmp/short.bvh"
+sed -n "$(( $(grep -n '^Frame Time:' "$walk" | cut -d: -f1) + 1 )),+44p" "$walk" >>"$tmp/short.bvh"
+check pack-scene 0 "$HANIM" pack "$walk" "$tmp/short.bvh" -o "$tmp/scene" --representation paper30 \
+  --representation keyed-10mm --quiet
+expect_output pack-scene-summary '2 clips -> .*: 1 representations, 8.0 s, 2 characters' \
+  "$HANIM" pack "$walk" "$tmp/short.bvh" -o "$tmp/scene2" --representation paper30 --quiet
+if python3 - "$tmp/scene" <<'PY'
+import json, os, sys
+d = sys.argv[1]
+m = json.load(open(os.path.join(d, "manifest.json")))
+reps = m["representations"]
+assert [r["id"] for r in reps] == ["paper30", "keyed-10mm"], reps
+assert all(r["characters"] == 2 for r in reps), reps
+assert reps[1]["max_error_mm"] <= 10.0001, reps[1]
+for f in ["skeleton.bvh", "skeleton-0.bvh", "skeleton-1.bvh", "paper30.hms", "keyed-10mm.hms"]:
+    assert os.path.isfile(os.path.join(d, f)), f
+assert open(os.path.join(d, "paper30.hms"), "rb").read()[4] == 5  # version 5
+PY
+then passes=$((passes+1)); else echo "FAIL pack-scene-manifest"; fails=$((fails+1)); fi
+check pack-scene-not-a-stream 1 "$HANIM" pack "$walk" "$tmp/scene/paper30.hms" -o "$tmp/scene3"
+expect_output pack-scene-not-a-stream-message 'a scene is made of motion files' \
+  "$HANIM" pack "$walk" "$tmp/scene/paper30.hms" -o "$tmp/scene3"
+"$HANIM" serve --port 0 "$tmp/scene" >"$tmp/scene_serve.out" 2>&1 &
+scene_pid=$!
+for ((i = 0; i < 100; ++i)); do
+  grep -q "serving http" "$tmp/scene_serve.out" 2>/dev/null && break
+  sleep 0.1
+done
+scene_port=$(grep -o '127.0.0.1:[0-9]*' "$tmp/scene_serve.out" | head -1 | cut -d: -f2)
+expect_output play-scene ': 240 frames, 8 blocks, .* 0 damaged, 2 character\(s\)' \
+  "$HANIM" play "http://127.0.0.1:$scene_port/streams/scene/manifest.json" --representation paper30 \
+  --stats "$tmp/scene_play.json"
+if python3 -c "import json,sys; d=json.load(open(sys.argv[1])); assert d['characters'] == 2 and d['stalls'] == 0, d" \
+  "$tmp/scene_play.json"; then passes=$((passes+1)); else echo "FAIL play-scene-stats"; fails=$((fails+1)); fi
+kill "$scene_pid" 2>/dev/null; wait "$scene_pid" 2>/dev/null
+
 echo "hanim cli: $passes passed, $fails failed"
 [[ $fails -eq 0 ]]

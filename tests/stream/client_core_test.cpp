@@ -15,6 +15,7 @@
 
 #include "hanim/codec/decoder.hpp"
 #include "hanim/codec/errors.hpp"
+#include "hanim/codec/scene.hpp"
 #include "hanim/hanim/motion_file.hpp"
 #include "hanim/stream/clip_stream.hpp"
 #include "hanim/stream/manifest.hpp"
@@ -171,6 +172,60 @@ TEST(ClientCore, OneChunkAndByteByByteGiveTheSamePoses) {
     EXPECT_EQ(s->blocks, 8u);
     EXPECT_EQ(s->damaged, 0u);
     EXPECT_EQ(s->bytes, e.bytes.size() + 120);  // the body and the head
+  }
+}
+
+// A stream of two characters (format version 5): the walk in raw, and its first 100 frames in
+// the paper's mode. Its definitions are one slice of the index; every frame of the walk plays
+// once with both characters while the short clip lasts (its last block holding frame 99 to the
+// block's end), then with the walk alone; the walk's values are those of its own stream, and
+// how the bytes are cut changes nothing.
+TEST(ClientCore, AStreamOfTwoCharactersPlaysBothTogether) {
+  const Encoded walk_raw = encode(walk(1), "raw");
+  Clip short_clip = walk(1);
+  short_clip.frame_count = 100;
+  short_clip.root_translation.resize(100);
+  short_clip.rotations.resize(100 * short_clip.joint_count());
+  if (!short_clip.translations.empty())
+    short_clip.translations.resize(100 * short_clip.joint_count());
+  const Encoded brief = encode(short_clip, "paper30");
+  const auto joined =
+      codec::join_streams(std::vector<std::vector<std::uint8_t>>{walk_raw.bytes, brief.bytes});
+  ASSERT_TRUE(joined.ok());
+  Encoded scene;
+  scene.bytes = joined->bytes;
+  scene.index = index_packets(scene.bytes);
+  ASSERT_TRUE(scene.index.complete);
+  ASSERT_EQ(scene.index.packets.size(), 9u);  // both definitions as one slice, 8 data packets
+  EXPECT_TRUE(scene.index.packets[0].definition);
+  EXPECT_EQ(scene.index.packets[0].size, joined->definition_bytes);
+  EXPECT_EQ(scene.index.packets[4].frame_count, 30u);  // frames 90-119: the walk's 30
+
+  ClientStats alone_stats;
+  const std::vector<Pose> alone = play_in_chunks(walk_raw, walk_raw.bytes.size(), alone_stats);
+  for (const std::size_t chunk : {scene.bytes.size(), std::size_t(1), std::size_t(97)}) {
+    SCOPED_TRACE(::testing::Message() << "chunks of " << chunk);
+    ClientStats stats;
+    const std::vector<Pose> poses = play_in_chunks(scene, chunk, stats);
+    expect_contiguous(poses, 240);
+    EXPECT_FALSE(stats.failed) << stats.error;
+    EXPECT_EQ(stats.blocks, 8u);
+    EXPECT_EQ(stats.damaged, 0u);
+    for (std::size_t f = 0; f < poses.size(); ++f) {
+      const Pose& p = poses[f];
+      ASSERT_EQ(p.characters.size(), f < 120 ? 2u : 1u) << "frame " << f;
+      EXPECT_EQ(p.characters[0].character, 0);
+      EXPECT_EQ(p.characters[0].values, alone[f].values) << "frame " << f;
+      EXPECT_EQ(p.values, alone[f].values);
+      if (f < 120) {
+        EXPECT_EQ(p.characters[1].character, 1);
+        ASSERT_TRUE(p.characters[1].def);
+        EXPECT_EQ(p.characters[1].values.size(), codec::values_per_frame(*p.characters[1].def));
+      }
+      if (f >= 99 && f < 120) {
+        EXPECT_EQ(p.characters[1].values, poses[99].characters[1].values);
+      }
+    }
   }
 }
 

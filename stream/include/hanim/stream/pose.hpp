@@ -29,7 +29,7 @@ struct Pose {
   // packet's order (a character whose clip ended before it keeps its last frame, repeated until
   // the block's end; one whose block was lost is absent). def and values above are then the
   // first one's. Empty for a stream of one character.
-  std::vector<CharacterPose> characters;
+  std::vector<CharacterPose> characters = {};  // (initialised: older aggregate lists stay whole)
 };
 
 }  // namespace hanim::stream
