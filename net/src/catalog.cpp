@@ -164,9 +164,22 @@ std::string skeleton_bvh_text(const BvhSkeleton& skeleton, double frame_time) {
   return write_bvh(doc);
 }
 
+namespace {
+bool load_one(const std::string& path, const std::vector<RepresentationSpec>& specs,
+              double max_seconds, double loop_seconds, StoredStream& out, std::string& error,
+              const std::function<void(const StoreProgress&)>& progress);
+}  // namespace
+
 bool load_stored_stream(const std::string& path, const std::vector<RepresentationSpec>& specs,
                         double max_seconds, StoredStream& out, std::string& error,
                         const std::function<void(const StoreProgress&)>& progress) {
+  return load_one(path, specs, max_seconds, 0, out, error, progress);
+}
+
+namespace {
+bool load_one(const std::string& path, const std::vector<RepresentationSpec>& specs,
+              double max_seconds, double loop_seconds, StoredStream& out, std::string& error,
+              const std::function<void(const StoreProgress&)>& progress) {
   out = {};
   out.name = stream_name_from_path(path);
   if (!safe_name(out.name)) {
@@ -194,6 +207,19 @@ bool load_stored_stream(const std::string& path, const std::vector<Representatio
     return false;
   }
   Clip clip = resample(m.clip, 30);
+  if (loop_seconds > 0 && clip.frame_count > 0) {
+    // Played over and over to loop_seconds (then cut to it below).
+    const Clip once = clip;
+    while (double(clip.frame_count) < loop_seconds * 30) {
+      clip.root_translation.insert(clip.root_translation.end(), once.root_translation.begin(),
+                                   once.root_translation.end());
+      clip.rotations.insert(clip.rotations.end(), once.rotations.begin(), once.rotations.end());
+      clip.translations.insert(clip.translations.end(), once.translations.begin(),
+                               once.translations.end());
+      clip.frame_count += once.frame_count;
+    }
+    max_seconds = max_seconds > 0 ? std::min(max_seconds, loop_seconds) : loop_seconds;
+  }
   if (max_seconds > 0 && clip.frame_count > std::size_t(max_seconds * 30)) {
     const std::size_t n = std::max<std::size_t>(1, std::size_t(max_seconds * 30));
     const std::size_t j = clip.joint_count();
@@ -253,13 +279,14 @@ bool load_stored_stream(const std::string& path, const std::vector<Representatio
   }
   return true;
 }
+}  // namespace
 
 bool load_stored_scene(const std::vector<std::string>& paths,
                        const std::vector<RepresentationSpec>& specs, double max_seconds,
-                       StoredStream& out, std::string& error,
+                       double loop_seconds, StoredStream& out, std::string& error,
                        const std::function<void(const StoreProgress&)>& progress) {
   if (paths.size() == 1)
-    return load_stored_stream(paths[0], specs, max_seconds, out, error, progress);
+    return load_one(paths[0], specs, max_seconds, loop_seconds, out, error, progress);
   out = {};
   if (paths.empty() || paths.size() > codec::kMaxCharacters) {
     error = "a scene has 1 to " + std::to_string(codec::kMaxCharacters) + " clips";
@@ -275,7 +302,7 @@ bool load_stored_scene(const std::vector<std::string>& paths,
       error = paths[i] + ": a scene is made of motion files (BVH or VRML), not streams";
       return false;
     }
-    if (!load_stored_stream(paths[i], specs, max_seconds, clips[i], error, progress)) {
+    if (!load_one(paths[i], specs, max_seconds, loop_seconds, clips[i], error, progress)) {
       error = paths[i] + ": " + error;
       return false;
     }

@@ -115,6 +115,38 @@ std::vector<StreamCase> stream_cases() {
   return c;
 }
 
+// Damaged scenes made from the golden v5 stream (several characters), one per per-character
+// diagnostic: a packet's payload changed, and the packet written again with its CRCs.
+std::vector<std::uint8_t> golden_scene() {
+  std::ifstream in(kData / "codec" / "golden_v5_scene.hms", std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+std::vector<std::uint8_t> repacket(const std::vector<std::uint8_t>& p, std::size_t at,
+                                   std::uint8_t value) {
+  std::vector<std::uint8_t> payload(p.begin() + codec::kPacketHeaderBytes, p.end()), out;
+  payload.at(at) = value;
+  codec::append_packet(static_cast<codec::PacketType>(p[5]), payload, out, p[4]);
+  return out;
+}
+std::vector<StreamCase> scene_cases() {
+  const auto ps = packets(golden_scene());  // 3 definitions, 3 data packets
+  std::vector<StreamCase> c;
+  c.push_back({"character 1's definition lost", join({ps[0], ps[2], ps[3], ps[4], ps[5]}), {}});
+  c.push_back({"a definition of character 3 of 3",
+               join({ps[0], ps[1], ps[2], repacket(ps[2], 0, 3), ps[3]}),
+               {}});
+  c.push_back({"character 2 defined again for a scene of 4",
+               join({ps[0], ps[1], ps[2], repacket(ps[2], 1, 4), ps[3]}),
+               {}});
+  c.push_back({"character 0's definition sent as character 1's (another definition under its id)",
+               join({ps[0], ps[1], ps[2], repacket(ps[0], 0, 1), ps[3]}),
+               {}});
+  c.push_back({"a block for character 7 of 3",
+               join({ps[0], ps[1], ps[2], repacket(ps[3], 9, 7), ps[4]}),
+               {}});
+  return c;
+}
+
 // One class of tests/data/bad/catalogue.tsv: its example file and every diagnostic line the file
 // must get, in order (a row with the first three columns empty adds a line to the class above).
 struct CatalogueRow {
@@ -288,6 +320,27 @@ std::string generate() {
     }
     o << "| " << c.what << " | " << (errors.empty() ? "nothing" : errors) << " | " << blocks
       << " |\n";
+  }
+
+  o << "\nDamaged streams of several characters (made from `tests/data/codec/golden_v5_scene.hms`: "
+       "3 characters, 3 definitions, data packets of 3, 3 and 2 blocks): each costs only the "
+       "definition or block at fault, the other characters keep playing:\n\n| damage | reported "
+       "| blocks decoded per character |\n|---|---|---|\n";
+  for (const StreamCase& c : scene_cases()) {
+    codec::Decoder d(c.limits);
+    d.push(c.bytes);
+    d.finish();
+    std::string errors;
+    int blocks[3] = {0, 0, 0};
+    for (codec::DecodeEvent e; (e = d.next()) != codec::DecodeEvent::NeedInput;) {
+      if (e == codec::DecodeEvent::Block && d.block().character < 3) ++blocks[d.block().character];
+      if (e == codec::DecodeEvent::Error)
+        errors += (errors.empty() ? "" : ", ") + std::string("`") +
+                  std::string(codec::code_name(d.error().code)) + "` at byte " +
+                  std::to_string(d.error().offset);
+    }
+    o << "| " << c.what << " | " << (errors.empty() ? "nothing" : errors) << " | " << blocks[0]
+      << ", " << blocks[1] << ", " << blocks[2] << " |\n";
   }
 
   o << "\n### Stream manifest (`hanim::net::ManifestErrorCode`)\n\n";

@@ -141,12 +141,13 @@ bool write_web(const std::string& web, const std::string& world, const std::stri
 int pack_command(int argc, char** argv) {
   std::vector<std::string> inputs, only;
   std::string out, web, world;
-  double duration = 0;
+  double duration = 0, loop = 0;
   bool quiet = false;
   CLI::App app{"", "hanim pack"};
   setup_app(
       app,
-      "usage: hanim pack INPUT... -o DIR [--duration S] [--web[=PLAYER]] [--world FILE.wrl] "
+      "usage: hanim pack INPUT... -o DIR [--duration S] [--loop S] [--representation ID]...\n"
+      "                  [--web[=PLAYER]] [--world FILE.wrl] "
       "[--quiet]",
       "Encodes INPUT (a BVH or VRML motion, or a .hms stream) into the representations "
       "'hanim\n"
@@ -178,6 +179,11 @@ int pack_command(int argc, char** argv) {
   app.add_option("--duration", duration, "cut the motion to S seconds")
       ->type_name("S")
       ->check(positive_number());
+  app.add_option("--loop", loop,
+                 "play each motion over and over to S seconds (then cut to S): in a scene,\n"
+                 "every character moves for the whole stream")
+      ->type_name("S")
+      ->check(positive_number(86400));
   auto* web_opt = app.add_option("--web", web,
                                  "also write the web player from PLAYER (default: build-web/ of\n"
                                  "the checkout hanim was built from; give it as --web=PLAYER\n"
@@ -210,7 +216,7 @@ int pack_command(int argc, char** argv) {
     std::fprintf(stderr, "hanim pack: error: --representation: not one of the defaults\n");
     return 2;
   }
-  const bool loaded = net::load_stored_scene(inputs, specs, duration, s, error,
+  const bool loaded = net::load_stored_scene(inputs, specs, duration, loop, s, error,
                                              [&](const net::StoreProgress& p) { line.update(p); });
   const std::string in = inputs.size() == 1 ? inputs[0] : std::to_string(inputs.size()) + " clips";
   line.finish();

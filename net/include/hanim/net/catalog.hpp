@@ -72,11 +72,12 @@ struct StoreProgress {
 // A scene: several motion files (BVH or VRML), each encoded as load_stored_stream does, joined
 // per representation into one stream of format version 5, file i as character i
 // (codec::join_streams); each representation's max_error_mm is its worst character's. One path
-// is load_stored_stream. False with `error` set when a file cannot be read or encoded, or is a
-// stream or folder.
+// is load_stored_stream. loop_seconds > 0: each motion is played over and over to that length
+// (then cut to it), so that every character moves for the whole stream. False with `error` set
+// when a file cannot be read or encoded, or is a stream or folder.
 [[nodiscard]] bool load_stored_scene(
     const std::vector<std::string>& paths, const std::vector<RepresentationSpec>& specs,
-    double max_seconds, StoredStream& out, std::string& error,
+    double max_seconds, double loop_seconds, StoredStream& out, std::string& error,
     const std::function<void(const StoreProgress&)>& progress = {});
 
 // The manifest for a stored stream; rep urls are `url_prefix + id + url_suffix`.

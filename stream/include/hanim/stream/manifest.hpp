@@ -24,9 +24,6 @@ struct Representation {
   double block_seconds = 0;    // frames_per_block / frame_rate
   double frame_rate = 0;       // frames per second
   std::uint32_t channels = 0;  // channel count of its definition (all characters' together)
-  // Characters (humanoids) the stream moves: 1, or a scene's count (format version 5); written
-  // only when more than 1.
-  std::uint32_t characters = 1;
   std::string compression;  // summary of the channel table, e.g. "polar8-nodes-cubic x15"
   std::uint64_t bytes = 0;  // the whole stream
   std::uint32_t blocks = 0;
@@ -39,6 +36,9 @@ struct Representation {
   // Live streams: the newest block produced when the manifest was made, and the oldest the
   // server still holds (-1: none yet / not live).
   std::int64_t live_edge = -1, oldest_block = -1;
+  // Characters (humanoids) the stream moves: 1, or a scene's count (format version 5); written
+  // only when more than 1. (Last: older aggregate lists stay whole.)
+  std::uint32_t characters = 1;
 };
 
 struct Manifest {
