@@ -35,7 +35,7 @@ int serve_command(int argc, char** argv) {
   // The checkout this binary was built from: the web player's build and the sample worlds.
   options.web_root = HANIM_SOURCE_DIR "/build-web";
   options.world_root = HANIM_SOURCE_DIR "/samples";
-  bool live = false, quiet = false;
+  bool live = false, quiet = false, scene = false;
   double duration = 0;
   std::size_t max_clients = options.max_connections;
   std::size_t max_per_address = options.max_per_address;
@@ -43,7 +43,7 @@ int serve_command(int argc, char** argv) {
   std::vector<std::string> inputs;
   CLI::App app{"", "hanim serve"};
   setup_app(app,
-            "usage: hanim serve [--bind ADDR] [--port N] [--live] [--max-connections N]\n"
+            "usage: hanim serve [--bind ADDR] [--port N] [--live | --scene] [--max-connections N]\n"
             "                   [--max-per-address N] [--duration S] [--quiet]\n"
             "                   [--web-root DIR] [--world-root DIR]\n"
             "                   [--stdin NAME --skeleton SKEL.bvh] INPUT...",
@@ -74,6 +74,11 @@ int serve_command(int argc, char** argv) {
   app.add_flag("--live", live,
                "replay motion inputs in real time, looping, as live captures\n"
                "(representations raw, paper30, paper15, paper6)");
+  auto* scene_opt =
+      app.add_flag("--scene", scene,
+                   "the motion INPUTs are one scene: one stream of several characters (format\n"
+                   "version 5), INPUT i as character i, named after the first ('NAME-scene'),\n"
+                   "as 'hanim pack INPUT... -o DIR' writes it");
   auto* stdin_opt =
       app.add_option("--stdin", stdin_name,
                      "also a live stream NAME fed from standard input: one frame per\n"
@@ -139,6 +144,7 @@ int serve_command(int argc, char** argv) {
   app.add_flag("--quiet", quiet,
                "no progress line (otherwise shown on a terminal when encoding a motion file\n"
                "takes over a second: representation, blocks done, seconds of motion, time left)");
+  scene_opt->excludes("--live");
   if (int status = parse_args(app, argc, argv); status >= 0) return status;
   if (inputs.empty() && stdin_name.empty())
     return usage_error(app, "an INPUT or --stdin NAME is needed");
@@ -152,6 +158,27 @@ int serve_command(int argc, char** argv) {
   }
   net::StreamServer server(options);
   std::vector<std::shared_ptr<net::LiveStream>> lives;
+  if (scene) {
+    net::StoredStream s;
+    std::string error;
+    ProgressLine line(quiet);
+    const bool loaded =
+        net::load_stored_scene(inputs, net::default_representations(), duration, 0, s, error,
+                               [&](const net::StoreProgress& p) { line.update(p, "scene: "); });
+    line.finish();
+    if (!loaded) {
+      std::fprintf(stderr, "hanim serve: error: %s\n", error.c_str());
+      return 1;
+    }
+    std::fprintf(stderr, "scene of %zu: stream '%s', %zu representations, %.1f s\n", inputs.size(),
+                 s.name.c_str(), s.reps.size(), s.duration_s);
+    const std::string name = s.name;
+    if (!server.add(std::move(s))) {
+      std::fprintf(stderr, "hanim serve: stream name '%s' is taken\n", name.c_str());
+      return 1;
+    }
+    inputs.clear();
+  }
   for (const std::string& in : inputs) {
     const std::string name = net::stream_name_from_path(in);
     if (live) {
