@@ -2,7 +2,7 @@
 # viewers' GL-free core (core/).
 add_executable(hanim cli/main.cpp cli/parse_command.cpp cli/motion_command.cpp cli/eval_command.cpp
   cli/stream_commands.cpp cli/serve_command.cpp cli/play_command.cpp
-  cli/pack_command.cpp)
+  cli/pack_command.cpp cli/plan_command.cpp)
 # Option parsing is CLI11 (Debian libcli11-dev), JSON output nlohmann-json (nlohmann-json3-dev),
 # both header-only.
 find_package(CLI11 REQUIRED)

@@ -127,7 +127,7 @@ bad_usage() {  # bad_usage NAME OPTION COMMAND...
   fi
 }
 walk=$SAMPLES/walk.bvh fig=$SAMPLES/figure.wrl
-for cmd in parse motion eval encode decode inspect serve play pack; do
+for cmd in parse motion eval encode decode inspect serve play pack plan; do
   check "$cmd-help" 0 "$HANIM" "$cmd" --help
   expect_output "$cmd-help-text" "^usage: hanim $cmd" "$HANIM" "$cmd" --help
   expect_output "$cmd-help-exit" '^exit status: 0' "$HANIM" "$cmd" --help
@@ -318,6 +318,20 @@ then passes=$((passes+1)); else echo "FAIL pack-scene-manifest"; fails=$((fails+
 check pack-scene-not-a-stream 1 "$HANIM" pack "$walk" "$tmp/scene/paper30.hms" -o "$tmp/scene3"
 expect_output pack-scene-not-a-stream-message 'a scene is made of motion files' \
   "$HANIM" pack "$walk" "$tmp/scene/paper30.hms" -o "$tmp/scene3"
+# hanim plan: the lowest worst error that fits the link, per character; over a link too narrow
+# for any, status 1 and the cheapest shown.
+expect_output plan-fits '^budget: [0-9.]+ B/s of 500.0 B/s .*worst error [0-9.]+ mm, 2 characters' \
+  "$HANIM" plan --link 4000 "$walk" "$tmp/short.bvh" --quiet
+check plan-too-narrow 1 "$HANIM" plan --link 800 "$walk" "$tmp/short.bvh" --quiet
+check plan-write 0 "$HANIM" plan --link 4000 "$walk" "$tmp/short.bvh" --quiet -o "$tmp/plan"
+if python3 - "$tmp/plan" <<'PY'
+import json, os, sys
+m = json.load(open(os.path.join(sys.argv[1], "manifest.json")))
+(r,) = m["representations"]
+assert r["id"] == "plan" and r["characters"] == 2 and r["bytes_per_s"] <= 500, r
+assert 0 < r["max_error_mm"] <= 50, r
+PY
+then passes=$((passes+1)); else echo "FAIL plan-write-manifest"; fails=$((fails+1)); fi
 "$HANIM" serve --port 0 "$tmp/scene" >"$tmp/scene_serve.out" 2>&1 &
 scene_pid=$!
 for ((i = 0; i < 100; ++i)); do

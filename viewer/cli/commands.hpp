@@ -13,5 +13,6 @@ int inspect_command(int argc, char** argv);  // argv[0] is "inspect"
 int serve_command(int argc, char** argv);    // argv[0] is "serve"
 int play_command(int argc, char** argv);     // argv[0] is "play"
 int pack_command(int argc, char** argv);     // argv[0] is "pack"
+int plan_command(int argc, char** argv);     // argv[0] is "plan"
 
 }  // namespace hanim::cli

@@ -22,7 +22,9 @@ constexpr const char* kUsage =
     "  eval REF.bvh DECODED.bvh   rotation and position error of a decoded motion\n"
     "  serve INPUT... [--port N]  serve streams over HTTP, paced to real time (--live)\n"
     "  play URL [--out OUT.bvh]   receive and play a stream (adaptive from a manifest)\n"
-    "  pack INPUT -o DIR          write a stream's representations as static files\n"
+    "  pack INPUT... -o DIR       write a stream's representations as static files (several\n"
+    "                             motions: one stream of several characters)\n"
+    "  plan --link BPS CLIP...    per character, the representation that fits a link\n"
     "\n"
     "Run 'hanim <command> --help' for a command's options.\n";
 
@@ -35,7 +37,7 @@ constexpr Command kCommands[] = {
     {"eval", hanim::cli::eval_command},     {"encode", hanim::cli::encode_command},
     {"decode", hanim::cli::decode_command}, {"inspect", hanim::cli::inspect_command},
     {"serve", hanim::cli::serve_command},   {"play", hanim::cli::play_command},
-    {"pack", hanim::cli::pack_command}};
+    {"pack", hanim::cli::pack_command},     {"plan", hanim::cli::plan_command}};
 }  // namespace
 
 int main(int argc, char** argv) {
