@@ -109,7 +109,11 @@ codec::Result<EncodedStream> encode_clip(const Clip& clip, const codec::Mode& mo
 namespace {
 class ClipSink : public codec::DecoderSink {
  public:
-  explicit ClipSink(DecodedStream& out) : out_(out) {}
+  ClipSink(DecodedStream& out, std::uint8_t character) : out_(out), character_(character) {}
+  // A stream of several characters: only the chosen one's definitions and blocks.
+  void on_character_definition(std::uint8_t character, const codec::StreamDefinition& d) override {
+    if (character == character_) on_definition(d);
+  }
   void on_definition(const codec::StreamDefinition& d) override {
     ++out_.definitions;
     Clip& c = out_.clip;
@@ -133,6 +137,7 @@ class ClipSink : public codec::DecoderSink {
     }
   }
   void on_block(const codec::StreamDefinition& d, const codec::DecodedBlock& b) override {
+    if (b.character != character_) return;
     Clip& c = out_.clip;
     const std::size_t nj = c.joint_count();
     if (nj == 0) return;
@@ -188,14 +193,16 @@ class ClipSink : public codec::DecoderSink {
 
  private:
   DecodedStream& out_;
+  std::uint8_t character_ = 0;
   std::vector<int> translation_joint_;  // per channel of the definition in force, -1 if none
 };
 }  // namespace
 
-DecodedStream decode_stream(std::span<const std::uint8_t> bytes, const codec::Limits& limits) {
+DecodedStream decode_stream(std::span<const std::uint8_t> bytes, const codec::Limits& limits,
+                            std::uint8_t character) {
   DecodedStream out;
   codec::Decoder dec(limits);
-  ClipSink sink(out);
+  ClipSink sink(out, character);
   dec.push(bytes);
   dec.finish();
   dec.drain(sink);

@@ -332,6 +332,9 @@ assert r["id"] == "plan" and r["characters"] == 2 and r["bytes_per_s"] <= 500, r
 assert 0 < r["max_error_mm"] <= 50, r
 PY
 then passes=$((passes+1)); else echo "FAIL plan-write-manifest"; fails=$((fails+1)); fi
+# hanim decode --character: one character of the scene, as its own clip.
+expect_output decode-scene-character ': 17 joints, 45 frames at 30 fps, 2 blocks, 0 damaged' \
+  "$HANIM" decode "$tmp/plan/plan.hms" -o "$tmp/c1.bvh" --skeleton "$tmp/short.bvh" --character 1
 "$HANIM" serve --port 0 "$tmp/scene" >"$tmp/scene_serve.out" 2>&1 &
 scene_pid=$!
 for ((i = 0; i < 100; ++i)); do

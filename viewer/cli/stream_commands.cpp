@@ -232,9 +232,12 @@ int encode_command(int argc, char** argv) {
 int decode_command(int argc, char** argv) {
   std::string in, out, skeleton_path;
   bool json = false;
+  int character = 0;
   CLI::App app{"", "hanim decode"};
   setup_app(
-      app, "usage: hanim decode IN.hms (-o OUT.bvh --skeleton SOURCE.bvh|SOURCE.wrl | --json)",
+      app,
+      "usage: hanim decode IN.hms (-o OUT.bvh --skeleton SOURCE.bvh|SOURCE.wrl | --json) "
+      "[--character C]",
       "Decodes a stream. A stream carries joint names and rotations, not bone lengths, so BVH\n"
       "output takes the skeleton from the source file (the BVH, or the world whose humanoid the\n"
       "motion came from); the frame rate is the stream's. Damaged packets are reported and\n"
@@ -250,13 +253,17 @@ int decode_command(int argc, char** argv) {
   app.add_flag("--json", json,
                "print the frames instead: an object with joints, frame_rate and\n"
                "frames (root position, then axis-angle per joint)");
+  app.add_option("--character", character,
+                 "a stream of several characters (a scene): decode character C (default 0)")
+      ->type_name("C")
+      ->check(CLI::Range(0, 254));
   o->needs(sk);
   if (int status = parse_args(app, argc, argv); status >= 0) return status;
   if (!json && out.empty())
     return usage_error(app, "-o OUT.bvh --skeleton SOURCE or --json needed");
   std::vector<std::uint8_t> bytes;
   if (!read_bytes(in, bytes)) return 1;
-  stream::DecodedStream d = stream::decode_stream(bytes);
+  stream::DecodedStream d = stream::decode_stream(bytes, {}, std::uint8_t(character));
   for (const codec::StreamError& e : d.errors)
     std::fprintf(stderr, "%s: %s: %s\n", in.c_str(),
                  codec::severity(e.code) == codec::Severity::Error ? "error" : "warning",

@@ -69,8 +69,11 @@ struct DecodedStream {
 };
 
 // Decodes a whole stream held in memory into a clip (blocks placed by timestamp; a missing block
-// repeats the last frame before it, and is listed in errors by the decoder).
-DecodedStream decode_stream(std::span<const std::uint8_t> bytes, const codec::Limits& limits = {});
+// repeats the last frame before it, and is listed in errors by the decoder). A stream of several
+// characters (format version 5): character `character`'s (blocks and errors of the others are
+// still reported in errors).
+DecodedStream decode_stream(std::span<const std::uint8_t> bytes, const codec::Limits& limits = {},
+                            std::uint8_t character = 0);
 
 // Puts a decoded clip's joints in the order of `skeleton` by name (channel_name of each BVH
 // joint), for writing BVH on the source's skeleton. Joints the stream lacks keep identity;
