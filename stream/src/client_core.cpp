@@ -982,6 +982,8 @@ PoseStatus ClientCore::Impl::next_frame(double now, Pose& out) {
   }
   const std::size_t f = std::size_t(cursor - hit->first);
   last.frame = cursor;
+  const auto before_def = last.def;
+  const std::vector<float> before_values = hit->parts.empty() ? std::vector<float>{} : last.values;
   last.def = hit->def;
   last.characters.clear();
   if (hit->parts.empty()) {
@@ -996,8 +998,18 @@ PoseStatus ClientCore::Impl::next_frame(double now, Pose& out) {
       cp.values.assign(p.values.begin() + std::ptrdiff_t(g * p.vpf),
                        p.values.begin() + std::ptrdiff_t((g + 1) * p.vpf));
     }
-    last.def = last.characters.front().def;
-    last.values = last.characters.front().values;
+    // def and values are character 0's (what a player of one humanoid and the recorder take);
+    // when its block is missing from this packet, its last frame is held.
+    const CharacterPose* first = &last.characters.front();
+    for (const CharacterPose& cp : last.characters)
+      if (cp.character == 0) first = &cp;
+    if (first->character != 0 && before_def) {
+      last.def = before_def;
+      last.values = before_values;
+    } else {
+      last.def = first->def;
+      last.values = first->values;
+    }
   }
   last.representation = hit->rep;
   have_last = true;

@@ -27,8 +27,9 @@ struct Pose {
   std::string representation;  // the representation it came from (empty when not known)
   // A stream of several characters: each character whose block covers this frame, in the
   // packet's order (a character whose clip ended before it keeps its last frame, repeated until
-  // the block's end; one whose block was lost is absent). def and values above are then the
-  // first one's. Empty for a stream of one character.
+  // the block's end; one whose block was lost is absent). def and values above are then
+  // character 0's (its last frame held while its block is missing; the first character's until
+  // it has one). Empty for a stream of one character.
   std::vector<CharacterPose> characters = {};  // (initialised: older aggregate lists stay whole)
 };
 
