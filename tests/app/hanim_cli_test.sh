@@ -315,6 +315,8 @@ for f in ["skeleton.bvh", "skeleton-0.bvh", "skeleton-1.bvh", "paper30.hms", "ke
 assert open(os.path.join(d, "paper30.hms"), "rb").read()[4] == 5  # version 5
 PY
 then passes=$((passes+1)); else echo "FAIL pack-scene-manifest"; fails=$((fails+1)); fi
+expect_output inspect-scene '^character 1 of 2: definition 1: ' "$HANIM" inspect "$tmp/scene/paper30.hms"
+expect_output inspect-scene-packets '^10 packets, 0 damaged' "$HANIM" inspect "$tmp/scene/paper30.hms"
 check pack-scene-not-a-stream 1 "$HANIM" pack "$walk" "$tmp/scene/paper30.hms" -o "$tmp/scene3"
 expect_output pack-scene-not-a-stream-message 'a scene is made of motion files' \
   "$HANIM" pack "$walk" "$tmp/scene/paper30.hms" -o "$tmp/scene3"

@@ -363,7 +363,11 @@ int inspect_command(int argc, char** argv) {
                                {"frame_rate", d.rate.fps()},
                                {"frames_per_block", d.frames_per_block},
                                {"channels", std::move(channels)}});
+        if (dec.character_count() > 1) packet_list.back()["character"] = dec.character();
       } else {
+        // A scene (several characters): whose definition, and (below) whose block.
+        if (dec.character_count() > 1)
+          std::printf("character %u of %zu: ", unsigned(dec.character()), dec.character_count());
         std::printf("definition %u: %zu channels, %g fps, %u frames/block, %zu B (%zu payload)\n",
                     unsigned(d.id), d.channels.size(), d.rate.fps(), unsigned(d.frames_per_block),
                     s.packet_bytes, s.payload_bytes);
@@ -381,7 +385,7 @@ int inspect_command(int argc, char** argv) {
     } else if (e == codec::DecodeEvent::Block) {
       const codec::DecodedBlock& b = dec.block();
       const double t = dec.definition() ? b.first_frame / dec.definition()->rate.fps() : 0;
-      ++packets;
+      if (b.last_in_packet) ++packets;  // a scene's packet holds a block per character
       if (json) {
         packet_list.push_back({{"type", "data"},
                                {"timestamp", t},
@@ -389,7 +393,9 @@ int inspect_command(int argc, char** argv) {
                                {"payload_bytes", b.payload_bytes},
                                {"first_frame", b.first_frame},
                                {"frames", b.frame_count}});
+        if (dec.character_count() > 1) packet_list.back()["character"] = b.character;
       } else {
+        if (dec.character_count() > 1) std::printf("character %u: ", unsigned(b.character));
         std::printf("data t=%.3f s  frames %llu..%llu  %zu B (%zu payload)\n", t,
                     static_cast<unsigned long long>(b.first_frame),
                     static_cast<unsigned long long>(b.first_frame + b.frame_count - 1),
