@@ -127,7 +127,7 @@ bad_usage() {  # bad_usage NAME OPTION COMMAND...
   fi
 }
 walk=$SAMPLES/walk.bvh fig=$SAMPLES/figure.wrl
-for cmd in parse motion eval encode decode inspect serve play pack; do
+for cmd in parse motion eval encode decode inspect serve play pack plan; do
   check "$cmd-help" 0 "$HANIM" "$cmd" --help
   expect_output "$cmd-help-text" "^usage: hanim $cmd" "$HANIM" "$cmd" --help
   expect_output "$cmd-help-exit" '^exit status: 0' "$HANIM" "$cmd" --help
@@ -293,6 +293,63 @@ if script -qec "$enc_long --quiet" /dev/null | grep -Eq "s left"; then
 bash -c "$enc_long" >"$tmp/enc.out" 2>"$tmp/enc.err"
 if grep -q "s left" "$tmp/enc.err" || ! grep -q "256 blocks" "$tmp/enc.out"; then
   echo "FAIL encode-not-tty: a progress line into a file, or no encoding"; fails=$((fails+1)); else passes=$((passes+1)); fi
+
+# A scene (issue 17 item 5): two clips packed into one stream of two characters (format version
+# 5), served and played; each character's skeleton beside the stream.
+head -n "$(grep -n '^Frame Time:' "$walk" | cut -d: -f1)" "$walk" | sed 's/^Frames: .*/Frames: 45/' >"$tmp/short.bvh"
+sed -n "$(( $(grep -n '^Frame Time:' "$walk" | cut -d: -f1) + 1 )),+44p" "$walk" >>"$tmp/short.bvh"
+check pack-scene 0 "$HANIM" pack "$walk" "$tmp/short.bvh" -o "$tmp/scene" --representation paper30 \
+  --representation keyed-10mm --quiet
+expect_output pack-scene-summary '2 clips -> .*: 1 representations, 8.0 s, 2 characters' \
+  "$HANIM" pack "$walk" "$tmp/short.bvh" -o "$tmp/scene2" --representation paper30 --quiet
+if python3 - "$tmp/scene" <<'PY'
+import json, os, sys
+d = sys.argv[1]
+m = json.load(open(os.path.join(d, "manifest.json")))
+reps = m["representations"]
+assert [r["id"] for r in reps] == ["paper30", "keyed-10mm"], reps
+assert all(r["characters"] == 2 for r in reps), reps
+assert reps[1]["max_error_mm"] <= 10.0001, reps[1]
+for f in ["skeleton.bvh", "skeleton-0.bvh", "skeleton-1.bvh", "paper30.hms", "keyed-10mm.hms"]:
+    assert os.path.isfile(os.path.join(d, f)), f
+assert open(os.path.join(d, "paper30.hms"), "rb").read()[4] == 5  # version 5
+PY
+then passes=$((passes+1)); else echo "FAIL pack-scene-manifest"; fails=$((fails+1)); fi
+expect_output inspect-scene '^character 1 of 2: definition 1: ' "$HANIM" inspect "$tmp/scene/paper30.hms"
+expect_output inspect-scene-packets '^10 packets, 0 damaged' "$HANIM" inspect "$tmp/scene/paper30.hms"
+check pack-scene-not-a-stream 1 "$HANIM" pack "$walk" "$tmp/scene/paper30.hms" -o "$tmp/scene3"
+expect_output pack-scene-not-a-stream-message 'a scene is made of motion files' \
+  "$HANIM" pack "$walk" "$tmp/scene/paper30.hms" -o "$tmp/scene3"
+# hanim plan: the lowest worst error that fits the link, per character; over a link too narrow
+# for any, status 1 and the cheapest shown.
+expect_output plan-fits '^budget: [0-9.]+ B/s of 500.0 B/s .*worst error [0-9.]+ mm, 2 characters' \
+  "$HANIM" plan --link 4000 "$walk" "$tmp/short.bvh" --quiet
+check plan-too-narrow 1 "$HANIM" plan --link 800 "$walk" "$tmp/short.bvh" --quiet
+check plan-write 0 "$HANIM" plan --link 4000 "$walk" "$tmp/short.bvh" --quiet -o "$tmp/plan"
+if python3 - "$tmp/plan" <<'PY'
+import json, os, sys
+m = json.load(open(os.path.join(sys.argv[1], "manifest.json")))
+(r,) = m["representations"]
+assert r["id"] == "plan" and r["characters"] == 2 and r["bytes_per_s"] <= 500, r
+assert 0 < r["max_error_mm"] <= 50, r
+PY
+then passes=$((passes+1)); else echo "FAIL plan-write-manifest"; fails=$((fails+1)); fi
+# hanim decode --character: one character of the scene, as its own clip.
+expect_output decode-scene-character ': 17 joints, 45 frames at 30 fps, 2 blocks, 0 damaged' \
+  "$HANIM" decode "$tmp/plan/plan.hms" -o "$tmp/c1.bvh" --skeleton "$tmp/short.bvh" --character 1
+"$HANIM" serve --port 0 "$tmp/scene" >"$tmp/scene_serve.out" 2>&1 &
+scene_pid=$!
+for ((i = 0; i < 100; ++i)); do
+  grep -q "serving http" "$tmp/scene_serve.out" 2>/dev/null && break
+  sleep 0.1
+done
+scene_port=$(grep -o '127.0.0.1:[0-9]*' "$tmp/scene_serve.out" | head -1 | cut -d: -f2)
+expect_output play-scene ': 240 frames, 8 blocks, .* 0 damaged, 2 character\(s\)' \
+  "$HANIM" play "http://127.0.0.1:$scene_port/streams/scene/manifest.json" --representation paper30 \
+  --stats "$tmp/scene_play.json"
+if python3 -c "import json,sys; d=json.load(open(sys.argv[1])); assert d['characters'] == 2 and d['stalls'] == 0, d" \
+  "$tmp/scene_play.json"; then passes=$((passes+1)); else echo "FAIL play-scene-stats"; fails=$((fails+1)); fi
+kill "$scene_pid" 2>/dev/null; wait "$scene_pid" 2>/dev/null
 
 echo "hanim cli: $passes passed, $fails failed"
 [[ $fails -eq 0 ]]

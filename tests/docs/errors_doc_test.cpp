@@ -100,8 +100,8 @@ std::vector<StreamCase> stream_cases() {
   c.push_back({"bytes that are not a packet between two packets", garbage, {}});
   std::vector<std::uint8_t> v3;
   codec::append_packet(codec::PacketType::Data, std::span(ps[1]).subspan(codec::kPacketHeaderBytes),
-                       v3, codec::kFormatVersion + 1);
-  c.push_back({"a packet of format version 4 (this reader reads 1 to 3)", join({ps[0], v3}), {}});
+                       v3, codec::kNewestFormatVersion + 1);
+  c.push_back({"a packet of format version 6 (this reader reads 1 to 5)", join({ps[0], v3}), {}});
   std::vector<std::uint8_t> unknown;
   const std::uint8_t body[4] = {1, 2, 3, 4};
   codec::append_packet(static_cast<codec::PacketType>(9), body, unknown);
@@ -112,6 +112,38 @@ std::vector<StreamCase> stream_cases() {
   codec::Limits small;
   small.max_payload_bytes = 64;
   c.push_back({"a packet longer than the reader's limit (64 bytes here)", g, small});
+  return c;
+}
+
+// Damaged scenes made from the golden v5 stream (several characters), one per per-character
+// diagnostic: a packet's payload changed, and the packet written again with its CRCs.
+std::vector<std::uint8_t> golden_scene() {
+  std::ifstream in(kData / "codec" / "golden_v5_scene.hms", std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+std::vector<std::uint8_t> repacket(const std::vector<std::uint8_t>& p, std::size_t at,
+                                   std::uint8_t value) {
+  std::vector<std::uint8_t> payload(p.begin() + codec::kPacketHeaderBytes, p.end()), out;
+  payload.at(at) = value;
+  codec::append_packet(static_cast<codec::PacketType>(p[5]), payload, out, p[4]);
+  return out;
+}
+std::vector<StreamCase> scene_cases() {
+  const auto ps = packets(golden_scene());  // 3 definitions, 3 data packets
+  std::vector<StreamCase> c;
+  c.push_back({"character 1's definition lost", join({ps[0], ps[2], ps[3], ps[4], ps[5]}), {}});
+  c.push_back({"a definition of character 3 of 3",
+               join({ps[0], ps[1], ps[2], repacket(ps[2], 0, 3), ps[3]}),
+               {}});
+  c.push_back({"character 2 defined again for a scene of 4",
+               join({ps[0], ps[1], ps[2], repacket(ps[2], 1, 4), ps[3]}),
+               {}});
+  c.push_back({"character 0's definition sent as character 1's (another definition under its id)",
+               join({ps[0], ps[1], ps[2], repacket(ps[0], 0, 1), ps[3]}),
+               {}});
+  c.push_back({"a block for character 7 of 3",
+               join({ps[0], ps[1], ps[2], repacket(ps[3], 9, 7), ps[4]}),
+               {}});
   return c;
 }
 
@@ -288,6 +320,27 @@ std::string generate() {
     }
     o << "| " << c.what << " | " << (errors.empty() ? "nothing" : errors) << " | " << blocks
       << " |\n";
+  }
+
+  o << "\nDamaged streams of several characters (made from `tests/data/codec/golden_v5_scene.hms`: "
+       "3 characters, 3 definitions, data packets of 3, 3 and 2 blocks): each costs only the "
+       "definition or block at fault, the other characters keep playing:\n\n| damage | reported "
+       "| blocks decoded per character |\n|---|---|---|\n";
+  for (const StreamCase& c : scene_cases()) {
+    codec::Decoder d(c.limits);
+    d.push(c.bytes);
+    d.finish();
+    std::string errors;
+    int blocks[3] = {0, 0, 0};
+    for (codec::DecodeEvent e; (e = d.next()) != codec::DecodeEvent::NeedInput;) {
+      if (e == codec::DecodeEvent::Block && d.block().character < 3) ++blocks[d.block().character];
+      if (e == codec::DecodeEvent::Error)
+        errors += (errors.empty() ? "" : ", ") + std::string("`") +
+                  std::string(codec::code_name(d.error().code)) + "` at byte " +
+                  std::to_string(d.error().offset);
+    }
+    o << "| " << c.what << " | " << (errors.empty() ? "nothing" : errors) << " | " << blocks[0]
+      << ", " << blocks[1] << ", " << blocks[2] << " |\n";
   }
 
   o << "\n### Stream manifest (`hanim::net::ManifestErrorCode`)\n\n";

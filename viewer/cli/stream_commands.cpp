@@ -232,9 +232,12 @@ int encode_command(int argc, char** argv) {
 int decode_command(int argc, char** argv) {
   std::string in, out, skeleton_path;
   bool json = false;
+  int character = 0;
   CLI::App app{"", "hanim decode"};
   setup_app(
-      app, "usage: hanim decode IN.hms (-o OUT.bvh --skeleton SOURCE.bvh|SOURCE.wrl | --json)",
+      app,
+      "usage: hanim decode IN.hms (-o OUT.bvh --skeleton SOURCE.bvh|SOURCE.wrl | --json) "
+      "[--character C]",
       "Decodes a stream. A stream carries joint names and rotations, not bone lengths, so BVH\n"
       "output takes the skeleton from the source file (the BVH, or the world whose humanoid the\n"
       "motion came from); the frame rate is the stream's. Damaged packets are reported and\n"
@@ -250,13 +253,17 @@ int decode_command(int argc, char** argv) {
   app.add_flag("--json", json,
                "print the frames instead: an object with joints, frame_rate and\n"
                "frames (root position, then axis-angle per joint)");
+  app.add_option("--character", character,
+                 "a stream of several characters (a scene): decode character C (default 0)")
+      ->type_name("C")
+      ->check(CLI::Range(0, 254));
   o->needs(sk);
   if (int status = parse_args(app, argc, argv); status >= 0) return status;
   if (!json && out.empty())
     return usage_error(app, "-o OUT.bvh --skeleton SOURCE or --json needed");
   std::vector<std::uint8_t> bytes;
   if (!read_bytes(in, bytes)) return 1;
-  stream::DecodedStream d = stream::decode_stream(bytes);
+  stream::DecodedStream d = stream::decode_stream(bytes, {}, std::uint8_t(character));
   for (const codec::StreamError& e : d.errors)
     std::fprintf(stderr, "%s: %s: %s\n", in.c_str(),
                  codec::severity(e.code) == codec::Severity::Error ? "error" : "warning",
@@ -356,7 +363,11 @@ int inspect_command(int argc, char** argv) {
                                {"frame_rate", d.rate.fps()},
                                {"frames_per_block", d.frames_per_block},
                                {"channels", std::move(channels)}});
+        if (dec.character_count() > 1) packet_list.back()["character"] = dec.character();
       } else {
+        // A scene (several characters): whose definition, and (below) whose block.
+        if (dec.character_count() > 1)
+          std::printf("character %u of %zu: ", unsigned(dec.character()), dec.character_count());
         std::printf("definition %u: %zu channels, %g fps, %u frames/block, %zu B (%zu payload)\n",
                     unsigned(d.id), d.channels.size(), d.rate.fps(), unsigned(d.frames_per_block),
                     s.packet_bytes, s.payload_bytes);
@@ -374,7 +385,7 @@ int inspect_command(int argc, char** argv) {
     } else if (e == codec::DecodeEvent::Block) {
       const codec::DecodedBlock& b = dec.block();
       const double t = dec.definition() ? b.first_frame / dec.definition()->rate.fps() : 0;
-      ++packets;
+      if (b.last_in_packet) ++packets;  // a scene's packet holds a block per character
       if (json) {
         packet_list.push_back({{"type", "data"},
                                {"timestamp", t},
@@ -382,7 +393,9 @@ int inspect_command(int argc, char** argv) {
                                {"payload_bytes", b.payload_bytes},
                                {"first_frame", b.first_frame},
                                {"frames", b.frame_count}});
+        if (dec.character_count() > 1) packet_list.back()["character"] = b.character;
       } else {
+        if (dec.character_count() > 1) std::printf("character %u: ", unsigned(b.character));
         std::printf("data t=%.3f s  frames %llu..%llu  %zu B (%zu payload)\n", t,
                     static_cast<unsigned long long>(b.first_frame),
                     static_cast<unsigned long long>(b.first_frame + b.frame_count - 1),
