@@ -89,4 +89,27 @@ class Reader {
   bool ok_ = true;
 };
 
+// LEB128 (FORMAT.md 4.2, 5.1): 7 bits a byte, low first.
+inline void put_varint(std::vector<std::uint8_t>& out, std::uint32_t v) {
+  for (; v >= 0x80; v >>= 7) out.push_back(static_cast<std::uint8_t>(v | 0x80));
+  out.push_back(static_cast<std::uint8_t>(v));
+}
+
+// At most 5 bytes and at most `max`; false (the reader failed or the value is out of range)
+// otherwise.
+inline bool get_varint(Reader& r, std::uint32_t max, std::uint32_t& v) {
+  std::uint64_t value = 0;
+  for (int i = 0; i < 5; ++i) {
+    const std::uint8_t b = r.u8();
+    if (!r.ok()) return false;
+    value |= std::uint64_t(b & 0x7F) << (7 * i);
+    if (!(b & 0x80)) {
+      if (value > max) return false;
+      v = static_cast<std::uint32_t>(value);
+      return true;
+    }
+  }
+  return false;
+}
+
 }  // namespace hanim::codec::detail

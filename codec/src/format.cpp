@@ -331,27 +331,6 @@ namespace {
 
 // ---- Version 3's compact definition (FORMAT.md 4.2).
 
-void put_varint(std::vector<std::uint8_t>& out, std::uint32_t v) {
-  for (; v >= 0x80; v >>= 7) out.push_back(static_cast<std::uint8_t>(v | 0x80));
-  out.push_back(static_cast<std::uint8_t>(v));
-}
-
-// LEB128, at most 5 bytes and at most `max`; false (and failed) otherwise.
-bool get_varint(detail::Reader& r, std::uint32_t max, std::uint32_t& v) {
-  std::uint64_t value = 0;
-  for (int i = 0; i < 5; ++i) {
-    const std::uint8_t b = r.u8();
-    if (!r.ok()) return false;
-    value |= std::uint64_t(b & 0x7F) << (7 * i);
-    if (!(b & 0x80)) {
-      if (value > max) return false;
-      v = static_cast<std::uint32_t>(value);
-      return true;
-    }
-  }
-  return false;
-}
-
 constexpr std::uint8_t kExplicitNodes = 0x01;  // definition flags
 constexpr std::uint8_t kHasCompression = 0x04, kHasId = 0x08, kHasPrefix = 0x10;  // channel flags
 constexpr std::uint8_t kLiteralName = 255;
@@ -380,17 +359,17 @@ std::size_t best_prefix(std::string_view name, std::string_view previous) {
 
 void append_definition_v3(const StreamDefinition& def, std::vector<std::uint8_t>& out) {
   put_u16(out, def.id);
-  put_varint(out, def.rate.numerator);
-  put_varint(out, def.rate.denominator);
-  put_varint(out, def.frames_per_block);
+  detail::put_varint(out, def.rate.numerator);
+  detail::put_varint(out, def.rate.denominator);
+  detail::put_varint(out, def.frames_per_block);
   const bool explicit_nodes = def.nodes != default_node_pattern(def.frames_per_block);
   put_u8(out, explicit_nodes ? kExplicitNodes : 0);
   if (explicit_nodes) {
-    put_varint(out, static_cast<std::uint32_t>(def.nodes.size()));
+    detail::put_varint(out, static_cast<std::uint32_t>(def.nodes.size()));
     for (std::size_t k = 1; k < def.nodes.size(); ++k)
-      put_varint(out, std::uint32_t(def.nodes[k] - def.nodes[k - 1]));
+      detail::put_varint(out, std::uint32_t(def.nodes[k] - def.nodes[k - 1]));
   }
-  put_varint(out, static_cast<std::uint32_t>(def.channels.size()));
+  detail::put_varint(out, static_cast<std::uint32_t>(def.channels.size()));
   const Channel* prev = nullptr;
   for (const Channel& c : def.channels) {
     const bool compression = !prev || prev->compression != c.compression;
@@ -399,7 +378,7 @@ void append_definition_v3(const StreamDefinition& def, std::vector<std::uint8_t>
     put_u8(out, static_cast<std::uint8_t>((static_cast<std::uint8_t>(c.channel_class) - 1) & 3) |
                     (compression ? kHasCompression : 0) | (id ? kHasId : 0) | (p ? kHasPrefix : 0));
     if (compression) put_u8(out, static_cast<std::uint8_t>(c.compression));
-    if (id) put_varint(out, c.id);
+    if (id) detail::put_varint(out, c.id);
     if (p) put_u8(out, static_cast<std::uint8_t>(p));
     const std::string_view suffix = std::string_view(c.name).substr(p);
     if (const int i = table_index(suffix); i >= 0) {
@@ -419,8 +398,8 @@ Result<StreamDefinition> parse_definition_v3(std::span<const std::uint8_t> paylo
   StreamDefinition def;
   def.id = r.u16();
   std::uint32_t num = 0, den = 0, frames = 0, count = 0;
-  if (!get_varint(r, UINT32_MAX, num) || !get_varint(r, UINT32_MAX, den) ||
-      !get_varint(r, UINT32_MAX, frames))
+  if (!detail::get_varint(r, UINT32_MAX, num) || !detail::get_varint(r, UINT32_MAX, den) ||
+      !detail::get_varint(r, UINT32_MAX, frames))
     return ErrorCode::BadDefinition;
   def.rate = {num, den};
   if (frames > kMaxFramesPerBlock) return ErrorCode::LimitExceeded;
@@ -428,19 +407,19 @@ Result<StreamDefinition> parse_definition_v3(std::span<const std::uint8_t> paylo
   const std::uint8_t flags = r.u8();
   if (!r.ok() || (flags & ~kExplicitNodes) != 0) return ErrorCode::BadDefinition;
   if (flags & kExplicitNodes) {
-    if (!get_varint(r, frames, count) || count == 0) return ErrorCode::BadDefinition;
+    if (!detail::get_varint(r, frames, count) || count == 0) return ErrorCode::BadDefinition;
     if (count - 1 > r.remaining()) return ErrorCode::BadDefinition;  // a byte per gap at least
     def.nodes.assign(1, 0);
     for (std::uint32_t k = 1; k < count; ++k) {
       std::uint32_t gap = 0;
-      if (!get_varint(r, frames, gap) || gap == 0 || def.nodes.back() + gap >= frames)
+      if (!detail::get_varint(r, frames, gap) || gap == 0 || def.nodes.back() + gap >= frames)
         return ErrorCode::BadDefinition;
       def.nodes.push_back(static_cast<std::uint16_t>(def.nodes.back() + gap));
     }
   } else {
     def.nodes = default_node_pattern(def.frames_per_block);
   }
-  if (!get_varint(r, UINT32_MAX, count)) return ErrorCode::BadDefinition;
+  if (!detail::get_varint(r, UINT32_MAX, count)) return ErrorCode::BadDefinition;
   if (count > kMaxChannels) return ErrorCode::LimitExceeded;
   // Every entry has at least a flags byte and a name byte.
   if (std::size_t(count) * 2 > r.remaining()) return ErrorCode::BadDefinition;
@@ -463,7 +442,7 @@ Result<StreamDefinition> parse_definition_v3(std::span<const std::uint8_t> paylo
     else
       return ErrorCode::BadDefinition;
     std::uint32_t id = prev ? prev->id + 1u : 0u;
-    if ((f & kHasId) && !get_varint(r, 0xFFFF, id)) return ErrorCode::BadDefinition;
+    if ((f & kHasId) && !detail::get_varint(r, 0xFFFF, id)) return ErrorCode::BadDefinition;
     if (id > 0xFFFF) return ErrorCode::BadDefinition;
     c.id = static_cast<std::uint16_t>(id);
     std::size_t p = 0;

@@ -16,27 +16,6 @@ namespace hanim::codec {
 
 namespace {
 
-void put_var(std::vector<std::uint8_t>& out, std::uint32_t v) {
-  for (; v >= 0x80; v >>= 7) out.push_back(static_cast<std::uint8_t>(v | 0x80));
-  out.push_back(static_cast<std::uint8_t>(v));
-}
-
-// LEB128 as in 4.2: at most 5 bytes and at most `max`; false (and the reader failed) otherwise.
-bool get_var(detail::Reader& r, std::uint32_t max, std::uint32_t& v) {
-  std::uint64_t value = 0;
-  for (int i = 0; i < 5; ++i) {
-    const std::uint8_t b = r.u8();
-    if (!r.ok()) return false;
-    value |= std::uint64_t(b & 0x7F) << (7 * i);
-    if (!(b & 0x80)) {
-      if (value > max) return false;
-      v = static_cast<std::uint32_t>(value);
-      return true;
-    }
-  }
-  return false;
-}
-
 std::size_t payload_limit(const Limits& limits) {
   return std::min<std::size_t>(limits.max_payload_bytes, kMaxPayloadBytes);
 }
@@ -64,9 +43,9 @@ ErrorCode append_scene_data(std::uint64_t first_frame, std::span<const SceneBloc
         b.body.size() > kMaxPayloadBytes)
       return ErrorCode::InvalidArgument;
     detail::put_u8(payload, b.character);
-    put_var(payload, b.definition_id);
-    put_var(payload, b.frame_count);
-    put_var(payload, static_cast<std::uint32_t>(b.body.size()));
+    detail::put_varint(payload, b.definition_id);
+    detail::put_varint(payload, b.frame_count);
+    detail::put_varint(payload, static_cast<std::uint32_t>(b.body.size()));
     payload.insert(payload.end(), b.body.begin(), b.body.end());
   }
   if (payload.size() > payload_limit(limits)) return ErrorCode::LimitExceeded;
@@ -82,8 +61,9 @@ bool scene_data_extent(std::span<const std::uint8_t> payload, std::uint64_t& fir
   for (std::size_t b = 0; b < count; ++b) {
     std::uint32_t id = 0, frames = 0, length = 0;
     (void)r.u8();
-    if (!get_var(r, 0xFFFF, id) || !get_var(r, 0xFFFF, frames) ||
-        !get_var(r, std::uint32_t(std::min<std::size_t>(r.remaining(), UINT32_MAX)), length))
+    if (!detail::get_varint(r, 0xFFFF, id) || !detail::get_varint(r, 0xFFFF, frames) ||
+        !detail::get_varint(r, std::uint32_t(std::min<std::size_t>(r.remaining(), UINT32_MAX)),
+                            length))
       return false;
     (void)r.take(length);
     if (frames <= kMaxFramesPerBlock) frame_count = std::max(frame_count, frames);
@@ -260,8 +240,9 @@ DecodeEvent Decoder::on_scene_data(std::span<const std::uint8_t> payload, std::u
     e.at = payload.size() - r.remaining();
     e.character = r.u8();
     std::uint32_t length = 0;
-    if (!get_var(r, 0xFFFF, e.id) || !get_var(r, 0xFFFF, e.frames) ||
-        !get_var(r, std::uint32_t(std::min<std::size_t>(r.remaining(), UINT32_MAX)), length))
+    if (!detail::get_varint(r, 0xFFFF, e.id) || !detail::get_varint(r, 0xFFFF, e.frames) ||
+        !detail::get_varint(r, std::uint32_t(std::min<std::size_t>(r.remaining(), UINT32_MAX)),
+                            length))
       return fail(ErrorCode::LengthMismatch, offset, size);
     e.body = {r.take(length), length};
     e.bytes = payload.size() - r.remaining() - e.at;
