@@ -162,8 +162,9 @@ PacketSizes definition_packet_sizes(const StreamDefinition& def, std::uint8_t ve
   PacketSizes s;
   if (version >= kFormatVersion3) {
     std::vector<std::uint8_t> payload;
-    append_definition_payload(def, payload, version);
-    s.payload_bytes = payload.size();
+    append_definition_payload(def, payload, kFormatVersion3);
+    // Version 5 (4.3): the character and the character count before version 3's body.
+    s.payload_bytes = payload.size() + (version >= kFormatVersion5 ? 2 : 0);
   } else {
     s.payload_bytes = kDefinitionFixedBytes + 2 * def.nodes.size();
     for (const Channel& c : def.channels) s.payload_bytes += kChannelFixedBytes + c.name.size();

@@ -136,6 +136,19 @@ TEST(codec_Scene, JoinedStreamsDecodeCharacterByCharacterAsAlone) {
   for (std::size_t i = 0; i < 3; ++i) ASSERT_NE(d.definition(i), nullptr);
 }
 
+// What `hanim inspect` reports for a scene's definition is the packet append_character_definition
+// writes: version 3's body and the two character bytes before it.
+TEST(codec_Scene, DefinitionSizesOfVersionFiveAreThePacketWritten) {
+  const Cast c = cast();
+  for (const StreamDefinition& def : c.defs) {
+    Bytes packet;
+    ASSERT_EQ(append_character_definition(def, 1, 3, packet), ErrorCode::Ok);
+    const PacketSizes s = definition_packet_sizes(def, kSceneFormatVersion);
+    EXPECT_EQ(s.packet_bytes, packet.size());
+    EXPECT_EQ(s.payload_bytes, definition_packet_sizes(def, kFormatVersion3).payload_bytes + 2);
+  }
+}
+
 TEST(codec_Scene, GoldenVersionFiveDecodesAndIsWhatTheWriterWrites) {
   const Cast c = cast();
   const Result<SceneStream> s = join_streams(c.streams);

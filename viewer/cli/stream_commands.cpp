@@ -341,7 +341,10 @@ int inspect_command(int argc, char** argv) {
   for (codec::DecodeEvent e; (e = dec.next()) != codec::DecodeEvent::NeedInput;) {
     if (e == codec::DecodeEvent::Definition) {
       const codec::StreamDefinition& d = *dec.definition();
-      const codec::PacketSizes s = codec::definition_packet_sizes(d);
+      // A scene's definitions are version 5's (FORMAT.md 4.3), two bytes longer than 4.2's.
+      const codec::PacketSizes s =
+          dec.character_count() > 1 ? codec::definition_packet_sizes(d, codec::kSceneFormatVersion)
+                                    : codec::definition_packet_sizes(d);
       ++packets;
       if (json) {
         Json channels = Json::array();

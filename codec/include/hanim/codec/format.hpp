@@ -175,7 +175,8 @@ struct PacketSizes {
 // For a definition with keyed channels: the fixed-size part only (the keyed segment's bytes
 // are known per block, from Encoder's results or DecodedBlock).
 PacketSizes data_packet_sizes(const StreamDefinition& def);
-// The definition packet as `version` lays it out (1 and 2: section 4's layout; 3: 4.2's);
+// The definition packet as `version` lays it out (1 and 2: section 4's layout; 3 and 4: 4.2's;
+// 5: 4.3's, a scene's);
 // without `version`, as Encoder writes it (format_version_for).
 PacketSizes definition_packet_sizes(const StreamDefinition& def);
 PacketSizes definition_packet_sizes(const StreamDefinition& def, std::uint8_t version);
