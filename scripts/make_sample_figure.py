@@ -146,30 +146,44 @@ PROTO Humanoid [
 PROTOS = protos()
 
 
-def main():
-    here = os.path.dirname(os.path.abspath(__file__))
-    out = sys.argv[1] if len(sys.argv) > 1 else os.path.join(here, "..", "samples", "figure.wrl")
+def humanoid(prefix="hanim_", name="figure", info=("authorName=hanim-stream",
+              "copyright=CC0, written for hanim-stream"), extra=""):
+    """The figure's Humanoid node, its DEF names starting with `prefix`; `extra` is more fields
+    (e.g. a translation)."""
     seg = segments()
-    kids = {name: [] for name, _, _ in JOINTS}
-    for name, parent, _ in JOINTS:
+    kids = {n: [] for n, _, _ in JOINTS}
+    for n, parent, _ in JOINTS:
         if parent:
-            kids[parent].append(name)
-    centre = {name: c for name, _, c in JOINTS}
+            kids[parent].append(n)
+    centre = {n: c for n, _, c in JOINTS}
     lines = []
 
-    def joint(name, depth):
+    def joint(jname, depth):
         pad = "  " * depth
-        lines.append('%sDEF hanim_%s Joint { name "%s" center %.3f %.3f %.3f children [' %
-                     ((pad, name, name) + centre[name]))
-        if name in seg:
-            sname, geometry = seg[name]
-            lines.append('%s  DEF hanim_%s Segment { name "%s" children [ %s ] }' %
-                         (pad, sname, sname, geometry))
-        for k in kids[name]:
+        lines.append('%sDEF %s%s Joint { name "%s" center %.3f %.3f %.3f children [' %
+                     ((pad, prefix, jname, jname) + centre[jname]))
+        if jname in seg:
+            sname, geometry = seg[jname]
+            lines.append('%s  DEF %s%s Segment { name "%s" children [ %s ] }' %
+                         (pad, prefix, sname, sname, geometry))
+        for k in kids[jname]:
             joint(k, depth + 1)
         lines.append("%s] }" % pad)
 
     joint("HumanoidRoot", 2)
+    text = 'DEF %sFigure Humanoid {\n  name "%s"\n  version "1.0"\n' % (prefix, name)
+    text += '  info [ %s ]\n' % " ".join('"%s"' % i for i in info)
+    text += extra
+    text += '  humanoidBody [\n'
+    text += "\n".join(lines) + "\n"
+    text += '  ]\n  joints [ %s ]\n' % " ".join("USE " + prefix + n for n, _, _ in JOINTS)
+    text += '  segments [ %s ]\n}\n' % " ".join("USE " + prefix + seg[n][0] for n in seg)
+    return text
+
+
+def main():
+    here = os.path.dirname(os.path.abspath(__file__))
+    out = sys.argv[1] if len(sys.argv) > 1 else os.path.join(here, "..", "samples", "figure.wrl")
     with open(out, "w") as f:
         f.write("#VRML V2.0 utf8 hanim-stream sample figure\n")
         f.write("# Written by scripts/make_sample_figure.py; edit that, not this file.\n")
@@ -180,12 +194,7 @@ def main():
         f.write('Viewpoint { position 2.4 1.1 3.6 orientation 0 1 0 0.55 fieldOfView 0.8 '
                 'description "three-quarter" }\n')
         f.write('Background { skyColor 0.78 0.84 0.9 }\n\n')
-        f.write('DEF hanim_Figure Humanoid {\n  name "figure"\n  version "1.0"\n')
-        f.write('  info [ "authorName=hanim-stream" "copyright=CC0, written for hanim-stream" ]\n')
-        f.write('  humanoidBody [\n')
-        f.write("\n".join(lines) + "\n")
-        f.write('  ]\n  joints [ %s ]\n' % " ".join("USE hanim_" + n for n, _, _ in JOINTS))
-        f.write('  segments [ %s ]\n}\n' % " ".join("USE hanim_" + seg[n][0] for n in seg))
+        f.write(humanoid())
 
 
 if __name__ == "__main__":

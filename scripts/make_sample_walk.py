@@ -50,9 +50,8 @@ def angles(name, phase):
     return 0, 0, 0
 
 
-def main():
-    here = os.path.dirname(os.path.abspath(__file__))
-    out = sys.argv[1] if len(sys.argv) > 1 else os.path.join(here, "..", "samples", "walk.bvh")
+def hierarchy():
+    """The HIERARCHY section of a BVH of the sample figure's skeleton, as lines."""
     centre = {n: c for n, _, c in JOINTS}
     children = {}
     for n, p, _ in JOINTS:
@@ -80,21 +79,39 @@ def main():
         lines.append(tab + "}")
 
     joint(JOINTS[0][0], 0)
-    frames = int(SECONDS * FPS)
-    lines += ["MOTION", f"Frames: {frames}", f"Frame Time: {1.0 / FPS:.7f}"]
-    root = centre[JOINTS[0][0]]
-    for f in range(frames):
-        t = f / FPS
-        phase = 2 * math.pi * t / CYCLE
-        row = [root[0] + 0.015 * math.sin(phase), root[1] - 0.025 + 0.02 * math.cos(2 * phase),
-               root[2] + SPEED * t]
-        row += angles(JOINTS[0][0], phase)
-        for name, _, _ in JOINTS[1:]:
-            row += angles(name, phase)
-        lines.append(" ".join(f"{v:.4f}" for v in row))
+    return lines
+
+
+def write_bvh(out, rows):
+    """Writes a BVH of the sample figure's skeleton with `rows` (root position then Z X Y
+    rotations per joint in JOINTS order, degrees) at FPS."""
+    lines = hierarchy()
+    lines += ["MOTION", f"Frames: {len(rows)}", f"Frame Time: {1.0 / FPS:.7f}"]
+    lines += [" ".join(f"{v:.4f}" for v in row) for row in rows]
     # The BVH order is depth first, as JOINTS is (each joint follows its parent's subtree).
     with open(out, "w") as f:
         f.write("\n".join(lines) + "\n")
+
+
+def walk_rows(seconds=SECONDS, speed=SPEED):
+    root = JOINTS[0][2]
+    rows = []
+    for f in range(int(seconds * FPS)):
+        t = f / FPS
+        phase = 2 * math.pi * t / CYCLE
+        row = [root[0] + 0.015 * math.sin(phase), root[1] - 0.025 + 0.02 * math.cos(2 * phase),
+               root[2] + speed * t]
+        row += angles(JOINTS[0][0], phase)
+        for name, _, _ in JOINTS[1:]:
+            row += angles(name, phase)
+        rows.append(row)
+    return rows
+
+
+def main():
+    here = os.path.dirname(os.path.abspath(__file__))
+    out = sys.argv[1] if len(sys.argv) > 1 else os.path.join(here, "..", "samples", "walk.bvh")
+    write_bvh(out, walk_rows())
 
 
 if __name__ == "__main__":

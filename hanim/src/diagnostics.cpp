@@ -40,6 +40,16 @@ constexpr core::CodeText<ErrorCode> kRows[] = {
     {ErrorCode::NoAnimation, "no-animation", "no animation routed to the joints"},
     {ErrorCode::ClipMismatch, "clip-mismatch", "clip does not match the skeleton"},
     {ErrorCode::FileNotFound, "file-not-found", "cannot read file"},
+    {ErrorCode::BadCharacterEntry, "bad-character-entry",
+     "hanim-stream-character= needs a character number 0..254; the entry is ignored"},
+    {ErrorCode::HumanoidTwoCharacters, "humanoid-two-characters",
+     "humanoid names two characters; the first is kept"},
+    {ErrorCode::CharacterOutOfRange, "no-such-character",
+     "humanoid names a character the stream does not have; it stands still"},
+    {ErrorCode::CharacterWithoutHumanoid, "character-without-humanoid",
+     "no humanoid plays this character; it is not seen"},
+    {ErrorCode::CharacterJointsMismatch, "character-joints-mismatch",
+     "the character's channels do not name the humanoid's joints"},
 };
 
 constexpr core::CodeTable kCodes(kRows);

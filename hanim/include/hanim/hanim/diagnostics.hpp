@@ -48,6 +48,12 @@ enum class ErrorCode : std::uint16_t {
   ClipMismatch,            // a clip whose joint list does not match the skeleton
   // Input
   FileNotFound = 80,  // the file could not be read
+  // Scenes: which humanoid each character of a stream drives (characters.hpp)
+  BadCharacterEntry = 90,    // an info entry hanim-stream-character= that is not 0..254 (ignored)
+  HumanoidTwoCharacters,     // a humanoid naming two characters (the first is kept)
+  CharacterOutOfRange,       // a humanoid naming a character the stream lacks (it stands still)
+  CharacterWithoutHumanoid,  // a character no humanoid plays (warning; it is not seen)
+  CharacterJointsMismatch,   // a humanoid whose joints the character's channels do not name
 };
 
 [[nodiscard]] std::string_view message_text(ErrorCode code);
