@@ -87,7 +87,7 @@ def main():
         f.write("# info entry hanim-stream-character=N names (march.bvh, wave.bvh, squat.bvh).\n\n")
         f.write(PROTOS)
         f.write('\nNavigationInfo { type [ "EXAMINE" "ANY" ] headlight TRUE }\n')
-        f.write('Viewpoint { position 0.6 1.2 5.2 orientation 0 1 0 0.1 fieldOfView 0.8 '
+        f.write('Viewpoint { position 0.3 1.0 4.1 orientation 0 1 0 0.07 fieldOfView 0.8 '
                 'description "front" }\n')
         f.write('Background { skyColor 0.78 0.84 0.9 }\n\n')
         for prefix, name, character, x, shirt in FIGURES:

@@ -59,6 +59,9 @@ set(view_test_env VIEW=$<TARGET_FILE:hanim-view> COMPARE=$<TARGET_FILE:hanim_ren
 add_test(NAME app.hanim_view
   COMMAND ${CMAKE_COMMAND} -E env ${view_test_env} bash ${CMAKE_CURRENT_SOURCE_DIR}/hanim_view_test.sh)
 set_tests_properties(app.hanim_view PROPERTIES LABELS app)
+add_test(NAME app.hanim_view_scene
+  COMMAND ${CMAKE_COMMAND} -E env ${view_test_env} bash ${CMAKE_CURRENT_SOURCE_DIR}/hanim_view_scene_test.sh)
+set_tests_properties(app.hanim_view_scene PROPERTIES LABELS app)
 add_test(NAME app.hanim_view_events
   COMMAND ${CMAKE_COMMAND} -E env ${view_test_env} IOU=$<TARGET_FILE:hanim_render_iou>
           bash ${CMAKE_CURRENT_SOURCE_DIR}/hanim_view_events_test.sh)

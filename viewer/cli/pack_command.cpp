@@ -17,6 +17,7 @@
 #include "hanim/net/server.hpp"
 #include "options.hpp"
 #include "progress.hpp"
+#include "scene_world.hpp"
 
 namespace hanim::cli {
 
@@ -191,10 +192,13 @@ int pack_command(int argc, char** argv) {
                       ->type_name("[=PLAYER]")
                       ->expected(0, 1);
   auto* world_opt = app.add_option("--world", world,
-                                   "the world the page shows the stream on, copied into DIR\n"
-                                   "(default with --web: samples/figure.wrl of that checkout)")
+                                   "the world the stream is shown on, checked against it first\n"
+                                   "(a scene: the humanoid each character drives, its\n"
+                                   "hanim-stream-character=N info entry, must fit that\n"
+                                   "character's joints; errors stop the pack), and with --web\n"
+                                   "copied into DIR (default with --web: samples/figure.wrl of\n"
+                                   "that checkout)")
                         ->type_name("FILE.wrl");
-  world_opt->needs(web_opt);
   if (int status = parse_args(app, argc, argv); status >= 0) return status;
   if (web_opt->count() > 0 && web.empty()) web = HANIM_SOURCE_DIR "/build-web";
   if (web_opt->count() > 0 && world.empty()) {
@@ -220,6 +224,7 @@ int pack_command(int argc, char** argv) {
                                              [&](const net::StoreProgress& p) { line.update(p); });
   const std::string in = inputs.size() == 1 ? inputs[0] : std::to_string(inputs.size()) + " clips";
   line.finish();
+  if (loaded && world_opt->count() > 0 && !check_scene_world(world, s, inputs.size())) return 1;
   if (!loaded || !net::write_packed(s, out, error)) {
     std::fprintf(stderr, "%s: error: %s\n", in.c_str(), error.c_str());
     return 1;

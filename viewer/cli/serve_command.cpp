@@ -19,6 +19,7 @@
 #include "hanim/net/server.hpp"
 #include "options.hpp"
 #include "progress.hpp"
+#include "scene_world.hpp"
 
 namespace hanim::cli {
 
@@ -39,12 +40,13 @@ int serve_command(int argc, char** argv) {
   double duration = 0;
   std::size_t max_clients = options.max_connections;
   std::size_t max_per_address = options.max_per_address;
-  std::string stdin_name, skeleton_path;
+  std::string stdin_name, skeleton_path, scene_world;
   std::vector<std::string> inputs;
   CLI::App app{"", "hanim serve"};
   setup_app(app,
-            "usage: hanim serve [--bind ADDR] [--port N] [--live | --scene] [--max-connections N]\n"
-            "                   [--max-per-address N] [--duration S] [--quiet]\n"
+            "usage: hanim serve [--bind ADDR] [--port N] [--live | --scene [--world FILE.wrl]]\n"
+            "                   [--max-connections N] [--max-per-address N] [--duration S] "
+            "[--quiet]\n"
             "                   [--web-root DIR] [--world-root DIR]\n"
             "                   [--stdin NAME --skeleton SKEL.bvh] INPUT...",
             "Serves motion streams over HTTP/1.1. Each INPUT (a BVH or VRML motion, a .hms stream, "
@@ -144,6 +146,13 @@ int serve_command(int argc, char** argv) {
   app.add_flag("--quiet", quiet,
                "no progress line (otherwise shown on a terminal when encoding a motion file\n"
                "takes over a second: representation, blocks done, seconds of motion, time left)");
+  auto* scene_world_opt =
+      app.add_option("--world", scene_world,
+                     "with --scene: the world the scene is shown on, checked against it before\n"
+                     "serving (the humanoid each character drives must fit its joints: see\n"
+                     "'hanim pack --world')")
+          ->type_name("FILE.wrl");
+  scene_world_opt->needs(scene_opt);
   scene_opt->excludes("--live");
   if (int status = parse_args(app, argc, argv); status >= 0) return status;
   if (inputs.empty() && stdin_name.empty())
@@ -170,6 +179,7 @@ int serve_command(int argc, char** argv) {
       std::fprintf(stderr, "hanim serve: error: %s\n", error.c_str());
       return 1;
     }
+    if (!scene_world.empty() && !check_scene_world(scene_world, s, inputs.size())) return 1;
     std::fprintf(stderr, "scene of %zu: stream '%s', %zu representations, %.1f s\n", inputs.size(),
                  s.name.c_str(), s.reps.size(), s.duration_s);
     const std::string name = s.name;

@@ -78,7 +78,7 @@ int run_headless(const Options& opt) {
     t2 = now_seconds();
     if (const int m = prepare_motion(o, loaded, animator); m != 0) return m;
     if (const int r = run.start(o, loaded); r != 0) return r;
-    if (animator.active) run.drive(animator.skeleton);
+    if (animator.active) animator.drive(run);
     run.navigated_to = t0;
     const std::vector<Vec3> rest_joints = skeleton_positions(loaded);
     // The camera does not depend on the pose (--follow moves it along with the root below).
@@ -86,7 +86,7 @@ int run_headless(const Options& opt) {
     // The world's load: its first timestamp, before its first frame is drawn.
     run.set_viewer(camera, aspect);
     run.feed_events(t0, camera, opt.width, opt.height, loaded);
-    if (run.joint_events) animator.post_pose(t0, *run.joint_events);
+    animator.post_all(t0, run);
     run.advance(t0, loaded, *renderer);
     run.loaded_at(loaded, camera);  // the camera chosen above stands, or a link's Viewpoint
     const bool bare = humanoid_without_geometry(loaded, *renderer);
@@ -120,7 +120,7 @@ int run_headless(const Options& opt) {
     run.navigate(t, camera, loaded);
     run.set_viewer(camera, aspect);
     run.feed_events(t, camera, opt.width, opt.height, loaded);
-    if (run.joint_events) animator.post_pose(t, *run.joint_events);
+    animator.post_all(t, run);
     const bool moved = run.advance(t, loaded, *renderer);
     run.bound_camera(loaded, camera);
     if (run.next_world.empty()) return moved ? 0 : -1;

@@ -2,6 +2,7 @@
 // stream file or a stream URL), and its frames as events into the humanoid's Joints for the
 // runtime (world_run.cpp), which also runs the world's own interpolators.
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -12,6 +13,7 @@
 #include <thread>
 
 #include "hanim/core/file.hpp"
+#include "hanim/hanim/characters.hpp"
 #include "hanim/hanim/motion_file.hpp"
 #include "hanim/net/client.hpp"
 #include "stream_clip.hpp"
@@ -37,7 +39,7 @@ void report(const Options& opt, const std::vector<Diagnostic>& ds) {
 // clip of the stream's joints); the animator's builder converts it onto the humanoid as it grows.
 struct StreamFeed {
   StreamFeed(net::ClientOptions o, const Skeleton& target)
-      : client(o), reception({o.max_stream_s, o.max_stream_bytes}), builder(target) {}
+      : client(o), limits{o.max_stream_s, o.max_stream_bytes}, reception(limits), builder(target) {}
   ~StreamFeed() {
     stop = true;
     if (thread.joinable()) thread.join();
@@ -57,12 +59,22 @@ struct StreamFeed {
         std::lock_guard<std::mutex> lock(mu);
         const stream::RecordStatus r = reception.add(pose);
         representation = pose.representation;
+        // A scene: the other characters' frames, each in its own reception.
+        for (const stream::CharacterPose& cp : pose.characters) {
+          if (cp.character == 0) continue;
+          std::unique_ptr<StreamReception>& to = others[cp.character];
+          if (!to) to = std::make_unique<StreamReception>(limits);
+          to->add(stream::Pose{pose.frame, cp.def, cp.values, pose.representation});
+          count = std::max<std::size_t>(count, std::size_t(cp.character) + 1);
+        }
         // The clip's bound (the client's stream budget): what arrived so far is what plays.
         if (r == stream::RecordStatus::LimitReached || r == stream::RecordStatus::OutOfMemory)
           break;
       }
       std::lock_guard<std::mutex> lock(mu);
       reception.finish();
+      for (std::unique_ptr<StreamReception>& r : others)
+        if (r) r->finish();
     });
     return true;
   }
@@ -74,19 +86,60 @@ struct StreamFeed {
     std::lock_guard<std::mutex> lock(mu);
     return reception.ended();
   }
+  // The characters seen so far (1 until a scene's first frame with several arrives).
+  std::size_t characters() {
+    std::lock_guard<std::mutex> lock(mu);
+    return count;
+  }
+  // Character c's frames: `reception` for 0. Null for a character not seen (see characters()); a
+  // reception, once made, stays where it is for the feed's life.
+  StreamReception* of(std::size_t c) {
+    std::lock_guard<std::mutex> lock(mu);
+    return c == 0 ? &reception : c < others.size() ? others[c].get() : nullptr;
+  }
+  // Character c's joints (channel names) as received; empty before any frame of it.
+  std::vector<std::string> joint_names(std::size_t c) {
+    StreamReception* r = of(c);
+    std::lock_guard<std::mutex> lock(mu);
+    return r ? r->recorder().clip().joint_names : std::vector<std::string>{};
+  }
   net::StreamClient client;
+  stream::RecorderLimits limits;
   std::thread thread;
   std::atomic<bool> stop{false};
   std::mutex mu;
-  StreamReception reception;  // guarded by mu, as is representation
+  StreamReception reception;  // guarded by mu, as are representation, others and count
+  std::array<std::unique_ptr<StreamReception>, 256> others;  // characters 1..254 of a scene
+  std::size_t count = 1;
   std::string representation;
   StreamClipBuilder builder;  // the drawing thread's
 };
 
 bool Animator::update_from_stream() {
-  if (!feed || !feed->builder.update(feed->reception, feed->mu, clip, streaming)) return false;
+  if (!feed) return false;
+  for (Other& o : others)
+    if (StreamReception* r = feed->of(std::size_t(o.character));
+        r && o.builder && o.builder->update(*r, feed->mu, o.motion.clip, o.motion.streaming))
+      o.motion.active = o.motion.clip.frame_count > 0;
+  StreamReception* r = feed->of(std::size_t(character));
+  if (!r || !feed->builder.update(*r, feed->mu, clip, streaming)) return false;
   active = clip.frame_count > 0;
   return true;
+}
+
+void Animator::drive(WorldRun& run) {
+  run.drive(skeleton);
+  for (Other& o : others) {
+    o.events.reset();
+    if (run.runtime)
+      o.events = std::make_unique<runtime::JointEvents>(*run.runtime, o.motion.skeleton);
+  }
+}
+
+void Animator::post_all(double seconds, WorldRun& run) {
+  if (run.joint_events) post_pose(seconds, *run.joint_events);
+  for (Other& o : others)
+    if (o.events && o.motion.active) o.motion.post_pose(seconds, *o.events);
 }
 
 std::string Animator::stream_status(double seconds) {
@@ -156,6 +209,45 @@ bool Animator::choose_representation(int index, std::string& message) {
   return true;
 }
 
+namespace {
+// A stream URL's characters (those of its first frames) on the world's humanoids
+// (hanim/characters.hpp): the primary (the Animator's own clip, feed->builder) and the others.
+// Diagnostics printed. False when no humanoid can play.
+bool map_stream(const Options& opt, const Loaded& loaded, Animator& a) {
+  const std::size_t count = a.feed->characters();
+  CharacterMap map = map_characters(loaded.humanoids, count, opt.world);
+  bool first = true;
+  for (std::size_t h = 0; h < loaded.humanoids.size(); ++h) {
+    const int c = map.character_of[h];
+    if (c < 0) continue;
+    if (!check_character_joints(loaded.humanoids[h], a.feed->joint_names(std::size_t(c)), c,
+                                map.diagnostics, opt.world))
+      continue;
+    Skeleton sk;
+    std::string unused;
+    if (!viewer::humanoid_skeleton(loaded, h, sk, unused)) continue;
+    if (first) {
+      first = false;
+      a.humanoid = h;
+      a.character = c;
+      a.skeleton = sk;
+      a.feed->builder = StreamClipBuilder(sk);
+      continue;
+    }
+    Animator::Other o;
+    o.humanoid = h;
+    o.character = c;
+    o.builder = std::make_unique<StreamClipBuilder>(sk);
+    o.motion.pose = Pose::rest(sk);
+    o.motion.streaming = true;
+    o.motion.skeleton = std::move(sk);
+    a.others.push_back(std::move(o));
+  }
+  report(opt, map.diagnostics);
+  return !first;
+}
+}  // namespace
+
 int prepare_motion(const Options& opt, const Loaded& loaded, Animator& a) {
   a = {};
   // Without a motion the figure is the world's: its TimeSensors and interpolators run in the
@@ -213,6 +305,11 @@ int prepare_motion(const Options& opt, const Loaded& loaded, Animator& a) {
       while (a.feed->frames() == 0 && !a.feed->has_ended())
         std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
+    if (!map_stream(opt, loaded, a)) {
+      std::fprintf(stderr, "hanim-view: the stream %s does not fit the humanoid of '%s'\n",
+                   opt.motion.c_str(), opt.world.c_str());
+      return 1;
+    }
     a.setup = make_fk_setup(s);  // update_from_stream() below needs the skeleton only
     if (!a.update_from_stream()) {
       std::fprintf(stderr, "hanim-view: the stream %s does not fit the humanoid of '%s'\n",
@@ -232,19 +329,41 @@ int prepare_motion(const Options& opt, const Loaded& loaded, Animator& a) {
       std::fprintf(stderr, "%s: error: cannot read file: %s\n", opt.motion.c_str(), why.c_str());
       return 1;
     }
-    viewer::MotionOnSkeleton m = viewer::stream_motion(bytes, s);
+    // Every humanoid the world gives a character of the stream (one, for a stream of one).
+    viewer::SceneMotion m = viewer::scene_motion(bytes, loaded, opt.world);
     for (const codec::StreamError& e : m.stream_errors)
       if (!opt.quiet)
         std::fprintf(stderr, "%s: %s at byte %llu\n", opt.motion.c_str(),
                      std::string(codec::message_text(e.code)).c_str(),
                      static_cast<unsigned long long>(e.offset));
-    if (!m.ok) {
+    report(opt, m.diagnostics);
+    if (m.playing.empty()) {
       std::fprintf(stderr, "hanim-view: the stream '%s' does not fit the humanoid of '%s'\n",
                    opt.motion.c_str(), opt.world.c_str());
       return 1;
     }
-    a.clip = std::move(m.clip);
+    for (std::size_t k = 0; k < m.playing.size(); ++k) {
+      viewer::HumanoidMotion& p = m.playing[k];
+      if (k == 0) {
+        a.humanoid = p.humanoid;
+        a.character = p.character;
+        a.skeleton = std::move(p.skeleton);
+        a.clip = std::move(p.motion.clip);
+        continue;
+      }
+      Animator::Other o;
+      o.humanoid = p.humanoid;
+      o.character = p.character;
+      o.motion.skeleton = std::move(p.skeleton);
+      o.motion.clip = std::move(p.motion.clip);
+      o.motion.pose = Pose::rest(o.motion.skeleton);
+      o.motion.active = o.motion.clip.frame_count > 0;
+      a.others.push_back(std::move(o));
+    }
     a.description = opt.motion + " (stream)";
+    if (m.characters > 1)
+      a.description = opt.motion + " (stream of " + std::to_string(m.characters) +
+                      " characters, on " + std::to_string(m.playing.size()) + " humanoids)";
     // What the stream costs on the wire on average (definition packet included), for the title.
     if (a.clip.frame_count > 0 && a.clip.frame_rate > 0)
       a.stream_bits_per_second =
@@ -269,7 +388,8 @@ int prepare_motion(const Options& opt, const Loaded& loaded, Animator& a) {
   std::vector<Mat4> transforms;
   render::compute_transforms(loaded.world, nullptr, transforms);
   Mat4 humanoid;
-  if (render::find_node_transform(loaded.world, transforms, loaded.humanoid, humanoid))
+  if (render::find_node_transform(loaded.world, transforms, loaded.humanoids[a.humanoid].node,
+                                  humanoid))
     a.above = mul_affine(humanoid, inverse_affine(a.setup.base));
   a.active = a.clip.frame_count > 0;
   if (a.active && !opt.quiet)

@@ -21,6 +21,7 @@
 #include "hanim/viewer/run.hpp"
 #include "hanim/viewer/world.hpp"
 #include "hanim/vrml/parser.hpp"
+#include "stream_clip.hpp"
 
 namespace hanim::view {
 
@@ -125,6 +126,7 @@ int load_world(const Options& opt, Loaded& loaded);
 std::vector<Vec3> skeleton_positions(const Loaded& loaded);
 
 struct StreamFeed;  // a stream URL being received (motion.cpp)
+struct WorldRun;
 
 // The humanoid's motion (the viewer core's Motion: a clip on its skeleton, whose frames enter the
 // world's Joint nodes as events, post_pose), with what hanim-view adds: FK for --follow, and a
@@ -158,6 +160,23 @@ struct Animator : viewer::Motion {
   bool choose_representation(int index, std::string& message);
   // How far the root is across the floor (x, z) from where the world's file stands it.
   Vec3 travel_at(double seconds) const;
+  // A stream of several characters (a scene) on a world of several humanoids: the Animator's own
+  // clip is the first humanoid that plays (`humanoid`, in Loaded::humanoids), these the others,
+  // each with its character's clip and its own Joint events; all follow one clock.
+  std::size_t humanoid = 0;
+  int character = 0;
+  struct Other {
+    viewer::Motion motion;
+    std::size_t humanoid = 0;
+    int character = 0;
+    std::unique_ptr<runtime::JointEvents> events;
+    std::unique_ptr<StreamClipBuilder> builder;  // a stream URL: this character's frames
+  };
+  std::vector<Other> others;
+  // Resolves the Joint eventIns of every humanoid that plays in run's runtime (after start()).
+  void drive(WorldRun& run);
+  // The frame shown at `seconds`, of every humanoid that plays, posted (post_pose).
+  void post_all(double seconds, WorldRun& run);
 };
 
 // The world as VRML97 runs it: the runtime on the loaded scene, driven by the world clock

@@ -228,7 +228,7 @@ int run_window(const Options& opt) {
       // the wall clock while playing (space pauses the world too; it never runs back).
       WorldRun run;
       if (status == 0 && run.start(opt, loaded) != 0) status = 1;
-      if (status == 0 && !animator.skeleton.joint_names.empty()) run.drive(animator.skeleton);
+      if (status == 0 && !animator.skeleton.joint_names.empty()) animator.drive(run);
       // On the GPU now; picking (sensors, and WALK's and FLY's ground and collision) needs them.
       const auto keep_meshes = [&run] {
         return run.has_pointer_sensors || run.navigation.mode == Navigation::Mode::Walk ||
@@ -241,7 +241,7 @@ int run_window(const Options& opt) {
       state.run = &run;
       run.navigated_to = glfwGetTime();  // the keys move the eye on the wall clock
       if (status == 0) run.set_viewer(state.camera, state.aspect);
-      if (status == 0 && run.joint_events) animator.post_pose(0, *run.joint_events);
+      if (status == 0) animator.post_all(0, run);
       if (status == 0) run.advance(0, loaded, *renderer);
       run.loaded_at(loaded, state.camera);  // the camera chosen stands until a set_bind
       double& world_time = state.world_time;
@@ -278,7 +278,7 @@ int run_window(const Options& opt) {
         // shown now enters the Joints as events of this timestamp.
         animator.update_from_stream();
         animator.note_playback(state.clip_time);
-        if (run.joint_events) animator.post_pose(state.clip_time, *run.joint_events);
+        animator.post_all(state.clip_time, run);
         if (run.advance(world_time, loaded, *renderer) && !joints.empty())
           overlay.positions = skeleton_positions(loaded);
         if (run.bound_camera(loaded, state.camera))

@@ -166,14 +166,16 @@ def pack_web(tmp):
         check(st == 200 and h["Content-Type"] == "application/json", (st, h))
     finally:
         s.stop()
-    # Not built: a clear error; --world needs --web.
+    # Not built: a clear error. --world without --web checks the world against the stream and
+    # copies nothing.
     r = subprocess.run([HANIM, "pack", WALK, "-o", os.path.join(tmp, "x"), "--web=" + tmp + "/no"],
                        capture_output=True, text=True, timeout=60)
     check(r.returncode == 1 and "web player is not built" in r.stderr, r.stderr)
     r = subprocess.run([HANIM, "pack", WALK, "-o", os.path.join(tmp, "y"), "--world",
                         os.path.join(SAMPLES, "figure.wrl")],
                        capture_output=True, text=True, timeout=60)
-    check(r.returncode == 2, r.stderr)
+    check(r.returncode == 0 and not os.path.exists(os.path.join(tmp, "y", "figure.wrl")) and
+          not os.path.exists(os.path.join(tmp, "y", "index.html")), r.stderr)
 
 
 def main():

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "hanim/hanim/characters.hpp"
 #include "hanim/hanim/retarget.hpp"
 #include "hanim/stream/clip_stream.hpp"
 #include "hanim/stream/recorder.hpp"
@@ -11,16 +12,21 @@
 namespace hanim::viewer {
 
 bool humanoid_skeleton(const LoadedWorld& loaded, Skeleton& out, std::string& error) {
-  if (!loaded.humanoid) {
+  return humanoid_skeleton(loaded, 0, out, error);
+}
+
+bool humanoid_skeleton(const LoadedWorld& loaded, std::size_t index, Skeleton& out,
+                       std::string& error) {
+  if (!loaded.humanoid || index >= loaded.humanoids.size()) {
     error = "no humanoid to move";
     return false;
   }
-  std::vector<SkeletonResult> skeletons = build_skeletons(*loaded.parsed.scene);
-  if (skeletons.empty() || !skeletons[0].ok) {
+  SkeletonResult r = build_skeleton(loaded.humanoids[index], loaded.parsed.scene->url);
+  if (!r.ok) {
     error = "the humanoid's skeleton could not be built";
     return false;
   }
-  out = std::move(skeletons[0].skeleton);
+  out = std::move(r.skeleton);
   return true;
 }
 
@@ -39,8 +45,9 @@ MotionOnSkeleton retarget_motion(const BvhSkeleton& source, const Clip& clip,
   return m;
 }
 
-MotionOnSkeleton stream_motion(std::span<const std::uint8_t> bytes, const Skeleton& target) {
-  stream::DecodedStream d = stream::decode_stream(bytes);
+MotionOnSkeleton stream_motion(std::span<const std::uint8_t> bytes, const Skeleton& target,
+                               std::uint8_t character) {
+  stream::DecodedStream d = stream::decode_stream(bytes, {}, character);
   const BvhSkeleton bs = bvh_skeleton_of(target);
   Clip on;
   if (d.blocks == 0 || !stream::clip_on_skeleton(d.clip, bs, on, d.position_joint)) {
@@ -74,6 +81,56 @@ bool stream_pose(const stream::Pose& pose, const Skeleton& target, Pose& out) {
   if (!m.ok || m.clip.frame_count == 0) return false;
   sample_clip_frame(m.clip, 0, out);
   return true;
+}
+
+std::size_t stream_characters(std::span<const std::uint8_t> bytes) {
+  codec::Decoder dec;
+  dec.push(bytes);
+  dec.finish();
+  for (codec::DecodeEvent e = dec.next(); e != codec::DecodeEvent::NeedInput; e = dec.next())
+    if (e == codec::DecodeEvent::Definition) return dec.character_count();
+  return 0;
+}
+
+SceneMotion scene_motion(std::span<const std::uint8_t> bytes, const LoadedWorld& loaded,
+                         std::string_view file) {
+  SceneMotion sm;
+  sm.characters = stream_characters(bytes);
+  if (sm.characters == 0) {
+    sm.stream_errors = stream::decode_stream(bytes).errors;  // why nothing decodes
+    return sm;
+  }
+  CharacterMap map = map_characters(loaded.humanoids, sm.characters, file);
+  sm.diagnostics = std::move(map.diagnostics);
+  for (std::size_t c = 0; c < sm.characters; ++c) {
+    const std::vector<std::size_t> hs = map.humanoids_of(int(c));
+    if (hs.empty()) continue;
+    stream::DecodedStream d = stream::decode_stream(bytes, {}, std::uint8_t(c));
+    // Every character's decode reports every character's damage: keep the first's.
+    if (c == 0) sm.stream_errors = d.errors;
+    for (const std::size_t h : hs) {
+      if (!check_character_joints(loaded.humanoids[h], d.clip.joint_names, int(c), sm.diagnostics,
+                                  file))
+        continue;
+      HumanoidMotion hm;
+      hm.humanoid = h;
+      hm.character = int(c);
+      std::string error;
+      if (!humanoid_skeleton(loaded, h, hm.skeleton, error)) continue;
+      const BvhSkeleton bs = bvh_skeleton_of(hm.skeleton);
+      Clip on;
+      if (d.blocks == 0 ||
+          !stream::clip_on_skeleton(d.clip, bs, on, d.position_joint, d.translated_joints))
+        continue;
+      hm.motion = retarget_motion(bs, on, hm.skeleton);
+      for (const Diagnostic& x : hm.motion.diagnostics) sm.diagnostics.push_back(x);
+      if (hm.motion.ok) sm.playing.push_back(std::move(hm));
+    }
+  }
+  std::sort(
+      sm.playing.begin(), sm.playing.end(),
+      [](const HumanoidMotion& a, const HumanoidMotion& b) { return a.humanoid < b.humanoid; });
+  return sm;
 }
 
 std::size_t Motion::frame_at(double seconds) const {

@@ -15,10 +15,12 @@ render::Status build_loaded_world(LoadedWorld& loaded, const render::WorldOption
   loaded.joints.clear();
   loaded.joint_parents.clear();
   loaded.humanoid_name.clear();
+  loaded.humanoids.clear();
   loaded.world_options = options;
   render::Status s = render::build_world(*loaded.parsed.scene, options, loaded.world);
   if (!s) return s;
-  const std::vector<HumanoidFound> humanoids = find_humanoids(*loaded.parsed.scene);
+  loaded.humanoids = find_humanoids(*loaded.parsed.scene);
+  const std::vector<HumanoidFound>& humanoids = loaded.humanoids;
   if (!humanoids.empty()) {
     loaded.humanoid = humanoids[0].node;
     loaded.joints = humanoids[0].joints;

@@ -1,6 +1,8 @@
 // The humanoid's motion as the viewers play it: a clip on the first humanoid's skeleton (from a
 // BVH document, a .hms stream's bytes, or a live stream's poses one at a time), whose frames
 // enter the humanoid's Joint nodes as events (runtime::JointEvents), once per clip frame shown.
+// A stream of several characters moves several humanoids, each the one the world names for its
+// character (scene_motion, hanim/characters.hpp).
 // GL-free and print-free: failures come back as a message and the library's diagnostics.
 #pragma once
 
@@ -8,6 +10,7 @@
 #include <cstdint>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "hanim/codec/decoder.hpp"
@@ -26,6 +29,9 @@ namespace hanim::viewer {
 // The first humanoid's skeleton (build_skeletons). False with `error` when the world has no
 // humanoid or its skeleton cannot be built.
 [[nodiscard]] bool humanoid_skeleton(const LoadedWorld& loaded, Skeleton& out, std::string& error);
+// Humanoid `index` of loaded.humanoids' skeleton.
+[[nodiscard]] bool humanoid_skeleton(const LoadedWorld& loaded, std::size_t index, Skeleton& out,
+                                     std::string& error);
 
 // A motion put on a skeleton. `ok` false: `error` says why (and `diagnostics` may say more).
 struct MotionOnSkeleton {
@@ -46,7 +52,33 @@ struct MotionOnSkeleton {
 // then retarget). Damaged packets are skipped (the decoder resynchronises on the next one) and
 // listed in stream_errors; not ok when no block decodes or the joints do not fit.
 [[nodiscard]] MotionOnSkeleton stream_motion(std::span<const std::uint8_t> bytes,
-                                             const Skeleton& target);
+                                             const Skeleton& target, std::uint8_t character = 0);
+
+// The characters of a stream: the count its first definition gives (1 for format versions 1 to
+// 4; 0 when no definition decodes).
+[[nodiscard]] std::size_t stream_characters(std::span<const std::uint8_t> bytes);
+
+// One humanoid of a world moved by one character of a stream.
+struct HumanoidMotion {
+  std::size_t humanoid = 0;  // its index in LoadedWorld::humanoids
+  int character = 0;
+  Skeleton skeleton;
+  MotionOnSkeleton motion;  // ok
+};
+
+// A stream played on a world's humanoids (a scene, format version 5, or one character): each
+// humanoid that hanim/characters.hpp's map gives a character, with that character decoded onto
+// it. Humanoids whose character does not fit them are left out, with a diagnostic.
+struct SceneMotion {
+  std::size_t characters = 0;           // the stream's
+  std::vector<HumanoidMotion> playing;  // file order of the humanoids
+  // map_characters', check_character_joints', a retarget's, and "the stream does not fit" as
+  // character-joints-mismatch: each names the world (`file`) and the humanoid's line.
+  std::vector<Diagnostic> diagnostics;
+  std::vector<codec::StreamError> stream_errors;  // the stream's damage (each character's once)
+};
+[[nodiscard]] SceneMotion scene_motion(std::span<const std::uint8_t> bytes,
+                                       const LoadedWorld& loaded, std::string_view file = {});
 
 // The poses a live stream played, as a PoseRecorder holds them, put on `target` as stream_motion
 // puts a whole stream: what the web player loops once a stream has ended (hanim-view loops what

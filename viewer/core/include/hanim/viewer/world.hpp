@@ -1,4 +1,4 @@
-// A world as the viewers hold it: parsed, flattened for drawing, its first humanoid found.
+// A world as the viewers hold it: parsed, flattened for drawing, its humanoids found.
 // GL-free and print-free: the caller parses (from a file or from bytes), reports the diagnostics
 // its own way, and uploads the World to its renderer.
 #pragma once
@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "hanim/hanim/recognize.hpp"
 #include "hanim/render/world.hpp"
 #include "hanim/vrml/parser.hpp"
 
@@ -19,6 +20,7 @@ struct LoadedWorld {
   std::vector<const vrml::Node*> joints;  // of the first humanoid
   std::vector<int> joint_parents;
   std::string humanoid_name;
+  std::vector<HumanoidFound> humanoids;  // every humanoid, in file order (a scene's several)
 };
 
 // Whether a parse can be drawn at all: false when it had errors and read nothing.
