@@ -6,7 +6,8 @@
 # 127.0.0.1 and hanim-view plays the stream URL on the humanoid as it arrives: in a window when
 # there is a display, else rendered headless to PNG frames and a contact sheet. The web player is
 # built too (scripts/web.sh, into build-web/), and the URL that shows the stream in a browser is
-# printed.
+# printed. A scene of three clips on samples/scene.wrl's three humanoids is packed and drawn
+# headless to a contact sheet on the way (under a second).
 # Usage: scripts/demo.sh [--headless]
 set -euo pipefail
 top="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -30,6 +31,15 @@ echo "== streamed the 1998 way (paper30: 1 s blocks, spline nodes, 8-bit polar r
 "$hanim" encode "$top/samples/walk.bvh" -o "$out/walk.hms" --mode paper30
 "$hanim" decode "$out/walk.hms" -o "$out/walk_decoded.bvh" --skeleton "$top/samples/walk.bvh"
 "$hanim" eval "$top/samples/walk.bvh" "$out/walk_decoded.bvh"
+echo
+echo "== a scene: three clips as one stream of three characters (format version 5), each on the"
+echo "   humanoid samples/scene.wrl names for it (info \"hanim-stream-character=N\")"
+S="$top/samples"
+"$hanim" pack --world "$S/scene.wrl" "$S/march.bvh" "$S/wave.bvh" "$S/squat.bvh" \
+  --representation keyed-10mm -o "$out/scene" --quiet
+"$view" --headless "$S/scene.wrl" "$out/scene/keyed-10mm.hms" --fps 15 --frames 0:23 \
+  --size 240x150 --columns 6 --contact-sheet "$out/scene_sheet.png" --quiet
+echo "contact sheet: $out/scene_sheet.png"
 echo
 echo "== the web player (scripts/web.sh: emscripten, into build-web/)"
 web=1
