@@ -58,6 +58,11 @@ check one-file-order 0 "$VIEW" --headless "$tmp/plain.wrl" "$tmp/one/raw.hms" --
 read -r l m r <<<"$(thirds "$tmp/p_00.png" "$tmp/p_20.png")"
 expect one-middle-only test "${l:-1}" -eq 0 -a "${m:-0}" -gt 100 -a "${r:-1}" -eq 0
 
+# A motion file is character 0: on the scene world, the marcher (left) plays it.
+check bvh-character-0 0 "$VIEW" --headless "$world" "$SAMPLES/wave.bvh" --size 320x200 --frames 0:20 --out "$tmp/v_%02d.png"
+read -r l m r <<<"$(thirds "$tmp/v_00.png" "$tmp/v_20.png")"
+expect bvh-left-only test "${l:-0}" -gt 100 -a "${m:-1}" -eq 0 -a "${r:-1}" -eq 0
+
 # The scene on that world: file order gives the middle figure character 0 (the march), so the
 # picture at frame 20 is not the entries' one.
 check scene-file-order 0 "$VIEW" --headless "$tmp/plain.wrl" "$scene" --size 320x200 --frames 20:20 --out "$tmp/q_%02d.png"

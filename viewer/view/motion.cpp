@@ -369,6 +369,14 @@ int prepare_motion(const Options& opt, const Loaded& loaded, Animator& a) {
       a.stream_bits_per_second =
           double(bytes.size()) * 8 / (double(a.clip.frame_count) / a.clip.frame_rate);
   } else {
+    // A motion file is one character, character 0: the humanoid the world names for it (else
+    // the first).
+    const std::vector<std::size_t> hs = map_characters(loaded.humanoids, 1).humanoids_of(0);
+    if (!hs.empty() && hs[0] != 0) {
+      std::string unused_error;
+      if (!viewer::humanoid_skeleton(loaded, hs[0], a.skeleton, unused_error)) return 1;
+      a.humanoid = hs[0];
+    }
     MotionOptions mo;
     mo.clip = opt.clip;
     mo.frame_rate = opt.fps;

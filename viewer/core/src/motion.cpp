@@ -102,12 +102,14 @@ SceneMotion scene_motion(std::span<const std::uint8_t> bytes, const LoadedWorld&
   }
   CharacterMap map = map_characters(loaded.humanoids, sm.characters, file);
   sm.diagnostics = std::move(map.diagnostics);
+  bool decoded = false;
   for (std::size_t c = 0; c < sm.characters; ++c) {
     const std::vector<std::size_t> hs = map.humanoids_of(int(c));
     if (hs.empty()) continue;
     stream::DecodedStream d = stream::decode_stream(bytes, {}, std::uint8_t(c));
     // Every character's decode reports every character's damage: keep the first's.
-    if (c == 0) sm.stream_errors = d.errors;
+    if (!decoded) sm.stream_errors = d.errors;
+    decoded = true;
     for (const std::size_t h : hs) {
       if (!check_character_joints(loaded.humanoids[h], d.clip.joint_names, int(c), sm.diagnostics,
                                   file))
