@@ -2,8 +2,12 @@
 // representation that fits the link with the lowest worst error over all characters; prints
 // the budget, and with -o writes the scene (format version 5) as `hanim pack` does.
 #include <algorithm>
+#include <atomic>
 #include <cstdio>
+#include <mutex>
 #include <string>
+#include <system_error>
+#include <thread>
 #include <vector>
 
 #include "commands.hpp"
@@ -33,10 +37,11 @@ int plan_command(int argc, char** argv) {
   std::string out;
   double link_bps = 0, margin = 1.0, duration = 0, loop = 0;
   bool quiet = false;
+  unsigned jobs = 0;
   CLI::App app{"", "hanim plan"};
   setup_app(app,
             "usage: hanim plan --link BPS CLIP... [-o DIR] [--margin M] [--duration S] "
-            "[--loop S] [--quiet]",
+            "[--loop S] [--jobs N] [--quiet]",
             "Plans a scene of several clips (BVH or VRML motions, CLIP i as character i) for a\n"
             "link of BPS bits per second: each clip is encoded keyed at the tolerances\n"
             "1 2 5 10 20 50 mm (1 s blocks at 30 fps, measured as 'hanim\n"
@@ -64,6 +69,11 @@ int plan_command(int argc, char** argv) {
       ->check(positive_number(86400));
   app.add_option("-o", out, "write the planned scene into DIR")->type_name("DIR");
   app.add_flag("--quiet", quiet, "no progress line");
+  app.add_option("--jobs", jobs,
+                 "clips encoded at once (default: one per core; each clip's keyed search uses\n"
+                 "every core either way)")
+      ->type_name("N")
+      ->check(CLI::Range(1u, 256u));
   if (int status = parse_args(app, argc, argv); status >= 0) return status;
   if (inputs.size() > codec::kMaxCharacters) {
     std::fprintf(stderr, "hanim plan: at most %zu clips\n", codec::kMaxCharacters);
@@ -73,18 +83,43 @@ int plan_command(int argc, char** argv) {
   std::vector<net::RepresentationSpec> specs;
   for (const double t : kLadder)
     specs.push_back({"keyed-" + std::to_string(int(t)) + "mm", "keyed", t, 0});
-  // Each clip alone, at every tolerance: its bytes per second and measured error.
+  // Each clip alone, at every tolerance: its bytes per second and measured error. The clips are
+  // encoded `jobs` at a time: each one's keyed blocks are searched on every core already, but
+  // the rest of its trials (loading, resampling, measuring each representation) is one thread,
+  // which the other clips overlap. The figures do not depend on the count.
   std::vector<net::StoredStream> clips(inputs.size());
+  std::vector<std::string> errors(inputs.size());
+  std::vector<char> loaded(inputs.size(), 0);
+  {
+    ProgressLine line(quiet);
+    std::mutex mu;  // the progress line, from every worker
+    std::atomic<std::size_t> next{0}, done{0};
+    const auto work = [&] {
+      for (std::size_t i; (i = next++) < inputs.size();) {
+        loaded[i] = net::load_stored_scene({inputs[i]}, specs, duration, loop, clips[i], errors[i],
+                                           [&](const net::StoreProgress& p) {
+                                             const std::lock_guard<std::mutex> lock(mu);
+                                             line.update(p, std::to_string(done.load()) + "/" +
+                                                                std::to_string(inputs.size()) +
+                                                                " clips done, " + inputs[i] + ": ");
+                                           });
+        ++done;
+      }
+    };
+    if (jobs == 0) jobs = std::max(1u, std::thread::hardware_concurrency());
+    std::vector<std::thread> pool;
+    try {
+      while (pool.size() + 1 < std::min<std::size_t>(jobs, inputs.size())) pool.emplace_back(work);
+    } catch (const std::system_error&) {
+      // Fewer threads to be had: those made and this one share the clips.
+    }
+    work();
+    for (std::thread& t : pool) t.join();
+  }
   double duration_s = 0;
   for (std::size_t i = 0; i < inputs.size(); ++i) {
-    std::string error;
-    ProgressLine line(quiet);
-    const bool ok = net::load_stored_scene(
-        {inputs[i]}, specs, duration, loop, clips[i], error,
-        [&](const net::StoreProgress& p) { line.update(p, inputs[i] + ": "); });
-    line.finish();
-    if (!ok) {
-      std::fprintf(stderr, "%s: error: %s\n", inputs[i].c_str(), error.c_str());
+    if (!loaded[i]) {
+      std::fprintf(stderr, "%s: error: %s\n", inputs[i].c_str(), errors[i].c_str());
       return 1;
     }
     duration_s = std::max(duration_s, clips[i].duration_s);
