@@ -100,7 +100,13 @@ for _ in $(seq 1 300); do grep -q serving "$tmp/serve.out" 2>/dev/null && break;
 base=$(sed -n 's|^serving \(http://[0-9.:]*\)/streams$|\1|p' "$tmp/serve.out")
 expect serve-started test -n "$base"
 check url-scene 0 "$VIEW" --headless "$world" "$base/streams/march-scene/raw" --size 320x200 --frames 20:20 --out "$tmp/u_%02d.png"
+expect url-scene-note grep -q "march-scene/raw (stream of 3 characters, on 3 humanoids)" "$tmp/out"
 check url-equals-file 0 "$COMPARE" "$tmp/s_20.png" "$tmp/u_20.png" 0 0 0
+# The manifest: the client's choice of representation (all characters together); every figure
+# still moves.
+check url-manifest 0 "$VIEW" --headless "$world" "$base/streams/march-scene/manifest.json" --size 320x200 --frames 0:20 --out "$tmp/m_%02d.png"
+read -r l m r <<<"$(thirds "$tmp/m_00.png" "$tmp/m_20.png")"
+expect url-manifest-each-moves test "${l:-0}" -gt 100 -a "${m:-0}" -gt 100 -a "${r:-0}" -gt 100
 kill "$serve_pid"; wait "$serve_pid" 2>/dev/null
 
 echo "hanim-view scene: $passes passed, $fails failed"

@@ -317,6 +317,9 @@ int prepare_motion(const Options& opt, const Loaded& loaded, Animator& a) {
       return 1;
     }
     a.description = opt.motion;
+    if (const std::size_t n = a.feed->characters(); n > 1)
+      a.description += " (stream of " + std::to_string(n) + " characters, on " +
+                       std::to_string(a.others.size() + 1) + " humanoids)";
     if (!opt.representation.empty()) {
       // What arrived, not the option echoed: forced from the first request, it is the one.
       std::lock_guard<std::mutex> lock(a.feed->mu);
