@@ -25,6 +25,19 @@ xvfb-run -a -s '-screen 0 800x600x24' "$VIEW" "$bones" --size 320x240 --samples 
   { echo "FAIL: headless run of $bones"; exit 1; }
 "$COMPARE" "$tmp/bones_window.png" "$tmp/bones_headless.png" 1.0 0.002 48 ||
   { echo "FAIL: skeleton-only pictures differ"; exit 1; }
+# A scene (three characters in one stream) on samples/scene.wrl's three figures: the window's
+# frame 20 is the headless one (each figure with its own clip).
+"$HANIM" pack "$SAMPLES/march.bvh" "$SAMPLES/wave.bvh" "$SAMPLES/squat.bvh" --representation raw \
+  -o "$tmp/scene" --quiet >/dev/null || { echo "FAIL: pack the scene"; exit 1; }
+xvfb-run -a -s '-screen 0 800x600x24' "$VIEW" "$SAMPLES/scene.wrl" "$tmp/scene/raw.hms" --size 320x200 \
+  --samples 1 --quiet --screenshot "$tmp/scene_window.png" --frames 20 2>"$tmp/err" ||
+  { echo "FAIL: window run of the scene"; cat "$tmp/err"; exit 1; }
+"$VIEW" --headless "$SAMPLES/scene.wrl" "$tmp/scene/raw.hms" --size 320x200 --samples 1 \
+  --frames 0:20 --out "$tmp/scene_%d.png" --quiet || { echo "FAIL: headless run of the scene"; exit 1; }
+"$COMPARE" "$tmp/scene_window.png" "$tmp/scene_20.png" 1.0 0.002 48 ||
+  { echo "FAIL: the window's scene at frame 20 is not headless frame 20"; exit 1; }
+"$COMPARE" "$tmp/scene_window.png" "$tmp/scene_0.png" 1.0 0.002 48 >/dev/null &&
+  { echo "FAIL: the window's scene did not move"; exit 1; }
 # The world runs in the window on the same clock: two frames at 2 fps are world time 1 s, the
 # picture headless draws for its frame 2 (time_spin.wrl's box turned and repainted), not frame 0.
 spin="$DATA/time_spin.wrl"
