@@ -37,6 +37,11 @@ add_executable(hanim_codec_bench codec_bench.cpp)
 target_link_libraries(hanim_codec_bench PRIVATE hanim::codec benchmark::benchmark
   benchmark::benchmark_main hanim_warnings)
 
+# hanim_keyed_bits: where the bits of version 4 keyed streams go, and what other residual
+# coders and predictors would make of the same keys (a size model, issue 17 items 3 and 4).
+add_executable(hanim_keyed_bits keyed_bits.cpp)
+target_link_libraries(hanim_keyed_bits PRIVATE hanim::codec hanim_warnings)
+
 # hanim_encode_bench: the keyed encoder's search on a long corpus clip with 1 and 2 threads
 # (seconds of motion per wall-clock second; issue 17 item 6).
 add_executable(hanim_encode_bench encode_bench.cpp)

@@ -1,0 +1,105 @@
+#!/usr/bin/env python3
+"""Issue 17 items 3 and 4, measured: every captured corpus clip encoded at targets (b) (paper30's
+p99 from anchors/paper.json as --tolerance-mm) and (c) (ACL's pos_max_mm from anchors/acl.json),
+1 s blocks, 30 fps, then hanim_keyed_bits re-costs the key integers of every version 4 keyed
+segment under other residual coders and predictors (the same keys, steps and key frames).
+
+Usage: tests/bench/keyed_bits.py HANIM HANIM_KEYED_BITS [--streams DIR] [--json OUT]
+Prints Markdown: per clip and point the whole-stream B/s today and, per alternative, its
+whole-stream size as a fraction of today's; then the median, min and max fraction per
+alternative at (b) and at (c). Streams already in DIR (CLIP_b.hms, CLIP_c.hms) are reused.
+"""
+import argparse
+import json
+import os
+import statistics
+import subprocess
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("hanim")
+    ap.add_argument("keyed_bits")
+    ap.add_argument("--streams", default="/tmp/hanim_keyed_bits")
+    ap.add_argument("--json")
+    a = ap.parse_args()
+    top = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    corpus = os.environ.get("HANIM_CORPUS", os.path.join(top, "..", "shared", "corpus"))
+    anchors = os.path.join(corpus, "..", "anchors")
+    acl = {c["clip"]: c for c in json.load(open(os.path.join(anchors, "acl.json")))["clips"]}
+    paper = json.load(open(os.path.join(anchors, "paper.json")))["clips"]
+    os.makedirs(a.streams, exist_ok=True)
+    rows = []
+    for c in paper:
+        if not c.get("captured_motion"):
+            continue
+        clip = c["clip"][:-4]
+        src = os.path.join(corpus, "bvh", c["clip"])
+        for tag, tol in (("b", c["runs"]["full30"]["pos_p99_mm"]),
+                         ("c", acl.get(c["clip"], {}).get("pos_max_mm", 0))):
+            if tol <= 0:
+                continue
+            hms = os.path.join(a.streams, f"{clip}_{tag}.hms")
+            if not os.path.exists(hms):
+                subprocess.run([a.hanim, "encode", src, "-o", hms, "--fps", "30",
+                                "--tolerance-mm", str(tol), "--block-seconds", "1"],
+                               check=True, capture_output=True)
+            speed = ["--speed"] if tag == "c" else []
+            out = subprocess.run([a.keyed_bits, "--bvh", src, hms] + speed, check=True,
+                                 capture_output=True, text=True).stdout
+            r = json.loads(out)
+            r.update(clip=clip, point=tag, tolerance_mm=tol)
+            rows.append(r)
+    if a.json:
+        json.dump(rows, open(a.json, "w"), indent=1)
+    names = sorted(rows[0]["alternatives"])
+    print("| clip | point | today whole B/s | keys / channel-frames | residuals / pose | "
+          "residual fields % of segment |")
+    print("|---|---|---|---|---|---|")
+    for r in rows:
+        seg_bits = sum(r["fields_bits"].values())
+        res = r["fields_bits"]["residuals"] + r["fields_bits"]["exceptions"]
+        print(f"| {r['clip']} | {r['point']} | {r['whole_Bps']:.0f} | {r['key_fraction']:.2f} | "
+              f"{r['residuals_per_pose']:.0f} | {100 * res / seg_bits:.0f} |")
+    print()
+    print("| alternative (whole stream, x today) | (b) median | (b) min-max | (c) median | "
+          "(c) min-max |")
+    print("|---|---|---|---|---|")
+    for n in names:
+        cells = []
+        for tag in ("b", "c"):
+            xs = [r["alternatives"][n]["x_today"] for r in rows if r["point"] == tag]
+            cells += [f"{statistics.median(xs):.3f}", f"{min(xs):.3f}-{max(xs):.3f}"]
+        print(f"| {n} | " + " | ".join(cells) + " |")
+    print()
+    print("Per clip at (c), x today:")
+    print()
+    pick = [n for n in names if n in (
+        "rice_k_per_component", "parametric laplace (rANS bound)",
+        "cross_component (all earlier) rice", "cross_component (all earlier) parametric laplace",
+        "cross_component (all earlier) fixed_width", "pred {1,2,2s,3} fixed_width",
+        "table per block and set: entropy (tANS/rANS bound)",
+        "pred {1,2,2s,3} rice", "pred {1,2,2s,3} parametric laplace")]
+    print("| clip | (c) whole B/s | " + " | ".join(pick) + " |")
+    print("|---|---|" + "---|" * len(pick))
+    for r in rows:
+        if r["point"] == "c":
+            print(f"| {r['clip']} | {r['whole_Bps']:.0f} | " +
+                  " | ".join(f"{r['alternatives'][n]['x_today']:.3f}" for n in pick) + " |")
+    print()
+    print("Decoding the residual fields alone at (c) (hanim_keyed_bits --speed: ns per pose of "
+          "thread CPU time, fastest of 9 runs; load average " +
+          open("/proc/loadavg").read().split()[0] + " at the end):")
+    print()
+    print("| clip | residuals / pose | fixed-width fields (today) | Rice, one string | "
+          "Rice, three strings |")
+    print("|---|---|---|---|---|")
+    for r in rows:
+        if r["point"] == "c":
+            d = r["residual_decode_ns_per_pose"]
+            print(f"| {r['clip']} | {r['residuals_per_pose']:.0f} | {d['fixed_width']:.0f} | "
+                  f"{d['rice']:.0f} | {d['rice_three_strings']:.0f} |")
+
+
+if __name__ == "__main__":
+    main()
