@@ -770,7 +770,14 @@ void run(const std::string& path, const std::vector<int>& parents) {
                                  : coder == 2 ? " parametric laplace"
                                               : " fixed_width";
         bits["pred {1,2,2s,3}" + name] += best_of({kP1, kP2, kP2s, kP3}, coder);
-        if (coder == 2) continue;
+        if (coder == 2) {
+          // Per channel the cheaper of fixed-width fields and Rice codes (1 bit says which).
+          bits["pred {1,2,2s,3} fixed_width or rice per channel"] +=
+              std::min(best_of({kP1, kP2, kP2s, kP3}, 0), best_of({kP1, kP2, kP2s, kP3}, 1)) + 1;
+          bits["pred {1,2} fixed_width or rice per channel"] +=
+              std::min(best_of({kP1, kP2}, 0), best_of({kP1, kP2}, 1)) + 1;
+          continue;
+        }
         bits["pred order1 only" + name] += best_of({kP1}, coder);
         bits["pred {1,2} (today's choice)" + name] += best_of({kP1, kP2}, coder);
         bits["pred {0,1,2}" + name] += best_of({kP0, kP1, kP2}, coder);

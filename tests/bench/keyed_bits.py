@@ -79,7 +79,8 @@ def main():
         "cross_component (all earlier) rice", "cross_component (all earlier) parametric laplace",
         "cross_component (all earlier) fixed_width", "pred {1,2,2s,3} fixed_width",
         "table per block and set: entropy (tANS/rANS bound)",
-        "pred {1,2,2s,3} rice", "pred {1,2,2s,3} parametric laplace")]
+        "pred {1,2,2s,3} rice", "pred {1,2,2s,3} parametric laplace",
+        "pred {1,2,2s,3} fixed_width or rice per channel")]
     print("| clip | (c) whole B/s | " + " | ".join(pick) + " |")
     print("|---|---|" + "---|" * len(pick))
     for r in rows:
