@@ -633,7 +633,7 @@ std::vector<int> bvh_parents(const std::string& path) {
 
 bool g_speed = false;  // --speed
 
-void run(const std::string& path, const std::vector<int>& parents) {
+bool run(const std::string& path, const std::vector<int>& parents) {
   const Bytes s = read_file(path);
   std::optional<StreamDefinition> def;
   std::vector<Block> blocks;
@@ -645,7 +645,7 @@ void run(const std::string& path, const std::vector<int>& parents) {
                                                 h->payload_length);
     if (h->version != kFormatVersion4) {
       std::fprintf(stderr, "%s: version %d, not 4\n", path.c_str(), h->version);
-      return;
+      return false;
     }
     if (h->type == std::uint8_t(PacketType::ChannelDefinition)) {
       auto d = parse_definition_payload(payload, {}, h->version);
@@ -663,7 +663,7 @@ void run(const std::string& path, const std::vector<int>& parents) {
   }
   if (!def || blocks.empty()) {
     std::fprintf(stderr, "%s: no definition or no data\n", path.c_str());
-    return;
+    return false;
   }
   const double seconds = double(frames) / def->rate.fps();
   // Channel index of each channel's parent rotation (by id, FORMAT.md 4.1), or -1.
@@ -908,6 +908,7 @@ void run(const std::string& path, const std::vector<int>& parents) {
     first = false;
   }
   std::printf("}}\n");
+  return true;
 }
 
 }  // namespace
@@ -941,6 +942,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "hanim_keyed_bits: no stream (see --help)\n");
     return 2;
   }
-  for (const auto& s : streams) run(s, parents);
-  return 0;
+  bool ok = true;
+  for (const auto& s : streams) ok = run(s, parents) && ok;
+  return ok ? 0 : 1;
 }

@@ -17,11 +17,14 @@ import subprocess
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("hanim")
-    ap.add_argument("keyed_bits")
-    ap.add_argument("--streams", default="/tmp/hanim_keyed_bits")
-    ap.add_argument("--json")
+    ap = argparse.ArgumentParser(
+        description="Re-costs the key integers of version 4 keyed streams of every captured "
+        "clip at issue 17's (b) and (c) under other coders and predictors (hanim_keyed_bits).")
+    ap.add_argument("hanim", help="the hanim command (encodes the streams)")
+    ap.add_argument("keyed_bits", help="the hanim_keyed_bits binary")
+    ap.add_argument("--streams", default="/tmp/hanim_keyed_bits",
+                    help="where the streams are written and reused (CLIP_b.hms, CLIP_c.hms)")
+    ap.add_argument("--json", help="also write every figure as JSON to this file")
     a = ap.parse_args()
     top = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
     corpus = os.environ.get("HANIM_CORPUS", os.path.join(top, "..", "shared", "corpus"))
