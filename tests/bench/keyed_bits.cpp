@@ -280,10 +280,67 @@ double fixed_width_bits(const Runs& z, int rs) {
   return best;
 }
 
+// Fixed-width fields with a width per group of G keys (frame-of-reference packing, as PFor-style
+// integer codecs do): each component's widest value sets R (rs bits, as today), then per group a
+// d of dbits bits gives the group's width R - d (no escapes). Every field stays at a computable
+// offset once a channel's group widths are read, so the decoder keeps today's shape. Per channel
+// the cheaper of this and today's fields (1 bit).
+double grouped_width_bits(const Runs& z, int rs, std::size_t G, int dbits) {
+  double total = 3.0 * rs;
+  for (const auto& v : z) {
+    int R = 0;
+    for (auto x : v) R = std::max(R, width(x));
+    for (std::size_t g = 0; g < v.size(); g += G) {
+      int w = 0;
+      const std::size_t end = std::min(v.size(), g + G);
+      for (std::size_t i = g; i < end; ++i) w = std::max(w, width(v[i]));
+      w = std::max(w, R - ((1 << dbits) - 1));
+      total += dbits + double(end - g) * w;
+    }
+  }
+  return total;
+}
+
+// The same with today's escapes inside the groups: E (5 bits, the widest value's width) once per
+// channel, a group's all-ones code an escape to E bits after the fields; each group's d chosen
+// by exact size.
+double grouped_escape_bits(const Runs& z, int rs, std::size_t G, int dbits) {
+  int E = 0;
+  for (const auto& v : z)
+    for (auto x : v) E = std::max(E, width(x));
+  double total = 3.0 * rs + 1 + 5;
+  for (const auto& v : z) {
+    int R = 0;
+    for (auto x : v) R = std::max(R, width(x));
+    for (std::size_t g = 0; g < v.size(); g += G) {
+      const std::size_t end = std::min(v.size(), g + G);
+      double best = 1e300;
+      for (int d = 0; d < (1 << dbits); ++d) {
+        const int w = std::max(0, R - d);
+        const std::uint64_t all = w ? (std::uint64_t(1) << w) - 1 : 0;
+        double cost = double(end - g) * w;
+        bool ok = true;
+        for (std::size_t i = g; i < end; ++i)
+          if (w >= 1 && v[i] >= all)
+            cost += E;
+          else if (v[i] > all)
+            ok = false;
+        if (ok) best = std::min(best, cost);
+      }
+      total += dbits + best;
+    }
+  }
+  return total;
+}
+
 // Rice with one k per component (kbits to send each k): quotient in unary, k low bits.
+// A quotient of kRiceLimit or more is an escape: kRiceLimit zeros, a one, then the value in 32
+// bits (so a reader needs one 64-bit window per code).
+constexpr int kRiceLimit = 24;
 double rice_bits(const std::vector<std::uint64_t>& v, int k) {
   double b = 0;
-  for (auto x : v) b += double(x >> k) + 1 + k;
+  for (auto x : v)
+    b += (x >> k) >= std::uint64_t(kRiceLimit) ? kRiceLimit + 1 + 32 : double(x >> k) + 1 + k;
   return b;
 }
 double rice_best_bits(const Runs& z, int kbits) {
@@ -440,7 +497,7 @@ struct SpeedChan {
 };
 struct SpeedBlock {
   std::vector<SpeedChan> chans;
-  std::vector<std::uint8_t> fixed, rice, rice3[3];
+  std::vector<std::uint8_t> fixed, rice, rice3[3], grouped;
 };
 
 class BitWriter {
@@ -452,8 +509,12 @@ class BitWriter {
     }
   }
   void rice(std::uint64_t v, int k) {
-    std::uint64_t q = v >> k;
-    while (q >= 32) put(0, 32), q -= 32;
+    const std::uint64_t q = v >> k;
+    if (q >= std::uint64_t(kRiceLimit)) {  // the escape
+      put(std::uint64_t(1) << kRiceLimit, kRiceLimit + 1);
+      put(v, 32);
+      return;
+    }
     put(std::uint64_t(1) << q, int(q) + 1);  // q zeros, then a one
     put(v & ((std::uint64_t(1) << k) - 1), k);
   }
@@ -477,33 +538,46 @@ inline std::int32_t unzig32(std::uint32_t v) {
 }
 
 // Decodes one block; writes the key integers to `out` (3 per key). Returns a checksum.
-inline std::uint32_t rice_read(const std::uint8_t* base, std::size_t& p, int k) {
-  const std::uint64_t w = load64(base + (p >> 3)) >> (p & 7);
-  const int q = __builtin_ctzll(w | (std::uint64_t(1) << 56));  // the unary quotient's length
-  p += std::size_t(q + 1 + k);
-  return std::uint32_t((std::uint64_t(q) << k) | ((w >> (q + 1)) & ((std::uint64_t(1) << k) - 1)));
-}
 inline std::uint32_t fixed_read(const std::uint8_t* base, std::size_t& p, int w) {
   const std::uint64_t v = (load64(base + (p >> 3)) >> (p & 7)) & ((std::uint64_t(1) << w) - 1);
   p += std::size_t(w);
   return std::uint32_t(v);
 }
-template <int kind>  // 0 fixed, 1 Rice, 2 Rice in three strings
+inline std::uint32_t rice_read(const std::uint8_t* base, std::size_t& p, int k) {
+  const std::uint64_t w = load64(base + (p >> 3)) >> (p & 7);
+  const int q = __builtin_ctzll(w | (std::uint64_t(1) << kRiceLimit));  // the unary quotient
+  if (q >= kRiceLimit) [[unlikely]] {
+    p += kRiceLimit + 1;
+    return fixed_read(base, p, 32);
+  }
+  p += std::size_t(q + 1 + k);
+  return std::uint32_t((std::uint64_t(q) << k) | ((w >> (q + 1)) & ((std::uint64_t(1) << k) - 1)));
+}
+template <int kind>  // 0 fixed, 1 Rice, 2 Rice in three strings, 3 fixed per group of 4 keys
 std::uint32_t decode_residuals(const SpeedBlock& b, std::int32_t* out) {
   std::size_t p0 = 0, p1 = 0, p2 = 0;
   std::uint32_t sum = 0;
   const std::uint8_t* s0 = kind == 0   ? b.fixed.data()
                            : kind == 1 ? b.rice.data()
+                           : kind == 3 ? b.grouped.data()
                                        : b.rice3[0].data();
   const std::uint8_t* s1 = kind == 2 ? b.rice3[1].data() : s0;
   const std::uint8_t* s2 = kind == 2 ? b.rice3[2].data() : s0;
   for (const SpeedChan& c : b.chans) {
     std::int32_t n1[3] = {0, 0, 0}, n2[3] = {0, 0, 0};
-    const int m0 = kind == 0 ? c.w[0] : c.k[0], m1 = kind == 0 ? c.w[1] : c.k[1],
-              m2 = kind == 0 ? c.w[2] : c.k[2];
+    int m0 = kind == 0 || kind == 3 ? c.w[0] : c.k[0],
+        m1 = kind == 0 || kind == 3 ? c.w[1] : c.k[1],
+        m2 = kind == 0 || kind == 3 ? c.w[2] : c.k[2];
     for (std::uint32_t key = 0; key < c.keys; ++key) {
       std::uint32_t v[3];
-      if constexpr (kind == 0) {
+      if constexpr (kind == 3) {
+        if (key % 4 == 0) {  // the group's three 2-bit width offsets
+          const std::uint32_t d = fixed_read(s0, p0, 6);
+          m0 = std::max(0, c.w[0] - int(d & 3)), m1 = std::max(0, c.w[1] - int((d >> 2) & 3)),
+          m2 = std::max(0, c.w[2] - int(d >> 4));
+        }
+        v[0] = fixed_read(s0, p0, m0), v[1] = fixed_read(s0, p0, m1), v[2] = fixed_read(s0, p0, m2);
+      } else if constexpr (kind == 0) {
         v[0] = fixed_read(s0, p0, m0), v[1] = fixed_read(s0, p0, m1), v[2] = fixed_read(s0, p0, m2);
       } else if constexpr (kind == 1) {
         v[0] = rice_read(s0, p0, m0), v[1] = rice_read(s0, p0, m1), v[2] = rice_read(s0, p0, m2);
@@ -524,7 +598,7 @@ std::uint32_t decode_residuals(const SpeedBlock& b, std::int32_t* out) {
 }
 
 struct Speed {
-  double fixed = 0, rice = 0, rice3 = 0;  // ns per pose, the fastest of 9 runs
+  double fixed = 0, rice = 0, rice3 = 0, grouped = 0;  // ns per pose, the fastest of 9 runs
 };
 
 Speed decode_speed(const std::vector<SpeedBlock>& blocks, std::size_t frames) {
@@ -559,17 +633,31 @@ Speed decode_speed(const std::vector<SpeedBlock>& blocks, std::size_t frames) {
     std::sort(runs.begin(), runs.end());
     return runs.front();
   };
+  // The four layouts must give the same key integers.
+  std::uint32_t check[4] = {0, 0, 0, 0};
+  {
+    std::vector<std::int32_t> o(ints + 3);
+    for (const auto& b : blocks) {
+      check[0] += decode_residuals<0>(b, o.data());
+      check[1] += decode_residuals<1>(b, o.data());
+      check[2] += decode_residuals<2>(b, o.data());
+      check[3] += decode_residuals<3>(b, o.data());
+    }
+    if (check[1] != check[0] || check[2] != check[0] || check[3] != check[0])
+      std::fprintf(stderr, "hanim_keyed_bits: the layouts decode differently\n");
+  }
   Speed sp;
   sp.fixed = time([](const SpeedBlock& b, std::int32_t* o) { return decode_residuals<0>(b, o); });
   sp.rice = time([](const SpeedBlock& b, std::int32_t* o) { return decode_residuals<1>(b, o); });
   sp.rice3 = time([](const SpeedBlock& b, std::int32_t* o) { return decode_residuals<2>(b, o); });
+  sp.grouped = time([](const SpeedBlock& b, std::int32_t* o) { return decode_residuals<3>(b, o); });
   return sp;
 }
 
 // The three layouts of a parsed block (today's predictor, per channel as coded).
 SpeedBlock speed_block(const Block& blk) {
   SpeedBlock sb;
-  BitWriter fw, rw, r3[3];
+  BitWriter fw, rw, r3[3], gw;
   for (const Chan& c : blk.chans) {
     if (c.t.size() < 2) continue;
     SpeedChan sc;
@@ -586,15 +674,30 @@ SpeedBlock speed_block(const Block& blk) {
         if (rice_bits(z[j], k) < best) best = rice_bits(z[j], k), bestk = k;
       sc.w[j] = std::uint8_t(w), sc.k[j] = std::uint8_t(bestk);
     }
-    for (std::size_t key = 0; key < sc.keys; ++key)
+    int gwid[3] = {0, 0, 0};
+    for (std::size_t key = 0; key < sc.keys; ++key) {
+      if (key % 4 == 0) {  // the group's widths: its widest value's, at most 3 below the channel's
+        std::uint64_t d = 0;
+        for (std::size_t j = 0; j < 3; ++j) {
+          int w = 0;
+          for (std::size_t i = key; i < std::min<std::size_t>(key + 4, sc.keys); ++i)
+            w = std::max(w, width(z[j][i]));
+          w = std::max(w, sc.w[j] - 3);
+          gwid[j] = w;
+          d |= std::uint64_t(sc.w[j] - w) << (2 * j);
+        }
+        gw.put(d, 6);
+      }
       for (std::size_t j = 0; j < 3; ++j) {
         fw.put(z[j][key], sc.w[j]);
         rw.rice(z[j][key], sc.k[j]);
         r3[j].rice(z[j][key], sc.k[j]);
+        gw.put(z[j][key], gwid[j]);
       }
+    }
     sb.chans.push_back(sc);
   }
-  sb.fixed = fw.done(), sb.rice = rw.done();
+  sb.fixed = fw.done(), sb.rice = rw.done(), sb.grouped = gw.done();
   for (int j = 0; j < 3; ++j) sb.rice3[j] = r3[j].done();
   return sb;
 }
@@ -723,6 +826,17 @@ bool run(const std::string& path, const std::vector<int>& parents) {
       residual_count += 3.0 * double(c.t.size() - 1);
       // Coders, today's predictor choice.
       bits["fixed_width(model of today)"] += fixed_width_bits(today, rs);
+      for (std::size_t G : {3, 4, 8})
+        bits["fixed_width per group of " + std::to_string(G) +
+             " keys (2-bit widths) with escapes, or today's per channel"] +=
+            std::min(fixed_width_bits(today, rs), std::min(grouped_width_bits(today, rs, G, 2),
+                                                           grouped_escape_bits(today, rs, G, 2))) +
+            1;
+      for (std::size_t G : {2, 3, 4, 8})
+        for (int dbits : {1, 2, 3})
+          bits["fixed_width per group of " + std::to_string(G) + " keys (" + std::to_string(dbits) +
+               "-bit widths), or today's per channel"] +=
+              std::min(fixed_width_bits(today, rs), grouped_width_bits(today, rs, G, dbits)) + 1;
       if (std::getenv("HANIM_KEYED_BITS_DEBUG") &&
           std::fabs(fixed_width_bits(today, rs) - double(c.residual_bits)) > 0.5)
         std::fprintf(stderr, "channel %zu K %zu: coded %zu, model %.0f\n", i, c.t.size(),
@@ -759,9 +873,14 @@ bool run(const std::string& path, const std::vector<int>& parents) {
       auto best_of = [&](std::initializer_list<Pred> ps, int coder) {
         double best = 1e300;
         for (Pred p : ps)
-          best = std::min(best, coder == 1   ? rice_best_bits(runs[i][p], 4)
-                                : coder == 2 ? parametric_bits(runs[i][p], laplace_bits)
-                                             : fixed_width_bits(runs[i][p], rs));
+          best =
+              std::min(best, coder == 1   ? rice_best_bits(runs[i][p], 4)
+                             : coder == 2 ? parametric_bits(runs[i][p], laplace_bits)
+                             : coder == 3 ? std::min({fixed_width_bits(runs[i][p], rs),
+                                                      grouped_width_bits(runs[i][p], rs, 4, 2),
+                                                      grouped_escape_bits(runs[i][p], rs, 4, 2)}) +
+                                                1
+                                          : fixed_width_bits(runs[i][p], rs));
         const double sel = many ? std::ceil(std::log2(double(ps.size()))) : 0;
         return best + sel - (many ? 1 : 0);  // today's o2 bit is in "other"; count only the extra
       };
@@ -771,6 +890,12 @@ bool run(const std::string& path, const std::vector<int>& parents) {
                                               : " fixed_width";
         bits["pred {1,2,2s,3}" + name] += best_of({kP1, kP2, kP2s, kP3}, coder);
         if (coder == 2) {
+          bits
+              ["pred {1,2,2s,3} fixed_width per group of 4 keys (2-bit widths), or today's per "
+               "channel"] += best_of({kP1, kP2, kP2s, kP3}, 3);
+          bits
+              ["pred {1,2,3} fixed_width per group of 4 keys (2-bit widths), or today's per "
+               "channel"] += best_of({kP1, kP2, kP3}, 3);
           // Per channel the cheaper of fixed-width fields and Rice codes (1 bit says which).
           bits["pred {1,2,2s,3} fixed_width or rice per channel"] +=
               std::min(best_of({kP1, kP2, kP2s, kP3}, 0), best_of({kP1, kP2, kP2s, kP3}, 1)) + 1;
@@ -898,8 +1023,8 @@ bool run(const std::string& path, const std::vector<int>& parents) {
     std::printf("%s\"%s\": %.0f", f ? ", " : "", kFieldNames[f], fields[std::size_t(f)]);
   std::printf(
       "},\n \"residual_decode_ns_per_pose\": {\"fixed_width\": %.1f, \"rice\": %.1f, "
-      "\"rice_three_strings\": %.1f},\n \"alternatives\": {",
-      sp.fixed, sp.rice, sp.rice3);
+      "\"rice_three_strings\": %.1f, \"fixed_width_groups_of_4\": %.1f},\n \"alternatives\": {",
+      sp.fixed, sp.rice, sp.rice3, sp.grouped);
   bool first = true;
   for (const auto& [name, bytes] : alt) {
     const double whole = file - seg_bytes + bytes;

@@ -83,7 +83,10 @@ def main():
         "cross_component (all earlier) fixed_width", "pred {1,2,2s,3} fixed_width",
         "table per block and set: entropy (tANS/rANS bound)",
         "pred {1,2,2s,3} rice", "pred {1,2,2s,3} parametric laplace",
-        "pred {1,2,2s,3} fixed_width or rice per channel")]
+        "pred {1,2,2s,3} fixed_width or rice per channel",
+        "fixed_width per group of 4 keys (2-bit widths), or today's per channel",
+        "pred {1,2,2s,3} fixed_width per group of 4 keys (2-bit widths), or today's per channel",
+        "pred {1,2,3} fixed_width per group of 4 keys (2-bit widths), or today's per channel")]
     print("| clip | (c) whole B/s | " + " | ".join(pick) + " |")
     print("|---|---|" + "---|" * len(pick))
     for r in rows:
@@ -96,13 +99,14 @@ def main():
           open("/proc/loadavg").read().split()[0] + " at the end):")
     print()
     print("| clip | residuals / pose | fixed-width fields (today) | Rice, one string | "
-          "Rice, three strings |")
-    print("|---|---|---|---|---|")
+          "Rice, three strings | fixed-width per group of 4 keys |")
+    print("|---|---|---|---|---|---|")
     for r in rows:
         if r["point"] == "c":
             d = r["residual_decode_ns_per_pose"]
             print(f"| {r['clip']} | {r['residuals_per_pose']:.0f} | {d['fixed_width']:.0f} | "
-                  f"{d['rice']:.0f} | {d['rice_three_strings']:.0f} |")
+                  f"{d['rice']:.0f} | {d['rice_three_strings']:.0f} | "
+                  f"{d['fixed_width_groups_of_4']:.0f} |")
 
 
 if __name__ == "__main__":
