@@ -122,6 +122,12 @@ def trace_figures(events, marks):
                                     lo <= e["_s"] <= hi)
     out["wasm lazy compile"] = sum(e["dur"] / 1000 for e in spans if (e["pid"], e["tid"]) in main
                                    and e["name"] == "wasm.CompileLazy" and e["_s"] <= first)
+    # V8's compilation of the module on the renderer's pool threads (validation, the optimising
+    # tier) up to presented: CPU the two cores' GPU process and SwiftShader wait for meanwhile.
+    out["wasm background compile"] = sum(
+        min(e["_e"], presented) - max(e["_s"], 0) for e in spans
+        if e["pid"] == page_pid and e["name"] == "wasm.ExecuteCompilationUnits" and
+        (e["pid"], e["tid"]) not in main and e["_s"] < presented)
     return out
 
 
@@ -173,7 +179,8 @@ def main():
                                                         if v is not None}))
     durations = [k for k in ("gpu: busy in all", *(f"gpu: {n}" for n in (
         "display frames (read back)", "page compositor", "page raster", "page WebGL",
-        "browser raster", "other")), "hp_attach GL waits", "wasm lazy compile")
+        "browser raster", "other")), "hp_attach GL waits", "wasm lazy compile",
+        "wasm background compile")
         if any(k in r for r in rounds)]
     keys = sorted({k for r in rounds for k in r if r[k] is not None and k not in durations},
                   key=lambda k: statistics.median(r[k] for r in rounds if r.get(k) is not None))
@@ -184,7 +191,7 @@ def main():
         if k in durations and k == durations[0]:
             print("durations (ms; the GPU process's main thread from navigation start to "
                   "presented):")
-        print(f"  {k:28s} {statistics.median(vals):7.0f}   (min {min(vals):.0f}, max "
+        print(f"  {k:34s} {statistics.median(vals):7.0f}   (min {min(vals):.0f}, max "
               f"{max(vals):.0f})")
     return 0
 

@@ -68,11 +68,13 @@ target_link_options(hanim-player PRIVATE
   -sEXPORTED_FUNCTIONS=${exports}
   -sEXPORTED_RUNTIME_METHODS=ccall,cwrap,UTF8ToString,stringToUTF8,lengthBytesUTF8,HEAPU8
   -sTOTAL_STACK=1048576
+  --extern-pre-js ${CMAKE_CURRENT_SOURCE_DIR}/hanim-warm.js
   --extern-post-js ${CMAKE_CURRENT_SOURCE_DIR}/hanim-player.js)
-# One script for a page to include: the module's factory, then the element (hanim-player.js of
-# this folder) that wraps it and finds hanim-player.wasm beside itself.
+# One script for a page to include: the warm-up (hanim-warm.js: the GL start and the module's
+# fetch), the module's factory, then the element (hanim-player.js of this folder) that wraps it
+# and finds hanim-player.wasm beside itself.
 set_property(TARGET hanim-player APPEND PROPERTY LINK_DEPENDS
-  ${CMAKE_CURRENT_SOURCE_DIR}/hanim-player.js)
+  ${CMAKE_CURRENT_SOURCE_DIR}/hanim-warm.js ${CMAKE_CURRENT_SOURCE_DIR}/hanim-player.js)
 
 # The decode benchmark of tests/bench for wasm under node (scripts/bench_web.sh builds and runs it
 # beside the native one; not part of the player, so not built by default).

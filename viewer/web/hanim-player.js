@@ -37,7 +37,7 @@
 (function () {
   "use strict";
   const moduleFactory = typeof HanimPlayerModule === "function" ? HanimPlayerModule : null;
-  const scriptUrl = document.currentScript ? document.currentScript.src : document.baseURI;
+  const scriptUrl = hanimPlayerWarm.scriptUrl;
   // stream::ClientErrorCode values a fetch failure is reported with (transport.hpp).
   const CODE_CONNECTION_CUT = 12, CODE_TRANSFER = 13;
   const sleep = (ms) => new Promise((resolve) => setTimeout(resolve, ms));
@@ -49,54 +49,9 @@
     return p;
   };
 
-  // What the first frame waits for longest, started when the script runs, once per page
-  // (docs/PERFORMANCE.md, "first frame"): the browser's first WebGL context (on software GL, SwiftShader's start-up:
-  // about 1 s on a quiet machine, several on a loaded one, and the main thread blocked while a
-  // page's getContext waits for it) is made in a worker on an OffscreenCanvas, so that the page's
-  // own context later comes at once; and the module is fetched and compiled while the page goes
-  // on (compileStreaming, served as application/wasm). The worker stays until the page's context
-  // is made.
-  let gpu = null, wasm = null;
-  function warmGpu() {
-    if (gpu) return gpu.ready;
-    gpu = { worker: null, ready: Promise.resolve(false) };
-    if (typeof Worker !== "function" || typeof OffscreenCanvas !== "function") return gpu.ready;
-    try {
-      const code = "onmessage = (e) => { let ok = false; try { ok = !!e.data.getContext('webgl2'); }" +
-        " catch (x) {} postMessage(ok); };";
-      const url = URL.createObjectURL(new Blob([code], { type: "text/javascript" }));
-      const worker = new Worker(url);
-      URL.revokeObjectURL(url);
-      const canvas = new OffscreenCanvas(1, 1);
-      gpu.worker = worker;
-      gpu.ready = new Promise((resolve) => {
-        worker.onmessage = (e) => resolve(!!e.data);
-        worker.onerror = () => resolve(false);
-        setTimeout(() => resolve(false), 20000);  // the page's own getContext then says
-      });
-      worker.postMessage(canvas, [canvas]);
-    } catch (e) {
-      gpu.ready = Promise.resolve(false);  // a page whose policy forbids blob: workers
-    }
-    return gpu.ready;
-  }
-  function gpuDone() {
-    if (gpu && gpu.worker) gpu.worker.terminate();
-    if (gpu) gpu.worker = null;
-  }
-  function compileWasm() {
-    if (wasm) return wasm;
-    const url = new URL("hanim-player.wasm", scriptUrl).href;
-    const bytes = () => fetch(url, { credentials: "same-origin" }).then((r) => {
-      if (!r.ok) throw new Error(`${url}: HTTP ${r.status}`);
-      return r.arrayBuffer();
-    }).then((b) => WebAssembly.compile(b));
-    // compileStreaming refuses a server's wrong MIME type: the bytes are compiled whole then.
-    wasm = typeof WebAssembly.compileStreaming === "function"
-      ? WebAssembly.compileStreaming(fetch(url, { credentials: "same-origin" })).catch(bytes)
-      : bytes();
-    return early(wasm);
-  }
+  // Started by hanim-warm.js as the script began (the first WebGL context in a worker, the
+  // module's fetch and compile).
+  const { warmGpu, gpuDone, compileWasm } = hanimPlayerWarm;
 
   // The DejaVu files beside this script that a world's Text may be drawn with: render's table
   // (render/src/text.cpp, kFontFiles) for the families and styles the world names, of
@@ -701,11 +656,5 @@ hanim-player .hp-message { position: absolute; left: 0; right: 0; top: 40%; marg
     }
   }
 
-  // Including the script is asking for the player: the GL start and the module's compile begin
-  // as the script runs (in a page's <head>, before the element is parsed), not at the element.
-  if (moduleFactory) {
-    warmGpu();
-    compileWasm();
-  }
   if (!customElements.get("hanim-player")) customElements.define("hanim-player", HanimPlayer);
 })();
