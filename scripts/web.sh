@@ -4,8 +4,7 @@
 # motion the page shows (worlds/). Installs emscripten (Debian's) when it is missing, as
 # scripts/deps.sh installs the rest. Incremental: a second run rebuilds only what changed.
 # Usage: scripts/web.sh [BUILD_DIR]     (default: build-web of the checkout)
-#   HANIM_WEB_BUILD_TYPE=Release|MinSizeRel (default Release: -Oz but the codec's -O2; MinSizeRel
-#   -Oz throughout; both measured in
+#   HANIM_WEB_BUILD_TYPE=Release|MinSizeRel (default Release: -O2, measured against -Oz in
 #   docs/PERFORMANCE.md)
 set -euo pipefail
 

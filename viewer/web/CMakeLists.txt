@@ -24,12 +24,13 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 string(APPEND CMAKE_C_FLAGS " -fexceptions")
 string(APPEND CMAKE_CXX_FLAGS " -fexceptions")
 string(APPEND CMAKE_EXE_LINKER_FLAGS " -fexceptions")
-# Release is -Oz, for size, but for the codec (its decoder is the hot loop: -O2, below); the link
-# (wasm-opt) is -Oz too. A smaller module is less for V8 to compile, and on a small machine its
-# background compile takes CPU from the GPU process the first frame waits for (docs/PERFORMANCE.md,
-# "first frame", with the decode ns/pose at -Oz). MinSizeRel is -Oz throughout.
-set(CMAKE_C_FLAGS_RELEASE "-Oz -DNDEBUG")
-set(CMAKE_CXX_FLAGS_RELEASE "-Oz -DNDEBUG")
+# Release is -O2 (emscripten's CMake default is -O3); MinSizeRel -Oz. docs/PERFORMANCE.md has both
+# ("first frame with the tests' flags": -Oz but for the codec was measured and not kept). A -Oz
+# on the codec's or the link's command line makes decoding 2-30x slower (MinSizeRel does):
+# emscripten 3.1.6 keeps a -Oz seen anywhere on a command line (a later -O2 does not undo it),
+# and a -Oz link takes its size-optimised libc (libc-optz).
+set(CMAKE_C_FLAGS_RELEASE "-O2 -DNDEBUG")
+set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
 set(CMAKE_C_FLAGS_MINSIZEREL "-Oz -DNDEBUG")
 set(CMAKE_CXX_FLAGS_MINSIZEREL "-Oz -DNDEBUG")
 include(GNUInstallDirs)
@@ -44,9 +45,6 @@ add_subdirectory(${HANIM_ROOT}/vrml vrml)
 add_subdirectory(${HANIM_ROOT}/hanim hanim)
 add_subdirectory(${HANIM_ROOT}/runtime runtime)
 add_subdirectory(${HANIM_ROOT}/codec codec)
-if(CMAKE_BUILD_TYPE STREQUAL "Release")
-  target_compile_options(hanim_codec PRIVATE -O2)  # after Release's -Oz: the decoder for speed
-endif()
 add_subdirectory(${HANIM_ROOT}/stream stream)
 include(cmake/freetype.cmake)  # Freetype::Freetype from Debian's source, for Text
 include(cmake/render.cmake)  # hanim::render for WebGL 2
