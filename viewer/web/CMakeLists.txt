@@ -24,7 +24,11 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 string(APPEND CMAKE_C_FLAGS " -fexceptions")
 string(APPEND CMAKE_CXX_FLAGS " -fexceptions")
 string(APPEND CMAKE_EXE_LINKER_FLAGS " -fexceptions")
-# Release is -O2 (emscripten's CMake default is -O3); MinSizeRel -Oz. docs/PERFORMANCE.md has both.
+# Release is -O2 (emscripten's CMake default is -O3); MinSizeRel -Oz. docs/PERFORMANCE.md has both
+# ("first frame with the tests' flags": -Oz but for the codec was measured and not kept). A -Oz
+# on the codec's or the link's command line makes decoding 2-30x slower (MinSizeRel does):
+# emscripten 3.1.6 keeps a -Oz seen anywhere on a command line (a later -O2 does not undo it),
+# and a -Oz link takes its size-optimised libc (libc-optz).
 set(CMAKE_C_FLAGS_RELEASE "-O2 -DNDEBUG")
 set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
 set(CMAKE_C_FLAGS_MINSIZEREL "-Oz -DNDEBUG")
@@ -68,11 +72,13 @@ target_link_options(hanim-player PRIVATE
   -sEXPORTED_FUNCTIONS=${exports}
   -sEXPORTED_RUNTIME_METHODS=ccall,cwrap,UTF8ToString,stringToUTF8,lengthBytesUTF8,HEAPU8
   -sTOTAL_STACK=1048576
+  --extern-pre-js ${CMAKE_CURRENT_SOURCE_DIR}/hanim-warm.js
   --extern-post-js ${CMAKE_CURRENT_SOURCE_DIR}/hanim-player.js)
-# One script for a page to include: the module's factory, then the element (hanim-player.js of
-# this folder) that wraps it and finds hanim-player.wasm beside itself.
+# One script for a page to include: the warm-up (hanim-warm.js: the GL start and the module's
+# fetch), the module's factory, then the element (hanim-player.js of this folder) that wraps it
+# and finds hanim-player.wasm beside itself.
 set_property(TARGET hanim-player APPEND PROPERTY LINK_DEPENDS
-  ${CMAKE_CURRENT_SOURCE_DIR}/hanim-player.js)
+  ${CMAKE_CURRENT_SOURCE_DIR}/hanim-warm.js ${CMAKE_CURRENT_SOURCE_DIR}/hanim-player.js)
 
 # The decode benchmark of tests/bench for wasm under node (scripts/bench_web.sh builds and runs it
 # beside the native one; not part of the player, so not built by default).
