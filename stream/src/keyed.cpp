@@ -68,25 +68,50 @@ struct Geometry {
   }
 };
 
-// The keyed channel table of a clip: root position, root orientation, joint rotations (ids 0,
-// 1, 1 + j as clip_channels), then a class 4 channel (id 1 + J + k) per streamed translation.
+// The keyed channel table of a clip: root position, root orientation, a rotation per joint
+// that turns, then a class 4 channel per streamed translation; ids in channel order.
 struct KeyedLayout {
   std::vector<codec::Channel> channels;
+  std::vector<std::size_t> joint;       // per channel: the joint it moves (0 for the root's)
+  std::vector<std::size_t> rotated;     // joint of each rotation channel, in channel order
   std::vector<std::size_t> translated;  // joint of each class 4 channel, in channel order
 };
 
-KeyedLayout keyed_layout(const Clip& clip, const Geometry& g, double threshold_mm, bool enable) {
+// A joint whose rotation stays the identity in every frame (within `threshold_mm` of movement
+// at its reach; CMU's hip and shoulder links, end joints of finger chains) needs no channel: a
+// reader leaves a joint the stream does not name at its rest pose, which is what it would
+// decode, and every block saves the channel's record (its step, key count and first key).
+bool still(const Clip& clip, const Geometry& g, std::size_t j, double threshold_mm) {
+  const double limit = g.reach_mm[j] > 0 ? threshold_mm / g.reach_mm[j] : 1e-6;
+  for (std::size_t f = 0; f < clip.frame_count; ++f) {
+    const Quat q = clip.frame_rotations(f)[j];
+    const double v = std::sqrt(double(q.x) * q.x + double(q.y) * q.y + double(q.z) * q.z);
+    if (2.0 * std::atan2(v, std::abs(double(q.w))) > std::min(limit, 1e-6)) return false;
+  }
+  return true;
+}
+
+KeyedLayout keyed_layout(const Clip& clip, const Geometry& g, double threshold_mm, bool enable,
+                         bool drop_still) {
   KeyedLayout l;
   const std::size_t nj = clip.joint_count();
   const std::string root = channel_name(clip.joint_names[0]);
-  l.channels.push_back({0, root, codec::ChannelType::SFVec3f, codec::ChannelClass::RootPosition,
-                        codec::Compression::KeyedVec});
-  l.channels.push_back({1, root, codec::ChannelType::SFRotation,
-                        codec::ChannelClass::RootOrientation, codec::Compression::KeyedQuat});
-  for (std::size_t j = 1; j < nj; ++j)
-    l.channels.push_back({static_cast<std::uint16_t>(1 + j), channel_name(clip.joint_names[j]),
-                          codec::ChannelType::SFRotation, codec::ChannelClass::JointRotation,
-                          codec::Compression::KeyedQuat});
+  auto add = [&](std::size_t j, const std::string& name, codec::ChannelType type,
+                 codec::ChannelClass cls, codec::Compression comp) {
+    l.channels.push_back({static_cast<std::uint16_t>(l.channels.size()), name, type, cls, comp});
+    l.joint.push_back(j);
+  };
+  add(0, root, codec::ChannelType::SFVec3f, codec::ChannelClass::RootPosition,
+      codec::Compression::KeyedVec);
+  add(0, root, codec::ChannelType::SFRotation, codec::ChannelClass::RootOrientation,
+      codec::Compression::KeyedQuat);
+  l.rotated.push_back(0);
+  for (std::size_t j = 1; j < nj; ++j) {
+    if (drop_still && still(clip, g, j, threshold_mm)) continue;
+    add(j, channel_name(clip.joint_names[j]), codec::ChannelType::SFRotation,
+        codec::ChannelClass::JointRotation, codec::Compression::KeyedQuat);
+    l.rotated.push_back(j);
+  }
   if (!enable || clip.translations.empty()) return l;
   for (std::size_t j = 1; j < nj; ++j) {
     double dev = 0;
@@ -94,9 +119,8 @@ KeyedLayout keyed_layout(const Clip& clip, const Geometry& g, double threshold_m
       dev = std::max(dev, glm::distance(d3(clip.translations[f * nj + j]), g.offset(j)));
     if (dev * g.mm_per_unit <= threshold_mm) continue;
     l.translated.push_back(j);
-    l.channels.push_back({static_cast<std::uint16_t>(1 + nj + l.translated.size() - 1),
-                          channel_name(clip.joint_names[j]), codec::ChannelType::SFVec3f,
-                          codec::ChannelClass::JointTranslation, codec::Compression::KeyedVec});
+    add(j, channel_name(clip.joint_names[j]), codec::ChannelType::SFVec3f,
+        codec::ChannelClass::JointTranslation, codec::Compression::KeyedVec);
   }
   return l;
 }
@@ -189,12 +213,12 @@ class KeyedClipEncoder {
     const double cap =
         (targets_.tolerance_deg > 0 ? targets_.tolerance_deg : 10.0) * std::numbers::pi / 180.0;
     std::vector<double> t;
-    for (const codec::Channel& c : l_.channels) {
-      if (c.type == codec::ChannelType::SFVec3f) {
+    for (std::size_t i = 0; i < l_.channels.size(); ++i) {
+      if (l_.channels[i].type == codec::ChannelType::SFVec3f) {
         t.push_back(std::max(0.5 * scale / g_.mm_per_unit, 1e-9));
         continue;
       }
-      const std::size_t j = c.id - 1u;
+      const std::size_t j = l_.joint[i];
       const double reach = g_.reach_mm[j];
       t.push_back(std::max(reach > 0 ? std::min(cap, scale / reach) : cap, 1e-7));
     }
@@ -206,14 +230,14 @@ class KeyedClipEncoder {
     const Vec3 r = clip_.root_translation[f];
     o[0] = r.x, o[1] = r.y, o[2] = r.z;
     const Quat* q = clip_.frame_rotations(f);
-    for (std::size_t j = 0; j < nj_; ++j) {
+    float* v = o + 3;
+    for (const std::size_t j : l_.rotated) {
       Vec3 axis;
       float angle;
       quat_to_axis_angle(q[j], axis, angle);
-      float* v = o + 3 + 4 * j;
       v[0] = axis.x, v[1] = axis.y, v[2] = axis.z, v[3] = angle;
+      v += 4;
     }
-    float* v = o + 3 + 4 * nj_;
     for (const std::size_t j : l_.translated) {
       const Vec3 t = clip_.translations[f * nj_ + j];
       v[0] = t.x, v[1] = t.y, v[2] = t.z;
@@ -246,12 +270,12 @@ class KeyedClipEncoder {
     for (std::size_t f = 0; f < b.frame_count; ++f) {
       const float* v = b.values.data() + f * b.values_per_frame;
       t_[0] = {v[0], v[1], v[2]};
-      for (std::size_t j = 0; j < nj_; ++j) {
-        const float* r = v + 3 + 4 * j;  // quaternion x y z w
-        q_[j] = DQuat(r[3], r[0], r[1], r[2]);
-        if (j > 0) t_[j] = g_.offset(j);
+      for (std::size_t j = 1; j < nj_; ++j) q_[j] = DQuat(1, 0, 0, 0), t_[j] = g_.offset(j);
+      const float* tv = v + 3;
+      for (const std::size_t j : l_.rotated) {  // quaternions x y z w
+        q_[j] = DQuat(tv[3], tv[0], tv[1], tv[2]);
+        tv += 4;
       }
-      const float* tv = v + 3 + 4 * nj_;
       for (const std::size_t j : l_.translated) t_[j] = {tv[0], tv[1], tv[2]}, tv += 3;
       g_.fk(q_, t_, world_, points_.data());
       const DVec3* ref = reference_.data() + f * g_.points();
@@ -290,6 +314,12 @@ class KeyedClipEncoder {
 
   // The cheapest block within tolerance_mm: bracket the largest passing scale, then bisect.
   Choice fit_error(codec::Encoder& enc, std::size_t count) {
+    Choice b = bisect(enc, count);
+    if (!b.ok || b.missed) return b;
+    return refine(enc, count, b);
+  }
+
+  Choice bisect(codec::Encoder& enc, std::size_t count) {
     const double tol = targets_.tolerance_mm;
     Choice best, lowest;
     auto consider = [&](const Choice& c) {
@@ -328,20 +358,39 @@ class KeyedClipEncoder {
       lowest.missed = true;
       return lowest;
     }
-    // The one scale is set by the worst point; most channels could be coarser. Loosen each in
-    // turn while the block stays within the bound and gets cheaper, coarse factors first. Cheap:
-    // the encoder re-codes only the channel whose bound changed.
-    for (const double factor : {2.0, 2.0, 2.0, 1.4, 1.4, 1.2}) {
-      for (std::size_t i = 0; i < l_.channels.size(); ++i) {
-        const double kept = relax_[i];
-        relax_[i] *= factor;
-        c = evaluate(enc, count, best.scale);
-        if (!c.ok) return c;
-        if (c.error_mm <= tol && c.bytes < best.bytes)
-          best = c;
-        else
-          relax_[i] = kept;
+    return best;
+  }
+
+  // One pass over the channels in `order`: each loosened by `factor` where the block stays
+  // within the tolerance and gets cheaper. Returns false on a codec error (in `c`).
+  bool loosen_pass(codec::Encoder& enc, std::size_t count, Choice& best, double factor,
+                   const std::vector<std::size_t>& order, std::size_t& accepted, Choice& c) {
+    const double tol = targets_.tolerance_mm;
+    for (const std::size_t i : order) {
+      const double kept = relax_[i];
+      relax_[i] *= factor;
+      c = evaluate(enc, count, best.scale);
+      if (!c.ok) return false;
+      if (c.error_mm <= tol && c.bytes < best.bytes) {
+        best = c;
+        ++accepted;
+      } else {
+        relax_[i] = kept;
       }
+    }
+    return true;
+  }
+
+  // The one scale is set by the worst point; most channels could be coarser. Loosen each in
+  // turn while the block stays within the bound and gets cheaper, coarse factors first. Cheap:
+  // the encoder re-codes only the channel whose bound changed.
+  Choice refine(codec::Encoder& enc, std::size_t count, Choice best) {
+    std::vector<std::size_t> all(l_.channels.size());
+    for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
+    Choice c;
+    for (const double factor : {2.0, 2.0, 2.0, 1.4, 1.4, 1.2}) {
+      std::size_t accepted = 0;
+      if (!loosen_pass(enc, count, best, factor, all, accepted, c)) return c;
     }
     return best;
   }
@@ -546,7 +595,8 @@ codec::Result<EncodedStream> encode_clip_keyed(const Clip& clip, const BvhSkelet
   if (!g.build(skeleton, targets.height_m)) return codec::ErrorCode::InvalidArgument;
   // Translations that stray less than this from their OFFSET are file noise: not streamed.
   const double threshold = std::max(0.01, 0.02 * targets.tolerance_mm);
-  const KeyedLayout layout = keyed_layout(clip, g, threshold, targets.joint_translations);
+  const KeyedLayout layout =
+      keyed_layout(clip, g, threshold, targets.joint_translations, targets.drop_still_joints);
   KeyedTargets t = targets;
   if (t.tolerance_mm == 0 && t.rate_bytes_per_s == 0 && t.tolerance_deg == 0)
     t.tolerance_deg = 0.01;

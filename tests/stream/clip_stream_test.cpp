@@ -82,6 +82,45 @@ TEST(KeyedSearch, ItsErrorIsEvalsError) {
   }
 }
 
+// A joint that never turns gets no channel (drop_still_joints, the default): the definition
+// does not name it, a reader leaves it at rest, and the stream still meets its tolerance as
+// `hanim eval` measures it, in fewer bytes than with the channel.
+TEST(KeyedSearch, LeavesOutAJointThatNeverTurns) {
+  MotionFile m = walk(3);
+  auto mode = codec::mode_from_name("keyed");
+  ASSERT_TRUE(mode);
+  const std::size_t nj = m.clip.joint_count(), still = 3;  // l_knee: it has a subtree
+  ASSERT_GT(nj, still);
+  const std::string name = m.clip.joint_names[still];
+  for (std::size_t f = 0; f < m.clip.frame_count; ++f) m.clip.rotations[f * nj + still] = Quat{};
+  for (const double tol : {0.5, 20.0}) {
+    KeyedTargets t;
+    t.tolerance_mm = tol;
+    auto dropped = encode_clip_keyed(m.clip, m.skeleton, *mode, t);
+    t.drop_still_joints = false;
+    auto kept = encode_clip_keyed(m.clip, m.skeleton, *mode, t);
+    ASSERT_TRUE(dropped && kept);
+    EXPECT_EQ(kept->definition.channels.size(), 1 + nj);  // every joint, and the root's position
+    EXPECT_LT(dropped->definition.channels.size(), kept->definition.channels.size());
+    for (const codec::Channel& c : dropped->definition.channels) EXPECT_NE(c.name, name);
+    EXPECT_LT(dropped->bytes.size(), kept->bytes.size()) << "tolerance " << tol;
+    const MotionError e = eval_decoded(m, dropped->bytes);
+    EXPECT_LE(e.position_mm.max, tol + 1e-3) << "tolerance " << tol;
+    EXPECT_NEAR(dropped->max_error_mm, e.position_mm.max, 1e-3 + 1e-5 * tol);
+    EXPECT_EQ(e.frames, m.clip.frame_count);
+  }
+  // A joint that turns at all (0.01 rad in every seventh frame) keeps its channel.
+  for (std::size_t f = 0; f < m.clip.frame_count; f += 7)
+    m.clip.rotations[f * nj + still] = glm::angleAxis(0.01f, Vec3(1, 0, 0));
+  KeyedTargets t;
+  t.tolerance_mm = 0.5;
+  auto enc = encode_clip_keyed(m.clip, m.skeleton, *mode, t);
+  ASSERT_TRUE(enc);
+  bool named = false;
+  for (const codec::Channel& c : enc->definition.channels) named |= c.name == name;
+  EXPECT_TRUE(named);
+}
+
 TEST(KeyedSearch, RefusesAClipThatIsNotTheSkeletons) {
   MotionFile m = walk(1);
   auto mode = codec::mode_from_name("keyed");

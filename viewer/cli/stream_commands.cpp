@@ -310,7 +310,7 @@ int decode_command(int argc, char** argv) {
   }
   if (!json)
     std::printf("%s -> %s: %zu joints, %zu frames at %g fps, %zu blocks, %zu damaged packets\n",
-                in.c_str(), out.c_str(), c.joint_count(), c.frame_count, c.frame_rate, d.blocks,
+                in.c_str(), out.c_str(), on.joint_count(), c.frame_count, c.frame_rate, d.blocks,
                 d.errors.size());
   return 0;
 }

@@ -32,6 +32,9 @@ struct KeyedTargets {
   double height_m = 1.75;
   // Stream non-root joint translations that differ from their OFFSET (class 4 channels).
   bool joint_translations = true;
+  // Leave out the rotation channel of a joint that never turns (identity in every frame): a
+  // reader keeps a joint the stream does not name at its rest pose, the same motion.
+  bool drop_still_joints = true;
 };
 
 // How far an encoding is: blocks written of all, and the seconds of motion they hold.
