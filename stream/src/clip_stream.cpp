@@ -170,7 +170,7 @@ class ClipSink : public codec::DecoderSink {
       std::span<const float> v = b.frame(f);
       const std::size_t at = b.first_frame + f;
       Quat* q = c.frame_rotations(at);
-      std::size_t k = 0;
+      std::size_t k = 0, j = 0;  // j: rotation channels so far, the joints in naming order
       for (std::size_t i = 0; i < d.channels.size(); ++i) {
         const codec::Channel& ch = d.channels[i];
         if (ch.channel_class == codec::ChannelClass::JointTranslation) {
@@ -182,8 +182,8 @@ class ClipSink : public codec::DecoderSink {
           c.root_translation[at] = {v[k], v[k + 1], v[k + 2]};
           k += 3;
         } else {
-          const std::size_t j = ch.id >= 1 ? ch.id - 1u : 0u;
           if (j < nj) q[j] = quat_from_axis_angle({v[k], v[k + 1], v[k + 2]}, v[k + 3]);
+          ++j;
           k += 4;
         }
       }
