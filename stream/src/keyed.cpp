@@ -77,22 +77,26 @@ struct KeyedLayout {
   std::vector<std::size_t> translated;  // joint of each class 4 channel, in channel order
 };
 
-// A joint whose rotation stays the identity in every frame (within `threshold_mm` of movement
-// at its reach; CMU's hip and shoulder links, end joints of finger chains) needs no channel: a
-// reader leaves a joint the stream does not name at its rest pose, which is what it would
-// decode, and every block saves the channel's record (its step, key count and first key).
-bool still(const Clip& clip, const Geometry& g, std::size_t j, double threshold_mm) {
-  const double limit = g.reach_mm[j] > 0 ? threshold_mm / g.reach_mm[j] : 1e-6;
+// The largest angle (radians) joint j turns from the identity in any frame of the clip.
+double largest_turn(const Clip& clip, std::size_t j) {
+  double a = 0;
   for (std::size_t f = 0; f < clip.frame_count; ++f) {
     const Quat q = clip.frame_rotations(f)[j];
     const double v = std::sqrt(double(q.x) * q.x + double(q.y) * q.y + double(q.z) * q.z);
-    if (2.0 * std::atan2(v, std::abs(double(q.w))) > std::min(limit, 1e-6)) return false;
+    a = std::max(a, 2.0 * std::atan2(v, std::abs(double(q.w))));
   }
-  return true;
+  return a;
 }
 
+// Rotation channels are left out for joints a reader may leave at their rest pose (it does so
+// for a joint the stream does not name), and every block saves the channel's record (its step,
+// key count and first key): a joint that never turns (identity in every frame: CMU's hip and
+// shoulder links, end joints of finger chains), and, within `leave_out_mm`, the joints whose
+// largest turn moves their subtree least (2 sin(angle / 2) x reach, summed over all left out,
+// so that together they take at most that much of the tolerance; none beyond `max_turn` rad).
+// The search measures the error with them at rest, so the tolerance still holds.
 KeyedLayout keyed_layout(const Clip& clip, const Geometry& g, double threshold_mm, bool enable,
-                         bool drop_still) {
+                         bool drop_still, double leave_out_mm, double max_turn) {
   KeyedLayout l;
   const std::size_t nj = clip.joint_count();
   const std::string root = channel_name(clip.joint_names[0]);
@@ -106,8 +110,24 @@ KeyedLayout keyed_layout(const Clip& clip, const Geometry& g, double threshold_m
   add(0, root, codec::ChannelType::SFRotation, codec::ChannelClass::RootOrientation,
       codec::Compression::KeyedQuat);
   l.rotated.push_back(0);
+  std::vector<bool> out(nj, false);
+  std::vector<std::pair<double, std::size_t>> movers;  // how far each joint's turn moves, joint
+  for (std::size_t j = 1; j < nj && drop_still; ++j) {
+    const double a = largest_turn(clip, j);
+    if (a <= 1e-6)
+      out[j] = true;
+    else if (g.reach_mm[j] > 0 && a <= max_turn)
+      movers.push_back({2 * std::sin(std::min(a, std::numbers::pi) / 2) * g.reach_mm[j], j});
+  }
+  std::sort(movers.begin(), movers.end());
+  double spent = 0;
+  for (const auto& [mm, j] : movers) {
+    if (spent + mm > leave_out_mm) break;
+    spent += mm;
+    out[j] = true;
+  }
   for (std::size_t j = 1; j < nj; ++j) {
-    if (drop_still && still(clip, g, j, threshold_mm)) continue;
+    if (out[j]) continue;
     add(j, channel_name(clip.joint_names[j]), codec::ChannelType::SFRotation,
         codec::ChannelClass::JointRotation, codec::Compression::KeyedQuat);
     l.rotated.push_back(j);
@@ -596,7 +616,10 @@ codec::Result<EncodedStream> encode_clip_keyed(const Clip& clip, const BvhSkelet
   // Translations that stray less than this from their OFFSET are file noise: not streamed.
   const double threshold = std::max(0.01, 0.02 * targets.tolerance_mm);
   const KeyedLayout layout =
-      keyed_layout(clip, g, threshold, targets.joint_translations, targets.drop_still_joints);
+      keyed_layout(clip, g, threshold, targets.joint_translations, targets.drop_still_joints,
+                   targets.leave_out_share * targets.tolerance_mm,
+                   targets.tolerance_deg > 0 ? targets.tolerance_deg * std::numbers::pi / 180.0
+                                             : std::numbers::pi);
   KeyedTargets t = targets;
   if (t.tolerance_mm == 0 && t.rate_bytes_per_s == 0 && t.tolerance_deg == 0)
     t.tolerance_deg = 0.01;

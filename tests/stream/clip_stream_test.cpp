@@ -109,7 +109,8 @@ TEST(KeyedSearch, LeavesOutAJointThatNeverTurns) {
     EXPECT_NEAR(dropped->max_error_mm, e.position_mm.max, 1e-3 + 1e-5 * tol);
     EXPECT_EQ(e.frames, m.clip.frame_count);
   }
-  // A joint that turns at all (0.01 rad in every seventh frame) keeps its channel.
+  // A joint that turns (0.01 rad in every seventh frame, about 5 mm at its reach) keeps its
+  // channel at 0.5 mm.
   for (std::size_t f = 0; f < m.clip.frame_count; f += 7)
     m.clip.rotations[f * nj + still] = glm::angleAxis(0.01f, Vec3(1, 0, 0));
   KeyedTargets t;
@@ -119,6 +120,39 @@ TEST(KeyedSearch, LeavesOutAJointThatNeverTurns) {
   bool named = false;
   for (const codec::Channel& c : enc->definition.channels) named |= c.name == name;
   EXPECT_TRUE(named);
+}
+
+// A joint whose turns move its subtree by little next to the tolerance is left out too
+// (leave_out_share), at rest on the reader's side: at 40 mm a knee turning 0.01 rad (about 5 mm at
+// its reach) costs no channel, and the stream still meets its tolerance as `hanim eval` measures
+// it; at 0.5 mm, or with leave_out_share = 0, the knee keeps its channel.
+TEST(KeyedSearch, LeavesOutAJointWhoseTurnsMoveLittle) {
+  MotionFile m = walk(3);
+  auto mode = codec::mode_from_name("keyed");
+  ASSERT_TRUE(mode);
+  const std::size_t nj = m.clip.joint_count(), knee = 3;
+  const std::string name = m.clip.joint_names[knee];
+  for (std::size_t f = 0; f < m.clip.frame_count; ++f)
+    m.clip.rotations[f * nj + knee] = glm::angleAxis(f % 7 ? 0.0f : 0.01f, Vec3(1, 0, 0));
+  auto names = [&](const EncodedStream& s) {
+    bool named = false;
+    for (const codec::Channel& c : s.definition.channels) named |= c.name == name;
+    return named;
+  };
+  for (const double tol : {40.0, 0.5}) {
+    for (const double share : {0.2, 0.0}) {
+      KeyedTargets t;
+      t.tolerance_mm = tol;
+      t.leave_out_share = share;
+      auto enc = encode_clip_keyed(m.clip, m.skeleton, *mode, t);
+      ASSERT_TRUE(enc);
+      EXPECT_EQ(names(*enc), tol < 1 || share == 0) << tol << " mm, share " << share;
+      EXPECT_EQ(enc->missed_blocks, 0u);
+      const MotionError e = eval_decoded(m, enc->bytes);
+      EXPECT_LE(e.position_mm.max, tol + 1e-3) << tol << " mm, share " << share;
+      EXPECT_NEAR(enc->max_error_mm, e.position_mm.max, 1e-3 + 1e-5 * tol);
+    }
+  }
 }
 
 TEST(KeyedSearch, RefusesAClipThatIsNotTheSkeletons) {

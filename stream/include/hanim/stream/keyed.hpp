@@ -35,6 +35,11 @@ struct KeyedTargets {
   // Leave out the rotation channel of a joint that never turns (identity in every frame): a
   // reader keeps a joint the stream does not name at its rest pose, the same motion.
   bool drop_still_joints = true;
+  // Error-bounded, with drop_still_joints: also leave out the joints whose largest turn in the
+  // clip moves their subtree least, as long as all of them together move a point by at most
+  // this share of tolerance_mm (and none turns more than tolerance_deg, when given). A reader
+  // shows them at rest; the search measures the error that way, so the tolerance holds.
+  double leave_out_share = 0.2;
 };
 
 // How far an encoding is: blocks written of all, and the seconds of motion they hold.
