@@ -81,13 +81,19 @@ def whole_runs(hanim, src, tmp, res, paper, acl):
         res["c1"] = measure(hanim, src, tmp, "c1", ["--tolerance-mm", str(acl["pos_max_mm"]),
                                                     "--block-seconds", "1"])
     # (a): the data rate that makes the whole file the paper30 file's size. With 1 s blocks every
-    # block, the padded last one too, gets rate x 1 s; the definition is the b1 run's (the same
-    # channels unless a joint translation is streamed at one bound and not the other).
+    # block, the padded last one too, gets rate x 1 s; the definition is the b1 run's if the
+    # channels are the same (a joint translation streamed at one bound and not the other, or a
+    # joint left out, changes them).
     p30 = res["paper30"]
     blocks = math.ceil(p30["motion_s"] - 1e-6)
     definition = res["b1"]["definition_bytes"] if "b1" in res else 80
     rate = (p30["file_bytes"] - definition) / blocks
     res["a1"] = measure(hanim, src, tmp, "a1", ["--rate", f"{rate:.1f}", "--block-seconds", "1"])
+    # The error-bounded run may leave out joints the rate-controlled one keeps (joints whose
+    # turns move little next to the tolerance): then again with the a1 run's own definition.
+    if res["a1"]["definition_bytes"] != definition:
+        rate = (p30["file_bytes"] - res["a1"]["definition_bytes"]) / blocks
+        res["a1"] = measure(hanim, src, tmp, "a1", ["--rate", f"{rate:.1f}", "--block-seconds", "1"])
 
 
 def clip_runs(hanim, corpus, clip, acl, only_whole=False):
