@@ -41,6 +41,7 @@ target_link_libraries(hanim_codec_bench PRIVATE hanim::codec benchmark::benchmar
 # coders and predictors would make of the same keys (a size model, issue 17 items 3 and 4).
 add_executable(hanim_keyed_bits keyed_bits.cpp)
 target_link_libraries(hanim_keyed_bits PRIVATE hanim::codec hanim_warnings)
+target_include_directories(hanim_keyed_bits PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../codec)
 
 # hanim_encode_bench: the keyed encoder's search on a long corpus clip with 1 and 2 threads
 # (seconds of motion per wall-clock second; issue 17 item 6).

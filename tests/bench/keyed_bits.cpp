@@ -28,39 +28,14 @@
 #include <vector>
 
 #include "hanim/codec/format.hpp"
+#include "segment_bits.hpp"
 
 namespace {
 
 using namespace hanim::codec;
 using Bytes = std::vector<std::uint8_t>;
 
-// FORMAT.md 6.2.1: bit i of the segment is bit (i mod 8) of byte i / 8, u(n) LSB first.
-class Bits {
- public:
-  explicit Bits(std::span<const std::uint8_t> s) : s_(s) {}
-  std::uint64_t u(int n) {
-    std::uint64_t v = 0;
-    for (int i = 0; i < n; ++i, ++pos_) {
-      if (pos_ >= 8 * s_.size()) {
-        bad_ = true;
-        continue;
-      }
-      v |= std::uint64_t((s_[pos_ / 8] >> (pos_ % 8)) & 1u) << i;
-    }
-    return v;
-  }
-  std::int64_t z(int n) {
-    const std::uint64_t v = u(n);
-    return std::int64_t(v >> 1) ^ -std::int64_t(v & 1);
-  }
-  std::size_t pos() const { return pos_; }
-  bool bad() const { return bad_; }
-
- private:
-  std::span<const std::uint8_t> s_;
-  std::size_t pos_ = 0;
-  bool bad_ = false;
-};
+using Bits = hanim::spec::SegmentBits;  // FORMAT.md 6.2.1
 
 // Today's bits by field (FORMAT.md 6.2.2, 6.2.3, 6.2.7).
 enum Field {
@@ -204,7 +179,7 @@ std::optional<Block> parse(const StreamDefinition& def, std::span<const std::uin
     }
     b.chans.push_back(std::move(c));
   }
-  if (in.bad()) return std::nullopt;
+  if (in.past_end()) return std::nullopt;
   b.bits = in.pos();
   return b;
 }

@@ -23,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "segment_bits.hpp"
 #include "synthetic.hpp"
 
 namespace {
@@ -37,32 +38,7 @@ struct Features {
       vectors = 0, bitmaps = 0, first_cuts = 0;  // the last two: version 4 only
 };
 
-// 6.2.1: bit i is bit (i mod 8) of byte i / 8; u(n) least significant bit first.
-class Bits {
- public:
-  explicit Bits(std::span<const std::uint8_t> s) : s_(s) {}
-  std::uint64_t u(int n) {
-    std::uint64_t v = 0;
-    for (int i = 0; i < n; ++i, ++pos_) {
-      if (pos_ >= 8 * s_.size()) {
-        past_end_ = true;
-        continue;
-      }
-      v |= std::uint64_t((s_[pos_ / 8] >> (pos_ % 8)) & 1u) << i;
-    }
-    return v;
-  }
-  std::int64_t z(int n) {
-    const std::uint64_t v = u(n);
-    return std::int64_t(v >> 1) ^ -std::int64_t(v & 1);
-  }
-  bool past_end() const { return past_end_; }
-
- private:
-  std::span<const std::uint8_t> s_;
-  std::size_t pos_ = 0;
-  bool past_end_ = false;
-};
+using Bits = hanim::spec::SegmentBits;
 
 using Q = std::array<double, 4>;  // x, y, z, w
 
