@@ -25,6 +25,10 @@
 // core requests changed), error ({message}: the core's, when the stream failed; or a runtime
 // diagnostic, such as a Script's exception, with code, e.g. "script-exception"), ended (a stream
 // played to its end: then it loops, or its last pose holds with loop="off").
+// A scene (a stream of several characters, format version 5; a motion or a stream) moves every
+// humanoid of the world that its Humanoid's info entry "hanim-stream-character=N" names (else the
+// i-th humanoid in file order plays character i), as hanim-view does (hanim/characters.hpp); what
+// that mapping says is shown as the other diagnostics are (an error event that plays on).
 // Methods: play(), pause(), setRepresentation(id or "auto"), resetCamera(), debugFrame(seconds)
 // (pauses, then draws the world at that time at once, deterministically); the loop property
 // (true or false) is the loop attribute's.
@@ -506,6 +510,10 @@ hanim-player .hp-message { position: absolute; left: 0; right: 0; top: 40%; marg
           (st.damage ? ` (${st.damage})` : ""), true);
       }
       seen.damaged = st.damaged;
+      // A scene's characters put on the world's humanoids at its first frame: what the mapping
+      // said (a humanoid naming a character the stream lacks, ...), shown as a .hms file's is.
+      if (st.mapping && !seen.mapping) this._fail(st.mapping, true);
+      seen.mapping = seen.mapping || !!st.mapping;
       if (st.failed && !seen.failed) {
         seen.failed = true;
         this._fail(st.error || "the stream failed");
@@ -574,8 +582,11 @@ hanim-player .hp-message { position: absolute; left: 0; right: 0; top: 40%; marg
       this._overlay.style.display = "";
       if (!this._live) s.buffer = this._status().duration || 0;  // a file: all of it
       const mode = this._forced ? " (forced)" : this._manifest ? " (auto)" : "";
+      // A scene: how many humanoids its characters move.
+      const playing = (this._status().playing || []).length;
       this._overlay.textContent = `${s.representation}${mode}  ${s.kbits.toFixed(1)} kbit/s  ` +
-        `buffer ${s.buffer.toFixed(1)} s  stalls ${s.stalls}`;
+        `buffer ${s.buffer.toFixed(1)} s  stalls ${s.stalls}` +
+        (playing > 1 ? `  ${playing} humanoids` : "");
     }
 
     // Shows `message` in the element and fires `error`; `keepGoing`: the page plays on (a

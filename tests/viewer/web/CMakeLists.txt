@@ -15,3 +15,14 @@ endforeach()
 
 # The web player (viewer/web): built by scripts/web.sh, served and drawn in headless Chromium.
 include(${CMAKE_CURRENT_SOURCE_DIR}/player.cmake)
+
+# web.scene (label web): a scene (a stream of three characters from `hanim serve --scene --world`)
+# played by the page on samples/scene.wrl's three humanoids, each the one its info entry names, as
+# a motion and as a stream, against hanim-view --headless's frames; the mapping's diagnostics shown
+# in the element (web_scene_test.py). The same build directory: serial.
+if(TARGET hanim-view AND TARGET hanim)
+  add_test(NAME web.scene
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_LIST_DIR}/web_scene_test.py ${PROJECT_SOURCE_DIR}
+            $<TARGET_FILE:hanim-view> $<TARGET_FILE:hanim> ${PROJECT_SOURCE_DIR}/build-web)
+  set_tests_properties(web.scene PROPERTIES LABELS web TIMEOUT 1200 RUN_SERIAL TRUE)
+endif()

@@ -11,7 +11,8 @@
 // hanim-view's headless path is followed step for step, through the same GL-free viewer core
 // (hanim/viewer/: world.hpp, motion.hpp, run.hpp), so a frame at time t is the frame hanim-view
 // --headless draws at t: the world parsed and flattened, uploaded, the humanoid's motion
-// retargeted onto its skeleton, each frame's pose posted into its Joints as events
+// retargeted onto its skeleton (a scene's characters each onto the humanoid the world names for
+// it, hanim/characters.hpp), each frame's pose posted into its Joints as events
 // (runtime::JointEvents) and the runtime's changes carried into the drawing
 // (render::WorldUpdater). What is the page's own: files from memory, fetch() as the stream's
 // transport, the WebGL 2 context, and messages instead of printing.
@@ -27,6 +28,7 @@
 #include <map>
 #include <memory>
 #include <new>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -34,6 +36,7 @@
 #include "hanim/codec/decoder.hpp"
 #include "hanim/codec/format.hpp"
 #include "hanim/hanim/bvh.hpp"
+#include "hanim/hanim/characters.hpp"
 #include "hanim/render/camera.hpp"
 #include "hanim/render/renderer.hpp"
 #include "hanim/render/text.hpp"
@@ -159,6 +162,21 @@ struct CoreStream {
   stream::PoseRecorder recorded{kRecordLimits};
   bool looping = false;   // ended: Player::motion's clip (the recorded frames) plays, looped
   double loop_from = -1;  // the world time the loop's frame 0 showed at (-1: the next frame)
+  bool mapped = false;    // the characters of its first frame put on the world's humanoids
+  std::string mapping;    // what the mapping said (hp_stream_stats), empty when all is well
+};
+
+// A humanoid beside the first one that a scene's character moves (a stream of several
+// characters, format version 5, on a world of several humanoids: hanim/characters.hpp's map,
+// as hanim-view's Animator::Other): its character's clip or latest pose, and its own Joint events.
+// All follow the player's one clock.
+struct Other {
+  viewer::Motion motion;
+  std::size_t humanoid = 0;  // in LoadedWorld::humanoids
+  int character = 0;
+  std::unique_ptr<runtime::JointEvents> events;
+  stream::PoseRecorder recorded{kRecordLimits};  // a stream's frames of this character (loop)
+  bool pose_new = false;
 };
 
 struct Player {
@@ -184,6 +202,9 @@ struct Player {
   // The motion (the viewer core's, as hanim-view's Animator): a whole file's clip, or a stream's
   // latest pose.
   viewer::Motion motion;
+  std::size_t humanoid = 0;          // the humanoid `motion` moves (in LoadedWorld::humanoids)
+  int character = 0;                 // the character it plays (a scene's)
+  std::vector<Other> others;         // a scene's other humanoids that play
   bool moving = false;               // a motion (file or stream) drives the humanoid's Joints
   std::unique_ptr<CoreStream> live;  // destroyed before the rest: it calls nothing on exit
   // At the motion's end: play it again (hanim-view's way, the default), or hold the last pose.
@@ -209,15 +230,28 @@ void reset_camera(Player& p) {
   p.target = orbit_target(p.camera, p.renderer->bounds());
 }
 
+// The Joint eventIns of every humanoid that plays resolved in the runtime (Animator::drive), each
+// motion's next frame posted anew.
+void drive(Player& p) {
+  p.motion.posted_frame = SIZE_MAX;
+  if (p.moving) p.run.drive(p.motion.skeleton);
+  for (Other& o : p.others) {
+    o.events.reset();
+    o.motion.posted_frame = SIZE_MAX;
+    if (p.run.runtime && p.moving)
+      o.events = std::make_unique<runtime::JointEvents>(*p.run.runtime, o.motion.skeleton);
+  }
+}
+
 // The runtime from the world's load (WorldRun::start), no events yet.
 void start_runtime(Player& p) {
+  for (Other& o : p.others) o.events.reset();  // before the runtime they post into ends
   p.run.start_runtime(
       *p.loaded.parsed.scene, p.loaded.world, 30,
       [&p](std::string_view url, std::string_view base) { return p.files(url, base); },
       p.loaded.world_options);
-  if (p.moving) p.run.drive(p.motion.skeleton);
   p.run_time = -1;
-  p.motion.posted_frame = SIZE_MAX;
+  drive(p);
 }
 
 // One timestamp of the world at `seconds` (headless.cpp's step): the motion's frame posted into
@@ -227,19 +261,25 @@ void advance(Player& p, double seconds) {
   if (!p.run.runtime) return;
   if (seconds < p.run_time) start_runtime(p);  // back in time: the world from its load again
   const bool load = p.run_time < 0;
-  if (p.run.joint_events) {
+  // Every humanoid that plays (the first, `motion`, and a scene's others), on one clock.
+  const auto post = [&](viewer::Motion& m, runtime::JointEvents* events, bool& pose_new) {
+    if (!events) return;
     if (!p.live) {
-      p.motion.post_pose(seconds, *p.run.joint_events);
+      m.post_pose(seconds, *events);
     } else if (p.live->looping) {
       // The ended stream's frames again, from the first, one clip period after another.
-      if (p.live->loop_from < 0 || seconds < p.live->loop_from) p.live->loop_from = seconds;
-      p.motion.post_pose(seconds - p.live->loop_from, *p.run.joint_events);
-    } else if (p.live->pose_new) {
+      m.post_pose(seconds - p.live->loop_from, *events);
+    } else if (pose_new) {
       // The stream's latest frame (hp_stream_tick took it from the core), posted once.
-      p.live->pose_new = false;
-      p.run.joint_events->post(p.motion.pose);
+      pose_new = false;
+      events->post(m.pose);
     }
-  }
+  };
+  if (p.live && p.live->looping && (p.live->loop_from < 0 || seconds < p.live->loop_from))
+    p.live->loop_from = seconds;
+  bool unused = false;
+  post(p.motion, p.run.joint_events.get(), p.live ? p.live->pose_new : unused);
+  for (Other& o : p.others) post(o.motion, o.events.get(), o.pose_new);
   p.run.runtime->advance(seconds);
   p.run_time = seconds;
   if (load)
@@ -311,6 +351,124 @@ int take_motion(Player& p, viewer::MotionOnSkeleton&& m, const std::string& what
     p.message +=
         "\n  " + std::string(codec::message_text(e.code)) + " at byte " + std::to_string(e.offset);
   return 2;
+}
+
+// The diagnostics, one a line after a newline each (format()), for the message.
+std::string lines(const std::vector<Diagnostic>& ds) {
+  std::string s;
+  for (const Diagnostic& d : ds) s += "\n" + format(d);
+  return s;
+}
+
+std::string damage_text(const std::vector<codec::StreamError>& errors) {
+  std::string s = "damaged stream, " + std::to_string(errors.size()) + " problem(s):";
+  for (const codec::StreamError& e : errors)
+    s += "\n  " + std::string(codec::message_text(e.code)) + " at byte " + std::to_string(e.offset);
+  return s;
+}
+
+// A whole .hms stream on the world's humanoids, as hanim-view plays a file (viewer::scene_motion):
+// every humanoid the world gives a character of the stream (hanim/characters.hpp), the first of
+// them `motion`, the rest `others`; one humanoid for a stream of one. 0; 2 when it plays with
+// something to say (the mapping's and the retarget's diagnostics, damage skipped: the message
+// lists them); 1 when no humanoid can play it.
+int take_stream(Player& p, std::span<const std::uint8_t> bytes, const std::string& what) {
+  viewer::SceneMotion sm = viewer::scene_motion(bytes, p.loaded, p.world_url);
+  std::string notes = lines(sm.diagnostics);
+  if (!sm.stream_errors.empty()) notes += "\n" + damage_text(sm.stream_errors);
+  if (sm.playing.empty()) {
+    p.message = what + ": the stream does not fit the humanoid" + notes;
+    return 1;
+  }
+  p.others.clear();
+  for (std::size_t k = 0; k < sm.playing.size(); ++k) {
+    viewer::HumanoidMotion& h = sm.playing[k];
+    viewer::Motion& m = k == 0 ? p.motion : p.others.emplace_back().motion;
+    if (k == 0) {
+      p.humanoid = h.humanoid;
+      p.character = h.character;
+    } else {
+      p.others.back().humanoid = h.humanoid;
+      p.others.back().character = h.character;
+    }
+    m.skeleton = std::move(h.skeleton);
+    m.clip = std::move(h.motion.clip);
+    m.pose = Pose::rest(m.skeleton);
+    m.loop = p.loop;
+    m.active = m.clip.frame_count > 0;
+  }
+  p.moving = p.motion.active;
+  p.motion.description = what;
+  if (sm.characters > 1)
+    p.motion.description += " (stream of " + std::to_string(sm.characters) + " characters, on " +
+                            std::to_string(sm.playing.size()) + " humanoids)";
+  start_runtime(p);
+  if (!p.moving) return 1;
+  if (notes.empty()) return 0;
+  p.message = what + ":" + notes;
+  return 2;
+}
+
+// Character `c`'s frame of a stream's pose: the pose itself for a stream of one character. False
+// when the pose has none of it (its block lost).
+bool character_pose(const stream::Pose& pose, int c, stream::Pose& out) {
+  if (pose.characters.empty()) {
+    if (c != 0) return false;
+    out = pose;
+    return true;
+  }
+  for (const stream::CharacterPose& cp : pose.characters)
+    if (cp.character == c) {
+      out = stream::Pose{pose.frame, cp.def, cp.values, pose.representation};
+      return true;
+    }
+  return false;
+}
+
+// A stream's characters, those of its first frame, on the world's humanoids (hanim-view's
+// map_stream, through the same hanim/characters.hpp): the first humanoid that plays is
+// `motion`, the rest `others`, each driven from the next tick. What the mapping says is kept for
+// the page (CoreStream::mapping). Nothing changes when no humanoid can play (the frames then do
+// not fit `motion`, which stands still).
+void map_live(Player& p, const stream::Pose& first) {
+  CoreStream& s = *p.live;
+  s.mapped = true;
+  std::size_t count = 1;
+  for (const stream::CharacterPose& cp : first.characters)
+    count = std::max(count, std::size_t(cp.character) + 1);
+  CharacterMap map = map_characters(p.loaded.humanoids, count, p.world_url);
+  std::vector<Other> others;
+  bool primary = false;
+  for (std::size_t h = 0; h < p.loaded.humanoids.size(); ++h) {
+    const int c = map.character_of[h];
+    stream::Pose cp;
+    if (c < 0 || !character_pose(first, c, cp)) continue;
+    stream::PoseRecorder one;  // the character's joints (channel names), as received
+    (void)one.add(cp);
+    if (!check_character_joints(p.loaded.humanoids[h], one.clip().joint_names, c, map.diagnostics,
+                                p.world_url))
+      continue;
+    Skeleton sk;
+    std::string unused;
+    if (!viewer::humanoid_skeleton(p.loaded, h, sk, unused)) continue;
+    viewer::Motion& m = primary ? others.emplace_back().motion : p.motion;
+    if (!primary) {
+      p.humanoid = h;
+      p.character = c;
+    } else {
+      others.back().humanoid = h;
+      others.back().character = c;
+    }
+    primary = true;
+    m.skeleton = std::move(sk);
+    m.pose = Pose::rest(m.skeleton);
+    m.loop = p.loop;
+  }
+  s.mapping = lines(map.diagnostics);
+  if (!s.mapping.empty()) s.mapping.erase(0, 1);  // its first newline
+  if (!primary) return;
+  p.others = std::move(others);
+  drive(p);  // the runtime goes on: only the Joints it is given change
 }
 
 int prepare_skeleton(Player& p) {
@@ -473,8 +631,11 @@ HANIM_API int hp_load_world(Player* p, const char* url, const std::uint8_t* byte
     pl.has_world = false;
     pl.uploaded = false;
     pl.live.reset();
+    pl.others.clear();  // their Joint events post into the runtime
     pl.run.end();
     pl.motion = {};
+    pl.humanoid = 0;
+    pl.character = 0;
     pl.moving = false;
     pl.message.clear();
     pl.world_url = url;
@@ -520,14 +681,25 @@ HANIM_API int hp_load_world(Player* p, const char* url, const std::uint8_t* byte
 // a stream plays with damaged packets skipped (the message lists them).
 HANIM_API int hp_load_motion(Player* p, const char* url, const std::uint8_t* bytes, int size) {
   return guarded(p, [&](Player& pl) {
+    pl.motion.skeleton = {};  // a scene's first humanoid may have been another
     if (const int r = prepare_skeleton(pl); r != 0) return r;
     pl.live.reset();
     const std::span<const std::uint8_t> in(bytes, std::size_t(size));
     const bool hms = in.size() >= codec::kMagic.size() &&
                      std::equal(codec::kMagic.begin(), codec::kMagic.end(), in.begin());
     if (hms || std::string_view(url).ends_with(".hms"))
-      return take_motion(pl, viewer::stream_motion(in, pl.motion.skeleton),
-                         std::string(url) + " (stream)");
+      return take_stream(pl, in, std::string(url) + " (stream)");
+    // A motion file is one character, character 0: the humanoid the world names for it (else
+    // the first), as hanim-view plays it.
+    for (Other& o : pl.others) o.events.reset();
+    pl.others.clear();
+    pl.character = 0;
+    pl.humanoid = 0;
+    if (const std::vector<std::size_t> hs = map_characters(pl.loaded.humanoids, 1).humanoids_of(0);
+        !hs.empty() && hs[0] != 0) {
+      if (!viewer::humanoid_skeleton(pl.loaded, hs[0], pl.motion.skeleton, pl.message)) return 1;
+      pl.humanoid = hs[0];
+    }
     BvhReadResult r =
         read_bvh(std::string_view(reinterpret_cast<const char*>(bytes), in.size()), url);
     if (!r.ok) {
@@ -601,8 +773,13 @@ HANIM_API int hp_frame(Player* p, double seconds) {
 HANIM_API int hp_stream_open(Player* p, const char* url, const char* manifest,
                              const char* representation, double now) {
   return guarded(p, [&](Player& pl) {
+    pl.motion.skeleton = {};  // a scene's first humanoid may have been another
     if (const int r = prepare_skeleton(pl); r != 0) return r;
     pl.live.reset();
+    for (Other& o : pl.others) o.events.reset();
+    pl.others.clear();  // a scene's humanoids are mapped at its first frame (map_live)
+    pl.character = 0;
+    pl.humanoid = 0;
     auto live = std::make_unique<CoreStream>();
     live->transport = std::make_unique<FetchTransport>(&pl);
     stream::ClientOptions o;
@@ -706,14 +883,18 @@ HANIM_API int hp_stream_tick(Player* p, double now, int playing) {
     if (s.looping) return 0;
     stream::Pose pose;
     bool took = false;
+    stream::Pose mine;  // one character's frame
     while (s.next_due <= now) {
       s.status = s.core->next_frame(now, pose);
       if (s.status != stream::PoseStatus::Ok) break;
       s.next_due += period;
       ++s.played;
       took = true;
+      if (!s.mapped) map_live(pl, pose);  // the characters of the first frame
       // Refused past the limits (or for memory): the loop is what was kept.
-      (void)s.recorded.add(pose);
+      if (character_pose(pose, pl.character, mine)) (void)s.recorded.add(mine);
+      for (Other& o : pl.others)
+        if (character_pose(pose, o.character, mine)) (void)o.recorded.add(mine);
     }
     if (s.status == stream::PoseStatus::Ended && pl.loop && s.recorded.frames() > 0) {
       viewer::MotionOnSkeleton m = viewer::recorded_motion(s.recorded, pl.motion.skeleton);
@@ -725,13 +906,29 @@ HANIM_API int hp_stream_tick(Player* p, double now, int playing) {
         s.looping = true;
         s.loop_from = -1;
         s.recorded = stream::PoseRecorder(kRecordLimits);  // the clip holds the frames now
+        // A scene's other humanoids loop their own character's frames, on the same clock.
+        for (Other& o : pl.others) {
+          viewer::MotionOnSkeleton om = viewer::recorded_motion(o.recorded, o.motion.skeleton);
+          o.recorded = stream::PoseRecorder(kRecordLimits);
+          if (!om.ok) continue;  // its last pose holds
+          o.motion.clip = std::move(om.clip);
+          o.motion.active = o.motion.clip.frame_count > 0;
+          o.motion.loop = true;
+          o.motion.posted_frame = SIZE_MAX;
+        }
         return 0;
       }
     }
     if (s.status != stream::PoseStatus::Ok) s.next_due = now + period;  // the clock waits
     if (!took) return 0;
-    // The latest frame onto the humanoid, the way a .hms file is played.
-    if (!viewer::stream_pose(pose, pl.motion.skeleton, pl.motion.pose)) return 0;
+    // The latest frame onto each humanoid that plays, the way a .hms file is played.
+    for (Other& o : pl.others)
+      if (character_pose(pose, o.character, mine) &&
+          viewer::stream_pose(mine, o.motion.skeleton, o.motion.pose))
+        o.pose_new = true;
+    if (!character_pose(pose, pl.character, mine) ||
+        !viewer::stream_pose(mine, pl.motion.skeleton, pl.motion.pose))
+      return 0;
     s.pose_new = true;
     return 0;
   });
@@ -797,7 +994,9 @@ std::string json_string(std::string_view s) {
 // (seconds received ahead of the frame shown: estimated from the body bytes and the
 // representation's rate, as ClientStats has no buffer level), stalls, stall_ms, bytes, blocks,
 // switches, reconnects, damaged, damage, startup_ms, played, status, ended, failed, looping (the
-// ended stream's frames play again), error, code.
+// ended stream's frames play again), error, code, mapped (a scene's characters put on the
+// humanoids, at its first frame) and mapping (what hanim/characters.hpp's map said then, one
+// diagnostic a line; empty when all is well).
 HANIM_API const char* hp_stream_stats(Player* p, double now) {
   if (!p) return "{}";
   if (!p->live) return "{}";
@@ -827,25 +1026,38 @@ HANIM_API const char* hp_stream_stats(Player* p, double now) {
       st.failed ? "true" : "false", s.looping ? "true" : "false");
   j += b;
   j += "\"damage\":" + json_string(st.damage) + ",\"error\":" + json_string(st.error) +
-       ",\"code\":" + json_string(stream::code_name(st.error_code)) + "}";
+       ",\"code\":" + json_string(stream::code_name(st.error_code)) +
+       ",\"mapped\":" + (s.mapped ? "true" : "false") + ",\"mapping\":" + json_string(s.mapping) +
+       "}";
   p->json = j;
   return p->json.c_str();
 }
 
-// The player's state for the overlay, as JSON: {"frames":N,"fps":F,"duration":S,"motion":"...",
-// "drawn":N}.
+// The player's state for the overlay, as JSON: {"frames":N,"fps":F,"duration":S,"drawn":N,
+// "humanoid":B,"humanoids":N,"playing":[H,...],"characters":[C,...],"motion":"..."}: the world's
+// humanoids, and those that play (their indices in file order) with the character each plays.
 HANIM_API const char* hp_status(Player* p) {
   if (!p) return "{}";
   char b[256];
   std::snprintf(b, sizeof b,
                 "{\"frames\":%zu,\"fps\":%g,\"duration\":%g,\"drawn\":%zu,"
-                "\"humanoid\":%s}",
+                "\"humanoid\":%s,\"humanoids\":%zu,",
                 p->motion.clip.frame_count, p->motion.clip.frame_rate,
                 p->motion.clip.frame_rate > 0
                     ? double(p->motion.clip.frame_count) / p->motion.clip.frame_rate
                     : 0.0,
-                p->frames_drawn, p->loaded.humanoid ? "true" : "false");
-  p->json = b;
+                p->frames_drawn, p->loaded.humanoid ? "true" : "false", p->loaded.humanoids.size());
+  std::string playing, characters;
+  if (p->moving) {
+    playing = std::to_string(p->humanoid);
+    characters = std::to_string(p->character);
+    for (const Other& o : p->others) {
+      playing += "," + std::to_string(o.humanoid);
+      characters += "," + std::to_string(o.character);
+    }
+  }
+  p->json = std::string(b) + "\"playing\":[" + playing + "],\"characters\":[" + characters +
+            "],\"motion\":" + json_string(p->motion.description) + "}";
   return p->json.c_str();
 }
 
