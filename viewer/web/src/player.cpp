@@ -949,6 +949,7 @@ HANIM_API void hp_set_loop(Player* p, int on) {
   if (!p) return;
   p->loop = on != 0;
   p->motion.loop = p->loop;  // a stream looping already then holds the loop's last frame
+  for (Other& o : p->others) o.motion.loop = p->loop;  // a scene's other humanoids alike
 }
 
 // Forces representation `id` of the manifest, or "auto" (or "") for the automatic choice; the
