@@ -6,7 +6,8 @@ three characters (format version 5), the world, and the web player (--web-root, 
 scripts/web.sh). Its three humanoids each name the character they play (the info entry
 hanim-stream-character=N, hanim/characters.hpp). In headless Chromium (cdp.py) the page plays
 the scene twice, as a motion fetched whole and as a stream played through fetch() by the shared
-client logic (to its end, then its recorded frames loop). Each time:
+client logic (to its end, then its recorded frames loop), the raw representation and then the
+manifest (the core's choice). Each time (the frame checks on raw only):
 
 - the player says three humanoids play, characters 0, 1 and 2, and fires no error;
 - frames 0 and 20 (0.67 s at 30 frames/s; debugFrame) match hanim-view --headless's OSMesa
@@ -119,6 +120,11 @@ def main():
                 check_play(browser, tmp, "motion", f"{page}&motion={STREAM}&debug", "ready")
                 check_play(browser, tmp, "stream", f"{page}&stream={STREAM}",
                            "player.stats.looping")
+                # The manifest: the core's choice of representation (lossy ones too), every
+                # figure still moving.
+                check_play(browser, tmp, "manifest",
+                           f"{page}&stream=streams/march-scene/manifest.json",
+                           "player.stats.looping", compare=False)
                 check_mapping(browser, base)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
@@ -126,9 +132,9 @@ def main():
     return 0
 
 
-def check_play(browser, tmp, name, url, until):
-    """Opens `url`, waits for `until` (an event's type, or a JS condition), then checks who plays
-    and frames 0 and 20 against the desktop's."""
+def check_play(browser, tmp, name, url, until, compare=True):
+    """Opens `url`, waits for `until` (an event's type, or a JS condition), then checks who plays,
+    frames 0 and 20 against the desktop's (unless not `compare`), and that every figure moves."""
     browser.open(url)
     if until == "ready":
         browser.wait_for("window.hanimEvents && window.hanimEvents.some("
@@ -148,7 +154,7 @@ def check_play(browser, tmp, name, url, until):
         browser.canvas_png(str(tmp / f"{name}_{f:02d}.png"),
                            f"(player.debugFrame({f} / {FPS}), "
                            "player.querySelector('canvas').toDataURL('image/png'))")
-    for f in FRAMES:
+    for f in FRAMES if compare else ():
         got, desk = tmp / f"{name}_{f:02d}.png", tmp / f"desk_{f:02d}.png"
         iou, over = measures(got, desk)
         print(f"web_scene_test: {name}: frame {f}: IoU {iou:.4f}, pixels > {THRESHOLD}: "
@@ -164,9 +170,11 @@ def check_play(browser, tmp, name, url, until):
 
 def check_mapping(browser, base):
     """A bad mapping is said in the element (an error event) and the rest plays."""
-    for world, how, must in (
-            ("bad.wrl", "motion", "needs a character number 0..254"),
-            ("two.wrl", "stream", "humanoid names two characters; the first is kept")):
+    # bad.wrl: the waver's entry is ignored, so it stands (the others name theirs); two.wrl: the
+    # waver keeps its first character.
+    for world, how, must, plays in (
+            ("bad.wrl", "motion", "needs a character number 0..254", 2),
+            ("two.wrl", "stream", "humanoid names two characters; the first is kept", 3)):
         browser.open(f"{base}?world=worlds/{world}&{how}={STREAM}&width={WIDTH}&height={HEIGHT}")
         browser.wait_for("window.hanimEvents && window.hanimEvents.some(e => e.type === 'error')",
                          timeout=60)
@@ -176,7 +184,7 @@ def check_mapping(browser, base):
             fail(f"{world} ({how}): the message does not say '{must}' with the world: {shown!r}")
         browser.wait_for("window.hanimEvents.some(e => e.type === 'playing')", timeout=60)
         status = browser.eval("player._status()")
-        if len(status.get("playing", [])) < 2:
+        if len(status.get("playing", [])) != plays:
             fail(f"{world} ({how}): the humanoids the mapping keeps do not play: {status}")
 
 
