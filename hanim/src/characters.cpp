@@ -110,15 +110,21 @@ bool check_character_joints(const HumanoidFound& humanoid,
                          "' (the humanoid's root): it stands still"));
     return false;
   }
-  std::size_t missing = 0;
+  // Humanoid joints the channels leave out are not a mismatch: an encoder leaves out joints
+  // that never turn (FORMAT.md 4.1), and they are at rest either way. Channels for joints the
+  // humanoid lacks are: that motion is not seen.
+  const std::unordered_set<std::string_view> has(humanoid.joint_names.begin(),
+                                                 humanoid.joint_names.end());
+  std::size_t foreign = 0;
   std::string first;
-  for (const std::string& j : humanoid.joint_names)
-    if (!named.count(j) && missing++ == 0) first = j;
-  if (missing > 0)
+  for (const std::string& j : character_joints)
+    if (!has.count(j) && foreign++ == 0) first = j;
+  if (foreign > 0)
     out.push_back(at(humanoid, Severity::Warning, ErrorCode::CharacterJointsMismatch, file,
-                     who + " does not name " + std::to_string(missing) + " of its " +
-                         std::to_string(humanoid.joint_names.size()) + " joints ('" + first +
-                         "' first): they keep their rest rotation"));
+                     who + " names " + std::to_string(foreign) + " of its " +
+                         std::to_string(character_joints.size()) +
+                         " joints that the humanoid does not have ('" + first +
+                         "' first): their motion is not seen"));
   return true;
 }
 

@@ -49,7 +49,7 @@ constexpr core::CodeText<ErrorCode> kRows[] = {
     {ErrorCode::CharacterWithoutHumanoid, "character-without-humanoid",
      "no humanoid plays this character; it is not seen"},
     {ErrorCode::CharacterJointsMismatch, "character-joints-mismatch",
-     "the character's channels do not name the humanoid's joints"},
+     "the character's channels do not fit the humanoid's joints"},
 };
 
 constexpr core::CodeTable kCodes(kRows);

@@ -110,15 +110,20 @@ TEST(CharacterJoints, MatchMissingAndForeign) {
   auto w = world(humanoid("A", ""));
   const auto hs = found(*w);
   std::vector<Diagnostic> ds;
-  const std::vector<std::string> all{"HumanoidRoot", "sacroiliac", "extra"};
+  const std::vector<std::string> all{"HumanoidRoot", "sacroiliac"};
   EXPECT_TRUE(check_character_joints(hs[0], all, 0, ds));
   EXPECT_TRUE(ds.empty());
-  // Some joints not named: they keep their rest rotation (a warning).
+  // Humanoid joints not named keep their rest rotation, silently (a still joint left out).
   const std::vector<std::string> root_only{"HumanoidRoot"};
   EXPECT_TRUE(check_character_joints(hs[0], root_only, 1, ds));
+  EXPECT_TRUE(ds.empty());
+  // Joints the humanoid lacks: their motion is not seen (a warning).
+  const std::vector<std::string> foreign{"HumanoidRoot", "sacroiliac", "l_wing", "r_wing"};
+  EXPECT_TRUE(check_character_joints(hs[0], foreign, 1, ds));
   ASSERT_EQ(codes(ds), (std::vector<std::string>{"character-joints-mismatch"}));
   EXPECT_EQ(ds[0].severity, Severity::Warning);
-  EXPECT_NE(ds[0].message.find("character 1 does not name 1 of its 2 joints ('sacroiliac'"),
+  EXPECT_NE(ds[0].message.find("character 1 names 2 of its 4 joints that the humanoid does not "
+                               "have ('l_wing' first)"),
             std::string::npos);
   // A BVH rig's names (the root not among them): it cannot play (an error).
   ds.clear();

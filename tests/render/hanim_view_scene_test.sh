@@ -80,7 +80,7 @@ expect two-characters-message grep -q "humanoid names two characters; the first 
 printf 'HIERARCHY\nROOT Hips\n{\n\tOFFSET 0 90 0\n\tCHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n\tEnd Site\n\t{\n\t\tOFFSET 0 10 0\n\t}\n}\nMOTION\nFrames: 2\nFrame Time: 0.0333333\n0 90 0 0 0 0\n0 90 0 0 10 0\n' >"$tmp/hips.bvh"
 check pack-hips 0 "$HANIM" pack "$tmp/hips.bvh" "$tmp/hips.bvh" --representation raw -o "$tmp/hips"
 check hips-mismatch 1 "$VIEW" --headless "$world" "$tmp/hips/raw.hms" --size 160x100 --out "$tmp/b.png"
-expect hips-message grep -q "the character's channels do not name the humanoid's joints: humanoid 'marcher', character 0 has no joint 'HumanoidRoot'" "$tmp/out"
+expect hips-message grep -q "the character's channels do not fit the humanoid's joints: humanoid 'marcher', character 0 has no joint 'HumanoidRoot'" "$tmp/out"
 
 # The CLI checks the world against the scene before writing or serving.
 check pack-bad-world 1 "$HANIM" pack --world "$tmp/two.wrl" "${clips[@]}" --representation raw -o "$tmp/no"

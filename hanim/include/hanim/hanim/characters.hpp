@@ -49,9 +49,10 @@ struct CharacterMap {
 // Whether a character whose channels name `character_joints` (a decoded stream's joint names:
 // stream::DecodedStream's clip.joint_names) can drive `humanoid`. A stream plays on a humanoid
 // by joint name, the root first: without the humanoid's root joint among them it cannot
-// (character-joints-mismatch, an error: false, the humanoid stands still); humanoid joints it
-// does not name keep their rest rotation (character-joints-mismatch, a warning naming how many:
-// true). Diagnostics are appended to `out`.
+// (character-joints-mismatch, an error: false, the humanoid stands still). Humanoid joints it
+// does not name keep their rest rotation, silently (encoders leave out joints that never turn);
+// joints it names that the humanoid lacks are not seen (character-joints-mismatch, a warning
+// naming how many: true). Diagnostics are appended to `out`.
 bool check_character_joints(const HumanoidFound& humanoid,
                             std::span<const std::string> character_joints, int character,
                             std::vector<Diagnostic>& out, std::string_view file = {});

@@ -53,7 +53,7 @@ enum class ErrorCode : std::uint16_t {
   HumanoidTwoCharacters,     // a humanoid naming two characters (the first is kept)
   CharacterOutOfRange,       // a humanoid naming a character the stream lacks (it stands still)
   CharacterWithoutHumanoid,  // a character no humanoid plays (warning; it is not seen)
-  CharacterJointsMismatch,   // a humanoid whose joints the character's channels do not name
+  CharacterJointsMismatch,   // a character's channels that do not fit its humanoid's joints
 };
 
 [[nodiscard]] std::string_view message_text(ErrorCode code);
