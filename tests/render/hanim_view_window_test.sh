@@ -90,9 +90,10 @@ start "$out/keys.png" || exit 1
 xdotool key s
 finish || exit 1
 start "$out/pan.png" || exit 1
-xdotool mousedown 2
-for x in 110 120 130 140; do xdotool mousemove --window "$wid" "$x" 120; sleep 0.05; done
-xdotool mouseup 2
+# The whole drag in one go, so that its events wait in the queue while a frame is drawn: the
+# drag must follow the events' positions, not where the pointer is when they are read.
+xdotool mousedown 2 mousemove --window "$wid" 110 120 mousemove --window "$wid" 120 120 \
+  mousemove --window "$wid" 130 120 mousemove --window "$wid" 140 120 mouseup 2
 finish || exit 1
 INPUT
   timeout 120 xvfb-run -a -s '-screen 0 800x600x24' bash "$tmp/input.sh" "$VIEW" "$fig" "$tmp" \

@@ -117,7 +117,9 @@ void on_key(GLFWwindow* w, int key, int, int action, int) {
 
 void on_button(GLFWwindow* w, int button, int action, int mods) {
   auto& s = *static_cast<WindowState*>(glfwGetWindowUserPointer(w));
-  glfwGetCursorPos(w, &s.last_x, &s.last_y);
+  // Where the pointer was at this event: the last motion event's position (on_cursor), not
+  // glfwGetCursorPos, which on X11 asks the server where the pointer is now; after a busy frame
+  // that is past motion events still queued, which would then drag backwards.
   // Left drag orbits (with Shift it pans), middle drag pans, right drag zooms.
   const bool press = action == GLFW_PRESS;
   if (button == GLFW_MOUSE_BUTTON_LEFT) {
@@ -216,6 +218,7 @@ int run_window(const Options& opt) {
       state.aspect = fh > 0 ? float(fw) / float(fh) : 1.0f;
       reset_camera(state);
       glfwSetWindowUserPointer(window, &state);
+      glfwGetCursorPos(window, &state.last_x, &state.last_y);  // until the first motion event
       glfwSetKeyCallback(window, on_key);
       glfwSetMouseButtonCallback(window, on_button);
       glfwSetCursorPosCallback(window, on_cursor);
