@@ -3,8 +3,11 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <deque>
+#include <iterator>
 #include <limits>
 #include <numbers>
+#include <optional>
 
 namespace hanim::stream {
 
@@ -107,14 +110,11 @@ codec::Result<EncodedStream> encode_clip(const Clip& clip, const codec::Mode& mo
 }
 
 namespace {
-class ClipSink : public codec::DecoderSink {
+// One character's clip, filled from its definitions and blocks.
+class CharacterClip {
  public:
-  ClipSink(DecodedStream& out, std::uint8_t character) : out_(out), character_(character) {}
-  // A stream of several characters: only the chosen one's definitions and blocks.
-  void on_character_definition(std::uint8_t character, const codec::StreamDefinition& d) override {
-    if (character == character_) on_definition(d);
-  }
-  void on_definition(const codec::StreamDefinition& d) override {
+  explicit CharacterClip(DecodedStream& out) : out_(out) {}
+  void on_definition(const codec::StreamDefinition& d) {
     ++out_.definitions;
     Clip& c = out_.clip;
     if (c.joint_names.empty()) {  // the first definition names the joints
@@ -136,8 +136,7 @@ class ClipSink : public codec::DecoderSink {
         out_.translated_joints.push_back(d.channels[i].name);
     }
   }
-  void on_block(const codec::StreamDefinition& d, const codec::DecodedBlock& b) override {
-    if (b.character != character_) return;
+  void on_block(const codec::StreamDefinition& d, const codec::DecodedBlock& b) {
     Clip& c = out_.clip;
     const std::size_t nj = c.joint_count();
     if (nj == 0) return;
@@ -189,23 +188,78 @@ class ClipSink : public codec::DecoderSink {
       }
     }
   }
-  void on_error(const codec::StreamError& e) override { out_.errors.push_back(e); }
 
  private:
   DecodedStream& out_;
-  std::uint8_t character_ = 0;
   std::vector<int> translation_joint_;  // per channel of the definition in force, -1 if none
 };
+
+// The decoder's events shared out to the characters' clips, in one pass: every character's
+// (DecodedScene::characters grows to the highest character seen), or `only`'s when it is set.
+class SceneSink {
+ public:
+  explicit SceneSink(std::optional<std::uint8_t> only) : only_(only) {}
+  void on_definition(std::uint8_t character, const codec::StreamDefinition& d) {
+    if (CharacterClip* c = clip(character)) c->on_definition(d);
+  }
+  void on_block(const codec::StreamDefinition& d, const codec::DecodedBlock& b) {
+    if (CharacterClip* c = clip(b.character)) c->on_block(d, b);
+  }
+  std::vector<DecodedStream> take() {
+    return {std::make_move_iterator(streams_.begin()), std::make_move_iterator(streams_.end())};
+  }
+
+ private:
+  CharacterClip* clip(std::uint8_t character) {
+    if (only_ && character != *only_) return nullptr;
+    const std::size_t at = only_ ? 0 : character;
+    // Deques: a character's DecodedStream stays where its CharacterClip points.
+    while (streams_.size() <= at) {
+      streams_.emplace_back();
+      clips_.emplace_back(streams_.back());
+    }
+    return &clips_[at];
+  }
+  std::optional<std::uint8_t> only_;
+  std::deque<DecodedStream> streams_;
+  std::deque<CharacterClip> clips_;
+};
+
+DecodedScene decode(std::span<const std::uint8_t> bytes, const codec::Limits& limits,
+                    std::optional<std::uint8_t> only) {
+  DecodedScene out;
+  codec::Decoder dec(limits);
+  SceneSink sink(only);
+  dec.push(bytes);
+  dec.finish();
+  // Decoder::drain, with the character count the first definition gives.
+  bool defined = false;
+  for (codec::DecodeEvent e; (e = dec.next()) != codec::DecodeEvent::NeedInput;) {
+    if (e == codec::DecodeEvent::Definition) {
+      if (!defined) out.character_count = dec.character_count();
+      defined = true;
+      sink.on_definition(dec.character(), *dec.definition());
+    } else if (e == codec::DecodeEvent::Block) {
+      sink.on_block(*dec.definition(), dec.block());
+    } else {
+      out.errors.push_back(dec.error());
+    }
+  }
+  out.characters = sink.take();
+  return out;
+}
 }  // namespace
+
+DecodedScene decode_scene(std::span<const std::uint8_t> bytes, const codec::Limits& limits) {
+  return decode(bytes, limits, std::nullopt);
+}
 
 DecodedStream decode_stream(std::span<const std::uint8_t> bytes, const codec::Limits& limits,
                             std::uint8_t character) {
+  DecodedScene scene = decode(bytes, limits, character);
   DecodedStream out;
-  codec::Decoder dec(limits);
-  ClipSink sink(out, character);
-  dec.push(bytes);
-  dec.finish();
-  dec.drain(sink);
+  if (!scene.characters.empty()) out = std::move(scene.characters.front());
+  out.errors = std::move(scene.errors);
   return out;
 }
 

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "hanim/codec/errors.hpp"
+#include "hanim/codec/scene.hpp"
 #include "hanim/hanim/eval.hpp"
 #include "hanim/hanim/motion_file.hpp"
 #include "hanim/stream/clip_stream.hpp"
@@ -60,6 +61,75 @@ TEST(ClipStream, RawRoundTripsToFloatPrecision) {
   EXPECT_EQ(e.frames, m.clip.frame_count);
   EXPECT_LT(e.position_mm.max, 0.05);
   EXPECT_LT(e.rotation_deg.max, 0.01);
+}
+
+// The clip of one character as decode_stream gives it, field by field (errors aside).
+void expect_same_clip(const DecodedStream& a, const DecodedStream& b) {
+  EXPECT_EQ(a.clip.joint_names, b.clip.joint_names);
+  EXPECT_EQ(a.clip.frame_count, b.clip.frame_count);
+  EXPECT_EQ(a.clip.frame_rate, b.clip.frame_rate);
+  EXPECT_EQ(a.clip.rotations, b.clip.rotations);
+  EXPECT_EQ(a.clip.root_translation, b.clip.root_translation);
+  EXPECT_EQ(a.clip.translations, b.clip.translations);
+  EXPECT_EQ(a.position_joint, b.position_joint);
+  EXPECT_EQ(a.translated_joints, b.translated_joints);
+  EXPECT_EQ(a.blocks, b.blocks);
+  EXPECT_EQ(a.definitions, b.definitions);
+}
+
+// A scene of three characters decoded in one pass: each character is what decode_stream gives
+// for it, and what its stream alone decodes to (the bytes of the blocks aside: a scene's packet
+// is shared).
+TEST(DecodeScene, EachCharacterIsItsStreamAlone) {
+  std::vector<std::vector<std::uint8_t>> alone;
+  for (const char* f : {"march.bvh", "wave.bvh", "squat.bvh"}) {
+    const MotionFile m = load_motion(std::string(HANIM_SOURCE_DIR) + "/samples/" + f);
+    ASSERT_TRUE(m.ok) << f;
+    auto enc = encode_clip(m.clip, *codec::mode_from_name("keyed"));
+    ASSERT_TRUE(enc);
+    alone.push_back(enc->bytes);
+  }
+  auto joined = codec::join_streams(alone);
+  ASSERT_TRUE(joined.ok());
+  const DecodedScene s = decode_scene(joined->bytes);
+  EXPECT_EQ(s.character_count, 3u);
+  EXPECT_TRUE(s.errors.empty());
+  ASSERT_EQ(s.characters.size(), 3u);
+  for (std::size_t c = 0; c < 3; ++c) {
+    SCOPED_TRACE("character " + std::to_string(c));
+    EXPECT_GT(s.characters[c].blocks, 0u);
+    expect_same_clip(s.characters[c], decode_stream(joined->bytes, {}, std::uint8_t(c)));
+    expect_same_clip(s.characters[c], decode_stream(alone[c]));
+  }
+  // A stream of one: one character, decode_stream's.
+  const DecodedScene one = decode_scene(alone[1]);
+  EXPECT_EQ(one.character_count, 1u);
+  ASSERT_EQ(one.characters.size(), 1u);
+  expect_same_clip(one.characters[0], decode_stream(alone[1]));
+}
+
+TEST(DecodeSceneBadInput, DamageIsReportedOnceAndTheOthersPlay) {
+  std::vector<std::vector<std::uint8_t>> alone;
+  for (const char* f : {"march.bvh", "wave.bvh"}) {
+    const MotionFile m = load_motion(std::string(HANIM_SOURCE_DIR) + "/samples/" + f);
+    ASSERT_TRUE(m.ok) << f;
+    auto enc = encode_clip(m.clip, *codec::mode_from_name("raw"));
+    ASSERT_TRUE(enc);
+    alone.push_back(enc->bytes);
+  }
+  auto joined = codec::join_streams(alone);
+  ASSERT_TRUE(joined.ok());
+  std::vector<std::uint8_t> bytes = joined->bytes;
+  bytes[bytes.size() / 2] ^= 0x5a;  // inside a data packet: its CRC fails
+  const DecodedScene s = decode_scene(bytes);
+  const DecodedStream c0 = decode_stream(bytes, {}, 0);
+  ASSERT_FALSE(c0.errors.empty());
+  EXPECT_EQ(s.errors.size(), c0.errors.size());
+  ASSERT_EQ(s.characters.size(), 2u);
+  for (std::size_t c = 0; c < 2; ++c) {
+    EXPECT_TRUE(s.characters[c].errors.empty());  // the stream's, in s.errors
+    expect_same_clip(s.characters[c], decode_stream(bytes, {}, std::uint8_t(c)));
+  }
 }
 
 // The keyed search promises to measure as `hanim eval` does; both run the same double-precision

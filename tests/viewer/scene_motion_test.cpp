@@ -5,6 +5,7 @@
 
 #include <cstdio>
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -99,6 +100,49 @@ TEST(SceneMotion, TheWorldsEntriesChooseTheHumanoids) {
   expect_plays(w, m.playing[2], 2);
   // Character 1 does not drive humanoid 1 (the marcher): its clip is another.
   EXPECT_NE(m.playing[1].motion.clip.rotations, m.playing[0].motion.clip.rotations);
+}
+
+// The stream is decoded once for all its characters: scene_motion of the bytes is scene_motion of
+// one stream::decode_scene, whose result the mapping only reads.
+TEST(SceneMotion, OneDecodeForEveryCharacter) {
+  const viewer::LoadedWorld w = load(sample_scene());
+  const stream::DecodedScene decoded = stream::decode_scene(scene().bytes);
+  ASSERT_EQ(decoded.characters.size(), 3u);
+  const viewer::SceneMotion a = viewer::scene_motion(decoded, w, "scene.wrl");
+  const viewer::SceneMotion b = viewer::scene_motion(scene().bytes, w, "scene.wrl");
+  ASSERT_EQ(a.playing.size(), 3u);
+  ASSERT_EQ(a.playing.size(), b.playing.size());
+  for (std::size_t k = 0; k < a.playing.size(); ++k) {
+    EXPECT_EQ(a.playing[k].humanoid, b.playing[k].humanoid);
+    EXPECT_EQ(a.playing[k].character, b.playing[k].character);
+    EXPECT_EQ(a.playing[k].motion.clip.rotations, b.playing[k].motion.clip.rotations);
+    EXPECT_EQ(a.playing[k].motion.clip.root_translation, b.playing[k].motion.clip.root_translation);
+  }
+}
+
+// The mapping the three players share (scene_motion, hanim-view's and the web player's live
+// streams): a character the stream has nothing of yet (nullopt) leaves its humanoid out, without
+// a diagnostic; each humanoid asks once.
+TEST(MapHumanoids, ACharacterWithoutJointsLeavesItsHumanoidOut) {
+  const viewer::LoadedWorld w = load(sample_scene());
+  const stream::DecodedScene decoded = stream::decode_scene(scene().bytes);
+  std::vector<int> asked;
+  const viewer::HumanoidMap map = viewer::map_humanoids(
+      w, 3,
+      [&](int c) -> std::optional<std::vector<std::string>> {
+        asked.push_back(c);
+        if (c == 1) return std::nullopt;
+        return decoded.characters[std::size_t(c)].clip.joint_names;
+      },
+      "scene.wrl");
+  EXPECT_EQ(asked, (std::vector<int>{1, 0, 2}));  // file order: waver, marcher, squatter
+  EXPECT_TRUE(map.diagnostics.empty());
+  ASSERT_EQ(map.humanoids.size(), 2u);
+  EXPECT_EQ(map.humanoids[0].humanoid, 1u);
+  EXPECT_EQ(map.humanoids[0].character, 0);
+  EXPECT_EQ(map.humanoids[1].humanoid, 2u);
+  EXPECT_EQ(map.humanoids[1].character, 2);
+  EXPECT_EQ(map.humanoids[1].skeleton.joint_nodes.front(), w.humanoids[2].joints.front());
 }
 
 TEST(SceneMotion, WithoutEntriesFileOrder) {

@@ -83,55 +83,64 @@ bool stream_pose(const stream::Pose& pose, const Skeleton& target, Pose& out) {
   return true;
 }
 
-std::size_t stream_characters(std::span<const std::uint8_t> bytes) {
-  codec::Decoder dec;
-  dec.push(bytes);
-  dec.finish();
-  for (codec::DecodeEvent e = dec.next(); e != codec::DecodeEvent::NeedInput; e = dec.next())
-    if (e == codec::DecodeEvent::Definition) return dec.character_count();
-  return 0;
+HumanoidMap map_humanoids(const LoadedWorld& loaded, std::size_t characters,
+                          const CharacterJoints& joints, std::string_view file) {
+  HumanoidMap out;
+  CharacterMap map = map_characters(loaded.humanoids, characters, file);
+  out.diagnostics = std::move(map.diagnostics);
+  for (std::size_t h = 0; h < loaded.humanoids.size(); ++h) {
+    const int c = map.character_of[h];
+    if (c < 0) continue;
+    const std::optional<std::vector<std::string>> names = joints(c);
+    if (!names || !check_character_joints(loaded.humanoids[h], *names, c, out.diagnostics, file))
+      continue;
+    MappedHumanoid m;
+    m.humanoid = h;
+    m.character = c;
+    std::string unused;  // a skeleton that cannot be built: the humanoid stands still
+    if (!humanoid_skeleton(loaded, h, m.skeleton, unused)) continue;
+    out.humanoids.push_back(std::move(m));
+  }
+  return out;
 }
 
 SceneMotion scene_motion(std::span<const std::uint8_t> bytes, const LoadedWorld& loaded,
                          std::string_view file) {
+  return scene_motion(stream::decode_scene(bytes), loaded, file);
+}
+
+SceneMotion scene_motion(const stream::DecodedScene& decoded, const LoadedWorld& loaded,
+                         std::string_view file) {
   SceneMotion sm;
-  sm.characters = stream_characters(bytes);
-  if (sm.characters == 0) {
-    sm.stream_errors = stream::decode_stream(bytes).errors;  // why nothing decodes
-    return sm;
-  }
-  CharacterMap map = map_characters(loaded.humanoids, sm.characters, file);
+  sm.characters = decoded.character_count;
+  sm.stream_errors = decoded.errors;  // the stream's damage, every character's, once
+  if (sm.characters == 0) return sm;
+  const stream::DecodedStream none;  // a character whose definition never came
+  const auto character = [&](int c) -> const stream::DecodedStream& {
+    return std::size_t(c) < decoded.characters.size() ? decoded.characters[std::size_t(c)] : none;
+  };
+  HumanoidMap map = map_humanoids(
+      loaded, sm.characters,
+      [&](int c) -> std::optional<std::vector<std::string>> {
+        return character(c).clip.joint_names;
+      },
+      file);
   sm.diagnostics = std::move(map.diagnostics);
-  bool decoded = false;
-  for (std::size_t c = 0; c < sm.characters; ++c) {
-    const std::vector<std::size_t> hs = map.humanoids_of(int(c));
-    if (hs.empty()) continue;
-    stream::DecodedStream d = stream::decode_stream(bytes, {}, std::uint8_t(c));
-    // Every character's decode reports every character's damage: keep the first's.
-    if (!decoded) sm.stream_errors = d.errors;
-    decoded = true;
-    for (const std::size_t h : hs) {
-      if (!check_character_joints(loaded.humanoids[h], d.clip.joint_names, int(c), sm.diagnostics,
-                                  file))
-        continue;
-      HumanoidMotion hm;
-      hm.humanoid = h;
-      hm.character = int(c);
-      std::string error;
-      if (!humanoid_skeleton(loaded, h, hm.skeleton, error)) continue;
-      const BvhSkeleton bs = bvh_skeleton_of(hm.skeleton);
-      Clip on;
-      if (d.blocks == 0 ||
-          !stream::clip_on_skeleton(d.clip, bs, on, d.position_joint, d.translated_joints))
-        continue;
-      hm.motion = retarget_motion(bs, on, hm.skeleton);
-      for (const Diagnostic& x : hm.motion.diagnostics) sm.diagnostics.push_back(x);
-      if (hm.motion.ok) sm.playing.push_back(std::move(hm));
-    }
+  for (MappedHumanoid& m : map.humanoids) {
+    const stream::DecodedStream& d = character(m.character);
+    const BvhSkeleton bs = bvh_skeleton_of(m.skeleton);
+    Clip on;
+    if (d.blocks == 0 ||
+        !stream::clip_on_skeleton(d.clip, bs, on, d.position_joint, d.translated_joints))
+      continue;
+    HumanoidMotion hm;
+    hm.humanoid = m.humanoid;
+    hm.character = m.character;
+    hm.motion = retarget_motion(bs, on, m.skeleton);
+    hm.skeleton = std::move(m.skeleton);
+    for (const Diagnostic& x : hm.motion.diagnostics) sm.diagnostics.push_back(x);
+    if (hm.motion.ok) sm.playing.push_back(std::move(hm));
   }
-  std::sort(
-      sm.playing.begin(), sm.playing.end(),
-      [](const HumanoidMotion& a, const HumanoidMotion& b) { return a.humanoid < b.humanoid; });
   return sm;
 }
 

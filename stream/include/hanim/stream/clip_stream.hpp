@@ -75,6 +75,20 @@ struct DecodedStream {
 DecodedStream decode_stream(std::span<const std::uint8_t> bytes, const codec::Limits& limits = {},
                             std::uint8_t character = 0);
 
+// Every character of a stream, decoded in one pass (decode_stream of each character, without
+// decoding the stream once per character).
+struct DecodedScene {
+  // Index c: character c as decode_stream(bytes, limits, c) gives it, but for `errors`, which
+  // are the stream's (every character's), once, here. As many as the highest character whose
+  // definition or block arrived, plus one; one with no blocks is empty.
+  std::vector<DecodedStream> characters;
+  // The count the first definition gives (1 for format versions 1 to 4; 0 when no definition
+  // decodes).
+  std::size_t character_count = 0;
+  std::vector<codec::StreamError> errors;
+};
+DecodedScene decode_scene(std::span<const std::uint8_t> bytes, const codec::Limits& limits = {});
+
 // Puts a decoded clip's joints in the order of `skeleton` by name (channel_name of each BVH
 // joint), for writing BVH on the source's skeleton. Joints the stream lacks keep identity;
 // joints with position channels get their OFFSET (the stream carries no joint translations).

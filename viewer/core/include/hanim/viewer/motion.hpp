@@ -8,6 +8,8 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -20,6 +22,7 @@
 #include "hanim/hanim/pose.hpp"
 #include "hanim/hanim/skeleton.hpp"
 #include "hanim/runtime/joint_events.hpp"
+#include "hanim/stream/clip_stream.hpp"
 #include "hanim/stream/pose.hpp"
 #include "hanim/stream/recorder.hpp"
 #include "hanim/viewer/world.hpp"
@@ -54,9 +57,26 @@ struct MotionOnSkeleton {
 [[nodiscard]] MotionOnSkeleton stream_motion(std::span<const std::uint8_t> bytes,
                                              const Skeleton& target, std::uint8_t character = 0);
 
-// The characters of a stream: the count its first definition gives (1 for format versions 1 to
-// 4; 0 when no definition decodes).
-[[nodiscard]] std::size_t stream_characters(std::span<const std::uint8_t> bytes);
+// A humanoid of a world given a character of a stream, with its skeleton.
+struct MappedHumanoid {
+  std::size_t humanoid = 0;  // its index in LoadedWorld::humanoids
+  int character = 0;
+  Skeleton skeleton;
+};
+struct HumanoidMap {
+  std::vector<MappedHumanoid> humanoids;  // file order
+  // map_characters' and check_character_joints', naming the world (`file`).
+  std::vector<Diagnostic> diagnostics;
+};
+// The joints (channel names) character c of a stream names, nullopt when the stream has none of
+// it to show (a live stream's first frame lacks its block).
+using CharacterJoints = std::function<std::optional<std::vector<std::string>>(int character)>;
+// The humanoids of `loaded` that hanim/characters.hpp's map gives one of `characters` characters
+// and whose joints fit it (check_character_joints), with their skeletons: what a whole stream
+// (scene_motion) and a live one (hanim-view's and the web player's) play on alike. A humanoid
+// whose character `joints` gives nullopt, or whose skeleton cannot be built, is left out.
+[[nodiscard]] HumanoidMap map_humanoids(const LoadedWorld& loaded, std::size_t characters,
+                                        const CharacterJoints& joints, std::string_view file = {});
 
 // One humanoid of a world moved by one character of a stream.
 struct HumanoidMotion {
@@ -78,6 +98,10 @@ struct SceneMotion {
   std::vector<codec::StreamError> stream_errors;  // the stream's damage (each character's once)
 };
 [[nodiscard]] SceneMotion scene_motion(std::span<const std::uint8_t> bytes,
+                                       const LoadedWorld& loaded, std::string_view file = {});
+// The same from the stream decoded once, all characters together (stream::decode_scene): what
+// the bytes' overload does, so the stream is decoded once whatever the number of characters.
+[[nodiscard]] SceneMotion scene_motion(const stream::DecodedScene& decoded,
                                        const LoadedWorld& loaded, std::string_view file = {});
 
 // The poses a live stream played, as a PoseRecorder holds them, put on `target` as stream_motion
