@@ -317,6 +317,24 @@ PY
 then passes=$((passes+1)); else echo "FAIL pack-scene-manifest"; fails=$((fails+1)); fi
 expect_output inspect-scene '^character 1 of 2: definition 1: ' "$HANIM" inspect "$tmp/scene/paper30.hms"
 expect_output inspect-scene-packets '^10 packets, 0 damaged' "$HANIM" inspect "$tmp/scene/paper30.hms"
+# A scene's per-block sizes take their share of each packet's own bytes (packet header, first
+# frame, block count): the blocks' sizes sum to the file's data bytes.
+expect_output inspect-scene-shared '^character 0: data t=0.000 s .* B \(block [0-9]+ \+ 1[45] shared of the packet.s 29; ' \
+  "$HANIM" inspect "$tmp/scene/paper30.hms"
+"$HANIM" inspect --json "$tmp/scene/keyed-10mm.hms" >"$tmp/scene.json"
+if python3 - "$tmp/scene.json" "$tmp/scene/keyed-10mm.hms" <<'PY'
+import json, os, sys
+d = json.load(open(sys.argv[1]))
+size = os.path.getsize(sys.argv[2])
+defs = [p for p in d["packets"] if p["type"] == "channel_definition"]
+data = [p for p in d["packets"] if p["type"] == "data"]
+assert len(defs) == 2 and len(data) > 2, d["packets"]
+assert all(p["bytes"] == p["block_bytes"] + p["shared_bytes"] for p in data), data
+assert {p["character"] for p in data} == {0, 1}, data
+assert sum(p["bytes"] for p in data) == size - sum(p["bytes"] for p in defs), (size, data)
+assert d["errors"] == [], d["errors"]
+PY
+then passes=$((passes+1)); else echo "FAIL inspect-scene-json"; cat "$tmp/scene.json" | head -50; fails=$((fails+1)); fi
 check pack-scene-not-a-stream 1 "$HANIM" pack "$walk" "$tmp/scene/paper30.hms" -o "$tmp/scene3"
 expect_output pack-scene-not-a-stream-message 'a scene is made of motion files' \
   "$HANIM" pack "$walk" "$tmp/scene/paper30.hms" -o "$tmp/scene3"

@@ -13,6 +13,7 @@
 
 #include "commands.hpp"
 #include "hanim/codec/decoder.hpp"
+#include "hanim/codec/scene.hpp"
 #include "hanim/core/file.hpp"
 #include "hanim/hanim/motion_file.hpp"
 #include "hanim/hanim/retarget.hpp"
@@ -321,12 +322,17 @@ int inspect_command(int argc, char** argv) {
   CLI::App app{"", "hanim inspect"};
   setup_app(app, "usage: hanim inspect IN.hms [--json]",
             "Lists every packet: type, timestamp (s), size, the payload Table 1 counts, and the\n"
-            "channel table of each definition. Damaged packets are flagged with their error code.",
+            "channel table of each definition. Damaged packets are flagged with their error code.\n"
+            "A scene (several characters) lists each data packet's blocks, one per character:\n"
+            "each block's size includes its share of the packet's own bytes (packet header,\n"
+            "first frame, block count), so the blocks' sizes sum to the data packets' bytes.",
             "exit status: 0 read (damaged packets allowed), 1 unreadable, 2 bad usage");
   app.add_option("input", in, "IN.hms: the stream file")->required();
   app.add_flag("--json", json,
                "one object: {\"file\", \"packets\": [{type, timestamp, bytes,\n"
-               "payload_bytes, ...}], \"errors\": [...]}; a definition's channels\n"
+               "payload_bytes, ...}], \"errors\": [...]}; a scene's blocks also have\n"
+               "character, block_bytes and shared_bytes (bytes is their sum); a\n"
+               "definition's channels\n"
                "have id, name, type, class, compression and data_size (null when it\n"
                "varies per block: the keyed codings)");
   if (int status = parse_args(app, argc, argv); status >= 0) return status;
@@ -338,6 +344,60 @@ int inspect_command(int argc, char** argv) {
   Json packet_list = Json::array();
   std::vector<std::string> errors;
   std::size_t packets = 0;
+  // The events of a data packet not printed yet: its blocks, and errors among them.
+  struct Pending {
+    bool block = false;
+    bool scene = false;  // a version 5 packet's
+    bool named = false;  // of a stream of several characters: its character is said
+    std::uint8_t character = 0;
+    double t = 0;
+    std::uint64_t first_frame = 0;
+    std::size_t frames = 0, bytes = 0, payload_bytes = 0;
+    std::string error;
+  };
+  std::vector<Pending> pending;
+  // Prints them. A version 5 packet's own bytes (packet header, first frame, block count:
+  // FORMAT.md 5.1), which no block holds, are shared out among its blocks (the first ones get the
+  // remainder), so that the blocks' sizes sum to the data packets' bytes.
+  const auto flush = [&] {
+    std::size_t blocks = 0;
+    for (const Pending& p : pending) blocks += p.block;
+    const std::size_t own = codec::kPacketHeaderBytes + codec::kSceneDataHeaderBytes;
+    std::size_t k = 0;
+    for (const Pending& p : pending) {
+      if (!p.block) {
+        if (!json) std::printf("DAMAGED %s\n", p.error.c_str());
+        continue;
+      }
+      const bool scene = p.scene;
+      const std::size_t shared = scene ? own / blocks + (k < own % blocks ? 1 : 0) : 0;
+      ++k;
+      if (json) {
+        packet_list.push_back({{"type", "data"},
+                               {"timestamp", p.t},
+                               {"bytes", p.bytes + shared},
+                               {"payload_bytes", p.payload_bytes},
+                               {"first_frame", p.first_frame},
+                               {"frames", p.frames}});
+        if (p.named) packet_list.back()["character"] = p.character;
+        if (scene) {
+          packet_list.back()["block_bytes"] = p.bytes;
+          packet_list.back()["shared_bytes"] = shared;
+        }
+        continue;
+      }
+      if (p.named) std::printf("character %u: ", unsigned(p.character));
+      std::printf("data t=%.3f s  frames %llu..%llu  %zu B", p.t,
+                  static_cast<unsigned long long>(p.first_frame),
+                  static_cast<unsigned long long>(p.first_frame + p.frames - 1), p.bytes + shared);
+      if (scene)
+        std::printf(" (block %zu + %zu shared of the packet's %zu; %zu payload)\n", p.bytes, shared,
+                    own, p.payload_bytes);
+      else
+        std::printf(" (%zu payload)\n", p.payload_bytes);
+    }
+    pending.clear();
+  };
   for (codec::DecodeEvent e; (e = dec.next()) != codec::DecodeEvent::NeedInput;) {
     if (e == codec::DecodeEvent::Definition) {
       const codec::StreamDefinition& d = *dec.definition();
@@ -389,26 +449,29 @@ int inspect_command(int argc, char** argv) {
       const codec::DecodedBlock& b = dec.block();
       const double t = dec.definition() ? b.first_frame / dec.definition()->rate.fps() : 0;
       if (b.last_in_packet) ++packets;  // a scene's packet holds a block per character
-      if (json) {
-        packet_list.push_back({{"type", "data"},
-                               {"timestamp", t},
-                               {"bytes", b.packet_bytes},
-                               {"payload_bytes", b.payload_bytes},
-                               {"first_frame", b.first_frame},
-                               {"frames", b.frame_count}});
-        if (dec.character_count() > 1) packet_list.back()["character"] = b.character;
-      } else {
-        if (dec.character_count() > 1) std::printf("character %u: ", unsigned(b.character));
-        std::printf("data t=%.3f s  frames %llu..%llu  %zu B (%zu payload)\n", t,
-                    static_cast<unsigned long long>(b.first_frame),
-                    static_cast<unsigned long long>(b.first_frame + b.frame_count - 1),
-                    b.packet_bytes, b.payload_bytes);
-      }
+      // A scene's packet: its blocks are held until its last, to share out the packet's own
+      // bytes among them.
+      pending.push_back({true,
+                         b.format_version >= codec::kFormatVersion5,
+                         dec.character_count() > 1,
+                         b.character,
+                         t,
+                         b.first_frame,
+                         b.frame_count,
+                         b.packet_bytes,
+                         b.payload_bytes,
+                         {}});
+      if (b.last_in_packet) flush();
     } else if (e == codec::DecodeEvent::Error) {
       errors.push_back(error_text(dec.error()));
-      if (!json) std::printf("DAMAGED %s\n", errors.back().c_str());
+      if (pending.empty()) {
+        if (!json) std::printf("DAMAGED %s\n", errors.back().c_str());
+      } else {
+        pending.push_back({false, false, false, 0, 0, 0, 0, 0, 0, errors.back()});
+      }
     }
   }
+  flush();  // a packet cut short: what came of it
   if (json) {
     print_json({{"file", in}, {"packets", std::move(packet_list)}, {"errors", errors}});
   } else {
