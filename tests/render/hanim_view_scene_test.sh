@@ -44,6 +44,24 @@ read -r l m r <<<"$(thirds "$tmp/s_00.png" "$tmp/s_20.png")"
 expect each-moves test "${l:-0}" -gt 100 -a "${m:-0}" -gt 100 -a "${r:-0}" -gt 100
 echo "changed pixels per third, frame 0 -> 20: $l $m $r"
 
+# --skeleton draws every playing humanoid's skeleton, not only the first's (the waver, in the
+# middle): over frame 0 it changes pixels in each third.
+check skeleton-all 0 "$VIEW" --headless "$world" "$scene" --size 320x200 --frames 0:0 --skeleton --out "$tmp/k_%02d.png"
+read -r l m r <<<"$(thirds "$tmp/s_00.png" "$tmp/k_00.png")"
+expect skeleton-each test "${l:-0}" -gt 50 -a "${m:-0}" -gt 50 -a "${r:-0}" -gt 50
+echo "skeleton pixels per third, frame 0: $l $m $r"
+
+# --follow keeps pace with the playing humanoids (their mean travel): with the walk as character
+# 0 (the marcher, not the first humanoid, whose wave stays put) the camera moves.
+check pack-walk 0 "$HANIM" pack --world "$world" "$SAMPLES/walk.bvh" "${clips[@]:1}" --representation raw -o "$tmp/walk"
+check follow-off 0 "$VIEW" --headless "$world" "$tmp/walk/raw.hms" --size 320x200 --frames 40:40 --out "$tmp/w_%02d.png"
+check follow-on 0 "$VIEW" --headless "$world" "$tmp/walk/raw.hms" --size 320x200 --frames 40:40 --follow --out "$tmp/f_%02d.png"
+check follow-moves 1 "$COMPARE" "$tmp/w_40.png" "$tmp/f_40.png" 0 0 0
+# At frame 0 nobody has travelled: the same picture.
+check follow-still 0 "$VIEW" --headless "$world" "$tmp/walk/raw.hms" --size 320x200 --frames 0:0 --follow --out "$tmp/g_%02d.png"
+check follow-off-0 0 "$VIEW" --headless "$world" "$tmp/walk/raw.hms" --size 320x200 --frames 0:0 --out "$tmp/h_%02d.png"
+check follow-still-same 0 "$COMPARE" "$tmp/g_00.png" "$tmp/h_00.png" 0 0 0
+
 # The stream of character 1 alone (the wave, packed by itself as a scene's character 0 would not
 # be): on a world whose entries are gone, file order rules and humanoid 0 (the middle figure)
 # plays character 0. With the entries, character 0 is the marcher on the left: the middle one

@@ -61,7 +61,8 @@ int run_headless(const Options& opt) {
   Animator animator;
   WorldRun run;
   render::Camera camera;
-  std::vector<Vec3> joints;  // the skeleton overlay's rest positions, when it is drawn
+  std::vector<Vec3> joints;  // the skeleton overlay's positions, when it is drawn
+  OverlayJoints shown;       // whose (every humanoid the motion plays on)
   render::SkeletonOverlay overlay;
   // Everything after the parse, for the world given and for a world an Anchor links to: the
   // upload, the motion, the runtime from the world's load at time `t0`, the camera and overlay.
@@ -93,9 +94,10 @@ int run_headless(const Options& opt) {
     if (bare && !o.skeleton && !o.quiet)
       std::fprintf(stderr, "hanim-view: humanoid '%s' draws no geometry; drawing its skeleton\n",
                    loaded.humanoid_name.c_str());
-    joints = o.skeleton || bare ? rest_joints : std::vector<Vec3>{};
+    shown = o.skeleton || bare ? overlay_joints(loaded, animator) : OverlayJoints{};
+    joints = skeleton_positions(loaded, shown);
     overlay.positions = joints;
-    overlay.parents = loaded.joint_parents;
+    overlay.parents = shown.parents;
     if (o.skeleton && joints.empty() && !o.quiet)
       std::fprintf(stderr, "hanim-view: warning: no humanoid in '%s'; no skeleton to draw\n",
                    o.world.c_str());
@@ -156,7 +158,10 @@ int run_headless(const Options& opt) {
       if (r > 0) return r;
       world_moved |= r == 0;
     }
-    if (world_moved && !joints.empty()) overlay.positions = skeleton_positions(loaded);
+    if (world_moved && !joints.empty()) {
+      joints = skeleton_positions(loaded, shown);
+      overlay.positions = joints;
+    }
     params.camera = camera;
     if (opt.follow && animator.active)
       params.camera.position = params.camera.position + animator.travel_at(time);

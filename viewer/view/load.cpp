@@ -160,6 +160,32 @@ std::vector<Vec3> skeleton_positions(const Loaded& loaded) {
   return render::joint_centers(loaded.world, transforms, loaded.joints);
 }
 
+OverlayJoints overlay_joints(const Loaded& loaded, const Animator& animator) {
+  std::vector<std::size_t> hs;
+  if (animator.active) {
+    hs.push_back(animator.humanoid);
+    for (const Animator::Other& o : animator.others) hs.push_back(o.humanoid);
+  } else {
+    for (std::size_t h = 0; h < loaded.humanoids.size(); ++h) hs.push_back(h);
+  }
+  OverlayJoints out;
+  for (const std::size_t h : hs) {
+    if (h >= loaded.humanoids.size()) continue;
+    const HumanoidFound& f = loaded.humanoids[h];
+    const int offset = int(out.joints.size());
+    out.joints.insert(out.joints.end(), f.joints.begin(), f.joints.end());
+    for (const int p : f.joint_parents) out.parents.push_back(p < 0 ? p : p + offset);
+  }
+  return out;
+}
+
+std::vector<Vec3> skeleton_positions(const Loaded& loaded, const OverlayJoints& joints) {
+  if (joints.joints.empty()) return {};
+  std::vector<Mat4> transforms;
+  render::compute_transforms(loaded.world, nullptr, transforms);
+  return render::joint_centers(loaded.world, transforms, joints.joints);
+}
+
 bool humanoid_without_geometry(const Loaded& loaded, const render::Renderer& renderer) {
   return loaded.humanoid && !loaded.joints.empty() &&
          renderer.subtree_bounds(loaded.humanoid).empty();

@@ -103,7 +103,9 @@ int parse_options(int argc, char** argv, Options& opt) {
       ->check(CLI::Validator(
           [](std::string& s) { return s.empty() ? std::string("needs an id") : std::string(); },
           std::string()));
-  app.add_flag("--follow", opt.follow, "the camera keeps pace with the humanoid across the floor");
+  app.add_flag("--follow", opt.follow,
+               "the camera keeps pace with the humanoid across the floor (a\n"
+               "scene's several: with their mean travel, so the group stays in view)");
   app.add_flag("--headless", opt.headless, "render offscreen with OSMesa (no display needed)");
   app.add_option("--size", size, "picture or window size in pixels (default 640x480)")
       ->type_name("WxH")
@@ -134,8 +136,10 @@ int parse_options(int argc, char** argv, Options& opt) {
       ->type_name("MODE")
       ->check(CLI::IsMember({"viewpoint", "frame", "humanoid"}));
   app.add_flag("--skeleton", opt.skeleton,
-               "draw the humanoid's skeleton over it (on by itself when the\n"
-               "humanoid draws no geometry, e.g. its body parts are missing)");
+               "draw the humanoid's skeleton over it, every humanoid's that the\n"
+               "motion plays on (all of the world's without a motion); on by itself\n"
+               "when the first humanoid draws no geometry, e.g. its body parts are\n"
+               "missing");
   app.add_option("--samples", opt.samples,
                  "multisampling (1 = off; default 1 headless, 4 in a window)")
       ->type_name("N")

@@ -402,6 +402,10 @@ int prepare_motion(const Options& opt, const Loaded& loaded, Animator& a) {
   if (render::find_node_transform(loaded.world, transforms, loaded.humanoids[a.humanoid].node,
                                   humanoid))
     a.above = mul_affine(humanoid, inverse_affine(a.setup.base));
+  for (Animator::Other& o : a.others)  // a scene's other humanoids, for --follow's travel
+    if (render::find_node_transform(loaded.world, transforms, loaded.humanoids[o.humanoid].node,
+                                    humanoid))
+      o.above = mul_affine(humanoid, inverse_affine(make_fk_setup(o.motion.skeleton).base));
   a.active = a.clip.frame_count > 0;
   if (a.active && !opt.quiet)
     std::fprintf(stderr, "hanim-view: playing %s%s: %zu frames at %g fps\n", a.description.c_str(),
@@ -409,16 +413,29 @@ int prepare_motion(const Options& opt, const Loaded& loaded, Animator& a) {
   return 0;
 }
 
-Vec3 Animator::travel_at(double seconds) const {
-  if (clip.frame_count == 0) return {};
+namespace {
+// How far motion m's root is across the floor (x, z) at `seconds` from where the world's file
+// stands it, `above` being the world's transform above its Humanoid node.
+Vec3 travel(const viewer::Motion& m, const Mat4& above, double seconds) {
   // Where the figure is now, in the world, relative to where the file stands it (the camera was
   // placed for that): a clip that starts away from it, e.g. a live stream joined mid-walk, is
   // still centred. When the clip loops the figure goes back, and so does the camera.
-  const Vec3 rest =
-      skeleton.rest.empty() ? clip.root_translation.front() : skeleton.rest.front().translation;
-  const Vec3 d = transform_point(above, clip.root_translation[frame_at(seconds)]) -
+  const Vec3 rest = m.skeleton.rest.empty() ? m.clip.root_translation.front()
+                                            : m.skeleton.rest.front().translation;
+  const Vec3 d = transform_point(above, m.clip.root_translation[m.frame_at(seconds)]) -
                  transform_point(above, rest);
   return {d.x, 0, d.z};
+}
+}  // namespace
+
+Vec3 Animator::travel_at(double seconds) const {
+  // Several humanoids (a scene): the mean of their travels, which keeps the group in view.
+  Vec3 sum{};
+  std::size_t n = 0;
+  if (clip.frame_count > 0) sum = travel(*this, above, seconds), n = 1;
+  for (const Other& o : others)
+    if (o.motion.clip.frame_count > 0) sum = sum + travel(o.motion, o.above, seconds), ++n;
+  return n ? sum / float(n) : Vec3{};
 }
 
 }  // namespace hanim::view

@@ -158,7 +158,9 @@ struct Animator : viewer::Motion {
   // is no stream URL, no manifest, no such representation, or the stream has ended; otherwise
   // `message` says what was chosen.
   bool choose_representation(int index, std::string& message);
-  // How far the root is across the floor (x, z) from where the world's file stands it.
+  // How far the root is across the floor (x, z) from where the world's file stands it; with
+  // several humanoids playing (a scene), the mean of theirs, so --follow keeps pace with the
+  // group.
   Vec3 travel_at(double seconds) const;
   // A stream of several characters (a scene) on a world of several humanoids: the Animator's own
   // clip is the first humanoid that plays (`humanoid`, in Loaded::humanoids), these the others,
@@ -171,6 +173,7 @@ struct Animator : viewer::Motion {
     int character = 0;
     std::unique_ptr<runtime::JointEvents> events;
     std::unique_ptr<StreamClipBuilder> builder;  // a stream URL: this character's frames
+    Mat4 above;  // the world's transform above its Humanoid node (Animator::above's)
   };
   std::vector<Other> others;
   // Resolves the Joint eventIns of every humanoid that plays in run's runtime (after start()).
@@ -178,6 +181,16 @@ struct Animator : viewer::Motion {
   // The frame shown at `seconds`, of every humanoid that plays, posted (post_pose).
   void post_all(double seconds, WorldRun& run);
 };
+
+// The joints the skeleton overlay draws: every humanoid's that the motion plays on (`animator`
+// active), else every humanoid's of the world; one list, each humanoid's parents offset into it.
+struct OverlayJoints {
+  std::vector<const vrml::Node*> joints;
+  std::vector<int> parents;
+};
+OverlayJoints overlay_joints(const Loaded& loaded, const Animator& animator);
+// Their positions as the world stands (empty without joints).
+std::vector<Vec3> skeleton_positions(const Loaded& loaded, const OverlayJoints& joints);
 
 // The world as VRML97 runs it: the runtime on the loaded scene, driven by the world clock
 // (headless frame N is time N / fps; the window's wall clock since load), and the fields its

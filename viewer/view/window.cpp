@@ -248,10 +248,12 @@ int run_window(const Options& opt) {
       if (status == 0) run.advance(0, loaded, *renderer);
       run.loaded_at(loaded, state.camera);  // the camera chosen stands until a set_bind
       double& world_time = state.world_time;
-      const std::vector<Vec3>& joints = state.rest_joints;
+      // The overlay: every humanoid the motion plays on (state.rest_joints frames the camera).
+      OverlayJoints shown = overlay_joints(loaded, animator);
+      std::vector<Vec3> joints = skeleton_positions(loaded, shown);
       render::SkeletonOverlay overlay;
       overlay.positions = joints;
-      overlay.parents = loaded.joint_parents;
+      overlay.parents = shown.parents;
       std::string screenshot = opt.screenshot;  // cleared once written
       const int limit = opt.frames_given ? opt.last_frame - opt.first_frame + 1 : -1;
       double last_time = glfwGetTime(), fps_since = last_time;
@@ -282,8 +284,10 @@ int run_window(const Options& opt) {
         animator.update_from_stream();
         animator.note_playback(state.clip_time);
         animator.post_all(state.clip_time, run);
-        if (run.advance(world_time, loaded, *renderer) && !joints.empty())
-          overlay.positions = skeleton_positions(loaded);
+        if (run.advance(world_time, loaded, *renderer) && !joints.empty()) {
+          joints = skeleton_positions(loaded, shown);
+          overlay.positions = joints;
+        }
         if (run.bound_camera(loaded, state.camera))
           state.target = orbit_target(state.camera, renderer->bounds());
         // A link followed (an Anchor clicked, Browser.loadURL): that world replaces this one,
@@ -313,8 +317,10 @@ int run_window(const Options& opt) {
           run.advance(world_time, loaded, *renderer);
           run.loaded_at(loaded, state.camera);  // a link's "#Name" Viewpoint, if it gave one
           state.target = orbit_target(state.camera, renderer->bounds());
+          shown = overlay_joints(loaded, animator);
+          joints = skeleton_positions(loaded, shown);
           overlay.positions = joints;
-          overlay.parents = loaded.joint_parents;
+          overlay.parents = shown.parents;
           world_name = linked.world;
           const std::string t = "hanim-view: " + world_name;
           glfwSetWindowTitle(window, t.c_str());
