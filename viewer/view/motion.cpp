@@ -10,6 +10,7 @@
 #include <fstream>
 #include <iterator>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 #include "hanim/core/file.hpp"
@@ -214,37 +215,31 @@ namespace {
 // (hanim/characters.hpp): the primary (the Animator's own clip, feed->builder) and the others.
 // Diagnostics printed. False when no humanoid can play.
 bool map_stream(const Options& opt, const Loaded& loaded, Animator& a) {
-  const std::size_t count = a.feed->characters();
-  CharacterMap map = map_characters(loaded.humanoids, count, opt.world);
-  bool first = true;
-  for (std::size_t h = 0; h < loaded.humanoids.size(); ++h) {
-    const int c = map.character_of[h];
-    if (c < 0) continue;
-    if (!check_character_joints(loaded.humanoids[h], a.feed->joint_names(std::size_t(c)), c,
-                                map.diagnostics, opt.world))
-      continue;
-    Skeleton sk;
-    std::string unused;
-    if (!viewer::humanoid_skeleton(loaded, h, sk, unused)) continue;
-    if (first) {
-      first = false;
-      a.humanoid = h;
-      a.character = c;
-      a.skeleton = sk;
-      a.feed->builder = StreamClipBuilder(sk);
+  viewer::HumanoidMap map = viewer::map_humanoids(
+      loaded, a.feed->characters(),
+      [&](int c) -> std::optional<std::vector<std::string>> {
+        return a.feed->joint_names(std::size_t(c));
+      },
+      opt.world);
+  report(opt, map.diagnostics);
+  for (viewer::MappedHumanoid& m : map.humanoids) {
+    if (&m == &map.humanoids.front()) {
+      a.humanoid = m.humanoid;
+      a.character = m.character;
+      a.skeleton = m.skeleton;
+      a.feed->builder = StreamClipBuilder(m.skeleton);
       continue;
     }
     Animator::Other o;
-    o.humanoid = h;
-    o.character = c;
-    o.builder = std::make_unique<StreamClipBuilder>(sk);
-    o.motion.pose = Pose::rest(sk);
+    o.humanoid = m.humanoid;
+    o.character = m.character;
+    o.builder = std::make_unique<StreamClipBuilder>(m.skeleton);
+    o.motion.pose = Pose::rest(m.skeleton);
     o.motion.streaming = true;
-    o.motion.skeleton = std::move(sk);
+    o.motion.skeleton = std::move(m.skeleton);
     a.others.push_back(std::move(o));
   }
-  report(opt, map.diagnostics);
-  return !first;
+  return !map.humanoids.empty();
 }
 }  // namespace
 

@@ -28,6 +28,7 @@
 #include <map>
 #include <memory>
 #include <new>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -436,37 +437,34 @@ void map_live(Player& p, const stream::Pose& first) {
   std::size_t count = 1;
   for (const stream::CharacterPose& cp : first.characters)
     count = std::max(count, std::size_t(cp.character) + 1);
-  CharacterMap map = map_characters(p.loaded.humanoids, count, p.world_url);
+  viewer::HumanoidMap map = viewer::map_humanoids(
+      p.loaded, count,
+      [&](int c) -> std::optional<std::vector<std::string>> {
+        stream::Pose cp;
+        if (!character_pose(first, c, cp)) return std::nullopt;
+        stream::PoseRecorder one;  // the character's joints (channel names), as received
+        (void)one.add(cp);
+        return one.clip().joint_names;
+      },
+      p.world_url);
+  s.mapping = lines(map.diagnostics);
+  if (!s.mapping.empty()) s.mapping.erase(0, 1);  // its first newline
+  if (map.humanoids.empty()) return;
   std::vector<Other> others;
-  bool primary = false;
-  for (std::size_t h = 0; h < p.loaded.humanoids.size(); ++h) {
-    const int c = map.character_of[h];
-    stream::Pose cp;
-    if (c < 0 || !character_pose(first, c, cp)) continue;
-    stream::PoseRecorder one;  // the character's joints (channel names), as received
-    (void)one.add(cp);
-    if (!check_character_joints(p.loaded.humanoids[h], one.clip().joint_names, c, map.diagnostics,
-                                p.world_url))
-      continue;
-    Skeleton sk;
-    std::string unused;
-    if (!viewer::humanoid_skeleton(p.loaded, h, sk, unused)) continue;
-    viewer::Motion& m = primary ? others.emplace_back().motion : p.motion;
-    if (!primary) {
-      p.humanoid = h;
-      p.character = c;
+  for (viewer::MappedHumanoid& h : map.humanoids) {
+    const bool primary = &h == &map.humanoids.front();
+    viewer::Motion& m = primary ? p.motion : others.emplace_back().motion;
+    if (primary) {
+      p.humanoid = h.humanoid;
+      p.character = h.character;
     } else {
-      others.back().humanoid = h;
-      others.back().character = c;
+      others.back().humanoid = h.humanoid;
+      others.back().character = h.character;
     }
-    primary = true;
-    m.skeleton = std::move(sk);
+    m.skeleton = std::move(h.skeleton);
     m.pose = Pose::rest(m.skeleton);
     m.loop = p.loop;
   }
-  s.mapping = lines(map.diagnostics);
-  if (!s.mapping.empty()) s.mapping.erase(0, 1);  // its first newline
-  if (!primary) return;
   p.others = std::move(others);
   drive(p);  // the runtime goes on: only the Joints it is given change
 }
