@@ -840,11 +840,64 @@ __attribute__((always_inline)) inline bool decode_residuals(const BitReader& br,
   return !kChecked || worst <= std::uint64_t(2 * kMaxInt);
 }
 
+// Four 64-bit lanes (AVX2 registers in the AVX2 build): a key's three components at once.
+typedef std::uint64_t U64x4 __attribute__((vector_size(32)));
+typedef std::int64_t I64x4 __attribute__((vector_size(32)));
+
+// decode_residuals<kOrder2, kExceptions, false>() with a key's three components in the lanes of
+// one vector (the AVX2 build: a variable shift per lane, vpsrlvq), for fields that one load
+// holds (stride <= 57): the extraction, the unzigzag and the prediction are one vector operation
+// each instead of three scalar ones. Integer arithmetic in the same 64 bits, so the same integers.
+// Escapes are found with one scalar test per key: adding 1 at the lowest bit of every field
+// carries out of a field exactly when that field or one below it is all ones; such keys (rare)
+// take their exceptions in component order as the scalar loop does.
+template <bool kOrder2, bool kExceptions>
+__attribute__((always_inline)) inline void decode_residuals_lanes(const BitReader& br,
+                                                                  std::size_t pos, std::size_t K,
+                                                                  const int w[3], int ew,
+                                                                  std::size_t& epos,
+                                                                  std::int32_t* const n[3]) {
+  const int at[3] = {0, w[0], w[0] + w[1]};
+  const std::size_t stride = std::size_t(w[0] + w[1] + w[2]);
+  const U64x4 shift = {0, std::uint64_t(at[1]), std::uint64_t(at[2]), 0};
+  const U64x4 mask = {low_bits(w[0]), low_bits(w[1]), low_bits(w[2]), 0};
+  std::uint64_t lows = 0, carries = 0;  // lowest bit of each field, bit just above each field
+  std::uint64_t escape[3];
+  for (int c = 0; c < 3; ++c) {
+    escape[c] = w[c] > 0 ? low_bits(w[c]) : ~std::uint64_t(0);
+    if (w[c] > 0) lows |= std::uint64_t(1) << at[c], carries |= std::uint64_t(1) << (at[c] + w[c]);
+  }
+  const std::uint64_t em = low_bits(ew);
+  I64x4 p = {n[0][0], n[1][0], n[2][0], 0}, d = {};
+  for (std::size_t k = 1; k < K; ++k, pos += stride) {
+    const std::uint64_t v = br.peek_inside(pos);
+    U64x4 z = ((U64x4{} + v) >> shift) & mask;
+    if constexpr (kExceptions) {
+      if (__builtin_expect((((v + lows) ^ v ^ lows) & carries) != 0, 0)) {
+        std::uint64_t e[3] = {z[0], z[1], z[2]};
+        for (int c = 0; c < 3; ++c)
+          if (e[c] == escape[c]) e[c] = br.peek(epos) & em, epos += std::size_t(ew);
+        z = U64x4{e[0], e[1], e[2], 0};
+      }
+    }
+    const I64x4 u = reinterpret_cast<I64x4>(z >> 1) ^ -reinterpret_cast<I64x4>(z & 1);
+    if constexpr (kOrder2) {
+      d += u;
+      p += d;
+    } else {
+      p += u;
+    }
+    n[0][k] = std::int32_t(p[0]), n[1][k] = std::int32_t(p[1]), n[2][k] = std::int32_t(p[2]);
+  }
+}
+
 // decode_residuals() for the channel's order and escapes. The range check per key is left out
 // when the field widths alone keep every integer within +-2^30: |r| <= 2^(W-1) for W-bit codes,
 // so |n_k - n_0| <= k 2^(W-1) (order 1) or k (k + 1) / 2 2^(W-1) (order 2); with K <= 4096 and
 // W <= 31 the bound fits 64 bits. Most channels' fields are a few bits wide: the check was a
 // sixth of a key's work.
+// kLanes: decode_residuals_lanes() where it applies (the AVX2 build).
+template <bool kLanes>
 __attribute__((always_inline)) inline bool decode_residuals_any(const BitReader& br, std::size_t K,
                                                                 const int w[3], int ew,
                                                                 std::size_t& epos,
@@ -857,6 +910,15 @@ __attribute__((always_inline)) inline bool decode_residuals_any(const BitReader&
                 std::abs(std::int64_t(n[2][0]))});
   const std::uint64_t steps = order2 ? std::uint64_t(K - 1) * K / 2 : std::uint64_t(K - 1);
   if (n0 + steps * half <= std::uint64_t(kMaxInt)) {
+    if (kLanes && w[0] + w[1] + w[2] <= 57) {
+      if (order2)
+        exceptions ? decode_residuals_lanes<true, true>(br, br.pos(), K, w, ew, epos, n)
+                   : decode_residuals_lanes<true, false>(br, br.pos(), K, w, ew, epos, n);
+      else
+        exceptions ? decode_residuals_lanes<false, true>(br, br.pos(), K, w, ew, epos, n)
+                   : decode_residuals_lanes<false, false>(br, br.pos(), K, w, ew, epos, n);
+      return true;
+    }
     return order2 ? (exceptions
                          ? decode_residuals<true, true, false>(br, br.pos(), K, w, ew, epos, n)
                          : decode_residuals<true, false, false>(br, br.pos(), K, w, ew, epos, n))
@@ -929,6 +991,7 @@ namespace {
 // and BMI2, which processors that have them run: field extraction becomes shrx/bzhi and the
 // vector code three-operand (docs/PERFORMANCE.md has the difference). No FMA in that set, so
 // both compute the same floats (keyed_test checks it).
+template <bool kLanes>
 __attribute__((always_inline)) inline bool decode_segment(std::span<const KeyedChannel> channels,
                                                           std::span<const std::uint8_t> segment,
                                                           std::size_t frames_per_block,
@@ -1048,7 +1111,7 @@ __attribute__((always_inline)) inline bool decode_segment(std::span<const KeyedC
       // decoding, so a truncated or damaged block costs no work.
       if (br.pos() + (K - 1) * stride > br.bits()) return false;
       std::size_t epos = br.pos() + (K - 1) * stride;  // exceptions follow the fields
-      const bool in_range = decode_residuals_any(br, K, w, ew, epos, n, order2, exceptions);
+      const bool in_range = decode_residuals_any<kLanes>(br, K, w, ew, epos, n, order2, exceptions);
       if (!in_range) return false;
       br.skip(epos - br.pos());
     }
@@ -1184,8 +1247,8 @@ bool decode_segment_baseline(std::span<const KeyedChannel> channels,
                              std::span<const std::uint8_t> segment, std::size_t frames_per_block,
                              std::size_t frames_out, float* out, std::size_t vpf, bool quaternions,
                              KeyedScratch& scratch, bool v4) {
-  return decode_segment(channels, segment, frames_per_block, frames_out, out, vpf, quaternions,
-                        scratch, v4);
+  return decode_segment<false>(channels, segment, frames_per_block, frames_out, out, vpf,
+                               quaternions, scratch, v4);
 }
 
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
@@ -1193,8 +1256,8 @@ __attribute__((target("avx2,bmi,bmi2"))) bool decode_segment_avx2(
     std::span<const KeyedChannel> channels, std::span<const std::uint8_t> segment,
     std::size_t frames_per_block, std::size_t frames_out, float* out, std::size_t vpf,
     bool quaternions, KeyedScratch& scratch, bool v4) {
-  return decode_segment(channels, segment, frames_per_block, frames_out, out, vpf, quaternions,
-                        scratch, v4);
+  return decode_segment<true>(channels, segment, frames_per_block, frames_out, out, vpf,
+                              quaternions, scratch, v4);
 }
 // Static initialisation may run before the CPU model is filled in: initialise it first.
 const bool kHaveAvx2 = [] {

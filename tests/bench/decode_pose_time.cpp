@@ -2,12 +2,14 @@
 // natively (tests/bench) and by emscripten (viewer/web, run under node), so that
 // scripts/bench_web.sh can put wasm beside native in one run (issue 16: <= 2x native).
 //
-//   hanim_decode_pose_time [--rounds R] [--min-ms M] FILE.hms...
+//   hanim_decode_pose_time [--rounds R] [--min-ms M] [--quat] FILE.hms...
 //
 // For each file: the whole stream is pushed into one codec::Decoder and every block decoded,
 // again and again until at least M ms have passed (a round); R rounds; prints one JSON line per
-// file with the median and the spread of ns per decoded pose. Timing is std::chrono::steady_clock
-// (performance.now() under node), not Google Benchmark, which Debian builds for the host only.
+// file with the median and the spread of ns per decoded pose. --quat asks for quaternion output
+// (the decode target's figure; also a fixed amount of work for callgrind counts). Timing is
+// std::chrono::steady_clock (performance.now() under node), not Google Benchmark, which Debian
+// builds for the host only.
 #include <algorithm>
 #include <chrono>
 #include <cstdint>
@@ -42,19 +44,24 @@ std::size_t decode_all(codec::Decoder& decoder, const std::vector<std::uint8_t>&
 int main(int argc, char** argv) {
   int rounds = 7;
   double min_ms = 200;
+  bool quat = false;
   std::vector<std::string> files;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--help" || a == "-h") {
       std::puts(
-          "usage: hanim_decode_pose_time [--rounds R] [--min-ms M] FILE.hms...\n"
+          "usage: hanim_decode_pose_time [--rounds R] [--min-ms M] [--quat] FILE.hms...\n"
           "Decodes each stream file whole, repeatedly, and prints one JSON line per file:\n"
           "median, min and max ns per decoded pose over R rounds (default 7) of at least M ms\n"
-          "(default 200).");
+          "(default 200). --quat: quaternion output (default axis/angle).");
       return 0;
     }
     if (a == "--rounds" && i + 1 < argc) {
       rounds = std::atoi(argv[++i]);
+      continue;
+    }
+    if (a == "--quat") {
+      quat = true;
       continue;
     }
     if (a == "--min-ms" && i + 1 < argc) {
@@ -72,6 +79,7 @@ int main(int argc, char** argv) {
     std::ifstream in(path, std::ios::binary);
     const std::vector<std::uint8_t> stream{std::istreambuf_iterator<char>(in), {}};
     codec::Decoder decoder;
+    if (quat) decoder.set_rotation_output(codec::RotationOutput::Quaternion);
     const std::size_t per_pass = stream.empty() ? 0 : decode_all(decoder, stream);
     if (per_pass == 0) {
       std::fprintf(stderr, "hanim_decode_pose_time: %s: not a readable, undamaged stream\n",
