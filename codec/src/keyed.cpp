@@ -759,28 +759,40 @@ __attribute__((always_inline)) inline void hermite_frames(const std::uint16_t* t
     for (std::size_t f = 0; f < count; ++f) emit(f, y0);
     return;
   }
-  for (std::size_t k = 0; k + 1 < K; ++k) {
-    const std::size_t f0 = t[k], f1 = t[k + 1];
-    if (f0 >= count) return;
+  // Kc: the keys at frames below count (all but in a padded last block), so the loop over the
+  // segments that start below count needs no test of count per key; f0 is carried, not
+  // reloaded (most segments at fine tolerances are one frame long: a load and a store).
+  std::size_t Kc = K;
+  if (t[K - 1] >= count)
+    for (Kc = 0; t[Kc] < count;) ++Kc;
+  const std::size_t segments = std::min(Kc, K - 1);
+  std::size_t f0 = t[0];
+  for (std::size_t k = 0; k < segments; ++k) {
+    // A run of one-frame segments: each key's value, stored.
+    for (; k < segments && t[k + 1] == f0 + 1; ++k, ++f0) emit(f0, load4(y + 4 * k));
+    if (k == segments) break;
+    const std::size_t f1 = t[k + 1];
     const F4 y0 = load4(y + 4 * k);
     emit(f0, y0);
-    if (f1 - f0 < 2) continue;
-    const float h = float(f1 - f0), inv = kInverseFrames[f1 - f0];
-    const F4 y1 = load4(y + 4 * k + 4);
-    const F4 m0 = slope(t, y, k, K) * h, m1 = slope(t, y, k + 1, K) * h;
-    const F4 c1 = m0, c2 = 3.0f * (y1 - y0) - 2.0f * m0 - m1, c3 = 2.0f * (y0 - y1) + m0 + m1;
-    const std::size_t end = std::min(f1, count);
-    for (std::size_t f = f0 + 1; f < end; ++f) {
-      const float u = float(f - f0) * inv;
-      F4 v = ((c3 * u + c2) * u + c1) * u + y0;
-      if constexpr (normalise) {
-        const float n2 = dot4(v, v);
-        v = n2 > 1e-18f ? v * (1.0f / std::sqrt(n2)) : y0;
+    {
+      const float h = float(f1 - f0), inv = kInverseFrames[f1 - f0];
+      const F4 y1 = load4(y + 4 * k + 4);
+      const F4 m0 = slope(t, y, k, K) * h, m1 = slope(t, y, k + 1, K) * h;
+      const F4 c1 = m0, c2 = 3.0f * (y1 - y0) - 2.0f * m0 - m1, c3 = 2.0f * (y0 - y1) + m0 + m1;
+      const std::size_t end = std::min(f1, count);
+      for (std::size_t f = f0 + 1; f < end; ++f) {
+        const float u = float(f - f0) * inv;
+        F4 v = ((c3 * u + c2) * u + c1) * u + y0;
+        if constexpr (normalise) {
+          const float n2 = dot4(v, v);
+          v = n2 > 1e-18f ? v * (1.0f / std::sqrt(n2)) : y0;
+        }
+        emit(f, v);
       }
-      emit(f, v);
     }
+    f0 = f1;
   }
-  if (t[K - 1] < count) emit(std::size_t(t[K - 1]), load4(y + 4 * (K - 1)));
+  if (Kc == K) emit(std::size_t(t[K - 1]), load4(y + 4 * (K - 1)));
 }
 
 // The residual fields of keys 1..K-1 (FORMAT.md 6.2.3 step 4), starting at bit `pos` (the
@@ -843,6 +855,7 @@ __attribute__((always_inline)) inline bool decode_residuals(const BitReader& br,
 // Four 64-bit lanes (AVX2 registers in the AVX2 build): a key's three components at once.
 typedef std::uint64_t U64x4 __attribute__((vector_size(32)));
 typedef std::int64_t I64x4 __attribute__((vector_size(32)));
+typedef std::int32_t I32x8 __attribute__((vector_size(32)));
 
 // decode_residuals<kOrder2, kExceptions, false>() with a key's three components in the lanes of
 // one vector (the AVX2 build: a variable shift per lane, vpsrlvq), for fields that one load
@@ -869,17 +882,17 @@ __attribute__((always_inline)) inline void decode_residuals_lanes(const BitReade
   }
   const std::uint64_t em = low_bits(ew);
   I64x4 p = {n[0][0], n[1][0], n[2][0], 0}, d = {};
-  for (std::size_t k = 1; k < K; ++k, pos += stride) {
-    const std::uint64_t v = br.peek_inside(pos);
-    U64x4 z = ((U64x4{} + v) >> shift) & mask;
-    if constexpr (kExceptions) {
-      if (__builtin_expect((((v + lows) ^ v ^ lows) & carries) != 0, 0)) {
-        std::uint64_t e[3] = {z[0], z[1], z[2]};
-        for (int c = 0; c < 3; ++c)
-          if (e[c] == escape[c]) e[c] = br.peek(epos) & em, epos += std::size_t(ew);
-        z = U64x4{e[0], e[1], e[2], 0};
-      }
-    }
+  // One pointer for the three arrays (one increment per key, not three).
+  const std::ptrdiff_t r1 = n[1] - n[0], r2 = n[2] - n[0];
+  std::int32_t* o = n[0] + 1;
+  // A key's escaped components replaced by the next exceptions, in component order.
+  auto patch = [&](U64x4 & z) __attribute__((always_inline)) {
+    std::uint64_t e[3] = {z[0], z[1], z[2]};
+    for (int c = 0; c < 3; ++c)
+      if (e[c] == escape[c]) e[c] = br.peek(epos) & em, epos += std::size_t(ew);
+    z = U64x4{e[0], e[1], e[2], 0};
+  };
+  auto key = [&](U64x4 z) __attribute__((always_inline)) {
     const I64x4 u = reinterpret_cast<I64x4>(z >> 1) ^ -reinterpret_cast<I64x4>(z & 1);
     if constexpr (kOrder2) {
       d += u;
@@ -887,7 +900,36 @@ __attribute__((always_inline)) inline void decode_residuals_lanes(const BitReade
     } else {
       p += u;
     }
-    n[0][k] = std::int32_t(p[0]), n[1][k] = std::int32_t(p[1]), n[2][k] = std::int32_t(p[2]);
+    // The low halves of the lanes: the integers' 32 bits.
+    const I32x8 low = reinterpret_cast<I32x8>(p);
+    o[0] = low[0], o[r1] = low[2], o[r2] = low[4];
+    ++o;
+  };
+  std::size_t k = 1;
+  if (2 * stride <= 57) {  // two keys per load (most channels: fields of a few bits)
+    const U64x4 shift_b = shift + stride;
+    const std::uint64_t lows2 = lows | lows << stride, carries2 = carries | carries << stride;
+    for (; k + 1 < K; k += 2, pos += 2 * stride) {
+      const std::uint64_t v = br.peek_inside(pos);
+      const U64x4 b = U64x4{} + v;
+      U64x4 za = (b >> shift) & mask, zb = (b >> shift_b) & mask;
+      if constexpr (kExceptions) {
+        if (__builtin_expect((((v + lows2) ^ v ^ lows2) & carries2) != 0, 0)) {
+          patch(za);
+          patch(zb);
+        }
+      }
+      key(za);
+      key(zb);
+    }
+  }
+  for (; k < K; ++k, pos += stride) {
+    const std::uint64_t v = br.peek_inside(pos);
+    U64x4 z = ((U64x4{} + v) >> shift) & mask;
+    if constexpr (kExceptions) {
+      if (__builtin_expect((((v + lows) ^ v ^ lows) & carries) != 0, 0)) patch(z);
+    }
+    key(z);
   }
 }
 
@@ -1063,12 +1105,18 @@ __attribute__((always_inline)) inline bool decode_segment(std::span<const KeyedC
           // Gap fields past the end make a bad block, whatever follows.
           if (br.pos() + (K - 2) * std::size_t(g) > br.bits()) return false;
           const std::uint64_t mg = low_bits(g);
+          // Several gaps per load (g <= 15 bits: at least 3 in 56 bits).
+          const std::size_t per = g > 0 ? std::size_t(56 / g) : 56;
           std::size_t at = 0, pos = br.pos();
-          for (std::size_t k = 1; k + 1 < K; ++k, pos += std::size_t(g)) {
-            at += std::size_t(br.peek_inside(pos) & mg) + 1;
-            t[k] = static_cast<std::uint16_t>(at);
+          for (std::size_t k = 1; k + 1 < K; pos += per * std::size_t(g)) {
+            std::uint64_t v = br.peek_inside(pos);
+            const std::size_t end = std::min(K - 1, k + per);
+            for (; k < end; ++k, v >>= g) {
+              at += std::size_t(v & mg) + 1;
+              t[k] = static_cast<std::uint16_t>(at);
+            }
           }
-          br.skip(pos - br.pos());
+          br.skip((K - 2) * std::size_t(g));
           if (at >= F - 1) return false;  // gaps of at least 1: increasing while below F - 1
         }
         order2 = br.get(1) != 0;

@@ -6,7 +6,8 @@
 //
 // For each file: the whole stream is pushed into one codec::Decoder and every block decoded,
 // again and again until at least M ms have passed (a round); R rounds; prints one JSON line per
-// file with the median and the spread of ns per decoded pose. --quat asks for quaternion output
+// file with the median and the spread of ns per decoded pose and a hash of the decoded floats
+// (the same from two builds that decode the same floats). --quat asks for quaternion output
 // (the decode target's figure; also a fixed amount of work for callgrind counts). Timing is
 // std::chrono::steady_clock (performance.now() under node), not Google Benchmark, which Debian
 // builds for the host only.
@@ -15,6 +16,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <iterator>
 #include <string>
@@ -28,12 +30,23 @@ namespace codec = hanim::codec;
 using Clock = std::chrono::steady_clock;
 
 // One pass: every block of `stream`; returns the poses decoded (0 if it is not a clean stream).
-std::size_t decode_all(codec::Decoder& decoder, const std::vector<std::uint8_t>& stream) {
+// With `hash`, also a hash of every decoded float's bits (FNV-1a over 32-bit words) (the same
+// floats from two builds of the decoder give the same hash).
+std::size_t decode_all(codec::Decoder& decoder, const std::vector<std::uint8_t>& stream,
+                       std::uint64_t* hash = nullptr) {
   decoder.reset();
   decoder.push(stream);
   std::size_t poses = 0;
   for (codec::DecodeEvent e; (e = decoder.next()) != codec::DecodeEvent::NeedInput;) {
-    if (e == codec::DecodeEvent::Block) poses += decoder.block().frame_count;
+    if (e == codec::DecodeEvent::Block) {
+      poses += decoder.block().frame_count;
+      if (hash)
+        for (const float v : decoder.block().values) {
+          std::uint32_t b;
+          std::memcpy(&b, &v, sizeof b);
+          *hash = (*hash ^ b) * 1099511628211u;
+        }
+    }
     if (e == codec::DecodeEvent::Error) return 0;
   }
   return poses;
@@ -80,7 +93,8 @@ int main(int argc, char** argv) {
     const std::vector<std::uint8_t> stream{std::istreambuf_iterator<char>(in), {}};
     codec::Decoder decoder;
     if (quat) decoder.set_rotation_output(codec::RotationOutput::Quaternion);
-    const std::size_t per_pass = stream.empty() ? 0 : decode_all(decoder, stream);
+    std::uint64_t hash = 14695981039346656037u;
+    const std::size_t per_pass = stream.empty() ? 0 : decode_all(decoder, stream, &hash);
     if (per_pass == 0) {
       std::fprintf(stderr, "hanim_decode_pose_time: %s: not a readable, undamaged stream\n",
                    path.c_str());
@@ -101,9 +115,10 @@ int main(int argc, char** argv) {
     std::sort(ns_per_pose.begin(), ns_per_pose.end());
     std::printf(
         "{\"file\": \"%s\", \"bytes\": %zu, \"poses\": %zu, \"rounds\": %d, "
-        "\"ns_per_pose_median\": %.1f, \"ns_per_pose_min\": %.1f, \"ns_per_pose_max\": %.1f}\n",
+        "\"ns_per_pose_median\": %.1f, \"ns_per_pose_min\": %.1f, \"ns_per_pose_max\": %.1f, "
+        "\"floats_hash\": \"%016llx\"}\n",
         path.c_str(), stream.size(), per_pass, rounds, ns_per_pose[ns_per_pose.size() / 2],
-        ns_per_pose.front(), ns_per_pose.back());
+        ns_per_pose.front(), ns_per_pose.back(), static_cast<unsigned long long>(hash));
   }
   return rc;
 }
