@@ -768,7 +768,13 @@ __attribute__((always_inline)) inline void hermite_frames(const std::uint16_t* t
   const std::size_t segments = std::min(Kc, K - 1);
   std::size_t f0 = t[0];
   for (std::size_t k = 0; k < segments; ++k) {
-    // A run of one-frame segments: each key's value, stored.
+    // Runs of one-frame segments (keys on consecutive frames): each key's value, stored. The key
+    // frames strictly increase, so keys k..k+4 are consecutive exactly when t[k+4] = t[k] + 4:
+    // four keys stored with one test.
+    while (k + 4 <= segments && t[k + 4] == f0 + 4) {
+      for (std::size_t j = 0; j < 4; ++j) emit(f0 + j, load4(y + 4 * (k + j)));
+      k += 4, f0 += 4;
+    }
     for (; k < segments && t[k + 1] == f0 + 1; ++k, ++f0) emit(f0, load4(y + 4 * k));
     if (k == segments) break;
     const std::size_t f1 = t[k + 1];
@@ -852,24 +858,26 @@ __attribute__((always_inline)) inline bool decode_residuals(const BitReader& br,
   return !kChecked || worst <= std::uint64_t(2 * kMaxInt);
 }
 
-// Four 64-bit lanes (AVX2 registers in the AVX2 build): a key's three components at once.
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define HANIM_KEYED_LANES 1
+// Four 64-bit lanes (AVX2 registers): a key's three components at once.
 typedef std::uint64_t U64x4 __attribute__((vector_size(32)));
 typedef std::int64_t I64x4 __attribute__((vector_size(32)));
 typedef std::int32_t I32x8 __attribute__((vector_size(32)));
 
-// decode_residuals<kOrder2, kExceptions, false>() with a key's three components in the lanes of
-// one vector (the AVX2 build: a variable shift per lane, vpsrlvq), for fields that one load
-// holds (stride <= 57): the extraction, the unzigzag and the prediction are one vector operation
-// each instead of three scalar ones. Integer arithmetic in the same 64 bits, so the same integers.
-// Escapes are found with one scalar test per key: adding 1 at the lowest bit of every field
-// carries out of a field exactly when that field or one below it is all ones; such keys (rare)
-// take their exceptions in component order as the scalar loop does.
+// decode_residuals<kOrder2, kExceptions, false>() for the AVX2 build, with a key's three
+// components in the lanes of one vector (a variable shift per lane, vpsrlvq), for fields that one
+// load holds (stride <= 57), two keys per load where both fit: the extraction, the unzigzag and
+// the prediction are one vector operation each instead of three scalar ones. Integer arithmetic
+// in the same 64 bits, so the same integers. Escapes are found with one scalar test per load:
+// adding 1 at the lowest bit of every field carries out of a field exactly when that field or one
+// below it is all ones; such keys (rare) take their exceptions in component order as the scalar
+// loop does. A function of its own (not inlined into the decoder): its registers then hold the
+// loop's constants instead of spilling them.
 template <bool kOrder2, bool kExceptions>
-__attribute__((always_inline)) inline void decode_residuals_lanes(const BitReader& br,
-                                                                  std::size_t pos, std::size_t K,
-                                                                  const int w[3], int ew,
-                                                                  std::size_t& epos,
-                                                                  std::int32_t* const n[3]) {
+__attribute__((target("avx2,bmi,bmi2"), noinline)) void decode_residuals_lanes(
+    const BitReader& br, std::size_t pos, std::size_t K, const int w[3], int ew, std::size_t& epos,
+    std::int32_t* const n[3]) {
   const int at[3] = {0, w[0], w[0] + w[1]};
   const std::size_t stride = std::size_t(w[0] + w[1] + w[2]);
   const U64x4 shift = {0, std::uint64_t(at[1]), std::uint64_t(at[2]), 0};
@@ -892,7 +900,7 @@ __attribute__((always_inline)) inline void decode_residuals_lanes(const BitReade
       if (e[c] == escape[c]) e[c] = br.peek(epos) & em, epos += std::size_t(ew);
     z = U64x4{e[0], e[1], e[2], 0};
   };
-  auto key = [&](U64x4 z) __attribute__((always_inline)) {
+  auto key = [&](const U64x4& z) __attribute__((always_inline)) {
     const I64x4 u = reinterpret_cast<I64x4>(z >> 1) ^ -reinterpret_cast<I64x4>(z & 1);
     if constexpr (kOrder2) {
       d += u;
@@ -915,8 +923,9 @@ __attribute__((always_inline)) inline void decode_residuals_lanes(const BitReade
       U64x4 za = (b >> shift) & mask, zb = (b >> shift_b) & mask;
       if constexpr (kExceptions) {
         if (__builtin_expect((((v + lows2) ^ v ^ lows2) & carries2) != 0, 0)) {
-          patch(za);
-          patch(zb);
+          const std::uint64_t vb = v >> stride;  // then which of the two keys
+          if ((((v + lows) ^ v ^ lows) & carries) != 0) patch(za);
+          if ((((vb + lows) ^ vb ^ lows) & carries) != 0) patch(zb);
         }
       }
       key(za);
@@ -932,6 +941,7 @@ __attribute__((always_inline)) inline void decode_residuals_lanes(const BitReade
     key(z);
   }
 }
+#endif
 
 // decode_residuals() for the channel's order and escapes. The range check per key is left out
 // when the field widths alone keep every integer within +-2^30: |r| <= 2^(W-1) for W-bit codes,
@@ -952,6 +962,7 @@ __attribute__((always_inline)) inline bool decode_residuals_any(const BitReader&
                 std::abs(std::int64_t(n[2][0]))});
   const std::uint64_t steps = order2 ? std::uint64_t(K - 1) * K / 2 : std::uint64_t(K - 1);
   if (n0 + steps * half <= std::uint64_t(kMaxInt)) {
+#ifdef HANIM_KEYED_LANES
     if (kLanes && w[0] + w[1] + w[2] <= 57) {
       if (order2)
         exceptions ? decode_residuals_lanes<true, true>(br, br.pos(), K, w, ew, epos, n)
@@ -961,6 +972,7 @@ __attribute__((always_inline)) inline bool decode_residuals_any(const BitReader&
                    : decode_residuals_lanes<false, false>(br, br.pos(), K, w, ew, epos, n);
       return true;
     }
+#endif
     return order2 ? (exceptions
                          ? decode_residuals<true, true, false>(br, br.pos(), K, w, ew, epos, n)
                          : decode_residuals<true, false, false>(br, br.pos(), K, w, ew, epos, n))
@@ -1190,6 +1202,10 @@ __attribute__((always_inline)) inline bool decode_segment(std::span<const KeyedC
         // of keys needs no remainder loop, whose varying trip count would mispredict.
         for (int c = 0; c < 3; ++c) n[c][K] = n[c][K + 1] = n[c][K + 2] = 0;
         const F4 one = F4{} + 1.0f;
+        // The raw key before each group (not yet hemisphere-adjusted) in lane 3, one component
+        // per vector, and the flip carried from group to group (all ones: flipped).
+        F4 qx = F4{} + ax, qy = F4{} + ay, qz = F4{} + az, qw = F4{} + aw;
+        I4 flips = {};
         for (; k < Ku; k += 4) {
           I4 v[3];
           for (int c = 0; c < 3; ++c) std::memcpy(&v[c], n[c] + k, sizeof v[c]);
@@ -1208,38 +1224,36 @@ __attribute__((always_inline)) inline bool decode_segment(std::span<const KeyedC
             const F4 inv = one / sqrt4(max4(sum, one));
             rx *= inv, ry *= inv, rz *= inv, rw *= inv;
           }
-          const F4 px = __builtin_shufflevector(prev, rx, 0, 4, 5, 6);
-          const F4 py = __builtin_shufflevector(prev, ry, 1, 4, 5, 6);
-          const F4 pz = __builtin_shufflevector(prev, rz, 2, 4, 5, 6);
-          const F4 pw = __builtin_shufflevector(prev, rw, 3, 4, 5, 6);
+          // The raw keys before these: lane 3 of the last group's (key 0's at first).
+          const F4 px = __builtin_shufflevector(qx, rx, 3, 4, 5, 6);
+          const F4 py = __builtin_shufflevector(qy, ry, 3, 4, 5, 6);
+          const F4 pz = __builtin_shufflevector(qz, rz, 3, 4, 5, 6);
+          const F4 pw = __builtin_shufflevector(qw, rw, 3, 4, 5, 6);
           const F4 d = rx * px + ry * py + rz * pz + rw * pw;
+          qx = rx, qy = ry, qz = rz, qw = rw;
           // The sign of each key: the running parity of the negative products (a prefix XOR
-          // across the four lanes), as a sign-bit mask.
+          // across the four lanes, then the groups' before), as a sign-bit mask.
           I4 neg = d < 0;  // -1 where negative
           neg ^= __builtin_shufflevector(neg, I4{}, 4, 0, 1, 2);
           neg ^= __builtin_shufflevector(neg, I4{}, 4, 5, 0, 1);
-          neg ^= flip ? I4{} - 1 : I4{};
+          neg ^= flips;
+          flips = __builtin_shufflevector(neg, neg, 3, 3, 3, 3);
           const I4 sign = neg & (I4{} + std::numeric_limits<std::int32_t>::min());
-          // Back to one key per vector (a 4 x 4 transpose), signs applied, stored.
-          const F4 t0 = __builtin_shufflevector(rx, ry, 0, 4, 1, 5);
-          const F4 t1 = __builtin_shufflevector(rz, rw, 0, 4, 1, 5);
-          const F4 t2 = __builtin_shufflevector(rx, ry, 2, 6, 3, 7);
-          const F4 t3 = __builtin_shufflevector(rz, rw, 2, 6, 3, 7);
-          const F4 key[4] = {__builtin_shufflevector(t0, t1, 0, 1, 4, 5),
-                             __builtin_shufflevector(t0, t1, 2, 3, 6, 7),
-                             __builtin_shufflevector(t2, t3, 0, 1, 4, 5),
-                             __builtin_shufflevector(t2, t3, 2, 3, 6, 7)};
+          // Signs applied (one component per vector), then back to one key per vector (a 4 x 4
+          // transpose), stored.
+          const F4 sx = reinterpret_cast<F4>(reinterpret_cast<I4>(rx) ^ sign);
+          const F4 sy = reinterpret_cast<F4>(reinterpret_cast<I4>(ry) ^ sign);
+          const F4 sz = reinterpret_cast<F4>(reinterpret_cast<I4>(rz) ^ sign);
+          const F4 sw = reinterpret_cast<F4>(reinterpret_cast<I4>(rw) ^ sign);
+          const F4 t0 = __builtin_shufflevector(sx, sy, 0, 4, 1, 5);
+          const F4 t1 = __builtin_shufflevector(sz, sw, 0, 4, 1, 5);
+          const F4 t2 = __builtin_shufflevector(sx, sy, 2, 6, 3, 7);
+          const F4 t3 = __builtin_shufflevector(sz, sw, 2, 6, 3, 7);
           float* o = y + 4 * k;
-          store4(o, reinterpret_cast<F4>(reinterpret_cast<I4>(key[0]) ^
-                                         __builtin_shufflevector(sign, sign, 0, 0, 0, 0)));
-          store4(o + 4, reinterpret_cast<F4>(reinterpret_cast<I4>(key[1]) ^
-                                             __builtin_shufflevector(sign, sign, 1, 1, 1, 1)));
-          store4(o + 8, reinterpret_cast<F4>(reinterpret_cast<I4>(key[2]) ^
-                                             __builtin_shufflevector(sign, sign, 2, 2, 2, 2)));
-          store4(o + 12, reinterpret_cast<F4>(reinterpret_cast<I4>(key[3]) ^
-                                              __builtin_shufflevector(sign, sign, 3, 3, 3, 3)));
-          flip = neg[3] != 0;
-          prev = key[3];
+          store4(o, __builtin_shufflevector(t0, t1, 0, 1, 4, 5));
+          store4(o + 4, __builtin_shufflevector(t0, t1, 2, 3, 6, 7));
+          store4(o + 8, __builtin_shufflevector(t2, t3, 0, 1, 4, 5));
+          store4(o + 12, __builtin_shufflevector(t2, t3, 2, 3, 6, 7));
         }
       }
       if (k < Ku) {  // keys with coded dropped components (the groups above took the others)
