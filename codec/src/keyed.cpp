@@ -876,8 +876,11 @@ typedef std::int32_t I32x8 __attribute__((vector_size(32)));
 // loop's constants instead of spilling them.
 template <bool kOrder2, bool kExceptions>
 __attribute__((target("avx2,bmi,bmi2"), noinline)) void decode_residuals_lanes(
-    const BitReader& br, std::size_t pos, std::size_t K, const int w[3], int ew, std::size_t& epos,
-    std::int32_t* const n[3]) {
+    const BitReader& reader, std::size_t pos, std::size_t K, const int w[3], int ew,
+    std::size_t& exception_pos, std::int32_t* const n[3]) {
+  // Local copies, held in registers (the stores to n could alias the originals).
+  const BitReader br = reader;
+  std::size_t epos = exception_pos;
   const int at[3] = {0, w[0], w[0] + w[1]};
   const std::size_t stride = std::size_t(w[0] + w[1] + w[2]);
   const U64x4 shift = {0, std::uint64_t(at[1]), std::uint64_t(at[2]), 0};
@@ -893,8 +896,22 @@ __attribute__((target("avx2,bmi,bmi2"), noinline)) void decode_residuals_lanes(
   // One pointer for the three arrays (one increment per key, not three).
   const std::ptrdiff_t r1 = n[1] - n[0], r2 = n[2] - n[0];
   std::int32_t* o = n[0] + 1;
-  // A key's escaped components replaced by the next exceptions, in component order.
+  // A key's escaped components replaced by the next exceptions, in component order. Where three
+  // exceptions fit one load (ew <= 19), without a branch: the j-th escaped component (its rank
+  // among the escaped ones) takes the field j ew bits after epos.
+  const U64x4 escapes = {escape[0], escape[1], escape[2], ~std::uint64_t(0)};
+  const I64x4 ewv = I64x4{} + std::int64_t(ew);
+  const bool one_load = ew <= 19;
   auto patch = [&](U64x4 & z) __attribute__((always_inline)) {
+    if (__builtin_expect(one_load, 1)) {
+      const I64x4 hit = reinterpret_cast<I64x4>(z == escapes);  // -1 where escaped
+      const I64x4 rank_bits = (__builtin_shufflevector(hit, I64x4{}, 4, 0, 0, 4) & ewv) +
+                              (__builtin_shufflevector(hit, I64x4{}, 4, 4, 1, 4) & ewv);
+      const U64x4 e = ((U64x4{} + br.peek(epos)) >> reinterpret_cast<U64x4>(rank_bits)) & em;
+      z = (z & ~reinterpret_cast<U64x4>(hit)) | (e & reinterpret_cast<U64x4>(hit));
+      epos += std::size_t(-(hit[0] + hit[1] + hit[2])) * std::size_t(ew);
+      return;
+    }
     std::uint64_t e[3] = {z[0], z[1], z[2]};
     for (int c = 0; c < 3; ++c)
       if (e[c] == escape[c]) e[c] = br.peek(epos) & em, epos += std::size_t(ew);
@@ -940,6 +957,7 @@ __attribute__((target("avx2,bmi,bmi2"), noinline)) void decode_residuals_lanes(
     }
     key(z);
   }
+  exception_pos = epos;
 }
 #endif
 
@@ -1105,10 +1123,10 @@ __attribute__((always_inline)) inline bool decode_segment(std::span<const KeyedC
           for (std::size_t f = 1; f + 1 < F; f += 56, pos += 56) {
             std::uint64_t m =
                 br.peek_inside(pos) & low_bits(int(std::min<std::size_t>(56, F - 1 - f)));
-            for (; m != 0; m &= m - 1) {
-              if (k + 1 >= K) return false;  // more keys than the count
+            // More keys than the count: refused (one test per 56 frames, not one per key).
+            if (k + std::size_t(std::popcount(m)) >= K) return false;
+            for (; m != 0; m &= m - 1)
               t[k++] = static_cast<std::uint16_t>(f + std::size_t(std::countr_zero(m)));
-            }
           }
           if (k + 1 != K) return false;
           br.skip(F - 2);
