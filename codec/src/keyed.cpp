@@ -1141,9 +1141,15 @@ __attribute__((always_inline)) inline bool decode_segment(std::span<const KeyedC
           for (std::size_t k = 1; k + 1 < K; pos += per * std::size_t(g)) {
             std::uint64_t v = br.peek_inside(pos);
             const std::size_t end = std::min(K - 1, k + per);
-            for (; k < end; ++k, v >>= g) {
+            for (; k + 2 <= end; k += 2, v >>= 2 * g) {  // two at a time: half the loop tests
               at += std::size_t(v & mg) + 1;
               t[k] = static_cast<std::uint16_t>(at);
+              at += std::size_t((v >> g) & mg) + 1;
+              t[k + 1] = static_cast<std::uint16_t>(at);
+            }
+            if (k < end) {
+              at += std::size_t(v & mg) + 1;
+              t[k++] = static_cast<std::uint16_t>(at);
             }
           }
           br.skip((K - 2) * std::size_t(g));
