@@ -754,9 +754,12 @@ template <bool normalise, class Emit>
 __attribute__((always_inline)) inline void hermite_frames(const std::uint16_t* t, const float* y,
                                                           std::size_t K, std::size_t count,
                                                           Emit&& emit) {
-  if (K == 1) {
+  if (K == 1) {  // a constant channel: its value at every frame, four frames per loop test
     const F4 y0 = load4(y);
-    for (std::size_t f = 0; f < count; ++f) emit(f, y0);
+    std::size_t f = 0;
+    for (; f + 4 <= count; f += 4)
+      for (std::size_t j = 0; j < 4; ++j) emit(f + j, y0);
+    for (; f < count; ++f) emit(f, y0);
     return;
   }
   // Kc: the keys at frames below count (all but in a padded last block), so the loop over the
