@@ -754,33 +754,54 @@ template <bool normalise, class Emit>
 __attribute__((always_inline)) inline void hermite_frames(const std::uint16_t* t, const float* y,
                                                           std::size_t K, std::size_t count,
                                                           Emit&& emit) {
-  if (K == 1) {
+  if (K == 1) {  // a constant channel: its value at every frame, four frames per loop test
     const F4 y0 = load4(y);
-    for (std::size_t f = 0; f < count; ++f) emit(f, y0);
+    std::size_t f = 0;
+    for (; f + 4 <= count; f += 4)
+      for (std::size_t j = 0; j < 4; ++j) emit(f + j, y0);
+    for (; f < count; ++f) emit(f, y0);
     return;
   }
-  for (std::size_t k = 0; k + 1 < K; ++k) {
-    const std::size_t f0 = t[k], f1 = t[k + 1];
-    if (f0 >= count) return;
+  // Kc: the keys at frames below count (all but in a padded last block), so the loop over the
+  // segments that start below count needs no test of count per key; f0 is carried, not
+  // reloaded (most segments at fine tolerances are one frame long: a load and a store).
+  std::size_t Kc = K;
+  if (t[K - 1] >= count)
+    for (Kc = 0; t[Kc] < count;) ++Kc;
+  const std::size_t segments = std::min(Kc, K - 1);
+  std::size_t f0 = t[0];
+  for (std::size_t k = 0; k < segments; ++k) {
+    // Runs of one-frame segments (keys on consecutive frames): each key's value, stored. The key
+    // frames strictly increase, so keys k..k+4 are consecutive exactly when t[k+4] = t[k] + 4:
+    // four keys stored with one test.
+    while (k + 4 <= segments && t[k + 4] == f0 + 4) {
+      for (std::size_t j = 0; j < 4; ++j) emit(f0 + j, load4(y + 4 * (k + j)));
+      k += 4, f0 += 4;
+    }
+    for (; k < segments && t[k + 1] == f0 + 1; ++k, ++f0) emit(f0, load4(y + 4 * k));
+    if (k == segments) break;
+    const std::size_t f1 = t[k + 1];
     const F4 y0 = load4(y + 4 * k);
     emit(f0, y0);
-    if (f1 - f0 < 2) continue;
-    const float h = float(f1 - f0), inv = kInverseFrames[f1 - f0];
-    const F4 y1 = load4(y + 4 * k + 4);
-    const F4 m0 = slope(t, y, k, K) * h, m1 = slope(t, y, k + 1, K) * h;
-    const F4 c1 = m0, c2 = 3.0f * (y1 - y0) - 2.0f * m0 - m1, c3 = 2.0f * (y0 - y1) + m0 + m1;
-    const std::size_t end = std::min(f1, count);
-    for (std::size_t f = f0 + 1; f < end; ++f) {
-      const float u = float(f - f0) * inv;
-      F4 v = ((c3 * u + c2) * u + c1) * u + y0;
-      if constexpr (normalise) {
-        const float n2 = dot4(v, v);
-        v = n2 > 1e-18f ? v * (1.0f / std::sqrt(n2)) : y0;
+    {
+      const float h = float(f1 - f0), inv = kInverseFrames[f1 - f0];
+      const F4 y1 = load4(y + 4 * k + 4);
+      const F4 m0 = slope(t, y, k, K) * h, m1 = slope(t, y, k + 1, K) * h;
+      const F4 c1 = m0, c2 = 3.0f * (y1 - y0) - 2.0f * m0 - m1, c3 = 2.0f * (y0 - y1) + m0 + m1;
+      const std::size_t end = std::min(f1, count);
+      for (std::size_t f = f0 + 1; f < end; ++f) {
+        const float u = float(f - f0) * inv;
+        F4 v = ((c3 * u + c2) * u + c1) * u + y0;
+        if constexpr (normalise) {
+          const float n2 = dot4(v, v);
+          v = n2 > 1e-18f ? v * (1.0f / std::sqrt(n2)) : y0;
+        }
+        emit(f, v);
       }
-      emit(f, v);
     }
+    f0 = f1;
   }
-  if (t[K - 1] < count) emit(std::size_t(t[K - 1]), load4(y + 4 * (K - 1)));
+  if (Kc == K) emit(std::size_t(t[K - 1]), load4(y + 4 * (K - 1)));
 }
 
 // The residual fields of keys 1..K-1 (FORMAT.md 6.2.3 step 4), starting at bit `pos` (the
@@ -840,11 +861,116 @@ __attribute__((always_inline)) inline bool decode_residuals(const BitReader& br,
   return !kChecked || worst <= std::uint64_t(2 * kMaxInt);
 }
 
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define HANIM_KEYED_LANES 1
+// Four 64-bit lanes (AVX2 registers): a key's three components at once.
+typedef std::uint64_t U64x4 __attribute__((vector_size(32)));
+typedef std::int64_t I64x4 __attribute__((vector_size(32)));
+typedef std::int32_t I32x8 __attribute__((vector_size(32)));
+
+// decode_residuals<kOrder2, kExceptions, false>() for the AVX2 build, with a key's three
+// components in the lanes of one vector (a variable shift per lane, vpsrlvq), for fields that one
+// load holds (stride <= 57), two keys per load where both fit: the extraction, the unzigzag and
+// the prediction are one vector operation each instead of three scalar ones. Integer arithmetic
+// in the same 64 bits, so the same integers. Escapes are found with one scalar test per load:
+// adding 1 at the lowest bit of every field carries out of a field exactly when that field or one
+// below it is all ones; such keys (rare) take their exceptions in component order as the scalar
+// loop does. A function of its own (not inlined into the decoder): its registers then hold the
+// loop's constants instead of spilling them.
+template <bool kOrder2, bool kExceptions>
+__attribute__((target("avx2,bmi,bmi2"), noinline)) void decode_residuals_lanes(
+    const BitReader& reader, std::size_t pos, std::size_t K, const int w[3], int ew,
+    std::size_t& exception_pos, std::int32_t* const n[3]) {
+  // Local copies, held in registers (the stores to n could alias the originals).
+  const BitReader br = reader;
+  std::size_t epos = exception_pos;
+  const int at[3] = {0, w[0], w[0] + w[1]};
+  const std::size_t stride = std::size_t(w[0] + w[1] + w[2]);
+  const U64x4 shift = {0, std::uint64_t(at[1]), std::uint64_t(at[2]), 0};
+  const U64x4 mask = {low_bits(w[0]), low_bits(w[1]), low_bits(w[2]), 0};
+  std::uint64_t lows = 0, carries = 0;  // lowest bit of each field, bit just above each field
+  std::uint64_t escape[3];
+  for (int c = 0; c < 3; ++c) {
+    escape[c] = w[c] > 0 ? low_bits(w[c]) : ~std::uint64_t(0);
+    if (w[c] > 0) lows |= std::uint64_t(1) << at[c], carries |= std::uint64_t(1) << (at[c] + w[c]);
+  }
+  const std::uint64_t em = low_bits(ew);
+  I64x4 p = {n[0][0], n[1][0], n[2][0], 0}, d = {};
+  // One pointer for the three arrays (one increment per key, not three).
+  const std::ptrdiff_t r1 = n[1] - n[0], r2 = n[2] - n[0];
+  std::int32_t* o = n[0] + 1;
+  // A key's escaped components replaced by the next exceptions, in component order. Where three
+  // exceptions fit one load (ew <= 19), without a branch: the j-th escaped component (its rank
+  // among the escaped ones) takes the field j ew bits after epos.
+  const U64x4 escapes = {escape[0], escape[1], escape[2], ~std::uint64_t(0)};
+  const I64x4 ewv = I64x4{} + std::int64_t(ew);
+  const bool one_load = ew <= 19;
+  auto patch = [&](U64x4 & z) __attribute__((always_inline)) {
+    if (__builtin_expect(one_load, 1)) {
+      const I64x4 hit = reinterpret_cast<I64x4>(z == escapes);  // -1 where escaped
+      const I64x4 rank_bits = (__builtin_shufflevector(hit, I64x4{}, 4, 0, 0, 4) & ewv) +
+                              (__builtin_shufflevector(hit, I64x4{}, 4, 4, 1, 4) & ewv);
+      const U64x4 e = ((U64x4{} + br.peek(epos)) >> reinterpret_cast<U64x4>(rank_bits)) & em;
+      z = (z & ~reinterpret_cast<U64x4>(hit)) | (e & reinterpret_cast<U64x4>(hit));
+      epos += std::size_t(-(hit[0] + hit[1] + hit[2])) * std::size_t(ew);
+      return;
+    }
+    std::uint64_t e[3] = {z[0], z[1], z[2]};
+    for (int c = 0; c < 3; ++c)
+      if (e[c] == escape[c]) e[c] = br.peek(epos) & em, epos += std::size_t(ew);
+    z = U64x4{e[0], e[1], e[2], 0};
+  };
+  auto key = [&](const U64x4& z) __attribute__((always_inline)) {
+    const I64x4 u = reinterpret_cast<I64x4>(z >> 1) ^ -reinterpret_cast<I64x4>(z & 1);
+    if constexpr (kOrder2) {
+      d += u;
+      p += d;
+    } else {
+      p += u;
+    }
+    // The low halves of the lanes: the integers' 32 bits.
+    const I32x8 low = reinterpret_cast<I32x8>(p);
+    o[0] = low[0], o[r1] = low[2], o[r2] = low[4];
+    ++o;
+  };
+  std::size_t k = 1;
+  if (2 * stride <= 57) {  // two keys per load (most channels: fields of a few bits)
+    const U64x4 shift_b = shift + stride;
+    const std::uint64_t lows2 = lows | lows << stride, carries2 = carries | carries << stride;
+    for (; k + 1 < K; k += 2, pos += 2 * stride) {
+      const std::uint64_t v = br.peek_inside(pos);
+      const U64x4 b = U64x4{} + v;
+      U64x4 za = (b >> shift) & mask, zb = (b >> shift_b) & mask;
+      if constexpr (kExceptions) {
+        if (__builtin_expect((((v + lows2) ^ v ^ lows2) & carries2) != 0, 0)) {
+          const std::uint64_t vb = v >> stride;  // then which of the two keys
+          if ((((v + lows) ^ v ^ lows) & carries) != 0) patch(za);
+          if ((((vb + lows) ^ vb ^ lows) & carries) != 0) patch(zb);
+        }
+      }
+      key(za);
+      key(zb);
+    }
+  }
+  for (; k < K; ++k, pos += stride) {
+    const std::uint64_t v = br.peek_inside(pos);
+    U64x4 z = ((U64x4{} + v) >> shift) & mask;
+    if constexpr (kExceptions) {
+      if (__builtin_expect((((v + lows) ^ v ^ lows) & carries) != 0, 0)) patch(z);
+    }
+    key(z);
+  }
+  exception_pos = epos;
+}
+#endif
+
 // decode_residuals() for the channel's order and escapes. The range check per key is left out
 // when the field widths alone keep every integer within +-2^30: |r| <= 2^(W-1) for W-bit codes,
 // so |n_k - n_0| <= k 2^(W-1) (order 1) or k (k + 1) / 2 2^(W-1) (order 2); with K <= 4096 and
 // W <= 31 the bound fits 64 bits. Most channels' fields are a few bits wide: the check was a
 // sixth of a key's work.
+// kLanes: decode_residuals_lanes() where it applies (the AVX2 build).
+template <bool kLanes>
 __attribute__((always_inline)) inline bool decode_residuals_any(const BitReader& br, std::size_t K,
                                                                 const int w[3], int ew,
                                                                 std::size_t& epos,
@@ -857,6 +983,17 @@ __attribute__((always_inline)) inline bool decode_residuals_any(const BitReader&
                 std::abs(std::int64_t(n[2][0]))});
   const std::uint64_t steps = order2 ? std::uint64_t(K - 1) * K / 2 : std::uint64_t(K - 1);
   if (n0 + steps * half <= std::uint64_t(kMaxInt)) {
+#ifdef HANIM_KEYED_LANES
+    if (kLanes && w[0] + w[1] + w[2] <= 57) {
+      if (order2)
+        exceptions ? decode_residuals_lanes<true, true>(br, br.pos(), K, w, ew, epos, n)
+                   : decode_residuals_lanes<true, false>(br, br.pos(), K, w, ew, epos, n);
+      else
+        exceptions ? decode_residuals_lanes<false, true>(br, br.pos(), K, w, ew, epos, n)
+                   : decode_residuals_lanes<false, false>(br, br.pos(), K, w, ew, epos, n);
+      return true;
+    }
+#endif
     return order2 ? (exceptions
                          ? decode_residuals<true, true, false>(br, br.pos(), K, w, ew, epos, n)
                          : decode_residuals<true, false, false>(br, br.pos(), K, w, ew, epos, n))
@@ -929,6 +1066,7 @@ namespace {
 // and BMI2, which processors that have them run: field extraction becomes shrx/bzhi and the
 // vector code three-operand (docs/PERFORMANCE.md has the difference). No FMA in that set, so
 // both compute the same floats (keyed_test checks it).
+template <bool kLanes>
 __attribute__((always_inline)) inline bool decode_segment(std::span<const KeyedChannel> channels,
                                                           std::span<const std::uint8_t> segment,
                                                           std::size_t frames_per_block,
@@ -988,10 +1126,10 @@ __attribute__((always_inline)) inline bool decode_segment(std::span<const KeyedC
           for (std::size_t f = 1; f + 1 < F; f += 56, pos += 56) {
             std::uint64_t m =
                 br.peek_inside(pos) & low_bits(int(std::min<std::size_t>(56, F - 1 - f)));
-            for (; m != 0; m &= m - 1) {
-              if (k + 1 >= K) return false;  // more keys than the count
+            // More keys than the count: refused (one test per 56 frames, not one per key).
+            if (k + std::size_t(std::popcount(m)) >= K) return false;
+            for (; m != 0; m &= m - 1)
               t[k++] = static_cast<std::uint16_t>(f + std::size_t(std::countr_zero(m)));
-            }
           }
           if (k + 1 != K) return false;
           br.skip(F - 2);
@@ -1000,12 +1138,24 @@ __attribute__((always_inline)) inline bool decode_segment(std::span<const KeyedC
           // Gap fields past the end make a bad block, whatever follows.
           if (br.pos() + (K - 2) * std::size_t(g) > br.bits()) return false;
           const std::uint64_t mg = low_bits(g);
+          // Several gaps per load (g <= 15 bits: at least 3 in 56 bits).
+          const std::size_t per = g > 0 ? std::size_t(56 / g) : 56;
           std::size_t at = 0, pos = br.pos();
-          for (std::size_t k = 1; k + 1 < K; ++k, pos += std::size_t(g)) {
-            at += std::size_t(br.peek_inside(pos) & mg) + 1;
-            t[k] = static_cast<std::uint16_t>(at);
+          for (std::size_t k = 1; k + 1 < K; pos += per * std::size_t(g)) {
+            std::uint64_t v = br.peek_inside(pos);
+            const std::size_t end = std::min(K - 1, k + per);
+            for (; k + 2 <= end; k += 2, v >>= 2 * g) {  // two at a time: half the loop tests
+              at += std::size_t(v & mg) + 1;
+              t[k] = static_cast<std::uint16_t>(at);
+              at += std::size_t((v >> g) & mg) + 1;
+              t[k + 1] = static_cast<std::uint16_t>(at);
+            }
+            if (k < end) {
+              at += std::size_t(v & mg) + 1;
+              t[k++] = static_cast<std::uint16_t>(at);
+            }
           }
-          br.skip(pos - br.pos());
+          br.skip((K - 2) * std::size_t(g));
           if (at >= F - 1) return false;  // gaps of at least 1: increasing while below F - 1
         }
         order2 = br.get(1) != 0;
@@ -1048,7 +1198,7 @@ __attribute__((always_inline)) inline bool decode_segment(std::span<const KeyedC
       // decoding, so a truncated or damaged block costs no work.
       if (br.pos() + (K - 1) * stride > br.bits()) return false;
       std::size_t epos = br.pos() + (K - 1) * stride;  // exceptions follow the fields
-      const bool in_range = decode_residuals_any(br, K, w, ew, epos, n, order2, exceptions);
+      const bool in_range = decode_residuals_any<kLanes>(br, K, w, ew, epos, n, order2, exceptions);
       if (!in_range) return false;
       br.skip(epos - br.pos());
     }
@@ -1079,6 +1229,10 @@ __attribute__((always_inline)) inline bool decode_segment(std::span<const KeyedC
         // of keys needs no remainder loop, whose varying trip count would mispredict.
         for (int c = 0; c < 3; ++c) n[c][K] = n[c][K + 1] = n[c][K + 2] = 0;
         const F4 one = F4{} + 1.0f;
+        // The raw key before each group (not yet hemisphere-adjusted) in lane 3, one component
+        // per vector, and the flip carried from group to group (all ones: flipped).
+        F4 qx = F4{} + ax, qy = F4{} + ay, qz = F4{} + az, qw = F4{} + aw;
+        I4 flips = {};
         for (; k < Ku; k += 4) {
           I4 v[3];
           for (int c = 0; c < 3; ++c) std::memcpy(&v[c], n[c] + k, sizeof v[c]);
@@ -1097,38 +1251,36 @@ __attribute__((always_inline)) inline bool decode_segment(std::span<const KeyedC
             const F4 inv = one / sqrt4(max4(sum, one));
             rx *= inv, ry *= inv, rz *= inv, rw *= inv;
           }
-          const F4 px = __builtin_shufflevector(prev, rx, 0, 4, 5, 6);
-          const F4 py = __builtin_shufflevector(prev, ry, 1, 4, 5, 6);
-          const F4 pz = __builtin_shufflevector(prev, rz, 2, 4, 5, 6);
-          const F4 pw = __builtin_shufflevector(prev, rw, 3, 4, 5, 6);
+          // The raw keys before these: lane 3 of the last group's (key 0's at first).
+          const F4 px = __builtin_shufflevector(qx, rx, 3, 4, 5, 6);
+          const F4 py = __builtin_shufflevector(qy, ry, 3, 4, 5, 6);
+          const F4 pz = __builtin_shufflevector(qz, rz, 3, 4, 5, 6);
+          const F4 pw = __builtin_shufflevector(qw, rw, 3, 4, 5, 6);
           const F4 d = rx * px + ry * py + rz * pz + rw * pw;
+          qx = rx, qy = ry, qz = rz, qw = rw;
           // The sign of each key: the running parity of the negative products (a prefix XOR
-          // across the four lanes), as a sign-bit mask.
+          // across the four lanes, then the groups' before), as a sign-bit mask.
           I4 neg = d < 0;  // -1 where negative
           neg ^= __builtin_shufflevector(neg, I4{}, 4, 0, 1, 2);
           neg ^= __builtin_shufflevector(neg, I4{}, 4, 5, 0, 1);
-          neg ^= flip ? I4{} - 1 : I4{};
+          neg ^= flips;
+          flips = __builtin_shufflevector(neg, neg, 3, 3, 3, 3);
           const I4 sign = neg & (I4{} + std::numeric_limits<std::int32_t>::min());
-          // Back to one key per vector (a 4 x 4 transpose), signs applied, stored.
-          const F4 t0 = __builtin_shufflevector(rx, ry, 0, 4, 1, 5);
-          const F4 t1 = __builtin_shufflevector(rz, rw, 0, 4, 1, 5);
-          const F4 t2 = __builtin_shufflevector(rx, ry, 2, 6, 3, 7);
-          const F4 t3 = __builtin_shufflevector(rz, rw, 2, 6, 3, 7);
-          const F4 key[4] = {__builtin_shufflevector(t0, t1, 0, 1, 4, 5),
-                             __builtin_shufflevector(t0, t1, 2, 3, 6, 7),
-                             __builtin_shufflevector(t2, t3, 0, 1, 4, 5),
-                             __builtin_shufflevector(t2, t3, 2, 3, 6, 7)};
+          // Signs applied (one component per vector), then back to one key per vector (a 4 x 4
+          // transpose), stored.
+          const F4 sx = reinterpret_cast<F4>(reinterpret_cast<I4>(rx) ^ sign);
+          const F4 sy = reinterpret_cast<F4>(reinterpret_cast<I4>(ry) ^ sign);
+          const F4 sz = reinterpret_cast<F4>(reinterpret_cast<I4>(rz) ^ sign);
+          const F4 sw = reinterpret_cast<F4>(reinterpret_cast<I4>(rw) ^ sign);
+          const F4 t0 = __builtin_shufflevector(sx, sy, 0, 4, 1, 5);
+          const F4 t1 = __builtin_shufflevector(sz, sw, 0, 4, 1, 5);
+          const F4 t2 = __builtin_shufflevector(sx, sy, 2, 6, 3, 7);
+          const F4 t3 = __builtin_shufflevector(sz, sw, 2, 6, 3, 7);
           float* o = y + 4 * k;
-          store4(o, reinterpret_cast<F4>(reinterpret_cast<I4>(key[0]) ^
-                                         __builtin_shufflevector(sign, sign, 0, 0, 0, 0)));
-          store4(o + 4, reinterpret_cast<F4>(reinterpret_cast<I4>(key[1]) ^
-                                             __builtin_shufflevector(sign, sign, 1, 1, 1, 1)));
-          store4(o + 8, reinterpret_cast<F4>(reinterpret_cast<I4>(key[2]) ^
-                                             __builtin_shufflevector(sign, sign, 2, 2, 2, 2)));
-          store4(o + 12, reinterpret_cast<F4>(reinterpret_cast<I4>(key[3]) ^
-                                              __builtin_shufflevector(sign, sign, 3, 3, 3, 3)));
-          flip = neg[3] != 0;
-          prev = key[3];
+          store4(o, __builtin_shufflevector(t0, t1, 0, 1, 4, 5));
+          store4(o + 4, __builtin_shufflevector(t0, t1, 2, 3, 6, 7));
+          store4(o + 8, __builtin_shufflevector(t2, t3, 0, 1, 4, 5));
+          store4(o + 12, __builtin_shufflevector(t2, t3, 2, 3, 6, 7));
         }
       }
       if (k < Ku) {  // keys with coded dropped components (the groups above took the others)
@@ -1184,8 +1336,8 @@ bool decode_segment_baseline(std::span<const KeyedChannel> channels,
                              std::span<const std::uint8_t> segment, std::size_t frames_per_block,
                              std::size_t frames_out, float* out, std::size_t vpf, bool quaternions,
                              KeyedScratch& scratch, bool v4) {
-  return decode_segment(channels, segment, frames_per_block, frames_out, out, vpf, quaternions,
-                        scratch, v4);
+  return decode_segment<false>(channels, segment, frames_per_block, frames_out, out, vpf,
+                               quaternions, scratch, v4);
 }
 
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
@@ -1193,8 +1345,8 @@ __attribute__((target("avx2,bmi,bmi2"))) bool decode_segment_avx2(
     std::span<const KeyedChannel> channels, std::span<const std::uint8_t> segment,
     std::size_t frames_per_block, std::size_t frames_out, float* out, std::size_t vpf,
     bool quaternions, KeyedScratch& scratch, bool v4) {
-  return decode_segment(channels, segment, frames_per_block, frames_out, out, vpf, quaternions,
-                        scratch, v4);
+  return decode_segment<true>(channels, segment, frames_per_block, frames_out, out, vpf,
+                              quaternions, scratch, v4);
 }
 // Static initialisation may run before the CPU model is filled in: initialise it first.
 const bool kHaveAvx2 = [] {
