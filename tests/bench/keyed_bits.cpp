@@ -63,6 +63,14 @@ struct Chan {
   bool o2 = false;
   std::vector<std::size_t> t;                  // key frames
   std::vector<std::array<std::int64_t, 3>> n;  // key integers (rotation key 0: 0 0 0)
+  // For the P-block model: the first key as coded (a rotation's dropped component i0 and its
+  // three integers), the relative keys' dropped components, the residual widths, and the bits
+  // of the fields a P-block could code against the previous block.
+  int i0 = 3;
+  std::array<std::int64_t, 3> a{};
+  std::vector<int> ik;
+  int R[3] = {0, 0, 0};
+  std::size_t step_bits = 0, count_bits = 0, frames_bits = 0, first_bits = 0;
 };
 
 struct Block {
@@ -110,9 +118,11 @@ std::optional<Block> parse(const StreamDefinition& def, std::span<const std::uin
       p = in.pos();
     };
     c.q = int(base[set] + in.u(int(wid[set])));
+    c.step_bits = in.pos() - p;
     account(kStep);
     const std::size_t K = std::size_t(in.u(wk)) + 1;
     if (K > F) return std::nullopt;
+    c.count_bits = in.pos() - p;
     account(kKeyCount);
     c.t.assign(K, 0);
     if (K >= 2) {
@@ -133,10 +143,11 @@ std::optional<Block> parse(const StreamDefinition& def, std::span<const std::uin
         c.o2 = in.u(1) == 1;
       }
     }
+    c.frames_bits = in.pos() - p;
     account(kKeyFrames);
     std::int64_t a[3];
     if (c.rot) {
-      in.u(2);
+      c.i0 = int(in.u(2));
       const int W = 41 - c.q / 4 - int(in.u(3));
       if (W < 0) return std::nullopt;
       for (auto& v : a) v = in.z(W);
@@ -145,16 +156,20 @@ std::optional<Block> parse(const StreamDefinition& def, std::span<const std::uin
       for (int& v : w) v = int(in.u(5));
       for (int j = 0; j < 3; ++j) a[j] = in.z(w[j]);
     }
+    c.a = {a[0], a[1], a[2]};
+    c.first_bits = in.pos() - p;
     account(kFirstKey);
+    c.ik.assign(K, 3);
     c.n.assign(K, {0, 0, 0});
     if (!c.rot) c.n[0] = {a[0], a[1], a[2]};
     if (K >= 2) {
       if (c.rot && in.u(1) == 1)
-        for (std::size_t k = 1; k < K; ++k) in.u(2);
+        for (std::size_t k = 1; k < K; ++k) c.ik[k] = int(in.u(2));
       account(kDropped);
       const std::size_t residual_start = in.pos();
       int R[3];
       for (int& r : R) r = int(rbase[set] + in.u(int(rspread[set])));
+      for (int j = 0; j < 3; ++j) c.R[j] = R[j];
       const bool e = in.u(1) == 1;
       const int E = e ? int(in.u(5)) : 0;
       account(kWidths);
@@ -454,6 +469,261 @@ TableCost table_bits(const std::map<int, std::vector<double>>& counts_by_ctx) {
     c.entropy += table;
   }
   return c;
+}
+
+// ---- P-blocks: fields coded against the previous block's decoded end (issue 17 item 4) -------
+// Not a format: a cost model of what a block that may refer to the block before it would save.
+// Blocks do not share a frame (FORMAT.md section 7: first_frame(next) = first_frame +
+// frame_count), so block b's frame 0 is one frame after block b-1's last key (its frame F-1,
+// a key whenever K >= 2, exactly the key's value). Predictions use the previous block's decoded
+// values (keys as 6.2.3 step 5 builds them), so an encoder predicting from the same decoded
+// values drifts no further than today's bound.
+
+using Quat = std::array<double, 4>;  // x y z w; a 0x41 value in the first three
+
+double step_of(int q) {
+  return std::exp2(q / 4.0 - 40);
+}
+Quat smallest_three(int i, const std::array<std::int64_t, 3>& b, double s) {
+  Quat r{};
+  double sum = 0;
+  for (int c = 0, j = 0; c < 4; ++c)
+    if (c != i) {
+      r[std::size_t(c)] = double(b[std::size_t(j++)]) * s;
+      sum += r[std::size_t(c)] * r[std::size_t(c)];
+    }
+  r[std::size_t(i)] = std::sqrt(std::max(0.0, 1 - sum));
+  if (sum > 1)
+    for (double& v : r) v /= std::sqrt(sum);
+  return r;
+}
+Quat qmul(const Quat& a, const Quat& b) {
+  return {a[3] * b[0] + a[0] * b[3] + a[1] * b[2] - a[2] * b[1],
+          a[3] * b[1] - a[0] * b[2] + a[1] * b[3] + a[2] * b[0],
+          a[3] * b[2] + a[0] * b[1] - a[1] * b[0] + a[2] * b[3],
+          a[3] * b[3] - a[0] * b[0] - a[1] * b[1] - a[2] * b[2]};
+}
+double qdot(const Quat& a, const Quat& b) {
+  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3];
+}
+
+// A channel's decoded keys (6.2.3 step 5), hemisphere signs applied.
+std::vector<Quat> decoded_keys(const Chan& c) {
+  const double s = step_of(c.q);
+  std::vector<Quat> k(c.t.size());
+  if (!c.rot) {
+    for (std::size_t i = 0; i < k.size(); ++i)
+      k[i] = {double(c.n[i][0]) * s, double(c.n[i][1]) * s, double(c.n[i][2]) * s, 0};
+    return k;
+  }
+  const Quat q0 = smallest_three(c.i0, c.a, s);
+  k[0] = q0;
+  Quat prev_raw = q0;
+  double sigma = 1;
+  for (std::size_t i = 1; i < k.size(); ++i) {
+    const Quat raw = qmul(q0, smallest_three(c.ik[i], c.n[i], s));
+    if (qdot(raw, prev_raw) < 0) sigma = -sigma;
+    prev_raw = raw;
+    for (std::size_t j = 0; j < 4; ++j) k[i][j] = sigma * raw[j];
+  }
+  return k;
+}
+
+// An Elias-gamma-like code of a small signed delta: 1 bit for 0, else 1 + Exp-Golomb(0) of
+// zigzag(d) - 1 (+-1 in 2 or 4 bits).
+double delta_bits(std::int64_t d) {
+  if (d == 0) return 1;
+  const std::uint64_t v = zig(d) - 1;
+  return 1 + 2.0 * (width(v + 1) - 1) + 1;
+}
+// Three signed integers: one width per channel (u(5)) and three fields, or Rice with one k
+// (u(4)) for the three.
+double three_width_bits(const std::array<std::int64_t, 3>& e) {
+  int w = 0;
+  for (auto x : e) w = std::max(w, width(zig(x)));
+  return 5 + 3.0 * w;
+}
+double three_rice_bits(const std::array<std::int64_t, 3>& e) {
+  std::vector<std::uint64_t> v;
+  for (auto x : e) v.push_back(zig(x));
+  double best = 1e300;
+  for (int k = 0; k < 16; ++k) best = std::min(best, rice_bits(v, k));
+  return 4 + best;
+}
+
+// Per block, the bits of each part a P-block could code differently: today's and the P-block's.
+enum PPart {
+  kFirstToday,
+  kFirstLastW,   // first key from the previous block's last key, one width per channel
+  kFirstLastR,   // the same, Rice
+  kFirstSlopeW,  // first key from the last key + one frame of its end slope, width per channel
+  kFirstSlopeR,  // the same, Rice
+  kStepToday,    // steps with the sets' qr/wr header fields
+  kStepP,        // delta to the previous block's step
+  kCountToday,   // key counts with wk
+  kCountP,       // delta to the previous block's count
+  kFramesToday,  // key frames (and o2)
+  kFramesP,      // 1 bit "the previous block's key frames", else today's
+  kWidthsToday,  // residual widths with rb/rs
+  kWidthsP,      // deltas to the previous block's widths
+  kResToday,     // the residual fields (model of today)
+  kResSlope,     // the first residual predicted from the previous block's end slope
+  kPPartCount
+};
+using PParts = std::array<double, kPPartCount>;
+
+PParts p_parts(const Block& prev, const Block& b) {
+  PParts r{};
+  bool has[2] = {false, false};
+  for (const Chan& c : b.chans) has[c.rot ? 0 : 1] = true;
+  const int sets = int(has[0]) + int(has[1]);
+  r[kStepToday] = 12.0 * sets;
+  r[kCountToday] = 4;
+  r[kWidthsToday] = 8.0 * sets;
+  bool width_fallback[2] = {false, false};
+  for (std::size_t i = 0; i < b.chans.size(); ++i) {
+    const Chan& c = b.chans[i];
+    const Chan& p = prev.chans[i];
+    const double s = step_of(c.q);
+    const std::size_t K = c.t.size(), Kp = p.t.size();
+    const int rs = b.rs[c.rot ? 0 : 1];
+    r[kFirstToday] += double(c.first_bits);
+    r[kStepToday] += double(c.step_bits);
+    r[kStepP] += delta_bits(c.q - p.q);
+    r[kCountToday] += double(c.count_bits);
+    r[kCountP] += delta_bits(std::int64_t(K) - std::int64_t(Kp));
+    r[kFramesToday] += double(c.frames_bits);
+    r[kFramesP] += K >= 3 ? (c.t == p.t ? 2.0 : 1.0 + double(c.frames_bits)) : 0.0;
+    if (K >= 2) {
+      r[kWidthsToday] += 3.0 * rs;
+      if (Kp >= 2) {
+        for (int j = 0; j < 3; ++j) r[kWidthsP] += delta_bits(c.R[j] - p.R[j]);
+      } else {
+        r[kWidthsP] += 3.0 * rs;
+        width_fallback[c.rot ? 0 : 1] = true;
+      }
+    }
+    // The previous block's decoded end and its end slope (6.2.3 step 6: one-sided at the end).
+    const std::vector<Quat> pk = decoded_keys(p);
+    const Quat last = pk.back();
+    Quat slope{};
+    if (Kp >= 2)
+      for (std::size_t j = 0; j < 4; ++j)
+        slope[j] = (pk[Kp - 1][j] - pk[Kp - 2][j]) / double(p.t[Kp - 1] - p.t[Kp - 2]);
+    for (int variant = 0; variant < 2; ++variant) {
+      Quat P = last;
+      if (variant == 1) {
+        for (std::size_t j = 0; j < 4; ++j) P[j] += slope[j];
+        if (c.rot) {
+          const double l = std::sqrt(qdot(P, P));
+          for (double& v : P) v /= l;
+        }
+      }
+      std::array<std::int64_t, 3> e{};
+      double extra = 0;
+      if (c.rot) {
+        int ip = 0;
+        for (int j = 1; j < 4; ++j)
+          if (std::fabs(P[std::size_t(j)]) > std::fabs(P[std::size_t(ip)])) ip = j;
+        extra = c.i0 == ip ? 1 : 3;  // 1 bit: "the prediction's largest component", else u(2)
+        if (P[std::size_t(c.i0)] < 0)
+          for (double& v : P) v = -v;
+        for (int cc = 0, j = 0; cc < 4; ++cc)
+          if (cc != c.i0) {
+            e[std::size_t(j)] = c.a[std::size_t(j)] - std::llround(P[std::size_t(cc)] / s);
+            ++j;
+          }
+      } else {
+        for (std::size_t j = 0; j < 3; ++j) e[j] = c.a[j] - std::llround(P[j] / s);
+      }
+      r[variant == 0 ? kFirstLastW : kFirstSlopeW] += extra + three_width_bits(e);
+      r[variant == 0 ? kFirstLastR : kFirstSlopeR] += extra + three_rice_bits(e);
+    }
+    // The first residual from the end slope: key 1 predicted t_1 frames along it (today: n_0).
+    if (K >= 2) {
+      Runs z;
+      for (std::size_t j = 0; j < 3; ++j)
+        for (auto x : residuals(c, j, c.o2 ? kP2 : kP1)) z[j].push_back(zig(x));
+      r[kResToday] += fixed_width_bits(z, rs);
+      std::array<std::int64_t, 3> pred{};  // the predicted n_1 - n_0
+      bool use = Kp >= 2;
+      if (use && !c.rot) {
+        for (std::size_t j = 0; j < 3; ++j) pred[j] = std::llround(slope[j] * double(c.t[1]) / s);
+      } else if (use && c.ik[1] == 3) {
+        // The previous block's last turn between keys, in the body frame as a relative key is,
+        // its angle scaled to t_1 frames.
+        Quat d = qmul({-pk[Kp - 2][0], -pk[Kp - 2][1], -pk[Kp - 2][2], pk[Kp - 2][3]}, pk[Kp - 1]);
+        if (d[3] < 0)
+          for (double& v : d) v = -v;
+        const double vn = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+        const double ang = 2 * std::atan2(vn, d[3]);
+        const double scaled =
+            std::min(M_PI, ang * double(c.t[1]) / double(p.t[Kp - 1] - p.t[Kp - 2]));
+        for (std::size_t j = 0; j < 3; ++j)
+          pred[j] = vn > 0 ? std::llround(d[j] / vn * std::sin(scaled / 2) / s) : 0;
+      } else {
+        use = false;
+      }
+      if (use)
+        for (std::size_t j = 0; j < 3; ++j) z[j][0] = zig(unzig(z[j][0]) - pred[j]);
+      r[kResSlope] += fixed_width_bits(z, rs);
+    }
+  }
+  for (int set = 0; set < 2; ++set)
+    if (width_fallback[set]) r[kWidthsP] += 8;
+  return r;
+}
+
+// What a P-block may code against the previous block: per part the cheaper of today's coding
+// and the P-block's, with the bits that say which.
+struct PVariant {
+  const char* name;
+  bool first[4];  // which first-key predictions may be chosen (kFirstLastW ...)
+  bool fields;    // steps, key counts, key frames, widths
+  bool res;       // the first residual from the end slope
+};
+constexpr PVariant kPVariants[] = {
+    {"first key from the previous block's last key, one width per channel",
+     {true, false, false, false},
+     false,
+     false},
+    {"first key from the previous block's last key, Rice",
+     {false, true, false, false},
+     false,
+     false},
+    {"first key from the last key + its end slope, one width per channel",
+     {false, false, true, false},
+     false,
+     false},
+    {"first key from the last key + its end slope, Rice",
+     {false, false, false, true},
+     false,
+     false},
+    {"steps, key counts, key frames, widths from the previous block's",
+     {false, false, false, false},
+     true,
+     false},
+    {"first residual from the previous block's end slope",
+     {false, false, false, false},
+     false,
+     true},
+    {"all: first key (best of 4), fields, first residual", {true, true, true, true}, true, true},
+};
+double p_saving(const PParts& r, const PVariant& v) {
+  double save = 0;
+  int choices = 1;
+  double first = r[kFirstToday];
+  for (int k = 0; k < 4; ++k)
+    if (v.first[k]) {
+      first = std::min(first, r[std::size_t(kFirstLastW + k)]);
+      ++choices;
+    }
+  if (choices > 1) save += r[kFirstToday] - first - std::ceil(std::log2(double(choices)));
+  if (v.fields)
+    for (int part : {kStepToday, kCountToday, kFramesToday, kWidthsToday})
+      save += r[std::size_t(part)] - std::min(r[std::size_t(part)], r[std::size_t(part + 1)]) - 1;
+  if (v.res) save += r[kResToday] - std::min(r[kResToday], r[kResSlope]) - 1;
+  return save;
 }
 
 // ---- Decode speed of the residual fields alone ------------------------------------------------
@@ -764,6 +1034,7 @@ bool run(const std::string& path, const std::vector<int>& parents) {
   std::array<double, kFieldCount> fields{};
   double seg_bytes = 0, keys = 0, channel_frames = 0, residual_count = 0;
   std::map<std::string, double> alt;  // alternative -> sum over blocks of the segment's bytes
+  std::map<std::string, double> p_part_bits;  // the P-block model's parts, bits over the stream
   // Per block: the bits outside the residual coding, and each alternative's residual bits (a
   // block without channels of two or more keys has none: its segment is `other` alone).
   std::vector<std::pair<double, std::map<std::string, double>>> per_block;
@@ -979,6 +1250,40 @@ bool run(const std::string& path, const std::vector<int>& parents) {
     alt["frozen tables by width class: entropy (bound, no per-block table)"] =
         (frozen_other + ent + frozen_extra + frozen_param) / 8 + double(blocks.size()) * 0.5;
   }
+  // P-blocks: every block but one in `period` (the independent ones, coded as today) coded
+  // against the block before it; one more bit per block says which kind it is.
+  {
+    const double block_s = double(def->frames_per_block) / def->rate.fps();
+    std::vector<PParts> parts(blocks.size());
+    for (std::size_t b = 1; b < blocks.size(); ++b)
+      if (blocks[b].chans.size() == blocks[b - 1].chans.size())
+        parts[b] = p_parts(blocks[b - 1], blocks[b]);
+    for (const PVariant& v : kPVariants)
+      for (int every : {1, 2, 5, 10, 0}) {
+        const std::size_t period =
+            every ? std::max<std::size_t>(1, std::size_t(std::lround(every / block_s))) : 0;
+        double total = 0;
+        for (std::size_t b = 0; b < blocks.size(); ++b) {
+          const bool pb = b > 0 && (period == 0 || b % period != 0) &&
+                          blocks[b].chans.size() == blocks[b - 1].chans.size();
+          const double save = pb ? std::max(0.0, p_saving(parts[b], v)) : 0.0;
+          total += std::ceil((double(blocks[b].bits) + 1 - save) / 8);
+        }
+        alt[std::string("P-blocks: ") + v.name +
+            (every ? ", independent every " + std::to_string(every) + " s"
+                   : ", none independent but the first")] = total;
+      }
+    // The parts summed over the stream (every block after the first a P-block).
+    PParts sum{};
+    for (std::size_t b = 1; b < blocks.size(); ++b)
+      for (std::size_t k = 0; k < kPPartCount; ++k) sum[k] += parts[b][k];
+    static const char* names[kPPartCount] = {
+        "first_today",      "first_last_width", "first_last_rice", "first_slope_width",
+        "first_slope_rice", "step_today",       "step_p",          "count_today",
+        "count_p",          "frames_today",     "frames_p",        "widths_today",
+        "widths_p",         "residuals_today",  "residuals_slope"};
+    for (std::size_t k = 0; k < kPPartCount; ++k) p_part_bits[names[k]] = sum[k];
+  }
   const double file = double(s.size());
   Speed sp;
   if (g_speed) {
@@ -996,6 +1301,12 @@ bool run(const std::string& path, const std::vector<int>& parents) {
       residual_count / double(frames));
   for (int f = 0; f < kFieldCount; ++f)
     std::printf("%s\"%s\": %.0f", f ? ", " : "", kFieldNames[f], fields[std::size_t(f)]);
+  std::printf("},\n \"p_block_parts_bits\": {");
+  {
+    bool f1 = true;
+    for (const auto& [name, v] : p_part_bits)
+      std::printf("%s\"%s\": %.0f", f1 ? "" : ", ", name.c_str(), v), f1 = false;
+  }
   std::printf(
       "},\n \"residual_decode_ns_per_pose\": {\"fixed_width\": %.1f, \"rice\": %.1f, "
       "\"rice_three_strings\": %.1f, \"fixed_width_groups_of_4\": %.1f},\n \"alternatives\": {",
