@@ -4,7 +4,9 @@
 // size. It parses every data packet of each stream as docs/FORMAT.md 6.2.7 lays it out (the
 // keys, steps and key frames the encoder chose are kept; only the coding of the key integers is
 // re-costed), so the figures are exact for "today" and exact code lengths, or entropy bounds
-// where stated, for the alternatives.
+// where stated, for the alternatives. The "P-blocks" alternatives model blocks that may code
+// their first keys, steps, key counts, key frames and widths against the previous block's
+// decoded end (a format this project does not have; see p_parts).
 //
 // Usage: hanim_keyed_bits [--speed] [--bvh CLIP.bvh] STREAM.hms...
 //   --bvh: the clip the streams were encoded from, for the parent joints (FORMAT.md 4.1: a

@@ -3,15 +3,19 @@
 p99 from anchors/paper.json as --tolerance-mm) and (c) (ACL's pos_max_mm from anchors/acl.json),
 1 s blocks, 30 fps, then hanim_keyed_bits re-costs the key integers of every version 4 keyed
 segment under other residual coders and predictors (the same keys, steps and key frames).
+Also at 10 mm (the humanoids-per-link point), for the P-block model (blocks coded against the
+previous block's decoded end), with the humanoids per link that model would give.
 
 Usage: tests/bench/keyed_bits.py HANIM HANIM_KEYED_BITS [--streams DIR] [--json OUT]
 Prints Markdown: per clip and point the whole-stream B/s today and, per alternative, its
 whole-stream size as a fraction of today's; then the median, min and max fraction per
-alternative at (b) and at (c). Streams already in DIR (CLIP_b.hms, CLIP_c.hms) are reused.
+alternative at (b) and at (c); then the P-block tables. Streams already in DIR (CLIP_b.hms,
+CLIP_c.hms, CLIP_10.hms) are reused.
 """
 import argparse
 import json
 import os
+import re
 import statistics
 import subprocess
 
@@ -39,23 +43,32 @@ def main():
         clip = c["clip"][:-4]
         src = os.path.join(corpus, "bvh", c["clip"])
         for tag, tol in (("b", c["runs"]["full30"]["pos_p99_mm"]),
-                         ("c", acl.get(c["clip"], {}).get("pos_max_mm", 0))):
+                         ("c", acl.get(c["clip"], {}).get("pos_max_mm", 0)), ("10", 10.0)):
             if tol <= 0:
                 continue
             hms = os.path.join(a.streams, f"{clip}_{tag}.hms")
+            log = hms[:-4] + ".txt"
             if not os.path.exists(hms):
-                subprocess.run([a.hanim, "encode", src, "-o", hms, "--fps", "30",
-                                "--tolerance-mm", str(tol), "--block-seconds", "1"],
-                               check=True, capture_output=True)
+                enc = subprocess.run([a.hanim, "encode", src, "-o", hms, "--fps", "30",
+                                      "--tolerance-mm", str(tol), "--block-seconds", "1"],
+                                     check=True, capture_output=True, text=True)
+                open(log, "w").write(enc.stdout)
+            # `hanim encode`'s "on the wire" B/s: what scripts/humanoids_per_link.sh counts.
+            wire = None
+            if os.path.exists(log):
+                m = re.search(r"on the wire ([0-9.]+) B/s", open(log).read())
+                wire = float(m.group(1)) if m else None
             speed = ["--speed"] if tag == "c" else []
             out = subprocess.run([a.keyed_bits, "--bvh", src, hms] + speed, check=True,
                                  capture_output=True, text=True).stdout
             r = json.loads(out)
-            r.update(clip=clip, point=tag, tolerance_mm=tol)
+            r.update(clip=clip, point=tag, tolerance_mm=tol, wire_Bps=wire)
             rows.append(r)
     if a.json:
         json.dump(rows, open(a.json, "w"), indent=1)
-    names = sorted(rows[0]["alternatives"])
+    p_blocks(rows)
+    rows = [r for r in rows if r["point"] != "10"]
+    names = sorted(n for n in rows[0]["alternatives"] if not n.startswith("P-blocks"))
     print("| clip | point | today whole B/s | keys / channel-frames | residuals / pose | "
           "residual fields % of segment |")
     print("|---|---|---|---|---|---|")
@@ -107,6 +120,66 @@ def main():
             print(f"| {r['clip']} | {r['residuals_per_pose']:.0f} | {d['fixed_width']:.0f} | "
                   f"{d['rice']:.0f} | {d['rice_three_strings']:.0f} | "
                   f"{d['fixed_width_groups_of_4']:.0f} |")
+
+
+def p_blocks(rows):
+    """The P-block model: whole stream x today per variant and independent-block period at (b),
+    (c) and 10 mm; the parts summed over the corpus; per clip at 10 mm and humanoids per link."""
+    pts = ("b", "c", "10")
+    names = sorted(n for n in rows[0]["alternatives"] if n.startswith("P-blocks"))
+    print("| P-block alternative (whole stream, x today) | " +
+          " | ".join(f"({p}) median (min-max)" if p != "10" else "10 mm median (min-max)"
+                     for p in pts) + " |")
+    print("|---|---|---|---|")
+    for n in names:
+        cells = []
+        for p in pts:
+            xs = [r["alternatives"][n]["x_today"] for r in rows if r["point"] == p]
+            cells.append(f"{statistics.median(xs):.3f} ({min(xs):.3f}-{max(xs):.3f})")
+        print(f"| {n[len('P-blocks: '):]} | " + " | ".join(cells) + " |")
+    print()
+    print("Parts over all P-blocks (every block after the first), bits summed over the clips:")
+    print()
+    parts = sorted(rows[0]["p_block_parts_bits"])
+    print("| part | " + " | ".join(f"({p})" if p != "10" else "10 mm" for p in pts) + " |")
+    print("|---|---|---|---|")
+    for k in parts:
+        print(f"| {k} | " + " | ".join(
+            f"{sum(r['p_block_parts_bits'][k] for r in rows if r['point'] == p):.0f}"
+            for p in pts) + " |")
+    print()
+    best = "P-blocks: all: first key (best of 4), fields, first residual"
+    periods = ["independent every 1 s", "independent every 2 s", "independent every 5 s",
+               "independent every 10 s", "none independent but the first"]
+    ten = sorted((r for r in rows if r["point"] == "10"),
+                 key=lambda r: r["wire_Bps"] or r["whole_Bps"])
+    print("At 10 mm, per clip, B/s (on the wire as `hanim encode` prints it and "
+          "scripts/humanoids_per_link.sh counts it; P-blocks: that x the model's fraction):")
+    print()
+    print("| clip | today | " + " | ".join(periods) + " |")
+    print("|---|---|" + "---|" * len(periods))
+    est = {p: [] for p in periods}
+    for r in ten:
+        base = r["wire_Bps"] or r["whole_Bps"]
+        cells = []
+        for p in periods:
+            v = base * r["alternatives"][f"{best}, {p}"]["x_today"]
+            est[p].append(v)
+            cells.append(f"{v:.1f}")
+        print(f"| {r['clip']} | {base:.1f} | " + " | ".join(cells) + " |")
+    print()
+    print("Humanoids per link (3600 B/s), the cheapest N clips summed (an estimate from the cost "
+          "model, not a played stream):")
+    print()
+    print("| | today | " + " | ".join(periods) + " |")
+    print("|---|---|" + "---|" * len(periods))
+    today = sorted(r["wire_Bps"] or r["whole_Bps"] for r in ten)
+    cols = [today] + [sorted(est[p]) for p in periods]
+    for n in range(6, min(11, len(today) + 1)):
+        print(f"| {n} cheapest | " + " | ".join(f"{sum(c[:n]):.1f}" for c in cols) + " |")
+    fits = [max(n for n in range(len(c) + 1) if sum(c[:n]) <= 3600) for c in cols]
+    print("| fit in 3600 B/s | " + " | ".join(str(f) for f in fits) + " |")
+    print()
 
 
 if __name__ == "__main__":
