@@ -29,6 +29,9 @@ def main():
     ap.add_argument("--streams", default="/tmp/hanim_keyed_bits",
                     help="where the streams are written and reused (CLIP_b.hms, CLIP_c.hms)")
     ap.add_argument("--json", help="also write every figure as JSON to this file")
+    ap.add_argument("--loop", type=float, default=30,
+                    help="at 10 mm also each clip's frames repeated to S seconds (as `hanim pack "
+                    "--loop S` plays them in scripts/humanoids_per_link.sh's scenes; default 30)")
     a = ap.parse_args()
     top = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
     corpus = os.environ.get("HANIM_CORPUS", os.path.join(top, "..", "shared", "corpus"))
@@ -42,8 +45,13 @@ def main():
             continue
         clip = c["clip"][:-4]
         src = os.path.join(corpus, "bvh", c["clip"])
+        looped = os.path.join(a.streams, f"{clip}_loop.bvh")
+        if a.loop > 0 and not os.path.exists(looped):
+            loop_bvh(src, looped, a.loop)
         for tag, tol in (("b", c["runs"]["full30"]["pos_p99_mm"]),
-                         ("c", acl.get(c["clip"], {}).get("pos_max_mm", 0)), ("10", 10.0)):
+                         ("c", acl.get(c["clip"], {}).get("pos_max_mm", 0)), ("10", 10.0),
+                         ("10loop", 10.0 if a.loop > 0 else 0)):
+            src = looped if tag == "10loop" else os.path.join(corpus, "bvh", c["clip"])
             if tol <= 0:
                 continue
             hms = os.path.join(a.streams, f"{clip}_{tag}.hms")
@@ -67,7 +75,7 @@ def main():
     if a.json:
         json.dump(rows, open(a.json, "w"), indent=1)
     p_blocks(rows)
-    rows = [r for r in rows if r["point"] != "10"]
+    rows = [r for r in rows if r["point"] not in ("10", "10loop")]
     names = sorted(n for n in rows[0]["alternatives"] if not n.startswith("P-blocks"))
     print("| clip | point | today whole B/s | keys / channel-frames | residuals / pose | "
           "residual fields % of segment |")
@@ -122,6 +130,18 @@ def main():
                   f"{d['fixed_width_groups_of_4']:.0f} |")
 
 
+def loop_bvh(src, dst, seconds):
+    """The clip's frames over and over to `seconds`, then cut to it (as hanim pack --loop)."""
+    lines = open(src).read().splitlines()
+    m = next(i for i, l in enumerate(lines) if l.strip() == "MOTION")
+    dt = float(lines[m + 2].split(":")[1])
+    frames = [l for l in lines[m + 3:] if l.strip()]
+    want = max(1, int(round(seconds / dt)))
+    out = [frames[i % len(frames)] for i in range(want)]
+    open(dst, "w").write("\n".join(lines[:m + 1] + [f"Frames: {want}", lines[m + 2]] + out) +
+                         "\n")
+
+
 def p_blocks(rows):
     """The P-block model: whole stream x today per variant and independent-block period at (b),
     (c) and 10 mm; the parts summed over the corpus; per clip at 10 mm and humanoids per link."""
@@ -151,9 +171,18 @@ def p_blocks(rows):
     best = "P-blocks: all: first key (best of 4), fields, first residual"
     periods = ["independent every 1 s", "independent every 2 s", "independent every 5 s",
                "independent every 10 s", "none independent but the first"]
-    ten = sorted((r for r in rows if r["point"] == "10"),
+    for tag in ("10", "10loop"):
+        humanoids(rows, tag, best, periods)
+
+
+def humanoids(rows, tag, best, periods):
+    ten = sorted((r for r in rows if r["point"] == tag),
                  key=lambda r: r["wire_Bps"] or r["whole_Bps"])
-    print("At 10 mm, per clip, B/s (on the wire as `hanim encode` prints it and "
+    if not ten:
+        return
+    print(("At 10 mm, each clip alone" if tag == "10" else
+           "At 10 mm, each clip looped (frames repeated to --loop seconds)") +
+          ", per clip, B/s (on the wire as `hanim encode` prints it and "
           "scripts/humanoids_per_link.sh counts it; P-blocks: that x the model's fraction):")
     print()
     print("| clip | today | " + " | ".join(periods) + " |")
