@@ -58,15 +58,45 @@ struct StreamFeed {
           continue;
         }
         std::lock_guard<std::mutex> lock(mu);
-        const stream::RecordStatus r = reception.add(pose);
+        if (!have_first) first_frame = pose.frame, have_first = true;
+        last_frame = std::max(last_frame, pose.frame);
         representation = pose.representation;
-        // A scene: the other characters' frames, each in its own reception.
-        for (const stream::CharacterPose& cp : pose.characters) {
-          if (cp.character == 0) continue;
-          std::unique_ptr<StreamReception>& to = others[cp.character];
-          if (!to) to = std::make_unique<StreamReception>(limits);
-          to->add(stream::Pose{pose.frame, cp.def, cp.values, pose.representation});
-          count = std::max<std::size_t>(count, std::size_t(cp.character) + 1);
+        // A character new, or whose joints changed (its definition sent later, or redefined:
+        // FORMAT.md 4.3): the drawing thread maps the humanoids again (take_map). A changed
+        // character's frames start a reception of their own joints.
+        if (live.note(pose)) {
+          ++generation;
+          for (const int c : live.changed()) {
+            if (std::find(changed.begin(), changed.end(), c) == changed.end()) changed.push_back(c);
+            // In place: the drawing thread may hold its address (of()).
+            StreamReception* r = c == 0 ? &reception : others[std::size_t(c)].get();
+            if (r && r->frames() > 0) *r = StreamReception(limits);
+          }
+        }
+        stream::RecordStatus r = stream::RecordStatus::Added;
+        if (pose.characters.empty()) {
+          r = reception.add(pose);
+        } else {
+          // A scene: each character's frames in its own reception (character 0's in
+          // `reception`). One that begins after the stream did holds its first frame from the
+          // stream's first, so that every clip's frame 0 is the same time.
+          for (const stream::CharacterPose& cp : pose.characters) {
+            StreamReception* to = &reception;
+            if (cp.character > 0) {
+              std::unique_ptr<StreamReception>& o = others[cp.character];
+              if (!o) o = std::make_unique<StreamReception>(limits);
+              to = o.get();
+            }
+            const stream::Pose mine{pose.frame, cp.def, cp.values, pose.representation};
+            if (to->frames() == 0 && pose.frame > first_frame) {
+              stream::Pose held = mine;
+              held.frame = first_frame;
+              (void)to->add(held);
+            }
+            const stream::RecordStatus s = to->add(mine);
+            if (cp.character == 0) r = s;
+            count = std::max<std::size_t>(count, std::size_t(cp.character) + 1);
+          }
         }
         // The clip's bound (the client's stream budget): what arrived so far is what plays.
         if (r == stream::RecordStatus::LimitReached || r == stream::RecordStatus::OutOfMemory)
@@ -79,9 +109,10 @@ struct StreamFeed {
     });
     return true;
   }
+  // The stream's frames received so far (its timeline, whichever characters they move).
   std::size_t frames() {
     std::lock_guard<std::mutex> lock(mu);
-    return reception.frames();
+    return have_first ? std::size_t(last_frame - first_frame + 1) : 0;
   }
   bool has_ended() {
     std::lock_guard<std::mutex> lock(mu);
@@ -98,20 +129,31 @@ struct StreamFeed {
     std::lock_guard<std::mutex> lock(mu);
     return c == 0 ? &reception : c < others.size() ? others[c].get() : nullptr;
   }
-  // Character c's joints (channel names) as received; empty before any frame of it.
-  std::vector<std::string> joint_names(std::size_t c) {
-    StreamReception* r = of(c);
+  // The characters received so far on the world's humanoids (LiveCharacters::map), when they
+  // changed since `generation` (0: never mapped), which it then moves on; `changed` gets the
+  // characters new or changed since. Nullopt when nothing changed.
+  std::optional<viewer::HumanoidMap> take_map(const Loaded& loaded, std::string_view file,
+                                              std::uint64_t& seen, std::vector<int>& changed_out) {
     std::lock_guard<std::mutex> lock(mu);
-    return r ? r->recorder().clip().joint_names : std::vector<std::string>{};
+    if (seen == generation) return std::nullopt;
+    seen = generation;
+    changed_out = std::move(changed);
+    changed.clear();
+    return live.map(loaded, file);
   }
   net::StreamClient client;
   stream::RecorderLimits limits;
   std::thread thread;
   std::atomic<bool> stop{false};
   std::mutex mu;
-  StreamReception reception;  // guarded by mu, as are representation, others and count
+  StreamReception reception;  // guarded by mu, as are all below but the builder
   std::array<std::unique_ptr<StreamReception>, 256> others;  // characters 1..254 of a scene
   std::size_t count = 1;
+  bool have_first = false;
+  std::uint64_t first_frame = 0, last_frame = 0;  // the stream's timeline received
+  viewer::LiveCharacters live;                    // the characters as the frames brought them
+  std::uint64_t generation = 0;                   // changes of `live` (note())
+  std::vector<int> changed;                       // characters changed since take_map
   std::string representation;
   StreamClipBuilder builder;  // the drawing thread's
 };
@@ -211,37 +253,85 @@ bool Animator::choose_representation(int index, std::string& message) {
 }
 
 namespace {
-// A stream URL's characters (those of its first frames) on the world's humanoids
-// (hanim/characters.hpp): the primary (the Animator's own clip, feed->builder) and the others.
-// Diagnostics printed. False when no humanoid can play.
-bool map_stream(const Options& opt, const Loaded& loaded, Animator& a) {
-  viewer::HumanoidMap map = viewer::map_humanoids(
-      loaded, a.feed->characters(),
-      [&](int c) -> std::optional<std::vector<std::string>> {
-        return a.feed->joint_names(std::size_t(c));
-      },
-      opt.world);
-  report(opt, map.diagnostics);
-  for (viewer::MappedHumanoid& m : map.humanoids) {
-    if (&m == &map.humanoids.front()) {
+// What lies above humanoid h in the world (its parents' transforms): the renderer's own transform
+// of its Humanoid node, less the humanoid's transform FK already applies (`setup`'s base).
+Mat4 above_humanoid(const Loaded& loaded, std::size_t h, const FkSetup& setup) {
+  std::vector<Mat4> transforms;
+  render::compute_transforms(loaded.world, nullptr, transforms);
+  Mat4 humanoid;
+  if (!render::find_node_transform(loaded.world, transforms, loaded.humanoids[h].node, humanoid))
+    return Mat4{};
+  return mul_affine(humanoid, inverse_affine(setup.base));
+}
+
+std::string scene_description(const Options& opt, std::size_t characters, std::size_t humanoids) {
+  std::string d = opt.motion;
+  if (characters > 1)
+    d += " (stream of " + std::to_string(characters) + " characters, on " +
+         std::to_string(humanoids) + " humanoids)";
+  return d;
+}
+}  // namespace
+
+// A stream URL's characters, as its frames have brought them (StreamFeed::take_map), on the
+// world's humanoids (hanim/characters.hpp): the primary (the Animator's own clip, feed->builder)
+// and the others. The first time, the first humanoid that plays is the primary; afterwards it
+// stays, and the others are those of the new mapping: one that played before goes on as it was
+// (unless its character's joints changed), a new one starts from its rest pose with its Joint
+// events in `run`'s runtime, if given. Diagnostics printed, once per mapping. False when no
+// humanoid plays, or nothing changed since the last mapping.
+bool map_stream(const Options& opt, const Loaded& loaded, Animator& a, WorldRun* run) {
+  const bool before = a.mapped_generation != 0;
+  std::vector<int> changed;
+  std::optional<viewer::HumanoidMap> map =
+      a.feed->take_map(loaded, opt.world, a.mapped_generation, changed);
+  if (!map) return false;
+  report(opt, map->diagnostics);
+  const auto same = [&](int c) {
+    return std::find(changed.begin(), changed.end(), c) == changed.end();
+  };
+  std::vector<Animator::Other> others;
+  for (viewer::MappedHumanoid& m : map->humanoids) {
+    if (!before && &m == &map->humanoids.front()) {
       a.humanoid = m.humanoid;
       a.character = m.character;
       a.skeleton = m.skeleton;
       a.feed->builder = StreamClipBuilder(m.skeleton);
       continue;
     }
-    Animator::Other o;
+    if (before && m.humanoid == a.humanoid && m.character == a.character) {
+      if (!same(a.character)) a.feed->builder = StreamClipBuilder(a.skeleton);  // its new joints
+      continue;
+    }
+    const auto was = std::find_if(a.others.begin(), a.others.end(), [&](const Animator::Other& o) {
+      return o.humanoid == m.humanoid && o.character == m.character;
+    });
+    if (was != a.others.end() && same(m.character)) {
+      others.push_back(std::move(*was));
+      continue;
+    }
+    Animator::Other& o = others.emplace_back();
     o.humanoid = m.humanoid;
     o.character = m.character;
     o.builder = std::make_unique<StreamClipBuilder>(m.skeleton);
     o.motion.pose = Pose::rest(m.skeleton);
     o.motion.streaming = true;
     o.motion.skeleton = std::move(m.skeleton);
-    a.others.push_back(std::move(o));
+    o.above = above_humanoid(loaded, o.humanoid, make_fk_setup(o.motion.skeleton));
+    if (run && run->runtime)
+      o.events = std::make_unique<runtime::JointEvents>(*run->runtime, o.motion.skeleton);
   }
-  return !map.humanoids.empty();
+  a.others = std::move(others);
+  a.description = scene_description(opt, a.feed->characters(), a.others.size() + 1);
+  if (before && !opt.quiet)
+    std::fprintf(stderr, "hanim-view: the stream's characters changed: now on %zu humanoids\n",
+                 a.others.size() + 1);
+  return !map->humanoids.empty();
 }
-}  // namespace
+
+void follow_characters(const Options& opt, const Loaded& loaded, Animator& a, WorldRun& run) {
+  if (a.feed && a.mapped_generation != 0) (void)map_stream(opt, loaded, a, &run);
+}
 
 int prepare_motion(const Options& opt, const Loaded& loaded, Animator& a) {
   a = {};
@@ -300,7 +390,7 @@ int prepare_motion(const Options& opt, const Loaded& loaded, Animator& a) {
       while (a.feed->frames() == 0 && !a.feed->has_ended())
         std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
-    if (!map_stream(opt, loaded, a)) {
+    if (!map_stream(opt, loaded, a, nullptr)) {
       std::fprintf(stderr, "hanim-view: the stream %s does not fit the humanoid of '%s'\n",
                    opt.motion.c_str(), opt.world.c_str());
       return 1;
@@ -311,10 +401,6 @@ int prepare_motion(const Options& opt, const Loaded& loaded, Animator& a) {
                    opt.motion.c_str(), opt.world.c_str());
       return 1;
     }
-    a.description = opt.motion;
-    if (const std::size_t n = a.feed->characters(); n > 1)
-      a.description += " (stream of " + std::to_string(n) + " characters, on " +
-                       std::to_string(a.others.size() + 1) + " humanoids)";
     if (!opt.representation.empty()) {
       // What arrived, not the option echoed: forced from the first request, it is the one.
       std::lock_guard<std::mutex> lock(a.feed->mu);
@@ -389,18 +475,11 @@ int prepare_motion(const Options& opt, const Loaded& loaded, Animator& a) {
   }
   a.setup = make_fk_setup(s);
   a.pose = Pose::rest(s);
-  // What lies above the humanoid in the world (its parents' transforms): the renderer's own
-  // transform of the Humanoid node, less the humanoid's transform FK already applies.
-  std::vector<Mat4> transforms;
-  render::compute_transforms(loaded.world, nullptr, transforms);
-  Mat4 humanoid;
-  if (render::find_node_transform(loaded.world, transforms, loaded.humanoids[a.humanoid].node,
-                                  humanoid))
-    a.above = mul_affine(humanoid, inverse_affine(a.setup.base));
-  for (Animator::Other& o : a.others)  // a scene's other humanoids, for --follow's travel
-    if (render::find_node_transform(loaded.world, transforms, loaded.humanoids[o.humanoid].node,
-                                    humanoid))
-      o.above = mul_affine(humanoid, inverse_affine(make_fk_setup(o.motion.skeleton).base));
+  // What lies above the humanoid in the world, and above a scene's other humanoids, for
+  // --follow's travel.
+  a.above = above_humanoid(loaded, a.humanoid, a.setup);
+  for (Animator::Other& o : a.others)
+    o.above = above_humanoid(loaded, o.humanoid, make_fk_setup(o.motion.skeleton));
   a.active = a.clip.frame_count > 0;
   if (a.active && !opt.quiet)
     std::fprintf(stderr, "hanim-view: playing %s%s: %zu frames at %g fps\n", a.description.c_str(),

@@ -176,6 +176,9 @@ struct Animator : viewer::Motion {
     Mat4 above;  // the world's transform above its Humanoid node (Animator::above's)
   };
   std::vector<Other> others;
+  // A stream URL's mapping of characters onto humanoids: the feed's count of changes when it
+  // was made (0: not yet). See follow_characters.
+  std::uint64_t mapped_generation = 0;
   // Resolves the Joint eventIns of every humanoid that plays in run's runtime (after start()).
   void drive(WorldRun& run);
   // The frame shown at `seconds`, of every humanoid that plays, posted (post_pose).
@@ -265,6 +268,12 @@ struct WorldRun : viewer::RunningWorld {
 // Loads opt.motion onto the first humanoid (the world's own TimeSensors are WorldRun's). 0, or 1
 // when a motion was asked for and cannot be played (printed).
 int prepare_motion(const Options& opt, const Loaded& loaded, Animator& animator);
+// A stream URL's characters mapped onto the world's humanoids again when they changed since the
+// last mapping (a character's definition sent later, or redefined with other joints: FORMAT.md
+// 4.3): a new humanoid starts playing, with its Joint events in `run`; what the mapping says is
+// printed once per change. Once per frame drawn, before update_from_stream(); nothing without a
+// stream URL.
+void follow_characters(const Options& opt, const Loaded& loaded, Animator& animator, WorldRun& run);
 
 // True when the first humanoid has joints but its subtree draws nothing (its body parts are
 // missing, as for several corpus humanoids whose Inline files are gone upstream): then its

@@ -281,6 +281,7 @@ int run_window(const Options& opt) {
         }
         // A stream URL: frames that arrived since the last drawn frame join the clip. The frame
         // shown now enters the Joints as events of this timestamp.
+        follow_characters(opt, loaded, animator, run);  // a scene's characters changed
         animator.update_from_stream();
         animator.note_playback(state.clip_time);
         animator.post_all(state.clip_time, run);

@@ -510,10 +510,14 @@ hanim-player .hp-message { position: absolute; left: 0; right: 0; top: 40%; marg
           (st.damage ? ` (${st.damage})` : ""), true);
       }
       seen.damaged = st.damaged;
-      // A scene's characters put on the world's humanoids at its first frame: what the mapping
-      // said (a humanoid naming a character the stream lacks, ...), shown as a .hms file's is.
-      if (st.mapping && !seen.mapping) this._fail(st.mapping, true);
-      seen.mapping = seen.mapping || !!st.mapping;
+      // A scene's characters put on the world's humanoids at its first frame, and again when a
+      // character first plays or its joints change (its definition sent later): what a mapping
+      // said (a humanoid naming a character the stream lacks, ...), shown as a .hms file's is,
+      // once per mapping that says something new.
+      if (st.mapping && st.mappings > (seen.mappings || 0) && st.mapping !== seen.mapping)
+        this._fail(st.mapping, true);
+      if (st.mappings > (seen.mappings || 0)) seen.mapping = st.mapping;
+      seen.mappings = st.mappings;
       if (st.failed && !seen.failed) {
         seen.failed = true;
         this._fail(st.error || "the stream failed");

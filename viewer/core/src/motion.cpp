@@ -104,6 +104,47 @@ HumanoidMap map_humanoids(const LoadedWorld& loaded, std::size_t characters,
   return out;
 }
 
+namespace {
+// A definition's joints as stream::PoseRecorder names them: its rotation channels' names.
+std::vector<std::string> rotation_joints(const codec::StreamDefinition& d) {
+  std::vector<std::string> names;
+  for (const codec::Channel& ch : d.channels)
+    if (ch.type == codec::ChannelType::SFRotation) names.push_back(ch.name);
+  return names;
+}
+}  // namespace
+
+bool LiveCharacters::note(const stream::Pose& pose) {
+  changed_.clear();
+  const auto one = [&](int c, const std::shared_ptr<const codec::StreamDefinition>& def) {
+    if (!def) return;
+    if (std::size_t(c) >= characters_.size()) characters_.resize(std::size_t(c) + 1);
+    Character& ch = characters_[std::size_t(c)];
+    if (ch.def == def) return;  // the common case: one comparison a frame
+    ch.def = def;
+    std::vector<std::string> names = rotation_joints(*def);
+    if (ch.joints && *ch.joints == names) return;  // re-sent, or redefined with the same joints
+    ch.joints = std::move(names);
+    changed_.push_back(c);
+  };
+  if (pose.characters.empty()) {
+    one(0, pose.def);
+  } else {
+    for (const stream::CharacterPose& cp : pose.characters) one(cp.character, cp.def);
+  }
+  return !changed_.empty();
+}
+
+std::optional<std::vector<std::string>> LiveCharacters::joints(int c) const {
+  if (c < 0 || std::size_t(c) >= characters_.size()) return std::nullopt;
+  return characters_[std::size_t(c)].joints;
+}
+
+HumanoidMap LiveCharacters::map(const LoadedWorld& loaded, std::string_view file) const {
+  return map_humanoids(
+      loaded, count(), [&](int c) { return joints(c); }, file);
+}
+
 SceneMotion scene_motion(std::span<const std::uint8_t> bytes, const LoadedWorld& loaded,
                          std::string_view file) {
   return scene_motion(stream::decode_scene(bytes), loaded, file);

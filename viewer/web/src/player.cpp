@@ -163,8 +163,13 @@ struct CoreStream {
   stream::PoseRecorder recorded{kRecordLimits};
   bool looping = false;   // ended: Player::motion's clip (the recorded frames) plays, looped
   double loop_from = -1;  // the world time the loop's frame 0 showed at (-1: the next frame)
-  bool mapped = false;    // the characters of its first frame put on the world's humanoids
-  std::string mapping;    // what the mapping said (hp_stream_stats), empty when all is well
+  // Its characters as its frames bring them: mapped onto the world's humanoids at the first
+  // frame, and again when one first plays or its joints change (map_live).
+  viewer::LiveCharacters characters;
+  bool mapped = false;            // the characters put on the world's humanoids
+  std::uint64_t mappings = 0;     // times they were (1 for a stream whose characters never change)
+  std::uint64_t first_frame = 0;  // the timestamp of the first frame played
+  std::string mapping;  // what the latest mapping said (hp_stream_stats), empty when all is well
 };
 
 // A humanoid beside the first one that a scene's character moves (a stream of several
@@ -426,45 +431,74 @@ bool character_pose(const stream::Pose& pose, int c, stream::Pose& out) {
   return false;
 }
 
-// A stream's characters, those of its first frame, on the world's humanoids (hanim-view's
-// map_stream, through the same hanim/characters.hpp): the first humanoid that plays is
-// `motion`, the rest `others`, each driven from the next tick. What the mapping says is kept for
-// the page (CoreStream::mapping). Nothing changes when no humanoid can play (the frames then do
-// not fit `motion`, which stands still).
-void map_live(Player& p, const stream::Pose& first) {
+// A character that starts to play after the stream did (its definition sent later): its first
+// frame, `pose`'s, recorded at the stream's first frame too, so that the loop of an ended stream
+// (recorded_motion of each) keeps every character on the stream's one timeline, as hanim-view's
+// receptions do.
+void hold_from_start(const CoreStream& s, const stream::Pose& pose, int c,
+                     stream::PoseRecorder& to) {
+  stream::Pose mine;
+  if (pose.frame <= s.first_frame || !character_pose(pose, c, mine)) return;
+  mine.frame = s.first_frame;
+  (void)to.add(mine);
+}
+
+// A stream's characters, as its frames have brought them (CoreStream::characters), on the world's
+// humanoids (hanim-view's map_stream, through the same hanim/characters.hpp): mapped at the first
+// frame, and again when a character first plays or its joints change (its definition sent later
+// or redefined: FORMAT.md 4.3), each humanoid driven from the next tick. A humanoid that played
+// before goes on as it was (its recorded frames, unless its character's joints changed) and the
+// first humanoid that plays stays `motion`. What the mapping says is kept for the page
+// (CoreStream::mapping), the latest mapping's, so that it is said once per change, not per frame.
+// Nothing changes when no humanoid can play (the frames then do not fit `motion`, which stands
+// still).
+void map_live(Player& p, const stream::Pose& pose) {
   CoreStream& s = *p.live;
+  const bool before = s.mapped;
   s.mapped = true;
-  std::size_t count = 1;
-  for (const stream::CharacterPose& cp : first.characters)
-    count = std::max(count, std::size_t(cp.character) + 1);
-  viewer::HumanoidMap map = viewer::map_humanoids(
-      p.loaded, count,
-      [&](int c) -> std::optional<std::vector<std::string>> {
-        stream::Pose cp;
-        if (!character_pose(first, c, cp)) return std::nullopt;
-        stream::PoseRecorder one;  // the character's joints (channel names), as received
-        (void)one.add(cp);
-        return one.clip().joint_names;
-      },
-      p.world_url);
+  ++s.mappings;
+  viewer::HumanoidMap map = s.characters.map(p.loaded, p.world_url);
   s.mapping = lines(map.diagnostics);
   if (!s.mapping.empty()) s.mapping.erase(0, 1);  // its first newline
   if (map.humanoids.empty()) return;
-  std::vector<Other> others;
-  for (viewer::MappedHumanoid& h : map.humanoids) {
-    const bool primary = &h == &map.humanoids.front();
-    viewer::Motion& m = primary ? p.motion : others.emplace_back().motion;
-    if (primary) {
-      p.humanoid = h.humanoid;
-      p.character = h.character;
-    } else {
-      others.back().humanoid = h.humanoid;
-      others.back().character = h.character;
-    }
-    m.skeleton = std::move(h.skeleton);
-    m.pose = Pose::rest(m.skeleton);
-    m.loop = p.loop;
+  const std::vector<int>& changed = s.characters.changed();
+  const auto same = [&](int c) {
+    return std::find(changed.begin(), changed.end(), c) == changed.end();
+  };
+  // The humanoid `motion` played before, if it still plays the same character; else the first.
+  auto primary = map.humanoids.begin();
+  for (auto h = map.humanoids.begin(); before && h != map.humanoids.end(); ++h)
+    if (h->humanoid == p.humanoid && h->character == p.character) primary = h;
+  const bool kept = before && primary->humanoid == p.humanoid &&
+                    primary->character == p.character && same(p.character);
+  if (!kept) {
+    p.humanoid = primary->humanoid;
+    p.character = primary->character;
+    p.motion.skeleton = std::move(primary->skeleton);
+    p.motion.pose = Pose::rest(p.motion.skeleton);
+    p.motion.loop = p.loop;
+    s.recorded = stream::PoseRecorder(kRecordLimits);  // its frames from here
+    hold_from_start(s, pose, p.character, s.recorded);
   }
+  std::vector<Other> others;
+  for (auto h = map.humanoids.begin(); h != map.humanoids.end(); ++h) {
+    if (h == primary) continue;
+    const auto was = std::find_if(p.others.begin(), p.others.end(), [&](const Other& o) {
+      return o.humanoid == h->humanoid && o.character == h->character;
+    });
+    if (was != p.others.end() && same(h->character)) {
+      others.push_back(std::move(*was));
+      continue;
+    }
+    Other& o = others.emplace_back();
+    o.humanoid = h->humanoid;
+    o.character = h->character;
+    o.motion.skeleton = std::move(h->skeleton);
+    o.motion.pose = Pose::rest(o.motion.skeleton);
+    o.motion.loop = p.loop;
+    hold_from_start(s, pose, o.character, o.recorded);
+  }
+  for (Other& o : p.others) o.events.reset();
   p.others = std::move(others);
   drive(p);  // the runtime goes on: only the Joints it is given change
 }
@@ -888,7 +922,9 @@ HANIM_API int hp_stream_tick(Player* p, double now, int playing) {
       s.next_due += period;
       ++s.played;
       took = true;
-      if (!s.mapped) map_live(pl, pose);  // the characters of the first frame
+      if (s.played == 1) s.first_frame = pose.frame;
+      if (s.characters.note(pose))
+        map_live(pl, pose);  // the first frame, or a character new or changed
       // Refused past the limits (or for memory): the loop is what was kept.
       if (character_pose(pose, pl.character, mine)) (void)s.recorded.add(mine);
       for (Other& o : pl.others)
@@ -994,8 +1030,9 @@ std::string json_string(std::string_view s) {
 // representation's rate, as ClientStats has no buffer level), stalls, stall_ms, bytes, blocks,
 // switches, reconnects, damaged, damage, startup_ms, played, status, ended, failed, looping (the
 // ended stream's frames play again), error, code, mapped (a scene's characters put on the
-// humanoids, at its first frame) and mapping (what hanim/characters.hpp's map said then, one
-// diagnostic a line; empty when all is well).
+// humanoids, at its first frame), mappings (how many times: again when a character first plays
+// or its joints change, map_live) and mapping (what hanim/characters.hpp's map said the last
+// time, one diagnostic a line; empty when all is well).
 HANIM_API const char* hp_stream_stats(Player* p, double now) {
   if (!p) return "{}";
   if (!p->live) return "{}";
@@ -1026,7 +1063,8 @@ HANIM_API const char* hp_stream_stats(Player* p, double now) {
   j += b;
   j += "\"damage\":" + json_string(st.damage) + ",\"error\":" + json_string(st.error) +
        ",\"code\":" + json_string(stream::code_name(st.error_code)) +
-       ",\"mapped\":" + (s.mapped ? "true" : "false") + ",\"mapping\":" + json_string(s.mapping) +
+       ",\"mapped\":" + (s.mapped ? "true" : "false") +
+       ",\"mappings\":" + std::to_string(s.mappings) + ",\"mapping\":" + json_string(s.mapping) +
        "}";
   p->json = j;
   return p->json.c_str();

@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
@@ -77,6 +78,37 @@ using CharacterJoints = std::function<std::optional<std::vector<std::string>>(in
 // whose character `joints` gives nullopt, or whose skeleton cannot be built, is left out.
 [[nodiscard]] HumanoidMap map_humanoids(const LoadedWorld& loaded, std::size_t characters,
                                         const CharacterJoints& joints, std::string_view file = {});
+
+// A live stream's characters as its frames bring them, so that a player maps them onto the
+// world's humanoids again when they change (hanim-view's and the web player's live streams): a
+// character whose first frame comes after the mapping (its definition sent later, FORMAT.md 4.3:
+// definitions are re-sendable mid-stream), or whose joints change (redefined under a new id with
+// other channels). A definition sent again unchanged changes nothing, so the mapping (and what
+// its diagnostics say) is made once per change, not per frame.
+class LiveCharacters {
+ public:
+  // Notes the characters `pose` has a frame of (a stream of one character: character 0, of
+  // pose.def). True when one is new, or names other joints than when last noted (changed()).
+  bool note(const stream::Pose& pose);
+  // The characters the last note() found new or changed, in the pose's order.
+  const std::vector<int>& changed() const { return changed_; }
+  // Characters seen: one past the highest id (the stream's count is not in its frames).
+  std::size_t count() const { return characters_.size(); }
+  // Character c's joints (channel names, as stream::PoseRecorder names them) as last noted;
+  // nullopt before a frame of it.
+  std::optional<std::vector<std::string>> joints(int c) const;
+  // map_humanoids of the characters seen, with those joints (a character not seen yet leaves its
+  // humanoid out).
+  [[nodiscard]] HumanoidMap map(const LoadedWorld& loaded, std::string_view file = {}) const;
+
+ private:
+  struct Character {
+    std::shared_ptr<const codec::StreamDefinition> def;  // last noted (held: compared by identity)
+    std::optional<std::vector<std::string>> joints;
+  };
+  std::vector<Character> characters_;
+  std::vector<int> changed_;
+};
 
 // One humanoid of a world moved by one character of a stream.
 struct HumanoidMotion {
