@@ -345,6 +345,7 @@ class StoredSource final : public Source {
       }
     }
     t0_ = next_ < r.index.packets.size() ? r.index.packets[next_].first_frame : 0;
+    first_ = next_;
   }
   Step next(bool paced) override {
     const StoredRepresentation& r = s_->reps[rep_];
@@ -354,9 +355,16 @@ class StoredSource final : public Source {
       definition_sent_ = true;
       return data(packets[0]);
     }
-    while (next_ < packets.size() && packets[next_].definition) ++next_;
+    // The definitions the stream sends after its first ones (a character defined late, one
+    // redefined: FORMAT.md 4.3), in force at the first block sent: each, in order, before it.
+    while (catch_up_ < first_ && !packets[catch_up_].definition) ++catch_up_;
+    if (catch_up_ < first_) return data(packets[catch_up_++]);
     if (next_ >= packets.size()) return {};
     const PacketRef& p = packets[next_];
+    if (p.definition) {  // mid-stream, where the stream has it: passed on at once
+      ++next_;
+      return data(p);
+    }
     if (paced) {
       if (!started_) {
         started_ = true;
@@ -382,6 +390,8 @@ class StoredSource final : public Source {
   }
   std::shared_ptr<const StoredStream> s_;
   std::size_t rep_, next_ = 0;
+  std::size_t first_ = 0;     // the first block sent
+  std::size_t catch_up_ = 1;  // the next packet before it that may be a definition to send
   double fps_ = 30, lead_ = 0;
   std::uint64_t t0_ = 0;
   bool definition_sent_ = false, started_ = false;

@@ -1,12 +1,18 @@
 // The server's request handling without sockets (StreamServer::respond, what the HTTP fuzzer
 // drives): what is served, what is refused, and the bounds on requests. Also the manifest
 // reader's refusals of what JSON does not allow.
+#include <cstdio>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
 #include "hanim/codec/decoder.hpp"
+#include "hanim/codec/scene.hpp"
+#include "hanim/hanim/motion_file.hpp"
+#include "hanim/net/catalog.hpp"
 #include "hanim/net/server.hpp"
+#include "hanim/stream/clip_stream.hpp"
 
 namespace hanim::net {
 namespace {
@@ -80,6 +86,84 @@ TEST_F(ServerRespond, ListsManifestAndStreamsTheRepresentation) {
   const std::string late = dechunk(body(get("/streams/walk/hms?t=2")));
   EXPECT_LT(late.size(), bytes.size());
   EXPECT_EQ(late.compare(0, 4, bytes.substr(0, 4)), 0);
+}
+
+// A stored stream that sends a definition after some blocks (FORMAT.md 4.3: a scene whose
+// character 1 is defined after the third data packet) is served with it where it is, and a
+// reader that joins after it (?t=) gets it before its first block: character 1 plays from its
+// definition on, as in the file.
+TEST(ServerStored, ADefinitionSentMidStreamIsPassedOn) {
+  std::vector<std::vector<std::uint8_t>> alone;
+  for (const char* f : {"march.bvh", "wave.bvh", "squat.bvh"}) {
+    MotionFile m = load_motion(std::string(HANIM_SOURCE_DIR) + "/samples/" + f);
+    ASSERT_TRUE(m.ok) << f;
+    auto enc = stream::encode_clip(m.clip, *codec::mode_from_name("raw"));
+    ASSERT_TRUE(enc);
+    alone.push_back(enc->bytes);
+  }
+  auto joined = codec::join_streams(alone);
+  ASSERT_TRUE(joined.ok());
+  // Its packets, character 1's definition moved after the third data packet.
+  const std::vector<std::uint8_t>& b = joined->bytes;
+  std::vector<std::vector<std::uint8_t>> packets;
+  for (std::size_t at = 0; at + 20 <= b.size();) {
+    const std::size_t n = std::size_t(b[at + 8]) | std::size_t(b[at + 9]) << 8 |
+                          std::size_t(b[at + 10]) << 16 | std::size_t(b[at + 11]) << 24;
+    packets.emplace_back(b.begin() + std::ptrdiff_t(at), b.begin() + std::ptrdiff_t(at + 20 + n));
+    at += 20 + n;
+  }
+  std::vector<std::uint8_t> late, moved;
+  for (const auto& p : packets)
+    if (p[5] == 1 && p[20] == 1) moved = p;
+  ASSERT_FALSE(moved.empty());
+  int data = 0;
+  for (const auto& p : packets) {
+    if (p == moved) continue;
+    late.insert(late.end(), p.begin(), p.end());
+    if (p[5] == 2 && ++data == 3) late.insert(late.end(), moved.begin(), moved.end());
+  }
+  const std::string path = ::testing::TempDir() + "late_definition.hms";
+  FILE* f = std::fopen(path.c_str(), "wb");
+  ASSERT_TRUE(f);
+  ASSERT_EQ(std::fwrite(late.data(), 1, late.size(), f), late.size());
+  std::fclose(f);
+
+  StreamServer server;
+  StoredStream s;
+  std::string error;
+  ASSERT_TRUE(load_stored_stream(path, {}, 0, s, error)) << error;
+  s.name = "late";
+  ASSERT_TRUE(server.add(std::move(s)));
+  const auto served = [&](const std::string& target) {
+    const std::string r =
+        server.respond("GET " + target + " HTTP/1.1\r\nHost: a\r\n\r\n", 1u << 22);
+    const std::size_t at = r.find("\r\n\r\n");
+    return dechunk(at == std::string::npos ? "" : r.substr(at + 4));
+  };
+  // Blocks decoded per character, and the errors.
+  const auto decode = [](const std::string& bytes, int(&blocks)[3], int& errors) {
+    codec::Decoder d;
+    d.push({reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()});
+    d.finish();
+    for (codec::DecodeEvent e; (e = d.next()) != codec::DecodeEvent::NeedInput;) {
+      if (e == codec::DecodeEvent::Block) ++blocks[d.block().character % 3];
+      if (e == codec::DecodeEvent::Error) ++errors;
+    }
+  };
+  const std::string whole = served("/streams/late/hms");
+  EXPECT_TRUE(whole == std::string(late.begin(), late.end()));  // every packet, where it was
+  int blocks[3] = {0, 0, 0}, errors = 0;
+  decode(whole, blocks, errors);
+  EXPECT_EQ(blocks[0], 4);
+  EXPECT_EQ(blocks[1], 1);  // the last block: its three before had no definition
+  EXPECT_EQ(blocks[2], 4);
+  EXPECT_EQ(errors, 3);  // those three (missing-character-definition)
+  // From second 3 (the fourth block): the late definition comes before it.
+  int from3[3] = {0, 0, 0}, errors3 = 0;
+  decode(served("/streams/late/hms?t=3"), from3, errors3);
+  EXPECT_EQ(from3[0], 1);
+  EXPECT_EQ(from3[1], 1);
+  EXPECT_EQ(errors3, 0);
 }
 
 TEST_F(ServerRespond, ServesNothingOutsideItsCatalogue) {
