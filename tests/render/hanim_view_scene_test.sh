@@ -127,5 +127,40 @@ read -r l m r <<<"$(thirds "$tmp/m_00.png" "$tmp/m_20.png")"
 expect url-manifest-each-moves test "${l:-0}" -gt 100 -a "${m:-0}" -gt 100 -a "${r:-0}" -gt 100
 kill "$serve_pid"; wait "$serve_pid" 2>/dev/null
 
+# A stream whose character 1 (the waver, in the middle) is defined only after its third block
+# (FORMAT.md 4.3: definitions may be sent mid-stream), served as a stored .hms: the server passes
+# the definition on where it is, and the waver plays from frame 90 (its first block), holding its
+# first frame before, while the others play from the start.
+python3 - "$scene" "$tmp/late.hms" <<'PY'
+import struct, sys
+b = open(sys.argv[1], "rb").read()
+packets, at = [], 0
+while at + 20 <= len(b):
+    n = struct.unpack_from("<I", b, at + 8)[0]
+    packets.append(b[at:at + 20 + n]); at += 20 + n
+late = [p for p in packets if p[5] == 1 and p[20] == 1]
+out, data = b"", 0
+for p in packets:
+    if p in late: continue
+    out += p
+    data += p[5] == 2
+    if p[5] == 2 and data == 3: out += late[0]
+open(sys.argv[2], "wb").write(out)
+PY
+"$HANIM" serve --port 0 "$tmp/late.hms" >"$tmp/serve.out" 2>"$tmp/serve.err" &
+serve_pid=$!
+for _ in $(seq 1 300); do grep -q serving "$tmp/serve.out" 2>/dev/null && break; sleep 0.1; done
+base=$(sed -n 's|^serving \(http://[0-9.:]*\)/streams$|\1|p' "$tmp/serve.out")
+expect late-serve-started test -n "$base"
+check late-early 0 "$VIEW" --headless "$world" "$base/streams/late/hms" --size 320x200 --frames 0:20 --out "$tmp/late_%03d.png"
+expect late-note grep -q "late/hms (stream of 3 characters, on 3 humanoids)" "$tmp/out"
+read -r l m r <<<"$(thirds "$tmp/late_000.png" "$tmp/late_020.png")"
+expect late-waver-waits test "${l:-0}" -gt 100 -a "${m:-1}" -eq 0 -a "${r:-0}" -gt 100
+check late-later 0 "$VIEW" --headless "$world" "$base/streams/late/hms" --size 320x200 --frames 95:115 --out "$tmp/late_%03d.png"
+read -r l m r <<<"$(thirds "$tmp/late_095.png" "$tmp/late_115.png")"
+expect late-waver-plays test "${m:-0}" -gt 100
+echo "late definition: changed pixels per third, frame 95 -> 115: $l $m $r"
+kill "$serve_pid"; wait "$serve_pid" 2>/dev/null
+
 echo "hanim-view scene: $passes passed, $fails failed"
 [[ $fails -eq 0 ]]
