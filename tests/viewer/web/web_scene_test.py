@@ -22,6 +22,11 @@ checks alone fail a player that moves one humanoid. Then the mapping's diagnosti
 bad entry, and one whose humanoid names two characters, each show hanim/characters.hpp's message
 (with the world's name and line) in the element as an error event, and the rest plays.
 
+Last, the scene packed raw with character 1's definition moved after its third block (FORMAT.md
+4.3), served as a stored .hms: two humanoids play from the first frame, the waver joins when its
+definition comes (a second mapping, stats mappings 2, that says nothing new), and the loop's
+frames 95 and 110 match hanim-view's of the same URL.
+
 Usage: web_scene_test.py SOURCE_DIR HANIM_VIEW HANIM [BUILD_WEB_DIR]
 """
 import pathlib
@@ -126,6 +131,24 @@ def main():
                            f"{page}&stream=streams/march-scene/manifest.json",
                            "player.stats.looping", compare=False)
                 check_mapping(browser, base)
+
+        # A stream whose character 1 (the waver) is defined only after its third block: mapped
+        # again when its first frame comes, then all three play; the ended stream's loop keeps
+        # the one timeline, as hanim-view shows the same URL.
+        late = tmp / "late.hms"
+        write_late_scene(hanim, world, samples, tmp, late)
+        with serve_player(hanim, [late, "--web-root", build_web, "--world-root", worlds]) as (
+                base, _):
+            for f in LATE_FRAMES:
+                r, _ = run([str(view), "--headless", str(world), base + LATE_STREAM, "--size",
+                            f"{WIDTH}x{HEIGHT}", "--frames", f"{f}:{f}", "--quiet", "--out",
+                            str(tmp / "desk_late_%03d.png")], timeout=300)
+                if r.returncode != 0:
+                    fail(f"hanim-view --headless on {base + LATE_STREAM}: {r.stderr}")
+            with cdp.Browser(width=800, height=600, timeout=60, lifetime=400) as browser:
+                check_late(browser, tmp,
+                           f"{base}?world=worlds/scene.wrl&width={WIDTH}&height={HEIGHT}"
+                           f"&stream={LATE_STREAM}")
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
     print("web_scene_test: PASS")
@@ -186,6 +209,77 @@ def check_mapping(browser, base):
         status = browser.eval("player._status()")
         if len(status.get("playing", [])) != plays:
             fail(f"{world} ({how}): the humanoids the mapping keeps do not play: {status}")
+
+
+LATE_STREAM = "streams/late/hms"  # `hanim serve late.hms`: the file as it is
+# Frames after character 1's first (90): hanim-view --headless waits for the frames it shows
+# only, so before 90 whether it has seen the late definition depends on the network.
+LATE_FRAMES = (95, 110)
+
+
+def write_late_scene(hanim, world, samples, tmp, out):
+    """The scene packed raw, its character 1's definition moved after the third data packet."""
+    r, _ = run([str(hanim), "pack", "--world", str(world), *(str(samples / c) for c in CLIPS),
+                "--representation", "raw", "-o", str(tmp / "late-pack"), "--quiet"], timeout=300)
+    if r.returncode != 0:
+        fail(f"hanim pack: {r.stderr}")
+    b = (tmp / "late-pack" / "raw.hms").read_bytes()
+    packets, at = [], 0
+    while at + 20 <= len(b):  # FORMAT.md 3: the payload length at offset 8
+        n = int.from_bytes(b[at + 8:at + 12], "little")
+        packets.append(b[at:at + 20 + n])
+        at += 20 + n
+    moved = [p for p in packets if p[5] == 1 and p[20] == 1]
+    if len(moved) != 1:
+        fail(f"the packed scene has {len(moved)} definitions of character 1")
+    data, body = 0, b""
+    for p in packets:
+        if p is moved[0]:
+            continue
+        body += p
+        data += p[5] == 2
+        if p[5] == 2 and data == 3:
+            body += moved[0]
+    out.write_bytes(body)
+
+
+def check_late(browser, tmp, url):
+    """Two humanoids play from the first frame, the third once its definition has come (a second
+    mapping that says nothing); the loop's frames are hanim-view's. The only error events say
+    that the blocks of character 1 before its definition were skipped."""
+    browser.open(url)
+    browser.wait_for("window.hanimEvents && window.hanimEvents.some(e => e.type === 'error')"
+                     " || (player.stats.core && player.stats.core.mappings >= 1)", timeout=60)
+    first = browser.eval("player._status()")
+    print(f"web_scene_test: late: at the first mapping: {first}")
+    if len(first.get("playing", [])) != 2:
+        fail(f"late: before character 1's definition, not two humanoids playing: {first}")
+    # The blocks of character 1 before its definition cannot be read: said (the client counts
+    # them as damage skipped, missing-character-definition), and the stream plays on.
+    browser.wait_for("player.stats.looping", timeout=60)
+    errors = [e for e in browser.eval("window.hanimEvents") if e["type"] == "error" and
+              "missing-character-definition" not in e["detail"]["message"]]
+    status = browser.eval("player._status()")
+    core = browser.eval("player.stats.core")
+    print(f"web_scene_test: late: status {status}, mappings {core.get('mappings')}")
+    if errors:
+        fail(f"late: error events: {errors}")
+    if sorted(status.get("characters", [])) != [0, 1, 2] or len(status.get("playing", [])) != 3:
+        fail(f"late: not three humanoids playing characters 0, 1 and 2: {status}")
+    if core.get("mappings") != 2:
+        fail(f"late: mapped {core.get('mappings')} times, not twice (first frame, character 1)")
+    # The loop's frame 0 at world time 0 (a loop starts when it is first shown), as check_play's
+    # frame 0 does.
+    browser.eval("player.debugFrame(0), true")
+    for f in LATE_FRAMES:
+        got, desk = tmp / f"late_{f:03d}.png", tmp / f"desk_late_{f:03d}.png"
+        browser.canvas_png(str(got), f"(player.debugFrame({f} / {FPS}), "
+                           "player.querySelector('canvas').toDataURL('image/png'))")
+        iou, over = measures(got, desk)
+        print(f"web_scene_test: late: frame {f}: IoU {iou:.4f}, pixels > {THRESHOLD}: {over:.2%}")
+        if not matches(iou, over):
+            keep(got, desk)
+            fail(f"late: frame {f} differs from hanim-view's (IoU {iou:.4f}, {over:.2%})")
 
 
 def keep(*files):
