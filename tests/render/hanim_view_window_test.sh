@@ -106,6 +106,52 @@ INPUT
     { echo "FAIL: the drag did not move the picture"; exit 1; }
   "$COMPARE" "$tmp/headless.png" "$tmp/pan.png" 1.5 0.012 48 40 0 ||
     { echo "FAIL: the picture did not pan 40 px right with the drag"; exit 1; }
+  # A scene stream URL whose character 1 (the waver) is defined only 12 s into its 16 s, past
+  # the client's 10 s lead, so that it arrives (paced) after the window has mapped the others
+  # (FORMAT.md 4.3: definitions may be sent mid-stream): the window maps the humanoids again
+  # when it comes, once, and plays on three.
+  "$HANIM" pack "$SAMPLES/march.bvh" "$SAMPLES/wave.bvh" "$SAMPLES/squat.bvh" --loop 16 \
+    --representation raw -o "$tmp/loop16" --quiet >/dev/null || { echo "FAIL: pack --loop 16"; exit 1; }
+  python3 - "$tmp/loop16/raw.hms" "$tmp/late16.hms" <<'PY'
+import struct, sys
+b = open(sys.argv[1], "rb").read()
+packets, at = [], 0
+while at + 20 <= len(b):
+    n = struct.unpack_from("<I", b, at + 8)[0]
+    packets.append(b[at:at + 20 + n]); at += 20 + n
+late = [p for p in packets if p[5] == 1 and p[20] == 1]
+out, data = b"", 0
+for p in packets:
+    if p in late: continue
+    out += p
+    data += p[5] == 2
+    if p[5] == 2 and data == 12: out += late[0]
+open(sys.argv[2], "wb").write(out)
+PY
+  "$HANIM" serve --port 0 "$tmp/late16.hms" >"$tmp/serve16.out" 2>"$tmp/serve16.err" &
+  serve16_pid=$!
+  trap 'kill "$serve_pid" "$serve16_pid" 2>/dev/null; rm -rf "$tmp"' EXIT
+  for _ in $(seq 1 200); do grep -q serving "$tmp/serve16.out" 2>/dev/null && break; sleep 0.1; done
+  base16=$(sed -n 's|^serving \(http://[0-9.:]*\)/streams$|\1|p' "$tmp/serve16.out")
+  [[ -n "$base16" ]] || { echo "FAIL: hanim serve of the late scene did not start"; exit 1; }
+  cat >"$tmp/late.sh" <<'LATE'
+set -u
+view=$1 world=$2 url=$3 out=$4
+"$view" "$world" "$url" --size 320x200 --samples 1 --screenshot "$out/late.png" >/dev/null \
+  2>"$out/late.err" &
+pid=$!
+wid=$(timeout 20 xdotool search --sync --onlyvisible --pid "$pid" | head -1)
+[[ -n "$wid" ]] || { echo "no window"; exit 1; }
+sleep 5  # the definition comes about 2 s in
+xdotool key --window "$wid" q
+wait "$pid"
+LATE
+  timeout 120 xvfb-run -a -s '-screen 0 800x600x24' bash "$tmp/late.sh" "$VIEW" \
+    "$SAMPLES/scene.wrl" "$base16/streams/late16/hms" "$tmp" >"$tmp/late.log" 2>&1 ||
+    { echo "FAIL: the late scene's window run"; cat "$tmp/late.log" "$tmp/late.err"; exit 1; }
+  grep -q 'stream of 3 characters, on 2 humanoids' "$tmp/late.err" &&
+    [[ $(grep -c "the stream's characters changed: now on 3 humanoids" "$tmp/late.err") -eq 1 ]] ||
+    { echo "FAIL: the late character was not mapped once when it came"; cat "$tmp/late.err"; exit 1; }
 else
   # Part of the test did not run: reported as skipped, not passed (HANIM_REQUIRE_CORPUS=1 fails it).
   echo "window mode: ok, but xdotool not found: the input checks skipped (scripts/deps.sh installs it)"
