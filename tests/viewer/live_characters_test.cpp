@@ -8,8 +8,10 @@
 #include <cstdio>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
+#include "hanim/codec/decoder.hpp"
 #include "hanim/codec/scene.hpp"
 #include "hanim/hanim/motion_file.hpp"
 #include "hanim/stream/client_core.hpp"
@@ -150,6 +152,94 @@ TEST(LiveCharacters, ACharacterDefinedLateIsMappedWhenItsFirstFrameComes) {
   EXPECT_EQ(maps[1].humanoids[0].character, 1);
   EXPECT_TRUE(maps[1].diagnostics.empty());
   EXPECT_EQ(live.count(), 3u);
+}
+
+// A clip of samples/`bvh` without its last joint (a leaf: r_wrist), as a raw stream of one.
+std::vector<std::uint8_t> raw_stream_less_one(const std::string& bvh) {
+  MotionFile m = load_motion(kSamples + bvh);
+  EXPECT_TRUE(m.ok) << bvh;
+  Clip c = m.clip;
+  const std::size_t nj = c.joint_count();
+  c.joint_names.pop_back();
+  c.joint_parents.pop_back();
+  std::vector<Quat> rotations;
+  for (std::size_t f = 0; f < c.frame_count; ++f)
+    rotations.insert(rotations.end(), m.clip.rotations.begin() + std::ptrdiff_t(f * nj),
+                     m.clip.rotations.begin() + std::ptrdiff_t(f * nj + nj - 1));
+  c.rotations = std::move(rotations);
+  c.translations.clear();
+  auto enc = stream::encode_clip(c, *codec::mode_from_name("raw"));
+  EXPECT_TRUE(enc);
+  return enc ? enc->bytes : std::vector<std::uint8_t>{};
+}
+
+// A one-character stream's definition and its data packets' bodies (FORMAT.md 5: what follows
+// the 12-byte block header), by first frame.
+struct Alone {
+  codec::StreamDefinition def;
+  std::vector<std::vector<std::uint8_t>> bodies;
+  std::vector<std::uint16_t> frames;
+};
+Alone alone(const std::vector<std::uint8_t>& bytes) {
+  Alone a;
+  codec::Decoder d;
+  d.push(bytes);
+  d.finish();
+  for (codec::DecodeEvent e; (e = d.next()) != codec::DecodeEvent::NeedInput;)
+    if (e == codec::DecodeEvent::Definition) a.def = *d.definition();
+  for (const auto& p : packets(bytes)) {
+    if (is_definition(p)) continue;
+    a.bodies.emplace_back(p.begin() + 20 + 12, p.end());
+    a.frames.push_back(std::uint16_t(p[20 + 10] | p[20 + 11] << 8));
+  }
+  return a;
+}
+
+// The scene's three characters; from the third data packet on, character 2 (the squat) is
+// redefined under a new id without r_wrist, and its blocks are of that definition.
+TEST(LiveCharacters, ARedefinitionWithOtherJointsMapsAgainWhenItsFramesCome) {
+  const Alone march = alone(raw_stream("march.bvh")), wave = alone(raw_stream("wave.bvh")),
+              squat = alone(raw_stream("squat.bvh")),
+              fewer = alone(raw_stream_less_one("squat.bvh"));
+  ASSERT_EQ(march.bodies.size(), 4u);
+  ASSERT_EQ(fewer.bodies.size(), 4u);
+  std::vector<std::uint8_t> bytes;
+  for (const auto& [c, a] : {std::pair{0, &march}, {1, &wave}, {2, &squat}})
+    ASSERT_EQ(codec::append_character_definition(a->def, std::uint8_t(c), 3, bytes),
+              codec::ErrorCode::Ok);
+  codec::StreamDefinition redefined = fewer.def;
+  redefined.id = 2;
+  for (std::size_t k = 0; k < 4; ++k) {
+    if (k == 2) {
+      ASSERT_EQ(codec::append_character_definition(redefined, 2, 3, bytes), codec::ErrorCode::Ok);
+    }
+    const bool late = k >= 2;
+    const std::vector<codec::SceneBlock> blocks{
+        {0, 1, march.frames[k], march.bodies[k]},
+        {1, 1, wave.frames[k], wave.bodies[k]},
+        {2, std::uint16_t(late ? 2 : 1), late ? fewer.frames[k] : squat.frames[k],
+         late ? fewer.bodies[k] : squat.bodies[k]}};
+    ASSERT_EQ(codec::append_scene_data(k * 30, blocks, bytes), codec::ErrorCode::Ok);
+  }
+  const std::vector<stream::Pose> poses = play(bytes);
+  ASSERT_EQ(poses.size(), 120u);
+  const viewer::LoadedWorld w = sample_scene();
+  viewer::LiveCharacters live;
+  std::vector<std::size_t> mapped_at;
+  for (std::size_t f = 0; f < poses.size(); ++f)
+    if (live.note(poses[f])) {
+      mapped_at.push_back(f);
+      const viewer::HumanoidMap map = live.map(w, "scene.wrl");
+      EXPECT_EQ(map.humanoids.size(), 3u) << "frame " << f;
+      EXPECT_TRUE(map.diagnostics.empty()) << "frame " << f;  // r_wrist then keeps its rest
+      if (f > 0) {
+        EXPECT_EQ(live.changed(), (std::vector<int>{2}));
+      }
+    }
+  ASSERT_EQ(mapped_at, (std::vector<std::size_t>{0, 60}));
+  ASSERT_TRUE(live.joints(2));
+  EXPECT_EQ(live.joints(2)->size(), live.joints(0)->size() - 1);
+  EXPECT_EQ(live.joints(2)->back(), "r_elbow");
 }
 
 // Definitions by hand: the same joints under a new id, then other joints.

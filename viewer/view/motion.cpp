@@ -62,17 +62,9 @@ struct StreamFeed {
         last_frame = std::max(last_frame, pose.frame);
         representation = pose.representation;
         // A character new, or whose joints changed (its definition sent later, or redefined:
-        // FORMAT.md 4.3): the drawing thread maps the humanoids again (take_map). A changed
-        // character's frames start a reception of their own joints.
-        if (live.note(pose)) {
-          ++generation;
-          for (const int c : live.changed()) {
-            if (std::find(changed.begin(), changed.end(), c) == changed.end()) changed.push_back(c);
-            // In place: the drawing thread may hold its address (of()).
-            StreamReception* r = c == 0 ? &reception : others[std::size_t(c)].get();
-            if (r && r->frames() > 0) *r = StreamReception(limits);
-          }
-        }
+        // FORMAT.md 4.3): the drawing thread maps the humanoids again (take_map). Its frames go
+        // on into the same reception, whose recorder matches channels by name.
+        if (live.note(pose)) ++generation;
         stream::RecordStatus r = stream::RecordStatus::Added;
         if (pose.characters.empty()) {
           r = reception.add(pose);
@@ -130,15 +122,13 @@ struct StreamFeed {
     return c == 0 ? &reception : c < others.size() ? others[c].get() : nullptr;
   }
   // The characters received so far on the world's humanoids (LiveCharacters::map), when they
-  // changed since `generation` (0: never mapped), which it then moves on; `changed` gets the
-  // characters new or changed since. Nullopt when nothing changed.
+  // changed since `seen` (0: never mapped), which it then moves on. Nullopt when nothing
+  // changed.
   std::optional<viewer::HumanoidMap> take_map(const Loaded& loaded, std::string_view file,
-                                              std::uint64_t& seen, std::vector<int>& changed_out) {
+                                              std::uint64_t& seen) {
     std::lock_guard<std::mutex> lock(mu);
     if (seen == generation) return std::nullopt;
     seen = generation;
-    changed_out = std::move(changed);
-    changed.clear();
     return live.map(loaded, file);
   }
   net::StreamClient client;
@@ -153,7 +143,6 @@ struct StreamFeed {
   std::uint64_t first_frame = 0, last_frame = 0;  // the stream's timeline received
   viewer::LiveCharacters live;                    // the characters as the frames brought them
   std::uint64_t generation = 0;                   // changes of `live` (note())
-  std::vector<int> changed;                       // characters changed since take_map
   std::string representation;
   StreamClipBuilder builder;  // the drawing thread's
 };
@@ -276,20 +265,15 @@ std::string scene_description(const Options& opt, std::size_t characters, std::s
 // A stream URL's characters, as its frames have brought them (StreamFeed::take_map), on the
 // world's humanoids (hanim/characters.hpp): the primary (the Animator's own clip, feed->builder)
 // and the others. The first time, the first humanoid that plays is the primary; afterwards it
-// stays, and the others are those of the new mapping: one that played before goes on as it was
-// (unless its character's joints changed), a new one starts from its rest pose with its Joint
-// events in `run`'s runtime, if given. Diagnostics printed, once per mapping. False when no
-// humanoid plays, or nothing changed since the last mapping.
+// stays, and the others are those of the new mapping: one that played before goes on as it was,
+// a new one starts from its rest pose with its Joint events in `run`'s runtime, if given.
+// Diagnostics printed, once per mapping. False when no humanoid plays, or nothing changed since the
+// last mapping.
 bool map_stream(const Options& opt, const Loaded& loaded, Animator& a, WorldRun* run) {
   const bool before = a.mapped_generation != 0;
-  std::vector<int> changed;
-  std::optional<viewer::HumanoidMap> map =
-      a.feed->take_map(loaded, opt.world, a.mapped_generation, changed);
+  std::optional<viewer::HumanoidMap> map = a.feed->take_map(loaded, opt.world, a.mapped_generation);
   if (!map) return false;
   report(opt, map->diagnostics);
-  const auto same = [&](int c) {
-    return std::find(changed.begin(), changed.end(), c) == changed.end();
-  };
   std::vector<Animator::Other> others;
   for (viewer::MappedHumanoid& m : map->humanoids) {
     if (!before && &m == &map->humanoids.front()) {
@@ -299,14 +283,11 @@ bool map_stream(const Options& opt, const Loaded& loaded, Animator& a, WorldRun*
       a.feed->builder = StreamClipBuilder(m.skeleton);
       continue;
     }
-    if (before && m.humanoid == a.humanoid && m.character == a.character) {
-      if (!same(a.character)) a.feed->builder = StreamClipBuilder(a.skeleton);  // its new joints
-      continue;
-    }
+    if (before && m.humanoid == a.humanoid && m.character == a.character) continue;
     const auto was = std::find_if(a.others.begin(), a.others.end(), [&](const Animator::Other& o) {
       return o.humanoid == m.humanoid && o.character == m.character;
     });
-    if (was != a.others.end() && same(m.character)) {
+    if (was != a.others.end()) {
       others.push_back(std::move(*was));
       continue;
     }

@@ -447,7 +447,7 @@ void hold_from_start(const CoreStream& s, const stream::Pose& pose, int c,
 // humanoids (hanim-view's map_stream, through the same hanim/characters.hpp): mapped at the first
 // frame, and again when a character first plays or its joints change (its definition sent later
 // or redefined: FORMAT.md 4.3), each humanoid driven from the next tick. A humanoid that played
-// before goes on as it was (its recorded frames, unless its character's joints changed) and the
+// before goes on as it was (its recorded frames: the recorder matches channels by name) and the
 // first humanoid that plays stays `motion`. What the mapping says is kept for the page
 // (CoreStream::mapping), the latest mapping's, so that it is said once per change, not per frame.
 // Nothing changes when no humanoid can play (the frames then do not fit `motion`, which stands
@@ -461,16 +461,11 @@ void map_live(Player& p, const stream::Pose& pose) {
   s.mapping = lines(map.diagnostics);
   if (!s.mapping.empty()) s.mapping.erase(0, 1);  // its first newline
   if (map.humanoids.empty()) return;
-  const std::vector<int>& changed = s.characters.changed();
-  const auto same = [&](int c) {
-    return std::find(changed.begin(), changed.end(), c) == changed.end();
-  };
   // The humanoid `motion` played before, if it still plays the same character; else the first.
   auto primary = map.humanoids.begin();
   for (auto h = map.humanoids.begin(); before && h != map.humanoids.end(); ++h)
     if (h->humanoid == p.humanoid && h->character == p.character) primary = h;
-  const bool kept = before && primary->humanoid == p.humanoid &&
-                    primary->character == p.character && same(p.character);
+  const bool kept = before && primary->humanoid == p.humanoid && primary->character == p.character;
   if (!kept) {
     p.humanoid = primary->humanoid;
     p.character = primary->character;
@@ -486,7 +481,7 @@ void map_live(Player& p, const stream::Pose& pose) {
     const auto was = std::find_if(p.others.begin(), p.others.end(), [&](const Other& o) {
       return o.humanoid == h->humanoid && o.character == h->character;
     });
-    if (was != p.others.end() && same(h->character)) {
+    if (was != p.others.end()) {
       others.push_back(std::move(*was));
       continue;
     }
