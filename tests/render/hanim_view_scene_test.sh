@@ -131,22 +131,8 @@ kill "$serve_pid"; wait "$serve_pid" 2>/dev/null
 # (FORMAT.md 4.3: definitions may be sent mid-stream), served as a stored .hms: the server passes
 # the definition on where it is, and the waver plays from frame 90 (its first block), holding its
 # first frame before, while the others play from the start.
-python3 - "$scene" "$tmp/late.hms" <<'PY'
-import struct, sys
-b = open(sys.argv[1], "rb").read()
-packets, at = [], 0
-while at + 20 <= len(b):
-    n = struct.unpack_from("<I", b, at + 8)[0]
-    packets.append(b[at:at + 20 + n]); at += 20 + n
-late = [p for p in packets if p[5] == 1 and p[20] == 1]
-out, data = b"", 0
-for p in packets:
-    if p in late: continue
-    out += p
-    data += p[5] == 2
-    if p[5] == 2 and data == 3: out += late[0]
-open(sys.argv[2], "wb").write(out)
-PY
+python3 "$(dirname "${BASH_SOURCE[0]}")/../support/late_definition.py" "$scene" "$tmp/late.hms" --after 3 \
+  || { echo "FAIL: late_definition.py"; exit 1; }
 "$HANIM" serve --port 0 "$tmp/late.hms" >"$tmp/serve.out" 2>"$tmp/serve.err" &
 serve_pid=$!
 for _ in $(seq 1 300); do grep -q serving "$tmp/serve.out" 2>/dev/null && break; sleep 0.1; done

@@ -112,22 +112,8 @@ INPUT
   # when it comes, once, and plays on three.
   "$HANIM" pack "$SAMPLES/march.bvh" "$SAMPLES/wave.bvh" "$SAMPLES/squat.bvh" --loop 16 \
     --representation raw -o "$tmp/loop16" --quiet >/dev/null || { echo "FAIL: pack --loop 16"; exit 1; }
-  python3 - "$tmp/loop16/raw.hms" "$tmp/late16.hms" <<'PY'
-import struct, sys
-b = open(sys.argv[1], "rb").read()
-packets, at = [], 0
-while at + 20 <= len(b):
-    n = struct.unpack_from("<I", b, at + 8)[0]
-    packets.append(b[at:at + 20 + n]); at += 20 + n
-late = [p for p in packets if p[5] == 1 and p[20] == 1]
-out, data = b"", 0
-for p in packets:
-    if p in late: continue
-    out += p
-    data += p[5] == 2
-    if p[5] == 2 and data == 12: out += late[0]
-open(sys.argv[2], "wb").write(out)
-PY
+  python3 "$(dirname "${BASH_SOURCE[0]}")/../support/late_definition.py" "$tmp/loop16/raw.hms" "$tmp/late16.hms" --after 12 \
+  || { echo "FAIL: late_definition.py"; exit 1; }
   "$HANIM" serve --port 0 "$tmp/late16.hms" >"$tmp/serve16.out" 2>"$tmp/serve16.err" &
   serve16_pid=$!
   trap 'kill "$serve_pid" "$serve16_pid" 2>/dev/null; rm -rf "$tmp"' EXIT

@@ -15,19 +15,13 @@
 #include "hanim/viewer/motion.hpp"
 #include "hanim/viewer/world.hpp"
 #include "hanim/vrml/parser.hpp"
+#include "sample_streams.hpp"
 
 namespace hanim {
 namespace {
 
-const std::string kSamples = std::string(HANIM_SOURCE_DIR) + "/samples/";
-
-std::vector<std::uint8_t> raw_stream(const std::string& bvh) {
-  MotionFile m = load_motion(kSamples + bvh);
-  EXPECT_TRUE(m.ok) << bvh;
-  auto enc = stream::encode_clip(m.clip, *codec::mode_from_name("raw"));
-  EXPECT_TRUE(enc);
-  return enc ? enc->bytes : std::vector<std::uint8_t>{};
-}
+using test::kSamples;
+using test::raw_stream;
 
 struct Scene {
   std::vector<std::vector<std::uint8_t>> alone;  // character i's stream of one

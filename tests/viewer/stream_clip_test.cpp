@@ -50,7 +50,7 @@ Clip whole_clip(const StreamReception& r, const Skeleton& target) {
   const BvhSkeleton bs = bvh_skeleton_of(target);
   Clip on;
   EXPECT_TRUE(stream::clip_on_skeleton(r.recorder().clip(), bs, on, r.recorder().position_joint(),
-                                    r.recorder().translated_joints()));
+                                       r.recorder().translated_joints()));
   RetargetResult rr = retarget(bs, on, target);
   EXPECT_TRUE(rr.ok);
   return rr.clip;

@@ -37,7 +37,9 @@ import tempfile
 HERE = pathlib.Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 sys.path.insert(0, str(HERE.parent.parent / "render"))
+sys.path.insert(0, str(HERE.parent.parent / "support"))
 import cdp  # noqa: E402
+import late_definition  # noqa: E402  (tests/support/late_definition.py)
 import png_tool  # noqa: E402  (tests/render/png_tool.py)
 from web_player_test import build_player, run, serve_player  # noqa: E402
 
@@ -223,23 +225,10 @@ def write_late_scene(hanim, world, samples, tmp, out):
                 "--representation", "raw", "-o", str(tmp / "late-pack"), "--quiet"], timeout=300)
     if r.returncode != 0:
         fail(f"hanim pack: {r.stderr}")
-    b = (tmp / "late-pack" / "raw.hms").read_bytes()
-    packets, at = [], 0
-    while at + 20 <= len(b):  # FORMAT.md 3: the payload length at offset 8
-        n = int.from_bytes(b[at + 8:at + 12], "little")
-        packets.append(b[at:at + 20 + n])
-        at += 20 + n
-    moved = [p for p in packets if p[5] == 1 and p[20] == 1]
-    if len(moved) != 1:
-        fail(f"the packed scene has {len(moved)} definitions of character 1")
-    data, body = 0, b""
-    for p in packets:
-        if p is moved[0]:
-            continue
-        body += p
-        data += p[5] == 2
-        if p[5] == 2 and data == 3:
-            body += moved[0]
+    try:
+        body = late_definition.move_definition((tmp / "late-pack" / "raw.hms").read_bytes(), 3)
+    except ValueError as e:
+        fail(f"the packed scene: {e}")
     out.write_bytes(body)
 
 
