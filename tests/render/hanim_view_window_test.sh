@@ -109,7 +109,7 @@ INPUT
   # A scene stream URL whose character 1 (the waver) is defined only 12 s into its 16 s, past
   # the client's 10 s lead, so that it arrives (paced) after the window has mapped the others
   # (FORMAT.md 4.3: definitions may be sent mid-stream): the window maps the humanoids again
-  # when it comes, once, and plays on three.
+  # when it comes, once, and plays on three, the --skeleton overlay drawn on all three.
   "$HANIM" pack "$SAMPLES/march.bvh" "$SAMPLES/wave.bvh" "$SAMPLES/squat.bvh" --loop 16 \
     --representation raw -o "$tmp/loop16" --quiet >/dev/null || { echo "FAIL: pack --loop 16"; exit 1; }
   python3 "$(dirname "${BASH_SOURCE[0]}")/../support/late_definition.py" "$tmp/loop16/raw.hms" "$tmp/late16.hms" --after 12 \
@@ -123,7 +123,7 @@ INPUT
   cat >"$tmp/late.sh" <<'LATE'
 set -u
 view=$1 world=$2 url=$3 out=$4
-"$view" "$world" "$url" --size 320x200 --samples 1 --screenshot "$out/late.png" >/dev/null \
+"$view" "$world" "$url" --skeleton --size 320x200 --samples 1 --screenshot "$out/late.png" >/dev/null \
   2>"$out/late.err" &
 pid=$!
 wid=$(timeout 20 xdotool search --sync --onlyvisible --pid "$pid" | head -1)
@@ -138,6 +138,13 @@ LATE
   grep -q 'stream of 3 characters, on 2 humanoids' "$tmp/late.err" &&
     [[ $(grep -c "the stream's characters changed: now on 3 humanoids" "$tmp/late.err") -eq 1 ]] ||
     { echo "FAIL: the late character was not mapped once when it came"; cat "$tmp/late.err"; exit 1; }
+  # The waver stands in the middle (columns 120-199 of 320; the others at about 90 and 230): the
+  # overlay's lines (SkeletonOverlay::line_color, 255 217 26) on it too, not only on the two
+  # humanoids mapped first.
+  waver=$(python3 "$(dirname "${BASH_SOURCE[0]}")/png_tool.py" colour "$tmp/late.png" 255 217 26 40 120 200) ||
+    { echo "FAIL: png_tool.py colour"; exit 1; }
+  (( ${waver%% *} >= 30 )) ||
+    { echo "FAIL: no skeleton drawn on the late character's humanoid ($waver)"; exit 1; }
 else
   # Part of the test did not run: reported as skipped, not passed (HANIM_REQUIRE_CORPUS=1 fails it).
   echo "window mode: ok, but xdotool not found: the input checks skipped (scripts/deps.sh installs it)"

@@ -4,8 +4,9 @@
                             colour, and their mean x (0 0 0 -1 when there are none)
   png_tool.py mask IN OUT   OUT: IN's silhouette, white where IN is not its corner's colour
   png_tool.py diff A B      "N X0 Y0 X1 Y1": the pixels that differ and their bounding box
-  png_tool.py colour IN R G B TOL   "N X Y": the pixels within TOL of colour R G B in every
-                            channel, their count and mean position (X Y -1 when N is 0)
+  png_tool.py colour IN R G B TOL [X0 X1]   "N X Y": the pixels within TOL of colour R G B in
+                            every channel (in columns X0 to X1 - 1, if given), their count and
+                            mean position (X Y -1 when N is 0)
   png_tool.py compare A B [THRESHOLD]   "IOU FRACTION": the IoU of A's and B's silhouettes and
                             the fraction of pixels differing by more than THRESHOLD (default 16)
                             in some channel; exit 2 when their sizes differ
@@ -111,8 +112,9 @@ def main(argv):
         print(len(pts), *box)
     elif argv[1] == "colour":
         want, tol = [int(v) for v in argv[3:6]], int(argv[6])
+        x0, x1 = (int(argv[7]), int(argv[8])) if len(argv) > 8 else (0, len(px[0]))
         pts = [(x, y) for y, row in enumerate(px) for x, p in enumerate(row)
-               if all(abs(p[i] - want[i]) <= tol for i in range(3))]
+               if x0 <= x < x1 and all(abs(p[i] - want[i]) <= tol for i in range(3))]
         n = len(pts)
         print("%d %.1f %.1f" % ((n, sum(x for x, _ in pts) / n, sum(y for _, y in pts) / n)
                                 if n else (0, -1, -1)))

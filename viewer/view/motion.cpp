@@ -310,8 +310,11 @@ bool map_stream(const Options& opt, const Loaded& loaded, Animator& a, WorldRun*
   return !map->humanoids.empty();
 }
 
-void follow_characters(const Options& opt, const Loaded& loaded, Animator& a, WorldRun& run) {
-  if (a.feed && a.mapped_generation != 0) (void)map_stream(opt, loaded, a, &run);
+bool follow_characters(const Options& opt, const Loaded& loaded, Animator& a, WorldRun& run) {
+  if (!a.feed || a.mapped_generation == 0) return false;
+  const std::uint64_t seen = a.mapped_generation;
+  (void)map_stream(opt, loaded, a, &run);  // false also when the new mapping plays no humanoid
+  return a.mapped_generation != seen;
 }
 
 int prepare_motion(const Options& opt, const Loaded& loaded, Animator& a) {

@@ -272,8 +272,8 @@ int prepare_motion(const Options& opt, const Loaded& loaded, Animator& animator)
 // last mapping (a character's definition sent later, or redefined with other joints: FORMAT.md
 // 4.3): a new humanoid starts playing, with its Joint events in `run`; what the mapping says is
 // printed once per change. Once per frame drawn, before update_from_stream(); nothing without a
-// stream URL.
-void follow_characters(const Options& opt, const Loaded& loaded, Animator& animator, WorldRun& run);
+// stream URL. True when the humanoids were mapped again (the skeleton overlay's joints change).
+bool follow_characters(const Options& opt, const Loaded& loaded, Animator& animator, WorldRun& run);
 
 // True when the first humanoid has joints but its subtree draws nothing (its body parts are
 // missing, as for several corpus humanoids whose Inline files are gone upstream): then its

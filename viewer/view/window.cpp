@@ -281,7 +281,13 @@ int run_window(const Options& opt) {
         }
         // A stream URL: frames that arrived since the last drawn frame join the clip. The frame
         // shown now enters the Joints as events of this timestamp.
-        follow_characters(opt, loaded, animator, run);  // a scene's characters changed
+        if (follow_characters(opt, loaded, animator, run)) {
+          // A scene's characters changed: the overlay draws the humanoids that play now.
+          shown = overlay_joints(loaded, animator);
+          joints = skeleton_positions(loaded, shown);
+          overlay.positions = joints;
+          overlay.parents = shown.parents;
+        }
         animator.update_from_stream();
         animator.note_playback(state.clip_time);
         animator.post_all(state.clip_time, run);
