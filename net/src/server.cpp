@@ -1157,10 +1157,37 @@ void StreamServer::Impl::block_route(const RequestParser& p, std::string_view qu
       if (rep.info.id != rep_id) continue;
       const auto& packets = rep.index.packets;
       if (!seq) return send('d', std::span(rep.bytes).subspan(packets[0].offset, packets[0].size));
+      // Block SEQ decodes after the definition route's packet alone (a client's decoder is
+      // fresh per block), so it is preceded by each character's newest definition before it
+      // that the route does not give, in the stream's order (FORMAT.md 14: more characters,
+      // one defined late, one redefined). Not every re-send: a block's size stays bounded.
+      const auto at = [&](const PacketRef& q) {
+        return std::span(rep.bytes).subspan(q.offset, q.size);
+      };
+      std::vector<std::size_t> newest;  // per character: the index of its newest definition
       std::uint64_t n = 0;
-      for (const PacketRef& q : packets) {
-        if (q.definition) continue;
-        if (n++ == *seq) return send('b', std::span(rep.bytes).subspan(q.offset, q.size));
+      for (std::size_t i = 1; i < packets.size(); ++i) {
+        const PacketRef& q = packets[i];
+        if (q.definition) {
+          // Version 5's definition names its character first (4.3); older ones have one.
+          const std::size_t c =
+              q.size > 20 && rep.bytes[q.offset + 4] >= 5 ? rep.bytes[q.offset + 20] : 0;
+          if (newest.size() <= c) newest.resize(c + 1, 0);
+          newest[c] = i;
+          continue;
+        }
+        if (n++ != *seq) continue;
+        std::sort(newest.begin(), newest.end());
+        std::vector<std::uint8_t> out;
+        const auto first = at(packets[0]);
+        for (std::size_t d : newest) {
+          const auto def = at(packets[d]);
+          if (d == 0 || std::equal(def.begin(), def.end(), first.begin(), first.end())) continue;
+          out.insert(out.end(), def.begin(), def.end());
+        }
+        if (out.empty()) return send('b', at(q));
+        out.insert(out.end(), at(q).begin(), at(q).end());
+        return send('b', out);
       }
       return answer(404,
                     "no block " + std::string(parts[3]) + ": the stream has " + std::to_string(n) +

@@ -88,11 +88,9 @@ TEST_F(ServerRespond, ListsManifestAndStreamsTheRepresentation) {
   EXPECT_EQ(late.compare(0, 4, bytes.substr(0, 4)), 0);
 }
 
-// A stored stream that sends a definition after some blocks (FORMAT.md 4.3: a scene whose
-// character 1 is defined after the third data packet) is served with it where it is, and a
-// reader that joins after it (?t=) gets it before its first block: character 1 plays from its
-// definition on, as in the file.
-TEST(ServerStored, ADefinitionSentMidStreamIsPassedOn) {
+// A scene of three characters (march, wave, squat; raw) whose character 1 is defined after the
+// third data packet, written to `path`; `late` its bytes.
+void write_late_definition(std::vector<std::uint8_t>& late, std::string& path) {
   std::vector<std::vector<std::uint8_t>> alone;
   for (const char* f : {"march.bvh", "wave.bvh", "squat.bvh"}) {
     MotionFile m = load_motion(std::string(HANIM_SOURCE_DIR) + "/samples/" + f);
@@ -112,7 +110,7 @@ TEST(ServerStored, ADefinitionSentMidStreamIsPassedOn) {
     packets.emplace_back(b.begin() + std::ptrdiff_t(at), b.begin() + std::ptrdiff_t(at + 20 + n));
     at += 20 + n;
   }
-  std::vector<std::uint8_t> late, moved;
+  std::vector<std::uint8_t> moved;
   for (const auto& p : packets)
     if (p[5] == 1 && p[20] == 1) moved = p;
   ASSERT_FALSE(moved.empty());
@@ -122,12 +120,33 @@ TEST(ServerStored, ADefinitionSentMidStreamIsPassedOn) {
     late.insert(late.end(), p.begin(), p.end());
     if (p[5] == 2 && ++data == 3) late.insert(late.end(), moved.begin(), moved.end());
   }
-  const std::string path = ::testing::TempDir() + "late_definition.hms";
+  path = ::testing::TempDir() + "late_definition.hms";
   FILE* f = std::fopen(path.c_str(), "wb");
   ASSERT_TRUE(f);
   ASSERT_EQ(std::fwrite(late.data(), 1, late.size(), f), late.size());
   std::fclose(f);
+}
 
+// Blocks decoded per character, and the errors.
+void decode_scene(const std::string& bytes, int (&blocks)[3], int& errors) {
+  codec::Decoder d;
+  d.push({reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()});
+  d.finish();
+  for (codec::DecodeEvent e; (e = d.next()) != codec::DecodeEvent::NeedInput;) {
+    if (e == codec::DecodeEvent::Block) ++blocks[d.block().character % 3];
+    if (e == codec::DecodeEvent::Error) ++errors;
+  }
+}
+
+// A stored stream that sends a definition after some blocks (FORMAT.md 4.3: a scene whose
+// character 1 is defined after the third data packet) is served with it where it is, and a
+// reader that joins after it (?t=) gets it before its first block: character 1 plays from its
+// definition on, as in the file.
+TEST(ServerStored, ADefinitionSentMidStreamIsPassedOn) {
+  std::vector<std::uint8_t> late;
+  std::string path;
+  write_late_definition(late, path);
+  if (HasFatalFailure()) return;
   StreamServer server;
   StoredStream s;
   std::string error;
@@ -140,16 +159,7 @@ TEST(ServerStored, ADefinitionSentMidStreamIsPassedOn) {
     const std::size_t at = r.find("\r\n\r\n");
     return dechunk(at == std::string::npos ? "" : r.substr(at + 4));
   };
-  // Blocks decoded per character, and the errors.
-  const auto decode = [](const std::string& bytes, int(&blocks)[3], int& errors) {
-    codec::Decoder d;
-    d.push({reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()});
-    d.finish();
-    for (codec::DecodeEvent e; (e = d.next()) != codec::DecodeEvent::NeedInput;) {
-      if (e == codec::DecodeEvent::Block) ++blocks[d.block().character % 3];
-      if (e == codec::DecodeEvent::Error) ++errors;
-    }
-  };
+  const auto decode = decode_scene;
   const std::string whole = served("/streams/late/hms");
   EXPECT_TRUE(whole == std::string(late.begin(), late.end()));  // every packet, where it was
   int blocks[3] = {0, 0, 0}, errors = 0;
@@ -164,6 +174,38 @@ TEST(ServerStored, ADefinitionSentMidStreamIsPassedOn) {
   EXPECT_EQ(from3[0], 1);
   EXPECT_EQ(from3[1], 1);
   EXPECT_EQ(errors3, 0);
+}
+
+// Block by block (FORMAT.md 14): a client decodes each block after the definition route's packet
+// alone, so a block carries the definitions in force at it that the route does not give (the
+// scene's other characters, the late one from the fourth block on), each once.
+TEST(ServerStored, ABlockCarriesTheDefinitionsInForceAtIt) {
+  std::vector<std::uint8_t> late;
+  std::string path;
+  write_late_definition(late, path);
+  if (HasFatalFailure()) return;
+  StreamServer server;
+  StoredStream s;
+  std::string error;
+  ASSERT_TRUE(load_stored_stream(path, {}, 0, s, error)) << error;
+  s.name = "late";
+  ASSERT_TRUE(server.add(std::move(s)));
+  const auto body = [&](const std::string& target) {
+    const std::string r =
+        server.respond("GET " + target + " HTTP/1.1\r\nHost: a\r\n\r\n", 1u << 22);
+    EXPECT_EQ(r.substr(9, 3), "200") << target;
+    const std::size_t at = r.find("\r\n\r\n");
+    return at == std::string::npos ? "" : r.substr(at + 4);
+  };
+  const std::string def = body("/streams/late/hms/definition");
+  for (int n = 0; n < 4; ++n) {
+    int blocks[3] = {0, 0, 0}, errors = 0;
+    decode_scene(def + body("/streams/late/hms/blocks/" + std::to_string(n)), blocks, errors);
+    EXPECT_EQ(blocks[0], 1) << n;
+    EXPECT_EQ(blocks[1], n == 3 ? 1 : 0) << n;  // defined after the third block
+    EXPECT_EQ(blocks[2], 1) << n;
+    EXPECT_EQ(errors, n == 3 ? 0 : 1) << n;  // missing-character-definition before
+  }
 }
 
 TEST_F(ServerRespond, ServesNothingOutsideItsCatalogue) {
