@@ -22,6 +22,7 @@
 #include <thread>
 #include <vector>
 
+#include "hanim/codec/format.hpp"
 #include "static_files.hpp"
 
 namespace hanim::net {
@@ -523,6 +524,26 @@ void immutable_reply(char kind, std::span<const std::uint8_t> bytes, std::string
       simple_response(200, "application/vnd.hanim.stream",
                       std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()),
                       r.close, head, fields);
+}
+
+// The packets of a definition slice (PacketIndex joins a scene's definitions in a row into one),
+// each with the character it defines (version 5 names it first, FORMAT.md 4.3; older streams
+// have one).
+std::vector<std::pair<std::size_t, std::span<const std::uint8_t>>> definition_packets(
+    std::span<const std::uint8_t> slice) {
+  std::vector<std::pair<std::size_t, std::span<const std::uint8_t>>> out;
+  for (std::size_t at = 0; at + codec::kPacketHeaderBytes <= slice.size();) {
+    const auto h = codec::parse_packet_header(slice.subspan(at));
+    if (!h) break;
+    const std::size_t size = codec::kPacketHeaderBytes + h->payload_length;
+    if (size > slice.size() - at) break;
+    const std::size_t c = h->version >= codec::kSceneFormatVersion && h->payload_length > 0
+                              ? slice[at + codec::kPacketHeaderBytes]
+                              : 0;
+    out.emplace_back(c, slice.subspan(at, size));
+    at += size;
+  }
+  return out;
 }
 
 // SEQ as a path segment: 1-19 decimal digits (no sign, no '+', no spaces). nullopt otherwise.
@@ -1157,35 +1178,35 @@ void StreamServer::Impl::block_route(const RequestParser& p, std::string_view qu
       if (rep.info.id != rep_id) continue;
       const auto& packets = rep.index.packets;
       if (!seq) return send('d', std::span(rep.bytes).subspan(packets[0].offset, packets[0].size));
-      // Block SEQ decodes after the definition route's packet alone (a client's decoder is
+      // Block SEQ decodes after the definition route's packets alone (a client's decoder is
       // fresh per block), so it is preceded by each character's newest definition before it
-      // that the route does not give, in the stream's order (FORMAT.md 14: more characters,
-      // one defined late, one redefined). Not every re-send: a block's size stays bounded.
-      const auto at = [&](const PacketRef& q) {
-        return std::span(rep.bytes).subspan(q.offset, q.size);
-      };
-      std::vector<std::size_t> newest;  // per character: the index of its newest definition
+      // that the route does not give, in the stream's order (FORMAT.md 14: a character defined
+      // late, one redefined). Not every re-send: a block's size stays bounded.
+      using Def = std::span<const std::uint8_t>;
+      const auto at = [&](const PacketRef& q) { return Def(rep.bytes).subspan(q.offset, q.size); };
+      std::vector<Def> route(256);
+      for (const auto& [c, d] : definition_packets(at(packets[0]))) route[c] = d;
+      std::vector<std::pair<std::size_t, Def>> newest(256);  // per character: (order, packet)
+      std::size_t order = 0;
       std::uint64_t n = 0;
       for (std::size_t i = 1; i < packets.size(); ++i) {
         const PacketRef& q = packets[i];
         if (q.definition) {
-          // Version 5's definition names its character first (4.3); older ones have one.
-          const std::size_t c =
-              q.size > 20 && rep.bytes[q.offset + 4] >= 5 ? rep.bytes[q.offset + 20] : 0;
-          if (newest.size() <= c) newest.resize(c + 1, 0);
-          newest[c] = i;
+          for (const auto& [c, d] : definition_packets(at(q))) newest[c] = {++order, d};
           continue;
         }
         if (n++ != *seq) continue;
-        std::sort(newest.begin(), newest.end());
-        std::vector<std::uint8_t> out;
-        const auto first = at(packets[0]);
-        for (std::size_t d : newest) {
-          const auto def = at(packets[d]);
-          if (d == 0 || std::equal(def.begin(), def.end(), first.begin(), first.end())) continue;
-          out.insert(out.end(), def.begin(), def.end());
+        std::vector<std::pair<std::size_t, Def>> sent;
+        for (std::size_t c = 0; c < newest.size(); ++c) {
+          const Def d = newest[c].second;
+          if (!d.empty() && !std::equal(d.begin(), d.end(), route[c].begin(), route[c].end()))
+            sent.push_back(newest[c]);
         }
-        if (out.empty()) return send('b', at(q));
+        if (sent.empty()) return send('b', at(q));
+        std::sort(sent.begin(), sent.end(),
+                  [](const auto& a, const auto& b) { return a.first < b.first; });
+        std::vector<std::uint8_t> out;
+        for (const auto& [o, d] : sent) out.insert(out.end(), d.begin(), d.end());
         out.insert(out.end(), at(q).begin(), at(q).end());
         return send('b', out);
       }

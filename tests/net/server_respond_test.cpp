@@ -12,6 +12,7 @@
 #include "hanim/hanim/motion_file.hpp"
 #include "hanim/net/catalog.hpp"
 #include "hanim/net/server.hpp"
+#include "hanim/stream/client_core.hpp"
 #include "hanim/stream/clip_stream.hpp"
 
 namespace hanim::net {
@@ -89,8 +90,10 @@ TEST_F(ServerRespond, ListsManifestAndStreamsTheRepresentation) {
 }
 
 // A scene of three characters (march, wave, squat; raw) whose character 1 is defined after the
-// third data packet, written to `path`; `late` its bytes.
-void write_late_definition(std::vector<std::uint8_t>& late, std::string& path) {
+// third data packet, written to `path`; `late` its bytes. With `moves` instead: the definitions
+// of characters moves[k] (their first ones taken out) sent after data packet k + 1 (0: none).
+void write_late_definition(std::vector<std::uint8_t>& late, std::string& path,
+                           const std::vector<std::vector<int>>& moves = {{}, {}, {1}}) {
   std::vector<std::vector<std::uint8_t>> alone;
   for (const char* f : {"march.bvh", "wave.bvh", "squat.bvh"}) {
     MotionFile m = load_motion(std::string(HANIM_SOURCE_DIR) + "/samples/" + f);
@@ -110,15 +113,18 @@ void write_late_definition(std::vector<std::uint8_t>& late, std::string& path) {
     packets.emplace_back(b.begin() + std::ptrdiff_t(at), b.begin() + std::ptrdiff_t(at + 20 + n));
     at += 20 + n;
   }
-  std::vector<std::uint8_t> moved;
+  std::vector<std::vector<std::uint8_t>> defs(3);
   for (const auto& p : packets)
-    if (p[5] == 1 && p[20] == 1) moved = p;
-  ASSERT_FALSE(moved.empty());
-  int data = 0;
+    if (p[5] == 1) defs.at(p[20]) = p;
+  std::vector<bool> moved(3, false);
+  for (const auto& m : moves)
+    for (int c : m) moved.at(std::size_t(c)) = true;
+  std::size_t data = 0;
   for (const auto& p : packets) {
-    if (p == moved) continue;
+    if (p[5] == 1 && moved.at(p[20])) continue;
     late.insert(late.end(), p.begin(), p.end());
-    if (p[5] == 2 && ++data == 3) late.insert(late.end(), moved.begin(), moved.end());
+    if (p[5] != 2 || ++data > moves.size()) continue;
+    for (int c : moves[data - 1]) late.insert(late.end(), defs[c].begin(), defs[c].end());
   }
   path = ::testing::TempDir() + "late_definition.hms";
   FILE* f = std::fopen(path.c_str(), "wb");
@@ -206,6 +212,92 @@ TEST(ServerStored, ABlockCarriesTheDefinitionsInForceAtIt) {
     EXPECT_EQ(blocks[2], 1) << n;
     EXPECT_EQ(errors, n == 3 ? 0 : 1) << n;  // missing-character-definition before
   }
+  // Characters 1 and 2 defined after the first block (one slice of two packets), 1 sent again
+  // after the third: from the second block on each holds both definitions, once each.
+  std::vector<std::uint8_t> again;
+  write_late_definition(again, path, {{1, 2}, {}, {1}});
+  if (HasFatalFailure()) return;
+  StoredStream t;
+  ASSERT_TRUE(load_stored_stream(path, {}, 0, t, error)) << error;
+  t.name = "again";
+  ASSERT_TRUE(server.add(std::move(t)));
+  const std::string def2 = body("/streams/again/hms/definition");
+  for (int n = 0; n < 4; ++n) {
+    const std::string b = body("/streams/again/hms/blocks/" + std::to_string(n));
+    int blocks[3] = {0, 0, 0}, errors = 0;
+    decode_scene(def2 + b, blocks, errors);
+    EXPECT_EQ(blocks[0], 1) << n;
+    EXPECT_EQ(blocks[1], n ? 1 : 0) << n;
+    EXPECT_EQ(blocks[2], n ? 1 : 0) << n;
+    EXPECT_EQ(errors, n ? 0 : 2) << n;
+    int definitions = 0;  // packets of type 1 in the block's body
+    for (std::size_t at = 0; at + 20 <= b.size();) {
+      definitions += b[at + 5] == 1;
+      at += 20 + (std::size_t(std::uint8_t(b[at + 8])) | std::size_t(std::uint8_t(b[at + 9])) << 8 |
+                  std::size_t(std::uint8_t(b[at + 10])) << 16 |
+                  std::size_t(std::uint8_t(b[at + 11])) << 24);
+    }
+    EXPECT_EQ(definitions, n ? 2 : 0) << n;
+  }
+}
+
+// The client of block URLs (stream::ClientCore, Blocks::Always) on those blocks, answered by
+// respond(): it takes the definitions a block brings (re-sendable, FORMAT.md 4.3) and plays the
+// scene's character 2 from the first frame and the late character 1 from its definition on.
+TEST(ServerStored, AClientOfBlockUrlsPlaysTheLateCharacter) {
+  std::vector<std::uint8_t> late;
+  std::string path;
+  write_late_definition(late, path);
+  if (HasFatalFailure()) return;
+  StreamServer server;
+  StoredStream s;
+  std::string error;
+  ASSERT_TRUE(load_stored_stream(path, {}, 0, s, error)) << error;
+  s.name = "late";
+  ASSERT_TRUE(server.add(std::move(s)));
+  struct Requests final : stream::Transport {
+    std::vector<stream::TransportRequest> started;
+    void start(const stream::TransportRequest& r) override { started.push_back(r); }
+    void cancel(std::uint64_t) override {}
+  } net;
+  stream::ClientOptions o;
+  o.url = "http://a/streams/late/manifest.json";
+  o.blocks = stream::ClientOptions::Blocks::Always;
+  stream::ClientCore core(o, net);
+  const std::string m =
+      server.respond("GET /streams/late/manifest.json HTTP/1.1\r\nHost: a\r\n\r\n", 1u << 20);
+  ASSERT_TRUE(core.start(0, m.substr(m.find("\r\n\r\n") + 4), error)) << error;
+  std::size_t answered = 0, frames = 0;
+  std::uint64_t first_of_1 = ~std::uint64_t(0);
+  bool all_have_2 = true;
+  for (double now = 0; now < 60 && !core.ended(); now += 0.05) {
+    while (answered < net.started.size()) {
+      const stream::TransportRequest r = net.started[answered++];
+      ASSERT_EQ(r.url.rfind("http://a/streams/late/hms/", 0), 0u) << r.url;
+      const std::string a =
+          server.respond("GET " + r.url.substr(8) + " HTTP/1.1\r\nHost: a\r\n\r\n", 1u << 22);
+      const std::string body = a.substr(a.find("\r\n\r\n") + 4);
+      core.on_headers(r.id, now, {std::stoi(a.substr(9, 3)), 100, 0, {}});
+      core.on_bytes(r.id, now, {reinterpret_cast<const std::uint8_t*>(body.data()), body.size()});
+      core.on_end(r.id, now, {});
+      while (core.pump(now, 64).more) {
+      }
+    }
+    stream::Pose pose;
+    while (core.next_frame(now, pose) == stream::PoseStatus::Ok) {
+      ++frames;
+      bool has2 = false;
+      for (const stream::CharacterPose& c : pose.characters) {
+        if (c.character == 1) first_of_1 = std::min(first_of_1, pose.frame);
+        has2 = has2 || c.character == 2;
+      }
+      all_have_2 = all_have_2 && has2;
+    }
+  }
+  EXPECT_GT(frames, 0u);
+  EXPECT_TRUE(all_have_2);
+  ASSERT_NE(first_of_1, ~std::uint64_t(0)) << "character 1 never played";
+  EXPECT_GT(first_of_1, 0u);  // not before its definition
 }
 
 TEST_F(ServerRespond, ServesNothingOutsideItsCatalogue) {
