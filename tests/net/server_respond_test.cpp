@@ -133,6 +133,18 @@ void write_late_definition(std::vector<std::uint8_t>& late, std::string& path,
   std::fclose(f);
 }
 
+// write_late_definition's stream served by `server` as `name`.
+void serve_late(StreamServer& server, const std::string& name, std::vector<std::uint8_t>& late,
+                const std::vector<std::vector<int>>& moves = {{}, {}, {1}}) {
+  std::string path, error;
+  write_late_definition(late, path, moves);
+  if (::testing::Test::HasFatalFailure()) return;
+  StoredStream s;
+  ASSERT_TRUE(load_stored_stream(path, {}, 0, s, error)) << error;
+  s.name = name;
+  ASSERT_TRUE(server.add(std::move(s)));
+}
+
 // Blocks decoded per character, and the errors.
 void decode_scene(const std::string& bytes, int (&blocks)[3], int& errors) {
   codec::Decoder d;
@@ -149,16 +161,10 @@ void decode_scene(const std::string& bytes, int (&blocks)[3], int& errors) {
 // reader that joins after it (?t=) gets it before its first block: character 1 plays from its
 // definition on, as in the file.
 TEST(ServerStored, ADefinitionSentMidStreamIsPassedOn) {
-  std::vector<std::uint8_t> late;
-  std::string path;
-  write_late_definition(late, path);
-  if (HasFatalFailure()) return;
   StreamServer server;
-  StoredStream s;
-  std::string error;
-  ASSERT_TRUE(load_stored_stream(path, {}, 0, s, error)) << error;
-  s.name = "late";
-  ASSERT_TRUE(server.add(std::move(s)));
+  std::vector<std::uint8_t> late;
+  serve_late(server, "late", late);
+  if (HasFatalFailure()) return;
   const auto served = [&](const std::string& target) {
     const std::string r =
         server.respond("GET " + target + " HTTP/1.1\r\nHost: a\r\n\r\n", 1u << 22);
@@ -186,16 +192,10 @@ TEST(ServerStored, ADefinitionSentMidStreamIsPassedOn) {
 // alone, so a block carries the definitions in force at it that the route does not give (the
 // scene's other characters, the late one from the fourth block on), each once.
 TEST(ServerStored, ABlockCarriesTheDefinitionsInForceAtIt) {
-  std::vector<std::uint8_t> late;
-  std::string path;
-  write_late_definition(late, path);
-  if (HasFatalFailure()) return;
   StreamServer server;
-  StoredStream s;
-  std::string error;
-  ASSERT_TRUE(load_stored_stream(path, {}, 0, s, error)) << error;
-  s.name = "late";
-  ASSERT_TRUE(server.add(std::move(s)));
+  std::vector<std::uint8_t> late;
+  serve_late(server, "late", late);
+  if (HasFatalFailure()) return;
   const auto body = [&](const std::string& target) {
     const std::string r =
         server.respond("GET " + target + " HTTP/1.1\r\nHost: a\r\n\r\n", 1u << 22);
@@ -215,12 +215,8 @@ TEST(ServerStored, ABlockCarriesTheDefinitionsInForceAtIt) {
   // Characters 1 and 2 defined after the first block (one slice of two packets), 1 sent again
   // after the third: from the second block on each holds both definitions, once each.
   std::vector<std::uint8_t> again;
-  write_late_definition(again, path, {{1, 2}, {}, {1}});
+  serve_late(server, "again", again, {{1, 2}, {}, {1}});
   if (HasFatalFailure()) return;
-  StoredStream t;
-  ASSERT_TRUE(load_stored_stream(path, {}, 0, t, error)) << error;
-  t.name = "again";
-  ASSERT_TRUE(server.add(std::move(t)));
   const std::string def2 = body("/streams/again/hms/definition");
   for (int n = 0; n < 4; ++n) {
     const std::string b = body("/streams/again/hms/blocks/" + std::to_string(n));
@@ -245,16 +241,11 @@ TEST(ServerStored, ABlockCarriesTheDefinitionsInForceAtIt) {
 // respond(): it takes the definitions a block brings (re-sendable, FORMAT.md 4.3) and plays the
 // scene's character 2 from the first frame and the late character 1 from its definition on.
 TEST(ServerStored, AClientOfBlockUrlsPlaysTheLateCharacter) {
-  std::vector<std::uint8_t> late;
-  std::string path;
-  write_late_definition(late, path);
-  if (HasFatalFailure()) return;
   StreamServer server;
-  StoredStream s;
+  std::vector<std::uint8_t> late;
+  serve_late(server, "late", late);
+  if (HasFatalFailure()) return;
   std::string error;
-  ASSERT_TRUE(load_stored_stream(path, {}, 0, s, error)) << error;
-  s.name = "late";
-  ASSERT_TRUE(server.add(std::move(s)));
   struct Requests final : stream::Transport {
     std::vector<stream::TransportRequest> started;
     void start(const stream::TransportRequest& r) override { started.push_back(r); }
