@@ -16,22 +16,35 @@
 namespace hanim::codec::detail {
 
 void KeyedScratch::reserve(std::size_t frames) {
-  keys.resize(frames);
+  keys.resize(frames + 8);  // the decoder stores key frames eight at a time
   values.resize(4 * (frames + 3));
   ints.resize(3 * (frames + 4));
   dropped.resize(frames);
 }
 
+namespace {
+
+// 2^(q/4 - 40): a quarter octave times a power of two, exact (what std::ldexp gives: every step
+// is a normal double), built at compile time, so a lookup has no initialisation guard to test.
+constexpr std::array<double, 256> make_steps() {
+  constexpr double kQuarterOctaves[4] = {1.0, 1.189207115002721, 1.4142135623730951,
+                                         1.681792830507429};
+  std::array<double, 256> s{};
+  for (int i = 0; i < 256; ++i) {
+    double p = 1.0;
+    for (int e = (i >> 2) - 40; e < 0; ++e) p *= 0.5;
+    for (int e = (i >> 2) - 40; e > 0; --e) p *= 2.0;
+    s[std::size_t(i)] = kQuarterOctaves[i & 3] * p;
+  }
+  return s;
+}
+constexpr auto kSteps = make_steps();
+static_assert(kSteps[160] == 1.0 && kSteps[3] == 1.681792830507429 / 1099511627776.0);
+
+}  // namespace
+
 double keyed_step(int q) {
-  static const std::array<double, 256> steps = [] {
-    static constexpr double kQuarterOctaves[4] = {1.0, 1.189207115002721, 1.4142135623730951,
-                                                  1.681792830507429};
-    std::array<double, 256> s{};
-    for (int i = 0; i < 256; ++i)
-      s[std::size_t(i)] = std::ldexp(kQuarterOctaves[i & 3], (i >> 2) - 40);
-    return s;
-  }();
-  return steps[std::size_t(q & 255)];
+  return kSteps[std::size_t(q & 255)];
 }
 
 namespace {
@@ -144,6 +157,24 @@ class BitReader {
   std::size_t size_;
   std::size_t last_;  // the last byte an 8-byte load may start at
   std::size_t pos_ = 0;
+};
+
+// A channel header's consecutive fields, at most 57 bits from where the run starts, read from one
+// load: each take() a shift and a mask instead of a load, a clamp and a shift per field. The
+// reader advances past each field as get() would, so the two mix freely.
+class FieldRun {
+ public:
+  explicit FieldRun(BitReader& br) : br_(br), start_(br.pos()), v_(br.peek(br.pos())) {}
+  std::uint64_t take(int bits) {
+    const std::uint64_t v = (v_ >> (br_.pos() - start_)) & low_bits(bits);
+    br_.skip(std::size_t(bits));
+    return v;
+  }
+
+ private:
+  BitReader& br_;
+  std::size_t start_;
+  std::uint64_t v_;
 };
 
 // ---- Quaternions (x, y, z, w): Q4 and mul in keyed.hpp, shared with version 1's decoder.
@@ -692,6 +723,7 @@ void write_segment(std::span<const KeyedChannel> channels, std::span<const Keyed
 // Four floats (GCC and Clang vector extensions: SSE on x86-64, NEON on ARM): one quaternion.
 typedef float F4 __attribute__((vector_size(16)));
 typedef std::int32_t I4 __attribute__((vector_size(16)));
+typedef std::uint16_t U16x8 __attribute__((vector_size(16)));  // eight key frames
 
 inline F4 sqrt4(F4 x) {
 #if defined(__SSE2__)
@@ -1110,16 +1142,16 @@ __attribute__((always_inline)) inline bool decode_segment(std::span<const KeyedC
   for (const KeyedChannel& ch : channels) {
     const bool rotation = ch.rotation;
     const int set = rotation ? 0 : 1;
-    const std::int64_t q = step_base[set] + std::int64_t(br.get(step_width[set]));
+    // The step, the key count and the key frames' layout: at most 15 + 15 + 1 + 4 bits.
+    FieldRun head(br);
+    const std::int64_t q = step_base[set] + std::int64_t(head.take(step_width[set]));
     if (q > 255 || (rotation && (q < kMinRotationStep || q > kMaxRotationStep))) return false;
-    const std::size_t K = std::size_t(br.get(count_width)) + 1;
+    const std::size_t K = std::size_t(head.take(count_width)) + 1;
     if (K > F) return false;
     t[0] = 0;
-    bool order2 = false;
     if (K >= 2) {
-      t[K - 1] = static_cast<std::uint16_t>(F - 1);
       if (K >= 3) {
-        if (v4 && br.get(1) != 0) {
+        if (v4 && head.take(1) != 0) {
           // A bitmap of frames 1..F-2 (version 4), read 56 bits at a time, a key per set bit.
           if (br.pos() + (F - 2) > br.bits()) return false;
           std::size_t k = 1, pos = br.pos();
@@ -1134,42 +1166,60 @@ __attribute__((always_inline)) inline bool decode_segment(std::span<const KeyedC
           if (k + 1 != K) return false;
           br.skip(F - 2);
         } else {
-          const int g = int(br.get(kGapWidthBits));
+          const int g = int(head.take(kGapWidthBits));
           // Gap fields past the end make a bad block, whatever follows.
           if (br.pos() + (K - 2) * std::size_t(g) > br.bits()) return false;
-          const std::uint64_t mg = low_bits(g);
-          // Several gaps per load (g <= 15 bits: at least 3 in 56 bits).
-          const std::size_t per = g > 0 ? std::size_t(56 / g) : 56;
-          std::size_t at = 0, pos = br.pos();
-          for (std::size_t k = 1; k + 1 < K; pos += per * std::size_t(g)) {
-            std::uint64_t v = br.peek_inside(pos);
-            const std::size_t end = std::min(K - 1, k + per);
-            for (; k + 2 <= end; k += 2, v >>= 2 * g) {  // two at a time: half the loop tests
-              at += std::size_t(v & mg) + 1;
-              t[k] = static_cast<std::uint16_t>(at);
-              at += std::size_t((v >> g) & mg) + 1;
-              t[k + 1] = static_cast<std::uint16_t>(at);
+          if (g == 0) {
+            // Every gap 1 (keys on consecutive frames: most channels at fine tolerances): key k
+            // at frame k, eight per store (keys has room past K - 1; t[K - 1] is set below).
+            U16x8 v = {0, 1, 2, 3, 4, 5, 6, 7};
+            for (std::size_t k = 0; k + 1 < K; k += 8, v += 8) std::memcpy(t + k, &v, sizeof v);
+          } else {
+            const std::uint64_t mg = low_bits(g);
+            // Several gaps per load (g <= 15 bits: at least 3 in 56 bits).
+            const std::size_t per = std::size_t(56 / g);
+            std::size_t at = 0, pos = br.pos();
+            for (std::size_t k = 1; k + 1 < K; pos += per * std::size_t(g)) {
+              std::uint64_t v = br.peek_inside(pos);
+              const std::size_t end = std::min(K - 1, k + per);
+              for (; k + 2 <= end; k += 2, v >>= 2 * g) {  // two at a time: half the loop tests
+                at += std::size_t(v & mg) + 1;
+                t[k] = static_cast<std::uint16_t>(at);
+                at += std::size_t((v >> g) & mg) + 1;
+                t[k + 1] = static_cast<std::uint16_t>(at);
+              }
+              if (k < end) {
+                at += std::size_t(v & mg) + 1;
+                t[k++] = static_cast<std::uint16_t>(at);
+              }
             }
-            if (k < end) {
-              at += std::size_t(v & mg) + 1;
-              t[k++] = static_cast<std::uint16_t>(at);
-            }
+            br.skip((K - 2) * std::size_t(g));
+            if (at >= F - 1) return false;  // gaps of at least 1: increasing while below F - 1
           }
-          br.skip((K - 2) * std::size_t(g));
-          if (at >= F - 1) return false;  // gaps of at least 1: increasing while below F - 1
         }
-        order2 = br.get(1) != 0;
       }
+      t[K - 1] = static_cast<std::uint16_t>(F - 1);
     }
-    const double s = keyed_step(int(q));
+    const double s = kSteps[std::size_t(q)];
     std::int64_t first[3];
     int index = 3;
+    bool order2 = false, indices = false;
     if (rotation) {
-      index = int(br.get(2));
-      const int w0 = first_width(int(q)) - (v4 ? int(br.get(kFirstCutBits)) : 0);
+      // The order, key 0's dropped component, its width's cut and first field: at most 1 + 2 +
+      // 3 + 28 bits (q >= kMinRotationStep: key 0's fields are at most 28 bits wide); then its
+      // other two fields and the flag of coded dropped components: at most 28 + 28 + 1 bits.
+      FieldRun a(br);
+      order2 = K >= 3 && a.take(1) != 0;
+      index = int(a.take(2));
+      const int w0 = first_width(int(q)) - (v4 ? int(a.take(kFirstCutBits)) : 0);
       if (w0 < 0) return false;
-      for (int c = 0; c < 3; ++c) first[c] = unzigzag(br.get(w0));
+      first[0] = unzigzag(a.take(w0));
+      FieldRun b(br);
+      first[1] = unzigzag(b.take(w0));
+      first[2] = unzigzag(b.take(w0));
+      indices = K >= 2 && b.take(1) != 0;
     } else {
+      order2 = K >= 3 && br.get(1) != 0;
       int w0[3];
       for (int c = 0; c < 3; ++c) w0[c] = int(br.get(kWidthBits));
       for (int c = 0; c < 3; ++c) first[c] = unzigzag(br.get(w0[c]));
@@ -1178,21 +1228,21 @@ __attribute__((always_inline)) inline bool decode_segment(std::span<const KeyedC
     const Q4 q0 = rotation ? smallest_three(index, first, s) : Q4{0, 0, 0, 1};
     // Key integers in 32 bits (all are within +-2^30), one array per component.
     for (int c = 0; c < 3; ++c) n[c][0] = rotation ? 0 : std::int32_t(first[c]);
-    bool relative_indices = false;
+    const bool relative_indices = indices;
     if (K >= 2) {
-      const bool indices = rotation && br.get(1) != 0;
-      relative_indices = indices;
       if (indices)
         for (std::size_t k = 1; k < K; ++k) dropped[k] = std::uint8_t(br.get(2));
+      // The residual widths and the exceptions' flag and width: at most 3 x 7 + 1 + 5 bits.
+      FieldRun r(br);
       int w[3];
       if (v4) {
-        for (int c = 0; c < 3; ++c) w[c] = width_base[set] + int(br.get(width_spread[set]));
+        for (int c = 0; c < 3; ++c) w[c] = width_base[set] + int(r.take(width_spread[set]));
         if (std::max({w[0], w[1], w[2]}) > kMaxWidth) return false;
       } else {
-        for (int c = 0; c < 3; ++c) w[c] = int(br.get(kWidthBits));
+        for (int c = 0; c < 3; ++c) w[c] = int(r.take(kWidthBits));
       }
-      const bool exceptions = br.get(1) != 0;
-      const int ew = exceptions ? int(br.get(kWidthBits)) : 0;
+      const bool exceptions = r.take(1) != 0;
+      const int ew = exceptions ? int(r.take(kWidthBits)) : 0;
       const std::size_t stride = std::size_t(w[0] + w[1] + w[2]);
       // The residuals are (K - 1) x stride bits; refuse a segment too short for them before
       // decoding, so a truncated or damaged block costs no work.

@@ -271,6 +271,14 @@ TEST(codec_Keyed, SetTolerancesChecksItsInput) {
 
 }  // namespace
 
+// The steps are a table built at compile time (powers of two by repeated halving and doubling):
+// each must be the 2^(q/4 - 40) that std::ldexp gives, which the goldens were decoded with.
+TEST(codec_Keyed, StepsAreTwoToTheQuarterIndexLessForty) {
+  const double quarter_octaves[4] = {1.0, 1.189207115002721, 1.4142135623730951, 1.681792830507429};
+  for (int q = 0; q < 256; ++q)
+    EXPECT_EQ(detail::keyed_step(q), std::ldexp(quarter_octaves[q & 3], (q >> 2) - 40)) << q;
+}
+
 // decode_keyed_segment() runs an AVX2 + BMI2 build of the decoder where the processor has them;
 // it must compute the same floats as the baseline build (no FMA, same operations), or streams
 // would decode differently from one machine to the next. Whole segments and cut ones (bad
