@@ -781,10 +781,13 @@ inline F4 slope(const std::uint16_t* t, const float* y, std::size_t k, std::size
 // themselves; frames between keys (most blocks at fine tolerances have few: keys are dense) are
 // interpolated and, for rotations (`normalise`), divided by their length; a quaternion that
 // interpolates to (nearly) zero takes its segment's first key. Slopes are computed only for
-// segments that have frames between their keys.
+// segments that have frames between their keys. Kc: the keys at frames below count (all but in
+// a padded last block); run >= 1: keys 0..run-1 are at frames 0..run-1 (the caller knows it from
+// the key frames' layout).
 template <bool normalise, class Emit>
 __attribute__((always_inline)) inline void hermite_frames(const std::uint16_t* t, const float* y,
-                                                          std::size_t K, std::size_t count,
+                                                          std::size_t K, std::size_t Kc,
+                                                          std::size_t run, std::size_t count,
                                                           Emit&& emit) {
   if (K == 1) {  // a constant channel: its value at every frame, four frames per loop test
     const F4 y0 = load4(y);
@@ -794,15 +797,19 @@ __attribute__((always_inline)) inline void hermite_frames(const std::uint16_t* t
     for (; f < count; ++f) emit(f, y0);
     return;
   }
-  // Kc: the keys at frames below count (all but in a padded last block), so the loop over the
-  // segments that start below count needs no test of count per key; f0 is carried, not
-  // reloaded (most segments at fine tolerances are one frame long: a load and a store).
-  std::size_t Kc = K;
-  if (t[K - 1] >= count)
-    for (Kc = 0; t[Kc] < count;) ++Kc;
+  // The loop over the segments that start below count (Kc) needs no test of count per key; f0 is
+  // carried, not reloaded (most segments at fine tolerances are one frame long: a load and a
+  // store).
   const std::size_t segments = std::min(Kc, K - 1);
-  std::size_t f0 = t[0];
-  for (std::size_t k = 0; k < segments; ++k) {
+  // The leading run of keys on consecutive frames (most channels at fine tolerances are one run):
+  // each key's value stored, four per loop test, without reading the key frames.
+  std::size_t k = 0;
+  const std::size_t r = std::min(run - 1, segments);
+  for (; k + 4 <= r; k += 4)
+    for (std::size_t j = 0; j < 4; ++j) emit(k + j, load4(y + 4 * (k + j)));
+  for (; k < r; ++k) emit(k, load4(y + 4 * k));
+  std::size_t f0 = t[k];
+  for (; k < segments; ++k) {
     // Runs of one-frame segments (keys on consecutive frames): each key's value, stored. The key
     // frames strictly increase, so keys k..k+4 are consecutive exactly when t[k+4] = t[k] + 4:
     // four keys stored with one test.
@@ -1149,6 +1156,7 @@ __attribute__((always_inline)) inline bool decode_segment(std::span<const KeyedC
     const std::size_t K = std::size_t(head.take(count_width)) + 1;
     if (K > F) return false;
     t[0] = 0;
+    std::size_t run = 1;  // keys 0..run-1 at frames 0..run-1 (for hermite_frames)
     if (K >= 2) {
       if (K >= 3) {
         if (v4 && head.take(1) != 0) {
@@ -1158,6 +1166,7 @@ __attribute__((always_inline)) inline bool decode_segment(std::span<const KeyedC
           for (std::size_t f = 1; f + 1 < F; f += 56, pos += 56) {
             std::uint64_t m =
                 br.peek_inside(pos) & low_bits(int(std::min<std::size_t>(56, F - 1 - f)));
+            if (f == 1) run = 1 + std::size_t(std::countr_one(m));  // frames 1, 2, ... set
             // More keys than the count: refused (one test per 56 frames, not one per key).
             if (k + std::size_t(std::popcount(m)) >= K) return false;
             for (; m != 0; m &= m - 1)
@@ -1174,6 +1183,7 @@ __attribute__((always_inline)) inline bool decode_segment(std::span<const KeyedC
             // at frame k, eight per store (keys has room past K - 1; t[K - 1] is set below).
             U16x8 v = {0, 1, 2, 3, 4, 5, 6, 7};
             for (std::size_t k = 0; k + 1 < K; k += 8, v += 8) std::memcpy(t + k, &v, sizeof v);
+            run = K - 1;
           } else {
             const std::uint64_t mg = low_bits(g);
             // Several gaps per load (g <= 15 bits: at least 3 in 56 bits).
@@ -1199,6 +1209,7 @@ __attribute__((always_inline)) inline bool decode_segment(std::span<const KeyedC
         }
       }
       t[K - 1] = static_cast<std::uint16_t>(F - 1);
+      if (K == F) run = K;  // a key at every frame
     }
     const double s = kSteps[std::size_t(q)];
     std::int64_t first[3];
@@ -1256,12 +1267,12 @@ __attribute__((always_inline)) inline bool decode_segment(std::span<const KeyedC
 
     // Key values: only those the curve reads at frames 0..frames_out-1 (a padded last block
     // stops early): the keys up to the first at or after frames_out, and one more for its slope.
-    std::size_t Ku = K;
-    if (frames_out < F) {
-      std::size_t kk = 0;
-      while (kk < K && t[kk] < frames_out) ++kk;
-      Ku = std::min(K, kk + 2);
-    }
+    // Kc: the keys at frames below frames_out (all K but in a padded last block), searched
+    // after the leading run (keys k < run are at frame k).
+    std::size_t Kc = K;
+    if (t[K - 1] >= frames_out)
+      for (Kc = std::min(run, frames_out); t[Kc] < frames_out;) ++Kc;
+    const std::size_t Ku = std::min(K, Kc + 2);
     if (rotation) {
       const float ax = float(q0.x), ay = float(q0.y), az = float(q0.z), aw = float(q0.w);
       F4 prev = {ax, ay, az, aw};
@@ -1364,15 +1375,15 @@ __attribute__((always_inline)) inline bool decode_segment(std::span<const KeyedC
     }
     float* base = out + ch.value_offset;
     if (!rotation) {
-      hermite_frames<false>(t, y, K, frames_out, [&](std::size_t f, F4 v) {
+      hermite_frames<false>(t, y, K, Kc, run, frames_out, [&](std::size_t f, F4 v) {
         float* o = base + f * vpf;
         o[0] = v[0], o[1] = v[1], o[2] = v[2];
       });
     } else if (quaternions) {
-      hermite_frames<true>(t, y, K, frames_out,
+      hermite_frames<true>(t, y, K, Kc, run, frames_out,
                            [&](std::size_t f, F4 v) { store4(base + f * vpf, v); });
     } else {
-      hermite_frames<true>(t, y, K, frames_out, [&](std::size_t f, F4 v) {
+      hermite_frames<true>(t, y, K, Kc, run, frames_out, [&](std::size_t f, F4 v) {
         const AxisAngle r = from_quaternion({v[0], v[1], v[2], v[3]});
         float* o = base + f * vpf;
         o[0] = r.x, o[1] = r.y, o[2] = r.z, o[3] = r.angle;
