@@ -800,7 +800,11 @@ __attribute__((always_inline)) inline void hermite_frames(const std::uint16_t* t
   // The loop over the segments that start below count (Kc) needs no test of count per key; f0 is
   // carried, not reloaded (most segments at fine tolerances are one frame long: a load and a
   // store).
-  const std::size_t segments = std::min(Kc, K - 1);
+  std::size_t segments = std::min(Kc, K - 1);
+  // A padded block whose last frame below count is a key: that key's segment has nothing below
+  // count to interpolate (and the keys after it may not have been computed): the key alone, last.
+  const bool last_alone = Kc < K && std::size_t(t[Kc - 1]) + 1 == count;
+  segments -= last_alone;
   // The leading run of keys on consecutive frames (most channels at fine tolerances are one run):
   // each key's value stored, four per loop test, without reading the key frames.
   std::size_t k = 0;
@@ -841,6 +845,7 @@ __attribute__((always_inline)) inline void hermite_frames(const std::uint16_t* t
     f0 = f1;
   }
   if (Kc == K) emit(std::size_t(t[K - 1]), load4(y + 4 * (K - 1)));
+  if (last_alone) emit(std::size_t(t[Kc - 1]), load4(y + 4 * (Kc - 1)));
 }
 
 // The residual fields of keys 1..K-1 (FORMAT.md 6.2.3 step 4), starting at bit `pos` (the
@@ -1272,7 +1277,9 @@ __attribute__((always_inline)) inline bool decode_segment(std::span<const KeyedC
     std::size_t Kc = K;
     if (t[K - 1] >= frames_out)
       for (Kc = std::min(run, frames_out); t[Kc] < frames_out;) ++Kc;
-    const std::size_t Ku = std::min(K, Kc + 2);
+    // When the frames below frames_out are all keys, one run (keys 0..Kc-1 at frames 0..Kc-1: a
+    // padded block of keys at every real frame), nothing is interpolated: only those keys.
+    const std::size_t Ku = run >= Kc && Kc == frames_out ? Kc : std::min(K, Kc + 2);
     if (rotation) {
       const float ax = float(q0.x), ay = float(q0.y), az = float(q0.z), aw = float(q0.w);
       F4 prev = {ax, ay, az, aw};
