@@ -1013,18 +1013,14 @@ __attribute__((target("avx2,bmi,bmi2"), noinline)) void decode_residuals_lanes(
 // so |n_k - n_0| <= k 2^(W-1) (order 1) or k (k + 1) / 2 2^(W-1) (order 2); with K <= 4096 and
 // W <= 31 the bound fits 64 bits. Most channels' fields are a few bits wide: the check was a
 // sixth of a key's work.
-// kLanes: decode_residuals_lanes() where it applies (the AVX2 build).
+// kLanes: decode_residuals_lanes() where it applies (the AVX2 build). n0: the largest |n[c][0]|
+// (the caller's: 0 for a rotation, whose key integers are relative to key 0).
 template <bool kLanes>
-__attribute__((always_inline)) inline bool decode_residuals_any(const BitReader& br, std::size_t K,
-                                                                const int w[3], int ew,
-                                                                std::size_t& epos,
-                                                                std::int32_t* const n[3],
-                                                                bool order2, bool exceptions) {
+__attribute__((always_inline)) inline bool decode_residuals_any(
+    const BitReader& br, std::size_t K, const int w[3], int ew, std::size_t& epos,
+    std::int32_t* const n[3], bool order2, bool exceptions, std::uint64_t n0) {
   const int wmax = std::max({w[0], w[1], w[2], exceptions ? ew : 0});
   const std::uint64_t half = wmax > 0 ? std::uint64_t(1) << (wmax - 1) : 0;
-  const std::uint64_t n0 =
-      std::max({std::abs(std::int64_t(n[0][0])), std::abs(std::int64_t(n[1][0])),
-                std::abs(std::int64_t(n[2][0]))});
   const std::uint64_t steps = order2 ? std::uint64_t(K - 1) * K / 2 : std::uint64_t(K - 1);
   if (n0 + steps * half <= std::uint64_t(kMaxInt)) {
 #ifdef HANIM_KEYED_LANES
@@ -1264,7 +1260,10 @@ __attribute__((always_inline)) inline bool decode_segment(std::span<const KeyedC
       // decoding, so a truncated or damaged block costs no work.
       if (br.pos() + (K - 1) * stride > br.bits()) return false;
       std::size_t epos = br.pos() + (K - 1) * stride;  // exceptions follow the fields
-      const bool in_range = decode_residuals_any<kLanes>(br, K, w, ew, epos, n, order2, exceptions);
+      const std::uint64_t n0 =
+          rotation ? 0 : std::max({std::abs(first[0]), std::abs(first[1]), std::abs(first[2])});
+      const bool in_range =
+          decode_residuals_any<kLanes>(br, K, w, ew, epos, n, order2, exceptions, n0);
       if (!in_range) return false;
       br.skip(epos - br.pos());
     }
