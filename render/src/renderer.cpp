@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <unordered_map>
+#include <utility>
 
 #include "gl_loader.hpp"
 #include "shaders.hpp"
@@ -106,6 +108,8 @@ struct Renderer::Impl {
   World meta;  // the uploaded world without vertex data (meshes keep bounds and kind)
   std::vector<GpuMesh> meshes;
   std::vector<std::uint32_t> mesh_revisions;  // per mesh: the World::mesh_revisions uploaded
+  std::vector<std::uint64_t> mesh_ids;        // per mesh: the World::mesh_ids uploaded (0 none)
+  UploadStats upload_stats;
   std::vector<GpuTexture> textures;
   std::vector<Mat4> transforms;               // scratch, per frame
   std::vector<int> lod_levels;                // scratch, per frame: choose_lod_levels
@@ -132,13 +136,16 @@ struct Renderer::Impl {
     if (line_program) gl.DeleteProgram(line_program);
   }
 
+  void free_mesh(GpuMesh& m) {
+    if (m.vao) gl.DeleteVertexArrays(1, &m.vao);
+    if (m.vbo) gl.DeleteBuffers(1, &m.vbo);
+    if (m.ibo) gl.DeleteBuffers(1, &m.ibo);
+    if (m.glyph_atlas) gl.DeleteTextures(1, &m.glyph_atlas);
+    m = GpuMesh{};
+  }
+
   void free_world() {
-    for (GpuMesh& m : meshes) {
-      gl.DeleteVertexArrays(1, &m.vao);
-      gl.DeleteBuffers(1, &m.vbo);
-      gl.DeleteBuffers(1, &m.ibo);
-      if (m.glyph_atlas) gl.DeleteTextures(1, &m.glyph_atlas);
-    }
+    for (GpuMesh& m : meshes) free_mesh(m);
     for (GpuTexture& t : textures) gl.DeleteTextures(1, &t.id);
     meshes.clear();
     textures.clear();
@@ -606,6 +613,20 @@ struct Renderer::Impl {
   }
 
   Status upload(const World& world) {
+    // Meshes of the upload before whose identity (World::mesh_ids) the new world has: kept.
+    std::vector<GpuMesh> before;
+    std::vector<MeshData> before_meta;
+    std::unordered_map<std::uint64_t, std::size_t> by_id;
+    std::swap(before, meshes);
+    before_meta.reserve(before.size());
+    for (std::size_t i = 0; i < before.size(); ++i) {
+      before_meta.push_back({});
+      before_meta.back().primitive =
+          i < meta.meshes.size() ? meta.meshes[i].primitive : Primitive::Triangles;
+      before_meta.back().bounds = i < meta.meshes.size() ? meta.meshes[i].bounds : Bounds{};
+      if (i < mesh_ids.size() && mesh_ids[i] != 0 && !before[i].skinned)
+        by_id.emplace(mesh_ids[i], i);
+    }
     free_world();
     meta = World();
     meta.nodes = world.nodes;
@@ -627,11 +648,24 @@ struct Renderer::Impl {
     std::vector<const SkinData*> mesh_skin(world.meshes.size(), nullptr);
     for (const ShapeData& s : world.shapes)
       if (s.skin >= 0) mesh_skin[s.mesh] = &world.skins[s.skin];
+    mesh_ids.assign(world.meshes.size(), 0);
+    upload_stats = {};
     for (std::size_t i = 0; i < world.meshes.size(); ++i) {
+      const std::uint64_t id = i < world.mesh_ids.size() ? world.mesh_ids[i] : 0;
+      mesh_ids[i] = id;
+      if (const auto it = id && !mesh_skin[i] ? by_id.find(id) : by_id.end(); it != by_id.end()) {
+        meta.meshes[i] = std::move(before_meta[it->second]);
+        meshes.push_back(std::exchange(before[it->second], GpuMesh{}));
+        by_id.erase(it);
+        ++upload_stats.meshes_kept;
+        continue;
+      }
       meta.meshes[i].primitive = world.meshes[i].primitive;
       meta.meshes[i].bounds = world.meshes[i].bounds;
       meshes.push_back(upload_mesh(world.meshes[i], mesh_skin[i]));
+      ++upload_stats.meshes_uploaded;
     }
+    for (GpuMesh& g : before) free_mesh(g);
     mesh_revisions.assign(world.meshes.size(), 0);
     for (std::size_t i = 0; i < world.meshes.size() && i < world.mesh_revisions.size(); ++i)
       mesh_revisions[i] = world.mesh_revisions[i];
@@ -653,11 +687,9 @@ struct Renderer::Impl {
     for (const ShapeData& s : meta.shapes)
       if (s.mesh == static_cast<int>(i) && s.skin >= 0) skin = &meta.skins[s.skin];
     GpuMesh& g = meshes[i];
-    gl.DeleteVertexArrays(1, &g.vao);
-    gl.DeleteBuffers(1, &g.vbo);
-    gl.DeleteBuffers(1, &g.ibo);
-    if (g.glyph_atlas) gl.DeleteTextures(1, &g.glyph_atlas);
+    free_mesh(g);
     g = upload_mesh(m, skin);
+    if (i < mesh_ids.size()) mesh_ids[i] = 0;  // whose data: update_state says
     meta.meshes[i].primitive = m.primitive;
     meta.meshes[i].bounds = m.bounds;
     if (GLenum e = gl.GetError(); e != GL_NO_ERROR)
@@ -1048,6 +1080,11 @@ Status Renderer::prepare(int samples, int width, int height) {
   std::swap(saved_meta, r.meta);
   std::swap(saved_meshes, r.meshes);
   std::swap(saved_textures, r.textures);
+  std::vector<std::uint32_t> saved_revisions;
+  std::vector<std::uint64_t> saved_ids;
+  std::swap(saved_revisions, r.mesh_revisions);
+  std::swap(saved_ids, r.mesh_ids);
+  const UploadStats saved_stats = r.upload_stats;
   Status st = r.upload(tiny);
   if (st) {
     DrawParams p;
@@ -1061,6 +1098,9 @@ Status Renderer::prepare(int samples, int width, int height) {
   std::swap(saved_meta, r.meta);
   std::swap(saved_meshes, r.meshes);
   std::swap(saved_textures, r.textures);
+  std::swap(saved_revisions, r.mesh_revisions);
+  std::swap(saved_ids, r.mesh_ids);
+  r.upload_stats = saved_stats;
   r.uploaded = saved_uploaded;
   return st;
 }
@@ -1086,6 +1126,9 @@ const RendererInfo& Renderer::info() const {
 }
 Status Renderer::upload(const World& world) {
   return impl_->upload(world);
+}
+UploadStats Renderer::upload_stats() const {
+  return impl_->upload_stats;
 }
 Status Renderer::update_state(const World& world) {
   Impl& i = *impl_;
@@ -1119,6 +1162,7 @@ Status Renderer::update_state(const World& world) {
     if (world.mesh_revisions[m] != i.mesh_revisions[m]) {
       if (Status s = i.replace_mesh(m, world.meshes[m]); !s) return s;
       i.mesh_revisions[m] = world.mesh_revisions[m];
+      if (m < world.mesh_ids.size() && m < i.mesh_ids.size()) i.mesh_ids[m] = world.mesh_ids[m];
     }
   return {};
 }

@@ -14,6 +14,7 @@
 #include <system_error>
 #include <thread>
 #include <tuple>
+#include <unordered_map>
 #include <unordered_set>
 
 #include "hanim/hanim/skeleton.hpp"
@@ -23,6 +24,7 @@
 #include "hanim/vrml/instance.hpp"
 #include "hanim/vrml/node_table.hpp"
 #include "vrml_values.hpp"
+#include "world_reuse.hpp"
 
 namespace hanim::render {
 
@@ -218,6 +220,18 @@ class Builder {
     finish_skins();
     w_.mesh_sources.resize(w_.meshes.size());
     w_.mesh_revisions.assign(w_.meshes.size(), 0);
+    w_.mesh_ids.resize(w_.meshes.size());
+    reused_from_.resize(w_.meshes.size(), -1);
+    for (std::size_t i = 0; i < w_.meshes.size(); ++i) {
+      const int from = reused_from_[i];
+      if (from < 0) {
+        w_.mesh_ids[i] = new_mesh_id();
+        continue;
+      }
+      const auto o = static_cast<std::size_t>(from);
+      w_.mesh_ids[i] = previous_->mesh_ids[o];
+      if (o < previous_->mesh_revisions.size()) w_.mesh_revisions[i] = previous_->mesh_revisions[o];
+    }
     if (overflow_)
       return error(ErrorCode::TooManyNodes, "the world expands to more than " +
                                                 std::to_string(opt_.max_nodes) +
@@ -273,6 +287,67 @@ class Builder {
   };
   std::unordered_set<FieldKey, FieldKeyHash> recorded_;  // World::node_fields already there
   bool keep_points_ = false;                             // rebuild(): the mesh was a skinned one
+  // run_reusing(): the World built before, and its face and line set meshes that may be taken
+  // (drawn by some unskinned shape, so not empty when built; with an identity) per geometry.
+  const World* previous_ = nullptr;
+  std::unordered_map<const Node*, std::vector<int>> previous_meshes_;
+  std::vector<bool> previous_taken_;  // per mesh of previous_: taken by a mesh of w_ already
+  std::unordered_map<const Node*, std::vector<std::size_t>> previous_warnings_;  // by node
+  std::vector<bool> previous_warning_taken_;
+  std::vector<int> reused_from_;  // per mesh of w_: the mesh of previous_ it is, -1 none
+
+  // The mesh of previous_ that mesh `index` of w_ (a face or line set, its MeshSource complete:
+  // the walk is over) would be built equal to: the same geometry node in the same expansion,
+  // the same property nodes (Coordinate, Normal, Color, TextureCoordinate) in theirs and the
+  // same texture-coordinate need. Its build then read the same values (the scene's, and the
+  // node fields the running world gave, which have not changed since without a structure
+  // change), so it was not empty either; a running world has kept it current since. -1: none.
+  int reuse_of(int index) {
+    if (!previous_ || live_ || index < 0 || skin_of_mesh_.contains(index) ||
+        static_cast<std::size_t>(index) >= w_.mesh_sources.size())
+      return -1;
+    const MeshSource& s = w_.mesh_sources[static_cast<std::size_t>(index)];
+    if (!s.geometry || s.keep_points) return -1;
+    const auto it = previous_meshes_.find(s.geometry);
+    if (it == previous_meshes_.end()) return -1;
+    for (int o : it->second) {
+      const MeshSource& p = previous_->mesh_sources[static_cast<std::size_t>(o)];
+      if (previous_taken_[static_cast<std::size_t>(o)] || p.textured != s.textured ||
+          !vrml::same_expansion(p.frame, s.frame) || p.inputs.size() != s.inputs.size())
+        continue;
+      bool same = true;
+      for (std::size_t k = 0; same && k < s.inputs.size(); ++k)
+        same = p.inputs[k].node == s.inputs[k].node &&
+               vrml::same_expansion(p.inputs[k].frame, s.inputs[k].frame);
+      if (!same) continue;
+      previous_taken_[static_cast<std::size_t>(o)] = true;
+      return o;
+    }
+    return -1;
+  }
+
+  // Mesh `index` of w_ taken from mesh `from` of previous_, with the warnings its build gave
+  // (what building it again would give: the same values), each warning once.
+  void take(int index, int from, const Node* geometry) {
+    const auto i = static_cast<std::size_t>(index), o = static_cast<std::size_t>(from);
+    if (reused_from_.size() <= i) reused_from_.resize(i + 1, -1);
+    reused_from_[i] = from;
+    // A caller that freed the previous World's vertex data has it on the GPU (World::mesh_ids).
+    w_.meshes[i] = o < previous_->meshes.size() ? previous_->meshes[o] : MeshData{};
+    const auto it = previous_warnings_.find(geometry);
+    if (it == previous_warnings_.end()) return;
+    for (WorldWarningCode code : {WorldWarningCode::BadFaces, WorldWarningCode::BadIndices})
+      for (std::size_t k : it->second)
+        if (!previous_warning_taken_[k] && previous_->warnings[k].code == code) {
+          previous_warning_taken_[k] = true;
+          w_.warnings.push_back(previous_->warnings[k]);
+          break;
+        }
+  }
+  bool reused(int mesh) const {
+    return mesh >= 0 && static_cast<std::size_t>(mesh) < reused_from_.size() &&
+           reused_from_[static_cast<std::size_t>(mesh)] >= 0;
+  }
 
   // The skins of the scene's humanoids, before the walk, so that face sets on a skinCoord keep
   // the coordinate index of each vertex.
@@ -1044,6 +1119,30 @@ class Builder {
     nodes_live_ = &nodes;
     return run(scene);
   }
+  // run_live taking the face and line set meshes `previous` has (detail::build_world_reusing).
+  Status run_reusing(const vrml::Scene& scene, const LiveFieldLookup& nodes, const World& previous,
+                     std::vector<bool>& reused) {
+    previous_ = &previous;
+    std::vector<bool> drawn(previous.mesh_sources.size(), false);
+    for (const ShapeData& s : previous.shapes)
+      if (s.mesh >= 0 && s.skin < 0 && static_cast<std::size_t>(s.mesh) < drawn.size())
+        drawn[static_cast<std::size_t>(s.mesh)] = true;
+    for (std::size_t o = 0; o < previous.mesh_sources.size(); ++o) {
+      const MeshSource& m = previous.mesh_sources[o];
+      if (m.geometry && !m.keep_points && drawn[o] && o < previous.mesh_ids.size() &&
+          previous.mesh_ids[o] != 0)
+        previous_meshes_[m.geometry].push_back(static_cast<int>(o));
+    }
+    previous_taken_.assign(previous.mesh_sources.size(), false);
+    for (std::size_t k = 0; k < previous.warnings.size(); ++k)
+      if (previous.warnings[k].node) previous_warnings_[previous.warnings[k].node].push_back(k);
+    previous_warning_taken_.assign(previous.warnings.size(), false);
+    const Status s = run_live(scene, nodes);
+    reused.assign(w_.meshes.size(), false);
+    for (std::size_t i = 0; i < w_.meshes.size(); ++i)
+      reused[i] = this->reused(static_cast<int>(i));
+    return s;
+  }
 
  private:
   // Field reads. With a running world's values (rebuild), those win over the scene's; node
@@ -1347,9 +1446,17 @@ class Builder {
   }
 
   void run_mesh_jobs() {
+    // Meshes a previous World has (run_reusing) are taken, not built.
+    std::vector<int> from(jobs_.size(), -1);
+    std::vector<std::size_t> todo;
+    todo.reserve(jobs_.size());
+    for (std::size_t k = 0; k < jobs_.size(); ++k)
+      if ((from[k] = reuse_of(jobs_[k].index)) < 0) todo.push_back(k);
     std::size_t work = 0;
-    for (const MeshJob& j : jobs_)
+    for (std::size_t k : todo) {
+      const MeshJob& j = jobs_[k];
       work += j.lines ? j.line_set.coord_index.size() : j.faces.coord_index.size();
+    }
     unsigned threads = opt_.threads > 0 ? static_cast<unsigned>(opt_.threads)
                                         : std::max(1u, std::thread::hardware_concurrency());
     // Threads pay off only for big worlds; small ones are done before a thread starts.
@@ -1357,11 +1464,11 @@ class Builder {
 #if defined(__EMSCRIPTEN__) && !defined(__EMSCRIPTEN_PTHREADS__)
     threads = 1;  // no threads in a wasm build without them (std::thread would fail, untrapped)
 #endif
-    threads = std::min<unsigned>({threads, 16u, static_cast<unsigned>(jobs_.size())});
+    threads = std::min<unsigned>({threads, 16u, static_cast<unsigned>(todo.size())});
     std::atomic<std::size_t> next{0};
     auto worker = [&] {
-      for (std::size_t i; (i = next.fetch_add(1)) < jobs_.size();) {
-        MeshJob& j = jobs_[i];
+      for (std::size_t i; (i = next.fetch_add(1)) < todo.size();) {
+        MeshJob& j = jobs_[todo[i]];
         w_.meshes[j.index] =
             j.lines ? build_line_set(j.line_set, &j.issues) : build_face_set(j.faces, &j.issues);
       }
@@ -1374,7 +1481,12 @@ class Builder {
     }
     worker();
     for (std::thread& t : pool) t.join();
-    for (const MeshJob& j : jobs_) {
+    for (std::size_t k = 0; k < jobs_.size(); ++k) {
+      const MeshJob& j = jobs_[k];
+      if (from[k] >= 0) {
+        take(j.index, from[k], j.node);
+        continue;
+      }
       if (j.issues.bad_faces)
         warn(j.node, WorldWarningCode::BadFaces,
              where(j.node) + ": " + std::to_string(j.issues.bad_faces) + " face(s)");
@@ -1382,8 +1494,10 @@ class Builder {
         warn(j.node, WorldWarningCode::BadIndices,
              where(j.node) + ": " + std::to_string(j.issues.bad_indices) + " index(es)");
     }
-    // Shapes whose geometry came out empty draw nothing.
-    std::erase_if(w_.shapes, [&](const ShapeData& s) { return w_.meshes[s.mesh].indices.empty(); });
+    // Shapes whose geometry came out empty draw nothing (a mesh taken was not empty when built).
+    std::erase_if(w_.shapes, [&](const ShapeData& s) {
+      return !reused(s.mesh) && w_.meshes[s.mesh].indices.empty();
+    });
     jobs_.clear();
   }
 };
@@ -1401,6 +1515,19 @@ Status build_world(const vrml::Scene& scene, const WorldOptions& options,
   out = World();
   Builder b(options, out);
   return b.run_live(scene, nodes);
+}
+
+Status detail::build_world_reusing(const vrml::Scene& scene, const WorldOptions& options,
+                                   const LiveFieldLookup& nodes, const World& previous, World& out,
+                                   std::vector<bool>& reused) {
+  out = World();
+  Builder b(options, out);
+  return b.run_reusing(scene, nodes, previous, reused);
+}
+
+std::uint64_t new_mesh_id() {
+  static std::atomic<std::uint64_t> last{0};
+  return ++last;
 }
 
 glm::mat3 texture_transform_matrix(vrml::Vec2f c, float r, vrml::Vec2f sc, vrml::Vec2f t) {

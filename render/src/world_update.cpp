@@ -5,6 +5,7 @@
 #include <initializer_list>
 
 #include "vrml_values.hpp"
+#include "world_reuse.hpp"
 
 namespace hanim::render {
 
@@ -249,8 +250,10 @@ void WorldUpdater::rebuild(World& world, int mesh, const LiveFieldLookup& live,
   const std::size_t count = world.mesh_sources.size();
   if (world.meshes.size() < count) world.meshes.resize(count);
   if (world.mesh_revisions.size() < count) world.mesh_revisions.resize(count, 0);
+  if (world.mesh_ids.size() < count) world.mesh_ids.resize(count, 0);
   world.meshes[static_cast<std::size_t>(mesh)] = std::move(m);
   ++world.mesh_revisions[static_cast<std::size_t>(mesh)];
+  world.mesh_ids[static_cast<std::size_t>(mesh)] = new_mesh_id();  // other vertex data now
   ++st.meshes;
 }
 
@@ -397,6 +400,43 @@ Status rebuild_world(const vrml::Scene& scene, const WorldOptions& options,
   const WorldUpdater u(out, options);
   (void)u.apply_all(out, changed, bodies, lookup, body_lookup);
   (void)u.apply_bindings(out, bound, changed, bodies, body_lookup);
+  return {};
+}
+
+Status rebuild_world(const vrml::Scene& scene, const WorldOptions& options,
+                     std::span<const vrml::Node* const> changed,
+                     std::span<const WorldUpdater::BodyChange> bodies,
+                     const WorldUpdater::Bindings& bound, const FieldLookup& lookup,
+                     const WorldUpdater::BodyLookup& body_lookup, const World& previous, World& out,
+                     RebuildStats* stats) {
+  if (&previous == &out) {  // nothing to reuse from: `out` is replaced first
+    const Status s =
+        rebuild_world(scene, options, changed, bodies, bound, lookup, body_lookup, out);
+    if (stats) *stats = {out.meshes.size(), 0};
+    return s;
+  }
+  const LiveFieldLookup nodes = [&](const vrml::Node* n, const vrml::InstanceFrame* f,
+                                    std::string_view name) { return body_lookup(n, f, name); };
+  std::vector<bool> reused;
+  if (Status s = detail::build_world_reusing(scene, options, nodes, previous, out, reused); !s)
+    return s;
+  // The meshes taken are what the running world made of them already: hidden from the updater
+  // that carries the changes since the load in, so that they are not built again.
+  std::vector<MeshSource> hidden(out.mesh_sources.size());
+  std::size_t taken = 0;
+  for (std::size_t i = 0; i < hidden.size() && i < reused.size(); ++i)
+    if (reused[i]) {
+      std::swap(hidden[i], out.mesh_sources[i]);
+      ++taken;
+    }
+  {
+    const WorldUpdater u(out, options);
+    (void)u.apply_all(out, changed, bodies, lookup, body_lookup);
+    (void)u.apply_bindings(out, bound, changed, bodies, body_lookup);
+  }
+  for (std::size_t i = 0; i < hidden.size() && i < reused.size(); ++i)
+    if (reused[i]) std::swap(hidden[i], out.mesh_sources[i]);
+  if (stats) *stats = {out.meshes.size() - taken, taken};
   return {};
 }
 

@@ -12,7 +12,10 @@
 //   Load/N             parse + build_world + Renderer::upload: the world opened
 //   BuildUpload/N      build_world + upload of the parsed scene
 //   StructureRebuild/N rebuild_world (build_world with the runtime's node fields, the changed
-//                      nodes applied) + upload: what the viewers do for Change::Structure
+//                      nodes applied) + upload: what the viewers do for Change::Structure. Given
+//                      the World drawn before (as RunningWorld::rebuild does), it takes the face
+//                      sets' meshes from it and the upload keeps their GPU copies: here every
+//                      mesh (the child added is a USE of a drawn Shape)
 //   StructureBuild/N   rebuild_world alone (its CPU part)
 // Report medians: --benchmark_repetitions=5 --benchmark_report_aggregates_only=true.
 #include <benchmark/benchmark.h>
@@ -192,8 +195,10 @@ void structure(benchmark::State& state, Case c) {
       st = build_world(*parsed.scene, options, next);
       if (st) st = r->upload(next);
     } else {
-      st = rebuild_world(*parsed.scene, options, changed, {}, {}, top, body, next);
+      RebuildStats rs;
+      st = rebuild_world(*parsed.scene, options, changed, {}, {}, top, body, world, next, &rs);
       if (st && c == Case::StructureRebuild) st = r->upload(next);
+      state.counters["built"] = double(rs.meshes_built);
     }
     if (!st) return state.SkipWithError("build or upload failed");
     benchmark::DoNotOptimize(next.shapes.data());

@@ -8,9 +8,12 @@
 
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <memory>
+#include <string>
 #include <tuple>
 #include <utility>
+#include <vector>
 
 #include "hanim/render/world_update.hpp"
 #include "hanim/runtime/runtime.hpp"
@@ -422,6 +425,84 @@ TEST(WorldUpdateGl, RoutesAmongTheChildrenMoveWhatTheyName) {
     }
     if (time == 3.0) test::expect_golden(img, "route_in_children_timed_t3_400x300");
   }
+}
+
+TEST(WorldUpdateGl, AWorldBuiltAgainKeepsTheUploadedMeshesItTookAndDrawsAsAFullRebuild) {
+  HANIM_REQUIRE_GL();
+  auto t = world_from_text(R"(
+    Background { skyColor 0 0 1 }
+    DEF Holder Transform { translation 0 2 0 }
+    DEF G Transform { translation -1.5 0 0 children [
+      DEF A Shape { appearance Appearance { material Material { diffuseColor 0 0 0
+                                                                 emissiveColor 1 0 0 } }
+        geometry IndexedFaceSet { coord DEF CA Coordinate { point [ -0.5 0 0, 0.5 0 0, 0 1 0 ] }
+                                  coordIndex [ 0 1 2 ] } } ] }
+    DEF H Transform { translation 1.5 0 0 children [
+      DEF B Shape { appearance Appearance { material Material { diffuseColor 0 0 0
+                                                                 emissiveColor 0 1 0 } }
+        geometry IndexedFaceSet { coord Coordinate { point [ -0.5 0 0, 0.5 0 0, 0 1 0 ] }
+                                  coordIndex [ 0 1 2 ] } } ] }
+    DEF Spare Script { field SFNode keep DEF New Shape {
+      appearance Appearance { material Material { diffuseColor 0 0 0 emissiveColor 1 1 0 } }
+      geometry IndexedFaceSet { coord Coordinate { point [ -1 0 0, 1 0 0, 0 0.5 0 ] }
+                                coordIndex [ 0 1 2 ] } } })");
+  const vrml::Scene& scene = *t->parsed.scene;
+  const auto def = [&](std::string_view name) {
+    for (const vrml::Node* n : scene.reachable_nodes())
+      if (n->def_name == name) return const_cast<vrml::Node*>(n);  // MFNode values hold Node*
+    return static_cast<vrml::Node*>(nullptr);
+  };
+  Renderer& r = *test::gl().renderer;
+  ASSERT_TRUE(r.upload(t->world).ok());
+  EXPECT_EQ(r.upload_stats().meshes_uploaded, 2u);
+  EXPECT_EQ(r.upload_stats().meshes_kept, 0u);
+  t->world.meshes.clear();  // as hanim-view does after uploading
+  // In one apply: A's Coordinate morphed (its mesh rebuilt, not uploaded: the viewers go to the
+  // rebuild for the structure change instead of update_state), New added to Holder, A moved
+  // from G into H beside B.
+  std::map<std::pair<const vrml::Node*, std::string>, vrml::Value> values;
+  values[{def("CA"), "point"}] =
+      std::vector<vrml::Vec3f>{{-0.5f, 0, 0}, {0.5f, 0, 0}, {0, 1.8f, 0}};
+  values[{def("Holder"), "children"}] = std::vector<vrml::Node*>{def("New")};
+  values[{def("G"), "children"}] = std::vector<vrml::Node*>{};
+  values[{def("H"), "children"}] = std::vector<vrml::Node*>{def("B"), def("A")};
+  const FieldLookup top = [&](const vrml::Node* n, std::string_view name) -> const vrml::Value* {
+    const auto it = values.find({n, std::string(name)});
+    return it == values.end() ? nullptr : &it->second;
+  };
+  const WorldUpdater::BodyLookup body = [&](const vrml::Node* n, const vrml::InstanceFrame* f,
+                                            std::string_view name) -> const vrml::Value* {
+    return f ? nullptr : top(n, name);
+  };
+  const std::vector<const vrml::Node*> changed{def("CA"), def("Holder"), def("G"), def("H")};
+  const WorldUpdateStats st = WorldUpdater(t->world).apply(t->world, changed, top);
+  EXPECT_EQ(st.meshes, 1u);
+  EXPECT_EQ(st.structure, 3u);
+  World next, full;
+  RebuildStats rs;
+  ASSERT_TRUE(rebuild_world(scene, {}, changed, {}, {}, top, body, t->world, next, &rs).ok());
+  EXPECT_EQ(rs.meshes_reused, 2u);  // A as morphed, B
+  EXPECT_EQ(rs.meshes_built, 1u);   // New
+  ASSERT_TRUE(r.upload(next).ok());
+  EXPECT_EQ(r.upload_stats().meshes_kept, 1u);      // B
+  EXPECT_EQ(r.upload_stats().meshes_uploaded, 2u);  // A (rebuilt since its upload), New
+  const Image incremental = draw();
+  ASSERT_TRUE(rebuild_world(scene, {}, changed, {}, {}, top, body, full).ok());
+  ASSERT_TRUE(r.upload(full).ok());
+  EXPECT_EQ(r.upload_stats().meshes_kept, 0u);
+  const Image whole = draw();
+  EXPECT_EQ(incremental.rgba, whole.rgba);
+  int red = 0, yellow = 0;
+  for (int y = 0; y < kH; ++y)
+    for (int x = 0; x < kW; ++x) {
+      red += near(at(whole, x, y), kRed, 1);
+      yellow += near(at(whole, x, y), Rgb{255, 255, 0}, 1);
+    }
+  EXPECT_GT(red, 0);
+  EXPECT_GT(yellow, 0);
+  // The morphed apex (y 1.8) in H (x 1.5): red above where B's apex (y 1) ends.
+  EXPECT_TRUE(near(at(whole, column_of(1.5f, 8), row_of(1.5f)), kRed, 1))
+      << str(at(whole, column_of(1.5f, 8), row_of(1.5f)));
 }
 
 }  // namespace

@@ -5,8 +5,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdint>
 #include <map>
+#include <span>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "hanim/runtime/runtime.hpp"
 #include "render_test_util.hpp"
@@ -710,6 +715,198 @@ TEST(WorldUpdate, ATextureSourceChangeAsksForTheWorldBuiltAgainWhichLoadsIt) {
   EXPECT_EQ(img.pixel(0, 0)[0], 0);
   EXPECT_EQ(img.pixel(0, 0)[2], 255);
   EXPECT_EQ(next.backgrounds[0].panorama_urls[0], std::vector<std::string>{"other.png"});
+}
+
+// A structural change built again from the World drawn before (rebuild_world with `previous`)
+// and without it: the two draw the same (test::expect_same_world), and the stats of the first.
+RebuildStats rebuild_both(const vrml::Scene& scene, const World& previous,
+                          std::span<const vrml::Node* const> changed, const Values& v,
+                          World* out = nullptr) {
+  const FieldLookup top = v.lookup();
+  const WorldUpdater::BodyLookup body = [&](const vrml::Node* n, const vrml::InstanceFrame* f,
+                                            std::string_view name) -> const vrml::Value* {
+    return f ? nullptr : top(n, name);
+  };
+  World incremental, full;
+  RebuildStats st;
+  EXPECT_TRUE(
+      rebuild_world(scene, {}, changed, {}, {}, top, body, previous, incremental, &st).ok());
+  EXPECT_TRUE(rebuild_world(scene, {}, changed, {}, {}, top, body, full).ok());
+  test::expect_same_world(incremental, full);
+  EXPECT_EQ(st.meshes_built + st.meshes_reused, incremental.meshes.size());
+  if (out) *out = std::move(incremental);
+  return st;
+}
+
+vrml::Node* node(const vrml::Scene& scene, std::string_view name) {
+  return const_cast<vrml::Node*>(def(scene, name));
+}
+
+// Five face sets: A in G1 and (USE) in G2, B in G2, C and D the choices of a Switch, E a LOD's
+// first level; New a Shape no group holds yet (a Script's field keeps it, as a Script that
+// made it by createVrmlFromString would), Big a Coordinate nothing draws.
+const char* kGroups = R"(
+    DEF Holder Group { }
+    DEF G1 Transform { translation -2 0 0 children [
+      DEF A Shape { geometry DEF IA IndexedFaceSet { coord DEF CA Coordinate {
+        point [ 0 0 0, 1 0 0, 0 1 0 ] } coordIndex [ 0 1 2 ] } } ] }
+    DEF G2 Transform { translation 2 0 0 children [
+      DEF B Shape { geometry IndexedFaceSet { coord Coordinate {
+        point [ 0 0 0, 2 0 0, 0 2 0 ] } coordIndex [ 0 1 2 ] } }
+      USE A ] }
+    DEF SW Switch { whichChoice 0 choice [
+      DEF C Shape { geometry IndexedFaceSet { coord Coordinate {
+        point [ 0 0 0, 3 0 0, 0 3 0 ] } coordIndex [ 0 1 2 ] } }
+      DEF D Shape { geometry IndexedFaceSet { coord Coordinate {
+        point [ 0 0 0, 4 0 0, 0 4 0 ] } coordIndex [ 0 1 2 -1 0 1 3 ] } } ] }
+    DEF L LOD { range [ 10 ] level [
+      DEF E Shape { geometry IndexedLineSet { coord Coordinate {
+        point [ 0 0 0, 5 0 0 ] } coordIndex [ 0 1 ] } }
+      DEF Empty Group { } ] }
+    DEF Spare Script { field SFNode keep DEF New Shape { geometry IndexedFaceSet { coord
+      Coordinate { point [ 0 0 0, 6 0 0, 0 6 0 ] } coordIndex [ 0 1 2 ] } } }
+    DEF Big Coordinate { point [ 0 0 0, 9 0 0, 0 9 0 ] })";
+
+TEST(WorldUpdate, ARebuildFromTheDrawnWorldTakesTheMeshesTheChangeLeft) {
+  auto t = world_from_text(kGroups);
+  const vrml::Scene& scene = *t->parsed.scene;
+  ASSERT_EQ(t->world.meshes.size(), 5u);
+  ASSERT_EQ(t->world.warnings.size(), 1u);  // D's index 3: a bad face, carried with its mesh
+  Values v;
+  // Children added (a new Shape and a USE): only the new Shape's mesh is built.
+  v.v[{def(scene, "Holder"), "children"}] =
+      std::vector<vrml::Node*>{node(scene, "New"), node(scene, "B")};
+  const std::vector<const vrml::Node*> holder{def(scene, "Holder")};
+  World next;
+  RebuildStats st = rebuild_both(scene, t->world, holder, v, &next);
+  EXPECT_EQ(st.meshes_reused, 5u);
+  EXPECT_EQ(st.meshes_built, 1u);
+  EXPECT_EQ(next.shapes.size(), t->world.shapes.size() + 2);
+  // Each mesh taken keeps its identity (a Renderer keeps its GPU copy); the new one (first: in
+  // Holder) has its own.
+  std::vector<std::uint64_t> before = t->world.mesh_ids, after = next.mesh_ids;
+  ASSERT_EQ(after.size(), 6u);
+  EXPECT_EQ(std::count(before.begin(), before.end(), after[0]), 0);
+  EXPECT_NE(after[0], 0u);
+  after.erase(after.begin());
+  std::sort(before.begin(), before.end());
+  std::sort(after.begin(), after.end());
+  EXPECT_EQ(after, before);
+  // Built again from that World: children removed (B from G2; A stays in G1), nothing built.
+  v.v[{def(scene, "G2"), "children"}] = std::vector<vrml::Node*>{node(scene, "A")};
+  const std::vector<const vrml::Node*> both{def(scene, "Holder"), def(scene, "G2")};
+  st = rebuild_both(scene, next, both, v);
+  EXPECT_EQ(st.meshes_built, 0u);
+  EXPECT_EQ(st.meshes_reused, 6u);
+}
+
+TEST(WorldUpdate, ARebuildTakesMovedSharedSwitchedAndLodChildrensMeshes) {
+  auto t = world_from_text(kGroups);
+  const vrml::Scene& scene = *t->parsed.scene;
+  Values v;
+  // A moved from G1 to G2 (where a USE of it is already), B dropped; the Switch's choices
+  // reordered with New among them; the LOD's levels swapped.
+  v.v[{def(scene, "G1"), "children"}] = std::vector<vrml::Node*>{};
+  v.v[{def(scene, "G2"), "children"}] =
+      std::vector<vrml::Node*>{node(scene, "A"), node(scene, "A")};
+  v.v[{def(scene, "SW"), "choice"}] =
+      std::vector<vrml::Node*>{node(scene, "D"), node(scene, "New"), node(scene, "C")};
+  v.v[{def(scene, "L"), "level"}] =
+      std::vector<vrml::Node*>{node(scene, "Empty"), node(scene, "E")};
+  const std::vector<const vrml::Node*> changed{def(scene, "G1"), def(scene, "G2"), def(scene, "SW"),
+                                               def(scene, "L")};
+  World next;
+  const RebuildStats st = rebuild_both(scene, t->world, changed, v, &next);
+  EXPECT_EQ(st.meshes_reused, 4u);  // A, C, D, E
+  EXPECT_EQ(st.meshes_built, 1u);   // New
+  ASSERT_EQ(next.lods.size(), 2u);
+  EXPECT_EQ(next.shapes.size(), 6u);  // A twice, D, New, C, E
+}
+
+TEST(WorldUpdate, ARebuildBuildsAgainAMeshGivenAnotherCoordinate) {
+  auto t = world_from_text(kGroups);
+  const vrml::Scene& scene = *t->parsed.scene;
+  Values v;
+  v.v[{def(scene, "IA"), "coord"}] = node(scene, "Big");
+  const std::vector<const vrml::Node*> changed{def(scene, "IA")};
+  World next;
+  const RebuildStats st = rebuild_both(scene, t->world, changed, v, &next);
+  EXPECT_EQ(st.meshes_reused, 4u);
+  EXPECT_EQ(st.meshes_built, 1u);  // A's, from Big
+  EXPECT_NEAR(next.meshes[0].bounds.max.x, 9, 1e-5);
+}
+
+TEST(WorldUpdate, ARebuildTakesAMeshAsTheRunningWorldMorphedIt) {
+  // A's Coordinate changed since the load (its mesh rebuilt in the drawn World), then children
+  // added: the mesh taken is the morphed one, as the full rebuild makes it from the changes.
+  auto t = world_from_text(kGroups);
+  const vrml::Scene& scene = *t->parsed.scene;
+  Values v;
+  v.v[{def(scene, "CA"), "point"}] = std::vector<vrml::Vec3f>{{0, 0, 0}, {7, 0, 0}, {0, 7, 0}};
+  const WorldUpdater u(t->world);
+  const std::vector<const vrml::Node*> ca{def(scene, "CA")};
+  EXPECT_EQ(u.apply(t->world, ca, v.lookup()).meshes, 1u);
+  v.v[{def(scene, "Holder"), "children"}] = std::vector<vrml::Node*>{node(scene, "A")};
+  const std::vector<const vrml::Node*> since_load{def(scene, "CA"), def(scene, "Holder")};
+  World next;
+  const RebuildStats st = rebuild_both(scene, t->world, since_load, v, &next);
+  EXPECT_EQ(st.meshes_reused, 5u);
+  EXPECT_EQ(st.meshes_built, 0u);
+  EXPECT_NEAR(next.meshes[0].bounds.max.x, 7, 1e-5);
+}
+
+TEST(WorldUpdate, ARebuildFromAWorldWhoseVertexDataWasFreedTakesItsIdentities) {
+  auto t = world_from_text(kGroups);
+  const vrml::Scene& scene = *t->parsed.scene;
+  World drawn = t->world;
+  drawn.meshes.clear();  // as hanim-view does after uploading
+  Values v;
+  v.v[{def(scene, "Holder"), "children"}] = std::vector<vrml::Node*>{node(scene, "New")};
+  const FieldLookup top = v.lookup();
+  const WorldUpdater::BodyLookup body = [&](const vrml::Node* n, const vrml::InstanceFrame* f,
+                                            std::string_view name) -> const vrml::Value* {
+    return f ? nullptr : top(n, name);
+  };
+  const std::vector<const vrml::Node*> holder{def(scene, "Holder")};
+  World next;
+  RebuildStats st;
+  ASSERT_TRUE(rebuild_world(scene, {}, holder, {}, {}, top, body, drawn, next, &st).ok());
+  EXPECT_EQ(st.meshes_reused, 5u);
+  ASSERT_EQ(next.meshes.size(), 6u);
+  EXPECT_EQ(next.shapes.size(), t->world.shapes.size() + 1);  // none dropped for its empty data
+  EXPECT_FALSE(next.meshes[0].indices.empty());               // New's, built (Holder is first)
+  for (std::size_t i = 1; i < next.meshes.size(); ++i) {
+    EXPECT_TRUE(next.meshes[i].indices.empty()) << i;  // taken: on the GPU
+    EXPECT_EQ(next.mesh_ids[i], t->world.mesh_ids[i - 1]) << i;
+  }
+}
+
+TEST(WorldUpdate, ARebuildOfProtoInstancesDrawsAsTheFullRebuild) {
+  // A body's face set is one mesh for both instances (it depends on no IS), read in the last
+  // instance's expansion; dropping or reordering instances changes which: built again then.
+  auto t = world_from_text(R"(
+    PROTO P [ field SFColor c 1 0 0 field MFNode extra [ ] ] {
+      Group { children [
+        Shape { appearance Appearance { material Material { diffuseColor IS c } }
+                geometry IndexedFaceSet { coord Coordinate { point [ 0 0 0, 1 0 0, 0 1 0 ] }
+                                          coordIndex [ 0 1 2 ] } }
+        Group { children IS extra } ] } }
+    DEF PG Group { children [ DEF P1 P { }, DEF P2 P { c 0 1 0 } ] }
+    DEF Spare Script { field SFNode keep DEF New Shape { geometry Box { } } })");
+  const vrml::Scene& scene = *t->parsed.scene;
+  const std::vector<const vrml::Node*> pg{def(scene, "PG")};
+  for (const auto& kids :
+       {std::vector<vrml::Node*>{node(scene, "P1")},
+        std::vector<vrml::Node*>{node(scene, "P2"), node(scene, "P1")},
+        std::vector<vrml::Node*>{node(scene, "P1"), node(scene, "P2"), node(scene, "New")}}) {
+    Values v;
+    v.v[{def(scene, "PG"), "children"}] = kids;
+    (void)rebuild_both(scene, t->world, pg, v);
+  }
+  Values v;
+  v.v[{def(scene, "PG"), "children"}] =
+      std::vector<vrml::Node*>{node(scene, "P1"), node(scene, "P2"), node(scene, "New")};
+  EXPECT_EQ(rebuild_both(scene, t->world, pg, v).meshes_reused, 1u);  // P2's expansion still last
 }
 
 }  // namespace

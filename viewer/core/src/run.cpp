@@ -64,8 +64,10 @@ render::Status RunningWorld::rebuild(const LoadedWorld& loaded, render::World& n
   runtime->changed_since_load(top, body_nodes);
   std::vector<render::WorldUpdater::BodyChange> bodies;
   for (const runtime::Runtime::BodyNode& b : body_nodes) bodies.push_back({b.node, b.frame});
+  // The meshes loaded.world has that the change left as they were are taken, not built again
+  // (and a renderer that has loaded.world uploaded keeps their GPU copies).
   return render::rebuild_world(*loaded.parsed.scene, loaded.world_options, top, bodies, bindings(),
-                               top_lookup(), body_lookup(), next);
+                               top_lookup(), body_lookup(), loaded.world, next);
 }
 
 void RunningWorld::rebuilt(const LoadedWorld& loaded) {

@@ -51,6 +51,12 @@ struct DrawParams {
   float point_size = 3;
 };
 
+// What the last Renderer::upload did with the world's meshes.
+struct UploadStats {
+  std::size_t meshes_uploaded = 0;  // from World::meshes
+  std::size_t meshes_kept = 0;      // the GPU copy of the upload before (World::mesh_ids)
+};
+
 struct RendererInfo {
   std::string version;   // GL_VERSION
   std::string renderer;  // GL_RENDERER
@@ -80,7 +86,11 @@ class Renderer {
   // Copies what drawing needs from `world` and uploads its meshes and textures once (replacing a
   // previous upload). The world may be destroyed afterwards; its scene must stay alive while
   // TransformOverrides keyed by its nodes are used. GlError (e.g. out of memory) on failure.
+  // A mesh whose World::mesh_ids entry is one the previous upload holds (a World built again by
+  // rebuild_world from the uploaded one; update_state counts its rebuilt meshes in) keeps that
+  // GPU copy and is not read from world.meshes, which may have no vertex data for it then.
   [[nodiscard]] Status upload(const World& world);
+  [[nodiscard]] UploadStats upload_stats() const;
 
   // Takes the per-frame state of `world` that a WorldUpdater rewrites (WorldNode::local,
   // ShapeData::material and texture_matrix, a Switch's WorldLod::which, the lights' fields, the

@@ -323,6 +323,12 @@ struct World {
   // Renderer uploads a mesh again when its count is not the one it uploaded).
   std::vector<MeshSource> mesh_sources;
   std::vector<std::uint32_t> mesh_revisions;
+  // Per mesh (same count as mesh_sources): an identity of its vertex data, unique in the process
+  // (build_world and a WorldUpdater's rebuild give a new one; 0: none). A World built again from
+  // another (rebuild_world with the previous World) keeps the identity of each mesh it reuses,
+  // and a Renderer uploading it keeps the GPU copy it holds of that identity. Who changes
+  // World::meshes in place otherwise sets the mesh's entry to 0 (or a new_mesh_id()).
+  std::vector<std::uint64_t> mesh_ids;
   // Every node-valued field the World was built through (a grouping node's children, a
   // Shape's geometry, a face set's coord, ...) with the nodes it held then, once per node and
   // expansion: a running world that changes one of them needs the World built again
@@ -402,6 +408,9 @@ struct WorldOptions {
   // leave them out; they cost memory in proportion to the shapes and groups.
   bool record_node_fields = true;
 };
+
+// A new World::mesh_ids value (thread-safe, never 0).
+[[nodiscard]] std::uint64_t new_mesh_id();
 
 // Flattens `scene` (and its Inline worlds) into `out`, which is replaced. The World keeps
 // pointers to the scene's nodes (WorldNode::source), so the scene must outlive their use.

@@ -23,8 +23,9 @@
 // - Node-valued fields are not carried but seen: a changed grouping node whose children (a Shape
 //   whose geometry, a face set whose coord, ...) are other nodes than the World was built with
 //   counts in WorldUpdateStats::structure, and the caller builds the World again
-//   (build_world with the running world's node fields, then a new WorldUpdater applying every
-//   node the runtime changed since load).
+//   (rebuild_world: build_world with the running world's node fields, then a new WorldUpdater
+//   applying every node the runtime changed since load; given the World drawn before, the face
+//   and line set meshes the change did not touch are taken from it, not built or uploaded again).
 // - Switch whichChoice into WorldLod::which of the Switch's WorldLod (build_world builds every
 //   choice, drawn as chosen): the drawn choice changes, picking and world_bounds follow. A
 //   choice not drawn at load has no Viewpoint, NavigationInfo, Background, Fog or lights built.
@@ -214,6 +215,32 @@ class WorldUpdater {
                                    std::span<const WorldUpdater::BodyChange> bodies,
                                    const WorldUpdater::Bindings& bound, const FieldLookup& lookup,
                                    const WorldUpdater::BodyLookup& body_lookup, World& out);
+
+// What a rebuild_world from a previous World built and took.
+struct RebuildStats {
+  std::size_t meshes_built = 0;   // built from the scene (and the running world's values)
+  std::size_t meshes_reused = 0;  // taken from the previous World, neither built nor uploaded again
+};
+
+// rebuild_world for a structural change of a running world drawn as `previous` (the World of
+// the same scene built with the same options, by build_world or rebuild_world, that this
+// running world's WorldUpdater has kept current; it is read, not changed, and must not be
+// `out`): the same World as the rebuild_world above draws, but each face and line set mesh
+// `previous` has from the same geometry node, PROTO expansion, Coordinate, Normal, Color and
+// TextureCoordinate (and the same need of texture coordinates) is taken from it, with its
+// World::mesh_ids, instead of being built again: the meshes of the subtrees a change did not
+// touch. A Renderer that has `previous` uploaded (and each mesh WorldUpdater rebuilt since,
+// Renderer::update_state) then uploads only the meshes built anew; a mesh taken has no vertex
+// data in `out` when the caller freed `previous`'s. Built anew: the other meshes (primitives,
+// ElevationGrid, Extrusion, PointSet, Text; skinned face sets; a geometry given other property
+// nodes), the node, shape, light and LOD lists and the textures. `stats` (when given) counts.
+[[nodiscard]] Status rebuild_world(const vrml::Scene& scene, const WorldOptions& options,
+                                   std::span<const vrml::Node* const> changed,
+                                   std::span<const WorldUpdater::BodyChange> bodies,
+                                   const WorldUpdater::Bindings& bound, const FieldLookup& lookup,
+                                   const WorldUpdater::BodyLookup& body_lookup,
+                                   const World& previous, World& out,
+                                   RebuildStats* stats = nullptr);
 
 // T * C * R * SR * S * -SR * -C (clause 6.52): a Transform's matrix, as build_world composes it.
 [[nodiscard]] Mat4 compose_transform(Vec3 translation, Quat rotation, Vec3 scale,

@@ -59,8 +59,11 @@ struct RunningWorld {
   };
   Change apply_changes(render::World& world);
   // After Change::Structure: `loaded`'s scene built again into `next` with the nodes the runtime
-  // put into node-valued fields and every value it changed since the load. The caller uploads
-  // `next`, moves it into loaded.world and calls rebuilt(loaded); on failure it keeps the old.
+  // put into node-valued fields and every value it changed since the load, taking the meshes of
+  // loaded.world (the World drawn now) that the change did not touch (render::rebuild_world with
+  // the previous World). The caller uploads `next` to the renderer that draws loaded.world (which
+  // then uploads only the meshes built anew), moves it into loaded.world and calls
+  // rebuilt(loaded); on failure it keeps the old.
   [[nodiscard]] render::Status rebuild(const LoadedWorld& loaded, render::World& next) const;
   // A new updater for loaded.world after rebuild().
   void rebuilt(const LoadedWorld& loaded);
