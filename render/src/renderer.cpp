@@ -627,6 +627,17 @@ struct Renderer::Impl {
       if (i < mesh_ids.size() && mesh_ids[i] != 0 && !before[i].skinned)
         by_id.emplace(mesh_ids[i], i);
     }
+    // The rest freed first, as a full upload frees everything before it uploads.
+    {
+      std::unordered_map<std::uint64_t, std::size_t> wanted;
+      for (const std::uint64_t id : world.mesh_ids)
+        if (const auto it = by_id.find(id); it != by_id.end()) wanted.insert(*it);
+      for (std::size_t i = 0; i < before.size(); ++i)
+        if (const auto w = i < mesh_ids.size() ? wanted.find(mesh_ids[i]) : wanted.end();
+            w == wanted.end() || w->second != i)
+          free_mesh(before[i]);
+      by_id = std::move(wanted);
+    }
     free_world();
     meta = World();
     meta.nodes = world.nodes;
