@@ -139,10 +139,14 @@ for _ in $(seq 1 300); do grep -q serving "$tmp/serve.out" 2>/dev/null && break;
 base=$(sed -n 's|^serving \(http://[0-9.:]*\)/streams$|\1|p' "$tmp/serve.out")
 expect late-serve-started test -n "$base"
 check late-early 0 "$VIEW" --headless "$world" "$base/streams/late/hms" --size 320x200 --frames 0:20 --out "$tmp/late_%03d.png"
-expect late-note grep -q "late/hms (stream of 3 characters, on 3 humanoids)" "$tmp/out"
+# Frames 0:20 wait for frame 20 only: whether block 3's definition had come by then is the
+# client's pace (under a sanitizer often not), so the waver may or may not be mapped yet.
+expect late-note-early grep -Eq "late/hms \(stream of 3 characters, on [23] humanoids\)" "$tmp/out"
 read -r l m r <<<"$(thirds "$tmp/late_000.png" "$tmp/late_020.png")"
 expect late-waver-waits test "${l:-0}" -gt 100 -a "${m:-1}" -eq 0 -a "${r:-0}" -gt 100
 check late-later 0 "$VIEW" --headless "$world" "$base/streams/late/hms" --size 320x200 --frames 95:115 --out "$tmp/late_%03d.png"
+# Frame 115 waited for comes after the definition (before frame 90): all three mapped.
+expect late-note grep -q "late/hms (stream of 3 characters, on 3 humanoids)" "$tmp/out"
 read -r l m r <<<"$(thirds "$tmp/late_095.png" "$tmp/late_115.png")"
 expect late-waver-plays test "${m:-0}" -gt 100
 echo "late definition: changed pixels per third, frame 95 -> 115: $l $m $r"
