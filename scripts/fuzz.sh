@@ -6,7 +6,8 @@
 # Usage:
 #   scripts/fuzz.sh [--only T]            the CI run: every target with a fixed seed and a fixed
 #                                          number of runs from an empty work corpus, so a commit
-#                                          always passes or always fails (no time limit decides)
+#                                          always passes or always fails (no time limit decides);
+#                                          targets run one a core at a time
 #   scripts/fuzz.sh --hours H [--only T]  a campaign: each target H hours (fractions allowed) with
 #                                          a random seed, growing build-fuzz/corpus/T; its figures
 #                                          (runs, coverage, features, corpus, result) are written
@@ -44,7 +45,9 @@ fi
 declare -A runs=([vrml]=12000 [bvh]=1000000 [stream]=200000 [manifest]=700000 [http]=500000)
 
 build="$top/build-fuzz"
-flags="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fsanitize=fuzzer-no-link -g"
+# Line tables only (-gline-tables-only): the reports' stacks keep file:line, and the build is
+# 10-15 % shorter than with -g.
+flags="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fsanitize=fuzzer-no-link -gline-tables-only"
 CC=clang CXX=clang++ cmake -S "$top" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DHANIM_BUILD_FUZZERS=ON -DHANIM_BUILD_TESTS=OFF -DHANIM_BUILD_BENCHMARKS=OFF \
   -DHANIM_BUILD_RENDERER=OFF "-DCMAKE_CXX_FLAGS=$flags" >/dev/null
@@ -126,6 +129,21 @@ if [[ -n "$hours" && "$parallel" == 1 ]]; then
   pids=()
   for t in "${targets[@]}"; do run_target "$t" & pids+=($!); done
   for p in "${pids[@]}"; do wait "$p" || status=1; done
+elif [[ -z "$hours" ]]; then
+  # The CI run: one target a core at a time. Each run is its own process with its own seed, runs
+  # and work corpus, so running beside another changes none of its inputs (only its speed); each
+  # target's lines are printed together, in the targets' order.
+  slots=$(nproc); ((slots >= 1)) || slots=1
+  out="$build/ci-out"; rm -rf "$out"; mkdir -p "$out"
+  for t in "${targets[@]}"; do
+    while (($(jobs -rp | wc -l) >= slots)); do wait -n || true; done
+    (if run_target "$t" >"$out/$t.txt" 2>&1; then echo 0; else echo 1; fi >"$out/$t.rc") &
+  done
+  wait
+  for t in "${targets[@]}"; do
+    cat "$out/$t.txt"
+    [[ "$(cat "$out/$t.rc" 2>/dev/null)" == 0 ]] || status=1
+  done
 else
   for t in "${targets[@]}"; do run_target "$t" || status=1; done
 fi

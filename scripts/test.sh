@@ -9,11 +9,19 @@
 # fuzzers; HANIM_SANITIZE=0 skips the sanitizer builds (CI runs both).
 set -euo pipefail
 top="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+# Each stage's wall time goes to the log (CI's budget is 45 minutes on 2 cores).
+stage() { echo "test.sh: $1 done at $((SECONDS / 60)) min $((SECONDS % 60)) s"; }
 "$top/scripts/deps.sh"
+stage deps
 export HANIM_CORPUS="${HANIM_CORPUS:-$top/../shared/corpus}"
 build="$top/build"
-cmake -S "$top" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHANIM_WERROR=ON >/dev/null
+# -g1 (line tables, for the stacks of a failing test) in place of RelWithDebInfo's -g: the same
+# -O2 code, compiled in about 30 % less time (net/src/server.cpp: 13.1 s against 17.7 s), which
+# CI's time budget needs. A build configured by hand keeps -g.
+cmake -S "$top" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHANIM_WERROR=ON \
+  "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -g1 -DNDEBUG" >/dev/null
 cmake --build "$build" -j "$(nproc)"
+stage build
 cd "$build"
 # A test whose data or tool is missing reports itself skipped (exit 77 or GTEST_SKIP); ctest lists
 # it under "The following tests did not run". With HANIM_REQUIRE_CORPUS=1 (CI) any such test
@@ -33,10 +41,14 @@ if [[ -n "$not_run" ]]; then
   echo "$not_run"
 fi
 if ((ctest_rc != 0)); then exit "$ctest_rc"; fi
+stage tests
 if [[ "${HANIM_SANITIZE:-1}" != 0 ]]; then
   "$top/scripts/sanitize.sh"
+  stage "address sanitizer"
   "$top/scripts/sanitize.sh" --thread
+  stage "thread sanitizer"
 fi
 if [[ "${HANIM_FUZZ:-1}" != 0 ]]; then
   "$top/scripts/fuzz.sh"
+  stage fuzzers
 fi
