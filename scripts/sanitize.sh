@@ -49,6 +49,10 @@ cmake --build "$build" -j "$(nproc)"
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=0:strict_string_checks=1"
 export LSAN_OPTIONS="suppressions=$top/tests/fuzz/lsan.supp:print_suppressions=0"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+# The corpus sweeps (stream.keyed_modes, stream.paper_anchors) take each clip in one of their
+# modes in turn here, and app.hanim_cli's progress checks encode a quarter of the motion: the
+# instrumented encoder is 5-6x slower, and the plain run covers every pair.
+export HANIM_SANITIZED=1
 cd "$build"
 # Label web runs once, in the plain build: its page and Chromium are not instrumented.
 ctest --output-on-failure -j "$(nproc)" -LE "^web$" -E "^install\.find_package$|^app\.hanim_view_window$" "$@"

@@ -260,9 +260,13 @@ loop_walk() {  # loop_walk N OUT: the walk's frames N times over
     END { for (i = 0; i < n; ++i) for (j = 1; j <= k; ++j) print f[j] }' "$SAMPLES/walk.bvh" >"$2"
 }
 loop_walk 8 "$tmp/minute.bvh"
-loop_walk 32 "$tmp/long.bvh"
+# Under the sanitizers (scripts/sanitize.sh sets HANIM_SANITIZED=1) the encoder is 5-6x slower,
+# so a quarter of the motion takes as long.
+loops=32; [[ "${HANIM_SANITIZED:-}" == 1 ]] && loops=8
+long_s=$((loops * 8))
+loop_walk "$loops" "$tmp/long.bvh"
 enc_long="'$HANIM' encode '$tmp/long.bvh' -o '$tmp/long.hms' --mode keyed --tolerance-mm 1 --threads 1"
-expect_output encode-progress-tty 'encoding: [0-9]+/256 blocks, [0-9]+/256 s of motion, [0-9]+ s left' \
+expect_output encode-progress-tty "encoding: [0-9]+/$long_s blocks, [0-9]+/$long_s s of motion, [0-9]+ s left" \
   script -qec "$enc_long" /dev/null
 # (which representation is on the line once the first second has passed depends on the machine)
 expect_output pack-progress-tty 'encoding [a-z0-9-]+ \([1-5]/5\): [0-9]+/[0-9]+ blocks, [0-9]+/64 s of motion' \
@@ -291,7 +295,7 @@ if grep -q "s left" "$tmp/serve_quiet.tty" || ! grep -q "stream 'minute'" "$tmp/
 if script -qec "$enc_long --quiet" /dev/null | grep -Eq "s left"; then
   echo "FAIL encode-quiet: a progress line with --quiet"; fails=$((fails+1)); else passes=$((passes+1)); fi
 bash -c "$enc_long" >"$tmp/enc.out" 2>"$tmp/enc.err"
-if grep -q "s left" "$tmp/enc.err" || ! grep -q "256 blocks" "$tmp/enc.out"; then
+if grep -q "s left" "$tmp/enc.err" || ! grep -q "$long_s blocks" "$tmp/enc.out"; then
   echo "FAIL encode-not-tty: a progress line into a file, or no encoding"; fails=$((fails+1)); else passes=$((passes+1)); fi
 
 # A scene (issue 17 item 5): two clips packed into one stream of two characters (format version

@@ -37,12 +37,15 @@ def main():
         print("skipped: corpus not found at", bvh)
         return 77
     failures, checked = [], 0
+    # Under the sanitizers (scripts/sanitize.sh sets HANIM_SANITIZED=1; the search runs 5-6x
+    # slower there) each clip is encoded in one of the runs, taken in turn, so every clip and
+    # every run is still covered; the plain build runs every pair.
+    sanitized = os.environ.get("HANIM_SANITIZED") == "1"
+    clips = sorted(n for n in os.listdir(bvh) if n.endswith(".bvh"))
     with tempfile.TemporaryDirectory() as tmp:
-        for name in sorted(os.listdir(bvh)):
-            if not name.endswith(".bvh"):
-                continue
+        for i, name in enumerate(clips):
             src = os.path.join(bvh, name)
-            for args, kind, bound in RUNS:
+            for args, kind, bound in ([RUNS[i % len(RUNS)]] if sanitized else RUNS):
                 hms, out = os.path.join(tmp, "s.hms"), os.path.join(tmp, "d.bvh")
                 try:
                     enc = json.loads(run([hanim, "encode", src, "-o", hms, "--fps", "30", "--json"] + args))

@@ -68,13 +68,18 @@ def main():
         return 77
     paper = json.load(open(anchors))
     rows, failures, checked = [], [], 0
+    # Under the sanitizers (scripts/sanitize.sh sets HANIM_SANITIZED=1) each clip is run in one
+    # of the modes it has an anchor for, taken in turn, so every clip and every mode is still
+    # covered; the plain build runs every pair.
+    sanitized = os.environ.get("HANIM_SANITIZED") == "1"
     with tempfile.TemporaryDirectory() as tmp:
-        for clip in paper["clips"]:
+        for ci, clip in enumerate(paper["clips"]):
             src = os.path.join(corpus, "bvh", clip["clip"])
-            for mode, run_name in MODES.items():
-                ref = clip["runs"].get(run_name)
-                if not ref:
-                    continue
+            modes = [(m, r) for m, r in MODES.items() if clip["runs"].get(r)]
+            if sanitized and modes:
+                modes = [modes[ci % len(modes)]]
+            for mode, run_name in modes:
+                ref = clip["runs"][run_name]
                 hms, out = os.path.join(tmp, "s.hms"), os.path.join(tmp, "d.bvh")
                 try:
                     enc = json.loads(run([hanim, "encode", src, "-o", hms, "--mode", mode, "--json"]))

@@ -24,6 +24,5 @@ if(TARGET hanim-view AND TARGET hanim)
   add_test(NAME web.scene
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_LIST_DIR}/web_scene_test.py ${PROJECT_SOURCE_DIR}
             $<TARGET_FILE:hanim-view> $<TARGET_FILE:hanim> ${PROJECT_SOURCE_DIR}/build-web)
-  set_tests_properties(web.scene PROPERTIES LABELS web TIMEOUT 1200 RUN_SERIAL TRUE
-                       FIXTURES_REQUIRED hanim_web_build)
+  set_tests_properties(web.scene PROPERTIES LABELS web TIMEOUT 1200 RUN_SERIAL TRUE)
 endif()

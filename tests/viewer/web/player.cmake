@@ -3,23 +3,12 @@
 # checks). Its build directory is build-web of the checkout, kept between runs so the emscripten
 # build is incremental (a cold one is most of this test's time: docs/PERFORMANCE.md).
 find_package(Python3 COMPONENTS Interpreter REQUIRED)
-
-# web.build: the emscripten build (scripts/web.sh into build-web, cold in CI: about 3 minutes of
-# one core) as a fixture of its own, on one core, started first (COST), so it runs beside the
-# other tests. The web tests below are serial (their frames and stalls are timed) and call
-# scripts/web.sh again, which then only checks the build.
-add_test(NAME web.build
-  COMMAND ${CMAKE_COMMAND} -E env HANIM_WEB_JOBS=1
-          bash ${PROJECT_SOURCE_DIR}/scripts/web.sh ${PROJECT_SOURCE_DIR}/build-web)
-set_tests_properties(web.build PROPERTIES LABELS web TIMEOUT 3000 COST 100000
-                     FIXTURES_SETUP hanim_web_build)
 if(TARGET hanim-view AND TARGET hanim_render_iou AND TARGET hanim_render_compare)
   add_test(NAME web.player
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_LIST_DIR}/web_player_test.py ${PROJECT_SOURCE_DIR}
             $<TARGET_FILE:hanim-view> $<TARGET_FILE:hanim_render_iou>
             $<TARGET_FILE:hanim_render_compare> $<TARGET_FILE:hanim> ${PROJECT_SOURCE_DIR}/build-web)
-  set_tests_properties(web.player PROPERTIES LABELS web TIMEOUT 3000 RUN_SERIAL TRUE
-                   FIXTURES_REQUIRED hanim_web_build)
+  set_tests_properties(web.player PROPERTIES LABELS web TIMEOUT 3000 RUN_SERIAL TRUE)
 endif()
 
 # web.playback (label web): the end of a stream (loop, or hold with loop="off"; a live stream's
@@ -29,8 +18,7 @@ if(TARGET hanim)
   add_test(NAME web.playback
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_LIST_DIR}/web_playback_test.py ${PROJECT_SOURCE_DIR}
             $<TARGET_FILE:hanim> ${PROJECT_SOURCE_DIR}/build-web)
-  set_tests_properties(web.playback PROPERTIES LABELS web TIMEOUT 1200 RUN_SERIAL TRUE
-                   FIXTURES_REQUIRED hanim_web_build)
+  set_tests_properties(web.playback PROPERTIES LABELS web TIMEOUT 1200 RUN_SERIAL TRUE)
 endif()
 
 # web.text (label web): Text drawn by the page (FreeType from Debian's source, DejaVu fonts)
@@ -38,8 +26,7 @@ endif()
 add_test(NAME web.text
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_LIST_DIR}/web_text_test.py ${PROJECT_SOURCE_DIR}
           ${PROJECT_SOURCE_DIR}/build-web)
-set_tests_properties(web.text PROPERTIES LABELS web TIMEOUT 1200 RUN_SERIAL TRUE
-                   FIXTURES_REQUIRED hanim_web_build)
+set_tests_properties(web.text PROPERTIES LABELS web TIMEOUT 1200 RUN_SERIAL TRUE)
 
 # web.script (label web): a world's VRML Scripts in the page's own JavaScript engine (the scripts
 # attribute) against the desktop's goldens, a Script's exception as its diagnostic, and the
@@ -47,5 +34,4 @@ set_tests_properties(web.text PROPERTIES LABELS web TIMEOUT 1200 RUN_SERIAL TRUE
 add_test(NAME web.script
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_LIST_DIR}/web_script_test.py ${PROJECT_SOURCE_DIR}
           ${PROJECT_SOURCE_DIR}/build-web)
-set_tests_properties(web.script PROPERTIES LABELS web TIMEOUT 1200 RUN_SERIAL TRUE
-                   FIXTURES_REQUIRED hanim_web_build)
+set_tests_properties(web.script PROPERTIES LABELS web TIMEOUT 1200 RUN_SERIAL TRUE)
