@@ -237,8 +237,13 @@ def check_late(browser, tmp, url):
     mapping that says nothing); the loop's frames are hanim-view's. The only error events say
     that the blocks of character 1 before its definition were skipped."""
     browser.open(url)
-    browser.wait_for("window.hanimEvents && window.hanimEvents.some(e => e.type === 'error')"
-                     " || (player.stats.core && player.stats.core.mappings >= 1)", timeout=60)
+    # The first mapping, or an error other than the expected one. The skipped blocks of character
+    # 1 are said as the packet is decoded, which may be a tick before its frame plays and maps
+    # the humanoids: stopping at that error read the status before the first mapping (a chance
+    # failure in CI: one humanoid, the world's default, playing).
+    browser.wait_for("(player.stats.core && player.stats.core.mappings >= 1) ||"
+                     " (window.hanimEvents && window.hanimEvents.some(e => e.type === 'error' &&"
+                     " !e.detail.message.includes('missing-character-definition')))", timeout=60)
     first = browser.eval("player._status()")
     print(f"web_scene_test: late: at the first mapping: {first}")
     if len(first.get("playing", [])) != 2:
