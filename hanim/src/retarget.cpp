@@ -1,6 +1,7 @@
 #include "hanim/hanim/retarget.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <map>
 #include <string_view>
@@ -213,9 +214,250 @@ bool is_descendant(const std::vector<int>& parents, int j, int ancestor) {
   return false;
 }
 
+// Pairing by the skeleton's shape, for rigs no name table knows (3ds Max Biped, Unreal, Daz,
+// Rigify, Kinect ...): the legs are the first mirror pair of limbs below the root, the arms the
+// first mirror pair up the spine from there, and the joints along each limb are placed by its
+// two longest consecutive bones (thigh and shin, upper arm and forearm). Sides come from the
+// names' side tokens, else from where the toes point, else from the BVH convention (facing +Z
+// with Y up, -Y with Z up). Fingers are left to follow the wrist.
+
+// A joint name's words, lower case: split at anything not a letter or digit and where a lower
+// case letter or a digit meets an upper case one ("lShldr" -> l shldr, "thigh.L" -> thigh l,
+// "Bip01 L Thigh" -> bip01 l thigh, "HipLeft" -> hip left).
+std::vector<std::string> name_words(std::string_view n) {
+  std::vector<std::string> words;
+  std::string w;
+  auto flush = [&] {
+    if (!w.empty()) words.push_back(std::move(w));
+    w.clear();
+  };
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    const unsigned char c = static_cast<unsigned char>(n[i]);
+    if (!std::isalnum(c)) {
+      flush();
+      continue;
+    }
+    if (std::isupper(c) && i > 0 &&
+        (std::islower(static_cast<unsigned char>(n[i - 1])) ||
+         std::isdigit(static_cast<unsigned char>(n[i - 1]))))
+      flush();
+    w.push_back(static_cast<char>(std::tolower(c)));
+  }
+  flush();
+  return words;
+}
+
+// -1 for a left-side name, +1 for a right-side one, 0 when the name does not say.
+int name_side(std::string_view n) {
+  for (const std::string& w : name_words(strip_namespace(n))) {
+    if (w == "l" || w == "left" || w == "lft") return -1;
+    if (w == "r" || w == "right" || w == "rt" || w == "rgt") return 1;
+  }
+  return 0;
+}
+
+struct Shape {
+  const BvhSkeleton& s;
+  std::vector<Vec3> rest;
+  std::vector<std::vector<int>> children;
+  std::vector<int> size;  // joints in the subtree
+
+  explicit Shape(const BvhSkeleton& skeleton) : s(skeleton) {
+    const std::size_t n = s.joints.size();
+    rest = bvh_rest_positions(s);
+    children.resize(n);
+    size.assign(n, 1);
+    for (std::size_t j = 1; j < n; ++j)
+      if (s.joints[j].parent >= 0) children[s.joints[j].parent].push_back(static_cast<int>(j));
+    for (std::size_t j = n; j-- > 1;)  // parents precede children
+      if (s.joints[j].parent >= 0) size[s.joints[j].parent] += size[j];
+  }
+
+  // From j down the heaviest child (most joints; the first of equals) to a leaf, j first.
+  std::vector<int> path(int j) const {
+    std::vector<int> p{j};
+    while (!children[j].empty()) {
+      int next = children[j][0];
+      for (int c : children[j])
+        if (size[c] > size[next]) next = c;
+      p.push_back(j = next);
+    }
+    return p;
+  }
+
+  // Bone lengths along a path: joint i's is the distance to the next, the last's to its first
+  // End Site (0 without one).
+  std::vector<float> bones(const std::vector<int>& p) const {
+    std::vector<float> b(p.size(), 0.0f);
+    for (std::size_t i = 0; i + 1 < p.size(); ++i) b[i] = length(rest[p[i + 1]] - rest[p[i]]);
+    for (const BvhEndSite& e : s.end_sites)
+      if (e.parent == p.back()) {
+        b.back() = length(e.offset);
+        break;
+      }
+    return b;
+  }
+
+  float reach(int from, const std::vector<int>& p) const {
+    float l = length(rest[p[0]] - rest[from]);
+    for (float b : bones(p)) l += b;
+    return l;
+  }
+
+  // Children c1 and c2 of b look like a left and right limb: about as many joints (a prop or
+  // twist joint on one side allowed), paths of three or more joints about as long, ending apart.
+  bool mirror(int b, int c1, int c2) const {
+    if (std::abs(size[c1] - size[c2]) > std::max(2, std::max(size[c1], size[c2]) / 4)) return false;
+    const std::vector<int> p1 = path(c1), p2 = path(c2);
+    if (p1.size() < 3 || p2.size() < 3) return false;
+    const float l1 = reach(b, p1), l2 = reach(b, p2);
+    if (!(l1 > 0) || std::abs(l1 - l2) > 0.15f * std::max(l1, l2)) return false;
+    return length(rest[p1.back()] - rest[p2.back()]) > 0.05f * l1;
+  }
+
+  // The best pair of mirror limbs among the children of b (the closest in joints, then in
+  // reach), as (c1, c2) in file order, or (-1, -1).
+  std::pair<int, int> limbs_at(int b) const {
+    const std::vector<int>& c = children[b];
+    std::pair<int, int> best{-1, -1};
+    std::pair<int, float> best_gap{0, 0.0f};
+    for (std::size_t i = 0; i < c.size(); ++i)
+      for (std::size_t k = i + 1; k < c.size(); ++k) {
+        if (!mirror(b, c[i], c[k])) continue;
+        const std::pair<int, float> gap{std::abs(size[c[i]] - size[c[k]]),
+                                        std::abs(reach(b, path(c[i])) - reach(b, path(c[k])))};
+        if (best.first < 0 || gap < best_gap) best = {c[i], c[k]}, best_gap = gap;
+      }
+    return best;
+  }
+
+  // The middle joint of a limb's path (knee or elbow): the last joint, counted from the hand or
+  // foot end, whose bone and whose parent's bone are both long (at least half the path's
+  // longest), with a joint after it (the ankle or wrist). A foot, toe or hand is shorter, and
+  // the hand may end the path with a long End Site. Else the joint after the longest pair of
+  // consecutive bones; -1 when the path has no three joints.
+  static int middle(const std::vector<float>& b) {
+    if (b.size() < 3) return -1;
+    const float longest = *std::max_element(b.begin(), b.end());
+    for (std::size_t k = b.size() - 2; k >= 1; --k)
+      if (b[k] >= 0.5f * longest && b[k - 1] >= 0.5f * longest) return static_cast<int>(k);
+    std::size_t best = 0;
+    for (std::size_t i = 1; i + 2 < b.size(); ++i)
+      if (b[i] + b[i + 1] > b[best] + b[best + 1]) best = i;
+    return static_cast<int>(best + 1);
+  }
+};
+
+// Roles ("root", "spine", "l_hip" ...) of the BVH joints by shape; all empty when no humanoid
+// shape is found. `posed`: the joints' positions in a frame of the motion (or empty).
+std::vector<std::string> roles_by_shape(const BvhSkeleton& source, const std::vector<Vec3>& posed,
+                                        bool& sides_by_name) {
+  const std::size_t n = source.joints.size();
+  std::vector<std::string> role(n);
+  if (n < 7) return role;
+  const Shape sh(source);
+  const std::vector<Vec3>& at = posed.size() == n ? posed : sh.rest;
+  // The legs: the first joint from the root (breadth first) with a mirror pair of children and
+  // a third child, the upper body.
+  int hips = -1, spine = -1;
+  std::pair<int, int> legs{-1, -1};
+  std::vector<int> queue{0};
+  for (std::size_t q = 0; q < queue.size() && hips < 0; ++q) {
+    const int b = queue[q];
+    legs = sh.limbs_at(b);
+    if (legs.first >= 0) {
+      for (int c : sh.children[b])
+        if (c != legs.first && c != legs.second && (spine < 0 || sh.size[c] > sh.size[spine]))
+          spine = c;
+      if (spine >= 0) hips = b;
+    }
+    for (int c : sh.children[b]) queue.push_back(c);
+  }
+  if (hips < 0) return role;
+  // The arms: the first joint up the spine (the heaviest path) with a mirror pair of children.
+  int chest = -1;
+  std::pair<int, int> arms{-1, -1};
+  std::vector<int> torso;
+  for (int j : sh.path(spine)) {
+    torso.push_back(j);
+    arms = sh.limbs_at(j);
+    if (arms.first >= 0) {
+      chest = j;
+      break;
+    }
+  }
+  if (chest < 0) return role;
+
+  auto chain = [&](int c) {
+    const std::vector<int> p = sh.path(c);
+    return std::pair{p, Shape::middle(sh.bones(p))};
+  };
+  auto [leg1, knee1] = chain(legs.first);
+  auto [leg2, knee2] = chain(legs.second);
+  auto [arm1, elbow1] = chain(arms.first);
+  auto [arm2, elbow2] = chain(arms.second);
+  if (knee1 < 1 || knee2 < 1 || elbow1 < 1 || elbow2 < 1) return role;
+
+  // Left and right: by the names' side words, else by where the figure faces in `at` (the
+  // first frame's positions when the motion is known: a rig's rest pose need not stand).
+  const Vec3 up = normalize(at[chest] - at[hips]);
+  Vec3 forward{};
+  for (auto [p, k] : {std::pair{&leg1, knee1}, std::pair{&leg2, knee2}})
+    if (static_cast<std::size_t>(k) + 2 < p->size())
+      forward = forward + (at[(*p)[k + 2]] - at[(*p)[k + 1]]);  // ankle -> toe
+  forward = forward - up * dot(forward, up);
+  if (!(length(forward) > 1e-3f * length(at[chest] - at[hips])))
+    forward = std::abs(up.y) >= std::abs(up.z) ? Vec3{0, 0, 1} : Vec3{0, -1, 0};
+  const Vec3 left = cross(up, forward);
+  auto named_side = [&](const std::vector<int>& p) {
+    int v = 0;
+    for (int j : p) v += name_side(source.joints[j].name);
+    return v;
+  };
+  // True when the first of a pair is the left limb.
+  auto first_is_left = [&](const std::vector<int>& p1, const std::vector<int>& p2, int k) {
+    const int s1 = named_side(p1), s2 = named_side(p2);
+    if (s1 < 0 && s2 > 0) return true;
+    if (s1 > 0 && s2 < 0) return false;
+    return dot(at[p1[k]] - at[p2[k]], left) > 0;
+  };
+  const bool legs_l = first_is_left(leg1, leg2, knee1 - 1);
+  const bool arms_l = first_is_left(arm1, arm2, elbow1 - 1);
+  sides_by_name =
+      named_side(leg1) * named_side(leg2) < 0 && named_side(arm1) * named_side(arm2) < 0;
+
+  role[hips] = "root";
+  for (int j : torso) role[j] = "spine";
+  int neck = -1;
+  for (int c : sh.children[chest])
+    if (c != arms.first && c != arms.second && (neck < 0 || sh.size[c] > sh.size[neck])) neck = c;
+  if (neck >= 0) {
+    const std::vector<int> p = sh.path(neck);
+    for (std::size_t i = 0; i + 1 < p.size(); ++i) role[p[i]] = "neck";
+    role[p.back()] = "head";
+  }
+  auto leg = [&](const std::vector<int>& p, int k, const std::string& side) {
+    role[p[k - 1]] = side + "_hip";
+    role[p[k]] = side + "_knee";
+    role[p[k + 1]] = side + "_ankle";
+    if (static_cast<std::size_t>(k) + 2 < p.size()) role[p[k + 2]] = side + "_toe";
+  };
+  auto arm = [&](const std::vector<int>& p, int k, const std::string& side) {
+    if (k >= 2) role[p[k - 2]] = side + "_clavicle";
+    role[p[k - 1]] = side + "_shoulder";
+    role[p[k]] = side + "_elbow";
+    role[p[k + 1]] = side + "_wrist";
+  };
+  leg(leg1, knee1, legs_l ? "l" : "r");
+  leg(leg2, knee2, legs_l ? "r" : "l");
+  arm(arm1, elbow1, arms_l ? "l" : "r");
+  arm(arm2, elbow2, arms_l ? "r" : "l");
+  return role;
+}
+
 }  // namespace
 
-RigMapping map_rig(const BvhSkeleton& source, const Skeleton& target) {
+RigMapping map_rig(const BvhSkeleton& source, const Skeleton& target, const Clip* motion) {
   RigMapping m;
   const std::size_t nt = target.joint_count(), ns = source.joints.size();
   m.source_of.assign(nt, -1);
@@ -252,54 +494,78 @@ RigMapping map_rig(const BvhSkeleton& source, const Skeleton& target) {
     }
   }
 
-  std::vector<bool> taken(nt, false);
-  for (std::size_t j = 0; j < ns; ++j) {
-    if (role[j].empty()) continue;
-    std::vector<std::string_view> cands;
-    if (role[j][0] == '=') {
-      // An H-Anim name: itself first; a spine joint may also take another vertebra the target
-      // has (Nancy's vl1 drives a figure's vl5).
-      const std::string_view own = std::string_view(role[j]).substr(1);
-      cands.push_back(own);
-      const char* family = own.starts_with("vl") || own.starts_with("vt") ? "spine"
-                           : own.starts_with("vc")                        ? "neck"
-                                                                          : nullptr;
-      for (const Role& r : roles())
-        if (family && r.name == family)
-          cands.insert(cands.end(), r.candidates.begin(), r.candidates.end());
-    } else {
-      for (const Role& r : roles())
-        if (r.name == role[j]) cands = r.candidates;
-    }
-    for (std::string_view c : cands) {
-      int t = -1;
-      for (std::size_t k = 0; k < nt && t < 0; ++k) {
-        const StandardJoint* sj = find_standard_joint(target.joint_names[k]);
-        if (target.joint_names[k] == c || (sj && sj->name == c)) t = static_cast<int>(k);
-      }
-      if (t >= 0 && !taken[t]) {
-        taken[t] = true;
-        m.source_of[t] = static_cast<int>(j);
-        break;
-      }
-    }
-  }
-  // Useful only with the root and the four limbs.
-  int limbs = 0;
-  for (const char* n :
-       {"l_hip", "r_hip", "l_shoulder", "r_shoulder", "l_elbow", "r_elbow", "l_knee", "r_knee"}) {
-    int t = target.find_joint(n);
-    if (t < 0)
-      for (std::size_t k = 0; k < nt && t < 0; ++k)
-        if (const StandardJoint* sj = find_standard_joint(target.joint_names[k]);
-            sj && sj->name == n)
-          t = static_cast<int>(k);
-    limbs += t >= 0 && m.source_of[t] >= 0;
-  }
-  if (nt == 0 || m.source_of[0] < 0 || limbs < 4) {
-    m.rig.clear();
+  // Pairs the target's joints by `roles`; true when the root and four limbs are paired.
+  auto assign = [&](const std::vector<std::string>& by) {
     std::fill(m.source_of.begin(), m.source_of.end(), -1);
+    std::vector<bool> taken(nt, false);
+    for (std::size_t j = 0; j < ns; ++j) {
+      if (by[j].empty()) continue;
+      std::vector<std::string_view> cands;
+      if (by[j][0] == '=') {
+        // An H-Anim name: itself first; a spine joint may also take another vertebra the target
+        // has (Nancy's vl1 drives a figure's vl5).
+        const std::string_view own = std::string_view(by[j]).substr(1);
+        cands.push_back(own);
+        const char* family = own.starts_with("vl") || own.starts_with("vt") ? "spine"
+                             : own.starts_with("vc")                        ? "neck"
+                                                                            : nullptr;
+        for (const Role& r : roles())
+          if (family && r.name == family)
+            cands.insert(cands.end(), r.candidates.begin(), r.candidates.end());
+      } else {
+        for (const Role& r : roles())
+          if (r.name == by[j]) cands = r.candidates;
+      }
+      for (std::string_view c : cands) {
+        int t = -1;
+        for (std::size_t k = 0; k < nt && t < 0; ++k) {
+          const StandardJoint* sj = find_standard_joint(target.joint_names[k]);
+          if (target.joint_names[k] == c || (sj && sj->name == c)) t = static_cast<int>(k);
+        }
+        if (t >= 0 && !taken[t]) {
+          taken[t] = true;
+          m.source_of[t] = static_cast<int>(j);
+          break;
+        }
+      }
+    }
+    // Useful only with the root and the four limbs.
+    int limbs = 0;
+    for (const char* n :
+         {"l_hip", "r_hip", "l_shoulder", "r_shoulder", "l_elbow", "r_elbow", "l_knee", "r_knee"}) {
+      int t = target.find_joint(n);
+      if (t < 0)
+        for (std::size_t k = 0; k < nt && t < 0; ++k)
+          if (const StandardJoint* sj = find_standard_joint(target.joint_names[k]);
+              sj && sj->name == n)
+            t = static_cast<int>(k);
+      limbs += t >= 0 && m.source_of[t] >= 0;
+    }
+    return nt > 0 && m.source_of[0] >= 0 && limbs >= 4;
+  };
+  if (assign(role)) return m;
+  // No name table pairs the limbs: by the skeleton's shape, facing as in the first frame.
+  std::vector<Vec3> posed;
+  if (motion && motion->frame_count > 0 && motion->joint_count() == ns &&
+      motion->rotations.size() >= ns && !motion->root_translation.empty()) {
+    posed.resize(ns);
+    std::vector<Quat> world(ns);
+    const Quat* q = motion->frame_rotations(0);
+    for (std::size_t j = 0; j < ns; ++j) {
+      const int p = source.joints[j].parent;
+      const Vec3 t = j == 0 ? motion->root_translation[0]
+                            : (motion->translations.size() >= ns ? motion->translations[j]
+                                                                 : source.joints[j].offset);
+      world[j] = p >= 0 ? world[p] * q[j] : q[j];
+      posed[j] = p >= 0 ? posed[p] + rotate(world[p], t) : t;
+    }
   }
+  if (assign(roles_by_shape(source, posed, m.sides_by_name))) {
+    m.rig = "shape";
+    return m;
+  }
+  m.rig.clear();
+  std::fill(m.source_of.begin(), m.source_of.end(), -1);
   return m;
 }
 
@@ -335,7 +601,7 @@ Skeleton skeleton_from_bvh(const BvhSkeleton& source, const std::string& name) {
 
 RetargetResult retarget(const BvhSkeleton& source, const Clip& clip, const Skeleton& target) {
   RetargetResult out;
-  out.mapping = map_rig(source, target);
+  out.mapping = map_rig(source, target, &clip);
   RigMapping& m = out.mapping;
   const std::size_t ns = source.joints.size(), nt = target.joint_count();
   if (m.rig.empty() || clip.joint_count() != ns) {
@@ -346,7 +612,7 @@ RetargetResult retarget(const BvhSkeleton& source, const Clip& clip, const Skele
          std::string(message_text(clip.joint_count() != ns ? ErrorCode::ClipMismatch
                                                            : ErrorCode::MappingUnknownRig)) +
              ": the BVH skeleton's joints (" + (ns ? source.joints[0].name : std::string("none")) +
-             ", ...) match no rig table"});
+             ", ...) match no rig table, nor the layout of a humanoid's limbs"});
     return out;
   }
   std::vector<int> sparents(ns);
@@ -448,6 +714,12 @@ RetargetResult retarget(const BvhSkeleton& source, const Clip& clip, const Skele
         inherited;
   }
 
+  if (m.rig == "shape")
+    out.diagnostics.push_back(
+        {Severity::Warning, ErrorCode::MappingByShape, "", 0, 0,
+         std::string(message_text(ErrorCode::MappingByShape)) +
+             " (legs, spine, arms and head found by their layout; sides by " +
+             (m.sides_by_name ? "the joint names" : "where the figure faces") + ")"});
   // Unpaired joints and unused BVH joints, reported once each list.
   std::vector<bool> used(ns, false);
   for (int b : m.source_of)

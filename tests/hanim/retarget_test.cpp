@@ -170,6 +170,141 @@ TEST(Retarget, RigFacingMinusZTurnsRound) {
   EXPECT_LT(p[ankle].y, p[0].y - 0.5) << "legs still down";
 }
 
+// A 3ds Max Biped-style rig, which no name table knows: the thighs hang from "Bip01 Spine" under
+// a "Bip01 Pelvis", the clavicles from "Bip01 Neck", three fingers per hand, sides as " L " and
+// " R " words. Paired by shape, it plays like the CMU T-pose above.
+constexpr const char* kBiped = R"(HIERARCHY
+ROOT Bip01
+{
+  OFFSET 0 0 0
+  CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation
+  JOINT Bip01 Pelvis { OFFSET 0 0 0 CHANNELS 3 Zrotation Xrotation Yrotation
+  JOINT Bip01 Spine { OFFSET 0 5 0 CHANNELS 3 Zrotation Xrotation Yrotation
+    JOINT Bip01 L Thigh { OFFSET 10 -5 0 CHANNELS 3 Zrotation Xrotation Yrotation
+      JOINT Bip01 L Calf { OFFSET 0 -45 0 CHANNELS 3 Zrotation Xrotation Yrotation
+        JOINT Bip01 L Foot { OFFSET 0 -40 0 CHANNELS 3 Zrotation Xrotation Yrotation
+          JOINT Bip01 L Toe0 { OFFSET 0 -5 12 CHANNELS 3 Zrotation Xrotation Yrotation
+            End Site { OFFSET 0 0 4 } } } } }
+    JOINT Bip01 R Thigh { OFFSET -10 -5 0 CHANNELS 3 Zrotation Xrotation Yrotation
+      JOINT Bip01 R Calf { OFFSET 0 -45 0 CHANNELS 3 Zrotation Xrotation Yrotation
+        JOINT Bip01 R Foot { OFFSET 0 -40 0 CHANNELS 3 Zrotation Xrotation Yrotation
+          JOINT Bip01 R Toe0 { OFFSET 0 -5 12 CHANNELS 3 Zrotation Xrotation Yrotation
+            End Site { OFFSET 0 0 4 } } } } }
+    JOINT Bip01 Spine1 { OFFSET 0 20 0 CHANNELS 3 Zrotation Xrotation Yrotation
+      JOINT Bip01 Neck { OFFSET 0 25 0 CHANNELS 3 Zrotation Xrotation Yrotation
+        JOINT Bip01 Head { OFFSET 0 10 0 CHANNELS 3 Zrotation Xrotation Yrotation
+          End Site { OFFSET 0 20 0 } }
+        JOINT Bip01 L Clavicle { OFFSET 5 0 0 CHANNELS 3 Zrotation Xrotation Yrotation
+          JOINT Bip01 L UpperArm { OFFSET 15 0 0 CHANNELS 3 Zrotation Xrotation Yrotation
+            JOINT Bip01 L Forearm { OFFSET 30 0 0 CHANNELS 3 Zrotation Xrotation Yrotation
+              JOINT Bip01 L Hand { OFFSET 28 0 0 CHANNELS 3 Zrotation Xrotation Yrotation
+                JOINT Bip01 L Finger0 { OFFSET 3 0 3 CHANNELS 3 Zrotation Xrotation Yrotation
+                  End Site { OFFSET 3 0 0 } }
+                JOINT Bip01 L Finger1 { OFFSET 8 0 1 CHANNELS 3 Zrotation Xrotation Yrotation
+                  End Site { OFFSET 4 0 0 } }
+                JOINT Bip01 L Finger2 { OFFSET 8 0 -1 CHANNELS 3 Zrotation Xrotation Yrotation
+                  End Site { OFFSET 4 0 0 } } } } } }
+        JOINT Bip01 R Clavicle { OFFSET -5 0 0 CHANNELS 3 Zrotation Xrotation Yrotation
+          JOINT Bip01 R UpperArm { OFFSET -15 0 0 CHANNELS 3 Zrotation Xrotation Yrotation
+            JOINT Bip01 R Forearm { OFFSET -30 0 0 CHANNELS 3 Zrotation Xrotation Yrotation
+              JOINT Bip01 R Hand { OFFSET -28 0 0 CHANNELS 3 Zrotation Xrotation Yrotation
+                JOINT Bip01 R Finger0 { OFFSET -3 0 3 CHANNELS 3 Zrotation Xrotation Yrotation
+                  End Site { OFFSET -3 0 0 } }
+                JOINT Bip01 R Finger1 { OFFSET -8 0 1 CHANNELS 3 Zrotation Xrotation Yrotation
+                  End Site { OFFSET -4 0 0 } }
+                JOINT Bip01 R Finger2 { OFFSET -8 0 -1 CHANNELS 3 Zrotation Xrotation Yrotation
+                  End Site { OFFSET -4 0 0 } } } } } } } } } }
+}
+MOTION
+Frames: 1
+Frame Time: 0.0333333
+)";
+
+std::string biped_text(const std::string& frame) {
+  return std::string(kBiped) + frame + "\n";
+}
+
+// One frame of the Biped rig: the root at 95, all rotations zero but the given ones.
+std::string biped_frame(std::size_t joints,
+                        std::initializer_list<std::pair<std::size_t, float>> z) {
+  std::string f = "0 95 0 0 0 0";
+  for (std::size_t j = 1; j < joints; ++j) {
+    float zr = 0;
+    for (auto [k, v] : z)
+      if (k == j) zr = v;
+    f += " " + std::to_string(zr) + " 0 0";
+  }
+  return f;
+}
+
+TEST(Retarget, BipedRigIsPairedByShape) {
+  auto w = test_util::world_file(HANIM_SOURCE_DIR "/samples/figure.wrl");
+  const Skeleton& fig = w->skeleton();
+  Loaded b = load(biped_text(biped_frame(28, {})));
+  const BvhSkeleton& s = b.doc.skeleton;
+  ASSERT_EQ(s.joints.size(), 28u);
+  RetargetResult r = retarget(s, b.clip, fig);
+  ASSERT_TRUE(r.ok) << test_util::dump(r.diagnostics);
+  EXPECT_EQ(r.mapping.rig, "shape");
+  EXPECT_TRUE(r.mapping.sides_by_name);
+  EXPECT_EQ(test_util::codes(r.diagnostics).front(), "mapping-by-shape");
+  auto source_name = [&](const char* target) {
+    const int t = fig.find_joint(target);
+    EXPECT_GE(t, 0) << target;
+    const int j = t >= 0 ? r.mapping.source_of[t] : -1;
+    return j >= 0 ? s.joints[j].name : std::string("-");
+  };
+  EXPECT_EQ(source_name("HumanoidRoot"), "Bip01 Spine") << "where the thighs hang";
+  EXPECT_EQ(source_name("l_hip"), "Bip01 L Thigh");
+  EXPECT_EQ(source_name("r_knee"), "Bip01 R Calf");
+  EXPECT_EQ(source_name("l_ankle"), "Bip01 L Foot");
+  EXPECT_EQ(source_name("r_shoulder"), "Bip01 R UpperArm");
+  EXPECT_EQ(source_name("l_elbow"), "Bip01 L Forearm");
+  EXPECT_EQ(source_name("l_wrist"), "Bip01 L Hand");
+  EXPECT_EQ(source_name("skullbase"), "Bip01 Head");
+  // The T-pose arms come out of the arms-down figure, left at +X.
+  auto p = hanim_world(fig, r.clip, 0);
+  const int ls = fig.find_joint("l_shoulder"), lw = fig.find_joint("l_wrist");
+  EXPECT_NEAR(p[lw].y, p[ls].y, 0.01);
+  EXPECT_GT(p[lw].x, p[ls].x + 0.4);
+  int pairs = 0;
+  EXPECT_LT(worst_bone_angle(s, b.clip, fig, r, &pairs), 1.0f);
+  EXPECT_GE(pairs, 8);
+}
+
+// The same rig with its names taken away and turned to stand along +Z (a Z-up exporter, facing
+// -Y): the sides come from where the toes point.
+TEST(Retarget, UnnamedZUpRigTakesItsSidesFromTheToes) {
+  auto w = test_util::world_file(HANIM_SOURCE_DIR "/samples/figure.wrl");
+  const Skeleton& fig = w->skeleton();
+  Loaded b = load(biped_text(biped_frame(28, {})));
+  BvhSkeleton s = b.doc.skeleton;
+  for (std::size_t j = 0; j < s.joints.size(); ++j) {
+    s.joints[j].name = "bone" + std::to_string(j);
+    const Vec3 o = s.joints[j].offset;
+    s.joints[j].offset = {o.x, -o.z, o.y};  // Y up, +Z forward -> Z up, -Y forward
+  }
+  for (BvhEndSite& e : s.end_sites) e.offset = {e.offset.x, -e.offset.z, e.offset.y};
+  Clip clip = b.clip;
+  for (std::string& n : clip.joint_names) n = "bone" + std::to_string(&n - clip.joint_names.data());
+  clip.root_translation[0] = {0, 0, 95};
+  const RigMapping m = map_rig(s, fig, &clip);
+  ASSERT_EQ(m.rig, "shape");
+  EXPECT_FALSE(m.sides_by_name);
+  auto source_of = [&](const char* target) { return m.source_of[fig.find_joint(target)]; };
+  EXPECT_EQ(source_of("l_hip"), 3) << "+X is the left of a figure facing -Y with Z up";
+  EXPECT_EQ(source_of("r_hip"), 7);
+  EXPECT_EQ(source_of("l_shoulder"), 15);
+  EXPECT_EQ(source_of("r_wrist"), 24);
+  // Mirrored along X, the toes still forward: the other legs are the left.
+  for (BvhJoint& j : s.joints) j.offset.x = -j.offset.x;
+  for (BvhEndSite& e : s.end_sites) e.offset.x = -e.offset.x;
+  const RigMapping mirrored = map_rig(s, fig, &clip);
+  ASSERT_EQ(mirrored.rig, "shape");
+  EXPECT_EQ(mirrored.source_of[fig.find_joint("l_hip")], 7);
+  EXPECT_EQ(mirrored.source_of[fig.find_joint("l_shoulder")], 22);
+}
+
 TEST(Retarget, UnknownRigIsAnError) {
   Loaded b = load(
       "HIERARCHY\nROOT base\n{\nOFFSET 0 0 0\nCHANNELS 3 Xrotation Yrotation Zrotation\n"
@@ -234,6 +369,47 @@ TEST(CorpusRetarget, EveryClipDrivesTheSampleFigure) {
     EXPECT_GT(p[0].y - p[ankle].y, 0.3f);
   }
   EXPECT_EQ(clips, 17);
+}
+
+// The shape pairing on every corpus clip with its joint names taken away ("j0", "j1", ...): the
+// same BVH joints drive the figure's hips, knees, ankles, shoulders, elbows and wrists as
+// through the name tables, sides and all (the first frame's geometry alone says which is left:
+// the Bandai rigs' rest pose does not stand).
+TEST(CorpusRetarget, ShapePairsTheLimbsAsTheNameTablesDo) {
+  HANIM_REQUIRE_CORPUS_OR_SKIP();
+  auto w = test_util::world_file(HANIM_SOURCE_DIR "/samples/figure.wrl");
+  const Skeleton& fig = w->skeleton();
+  int clips = 0;
+  for (const auto& e : std::filesystem::directory_iterator(test::corpus_dir() / "bvh")) {
+    const std::string name = e.path().filename().string();
+    if (name.starts_with("fairmotion_sinusoidal")) continue;  // 4 joints: no humanoid
+    SCOPED_TRACE(name);
+    BvhReadResult rd = read_bvh_file(e.path().string());
+    ASSERT_TRUE(rd.ok);
+    const RigMapping named = map_rig(rd.document.skeleton, fig);
+    ASSERT_FALSE(named.rig.empty());
+    BvhSkeleton anon = rd.document.skeleton;
+    for (std::size_t j = 0; j < anon.joints.size(); ++j)
+      anon.joints[j].name = "j" + std::to_string(j);
+    const Clip clip = bvh_to_clip(rd.document);
+    const RigMapping shaped = map_rig(anon, fig, &clip);
+    EXPECT_EQ(shaped.rig, "shape");
+    if (shaped.rig != "shape") continue;
+    ++clips;
+    for (const char* n : {"l_hip", "r_hip", "l_knee", "r_knee", "l_ankle", "r_ankle", "l_shoulder",
+                          "r_shoulder", "l_elbow", "r_elbow", "l_wrist", "r_wrist"}) {
+      const int t = fig.find_joint(n);
+      ASSERT_GE(t, 0);
+      EXPECT_EQ(shaped.source_of[t], named.source_of[t]) << n;
+    }
+    // And it plays: each paired bone along its BVH bone in every sampled frame.
+    RetargetResult r = retarget(anon, clip, fig);
+    ASSERT_TRUE(r.ok) << test_util::dump(r.diagnostics);
+    int pairs = 0;
+    EXPECT_LT(worst_bone_angle(anon, clip, fig, r, &pairs), 1.0f);
+    EXPECT_GE(pairs, 8);
+  }
+  EXPECT_EQ(clips, 16);
 }
 
 }  // namespace

@@ -41,11 +41,12 @@ enum class ErrorCode : std::uint16_t {
   BvhNoFrames,            // MOTION with no usable frame
   BvhBadFrameTime,        // Frame Time missing, zero, negative or not finite
   // Motion sources and mapping
-  MappingUnknownRig = 60,  // no name table matches the BVH skeleton
+  MappingUnknownRig = 60,  // no name table nor the limbs' layout matches the BVH skeleton
   MappingUnmappedJoint,    // a joint with no counterpart (warning; it follows its parent)
   InterpolatorBadKeys,     // key/keyValue counts disagree or keys are not ascending
   NoAnimation,             // the world has no TimeSensor -> interpolator -> Joint routes
   ClipMismatch,            // a clip whose joint list does not match the skeleton
+  MappingByShape,          // no name table fits: joints paired by the skeleton's shape (warning)
   // Input
   FileNotFound = 80,  // the file could not be read
   // Scenes: which humanoid each character of a stream drives (characters.hpp)
