@@ -334,17 +334,13 @@ struct Shape {
   // The middle joint of a limb's path (knee or elbow): the last joint, counted from the hand or
   // foot end, whose bone and whose parent's bone are both long (at least half the path's
   // longest), with a joint after it (the ankle or wrist). A foot, toe or hand is shorter, and
-  // the hand may end the path with a long End Site. Else the joint after the longest pair of
-  // consecutive bones; -1 when the path has no three joints.
+  // the hand may end the path with a long End Site. -1 when there is none: not a limb.
   static int middle(const std::vector<float>& b) {
     if (b.size() < 3) return -1;
     const float longest = *std::max_element(b.begin(), b.end());
     for (std::size_t k = b.size() - 2; k >= 1; --k)
       if (b[k] >= 0.5f * longest && b[k - 1] >= 0.5f * longest) return static_cast<int>(k);
-    std::size_t best = 0;
-    for (std::size_t i = 1; i + 2 < b.size(); ++i)
-      if (b[i] + b[i + 1] > b[best] + b[best + 1]) best = i;
-    return static_cast<int>(best + 1);
+    return -1;
   }
 };
 
@@ -432,9 +428,23 @@ std::vector<std::string> roles_by_shape(const BvhSkeleton& source, const std::ve
   for (int c : sh.children[chest])
     if (c != arms.first && c != arms.second && (neck < 0 || sh.size[c] > sh.size[neck])) neck = c;
   if (neck >= 0) {
+    // The head: the joint named so, else the last (a head-top joint turns with the head), or
+    // the parent of leaves side by side (eyes, jaw); the joints before it are the neck.
     const std::vector<int> p = sh.path(neck);
-    for (std::size_t i = 0; i + 1 < p.size(); ++i) role[p[i]] = "neck";
-    role[p.back()] = "head";
+    std::size_t head = p.size();
+    for (std::size_t i = 0; i < p.size() && head == p.size(); ++i) {
+      const std::vector<std::string> w = name_words(strip_namespace(source.joints[p[i]].name));
+      if (std::find(w.begin(), w.end(), "head") != w.end()) head = i;
+    }
+    if (head == p.size()) {
+      head = p.size() - 1;  // a head top joint turns with the head
+      const int up = p.size() > 1 ? p[head - 1] : -1;
+      if (up >= 0 && sh.children[up].size() >= 2 &&
+          sh.size[up] == 1 + static_cast<int>(sh.children[up].size()))
+        --head;  // leaves side by side (eyes, jaw): their parent is the head
+    }
+    for (std::size_t i = 0; i < head; ++i) role[p[i]] = "neck";
+    role[p[head]] = "head";
   }
   auto leg = [&](const std::vector<int>& p, int k, const std::string& side) {
     role[p[k - 1]] = side + "_hip";

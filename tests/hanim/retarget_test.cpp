@@ -296,6 +296,7 @@ TEST(Retarget, UnnamedZUpRigTakesItsSidesFromTheToes) {
   EXPECT_EQ(source_of("r_hip"), 7);
   EXPECT_EQ(source_of("l_shoulder"), 15);
   EXPECT_EQ(source_of("r_wrist"), 24);
+  EXPECT_EQ(source_of("skullbase"), 13) << "the last of the neck's path";
   // Mirrored along X, the toes still forward: the other legs are the left.
   for (BvhJoint& j : s.joints) j.offset.x = -j.offset.x;
   for (BvhEndSite& e : s.end_sites) e.offset.x = -e.offset.x;
@@ -303,6 +304,60 @@ TEST(Retarget, UnnamedZUpRigTakesItsSidesFromTheToes) {
   ASSERT_EQ(mirrored.rig, "shape");
   EXPECT_EQ(mirrored.source_of[fig.find_joint("l_hip")], 7);
   EXPECT_EQ(mirrored.source_of[fig.find_joint("l_shoulder")], 22);
+}
+
+// Eyes under an unnamed head: the head is their parent, not an eye. And a skeleton of three equal
+// branches of short bones (a debugging axes rig) is no humanoid, whatever mirror pairs it has.
+TEST(Retarget, ShapeFindsTheHeadAboveTheEyesAndRefusesAxes) {
+  auto w = test_util::world_file(HANIM_SOURCE_DIR "/samples/figure.wrl");
+  const Skeleton& fig = w->skeleton();
+  std::string text = biped_text(biped_frame(30, {}));
+  const std::string head =
+      "JOINT Bip01 Head { OFFSET 0 10 0 CHANNELS 3 Zrotation Xrotation Yrotation\n";
+  auto at = text.find(head);
+  ASSERT_NE(at, std::string::npos);
+  text.insert(
+      at + head.size(),
+      "JOINT e1 { OFFSET 3 5 8 CHANNELS 3 Zrotation Xrotation Yrotation End Site { OFFSET 0 0 "
+      "1 } }\nJOINT e2 { OFFSET -3 5 8 CHANNELS 3 Zrotation Xrotation Yrotation End Site { "
+      "OFFSET 0 0 1 } }\n");
+  Loaded b = load(text);
+  BvhSkeleton s = b.doc.skeleton;
+  ASSERT_EQ(s.joints.size(), 30u);
+  for (std::size_t j = 0; j < s.joints.size(); ++j)
+    if (s.joints[j].name == "Bip01 Head") s.joints[j].name = "bone13";
+  const RigMapping m = map_rig(s, fig, &b.clip);
+  ASSERT_EQ(m.rig, "shape");
+  EXPECT_EQ(m.source_of[fig.find_joint("skullbase")], 13);
+
+  // Three axes with ornaments: leaves at the end of X and Y (mirror-like pairs of branches at
+  // the root), and two zig-zag strokes at the end of Z (a mirror-like pair up the "spine").
+  const char* kJoint = " CHANNELS 3 Zrotation Xrotation Yrotation ";
+  auto joint = [&](const char* name, const char* offset, const std::string& inside) {
+    return std::string("JOINT ") + name + " { OFFSET " + offset + kJoint + inside + " }\n";
+  };
+  const std::string end = "End Site { OFFSET 0 -5 -5 }";
+  std::string leaves4, leaves3;
+  for (int i = 0; i < 4; ++i) (i < 3 ? leaves3 : leaves4) += joint("o", "0 0 0", end);
+  leaves4 += leaves3;
+  std::string axes =
+      "HIERARCHY\nROOT root\n{\nOFFSET 0 0 0\nCHANNELS 6 Xposition Yposition "
+      "Zposition Zrotation Xrotation Yrotation\n";
+  axes += joint("x", "10 0 0", joint("xo", "1 0 0", leaves4));
+  axes += joint("y", "0 10 0", joint("yo", "0 1 0", leaves3));
+  axes += joint(
+      "z", "0 0 10",
+      joint("zo", "0 0 1",
+            joint("a0", "-2.5 -2.5 0",
+                  joint("a1", "-2.5 -2.5 0", joint("a2", "5 0 0", "End Site { OFFSET 5 0 0 }"))) +
+                joint("b0", "2.5 2.5 0",
+                      joint("b1", "2.5 2.5 0",
+                            joint("b2", "-5 0 0", "End Site { OFFSET -5 0 0 }")))));
+  axes += "}\nMOTION\nFrames: 1\nFrame Time: 0.04\n";
+  for (int i = 0; i < 6 + 19 * 3; ++i) axes += "0 ";  // the root's 6 channels, 19 joints' 3
+  axes += "\n";
+  Loaded x = load(axes);
+  EXPECT_TRUE(map_rig(x.doc.skeleton, fig, &x.clip).rig.empty());
 }
 
 TEST(Retarget, UnknownRigIsAnError) {
