@@ -390,22 +390,32 @@ TEST(Retarget, OwnSkeletonPlaysTheClipExactly) {
 
 // Every corpus clip: the rig is recognised (except the 4-joint synthetic sinusoid) and, on the
 // sample figure, each directly paired bone points along its BVH bone in every sampled frame.
-TEST(CorpusRetarget, EveryClipDrivesTheSampleFigure) {
-  HANIM_REQUIRE_CORPUS_OR_SKIP();
-  auto w = test_util::world_file(HANIM_SOURCE_DIR "/samples/figure.wrl");
-  const Skeleton& fig = w->skeleton();
+// Calls f(name, document) for every BVH file of the corpus; returns how many.
+template <typename F>
+int for_each_corpus_clip(F f) {
   int clips = 0;
   for (const auto& e : std::filesystem::directory_iterator(test::corpus_dir() / "bvh")) {
     const std::string name = e.path().filename().string();
     SCOPED_TRACE(name);
     BvhReadResult rd = read_bvh_file(e.path().string());
-    ASSERT_TRUE(rd.ok);
-    Clip clip = bvh_to_clip(rd.document);
-    RetargetResult r = retarget(rd.document.skeleton, clip, fig);
+    EXPECT_TRUE(rd.ok);
+    if (!rd.ok) continue;
     ++clips;
+    f(name, rd.document);
+  }
+  return clips;
+}
+
+TEST(CorpusRetarget, EveryClipDrivesTheSampleFigure) {
+  HANIM_REQUIRE_CORPUS_OR_SKIP();
+  auto w = test_util::world_file(HANIM_SOURCE_DIR "/samples/figure.wrl");
+  const Skeleton& fig = w->skeleton();
+  const int clips = for_each_corpus_clip([&](const std::string& name, const BvhDocument& doc) {
+    Clip clip = bvh_to_clip(doc);
+    RetargetResult r = retarget(doc.skeleton, clip, fig);
     if (name.starts_with("fairmotion_sinusoidal")) {
       EXPECT_FALSE(r.ok);
-      continue;
+      return;
     }
     ASSERT_TRUE(r.ok) << test_util::dump(r.diagnostics);
     const char* rig = name.starts_with("bandai")    ? "bandai"
@@ -415,14 +425,14 @@ TEST(CorpusRetarget, EveryClipDrivesTheSampleFigure) {
     EXPECT_EQ(r.clip.frame_count, clip.frame_count);
     for (const Quat& q : r.clip.rotations) ASSERT_NEAR(dot(q, q), 1.0f, 1e-4);
     int pairs = 0;
-    float worst = worst_bone_angle(rd.document.skeleton, clip, fig, r, &pairs);
+    float worst = worst_bone_angle(doc.skeleton, clip, fig, r, &pairs);
     EXPECT_GE(pairs, 8) << "both arms and legs at least";
     EXPECT_LT(worst, 1.0f) << "degrees between a paired bone and its BVH bone";
     // The hips stay at a human height above the feet.
     auto p = hanim_world(fig, r.clip, 0);
     const int ankle = fig.find_joint("l_ankle");
     EXPECT_GT(p[0].y - p[ankle].y, 0.3f);
-  }
+  });
   EXPECT_EQ(clips, 17);
 }
 
@@ -434,23 +444,19 @@ TEST(CorpusRetarget, ShapePairsTheLimbsAsTheNameTablesDo) {
   HANIM_REQUIRE_CORPUS_OR_SKIP();
   auto w = test_util::world_file(HANIM_SOURCE_DIR "/samples/figure.wrl");
   const Skeleton& fig = w->skeleton();
-  int clips = 0;
-  for (const auto& e : std::filesystem::directory_iterator(test::corpus_dir() / "bvh")) {
-    const std::string name = e.path().filename().string();
-    if (name.starts_with("fairmotion_sinusoidal")) continue;  // 4 joints: no humanoid
-    SCOPED_TRACE(name);
-    BvhReadResult rd = read_bvh_file(e.path().string());
-    ASSERT_TRUE(rd.ok);
-    const RigMapping named = map_rig(rd.document.skeleton, fig);
+  int humanoids = 0;
+  for_each_corpus_clip([&](const std::string& name, const BvhDocument& doc) {
+    if (name.starts_with("fairmotion_sinusoidal")) return;  // 4 joints: no humanoid
+    const RigMapping named = map_rig(doc.skeleton, fig);
     ASSERT_FALSE(named.rig.empty());
-    BvhSkeleton anon = rd.document.skeleton;
+    BvhSkeleton anon = doc.skeleton;
     for (std::size_t j = 0; j < anon.joints.size(); ++j)
       anon.joints[j].name = "j" + std::to_string(j);
-    const Clip clip = bvh_to_clip(rd.document);
+    const Clip clip = bvh_to_clip(doc);
     const RigMapping shaped = map_rig(anon, fig, &clip);
     EXPECT_EQ(shaped.rig, "shape");
-    if (shaped.rig != "shape") continue;
-    ++clips;
+    if (shaped.rig != "shape") return;
+    ++humanoids;
     for (const char* n : {"l_hip", "r_hip", "l_knee", "r_knee", "l_ankle", "r_ankle", "l_shoulder",
                           "r_shoulder", "l_elbow", "r_elbow", "l_wrist", "r_wrist"}) {
       const int t = fig.find_joint(n);
@@ -463,8 +469,8 @@ TEST(CorpusRetarget, ShapePairsTheLimbsAsTheNameTablesDo) {
     int pairs = 0;
     EXPECT_LT(worst_bone_angle(anon, clip, fig, r, &pairs), 1.0f);
     EXPECT_GE(pairs, 8);
-  }
-  EXPECT_EQ(clips, 16);
+  });
+  EXPECT_EQ(humanoids, 16);
 }
 
 }  // namespace
