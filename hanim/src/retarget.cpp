@@ -354,17 +354,26 @@ std::vector<std::string> roles_by_shape(const BvhSkeleton& source, const std::ve
   const Shape sh(source);
   const std::vector<Vec3>& at = posed.size() == n ? posed : sh.rest;
   // The legs: the first joint from the root (breadth first) with a mirror pair of children and
-  // a third child, the upper body.
+  // a third child, the upper body; or, when the legs are its only children, the heaviest other
+  // child of the nearest ancestor that has one (a rig whose hips and spine hang side by side
+  // from a root joint).
   int hips = -1, spine = -1;
   std::pair<int, int> legs{-1, -1};
   std::vector<int> queue{0};
+  auto heaviest_other = [&](int b, int not1, int not2) {
+    int h = -1;
+    for (int c : sh.children[b])
+      if (c != not1 && c != not2 && (h < 0 || sh.size[c] > sh.size[h])) h = c;
+    return h;
+  };
   for (std::size_t q = 0; q < queue.size() && hips < 0; ++q) {
     const int b = queue[q];
     legs = sh.limbs_at(b);
     if (legs.first >= 0) {
-      for (int c : sh.children[b])
-        if (c != legs.first && c != legs.second && (spine < 0 || sh.size[c] > sh.size[spine]))
-          spine = c;
+      spine = heaviest_other(b, legs.first, legs.second);
+      for (int c = b, a = source.joints[b].parent; spine < 0 && a >= 0;
+           c = a, a = source.joints[a].parent)
+        spine = heaviest_other(a, c, -1);
       if (spine >= 0) hips = b;
     }
     for (int c : sh.children[b]) queue.push_back(c);
@@ -424,9 +433,7 @@ std::vector<std::string> roles_by_shape(const BvhSkeleton& source, const std::ve
 
   role[hips] = "root";
   for (int j : torso) role[j] = "spine";
-  int neck = -1;
-  for (int c : sh.children[chest])
-    if (c != arms.first && c != arms.second && (neck < 0 || sh.size[c] > sh.size[neck])) neck = c;
+  const int neck = heaviest_other(chest, arms.first, arms.second);
   if (neck >= 0) {
     // The head: the joint named so, else the last (a head-top joint turns with the head), or
     // the parent of leaves side by side (eyes, jaw); the joints before it are the neck.
@@ -685,10 +692,12 @@ RetargetResult retarget(const BvhSkeleton& source, const Clip& clip, const Skele
       continue;
     }
     if (h == 0) {
-      // The root: up (towards the first paired spine joint) and left (right hip -> left hip).
+      // The root: up (towards the first paired spine joint; by shape it may hang beside the
+      // hips rather than below them) and left (right hip -> left hip).
       int spine = -1;
       for (std::size_t k = 1; k < nt && spine < 0; ++k)
-        if (m.source_of[k] >= 0 && is_descendant(sparents, m.source_of[k], b)) {
+        if (m.source_of[k] >= 0 &&
+            (m.rig == "shape" || is_descendant(sparents, m.source_of[k], b))) {
           const StandardJoint* sj = find_standard_joint(target.joint_names[k]);
           if (sj && (sj->name[0] == 'v' || sj->name == "skullbase")) spine = static_cast<int>(k);
         }

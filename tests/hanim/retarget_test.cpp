@@ -360,6 +360,35 @@ TEST(Retarget, ShapeFindsTheHeadAboveTheEyesAndRefusesAxes) {
   EXPECT_TRUE(map_rig(x.doc.skeleton, fig, &x.clip).rig.empty());
 }
 
+// The hips and the spine side by side under a root joint (the legs the hips' only children):
+// the spine is the root's other child.
+TEST(Retarget, ShapeFindsASpineBesideTheHips) {
+  auto w = test_util::world_file(HANIM_SOURCE_DIR "/samples/figure.wrl");
+  const Skeleton& fig = w->skeleton();
+  std::string text = biped_text(biped_frame(28, {}));
+  // Bip01 Pelvis -> Bip01 Spine (the legs and Spine1) becomes Bip01 -> Pelvis (the legs) and
+  // Bip01 -> Spine1: the thighs' parent loses its third child.
+  const std::string from = "JOINT Bip01 Spine1 { OFFSET 0 20 0";
+  auto at = text.find(from);
+  ASSERT_NE(at, std::string::npos);
+  auto close = text.rfind("} } } }");  // Neck's, Spine1's, Spine's, Pelvis's
+  ASSERT_NE(close, std::string::npos);
+  text.erase(close + 4, 3);  // Spine1 closes the Spine: ... } } } and Spine and Pelvis reopen
+  text.insert(at, "}\n}\n");
+  text.replace(text.find(from), from.size(), "JOINT Bip01 Spine1 { OFFSET 0 25 0");
+  Loaded b = load(text);
+  const BvhSkeleton& s = b.doc.skeleton;
+  ASSERT_EQ(s.joints.size(), 28u);
+  ASSERT_EQ(s.joints[s.joints[11].parent].name, "Bip01");
+  RetargetResult r = retarget(s, b.clip, fig);
+  ASSERT_TRUE(r.ok) << test_util::dump(r.diagnostics);
+  EXPECT_EQ(r.mapping.rig, "shape");
+  EXPECT_EQ(r.mapping.source_of[0], 2) << "the joint the thighs hang from";
+  EXPECT_EQ(r.mapping.source_of[fig.find_joint("l_elbow")], 16);
+  int pairs = 0;
+  EXPECT_LT(worst_bone_angle(s, b.clip, fig, r, &pairs), 1.0f);
+}
+
 TEST(Retarget, UnknownRigIsAnError) {
   Loaded b = load(
       "HIERARCHY\nROOT base\n{\nOFFSET 0 0 0\nCHANNELS 3 Xrotation Yrotation Zrotation\n"
