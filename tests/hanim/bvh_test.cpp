@@ -741,7 +741,7 @@ TEST(HanimDiagnostics, NamesTextsAndFormat) {
     EXPECT_NE(message_text(code), "unknown diagnostic");
     names.emplace_back(code_name(code));
   }
-  EXPECT_EQ(names.size(), 33u);
+  EXPECT_EQ(names.size(), 34u);
   std::sort(names.begin(), names.end());
   EXPECT_EQ(std::adjacent_find(names.begin(), names.end()), names.end());
   EXPECT_EQ(code_name(ErrorCode::DuplicateJointName), "duplicate-joint-name");
