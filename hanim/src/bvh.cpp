@@ -12,6 +12,8 @@
 #include <numbers>
 #include <system_error>
 #include <type_traits>
+#include <unordered_map>
+#include <unordered_set>
 #include <utility>
 
 #include "hanim/core/charconv.hpp"
@@ -107,7 +109,9 @@ class Reader {
 
   void run() {
     if (text_.substr(0, 3) == "\xEF\xBB\xBF") pos_ = line_start_ = 3;  // UTF-8 byte order mark
-    if (parse_hierarchy()) parse_motion();
+    const bool hierarchy = parse_hierarchy();
+    unique_names();
+    if (hierarchy) parse_motion();
     out_.ok = !has_errors(out_.diagnostics);
   }
 
@@ -219,6 +223,7 @@ class Reader {
     }
     j.name = std::move(name);
     doc_.skeleton.joints.push_back(std::move(j));
+    joint_at_.push_back(keyword);
     if (!expect_open(keyword)) return false;
     stack.push_back({static_cast<int>(doc_.skeleton.joints.size() - 1), -1, false, false, keyword});
     return true;
@@ -276,6 +281,36 @@ class Reader {
       warn(ErrorCode::BvhSyntax, b.opened,
            "joint " + shown(doc_.skeleton.joints[static_cast<std::size_t>(b.joint)].name) +
                " without OFFSET; (0, 0, 0) used");
+  }
+
+  // The stream, the decoder and eval match joints by name, so a name used twice would give both
+  // joints one motion: the second and later uses become "name#2", "name#3", ... (as the H-Anim
+  // reader does), skipping names the file uses elsewhere.
+  void unique_names() {
+    auto& joints = doc_.skeleton.joints;
+    std::unordered_set<std::string_view> taken;
+    bool repeated = false;
+    for (const auto& j : joints) repeated |= !taken.insert(j.name).second;
+    if (!repeated) return;
+    std::vector<std::string> renamed(joints.size());
+    std::unordered_set<std::string_view> seen;
+    std::unordered_map<std::string_view, int> next;  // per name: the suffix to try next
+    for (std::size_t i = 0; i < joints.size(); ++i) {
+      const std::string_view name = joints[i].name;
+      if (seen.insert(name).second) continue;
+      int& k = next.try_emplace(name, 2).first->second;
+      std::string unique;
+      do unique = std::string(name) + "#" + std::to_string(k++);
+      while (taken.count(unique));
+      renamed[i] = std::move(unique);
+      taken.insert(renamed[i]);
+    }
+    for (std::size_t i = 0; i < joints.size(); ++i) {
+      if (renamed[i].empty()) continue;
+      warn(ErrorCode::DuplicateJointName, joint_at_[i],
+           shown(joints[i].name) + " (renamed " + shown(renamed[i]) + ")");
+      joints[i].name = std::move(renamed[i]);
+    }
   }
 
   // Up to and including the MOTION keyword. False after an error.
@@ -530,6 +565,7 @@ class Reader {
   std::uint32_t line_ = 1;
   std::size_t line_start_ = 0;
   Token motion_;
+  std::vector<Token> joint_at_;  // each joint's ROOT or JOINT keyword
 };
 
 // --- writing ---------------------------------------------------------------------------------

@@ -289,6 +289,37 @@ TEST(BvhRead, LenientHierarchyWarnings) {
   EXPECT_EQ(r.document.skeleton.joints[0].offset, Vec3{});
 }
 
+TEST(BvhRead, DuplicateJointNamesAreMadeUnique) {
+  // Nothing in BVH forbids two joints of one name, but the stream, the decoder and eval match
+  // joints by name: later uses are renamed (skipping "B#2", which the file uses itself), with
+  // a warning at each renamed JOINT, and the values stay with their own joints.
+  auto r = read_bvh(
+      "HIERARCHY\nROOT A\n{\nOFFSET 0 0 0\nCHANNELS 1 Xrotation\nJOINT B\n{\nOFFSET 1 0 0\n"
+      "CHANNELS 1 Xrotation\n}\n  JOINT B\n{\nOFFSET -1 0 0\nCHANNELS 1 Yrotation\n}\n"
+      "JOINT B#2\n{\nOFFSET 0 1 0\nCHANNELS 1 Zrotation\n}\nJOINT A\n{\nOFFSET 0 -1 0\n"
+      "CHANNELS 1 Zrotation\n}\n}\nMOTION\nFrames: 1\nFrame Time: 1\n1 2 3 4 5\n",
+      "dup.bvh");
+  ASSERT_TRUE(r.ok) << all(r);
+  const auto& j = r.document.skeleton.joints;
+  ASSERT_EQ(j.size(), 5u);
+  EXPECT_EQ(j[0].name, "A");
+  EXPECT_EQ(j[1].name, "B");
+  EXPECT_EQ(j[2].name, "B#3");
+  EXPECT_EQ(j[3].name, "B#2");
+  EXPECT_EQ(j[4].name, "A#2");
+  ASSERT_EQ(r.diagnostics.size(), 2u) << all(r);
+  EXPECT_EQ(format(r.diagnostics[0]),
+            "dup.bvh:11:3: warning: joint name used twice: 'B' (renamed 'B#3')");
+  EXPECT_EQ(format(r.diagnostics[1]),
+            "dup.bvh:21:1: warning: joint name used twice: 'A' (renamed 'A#2')");
+  EXPECT_EQ(r.document.values, (std::vector<double>{1, 2, 3, 4, 5}));
+  // Written and read again, the names are already unique and nothing changes.
+  auto again = read_bvh(write_bvh(r.document));
+  ASSERT_TRUE(again.ok) << all(again);
+  EXPECT_TRUE(again.diagnostics.empty()) << all(again);
+  EXPECT_EQ(again.document, r.document);
+}
+
 // --- the data section policy ------------------------------------------------------------------
 
 TEST(BvhPolicy, FewerRowsThanFrames) {

@@ -86,6 +86,8 @@ struct [[nodiscard]] BvhReadResult {
 //     - Frame Time missing, zero, negative or not finite: 1/30 s is used.
 //     - missing HIERARCHY keyword, a joint or End Site without OFFSET ((0, 0, 0) used), a second
 //       OFFSET / CHANNELS in one block (the later one is used).
+//     - a joint name used before: renamed "name#2", "name#3", ... (joints are matched by name
+//       downstream; DuplicateJointName at the renamed joint).
 //   Several ROOTs are read as separate trees (parent -1), in file order.
 BvhReadResult read_bvh(std::string_view text, std::string file = {});
 // Reads a file; a missing file gives ok=false with one diagnostic.
