@@ -163,6 +163,13 @@ bad_usage encode-threads --threads "$HANIM" encode "$walk" -o "$tmp/x.hms" --tol
 "$HANIM" encode "$walk" -o "$tmp/t3.hms" --tolerance-mm 5 --threads 3 >/dev/null 2>"$tmp/t3.err"
 if cmp -s "$tmp/t1.hms" "$tmp/t3.hms" && [[ -s "$tmp/t1.hms" && ! -s "$tmp/t1.err" && ! -s "$tmp/t3.err" ]]
 then passes=$((passes+1)); else echo "FAIL encode-threads-same-bytes"; fails=$((fails+1)); fi
+# A level skeleton (every OFFSET in the x-z plane) has no height to scale millimetres by: the
+# keyed mode says so (it said only "invalid argument"); a paper mode still encodes it.
+printf 'HIERARCHY\nROOT A\n{\nOFFSET 0 0 0\nCHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\nJOINT B\n{\nOFFSET 10 0 0\nCHANNELS 3 Zrotation Xrotation Yrotation\nEnd Site\n{\nOFFSET 0 0 5\n}\n}\n}\nMOTION\nFrames: 2\nFrame Time: 0.1\n0 0 0 0 0 0 0 0 0\n1 0 0 0 0 0 10 0 0\n' >"$tmp/level.bvh"
+check encode-level-keyed 1 "$HANIM" encode "$tmp/level.bvh" -o "$tmp/level.hms" --tolerance-mm 1
+expect_output encode-level-keyed-message 'level.bvh: the rest pose has no height along y' \
+  "$HANIM" encode "$tmp/level.bvh" -o "$tmp/level.hms" --tolerance-mm 1
+check encode-level-paper 0 "$HANIM" encode "$tmp/level.bvh" -o "$tmp/level.hms" --mode paper30
 bad_usage decode-unknown --bogus "$HANIM" decode "$tmp/x.hms" --json --bogus
 bad_usage decode-missing --skeleton "$HANIM" decode "$tmp/x.hms" -o "$tmp/x.bvh" --skeleton
 bad_usage decode-no-skeleton --skeleton "$HANIM" decode "$tmp/x.hms" -o "$tmp/x.bvh"

@@ -15,6 +15,7 @@
 #include "hanim/codec/decoder.hpp"
 #include "hanim/codec/scene.hpp"
 #include "hanim/core/file.hpp"
+#include "hanim/hanim/bvh_fk.hpp"
 #include "hanim/hanim/motion_file.hpp"
 #include "hanim/hanim/retarget.hpp"
 #include "hanim/stream/clip_stream.hpp"
@@ -151,6 +152,24 @@ int encode_command(int argc, char** argv) {
   if (!m.ok) return 1;
   Clip clip = resample(m.clip, fps);
   const bool keyed = mode->method == codec::Method::Keyed;
+  // The keyed modes measure millimetres on the figure scaled to 1.75 m along y, as eval does; a
+  // skeleton whose rest pose is level (one joint, or all OFFSETs in one plane) has no such scale,
+  // and the encoder would only answer "invalid argument".
+  if (keyed) {
+    BvhPoints points;
+    std::vector<DVec3> rest;
+    if (make_bvh_points(m.skeleton, points)) {
+      rest.resize(points.points());
+      bvh_rest_points(points, rest);
+    }
+    if (!rest.empty() && !(extent_along(rest, 1) > 1e-12)) {
+      std::fprintf(stderr,
+                   "hanim encode: %s: the rest pose has no height along y, so the keyed mode "
+                   "has no millimetre scale; use a paper mode (--mode paper30) or raw\n",
+                   in.c_str());
+      return 1;
+    }
+  }
   const std::clock_t encode_start = std::clock();
   const auto wall_start = std::chrono::steady_clock::now();
   // Progress on a terminal only, and only once the work has taken a second: one line, redrawn.
