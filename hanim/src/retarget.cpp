@@ -62,8 +62,8 @@ const std::vector<Role>& roles() {
   return r;
 }
 
-// BVH joint name (after any "namespace:" prefix) -> role, per rig. "%" stands for the side,
-// written the rig's way.
+// BVH joint name (after any "namespace:" prefix) -> role, per rig. "%" and "$" stand for the
+// side, written the rig's way (role_of).
 struct Rig {
   std::string_view name;
   std::vector<std::pair<std::string_view, std::string_view>> joints;
@@ -138,6 +138,17 @@ const std::vector<Rig>& rigs() {
         {"%Knee", "%knee"},
         {"%Ankle", "%ankle"},
         {"%Toe", "%toe"}}},
+      // Poser, Second Life, DAZ's classic names, MakeHuman exports: the side a lowercase prefix.
+      {"poser", {{"hip", "root"},         {"abdomen", "spine"},   {"chest", "spine"},
+                 {"neck", "neck"},        {"head", "head"},       {"$Collar", "%clavicle"},
+                 {"$Shldr", "%shoulder"}, {"$ForeArm", "%elbow"}, {"$Hand", "%wrist"},
+                 {"$Thigh", "%hip"},      {"$Shin", "%knee"},     {"$Foot", "%ankle"},
+                 {"$Toe", "%toe"},        {"$Thumb1", "%thumb1"}, {"$Thumb2", "%thumb2"},
+                 {"$Thumb3", "%thumb3"},  {"$Index1", "%index1"}, {"$Index2", "%index2"},
+                 {"$Index3", "%index3"},  {"$Mid1", "%middle1"},  {"$Mid2", "%middle2"},
+                 {"$Mid3", "%middle3"},   {"$Ring1", "%ring1"},   {"$Ring2", "%ring2"},
+                 {"$Ring3", "%ring3"},    {"$Pinky1", "%pinky1"}, {"$Pinky2", "%pinky2"},
+                 {"$Pinky3", "%pinky3"}}},
   };
   return r;
 }
@@ -147,19 +158,23 @@ std::string_view strip_namespace(std::string_view n) {
   return colon == std::string_view::npos ? n : n.substr(colon + 1);
 }
 
-// The role of a BVH joint name under a rig, or "" (the side prefix is "Left"/"Right" or the
-// suffix "L"/"R", as the pattern says).
+// The role of a BVH joint name under a rig, or "" (for '%' the side is the prefix "Left"/"Right"
+// or the suffix "L"/"R", as the pattern says; for '$' the prefix "l"/"r").
 std::string role_of(const Rig& rig, std::string_view bvh_name) {
   std::string_view n = strip_namespace(bvh_name);
   for (const auto& [pattern, role] : rig.joints) {
-    auto pct = pattern.find('%');
+    auto pct = pattern.find_first_of("%$");
     if (pct == std::string_view::npos) {
       if (n == pattern) return std::string(role);
       continue;
     }
-    const bool prefix = pct == 0;
-    for (auto [side, tag] :
-         {std::pair{"l_", prefix ? "Left" : "L"}, {"r_", prefix ? "Right" : "R"}}) {
+    const bool lower = pattern[pct] == '$', prefix = pct == 0;
+    for (auto [side, tag] : {std::pair{"l_", lower    ? "l"
+                                             : prefix ? "Left"
+                                                      : "L"},
+                             {"r_", lower    ? "r"
+                                    : prefix ? "Right"
+                                             : "R"}}) {
       std::string full(pattern);
       full.replace(pct, 1, tag);
       if (n == full) {

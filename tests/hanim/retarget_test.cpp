@@ -170,6 +170,51 @@ TEST(Retarget, RigFacingMinusZTurnsRound) {
   EXPECT_LT(p[ankle].y, p[0].y - 0.5) << "legs still down";
 }
 
+TEST(Retarget, PoserNamesWithLowercaseSides) {
+  // The T-pose with the names of Poser, Second Life and DAZ's classic rigs (hip, abdomen, lShldr,
+  // rThigh, ...): recognised, each H-Anim limb driven by its own side, arms out sideways.
+  std::string text = kTPose;
+  for (auto [from, to] : {std::pair{"Hips", "hip"},
+                          {"LeftUpLeg", "lThigh"},
+                          {"RightUpLeg", "rThigh"},
+                          {"LeftLeg", "lShin"},
+                          {"RightLeg", "rShin"},
+                          {"LeftFoot", "lFoot"},
+                          {"RightFoot", "rFoot"},
+                          {"Spine", "abdomen"},
+                          {"Neck", "neck"},
+                          {"Head", "head"},
+                          {"LeftArm", "lShldr"},
+                          {"RightArm", "rShldr"},
+                          {"LeftForeArm", "lForeArm"},
+                          {"RightForeArm", "rForeArm"},
+                          {"LeftHand", "lHand"},
+                          {"RightHand", "rHand"}}) {
+    auto i = text.find(std::string("JOINT ") + from + " ");
+    if (i == std::string::npos) i = text.find(std::string("ROOT ") + from + "\n");
+    ASSERT_NE(i, std::string::npos) << from;
+    text.replace(text.find(from, i), std::strlen(from), to);
+  }
+  Loaded b = load(text);
+  auto w = test_util::world_file(HANIM_SOURCE_DIR "/samples/figure.wrl");
+  const Skeleton& fig = w->skeleton();
+  RetargetResult r = retarget(b.doc.skeleton, b.clip, fig);
+  ASSERT_TRUE(r.ok) << test_util::dump(r.diagnostics);
+  EXPECT_EQ(r.mapping.rig, "poser");
+  EXPECT_EQ(r.mapping.unused, std::vector<std::string>{});
+  const auto source = [&](const char* hanim) {
+    const int s = r.mapping.source_of[static_cast<std::size_t>(fig.find_joint(hanim))];
+    return s < 0 ? std::string("-") : b.doc.skeleton.joints[static_cast<std::size_t>(s)].name;
+  };
+  EXPECT_EQ(source("l_shoulder"), "lShldr");
+  EXPECT_EQ(source("r_knee"), "rShin");
+  EXPECT_EQ(source("HumanoidRoot"), "hip");
+  auto p = hanim_world(fig, r.clip, 0);
+  const int ls = fig.find_joint("l_shoulder"), lw = fig.find_joint("l_wrist");
+  EXPECT_NEAR(p[lw].y, p[ls].y, 0.01);
+  EXPECT_GT(p[lw].x, p[ls].x + 0.4) << "left is +X";
+}
+
 TEST(Retarget, UnknownRigIsAnError) {
   Loaded b = load(
       "HIERARCHY\nROOT base\n{\nOFFSET 0 0 0\nCHANNELS 3 Xrotation Yrotation Zrotation\n"
