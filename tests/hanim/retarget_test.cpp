@@ -215,6 +215,37 @@ TEST(Retarget, PoserNamesWithLowercaseSides) {
   EXPECT_GT(p[lw].x, p[ls].x + 0.4) << "left is +X";
 }
 
+TEST(Retarget, BiovisionExampleNames) {
+  // The names of the example in Biovision's description of BVH (LeftUpArm, LeftLowArm,
+  // LeftLowLeg, ...), which many small files copy.
+  std::string text = kTPose;
+  for (auto [from, to] : {std::pair{"JOINT LeftArm ", "JOINT LeftUpArm "},
+                          {"JOINT RightArm ", "JOINT RightUpArm "},
+                          {"JOINT LeftForeArm ", "JOINT LeftLowArm "},
+                          {"JOINT RightForeArm ", "JOINT RightLowArm "},
+                          {"JOINT LeftLeg ", "JOINT LeftLowLeg "},
+                          {"JOINT RightLeg ", "JOINT RightLowLeg "},
+                          {"JOINT Spine ", "JOINT Chest "}}) {
+    auto i = text.find(from);
+    ASSERT_NE(i, std::string::npos) << from;
+    text.replace(i, std::strlen(from), to);
+  }
+  Loaded b = load(text);
+  auto w = test_util::world_file(HANIM_SOURCE_DIR "/samples/figure.wrl");
+  const Skeleton& fig = w->skeleton();
+  RetargetResult r = retarget(b.doc.skeleton, b.clip, fig);
+  ASSERT_TRUE(r.ok) << test_util::dump(r.diagnostics);
+  EXPECT_EQ(r.mapping.rig, "biovision");
+  EXPECT_EQ(r.mapping.unused, std::vector<std::string>{});
+  const int s = r.mapping.source_of[static_cast<std::size_t>(fig.find_joint("l_elbow"))];
+  ASSERT_GE(s, 0);
+  EXPECT_EQ(b.doc.skeleton.joints[static_cast<std::size_t>(s)].name, "LeftLowArm");
+  auto p = hanim_world(fig, r.clip, 0);
+  const int ls = fig.find_joint("l_shoulder"), lw = fig.find_joint("l_wrist");
+  EXPECT_NEAR(p[lw].y, p[ls].y, 0.01);
+  EXPECT_GT(p[lw].x, p[ls].x + 0.4) << "left is +X";
+}
+
 TEST(Retarget, UnknownRigIsAnError) {
   Loaded b = load(
       "HIERARCHY\nROOT base\n{\nOFFSET 0 0 0\nCHANNELS 3 Xrotation Yrotation Zrotation\n"
