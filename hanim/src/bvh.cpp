@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <new>
 #include <numbers>
 #include <system_error>
 #include <type_traits>
@@ -92,13 +93,77 @@ bool parse_number(std::string_view s, T& out) {
   }
 }
 
-// Shown in messages; long garbage is cut so one diagnostic stays one line.
+// Shown in messages; long garbage is cut and control bytes written \xNN, so one diagnostic stays
+// one line of text.
 std::string shown(std::string_view s) {
   constexpr std::size_t kMax = 40;
   std::string out = "'";
-  out += s.substr(0, kMax);
+  for (const char c : s.substr(0, kMax)) {
+    const auto u = static_cast<unsigned char>(c);
+    if (u < 0x20 || u == 0x7f) {
+      constexpr char kHex[] = "0123456789abcdef";
+      out += "\\x";
+      out += kHex[u >> 4];
+      out += kHex[u & 15];
+    } else {
+      out += c;
+    }
+  }
   if (s.size() > kMax) out += "...";
   out += '\'';
+  return out;
+}
+
+// UTF-16 text (a byte order mark, or a NUL in the first character's other byte: BVH starts with
+// ASCII) as UTF-8; empty when `text` is not UTF-16. Unpaired surrogates become U+FFFD.
+std::string utf16_to_utf8(std::string_view text, bool& big_endian) {
+  std::string out;
+  if (text.size() < 2) return out;
+  const auto b0 = static_cast<unsigned char>(text[0]), b1 = static_cast<unsigned char>(text[1]);
+  std::size_t i = 0;
+  if ((b0 == 0xFF && b1 == 0xFE) || (b0 == 0xFE && b1 == 0xFF)) {
+    big_endian = b0 == 0xFE;
+    i = 2;
+  } else if ((b0 != 0) != (b1 != 0)) {
+    big_endian = b0 == 0;
+  } else {
+    return out;
+  }
+  const auto unit = [&](std::size_t at) {
+    const auto lo = static_cast<unsigned char>(text[at + (big_endian ? 1 : 0)]);
+    const auto hi = static_cast<unsigned char>(text[at + (big_endian ? 0 : 1)]);
+    return static_cast<std::uint32_t>(hi << 8 | lo);
+  };
+  const auto put = [&](std::uint32_t c) {
+    if (c < 0x80) {
+      out += static_cast<char>(c);
+    } else if (c < 0x800) {
+      out += static_cast<char>(0xC0 | c >> 6);
+      out += static_cast<char>(0x80 | (c & 0x3F));
+    } else if (c < 0x10000) {
+      out += static_cast<char>(0xE0 | c >> 12);
+      out += static_cast<char>(0x80 | (c >> 6 & 0x3F));
+      out += static_cast<char>(0x80 | (c & 0x3F));
+    } else {
+      out += static_cast<char>(0xF0 | c >> 18);
+      out += static_cast<char>(0x80 | (c >> 12 & 0x3F));
+      out += static_cast<char>(0x80 | (c >> 6 & 0x3F));
+      out += static_cast<char>(0x80 | (c & 0x3F));
+    }
+  };
+  out.reserve(text.size() / 2);
+  for (; i + 1 < text.size(); i += 2) {
+    const std::uint32_t u = unit(i);
+    if (u >= 0xD800 && u < 0xDC00 && i + 3 < text.size()) {
+      const std::uint32_t v = unit(i + 2);
+      if (v >= 0xDC00 && v < 0xE000) {
+        put(0x10000 + ((u - 0xD800) << 10) + (v - 0xDC00));
+        i += 2;
+        continue;
+      }
+    }
+    put(u >= 0xD800 && u < 0xE000 ? 0xFFFD : u);
+  }
   return out;
 }
 
@@ -827,6 +892,32 @@ Diagnostic mismatch(const std::string& detail) {
 
 BvhReadResult read_bvh(std::string_view text, std::string file) {
   BvhReadResult result;
+  // Windows tools (PowerShell's redirection, .NET's Encoding.Unicode) write UTF-16; its text is
+  // ASCII BVH all the same, and its lines and columns are those of the UTF-8 copy.
+  bool big_endian = false;
+  std::string utf8;
+  try {
+    utf8 = utf16_to_utf8(text, big_endian);
+  } catch (const std::bad_alloc&) {
+    Diagnostic d;
+    d.code = ErrorCode::BvhSyntax;
+    d.file = file;
+    d.message = std::string(message_text(d.code)) + ": UTF-16 input too large to convert";
+    result.diagnostics.push_back(std::move(d));
+    return result;
+  }
+  if (!utf8.empty()) {
+    Reader(utf8, file, result).run();
+    Diagnostic d;
+    d.severity = Severity::Warning;
+    d.code = ErrorCode::BvhSyntax;
+    d.file = std::move(file);
+    d.line = d.column = 1;
+    d.message = std::string(message_text(d.code)) + ": the file is UTF-16 (" +
+                (big_endian ? "big" : "little") + "-endian); read as the same text in UTF-8";
+    result.diagnostics.insert(result.diagnostics.begin(), std::move(d));
+    return result;
+  }
   Reader(text, std::move(file), result).run();
   return result;
 }

@@ -320,6 +320,40 @@ TEST(BvhRead, DuplicateJointNamesAreMadeUnique) {
   EXPECT_EQ(again.document, r.document);
 }
 
+TEST(BvhRead, Utf16IsReadAsItsText) {
+  // Windows tools write UTF-16: with a byte order mark (little-endian here) or without one
+  // (big-endian here), the document is the UTF-8 file's, with one warning at 1:1.
+  const std::string utf8 = kSmall;
+  std::string le = "\xFF\xFE", be;
+  for (const char c : utf8) {
+    le += c;
+    le += '\0';
+    be += '\0';
+    be += c;
+  }
+  const auto want = read_bvh(utf8);
+  ASSERT_TRUE(want.ok) << all(want);
+  for (const auto& [text, order] : {std::pair{le, "little"}, {be, "big"}}) {
+    auto r = read_bvh(text, "u16.bvh");
+    ASSERT_TRUE(r.ok) << all(r);
+    EXPECT_EQ(r.document, want.document);
+    ASSERT_EQ(r.diagnostics.size(), 1u) << all(r);
+    EXPECT_EQ(format(r.diagnostics[0]),
+              std::string("u16.bvh:1:1: warning: invalid BVH: the file is "
+                          "UTF-16 (") +
+                  order + "-endian); read as the same text in UTF-8");
+  }
+}
+
+TEST(BvhRead, ControlBytesInMessagesAreEscaped) {
+  // A binary byte in a keyword is shown as \xNN: a diagnostic stays one printable line.
+  auto r = read_bvh(std::string("HIERARCHY\nROOT A\n{\nOFF\x01\x7fSET 0 0 0\n}\n"), "b.bvh");
+  ASSERT_FALSE(r.ok);
+  ASSERT_FALSE(r.diagnostics.empty());
+  EXPECT_EQ(format(r.diagnostics[0]),
+            "b.bvh:4:1: error: invalid BVH: unexpected 'OFF\\x01\\x7fSET'");
+}
+
 // --- the data section policy ------------------------------------------------------------------
 
 TEST(BvhPolicy, FewerRowsThanFrames) {

@@ -61,7 +61,8 @@ struct [[nodiscard]] BvhReadResult {
   bool ok = false;                      // false: no usable document (an Error was reported)
 };
 
-// Parses BVH text (CRLF, LF or CR line ends, mixed too). Never throws. `file` names the input in
+// Parses BVH text (CRLF, LF or CR line ends, mixed too; UTF-8, or UTF-16 with or without a byte
+// order mark, read as its UTF-8 copy with a warning). Never throws. `file` names the input in
 // diagnostics. Keywords and channel names are case-insensitive; a joint name is the rest of its
 // line (spaces and ':' kept, runs of blanks made one space); a missing name becomes "jointN".
 // OFFSET and CHANNELS belong to the innermost open block. Every problem names file:line:col.
