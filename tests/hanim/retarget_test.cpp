@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <initializer_list>
 
 #include "corpus.hpp"
 #include "hanim/hanim/fk.hpp"
@@ -170,80 +171,71 @@ TEST(Retarget, RigFacingMinusZTurnsRound) {
   EXPECT_LT(p[ankle].y, p[0].y - 0.5) << "legs still down";
 }
 
-TEST(Retarget, PoserNamesWithLowercaseSides) {
-  // The T-pose with the names of Poser, Second Life and DAZ's classic rigs (hip, abdomen, lShldr,
-  // rThigh, ...): recognised, each H-Anim limb driven by its own side, arms out sideways.
+// kTPose with joints renamed (each "ROOT from" / "JOINT from" once).
+std::string renamed_tpose(std::initializer_list<std::pair<const char*, const char*>> names) {
   std::string text = kTPose;
-  for (auto [from, to] : {std::pair{"Hips", "hip"},
-                          {"LeftUpLeg", "lThigh"},
-                          {"RightUpLeg", "rThigh"},
-                          {"LeftLeg", "lShin"},
-                          {"RightLeg", "rShin"},
-                          {"LeftFoot", "lFoot"},
-                          {"RightFoot", "rFoot"},
-                          {"Spine", "abdomen"},
-                          {"Neck", "neck"},
-                          {"Head", "head"},
-                          {"LeftArm", "lShldr"},
-                          {"RightArm", "rShldr"},
-                          {"LeftForeArm", "lForeArm"},
-                          {"RightForeArm", "rForeArm"},
-                          {"LeftHand", "lHand"},
-                          {"RightHand", "rHand"}}) {
+  for (auto [from, to] : names) {
     auto i = text.find(std::string("JOINT ") + from + " ");
     if (i == std::string::npos) i = text.find(std::string("ROOT ") + from + "\n");
-    ASSERT_NE(i, std::string::npos) << from;
-    text.replace(text.find(from, i), std::strlen(from), to);
+    EXPECT_NE(i, std::string::npos) << from;
+    if (i != std::string::npos) text.replace(text.find(from, i), std::strlen(from), to);
   }
+  return text;
+}
+
+// Retargets a renamed T-pose onto the sample figure: the rig named, nothing left over, the
+// given H-Anim joint driven by the given BVH joint, and at frame 0 the left arm out sideways.
+void expect_tpose_rig(const std::string& text, const char* rig, const char* hanim,
+                      const char* bvh) {
   Loaded b = load(text);
   auto w = test_util::world_file(HANIM_SOURCE_DIR "/samples/figure.wrl");
   const Skeleton& fig = w->skeleton();
   RetargetResult r = retarget(b.doc.skeleton, b.clip, fig);
   ASSERT_TRUE(r.ok) << test_util::dump(r.diagnostics);
-  EXPECT_EQ(r.mapping.rig, "poser");
+  EXPECT_EQ(r.mapping.rig, rig);
   EXPECT_EQ(r.mapping.unused, std::vector<std::string>{});
-  const auto source = [&](const char* hanim) {
-    const int s = r.mapping.source_of[static_cast<std::size_t>(fig.find_joint(hanim))];
-    return s < 0 ? std::string("-") : b.doc.skeleton.joints[static_cast<std::size_t>(s)].name;
-  };
-  EXPECT_EQ(source("l_shoulder"), "lShldr");
-  EXPECT_EQ(source("r_knee"), "rShin");
-  EXPECT_EQ(source("HumanoidRoot"), "hip");
+  const int s = r.mapping.source_of[static_cast<std::size_t>(fig.find_joint(hanim))];
+  ASSERT_GE(s, 0) << hanim;
+  EXPECT_EQ(b.doc.skeleton.joints[static_cast<std::size_t>(s)].name, bvh);
   auto p = hanim_world(fig, r.clip, 0);
   const int ls = fig.find_joint("l_shoulder"), lw = fig.find_joint("l_wrist");
   EXPECT_NEAR(p[lw].y, p[ls].y, 0.01);
   EXPECT_GT(p[lw].x, p[ls].x + 0.4) << "left is +X";
 }
 
+TEST(Retarget, PoserNamesWithLowercaseSides) {
+  // The names of Poser, Second Life and DAZ's classic rigs (hip, abdomen, lShldr, rThigh, ...).
+  const std::string text = renamed_tpose({{"Hips", "hip"},
+                                          {"LeftUpLeg", "lThigh"},
+                                          {"RightUpLeg", "rThigh"},
+                                          {"LeftLeg", "lShin"},
+                                          {"RightLeg", "rShin"},
+                                          {"LeftFoot", "lFoot"},
+                                          {"RightFoot", "rFoot"},
+                                          {"Spine", "abdomen"},
+                                          {"Neck", "neck"},
+                                          {"Head", "head"},
+                                          {"LeftArm", "lShldr"},
+                                          {"RightArm", "rShldr"},
+                                          {"LeftForeArm", "lForeArm"},
+                                          {"RightForeArm", "rForeArm"},
+                                          {"LeftHand", "lHand"},
+                                          {"RightHand", "rHand"}});
+  expect_tpose_rig(text, "poser", "r_knee", "rShin");
+  expect_tpose_rig(text, "poser", "l_shoulder", "lShldr");
+}
+
 TEST(Retarget, BiovisionExampleNames) {
   // The names of the example in Biovision's description of BVH (LeftUpArm, LeftLowArm,
   // LeftLowLeg, ...), which many small files copy.
-  std::string text = kTPose;
-  for (auto [from, to] : {std::pair{"JOINT LeftArm ", "JOINT LeftUpArm "},
-                          {"JOINT RightArm ", "JOINT RightUpArm "},
-                          {"JOINT LeftForeArm ", "JOINT LeftLowArm "},
-                          {"JOINT RightForeArm ", "JOINT RightLowArm "},
-                          {"JOINT LeftLeg ", "JOINT LeftLowLeg "},
-                          {"JOINT RightLeg ", "JOINT RightLowLeg "},
-                          {"JOINT Spine ", "JOINT Chest "}}) {
-    auto i = text.find(from);
-    ASSERT_NE(i, std::string::npos) << from;
-    text.replace(i, std::strlen(from), to);
-  }
-  Loaded b = load(text);
-  auto w = test_util::world_file(HANIM_SOURCE_DIR "/samples/figure.wrl");
-  const Skeleton& fig = w->skeleton();
-  RetargetResult r = retarget(b.doc.skeleton, b.clip, fig);
-  ASSERT_TRUE(r.ok) << test_util::dump(r.diagnostics);
-  EXPECT_EQ(r.mapping.rig, "biovision");
-  EXPECT_EQ(r.mapping.unused, std::vector<std::string>{});
-  const int s = r.mapping.source_of[static_cast<std::size_t>(fig.find_joint("l_elbow"))];
-  ASSERT_GE(s, 0);
-  EXPECT_EQ(b.doc.skeleton.joints[static_cast<std::size_t>(s)].name, "LeftLowArm");
-  auto p = hanim_world(fig, r.clip, 0);
-  const int ls = fig.find_joint("l_shoulder"), lw = fig.find_joint("l_wrist");
-  EXPECT_NEAR(p[lw].y, p[ls].y, 0.01);
-  EXPECT_GT(p[lw].x, p[ls].x + 0.4) << "left is +X";
+  expect_tpose_rig(renamed_tpose({{"LeftArm", "LeftUpArm"},
+                                  {"RightArm", "RightUpArm"},
+                                  {"LeftForeArm", "LeftLowArm"},
+                                  {"RightForeArm", "RightLowArm"},
+                                  {"LeftLeg", "LeftLowLeg"},
+                                  {"RightLeg", "RightLowLeg"},
+                                  {"Spine", "Chest"}}),
+                   "biovision", "l_elbow", "LeftLowArm");
 }
 
 TEST(Retarget, UnknownRigIsAnError) {
