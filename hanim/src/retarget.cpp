@@ -1,6 +1,7 @@
 #include "hanim/hanim/retarget.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <map>
 #include <string_view>
@@ -138,6 +139,22 @@ const std::vector<Rig>& rigs() {
         {"%Knee", "%knee"},
         {"%Ankle", "%ankle"},
         {"%Toe", "%toe"}}},
+      // Unity's humanoid bones and VRM's (HumanBodyBones: UpperArm, LowerArm, UpperLeg, ...).
+      {"unity",
+       {{"Hips", "root"},
+        {"Spine", "spine"},
+        {"Chest", "spine"},
+        {"UpperChest", "spine"},
+        {"Neck", "neck"},
+        {"Head", "head"},
+        {"%Shoulder", "%clavicle"},
+        {"%UpperArm", "%shoulder"},
+        {"%LowerArm", "%elbow"},
+        {"%Hand", "%wrist"},
+        {"%UpperLeg", "%hip"},
+        {"%LowerLeg", "%knee"},
+        {"%Foot", "%ankle"},
+        {"%Toes", "%toe"}}},
       // The example in Biovision's own description of the format, and the files copied from it.
       {"biovision",
        {{"Hips", "root"},
@@ -166,19 +183,27 @@ const std::vector<Rig>& rigs() {
   return r;
 }
 
+// Names compare without case: exporters write one rig's names "LeftUpperArm" or "leftUpperArm".
+bool same_name(std::string_view a, std::string_view b) {
+  return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) {
+           return std::tolower(static_cast<unsigned char>(x)) ==
+                  std::tolower(static_cast<unsigned char>(y));
+         });
+}
+
 std::string_view strip_namespace(std::string_view n) {
   auto colon = n.rfind(':');
   return colon == std::string_view::npos ? n : n.substr(colon + 1);
 }
 
-// The role of a BVH joint name under a rig, or "" (for '%' the side is the prefix "Left"/"Right"
-// or the suffix "L"/"R", as the pattern says; for '$' the prefix "l"/"r").
+// The role of a BVH joint name under a rig, or "" (any case; for '%' the side is the prefix
+// "Left"/"Right" or the suffix "L"/"R", as the pattern says; for '$' the prefix "l"/"r").
 std::string role_of(const Rig& rig, std::string_view bvh_name) {
   std::string_view n = strip_namespace(bvh_name);
   for (const auto& [pattern, role] : rig.joints) {
     auto pct = pattern.find_first_of("%$");
     if (pct == std::string_view::npos) {
-      if (n == pattern) return std::string(role);
+      if (same_name(n, pattern)) return std::string(role);
       continue;
     }
     const bool lower = pattern[pct] == '$', prefix = pct == 0;
@@ -190,7 +215,7 @@ std::string role_of(const Rig& rig, std::string_view bvh_name) {
                                              : "R"}}) {
       std::string full(pattern);
       full.replace(pct, 1, tag);
-      if (n == full) {
+      if (same_name(n, full)) {
         std::string r(role);
         r.replace(r.find('%'), 1, side);
         return r;

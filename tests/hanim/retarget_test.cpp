@@ -238,6 +238,22 @@ TEST(Retarget, BiovisionExampleNames) {
                    "biovision", "l_elbow", "LeftLowArm");
 }
 
+TEST(Retarget, UnityNamesInEitherCase) {
+  // Unity's and VRM's humanoid bone names, written PascalCase (LeftUpperLeg) or camelCase
+  // (leftUpperArm): names match without case.
+  expect_tpose_rig(renamed_tpose({{"LeftUpLeg", "LeftUpperLeg"},
+                                  {"RightUpLeg", "RightUpperLeg"},
+                                  {"LeftLeg", "LeftLowerLeg"},
+                                  {"RightLeg", "RightLowerLeg"},
+                                  {"LeftArm", "leftUpperArm"},
+                                  {"RightArm", "rightUpperArm"},
+                                  {"LeftForeArm", "leftLowerArm"},
+                                  {"RightForeArm", "rightLowerArm"},
+                                  {"LeftHand", "leftHand"},
+                                  {"RightHand", "rightHand"}}),
+                   "unity", "l_elbow", "leftLowerArm");
+}
+
 TEST(Retarget, UnknownRigIsAnError) {
   Loaded b = load(
       "HIERARCHY\nROOT base\n{\nOFFSET 0 0 0\nCHANNELS 3 Xrotation Yrotation Zrotation\n"
