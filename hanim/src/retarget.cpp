@@ -63,8 +63,8 @@ const std::vector<Role>& roles() {
   return r;
 }
 
-// BVH joint name (after any "namespace:" prefix) -> role, per rig. "%" stands for the side,
-// written the rig's way.
+// BVH joint name (after any "namespace:" prefix) -> role, per rig. "%" and "$" stand for the
+// side, written the rig's way (role_of).
 struct Rig {
   std::string_view name;
   std::vector<std::pair<std::string_view, std::string_view>> joints;
@@ -139,8 +139,56 @@ const std::vector<Rig>& rigs() {
         {"%Knee", "%knee"},
         {"%Ankle", "%ankle"},
         {"%Toe", "%toe"}}},
+      // Unity's humanoid bones and VRM's (HumanBodyBones: UpperArm, LowerArm, UpperLeg, ...).
+      {"unity",
+       {{"Hips", "root"},
+        {"Spine", "spine"},
+        {"Chest", "spine"},
+        {"UpperChest", "spine"},
+        {"Neck", "neck"},
+        {"Head", "head"},
+        {"%Shoulder", "%clavicle"},
+        {"%UpperArm", "%shoulder"},
+        {"%LowerArm", "%elbow"},
+        {"%Hand", "%wrist"},
+        {"%UpperLeg", "%hip"},
+        {"%LowerLeg", "%knee"},
+        {"%Foot", "%ankle"},
+        {"%Toes", "%toe"}}},
+      // The example in Biovision's own description of the format, and the files copied from it.
+      {"biovision",
+       {{"Hips", "root"},
+        {"Chest", "spine"},
+        {"Neck", "neck"},
+        {"Head", "head"},
+        {"%Collar", "%clavicle"},
+        {"%UpArm", "%shoulder"},
+        {"%LowArm", "%elbow"},
+        {"%Hand", "%wrist"},
+        {"%UpLeg", "%hip"},
+        {"%LowLeg", "%knee"},
+        {"%Foot", "%ankle"}}},
+      // Poser, Second Life, DAZ's classic names, MakeHuman exports: the side a lowercase prefix.
+      {"poser", {{"hip", "root"},         {"abdomen", "spine"},   {"chest", "spine"},
+                 {"neck", "neck"},        {"head", "head"},       {"$Collar", "%clavicle"},
+                 {"$Shldr", "%shoulder"}, {"$ForeArm", "%elbow"}, {"$Hand", "%wrist"},
+                 {"$Thigh", "%hip"},      {"$Shin", "%knee"},     {"$Foot", "%ankle"},
+                 {"$Toe", "%toe"},        {"$Thumb1", "%thumb1"}, {"$Thumb2", "%thumb2"},
+                 {"$Thumb3", "%thumb3"},  {"$Index1", "%index1"}, {"$Index2", "%index2"},
+                 {"$Index3", "%index3"},  {"$Mid1", "%middle1"},  {"$Mid2", "%middle2"},
+                 {"$Mid3", "%middle3"},   {"$Ring1", "%ring1"},   {"$Ring2", "%ring2"},
+                 {"$Ring3", "%ring3"},    {"$Pinky1", "%pinky1"}, {"$Pinky2", "%pinky2"},
+                 {"$Pinky3", "%pinky3"}}},
   };
   return r;
+}
+
+// Names compare without case: exporters write one rig's names "LeftUpperArm" or "leftUpperArm".
+bool same_name(std::string_view a, std::string_view b) {
+  return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) {
+           return std::tolower(static_cast<unsigned char>(x)) ==
+                  std::tolower(static_cast<unsigned char>(y));
+         });
 }
 
 std::string_view strip_namespace(std::string_view n) {
@@ -148,22 +196,26 @@ std::string_view strip_namespace(std::string_view n) {
   return colon == std::string_view::npos ? n : n.substr(colon + 1);
 }
 
-// The role of a BVH joint name under a rig, or "" (the side prefix is "Left"/"Right" or the
-// suffix "L"/"R", as the pattern says).
+// The role of a BVH joint name under a rig, or "" (any case; for '%' the side is the prefix
+// "Left"/"Right" or the suffix "L"/"R", as the pattern says; for '$' the prefix "l"/"r").
 std::string role_of(const Rig& rig, std::string_view bvh_name) {
   std::string_view n = strip_namespace(bvh_name);
   for (const auto& [pattern, role] : rig.joints) {
-    auto pct = pattern.find('%');
+    auto pct = pattern.find_first_of("%$");
     if (pct == std::string_view::npos) {
-      if (n == pattern) return std::string(role);
+      if (same_name(n, pattern)) return std::string(role);
       continue;
     }
-    const bool prefix = pct == 0;
-    for (auto [side, tag] :
-         {std::pair{"l_", prefix ? "Left" : "L"}, {"r_", prefix ? "Right" : "R"}}) {
+    const bool lower = pattern[pct] == '$', prefix = pct == 0;
+    for (auto [side, tag] : {std::pair{"l_", lower    ? "l"
+                                             : prefix ? "Left"
+                                                      : "L"},
+                             {"r_", lower    ? "r"
+                                    : prefix ? "Right"
+                                             : "R"}}) {
       std::string full(pattern);
       full.replace(pct, 1, tag);
-      if (n == full) {
+      if (same_name(n, full)) {
         std::string r(role);
         r.replace(r.find('%'), 1, side);
         return r;

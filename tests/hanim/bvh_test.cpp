@@ -289,6 +289,71 @@ TEST(BvhRead, LenientHierarchyWarnings) {
   EXPECT_EQ(r.document.skeleton.joints[0].offset, Vec3{});
 }
 
+TEST(BvhRead, DuplicateJointNamesAreMadeUnique) {
+  // Nothing in BVH forbids two joints of one name, but the stream, the decoder and eval match
+  // joints by name: later uses are renamed (skipping "B#2", which the file uses itself), with
+  // a warning at each renamed JOINT, and the values stay with their own joints.
+  auto r = read_bvh(
+      "HIERARCHY\nROOT A\n{\nOFFSET 0 0 0\nCHANNELS 1 Xrotation\nJOINT B\n{\nOFFSET 1 0 0\n"
+      "CHANNELS 1 Xrotation\n}\n  JOINT B\n{\nOFFSET -1 0 0\nCHANNELS 1 Yrotation\n}\n"
+      "JOINT B#2\n{\nOFFSET 0 1 0\nCHANNELS 1 Zrotation\n}\nJOINT A\n{\nOFFSET 0 -1 0\n"
+      "CHANNELS 1 Zrotation\n}\n}\nMOTION\nFrames: 1\nFrame Time: 1\n1 2 3 4 5\n",
+      "dup.bvh");
+  ASSERT_TRUE(r.ok) << all(r);
+  const auto& j = r.document.skeleton.joints;
+  ASSERT_EQ(j.size(), 5u);
+  EXPECT_EQ(j[0].name, "A");
+  EXPECT_EQ(j[1].name, "B");
+  EXPECT_EQ(j[2].name, "B#3");
+  EXPECT_EQ(j[3].name, "B#2");
+  EXPECT_EQ(j[4].name, "A#2");
+  ASSERT_EQ(r.diagnostics.size(), 2u) << all(r);
+  EXPECT_EQ(format(r.diagnostics[0]),
+            "dup.bvh:11:3: warning: joint name used twice: 'B' (renamed 'B#3')");
+  EXPECT_EQ(format(r.diagnostics[1]),
+            "dup.bvh:21:1: warning: joint name used twice: 'A' (renamed 'A#2')");
+  EXPECT_EQ(r.document.values, (std::vector<double>{1, 2, 3, 4, 5}));
+  // Written and read again, the names are already unique and nothing changes.
+  auto again = read_bvh(write_bvh(r.document));
+  ASSERT_TRUE(again.ok) << all(again);
+  EXPECT_TRUE(again.diagnostics.empty()) << all(again);
+  EXPECT_EQ(again.document, r.document);
+}
+
+TEST(BvhRead, Utf16IsReadAsItsText) {
+  // Windows tools write UTF-16: with a byte order mark (little-endian here) or without one
+  // (big-endian here), the document is the UTF-8 file's, with one warning at 1:1.
+  const std::string utf8 = kSmall;
+  std::string le = "\xFF\xFE", be;
+  for (const char c : utf8) {
+    le += c;
+    le += '\0';
+    be += '\0';
+    be += c;
+  }
+  const auto want = read_bvh(utf8);
+  ASSERT_TRUE(want.ok) << all(want);
+  for (const auto& [text, order] : {std::pair{le, "little"}, {be, "big"}}) {
+    auto r = read_bvh(text, "u16.bvh");
+    ASSERT_TRUE(r.ok) << all(r);
+    EXPECT_EQ(r.document, want.document);
+    ASSERT_EQ(r.diagnostics.size(), 1u) << all(r);
+    EXPECT_EQ(format(r.diagnostics[0]),
+              std::string("u16.bvh:1:1: warning: invalid BVH: the file is "
+                          "UTF-16 (") +
+                  order + "-endian); read as the same text in UTF-8");
+  }
+}
+
+TEST(BvhRead, ControlBytesInMessagesAreEscaped) {
+  // A binary byte in a keyword is shown as \xNN: a diagnostic stays one printable line.
+  auto r = read_bvh(std::string("HIERARCHY\nROOT A\n{\nOFF\x01\x7fSET 0 0 0\n}\n"), "b.bvh");
+  ASSERT_FALSE(r.ok);
+  ASSERT_FALSE(r.diagnostics.empty());
+  EXPECT_EQ(format(r.diagnostics[0]),
+            "b.bvh:4:1: error: invalid BVH: unexpected 'OFF\\x01\\x7fSET'");
+}
+
 // --- the data section policy ------------------------------------------------------------------
 
 TEST(BvhPolicy, FewerRowsThanFrames) {

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <initializer_list>
 
 #include "corpus.hpp"
 #include "hanim/hanim/fk.hpp"
@@ -387,6 +388,89 @@ TEST(Retarget, ShapeFindsASpineBesideTheHips) {
   EXPECT_EQ(r.mapping.source_of[fig.find_joint("l_elbow")], 16);
   int pairs = 0;
   EXPECT_LT(worst_bone_angle(s, b.clip, fig, r, &pairs), 1.0f);
+}
+
+// kTPose with joints renamed (each "ROOT from" / "JOINT from" once).
+std::string renamed_tpose(std::initializer_list<std::pair<const char*, const char*>> names) {
+  std::string text = kTPose;
+  for (auto [from, to] : names) {
+    auto i = text.find(std::string("JOINT ") + from + " ");
+    if (i == std::string::npos) i = text.find(std::string("ROOT ") + from + "\n");
+    EXPECT_NE(i, std::string::npos) << from;
+    if (i != std::string::npos) text.replace(text.find(from, i), std::strlen(from), to);
+  }
+  return text;
+}
+
+// Retargets a renamed T-pose onto the sample figure: the rig named, nothing left over, the
+// given H-Anim joint driven by the given BVH joint, and at frame 0 the left arm out sideways.
+void expect_tpose_rig(const std::string& text, const char* rig, const char* hanim,
+                      const char* bvh) {
+  Loaded b = load(text);
+  auto w = test_util::world_file(HANIM_SOURCE_DIR "/samples/figure.wrl");
+  const Skeleton& fig = w->skeleton();
+  RetargetResult r = retarget(b.doc.skeleton, b.clip, fig);
+  ASSERT_TRUE(r.ok) << test_util::dump(r.diagnostics);
+  EXPECT_EQ(r.mapping.rig, rig);
+  EXPECT_EQ(r.mapping.unused, std::vector<std::string>{});
+  const int s = r.mapping.source_of[static_cast<std::size_t>(fig.find_joint(hanim))];
+  ASSERT_GE(s, 0) << hanim;
+  EXPECT_EQ(b.doc.skeleton.joints[static_cast<std::size_t>(s)].name, bvh);
+  auto p = hanim_world(fig, r.clip, 0);
+  const int ls = fig.find_joint("l_shoulder"), lw = fig.find_joint("l_wrist");
+  EXPECT_NEAR(p[lw].y, p[ls].y, 0.01);
+  EXPECT_GT(p[lw].x, p[ls].x + 0.4) << "left is +X";
+}
+
+TEST(Retarget, PoserNamesWithLowercaseSides) {
+  // The names of Poser, Second Life and DAZ's classic rigs (hip, abdomen, lShldr, rThigh, ...).
+  const std::string text = renamed_tpose({{"Hips", "hip"},
+                                          {"LeftUpLeg", "lThigh"},
+                                          {"RightUpLeg", "rThigh"},
+                                          {"LeftLeg", "lShin"},
+                                          {"RightLeg", "rShin"},
+                                          {"LeftFoot", "lFoot"},
+                                          {"RightFoot", "rFoot"},
+                                          {"Spine", "abdomen"},
+                                          {"Neck", "neck"},
+                                          {"Head", "head"},
+                                          {"LeftArm", "lShldr"},
+                                          {"RightArm", "rShldr"},
+                                          {"LeftForeArm", "lForeArm"},
+                                          {"RightForeArm", "rForeArm"},
+                                          {"LeftHand", "lHand"},
+                                          {"RightHand", "rHand"}});
+  expect_tpose_rig(text, "poser", "r_knee", "rShin");
+  expect_tpose_rig(text, "poser", "l_shoulder", "lShldr");
+}
+
+TEST(Retarget, BiovisionExampleNames) {
+  // The names of the example in Biovision's description of BVH (LeftUpArm, LeftLowArm,
+  // LeftLowLeg, ...), which many small files copy.
+  expect_tpose_rig(renamed_tpose({{"LeftArm", "LeftUpArm"},
+                                  {"RightArm", "RightUpArm"},
+                                  {"LeftForeArm", "LeftLowArm"},
+                                  {"RightForeArm", "RightLowArm"},
+                                  {"LeftLeg", "LeftLowLeg"},
+                                  {"RightLeg", "RightLowLeg"},
+                                  {"Spine", "Chest"}}),
+                   "biovision", "l_elbow", "LeftLowArm");
+}
+
+TEST(Retarget, UnityNamesInEitherCase) {
+  // Unity's and VRM's humanoid bone names, written PascalCase (LeftUpperLeg) or camelCase
+  // (leftUpperArm): names match without case.
+  expect_tpose_rig(renamed_tpose({{"LeftUpLeg", "LeftUpperLeg"},
+                                  {"RightUpLeg", "RightUpperLeg"},
+                                  {"LeftLeg", "LeftLowerLeg"},
+                                  {"RightLeg", "RightLowerLeg"},
+                                  {"LeftArm", "leftUpperArm"},
+                                  {"RightArm", "rightUpperArm"},
+                                  {"LeftForeArm", "leftLowerArm"},
+                                  {"RightForeArm", "rightLowerArm"},
+                                  {"LeftHand", "leftHand"},
+                                  {"RightHand", "rightHand"}}),
+                   "unity", "l_elbow", "leftLowerArm");
 }
 
 TEST(Retarget, UnknownRigIsAnError) {

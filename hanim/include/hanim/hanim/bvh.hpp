@@ -61,7 +61,8 @@ struct [[nodiscard]] BvhReadResult {
   bool ok = false;                      // false: no usable document (an Error was reported)
 };
 
-// Parses BVH text (CRLF, LF or CR line ends, mixed too). Never throws. `file` names the input in
+// Parses BVH text (CRLF, LF or CR line ends, mixed too; UTF-8, or UTF-16 with or without a byte
+// order mark, read as its UTF-8 copy with a warning). Never throws. `file` names the input in
 // diagnostics. Keywords and channel names are case-insensitive; a joint name is the rest of its
 // line (spaces and ':' kept, runs of blanks made one space); a missing name becomes "jointN".
 // OFFSET and CHANNELS belong to the innermost open block. Every problem names file:line:col.
@@ -86,6 +87,8 @@ struct [[nodiscard]] BvhReadResult {
 //     - Frame Time missing, zero, negative or not finite: 1/30 s is used.
 //     - missing HIERARCHY keyword, a joint or End Site without OFFSET ((0, 0, 0) used), a second
 //       OFFSET / CHANNELS in one block (the later one is used).
+//     - a joint name used before: renamed "name#2", "name#3", ... (joints are matched by name
+//       downstream; DuplicateJointName at the renamed joint).
 //   Several ROOTs are read as separate trees (parent -1), in file order.
 BvhReadResult read_bvh(std::string_view text, std::string file = {});
 // Reads a file; a missing file gives ok=false with one diagnostic.
