@@ -357,8 +357,8 @@ check plan-too-narrow 1 "$HANIM" plan --link 800 "$walk" "$tmp/short.bvh" --quie
 # The clips' trials run several at once (--jobs): the plan is the same whatever the count.
 "$HANIM" plan --link 4000 "$walk" "$tmp/short.bvh" "$walk" --quiet --jobs 1 >"$tmp/plan_j1.txt" 2>&1
 "$HANIM" plan --link 4000 "$walk" "$tmp/short.bvh" "$walk" --quiet --jobs 3 >"$tmp/plan_j3.txt" 2>&1
-expect plan-jobs-same cmp -s "$tmp/plan_j1.txt" "$tmp/plan_j3.txt"
-expect plan-jobs-output grep -q '^budget: .* 3 characters' "$tmp/plan_j3.txt"
+check plan-jobs-same 0 cmp -s "$tmp/plan_j1.txt" "$tmp/plan_j3.txt"
+check plan-jobs-output 0 grep -q '^budget: .* 3 characters' "$tmp/plan_j3.txt"
 check plan-jobs-bad 2 "$HANIM" plan --link 4000 "$walk" --jobs 0
 check plan-write 0 "$HANIM" plan --link 4000 "$walk" "$tmp/short.bvh" --quiet -o "$tmp/plan"
 if python3 - "$tmp/plan" <<'PY'
