@@ -194,6 +194,45 @@ TEST(Proto, DuplicateInterfaceField) {
   EXPECT_EQ(t.fields[0].type, FieldType::SFFloat);
 }
 
+// exposedField zzz is also set_zzz and zzz_changed (clause 4.7): declaring either beside it, in
+// either order, names one event twice.
+TEST(Proto, ExposedFieldImplicitEventDeclaredAgain) {
+  auto r = parse("PROTO P [ eventIn SFBool set_a\n exposedField MFNode a [] ] { Group {} }\nP {}");
+  const Diagnostic& d = only(r);
+  EXPECT_EQ(d.code, ErrorCode::DuplicateInterfaceField);
+  EXPECT_EQ(d.severity, Severity::Error);
+  EXPECT_EQ(d.line, 3u);
+  EXPECT_EQ(d.column, 2u);
+  EXPECT_EQ(d.message,
+            "interface member declared twice: set_a (the implicit event of exposedField a)");
+  ASSERT_EQ(r.scene->protos()[0]->type.fields.size(), 1u);  // the first one is kept
+
+  auto r2 =
+      parse("PROTO P [ exposedField SFVec3f b 0 0 0\n eventOut SFColor b_changed ] { Group {} }");
+  const Diagnostic& d2 = only(r2);
+  EXPECT_EQ(d2.code, ErrorCode::DuplicateInterfaceField);
+  EXPECT_EQ(d2.message,
+            "interface member declared twice: b_changed (the implicit event of exposedField b)");
+
+  auto r3 = parse("EXTERNPROTO E [ exposedField SFFloat c\n eventIn SFFloat set_c ] \"e.wrl\"");
+  bool clash = false;
+  for (const Diagnostic& x : r3.diagnostics) clash |= x.code == ErrorCode::DuplicateInterfaceField;
+  EXPECT_TRUE(clash);
+
+  // A Script's own exposedField url, and a declared one (a warning in VRML97, still named).
+  auto r4 = parse("Script { eventIn MFString set_url }");
+  bool script_clash = false;
+  for (const Diagnostic& x : r4.diagnostics)
+    script_clash |= x.code == ErrorCode::DuplicateInterfaceField && x.severity == Severity::Error;
+  EXPECT_TRUE(script_clash);
+
+  // Names that only look alike are separate members.
+  auto ok = parse(
+      "PROTO Q [ exposedField SFFloat d 1 eventIn SFFloat set_e "
+      "eventOut SFFloat d_changed_x field SFFloat set_d2 0 ] { Group {} }\nQ {}");
+  EXPECT_TRUE(ok.diagnostics.empty());
+}
+
 TEST(Proto, DuplicateProtoWarnsAndTheLaterOneWins) {
   auto r = parse("PROTO A [] { Group {} }\nPROTO A [] { Transform {} }\nA {}");
   const Diagnostic& d = only(r);

@@ -40,6 +40,32 @@ bool is_x3d_statement(std::string_view s) {
          s == "UNIT";
 }
 
+// The member of `t` that `decl` names again through an exposedField's implicit events (clause
+// 4.7): exposedField zzz is also eventIn set_zzz and eventOut zzz_changed, so an interface with
+// zzz and set_zzz (or zzz_changed) gives one name two members. Empty when there is none.
+std::string implicit_name_clash(const NodeType& t, const FieldDecl& decl) {
+  constexpr std::string_view kSet = "set_", kChanged = "_changed";
+  const std::string_view name = decl.name;
+  if (decl.access == AccessType::ExposedField) {
+    for (const std::string& other :
+         {std::string(kSet) + decl.name, decl.name + std::string(kChanged)})
+      if (t.find_exact(other) >= 0)
+        return other + " (the implicit event of exposedField " + decl.name + ")";
+    return {};
+  }
+  std::string_view base;
+  if (name.starts_with(kSet))
+    base = name.substr(kSet.size());
+  else if (name.ends_with(kChanged))
+    base = name.substr(0, name.size() - kChanged.size());
+  else
+    return {};
+  const int i = t.find_exact(base);
+  if (i >= 0 && t.fields[static_cast<std::size_t>(i)].access == AccessType::ExposedField)
+    return decl.name + " (the implicit event of exposedField " + std::string(base) + ")";
+  return {};
+}
+
 // State shared by every file of one parse: the world, its Inlines and EXTERNPROTO files.
 struct Context {
   Context(const ParseOptions& o, Resolver r, std::vector<Diagnostic>& d)
@@ -671,6 +697,11 @@ class FileParser {
       duplicate_script_declaration(node, first, decl, line, col);
       return;
     }
+    if (std::string clash = implicit_name_clash(*own, decl); !clash.empty()) {
+      at(Severity::Error, ErrorCode::DuplicateInterfaceField, line, col, clash);
+      skip_unknown_value(node);
+      return;
+    }
     own->fields.push_back(decl);
     int index = static_cast<int>(own->fields.size() - 1);
     lex_.skip_space();
@@ -828,6 +859,10 @@ class FileParser {
       }
       if (p->type.find_exact(decl.name) >= 0) {
         at(Severity::Error, ErrorCode::DuplicateInterfaceField, line, col, decl.name);
+        continue;
+      }
+      if (std::string clash = implicit_name_clash(p->type, decl); !clash.empty()) {
+        at(Severity::Error, ErrorCode::DuplicateInterfaceField, line, col, clash);
         continue;
       }
       p->type.fields.push_back(std::move(decl));
