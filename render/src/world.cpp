@@ -1230,11 +1230,17 @@ class Builder {
         s.inputs.push_back({r.node, r.frame});
   }
 
+  // The geometry nodes a mesh is rebuilt for when their fields (or their coord, color, ...)
+  // change while the world runs (World::mesh_sources).
+  static bool rebuildable(Kind k) {
+    return k == Kind::IndexedFaceSet || k == Kind::IndexedLineSet || k == Kind::PointSet ||
+           k == Kind::ElevationGrid || k == Kind::Extrusion || k == Kind::Text;
+  }
+
   int mesh(NodeRef geo, bool textured) {
     const int index = build_mesh(geo, textured);
     const Kind k = kind_of(geo.node->type);
-    if (k == Kind::IndexedFaceSet || k == Kind::IndexedLineSet || k == Kind::PointSet ||
-        k == Kind::ElevationGrid || k == Kind::Extrusion || k == Kind::Text)
+    if (rebuildable(k))
       record_source(
           index, geo,
           textured && k != Kind::IndexedLineSet && k != Kind::PointSet && k != Kind::Extrusion,
@@ -1383,7 +1389,9 @@ class Builder {
         return -1;
     }
     int index = -1;
-    if (!m.indices.empty()) {
+    // An empty rebuildable geometry keeps its (empty) mesh: events may fill it later, e.g. a
+    // Text whose string a Script sets, or a PointSet on a Coordinate an interpolator morphs.
+    if (!m.indices.empty() || rebuildable(k)) {
       w_.meshes.push_back(std::move(m));
       index = static_cast<int>(w_.meshes.size() - 1);
     }
@@ -1494,9 +1502,13 @@ class Builder {
         warn(j.node, WorldWarningCode::BadIndices,
              where(j.node) + ": " + std::to_string(j.issues.bad_indices) + " index(es)");
     }
-    // Shapes whose geometry came out empty draw nothing (a mesh taken was not empty when built).
+    // Shapes whose geometry came out empty draw nothing (a mesh taken was not empty when built),
+    // unless the mesh is rebuilt when its fields change: they are kept, empty, for the events
+    // that fill them (a face set on a Coordinate with no points yet).
     std::erase_if(w_.shapes, [&](const ShapeData& s) {
-      return !reused(s.mesh) && w_.meshes[s.mesh].indices.empty();
+      const auto m = static_cast<std::size_t>(s.mesh);
+      const bool refillable = m < w_.mesh_sources.size() && w_.mesh_sources[m].geometry;
+      return !reused(s.mesh) && w_.meshes[m].indices.empty() && !refillable;
     });
     jobs_.clear();
   }

@@ -3,6 +3,7 @@
 // orientation, and bad input. No GL.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -706,7 +707,14 @@ TEST(ElevationExtrusionWorld, BothAreDrawnAndBadOnesAreWarned) {
     Shape { geometry DEF BAD ElevationGrid { xDimension 3 zDimension 3 height [ 0 0 0 0 ] } }
     Shape { geometry Extrusion { spine [ 1 1 1 ] } })");
   const World& w = t->world;
-  EXPECT_EQ(w.shapes.size(), 2u);
+  // The bad ones draw nothing (their shapes are kept, empty, for events that may mend them).
+  const auto drawn = [](const World& x) {
+    return std::count_if(x.shapes.begin(), x.shapes.end(), [&](const ShapeData& s) {
+      return !x.meshes[static_cast<std::size_t>(s.mesh)].indices.empty();
+    });
+  };
+  EXPECT_EQ(w.shapes.size(), 4u);
+  EXPECT_EQ(drawn(w), 2);
   bool grid_warned = false, spine_warned = false;
   for (const WorldWarning& warning : w.warnings) {
     EXPECT_EQ(warning.message.find("not drawn yet"), std::string::npos) << warning.message;
@@ -732,7 +740,7 @@ TEST(ElevationExtrusionWorld, BothAreDrawnAndBadOnesAreWarned) {
   auto s = test::world_from_text(
       "Shape { geometry ElevationGrid { xDimension 3 zDimension 2 height [ 0 0 0 0 0 0 ] } }",
       small);
-  EXPECT_TRUE(s->world.shapes.empty());
+  EXPECT_EQ(drawn(s->world), 0);
   ASSERT_FALSE(s->world.warnings.empty());
   EXPECT_NE(s->world.warnings[0].message.find("budget"), std::string::npos);
 }

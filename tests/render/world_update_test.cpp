@@ -437,6 +437,32 @@ TEST(WorldUpdate, TheRuntimeCascadeMorphsAFaceSet) {
   EXPECT_GE(t->world.mesh_revisions[std::size_t(mesh_index(*t, "S"))], 2u);
 }
 
+TEST(WorldUpdate, GeometryThatStartsEmptyIsDrawnOnceEventsFillIt) {
+  // A Text with no string yet, a face set and a point set on a Coordinate with no points (what
+  // a Script fills later): kept, empty, by the build, and drawn once their fields change.
+  auto t = world_from_text(R"(
+    DEF T Shape { geometry DEF TX Text { } }
+    DEF F Shape { geometry IndexedFaceSet { coord DEF C Coordinate { } coordIndex [ 0 1 2 ] } }
+    DEF P Shape { geometry PointSet { coord USE C } }
+    DEF B Shape { geometry Box { } })");
+  ASSERT_EQ(t->world.shapes.size(), 4u);
+  for (const char* empty : {"T", "F", "P"}) {
+    ASSERT_NE(mesh_of(*t, empty), nullptr) << empty;
+    EXPECT_TRUE(mesh_of(*t, empty)->indices.empty()) << empty;
+  }
+  const vrml::Node* tx = def(*t->parsed.scene, "TX");
+  const vrml::Node* c = def(*t->parsed.scene, "C");
+  Values vals;
+  vals.v[{tx, "string"}] = std::vector<std::string>{"Pass"};
+  vals.v[{c, "point"}] = std::vector<vrml::Vec3f>{{0, 0, 0}, {2, 0, 0}, {0, 3, 0}};
+  const WorldUpdater u(t->world);
+  const vrml::Node* changed[] = {tx, c};
+  EXPECT_EQ(u.apply(t->world, changed, vals.lookup()).meshes, 3u);
+  EXPECT_FALSE(mesh_of(*t, "T")->indices.empty());
+  EXPECT_NEAR(mesh_of(*t, "F")->bounds.max.y, 3, 1e-5f);
+  EXPECT_EQ(mesh_of(*t, "P")->positions.size(), 3u);
+}
+
 TEST(WorldUpdate, ACoordinateInAProtoBodyMorphsItsInstance) {
   // The body's own ROUTEs morph its Coordinate: the change comes with its expansion, and each
   // instance has a mesh of its own (the second starts a second later).
