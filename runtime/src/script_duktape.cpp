@@ -709,7 +709,10 @@ class DukScript final : public ScriptInstance {
     duk_pop(ctx);
     duk_get_global_string(ctx, "Browser");
     duk_get_prop_string(ctx, -1, "print");
+    duk_dup_top(ctx);
     duk_put_global_string(ctx, "print");
+    // Browser.println: X3D's ECMAScript binding, which VRML97 worlds written for Xj3D call.
+    duk_put_prop_string(ctx, -2, "println");
     duk_pop(ctx);
   }
 

@@ -160,6 +160,8 @@ Module.hanimPage = (function () {
       getWorldURL: function () { return host(st, { op: "worldURL" }).v; },
       setDescription: function (s) { host(st, { op: "setDescription", s: String(s) }); },
       print: function (s) { host(st, { op: "print", s: String(s) }); },
+      // X3D's ECMAScript binding, which VRML97 worlds written for Xj3D call.
+      println: function (s) { host(st, { op: "print", s: String(s) }); },
       addRoute: function (a, b, c, d) { route(st, true, a, b, c, d); },
       deleteRoute: function (a, b, c, d) { route(st, false, a, b, c, d); },
       createVrmlFromString: function (text) {

@@ -264,7 +264,8 @@ TEST(Script, TheBrowserObjectAnswers) {
       "  out = Browser.getName() + '|' + Browser.getVersion().length + '|' +\n"
       "  (Browser.getCurrentTime() === t) + '|' + Browser.getCurrentFrameRate() + '|' +\n"
       "  Browser.getCurrentSpeed() + '|' + Browser.getWorldURL();\n"
-      "  Browser.setDescription('hello'); print('printed'); Browser.print('again'); }\" }\n",
+      "  Browser.setDescription('hello'); print('printed'); Browser.print('again');\n"
+      "  Browser.println('and again'); }\" }\n",
       o);
   w.rt->advance(0);
   ASSERT_TRUE(w.rt->post(w.def("S"), "go", 3.0));
@@ -272,8 +273,9 @@ TEST(Script, TheBrowserObjectAnswers) {
   ASSERT_TRUE(w.rt->diagnostics().empty()) << w.rt->diagnostics()[0].detail;
   EXPECT_EQ(get<std::string>(*w.rt, w.def("S"), "out"), "hanim-view|5|true|25|0|test.wrl");
   EXPECT_EQ(w.rt->description(), "hello");
-  ASSERT_EQ(w.rt->script_log().size(), 2u);
+  ASSERT_EQ(w.rt->script_log().size(), 3u);
   EXPECT_EQ(w.rt->script_log()[0], "printed");
+  EXPECT_EQ(w.rt->script_log()[2], "and again");  // Browser.println, X3D's name
 }
 
 TEST(Script, CodeComesFromAJsFileThroughTheResolver) {
