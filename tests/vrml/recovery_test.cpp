@@ -108,6 +108,31 @@ TEST(Recovery, UnknownFieldAtTheEndOfABody) {
   EXPECT_EQ(root_types(r), (std::vector<std::string>{"Group", "Transform"}));
 }
 
+TEST(Recovery, X3dsChildrenOfSwitchAndLodIsAnErrorReadAsTheVrml97Field) {
+  // X3D renamed Switch's choice and LOD's level to children. Not VRML97, so an error; but the
+  // nodes are kept in choice / level, so the world draws what the file means.
+  auto r = parse(
+      "Switch { whichChoice 0 children [ Shape { geometry Box {} } Group {} ] }\n"
+      "LOD { range [ 10 ] children [ Group {} Group {} ] }\n"
+      "Group { choice [ Group {} ] }");
+  ASSERT_EQ(r.diagnostics.size(), 3u) << dump(r.diagnostics);
+  for (const auto& d : r.diagnostics) {
+    EXPECT_EQ(d.code, ErrorCode::UnknownField);
+    EXPECT_EQ(d.severity, Severity::Error);
+  }
+  EXPECT_EQ(r.diagnostics[0].line, 2u);
+  EXPECT_EQ(r.diagnostics[0].column, 24u);
+  EXPECT_EQ(r.diagnostics[0].message,
+            "unknown field: children in Switch (X3D's name for choice; read as that)");
+  EXPECT_EQ(r.diagnostics[1].message,
+            "unknown field: children in LOD (X3D's name for level; read as that)");
+  EXPECT_EQ(r.diagnostics[2].message, "unknown field: choice in Group");  // no other renames
+  const auto& roots = r.scene->roots();
+  ASSERT_EQ(roots.size(), 3u);
+  EXPECT_EQ(std::get<std::vector<Node*>>(*roots[0]->get("choice")).size(), 2u);
+  EXPECT_EQ(std::get<std::vector<Node*>>(*roots[1]->get("level")).size(), 2u);
+}
+
 TEST(Recovery, FieldNameCaseMatters) {
   auto r = parse("Transform { Translation 1 2 3 }");
   EXPECT_EQ(only(r).code, ErrorCode::UnknownField);

@@ -66,6 +66,15 @@ std::string implicit_name_clash(const NodeType& t, const FieldDecl& decl) {
   return {};
 }
 
+// The VRML97 name of a field X3D renamed (Switch's choice and LOD's level are X3D's children),
+// for a member name of a built-in node that VRML97 does not have; empty otherwise.
+std::string_view x3d_renamed_field(const NodeType& t, std::string_view member) {
+  if (t.kind != NodeKind::Builtin || member != "children") return {};
+  if (t.name == "Switch") return "choice";
+  if (t.name == "LOD") return "level";
+  return {};
+}
+
 // State shared by every file of one parse: the world, its Inlines and EXTERNPROTO files.
 struct Context {
   Context(const ParseOptions& o, Resolver r, std::vector<Diagnostic>& d)
@@ -550,9 +559,18 @@ class FileParser {
       std::string name(word);
       FieldRef ref = node->type->find(name);
       if (!ref) {
-        at(Severity::Error, ErrorCode::UnknownField, line, col, name + " in " + node->type->name);
-        skip_unknown_value(node);
-        continue;
+        // X3D renamed Switch's choice and LOD's level to children: still an error in VRML97,
+        // but the nodes are read into the VRML97 field, so what the file means is drawn.
+        const std::string_view vrml97 = x3d_renamed_field(*node->type, name);
+        at(Severity::Error, ErrorCode::UnknownField, line, col,
+           name + " in " + node->type->name +
+               (vrml97.empty() ? std::string()
+                               : " (X3D's name for " + std::string(vrml97) + "; read as that)"));
+        if (vrml97.empty()) {
+          skip_unknown_value(node);
+          continue;
+        }
+        ref = node->type->find(vrml97);
       }
       lex_.skip_space();
       if (peek_keyword("IS")) {
