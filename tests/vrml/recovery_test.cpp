@@ -133,6 +133,17 @@ TEST(Recovery, X3dsChildrenOfSwitchAndLodIsAnErrorReadAsTheVrml97Field) {
   EXPECT_EQ(std::get<std::vector<Node*>>(*roots[1]->get("level")).size(), 2u);
 }
 
+TEST(Recovery, AnUnexpectedControlByteIsShownByItsValue) {
+  // A NUL in the message would cut the printed line short; control bytes are shown as values.
+  auto r = parse(std::string("Group { \0\x01 children [] }\n\x7f Group {}", 35));
+  ASSERT_EQ(r.diagnostics.size(), 3u) << dump(r.diagnostics);
+  for (const auto& d : r.diagnostics) EXPECT_EQ(d.code, ErrorCode::UnexpectedCharacter);
+  EXPECT_EQ(r.diagnostics[0].message, "unexpected character: byte 0x00 in Group");
+  EXPECT_EQ(r.diagnostics[1].message, "unexpected character: byte 0x01 in Group");
+  EXPECT_EQ(r.diagnostics[2].message, "unexpected character: byte 0x7F");
+  EXPECT_EQ(r.scene->roots().size(), 2u);
+}
+
 TEST(Recovery, FieldNameCaseMatters) {
   auto r = parse("Transform { Translation 1 2 3 }");
   EXPECT_EQ(only(r).code, ErrorCode::UnknownField);

@@ -66,6 +66,15 @@ std::string implicit_name_clash(const NodeType& t, const FieldDecl& decl) {
   return {};
 }
 
+// A character as a diagnostic shows it: quoted, or as its byte value when it does not print (a
+// raw NUL would cut the printed line short, other control bytes garble it).
+std::string shown_char(char c) {
+  const auto u = static_cast<unsigned char>(c);
+  if (u > 0x20 && u < 0x7f) return std::string("'") + c + "'";
+  constexpr char kHex[] = "0123456789ABCDEF";
+  return std::string("byte 0x") + kHex[u >> 4] + kHex[u & 15];
+}
+
 // The VRML97 name of a field X3D renamed (Switch's choice and LOD's level are X3D's children),
 // for a member name of a built-in node that VRML97 does not have; empty otherwise.
 std::string_view x3d_renamed_field(const NodeType& t, std::string_view member) {
@@ -339,8 +348,7 @@ class FileParser {
     std::uint32_t line = lex_.line(), col = lex_.column();
     std::string_view word = lex_.identifier();
     if (word.empty()) {
-      std::string shown(1, lex_.peek());
-      error(ErrorCode::UnexpectedCharacter, "'" + shown + "'");
+      error(ErrorCode::UnexpectedCharacter, shown_char(lex_.peek()));
       lex_.skip_token();
       return;
     }
@@ -534,8 +542,7 @@ class FileParser {
       std::uint32_t line = lex_.line(), col = lex_.column();
       std::string_view word = lex_.identifier();
       if (word.empty()) {
-        std::string shown(1, c);
-        error(ErrorCode::UnexpectedCharacter, "'" + shown + "' in " + node->type->name);
+        error(ErrorCode::UnexpectedCharacter, shown_char(c) + " in " + node->type->name);
         if (c == '{' || c == '[')
           lex_.skip_balanced();
         else
