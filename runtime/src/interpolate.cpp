@@ -140,6 +140,36 @@ T mix_at(const std::vector<T>& values, const Segment& s, std::size_t per, std::s
 
 }  // namespace
 
+bool key_values_misfit(const Runtime::NodeState& s, std::size_t& keys, std::size_t& values) {
+  const vrml::NodeType& type = *s.node->type;
+  const int ki = type.find_exact("key"), vi = type.find_exact("keyValue");
+  if (ki < 0 || vi < 0) return false;
+  keys = std::get<std::vector<float>>(s.fields[std::size_t(ki)]).size();
+  const vrml::Value& kv = s.fields[std::size_t(vi)];
+  switch (s.kind) {
+    case Kind::ScalarInterpolator:
+      values = std::get<std::vector<float>>(kv).size();
+      break;
+    case Kind::ColorInterpolator:
+      values = std::get<std::vector<vrml::Color>>(kv).size();
+      break;
+    case Kind::OrientationInterpolator:
+      values = std::get<std::vector<vrml::Rotation>>(kv).size();
+      break;
+    case Kind::PositionInterpolator:
+    case Kind::CoordinateInterpolator:
+    case Kind::NormalInterpolator:
+      values = std::get<std::vector<vrml::Vec3f>>(kv).size();
+      break;
+    default:
+      return false;
+  }
+  if (keys == 0 || values == 0) return false;
+  const bool per_key_set =
+      s.kind == Kind::CoordinateInterpolator || s.kind == Kind::NormalInterpolator;
+  return per_key_set ? values % keys != 0 : values != keys;
+}
+
 bool interpolate(const Runtime::NodeState& s, float fraction, vrml::Value& out) {
   const vrml::NodeType& type = *s.node->type;
   const int ki = type.find_exact("key"), vi = type.find_exact("keyValue");

@@ -15,4 +15,8 @@ double cycle_fraction(double now, double start, double ci);
 // arc). False when the node has no key (nothing is sent).
 bool interpolate(const Runtime::NodeState& s, float fraction, vrml::Value& out);
 
+// Whether interpolator `s`'s keyValue does not fit its key: one value per key (Coordinate- and
+// NormalInterpolator: the same number per key). Either empty is not a misfit (nothing is sent).
+bool key_values_misfit(const Runtime::NodeState& s, std::size_t& keys, std::size_t& values);
+
 }  // namespace hanim::runtime

@@ -34,6 +34,9 @@ constexpr core::CodeText<RuntimeCode> kRows[] = {
      "a link names network URLs only; worlds are loaded from local files only"},
     {RuntimeCode::LinkRefused, "link-refused",
      "no url of a link could be read; the world stays as it is"},
+    {RuntimeCode::InterpolatorKeys, "interpolator-keys",
+     "an interpolator's keyValue does not have a value per key; it is interpolated with what it "
+     "has"},
 };
 constexpr core::CodeTable kCodes(kRows);
 static_assert(kCodes.distinct(), "a code, name or text twice in the runtime table");
@@ -790,6 +793,14 @@ void Runtime::receive(std::uint32_t node, std::uint16_t f, const vrml::Value& v)
       break;
     default:                                           // the interpolators
       if (decl.access == vrml::AccessType::EventIn) {  // set_fraction
+        // Clause 6 (each interpolator): one keyValue per key; said once, then interpolated with
+        // the values there are (a missing one repeats the last).
+        if (std::size_t keys = 0, values = 0; !s.warned && key_values_misfit(s, keys, values)) {
+          s.warned = true;
+          diagnose(RuntimeCode::InterpolatorKeys, s.node,
+                   describe(s.node) + ": " + std::to_string(keys) + " key(s), " +
+                       std::to_string(values) + " keyValue(s)");
+        }
         vrml::Value out;
         if (interpolate(s, std::get<float>(v), out))
           send(node, field(s.node, "value_changed"), out);

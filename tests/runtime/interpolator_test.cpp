@@ -124,6 +124,31 @@ TEST(Interpolator, NormalsMoveOnTheUnitSphere) {
   EXPECT_NEAR(v[0].z, 0, 1e-6);
 }
 
+TEST(Interpolator, AKeyValueThatDoesNotFitTheKeysIsSaidOnceAndInterpolatedAnyway) {
+  // 4 keys, 3 colours: interpolator-keys once; the missing value repeats the last.
+  Interp c("ColorInterpolator { key [0 0.25 0.5 1] keyValue [1 0 0, 0 1 0, 0 0 1] }");
+  EXPECT_EQ(c.at<vrml::Color>(1), (vrml::Color{0, 0, 1}));
+  EXPECT_EQ(c.at<vrml::Color>(0), (vrml::Color{1, 0, 0}));
+  ASSERT_EQ(c.rt->diagnostics().size(), 1u);
+  EXPECT_EQ(c.rt->diagnostics()[0].code, RuntimeCode::InterpolatorKeys);
+  EXPECT_NE(c.rt->diagnostics()[0].detail.find("4 key(s), 3 keyValue(s)"), std::string::npos)
+      << c.rt->diagnostics()[0].detail;
+  EXPECT_EQ(code_name(RuntimeCode::InterpolatorKeys), "interpolator-keys");
+  // A Coordinate- or NormalInterpolator needs the same number per key; 2 keys, 3 points is not.
+  Interp p("CoordinateInterpolator { key [0 1] keyValue [0 0 0, 1 1 1, 2 2 2] }");
+  p.at<std::vector<vrml::Vec3f>>(0.5f);
+  ASSERT_EQ(p.rt->diagnostics().size(), 1u);
+  EXPECT_EQ(p.rt->diagnostics()[0].code, RuntimeCode::InterpolatorKeys);
+  // Counts that fit, and an empty keyValue (filled later by events), say nothing.
+  Interp ok("CoordinateInterpolator { key [0 1] keyValue [0 0 0, 1 1 1, 2 2 2, 3 3 3] }");
+  ok.at<std::vector<vrml::Vec3f>>(0.5f);
+  Interp empty("ScalarInterpolator { key [0 1] }");
+  EXPECT_TRUE(empty.rt->post(empty.n, "set_fraction", vrml::Value(0.5f)));
+  empty.rt->advance(1);
+  EXPECT_TRUE(ok.rt->diagnostics().empty());
+  EXPECT_TRUE(empty.rt->diagnostics().empty());
+}
+
 TEST(Interpolator, ATimeSensorDrivesOneThroughARoute) {
   vrml::ParseResult parsed = vrml::parse_string(
       "#VRML V2.0 utf8\n"

@@ -57,6 +57,7 @@ enum class RuntimeCode : std::uint16_t {
   ScriptJava,         // a Script in Java (a .class url): not supported; it does not run
   LinkNotLocal,       // an Anchor or loadURL named network URLs only: not loaded
   LinkRefused,        // no url of an Anchor or loadURL could be read (outside the roots, missing)
+  InterpolatorKeys,   // keyValue does not fit key (once per interpolator); interpolated anyway
 };
 [[nodiscard]] std::string_view code_name(RuntimeCode code);     // e.g. "script-not-run"
 [[nodiscard]] std::string_view message_text(RuntimeCode code);  // its fixed text
@@ -274,9 +275,9 @@ class Runtime {
     bool active = false;  // also: a Proximity- or VisibilitySensor's isActive
     double cycle_start = 0;
     bool restart = false;
-    bool warned = false;                 // Script: ScriptNotRun given
-    int script = -1;                     // Script: index into scripts_, -1 when it does not run
-    std::int32_t parent = -1;            // the node whose field first reached this one (-1: a root)
+    bool warned = false;       // Script: ScriptNotRun given; interpolator: InterpolatorKeys
+    int script = -1;           // Script: index into scripts_, -1 when it does not run
+    std::int32_t parent = -1;  // the node whose field first reached this one (-1: a root)
     const vrml::Scene* world = nullptr;  // the Inline's world the node is in; null: the scene's
   };
 
