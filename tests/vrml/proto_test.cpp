@@ -219,12 +219,15 @@ TEST(Proto, ExposedFieldImplicitEventDeclaredAgain) {
   for (const Diagnostic& x : r3.diagnostics) clash |= x.code == ErrorCode::DuplicateInterfaceField;
   EXPECT_TRUE(clash);
 
-  // A Script's own exposedField url, and a declared one (a warning in VRML97, still named).
-  auto r4 = parse("Script { eventIn MFString set_url }");
+  // In a Script, between declared members (exposedField is a warning in VRML97, still named);
+  // a Script's own url is not looked at: an eventOut url_changed is the Script's own member.
+  auto r4 = parse("Script { exposedField SFFloat e 0 eventIn SFFloat set_e }");
   bool script_clash = false;
   for (const Diagnostic& x : r4.diagnostics)
     script_clash |= x.code == ErrorCode::DuplicateInterfaceField && x.severity == Severity::Error;
   EXPECT_TRUE(script_clash);
+  EXPECT_TRUE(parse("Script { eventOut MFString url_changed eventIn MFString set_url }")
+                  .diagnostics.empty());
 
   // Names that only look alike are separate members.
   auto ok = parse(

@@ -42,14 +42,21 @@ bool is_x3d_statement(std::string_view s) {
 
 // The member of `t` that `decl` names again through an exposedField's implicit events (clause
 // 4.7): exposedField zzz is also eventIn set_zzz and eventOut zzz_changed, so an interface with
-// zzz and set_zzz (or zzz_changed) gives one name two members. Empty when there is none.
-std::string implicit_name_clash(const NodeType& t, const FieldDecl& decl) {
+// zzz and set_zzz (or zzz_changed) gives one name two members. Only members from `first` on are
+// looked at: a Script's own url is not, as worlds declare e.g. an eventOut url_changed (to route
+// to an ImageTexture) and mean their own member, which is what the name finds. Empty when there
+// is none.
+std::string implicit_name_clash(const NodeType& t, const FieldDecl& decl, std::size_t first = 0) {
+  const auto declared = [&](std::string_view n) {
+    const int i = t.find_exact(n);
+    return i >= 0 && static_cast<std::size_t>(i) >= first ? i : -1;
+  };
   constexpr std::string_view kSet = "set_", kChanged = "_changed";
   const std::string_view name = decl.name;
   if (decl.access == AccessType::ExposedField) {
     for (const std::string& other :
          {std::string(kSet) + decl.name, decl.name + std::string(kChanged)})
-      if (t.find_exact(other) >= 0)
+      if (declared(other) >= 0)
         return other + " (the implicit event of exposedField " + decl.name + ")";
     return {};
   }
@@ -60,7 +67,7 @@ std::string implicit_name_clash(const NodeType& t, const FieldDecl& decl) {
     base = name.substr(0, name.size() - kChanged.size());
   else
     return {};
-  const int i = t.find_exact(base);
+  const int i = declared(base);
   if (i >= 0 && t.fields[static_cast<std::size_t>(i)].access == AccessType::ExposedField)
     return decl.name + " (the implicit event of exposedField " + std::string(base) + ")";
   return {};
@@ -722,7 +729,9 @@ class FileParser {
       duplicate_script_declaration(node, first, decl, line, col);
       return;
     }
-    if (std::string clash = implicit_name_clash(*own, decl); !clash.empty()) {
+    if (std::string clash =
+            implicit_name_clash(*own, decl, builtin_node_type("Script")->fields.size());
+        !clash.empty()) {
       at(Severity::Error, ErrorCode::DuplicateInterfaceField, line, col, clash);
       skip_unknown_value(node);
       return;
