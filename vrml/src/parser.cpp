@@ -40,6 +40,57 @@ bool is_x3d_statement(std::string_view s) {
          s == "UNIT";
 }
 
+// The member of `t` that `decl` names again through an exposedField's implicit events (clause
+// 4.7): exposedField zzz is also eventIn set_zzz and eventOut zzz_changed, so an interface with
+// zzz and set_zzz (or zzz_changed) gives one name two members. Only members from `first` on are
+// looked at: a Script's own url is not, as worlds declare e.g. an eventOut url_changed (to route
+// to an ImageTexture) and mean their own member, which is what the name finds. Empty when there
+// is none.
+std::string implicit_name_clash(const NodeType& t, const FieldDecl& decl, std::size_t first = 0) {
+  const auto declared = [&](std::string_view n) {
+    const int i = t.find_exact(n);
+    return i >= 0 && static_cast<std::size_t>(i) >= first ? i : -1;
+  };
+  constexpr std::string_view kSet = "set_", kChanged = "_changed";
+  const std::string_view name = decl.name;
+  if (decl.access == AccessType::ExposedField) {
+    for (const std::string& other :
+         {std::string(kSet) + decl.name, decl.name + std::string(kChanged)})
+      if (declared(other) >= 0)
+        return other + " (the implicit event of exposedField " + decl.name + ")";
+    return {};
+  }
+  std::string_view base;
+  if (name.starts_with(kSet))
+    base = name.substr(kSet.size());
+  else if (name.ends_with(kChanged))
+    base = name.substr(0, name.size() - kChanged.size());
+  else
+    return {};
+  const int i = declared(base);
+  if (i >= 0 && t.fields[static_cast<std::size_t>(i)].access == AccessType::ExposedField)
+    return decl.name + " (the implicit event of exposedField " + std::string(base) + ")";
+  return {};
+}
+
+// A character as a diagnostic shows it: quoted, or as its byte value when it does not print (a
+// raw NUL would cut the printed line short, other control bytes garble it).
+std::string shown_char(char c) {
+  const auto u = static_cast<unsigned char>(c);
+  if (u > 0x20 && u < 0x7f) return std::string("'") + c + "'";
+  constexpr char kHex[] = "0123456789ABCDEF";
+  return std::string("byte 0x") + kHex[u >> 4] + kHex[u & 15];
+}
+
+// The VRML97 name of a field X3D renamed (Switch's choice and LOD's level are X3D's children),
+// for a member name of a built-in node that VRML97 does not have; empty otherwise.
+std::string_view x3d_renamed_field(const NodeType& t, std::string_view member) {
+  if (t.kind != NodeKind::Builtin || member != "children") return {};
+  if (t.name == "Switch") return "choice";
+  if (t.name == "LOD") return "level";
+  return {};
+}
+
 // State shared by every file of one parse: the world, its Inlines and EXTERNPROTO files.
 struct Context {
   Context(const ParseOptions& o, Resolver r, std::vector<Diagnostic>& d)
@@ -304,8 +355,7 @@ class FileParser {
     std::uint32_t line = lex_.line(), col = lex_.column();
     std::string_view word = lex_.identifier();
     if (word.empty()) {
-      std::string shown(1, lex_.peek());
-      error(ErrorCode::UnexpectedCharacter, "'" + shown + "'");
+      error(ErrorCode::UnexpectedCharacter, shown_char(lex_.peek()));
       lex_.skip_token();
       return;
     }
@@ -499,8 +549,7 @@ class FileParser {
       std::uint32_t line = lex_.line(), col = lex_.column();
       std::string_view word = lex_.identifier();
       if (word.empty()) {
-        std::string shown(1, c);
-        error(ErrorCode::UnexpectedCharacter, "'" + shown + "' in " + node->type->name);
+        error(ErrorCode::UnexpectedCharacter, shown_char(c) + " in " + node->type->name);
         if (c == '{' || c == '[')
           lex_.skip_balanced();
         else
@@ -524,9 +573,18 @@ class FileParser {
       std::string name(word);
       FieldRef ref = node->type->find(name);
       if (!ref) {
-        at(Severity::Error, ErrorCode::UnknownField, line, col, name + " in " + node->type->name);
-        skip_unknown_value(node);
-        continue;
+        // X3D renamed Switch's choice and LOD's level to children: still an error in VRML97,
+        // but the nodes are read into the VRML97 field, so what the file means is drawn.
+        const std::string_view vrml97 = x3d_renamed_field(*node->type, name);
+        at(Severity::Error, ErrorCode::UnknownField, line, col,
+           name + " in " + node->type->name +
+               (vrml97.empty() ? std::string()
+                               : " (X3D's name for " + std::string(vrml97) + "; read as that)"));
+        if (vrml97.empty()) {
+          skip_unknown_value(node);
+          continue;
+        }
+        ref = node->type->find(vrml97);
       }
       lex_.skip_space();
       if (peek_keyword("IS")) {
@@ -669,6 +727,13 @@ class FileParser {
     auto* own = const_cast<NodeType*>(node->type);
     if (int first = own->find_exact(decl.name); first >= 0) {
       duplicate_script_declaration(node, first, decl, line, col);
+      return;
+    }
+    if (std::string clash =
+            implicit_name_clash(*own, decl, builtin_node_type("Script")->fields.size());
+        !clash.empty()) {
+      at(Severity::Error, ErrorCode::DuplicateInterfaceField, line, col, clash);
+      skip_unknown_value(node);
       return;
     }
     own->fields.push_back(decl);
@@ -828,6 +893,10 @@ class FileParser {
       }
       if (p->type.find_exact(decl.name) >= 0) {
         at(Severity::Error, ErrorCode::DuplicateInterfaceField, line, col, decl.name);
+        continue;
+      }
+      if (std::string clash = implicit_name_clash(p->type, decl); !clash.empty()) {
+        at(Severity::Error, ErrorCode::DuplicateInterfaceField, line, col, clash);
         continue;
       }
       p->type.fields.push_back(std::move(decl));
