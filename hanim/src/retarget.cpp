@@ -309,12 +309,17 @@ int name_side(std::string_view n) {
 }
 
 struct Shape {
-  const BvhSkeleton& s;
   std::vector<Vec3> rest;
   std::vector<std::vector<int>> children;
   std::vector<int> size;  // joints in the subtree
+  // Along each joint's heaviest path (down the child with the most joints, the first of
+  // equals): the next joint (-1 at a leaf), the joints on it, its last joint, the joint's bone
+  // (to the next joint, or at a leaf to its first End Site, 0 without one) and the bones' sum.
+  // Computed once, so that a skeleton of any size is paired in linear time.
+  std::vector<int> next, path_len, path_end;
+  std::vector<float> bone, path_reach;
 
-  explicit Shape(const BvhSkeleton& skeleton) : s(skeleton) {
+  explicit Shape(const BvhSkeleton& s) {
     const std::size_t n = s.joints.size();
     rest = bvh_rest_positions(s);
     children.resize(n);
@@ -323,61 +328,70 @@ struct Shape {
       if (s.joints[j].parent >= 0) children[s.joints[j].parent].push_back(static_cast<int>(j));
     for (std::size_t j = n; j-- > 1;)  // parents precede children
       if (s.joints[j].parent >= 0) size[s.joints[j].parent] += size[j];
+    std::vector<float> end_site(n, 0.0f);
+    std::vector<bool> has_end(n, false);
+    for (const BvhEndSite& e : s.end_sites)
+      if (e.parent >= 0 && static_cast<std::size_t>(e.parent) < n && !has_end[e.parent]) {
+        has_end[e.parent] = true;
+        end_site[e.parent] = length(e.offset);
+      }
+    next.assign(n, -1);
+    path_len.assign(n, 1);
+    path_end.resize(n);
+    bone.assign(n, 0.0f);
+    path_reach.assign(n, 0.0f);
+    for (std::size_t j = n; j-- > 0;) {
+      for (int c : children[j])
+        if (next[j] < 0 || size[c] > size[next[j]]) next[j] = c;
+      const int x = next[j];
+      path_len[j] = x < 0 ? 1 : 1 + path_len[x];
+      path_end[j] = x < 0 ? static_cast<int>(j) : path_end[x];
+      bone[j] = x < 0 ? end_site[j] : length(rest[x] - rest[j]);
+      path_reach[j] = bone[j] + (x < 0 ? 0.0f : path_reach[x]);
+    }
   }
 
-  // From j down the heaviest child (most joints; the first of equals) to a leaf, j first.
+  // The heaviest path from j, j first.
   std::vector<int> path(int j) const {
     std::vector<int> p{j};
-    while (!children[j].empty()) {
-      int next = children[j][0];
-      for (int c : children[j])
-        if (size[c] > size[next]) next = c;
-      p.push_back(j = next);
-    }
+    while (next[j] >= 0) p.push_back(j = next[j]);
     return p;
   }
 
-  // Bone lengths along a path: joint i's is the distance to the next, the last's to its first
-  // End Site (0 without one).
   std::vector<float> bones(const std::vector<int>& p) const {
-    std::vector<float> b(p.size(), 0.0f);
-    for (std::size_t i = 0; i + 1 < p.size(); ++i) b[i] = length(rest[p[i + 1]] - rest[p[i]]);
-    for (const BvhEndSite& e : s.end_sites)
-      if (e.parent == p.back()) {
-        b.back() = length(e.offset);
-        break;
-      }
+    std::vector<float> b;
+    for (int j : p) b.push_back(bone[j]);
     return b;
   }
 
-  float reach(int from, const std::vector<int>& p) const {
-    float l = length(rest[p[0]] - rest[from]);
-    for (float b : bones(p)) l += b;
-    return l;
-  }
+  // From joint `from` along c's heaviest path to its end.
+  float reach(int from, int c) const { return length(rest[c] - rest[from]) + path_reach[c]; }
 
   // Children c1 and c2 of b look like a left and right limb: about as many joints (a prop or
   // twist joint on one side allowed), paths of three or more joints about as long, ending apart.
   bool mirror(int b, int c1, int c2) const {
     if (std::abs(size[c1] - size[c2]) > std::max(2, std::max(size[c1], size[c2]) / 4)) return false;
-    const std::vector<int> p1 = path(c1), p2 = path(c2);
-    if (p1.size() < 3 || p2.size() < 3) return false;
-    const float l1 = reach(b, p1), l2 = reach(b, p2);
+    if (path_len[c1] < 3 || path_len[c2] < 3) return false;
+    const float l1 = reach(b, c1), l2 = reach(b, c2);
     if (!(l1 > 0) || std::abs(l1 - l2) > 0.15f * std::max(l1, l2)) return false;
-    return length(rest[p1.back()] - rest[p2.back()]) > 0.05f * l1;
+    return length(rest[path_end[c1]] - rest[path_end[c2]]) > 0.05f * l1;
   }
 
   // The best pair of mirror limbs among the children of b (the closest in joints, then in
-  // reach), as (c1, c2) in file order, or (-1, -1).
+  // reach), as (c1, c2) in file order, or (-1, -1). Only the first 16 children with paths of
+  // three joints or more are compared: a body has a few limbs at a joint, and a file with
+  // thousands of children must not cost their square.
   std::pair<int, int> limbs_at(int b) const {
-    const std::vector<int>& c = children[b];
+    std::vector<int> c;
+    for (int k : children[b])
+      if (path_len[k] >= 3 && c.size() < 16) c.push_back(k);
     std::pair<int, int> best{-1, -1};
     std::pair<int, float> best_gap{0, 0.0f};
     for (std::size_t i = 0; i < c.size(); ++i)
       for (std::size_t k = i + 1; k < c.size(); ++k) {
         if (!mirror(b, c[i], c[k])) continue;
         const std::pair<int, float> gap{std::abs(size[c[i]] - size[c[k]]),
-                                        std::abs(reach(b, path(c[i])) - reach(b, path(c[k])))};
+                                        std::abs(reach(b, c[i]) - reach(b, c[k]))};
         if (best.first < 0 || gap < best_gap) best = {c[i], c[k]}, best_gap = gap;
       }
     return best;
@@ -471,15 +485,16 @@ std::vector<std::string> roles_by_shape(const BvhSkeleton& source, const std::ve
     for (int j : p) v += name_side(source.joints[j].name);
     return v;
   };
-  // True when the first of a pair is the left limb.
-  auto first_is_left = [&](const std::vector<int>& p1, const std::vector<int>& p2, int k) {
+  // True when the first of a pair is the left limb (by the joints before the middle ones: the
+  // hips, the shoulders).
+  auto first_is_left = [&](const std::vector<int>& p1, int k1, const std::vector<int>& p2, int k2) {
     const int s1 = named_side(p1), s2 = named_side(p2);
     if (s1 < 0 && s2 > 0) return true;
     if (s1 > 0 && s2 < 0) return false;
-    return dot(at[p1[k]] - at[p2[k]], left) > 0;
+    return dot(at[p1[k1 - 1]] - at[p2[k2 - 1]], left) > 0;
   };
-  const bool legs_l = first_is_left(leg1, leg2, knee1 - 1);
-  const bool arms_l = first_is_left(arm1, arm2, elbow1 - 1);
+  const bool legs_l = first_is_left(leg1, knee1, leg2, knee2);
+  const bool arms_l = first_is_left(arm1, elbow1, arm2, elbow2);
   sides_by_name =
       named_side(leg1) * named_side(leg2) < 0 && named_side(arm1) * named_side(arm2) < 0;
 

@@ -473,6 +473,66 @@ TEST(Retarget, UnityNamesInEitherCase) {
                    "unity", "l_elbow", "leftLowerArm");
 }
 
+// Legs whose heaviest paths differ in length (a chain of short joints above one knee, twist
+// leaves beside the other thigh): each side is judged at its own hip.
+TEST(Retarget, ShapeTakesLegsOfDifferentPathLengths) {
+  auto w = test_util::world_file(HANIM_SOURCE_DIR "/samples/figure.wrl");
+  const Skeleton& fig = w->skeleton();
+  const std::string rot = " CHANNELS 3 Zrotation Xrotation Yrotation ";
+  auto joint = [&](const std::string& name, const char* offset, const std::string& inside) {
+    return "JOINT " + name + " { OFFSET " + offset + rot + inside + " }\n";
+  };
+  const std::string foot =
+      joint("a", "0 -40 0", joint("t", "0 -5 10", "End Site { OFFSET 0 0 4 }"));
+  std::string left = joint("k", "0 -43 0", foot);
+  for (int i = 4; i >= 1; --i) left = joint("s" + std::to_string(i), "0 -0.5 0", left);
+  left = joint("lh", "10 0 0", left);
+  std::string twists;
+  for (int i = 0; i < 3; ++i) twists += joint("w" + std::to_string(i), "0 -10 0", "");
+  const std::string right = joint("rh", "-10 0 0", joint("rk", "0 -45 0", foot) + twists);
+  const std::string arm =
+      joint("c", "@ 0 0", joint("u", "@ 0 0", joint("f", "@ 0 0", joint("h", "@ 0 0", ""))));
+  auto side = [&](const char* sign) {
+    std::string a = arm;
+    for (const char* len : {"5", "15", "30", "25"})
+      a.replace(a.find('@'), 1, std::string(sign) + len);
+    return a;
+  };
+  std::string text =
+      "HIERARCHY\nROOT r\n{\nOFFSET 0 0 0\nCHANNELS 6 Xposition Yposition Zposition"
+      " Zrotation Xrotation Yrotation\n" +
+      left + right +
+      joint("b", "0 20 0", joint("n", "0 25 0", joint("hd", "0 10 0", "")) + side("") + side("-")) +
+      "}\nMOTION\nFrames: 1\nFrame Time: 0.04\n";
+  const int joints = 1 + 8 + 7 + 3 + 8;  // root, left leg, right leg, spine to head, arms
+  text += "0 95 0 0 0 0";
+  for (int i = 1; i < joints; ++i) text += " 0 0 0";
+  Loaded b = load(text + "\n");
+  ASSERT_EQ(b.doc.skeleton.joints.size(), std::size_t(joints));
+  const RigMapping m = map_rig(b.doc.skeleton, fig, &b.clip);
+  ASSERT_EQ(m.rig, "shape");
+  auto name_of = [&](const char* target) {
+    const int j = m.source_of[fig.find_joint(target)];
+    return j >= 0 ? b.doc.skeleton.joints[j].name : std::string("-");
+  };
+  EXPECT_EQ(name_of("l_hip"), "s4") << "the joint above the knee";
+  EXPECT_EQ(name_of("l_knee"), "k");
+  EXPECT_EQ(name_of("r_hip"), "rh");
+  EXPECT_EQ(name_of("r_knee"), "rk");
+  EXPECT_EQ(name_of("l_elbow"), "f");
+}
+
+// A skeleton of 60,000 joints (a chain and a fan of leaves) is refused in linear time: the
+// pairing compares at most 16 children of a joint and reads each path once.
+TEST(Retarget, ShapeOfAHugeSkeletonIsLinear) {
+  auto w = test_util::world_file(HANIM_SOURCE_DIR "/samples/figure.wrl");
+  BvhSkeleton s;
+  s.joints.push_back({"root", -1, {0, 0, 0}, {}});
+  for (int i = 1; i < 30000; ++i) s.joints.push_back({"c", i - 1, {0, 1, 0}, {}});
+  for (int i = 0; i < 30000; ++i) s.joints.push_back({"f", 0, {1, 0, 0}, {}});
+  EXPECT_TRUE(map_rig(s, w->skeleton()).rig.empty());
+}
+
 TEST(Retarget, UnknownRigIsAnError) {
   Loaded b = load(
       "HIERARCHY\nROOT base\n{\nOFFSET 0 0 0\nCHANNELS 3 Xrotation Yrotation Zrotation\n"
