@@ -227,7 +227,7 @@ bool interpolate(const Runtime::NodeState& s, float fraction, vrml::Value& out) 
   }
 }
 
-void Runtime::time_sensor_tick(std::uint32_t node) {
+void Runtime::time_sensor_tick(std::uint32_t node, bool load) {
   NodeState& s = nodes_[node];
   const vrml::Node* n = s.node;
   const vrml::NodeType& type = *n->type;
@@ -250,6 +250,10 @@ void Runtime::time_sensor_tick(std::uint32_t node) {
     s.cycle_start = start + std::floor((now - start) / ci) * ci;
     send(node, f("isActive"), vrml::Value(true));
     send(node, f("cycleTime"), vrml::Value(s.cycle_start));
+    // The load is not a simulation tick: a sensor active at read time is active from it, but
+    // its time events start at the first tick after (6.50), so the first frame shows the
+    // world as read, as view3dscene's picture at time 0 does.
+    if (load) return;
     send(node, f("fraction_changed"), vrml::Value(float(cycle_fraction(now, start, ci))));
     send(node, f("time"), vrml::Value(now));
     return;

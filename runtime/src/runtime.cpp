@@ -948,7 +948,7 @@ StepStats Runtime::advance(double now) {
                 std::make_move_iterator(posted_.end()));
   posted_.clear();
   drain();
-  for (std::uint32_t ts : time_sensors_) time_sensor_tick(ts);
+  for (std::uint32_t ts : time_sensors_) time_sensor_tick(ts, load);
   drain();
   if (has_viewer_) {
     process_viewer();

@@ -140,11 +140,13 @@ TEST(CorpusRender, NancyWalkingSilhouettesMatchTheirGoldens) {
 
 // The same walk as hanim-view now plays it: not a clip, but the world run by hanim::runtime
 // (Walk_Time started at load by its startTime, frame N at time N / 30 after every earlier
-// frame), its fields carried into the World by WorldUpdater: the poses are the clip's, so the
-// same goldens hold. Without the start she stands: frame 20 is frame 0.
+// frame), its fields carried into the World by WorldUpdater: the poses after the load are the
+// clip's, so the same goldens hold. The load is not a tick: at frame 0 she stands as read, as
+// without the start. Without the start she stands: frame 20 is frame 0.
 TEST(CorpusRender, NancyWalkingThroughTheRuntimeMatchesTheClipGoldens) {
   HANIM_REQUIRE_CORPUS_OR_SKIP();
   HANIM_REQUIRE_GL();
+  Image walk_load;
   for (const bool walk : {true, false}) {
     SCOPED_TRACE(walk ? "walking" : "standing");
     auto t = test::world_from_file(corpus_file("nancy_h-anim.wrl"));
@@ -171,10 +173,12 @@ TEST(CorpusRender, NancyWalkingThroughTheRuntimeMatchesTheClipGoldens) {
       masks.push_back(test::humanoid_silhouette(t->world, rig, camera, 400, 300, nullptr));
       char name[64];
       std::snprintf(name, sizeof name, "corpus_nancy_walk_f%02d_silhouette_400x300", frame);
-      if (walk) test::expect_golden(masks.back(), name);
+      if (walk && frame > 0) test::expect_golden(masks.back(), name);
     }
+    if (walk) walk_load = masks[0];
     if (!walk) {
       EXPECT_EQ(compare_images(masks[0], masks[2], 128).pixels_over, 0u);
+      EXPECT_EQ(compare_images(walk_load, masks[0], 128).pixels_over, 0u);
     }
   }
 }

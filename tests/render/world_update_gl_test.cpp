@@ -413,6 +413,7 @@ TEST(WorldUpdateGl, RoutesAmongTheChildrenMoveWhatTheyName) {
   // The boxes' fronts are 7.6 from the camera; a box is at x -2 + t (t in seconds, cycle 4 s).
   const int up = kH / 2 - static_cast<int>(std::lround(1.2f / 7.6f / 0.41421f * (kH / 2)));
   const int down = kH - up;
+  run.frame(0);  // the load, as the viewers run it: the TimeSensor sends from the next tick
   for (const auto& [time, x] : {std::pair{0.5, -1.5f}, {3.0, 1.0f}}) {
     const Image img = run.frame(time);
     const int at_x = column_of(x, 7.6f), before_x = column_of(x - 1, 7.6f);

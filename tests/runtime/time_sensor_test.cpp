@@ -45,6 +45,9 @@ TEST(TimeSensor, ALoopingSensorIsActiveAtLoad) {
   EXPECT_TRUE(s.active());
   EXPECT_FLOAT_EQ(s.fraction(), 0);  // at startTime
   EXPECT_EQ(s.d("cycleTime"), 0);
+  s.step(0.5);
+  EXPECT_FLOAT_EQ(s.fraction(), 0.25f);
+  EXPECT_EQ(s.d("time"), 0.5);
   s.step(1);
   EXPECT_FLOAT_EQ(s.fraction(), 0.5f);
   s.step(2);
@@ -57,6 +60,30 @@ TEST(TimeSensor, ALoopingSensorIsActiveAtLoad) {
   EXPECT_FLOAT_EQ(s.fraction(), 0.25f);
   EXPECT_EQ(s.d("time"), 100.5);
   EXPECT_TRUE(s.active());
+}
+
+TEST(TimeSensor, TheLoadIsNotATick) {
+  // Active at read time, in the cycle it is in (isActive and cycleTime at load), but its time
+  // events start at the first tick after the load: the load's picture is the world as read.
+  Sensor s("loop TRUE startTime 1 cycleInterval 2");
+  EXPECT_TRUE(s.step(10.5));
+  EXPECT_TRUE(s.active());
+  EXPECT_EQ(s.d("cycleTime"), 9);
+  EXPECT_EQ(s.d("time"), 0);            // not sent
+  EXPECT_FLOAT_EQ(s.fraction(), 0);     // not sent (it would be 0.75)
+  EXPECT_TRUE(s.step(11.5));
+  EXPECT_EQ(s.d("cycleTime"), 11);
+  EXPECT_EQ(s.d("time"), 11.5);
+  EXPECT_FLOAT_EQ(s.fraction(), 0.25f);
+  // A one-cycle run that begins at the load and ends before the first tick still ends with
+  // fraction 1 there.
+  Sensor t("cycleInterval 0.1");
+  t.step(0);
+  EXPECT_TRUE(t.active());
+  t.step(0.5);
+  EXPECT_FALSE(t.active());
+  EXPECT_FLOAT_EQ(t.fraction(), 1);
+  EXPECT_EQ(t.d("time"), 0.5);
 }
 
 TEST(TimeSensor, AOneCycleSensorWhoseCycleIsPastAtLoadStaysInactive) {
@@ -91,6 +118,7 @@ TEST(TimeSensor, StopTimeEndsItWhenAfterStartTime) {
   EXPECT_FLOAT_EQ(s.fraction(), 0.5f);  // the fraction at stopTime
   // A stopTime at or before startTime is ignored: it loops on.
   Sensor t("loop TRUE startTime 1 stopTime 1");
+  t.step(50);  // the load
   t.step(50.25);
   EXPECT_TRUE(t.active());
   EXPECT_FLOAT_EQ(t.fraction(), 0.25f);
@@ -168,11 +196,13 @@ TEST(TimeSensor, AStopTimePastAtLoadKeepsALoopingSensorInactive) {
   EXPECT_TRUE(t.step(10.5));
   EXPECT_TRUE(t.active());
   EXPECT_EQ(t.d("cycleTime"), 9);
-  EXPECT_FLOAT_EQ(t.fraction(), 0.75f);
+  t.step(10.75);  // its time events from the first tick after the load
+  EXPECT_FLOAT_EQ(t.fraction(), 0.875f);
 }
 
 TEST(TimeSensor, WithoutLoopAStopTimeInsideTheCycleEndsItThere) {
   Sensor s("startTime 1 stopTime 2.5 cycleInterval 4");
+  s.step(0);  // the load
   s.step(2);
   EXPECT_TRUE(s.active());
   EXPECT_FLOAT_EQ(s.fraction(), 0.25f);

@@ -114,8 +114,9 @@ class Runtime {
   // Takes every node reachable from scene.roots() (through SFNode/MFNode fields, and into the
   // worlds Inlines loaded) with its fields as the file gives them, every PROTO instance's body once
   // per instance (fields as IS gives them), and the ROUTEs of the scene and of each body. No event
-  // is sent yet: the first advance() is the world's load (TimeSensors active at read time start
-  // then).
+  // is sent yet: the first advance() is the world's load. TimeSensors active at read time become
+  // active then (isActive, cycleTime); the load is not a tick, so their fraction_changed and time
+  // come from the next advance() on, and the load's picture is the world as read.
   explicit Runtime(const vrml::Scene& scene, RuntimeOptions options = {});
 
   // One timestamp `now` (seconds; VRML time is absolute, so a caller picks the load time, e.g.
@@ -321,7 +322,7 @@ class Runtime {
   void receive(std::uint32_t node, std::uint16_t field, const vrml::Value& v);
   void send(std::uint32_t node, std::uint16_t field, const vrml::Value& v);
   void set_field(std::uint32_t node, std::uint16_t field, const vrml::Value& v);
-  void time_sensor_tick(std::uint32_t node);
+  void time_sensor_tick(std::uint32_t node, bool load);
   void diagnose(RuntimeCode code, const vrml::Node* node, std::string detail);
   void request_url(std::vector<std::string> urls, std::vector<std::string> parameters,
                    const vrml::Node* from);
