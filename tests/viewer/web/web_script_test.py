@@ -108,9 +108,10 @@ def main():
             print(f"web_script_test: script_throws, scripts page: drawn {drawn}; errors {errs}")
             thrown = [e for e in errs if e.get("code") == "script-exception"]
             others = [e for e in errs if e.get("code") != "script-exception"]
-            # One diagnostic a frame: the clock's time reaches the eventIn at each (0 at ready,
-            # then 0.5 and 1), and each call throws; the world is drawn all the same.
-            ok = drawn == 3 and len(thrown) == drawn and not others and all(
+            # One diagnostic a frame after the load: the clock's time reaches the eventIn at each
+            # tick (0.5 and 1; the load at ready is not a tick), and each call throws; the world is
+            # drawn all the same, three times.
+            ok = drawn == 3 and len(thrown) == drawn - 1 and not others and all(
                 "script line 4" in e["message"] and "ReferenceError" in e["message"] and
                 "noSuchThing" in e["message"] and "Broken" in e["message"] for e in thrown)
             if not ok:
