@@ -46,7 +46,8 @@ find . -type f \( -name '*.wrl' -o -name '*.wrz' -o -name '*.wrl.gz' \) | sort |
       view3dscene "$dst" --geometry 400x300 --no-sound --screenshot 0 "$png" \
       >"$out/v3d/$name.log" 2>&1 || echo "view3dscene: $rel: exit $?" >&2
   fi
-  echo "$others/$rel $dst $png $note" >>"$out/index.txt"
+  # Tab-separated: a path may hold spaces.
+  printf '%s\t%s\t%s\t%s\n' "$others/$rel" "$dst" "$png" "$note" >>"$out/index.txt"
 done
 HANIM_PEER_INDEX="$out/index.txt" HANIM_PEER_ROOT="$others" HANIM_PEER_OUT="$out/ours" \
   "$tool" --gtest_brief=1 | grep '^|'

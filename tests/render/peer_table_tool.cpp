@@ -41,9 +41,12 @@ TEST(PeerTable, Worlds) {
   std::printf("| world | IoU | pixels both / only ours / only view3dscene | notes |\n");
   std::printf("|---|---|---|---|\n");
   while (std::getline(in, line)) {
+    // Four tab-separated fields (scripts/peer_table.sh): a path may hold spaces.
     std::istringstream fields(line);
     std::string world, text_path, png, note;
-    if (!(fields >> world >> text_path >> png >> note)) continue;
+    if (!std::getline(fields, world, '\t') || !std::getline(fields, text_path, '\t') ||
+        !std::getline(fields, png, '\t') || !std::getline(fields, note))
+      continue;
     const std::string rel = std::filesystem::relative(world, root).string();
     std::string name = rel;
     for (char& ch : name)
