@@ -90,7 +90,7 @@ target_link_options(hanim-decode-pose-time PRIVATE -sENVIRONMENT=node -sNODERAWF
   -sALLOW_MEMORY_GROWTH=1)
 
 # The page, and the sample world and motion the page shows, next to the module.
-set(web_files ${CMAKE_CURRENT_SOURCE_DIR}/index.html)
+set(web_files ${CMAKE_CURRENT_SOURCE_DIR}/index.html ${CMAKE_CURRENT_SOURCE_DIR}/hanim-warm.js)
 set(sample_files ${HANIM_ROOT}/samples/figure.wrl ${HANIM_ROOT}/samples/walk.bvh)
 set(copied)
 foreach(f ${web_files})

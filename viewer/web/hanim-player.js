@@ -570,6 +570,13 @@ hanim-player .hp-message { position: absolute; left: 0; right: 0; top: 40%; marg
       if (!this._firstFrame) {
         this._firstFrame = true;
         performance.mark("hanim-first-frame");
+        // A debug page (the tests, scripts/web_first_frame.py) also marks when the GPU has
+        // finished the frame's pixels: one pixel read back waits for them.
+        if (this.hasAttribute("debug")) {
+          const gl = this._canvas.getContext("webgl2");
+          if (gl) gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, new Uint8Array(4));
+          performance.mark("hanim-first-pixels");
+        }
       }
       if (this._playing && performance.now() - (this._overlayAt || 0) > 250) {
         this._overlayAt = performance.now();

@@ -564,6 +564,7 @@ HANIM_API int hp_attach(Player* p, const char* selector, int width, int height, 
       return 1;
     }
     pl.context = ctx;
+    EM_ASM(performance.mark("hanim-attach-context"));
     pl.width = width;
     pl.height = height;
     if (!make_current(pl)) {
@@ -585,6 +586,7 @@ HANIM_API int hp_attach(Player* p, const char* selector, int width, int height, 
       pl.message = render::format(status);
       return 1;
     }
+    EM_ASM(performance.mark("hanim-attach-programs"));
 #if !__has_include("hanim/render/webgl.hpp")
     // The stand-in renderer (cmake/render.cmake) only; render's web build does this itself. An
     // unskinned mesh leaves mesh.vert's `uvec4 a_joints` (location 4) without an array, so it
