@@ -69,8 +69,8 @@ TEST(TimeSensor, TheLoadIsNotATick) {
   EXPECT_TRUE(s.step(10.5));
   EXPECT_TRUE(s.active());
   EXPECT_EQ(s.d("cycleTime"), 9);
-  EXPECT_EQ(s.d("time"), 0);            // not sent
-  EXPECT_FLOAT_EQ(s.fraction(), 0);     // not sent (it would be 0.75)
+  EXPECT_EQ(s.d("time"), 0);         // not sent
+  EXPECT_FLOAT_EQ(s.fraction(), 0);  // not sent (it would be 0.75)
   EXPECT_TRUE(s.step(11.5));
   EXPECT_EQ(s.d("cycleTime"), 11);
   EXPECT_EQ(s.d("time"), 11.5);
