@@ -120,10 +120,28 @@ foreach(shader ${shader_files})
     COMMENT "Generating the GLSL ES 3.00 ${shader_name}" VERBATIM)
   list(APPEND es_shader_files ${es_dir}/${shader_name})
 endforeach()
+# mesh's variants (its HANIM_* macros, renderer.cpp's kMeshMacros): every one of the 16 is linked.
+set(mesh_variant_checks)
+foreach(skinned 0 1)
+  foreach(point_lights 0 1)
+    foreach(fog 0 1)
+      foreach(texture 0 1)
+        list(APPEND mesh_variant_checks COMMAND ${HANIM_GLSLANG_VALIDATOR} -l
+             -DHANIM_SKINNED=${skinned} -DHANIM_POINT_LIGHTS=${point_lights} -DHANIM_FOG=${fog}
+             -DHANIM_TEXTURE=${texture} ${es_dir}/mesh.vert ${es_dir}/mesh.frag)
+      endforeach()
+    endforeach()
+  endforeach()
+endforeach()
 foreach(program ${shader_programs})
   set(stamp ${es_dir}/${program}.linked)
+  set(variant_checks)
+  if(program STREQUAL "mesh")
+    set(variant_checks ${mesh_variant_checks})
+  endif()
   add_custom_command(OUTPUT ${stamp}
     COMMAND ${HANIM_GLSLANG_VALIDATOR} -l ${es_dir}/${program}.vert ${es_dir}/${program}.frag
+    ${variant_checks}
     COMMAND ${CMAKE_COMMAND} -E touch ${stamp}
     DEPENDS ${es_dir}/${program}.vert ${es_dir}/${program}.frag
     COMMENT "Validating the GLSL ES 3.00 ${program} program" VERBATIM)

@@ -8,6 +8,24 @@
 // range instead). Unlit shapes are fogged too.
 // Texture and per-vertex colours replace the diffuse colour as the spec says (an intensity
 // texture modulates it). Unlit shapes (no Material) show their texture, colours, or white.
+//
+// Variants: the renderer defines each of these as 0 or 1 (render/src/renderer.cpp, kMeshMacros),
+// so that a shape runs only the code its lights, the Fog and its texture need: a software GL
+// (SwiftShader in a page, llvmpipe) compiles a program's machine code at its first draw, in time
+// that grows with the code. Unset, they give the whole shader, which the build's glslang check
+// reads; the renderer checks every variant compiles (tests/render).
+//   HANIM_POINT_LIGHTS  a PointLight or SpotLight may light the shape (0: directional lights only)
+//   HANIM_FOG           the bound Fog has a visibilityRange (0: u_fog_* are not read)
+//   HANIM_TEXTURE       the shape has a texture (0: u_texture_mode is 0, u_alpha_mode 0)
+#ifndef HANIM_POINT_LIGHTS
+#define HANIM_POINT_LIGHTS 1
+#endif
+#ifndef HANIM_FOG
+#define HANIM_FOG 1
+#endif
+#ifndef HANIM_TEXTURE
+#define HANIM_TEXTURE 1
+#endif
 
 const int kMaxLights = 8;
 const int kDirectional = 0;
@@ -53,6 +71,7 @@ uniform sampler2D u_texture;
 
 out vec4 o_color;
 
+#if HANIM_FOG
 // f0 of clause 4.14.4: 1 leaves the colour as lit, 0 is all fog.
 float fog_interpolant(float d) {
   if (u_fog_type == 0 || u_fog_range <= 0.0) return 1.0;
@@ -63,12 +82,20 @@ float fog_interpolant(float d) {
 vec3 fogged(vec3 c) {
   return mix(u_fog_color, c, fog_interpolant(length(v_position)));
 }
+#else
+vec3 fogged(vec3 c) {
+  return c;
+}
+#endif
 
 void main() {
   vec3 base = u_diffuse;
   float alpha = u_alpha;
   if (u_vertex_colors) base = v_color;
+  bool textured = false;
+#if HANIM_TEXTURE
   if (u_texture_mode != 0) {
+    textured = true;
     vec4 t = texture(u_texture, v_texcoord);
     base = u_texture_mode == 1 ? base * t.r : t.rgb;
     if (u_alpha_mode != 1) alpha *= t.a;
@@ -77,8 +104,9 @@ void main() {
     if (alpha < 0.5) discard;
     alpha = 1.0;
   }
+#endif
   if (!u_lit) {
-    o_color = vec4(fogged(u_texture_mode != 0 || u_vertex_colors ? base : vec3(1.0)), alpha);
+    o_color = vec4(fogged(textured || u_vertex_colors ? base : vec3(1.0)), alpha);
     return;
   }
 
@@ -92,6 +120,7 @@ void main() {
     if ((u_light_mask & (1 << i)) == 0) continue;
     vec3 l;
     float factor = 1.0;
+#if HANIM_POINT_LIGHTS
     if (u_light_type[i] == kDirectional) {
       l = -u_light_direction[i];
     } else {
@@ -109,6 +138,9 @@ void main() {
         if (angle > beam) factor *= (angle - cut) / (beam - cut);  // beam >= cut: 1 inside
       }
     }
+#else
+    l = -u_light_direction[i];
+#endif
     vec3 ambient = u_light_ambient[i] * base * u_ambient_intensity;
     float nl = dot(n, l);
     vec3 diffuse = max(nl, 0.0) * base;

@@ -1,7 +1,10 @@
 // OpenGL 3.3 core (or OpenGL ES 3.0 / WebGL 2) drawing of an uploaded World: one VAO per shared
-// mesh, one program for lit surfaces (mesh.vert/frag), one for unlit lines and points
-// (lines.vert/frag: instanced screen-space quads, so widths in pixels need neither glLineWidth nor
-// gl_PointSize) and one for the Background (background.vert/frag).
+// mesh, programs for lit surfaces (mesh.vert/frag, in variants: kMeshMacros), one for unlit lines
+// and points (lines.vert/frag: instanced screen-space quads, so widths in pixels need neither
+// glLineWidth nor gl_PointSize) and one for the Background (background.vert/frag). Each program
+// is made at the first draw that needs it, except the plainest mesh variant, made by create: on a
+// software GL (SwiftShader in a page, llvmpipe) every program costs compile time at its first
+// draw, and most worlds need one or two of them.
 #include "hanim/render/renderer.hpp"
 
 #include <algorithm>
@@ -38,12 +41,41 @@ struct MeshUniforms {
   GLint model_view, projection, normal_matrix, light_count, light_mask, light_type, light_color,
       light_intensity, light_ambient, light_position, light_direction, light_attenuation,
       light_radius, light_beam_width, light_cut_off, lit, diffuse, specular, emissive,
-      ambient_intensity, shininess, alpha, vertex_colors, texture_mode, texture, skinned,
-      alpha_mode;
+      ambient_intensity, shininess, alpha, vertex_colors, texture_mode, texture, alpha_mode,
+      texture_matrix, light_distance_scale, fog_type, fog_color, fog_range;
+};
+
+// The mesh program's variants: bit i set defines kMeshMacros[i] as 1 in mesh.vert/frag, clear as
+// 0, so that a shape's program holds only the code its skin, lights, Fog and texture need.
+constexpr unsigned kSkinned = 1, kPointLights = 2, kFog = 4, kTextured = 8;
+constexpr unsigned kMeshVariants = 16;
+constexpr const char* kMeshMacros[] = {"HANIM_SKINNED", "HANIM_POINT_LIGHTS", "HANIM_FOG",
+                                       "HANIM_TEXTURE"};
+
+struct MeshProgram {
+  GLuint id = 0;
+  MeshUniforms u{};
+  std::uint64_t frame = 0;  // the frame whose per-frame uniforms it holds; 0 none
+};
+
+// What set_lights and set_fog compute once a frame, for each mesh program the frame uses.
+struct FrameUniforms {
+  int light_count = 0;
+  int type[kMaxLights] = {};
+  float color[kMaxLights * 3] = {}, intensity[kMaxLights] = {}, ambient[kMaxLights] = {};
+  float position[kMaxLights * 3] = {}, direction[kMaxLights * 3] = {};
+  float attenuation[kMaxLights * 3] = {}, radius[kMaxLights] = {};
+  float beam[kMaxLights] = {}, cut[kMaxLights] = {}, distance_scale[kMaxLights] = {};
+  std::uint32_t point_lights = 0;  // bits of the PointLights and SpotLights
+  int fog_type = 0;                // 0 none, 1 LINEAR, 2 EXPONENTIAL
+  Vec3 fog_color{};
+  float fog_range = 0;
+  Mat4 projection{};
 };
 
 struct LineUniforms {
-  GLint mvp, viewport, width, points, vertex_colors, color, alpha;
+  GLint mvp, viewport, width, points, vertex_colors, color, alpha, model_view, fog_type, fog_color,
+      fog_range;
 };
 
 // Floats per instance of lines.vert: a segment's two positions and two colours; a point's one of
@@ -54,12 +86,6 @@ constexpr int kSegmentFloats = 12, kPointFloats = 6;
 float pixels(float width) {
   return width >= 1 ? width : 1;
 }
-
-// What Background, Fog, TextureTransform and light-space distances add to the two programs.
-struct EnvironmentUniforms {
-  GLint texture_matrix, light_distance_scale, fog_type, fog_color, fog_range;
-  GLint line_model_view, line_fog_type, line_fog_color, line_fog_range;
-};
 
 struct BackgroundUniforms {
   GLint mode, matrix, sky_count, sky_color, sky_angle, ground_count, ground_color, ground_angle,
@@ -96,10 +122,12 @@ float mean_scale(const Mat4& m) {
 struct Renderer::Impl {
   detail::Gl gl;
   RendererInfo info;
-  GLuint mesh_program = 0, line_program = 0;
-  MeshUniforms mu{};
+  MeshProgram mesh_programs[kMeshVariants];
+  const MeshProgram* bound_mesh = nullptr;  // in use since the frame's last UseProgram of a mesh
+  FrameUniforms frame;
+  std::uint64_t frame_serial = 0;
+  GLuint line_program = 0;
   LineUniforms lu{};
-  EnvironmentUniforms eu{};
   GLuint background_program = 0, background_vao = 0, background_vbo = 0;
   BackgroundUniforms bu{};
   GLint max_samples = 1;
@@ -132,7 +160,8 @@ struct Renderer::Impl {
     if (background_vbo) gl.DeleteBuffers(1, &background_vbo);
     if (background_vao) gl.DeleteVertexArrays(1, &background_vao);
     if (background_program) gl.DeleteProgram(background_program);
-    if (mesh_program) gl.DeleteProgram(mesh_program);
+    for (MeshProgram& m : mesh_programs)
+      if (m.id) gl.DeleteProgram(m.id);
     if (line_program) gl.DeleteProgram(line_program);
   }
 
@@ -163,14 +192,21 @@ struct Renderer::Impl {
     fb_samples = -1;
   }
 
-  Status compile(GLenum stage, std::string_view name, GLuint& out) {
+  // `defines` ("#define NAME VALUE" lines) go after the #version line, which must come first.
+  Status compile(GLenum stage, std::string_view name, std::string_view defines, GLuint& out) {
     const std::string_view src = detail::shader_source(
         name, info.es ? detail::ShaderDialect::Es : detail::ShaderDialect::Desktop);
     if (src.empty()) return error(ErrorCode::ShaderCompile, std::string(name) + " is not embedded");
+    const std::size_t eol = src.find('\n');
+    const std::string_view version = src.substr(0, eol == src.npos ? src.size() : eol + 1);
+    const std::string_view body = src.substr(version.size());
+    // The desktop file's own line numbers in compiler messages (the ES text has its own #line).
+    const std::string middle = defines.empty() ? std::string() : std::string(defines) + "#line 2\n";
+    const GLchar* texts[3] = {version.data(), middle.data(), body.data()};
+    const GLint lengths[3] = {static_cast<GLint>(version.size()), static_cast<GLint>(middle.size()),
+                              static_cast<GLint>(body.size())};
     const GLuint s = gl.CreateShader(stage);
-    const GLchar* text = src.data();
-    const GLint length = static_cast<GLint>(src.size());
-    gl.ShaderSource(s, 1, &text, &length);
+    gl.ShaderSource(s, 3, texts, lengths);
     gl.CompileShader(s);
     GLint ok = 0;
     gl.GetShaderiv(s, GL_COMPILE_STATUS, &ok);
@@ -184,10 +220,11 @@ struct Renderer::Impl {
     return {};
   }
 
-  Status program(std::string_view vert, std::string_view frag, GLuint& out) {
+  Status program(std::string_view vert, std::string_view frag, std::string_view defines,
+                 GLuint& out) {
     GLuint vs = 0, fs = 0;
-    if (Status s = compile(GL_VERTEX_SHADER, vert, vs); !s) return s;
-    if (Status s = compile(GL_FRAGMENT_SHADER, frag, fs); !s) {
+    if (Status s = compile(GL_VERTEX_SHADER, vert, defines, vs); !s) return s;
+    if (Status s = compile(GL_FRAGMENT_SHADER, frag, defines, fs); !s) {
       gl.DeleteShader(vs);
       return s;
     }
@@ -224,43 +261,15 @@ struct Renderer::Impl {
       return error(ErrorCode::GlVersionTooOld,
                    std::string(info.es ? "OpenGL ES 3.0" : "OpenGL 3.3") +
                        " needed, the context has '" + info.version + "'");
-    if (Status s = program("mesh.vert", "mesh.frag", mesh_program); !s) return s;
-    if (Status s = program("lines.vert", "lines.frag", line_program); !s) return s;
-    auto u = [&](GLuint p, const char* name) { return gl.GetUniformLocation(p, name); };
-    const GLuint m = mesh_program;
-    mu = {u(m, "u_model_view"),      u(m, "u_projection"),
-          u(m, "u_normal_matrix"),   u(m, "u_light_count"),
-          u(m, "u_light_mask"),      u(m, "u_light_type"),
-          u(m, "u_light_color"),     u(m, "u_light_intensity"),
-          u(m, "u_light_ambient"),   u(m, "u_light_position"),
-          u(m, "u_light_direction"), u(m, "u_light_attenuation"),
-          u(m, "u_light_radius"),    u(m, "u_light_beam_width"),
-          u(m, "u_light_cut_off"),   u(m, "u_lit"),
-          u(m, "u_diffuse"),         u(m, "u_specular"),
-          u(m, "u_emissive"),        u(m, "u_ambient_intensity"),
-          u(m, "u_shininess"),       u(m, "u_alpha"),
-          u(m, "u_vertex_colors"),   u(m, "u_texture_mode"),
-          u(m, "u_texture"),         u(m, "u_skinned"),
-          u(m, "u_alpha_mode")};
-    // The joint matrices live in a uniform buffer at binding 0 (bound at each draw): a buffer
-    // holds far more matrices than plain uniforms are guaranteed to.
-    const GLuint block = gl.GetUniformBlockIndex(m, "Joints");
-    GLint block_size = 0;
-    if (block != GL_INVALID_INDEX)
-      gl.GetActiveUniformBlockiv(m, block, GL_UNIFORM_BLOCK_DATA_SIZE, &block_size);
     constexpr GLint kBlockBytes = kMaxSkinJoints * 16 * sizeof(float);
-    if (block == GL_INVALID_INDEX || block_size != kBlockBytes)
-      return error(ErrorCode::ShaderLink, "mesh.vert: the Joints block has " +
-                                              std::to_string(block_size) + " bytes, not " +
-                                              std::to_string(kBlockBytes) + " (kMaxSkinJoints)");
-    gl.UniformBlockBinding(m, block, 0);
     gl.GenBuffers(1, &joint_ubo);
     gl.BindBuffer(GL_UNIFORM_BUFFER, joint_ubo);
     gl.BufferData(GL_UNIFORM_BUFFER, kBlockBytes, nullptr, GL_DYNAMIC_DRAW);
     gl.BindBufferBase(GL_UNIFORM_BUFFER, 0, joint_ubo);
-    const GLuint l = line_program;
-    lu = {u(l, "u_mvp"),           u(l, "u_viewport"), u(l, "u_width"), u(l, "u_points"),
-          u(l, "u_vertex_colors"), u(l, "u_color"),    u(l, "u_alpha")};
+    // The plainest mesh variant now, so that a shader that does not build fails create; the
+    // others at their first draw (tests/render builds every one).
+    const MeshProgram* plain = nullptr;
+    if (Status s = mesh_program(0, plain); !s) return s;
     gl.GetIntegerv(GL_MAX_SAMPLES, &max_samples);
     gl.GenVertexArrays(1, &overlay_vao);
     gl.GenBuffers(1, &overlay_vbo);
@@ -270,21 +279,129 @@ struct Renderer::Impl {
     return {};
   }
 
-  // The Background program and its geometry: a triangle covering the viewport (clip space),
-  // then the panorama cube's six faces, two triangles each (Background space, the spec's
-  // orientation of each image: clause 6.5).
+  // Mesh variant `v` (bits kSkinned ... kTextured), made at its first use.
+  Status mesh_program(unsigned v, const MeshProgram*& out) {
+    MeshProgram& mp = mesh_programs[v];
+    if (mp.id) {
+      out = &mp;
+      return {};
+    }
+    std::string defines, name;
+    for (unsigned b = 0; b < std::size(kMeshMacros); ++b) {
+      const char* value = (v >> b) & 1 ? " 1" : " 0";
+      defines += std::string("#define ") + kMeshMacros[b] + value + "\n";
+      name += std::string(name.empty() ? "" : " ") + kMeshMacros[b] + "=" + (value + 1);
+    }
+    GLuint m = 0;
+    if (Status s = program("mesh.vert", "mesh.frag", defines, m); !s) {
+      s.message += " (mesh variant " + name + ")";
+      return s;
+    }
+    auto u = [&](const char* uniform) { return gl.GetUniformLocation(m, uniform); };
+    mp.u = {u("u_model_view"),      u("u_projection"),
+            u("u_normal_matrix"),   u("u_light_count"),
+            u("u_light_mask"),      u("u_light_type"),
+            u("u_light_color"),     u("u_light_intensity"),
+            u("u_light_ambient"),   u("u_light_position"),
+            u("u_light_direction"), u("u_light_attenuation"),
+            u("u_light_radius"),    u("u_light_beam_width"),
+            u("u_light_cut_off"),   u("u_lit"),
+            u("u_diffuse"),         u("u_specular"),
+            u("u_emissive"),        u("u_ambient_intensity"),
+            u("u_shininess"),       u("u_alpha"),
+            u("u_vertex_colors"),   u("u_texture_mode"),
+            u("u_texture"),         u("u_alpha_mode"),
+            u("u_texture_matrix"),  u("u_light_distance_scale"),
+            u("u_fog_type"),        u("u_fog_color"),
+            u("u_fog_range")};
+    if (v & kSkinned) {
+      // The joint matrices live in a uniform buffer at binding 0 (bound at each draw): a buffer
+      // holds far more matrices than plain uniforms are guaranteed to.
+      const GLuint block = gl.GetUniformBlockIndex(m, "Joints");
+      GLint block_size = 0;
+      if (block != GL_INVALID_INDEX)
+        gl.GetActiveUniformBlockiv(m, block, GL_UNIFORM_BLOCK_DATA_SIZE, &block_size);
+      constexpr GLint kBlockBytes = kMaxSkinJoints * 16 * sizeof(float);
+      if (block == GL_INVALID_INDEX || block_size != kBlockBytes) {
+        gl.DeleteProgram(m);
+        return error(ErrorCode::ShaderLink, "mesh.vert: the Joints block has " +
+                                                std::to_string(block_size) + " bytes, not " +
+                                                std::to_string(kBlockBytes) + " (kMaxSkinJoints)");
+      }
+      gl.UniformBlockBinding(m, block, 0);
+    }
+    mp.id = m;
+    mp.frame = 0;
+    out = &mp;
+    return {};
+  }
+
+  // The mesh program for variant `v`, in use with this frame's projection, lights and Fog.
+  Status use_mesh_program(unsigned v, const MeshProgram*& out) {
+    if (Status s = mesh_program(v, out); !s) return s;
+    MeshProgram& mp = mesh_programs[v];
+    if (bound_mesh != &mp) {
+      gl.UseProgram(mp.id);
+      bound_mesh = &mp;
+    }
+    if (mp.frame == frame_serial) return {};
+    mp.frame = frame_serial;
+    const MeshUniforms& mu = mp.u;
+    const FrameUniforms& f = frame;
+    gl.UniformMatrix4fv(mu.projection, 1, GL_FALSE, glm::value_ptr(f.projection));
+    gl.Uniform1i(mu.texture, 0);
+    gl.Uniform1i(mu.light_count, f.light_count);
+    gl.Uniform1iv(mu.light_type, kMaxLights, f.type);
+    gl.Uniform3fv(mu.light_color, kMaxLights, f.color);
+    gl.Uniform1fv(mu.light_intensity, kMaxLights, f.intensity);
+    gl.Uniform1fv(mu.light_ambient, kMaxLights, f.ambient);
+    gl.Uniform3fv(mu.light_position, kMaxLights, f.position);
+    gl.Uniform3fv(mu.light_direction, kMaxLights, f.direction);
+    gl.Uniform3fv(mu.light_attenuation, kMaxLights, f.attenuation);
+    gl.Uniform1fv(mu.light_radius, kMaxLights, f.radius);
+    gl.Uniform1fv(mu.light_beam_width, kMaxLights, f.beam);
+    gl.Uniform1fv(mu.light_cut_off, kMaxLights, f.cut);
+    gl.Uniform1fv(mu.light_distance_scale, kMaxLights, f.distance_scale);
+    gl.Uniform1i(mu.fog_type, f.fog_type);
+    gl.Uniform3f(mu.fog_color, f.fog_color.x, f.fog_color.y, f.fog_color.z);
+    gl.Uniform1f(mu.fog_range, f.fog_range);
+    return {};
+  }
+
+  // The unlit lines and points program, made at its first use.
+  Status use_line_program() {
+    if (Status s = line_program_built(); !s) return s;
+    gl.UseProgram(line_program);
+    bound_mesh = nullptr;
+    return {};
+  }
+
+  Status line_program_built() {
+    if (!line_program) {
+      if (Status s = program("lines.vert", "lines.frag", {}, line_program); !s) return s;
+      auto u = [&](const char* name) { return gl.GetUniformLocation(line_program, name); };
+      lu = {u("u_mvp"),           u("u_viewport"),  u("u_width"),    u("u_points"),
+            u("u_vertex_colors"), u("u_color"),     u("u_alpha"),    u("u_model_view"),
+            u("u_fog_type"),      u("u_fog_color"), u("u_fog_range")};
+    }
+    return {};
+  }
+
+  Status background_program_built() {
+    if (background_program) return {};
+    if (Status s = program("background.vert", "background.frag", {}, background_program); !s)
+      return s;
+    auto u = [&](const char* name) { return gl.GetUniformLocation(background_program, name); };
+    bu = {u("u_mode"),         u("u_matrix"),       u("u_sky_count"),
+          u("u_sky_color"),    u("u_sky_angle"),    u("u_ground_count"),
+          u("u_ground_color"), u("u_ground_angle"), u("u_texture")};
+    return {};
+  }
+
+  // The Background's geometry: a triangle covering the viewport (clip space), then the panorama
+  // cube's six faces, two triangles each (Background space, the spec's orientation of each
+  // image: clause 6.5). Its program is made at the first Background drawn.
   Status init_environment() {
-    auto u = [&](GLuint p, const char* name) { return gl.GetUniformLocation(p, name); };
-    eu = {u(mesh_program, "u_texture_matrix"), u(mesh_program, "u_light_distance_scale"),
-          u(mesh_program, "u_fog_type"),       u(mesh_program, "u_fog_color"),
-          u(mesh_program, "u_fog_range"),      u(line_program, "u_model_view"),
-          u(line_program, "u_fog_type"),       u(line_program, "u_fog_color"),
-          u(line_program, "u_fog_range")};
-    if (Status s = program("background.vert", "background.frag", background_program); !s) return s;
-    const GLuint b = background_program;
-    bu = {u(b, "u_mode"),         u(b, "u_matrix"),       u(b, "u_sky_count"),
-          u(b, "u_sky_color"),    u(b, "u_sky_angle"),    u(b, "u_ground_count"),
-          u(b, "u_ground_color"), u(b, "u_ground_angle"), u(b, "u_texture")};
     std::vector<float> v = {-1, -1, 0, 0, 0, 3, -1, 0, 0, 0, -1, 3, 0, 0, 0};  // x y z s t
     // Per face: the direction it faces, and the image's right and up seen from the centre.
     const Vec3 faces[6][3] = {
@@ -320,9 +437,10 @@ struct Renderer::Impl {
   // The bound Background behind everything (clause 6.5): centred on the viewer, turned by the
   // view and by the Background's transform's rotation only. Nothing to do when clearing to
   // skyColor[0] already shows it.
-  void draw_background(const Camera& camera, float aspect) {
+  Status draw_background(const Camera& camera, float aspect) {
     const BackgroundData& b = meta.backdrop;
-    if (!b.needs_drawing()) return;
+    if (!b.needs_drawing()) return {};
+    if (Status s = background_program_built(); !s) return s;
     Mat4 rotation = view_matrix(camera);
     rotation[3] = {0, 0, 0, 1};
     if (b.node >= 0) {
@@ -337,6 +455,7 @@ struct Renderer::Impl {
     // Planes around the unit cube seen from its centre, whatever the world's depth range.
     const Mat4 to_clip = projection_matrix(camera, aspect, 0.05f, 10.0f) * rotation;
     gl.UseProgram(background_program);
+    bound_mesh = nullptr;
     gl.Disable(GL_DEPTH_TEST);
     gl.DepthMask(GL_FALSE);
     gl.Disable(GL_CULL_FACE);
@@ -382,22 +501,17 @@ struct Renderer::Impl {
     gl.Disable(GL_BLEND);
     gl.DepthMask(GL_TRUE);
     gl.Enable(GL_DEPTH_TEST);
+    return {};
   }
 
-  // The bound Fog (clause 6.19) for both programs: visibilityRange is in the Fog's coordinate
-  // system, so it is scaled into eye units (the view is rigid).
+  // The bound Fog (clause 6.19) for the frame: visibilityRange is in the Fog's coordinate
+  // system, so it is scaled into eye units (the view is rigid). No range, no fog.
   void set_fog() {
     const FogData& f = meta.fog;
-    const int type = f.visibility_range <= 0 ? 0 : f.type == FogData::Type::Linear ? 1 : 2;
     const float range = f.visibility_range * (f.node >= 0 ? mean_scale(transforms[f.node]) : 1.0f);
-    gl.UseProgram(mesh_program);
-    gl.Uniform1i(eu.fog_type, type);
-    gl.Uniform3f(eu.fog_color, f.color.x, f.color.y, f.color.z);
-    gl.Uniform1f(eu.fog_range, range);
-    gl.UseProgram(line_program);
-    gl.Uniform1i(eu.line_fog_type, type);
-    gl.Uniform3f(eu.line_fog_color, f.color.x, f.color.y, f.color.z);
-    gl.Uniform1f(eu.line_fog_range, range);
+    frame.fog_type = !(range > 0) ? 0 : f.type == FogData::Type::Linear ? 1 : 2;
+    frame.fog_color = f.color;
+    frame.fog_range = range;
   }
 
   // Points lines.vert reads per instance, from `offset` bytes into the bound array buffer: four
@@ -718,11 +832,7 @@ struct Renderer::Impl {
   }
 
   void set_lights(const Mat4& view, std::uint32_t& global_mask, std::uint32_t& headlight_bit) {
-    int type[kMaxLights] = {};
-    float color[kMaxLights * 3] = {}, intensity[kMaxLights] = {}, ambient[kMaxLights] = {};
-    float position[kMaxLights * 3] = {}, direction[kMaxLights * 3] = {};
-    float attenuation[kMaxLights * 3] = {}, radius[kMaxLights] = {};
-    float beam[kMaxLights] = {}, cut[kMaxLights] = {}, distance_scale[kMaxLights] = {};
+    FrameUniforms& f = frame;  // reset by draw
     int count = 0;
     global_mask = 0;
     headlight_bit = 0;
@@ -735,68 +845,80 @@ struct Renderer::Impl {
       if (count >= kMaxLights - 1) break;
       const Mat4 model = l.node >= 0 ? transforms[l.node] : Mat4{};
       const Mat4 mv = view * model;
-      type[count] = static_cast<int>(l.type);
-      put3(color, count, l.color);
+      f.type[count] = static_cast<int>(l.type);
+      if (l.type != LightData::Type::Directional) f.point_lights |= 1u << count;
+      put3(f.color, count, l.color);
       // A light that is off keeps its slot (a scoped one's bit) and adds nothing.
-      intensity[count] = l.on ? l.intensity : 0;
-      ambient[count] = l.on ? l.ambient_intensity : 0;
-      put3(position, count, transform_point(mv, l.location));
-      put3(direction, count, normalize(transform_direction(mv, l.direction)));
-      put3(attenuation, count, l.attenuation);
+      f.intensity[count] = l.on ? l.intensity : 0;
+      f.ambient[count] = l.on ? l.ambient_intensity : 0;
+      put3(f.position, count, transform_point(mv, l.location));
+      put3(f.direction, count, normalize(transform_direction(mv, l.direction)));
+      put3(f.attenuation, count, l.attenuation);
       // Radius and attenuation measure distance in the light's own units (clause 4.14.4).
       const float scale = mean_scale(model);
-      radius[count] = l.radius;
-      distance_scale[count] = scale > 0 ? 1 / scale : 1;
-      beam[count] = l.beam_width;
-      cut[count] = l.cut_off_angle;
+      f.radius[count] = l.radius;
+      f.distance_scale[count] = scale > 0 ? 1 / scale : 1;
+      f.beam[count] = l.beam_width;
+      f.cut[count] = l.cut_off_angle;
       if (!l.scoped) global_mask |= 1u << count;
       ++count;
     }
     if (meta.headlight) {
       // The headlight: white, intensity 1, along the view direction (clause 6.29).
-      type[count] = 0;
-      put3(color, count, {1, 1, 1});
-      intensity[count] = 1;
-      put3(direction, count, {0, 0, -1});
-      put3(attenuation, count, {1, 0, 0});
+      f.type[count] = 0;
+      put3(f.color, count, {1, 1, 1});
+      f.intensity[count] = 1;
+      put3(f.direction, count, {0, 0, -1});
+      put3(f.attenuation, count, {1, 0, 0});
       headlight_bit = 1u << count;
       ++count;
     }
-    gl.Uniform1i(mu.light_count, count);
-    gl.Uniform1iv(mu.light_type, kMaxLights, type);
-    gl.Uniform3fv(mu.light_color, kMaxLights, color);
-    gl.Uniform1fv(mu.light_intensity, kMaxLights, intensity);
-    gl.Uniform1fv(mu.light_ambient, kMaxLights, ambient);
-    gl.Uniform3fv(mu.light_position, kMaxLights, position);
-    gl.Uniform3fv(mu.light_direction, kMaxLights, direction);
-    gl.Uniform3fv(mu.light_attenuation, kMaxLights, attenuation);
-    gl.Uniform1fv(mu.light_radius, kMaxLights, radius);
-    gl.Uniform1fv(mu.light_beam_width, kMaxLights, beam);
-    gl.Uniform1fv(mu.light_cut_off, kMaxLights, cut);
-    gl.Uniform1fv(eu.light_distance_scale, kMaxLights, distance_scale);
+    f.light_count = count;
   }
 
-  void draw_surface(const ShapeData& s, const Mat4& view, std::uint32_t mask) {
+  Status draw_surface(const ShapeData& s, const Mat4& view, std::uint32_t mask) {
     const GpuMesh& g = meshes[s.mesh];
     const bool skinned = g.skinned && s.skin >= 0;
+    int mode = 0, alpha_mode = 0;
+    static const glm::mat3 kIdentity(1.0f);
+    const glm::mat3* texture_matrix = &s.texture_matrix;
+    GLuint texture = 0;
+    if (g.glyph_atlas) {
+      // A texture font's coverage modulates the material colour (the Appearance has no texture).
+      mode = 1;
+      alpha_mode = static_cast<int>(TextureAlpha::Blending);
+      texture_matrix = &kIdentity;
+      texture = g.glyph_atlas;
+    } else if (s.texture >= 0 && g.has_texcoords) {
+      const GpuTexture& t = textures[s.texture];
+      mode = t.components <= 2 ? 1 : 2;
+      alpha_mode = static_cast<int>(t.alpha);
+      texture = t.id;
+    }
+    const std::uint32_t lights = s.light_mask | mask;
+    const unsigned variant = (skinned ? kSkinned : 0) |
+                             (lights & frame.point_lights ? kPointLights : 0) |
+                             (frame.fog_type ? kFog : 0) | (mode ? kTextured : 0);
+    const MeshProgram* program = nullptr;
+    if (Status st = use_mesh_program(variant, program); !st) return st;
+    const MeshUniforms& mu = program->u;
     if (skinned) {
       // The skin's matrices of this frame with the shape's rest transform folded in.
-      const std::vector<Mat4>& frame = skin_frame[s.skin];
+      const std::vector<Mat4>& joints = skin_frame[s.skin];
       static_assert(sizeof(Mat4) == 16 * sizeof(float), "a Mat4 is a std140 mat4");
-      joint_scratch.resize(std::min<std::size_t>(frame.size(), kMaxSkinJoints));
+      joint_scratch.resize(std::min<std::size_t>(joints.size(), kMaxSkinJoints));
       for (std::size_t j = 0; j < joint_scratch.size(); ++j)
-        joint_scratch[j] = mul_affine(frame[j], s.rest);
+        joint_scratch[j] = mul_affine(joints[j], s.rest);
       gl.BufferSubData(GL_UNIFORM_BUFFER, 0,
                        static_cast<GLsizeiptr>(joint_scratch.size() * sizeof(Mat4)),
                        joint_scratch.data());
     }
-    gl.Uniform1i(mu.skinned, skinned ? 1 : 0);
     const Mat4 mv = skinned ? view : view * (s.node >= 0 ? transforms[s.node] : Mat4{});
     float nm[9];
     normal_matrix(mv, nm);
     gl.UniformMatrix4fv(mu.model_view, 1, GL_FALSE, glm::value_ptr(mv));
     gl.UniformMatrix3fv(mu.normal_matrix, 1, GL_FALSE, nm);
-    gl.Uniform1i(mu.light_mask, static_cast<GLint>(s.light_mask | mask));
+    gl.Uniform1i(mu.light_mask, static_cast<GLint>(lights));
     const MaterialData& m = s.material;
     gl.Uniform1i(mu.lit, m.lit ? 1 : 0);
     gl.Uniform3f(mu.diffuse, m.diffuse.x, m.diffuse.y, m.diffuse.z);
@@ -806,30 +928,17 @@ struct Renderer::Impl {
     gl.Uniform1f(mu.shininess, m.shininess);
     gl.Uniform1f(mu.alpha, 1 - m.transparency);
     gl.Uniform1i(mu.vertex_colors, g.has_colors ? 1 : 0);
-    int mode = 0, alpha_mode = 0;
-    static const glm::mat3 kIdentity(1.0f);
-    const glm::mat3* texture_matrix = &s.texture_matrix;
-    if (g.glyph_atlas) {
-      // A texture font's coverage modulates the material colour (the Appearance has no texture).
-      mode = 1;
-      alpha_mode = static_cast<int>(TextureAlpha::Blending);
-      texture_matrix = &kIdentity;
-      gl.BindTexture(GL_TEXTURE_2D, g.glyph_atlas);
-    } else if (s.texture >= 0 && g.has_texcoords) {
-      const GpuTexture& t = textures[s.texture];
-      mode = t.components <= 2 ? 1 : 2;
-      alpha_mode = static_cast<int>(t.alpha);
-      gl.BindTexture(GL_TEXTURE_2D, t.id);
-    }
+    if (texture) gl.BindTexture(GL_TEXTURE_2D, texture);
     gl.Uniform1i(mu.texture_mode, mode);
     gl.Uniform1i(mu.alpha_mode, alpha_mode);
-    gl.UniformMatrix3fv(eu.texture_matrix, 1, GL_FALSE, glm::value_ptr(*texture_matrix));
+    gl.UniformMatrix3fv(mu.texture_matrix, 1, GL_FALSE, glm::value_ptr(*texture_matrix));
     if (g.solid)
       gl.Enable(GL_CULL_FACE);
     else
       gl.Disable(GL_CULL_FACE);
     gl.BindVertexArray(g.vao);
     gl.DrawElements(GL_TRIANGLES, g.count, g.index_type, nullptr);
+    return {};
   }
 
   void draw_unlit(const ShapeData& s, const Mat4& view, const Mat4& view_projection,
@@ -838,7 +947,7 @@ struct Renderer::Impl {
     const Mat4 model = s.node >= 0 ? transforms[s.node] : Mat4{};
     const Mat4 mvp = view_projection * model, mv = view * model;
     gl.UniformMatrix4fv(lu.mvp, 1, GL_FALSE, glm::value_ptr(mvp));
-    gl.UniformMatrix4fv(eu.line_model_view, 1, GL_FALSE, glm::value_ptr(mv));
+    gl.UniformMatrix4fv(lu.model_view, 1, GL_FALSE, glm::value_ptr(mv));
     // Lines and points are not lit: their colour is emissiveColor (white without a Material).
     const Vec3 c = s.material.lit ? s.material.emissive : Vec3{1, 1, 1};
     gl.Uniform3f(lu.color, c.x, c.y, c.z);
@@ -851,9 +960,10 @@ struct Renderer::Impl {
     gl.DrawArraysInstanced(GL_TRIANGLES, 0, 6, g.count);
   }
 
-  void draw_overlay(const SkeletonOverlay& sk, const Mat4& view_projection, const DrawParams& p) {
+  Status draw_overlay(const SkeletonOverlay& sk, const Mat4& view_projection, const DrawParams& p) {
     const std::size_t n = std::min(sk.positions.size(), sk.parents.size());
-    if (n == 0) return;
+    if (n == 0) return {};
+    if (Status s = use_line_program(); !s) return s;
     overlay_vertices.clear();
     auto put = [&](Vec3 p) { overlay_vertices.insert(overlay_vertices.end(), {p.x, p.y, p.z}); };
     const Vec3 lc = sk.line_color, pc = sk.point_color;
@@ -873,10 +983,9 @@ struct Renderer::Impl {
     gl.BindBuffer(GL_ARRAY_BUFFER, overlay_vbo);
     gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(overlay_vertices.size() * sizeof(float)),
                   overlay_vertices.data(), GL_STREAM_DRAW);
-    gl.UseProgram(line_program);
     gl.Uniform2f(lu.viewport, float(p.width), float(p.height));
     gl.UniformMatrix4fv(lu.mvp, 1, GL_FALSE, glm::value_ptr(view_projection));
-    gl.Uniform1i(eu.line_fog_type, 0);  // the overlay is not part of the world
+    gl.Uniform1i(lu.fog_type, 0);  // the overlay is not part of the world
     gl.Uniform1i(lu.vertex_colors, 1);
     gl.Uniform1f(lu.alpha, 1);
     if (sk.on_top) gl.Disable(GL_DEPTH_TEST);
@@ -893,6 +1002,7 @@ struct Renderer::Impl {
     gl.Uniform1f(lu.width, pixels(sk.point_size));
     gl.DrawArraysInstanced(GL_TRIANGLES, 0, 6, static_cast<GLsizei>(n));
     gl.Enable(GL_DEPTH_TEST);
+    return {};
   }
 
   Status draw(const DrawParams& p) {
@@ -925,59 +1035,75 @@ struct Renderer::Impl {
     gl.Disable(GL_BLEND);
     gl.FrontFace(GL_CCW);
     gl.CullFace(GL_BACK);
-    draw_background(p.camera, aspect);
-
-    if (p.draw_scene) {
-      set_fog();
-      gl.UseProgram(mesh_program);
-      // Binding points belong to the context, which other renderers may share: bind ours here.
-      gl.BindBufferBase(GL_UNIFORM_BUFFER, 0, joint_ubo);
-      gl.UniformMatrix4fv(mu.projection, 1, GL_FALSE, glm::value_ptr(proj));
-      gl.Uniform1i(mu.texture, 0);
-      gl.ActiveTexture(GL_TEXTURE0);
-      // Rigid meshes leave a_joints (uvec4) disabled: its current value must then be an integer
-      // one, or WebGL 2 refuses the draw (a float/int type mismatch; desktop GL only leaves the
-      // value undefined, and mesh.vert reads it for skinned meshes alone). It is context state,
-      // not VAO state, so it is set per frame.
-      gl.VertexAttribI4ui(4, 0, 0, 0, 0);
-      std::uint32_t global_mask = 0, headlight_bit = 0;
-      set_lights(view, global_mask, headlight_bit);
-      const std::uint32_t mask = global_mask | headlight_bit;
-      std::vector<std::pair<float, const ShapeData*>> later;
-      for (const ShapeData& s : meta.shapes) {
-        if (meshes[s.mesh].primitive != Primitive::Triangles || !lod_drawn(s, lod_levels)) continue;
-        if (transparent(s)) {
-          const Vec3 c = meta.meshes[s.mesh].bounds.center();
-          const Vec3 e = transform_point(view * (s.node >= 0 ? transforms[s.node] : Mat4{}), c);
-          later.emplace_back(e.z, &s);
-          continue;
-        }
-        draw_surface(s, view, mask);
-      }
-      // Transparent surfaces last, far to near, without writing depth.
-      if (!later.empty()) {
-        std::sort(later.begin(), later.end(),
-                  [](const auto& a, const auto& b) { return a.first < b.first; });
-        gl.Enable(GL_BLEND);
-        gl.BlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
-        gl.DepthMask(GL_FALSE);
-        for (const auto& [depth, s] : later) draw_surface(*s, view, mask);
-        gl.DepthMask(GL_TRUE);
-        gl.Disable(GL_BLEND);
-      }
-      gl.BindTexture(GL_TEXTURE_2D, 0);
-      gl.UseProgram(line_program);
-      gl.Uniform2f(lu.viewport, float(p.width), float(p.height));
-      gl.Disable(GL_CULL_FACE);
-      for (const ShapeData& s : meta.shapes)
-        if (meshes[s.mesh].primitive != Primitive::Triangles && lod_drawn(s, lod_levels))
-          draw_unlit(s, view, view_projection, p);
-    }
-    if (p.skeleton) draw_overlay(*p.skeleton, view_projection, p);
+    Status st = draw_background(p.camera, aspect);
+    if (st && p.draw_scene) st = draw_scene(view, proj, view_projection, p);
+    if (st && p.skeleton) st = draw_overlay(*p.skeleton, view_projection, p);
     gl.BindVertexArray(0);
     gl.UseProgram(0);
+    bound_mesh = nullptr;
+    if (!st) return st;
     if (GLenum e = gl.GetError(); e != GL_NO_ERROR)
       return error(ErrorCode::GlError, "GL error " + std::to_string(e) + " while drawing");
+    return {};
+  }
+
+  Status draw_scene(const Mat4& view, const Mat4& proj, const Mat4& view_projection,
+                    const DrawParams& p) {
+    ++frame_serial;  // every mesh program's per-frame uniforms are stale
+    frame = FrameUniforms{};
+    frame.projection = proj;
+    set_fog();
+    std::uint32_t global_mask = 0, headlight_bit = 0;
+    set_lights(view, global_mask, headlight_bit);
+    const std::uint32_t mask = global_mask | headlight_bit;
+    // Binding points belong to the context, which other renderers may share: bind ours here.
+    gl.BindBufferBase(GL_UNIFORM_BUFFER, 0, joint_ubo);
+    gl.ActiveTexture(GL_TEXTURE0);
+    // Rigid meshes leave a_joints (uvec4) disabled: its current value must then be an integer
+    // one, or WebGL 2 refuses the draw (a float/int type mismatch; desktop GL only leaves the
+    // value undefined, and mesh.vert reads it for skinned meshes alone). It is context state,
+    // not VAO state, so it is set per frame.
+    gl.VertexAttribI4ui(4, 0, 0, 0, 0);
+    std::vector<std::pair<float, const ShapeData*>> later;
+    for (const ShapeData& s : meta.shapes) {
+      if (meshes[s.mesh].primitive != Primitive::Triangles || !lod_drawn(s, lod_levels)) continue;
+      if (transparent(s)) {
+        const Vec3 c = meta.meshes[s.mesh].bounds.center();
+        const Vec3 e = transform_point(view * (s.node >= 0 ? transforms[s.node] : Mat4{}), c);
+        later.emplace_back(e.z, &s);
+        continue;
+      }
+      if (Status st = draw_surface(s, view, mask); !st) return st;
+    }
+    // Transparent surfaces last, far to near, without writing depth.
+    if (!later.empty()) {
+      std::sort(later.begin(), later.end(),
+                [](const auto& a, const auto& b) { return a.first < b.first; });
+      gl.Enable(GL_BLEND);
+      gl.BlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+      gl.DepthMask(GL_FALSE);
+      Status st;
+      for (const auto& [depth, s] : later)
+        if (st = draw_surface(*s, view, mask); !st) break;
+      gl.DepthMask(GL_TRUE);
+      gl.Disable(GL_BLEND);
+      if (!st) return st;
+    }
+    gl.BindTexture(GL_TEXTURE_2D, 0);
+    bool unlit = false;
+    for (const ShapeData& s : meta.shapes)
+      unlit =
+          unlit || (meshes[s.mesh].primitive != Primitive::Triangles && lod_drawn(s, lod_levels));
+    if (!unlit) return {};
+    if (Status st = use_line_program(); !st) return st;
+    gl.Uniform2f(lu.viewport, float(p.width), float(p.height));
+    gl.Uniform1i(lu.fog_type, frame.fog_type);
+    gl.Uniform3f(lu.fog_color, frame.fog_color.x, frame.fog_color.y, frame.fog_color.z);
+    gl.Uniform1f(lu.fog_range, frame.fog_range);
+    gl.Disable(GL_CULL_FACE);
+    for (const ShapeData& s : meta.shapes)
+      if (meshes[s.mesh].primitive != Primitive::Triangles && lod_drawn(s, lod_levels))
+        draw_unlit(s, view, view_projection, p);
     return {};
   }
 
@@ -1114,6 +1240,23 @@ Status Renderer::prepare(int samples, int width, int height) {
   r.upload_stats = saved_stats;
   r.uploaded = saved_uploaded;
   return st;
+}
+
+Status Renderer::build_programs() {
+  Impl& r = *impl_;
+  for (unsigned v = 0; v < kMeshVariants; ++v) {
+    const MeshProgram* built = nullptr;
+    if (Status s = r.mesh_program(v, built); !s) return s;
+  }
+  if (Status s = r.line_program_built(); !s) return s;
+  return r.background_program_built();
+}
+
+int Renderer::programs_built() const {
+  const Impl& r = *impl_;
+  int n = (r.line_program ? 1 : 0) + (r.background_program ? 1 : 0);
+  for (const MeshProgram& m : r.mesh_programs) n += m.id ? 1 : 0;
+  return n;
 }
 
 Renderer::Renderer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}

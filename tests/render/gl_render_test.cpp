@@ -393,6 +393,91 @@ TEST(GlRender, Errors) {
   EXPECT_NE(s.message.find("gl"), std::string::npos);
 }
 
+// A red box on the left, a textured one on the right, a white line between them and a sky with
+// two bands: four programs in one frame (the plain surface, the textured one, lines, Background).
+constexpr const char* kLeftBox = R"(
+  Transform { translation -1.2 0 0 children Shape {
+    appearance Appearance { material Material { diffuseColor 1 0 0 specularColor 1 1 1 } }
+    geometry Sphere { radius 0.8 } } })";
+constexpr const char* kRightBox = R"(
+  Transform { translation 1.2 0 0 children Shape {
+    appearance Appearance { texture PixelTexture { image 2 1 3 0xff0000 0x00ff00 } }
+    geometry Box { size 1.2 1.2 1.2 } } })";
+constexpr const char* kLine = R"(
+  Shape { geometry IndexedLineSet { coord Coordinate { point [ -0.3 -1 0, 0.3 1 0 ] }
+                                    coordIndex [ 0 1 ] } })";
+constexpr const char* kSky = R"(
+  Viewpoint { position 0 0 5 }
+  Background { skyColor [ 0 0 1, 0 0 0.4 ] skyAngle [ 1.5 ] })";
+
+TEST(GlRender, ProgramsAreBuiltAtTheirFirstUse) {
+  HANIM_REQUIRE_GL();
+  Status s;
+  auto fresh = Renderer::create(gl().context->resolver(), s);
+  ASSERT_TRUE(fresh) << format(s);
+  EXPECT_EQ(fresh->programs_built(), 1);  // the plain surface program, which create checks
+  DrawParams p;
+  p.width = kW;
+  p.height = kH;
+  p.camera.position = {0, 0, 5};
+  Image img;
+  auto plain = world_from_text(std::string(kRedBox) + kLeftBox);
+  ASSERT_TRUE(fresh->upload(plain->world).ok());
+  ASSERT_TRUE(fresh->render_image(p, img, 1).ok());
+  EXPECT_EQ(fresh->programs_built(), 1);
+  auto all = world_from_text(std::string(kSky) + kLeftBox + kRightBox + kLine);
+  ASSERT_TRUE(fresh->upload(all->world).ok());
+  Image first;
+  ASSERT_TRUE(fresh->render_image(p, first, 1).ok());
+  EXPECT_EQ(fresh->programs_built(), 4);
+  ASSERT_TRUE(fresh->build_programs().ok());
+  EXPECT_EQ(fresh->programs_built(), 18);
+  Image again;
+  ASSERT_TRUE(fresh->render_image(p, again, 1).ok());
+  EXPECT_EQ(fresh->programs_built(), 18);
+  EXPECT_EQ(first.rgba, again.rgba);
+  // And as the process's renderer draws it, whose programs other tests built in another order.
+  EXPECT_EQ(render(all->world, kW, kH, nullptr, nullptr, nullptr, 1).rgba, first.rgba);
+}
+
+// Each shape's program gets the frame's projection, lights and Fog, whichever program drew
+// before it: in one frame every shape looks as it does alone.
+TEST(GlRender, EachShapeDrawsWithItsOwnProgramInOneFrame) {
+  HANIM_REQUIRE_GL();
+  for (const char* fog : {"", "Fog { color 1 1 1 visibilityRange 12 }"}) {
+    for (const char* light : {"", "PointLight { location 0 2 3 }"}) {
+      SCOPED_TRACE(std::string(fog) + light);
+      const std::string env = std::string(kSky) + fog + light;
+      auto all = world_from_text(env + kLeftBox + kRightBox + kLine);
+      auto left = world_from_text(env + kLeftBox);
+      auto right = world_from_text(env + kRightBox);
+      auto line = world_from_text(env + kLine);
+      const Image a = render(all->world, kW, kH, nullptr, nullptr, nullptr, 1);
+      const Image l = render(left->world, kW, kH, nullptr, nullptr, nullptr, 1);
+      const Image r = render(right->world, kW, kH, nullptr, nullptr, nullptr, 1);
+      const Image n = render(line->world, kW, kH, nullptr, nullptr, nullptr, 1);
+      int x0, y0, x1, y1;
+      project({-0.35f, 1, 0}, x0, y0);
+      project({0.35f, -1, 0}, x1, y1);
+      int differing = 0, checked = 0;
+      for (int y = 0; y < kH; ++y)
+        for (int x = 0; x < kW; ++x) {
+          const bool middle = x >= x0 - 2 && x <= x1 + 2;  // the line, and the gap around it
+          const Image& alone = middle ? n : x < kW / 2 ? l : r;
+          ++checked;
+          if (!near(at(a, x, y), at(alone, x, y), 1)) ++differing;
+        }
+      EXPECT_EQ(differing, 0) << "of " << checked << " pixels";
+      // Not a blank picture: the sphere is lit red, the box shows its texels.
+      int x, y;
+      project({-1.2f, 0, 0.8f}, x, y);
+      EXPECT_GT(at(a, x, y).r, 100) << str(at(a, x, y));
+      project({1.5f, 0, 0.6f}, x, y);
+      EXPECT_GT(at(a, x, y).g, 100) << str(at(a, x, y));
+    }
+  }
+}
+
 TEST(GlRender, SampleFigureMatchesItsGolden) {
   HANIM_REQUIRE_GL();
   auto t = world_from_file(std::filesystem::path(HANIM_SOURCE_DIR) / "samples" / "figure.wrl");

@@ -73,6 +73,16 @@ TEST(GlesRender, TheContextIsEsAndTheRendererTakesTheEsShaders) {
   EXPECT_GE(info.major * 10 + info.minor, 30) << info.version;
 }
 
+// Every program and variant, in the ES dialect (the build's glslang check links each variant's ES
+// text; this compiles and links them on a real ES driver).
+TEST(GlesRender, EveryProgramBuilds) {
+  HANIM_REQUIRE_ES();
+  Renderer& r = *es_gl().renderer;
+  const Status s = r.build_programs();
+  EXPECT_TRUE(s.ok()) << format(s);
+  EXPECT_EQ(r.programs_built(), 18);
+}
+
 // `actual` against tests/golden/NAME.png with render_test_util.hpp's default tolerance; a
 // failure writes NAME.gles.actual.png to the test output directory.
 void expect_desktop_golden(const Image& actual, const std::string& name) {

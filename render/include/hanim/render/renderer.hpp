@@ -66,9 +66,10 @@ struct RendererInfo {
 
 class Renderer {
  public:
-  // Loads the GL functions through `resolver` and compiles the shaders (GLSL ES 3.00 ones when
-  // GL_VERSION starts "OpenGL ES"). Null with `status` set (GlFunctionMissing, GlVersionTooOld:
-  // under 3.3, or ES 3.0; ShaderCompile, ShaderLink) on failure.
+  // Loads the GL functions through `resolver` and builds the plainest surface program (GLSL ES
+  // 3.00 shaders when GL_VERSION starts "OpenGL ES"); the other programs are built at the first
+  // draw that needs one (build_programs). Null with `status` set (GlFunctionMissing,
+  // GlVersionTooOld: under 3.3, or ES 3.0; ShaderCompile, ShaderLink) on failure.
   [[nodiscard]] static std::unique_ptr<Renderer> create(const ProcResolver& resolver,
                                                         Status& status);
   ~Renderer();
@@ -82,6 +83,16 @@ class Renderer {
   // hundreds of ms) do it now, and the offscreen framebuffer exists: e.g. on a thread while the
   // world is still being parsed. Leaves an uploaded world as it was.
   [[nodiscard]] Status prepare(int samples, int width, int height);
+
+  // Builds every program now: the surface program's variants (skinned, lit by point or spot
+  // lights, fogged, textured: each shape's draw uses the one with just the code it needs), the
+  // lines and points program and the Background's. Without this call each is built at the first
+  // draw that needs it, since a software GL (SwiftShader, llvmpipe) spends time on every program
+  // at its first draw, and most worlds need one or two; a draw fails then as create would, with
+  // ShaderCompile or ShaderLink. For callers that would rather wait once, and for tests.
+  [[nodiscard]] Status build_programs();
+  // How many GL programs are built so far (1 after create; 18 after build_programs).
+  [[nodiscard]] int programs_built() const;
 
   // Copies what drawing needs from `world` and uploads its meshes and textures once (replacing a
   // previous upload). The world may be destroyed afterwards; its scene must stay alive while
