@@ -306,6 +306,8 @@ hanim-player .hp-message { position: absolute; left: 0; right: 0; top: 40%; marg
         performance.mark("hanim-motion-loaded");
       }
       await warmGpu();
+      // The world, the motion and the warm-up's context all there; hanim-gpu-made (hanim-warm.js)
+      // is when the context alone was.
       performance.mark("hanim-gpu");
       const debug = this.hasAttribute("debug") ? 1 : 0;
       const attached = m.ccall("hp_attach", "number", ["number", "string", "number", "number",

@@ -19,15 +19,21 @@ var hanimPlayerWarm = hanimPlayerWarm || (function () {
     gpu = { worker: null, ready: Promise.resolve(false) };
     if (typeof Worker !== "function" || typeof OffscreenCanvas !== "function") return gpu.ready;
     try {
+      // The worker also says when its context was made, by its own clock (the page's main thread
+      // may be busy then): the mark hanim-gpu-made.
       const code = "onmessage = (e) => { let ok = false; try { ok = !!e.data.getContext('webgl2'); }" +
-        " catch (x) {} postMessage(ok); };";
+        " catch (x) {} postMessage([ok, performance.timeOrigin + performance.now()]); };";
       const url = URL.createObjectURL(new Blob([code], { type: "text/javascript" }));
       const worker = new Worker(url);
       URL.revokeObjectURL(url);
       const canvas = new OffscreenCanvas(1, 1);
       gpu.worker = worker;
       gpu.ready = new Promise((resolve) => {
-        worker.onmessage = (e) => resolve(!!e.data);
+        worker.onmessage = (e) => {
+          const made = Array.isArray(e.data) ? e.data[1] - performance.timeOrigin : NaN;
+          if (made >= 0) performance.mark("hanim-gpu-made", { startTime: made });
+          resolve(Array.isArray(e.data) && !!e.data[0]);
+        };
         worker.onerror = () => resolve(false);
         setTimeout(() => resolve(false), 20000);  // the page's own getContext then says
       });

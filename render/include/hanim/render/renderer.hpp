@@ -120,7 +120,8 @@ class Renderer {
 
   // Draws into the framebuffer bound now (0: the window's), viewport 0,0,width,height, clearing
   // it to the world's background. Fails with NotUploaded before upload, BadSize outside
-  // 1..16384, GlError when the driver reported one.
+  // 1..16384, GlError when the driver reported one, ShaderCompile or ShaderLink when a program
+  // it needed for the first time did not build (build_programs).
   [[nodiscard]] Status draw(const DrawParams& params);
   // Draws into an internal offscreen framebuffer of params.width x params.height (multisampled
   // when `samples` > 1, clamped to what the driver offers; kept for the next call of the same
